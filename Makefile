@@ -1,0 +1,53 @@
+# fieldsim — thin wrapper over CMake. The two commands that matter:
+#   make run    build and start the main job
+#   make test   install what is missing, build from scratch, run every test
+# (plus sanitizer passes). See README.md.
+
+BUILD      ?= build
+JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
+CMAKE_ARGS ?=
+
+.PHONY: all deps build run test test-fast test-asan test-tsan bench format clean
+
+all: build
+
+deps:
+	@sh scripts/install-deps.sh
+
+build: deps
+	@cmake -S . -B $(BUILD)/release -DCMAKE_BUILD_TYPE=Release $(CMAKE_ARGS) >/dev/null
+	@cmake --build $(BUILD)/release -j $(JOBS)
+
+# The main job. Until fieldsimd exists: a forwarder demo simulation that prints
+# a readable summary.
+run: build
+	$(BUILD)/release/server/modeltool/fieldsim-model forwarder demo
+
+# Everything, from scratch, in its own build directories.
+test: deps
+	@rm -rf $(BUILD)/test $(BUILD)/asan
+	$(MAKE) --no-print-directory test-fast test-asan
+
+test-fast:
+	cmake -S . -B $(BUILD)/test -DCMAKE_BUILD_TYPE=RelWithDebInfo $(CMAKE_ARGS) >/dev/null
+	cmake --build $(BUILD)/test -j $(JOBS)
+	cd $(BUILD)/test && ctest --output-on-failure -j $(JOBS)
+
+# The unit tests again under AddressSanitizer + UBSan.
+test-asan:
+	cmake -S . -B $(BUILD)/asan -DCMAKE_BUILD_TYPE=Debug -DFS_SANITIZE=address,undefined $(CMAKE_ARGS) >/dev/null
+	cmake --build $(BUILD)/asan -j $(JOBS)
+	cd $(BUILD)/asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+		ctest --output-on-failure -j $(JOBS) -L unit
+
+# The threaded tests under ThreadSanitizer (label "threaded").
+test-tsan:
+	cmake -S . -B $(BUILD)/tsan -DCMAKE_BUILD_TYPE=Debug -DFS_SANITIZE=thread $(CMAKE_ARGS) >/dev/null
+	cmake --build $(BUILD)/tsan -j $(JOBS)
+	cd $(BUILD)/tsan && TSAN_OPTIONS=halt_on_error=1 ctest --output-on-failure -L threaded
+
+format:
+	find server clients tests -name '*.[ch]' | xargs clang-format -i
+
+clean:
+	rm -rf $(BUILD)

@@ -1,0 +1,69 @@
+/* model.h — the one interface between a machine model and everything else.
+ *
+ * Modelled on MuJoCo's mjModel/mjData split:
+ *   params  immutable after fs_model.params_finalize(); shared read-only by
+ *           every instance of that configuration (any thread may read it);
+ *   state   a plain struct of numbers, copyable with memcpy, owned by one
+ *           instance and touched only by the thread stepping it;
+ *   command a plain struct: continuous values (latest wins) plus discrete
+ *           events as monotonically increasing counters, so a transport that
+ *           keeps only the latest command never loses an event (the model
+ *           remembers the last counter it acted on in its state);
+ *   obs     the published record, filled by observe().
+ *
+ * step() and observe() are pure: same inputs, same bits out; they never
+ * allocate, lock, log or touch globals. Commands apply at step boundaries.
+ *
+ * Transports serialize commands and observations generically through the
+ * field tables below, so adding a field to a machine needs no transport code.
+ * Nothing under server/model/ depends on the engine or on any transport.
+ */
+#ifndef FS_MODEL_H
+#define FS_MODEL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+typedef enum { FS_FIELD_F64 = 0, FS_FIELD_U32 = 1 } fs_field_type;
+
+/* One named field of a command or observation struct: `count` consecutive
+ * values of `type` at `offset`. */
+typedef struct fs_field {
+    const char *name;  /* snake_case, stable on the wire */
+    fs_field_type type;
+    size_t offset;
+    unsigned count;
+    const char *unit;  /* SI unit, "1" for dimensionless, "" for counters */
+    const char *doc;   /* one line for docs/protocol.md and --help */
+} fs_field;
+
+typedef struct fs_model {
+    const char *name; /* "forwarder", "shovel" */
+    size_t params_size, state_size, command_size, obs_size;
+
+    /* Fill params with the documented defaults. */
+    void (*params_default)(void *params);
+    /* Set one named parameter from a number or (for enumerations) a string;
+     * exactly one of text / number is meaningful (text != NULL wins).
+     * Returns 0, or -1 with a one-line reason in err. */
+    int (*params_set)(void *params, const char *key, double number, const char *text, char *err,
+                      size_t errlen);
+    /* Validate ranges and precompute derived quantities. Returns 0 or -1. */
+    int (*params_finalize)(void *params, char *err, size_t errlen);
+
+    /* Initial state (at rest, equilibrium where the model has one). */
+    void (*state_init)(const void *params, void *state);
+    /* A command that holds the machine still (all axes neutral). */
+    void (*command_neutral)(const void *params, void *command);
+    /* Advance one fixed step of dt seconds under command. */
+    void (*step)(const void *params, void *state, const void *command, double dt);
+    /* Fill the observation record from the state. */
+    void (*observe)(const void *params, const void *state, void *obs);
+
+    const fs_field *command_fields;
+    unsigned n_command_fields;
+    const fs_field *obs_fields;
+    unsigned n_obs_fields;
+} fs_model;
+
+#endif

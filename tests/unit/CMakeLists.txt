@@ -1,0 +1,3 @@
+fs_unit_test(test_core_linalg test_core_linalg.c)
+fs_unit_test(test_core_chain test_core_chain.c)
+fs_unit_test(test_core_integrate test_core_integrate.c)
