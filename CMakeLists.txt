@@ -30,4 +30,5 @@ find_package(PkgConfig REQUIRED)
 enable_testing()
 
 add_subdirectory(server)
+add_subdirectory(clients)
 add_subdirectory(tests)

@@ -1,4 +1,11 @@
-# The model library: pure physics, no threads, no I/O (server/model/).
+# Each part of the server is its own target; a part that does not exist yet
+# is skipped, so the tree builds at every commit.
 add_subdirectory(model)
+foreach(part engine dds gateway)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
+    add_subdirectory(${part})
+  endif()
+endforeach()
 # fieldsim-model: the offline command-line tool over the model library.
 add_subdirectory(modeltool)
+# fieldsimd itself (server/main.c) is added by server/dds once the DDS API exists.

@@ -1,12 +1,12 @@
 pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
 
-# fs_unit_test(NAME src... [LIBS lib...] [LABELS label...])
+# fs_unit_test(NAME src... [LIBS lib...] [LABELS label...])  (links fs_core + LIBS)
 # A cmocka test binary registered with ctest. Label "unit" marks the tests that
 # `make test` runs a second time under AddressSanitizer + UBSan.
 function(fs_unit_test name)
   cmake_parse_arguments(T "" "" "LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_UNPARSED_ARGUMENTS})
-  target_link_libraries(${name} PRIVATE fs_model PkgConfig::CMOCKA m ${T_LIBS})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} fs_core PkgConfig::CMOCKA m)
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests/common)
   add_test(NAME ${name} COMMAND ${name})
   if(NOT T_LABELS)

@@ -1,8 +1,23 @@
-# fs_model: the model library. Each machine directory adds its sources.
+# The model library: pure physics, no threads, no I/O, no allocation in step().
+# One static library per part so a machine can be built and tested alone:
+#   fs_core       small linear algebra, serial-chain Newton–Euler, integrators
+#   fs_forwarder  the FERIC forwarder (links fs_core)
+#   fs_shovel     the P&H 2300XPA shovel (links fs_core)
+#   fs_model      everything (what the engine and the tools link)
 file(GLOB FS_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*.c)
-add_library(fs_model STATIC ${FS_CORE_SOURCES})
-target_include_directories(fs_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fs_model PUBLIC m)
-set_target_properties(fs_model PROPERTIES POSITION_INDEPENDENT_CODE ON)
+add_library(fs_core STATIC ${FS_CORE_SOURCES})
+target_include_directories(fs_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fs_core PUBLIC m)
+set_target_properties(fs_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
 add_subdirectory(forwarder)
 add_subdirectory(shovel)
+
+add_library(fs_model INTERFACE)
+target_link_libraries(fs_model INTERFACE fs_core)
+if(TARGET fs_forwarder)
+  target_link_libraries(fs_model INTERFACE fs_forwarder)
+endif()
+if(TARGET fs_shovel)
+  target_link_libraries(fs_model INTERFACE fs_shovel)
+endif()

@@ -1,5 +1,6 @@
+pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
 file(GLOB FS_MODELTOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
 if(FS_MODELTOOL_SOURCES)
   add_executable(fieldsim-model ${FS_MODELTOOL_SOURCES})
-  target_link_libraries(fieldsim-model PRIVATE fs_model)
+  target_link_libraries(fieldsim-model PRIVATE fs_model PkgConfig::JANSSON)
 endif()

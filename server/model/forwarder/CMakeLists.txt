@@ -1,4 +1,6 @@
 file(GLOB FS_FORWARDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
 if(FS_FORWARDER_SOURCES)
-  target_sources(fs_model PRIVATE ${FS_FORWARDER_SOURCES})
+  add_library(fs_forwarder STATIC ${FS_FORWARDER_SOURCES})
+  target_link_libraries(fs_forwarder PUBLIC fs_core)
+  set_target_properties(fs_forwarder PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endif()

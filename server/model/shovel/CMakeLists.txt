@@ -1,4 +1,6 @@
 file(GLOB FS_SHOVEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
 if(FS_SHOVEL_SOURCES)
-  target_sources(fs_model PRIVATE ${FS_SHOVEL_SOURCES})
+  add_library(fs_shovel STATIC ${FS_SHOVEL_SOURCES})
+  target_link_libraries(fs_shovel PUBLIC fs_core)
+  set_target_properties(fs_shovel PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endif()

@@ -1,0 +1,10 @@
+/* cli.h — the verbs of fieldsim-model, one entry point per machine.
+ * Each returns the process exit status (0 ok, 1 runtime error, 2 usage or bad
+ * input) and prints a one-line error naming the problem on stderr. */
+#ifndef FS_CLI_H
+#define FS_CLI_H
+
+int forwarder_cli(int argc, char **argv); /* argv[0] = "forwarder" */
+int shovel_cli(int argc, char **argv);    /* argv[0] = "shovel" */
+
+#endif

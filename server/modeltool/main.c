@@ -1,0 +1,27 @@
+/* fieldsim-model — offline uses of the model library: simulate, inverse
+ * dynamics, profiles, valve sizing, URDF export, benchmarks. */
+#include <stdio.h>
+#include <string.h>
+
+#include "cli.h"
+
+static void usage(FILE *f)
+{
+    fprintf(f, "usage: fieldsim-model <forwarder|shovel> <verb> [options]\n"
+               "       fieldsim-model <machine> --help   lists the verbs of a machine\n");
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2 || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
+        usage(argc < 2 ? stderr : stdout);
+        return argc < 2 ? 2 : 0;
+    }
+    if (!strcmp(argv[1], "forwarder"))
+        return forwarder_cli(argc - 1, argv + 1);
+    if (!strcmp(argv[1], "shovel"))
+        return shovel_cli(argc - 1, argv + 1);
+    fprintf(stderr, "fieldsim-model: unknown machine '%s' (expected forwarder or shovel)\n",
+            argv[1]);
+    return 2;
+}
