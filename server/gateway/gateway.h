@@ -1,0 +1,93 @@
+/* gateway.h — the WebSocket + HTTP gateway of fieldsimd.
+ *
+ * One TCP port serves:
+ *   GET /            the browser joystick station (static files from web_root)
+ *   GET /healthz     "ok\n" while the service thread runs
+ *   GET /metrics     Prometheus text (instances, clients, messages in/out,
+ *                    drops, late steps, command-to-state latency histogram)
+ *   WebSocket        subprotocol "fieldsim.v1", JSON text frames; the messages
+ *                    are specified in docs/protocol.md.
+ *
+ * The gateway talks to simulations through a small backend interface
+ * (gw_backend.h): a local engine (the default inside fieldsimd, used by
+ * `make run`) or, where built, the DDS client (fieldsimd --gateway-only).
+ *
+ * Threading: libwebsockets runs on one service thread owned by the gateway.
+ * Every client, session and send queue is touched only by that thread. The
+ * backend's publication callbacks (engine worker threads) copy the state
+ * record into a per-instance slot under a short mutex and wake the service
+ * thread with lws_cancel_service(); JSON encoding happens on the service
+ * thread, never on a simulation thread. The functions below are called from
+ * one control thread (main), in the order create, start, stop, destroy.
+ *
+ * Configuration (the "gateway" object of config/fieldsimd.json; every key is
+ * optional, defaults in brackets):
+ *   "port"            TCP port [8080]; 0 picks a free port (tests), read it
+ *                     back with fs_gateway_port().
+ *   "bind"            listen address ["127.0.0.1"]. A non-loopback address
+ *                     requires "tokens" (the gateway refuses to start open).
+ *   "tokens"          [{"token": "s3cret", "role": "observer"|"operator"|"admin",
+ *                       "name": "station-1"}]. Roles: observer reads (list,
+ *                     subscribe); operator also takes a control lease and
+ *                     commands the instance it holds; admin also creates,
+ *                     destroys and controls time. When absent and bound to
+ *                     loopback the gateway runs in "local mode": any token
+ *                     (or none) is admin, and the log says so.
+ *   "origins"         allowed Origin headers for WebSocket upgrades, e.g.
+ *                     ["https://station.example"]; "*" allows any. [the
+ *                     gateway's own http://127.0.0.1:PORT and
+ *                     http://localhost:PORT]. A request without an Origin
+ *                     header (a non-browser client) is allowed.
+ *   "tls"             {"cert": "server.pem", "key": "server.key"}: serve
+ *                     https/wss only. [plain http/ws]
+ *   "web_root"        directory of the station ["clients/web"].
+ *   "session_grace_s" how long a disconnected session keeps its
+ *                     subscriptions and lease for a resume [10].
+ *   "ping_s"          idle time before a WebSocket ping [10]; a peer that
+ *                     does not answer within "hangup_s" [30] is closed.
+ *   "limits"          {"max_message_bytes": 65536   frame/message size; larger
+ *                                                    closes with 1009,
+ *                      "rate_per_s": 200, "burst": 400  token bucket of
+ *                                                    messages in; excess gets
+ *                                                    error "rate_limited",
+ *                      "send_queue_bytes": 1048576  replies/errors queued and
+ *                                                    not yet read; beyond it
+ *                                                    the client is closed 1008,
+ *                      "max_clients": 2048,
+ *                      "max_subscriptions": 64      per session,
+ *                      "max_rate_hz": 1000}         subscription rate cap.
+ */
+#ifndef FS_GATEWAY_H
+#define FS_GATEWAY_H
+
+#include <stddef.h>
+#include <jansson.h>
+
+struct fs_engine;
+
+typedef struct fs_gateway fs_gateway;
+
+/* Build a gateway over a local engine (engine != NULL) or over a DDS client
+ * (engine == NULL, dds_client != NULL; the type is fs_dds_client from
+ * server/dds/dds_client.h). The gateway borrows both: they must outlive it.
+ * gateway_cfg may be NULL (all defaults). Validates the configuration and
+ * loads the TLS files but does not listen yet. Returns NULL with a one-line
+ * reason in err on failure. */
+fs_gateway *fs_gateway_create(struct fs_engine *engine, void *dds_client,
+                              const json_t *gateway_cfg, char *err, size_t errlen);
+
+/* Listen and start the service thread. Returns 0, or -1 with a reason
+ * (port in use, TLS failure). Logs the URL and the auth mode to stderr. */
+int fs_gateway_start(fs_gateway *gw, char *err, size_t errlen);
+
+/* The TCP port actually listened on (after start), or -1. */
+int fs_gateway_port(const fs_gateway *gw);
+
+/* Close every client (1001 going away), release every lease the gateway
+ * holds, and join the service thread. Safe to call twice. */
+void fs_gateway_stop(fs_gateway *gw);
+
+/* Free everything. Calls fs_gateway_stop() if needed. NULL is a no-op. */
+void fs_gateway_destroy(fs_gateway *gw);
+
+#endif
