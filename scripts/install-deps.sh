@@ -11,6 +11,7 @@ libwebsockets-dev libjansson-dev libcmocka-dev
 libmujoco-dev libsdl2-dev
 python3 python3-numpy python3-websockets
 clang libclang-rt-14-dev
+chromium
 "
 
 missing=""
