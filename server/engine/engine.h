@@ -1,0 +1,331 @@
+/* engine.h — the simulation host: instances, worker threads, pacing, time
+ * control, command mailboxes, control leases and state publication.
+ *
+ * The engine knows machines only through `fs_model` (server/model/model.h).
+ * Transports (DDS, the WebSocket gateway) know the engine only through this
+ * header.
+ *
+ * Threads
+ *   - A fixed pool of worker threads (fs_engine_config.n_workers) steps the
+ *     instances. Every instance lives on exactly one worker; that worker is the
+ *     only thread that touches the instance's model state.
+ *   - Every other function here may be called from any thread, concurrently,
+ *     unless its comment says otherwise ("control threads"). None of them ever
+ *     makes a worker wait: requests are posted through atomics and applied by
+ *     the worker at its next step boundary (see docs/engine.md).
+ *   - Calls that change the set of instances or listeners (create, destroy,
+ *     remove_listener, stop, destroy engine) may wait for a worker to pass a
+ *     step boundary (bounded by one worker pass, typically < 1 ms). They must
+ *     never be called from inside a listener callback.
+ *
+ * Units: SI. Times are seconds (double) unless a name ends in _ns, in which
+ * case it is nanoseconds of CLOCK_MONOTONIC. Rates are Hz.
+ *
+ * Ownership
+ *   - fs_engine_create_instance() COPIES the params block (model->params_size
+ *     bytes); the caller may free its block as soon as the call returns. The
+ *     engine frees its copy on destroy. (Copying keeps lifetimes trivial; a
+ *     params block is a few kB and is reported in memory_bytes.)
+ *   - `const fs_model *` descriptors must outlive the engine (they are static
+ *     `const fs_model fs_forwarder_model` etc.).
+ *   - Records passed to listeners point into engine memory valid only for the
+ *     duration of the callback: copy what you keep.
+ *
+ * Stability: this header is used by server/dds and server/gateway. Additions
+ * are made at the end of structs/enums; any change is noted in CHANGES below.
+ * CHANGES: (none yet)
+ */
+#ifndef FS_ENGINE_H
+#define FS_ENGINE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "model.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---- Results ------------------------------------------------------------ */
+
+enum {
+    FS_OK = 0,
+    FS_ENOINST = -1,    /* no instance with that id */
+    FS_EINVAL = -2,     /* bad argument (out-of-range value, wrong size, NULL) */
+    FS_ELEASE = -3,     /* the control lease is held by another client */
+    FS_ENOTHOLDER = -4, /* command or release from a client that does not hold the lease */
+    FS_EFULL = -5,      /* max_instances / max_listeners reached */
+    FS_ESTATE = -6,     /* not allowed in the current mode (e.g. step N while running) */
+    FS_ENOMEM = -7,     /* allocation failed */
+    FS_EPARAMS = -8     /* model->params_finalize rejected the params (reason in err) */
+};
+/* A short English text for a result code ("no such instance", ...). */
+const char *fs_engine_strerror(int result);
+
+/* ---- Identifiers -------------------------------------------------------- */
+
+/* Instance ids are > 0 and are not reused while the engine lives (until the
+ * 32-bit space wraps). 0 is never a valid id. */
+typedef uint32_t fs_instance_id;
+
+/* Client ids identify command producers for leases and for the "last command
+ * applied" echo. 0 means "nobody". Ids must be unique across transports:
+ * build them with FS_CLIENT_ID(transport, n), n < 2^56. */
+typedef uint64_t fs_client_id;
+#define FS_CLIENT_ID(transport, n)                                                                 \
+    (((uint64_t)(transport) << 56) | ((uint64_t)(n)&0x00FFFFFFFFFFFFFFull))
+#define FS_TRANSPORT_LOCAL   1u /* in-process callers, tests, benchmarks */
+#define FS_TRANSPORT_DDS     2u
+#define FS_TRANSPORT_GATEWAY 3u
+
+/* ---- Engine ------------------------------------------------------------- */
+
+typedef struct fs_engine fs_engine;
+
+typedef struct fs_engine_config {
+    unsigned n_workers;     /* worker threads; 0 = one per online core (DEFAULT) */
+    unsigned max_instances; /* registry capacity, fixed at create; 0 = 4096 (DEFAULT) */
+    unsigned max_listeners; /* 0 = 8 (DEFAULT) */
+    /* A running instance that is more than max_backlog steps behind its
+     * deadline slips: its pacing clock jumps to "now" (sim time does not jump;
+     * it falls behind wall time) and the slip is counted. Up to max_backlog
+     * overdue steps are caught up per pass. 0 = 10 (DEFAULT [P]). */
+    unsigned max_backlog;
+    /* Wall time an as-fast-as-possible (rtf 0) instance may step in one pass
+     * before the worker serves the others; 0 = 0.0005 s (DEFAULT [P]). */
+    double afap_slice_s;
+} fs_engine_config;
+
+/* Fill with the defaults above (all zeros means the same). */
+void fs_engine_config_default(fs_engine_config *config);
+
+/* Allocate the engine (registry, worker structures); threads are not started.
+ * Returns NULL on a bad config (reason in err) or out of memory. */
+fs_engine *fs_engine_create(const fs_engine_config *config, char *err, size_t errlen);
+/* Start the worker threads. Instances created before start begin stepping
+ * now. Returns FS_OK or FS_ENOMEM (thread creation failed). Control threads. */
+int fs_engine_start(fs_engine *e);
+/* Stop gracefully: each worker finishes its current step and exits; joins all
+ * threads. Instances stay (frozen) and can be listed; start() resumes them.
+ * Idempotent. Control threads; never from a listener. */
+void fs_engine_stop(fs_engine *e);
+/* Stop if running, destroy every instance (lifecycle events are delivered),
+ * free everything. NULL is accepted. */
+void fs_engine_destroy(fs_engine *e);
+
+unsigned fs_engine_n_workers(const fs_engine *e);
+/* CLOCK_MONOTONIC now, in ns (the clock of every *_ns field). */
+int64_t fs_engine_now_ns(void);
+
+/* ---- Instances ---------------------------------------------------------- */
+
+typedef enum {
+    /* When a lock-step controller sends no step request within the timeout: */
+    FS_LOCKSTEP_FALLBACK_RUN = 0,  /* leave lock-step and run at the instance's rtf (DEFAULT) */
+    FS_LOCKSTEP_FALLBACK_PAUSE = 1 /* leave lock-step and pause */
+} fs_lockstep_fallback;
+
+typedef struct fs_instance_options {
+    double dt;         /* fixed step, s; 0 = 0.001 (DEFAULT); must be in (0, 1] */
+    double rtf;        /* real-time factor: 1 = wall clock, any positive value,
+                          0 = as fast as possible (without starving others) */
+    double publish_hz; /* state publication rate in wall-clock Hz (DEFAULT 50);
+                          0 or any value >= the step rate = every step;
+                          < 0 = only on demand (reset, end of a step-N batch) */
+    int start_paused;  /* nonzero: created paused */
+    int lockstep;      /* nonzero: created in lock-step mode (advances only on fs_engine_step) */
+    double lockstep_timeout_s;              /* 0 = 1.0 s (DEFAULT [P]); must be > 0 */
+    fs_lockstep_fallback lockstep_fallback; /* DEFAULT FS_LOCKSTEP_FALLBACK_RUN */
+    /* Nonzero: commands are applied only while some client holds the lease.
+     * Zero (DEFAULT): with no lease held, any client's commands are applied;
+     * once a lease is taken only the holder's are. */
+    int require_lease;
+} fs_instance_options;
+
+/* dt 0.001, rtf 1, publish 50 Hz, running, not lock-step, timeout 1 s, fallback run. */
+void fs_instance_options_default(fs_instance_options *opt);
+
+/* Create an instance of `model` with a copy of `params` (already finalized by
+ * the caller with model->params_finalize; the engine does not finalize).
+ * Its state is model->state_init(params), remembered for fs_engine_reset; its
+ * command starts as model->command_neutral. Placement: the worker with the
+ * least measured load. opt NULL = defaults. Allowed before and after start.
+ * On success stores the id, delivers FS_EVENT_CREATED to listeners (on this
+ * thread) and returns FS_OK; otherwise FS_EINVAL / FS_EFULL / FS_ENOMEM. */
+int fs_engine_create_instance(fs_engine *e, const fs_model *model, const void *params,
+                              const fs_instance_options *opt, fs_instance_id *id_out);
+/* Remove an instance without disturbing the others: it stops being stepped at
+ * the next step boundary of its worker, then its memory is freed by the
+ * calling thread (after the worker has let go of it). Delivers
+ * FS_EVENT_DESTROYED. Returns FS_OK or FS_ENOINST. Never from a listener. */
+int fs_engine_destroy_instance(fs_engine *e, fs_instance_id id);
+
+/* ---- Time control ------------------------------------------------------- */
+/* All take effect at the instance's next step boundary; none waits for the
+ * worker. They return FS_OK, FS_ENOINST, FS_EINVAL or FS_ESTATE. */
+
+int fs_engine_pause(fs_engine *e, fs_instance_id id);
+int fs_engine_resume(fs_engine *e, fs_instance_id id); /* also leaves lock-step */
+/* Advance exactly n steps (n >= 1) as fast as possible, then hold. Allowed
+ * while paused or in lock-step (where it is the controller's advance request
+ * and restarts the lock-step timeout); FS_ESTATE while running. Requests
+ * accumulate: two step(3) calls give 6 steps. The last step of a batch is
+ * always published. */
+int fs_engine_step(fs_engine *e, fs_instance_id id, uint32_t n);
+/* Back to the initial state: step 0, sim time 0, model state as created.
+ * Keeps mode, rates, lease and the latest command. Publishes the reset state
+ * once. Counters (late steps, commands, ...) are kept. */
+int fs_engine_reset(fs_engine *e, fs_instance_id id);
+/* rtf >= 0 and finite (0 = as fast as possible). */
+int fs_engine_set_rtf(fs_engine *e, fs_instance_id id, double rtf);
+/* Same meaning as fs_instance_options.publish_hz. */
+int fs_engine_set_publish_hz(fs_engine *e, fs_instance_id id, double hz);
+/* Lock-step on/off. timeout_s <= 0 keeps the current timeout. Turning it off
+ * returns to running (paused instances stay paused). */
+int fs_engine_set_lockstep(fs_engine *e, fs_instance_id id, int on, double timeout_s,
+                           fs_lockstep_fallback fallback);
+
+/* ---- Commands and control lease ---------------------------------------- */
+
+/* Post a command (model->command_size bytes, copied). Never blocks the
+ * worker; producers of the same instance serialize on a short per-instance
+ * mutex (a memcpy). Latest wins: the worker applies the newest command at its
+ * next step boundary; discrete events are counters inside the command struct
+ * so nothing is lost when an intermediate command is overwritten.
+ * `seq` is the client's sequence number, echoed as cmd_seq in the state
+ * records of steps that used this command.
+ * Returns FS_OK, FS_ENOTHOLDER (another client holds the lease, or
+ * require_lease and nobody does; counted in commands_rejected, not applied),
+ * FS_ENOINST, FS_EINVAL (size mismatch, client 0). */
+int fs_engine_command(fs_engine *e, fs_instance_id id, fs_client_id client, uint64_t seq,
+                      const void *command, size_t size);
+
+/* Take the control lease. FS_OK if free or already held by `client`;
+ * FS_ELEASE if held by another client, unless force (admin takeover). */
+int fs_engine_take_control(fs_engine *e, fs_instance_id id, fs_client_id client, int force);
+/* Release it. FS_OK, or FS_ENOTHOLDER if `client` does not hold it. */
+int fs_engine_release_control(fs_engine *e, fs_instance_id id, fs_client_id client);
+/* The transport reports a client gone (disconnect, liveliness lost): every
+ * lease it holds ends; an instance in lock-step whose lease it held applies
+ * its lock-step fallback at once. Returns the number of leases released. */
+unsigned fs_engine_client_gone(fs_engine *e, fs_client_id client);
+
+/* ---- Publication -------------------------------------------------------- */
+
+/* What a listener receives after each step due for publication. */
+typedef struct fs_state_record {
+    fs_instance_id id;
+    const fs_model *model;
+    uint64_t step;           /* steps taken since create/reset */
+    double sim_time;         /* s = step * dt */
+    uint64_t cmd_seq;        /* seq of the last command applied (0: none yet) */
+    fs_client_id cmd_client; /* client that sent it (0: none yet) */
+    int64_t wall_ns;         /* CLOCK_MONOTONIC when the step finished */
+    const void *obs;         /* model->obs_size bytes from model->observe; valid
+                                only during the callback */
+    size_t obs_size;
+} fs_state_record;
+
+typedef enum {
+    FS_EVENT_CREATED = 0,   /* on the creating thread, after the instance is listed */
+    FS_EVENT_DESTROYED = 1, /* on the destroying thread, after it is gone */
+    FS_EVENT_CHANGED = 2    /* mode, rate, lease or lock-step changed; on the thread
+                               that changed it, which may be a worker (lock-step
+                               fallback) */
+} fs_lifecycle_event;
+
+typedef struct fs_instance_info fs_instance_info;
+
+typedef struct fs_listener {
+    /* Called on a worker thread after a step due for publication. MUST NOT
+     * BLOCK (no blocking locks, no I/O waits): copy what you need into your
+     * own buffer and wake your own thread. May call fs_engine_command,
+     * fs_engine_instance_info and time-control functions; nothing else.
+     * NULL = not interested. */
+    void (*on_state)(void *user, const fs_state_record *rec);
+    /* Lifecycle; `info` is valid during the call. Must not block for long;
+     * must not create/destroy instances or (un)register listeners. NULL ok. */
+    void (*on_event)(void *user, fs_lifecycle_event ev, const fs_instance_info *info);
+    void *user;
+} fs_listener;
+
+/* Register a listener (copied). Any time. Returns a handle >= 0, or
+ * FS_EFULL / FS_EINVAL. */
+int fs_engine_add_listener(fs_engine *e, const fs_listener *listener);
+/* Unregister; when it returns no worker is inside its callbacks and none will
+ * call it again. Never from a listener. */
+void fs_engine_remove_listener(fs_engine *e, int handle);
+
+/* Copy the most recently published observation of an instance (for a late
+ * subscriber). obs_out must hold model->obs_size bytes; rec->obs is set to
+ * obs_out. FS_OK, FS_ENOINST, or FS_ESTATE if nothing was published yet. */
+int fs_engine_snapshot(fs_engine *e, fs_instance_id id, fs_state_record *rec, void *obs_out,
+                       size_t obs_size);
+
+/* ---- Inspection --------------------------------------------------------- */
+
+typedef enum {
+    FS_STATUS_RUNNING = 0,
+    FS_STATUS_PAUSED = 1,
+    FS_STATUS_STEPPING = 2, /* executing a step-N batch (paused or lock-step) */
+    FS_STATUS_LOCKSTEP = 3  /* lock-step, waiting for the controller's request */
+} fs_instance_status;
+const char *fs_instance_status_name(fs_instance_status s); /* "running", ... */
+
+struct fs_instance_info {
+    fs_instance_id id;
+    const fs_model *model; /* model->name is the machine */
+    fs_instance_status status;
+    unsigned worker; /* index of the worker stepping it */
+    uint64_t step;
+    double sim_time; /* s */
+    double dt;       /* s */
+    double rtf;
+    double publish_hz; /* as set (see fs_instance_options) */
+    int lockstep;
+    double lockstep_timeout_s;
+    fs_lockstep_fallback lockstep_fallback;
+    uint64_t lockstep_timeouts; /* times the fallback was applied */
+    fs_client_id lease_holder;  /* 0: nobody */
+    uint64_t cmd_seq;           /* last command applied */
+    fs_client_id cmd_client;
+    uint64_t commands_received; /* accepted into the mailbox */
+    uint64_t commands_rejected; /* from non-holders */
+    uint64_t commands_applied;  /* distinct commands the worker took from the mailbox */
+    uint64_t publications;
+    /* Lateness: a step is late when it starts more than one step period
+     * (dt / rtf of wall time) after its deadline. rtf-0 steps have no deadline. */
+    uint64_t late_steps;
+    double worst_lateness_s;
+    uint64_t slips;      /* times the backlog exceeded max_backlog and pacing skipped ahead */
+    double slipped_s;    /* total wall time skipped by slips */
+    double step_cost_s;  /* smoothed wall cost of one model step (EWMA) */
+    size_t memory_bytes; /* everything allocated for this instance */
+};
+
+/* Info of one instance. FS_OK or FS_ENOINST. */
+int fs_engine_instance_info(fs_engine *e, fs_instance_id id, fs_instance_info *out);
+/* Fill up to cap infos (in id order); returns the number of instances
+ * (which may exceed cap). out may be NULL with cap 0 to count. */
+size_t fs_engine_list(fs_engine *e, fs_instance_info *out, size_t cap);
+
+typedef struct fs_worker_info {
+    unsigned index;
+    unsigned n_instances;
+    double load; /* fraction of wall time spent stepping (smoothed, 0..1+) */
+    uint64_t steps;
+    uint64_t late_steps; /* sum over its instances, including ones since destroyed */
+    double worst_lateness_s;
+    uint64_t slips;
+    uint64_t passes; /* scheduling passes (wake-ups) */
+} fs_worker_info;
+
+/* FS_OK or FS_EINVAL (index out of range). */
+int fs_engine_worker_info(fs_engine *e, unsigned index, fs_worker_info *out);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif
