@@ -1,0 +1,84 @@
+/* fw_dynamics.h — equations of motion of every forwarder variant (spec §3).
+ *
+ * A mechanism (fs_fw_mech) is the rigid-body description of one variant with
+ * one payload: the arm as a modified-DH chain (3 or 5 links) plus, on a
+ * compliant base, the base body on its tires. Generalized coordinates are in
+ * the thesis order: [z, qx, qy,] q1 … q_n_arm (spec §1.3).
+ *
+ *   M(q) q̈ + V(q, q̇) + G(q) = T        (Eq. 3.51–3.52, 3.72)
+ *
+ * fs_fw_ne() returns the raw generalized forces of the Newton–Euler recursion
+ * (spec §3.1–3.3) — gravity included, no joint friction, no tire forces;
+ * M comes from unit-acceleration passes with the thesis symmetrisation in
+ * faithful mode (spec §3.4); forward dynamics solves by Cholesky (§3.6).
+ *
+ * Ownership: plain values, built by the caller (on the stack is fine).
+ * Threading: pure functions. Units: SI.
+ */
+#ifndef FS_FW_DYNAMICS_H
+#define FS_FW_DYNAMICS_H
+
+#include "core/chain.h"
+#include "fw_params.h"
+
+#define FS_FW_NMAX 8
+
+typedef struct fs_fw_mech {
+    fs_chain chain; /* arm; on a compliant base link 0 sits at p01 */
+    int n_arm, nb, n;
+    int exact; /* exact base kinematics (spec §3.3, recommended option) */
+    double m0; /* base body (compliant only) */
+    double i0[9];
+    double rw0[9]; /* fixed base: orientation in the world (tilt) */
+    double g;
+    double bj[5];      /* joint viscous friction, arm joints */
+    double end_offset; /* end point along x of the last link: l5 (frame 6) or l3 (tip) */
+} fs_fw_mech;
+
+/* The mechanism of p's variant carrying `load` kg: lumped at the stick tip
+ * (3-link arm, Sec 5.2.2, Eq. 5.52–5.64 in general parallel-axis form) or as a
+ * tree at frame 6 merged into the head (5-link arm, spec §2.3). */
+void fs_fw_mech_build(const fs_fw_params *p, double load, fs_fw_mech *m);
+
+/* The same arm on a fixed base with the given tilt (wR0 = Ry(pitch) Rx(roll)).
+ * Used for the controller's nominal model and the inverse-dynamics profiles. */
+void fs_fw_mech_fixed(const fs_fw_params *p, double load, double roll, double pitch, fs_fw_mech *m);
+
+/* Raw generalized forces Q (n entries). qd and qdd may be NULL (zero). */
+void fs_fw_ne(const fs_fw_mech *m, const double *q, const double *qd, const double *qdd, double g,
+              double *Q);
+
+/* Mass matrix (n x n row-major). thesis_sym: faithful-mode symmetrisation
+ * rule of spec §3.4; otherwise the raw ∂Q/∂q̈ (exactly symmetric for a fixed
+ * base and in exact mode, where the lower triangle is mirrored). */
+void fs_fw_mass_matrix(const fs_fw_mech *m, const double *q, int thesis_sym, double *M);
+
+/* Gravity G(q) and bias V + G (with joint friction b_i q̇_i), n entries. */
+void fs_fw_gravity(const fs_fw_mech *m, const double *q, double *G);
+void fs_fw_bias(const fs_fw_mech *m, const double *q, const double *qd, double *h);
+
+/* q̈ = M⁻¹ (T − V − G) with the mechanism's own symmetrisation (thesis rule
+ * in faithful mode). Returns 0, or -1 if M is not positive definite. */
+int fs_fw_forward_dynamics(const fs_fw_mech *m, const double *q, const double *qd, const double *T,
+                           double *qdd);
+
+/* Tire generalized forces −K X − B Ẋ for the base rows (Eq. 3.67–3.71). */
+void fs_fw_tire_forces(const fs_fw_params *p, const double *q, const double *qd, double out[3]);
+
+/* Static base equilibrium (spec §3.10) for arm angles qa (n_arm): solves
+ * G_base(X, qa) + K X = 0 by Newton. Returns 0 or -1 (no convergence). */
+int fs_fw_base_equilibrium(const fs_fw_params *p, const fs_fw_mech *m, const double *qa,
+                           double X[3]);
+
+/* World poses of the bodies: body 0 is the base (identity pose on a fixed
+ * base), bodies 1..n_arm the arm links, body n_arm+1 frame 6 (5-link arm) or
+ * the stick tip (3-link). Positions relative to the base COM (compliant) or
+ * to the fixed frame 0 (fixed). r: row-major 3x3. */
+void fs_fw_body_poses(const fs_fw_mech *m, const double *q, double r[][9], double pos[][3]);
+
+/* Total energy [J]: ½ q̇ᵀ M q̇ (raw M) + gravity potential + tire springs (k
+ * from p; zero springs on a fixed base). Conserved in exact mode without
+ * damping and control (spec R9). */
+double fs_fw_energy(const fs_fw_params *p, const fs_fw_mech *m, const double *q, const double *qd);
+
+#endif

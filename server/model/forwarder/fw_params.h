@@ -1,0 +1,138 @@
+/* fw_params.h — the parameters of the FERIC forwarder model (spec forwarder.md).
+ *
+ * One plain struct holds every number the model uses: the thesis's geometry,
+ * mass properties ("Set A", spec §2.3), tire compliance, cylinder geometry,
+ * hydraulics, controller settings and the scenario (variant, modes, initial
+ * and desired configuration). Values marked [P] in fw_params.c are proposed
+ * defaults that the thesis does not give (spec §10); all stay configurable.
+ *
+ * Ownership: a plain value; fill it with fs_fw_params_default(), change fields
+ * (directly or by name with fs_fw_params_set()), then fs_fw_params_finalize()
+ * once. After that it is read-only and may be shared between threads.
+ * Units: SI throughout (m, rad, kg, N, Pa, m³/s) unless a field says
+ * otherwise; the valve coefficients keep the thesis's (L/min)/√bar.
+ */
+#ifndef FS_FW_PARAMS_H
+#define FS_FW_PARAMS_H
+
+#include <stddef.h>
+
+/* Model variants of spec §0: arm links 3 or 5, fixed or compliant base. */
+typedef enum {
+    FS_FW_3DOF = 3, /* swing, boom, stick; fixed (tiltable) base; lumped tip load */
+    FS_FW_5DOF = 5, /* + free gimbal pin and head */
+    FS_FW_6DOF = 6, /* 3-dof arm on tires: z, roll, pitch */
+    FS_FW_8DOF = 8  /* 5-dof arm on tires: the thesis's complete model */
+} fs_fw_variant;
+
+/* Compliant-base kinematics (spec §3.3). */
+typedef enum {
+    FS_FW_BASE_FAITHFUL = 0, /* thesis App. B: small-angle base, world-frame rows */
+    FS_FW_BASE_EXACT = 1     /* exact Euler-angle base: symmetric M, energy-consistent */
+} fs_fw_base_mode;
+
+/* How the powered joints are driven. */
+typedef enum {
+    FS_FW_CTRL_SETPOINT = 0,  /* spec §6: PD + gravity feed-forward to a set-point */
+    FS_FW_CTRL_JOYSTICK = 1,  /* spec §9: rate axes move the set-point of the §6 controller */
+    FS_FW_CTRL_HYDRAULIC = 2, /* axes drive valve spools; cylinders build pressure */
+    FS_FW_CTRL_TORQUE = 3     /* joint torques straight from the command (external controllers) */
+} fs_fw_control;
+
+typedef struct fs_fw_params {
+    /* --- scenario ------------------------------------------------------ */
+    fs_fw_variant variant;
+    fs_fw_base_mode base_mode;
+    fs_fw_control control;
+    int limits;       /* 1: clamp set-points to the joint/cylinder limits and
+                         (hydraulic mode) stop pistons at their ends */
+    double tilt_roll; /* fixed-base tilt, wR0 = Ry(pitch) Rx(roll) [rad] */
+    double tilt_pitch;
+    double tip_load;    /* 3/6-dof: point mass at the stick tip (Sec 5.2.2) [kg] */
+    double tree_mass;   /* initial tree held at frame 6 (5/8-dof) or added to the
+                           tip load (3/6-dof) [kg] */
+    double q0[5];       /* initial arm angles q1..q5 [rad] */
+    int q0_pin_hanging; /* 1: start the pin and head hanging (Eq. 6.24/6.25) */
+    double qd[3];       /* set-point of swing, boom, stick [rad] (Table 6.2) */
+
+    /* --- geometry, Tables 2.1/3.1 ---------------------------------------- */
+    double d1, l1, l2, l3, l4, l5;
+    double p01[3]; /* swing frame origin in the base-COM frame (compliant base) [m] */
+    double g;
+
+    /* --- mass properties, spec §2.3 Set A; index 0..4 = swing..head ------ */
+    double m[5];
+    double com[5][3];
+    double inertia[5][6]; /* Ixx, Iyy, Izz, Ixy, Iyz, Ixz about the COM (Table 4.1) */
+    double m0;            /* base mass [kg] */
+    double i0[3];         /* base principal inertia about x, y, z [kg m²] */
+    double bj[5];         /* viscous joint friction [N m s/rad] (Table 6.2) */
+
+    /* --- tires, Tables 4.3/4.4 ------------------------------------------ */
+    double k_z, k_roll, k_pitch; /* [N/m], [N m/rad] */
+    double b_z, b_roll, b_pitch; /* [N s/m], [N m s/rad] */
+
+    /* --- cylinders and swing limits, Table 5.1 / Sec 5.1 ----------------- */
+    double l1s, l2s, psi_s; /* stick cylinder triangle */
+    double l1b, l2b, psi_b; /* boom cylinder triangle */
+    double delta;           /* boom-cylinder base angle δ [rad] */
+    double xs_min, xs_max;  /* stick cylinder pin-to-pin [m] */
+    double xb_min, xb_max;  /* boom cylinder pin-to-pin [m] */
+    double q1_min, q1_max;  /* swing [rad] */
+
+    /* --- hydraulics, spec §2.5/§4 ----------------------------------------- */
+    double motor_disp;                   /* swing motor displacement D [m³/rev] */
+    double gear_ratio;                   /* n */
+    double c_valve;                      /* valve coefficient at full opening [(L/min)/√bar] */
+    double k_check;                      /* check-valve coefficient [(L/min)/√bar] */
+    int check_valves;                    /* 1: check valves on both actuator ports */
+    double p_supply;                     /* P_op, constant supply pressure [Pa] */
+    double line_derate;                  /* fraction of the valve Δp lost in lines (0 or 0.1) */
+    double area_b;                       /* boom cylinder "average area" [m²] (inverse dynamics) */
+    double area_s;                       /* stick cylinder average area [m²] */
+    double bore_b, rod_b, bore_s, rod_s; /* hydraulic mode: both chamber areas [m] */
+    double bulk_modulus;                 /* effective oil bulk modulus β [Pa] */
+    double v_line;                       /* dead volume per actuator port (hoses, valve) [m³] */
+    double leak;                         /* cross-port leakage coefficient [m³/(s Pa)] */
+    double p_tank;                       /* return-line pressure [Pa] */
+    double relief_gain;                  /* relief-valve flow per Pa above p_supply [m³/(s Pa)] */
+    double spool_tau;                    /* spool time constant [s] */
+    double hyd_substep;                  /* largest internal step of the hydraulic mode [s] */
+    double stop_k, stop_c;               /* end stops at the piston [N/m], [N s/m] */
+    double stop_k_swing, stop_c_swing;   /* swing end stops [N m/rad], [N m s/rad] */
+
+    /* --- controller, spec §6 and §9 --------------------------------------- */
+    double zeta[3], nu[3]; /* damping ratio, bandwidth [Hz] */
+    double rate_max[3];    /* joystick: joint rate at full deflection [rad/s] */
+    double tip_speed_max;  /* joystick, Cartesian: tip speed at full deflection [m/s] */
+
+    /* --- derived by fs_fw_params_finalize() ------------------------------- */
+    int n_arm;     /* 3 or 5 */
+    int compliant; /* 1 for 6/8-dof */
+    int nb;        /* base coordinates: 0 or 3 */
+    int n;         /* generalized coordinates nb + n_arm */
+    int finalized;
+} fs_fw_params;
+
+void fs_fw_params_default(fs_fw_params *p);
+
+/* Set one parameter by name: a number, or text for the enumerations
+ * ("variant": 3dof|5dof|6dof|8dof, "base_mode": faithful|exact,
+ * "control": setpoint|joystick|hydraulic|torque). Array entries are named
+ * name[i], e.g. "q0[1]", "m[2]"; two-dimensional arrays are flattened row by
+ * row ("com[4]" is the boom COM y). Angles are in rad, like every field.
+ * Returns 0, or -1 with a one-line reason in err. */
+int fs_fw_params_set(fs_fw_params *p, const char *key, double number, const char *text, char *err,
+                     size_t errlen);
+
+/* Check ranges, derive n_arm/nb/n and (when asked) the hanging pin angle.
+ * Returns 0, or -1 with a one-line reason. */
+int fs_fw_params_finalize(fs_fw_params *p, char *err, size_t errlen);
+
+/* Number of named parameters and the i-th name (for --help and JSON dumps). */
+int fs_fw_params_count(void);
+const char *fs_fw_params_name(int i);
+/* Value of a named numeric parameter (enumerations as their number). Returns 0 or -1. */
+int fs_fw_params_get(const fs_fw_params *p, const char *key, double *out);
+
+#endif
