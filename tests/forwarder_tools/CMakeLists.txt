@@ -2,3 +2,4 @@
 # sizing (spec §4–§5, T11–T18, R5, R5b) and the fieldsim-model CLI.
 fs_unit_test(test_forwarder_cylinders test_forwarder_cylinders.c LIBS fs_forwarder)
 fs_unit_test(test_forwarder_trajectory test_forwarder_trajectory.c LIBS fs_forwarder)
+fs_unit_test(test_forwarder_profile test_forwarder_profile.c LIBS fs_forwarder)
