@@ -45,6 +45,7 @@ int fs_profile_setup_init(fs_profile_setup *s, const fs_fw_params *p, double loa
     }
     s->params = *p;
     s->params.variant = FS_FW_3DOF; /* the Ch.5 model: 3 links, lumped tip load */
+    s->params.tilt_roll = roll, s->params.tilt_pitch = pitch;
     if (fs_fw_params_finalize(&s->params, err, errlen) != 0)
         return -1;
     fs_profile_actuators(&s->params, &s->boom, &s->stick, &s->swing, &s->valve);
@@ -57,7 +58,7 @@ int fs_profile_setup_init(fs_profile_setup *s, const fs_fw_params *p, double loa
         return -1;
     }
     s->load = load, s->roll = roll, s->pitch = pitch;
-    fs_fw_mech_fixed(&s->params, load, roll, pitch, &s->mech);
+    fs_fw_mech_build(&s->params, load, &s->mech);
     return 0;
 }
 
