@@ -1,3 +1,4 @@
 # Forwarder model validation: spec forwarder.md §7 (T and R cases) and the
 # model-level properties of issue 2. Fast enough for the default run and ASan.
 fs_unit_test(test_fw_dynamics test_fw_dynamics.c LIBS fs_forwarder)
+fs_unit_test(test_fw_kinematics test_fw_kinematics.c LIBS fs_forwarder)

@@ -27,15 +27,15 @@ static void merge_point_mass(fs_link *l, double load, const double at[3])
     fs_v3_copy(l->com, c);
 }
 
-static void build_arm(const fs_fw_params *p, double load, int compliant, fs_fw_mech *m)
+static void build_arm(const fs_fw_params *p, int n_arm, double load, int compliant, fs_fw_mech *m)
 {
     memset(m, 0, sizeof *m);
     const double alpha[5] = {0.0, M_PI / 2.0, 0.0, 0.0, -M_PI / 2.0};
     const double a[5] = {0.0, p->l1, p->l2, p->l3, p->l4};
     const double d[5] = {p->d1, 0.0, 0.0, 0.0, 0.0};
-    m->n_arm = p->n_arm;
-    m->chain.n_links = p->n_arm;
-    for (int i = 0; i < p->n_arm; i++) {
+    m->n_arm = n_arm;
+    m->chain.n_links = n_arm;
+    for (int i = 0; i < n_arm; i++) {
         fs_link *l = &m->chain.link[i];
         l->type = FS_JOINT_REVOLUTE;
         l->alpha = alpha[i];
@@ -52,7 +52,7 @@ static void build_arm(const fs_fw_params *p, double load, int compliant, fs_fw_m
         m->chain.link[0].use_origin = 1;
         fs_v3_copy(m->chain.link[0].origin, p->p01);
     }
-    if (p->n_arm == 3) {
+    if (n_arm == 3) {
         const double tip[3] = {p->l3, 0.0, 0.0};
         merge_point_mass(&m->chain.link[2], load, tip);
     } else {
@@ -61,13 +61,13 @@ static void build_arm(const fs_fw_params *p, double load, int compliant, fs_fw_m
     }
     fs_chain_finalize(&m->chain);
     m->g = p->g;
-    m->end_offset = (p->n_arm == 5) ? p->l5 : p->l3;
+    m->end_offset = (n_arm == 5) ? p->l5 : p->l3;
     fs_m3_identity(m->rw0);
 }
 
 void fs_fw_mech_build(const fs_fw_params *p, double load, fs_fw_mech *m)
 {
-    build_arm(p, load, p->compliant, m);
+    build_arm(p, p->n_arm, load, p->compliant, m);
     if (p->compliant) {
         m->nb = 3;
         m->exact = (p->base_mode == FS_FW_BASE_EXACT);
@@ -84,7 +84,7 @@ void fs_fw_mech_build(const fs_fw_params *p, double load, fs_fw_mech *m)
 
 void fs_fw_mech_fixed(const fs_fw_params *p, double load, double roll, double pitch, fs_fw_mech *m)
 {
-    build_arm(p, load, 0, m);
+    build_arm(p, p->n_arm, load, 0, m);
     double rx[9], ry[9];
     fs_rot_x(rx, roll);
     fs_rot_y(ry, pitch);

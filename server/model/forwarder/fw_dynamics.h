@@ -40,8 +40,9 @@ typedef struct fs_fw_mech {
  * tree at frame 6 merged into the head (5-link arm, spec §2.3). */
 void fs_fw_mech_build(const fs_fw_params *p, double load, fs_fw_mech *m);
 
-/* The same arm on a fixed base with the given tilt (wR0 = Ry(pitch) Rx(roll)).
- * Used for the controller's nominal model and the inverse-dynamics profiles. */
+/* The same arm (p->n_arm links) on a fixed base with the given tilt
+ * (wR0 = Ry(pitch) Rx(roll)), carrying `load` as above. Used for the
+ * controller's nominal model and the inverse-dynamics profiles. */
 void fs_fw_mech_fixed(const fs_fw_params *p, double load, double roll, double pitch, fs_fw_mech *m);
 
 /* Raw generalized forces Q (n entries). qd and qdd may be NULL (zero). */
