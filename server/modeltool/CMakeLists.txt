@@ -1,6 +1,36 @@
 pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
+find_package(mujoco REQUIRED)
+# Debian's libmujoco-dev 2.2.2 exports /usr/include/libqhull_r/ as an include
+# directory without shipping it; CMake refuses such targets, so drop the
+# include directories that do not exist.
+get_target_property(FS_MJ_INC mujoco::mujoco INTERFACE_INCLUDE_DIRECTORIES)
+if(FS_MJ_INC)
+  set(FS_MJ_INC_OK "")
+  foreach(d ${FS_MJ_INC})
+    if(EXISTS ${d})
+      list(APPEND FS_MJ_INC_OK ${d})
+    endif()
+  endforeach()
+  set_target_properties(mujoco::mujoco PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${FS_MJ_INC_OK}")
+endif()
+
+# Shared helpers of the machine verbs (URDF writer, MuJoCo harness, JSON
+# helpers) as a library, so tests can link them without the CLI's main().
+set(FS_MODELTOOL_HELPERS urdf.c mujoco_bench.c json_util.c forwarder_export.c)
+list(TRANSFORM FS_MODELTOOL_HELPERS PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+set(FS_MODELTOOL_HELPERS_PRESENT "")
+foreach(f ${FS_MODELTOOL_HELPERS})
+  if(EXISTS ${f})
+    list(APPEND FS_MODELTOOL_HELPERS_PRESENT ${f})
+  endif()
+endforeach()
+add_library(fs_modeltool_util STATIC ${FS_MODELTOOL_HELPERS_PRESENT})
+target_include_directories(fs_modeltool_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fs_modeltool_util PUBLIC fs_model PkgConfig::JANSSON mujoco::mujoco m)
+
 file(GLOB FS_MODELTOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
+list(REMOVE_ITEM FS_MODELTOOL_SOURCES ${FS_MODELTOOL_HELPERS})
 if(FS_MODELTOOL_SOURCES)
   add_executable(fieldsim-model ${FS_MODELTOOL_SOURCES})
-  target_link_libraries(fieldsim-model PRIVATE fs_model PkgConfig::JANSSON)
+  target_link_libraries(fieldsim-model PRIVATE fs_modeltool_util fs_model PkgConfig::JANSSON)
 endif()
