@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "core/integrate.h"
 #include "core/linalg.h"
 #include "fw_kinematics.h"
 
@@ -187,5 +188,48 @@ int fs_profile_run(const fs_profile_setup *s, const fs_arm_traj *tr, int n, fs_p
         if (sum)
             fs_profile_summary_add(sum, s, &r);
     }
+    return 0;
+}
+
+typedef struct replay_ctx {
+    const fs_profile_setup *s;
+    const fs_arm_traj *tr;
+    int failed;
+} replay_ctx;
+
+/* q̈ of the arm under the open-loop torques of the desired motion at t. */
+static void replay_accel(void *vctx, double t, const double *q, const double *qd, double *qdd)
+{
+    replay_ctx *c = vctx;
+    fs_arm_sample d;
+    double tau[3];
+    if (fs_arm_traj_eval(c->tr, t, &d) != 0)
+        c->failed = 1;
+    fs_fw_ne(&c->s->mech, d.q, d.qd, d.qdd, c->s->mech.g, tau);
+    if (fs_fw_forward_dynamics(&c->s->mech, q, qd, tau, qdd) != 0) {
+        c->failed = 1;
+        qdd[0] = qdd[1] = qdd[2] = 0.0;
+    }
+}
+
+int fs_profile_replay(const fs_profile_setup *s, const fs_arm_traj *tr, double h, double *max_err)
+{
+    replay_ctx c = {.s = s, .tr = tr};
+    fs_arm_sample d;
+    if (!(h > 0) || fs_arm_traj_eval(tr, 0.0, &d) != 0)
+        return -1;
+    double q[3], qd[3], worst = 0.0;
+    for (int i = 0; i < 3; i++)
+        q[i] = d.q[i], qd[i] = d.qd[i];
+    long steps = lround(tr->tf / h);
+    for (long k = 0; k < steps; k++) {
+        double t = k * h;
+        fs_rkn4_step(replay_accel, &c, 3, t, h, q, qd);
+        if (c.failed || fs_arm_traj_eval(tr, (k + 1) * h, &d) != 0)
+            return -1;
+        for (int i = 0; i < 3; i++)
+            worst = fmax(worst, fabs(q[i] - d.q[i]));
+    }
+    *max_err = worst;
     return 0;
 }

@@ -105,4 +105,12 @@ void fs_profile_summary_init(fs_profile_summary *sum);
 void fs_profile_summary_add(fs_profile_summary *sum, const fs_profile_setup *s,
                             const fs_profile_row *row);
 
+/* The test bed of Fig. 6.1 / spec T18, R10: feed the trajectory's inverse-
+ * dynamics torques open-loop into the forward dynamics (thesis RKN, step h,
+ * torques re-evaluated at every RKN stage) from the trajectory's initial
+ * state, and return the largest joint deviation max_t,i |q_i − q_des,i|
+ * [rad] over [0, tf] in *max_err. Returns 0, or -1 if M is not positive
+ * definite somewhere or the trajectory leaves the cylinder triangles. */
+int fs_profile_replay(const fs_profile_setup *s, const fs_arm_traj *tr, double h, double *max_err);
+
 #endif
