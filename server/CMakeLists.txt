@@ -8,4 +8,5 @@ foreach(part engine dds gateway)
 endforeach()
 # fieldsim-model: the offline command-line tool over the model library.
 add_subdirectory(modeltool)
-# fieldsimd itself (server/main.c) is added by server/dds once the DDS API exists.
+# fieldsimd itself (server/main.c): server/fieldsimd.cmake.
+include(${CMAKE_CURRENT_SOURCE_DIR}/fieldsimd.cmake)

@@ -1,0 +1,523 @@
+/* dds_client.c — the fieldsim DDS client library (dds_client.h). */
+#include "dds_client.h"
+
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+struct fs_dds_client {
+    char id[fieldsim_CLIENT_ID_LEN + 1];
+    dds_entity_t participant;
+    dds_entity_t request_writer, reply_reader, reply_ws, reply_cond;
+    dds_entity_t info_reader, server_reader;
+    dds_entity_t command_writer[FS_WIRE_N_MACHINES];
+    dds_entity_t state_reader[FS_WIRE_N_MACHINES];
+    dds_entity_t state_ws[FS_WIRE_N_MACHINES], state_cond[FS_WIRE_N_MACHINES];
+    pthread_mutex_t request_lock;
+    uint64_t next_request;
+    atomic_uint_fast64_t seq;
+    fs_dds_state_cb cb;
+    void *cb_user;
+};
+
+int64_t fs_dds_now_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
+
+static double now_s(void)
+{
+    return (double)fs_dds_now_ns() * 1e-9;
+}
+
+static void sleep_s(double s)
+{
+    struct timespec ts = {(time_t)s, (long)((s - (double)(time_t)s) * 1e9)};
+    nanosleep(&ts, NULL);
+}
+
+const char *fs_dds_status_name(fieldsim_Status st)
+{
+    static const char *const names[] = {"ok",
+                                        "bad request",
+                                        "unknown machine",
+                                        "unknown instance",
+                                        "bad overrides",
+                                        "not the holder",
+                                        "server full",
+                                        "internal error"};
+    return (unsigned)st < sizeof names / sizeof names[0] ? names[st] : "?";
+}
+
+const char *fs_dds_op_name(fieldsim_Op op)
+{
+    static const char *const names[] = {"create", "destroy", "pause",    "resume",
+                                        "step",   "reset",   "rate",     "publish",
+                                        "take",   "release", "lockstep", "ping"};
+    return (unsigned)op < sizeof names / sizeof names[0] ? names[op] : "?";
+}
+
+/* Cyclone's reader-side filter: keep only the replies to this client. */
+static bool reply_for_me(const void *sample, void *arg)
+{
+    const fieldsim_Reply *r = sample;
+    return strcmp(r->client_id, (const char *)arg) == 0;
+}
+
+#define CHECK(e, what)                                                                             \
+    do {                                                                                           \
+        if ((e) < 0) {                                                                             \
+            snprintf(err, errlen, "DDS: cannot create %s: %s", what, dds_strretcode(e));           \
+            goto fail;                                                                             \
+        }                                                                                          \
+    } while (0)
+
+fs_dds_client *fs_dds_client_create(int domain, const char *client_id, bool subscribe_state,
+                                    char *err, size_t errlen)
+{
+    fs_dds_client *c = calloc(1, sizeof *c);
+    if (!c) {
+        snprintf(err, errlen, "out of memory");
+        return NULL;
+    }
+    pthread_mutex_init(&c->request_lock, NULL);
+    if (client_id && client_id[0]) {
+        if (strlen(client_id) > fieldsim_CLIENT_ID_LEN) {
+            snprintf(err, errlen, "client id longer than %d characters", fieldsim_CLIENT_ID_LEN);
+            goto fail;
+        }
+        snprintf(c->id, sizeof c->id, "%s", client_id);
+    } else {
+        char host[64] = "host";
+        gethostname(host, sizeof host - 1);
+        host[16] = '\0';
+        snprintf(c->id, sizeof c->id, "client-%s-%ld", host, (long)getpid());
+    }
+    /* Request ids start from the clock so a restarted client with the same
+     * id is never mistaken for a retry of its previous life. */
+    c->next_request = (uint64_t)time(NULL) << 20;
+    atomic_store(&c->seq, (uint64_t)fs_dds_now_ns());
+
+    fs_dds_default_uri();
+    c->participant = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
+    CHECK(c->participant, "participant (check CYCLONEDDS_URI and the domain id)");
+    dds_qos_t *qr = fs_dds_qos_request(), *qd = fs_dds_qos_directory(), *qc = fs_dds_qos_command(),
+              *qs = fs_dds_qos_state();
+    dds_entity_t treq =
+        dds_create_topic(c->participant, &fieldsim_Request_desc, FS_DDS_TOPIC_REQUEST, NULL, NULL);
+    dds_entity_t trep =
+        dds_create_topic(c->participant, &fieldsim_Reply_desc, FS_DDS_TOPIC_REPLY, NULL, NULL);
+    dds_entity_t tii = dds_create_topic(c->participant, &fieldsim_InstanceInfo_desc,
+                                        FS_DDS_TOPIC_INSTANCE_INFO, NULL, NULL);
+    dds_entity_t tsi = dds_create_topic(c->participant, &fieldsim_ServerInfo_desc,
+                                        FS_DDS_TOPIC_SERVER_INFO, NULL, NULL);
+    if (trep >= 0)
+        dds_set_topic_filter_and_arg(trep, reply_for_me, c->id);
+    c->request_writer = treq < 0 ? treq : dds_create_writer(c->participant, treq, qr, NULL);
+    c->reply_reader = trep < 0 ? trep : dds_create_reader(c->participant, trep, qr, NULL);
+    c->info_reader = tii < 0 ? tii : dds_create_reader(c->participant, tii, qd, NULL);
+    c->server_reader = tsi < 0 ? tsi : dds_create_reader(c->participant, tsi, qd, NULL);
+    for (int i = 0; i < FS_WIRE_N_MACHINES; i++) {
+        const fs_wire_types *t = &fs_wire_machines[i];
+        dds_entity_t tc =
+            dds_create_topic(c->participant, t->command_desc, t->command_topic, NULL, NULL);
+        c->command_writer[i] = tc < 0 ? tc : dds_create_writer(c->participant, tc, qc, NULL);
+        if (subscribe_state) {
+            dds_entity_t ts =
+                dds_create_topic(c->participant, t->state_desc, t->state_topic, NULL, NULL);
+            c->state_reader[i] = ts < 0 ? ts : dds_create_reader(c->participant, ts, qs, NULL);
+        }
+    }
+    dds_delete_qos(qr);
+    dds_delete_qos(qd);
+    dds_delete_qos(qc);
+    dds_delete_qos(qs);
+    CHECK(c->request_writer, "request writer");
+    CHECK(c->reply_reader, "reply reader");
+    CHECK(c->info_reader, "InstanceInfo reader");
+    CHECK(c->server_reader, "ServerInfo reader");
+    c->reply_ws = dds_create_waitset(c->participant);
+    CHECK(c->reply_ws, "waitset");
+    c->reply_cond = dds_create_readcondition(c->reply_reader, DDS_ANY_STATE);
+    CHECK(c->reply_cond, "read condition");
+    dds_waitset_attach(c->reply_ws, c->reply_cond, 0);
+    for (int i = 0; i < FS_WIRE_N_MACHINES; i++) {
+        CHECK(c->command_writer[i], "command writer");
+        if (!subscribe_state)
+            continue;
+        CHECK(c->state_reader[i], "state reader");
+        c->state_ws[i] = dds_create_waitset(c->participant);
+        CHECK(c->state_ws[i], "waitset");
+        c->state_cond[i] = dds_create_readcondition(c->state_reader[i], DDS_ANY_STATE);
+        CHECK(c->state_cond[i], "read condition");
+        dds_waitset_attach(c->state_ws[i], c->state_cond[i], 0);
+    }
+    return c;
+fail:
+    fs_dds_client_destroy(c);
+    return NULL;
+}
+
+void fs_dds_client_destroy(fs_dds_client *c)
+{
+    if (!c)
+        return;
+    if (c->participant > 0)
+        dds_delete(c->participant);
+    pthread_mutex_destroy(&c->request_lock);
+    free(c);
+}
+
+const char *fs_dds_client_id(const fs_dds_client *c)
+{
+    return c->id;
+}
+
+dds_entity_t fs_dds_client_participant(const fs_dds_client *c)
+{
+    return c->participant;
+}
+
+/* ---- request / reply ---- */
+
+void fs_dds_request_init(fieldsim_Request *req, fieldsim_Op op, uint64_t instance)
+{
+    memset(req, 0, sizeof *req);
+    req->op = op;
+    req->instance = instance;
+    req->rate = -1.0;
+    req->overrides = "";
+}
+
+/* Take replies until the one for request_id shows up or the deadline. */
+static int await_reply(fs_dds_client *c, uint64_t request_id, double deadline, fs_dds_reply *out)
+{
+    for (;;) {
+        void *ptrs[8] = {0};
+        dds_sample_info_t si[8];
+        int n;
+        while ((n = dds_take(c->reply_reader, ptrs, si, 8, 8)) > 0) {
+            int found = 0;
+            for (int i = 0; i < n; i++) {
+                const fieldsim_Reply *r = ptrs[i];
+                if (!si[i].valid_data || found || r->request_id != request_id ||
+                    strcmp(r->client_id, c->id) != 0)
+                    continue;
+                out->status = r->status;
+                out->server_id = r->server_id;
+                out->instance = r->instance;
+                snprintf(out->reason, sizeof out->reason, "%s", r->reason ? r->reason : "");
+                found = 1;
+            }
+            dds_return_loan(c->reply_reader, ptrs, n);
+            memset(ptrs, 0, sizeof ptrs);
+            if (found)
+                return 0;
+        }
+        double left = deadline - now_s();
+        if (left <= 0)
+            return -1;
+        dds_attach_t trig;
+        dds_waitset_wait(c->reply_ws, &trig, 1, (dds_duration_t)(left * 1e9));
+    }
+}
+
+int fs_dds_request(fs_dds_client *c, fieldsim_Request *req, double timeout_s, fs_dds_reply *out)
+{
+    memset(out, 0, sizeof *out);
+    const double deadline = now_s() + timeout_s;
+    /* Until the request writer has matched a server's reader, a request
+     * would go nowhere: wait for discovery (bounded by the timeout). */
+    dds_publication_matched_status_t pm;
+    while (dds_get_publication_matched_status(c->request_writer, &pm) == DDS_RETCODE_OK &&
+           pm.current_count == 0 && now_s() < deadline)
+        sleep_s(0.01);
+    pthread_mutex_lock(&c->request_lock);
+    snprintf(req->client_id, sizeof req->client_id, "%s", c->id);
+    req->request_id = ++c->next_request;
+    if (!req->overrides)
+        req->overrides = "";
+    int rc = -1;
+    /* Resend the same request id until a reply comes: the server answers a
+     * repeat from its cache, so a retry never acts twice. */
+    double resend = 0.25;
+    while (now_s() < deadline) {
+        dds_return_t w = dds_write(c->request_writer, req);
+        if (w != DDS_RETCODE_OK) {
+            snprintf(out->reason, sizeof out->reason, "DDS write failed: %s", dds_strretcode(w));
+            break;
+        }
+        double until = now_s() + resend;
+        if (until > deadline)
+            until = deadline;
+        if (await_reply(c, req->request_id, until, out) == 0) {
+            rc = 0;
+            break;
+        }
+        resend *= 2;
+    }
+    pthread_mutex_unlock(&c->request_lock);
+    if (rc != 0 && !out->reason[0])
+        snprintf(out->reason, sizeof out->reason,
+                 "no reply within %.1f s (no server on this domain, or the instance's server "
+                 "is gone)",
+                 timeout_s);
+    return rc;
+}
+
+int fs_dds_create(fs_dds_client *c, uint32_t server_id, const char *machine,
+                  const char *overrides_json, double dt, double rate, double publish_hz,
+                  double timeout_s, uint64_t *instance, fs_dds_reply *reply)
+{
+    const double deadline = now_s() + timeout_s;
+    if (server_id == 0) {
+        /* the least loaded server that the directory shows */
+        fs_dds_wait_servers(c, 1, timeout_s < 2.0 ? timeout_s : 2.0);
+        fieldsim_ServerInfo si[64];
+        int n = fs_dds_list_servers(c, si, 64);
+        double best = 1e300;
+        for (int i = 0; i < n && i < 64; i++) {
+            double score = si[i].load + 1e-6 * si[i].instances;
+            if (score < best) {
+                best = score;
+                server_id = si[i].server_id;
+            }
+        }
+    }
+    fieldsim_Request q;
+    fs_dds_request_init(&q, fieldsim_OP_CREATE, 0);
+    q.server_id = server_id;
+    snprintf(q.machine, sizeof q.machine, "%s", machine ? machine : "");
+    q.overrides = (char *)(overrides_json ? overrides_json : "");
+    q.dt = dt;
+    q.rate = rate;
+    q.publish_hz = publish_hz;
+    double left = deadline - now_s();
+    if (fs_dds_request(c, &q, left > 0.5 ? left : 0.5, reply) != 0)
+        return -1;
+    if (reply->status != fieldsim_STATUS_OK)
+        return -1;
+    *instance = reply->instance;
+    return 0;
+}
+
+int fs_dds_simple(fs_dds_client *c, fieldsim_Op op, uint64_t instance, double timeout_s,
+                  fs_dds_reply *reply)
+{
+    fieldsim_Request q;
+    fs_dds_request_init(&q, op, instance);
+    if (fs_dds_request(c, &q, timeout_s, reply) != 0)
+        return -1;
+    return reply->status == fieldsim_STATUS_OK ? 0 : -1;
+}
+
+/* ---- directory ---- */
+
+#define LIST_MAX 8192
+
+/* Drop what the directory says is gone, so the reader does not grow. */
+static void purge_dead(dds_entity_t reader)
+{
+    void *ptrs[64] = {0};
+    dds_sample_info_t si[64];
+    int n;
+    while ((n = dds_take_mask(reader, ptrs, si, 64, 64,
+                              DDS_ANY_SAMPLE_STATE | DDS_ANY_VIEW_STATE |
+                                  DDS_NOT_ALIVE_DISPOSED_INSTANCE_STATE |
+                                  DDS_NOT_ALIVE_NO_WRITERS_INSTANCE_STATE)) > 0) {
+        dds_return_loan(reader, ptrs, n);
+        memset(ptrs, 0, sizeof ptrs);
+    }
+}
+
+/* Read every alive sample with a loan; calls fn for each valid one. */
+static int read_alive(dds_entity_t reader, void (*fn)(const void *, int, void *, int), void *out,
+                      int cap)
+{
+    purge_dead(reader);
+    void **ptrs = calloc(LIST_MAX, sizeof *ptrs);
+    dds_sample_info_t *si = calloc(LIST_MAX, sizeof *si);
+    int count = 0;
+    if (ptrs && si) {
+        int n = dds_read_mask(reader, ptrs, si, LIST_MAX, LIST_MAX,
+                              DDS_ANY_SAMPLE_STATE | DDS_ANY_VIEW_STATE | DDS_ALIVE_INSTANCE_STATE);
+        for (int i = 0; i < n; i++) {
+            if (!si[i].valid_data)
+                continue;
+            if (count < cap)
+                fn(ptrs[i], count, out, cap);
+            count++;
+        }
+        if (n > 0)
+            dds_return_loan(reader, ptrs, n);
+    }
+    free(ptrs);
+    free(si);
+    return count;
+}
+
+static void copy_server(const void *s, int i, void *out, int cap)
+{
+    (void)cap;
+    ((fieldsim_ServerInfo *)out)[i] = *(const fieldsim_ServerInfo *)s;
+}
+
+static void copy_instance(const void *s, int i, void *out, int cap)
+{
+    (void)cap;
+    fs_dds_instance_entry *e = &((fs_dds_instance_entry *)out)[i];
+    const fieldsim_InstanceInfo *ii = s;
+    e->info = *ii;
+    snprintf(e->overrides, sizeof e->overrides, "%s", ii->overrides ? ii->overrides : "");
+    e->info.overrides = e->overrides;
+}
+
+int fs_dds_list_servers(fs_dds_client *c, fieldsim_ServerInfo *out, int cap)
+{
+    return read_alive(c->server_reader, copy_server, out, cap);
+}
+
+int fs_dds_list_instances(fs_dds_client *c, fs_dds_instance_entry *out, int cap)
+{
+    return read_alive(c->info_reader, copy_instance, out, cap);
+}
+
+int fs_dds_wait_servers(fs_dds_client *c, int n, double timeout_s)
+{
+    const double deadline = now_s() + timeout_s;
+    fieldsim_ServerInfo tmp[1];
+    for (;;) {
+        if (fs_dds_list_servers(c, tmp, 0) >= n)
+            return 0;
+        if (now_s() >= deadline)
+            return -1;
+        sleep_s(0.02);
+    }
+    (void)tmp;
+}
+
+int fs_dds_wait_instance(fs_dds_client *c, uint64_t instance, bool present, double timeout_s,
+                         fs_dds_instance_entry *out)
+{
+    const double deadline = now_s() + timeout_s;
+    fs_dds_instance_entry *all = malloc(LIST_MAX * sizeof *all);
+    if (!all)
+        return -1;
+    int rc = -1;
+    for (;;) {
+        int n = fs_dds_list_instances(c, all, LIST_MAX);
+        bool found = false;
+        for (int i = 0; i < n && i < LIST_MAX; i++)
+            if (all[i].info.instance == instance) {
+                found = true;
+                if (out) {
+                    *out = all[i];
+                    out->info.overrides = out->overrides;
+                }
+            }
+        if (found == present) {
+            rc = 0;
+            break;
+        }
+        if (now_s() >= deadline)
+            break;
+        sleep_s(0.02);
+    }
+    free(all);
+    return rc;
+}
+
+/* ---- commands and state ---- */
+
+uint64_t fs_dds_next_seq(fs_dds_client *c)
+{
+    return atomic_fetch_add(&c->seq, 1) + 1;
+}
+
+int fs_dds_send_command(fs_dds_client *c, fs_wire_machine machine, void *sample)
+{
+    if ((unsigned)machine >= FS_WIRE_N_MACHINES)
+        return -1;
+    const fs_wire_types *t = &fs_wire_machines[machine];
+    fieldsim_CommandHeader *h = fs_wire_command_hdr(t, sample);
+    snprintf(h->client_id, sizeof h->client_id, "%s", c->id);
+    return dds_write(c->command_writer[machine], sample) == DDS_RETCODE_OK ? 0 : -1;
+}
+
+typedef union {
+    fieldsim_ForwarderState f;
+    fieldsim_ShovelState s;
+} any_state;
+
+#define STATE_BATCH 16
+
+int fs_dds_wait_state(fs_dds_client *c, fs_wire_machine machine, uint64_t instance,
+                      double timeout_s, void *out)
+{
+    if ((unsigned)machine >= FS_WIRE_N_MACHINES || c->state_reader[machine] <= 0)
+        return -1;
+    const fs_wire_types *t = &fs_wire_machines[machine];
+    const double deadline = now_s() + timeout_s;
+    any_state buf[STATE_BATCH];
+    void *ptrs[STATE_BATCH];
+    dds_sample_info_t si[STATE_BATCH];
+    for (int i = 0; i < STATE_BATCH; i++)
+        ptrs[i] = &buf[i];
+    for (;;) {
+        int n, found = 0;
+        while ((n = dds_take(c->state_reader[machine], ptrs, si, STATE_BATCH, STATE_BATCH)) > 0)
+            for (int i = 0; i < n; i++)
+                if (si[i].valid_data && *fs_wire_state_instance(t, &buf[i]) == instance) {
+                    memcpy(out, &buf[i], t->state_size);
+                    found = 1;
+                }
+        if (found)
+            return 0;
+        double left = deadline - now_s();
+        if (left <= 0)
+            return -1;
+        dds_attach_t trig;
+        dds_waitset_wait(c->state_ws[machine], &trig, 1, (dds_duration_t)(left * 1e9));
+    }
+}
+
+static void on_state_data(dds_entity_t reader, void *arg)
+{
+    fs_dds_client *c = arg;
+    int machine = reader == c->state_reader[0] ? 0 : 1;
+    any_state buf[STATE_BATCH];
+    void *ptrs[STATE_BATCH];
+    dds_sample_info_t si[STATE_BATCH];
+    for (int i = 0; i < STATE_BATCH; i++)
+        ptrs[i] = &buf[i];
+    int n;
+    while ((n = dds_take(reader, ptrs, si, STATE_BATCH, STATE_BATCH)) > 0)
+        for (int i = 0; i < n; i++)
+            if (si[i].valid_data && c->cb)
+                c->cb(c->cb_user, (fs_wire_machine)machine, &buf[i]);
+}
+
+int fs_dds_client_on_state(fs_dds_client *c, fs_dds_state_cb cb, void *user)
+{
+    for (int i = 0; i < FS_WIRE_N_MACHINES; i++)
+        if (c->state_reader[i] <= 0)
+            return -1;
+    c->cb = cb;
+    c->cb_user = user;
+    dds_listener_t *l = NULL;
+    if (cb) {
+        l = dds_create_listener(c);
+        dds_lset_data_available(l, on_state_data);
+    }
+    for (int i = 0; i < FS_WIRE_N_MACHINES; i++)
+        dds_set_listener(c->state_reader[i], l);
+    if (l)
+        dds_delete_listener(l);
+    return 0;
+}

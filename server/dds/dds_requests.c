@@ -1,0 +1,358 @@
+/* dds_requests.c — the request/reply service of the DDS adapter: every
+ * Request addressed to this server gets exactly one Reply (a retried request
+ * gets the same reply again), on the service thread. */
+#include "dds_server_int.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "machines.h"
+
+#define MAX_STEPS        1000000u
+#define DT_MIN           1e-5
+#define DT_MAX           1.0
+#define RATE_MAX         1000.0
+#define PUBLISH_MAX      10000.0
+#define LOCKSTEP_TIMEOUT 3600.0
+
+typedef struct reply_ctx {
+    fieldsim_Reply *r;
+    char *reason;
+    size_t reason_len;
+} reply_ctx;
+
+static void fail(reply_ctx *c, fieldsim_Status st, const char *fmt, const char *a)
+{
+    c->r->status = st;
+    snprintf(c->reason, c->reason_len, fmt, a ? a : "");
+}
+
+/* Map an engine result to a reply; returns true when ok. */
+static bool engine_result(reply_ctx *c, int rc)
+{
+    switch (rc) {
+    case FS_OK:
+        return true;
+    case FS_ENOINST:
+        fail(c, fieldsim_STATUS_UNKNOWN_INSTANCE, "no such instance on this server%s", NULL);
+        break;
+    case FS_EFULL:
+        fail(c, fieldsim_STATUS_FULL, "server is at its instance limit%s", NULL);
+        break;
+    case FS_ELEASE:
+    case FS_ENOTHOLDER:
+        fail(c, fieldsim_STATUS_NOT_HOLDER, "%s", fs_engine_strerror(rc));
+        break;
+    case FS_ESTATE:
+    case FS_EINVAL:
+    case FS_EPARAMS:
+        fail(c, fieldsim_STATUS_BAD_REQUEST, "%s", fs_engine_strerror(rc));
+        break;
+    default:
+        fail(c, fieldsim_STATUS_INTERNAL, "%s", fs_engine_strerror(rc));
+        break;
+    }
+    return false;
+}
+
+static fs_dds_client_rec *client_find(fs_dds_server *s, const char *name)
+{
+    fs_dds_client_rec *free_slot = NULL, *oldest = NULL;
+    for (int i = 0; i < FS_DDS_MAX_CLIENTS; i++) {
+        fs_dds_client_rec *c = &s->clients[i];
+        if (c->used && strcmp(c->name, name) == 0)
+            return c;
+        if (!c->used && !free_slot)
+            free_slot = c;
+        /* else reuse the least recently seen slot that holds no lease */
+        if (c->used && !c->holds_lease && (!oldest || c->last_seen_ns < oldest->last_seen_ns))
+            oldest = c;
+    }
+    fs_dds_client_rec *c = free_slot ? free_slot : oldest;
+    if (!c)
+        return NULL;
+    memset(c, 0, sizeof *c);
+    c->used = true;
+    snprintf(c->name, sizeof c->name, "%s", name);
+    c->id = fs_dds_client_hash(name);
+    return c;
+}
+
+const char *fs_dds_client_name(fs_dds_server *s, fs_client_id id, char *buf, size_t len)
+{
+    buf[0] = '\0';
+    if (!id)
+        return buf;
+    for (int i = 0; i < FS_DDS_MAX_CLIENTS; i++)
+        if (s->clients[i].used && s->clients[i].id == id) {
+            snprintf(buf, len, "%s", s->clients[i].name);
+            return buf;
+        }
+    static const char *const transports[] = {"?", "local", "dds", "gateway"};
+    unsigned tr = (unsigned)(id >> 56);
+    snprintf(buf, len, "%s:%llx", tr < 4 ? transports[tr] : "?",
+             (unsigned long long)(id & 0x00FFFFFFFFFFFFFFull));
+    return buf;
+}
+
+static bool finite_in(double x, double lo, double hi)
+{
+    return isfinite(x) && x >= lo && x <= hi;
+}
+
+static void op_create(fs_dds_server *s, const fieldsim_Request *q, reply_ctx *c)
+{
+    char machine[sizeof q->machine];
+    snprintf(machine, sizeof machine, "%s", q->machine);
+    const fs_model *model = fs_machines_find(machine);
+    if (!model) {
+        char why[200];
+        snprintf(why, sizeof why, "unknown machine \"%s\" (this server has: %s)", machine,
+                 fs_machines_names());
+        fail(c, fieldsim_STATUS_UNKNOWN_MACHINE, "%s", why);
+        return;
+    }
+    fs_instance_options opt;
+    fs_instance_options_default(&opt);
+    opt.dt = q->dt == 0.0 ? s->cfg.default_dt : q->dt;
+    opt.rtf = q->rate < 0.0 ? s->cfg.default_rate : q->rate;
+    opt.publish_hz = q->publish_hz == 0.0 ? s->cfg.default_publish_hz : q->publish_hz;
+    if (!finite_in(opt.dt, DT_MIN, DT_MAX)) {
+        fail(c, fieldsim_STATUS_BAD_REQUEST, "dt must be in [1e-5, 1] s%s", NULL);
+        return;
+    }
+    if (!finite_in(opt.rtf, 0.0, RATE_MAX)) {
+        fail(c, fieldsim_STATUS_BAD_REQUEST, "rate must be in [0, 1000]%s", NULL);
+        return;
+    }
+    if (!finite_in(opt.publish_hz, 0.01, PUBLISH_MAX)) {
+        fail(c, fieldsim_STATUS_BAD_REQUEST, "publish_hz must be in [0.01, 10000]%s", NULL);
+        return;
+    }
+    if (q->lockstep_on) {
+        if (!finite_in(q->lockstep_timeout, 1e-3, LOCKSTEP_TIMEOUT) ||
+            (q->lockstep_fallback != fieldsim_FALLBACK_PAUSE &&
+             q->lockstep_fallback != fieldsim_FALLBACK_RUN)) {
+            fail(c, fieldsim_STATUS_BAD_REQUEST,
+                 "lock-step needs lockstep_timeout in [0.001, 3600] s and a valid fallback%s",
+                 NULL);
+            return;
+        }
+        opt.lockstep = 1;
+        opt.lockstep_timeout_s = q->lockstep_timeout;
+        opt.lockstep_fallback = q->lockstep_fallback == fieldsim_FALLBACK_PAUSE
+                                    ? FS_LOCKSTEP_FALLBACK_PAUSE
+                                    : FS_LOCKSTEP_FALLBACK_RUN;
+    }
+    char why[200] = "";
+    void *params = fs_machines_params_text(model, q->overrides, why, sizeof why);
+    if (!params) {
+        fail(c, fieldsim_STATUS_BAD_OVERRIDES, "%s", why);
+        return;
+    }
+    fs_instance_id id = 0;
+    int rc = fs_engine_create_instance(s->engine, model, params, &opt, &id);
+    free(params);
+    if (!engine_result(c, rc))
+        return;
+    fs_dds_server_note_overrides(s, id, q->overrides);
+    c->r->instance = FS_DDS_GID(s->server_id, id);
+}
+
+static void op_instance(fs_dds_server *s, const fieldsim_Request *q, fs_dds_client_rec *cl,
+                        reply_ctx *c)
+{
+    fs_instance_id id = FS_DDS_GID_LOCAL(q->instance);
+    fs_engine *e = s->engine;
+    c->r->instance = q->instance;
+    switch (q->op) {
+    case fieldsim_OP_DESTROY:
+        if (engine_result(c, fs_engine_destroy_instance(e, id)))
+            fs_dds_overrides_forget(s, id);
+        break;
+    case fieldsim_OP_PAUSE:
+        engine_result(c, fs_engine_pause(e, id));
+        break;
+    case fieldsim_OP_RESUME:
+        engine_result(c, fs_engine_resume(e, id));
+        break;
+    case fieldsim_OP_STEP:
+        if (q->steps < 1 || q->steps > MAX_STEPS) {
+            fail(c, fieldsim_STATUS_BAD_REQUEST, "steps must be in [1, 1000000]%s", NULL);
+            break;
+        }
+        if (fs_engine_step(e, id, q->steps) == FS_ESTATE)
+            fail(c, fieldsim_STATUS_BAD_REQUEST,
+                 "instance is running: pause it or turn lock-step on first%s", NULL);
+        else
+            engine_result(c, FS_OK);
+        break;
+    case fieldsim_OP_RESET:
+        engine_result(c, fs_engine_reset(e, id));
+        break;
+    case fieldsim_OP_SET_RATE:
+        if (!finite_in(q->rate, 0.0, RATE_MAX))
+            fail(c, fieldsim_STATUS_BAD_REQUEST, "rate must be in [0, 1000]%s", NULL);
+        else
+            engine_result(c, fs_engine_set_rtf(e, id, q->rate));
+        break;
+    case fieldsim_OP_SET_PUBLISH:
+        if (!finite_in(q->publish_hz, 0.01, PUBLISH_MAX))
+            fail(c, fieldsim_STATUS_BAD_REQUEST, "publish_hz must be in [0.01, 10000]%s", NULL);
+        else
+            engine_result(c, fs_engine_set_publish_hz(e, id, q->publish_hz));
+        break;
+    case fieldsim_OP_TAKE_CONTROL: {
+        int rc = fs_engine_take_control(e, id, cl->id, 0);
+        if (rc == FS_ELEASE) {
+            fs_instance_info ii;
+            char who[64] = "another client";
+            if (fs_engine_instance_info(e, id, &ii) == FS_OK)
+                fs_dds_client_name(s, ii.lease_holder, who, sizeof who);
+            fail(c, fieldsim_STATUS_NOT_HOLDER, "control is held by %s", who);
+        } else if (engine_result(c, rc))
+            cl->holds_lease = true;
+        break;
+    }
+    case fieldsim_OP_RELEASE_CONTROL:
+        if (engine_result(c, fs_engine_release_control(e, id, cl->id))) {
+            /* other leases of this client may remain; liveness only needs a hint */
+        }
+        break;
+    case fieldsim_OP_LOCKSTEP:
+        if (q->lockstep_on && (!finite_in(q->lockstep_timeout, 1e-3, LOCKSTEP_TIMEOUT) ||
+                               (q->lockstep_fallback != fieldsim_FALLBACK_PAUSE &&
+                                q->lockstep_fallback != fieldsim_FALLBACK_RUN))) {
+            fail(c, fieldsim_STATUS_BAD_REQUEST,
+                 "lock-step needs lockstep_timeout in [0.001, 3600] s and a valid fallback%s",
+                 NULL);
+            break;
+        }
+        engine_result(c, fs_engine_set_lockstep(e, id, q->lockstep_on ? 1 : 0,
+                                                q->lockstep_on ? q->lockstep_timeout : 0.0,
+                                                q->lockstep_fallback == fieldsim_FALLBACK_PAUSE
+                                                    ? FS_LOCKSTEP_FALLBACK_PAUSE
+                                                    : FS_LOCKSTEP_FALLBACK_RUN));
+        break;
+    default:
+        fail(c, fieldsim_STATUS_BAD_REQUEST, "unknown op%s", NULL);
+        break;
+    }
+}
+
+/* Does this request concern this server? */
+static bool addressed_to_us(const fs_dds_server *s, const fieldsim_Request *q)
+{
+    if (q->op == fieldsim_OP_CREATE || q->op == fieldsim_OP_PING)
+        return q->server_id == s->server_id || (q->server_id == 0 && s->cfg.accept_any_create);
+    uint32_t owner = FS_DDS_GID_SERVER(q->instance);
+    if (owner == s->server_id)
+        return true;
+    /* An id naming no server at all: the addressed server (or, unaddressed,
+     * every server that accepts anonymous requests) says it is unknown. */
+    return owner == 0 &&
+           (q->server_id == s->server_id || (q->server_id == 0 && s->cfg.accept_any_create));
+}
+
+static void handle_one(fs_dds_server *s, fieldsim_Request *q, dds_instance_handle_t pub)
+{
+    if (!addressed_to_us(s, q))
+        return;
+    atomic_fetch_add_explicit(&s->n_requests, 1, memory_order_relaxed);
+    q->client_id[sizeof q->client_id - 1] = '\0';
+    q->machine[sizeof q->machine - 1] = '\0';
+    fs_dds_client_rec *cl = client_find(s, q->client_id);
+    if (!cl)
+        return; /* every slot holds a lease: nothing sane to answer with */
+    cl->last_seen_ns = fs_engine_now_ns();
+    cl->pub = pub;
+    if (cl->have_reply && q->request_id <= cl->last_request) {
+        atomic_fetch_add_explicit(&s->n_duplicates, 1, memory_order_relaxed);
+        if (q->request_id == cl->last_request)
+            dds_write(s->reply_writer, &cl->last_reply);
+        return;
+    }
+    fieldsim_Reply *r = &cl->last_reply;
+    memset(r, 0, sizeof *r);
+    snprintf(r->client_id, sizeof r->client_id, "%s", q->client_id);
+    r->request_id = q->request_id;
+    r->server_id = s->server_id;
+    r->status = fieldsim_STATUS_OK;
+    cl->last_reason[0] = '\0';
+    r->reason = cl->last_reason;
+    reply_ctx c = {r, cl->last_reason, sizeof cl->last_reason};
+
+    if (q->op == fieldsim_OP_CREATE)
+        op_create(s, q, &c);
+    else if (q->op == fieldsim_OP_PING)
+        ;
+    else if ((unsigned)q->op > (unsigned)fieldsim_OP_PING)
+        fail(&c, fieldsim_STATUS_BAD_REQUEST, "unknown op%s", NULL);
+    else if (FS_DDS_GID_SERVER(q->instance) != s->server_id) {
+        r->instance = q->instance;
+        fail(&c, fieldsim_STATUS_UNKNOWN_INSTANCE, "no such instance (bad id)%s", NULL);
+    } else
+        op_instance(s, q, cl, &c);
+
+    if (r->status != fieldsim_STATUS_OK)
+        atomic_fetch_add_explicit(&s->n_replies_error, 1, memory_order_relaxed);
+    cl->last_request = q->request_id;
+    cl->have_reply = true;
+    dds_write(s->reply_writer, r);
+    atomic_store(&s->dirty, true); /* the directory shows the change promptly */
+}
+
+#define REQ_BATCH 16
+
+void fs_dds_handle_requests(fs_dds_server *s)
+{
+    void *ptrs[REQ_BATCH];
+    dds_sample_info_t infos[REQ_BATCH];
+    for (;;) {
+        memset(ptrs, 0, sizeof ptrs);
+        int n = dds_take(s->request_reader, ptrs, infos, REQ_BATCH, REQ_BATCH);
+        if (n <= 0)
+            return;
+        for (int i = 0; i < n; i++) {
+            if (!infos[i].valid_data)
+                continue;
+            fieldsim_Request *q = ptrs[i];
+            char *own = q->overrides;
+            if (!q->overrides) /* a peer may send a null string */
+                q->overrides = "";
+            handle_one(s, q, infos[i].publication_handle);
+            q->overrides = own; /* the loan frees what it allocated */
+        }
+        dds_return_loan(s->request_reader, ptrs, n);
+    }
+}
+
+/* A client whose Request writer is no longer matched has gone (process
+ * exited or was killed): end its leases so lock-step falls back at once. */
+void fs_dds_check_liveness(fs_dds_server *s)
+{
+    dds_instance_handle_t alive[512];
+    int n = -1;
+    for (int i = 0; i < FS_DDS_MAX_CLIENTS; i++) {
+        fs_dds_client_rec *c = &s->clients[i];
+        if (!c->used || !c->holds_lease)
+            continue;
+        if (n < 0)
+            n = dds_get_matched_publications(s->request_reader, alive, 512);
+        if (n < 0 || n > 512)
+            return; /* cannot tell: keep the leases */
+        bool found = false;
+        for (int k = 0; k < n; k++)
+            if (alive[k] == c->pub)
+                found = true;
+        if (!found) {
+            unsigned released = fs_engine_client_gone(s->engine, c->id);
+            fprintf(stderr, "fieldsimd: dds: client \"%s\" gone, %u lease(s) released\n", c->name,
+                    released);
+            c->holds_lease = false;
+            atomic_store(&s->dirty, true);
+        }
+    }
+}

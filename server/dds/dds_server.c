@@ -1,0 +1,430 @@
+/* dds_server.c — setup, state publication and command intake of the DDS
+ * adapter (dds_server.h). Requests: dds_requests.c; directory: dds_directory.c. */
+#include "dds_server_int.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "machines.h"
+
+fs_client_id fs_dds_client_hash(const char *name)
+{
+    uint64_t h = 1469598103934665603ull;
+    for (const unsigned char *p = (const unsigned char *)name; *p; p++) {
+        h ^= *p;
+        h *= 1099511628211ull;
+    }
+    h &= 0x00FFFFFFFFFFFFFFull;
+    if (h == 0)
+        h = 1;
+    return FS_CLIENT_ID(FS_TRANSPORT_DDS, h);
+}
+
+static int machine_index(const fs_dds_server *s, const fs_model *m)
+{
+    for (int i = 0; i < FS_WIRE_N_MACHINES; i++)
+        if (s->have_map[i] && s->maps[i].model == m)
+            return i;
+    return -1;
+}
+
+/* ---- state: engine worker threads ---------------------------------------- */
+
+/* Large enough for either machine's IDL state sample. */
+typedef union {
+    fieldsim_ForwarderState f;
+    fieldsim_ShovelState s;
+} any_state;
+
+static void on_state(void *user, const fs_state_record *rec)
+{
+    fs_dds_server *s = user;
+    int mi = machine_index(s, rec->model);
+    if (mi < 0)
+        return;
+    const fs_wire_types *t = s->maps[mi].types;
+    any_state buf;
+    memset(&buf, 0, t->state_size);
+    *fs_wire_state_instance(t, &buf) = FS_DDS_GID(s->server_id, rec->id);
+    fieldsim_StateHeader *h = fs_wire_state_hdr(t, &buf);
+    h->step = rec->step;
+    h->sim_time = rec->sim_time;
+    h->cmd_seq = rec->cmd_seq;
+    fs_instance_info ii;
+    if (fs_engine_instance_info(s->engine, rec->id, &ii) == FS_OK) {
+        if (ii.status == FS_STATUS_PAUSED)
+            h->flags |= fieldsim_FLAG_PAUSED;
+        if (ii.lockstep)
+            h->flags |= fieldsim_FLAG_LOCKSTEP;
+        if (ii.lease_holder)
+            h->flags |= fieldsim_FLAG_CONTROLLED;
+    }
+    fs_wire_obs_to_state(&s->maps[mi], rec->obs, &buf);
+    /* Best-effort, keep-last 1: never waits for a reader. */
+    if (dds_write(s->state_writer[mi], &buf) == DDS_RETCODE_OK)
+        atomic_fetch_add_explicit(&s->n_states, 1, memory_order_relaxed);
+}
+
+static void on_event(void *user, fs_lifecycle_event ev, const fs_instance_info *info)
+{
+    fs_dds_server *s = user;
+    (void)info;
+    (void)ev;
+    atomic_store(&s->dirty, true);
+    if (s->wake)
+        dds_set_guardcondition(s->wake, true);
+}
+
+/* ---- commands: Cyclone's receive thread ----------------------------------- */
+
+typedef union {
+    fieldsim_ForwarderCommand f;
+    fieldsim_ShovelCommand s;
+} any_command;
+
+#define CMD_BATCH     8
+#define MAX_MODEL_CMD 4096
+
+static bool all_finite(const fs_wire_map *m, const void *sample)
+{
+    for (unsigned i = 0; i < m->n_cmd; i++) {
+        if (!m->cmd[i].is_f64)
+            continue;
+        const char *p = (const char *)sample + m->cmd[i].wire_off;
+        for (size_t j = 0; j < m->cmd[i].bytes / sizeof(double); j++) {
+            double v;
+            memcpy(&v, p + j * sizeof v, sizeof v);
+            if (!isfinite(v))
+                return false;
+        }
+    }
+    return true;
+}
+
+static void take_commands(fs_dds_server *s, int mi)
+{
+    const fs_wire_map *m = &s->maps[mi];
+    const fs_wire_types *t = m->types;
+    any_command buf[CMD_BATCH];
+    void *ptrs[CMD_BATCH];
+    dds_sample_info_t infos[CMD_BATCH];
+    _Alignas(max_align_t) unsigned char cmd[MAX_MODEL_CMD];
+    for (int i = 0; i < CMD_BATCH; i++)
+        ptrs[i] = &buf[i];
+    for (;;) {
+        int n = dds_take(s->command_reader[mi], ptrs, infos, CMD_BATCH, CMD_BATCH);
+        if (n <= 0)
+            return;
+        for (int i = 0; i < n; i++) {
+            if (!infos[i].valid_data)
+                continue;
+            atomic_fetch_add_explicit(&s->n_commands, 1, memory_order_relaxed);
+            uint64_t gid = *fs_wire_command_instance(t, &buf[i]);
+            if (FS_DDS_GID_SERVER(gid) != s->server_id)
+                continue; /* another server's instance: not ours to count */
+            fs_instance_id id = FS_DDS_GID_LOCAL(gid);
+            fieldsim_CommandHeader *h = fs_wire_command_hdr(t, &buf[i]);
+            h->client_id[sizeof h->client_id - 1] = '\0';
+            fs_instance_info ii;
+            if (fs_engine_instance_info(s->engine, id, &ii) != FS_OK || ii.model != m->model ||
+                m->model->command_size > sizeof cmd || !all_finite(m, &buf[i])) {
+                atomic_fetch_add_explicit(&s->n_commands_dropped, 1, memory_order_relaxed);
+                continue;
+            }
+            /* A sender without a name is identified by its writer. */
+            char anon[40];
+            const char *name = h->client_id;
+            if (!name[0]) {
+                snprintf(anon, sizeof anon, "writer-%llx",
+                         (unsigned long long)infos[i].publication_handle);
+                name = anon;
+            }
+            memset(cmd, 0, m->model->command_size);
+            fs_wire_command_from_wire(m, &buf[i], cmd);
+            if (fs_engine_command(s->engine, id, fs_dds_client_hash(name), h->seq, cmd,
+                                  m->model->command_size) != FS_OK)
+                atomic_fetch_add_explicit(&s->n_commands_dropped, 1, memory_order_relaxed);
+        }
+    }
+}
+
+static void on_command_data(dds_entity_t reader, void *arg)
+{
+    fs_dds_server *s = arg;
+    for (int mi = 0; mi < FS_WIRE_N_MACHINES; mi++)
+        if (s->command_reader[mi] == reader)
+            take_commands(s, mi);
+}
+
+/* ---- service thread --------------------------------------------------------- */
+
+static double mono_s(void)
+{
+    return (double)fs_engine_now_ns() * 1e-9;
+}
+
+static void *service_main(void *arg)
+{
+    fs_dds_server *s = arg;
+    const double period = s->cfg.directory_period_s;
+    const double liveness_period = 0.2, event_coalesce = 0.02;
+    double next_all = mono_s(), next_live = next_all + liveness_period, next_event = 0;
+    dds_attach_t trig[4];
+    while (!atomic_load(&s->stop)) {
+        double now = mono_s();
+        double until = next_all < next_live ? next_all : next_live;
+        if (atomic_load(&s->dirty) && next_event < until)
+            until = next_event;
+        double wait = until - now;
+        if (wait < 0)
+            wait = 0;
+        dds_waitset_wait(s->waitset, trig, 4, (dds_duration_t)(wait * 1e9));
+        dds_set_guardcondition(s->wake, false);
+        if (atomic_load(&s->stop))
+            break;
+        fs_dds_handle_requests(s);
+        now = mono_s();
+        if (now >= next_all) {
+            atomic_store(&s->dirty, false);
+            fs_dds_directory_sync(s, true);
+            next_all = now + period;
+        } else if (atomic_load(&s->dirty) && now >= next_event) {
+            atomic_store(&s->dirty, false);
+            fs_dds_directory_sync(s, false);
+            next_event = now + event_coalesce;
+        }
+        if (now >= next_live) {
+            fs_dds_check_liveness(s);
+            next_live = now + liveness_period;
+        }
+    }
+    return NULL;
+}
+
+/* ---- setup ------------------------------------------------------------------ */
+
+static uint32_t derive_server_id(const char *host)
+{
+    uint64_t h = 1469598103934665603ull;
+    char buf[128];
+    snprintf(buf, sizeof buf, "%s/%ld/%lld", host, (long)getpid(), (long long)fs_engine_now_ns());
+    for (const unsigned char *p = (const unsigned char *)buf; *p; p++) {
+        h ^= *p;
+        h *= 1099511628211ull;
+    }
+    uint32_t id = (uint32_t)(h ^ (h >> 32));
+    return id ? id : 1;
+}
+
+#define CHECK_ENTITY(e, what)                                                                      \
+    do {                                                                                           \
+        if ((e) < 0) {                                                                             \
+            snprintf(err, errlen, "DDS: cannot create %s: %s", what, dds_strretcode(e));           \
+            goto fail;                                                                             \
+        }                                                                                          \
+    } while (0)
+
+fs_dds_server *fs_dds_server_create(fs_engine *engine, const fs_dds_server_config *cfg, char *err,
+                                    size_t errlen)
+{
+    fs_dds_server *s = calloc(1, sizeof *s);
+    if (!s) {
+        snprintf(err, errlen, "out of memory");
+        return NULL;
+    }
+    s->engine = engine;
+    s->cfg = *cfg;
+    if (!(s->cfg.directory_period_s > 0))
+        s->cfg.directory_period_s = 1.0;
+    s->listener_handle = -1;
+    s->start_ns = fs_engine_now_ns();
+    pthread_mutex_init(&s->overrides_lock, NULL);
+    if (gethostname(s->host, sizeof s->host - 1) != 0)
+        snprintf(s->host, sizeof s->host, "unknown");
+    s->server_id = cfg->server_id ? cfg->server_id : derive_server_id(s->host);
+
+    for (int i = 0; i < FS_WIRE_N_MACHINES; i++) {
+        const fs_model *model = fs_machines_find(fs_wire_machines[i].machine);
+        if (!model)
+            continue;
+        char why[512];
+        if (fs_wire_map_build(&s->maps[i], model, &fs_wire_machines[i], why, sizeof why) != 0)
+            fprintf(stderr,
+                    "fieldsimd: dds: %s: IDL and model disagree (%s); those fields are "
+                    "not on the wire\n",
+                    model->name, why);
+        s->have_map[i] = true;
+    }
+
+    fs_dds_default_uri();
+    s->participant = dds_create_participant((dds_domainid_t)cfg->domain, NULL, NULL);
+    CHECK_ENTITY(s->participant, "participant (check CYCLONEDDS_URI and the domain id)");
+
+    dds_qos_t *qs = fs_dds_qos_state(), *qc = fs_dds_qos_command(), *qr = fs_dds_qos_request(),
+              *qd = fs_dds_qos_directory();
+    dds_listener_t *cl = dds_create_listener(s);
+    dds_lset_data_available(cl, on_command_data);
+    for (int i = 0; i < FS_WIRE_N_MACHINES; i++) {
+        if (!s->have_map[i])
+            continue;
+        const fs_wire_types *t = &fs_wire_machines[i];
+        dds_entity_t ts =
+            dds_create_topic(s->participant, t->state_desc, t->state_topic, NULL, NULL);
+        dds_entity_t tc =
+            dds_create_topic(s->participant, t->command_desc, t->command_topic, NULL, NULL);
+        s->state_writer[i] = ts < 0 ? ts : dds_create_writer(s->participant, ts, qs, NULL);
+        s->command_reader[i] = tc < 0 ? tc : dds_create_reader(s->participant, tc, qc, cl);
+    }
+    dds_entity_t treq =
+        dds_create_topic(s->participant, &fieldsim_Request_desc, FS_DDS_TOPIC_REQUEST, NULL, NULL);
+    dds_entity_t trep =
+        dds_create_topic(s->participant, &fieldsim_Reply_desc, FS_DDS_TOPIC_REPLY, NULL, NULL);
+    dds_entity_t tii = dds_create_topic(s->participant, &fieldsim_InstanceInfo_desc,
+                                        FS_DDS_TOPIC_INSTANCE_INFO, NULL, NULL);
+    dds_entity_t tsi = dds_create_topic(s->participant, &fieldsim_ServerInfo_desc,
+                                        FS_DDS_TOPIC_SERVER_INFO, NULL, NULL);
+    s->request_reader = treq < 0 ? treq : dds_create_reader(s->participant, treq, qr, NULL);
+    s->reply_writer = trep < 0 ? trep : dds_create_writer(s->participant, trep, qr, NULL);
+    s->info_writer = tii < 0 ? tii : dds_create_writer(s->participant, tii, qd, NULL);
+    s->server_writer = tsi < 0 ? tsi : dds_create_writer(s->participant, tsi, qd, NULL);
+    dds_delete_listener(cl);
+    dds_delete_qos(qs);
+    dds_delete_qos(qc);
+    dds_delete_qos(qr);
+    dds_delete_qos(qd);
+    for (int i = 0; i < FS_WIRE_N_MACHINES; i++) {
+        if (!s->have_map[i])
+            continue;
+        CHECK_ENTITY(s->state_writer[i], "state writer");
+        CHECK_ENTITY(s->command_reader[i], "command reader");
+    }
+    CHECK_ENTITY(s->request_reader, "request reader");
+    CHECK_ENTITY(s->reply_writer, "reply writer");
+    CHECK_ENTITY(s->info_writer, "InstanceInfo writer");
+    CHECK_ENTITY(s->server_writer, "ServerInfo writer");
+
+    s->waitset = dds_create_waitset(s->participant);
+    CHECK_ENTITY(s->waitset, "waitset");
+    s->wake = dds_create_guardcondition(s->participant);
+    CHECK_ENTITY(s->wake, "guard condition");
+    s->request_cond = dds_create_readcondition(s->request_reader, DDS_ANY_STATE);
+    CHECK_ENTITY(s->request_cond, "read condition");
+    dds_waitset_attach(s->waitset, s->wake, 0);
+    dds_waitset_attach(s->waitset, s->request_cond, 1);
+
+    fs_listener l = {on_state, on_event, s};
+    s->listener_handle = fs_engine_add_listener(engine, &l);
+    if (s->listener_handle < 0) {
+        snprintf(err, errlen, "engine: cannot add a listener: %s",
+                 fs_engine_strerror(s->listener_handle));
+        goto fail;
+    }
+    return s;
+fail:
+    fs_dds_server_destroy(s);
+    return NULL;
+}
+
+int fs_dds_server_start(fs_dds_server *s, char *err, size_t errlen)
+{
+    if (pthread_create(&s->thread, NULL, service_main, s) != 0) {
+        snprintf(err, errlen, "cannot start the DDS service thread");
+        return -1;
+    }
+    s->thread_started = true;
+    return 0;
+}
+
+uint32_t fs_dds_server_id(const fs_dds_server *s)
+{
+    return s->server_id;
+}
+
+void fs_dds_server_note_overrides(fs_dds_server *s, fs_instance_id id, const char *json)
+{
+    if (!json || !json[0])
+        return;
+    char *copy = strdup(json);
+    if (!copy)
+        return;
+    pthread_mutex_lock(&s->overrides_lock);
+    if (s->n_overrides == s->cap_overrides) {
+        size_t cap = s->cap_overrides ? 2 * s->cap_overrides : 16;
+        fs_dds_overrides *n = realloc(s->overrides, cap * sizeof *n);
+        if (!n) {
+            pthread_mutex_unlock(&s->overrides_lock);
+            free(copy);
+            return;
+        }
+        s->overrides = n;
+        s->cap_overrides = cap;
+    }
+    s->overrides[s->n_overrides++] = (fs_dds_overrides){id, copy};
+    pthread_mutex_unlock(&s->overrides_lock);
+}
+
+void fs_dds_overrides_get(fs_dds_server *s, fs_instance_id id, char *buf, size_t len)
+{
+    buf[0] = '\0';
+    pthread_mutex_lock(&s->overrides_lock);
+    for (size_t i = 0; i < s->n_overrides; i++)
+        if (s->overrides[i].id == id)
+            snprintf(buf, len, "%s", s->overrides[i].json);
+    pthread_mutex_unlock(&s->overrides_lock);
+}
+
+void fs_dds_overrides_forget(fs_dds_server *s, fs_instance_id id)
+{
+    pthread_mutex_lock(&s->overrides_lock);
+    for (size_t i = 0; i < s->n_overrides; i++)
+        if (s->overrides[i].id == id) {
+            free(s->overrides[i].json);
+            s->overrides[i] = s->overrides[--s->n_overrides];
+            break;
+        }
+    pthread_mutex_unlock(&s->overrides_lock);
+}
+
+void fs_dds_server_stats_get(fs_dds_server *s, fs_dds_server_stats *out)
+{
+    out->requests = atomic_load(&s->n_requests);
+    out->replies_error = atomic_load(&s->n_replies_error);
+    out->duplicates = atomic_load(&s->n_duplicates);
+    out->commands = atomic_load(&s->n_commands);
+    out->commands_dropped = atomic_load(&s->n_commands_dropped);
+    out->states_written = atomic_load(&s->n_states);
+}
+
+void fs_dds_server_destroy(fs_dds_server *s)
+{
+    if (!s)
+        return;
+    if (s->thread_started) {
+        atomic_store(&s->stop, true);
+        dds_set_guardcondition(s->wake, true);
+        pthread_join(s->thread, NULL);
+    }
+    /* No engine callback may run once the writers are gone. */
+    if (s->listener_handle >= 0)
+        fs_engine_remove_listener(s->engine, s->listener_handle);
+    if (s->participant > 0) {
+        /* Stop command intake before the rest goes. */
+        for (int i = 0; i < FS_WIRE_N_MACHINES; i++)
+            if (s->command_reader[i] > 0)
+                dds_set_listener(s->command_reader[i], NULL);
+        if (s->info_writer > 0 && s->server_writer > 0)
+            fs_dds_directory_dispose_all(s);
+        dds_delete(s->participant);
+    }
+    for (size_t i = 0; i < s->n_overrides; i++)
+        free(s->overrides[i].json);
+    free(s->overrides);
+    free(s->published);
+    free(s->list);
+    pthread_mutex_destroy(&s->overrides_lock);
+    free(s);
+}

@@ -1,0 +1,103 @@
+/* dds_server_int.h — internals shared by dds_server.c (setup, state,
+ * commands), dds_requests.c (request/reply) and dds_directory.c. Not a public
+ * header. */
+#ifndef FS_DDS_SERVER_INT_H
+#define FS_DDS_SERVER_INT_H
+
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdbool.h>
+
+#include <dds/dds.h>
+
+#include "dds_server.h"
+#include "dds_qos.h"
+#include "fieldsim.h"
+#include "wire.h"
+
+#define FS_DDS_MAX_CLIENTS 256
+
+/* A client known from its requests (service thread only). */
+typedef struct fs_dds_client_rec {
+    bool used;
+    char name[fieldsim_CLIENT_ID_LEN + 1];
+    fs_client_id id;
+    uint64_t last_request;
+    bool have_reply;
+    fieldsim_Reply last_reply; /* reason points to last_reason */
+    char last_reason[256];
+    dds_instance_handle_t pub; /* its Request writer, for liveness */
+    bool holds_lease;          /* took control and did not release yet */
+    int64_t last_seen_ns;
+} fs_dds_client_rec;
+
+/* What the directory last wrote for an instance (service thread only). */
+typedef struct fs_dds_published {
+    fs_instance_id id;
+    fs_instance_status status;
+    int lockstep;
+    double rtf, publish_hz;
+    fs_client_id holder;
+} fs_dds_published;
+
+typedef struct fs_dds_overrides {
+    fs_instance_id id;
+    char *json;
+} fs_dds_overrides;
+
+struct fs_dds_server {
+    fs_engine *engine;
+    fs_dds_server_config cfg;
+    uint32_t server_id;
+    char host[64];
+    int64_t start_ns;
+
+    fs_wire_map maps[FS_WIRE_N_MACHINES];
+    bool have_map[FS_WIRE_N_MACHINES];
+
+    dds_entity_t participant;
+    dds_entity_t state_writer[FS_WIRE_N_MACHINES];
+    dds_entity_t command_reader[FS_WIRE_N_MACHINES];
+    dds_entity_t request_reader, reply_writer;
+    dds_entity_t info_writer, server_writer;
+    dds_entity_t waitset, wake, request_cond;
+
+    int listener_handle;
+    pthread_t thread;
+    bool thread_started;
+    atomic_bool stop;
+    atomic_bool dirty; /* a lifecycle event since the last directory sync */
+
+    /* service thread only */
+    fs_dds_client_rec clients[FS_DDS_MAX_CLIENTS];
+    fs_dds_published *published;
+    size_t n_published, cap_published;
+    fs_instance_info *list;
+    size_t cap_list;
+
+    pthread_mutex_t overrides_lock;
+    fs_dds_overrides *overrides;
+    size_t n_overrides, cap_overrides;
+
+    atomic_uint_fast64_t n_requests, n_replies_error, n_duplicates;
+    atomic_uint_fast64_t n_commands, n_commands_dropped, n_states;
+};
+
+/* FNV-1a of a client id string, as an engine client id. */
+fs_client_id fs_dds_client_hash(const char *name);
+
+/* dds_requests.c */
+void fs_dds_handle_requests(fs_dds_server *s);
+void fs_dds_check_liveness(fs_dds_server *s);
+
+/* dds_directory.c: write InstanceInfo for new/changed instances (all when
+ * `all`), dispose the ones gone; write ServerInfo when `all`. */
+void fs_dds_directory_sync(fs_dds_server *s, bool all);
+void fs_dds_directory_dispose_all(fs_dds_server *s);
+const char *fs_dds_client_name(fs_dds_server *s, fs_client_id id, char *buf, size_t len);
+
+/* the overrides text of an instance, copied into buf ("" if none) */
+void fs_dds_overrides_get(fs_dds_server *s, fs_instance_id id, char *buf, size_t len);
+void fs_dds_overrides_forget(fs_dds_server *s, fs_instance_id id);
+
+#endif

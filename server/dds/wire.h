@@ -1,0 +1,100 @@
+/* wire.h — the correspondence between the IDL types (idl/fieldsim.idl,
+ * generated into fieldsim.h) and the models' command and observation structs.
+ *
+ * Each machine has two hand-written member tables (wire_tables.c) listing the
+ * machine-specific members of its IDL state and command types by name,
+ * offset, count and type. At start-up a fs_wire_map pairs them by name with
+ * the model's field table (model.h), so converting a sample is a loop of
+ * small memcpy's and adding a model field only needs the same member in the
+ * IDL and a line in wire_tables.c. tests/dds/test_dds_fields checks that the
+ * two sides agree exactly.
+ *
+ * Ownership: plain values; a map is built once and then only read. Threading:
+ * the conversion functions are pure and reentrant.
+ */
+#ifndef FS_DDS_WIRE_H
+#define FS_DDS_WIRE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "model.h"
+#include "fieldsim.h"
+
+#define FS_WIRE_MAX_FIELDS 96
+
+typedef enum { FS_WIRE_FORWARDER = 0, FS_WIRE_SHOVEL = 1, FS_WIRE_N_MACHINES = 2 } fs_wire_machine;
+
+/* The IDL side of one machine. */
+typedef struct fs_wire_types {
+    const char *machine; /* "forwarder" | "shovel" = fs_model.name */
+    const dds_topic_descriptor_t *state_desc, *command_desc;
+    const char *state_topic, *command_topic;
+    size_t state_size, command_size;
+    /* offsets of the common members */
+    size_t state_instance_off, state_hdr_off;
+    size_t command_instance_off, command_hdr_off;
+    const fs_field *state_fields; /* offsets into the IDL state struct */
+    unsigned n_state_fields;
+    const fs_field *command_fields; /* offsets into the IDL command struct */
+    unsigned n_command_fields;
+} fs_wire_types;
+
+extern const fs_wire_types fs_wire_machines[FS_WIRE_N_MACHINES];
+
+/* The IDL types of a machine by name, or NULL. */
+const fs_wire_types *fs_wire_find(const char *machine);
+
+/* One pair of copy ranges. */
+typedef struct fs_wire_pair {
+    size_t model_off, wire_off, bytes;
+    int is_f64;
+} fs_wire_pair;
+
+/* A model paired with its IDL types. */
+typedef struct fs_wire_map {
+    const fs_model *model;
+    const fs_wire_types *types;
+    fs_wire_pair obs[FS_WIRE_MAX_FIELDS];
+    unsigned n_obs;
+    fs_wire_pair cmd[FS_WIRE_MAX_FIELDS];
+    unsigned n_cmd;
+} fs_wire_map;
+
+/* Pair model fields with IDL members by name. Fields present on one side
+ * only, or with a different count or type, are reported in err (the first
+ * few) and left out of the map; returns the number of such mismatches (0 =
+ * exact agreement). The map is usable either way. */
+int fs_wire_map_build(fs_wire_map *m, const fs_model *model, const fs_wire_types *types, char *err,
+                      size_t errlen);
+
+/* obs struct -> IDL state sample (machine members only; header untouched). */
+void fs_wire_obs_to_state(const fs_wire_map *m, const void *obs, void *state_sample);
+/* IDL state sample -> obs struct (clients that want the model's view). */
+void fs_wire_state_to_obs(const fs_wire_map *m, const void *state_sample, void *obs);
+/* IDL command sample -> command struct. Non-finite doubles are replaced by
+ * the value already in cmd (the caller passes the neutral or last command),
+ * so nothing a peer sends can put a NaN into a model. */
+void fs_wire_command_from_wire(const fs_wire_map *m, const void *command_sample, void *cmd);
+/* command struct -> IDL command sample (clients). */
+void fs_wire_command_to_wire(const fs_wire_map *m, const void *cmd, void *command_sample);
+
+/* Common header access on an IDL sample of the machine. */
+static inline uint64_t *fs_wire_state_instance(const fs_wire_types *t, void *s)
+{
+    return (uint64_t *)((char *)s + t->state_instance_off);
+}
+static inline fieldsim_StateHeader *fs_wire_state_hdr(const fs_wire_types *t, void *s)
+{
+    return (fieldsim_StateHeader *)((char *)s + t->state_hdr_off);
+}
+static inline uint64_t *fs_wire_command_instance(const fs_wire_types *t, void *s)
+{
+    return (uint64_t *)((char *)s + t->command_instance_off);
+}
+static inline fieldsim_CommandHeader *fs_wire_command_hdr(const fs_wire_types *t, void *s)
+{
+    return (fieldsim_CommandHeader *)((char *)s + t->command_hdr_off);
+}
+
+#endif

@@ -1,0 +1,351 @@
+/* main.c — fieldsimd: the simulation host.
+ *
+ *   fieldsimd [--config FILE] [--domain N] [--server-id N] [--workers N]
+ *             [--no-dds] [--no-gateway] [--gateway-only] [--port N]
+ *             [--print-config] [--help]
+ *
+ * Starts the engine, creates the instances listed in the configuration
+ * (the embedded config/fieldsimd.json by default), joins the DDS domain and
+ * (when built and configured) starts the WebSocket gateway, then runs until
+ * SIGINT/SIGTERM and shuts down in reverse order. With --gateway-only there
+ * is no local engine: the gateway drives the servers of the DDS domain.
+ * A bad configuration or flag is a one-line error and exit status 2.
+ */
+#include <errno.h>
+#include <pthread.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "config.h"
+#include "engine.h"
+#include "machines.h"
+#ifdef FS_HAVE_DDS
+#include "dds_client.h"
+#include "dds_server.h"
+#endif
+#ifdef FS_HAVE_GATEWAY
+#include "gateway.h"
+#endif
+
+static volatile sig_atomic_t g_stop;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    g_stop = 1;
+}
+
+static void usage(FILE *f)
+{
+    fprintf(f, "usage: fieldsimd [options]\n"
+               "  --config FILE     configuration (default: the embedded config/fieldsimd.json)\n"
+               "  --print-config    print the embedded default configuration and exit\n"
+               "  --domain N        DDS domain id (overrides dds.domain)\n"
+               "  --server-id N     server id on the domain (overrides server.id)\n"
+               "  --workers N       worker threads, 0 = one per core (overrides server.workers)\n"
+               "  --no-boot         do not create the configured instances\n"
+               "  --no-dds          do not join a DDS domain\n"
+               "  --no-gateway      do not start the WebSocket gateway\n"
+               "  --port N          gateway port (overrides gateway.port)\n"
+               "  --gateway-only    no local engine: the gateway drives the DDS domain's servers\n"
+               "Environment: CYCLONEDDS_URI (default config/cyclonedds.xml when found).\n");
+}
+
+typedef struct opts {
+    const char *config;
+    long domain, server_id, workers, port;
+    int no_dds, no_gateway, no_boot, gateway_only;
+} opts;
+
+static int parse_long(const char *flag, const char *s, long lo, long hi, long *out)
+{
+    char *end;
+    errno = 0;
+    long v = s ? strtol(s, &end, 10) : 0;
+    if (!s || errno || *end || v < lo || v > hi) {
+        fprintf(stderr, "fieldsimd: %s expects an integer in [%ld, %ld]\n", flag, lo, hi);
+        return -1;
+    }
+    *out = v;
+    return 0;
+}
+
+static int parse_args(int argc, char **argv, opts *o)
+{
+    o->domain = o->server_id = o->workers = o->port = -1;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            usage(stdout);
+            exit(0);
+        } else if (strcmp(a, "--print-config") == 0) {
+            fputs(fs_config_default_json, stdout);
+            exit(0);
+        } else if (strcmp(a, "--config") == 0) {
+            if (!v) {
+                fprintf(stderr, "fieldsimd: --config expects a file\n");
+                return -1;
+            }
+            o->config = v;
+            i++;
+        } else if (strcmp(a, "--domain") == 0) {
+            if (parse_long(a, v, 0, 230, &o->domain))
+                return -1;
+            i++;
+        } else if (strcmp(a, "--server-id") == 0) {
+            if (parse_long(a, v, 1, 4294967295L, &o->server_id))
+                return -1;
+            i++;
+        } else if (strcmp(a, "--workers") == 0) {
+            if (parse_long(a, v, 0, 256, &o->workers))
+                return -1;
+            i++;
+        } else if (strcmp(a, "--port") == 0) {
+            if (parse_long(a, v, 0, 65535, &o->port))
+                return -1;
+            i++;
+        } else if (strcmp(a, "--no-dds") == 0)
+            o->no_dds = 1;
+        else if (strcmp(a, "--no-gateway") == 0)
+            o->no_gateway = 1;
+        else if (strcmp(a, "--no-boot") == 0)
+            o->no_boot = 1;
+        else if (strcmp(a, "--gateway-only") == 0)
+            o->gateway_only = 1;
+        else {
+            fprintf(stderr, "fieldsimd: unknown option \"%s\" (try --help)\n", a);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* Create the configured instances. Returns 0 or -1 (reason printed). */
+static int boot_instances(const fs_config *cfg, fs_engine *e, void *dds)
+{
+    for (unsigned b = 0; b < cfg->n_boot; b++) {
+        const fs_config_boot *bi = &cfg->boot[b];
+        const fs_model *model = fs_machines_find(bi->machine);
+        if (!model) {
+            fprintf(stderr, "fieldsimd: instances[%u]: unknown machine \"%s\" (built: %s)\n", b,
+                    bi->machine, fs_machines_names());
+            return -1;
+        }
+        char err[256];
+        void *params = fs_machines_params(model, bi->overrides, err, sizeof err);
+        if (!params) {
+            fprintf(stderr, "fieldsimd: instances[%u] (%s): %s\n", b, bi->machine, err);
+            return -1;
+        }
+        fs_instance_options opt;
+        fs_instance_options_default(&opt);
+        opt.dt = bi->dt > 0 ? bi->dt : cfg->dt;
+        opt.rtf = bi->rate >= 0 ? bi->rate : cfg->rate;
+        opt.publish_hz = bi->publish_hz > 0 ? bi->publish_hz : cfg->publish_hz;
+        char *ov = bi->overrides ? json_dumps(bi->overrides, JSON_COMPACT) : NULL;
+        for (unsigned k = 0; k < bi->count; k++) {
+            fs_instance_id id;
+            int rc = fs_engine_create_instance(e, model, params, &opt, &id);
+            if (rc != FS_OK) {
+                fprintf(stderr, "fieldsimd: instances[%u] (%s): %s\n", b, bi->machine,
+                        fs_engine_strerror(rc));
+                free(params);
+                free(ov);
+                return -1;
+            }
+#ifdef FS_HAVE_DDS
+            if (dds && ov)
+                fs_dds_server_note_overrides(dds, id, ov);
+#else
+            (void)dds;
+#endif
+        }
+        free(ov);
+        free(params);
+    }
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    opts o = {0};
+    if (parse_args(argc, argv, &o))
+        return 2;
+
+    fs_config cfg;
+    char err[512];
+    int rc = o.config ? fs_config_load(&cfg, o.config, err, sizeof err)
+                      : fs_config_parse(&cfg, fs_config_default_json, "embedded fieldsimd.json",
+                                        err, sizeof err);
+    if (rc) {
+        fprintf(stderr, "fieldsimd: bad configuration: %s\n", err);
+        return 2;
+    }
+    if (o.domain >= 0)
+        cfg.dds_domain = (int)o.domain;
+    if (o.server_id > 0)
+        cfg.server_id = (uint32_t)o.server_id;
+    if (o.workers >= 0)
+        cfg.workers = (unsigned)o.workers;
+    if (o.no_dds)
+        cfg.dds_enabled = false;
+    json_t *gw_cfg = NULL;
+    if (cfg.gateway && !o.no_gateway) {
+        gw_cfg = json_deep_copy(cfg.gateway);
+        if (o.port >= 0)
+            json_object_set_new(gw_cfg, "port", json_integer(o.port));
+    }
+#ifndef FS_HAVE_GATEWAY
+    if (o.gateway_only) {
+        fprintf(stderr, "fieldsimd: --gateway-only: this build has no gateway\n");
+        return 2;
+    }
+    if (gw_cfg)
+        fprintf(stderr, "fieldsimd: note: this build has no gateway; \"gateway\" ignored\n");
+#endif
+#ifndef FS_HAVE_DDS
+    if (cfg.dds_enabled)
+        fprintf(stderr, "fieldsimd: note: this build has no DDS; \"dds\" ignored\n");
+    cfg.dds_enabled = false;
+#endif
+
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    signal(SIGPIPE, SIG_IGN);
+    /* Block the stop signals in every thread (workers, DDS, gateway inherit
+     * this mask); main waits for them in sigsuspend, so none is missed. */
+    sigset_t stop_set, old_set;
+    sigemptyset(&stop_set);
+    sigaddset(&stop_set, SIGINT);
+    sigaddset(&stop_set, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &stop_set, &old_set);
+
+    fs_engine *engine = NULL;
+    void *dds = NULL; /* fs_dds_server* or, gateway-only, fs_dds_client* */
+    void *gateway = NULL;
+    int status = 0;
+
+    if (!o.gateway_only) {
+        fs_engine_config ec;
+        fs_engine_config_default(&ec);
+        ec.n_workers = cfg.workers;
+        ec.max_instances = cfg.max_instances;
+        engine = fs_engine_create(&ec, err, sizeof err);
+        if (!engine) {
+            fprintf(stderr, "fieldsimd: engine: %s\n", err);
+            status = 2;
+            goto out;
+        }
+    }
+#ifdef FS_HAVE_DDS
+    if (cfg.dds_enabled && engine) {
+        fs_dds_server_config dc = {cfg.dds_domain,         cfg.server_id, cfg.accept_any_create,
+                                   cfg.directory_period_s, cfg.dt,        cfg.rate,
+                                   cfg.publish_hz};
+        dds = fs_dds_server_create(engine, &dc, err, sizeof err);
+        if (!dds) {
+            fprintf(stderr, "fieldsimd: dds: %s\n", err);
+            status = 1;
+            goto out;
+        }
+    } else if (o.gateway_only) {
+        if (!cfg.dds_enabled) {
+            fprintf(stderr, "fieldsimd: --gateway-only needs DDS (remove --no-dds)\n");
+            status = 2;
+            goto out;
+        }
+        char id[32];
+        snprintf(id, sizeof id, "gateway-%ld", (long)getpid());
+        dds = fs_dds_client_create(cfg.dds_domain, id, true, err, sizeof err);
+        if (!dds) {
+            fprintf(stderr, "fieldsimd: dds: %s\n", err);
+            status = 1;
+            goto out;
+        }
+    }
+#endif
+    if (engine && !o.no_boot && boot_instances(&cfg, engine, o.gateway_only ? NULL : dds)) {
+        status = 2;
+        goto out;
+    }
+    if (engine && fs_engine_start(engine) != FS_OK) {
+        fprintf(stderr, "fieldsimd: cannot start the engine's worker threads\n");
+        status = 1;
+        goto out;
+    }
+#ifdef FS_HAVE_DDS
+    if (dds && !o.gateway_only && fs_dds_server_start(dds, err, sizeof err)) {
+        fprintf(stderr, "fieldsimd: dds: %s\n", err);
+        status = 1;
+        goto out;
+    }
+#endif
+#ifdef FS_HAVE_GATEWAY
+    if (gw_cfg || o.gateway_only) {
+        gateway = fs_gateway_create(engine, o.gateway_only ? dds : NULL, gw_cfg, err, sizeof err);
+        if (!gateway || fs_gateway_start(gateway, err, sizeof err)) {
+            fprintf(stderr, "fieldsimd: gateway: %s\n", err);
+            status = 1;
+            goto out;
+        }
+    }
+#endif
+
+    /* What this process serves, in one line. */
+    {
+        char what[256] = "";
+        size_t n = engine ? fs_engine_list(engine, NULL, 0) : 0;
+        if (engine)
+            snprintf(what, sizeof what, "%zu instance(s) on %u worker(s) [machines: %s]", n,
+                     fs_engine_n_workers(engine), fs_machines_names());
+        else
+            snprintf(what, sizeof what, "no local engine (gateway only)");
+        fprintf(stderr, "fieldsimd: %s config; serving %s", o.config ? o.config : "embedded", what);
+#ifdef FS_HAVE_DDS
+        if (dds && !o.gateway_only)
+            fprintf(stderr, "; DDS domain %d as server %u", cfg.dds_domain, fs_dds_server_id(dds));
+        else if (dds)
+            fprintf(stderr, "; DDS domain %d as client %s", cfg.dds_domain, fs_dds_client_id(dds));
+#endif
+#ifdef FS_HAVE_GATEWAY
+        if (gateway)
+            fprintf(stderr, "; gateway http://127.0.0.1:%d/", fs_gateway_port(gateway));
+#endif
+        fprintf(stderr, "\nfieldsimd: stop with Ctrl-C (SIGINT) or SIGTERM\n");
+    }
+
+    while (!g_stop)
+        sigsuspend(&old_set);
+    fprintf(stderr, "fieldsimd: shutting down\n");
+
+out:
+#ifdef FS_HAVE_GATEWAY
+    if (gateway)
+        fs_gateway_destroy(gateway);
+#else
+    (void)gateway;
+#endif
+#ifdef FS_HAVE_DDS
+    if (dds && o.gateway_only)
+        fs_dds_client_destroy(dds);
+    else if (dds)
+        fs_dds_server_destroy(dds);
+#endif
+    if (engine) {
+        fs_engine_stop(engine);
+        fs_engine_destroy(engine);
+    }
+    if (gw_cfg)
+        json_decref(gw_cfg);
+    fs_config_free(&cfg);
+    if (status == 0)
+        fprintf(stderr, "fieldsimd: stopped\n");
+    return status;
+}
