@@ -1,0 +1,10 @@
+# fs_engine: the simulation host (worker threads, pacing, time control,
+# mailboxes, leases, publication). Knows models only through model.h.
+file(GLOB FS_ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
+add_library(fs_engine STATIC ${FS_ENGINE_SOURCES})
+target_include_directories(fs_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+find_package(Threads REQUIRED)
+# Visible to the sibling parts (dds, gateway) that link pthread too.
+set_target_properties(Threads::Threads PROPERTIES IMPORTED_GLOBAL TRUE)
+target_link_libraries(fs_engine PUBLIC fs_model Threads::Threads m)
+set_target_properties(fs_engine PROPERTIES POSITION_INDEPENDENT_CODE ON)

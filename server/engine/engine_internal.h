@@ -1,0 +1,198 @@
+/* engine_internal.h — the engine's private structures, shared by engine.c
+ * (registry, public API: control threads), worker.c (the stepping threads),
+ * publish.c (listeners) and stats.c (info). Not for transports.
+ *
+ * Who writes what:
+ *   fs_instance.ctl      control threads, under inst->mu; the worker reads it
+ *                        with atomics at step boundaries (never locks mu);
+ *   fs_instance.run      the worker only;
+ *   fs_instance.st       the worker writes (relaxed atomics), anyone reads;
+ *   fs_worker.list       the worker only (or a control thread while the
+ *                        worker thread is not running, under e->ctl_mu);
+ *   fs_worker.inbox      control threads under inbox_mu; the worker only
+ *                        try-locks it.
+ */
+#ifndef FS_ENGINE_INTERNAL_H
+#define FS_ENGINE_INTERNAL_H
+
+#include <pthread.h>
+#include <semaphore.h>
+#include <stdatomic.h>
+#include <stdint.h>
+
+#include "engine.h"
+#include "mailbox.h"
+
+#define FS_MAX_MODELS 16
+
+/* Requests from control threads. Each field is a whole value; ctl.gen is
+ * bumped (release) after any change so the worker rereads only then. */
+typedef struct fs_instance_ctl {
+    atomic_uint gen;
+    atomic_int paused;
+    atomic_int lockstep;
+    atomic_int fallback;          /* fs_lockstep_fallback */
+    atomic_uint_least64_t rtf;    /* double bits */
+    atomic_uint_least64_t pub_hz; /* double bits */
+    atomic_int_least64_t ls_timeout_ns;
+    atomic_uint_least64_t step_req;     /* total steps requested, monotonic */
+    atomic_uint_least64_t reset_req;    /* total resets requested, monotonic */
+    atomic_uint_least64_t fallback_req; /* lease holder gone: apply lock-step fallback */
+} fs_instance_ctl;
+
+/* The worker's own view (copied from ctl at a boundary) and pacing state. */
+typedef struct fs_instance_run {
+    unsigned ctl_seen;
+    int paused, lockstep, fallback;
+    double rtf, pub_hz;
+    int64_t ls_timeout_ns;
+    double period_ns;      /* wall ns per step (dt / rtf); 0 for rtf 0 */
+    int64_t pub_period_ns; /* 0 every step, < 0 never */
+    int64_t pace_base_ns;  /* pacing restarts here ... */
+    uint64_t pace_steps;   /* ... with this many steps since */
+    int64_t next_pub_ns;
+    uint64_t step_done; /* step requests served */
+    uint64_t reset_done, fallback_done;
+    int64_t idle_since_ns; /* lock-step: waiting since */
+    uint64_t step;
+    double cost_ns; /* EWMA of one step's wall cost */
+} fs_instance_run;
+
+typedef struct fs_instance_stats {
+    atomic_uint_least64_t step, late, slips, slipped_ns, worst_late_ns, applied, pubs, ls_timeouts;
+    atomic_uint_least64_t cmd_seq, cmd_client, cost_ns;
+    atomic_int status;
+} fs_instance_stats;
+
+typedef struct fs_instance {
+    fs_instance_id id;
+    const fs_model *model;
+    unsigned worker;
+    double dt;
+    int require_lease;
+    size_t memory_bytes;
+    void *params, *state, *state0, *obs, *snap_obs;
+
+    pthread_mutex_t mu;          /* producers and control threads; never the worker */
+    fs_mailbox mbox;             /* posts under mu; the worker takes */
+    atomic_uint_least64_t lease; /* written under mu */
+    atomic_uint_least64_t cmds_received, cmds_rejected;
+    fs_instance_ctl ctl;
+
+    fs_instance_run run;
+    fs_instance_stats st;
+
+    pthread_mutex_t snap_mu; /* the worker only try-locks it */
+    fs_state_record snap;
+    int snap_valid;
+
+    atomic_int unlinked;              /* set by the worker once it will never touch it again */
+    struct fs_model_cost *cost_entry; /* this model's shared step-cost estimate */
+    int64_t placement_cost;           /* ns of CPU per s of wall, added to the worker's estimate */
+} fs_instance;
+
+typedef struct fs_worker {
+    struct fs_engine *e;
+    unsigned index;
+    pthread_t thread;
+    int thread_started;
+    atomic_int stop;
+
+    fs_instance **list; /* the instances it steps (worker-owned) */
+    unsigned n;
+    fs_instance **greedy; /* scratch: rtf-0 and step-batch instances of this pass */
+
+    pthread_mutex_t inbox_mu;
+    fs_instance **add_q, **del_q;
+    unsigned n_add, n_del;
+    atomic_int inbox_dirty;
+
+    sem_t wake;
+    atomic_int sleeping;
+    atomic_uint_least64_t kick;
+    atomic_uint_least64_t epoch; /* odd while inside a pass (QSBR for listeners) */
+
+    /* stats (worker writes) */
+    atomic_uint n_inst;
+    atomic_uint_least64_t steps, late, slips, worst_late_ns, passes, load_ppm;
+    atomic_int_least64_t load_est; /* placement: ns of CPU per s of wall */
+    int64_t window_start_ns, window_busy_ns;
+} fs_worker;
+
+typedef struct fs_listener_slot {
+    atomic_int active;
+    fs_listener l;
+} fs_listener_slot;
+
+typedef struct fs_model_cost {
+    _Atomic(const fs_model *) model;
+    atomic_int_least64_t cost_ns;
+} fs_model_cost;
+
+struct fs_engine {
+    fs_engine_config cfg;
+    fs_worker *workers;
+    unsigned n_workers;
+
+    pthread_mutex_t ctl_mu; /* create / destroy / start / stop / listeners */
+    int running;
+
+    pthread_rwlock_t reg_lock; /* registry: slots[] and their contents' lifetime */
+    fs_instance **slots;
+    uint32_t *slot_gen;
+    unsigned n_instances;
+
+    pthread_rwlock_t ls_lock; /* control-thread event delivery vs remove */
+    fs_listener_slot *listeners;
+
+    pthread_mutex_t cost_mu;
+    fs_model_cost costs[FS_MAX_MODELS];
+};
+
+/* worker.c */
+int fs_worker_init(fs_worker *w, struct fs_engine *e, unsigned index);
+void fs_worker_fini(fs_worker *w);
+int fs_worker_start(fs_worker *w);
+void fs_worker_stop(fs_worker *w);
+void fs_worker_kick(fs_worker *w);
+/* Apply queued adds/removes; caller holds inbox_mu (worker: try-locked). */
+void fs_worker_apply_inbox(fs_worker *w, int64_t now);
+/* Pacing restarts from `now` (start, mode change). */
+void fs_instance_rebase(fs_instance *in, int64_t now);
+/* Copy the control requests into the worker's view (at a boundary). */
+void fs_instance_read_ctl(fs_instance *in, int64_t now);
+
+/* publish.c */
+void fs_publish_state(struct fs_engine *e, fs_instance *in, int64_t now);
+/* Deliver a lifecycle event; from_worker: listeners are QSBR-protected
+ * instead of taking ls_lock. */
+void fs_publish_event(struct fs_engine *e, fs_lifecycle_event ev, const fs_instance_info *info,
+                      int from_worker);
+void fs_engine_grace_period(struct fs_engine *e);
+
+/* stats.c */
+void fs_instance_fill_info(const fs_instance *in, fs_instance_info *out);
+/* The shared step-cost entry of a model (created on first use; NULL when the
+ * table is full). Control threads. */
+fs_model_cost *fs_model_cost_entry(struct fs_engine *e, const fs_model *m);
+/* Measured cost of one step of this model, or a DEFAULT guess before any. */
+int64_t fs_model_cost_estimate(const fs_model_cost *c);
+
+static inline uint64_t fs_dbits(double d)
+{
+    union {
+        double d;
+        uint64_t u;
+    } x = {.d = d};
+    return x.u;
+}
+static inline double fs_bitsd(uint64_t u)
+{
+    union {
+        uint64_t u;
+        double d;
+    } x = {.u = u};
+    return x.d;
+}
+
+#endif

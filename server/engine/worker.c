@@ -1,0 +1,476 @@
+/* worker.c — one stepping thread: pacing against absolute CLOCK_MONOTONIC
+ * deadlines, time control at step boundaries, lateness and slips, and a fair
+ * share for as-fast-as-possible work. See docs/engine.md for the why.
+ *
+ * A pass: (1) apply queued adds/removes if the inbox lock is free (try-lock
+ * only); (2) serve every instance: read its control requests if they changed,
+ * step paced instances whose deadlines have passed (at most max_backlog per
+ * pass; slip beyond that); (3) share a bounded slice among "greedy" work
+ * (rtf 0, step-N batches) without running past the next paced deadline;
+ * (4) sleep until the earliest deadline.
+ */
+#define _GNU_SOURCE /* sem_clockwait */
+#include "engine_internal.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+/* Sleeps longer than this, or while some instance waits for a request, use
+ * the wakeable semaphore wait; shorter ones use clock_nanosleep. [P] */
+#define WAKEABLE_SLEEP_NS 2000000
+/* Nothing due: look again after this long (stats windows, timeouts). [P] */
+#define IDLE_SLEEP_NS 100000000
+/* Load (busy fraction) and placement estimates are refreshed this often. [P] */
+#define WINDOW_NS 100000000
+/* Smoothing of the per-instance step cost. [P] */
+#define COST_EWMA 0.05
+
+enum { CTL_RESET = 1, CTL_FALLBACK = 2 };
+
+typedef struct pass_ctx {
+    int64_t wake; /* earliest time something needs this worker */
+    int waiter;   /* some instance waits for a request: sleep wakeable */
+    unsigned n_greedy;
+} pass_ctx;
+
+int64_t fs_engine_now_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
+
+static inline int64_t min64(int64_t a, int64_t b)
+{
+    return a < b ? a : b;
+}
+
+static inline void relaxed_max(atomic_uint_least64_t *a, uint64_t v)
+{
+    if (v > atomic_load_explicit(a, memory_order_relaxed))
+        atomic_store_explicit(a, v, memory_order_relaxed);
+}
+
+static inline void relaxed_inc(atomic_uint_least64_t *a)
+{
+    atomic_store_explicit(a, atomic_load_explicit(a, memory_order_relaxed) + 1,
+                          memory_order_relaxed);
+}
+
+static int64_t due_ns(const fs_instance_run *r)
+{
+    return r->pace_base_ns + (int64_t)llround((double)r->pace_steps * r->period_ns);
+}
+
+void fs_instance_rebase(fs_instance *in, int64_t now)
+{
+    in->run.pace_base_ns = now;
+    in->run.pace_steps = 0;
+    in->run.next_pub_ns = now;
+}
+
+static int64_t pub_period(double hz, double step_period_ns)
+{
+    if (hz < 0)
+        return -1;
+    if (hz == 0)
+        return 0;
+    double p = 1e9 / hz;
+    if (step_period_ns > 0 && p <= step_period_ns)
+        return 0;
+    return (int64_t)llround(p);
+}
+
+static unsigned read_ctl(fs_instance *in, int64_t now)
+{
+    fs_instance_run *r = &in->run;
+    unsigned g = atomic_load_explicit(&in->ctl.gen, memory_order_acquire);
+    if (g == r->ctl_seen)
+        return 0;
+    r->ctl_seen = g;
+    int paused = atomic_load_explicit(&in->ctl.paused, memory_order_relaxed);
+    int lockstep = atomic_load_explicit(&in->ctl.lockstep, memory_order_relaxed);
+    double rtf = fs_bitsd(atomic_load_explicit(&in->ctl.rtf, memory_order_relaxed));
+    int mode_changed = paused != r->paused || lockstep != r->lockstep || rtf != r->rtf;
+    if (lockstep && !r->lockstep)
+        r->idle_since_ns = now;
+    r->paused = paused;
+    r->lockstep = lockstep;
+    r->rtf = rtf;
+    r->fallback = atomic_load_explicit(&in->ctl.fallback, memory_order_relaxed);
+    r->ls_timeout_ns = atomic_load_explicit(&in->ctl.ls_timeout_ns, memory_order_relaxed);
+    r->pub_hz = fs_bitsd(atomic_load_explicit(&in->ctl.pub_hz, memory_order_relaxed));
+    r->period_ns = rtf > 0 ? in->dt * 1e9 / rtf : 0;
+    r->pub_period_ns = pub_period(r->pub_hz, r->period_ns);
+    if (mode_changed) {
+        fs_instance_rebase(in, now);
+        if (!paused && !lockstep) /* running: pending step requests lapse */
+            r->step_done = atomic_load_explicit(&in->ctl.step_req, memory_order_acquire);
+    }
+    unsigned flags = 0;
+    uint64_t reset = atomic_load_explicit(&in->ctl.reset_req, memory_order_relaxed);
+    if (reset != r->reset_done) {
+        r->reset_done = reset;
+        flags |= CTL_RESET;
+    }
+    uint64_t fb = atomic_load_explicit(&in->ctl.fallback_req, memory_order_relaxed);
+    if (fb != r->fallback_done) {
+        r->fallback_done = fb;
+        flags |= CTL_FALLBACK;
+    }
+    return flags;
+}
+
+void fs_instance_read_ctl(fs_instance *in, int64_t now)
+{
+    (void)read_ctl(in, now);
+}
+
+static void set_status(fs_instance *in, fs_instance_status s)
+{
+    atomic_store_explicit(&in->st.status, (int)s, memory_order_relaxed);
+}
+
+static void step_once(fs_worker *w, fs_instance *in)
+{
+    if (fs_mailbox_take(&in->mbox)) {
+        uint64_t seq, client;
+        (void)fs_mailbox_front(&in->mbox, &seq, &client);
+        relaxed_inc(&in->st.applied);
+        atomic_store_explicit(&in->st.cmd_seq, seq, memory_order_relaxed);
+        atomic_store_explicit(&in->st.cmd_client, client, memory_order_relaxed);
+    }
+    const void *cmd = fs_mailbox_front(&in->mbox, NULL, NULL);
+    in->model->step(in->params, in->state, cmd, in->dt);
+    in->run.step++;
+    atomic_store_explicit(&in->st.step, in->run.step, memory_order_relaxed);
+    relaxed_inc(&w->steps);
+}
+
+static void note_cost(fs_instance *in, int64_t cost)
+{
+    fs_instance_run *r = &in->run;
+    r->cost_ns =
+        r->cost_ns <= 0 ? (double)cost : r->cost_ns + COST_EWMA * ((double)cost - r->cost_ns);
+    atomic_store_explicit(&in->st.cost_ns, (uint64_t)r->cost_ns, memory_order_relaxed);
+}
+
+static void do_reset(fs_worker *w, fs_instance *in, int64_t now)
+{
+    memcpy(in->state, in->state0, in->model->state_size);
+    in->run.step = 0;
+    atomic_store_explicit(&in->st.step, 0, memory_order_relaxed);
+    fs_publish_state(w->e, in, now);
+}
+
+static void apply_fallback(fs_worker *w, fs_instance *in, int64_t now)
+{
+    int pause = in->run.fallback == FS_LOCKSTEP_FALLBACK_PAUSE;
+    atomic_store_explicit(&in->ctl.lockstep, 0, memory_order_relaxed);
+    atomic_store_explicit(&in->ctl.paused, pause, memory_order_relaxed);
+    atomic_fetch_add_explicit(&in->ctl.gen, 1, memory_order_release);
+    (void)read_ctl(in, now);
+    relaxed_inc(&in->st.ls_timeouts);
+    set_status(in, pause ? FS_STATUS_PAUSED : FS_STATUS_RUNNING);
+    fs_instance_info info;
+    fs_instance_fill_info(in, &info);
+    fs_publish_event(w->e, FS_EVENT_CHANGED, &info, 1);
+}
+
+/* Periodic publication on the pacing clock (deterministic for paced runs). */
+static void maybe_publish(fs_worker *w, fs_instance *in, int64_t at, int64_t now)
+{
+    fs_instance_run *r = &in->run;
+    if (r->pub_period_ns < 0)
+        return;
+    if (r->pub_period_ns > 0) {
+        if (at < r->next_pub_ns)
+            return;
+        r->next_pub_ns += r->pub_period_ns;
+        if (r->next_pub_ns <= at)
+            r->next_pub_ns = at + r->pub_period_ns;
+    }
+    fs_publish_state(w->e, in, now);
+}
+
+static void serve_paced(fs_worker *w, fs_instance *in, int64_t *now, pass_ctx *p)
+{
+    fs_instance_run *r = &in->run;
+    unsigned max_backlog = w->e->cfg.max_backlog;
+    int64_t due = due_ns(r);
+    unsigned k = 0;
+    while (due <= *now && k < max_backlog) {
+        int64_t late = *now - due;
+        if ((double)late > r->period_ns) {
+            relaxed_inc(&in->st.late);
+            atomic_fetch_add_explicit(&w->late, 1, memory_order_relaxed);
+            relaxed_max(&in->st.worst_late_ns, (uint64_t)late);
+            relaxed_max(&w->worst_late_ns, (uint64_t)late);
+        }
+        step_once(w, in);
+        int64_t t1 = fs_engine_now_ns();
+        note_cost(in, t1 - *now);
+        *now = t1;
+        r->pace_steps++;
+        maybe_publish(w, in, due, *now);
+        due = due_ns(r);
+        k++;
+    }
+    if ((double)(*now - due) > (double)max_backlog * r->period_ns) {
+        atomic_store_explicit(&in->st.slipped_ns,
+                              atomic_load_explicit(&in->st.slipped_ns, memory_order_relaxed) +
+                                  (uint64_t)(*now - due),
+                              memory_order_relaxed);
+        relaxed_inc(&in->st.slips);
+        atomic_fetch_add_explicit(&w->slips, 1, memory_order_relaxed);
+        int64_t next_pub = r->next_pub_ns;
+        fs_instance_rebase(in, *now);
+        r->next_pub_ns = next_pub;
+        due = *now;
+    }
+    p->wake = min64(p->wake, due);
+}
+
+static void serve(fs_worker *w, fs_instance *in, int64_t *now, pass_ctx *p)
+{
+    fs_instance_run *r = &in->run;
+    unsigned flags = read_ctl(in, *now);
+    if (flags & CTL_RESET)
+        do_reset(w, in, *now);
+    if ((flags & CTL_FALLBACK) && r->lockstep)
+        apply_fallback(w, in, *now);
+
+    if (r->paused || r->lockstep) {
+        uint64_t req = atomic_load_explicit(&in->ctl.step_req, memory_order_acquire);
+        if (req != r->step_done) {
+            set_status(in, FS_STATUS_STEPPING);
+            w->greedy[p->n_greedy++] = in;
+            return;
+        }
+        if (r->lockstep && *now - r->idle_since_ns >= r->ls_timeout_ns) {
+            apply_fallback(w, in, *now);
+            p->wake = *now; /* serve it in its new mode on the next pass */
+            return;
+        }
+        if (r->lockstep) {
+            set_status(in, FS_STATUS_LOCKSTEP);
+            p->wake = min64(p->wake, r->idle_since_ns + r->ls_timeout_ns);
+        } else {
+            set_status(in, FS_STATUS_PAUSED);
+        }
+        p->waiter = 1;
+        return;
+    }
+    set_status(in, FS_STATUS_RUNNING);
+    if (r->rtf == 0) {
+        w->greedy[p->n_greedy++] = in;
+        return;
+    }
+    serve_paced(w, in, now, p);
+}
+
+/* Step greedy work (rtf 0, step-N batches) until share_end; at least one
+ * step. Returns nonzero if it has more work. */
+static int serve_greedy(fs_worker *w, fs_instance *in, int64_t *now, int64_t share_end)
+{
+    fs_instance_run *r = &in->run;
+    int batch = r->paused || r->lockstep;
+    do {
+        if (batch) {
+            uint64_t req = atomic_load_explicit(&in->ctl.step_req, memory_order_acquire);
+            if (req == r->step_done)
+                break;
+        }
+        int64_t t0 = *now;
+        step_once(w, in);
+        *now = fs_engine_now_ns();
+        note_cost(in, *now - t0);
+        if (batch) {
+            r->step_done++;
+            if (r->step_done == atomic_load_explicit(&in->ctl.step_req, memory_order_acquire)) {
+                fs_publish_state(w->e, in, *now); /* the end of a batch is always published */
+                r->idle_since_ns = *now;
+                set_status(in, r->lockstep ? FS_STATUS_LOCKSTEP : FS_STATUS_PAUSED);
+                return 0;
+            }
+        }
+        maybe_publish(w, in, *now, *now);
+    } while (*now < share_end);
+    if (batch)
+        return atomic_load_explicit(&in->ctl.step_req, memory_order_acquire) != r->step_done;
+    return 1;
+}
+
+static void run_greedy(fs_worker *w, int64_t *now, pass_ctx *p)
+{
+    int64_t budget_end = min64(*now + (int64_t)(w->e->cfg.afap_slice_s * 1e9), p->wake);
+    int more = 0;
+    for (unsigned i = 0; i < p->n_greedy; i++) {
+        unsigned remaining = p->n_greedy - i;
+        int64_t share_end = *now + (budget_end > *now ? (budget_end - *now) / remaining : 0);
+        more |= serve_greedy(w, w->greedy[i], now, share_end);
+    }
+    if (more)
+        p->wake = *now;
+}
+
+void fs_worker_apply_inbox(fs_worker *w, int64_t now)
+{
+    for (unsigned i = 0; i < w->n_add; i++) {
+        fs_instance *in = w->add_q[i];
+        fs_instance_rebase(in, now);
+        w->list[w->n++] = in;
+    }
+    for (unsigned i = 0; i < w->n_del; i++) {
+        fs_instance *in = w->del_q[i];
+        for (unsigned j = 0; j < w->n; j++) {
+            if (w->list[j] == in) {
+                w->list[j] = w->list[--w->n];
+                break;
+            }
+        }
+        atomic_store_explicit(&in->unlinked, 1, memory_order_release);
+    }
+    w->n_add = w->n_del = 0;
+    atomic_store_explicit(&w->inbox_dirty, 0, memory_order_relaxed);
+    atomic_store_explicit(&w->n_inst, w->n, memory_order_relaxed);
+}
+
+/* Refresh the busy fraction and the placement estimate. */
+static void end_window(fs_worker *w, int64_t now)
+{
+    int64_t span = now - w->window_start_ns;
+    if (span < WINDOW_NS)
+        return;
+    atomic_store_explicit(&w->load_ppm, (uint64_t)(w->window_busy_ns * 1000000 / span),
+                          memory_order_relaxed);
+    int64_t est = 0;
+    for (unsigned i = 0; i < w->n; i++) {
+        fs_instance *in = w->list[i];
+        const fs_instance_run *r = &in->run;
+        if (r->cost_ns > 0 && in->cost_entry)
+            atomic_store_explicit(&in->cost_entry->cost_ns, (int64_t)r->cost_ns,
+                                  memory_order_relaxed);
+        if (r->paused || r->lockstep)
+            continue;
+        est += r->rtf == 0 ? 1000000000 : (int64_t)(r->cost_ns * 1e9 / r->period_ns);
+    }
+    atomic_store_explicit(&w->load_est, est, memory_order_relaxed);
+    w->window_start_ns = now;
+    w->window_busy_ns = 0;
+}
+
+static void worker_sleep(fs_worker *w, const pass_ctx *p, uint64_t kick_seen)
+{
+    int64_t now = fs_engine_now_ns();
+    if (p->wake <= now || atomic_load_explicit(&w->stop, memory_order_relaxed))
+        return;
+    struct timespec ts = {.tv_sec = p->wake / 1000000000, .tv_nsec = p->wake % 1000000000};
+    if (!p->waiter && p->wake - now <= WAKEABLE_SLEEP_NS) {
+        while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL) == EINTR) {
+        }
+        return;
+    }
+    /* Dekker pair with fs_worker_kick: either we see its kick or it sees us asleep. */
+    atomic_store(&w->sleeping, 1);
+    if (atomic_load(&w->kick) == kick_seen) {
+        while (sem_clockwait(&w->wake, CLOCK_MONOTONIC, &ts) == -1 && errno == EINTR) {
+        }
+    }
+    atomic_store(&w->sleeping, 0);
+    while (sem_trywait(&w->wake) == 0) {
+    }
+}
+
+static void *worker_main(void *arg)
+{
+    fs_worker *w = arg;
+    int64_t now = fs_engine_now_ns();
+    for (unsigned i = 0; i < w->n; i++)
+        fs_instance_rebase(w->list[i], now);
+    w->window_start_ns = now;
+    w->window_busy_ns = 0;
+    while (!atomic_load_explicit(&w->stop, memory_order_acquire)) {
+        uint64_t kick_seen = atomic_load(&w->kick);
+        atomic_fetch_add_explicit(&w->epoch, 1, memory_order_acq_rel); /* odd: in a pass */
+        int64_t t0 = fs_engine_now_ns();
+        now = t0;
+        pass_ctx p = {.wake = now + IDLE_SLEEP_NS, .waiter = 0, .n_greedy = 0};
+        if (atomic_load_explicit(&w->inbox_dirty, memory_order_acquire)) {
+            if (pthread_mutex_trylock(&w->inbox_mu) == 0) {
+                fs_worker_apply_inbox(w, now);
+                pthread_mutex_unlock(&w->inbox_mu);
+            } else {
+                p.wake = now + 100000; /* try again soon */
+            }
+        }
+        for (unsigned i = 0; i < w->n; i++)
+            serve(w, w->list[i], &now, &p);
+        if (p.n_greedy)
+            run_greedy(w, &now, &p);
+        atomic_fetch_add_explicit(&w->epoch, 1, memory_order_acq_rel); /* even: quiescent */
+        relaxed_inc(&w->passes);
+        w->window_busy_ns += now - t0;
+        end_window(w, now);
+        worker_sleep(w, &p, kick_seen);
+    }
+    return NULL;
+}
+
+int fs_worker_init(fs_worker *w, struct fs_engine *e, unsigned index)
+{
+    memset(w, 0, sizeof *w);
+    w->e = e;
+    w->index = index;
+    pthread_mutex_init(&w->inbox_mu, NULL);
+    sem_init(&w->wake, 0, 0);
+    unsigned cap = e->cfg.max_instances;
+    w->list = calloc(cap, sizeof *w->list);
+    w->greedy = calloc(cap, sizeof *w->greedy);
+    w->add_q = calloc(cap, sizeof *w->add_q);
+    w->del_q = calloc(cap, sizeof *w->del_q);
+    if (!w->list || !w->greedy || !w->add_q || !w->del_q)
+        return -1;
+    return 0;
+}
+
+void fs_worker_fini(fs_worker *w)
+{
+    free(w->list);
+    free(w->greedy);
+    free(w->add_q);
+    free(w->del_q);
+    if (w->e) {
+        pthread_mutex_destroy(&w->inbox_mu);
+        sem_destroy(&w->wake);
+    }
+}
+
+int fs_worker_start(fs_worker *w)
+{
+    atomic_store(&w->stop, 0);
+    if (pthread_create(&w->thread, NULL, worker_main, w) != 0)
+        return -1;
+    w->thread_started = 1;
+    return 0;
+}
+
+void fs_worker_stop(fs_worker *w)
+{
+    if (!w->thread_started)
+        return;
+    atomic_store_explicit(&w->stop, 1, memory_order_release);
+    fs_worker_kick(w);
+    pthread_join(w->thread, NULL);
+    w->thread_started = 0;
+}
+
+void fs_worker_kick(fs_worker *w)
+{
+    atomic_fetch_add(&w->kick, 1);
+    if (atomic_load(&w->sleeping))
+        sem_post(&w->wake);
+}

@@ -1,0 +1,12 @@
+# Engine tests: a toy model (damped oscillator with an event counter) drives
+# the engine; the threaded ones also run under ThreadSanitizer (make test-tsan).
+add_library(fs_toy_model STATIC toy_model.c)
+target_link_libraries(fs_toy_model PUBLIC fs_core)
+target_include_directories(fs_toy_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+target_include_directories(fs_engine PRIVATE ${CMAKE_SOURCE_DIR}/server/engine)
+fs_unit_test(test_engine_mailbox test_engine_mailbox.c LIBS fs_engine LABELS unit)
+target_include_directories(test_engine_mailbox PRIVATE ${CMAKE_SOURCE_DIR}/server/engine)
+foreach(t time)
+  fs_unit_test(test_engine_${t} test_engine_${t}.c LIBS fs_engine fs_toy_model LABELS unit threaded)
+endforeach()
