@@ -2,3 +2,4 @@
 # model-level properties of issue 2. Fast enough for the default run and ASan.
 fs_unit_test(test_fw_dynamics test_fw_dynamics.c LIBS fs_forwarder)
 fs_unit_test(test_fw_kinematics test_fw_kinematics.c LIBS fs_forwarder)
+fs_unit_test(test_fw_sim test_fw_sim.c LIBS fs_forwarder)

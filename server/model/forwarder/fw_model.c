@@ -1,0 +1,426 @@
+/* fw_model.c — the forwarder's fs_model: initial state, step, observe, and
+ * the field tables the transports serialize. */
+#include <math.h>
+#include <stddef.h>
+#include <string.h>
+
+#include "core/integrate.h"
+#include "core/linalg.h"
+#include "forwarder.h"
+#include "fw_hydraulics.h"
+#include "fw_kinematics.h"
+
+#define HOLD_PRESSURE 20.0e5 /* [P] lower-chamber pressure of a held load */
+#define TREE_MAX      1.0e4  /* [P] heaviest tree the head takes [kg] */
+
+_Static_assert(sizeof(fs_fw_state) < 4096, "an instance state must stay under 4 KiB");
+
+/* Mass carried by the mechanism: lumped at the stick tip on a 3-link arm
+ * (tip_load + tree), at frame 6 on a 5-link arm (tree). */
+static double load_of(const fs_fw_params *p, double tree)
+{
+    return p->n_arm == 3 ? p->tip_load + tree : tree;
+}
+
+static int uses_controller(const fs_fw_params *p)
+{
+    return p->control == FS_FW_CTRL_SETPOINT || p->control == FS_FW_CTRL_JOYSTICK;
+}
+
+void fs_fw_state_init(const fs_fw_params *p, fs_fw_state *s)
+{
+    memset(s, 0, sizeof *s);
+    s->tree_mass = p->tree_mass;
+    double qa[5];
+    for (int i = 0; i < 5; i++)
+        qa[i] = p->q0[i];
+    /* An operator-driven machine starts inside its limits; the thesis's own
+     * set-point runs start outside them (spec §11), so setpoint and torque
+     * modes keep q0 as given. */
+    if (p->control == FS_FW_CTRL_JOYSTICK || p->control == FS_FW_CTRL_HYDRAULIC)
+        if (fs_fw_clamp_setpoint(p, qa) && p->n_arm == 5) {
+            qa[3] = -(M_PI / 2.0 + qa[1] + qa[2] - (p->compliant ? 0.0 : p->tilt_pitch));
+            qa[4] = 0.0;
+        }
+    fs_fw_mech m;
+    fs_fw_mech_build(p, load_of(p, s->tree_mass), &m);
+    for (int i = 0; i < p->n_arm; i++)
+        s->q[p->nb + i] = qa[i];
+    if (p->compliant) {
+        double X[3];
+        fs_fw_base_equilibrium(p, &m, qa, X); /* spec §3.10 */
+        s->q[0] = X[0], s->q[1] = X[1], s->q[2] = X[2];
+    }
+    for (int i = 0; i < 3; i++)
+        s->qs[i] = (p->control == FS_FW_CTRL_SETPOINT) ? p->qd[i] : qa[i];
+    s->limit_flags = fs_fw_clamp_setpoint(p, s->qs);
+    if (p->control == FS_FW_CTRL_HYDRAULIC) {
+        double G[FS_FW_NMAX];
+        fs_fw_hyd_kin k;
+        fs_fw_gravity(&m, s->q, G);
+        fs_fw_hyd_kinematics(p, s->q + p->nb, s->qd + p->nb, &k);
+        fs_fw_hyd_hold_pressures(p, &k, G + p->nb, HOLD_PRESSURE, s->pr);
+    }
+}
+
+void fs_fw_command_neutral(const fs_fw_params *p, fs_fw_command *c)
+{
+    memset(c, 0, sizeof *c);
+    for (int i = 0; i < 3; i++)
+        c->setpoint[i] = p->qd[i];
+    c->tree_mass = p->tree_mass;
+    /* Torque mode: hold the initial pose against gravity. */
+    fs_fw_state s;
+    fs_fw_state_init(p, &s);
+    fs_fw_mech m;
+    double G[FS_FW_NMAX];
+    fs_fw_mech_build(p, load_of(p, s.tree_mass), &m);
+    fs_fw_gravity(&m, s.q, G);
+    for (int i = 0; i < 3; i++)
+        c->torque[i] = G[p->nb + i];
+}
+
+/* ------------------------------------------------------------------ step */
+
+typedef struct step_ctx {
+    const fs_fw_params *p;
+    const fs_fw_mech *m;
+    const fs_fw_state *s;
+    double torque[3]; /* torque mode, sanitized */
+    double spool_cmd[3];
+    int fault;
+} step_ctx;
+
+/* Generalized forces T at (q, q̇) except in hydraulic mode. */
+static void applied_forces(const step_ctx *c, const double *q, const double *qd, double *T)
+{
+    const fs_fw_params *p = c->p;
+    const int nb = p->nb;
+    for (int i = 0; i < p->n; i++)
+        T[i] = 0.0;
+    if (nb)
+        fs_fw_tire_forces(p, q, qd, T);
+    if (uses_controller(p))
+        fs_fw_control_torque(&c->s->gains, c->s->qs, c->s->qs_rate, q + nb, qd + nb, T + nb);
+    else if (p->control == FS_FW_CTRL_TORQUE)
+        for (int i = 0; i < 3; i++)
+            T[nb + i] = c->torque[i];
+}
+
+static void accel(void *vctx, double t, const double *q, const double *qd, double *qdd)
+{
+    (void)t;
+    step_ctx *c = vctx;
+    double T[FS_FW_NMAX];
+    applied_forces(c, q, qd, T);
+    if (fs_fw_forward_dynamics(c->m, q, qd, T, qdd) != 0) {
+        c->fault = 1;
+        for (int i = 0; i < c->p->n; i++)
+            qdd[i] = 0.0;
+    }
+}
+
+/* Hydraulic mode: y = [q (n), q̇ (n), pressures (6), spools (3)]. */
+static void hyd_forces(const step_ctx *c, const double *y, double *T)
+{
+    const fs_fw_params *p = c->p;
+    const int n = p->n, nb = p->nb;
+    fs_fw_hyd_kin k;
+    for (int i = 0; i < n; i++)
+        T[i] = 0.0;
+    if (nb)
+        fs_fw_tire_forces(p, y, y + n, T);
+    fs_fw_hyd_kinematics(p, y + nb, y + n + nb, &k);
+    fs_fw_hyd_torques(p, &k, y + 2 * n, T + nb);
+}
+
+static void hyd_deriv(void *vctx, double t, const double *y, double *yd)
+{
+    (void)t;
+    step_ctx *c = vctx;
+    const fs_fw_params *p = c->p;
+    const int n = p->n, nb = p->nb;
+    double T[FS_FW_NMAX];
+    hyd_forces(c, y, T);
+    for (int i = 0; i < n; i++)
+        yd[i] = y[n + i];
+    if (fs_fw_forward_dynamics(c->m, y, y + n, T, yd + n) != 0) {
+        c->fault = 1;
+        for (int i = 0; i < n; i++)
+            yd[n + i] = 0.0;
+    }
+    fs_fw_hyd_kin k;
+    fs_fw_hyd_kinematics(p, y + nb, y + n + nb, &k);
+    fs_fw_hyd_pressure_rates(p, &k, y + 2 * n, y + 2 * n + 6, yd + 2 * n);
+    for (int i = 0; i < 3; i++)
+        yd[2 * n + 6 + i] = (c->spool_cmd[i] - y[2 * n + 6 + i]) / p->spool_tau;
+}
+
+static double clamp_unit(double a)
+{
+    if (!isfinite(a))
+        return 0.0;
+    return a > 1.0 ? 1.0 : (a < -1.0 ? -1.0 : a);
+}
+
+void fs_fw_step(const fs_fw_params *p, fs_fw_state *s, const fs_fw_command *cmd, double dt)
+{
+    if (cmd->reset != s->last_reset) {
+        uint32_t r = cmd->reset;
+        fs_fw_state_init(p, s);
+        s->last_reset = r;
+    }
+    if (!(dt > 0.0) || !isfinite(dt))
+        return;
+    if (s->fault) {
+        /* Frozen: a fault is visible in the observation, time still runs. */
+        s->t += dt, s->steps++;
+        return;
+    }
+    if (isfinite(cmd->tree_mass) && cmd->tree_mass >= 0.0)
+        s->tree_mass = fmin(cmd->tree_mass, TREE_MAX);
+    const double load = load_of(p, s->tree_mass);
+    fs_fw_mech m;
+    fs_fw_mech_build(p, load, &m);
+
+    step_ctx c = {.p = p, .m = &m, .s = s};
+    switch (p->control) {
+    case FS_FW_CTRL_SETPOINT:
+        for (int i = 0; i < 3; i++) {
+            if (isfinite(cmd->setpoint[i]))
+                s->qs[i] = cmd->setpoint[i];
+            s->qs_rate[i] = 0.0;
+        }
+        s->limit_flags = fs_fw_clamp_setpoint(p, s->qs);
+        break;
+    case FS_FW_CTRL_JOYSTICK:
+        s->limit_flags =
+            fs_fw_joystick_advance(p, cmd->axis, cmd->cartesian != 0, dt, s->qs, s->qs_rate);
+        break;
+    case FS_FW_CTRL_HYDRAULIC:
+        for (int i = 0; i < 3; i++)
+            c.spool_cmd[i] = clamp_unit(cmd->axis[i]);
+        break;
+    case FS_FW_CTRL_TORQUE:
+        for (int i = 0; i < 3; i++)
+            c.torque[i] = isfinite(cmd->torque[i]) ? cmd->torque[i] : 0.0;
+        break;
+    }
+    if (uses_controller(p) &&
+        (!s->gains_valid || s->gains_load != load || memcmp(s->gains_q, s->qs, sizeof s->qs))) {
+        /* "recomputing τ_ff = G(q_d) and the gains when q_d changes" (spec §9) */
+        fs_fw_control_gains(p, load, s->qs, &s->gains);
+        memcpy(s->gains_q, s->qs, sizeof s->qs);
+        s->gains_load = load;
+        s->gains_valid = 1;
+    }
+
+    const int n = p->n;
+    if (p->control == FS_FW_CTRL_HYDRAULIC) {
+        double y[FS_INT_MAX];
+        memcpy(y, s->q, sizeof(double) * (size_t)n);
+        memcpy(y + n, s->qd, sizeof(double) * (size_t)n);
+        memcpy(y + 2 * n, s->pr, sizeof s->pr);
+        memcpy(y + 2 * n + 6, s->spool, sizeof s->spool);
+        int nsub = (int)ceil(dt / p->hyd_substep - 1e-9);
+        if (nsub < 1)
+            nsub = 1;
+        const double h = dt / nsub;
+        for (int k = 0; k < nsub; k++)
+            fs_rk4_step(hyd_deriv, &c, 2 * n + 9, s->t + k * h, h, y);
+        memcpy(s->q, y, sizeof(double) * (size_t)n);
+        memcpy(s->qd, y + n, sizeof(double) * (size_t)n);
+        memcpy(s->pr, y + 2 * n, sizeof s->pr);
+        memcpy(s->spool, y + 2 * n + 6, sizeof s->spool);
+        hyd_forces(&c, y, s->tau);
+    } else {
+        /* RKN4 (Eq. 6.1–6.7); the control law is re-evaluated at every stage. */
+        fs_rkn4_step(accel, &c, n, s->t, dt, s->q, s->qd);
+        applied_forces(&c, s->q, s->qd, s->tau);
+    }
+    if (c.fault)
+        s->fault = 1;
+    s->t += dt;
+    s->steps++;
+}
+
+/* --------------------------------------------------------------- observe */
+
+void fs_fw_observe(const fs_fw_params *p, const fs_fw_state *s, fs_fw_obs *o)
+{
+    memset(o, 0, sizeof *o);
+    const int nb = p->nb, na = p->n_arm;
+    for (int i = 0; i < nb; i++) {
+        o->base[i] = s->q[i];
+        o->base_rate[i] = s->qd[i];
+        o->tire_force[i] = s->tau[i];
+    }
+    for (int i = 0; i < na; i++) {
+        o->q[i] = s->q[nb + i];
+        o->qd[i] = s->qd[nb + i];
+        o->tau[i] = s->tau[nb + i];
+    }
+    for (int i = 0; i < 3; i++) {
+        o->setpoint[i] = s->qs[i];
+        o->spool[i] = s->spool[i];
+    }
+
+    fs_fw_mech m;
+    fs_fw_mech_build(p, load_of(p, s->tree_mass), &m);
+    double r[FS_CHAIN_MAX_LINKS + 2][9], pos[FS_CHAIN_MAX_LINKS + 2][3];
+    fs_fw_body_poses(&m, s->q, r, pos);
+    for (int f = 0; f < FS_FW_NFRAMES; f++) {
+        /* base, links 1..5, end point; a 3-link arm repeats its stick tip */
+        int src = f == 0 ? 0 : (f <= na ? f : na + 1);
+        if (f == FS_FW_NFRAMES - 1)
+            src = na + 1;
+        for (int k = 0; k < 3; k++)
+            o->frames[3 * f + k] = pos[src][k];
+    }
+    /* Stick tip = origin of frame 4 = frame 3 + R03 (l3, 0, 0). */
+    const double l3x[3] = {p->l3, 0.0, 0.0};
+    double t3[3];
+    fs_m3_mulv(t3, r[3], l3x);
+    fs_v3_add(o->tip, pos[3], t3);
+    for (int k = 0; k < 3; k++)
+        o->grapple[k] = pos[na + 1][k];
+    {
+        double j[9], v[3];
+        fs_fw_tip_jacobian(p, o->q, j);
+        fs_m3_mulv(v, j, o->qd);
+        o->tip_speed = fs_v3_norm(v); /* relative to the base */
+    }
+
+    fs_fw_hyd_kin k;
+    fs_fw_hyd_kinematics(p, o->q, o->qd, &k);
+    o->piston[0] = k.x[1], o->piston[1] = k.x[2];
+    o->piston_rate[0] = k.xd[1], o->piston_rate[1] = k.xd[2];
+    const double dsw = fs_fw_swing_displacement(p);
+    const double area[3] = {dsw, p->area_b, p->area_s}; /* average areas (Eq. 5.49–5.51) */
+    for (int i = 0; i < 3; i++) {
+        double f = o->tau[i] / k.dxdq[i];
+        o->actuator_force[i] = i == 0 ? o->tau[0] / p->gear_ratio : f;
+        o->dp[i] = f / area[i];
+        o->flow[i] = area[i] * k.xd[i];
+        double qlpm = o->flow[i] * 6.0e4;
+        double check = p->check_valves ? 2.0 * (qlpm / p->k_check) * (qlpm / p->k_check) : 0.0;
+        o->valve_dp[i] = (p->p_supply - fabs(o->dp[i]) - check * 1e5) * (1.0 - p->line_derate);
+        o->power[i] = o->tau[i] * o->qd[i];
+        if (p->control == FS_FW_CTRL_HYDRAULIC) {
+            o->p_a[i] = s->pr[2 * i];
+            o->p_b[i] = s->pr[2 * i + 1];
+        }
+    }
+    o->energy = fs_fw_energy(p, &m, s->q, s->qd);
+    o->tree_mass = s->tree_mass;
+    o->variant = (uint32_t)p->variant;
+    o->control = (uint32_t)p->control;
+    o->limit_flags = s->limit_flags;
+    o->fault = (uint32_t)s->fault;
+}
+
+/* ------------------------------------------------------ model descriptor */
+
+static void v_params_default(void *p)
+{
+    fs_fw_params_default(p);
+}
+static int v_params_set(void *p, const char *key, double number, const char *text, char *err,
+                        size_t errlen)
+{
+    return fs_fw_params_set(p, key, number, text, err, errlen);
+}
+static int v_params_finalize(void *p, char *err, size_t errlen)
+{
+    return fs_fw_params_finalize(p, err, errlen);
+}
+static void v_state_init(const void *p, void *s)
+{
+    fs_fw_state_init(p, s);
+}
+static void v_command_neutral(const void *p, void *c)
+{
+    fs_fw_command_neutral(p, c);
+}
+static void v_step(const void *p, void *s, const void *c, double dt)
+{
+    fs_fw_step(p, s, c, dt);
+}
+static void v_observe(const void *p, const void *s, void *o)
+{
+    fs_fw_observe(p, s, o);
+}
+
+#define CF(m, n, unit, doc)                                                                        \
+    {                                                                                              \
+#m, FS_FIELD_F64, offsetof(fs_fw_command, m), n, unit, doc                                 \
+    }
+#define CU(m, unit, doc)                                                                           \
+    {                                                                                              \
+#m, FS_FIELD_U32, offsetof(fs_fw_command, m), 1, unit, doc                                 \
+    }
+static const fs_field command_fields[] = {
+    CF(axis, 3, "1", "joystick axes or spools in [-1,1]: swing, boom, stick (or tip vx, vy, vz)"),
+    CF(setpoint, 3, "rad", "set-point mode: swing, boom, stick targets"),
+    CF(torque, 3, "N m", "torque mode: swing, boom, stick joint torques"),
+    CF(tree_mass, 1, "kg", "tree held by the head"),
+    CU(cartesian, "1", "joystick mode: 1 = axes command the tip velocity"),
+    CU(reset, "", "event counter: a change restarts the instance from its initial state"),
+};
+
+#define OF(m, n, unit, doc)                                                                        \
+    {                                                                                              \
+#m, FS_FIELD_F64, offsetof(fs_fw_obs, m), n, unit, doc                                     \
+    }
+#define OU(m, unit, doc)                                                                           \
+    {                                                                                              \
+#m, FS_FIELD_U32, offsetof(fs_fw_obs, m), 1, unit, doc                                     \
+    }
+static const fs_field obs_fields[] = {
+    OF(base, 3, "m, rad", "base bounce z, roll, pitch (0 on a fixed base)"),
+    OF(base_rate, 3, "m/s, rad/s", "base rates"),
+    OF(q, 5, "rad", "arm joints: swing, boom, stick, pin, head"),
+    OF(qd, 5, "rad/s", "arm joint rates"),
+    OF(setpoint, 3, "rad", "controller set-point: swing, boom, stick"),
+    OF(tau, 5, "N m", "applied joint torques"),
+    OF(tire_force, 3, "N, N m", "tire generalized forces on z, roll, pitch"),
+    OF(tip, 3, "m", "stick tip position, world frame"),
+    OF(tip_speed, 1, "m/s", "stick tip speed relative to the base"),
+    OF(grapple, 3, "m", "grapple point (frame 6), world frame"),
+    OF(piston, 2, "m", "boom, stick cylinder pin-to-pin lengths"),
+    OF(piston_rate, 2, "m/s", "boom, stick piston speeds"),
+    OF(actuator_force, 3, "N m, N", "swing motor shaft torque; boom, stick piston forces"),
+    OF(dp, 3, "Pa", "actuator pressure difference: swing, boom, stick"),
+    OF(p_a, 3, "Pa", "chamber A pressures (hydraulic mode)"),
+    OF(p_b, 3, "Pa", "chamber B pressures (hydraulic mode)"),
+    OF(flow, 3, "m3/s", "actuator flows: swing motor, boom, stick"),
+    OF(valve_dp, 3, "Pa", "valve pressure drops P_op - |dp| (- check valves)"),
+    OF(power, 3, "W", "actuator power tau*qd: swing, boom, stick"),
+    OF(spool, 3, "1", "valve spool positions (hydraulic mode)"),
+    OF(frames, 3 * FS_FW_NFRAMES, "m", "frame origins: base, links 1-5, grapple"),
+    OF(energy, 1, "J", "kinetic + gravity + tire spring energy"),
+    OF(tree_mass, 1, "kg", "tree held by the head"),
+    OU(variant, "", "model variant: 3, 5, 6 or 8 (dof)"),
+    OU(control, "", "0 setpoint, 1 joystick, 2 hydraulic, 3 torque"),
+    OU(limit_flags, "", "bit i: joint i's set-point held at a limit"),
+    OU(fault, "", "1: the dynamics failed (M not positive definite); the state froze"),
+};
+
+const fs_model fs_forwarder_model = {
+    .name = "forwarder",
+    .params_size = sizeof(fs_fw_params),
+    .state_size = sizeof(fs_fw_state),
+    .command_size = sizeof(fs_fw_command),
+    .obs_size = sizeof(fs_fw_obs),
+    .params_default = v_params_default,
+    .params_set = v_params_set,
+    .params_finalize = v_params_finalize,
+    .state_init = v_state_init,
+    .command_neutral = v_command_neutral,
+    .step = v_step,
+    .observe = v_observe,
+    .command_fields = command_fields,
+    .n_command_fields = sizeof command_fields / sizeof command_fields[0],
+    .obs_fields = obs_fields,
+    .n_obs_fields = sizeof obs_fields / sizeof obs_fields[0],
+};
