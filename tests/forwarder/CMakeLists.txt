@@ -3,3 +3,4 @@
 fs_unit_test(test_fw_dynamics test_fw_dynamics.c LIBS fs_forwarder)
 fs_unit_test(test_fw_kinematics test_fw_kinematics.c LIBS fs_forwarder)
 fs_unit_test(test_fw_sim test_fw_sim.c LIBS fs_forwarder)
+fs_unit_test(test_fw_model test_fw_model.c LIBS fs_forwarder)

@@ -1,0 +1,445 @@
+/* test_fw_model.c — model-level properties of issue 2: inverse ∘ forward
+ * dynamics is the identity for every variant; M is symmetric positive
+ * definite; the hydraulic mode holds a load with the valve closed and reaches
+ * the orifice-law speed with it open (slower with a heavy tree); runs are
+ * bit-identical; the joystick modes move the set-point as specified; bad
+ * parameters are refused; the field tables describe the structs. */
+#include "fs_test.h"
+
+#include <string.h>
+
+#include "core/linalg.h"
+#include "forwarder/forwarder.h"
+#include "forwarder/fw_hydraulics.h"
+#include "forwarder/fw_kinematics.h"
+
+#define D2R (M_PI / 180.0)
+
+static fs_fw_params make(fs_fw_variant v, fs_fw_base_mode bm, fs_fw_control c)
+{
+    fs_fw_params p;
+    char err[128];
+    fs_fw_params_default(&p);
+    p.variant = v, p.base_mode = bm, p.control = c;
+    assert_int_equal(fs_fw_params_finalize(&p, err, sizeof err), 0);
+    return p;
+}
+
+/* Deterministic pseudo-random numbers in [-1, 1] (no libc rand state). */
+static double urand(uint64_t *x)
+{
+    *x = *x * 6364136223846793005ull + 1442695040888963407ull;
+    return (double)(*x >> 11) / (double)(1ull << 52) - 1.0;
+}
+
+static void random_state(const fs_fw_params *p, uint64_t *seed, double *q, double *qd, double *T)
+{
+    for (int i = 0; i < p->n; i++) {
+        q[i] = (i < p->nb) ? 0.05 * urand(seed) : 1.5 * urand(seed);
+        qd[i] = 0.8 * urand(seed);
+        T[i] = 5e4 * urand(seed);
+    }
+    if (p->nb)
+        q[0] = -0.1 + 0.02 * urand(seed);
+}
+
+static const struct {
+    fs_fw_variant v;
+    fs_fw_base_mode b;
+} variants[] = {{FS_FW_3DOF, FS_FW_BASE_EXACT},    {FS_FW_5DOF, FS_FW_BASE_EXACT},
+                {FS_FW_6DOF, FS_FW_BASE_EXACT},    {FS_FW_8DOF, FS_FW_BASE_EXACT},
+                {FS_FW_6DOF, FS_FW_BASE_FAITHFUL}, {FS_FW_8DOF, FS_FW_BASE_FAITHFUL}};
+
+static void inverse_forward_identity(void **s)
+{
+    (void)s;
+    uint64_t seed = 42;
+    for (size_t v = 0; v < sizeof variants / sizeof variants[0]; v++) {
+        fs_fw_params p = make(variants[v].v, variants[v].b, FS_FW_CTRL_TORQUE);
+        for (double load = 0; load <= 1500; load += 750) {
+            fs_fw_mech m;
+            fs_fw_mech_build(&p, load, &m);
+            for (int trial = 0; trial < 20; trial++) {
+                double q[8], qd[8], T[8], qdd[8], back[8], M[64], h[8];
+                random_state(&p, &seed, q, qd, T);
+                assert_int_equal(fs_fw_forward_dynamics(&m, q, qd, T, qdd), 0);
+                if (p.compliant && p.base_mode == FS_FW_BASE_FAITHFUL) {
+                    /* The faithful model's equations are its symmetrised M
+                     * (spec §3.4), not the raw NE rows. */
+                    fs_fw_mass_matrix(&m, q, 1, M);
+                    fs_fw_bias(&m, q, qd, h);
+                    for (int i = 0; i < p.n; i++) {
+                        back[i] = h[i];
+                        for (int j = 0; j < p.n; j++)
+                            back[i] += M[i * p.n + j] * qdd[j];
+                    }
+                } else {
+                    /* Newton–Euler inverse dynamics plus friction. */
+                    fs_fw_ne(&m, q, qd, qdd, p.g, back);
+                    for (int i = 0; i < p.n_arm; i++)
+                        back[p.nb + i] += m.bj[i] * qd[p.nb + i];
+                }
+                double scale = 0;
+                for (int i = 0; i < p.n; i++)
+                    scale = fmax(scale, fabs(T[i]));
+                for (int i = 0; i < p.n; i++)
+                    assert_close_abs(back[i], T[i], 1e-9 * scale);
+            }
+        }
+    }
+}
+
+static void mass_matrix_spd(void **s)
+{
+    (void)s;
+    uint64_t seed = 7;
+    for (size_t v = 0; v < sizeof variants / sizeof variants[0]; v++) {
+        fs_fw_params p = make(variants[v].v, variants[v].b, FS_FW_CTRL_TORQUE);
+        fs_fw_mech m;
+        fs_fw_mech_build(&p, 545, &m);
+        for (int trial = 0; trial < 50; trial++) {
+            double q[8], qd[8], T[8], M[64], L[64];
+            random_state(&p, &seed, q, qd, T);
+            fs_fw_mass_matrix(&m, q, 1, M);
+            for (int i = 0; i < p.n; i++)
+                for (int j = 0; j < p.n; j++)
+                    assert_true(M[i * p.n + j] == M[j * p.n + i]);
+            assert_int_equal(fs_cholesky_factor(p.n, M, L), 0);
+            /* Independent check: vᵀ M v > 0 for random v. */
+            for (int r = 0; r < 5; r++) {
+                double v8[8], e = 0;
+                for (int i = 0; i < p.n; i++)
+                    v8[i] = urand(&seed);
+                for (int i = 0; i < p.n; i++)
+                    for (int j = 0; j < p.n; j++)
+                        e += v8[i] * M[i * p.n + j] * v8[j];
+                assert_true(e > 0);
+            }
+            /* Exact mode / fixed base: the raw ∂Q/∂q̈ is symmetric itself. */
+            if (!(p.compliant && p.base_mode == FS_FW_BASE_FAITHFUL)) {
+                double raw[64], col[8], e8[8] = {0};
+                for (int j = 0; j < p.n; j++) {
+                    e8[j] = 1;
+                    fs_fw_ne(&m, q, NULL, e8, 0.0, col);
+                    e8[j] = 0;
+                    for (int i = 0; i < p.n; i++)
+                        raw[i * p.n + j] = col[i];
+                }
+                for (int i = 0; i < p.n; i++)
+                    for (int j = 0; j < p.n; j++)
+                        assert_close_abs(raw[i * p.n + j], raw[j * p.n + i],
+                                         1e-9 * fabs(raw[i * p.n + i]));
+            }
+        }
+    }
+}
+
+/* --- hydraulic mode ---------------------------------------------------- */
+
+static fs_fw_params hydraulic(fs_fw_variant v, double tree)
+{
+    fs_fw_params p;
+    char err[128];
+    fs_fw_params_default(&p);
+    p.variant = v, p.control = FS_FW_CTRL_HYDRAULIC, p.limits = 1;
+    /* A working pose well inside the limits, pendulums hanging. */
+    p.q0[0] = 0.0, p.q0[1] = 20 * D2R, p.q0[2] = -100 * D2R, p.q0_pin_hanging = 1;
+    p.tree_mass = tree;
+    assert_int_equal(fs_fw_params_finalize(&p, err, sizeof err), 0);
+    return p;
+}
+
+static void hydraulic_holds_load(void **s)
+{
+    (void)s;
+    fs_fw_params p = hydraulic(FS_FW_5DOF, 800);
+    fs_fw_state st;
+    fs_fw_command c;
+    fs_fw_state_init(&p, &st);
+    fs_fw_command_neutral(&p, &c);
+    fs_fw_obs o0, o1;
+    fs_fw_observe(&p, &st, &o0);
+    for (int k = 0; k < 5000; k++)
+        fs_fw_step(&p, &st, &c, 1e-3);
+    fs_fw_observe(&p, &st, &o1);
+    assert_int_equal(st.fault, 0);
+    /* 5 s with the spools centred: the pistons creep only by the leakage
+     * (< 0.5 mm) and the pressures balance gravity. */
+    for (int i = 0; i < 2; i++)
+        assert_close_abs(o1.piston[i], o0.piston[i], 0.5e-3);
+    assert_close_abs(o1.q[0], o0.q[0], 1e-5);
+    fs_fw_mech m;
+    fs_fw_mech_build(&p, 800, &m);
+    double G[5];
+    fs_fw_gravity(&m, st.q, G);
+    fs_fw_hyd_kin k;
+    fs_fw_hyd_kinematics(&p, st.q, st.qd, &k);
+    for (int i = 1; i < 3; i++) {
+        double aa, ab;
+        fs_fw_hyd_areas(&p, i, &aa, &ab);
+        double f = o1.p_a[i] * aa - o1.p_b[i] * ab;
+        assert_close_rel(f, G[i] / k.dxdq[i], 5e-3, 1e3);
+    }
+}
+
+/* Steady piston speed of a cylinder whose spool is fully open against force
+ * F, from the orifice law alone: meter-in K√(Ps − pA) = A_a v, meter-out
+ * K√(pB − Pt) = A_b v, pA A_a − pB A_b = F. */
+static double orifice_speed(const fs_fw_params *p, int i, double F)
+{
+    double aa, ab;
+    fs_fw_hyd_areas(p, i, &aa, &ab);
+    const double si = 1e-3 / 60.0 / sqrt(1e5);
+    double ke = M_SQRT2 * p->c_valve * si, kc = p->k_check * si;
+    double K = 1.0 / sqrt(1.0 / (ke * ke) + 1.0 / (kc * kc));
+    return K * sqrt((p->p_supply * aa - p->p_tank * ab - F) / (aa * aa * aa + ab * ab * ab));
+}
+
+static double boom_speed_run(double tree, double *predicted)
+{
+    fs_fw_params p = hydraulic(FS_FW_5DOF, tree);
+    fs_fw_state st;
+    fs_fw_command c;
+    fs_fw_state_init(&p, &st);
+    fs_fw_command_neutral(&p, &c);
+    c.axis[1] = 1.0; /* boom spool fully open: raise */
+    for (int k = 0; k < 1500; k++)
+        fs_fw_step(&p, &st, &c, 1e-3);
+    assert_int_equal(st.fault, 0);
+    fs_fw_obs o;
+    fs_fw_observe(&p, &st, &o);
+    /* Quasi-static load on the piston: gravity at the current pose. */
+    fs_fw_mech m;
+    fs_fw_mech_build(&p, tree, &m);
+    double G[5];
+    fs_fw_gravity(&m, st.q, G);
+    fs_fw_hyd_kin k;
+    fs_fw_hyd_kinematics(&p, st.q, st.qd, &k);
+    *predicted = orifice_speed(&p, 1, G[1] / k.dxdq[1]);
+    return o.piston_rate[0];
+}
+
+static void hydraulic_flow_limited_speed(void **s)
+{
+    (void)s;
+    double pred0, pred1;
+    double v0 = boom_speed_run(0, &pred0), v1 = boom_speed_run(1000, &pred1);
+    print_message("boom speed %.4f (orifice law %.4f); with a 1000 kg tree %.4f (%.4f) m/s\n", v0,
+                  pred0, v1, pred1);
+    assert_close_rel(v0, pred0, 0.03, 1e-3);
+    assert_close_rel(v1, pred1, 0.03, 1e-3);
+    /* A heavy tree really slows the boom. */
+    assert_true(v1 < 0.97 * v0);
+}
+
+static void hydraulic_relief_limits_pressure(void **s)
+{
+    (void)s;
+    /* Drive the boom into its upper end stop: the cap side may not exceed the
+     * supply pressure by more than the relief override. */
+    fs_fw_params p = hydraulic(FS_FW_5DOF, 0);
+    p.q0[1] = 80 * D2R;
+    char err[128];
+    assert_int_equal(fs_fw_params_finalize(&p, err, sizeof err), 0);
+    fs_fw_state st;
+    fs_fw_command c;
+    fs_fw_state_init(&p, &st);
+    fs_fw_command_neutral(&p, &c);
+    c.axis[1] = 1.0;
+    double pmax = 0;
+    for (int k = 0; k < 3000; k++) {
+        fs_fw_step(&p, &st, &c, 1e-3);
+        pmax = fmax(pmax, fmax(st.pr[2], st.pr[3]));
+    }
+    fs_fw_obs o;
+    fs_fw_observe(&p, &st, &o);
+    assert_true(o.piston[0] <= p.xb_max + 0.01);
+    assert_true(pmax < 1.05 * p.p_supply);
+}
+
+static void deterministic_runs(void **s)
+{
+    (void)s;
+    const fs_fw_control modes[2] = {FS_FW_CTRL_HYDRAULIC, FS_FW_CTRL_JOYSTICK};
+    for (int mi = 0; mi < 2; mi++) {
+        fs_fw_params p = hydraulic(FS_FW_8DOF, 500);
+        p.control = modes[mi];
+        char err[128];
+        assert_int_equal(fs_fw_params_finalize(&p, err, sizeof err), 0);
+        fs_fw_state a, b;
+        fs_fw_command c;
+        fs_fw_state_init(&p, &a);
+        fs_fw_state_init(&p, &b);
+        fs_fw_command_neutral(&p, &c);
+        for (int k = 0; k < 400; k++) {
+            c.axis[0] = sin(0.01 * k), c.axis[1] = 0.5, c.axis[2] = -0.3;
+            fs_fw_step(&p, &a, &c, 1e-3);
+            fs_fw_step(&p, &b, &c, 1e-3);
+        }
+        assert_memory_equal(&a, &b, sizeof a);
+        assert_true(a.q[3] != 0.0); /* something moved */
+        /* A copied state continues identically (memcpy-able). */
+        fs_fw_state cpy;
+        memcpy(&cpy, &a, sizeof a);
+        fs_fw_step(&p, &a, &c, 1e-3);
+        fs_fw_step(&p, &cpy, &c, 1e-3);
+        assert_memory_equal(&a, &cpy, sizeof a);
+    }
+}
+
+/* --- joystick ------------------------------------------------------------ */
+
+static void joystick_joint_mode(void **s)
+{
+    (void)s;
+    fs_fw_params p = hydraulic(FS_FW_5DOF, 0);
+    p.control = FS_FW_CTRL_JOYSTICK;
+    char err[128];
+    assert_int_equal(fs_fw_params_finalize(&p, err, sizeof err), 0);
+    fs_fw_state st;
+    fs_fw_command c;
+    fs_fw_state_init(&p, &st);
+    fs_fw_command_neutral(&p, &c);
+    c.axis[0] = 1.0, c.axis[2] = -0.5;
+    const double q1 = st.qs[0], q3 = st.qs[2];
+    for (int k = 0; k < 1000; k++)
+        fs_fw_step(&p, &st, &c, 1e-3);
+    assert_close_abs(st.qs[0], q1 + p.rate_max[0] * 1.0, 1e-9);
+    assert_close_abs(st.qs[2], q3 - 0.5 * p.rate_max[2] * 1.0, 1e-9);
+    /* Axis values beyond ±1 and NaN are clamped / ignored. */
+    c.axis[0] = 7.0, c.axis[1] = NAN, c.axis[2] = 0.0;
+    double b = st.qs[1], a = st.qs[0];
+    fs_fw_step(&p, &st, &c, 1e-3);
+    assert_close_abs(st.qs[0], a + p.rate_max[0] * 1e-3, 1e-12);
+    assert_close_abs(st.qs[1], b, 0);
+    /* Hold the swing axis: the set-point stops at the swing limit. */
+    c.axis[0] = 1.0;
+    for (int k = 0; k < 10000; k++)
+        fs_fw_step(&p, &st, &c, 1e-3);
+    assert_close_abs(st.qs[0], p.q1_max, 1e-12);
+    assert_true(st.limit_flags & 1u);
+    assert_close_abs(st.qs_rate[0], 0.0, 0);
+    /* The arm follows the set-point (PD + feed-forward). */
+    c.axis[0] = 0.0;
+    for (int k = 0; k < 8000; k++)
+        fs_fw_step(&p, &st, &c, 1e-3);
+    assert_close_abs(st.q[0], p.q1_max, 0.2 * D2R);
+    assert_int_equal(st.fault, 0);
+}
+
+static void joystick_cartesian_mode(void **s)
+{
+    (void)s;
+    fs_fw_params p = hydraulic(FS_FW_5DOF, 0);
+    p.control = FS_FW_CTRL_JOYSTICK;
+    char err[128];
+    assert_int_equal(fs_fw_params_finalize(&p, err, sizeof err), 0);
+    fs_fw_state st;
+    fs_fw_command c;
+    fs_fw_state_init(&p, &st);
+    fs_fw_command_neutral(&p, &c);
+    c.cartesian = 1;
+    c.axis[2] = 0.2; /* tip straight up at 0.2 tip_speed_max */
+    double x0[3], x1[3];
+    fs_fw_tip_position(&p, st.qs, x0);
+    for (int k = 0; k < 500; k++)
+        fs_fw_step(&p, &st, &c, 1e-3);
+    fs_fw_tip_position(&p, st.qs, x1);
+    const double dz = 0.2 * p.tip_speed_max * 0.5;
+    assert_close_abs(x1[2] - x0[2], dz, 1e-3 * dz);
+    assert_close_abs(x1[0], x0[0], 1e-3);
+    assert_close_abs(x1[1], x0[1], 1e-6);
+}
+
+/* --- params, interface --------------------------------------------------- */
+
+static void params_validation(void **s)
+{
+    (void)s;
+    fs_fw_params p;
+    char err[160];
+    fs_fw_params_default(&p);
+    assert_int_equal(fs_fw_params_set(&p, "variant", 0, "5dof", err, sizeof err), 0);
+    assert_int_equal(p.variant, FS_FW_5DOF);
+    assert_int_equal(fs_fw_params_set(&p, "variant", 0, "7dof", err, sizeof err), -1);
+    assert_non_null(strstr(err, "7dof"));
+    assert_int_equal(fs_fw_params_set(&p, "nope", 1, NULL, err, sizeof err), -1);
+    assert_non_null(strstr(err, "nope"));
+    assert_int_equal(fs_fw_params_set(&p, "m[2]", NAN, NULL, err, sizeof err), -1);
+    assert_int_equal(fs_fw_params_set(&p, "m[9]", 1, NULL, err, sizeof err), -1);
+    assert_int_equal(fs_fw_params_set(&p, "m[2]", 553, NULL, err, sizeof err), 0);
+    assert_close_abs(p.m[2], 553, 0);
+    assert_int_equal(fs_fw_params_set(&p, "k_z", -5, NULL, err, sizeof err), -1);
+    assert_int_equal(fs_fw_params_set(&p, "limits", 0.5, NULL, err, sizeof err), -1);
+    assert_int_equal(fs_fw_params_set(&p, "com[4]", 0.2, NULL, err, sizeof err), 0);
+    assert_close_abs(p.com[1][1], 0.2, 0);
+    double v;
+    assert_int_equal(fs_fw_params_get(&p, "m[2]", &v), 0);
+    assert_close_abs(v, 553, 0);
+    assert_int_equal(fs_fw_params_finalize(&p, err, sizeof err), 0);
+    p.xs_min = 3.0;
+    assert_int_equal(fs_fw_params_finalize(&p, err, sizeof err), -1);
+    fs_fw_params_default(&p);
+    p.g = INFINITY;
+    assert_int_equal(fs_fw_params_finalize(&p, err, sizeof err), -1);
+    assert_non_null(strstr(err, "\"g\""));
+}
+
+static void interface_tables(void **s)
+{
+    (void)s;
+    const fs_model *m = &fs_forwarder_model;
+    assert_string_equal(m->name, "forwarder");
+    assert_true(m->state_size < 4096);
+    for (unsigned i = 0; i < m->n_obs_fields; i++) {
+        const fs_field *f = &m->obs_fields[i];
+        size_t w = f->type == FS_FIELD_F64 ? 8 : 4;
+        assert_true(f->offset + w * f->count <= m->obs_size);
+    }
+    for (unsigned i = 0; i < m->n_command_fields; i++) {
+        const fs_field *f = &m->command_fields[i];
+        size_t w = f->type == FS_FIELD_F64 ? 8 : 4;
+        assert_true(f->offset + w * f->count <= m->command_size);
+    }
+    /* Through the generic interface: defaults, a step, reset by counter. */
+    fs_fw_params p;
+    fs_fw_state st, st0;
+    fs_fw_command c;
+    char err[128];
+    m->params_default(&p);
+    assert_int_equal(m->params_set(&p, "control", 0, "setpoint", err, sizeof err), 0);
+    assert_int_equal(m->params_finalize(&p, err, sizeof err), 0);
+    m->state_init(&p, &st);
+    memcpy(&st0, &st, sizeof st);
+    m->command_neutral(&p, &c);
+    for (int k = 0; k < 100; k++)
+        m->step(&p, &st, &c, 1e-3);
+    assert_true(st.q[3] != st0.q[3]);
+    c.reset++;
+    m->step(&p, &st, &c, 1e-3);
+    assert_int_equal(st.steps, 1);
+    fs_fw_obs o;
+    m->observe(&p, &st, &o);
+    assert_int_equal(o.variant, 8);
+    assert_true(isfinite(o.energy));
+    /* Observation: tip = FK of the arm on the base. Grapple 2.24 m below the
+     * tip with the pendulum hanging on a nearly level base. */
+    assert_close_abs(o.grapple[2] - o.tip[2], -2.24, 0.1);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(inverse_forward_identity),
+        cmocka_unit_test(mass_matrix_spd),
+        cmocka_unit_test(hydraulic_holds_load),
+        cmocka_unit_test(hydraulic_flow_limited_speed),
+        cmocka_unit_test(hydraulic_relief_limits_pressure),
+        cmocka_unit_test(deterministic_runs),
+        cmocka_unit_test(joystick_joint_mode),
+        cmocka_unit_test(joystick_cartesian_mode),
+        cmocka_unit_test(params_validation),
+        cmocka_unit_test(interface_tables),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
