@@ -125,11 +125,17 @@ static int parse_args(int argc, char **argv, opts *o)
 }
 
 /* Create the configured instances. Returns 0 or -1 (reason printed). */
-static int boot_instances(const fs_config *cfg, fs_engine *e, void *dds)
+static int boot_instances(const fs_config *cfg, fs_engine *e, void *dds, int embedded)
 {
     for (unsigned b = 0; b < cfg->n_boot; b++) {
         const fs_config_boot *bi = &cfg->boot[b];
         const fs_model *model = fs_machines_find(bi->machine);
+        if (!model && embedded) {
+            /* a build without that model still runs its default config */
+            fprintf(stderr, "fieldsimd: note: machine \"%s\" not in this build; skipped\n",
+                    bi->machine);
+            continue;
+        }
         if (!model) {
             fprintf(stderr, "fieldsimd: instances[%u]: unknown machine \"%s\" (built: %s)\n", b,
                     bi->machine, fs_machines_names());
@@ -271,7 +277,8 @@ int main(int argc, char **argv)
         }
     }
 #endif
-    if (engine && !o.no_boot && boot_instances(&cfg, engine, o.gateway_only ? NULL : dds)) {
+    if (engine && !o.no_boot &&
+        boot_instances(&cfg, engine, o.gateway_only ? NULL : dds, !o.config)) {
         status = 2;
         goto out;
     }

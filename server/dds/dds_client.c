@@ -321,32 +321,17 @@ int fs_dds_simple(fs_dds_client *c, fieldsim_Op op, uint64_t instance, double ti
 
 #define LIST_MAX 8192
 
-/* Drop what the directory says is gone, so the reader does not grow. */
-static void purge_dead(dds_entity_t reader)
-{
-    void *ptrs[64] = {0};
-    dds_sample_info_t si[64];
-    int n;
-    while ((n = dds_take_mask(reader, ptrs, si, 64, 64,
-                              DDS_ANY_SAMPLE_STATE | DDS_ANY_VIEW_STATE |
-                                  DDS_NOT_ALIVE_DISPOSED_INSTANCE_STATE |
-                                  DDS_NOT_ALIVE_NO_WRITERS_INSTANCE_STATE)) > 0) {
-        dds_return_loan(reader, ptrs, n);
-        memset(ptrs, 0, sizeof ptrs);
-    }
-}
-
 /* Read every alive sample with a loan; calls fn for each valid one. */
 static int read_alive(dds_entity_t reader, void (*fn)(const void *, int, void *, int), void *out,
                       int cap)
 {
-    purge_dead(reader);
     void **ptrs = calloc(LIST_MAX, sizeof *ptrs);
     dds_sample_info_t *si = calloc(LIST_MAX, sizeof *si);
     int count = 0;
     if (ptrs && si) {
-        int n = dds_read_mask(reader, ptrs, si, LIST_MAX, LIST_MAX,
-                              DDS_ANY_SAMPLE_STATE | DDS_ANY_VIEW_STATE | DDS_ALIVE_INSTANCE_STATE);
+        int n =
+            dds_read_mask_wl(reader, ptrs, si, LIST_MAX,
+                             DDS_ANY_SAMPLE_STATE | DDS_ANY_VIEW_STATE | DDS_ALIVE_INSTANCE_STATE);
         for (int i = 0; i < n; i++) {
             if (!si[i].valid_data)
                 continue;

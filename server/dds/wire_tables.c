@@ -14,12 +14,19 @@
 
 #define FS fieldsim_ForwarderState
 static const fs_field forwarder_state[] = {
-    F64(FS, q),
+    F64(FS, base),           F64(FS, base_rate),   F64(FS, q),          F64(FS, qd),
+    F64(FS, setpoint),       F64(FS, tau),         F64(FS, tire_force), F64(FS, tip),
+    F64(FS, tip_speed),      F64(FS, grapple),     F64(FS, piston),     F64(FS, piston_rate),
+    F64(FS, actuator_force), F64(FS, dp),          F64(FS, p_a),        F64(FS, p_b),
+    F64(FS, flow),           F64(FS, valve_dp),    F64(FS, power),      F64(FS, spool),
+    F64(FS, frames),         F64(FS, energy),      F64(FS, tree_mass),  U32(FS, variant),
+    U32(FS, control),        U32(FS, limit_flags), U32(FS, fault),
 };
 #undef FS
 #define FC fieldsim_ForwarderCommand
 static const fs_field forwarder_command[] = {
-    F64(FC, placeholder),
+    F64(FC, axis),      F64(FC, setpoint),  F64(FC, torque),
+    F64(FC, tree_mass), U32(FC, cartesian), U32(FC, reset),
 };
 #undef FC
 #define SS fieldsim_ShovelState
