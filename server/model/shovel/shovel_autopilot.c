@@ -1,0 +1,221 @@
+/* shovel_autopilot.c — scripted dig cycle (§10) [P]: straight-line bucket
+ * moves in {6} tracked through the corrected IK, and swing moves in θ1, each
+ * with a trapezoidal speed profile; speed references ω* = G⁻¹(q̇_des + Kp e). */
+#include "shovel_autopilot.h"
+
+#include <math.h>
+
+#include "core/linalg.h"
+#include "shovel_kin.h"
+#include "shovel_trans.h"
+
+#define DEG (M_PI / 180.0)
+/* [P] cycle geometry and speeds */
+static const double KP = 2.0;               /* joint position gain [1/s] */
+static const double LINE_V = 0.7, LINE_A = 0.5;   /* bucket moves [m/s, m/s²] */
+static const double DIG_V = 0.5;                  /* bucket speed in the dig [m/s] */
+static const double SWING_V = 0.25, SWING_A = 0.08; /* [rad/s, rad/s²] */
+static const double DIG_ANGLE = 20 * DEG;         /* dig path elevation in {6} */
+static const double DIG_LEN = 6.0;                /* path length (> D = 5 m) [m] */
+static const double DIG_TIMEOUT = 25.0;           /* give up a stalled dig [s] */
+static const double DUMP_WAIT = 3.0;              /* §10: dump 3 s */
+
+void fs_sh_autopilot_poses(const fs_shovel_params *p, double start6[3], double dir6[3],
+                           double exit6[3], double *dump_swing)
+{
+    (void)p;
+    start6[0] = -0.3, start6[1] = 0.0, start6[2] = 0.0; /* just in front of the toe */
+    dir6[0] = cos(DIG_ANGLE), dir6[1] = -sin(DIG_ANGLE), dir6[2] = 0.0; /* y6 is down */
+    exit6[0] = 4.0, exit6[1] = -5.5, exit6[2] = 0.0;    /* above the face */
+    *dump_swing = M_PI / 2;
+}
+
+/* Distance along a trapezoidal profile of length L at time t; *done at the end. */
+static double trapezoid(double L, double v, double a, double t, int *done)
+{
+    double ta = v / a, da = 0.5 * a * ta * ta;
+    if (2 * da > L) {
+        ta = sqrt(L / a);
+        v = a * ta;
+        da = 0.5 * L;
+    }
+    double tc = (L - 2 * da) / v, T = 2 * ta + tc;
+    *done = t >= T;
+    if (t <= 0)
+        return 0;
+    if (t < ta)
+        return 0.5 * a * t * t;
+    if (t < ta + tc)
+        return da + v * (t - ta);
+    if (t < T) {
+        double r = T - t;
+        return L - 0.5 * a * r * r;
+    }
+    return L;
+}
+
+/* Joint rates for a bucket velocity v6 at pose q (θ1 held). */
+static void joint_target(const fs_shovel_params *p, const double p6[3], const double v6[3],
+                         double th1, double q_des[3], double qd_des[3])
+{
+    double p0[3];
+    fs_sh_from_site(p, p6, p0);
+    /* The moves stay in the plane of the current swing angle. */
+    double rho = p0[0];
+    double pp[3] = {rho * cos(th1), rho * sin(th1), p0[2]};
+    if (fs_sh_ik(p, pp, q_des) != 0) {
+        q_des[1] = q_des[2] = NAN;
+        return;
+    }
+    q_des[0] = th1;
+    double j[9], v0[3] = {v6[0] * cos(th1), v6[0] * sin(th1), -v6[1]};
+    fs_sh_jacobian(p, q_des, j);
+    /* Solve the planar 2x2 part: (radial, z) rows in the swing plane. */
+    double a = j[1] * cos(th1) + j[4] * sin(th1), b = j[2] * cos(th1) + j[5] * sin(th1);
+    double c = j[7], d = j[8];
+    double vr = v0[0] * cos(th1) + v0[1] * sin(th1), vz = v0[2];
+    double det = a * d - b * c;
+    qd_des[0] = 0.0;
+    qd_des[1] = (d * vr - b * vz) / det;
+    qd_des[2] = (a * vz - c * vr) / det;
+}
+
+static void refs_from_joint(const fs_shovel_params *p, const fs_shovel_state *s,
+                            const double q_des[3], const double qd_des[3], double wref[3])
+{
+    double qc[3], G[9], qd[3], gdw[3];
+    for (int k = 0; k < 3; k++)
+        qc[k] = qd_des[k] + KP * (q_des[k] - s->q[k]);
+    fs_sh_trans_map(p, s->q, s->wm, G, qd, gdw);
+    /* G is upper triangular: solve back. */
+    wref[2] = qc[2] / G[8];
+    wref[1] = (qc[1] - G[5] * wref[2]) / G[4];
+    wref[0] = qc[0] / G[0];
+}
+
+static void bucket6(const fs_shovel_params *p, const double q[3], double p6[3])
+{
+    double p0[3];
+    fs_sh_fk(p, q, p0);
+    fs_sh_to_site(p, p0, p6);
+}
+
+static void next_phase(const fs_shovel_params *p, fs_shovel_state *s, uint32_t ph)
+{
+    s->ap_phase = ph;
+    s->ap_t = 0.0;
+    s->ap_s = 0.0;
+    if (ph == FS_SH_AP_SWING_EMPTY || ph == FS_SH_AP_SWING_LOADED)
+        for (int k = 0; k < 3; k++)
+            s->ap_from[k] = s->q[k];
+    else
+        bucket6(p, s->q, s->ap_from);
+}
+
+void fs_sh_autopilot(const fs_shovel_params *p, fs_shovel_state *s, double dt, double wref[3],
+                     int *trip)
+{
+    double start6[3], dir6[3], exit6[3], dump_swing, q_des[3], qd_des[3];
+    fs_sh_autopilot_poses(p, start6, dir6, exit6, &dump_swing);
+    *trip = 0;
+    if (s->ap_t < 0.0)
+        next_phase(p, s, FS_SH_AP_SWING_EMPTY); /* (re)start: the step sets ap_t = -1 */
+    s->ap_t += dt;
+    int done = 0;
+    switch (s->ap_phase) {
+    case FS_SH_AP_SWING_EMPTY:
+    case FS_SH_AP_SWING_LOADED: {
+        double goal = s->ap_phase == FS_SH_AP_SWING_EMPTY ? 0.0 : dump_swing;
+        double L = goal - s->ap_from[0], dir = L >= 0 ? 1.0 : -1.0;
+        double x = fabs(L) > 1e-9 ? trapezoid(fabs(L), SWING_V, SWING_A, s->ap_t, &done) : 0.0;
+        int d2;
+        double x2 = fabs(L) > 1e-9 ? trapezoid(fabs(L), SWING_V, SWING_A, s->ap_t + 1e-3, &d2) : 0;
+        if (fabs(L) <= 1e-9)
+            done = 1;
+        q_des[0] = s->ap_from[0] + dir * x;
+        q_des[1] = s->ap_from[1];
+        q_des[2] = s->ap_from[2];
+        qd_des[0] = dir * (x2 - x) / 1e-3;
+        qd_des[1] = qd_des[2] = 0.0;
+        if (done && fabs(s->q[0] - goal) < 0.01 && fabs(s->qd[0]) < 0.02)
+            next_phase(p, s, s->ap_phase == FS_SH_AP_SWING_EMPTY ? FS_SH_AP_APPROACH
+                                                                 : FS_SH_AP_DUMP);
+        break;
+    }
+    case FS_SH_AP_APPROACH:
+    case FS_SH_AP_EXIT: {
+        const double *goal = s->ap_phase == FS_SH_AP_APPROACH ? start6 : exit6;
+        double d[3], L;
+        fs_v3_sub(d, goal, s->ap_from);
+        d[2] = 0.0;
+        L = fs_v3_norm(d);
+        double x = L > 1e-9 ? trapezoid(L, LINE_V, LINE_A, s->ap_t, &done) : 0.0;
+        int d2;
+        double x2 = L > 1e-9 ? trapezoid(L, LINE_V, LINE_A, s->ap_t + 1e-3, &d2) : 0.0;
+        if (L <= 1e-9)
+            done = 1;
+        double u[3] = {0, 0, 0}, p6[3], v6[3];
+        if (L > 1e-9)
+            fs_v3_scale(u, d, 1.0 / L);
+        for (int k = 0; k < 3; k++) {
+            p6[k] = s->ap_from[k] + u[k] * x;
+            v6[k] = u[k] * (x2 - x) / 1e-3;
+        }
+        joint_target(p, p6, v6, s->q[0], q_des, qd_des);
+        double now6[3];
+        bucket6(p, s->q, now6);
+        fs_v3_sub(d, goal, now6);
+        d[2] = 0.0;
+        if (done && fs_v3_norm(d) < 0.1)
+            next_phase(p, s, s->ap_phase == FS_SH_AP_APPROACH ? FS_SH_AP_DIG
+                                                              : FS_SH_AP_SWING_LOADED);
+        break;
+    }
+    case FS_SH_AP_DIG: {
+        /* Progress-limited: the path parameter advances only while the bucket
+         * keeps up, so a stalled hoist does not wind up the position error. */
+        double now6[3], des6[3], e[3];
+        bucket6(p, s->q, now6);
+        for (int k = 0; k < 3; k++)
+            des6[k] = s->ap_from[k] + dir6[k] * s->ap_s;
+        fs_v3_sub(e, des6, now6);
+        double v = DIG_V * (s->ap_t < 1.0 ? s->ap_t : 1.0);
+        if (fs_v3_norm(e) < 0.25)
+            s->ap_s += v * dt;
+        if (s->ap_s > DIG_LEN)
+            s->ap_s = DIG_LEN;
+        double p6[3], v6[3];
+        for (int k = 0; k < 3; k++) {
+            p6[k] = s->ap_from[k] + dir6[k] * s->ap_s;
+            v6[k] = s->ap_s < DIG_LEN ? dir6[k] * v : 0.0;
+        }
+        joint_target(p, p6, v6, s->q[0], q_des, qd_des);
+        if (s->lambda >= 1.0 || s->ap_s >= DIG_LEN || s->ap_t > DIG_TIMEOUT)
+            next_phase(p, s, FS_SH_AP_EXIT);
+        break;
+    }
+    case FS_SH_AP_DUMP:
+    default:
+        for (int k = 0; k < 3; k++) {
+            q_des[k] = s->q[k];
+            qd_des[k] = 0.0;
+        }
+        if (s->ap_s == 0.0) {
+            *trip = 1;
+            s->ap_s = 1.0;
+        }
+        if (s->ap_t >= DUMP_WAIT && s->payload <= 0.0) {
+            s->ap_cycles++;
+            next_phase(p, s, FS_SH_AP_SWING_EMPTY);
+        }
+        /* Hold still: no position feedback while dumping. */
+        for (int k = 0; k < 3; k++)
+            q_des[k] = s->q[k];
+        break;
+    }
+    if (isnan(q_des[1]) || isnan(q_des[2])) {
+        wref[0] = wref[1] = wref[2] = 0.0;
+        return;
+    }
+    refs_from_joint(p, s, q_des, qd_des, wref);
+}

@@ -1,0 +1,34 @@
+/* shovel_step.h — one fixed step of the whole shovel (§9.7): references,
+ * engagement and dig forces (held over the step), controllers, DC motors and
+ * the implicitly coupled rigid body integrated together by RK4, saturations,
+ * reported signals, diggability sampling. Pure: same inputs, same bits out;
+ * no allocation, no globals.
+ */
+#ifndef FS_SHOVEL_STEP_H
+#define FS_SHOVEL_STEP_H
+
+#include "shovel_types.h"
+
+void fs_shovel_state_init(const fs_shovel_params *p, fs_shovel_state *s);
+/* Set the state at rest at pose q with holding currents and integrators. */
+void fs_shovel_state_at_rest(const fs_shovel_params *p, fs_shovel_state *s, const double q[3]);
+void fs_shovel_command_neutral(const fs_shovel_params *p, fs_shovel_command *c);
+void fs_shovel_step(const fs_shovel_params *p, fs_shovel_state *s, const fs_shovel_command *c,
+                    double dt);
+
+/* The continuous right-hand side used by the step, exposed for tests: the
+ * 12-vector y = (q, ω_m, i_a, z) → ẏ for held references wref (or voltages
+ * when volt != NULL), bucket force F5 and payload mass. */
+typedef struct fs_sh_rhs_in {
+    const fs_shovel_params *p;
+    double wref[3];
+    const double *volt; /* NULL: speed control */
+    double F5[2];
+    double payload_inertial; /* payload mass carried as a point mass [kg] */
+    double qdd_explicit[3];  /* explicit coupling: held joint accelerations */
+    /* outputs of the last evaluation */
+    double v[3], tload[3], tau[3], qdd[3];
+} fs_sh_rhs_in;
+void fs_sh_rhs(void *ctx, double t, const double *y, double *yd);
+
+#endif
