@@ -16,7 +16,7 @@ endif()
 
 # Shared helpers of the machine verbs (URDF writer, MuJoCo harness, JSON
 # helpers) as a library, so tests can link them without the CLI's main().
-set(FS_MODELTOOL_HELPERS urdf.c mujoco_bench.c json_util.c forwarder_export.c)
+set(FS_MODELTOOL_HELPERS urdf.c mujoco_bench.c json_util.c sim_util.c forwarder_export.c)
 list(TRANSFORM FS_MODELTOOL_HELPERS PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 set(FS_MODELTOOL_HELPERS_PRESENT "")
 foreach(f ${FS_MODELTOOL_HELPERS})

@@ -54,3 +54,36 @@ char *fs_fw_urdf_string(const fs_fw_params *p, int n_arm, double load, double mi
     fs_urdf_rpy(r, o.base_rpy);
     return fs_urdf_string(&m.chain, &o);
 }
+
+static const char *moving_base_note =
+    "FERIC forwarder crane on its moving base, exported by fieldsim-model (Set A).\n"
+    "Frame 0 = the base COM (body of mass m0, inertia I0) on three joints\n"
+    "world -> base_z (bounce, world z) -> base_pitch (y) -> base_roll (x): the exact,\n"
+    "energy-consistent base of spec 3.3 with the coordinates ordered (z, pitch, roll).\n"
+    "Not in this file: the tire springs and dampers (k_z, k_roll, k_pitch, b_z, ...;\n"
+    "URDF has no springs: add them in the simulator), the thesis-faithful small-angle\n"
+    "base mode, the cylinder linkages, hydraulics, controller and pin/head friction.";
+
+char *fs_fw_urdf_string_moving_base(const fs_fw_params *p, int n_arm, double load,
+                                    double min_inertia)
+{
+    fs_fw_params q = *p;
+    q.variant = n_arm == 3 ? FS_FW_6DOF : FS_FW_8DOF;
+    q.n_arm = n_arm, q.compliant = 1, q.nb = 3, q.n = n_arm + 3;
+    q.base_mode = FS_FW_BASE_EXACT;
+    fs_fw_mech m;
+    fs_fw_mech_build(&q, load, &m);
+    static const char *const jn[5] = {"swing_joint", "boom_joint", "stick_joint", "pin_joint",
+                                      "head_joint"};
+    fs_urdf_opts o = {.robot = n_arm == 3 ? "feric_forwarder_6dof" : "feric_forwarder_8dof",
+                      .base_link = "base",
+                      .link_names = link_names,
+                      .joint_names = jn,
+                      .base_joints = 1,
+                      .base_mass = m.m0,
+                      .min_inertia = min_inertia,
+                      .comment = moving_base_note};
+    for (int i = 0; i < 9; i++)
+        o.base_inertia[i] = m.i0[i];
+    return fs_urdf_string(&m.chain, &o);
+}

@@ -3,6 +3,7 @@
 
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 void fs_urdf_rpy(const double r[9], double rpy[3])
 {
@@ -46,6 +47,45 @@ static void link_name(FILE *f, const fs_urdf_opts *o, int i)
         fprintf(f, "link%d", i + 1);
 }
 
+static void inertial(FILE *f, double mass, const double com[3], const double I[9])
+{
+    const double zero[3] = {0, 0, 0};
+    fprintf(f, "    <inertial>\n      <origin");
+    triple(f, "xyz", com);
+    triple(f, "rpy", zero);
+    fprintf(f, "/>\n      <mass value=\"");
+    num(f, mass);
+    fprintf(f, "\"/>\n      <inertia");
+    /* URDF takes the tensor's elements; chain.h stores the tensor, whose
+     * off-diagonals are already −∫xy dm (Craig's convention). */
+    const char *nm[6] = {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"};
+    const int at[6] = {0, 1, 2, 4, 5, 8};
+    for (int k = 0; k < 6; k++) {
+        fprintf(f, " %s=\"", nm[k]);
+        num(f, I[at[k]]);
+        fputc('"', f);
+    }
+    fprintf(f, "/>\n    </inertial>\n");
+}
+
+/* One joint of the moving-base prefix: parent → child about/along axis. */
+static void base_joint(FILE *f, const char *base, const char *name, const char *type,
+                       const char *parent, const char *child, const char *axis)
+{
+    fprintf(f, "  <link name=\"%s_%s\"/>\n", base, child);
+    fprintf(f, "  <joint name=\"%s_%s\" type=\"%s\">\n", base, name, type);
+    if (!strcmp(parent, "world"))
+        fprintf(f, "    <parent link=\"world\"/>\n");
+    else
+        fprintf(f, "    <parent link=\"%s_%s\"/>\n", base, parent);
+    fprintf(f,
+            "    <child link=\"%s_%s\"/>\n    <origin xyz=\"0 0 0\" rpy=\"0 0 0\"/>\n"
+            "    <axis xyz=\"%s\"/>\n"
+            "    <limit lower=\"-1e3\" upper=\"1e3\" effort=\"1e9\" velocity=\"1e3\"/>\n"
+            "  </joint>\n",
+            base, child, axis);
+}
+
 int fs_urdf_write(FILE *f, const fs_chain *chain, const fs_urdf_opts *o)
 {
     fs_chain c = *chain;
@@ -65,7 +105,20 @@ int fs_urdf_write(FILE *f, const fs_chain *chain, const fs_urdf_opts *o)
     int tilted = 0;
     for (int i = 0; i < 3; i++)
         tilted |= o->base_xyz[i] != 0.0 || o->base_rpy[i] != 0.0;
-    if (tilted) {
+    const char *bname = o->base_link ? o->base_link : "base";
+    if (o->base_joints) {
+        /* world → z → pitch → roll; the last link of the prefix is frame 0. */
+        fprintf(f, "  <link name=\"world\"/>\n");
+        base_joint(f, bname, "z", "prismatic", "world", "zlink", "0 0 1");
+        base_joint(f, bname, "pitch", "revolute", "zlink", "pitchlink", "0 1 0");
+        fprintf(f,
+                "  <joint name=\"%s_roll\" type=\"revolute\">\n"
+                "    <parent link=\"%s_pitchlink\"/>\n    <child link=\"%s\"/>\n"
+                "    <origin xyz=\"0 0 0\" rpy=\"0 0 0\"/>\n    <axis xyz=\"1 0 0\"/>\n"
+                "    <limit lower=\"-1e3\" upper=\"1e3\" effort=\"1e9\" velocity=\"1e3\"/>\n"
+                "  </joint>\n",
+                bname, bname, bname);
+    } else if (tilted) {
         fprintf(f, "  <link name=\"world\"/>\n  <joint name=\"world_to_");
         link_name(f, o, -1);
         fprintf(f, "\" type=\"fixed\">\n    <parent link=\"world\"/>\n    <child link=\"");
@@ -77,32 +130,22 @@ int fs_urdf_write(FILE *f, const fs_chain *chain, const fs_urdf_opts *o)
     }
     fprintf(f, "  <link name=\"");
     link_name(f, o, -1);
-    fprintf(f, "\"/>\n");
+    if (o->base_mass > 0) {
+        const double zero[3] = {0, 0, 0};
+        fprintf(f, "\">\n");
+        inertial(f, o->base_mass, zero, o->base_inertia);
+        fprintf(f, "  </link>\n");
+    } else {
+        fprintf(f, "\"/>\n");
+    }
     int dof = 0;
     for (int i = 0; i < c.n_links; i++) {
         const fs_link *l = &c.link[i];
         fprintf(f, "  <link name=\"");
         link_name(f, o, i);
         fprintf(f, "\">\n");
-        if (l->mass > 0) {
-            const double *I = l->inertia, zero[3] = {0, 0, 0};
-            fprintf(f, "    <inertial>\n      <origin");
-            triple(f, "xyz", l->com);
-            triple(f, "rpy", zero);
-            fprintf(f, "/>\n      <mass value=\"");
-            num(f, l->mass);
-            fprintf(f, "\"/>\n      <inertia");
-            /* URDF takes the tensor's elements; chain.h stores the tensor, whose
-             * off-diagonals are already −∫xy dm (Craig's convention). */
-            const char *nm[6] = {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"};
-            const int at[6] = {0, 1, 2, 4, 5, 8};
-            for (int k = 0; k < 6; k++) {
-                fprintf(f, " %s=\"", nm[k]);
-                num(f, I[at[k]]);
-                fputc('"', f);
-            }
-            fprintf(f, "/>\n    </inertial>\n");
-        }
+        if (l->mass > 0)
+            inertial(f, l->mass, l->com, l->inertia);
         fprintf(f, "  </link>\n");
 
         double r[9], p[3], rpy[3];

@@ -27,6 +27,14 @@ typedef struct fs_urdf_opts {
     const double *lower, *upper;    /* n_dof joint limits, or NULL (revolute: continuous) */
     double base_xyz[3];             /* pose of frame 0 in the world frame: a fixed */
     double base_rpy[3];             /*   joint world → base when nonzero (tilt) [m, rad] */
+    int base_joints;                /* nonzero: frame 0 moves on three joints world →
+                                       "<base>_z" (prismatic along world z) → "<base>_pitch"
+                                       (revolute about y) → "<base>_roll" (revolute about x)
+                                       → frame 0, i.e. wR0 = Ry(pitch) Rx(roll) with bounce
+                                       along world z (the forwarder's exact base, spec §3.3;
+                                       URDF has no springs: add them in the simulator) */
+    double base_mass;               /* body of frame 0 when > 0 [kg], COM at its origin */
+    double base_inertia[9];         /* its inertia about the COM [kg m²] */
     double min_inertia;             /* > 0: add MuJoCo's <compiler boundinertia boundmass>
                                        so line bodies (zero Ixx) load; [kg m²] */
     const char *comment;            /* optional text written as an XML comment */

@@ -143,6 +143,79 @@ static void test_reference_values_via_mujoco(void **st)
     fs_mj_free(mj);
 }
 
+/* 8-dof and 6-dof: the URDF with the base joints (z, pitch, roll) in MuJoCo
+ * is the exact base mode of spec §3.3 with qx/qy swapped: M and the bias
+ * forces must equal the model's exact mode (raw M, NE with q̈ = 0), and with
+ * MuJoCo's joint springs set to the tire stiffnesses, the accelerations
+ * equal the model's forward dynamics under the tire forces. */
+static void test_moving_base_exact_mode(void **st)
+{
+    (void)st;
+    for (int n_arm = 3; n_arm <= 5; n_arm += 2) {
+        fs_fw_params p;
+        fs_fw_params_default(&p);
+        p.variant = n_arm == 3 ? FS_FW_6DOF : FS_FW_8DOF;
+        p.base_mode = FS_FW_BASE_EXACT;
+        p.limits = 0;
+        char err[1200];
+        assert_int_equal(fs_fw_params_finalize(&p, err, sizeof err), 0);
+        char *urdf = fs_fw_urdf_string_moving_base(&p, n_arm, 0.0, MIN_INERTIA);
+        assert_non_null(urdf);
+        fs_mj *mj = fs_mj_load_urdf(urdf, err, sizeof err);
+        if (!mj)
+            fail_msg("%s", err);
+        free(urdf);
+        const int n = n_arm + 3;
+        assert_int_equal(fs_mj_nv(mj), n);
+        const double k[3] = {p.k_z, p.k_pitch, p.k_roll}, b[3] = {p.b_z, p.b_pitch, p.b_roll};
+        for (int j = 0; j < 3; j++)
+            fs_mj_set_joint_spring(mj, j, k[j], b[j]);
+        fs_fw_mech m;
+        fs_fw_mech_build(&p, 0.0, &m);
+        for (int i = 0; i < 5; i++)
+            m.bj[i] = 0; /* MuJoCo has no joint friction here */
+        /* model order (z, qx, qy, arm) ↔ MuJoCo order (z, qy, qx, arm) */
+        int perm[8];
+        for (int i = 0; i < n; i++)
+            perm[i] = i;
+        perm[1] = 2, perm[2] = 1;
+        unsigned seed = 99;
+        for (int trial = 0; trial < 10; trial++) {
+            double q[8], qd[8], qj[8], qdj[8];
+            for (int i = 0; i < n; i++) {
+                q[i] = (i < 3 ? 0.1 : 1.2) * urand(&seed);
+                qd[i] = (i < 3 ? 0.2 : 0.8) * urand(&seed);
+            }
+            for (int i = 0; i < n; i++)
+                qj[perm[i]] = q[i], qdj[perm[i]] = qd[i];
+            double Mm[64], Mj[64], hm[8], hj[8];
+            fs_fw_mass_matrix(&m, q, 0, Mm);
+            fs_fw_ne(&m, q, qd, NULL, m.g, hm);
+            fs_mj_dynamics(mj, qj, qdj, Mj, hj);
+            double sm = 0, sh = 0;
+            for (int i = 0; i < n * n; i++)
+                sm = fmax(sm, fabs(Mm[i]));
+            for (int i = 0; i < n; i++)
+                sh = fmax(sh, fabs(hm[i]));
+            for (int i = 0; i < n; i++) {
+                assert_close_abs(hj[perm[i]], hm[i], 1e-7 * sh);
+                for (int j = 0; j < n; j++)
+                    assert_close_abs(Mj[perm[i] * n + perm[j]], Mm[i * n + j], 1e-9 * sm);
+            }
+            double T[8] = {0}, am[8], aj[8], zero[8] = {0};
+            fs_fw_tire_forces(&p, q, qd, T);
+            assert_int_equal(fs_fw_forward_dynamics(&m, q, qd, T, am), 0);
+            fs_mj_accel(mj, qj, qdj, zero, aj);
+            double sa = 0;
+            for (int i = 0; i < n; i++)
+                sa = fmax(sa, fabs(am[i]));
+            for (int i = 0; i < n; i++)
+                assert_close_abs(aj[perm[i]], am[i], 1e-7 * sa);
+        }
+        fs_mj_free(mj);
+    }
+}
+
 /* With limits on, MuJoCo sees the cylinder-implied joint ranges. */
 static void test_limits_exported(void **st)
 {
@@ -202,6 +275,7 @@ int main(void)
         cmocka_unit_test(test_5dof_level),
         cmocka_unit_test(test_3dof_tilted_loaded),
         cmocka_unit_test(test_reference_values_via_mujoco),
+        cmocka_unit_test(test_moving_base_exact_mode),
         cmocka_unit_test(test_limits_exported),
         cmocka_unit_test(test_rpy_round_trip),
         cmocka_unit_test(test_bad_urdf),
