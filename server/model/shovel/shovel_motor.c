@@ -122,9 +122,10 @@ void fs_sh_motor_from_phdata(int j, fs_sh_phdata_result *o)
     double ig = PH[j].ig_direct > 0 ? PH[j].ig_direct
                                     : 0.5 * PH[j].ig_mass * PH[j].ig_radius * PH[j].ig_radius;
     o->Im = PH[j].ia_lbft2 * lbft2 + ig;
-    /* Downstream the thesis uses its rounded Ra and kt, k2 to 2–3 digits. */
+    /* Downstream the thesis uses its printed roundings: Ra and k2 to two
+     * decimals, kt to three. */
     double ra = PH[j].ra_printed;
-    o->be = o->kt * o->k2 / ra;
+    o->be = (round(o->kt * 1000.0) / 1000.0) * (round(o->k2 * 100.0) / 100.0) / ra;
     o->b = PH[j].power / (PH[j].op_w * PH[j].op_w) - o->be;
     o->tau1 = La / ra;
     o->tau2 = o->Im / o->b;
