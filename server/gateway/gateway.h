@@ -55,7 +55,10 @@
  *                                                    the client is closed 1008,
  *                      "max_clients": 2048,
  *                      "max_subscriptions": 64      per session,
- *                      "max_rate_hz": 1000}         subscription rate cap.
+ *                      "max_rate_hz": 1000,         subscription rate cap,
+ *                      "socket_send_buffer": 65536} SO_SNDBUF per client: keeps
+ *                                                    a slow client's kernel
+ *                                                    backlog short.
  */
 #ifndef FS_GATEWAY_H
 #define FS_GATEWAY_H
@@ -73,8 +76,8 @@ typedef struct fs_gateway fs_gateway;
  * gateway_cfg may be NULL (all defaults). Validates the configuration and
  * loads the TLS files but does not listen yet. Returns NULL with a one-line
  * reason in err on failure. */
-fs_gateway *fs_gateway_create(struct fs_engine *engine, void *dds_client,
-                              const json_t *gateway_cfg, char *err, size_t errlen);
+fs_gateway *fs_gateway_create(struct fs_engine *engine, void *dds_client, const json_t *gateway_cfg,
+                              char *err, size_t errlen);
 
 /* Listen and start the service thread. Returns 0, or -1 with a reason
  * (port in use, TLS failure). Logs the URL and the auth mode to stderr. */
@@ -86,6 +89,12 @@ int fs_gateway_port(const fs_gateway *gw);
 /* Close every client (1001 going away), release every lease the gateway
  * holds, and join the service thread. Safe to call twice. */
 void fs_gateway_stop(fs_gateway *gw);
+
+/* Make one more machine creatable by name (besides the built-in forwarder
+ * and shovel). The descriptor must outlive every gateway. Call before any
+ * fs_gateway_start(). Returns 0, or -1 when the registry (16) is full. */
+struct fs_model;
+int fs_gateway_add_model(const struct fs_model *model);
 
 /* Free everything. Calls fs_gateway_stop() if needed. NULL is a no-op. */
 void fs_gateway_destroy(fs_gateway *gw);

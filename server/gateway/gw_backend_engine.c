@@ -1,0 +1,498 @@
+/* gw_backend_engine.c — the gateway's backend over a local fs_engine.
+ *
+ * One engine listener serves every watched instance: its on_state (on worker
+ * threads) looks the instance up in a small open-addressing table under a
+ * short mutex and hands the record to the gateway's sink, which copies it.
+ *
+ * Gap in engine.h worked around here: there is no way to read an instance's
+ * params, which command_neutral() takes; the neutral command is built from
+ * the model's default params instead (see neutral_command()). */
+#include "gw_backend.h"
+#include "engine.h"
+
+#include <errno.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+const fs_model *gw_model_named(const char *name);
+
+#define TABLE_CAP 8192u /* power of two; > 2x the engine's default max_instances */
+#define TOMB      UINT32_MAX
+
+typedef struct {
+    fs_instance_id id; /* 0 empty, TOMB deleted */
+    void *cookie;
+} slot_t;
+
+typedef struct engine_be {
+    fs_engine *e;
+    gw_sink sink;
+    int listener;
+    pthread_mutex_t mu; /* guards table */
+    slot_t table[TABLE_CAP];
+    unsigned used, tombs;
+} engine_be;
+
+static fs_client_id client_of(uint64_t n)
+{
+    return FS_CLIENT_ID(FS_TRANSPORT_GATEWAY, n);
+}
+
+static int parse_id(const char *s, fs_instance_id *out)
+{
+    if (!s || !*s)
+        return -1;
+    char *end;
+    errno = 0;
+    unsigned long v = strtoul(s, &end, 10);
+    if (*end || errno || v == 0 || v > UINT32_MAX || s[0] == '-' || s[0] == '+')
+        return -1;
+    *out = (fs_instance_id)v;
+    return 0;
+}
+
+static int engine_fail(gw_error *err, int rc, const char *id)
+{
+    switch (rc) {
+    case FS_ENOINST:
+        return gw_fail(err, GW_E_NOT_FOUND, "no instance \"%s\"", id);
+    case FS_ELEASE:
+        return gw_fail(err, GW_E_LEASE_HELD, "another client holds the lease of \"%s\"", id);
+    case FS_ENOTHOLDER:
+        return gw_fail(err, GW_E_NO_LEASE, "you do not hold the lease of \"%s\"", id);
+    case FS_EINVAL:
+        return gw_fail(err, GW_E_BAD_REQUEST, "%s", fs_engine_strerror(rc));
+    default:
+        return gw_fail(err, GW_E_BACKEND, "%s", fs_engine_strerror(rc));
+    }
+}
+
+#define ID_OR_FAIL(idstr, var)                                                                     \
+    fs_instance_id var;                                                                            \
+    if (parse_id(idstr, &var) != 0)                                                                \
+    return gw_fail(err, GW_E_NOT_FOUND, "no instance \"%s\"", idstr)
+
+/* ---- listener table -------------------------------------------------------- */
+
+static unsigned hash(fs_instance_id id)
+{
+    return (id * 2654435761u) & (TABLE_CAP - 1);
+}
+
+static void *table_get(engine_be *b, fs_instance_id id)
+{
+    for (unsigned i = hash(id), k = 0; k < TABLE_CAP; k++, i = (i + 1) & (TABLE_CAP - 1)) {
+        if (b->table[i].id == id)
+            return b->table[i].cookie;
+        if (b->table[i].id == 0)
+            return NULL;
+    }
+    return NULL;
+}
+
+static void table_rebuild(engine_be *b)
+{
+    slot_t *old = malloc(sizeof b->table);
+    if (!old)
+        return;
+    memcpy(old, b->table, sizeof b->table);
+    memset(b->table, 0, sizeof b->table);
+    b->used = b->tombs = 0;
+    for (unsigned i = 0; i < TABLE_CAP; i++) {
+        if (old[i].id == 0 || old[i].id == TOMB)
+            continue;
+        unsigned j = hash(old[i].id);
+        while (b->table[j].id)
+            j = (j + 1) & (TABLE_CAP - 1);
+        b->table[j] = old[i];
+        b->used++;
+    }
+    free(old);
+}
+
+static int table_put(engine_be *b, fs_instance_id id, void *cookie)
+{
+    if (b->used + b->tombs >= TABLE_CAP * 3 / 4)
+        table_rebuild(b);
+    if (b->used >= TABLE_CAP / 2)
+        return -1;
+    unsigned i = hash(id);
+    while (b->table[i].id && b->table[i].id != TOMB && b->table[i].id != id)
+        i = (i + 1) & (TABLE_CAP - 1);
+    if (b->table[i].id == TOMB)
+        b->tombs--;
+    if (b->table[i].id != id)
+        b->used++;
+    b->table[i].id = id;
+    b->table[i].cookie = cookie;
+    return 0;
+}
+
+static void table_del(engine_be *b, fs_instance_id id)
+{
+    for (unsigned i = hash(id), k = 0; k < TABLE_CAP; k++, i = (i + 1) & (TABLE_CAP - 1)) {
+        if (b->table[i].id == id) {
+            b->table[i].id = TOMB;
+            b->table[i].cookie = NULL;
+            b->used--;
+            b->tombs++;
+            return;
+        }
+        if (b->table[i].id == 0)
+            return;
+    }
+}
+
+static void on_state(void *user, const fs_state_record *rec)
+{
+    engine_be *b = user;
+    pthread_mutex_lock(&b->mu);
+    void *cookie = b->used ? table_get(b, rec->id) : NULL;
+    if (cookie) {
+        gw_state_in st = {rec->step, rec->sim_time, rec->cmd_seq, rec->obs};
+        b->sink.on_state(cookie, &st);
+    }
+    pthread_mutex_unlock(&b->mu);
+}
+
+static void on_event(void *user, fs_lifecycle_event ev, const fs_instance_info *info)
+{
+    engine_be *b = user;
+    (void)ev;
+    (void)info;
+    b->sink.on_directory(b->sink.ctx);
+}
+
+/* ---- ops ----------------------------------------------------------------- */
+
+static json_t *info_json(const fs_instance_info *in)
+{
+    char id[24];
+    snprintf(id, sizeof id, "%u", in->id);
+    return json_pack("{s:s, s:s, s:s, s:s, s:I, s:f, s:f, s:f, s:f, s:b, s:b, s:I, s:f, s:I}", "id",
+                     id, "model", in->model->name, "server", "local", "status",
+                     fs_instance_status_name(in->status), "step", (json_int_t)in->step, "sim_time",
+                     in->sim_time, "dt", in->dt, "rtf", in->rtf, "publish_hz", in->publish_hz,
+                     "lock_step", in->lockstep, "leased", in->lease_holder != 0, "late_steps",
+                     (json_int_t)in->late_steps, "worst_lateness_s", in->worst_lateness_s,
+                     "cmd_seq", (json_int_t)in->cmd_seq);
+}
+
+static json_t *list_instances(void *impl)
+{
+    engine_be *b = impl;
+    size_t n = fs_engine_list(b->e, NULL, 0);
+    fs_instance_info *infos = calloc(n + 16, sizeof *infos);
+    json_t *a = json_array();
+    if (!infos)
+        return a;
+    n = fs_engine_list(b->e, infos, n + 16);
+    for (size_t i = 0; i < n && i < n + 16; i++)
+        json_array_append_new(a, info_json(&infos[i]));
+    free(infos);
+    return a;
+}
+
+static uint64_t late_steps(void *impl)
+{
+    engine_be *b = impl;
+    uint64_t sum = 0;
+    for (unsigned w = 0; w < fs_engine_n_workers(b->e); w++) {
+        fs_worker_info wi;
+        if (fs_engine_worker_info(b->e, w, &wi) == FS_OK)
+            sum += wi.late_steps;
+    }
+    return sum;
+}
+
+static json_t *list_servers(void *impl)
+{
+    engine_be *b = impl;
+    char host[64] = "localhost";
+    gethostname(host, sizeof host - 1);
+    json_t *load = json_array();
+    for (unsigned w = 0; w < fs_engine_n_workers(b->e); w++) {
+        fs_worker_info wi;
+        if (fs_engine_worker_info(b->e, w, &wi) == FS_OK)
+            json_array_append_new(load, json_real(wi.load));
+    }
+    return json_pack("[{s:s, s:s, s:i, s:I, s:I, s:o}]", "name", "local", "host", host, "pid",
+                     (int)getpid(), "instances", (json_int_t)fs_engine_list(b->e, NULL, 0),
+                     "late_steps", (json_int_t)late_steps(b), "worker_load", load);
+}
+
+static const fs_model *model_of(void *impl, const char *ids)
+{
+    engine_be *b = impl;
+    fs_instance_id id;
+    fs_instance_info info;
+    if (parse_id(ids, &id) != 0 || fs_engine_instance_info(b->e, id, &info) != FS_OK)
+        return NULL;
+    return info.model;
+}
+
+static const fs_model *model_named(void *impl, const char *name)
+{
+    (void)impl;
+    return gw_model_named(name);
+}
+
+/* Defaults plus overrides, finalized. Caller frees. */
+static void *build_params(const fs_model *m, const json_t *over, gw_error *err)
+{
+    void *p = calloc(1, m->params_size + 1);
+    if (!p) {
+        gw_fail(err, GW_E_INTERNAL, "out of memory");
+        return NULL;
+    }
+    m->params_default(p);
+    const char *key;
+    json_t *v;
+    char why[160];
+    json_object_foreach((json_t *)over, key, v)
+    {
+        const char *text = json_is_string(v) ? json_string_value(v) : NULL;
+        double num = json_is_number(v) ? json_number_value(v) : json_is_true(v) ? 1.0 : 0.0;
+        if (!text && !json_is_number(v) && !json_is_boolean(v)) {
+            gw_fail(err, GW_E_BAD_REQUEST, "param \"%.40s\" must be a number, string or boolean",
+                    key);
+            free(p);
+            return NULL;
+        }
+        why[0] = 0;
+        if (m->params_set(p, key, num, text, why, sizeof why) != 0) {
+            gw_fail(err, GW_E_BAD_REQUEST, "param \"%.40s\": %s", key, why[0] ? why : "rejected");
+            free(p);
+            return NULL;
+        }
+    }
+    why[0] = 0;
+    if (m->params_finalize(p, why, sizeof why) != 0) {
+        gw_fail(err, GW_E_BAD_REQUEST, "params rejected: %s", why[0] ? why : "?");
+        free(p);
+        return NULL;
+    }
+    return p;
+}
+
+static double opt_num(const json_t *o, const char *k, double dflt)
+{
+    const json_t *v = json_object_get(o, k);
+    return json_is_number(v) ? json_number_value(v) : dflt;
+}
+
+static int create(void *impl, const char *model, const json_t *params, const json_t *options,
+                  char id_out[GW_ID_MAX], gw_error *err)
+{
+    engine_be *b = impl;
+    const fs_model *m = gw_model_named(model);
+    if (!m)
+        return gw_fail(err, GW_E_NOT_FOUND, "no model \"%.40s\"", model);
+    void *p = build_params(m, params, err);
+    if (!p)
+        return -1;
+    fs_instance_options opt;
+    fs_instance_options_default(&opt);
+    opt.dt = opt_num(options, "dt", opt.dt);
+    opt.rtf = opt_num(options, "rtf", opt.rtf);
+    opt.publish_hz = opt_num(options, "publish_hz", opt.publish_hz);
+    opt.lockstep_timeout_s = opt_num(options, "lockstep_timeout_s", opt.lockstep_timeout_s);
+    opt.start_paused = json_is_true(json_object_get(options, "paused"));
+    opt.lockstep = json_is_true(json_object_get(options, "lockstep"));
+    /* Over the gateway, only the lease holder drives a machine. */
+    opt.require_lease = 1;
+    fs_instance_id id;
+    int rc = fs_engine_create_instance(b->e, m, p, &opt, &id);
+    free(p);
+    if (rc != FS_OK)
+        return engine_fail(err, rc, model);
+    snprintf(id_out, GW_ID_MAX, "%u", id);
+    return 0;
+}
+
+static int destroy(void *impl, const char *ids, gw_error *err)
+{
+    engine_be *b = impl;
+    ID_OR_FAIL(ids, id);
+    int rc = fs_engine_destroy_instance(b->e, id);
+    if (rc != FS_OK)
+        return engine_fail(err, rc, ids);
+    /* No state of it can arrive any more: forget its listener entry. */
+    pthread_mutex_lock(&b->mu);
+    table_del(b, id);
+    pthread_mutex_unlock(&b->mu);
+    return 0;
+}
+
+static int time_control(void *impl, const char *ids, gw_time_op op, double arg, gw_error *err)
+{
+    engine_be *b = impl;
+    ID_OR_FAIL(ids, id);
+    int rc;
+    switch (op) {
+    case GW_TIME_PAUSE:
+        rc = fs_engine_pause(b->e, id);
+        break;
+    case GW_TIME_RESUME:
+        rc = fs_engine_resume(b->e, id);
+        break;
+    case GW_TIME_STEP:
+        rc = fs_engine_step(b->e, id, (uint32_t)arg);
+        break;
+    case GW_TIME_RESET:
+        rc = fs_engine_reset(b->e, id);
+        break;
+    case GW_TIME_RATE:
+        rc = fs_engine_set_rtf(b->e, id, arg);
+        break;
+    default:
+        rc =
+            fs_engine_set_lockstep(b->e, id, arg != 0, arg > 0 ? arg : 0, FS_LOCKSTEP_FALLBACK_RUN);
+        break;
+    }
+    if (rc == FS_ESTATE)
+        return gw_fail(err, GW_E_BAD_REQUEST,
+                       "not allowed now: %s (step needs paused or lock-step)",
+                       fs_engine_strerror(rc));
+    return rc == FS_OK ? 0 : engine_fail(err, rc, ids);
+}
+
+static int take_lease(void *impl, const char *ids, uint64_t client, int force, gw_error *err)
+{
+    engine_be *b = impl;
+    ID_OR_FAIL(ids, id);
+    int rc = fs_engine_take_control(b->e, id, client_of(client), force);
+    return rc == FS_OK ? 0 : engine_fail(err, rc, ids);
+}
+
+static int release_lease(void *impl, const char *ids, uint64_t client, gw_error *err)
+{
+    engine_be *b = impl;
+    ID_OR_FAIL(ids, id);
+    int rc = fs_engine_release_control(b->e, id, client_of(client));
+    return rc == FS_OK ? 0 : engine_fail(err, rc, ids);
+}
+
+static int command(void *impl, const char *ids, uint64_t client, uint64_t seq, const void *cmd,
+                   gw_error *err)
+{
+    engine_be *b = impl;
+    ID_OR_FAIL(ids, id);
+    const fs_model *m = model_of(impl, ids);
+    if (!m)
+        return gw_fail(err, GW_E_NOT_FOUND, "no instance \"%s\"", ids);
+    int rc = fs_engine_command(b->e, id, client_of(client), seq, cmd, m->command_size);
+    return rc == FS_OK ? 0 : engine_fail(err, rc, ids);
+}
+
+static void neutral_command(void *impl, const char *ids, void *cmd)
+{
+    const fs_model *m = model_of(impl, ids);
+    if (!m)
+        return;
+    void *p = calloc(1, m->params_size + 1);
+    if (!p)
+        return;
+    char why[80];
+    m->params_default(p);
+    m->params_finalize(p, why, sizeof why);
+    m->command_neutral(p, cmd);
+    free(p);
+}
+
+static int watch(void *impl, const char *ids, int on, void *cookie, gw_error *err)
+{
+    engine_be *b = impl;
+    ID_OR_FAIL(ids, id);
+    pthread_mutex_lock(&b->mu);
+    int rc = 0;
+    if (on)
+        rc = table_put(b, id, cookie);
+    else
+        table_del(b, id);
+    pthread_mutex_unlock(&b->mu);
+    /* Once the table entry is gone (under mu) no on_state can reach the cookie. */
+    return rc ? gw_fail(err, GW_E_LIMIT, "too many watched instances") : 0;
+}
+
+static void want_rate(void *impl, const char *ids, double hz)
+{
+    engine_be *b = impl;
+    fs_instance_id id;
+    fs_instance_info info;
+    if (parse_id(ids, &id) != 0 || fs_engine_instance_info(b->e, id, &info) != FS_OK)
+        return;
+    if (info.publish_hz == 0 || info.publish_hz < 0)
+        return; /* every step already, or on-demand by choice of its creator */
+    if (hz == 0 || hz > info.publish_hz)
+        fs_engine_set_publish_hz(b->e, id, hz);
+}
+
+static void snapshot(void *impl, const char *ids, void *cookie)
+{
+    engine_be *b = impl;
+    fs_instance_id id;
+    const fs_model *m = model_of(impl, ids);
+    if (!m || parse_id(ids, &id) != 0)
+        return;
+    void *obs = malloc(m->obs_size + 1);
+    fs_state_record rec;
+    if (obs && fs_engine_snapshot(b->e, id, &rec, obs, m->obs_size) == FS_OK) {
+        gw_state_in st = {rec.step, rec.sim_time, rec.cmd_seq, obs};
+        b->sink.on_state(cookie, &st);
+    }
+    free(obs);
+}
+
+static void destroy_backend(void *impl)
+{
+    engine_be *b = impl;
+    if (b->listener >= 0)
+        fs_engine_remove_listener(b->e, b->listener);
+    pthread_mutex_destroy(&b->mu);
+    free(b);
+}
+
+static const gw_backend_ops ENGINE_OPS = {
+    .list_servers = list_servers,
+    .list_instances = list_instances,
+    .model_of = model_of,
+    .model_named = model_named,
+    .create = create,
+    .destroy = destroy,
+    .time_control = time_control,
+    .take_lease = take_lease,
+    .release_lease = release_lease,
+    .command = command,
+    .neutral_command = neutral_command,
+    .watch = watch,
+    .want_rate = want_rate,
+    .snapshot = snapshot,
+    .late_steps = late_steps,
+    .destroy_backend = destroy_backend,
+};
+
+int gw_backend_engine_init(gw_backend *be, struct fs_engine *engine, const gw_sink *sink,
+                           gw_error *err)
+{
+    engine_be *b = calloc(1, sizeof *b);
+    if (!b)
+        return gw_fail(err, GW_E_INTERNAL, "out of memory");
+    b->e = engine;
+    b->sink = *sink;
+    pthread_mutex_init(&b->mu, NULL);
+    fs_listener l = {on_state, on_event, b};
+    b->listener = fs_engine_add_listener(engine, &l);
+    if (b->listener < 0) {
+        int rc = b->listener;
+        pthread_mutex_destroy(&b->mu);
+        free(b);
+        return gw_fail(err, GW_E_BACKEND, "engine listener: %s", fs_engine_strerror(rc));
+    }
+    be->ops = &ENGINE_OPS;
+    be->impl = b;
+    return 0;
+}

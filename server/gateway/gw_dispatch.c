@@ -1,0 +1,394 @@
+/* gw_dispatch.c — one parsed request -> checks (auth, role, lease) -> the
+ * backend -> one reply or one error. Nothing reaches the backend before the
+ * message has been fully validated (gw_proto.c, gw_fields.c). */
+#include "gw_internal.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+static int rate_ok(gw_conn *c)
+{
+    fs_gateway *gw = c->gw;
+    double now = gw_now();
+    c->tokens += (now - c->last_refill) * gw->cfg.rate_per_s;
+    if (c->tokens > gw->cfg.burst)
+        c->tokens = gw->cfg.burst;
+    c->last_refill = now;
+    if (c->tokens < 1)
+        return 0;
+    c->tokens -= 1;
+    c->strikes = 0;
+    return 1;
+}
+
+static const gw_token *token_lookup(const gw_config *cfg, const char *t, unsigned *index)
+{
+    if (!t)
+        return NULL;
+    for (unsigned i = 0; i < cfg->n_tokens; i++) {
+        /* Compare every byte of equal-length tokens, so timing tells little. */
+        const char *k = cfg->tokens[i].token;
+        size_t n = strlen(k);
+        if (strlen(t) != n)
+            continue;
+        unsigned char d = 0;
+        for (size_t j = 0; j < n; j++)
+            d |= (unsigned char)(k[j] ^ t[j]);
+        if (d == 0) {
+            *index = i;
+            return &cfg->tokens[i];
+        }
+    }
+    return NULL;
+}
+
+static json_t *session_summary(gw_session *s)
+{
+    json_t *subs = json_array(), *leases = json_array();
+    for (unsigned i = 0; i < s->n_subs; i++)
+        json_array_append_new(subs, json_string(s->subs[i]->inst->id));
+    for (unsigned i = 0; i < s->n_leases; i++)
+        json_array_append_new(leases, json_string(s->leases[i].inst->id));
+    return json_pack("{s:o, s:o}", "subscriptions", subs, "leases", leases);
+}
+
+static int op_hello(gw_conn *c, const gw_request *r, gw_error *e)
+{
+    fs_gateway *gw = c->gw;
+    if (c->s)
+        return gw_fail(e, GW_E_BAD_REQUEST, "already authenticated");
+    gw_role role = GW_ROLE_ADMIN;
+    const char *name = "local";
+    unsigned ti = 0;
+    if (!gw->cfg.local_mode) {
+        const gw_token *t = token_lookup(&gw->cfg, r->token, &ti);
+        if (!t)
+            return gw_fail(e, GW_E_UNAUTHENTICATED, "unknown token");
+        role = t->role;
+        name = t->name;
+    }
+    gw_session *s = NULL;
+    int resumed = 0;
+    if (r->session) {
+        s = gw_session_find(gw, r->session);
+        if (s && (s->token_index != ti || s->role != role))
+            s = NULL; /* a session resumes only with the token that opened it */
+        if (s && s->conn) {
+            /* The old connection is probably dead but not yet noticed. */
+            gw_conn *old = s->conn;
+            gw_session_detach(s);
+            old->s = NULL;
+            gw_conn_close(old, 4001, "session resumed elsewhere");
+        }
+        resumed = s != NULL;
+    }
+    if (!s) {
+        if (gw->n_sessions >= gw->cfg.max_clients * 2u)
+            return gw_fail(e, GW_E_LIMIT, "too many sessions");
+        s = gw_session_new(gw, role, name, ti);
+        if (!s)
+            return gw_fail(e, GW_E_INTERNAL, "out of memory");
+    }
+    gw_session_attach(s, c);
+    if (resumed) {
+        gw->m.sessions_resumed++;
+        for (unsigned i = 0; i < s->n_subs; i++)
+            s->subs[i]->next_due = 0;
+    }
+    json_t *b = session_summary(s);
+    json_object_set_new(b, "session", json_string(s->sid));
+    json_object_set_new(b, "role", json_string(gw_role_name(role)));
+    json_object_set_new(b, "name", json_string(name));
+    json_object_set_new(b, "resumed", json_boolean(resumed));
+    json_object_set_new(b, "protocol", json_string(GW_SUBPROTOCOL));
+    json_object_set_new(b, "local_mode", json_boolean(gw->cfg.local_mode));
+    json_object_set_new(b, "grace_s", json_real(gw->cfg.session_grace_s));
+    json_object_set_new(b, "limits",
+                        json_pack("{s:I, s:f, s:f, s:I, s:f}", "max_message_bytes",
+                                  (json_int_t)gw->cfg.max_message_bytes, "rate_per_s",
+                                  gw->cfg.rate_per_s, "burst", gw->cfg.burst, "max_subscriptions",
+                                  (json_int_t)gw->cfg.max_subscriptions, "max_rate_hz",
+                                  gw->cfg.max_rate_hz));
+    gw_conn_reply(c, r, b);
+    return 0;
+}
+
+static int op_create(gw_conn *c, const gw_request *r, gw_error *e)
+{
+    fs_gateway *gw = c->gw;
+    if (!gw->be.ops->model_named(gw->be.impl, r->model))
+        return gw_fail(e, GW_E_NOT_FOUND, "no model \"%.40s\"", r->model);
+    char id[GW_ID_MAX];
+    if (gw->be.ops->create(gw->be.impl, r->model, r->params, r->options, id, e) != 0)
+        return -1;
+    gw_conn_reply(c, r, json_pack("{s:s, s:s}", "instance", id, "model", r->model));
+    return 0;
+}
+
+static int op_time(gw_conn *c, const gw_request *r, gw_error *e)
+{
+    fs_gateway *gw = c->gw;
+    gw_time_op t;
+    double arg = 0;
+    switch (r->op) {
+    case GW_OP_PAUSE:
+        t = GW_TIME_PAUSE;
+        break;
+    case GW_OP_RESUME:
+        t = GW_TIME_RESUME;
+        break;
+    case GW_OP_STEP:
+        t = GW_TIME_STEP;
+        arg = r->n;
+        /* The lock-step controller (lease holder) may step; others need admin. */
+        if (c->s->role < GW_ROLE_ADMIN && !gw_session_lease(c->s, r->instance))
+            return gw_fail(e, GW_E_FORBIDDEN, "step needs the admin role or the lease");
+        break;
+    case GW_OP_RESET:
+        t = GW_TIME_RESET;
+        break;
+    case GW_OP_SET_RATE:
+        t = GW_TIME_RATE;
+        arg = r->rate;
+        break;
+    default:
+        t = GW_TIME_LOCK_STEP;
+        arg = r->on ? (r->timeout > 0 ? r->timeout : -1) : 0;
+        break;
+    }
+    if (gw->be.ops->time_control(gw->be.impl, r->instance, t, arg, e) != 0)
+        return -1;
+    gw_conn_reply(c, r, json_pack("{s:s}", "instance", r->instance));
+    return 0;
+}
+
+static int op_take(gw_conn *c, const gw_request *r, gw_error *e)
+{
+    fs_gateway *gw = c->gw;
+    gw_session *s = c->s;
+    gw_lease *l = gw_session_lease(s, r->instance);
+    if (!l) {
+        if (s->n_leases == GW_MAX_LEASES)
+            return gw_fail(e, GW_E_LIMIT, "a session holds at most %d leases", GW_MAX_LEASES);
+        gw_inst *in = gw_inst_get(gw, r->instance, e);
+        if (!in)
+            return -1;
+        unsigned char *cmd = calloc(1, in->model->command_size + 1);
+        if (!cmd)
+            return gw_fail(e, GW_E_INTERNAL, "out of memory");
+        if (r->force && s->role < GW_ROLE_ADMIN) {
+            free(cmd);
+            gw_inst_release(gw, in);
+            return gw_fail(e, GW_E_FORBIDDEN, "force needs the admin role");
+        }
+        if (gw->be.ops->take_lease(gw->be.impl, r->instance, s->num, r->force, e) != 0) {
+            free(cmd);
+            gw_inst_release(gw, in);
+            return -1;
+        }
+        gw->be.ops->neutral_command(gw->be.impl, r->instance, cmd);
+        l = &s->leases[s->n_leases++];
+        l->inst = in;
+        l->cmd = cmd;
+        l->seq = 0;
+    }
+    gw_conn_reply(c, r, json_pack("{s:s, s:b}", "instance", r->instance, "lease", 1));
+    return 0;
+}
+
+static int op_release(gw_conn *c, const gw_request *r, gw_error *e)
+{
+    gw_lease *l = gw_session_lease(c->s, r->instance);
+    if (!l)
+        return gw_fail(e, GW_E_NO_LEASE, "you do not hold the lease of \"%s\"", r->instance);
+    gw_session_drop_lease(c->gw, c->s, l, 1);
+    gw_conn_reply(c, r, json_pack("{s:s, s:b}", "instance", r->instance, "lease", 0));
+    return 0;
+}
+
+static int op_command(gw_conn *c, const gw_request *r, gw_error *e)
+{
+    fs_gateway *gw = c->gw;
+    gw_lease *l = gw_session_lease(c->s, r->instance);
+    if (!l)
+        return gw_fail(e, GW_E_NO_LEASE, "take_control of \"%s\" before commanding it",
+                       r->instance);
+    if (r->seq <= l->seq)
+        return gw_fail(e, GW_E_BAD_REQUEST, "\"seq\" must increase (last was %llu)",
+                       (unsigned long long)l->seq);
+    const fs_model *m = l->inst->model;
+    if (gw_decode_command(m->command_fields, m->n_command_fields, m->command_size, r->fields,
+                          r->events, l->cmd, e) != 0)
+        return -1;
+    if (gw->be.ops->command(gw->be.impl, r->instance, c->s->num, r->seq, l->cmd, e) != 0)
+        return -1;
+    l->seq = r->seq;
+    l->inst->lat_seq = r->seq;
+    l->inst->lat_t0 = gw_now();
+    gw->m.commands++;
+    /* Joystick traffic is silent on success unless the client asks (an id). */
+    if (r->id)
+        gw_conn_reply(c, r,
+                      json_pack("{s:s, s:I}", "instance", r->instance, "seq", (json_int_t)r->seq));
+    return 0;
+}
+
+static int op_subscribe(gw_conn *c, const gw_request *r, gw_error *e)
+{
+    fs_gateway *gw = c->gw;
+    gw_session *s = c->s;
+    if (r->rate > gw->cfg.max_rate_hz)
+        return gw_fail(e, GW_E_LIMIT, "rate above %g Hz", gw->cfg.max_rate_hz);
+    gw_sub *sub = gw_session_sub(s, r->instance);
+    gw_inst *in = sub ? sub->inst : gw_inst_get(gw, r->instance, e);
+    if (!in)
+        return -1;
+    gw_mask mask;
+    if (gw_mask_select(in->model->obs_fields, in->model->n_obs_fields, r->fields, &mask, e)) {
+        if (!sub)
+            gw_inst_release(gw, in);
+        return -1;
+    }
+    if (!sub) {
+        if (s->n_subs >= gw->cfg.max_subscriptions) {
+            gw_inst_release(gw, in);
+            return gw_fail(e, GW_E_LIMIT, "at most %u subscriptions", gw->cfg.max_subscriptions);
+        }
+        if (s->n_subs == s->cap_subs) {
+            unsigned cap = s->cap_subs ? 2 * s->cap_subs : 4;
+            gw_sub **a = realloc(s->subs, cap * sizeof *a);
+            if (!a)
+                return gw_fail(e, GW_E_INTERNAL, "out of memory");
+            s->subs = a;
+            s->cap_subs = cap;
+        }
+        sub = calloc(1, sizeof *sub);
+        if (!sub)
+            return gw_fail(e, GW_E_INTERNAL, "out of memory");
+        sub->inst = in;
+        sub->s = s;
+        sub->rate = r->rate;
+        sub->period = r->rate > 0 ? 1.0 / r->rate : 0;
+        sub->mask = mask;
+        if (gw_inst_add_sub(gw, in, sub, e) != 0) {
+            free(sub);
+            gw_inst_release(gw, in);
+            return -1;
+        }
+        s->subs[s->n_subs++] = sub;
+    } else {
+        sub->rate = r->rate;
+        sub->period = r->rate > 0 ? 1.0 / r->rate : 0;
+        sub->mask = mask;
+        sub->next_due = 0;
+        gw->be.ops->want_rate(gw->be.impl, in->id, r->rate);
+    }
+    json_t *names = json_array();
+    for (unsigned i = 0; i < in->model->n_obs_fields && i < GW_MAX_FIELDS; i++)
+        if (gw_mask_has(&mask, i))
+            json_array_append_new(names, json_string(in->model->obs_fields[i].name));
+    gw_conn_reply(c, r,
+                  json_pack("{s:s, s:s, s:f, s:o}", "instance", in->id, "model", in->model->name,
+                            "rate", r->rate, "fields", names));
+    return 0;
+}
+
+static int op_unsubscribe(gw_conn *c, const gw_request *r, gw_error *e)
+{
+    gw_sub *sub = gw_session_sub(c->s, r->instance);
+    if (!sub)
+        return gw_fail(e, GW_E_NOT_FOUND, "not subscribed to \"%s\"", r->instance);
+    gw_session_drop_sub(c->gw, c->s, sub);
+    gw_conn_reply(c, r, json_pack("{s:s}", "instance", r->instance));
+    return 0;
+}
+
+static int run(gw_conn *c, const gw_request *r, gw_error *e)
+{
+    fs_gateway *gw = c->gw;
+    if (r->op != GW_OP_HELLO && !c->s)
+        return gw_fail(e, GW_E_UNAUTHENTICATED, "send hello first");
+    if (c->s && c->s->role < gw_op_role(r->op))
+        return gw_fail(e, GW_E_FORBIDDEN, "%s needs the %s role (you are %s)", gw_op_name(r->op),
+                       gw_role_name(gw_op_role(r->op)), gw_role_name(c->s->role));
+    switch (r->op) {
+    case GW_OP_HELLO:
+        return op_hello(c, r, e);
+    case GW_OP_PING:
+        gw_conn_reply(c, r, json_pack("{s:f, s:f}", "t", r->t, "server_time", gw_now()));
+        return 0;
+    case GW_OP_LIST_SERVERS:
+        gw_conn_reply(c, r, json_pack("{s:o}", "servers", gw->be.ops->list_servers(gw->be.impl)));
+        return 0;
+    case GW_OP_LIST_INSTANCES:
+        gw_conn_reply(c, r,
+                      json_pack("{s:o}", "instances", gw->be.ops->list_instances(gw->be.impl)));
+        return 0;
+    case GW_OP_LIST_MODELS:
+        gw_conn_reply(c, r, json_pack("{s:o}", "models", gw_models_describe()));
+        return 0;
+    case GW_OP_WATCH:
+        c->s->watching = r->on;
+        gw_conn_reply(c, r, json_pack("{s:b}", "on", r->on));
+        if (r->on)
+            atomic_store(&gw->dir_dirty, 1), lws_cancel_service(gw->ctx);
+        return 0;
+    case GW_OP_CREATE:
+        return op_create(c, r, e);
+    case GW_OP_DESTROY:
+        if (gw->be.ops->destroy(gw->be.impl, r->instance, e) != 0)
+            return -1;
+        gw_conn_reply(c, r, json_pack("{s:s}", "instance", r->instance));
+        return 0;
+    case GW_OP_PAUSE:
+    case GW_OP_RESUME:
+    case GW_OP_STEP:
+    case GW_OP_RESET:
+    case GW_OP_SET_RATE:
+    case GW_OP_LOCK_STEP:
+        return op_time(c, r, e);
+    case GW_OP_TAKE_CONTROL:
+        return op_take(c, r, e);
+    case GW_OP_RELEASE_CONTROL:
+        return op_release(c, r, e);
+    case GW_OP_COMMAND:
+        return op_command(c, r, e);
+    case GW_OP_SUBSCRIBE:
+        return op_subscribe(c, r, e);
+    case GW_OP_UNSUBSCRIBE:
+        return op_unsubscribe(c, r, e);
+    default:
+        return gw_fail(e, GW_E_UNKNOWN_OP, "unknown op");
+    }
+}
+
+void gw_dispatch(gw_conn *c, const char *text, size_t len)
+{
+    fs_gateway *gw = c->gw;
+    gw->m.msgs_in++;
+    gw->m.bytes_in += len;
+    gw_error e = {0};
+    if (!rate_ok(c)) {
+        gw->m.rate_limited++;
+        /* A client that keeps flooding after being told is cut off. */
+        if (++c->strikes > (unsigned)gw->cfg.burst) {
+            gw_conn_close(c, LWS_CLOSE_STATUS_POLICY_VIOLATION, "rate limit");
+            return;
+        }
+        gw_fail(&e, GW_E_RATE_LIMITED, "more than %g messages/s", gw->cfg.rate_per_s);
+        gw_conn_error(c, NULL, GW_OP_COUNT, &e);
+        return;
+    }
+    gw_request r;
+    if (gw_request_parse(text, len, &r, &e) != 0) {
+        const json_t *op = r.root ? json_object_get(r.root, "op") : NULL;
+        gw_op known = GW_OP_COUNT;
+        for (int i = 0; op && json_is_string(op) && i < GW_OP_COUNT; i++)
+            if (strcmp(json_string_value(op), gw_op_name((gw_op)i)) == 0)
+                known = (gw_op)i;
+        gw_conn_error(c, &r, known, &e);
+    } else if (run(c, &r, &e) != 0) {
+        gw_conn_error(c, &r, r.op, &e);
+    }
+    gw_request_free(&r);
+}

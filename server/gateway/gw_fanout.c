@@ -1,0 +1,276 @@
+/* gw_fanout.c — from "an instance published" to "each subscriber has the
+ * latest state in its slot". Encoding happens here, on the service thread,
+ * once per (publication, field set), and the encoded message is shared by
+ * every subscriber with that field set. A subscriber whose previous state is
+ * still unsent gets it replaced (latest wins), which is what bounds a slow
+ * client's memory to one message per subscription. */
+#include "gw_internal.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+void gw_sink_on_state(void *cookie, const gw_state_in *st)
+{
+    gw_pub *p = cookie;
+    fs_gateway *gw = p->gw;
+    pthread_mutex_lock(&gw->pub_mu);
+    memcpy(p->obs, st->obs, p->obs_size);
+    p->step = st->step;
+    p->seq = st->seq;
+    p->t = st->sim_time;
+    p->dirty = 1;
+    pthread_mutex_unlock(&gw->pub_mu);
+    /* One wake-up per service pass is enough, however many instances publish. */
+    if (!atomic_exchange(&gw->wake_pending, 1))
+        lws_cancel_service(gw->ctx);
+}
+
+void gw_sink_on_directory(void *ctx)
+{
+    fs_gateway *gw = ctx;
+    atomic_store(&gw->dir_dirty, 1);
+    if (!atomic_exchange(&gw->wake_pending, 1) && gw->ctx)
+        lws_cancel_service(gw->ctx);
+}
+
+gw_inst *gw_inst_get(fs_gateway *gw, const char *id, gw_error *err)
+{
+    for (gw_inst *in = gw->insts; in; in = in->next)
+        if (strcmp(in->id, id) == 0)
+            return in;
+    const fs_model *m = gw->be.ops->model_of(gw->be.impl, id);
+    if (!m) {
+        gw_fail(err, GW_E_NOT_FOUND, "no instance \"%s\"", id);
+        return NULL;
+    }
+    gw_inst *in = calloc(1, sizeof *in);
+    gw_pub *p = calloc(1, sizeof *p);
+    unsigned char *a = calloc(1, m->obs_size + 1), *b = calloc(1, m->obs_size + 1);
+    if (!in || !p || !a || !b) {
+        free(in), free(p), free(a), free(b);
+        gw_fail(err, GW_E_INTERNAL, "out of memory");
+        return NULL;
+    }
+    snprintf(in->id, sizeof in->id, "%s", id);
+    in->model = m;
+    p->gw = gw;
+    p->obs = a;
+    p->obs_size = m->obs_size;
+    in->pub = p;
+    in->obs = b;
+    in->next = gw->insts;
+    gw->insts = in;
+    return in;
+}
+
+static void cache_clear(gw_inst *in)
+{
+    for (unsigned i = 0; i < in->n_cache; i++)
+        gw_msg_unref(in->cache[i].msg);
+    in->n_cache = 0;
+}
+
+/* An instance nobody uses any more: stop watching; free it. */
+void gw_inst_release(fs_gateway *gw, gw_inst *in)
+{
+    if (in->n_subs)
+        return;
+    for (gw_session *s = gw->sessions; s; s = s->next)
+        if (gw_session_lease(s, in->id))
+            return;
+    gw_error e;
+    if (in->watched)
+        gw->be.ops->watch(gw->be.impl, in->id, 0, in->pub, &e);
+    /* After watch(off) no backend thread holds in->pub. */
+    cache_clear(in);
+    for (gw_inst **p = &gw->insts; *p; p = &(*p)->next) {
+        if (*p == in) {
+            *p = in->next;
+            break;
+        }
+    }
+    free(in->pub->obs);
+    free(in->pub);
+    free(in->obs);
+    free(in->subs);
+    free(in);
+}
+
+int gw_inst_add_sub(fs_gateway *gw, gw_inst *in, gw_sub *sub, gw_error *err)
+{
+    if (in->n_subs == in->cap_subs) {
+        unsigned cap = in->cap_subs ? 2 * in->cap_subs : 8;
+        gw_sub **a = realloc(in->subs, cap * sizeof *a);
+        if (!a)
+            return gw_fail(err, GW_E_INTERNAL, "out of memory");
+        in->subs = a;
+        in->cap_subs = cap;
+    }
+    if (!in->watched) {
+        if (gw->be.ops->watch(gw->be.impl, in->id, 1, in->pub, err) != 0)
+            return -1;
+        in->watched = 1;
+    }
+    in->subs[in->n_subs++] = sub;
+    if (sub->rate == 0 || sub->rate > in->max_rate_asked) {
+        in->max_rate_asked = sub->rate == 0 ? 1e9 : sub->rate;
+        gw->be.ops->want_rate(gw->be.impl, in->id, sub->rate);
+    }
+    /* A paused instance publishes nothing new: hand over the latest now. */
+    gw->be.ops->snapshot(gw->be.impl, in->id, in->pub);
+    if (in->have_state)
+        sub->next_due = 0;
+    return 0;
+}
+
+void gw_inst_remove_sub(fs_gateway *gw, gw_inst *in, gw_sub *sub)
+{
+    for (unsigned i = 0; i < in->n_subs; i++) {
+        if (in->subs[i] == sub) {
+            in->subs[i] = in->subs[--in->n_subs];
+            break;
+        }
+    }
+    gw_inst_release(gw, in);
+}
+
+static gw_msg *encode(fs_gateway *gw, gw_inst *in, const gw_mask *mask)
+{
+    for (unsigned i = 0; i < in->n_cache; i++)
+        if (gw_mask_equal(&in->cache[i].mask, mask))
+            return in->cache[i].msg;
+    const fs_model *m = in->model;
+    json_t *fields = gw_encode_fields(m->obs_fields, m->n_obs_fields, in->obs, mask);
+    json_t *o =
+        json_pack("{s:s, s:s, s:I, s:f, s:I, s:o}", "type", "state", "instance", in->id, "step",
+                  (json_int_t)in->step, "t", in->t, "seq", (json_int_t)in->seq, "fields", fields);
+    gw_msg *msg = o ? gw_msg_from_json(o) : NULL;
+    json_decref(o);
+    (void)gw;
+    if (!msg)
+        return NULL;
+    if (in->n_cache == GW_ENC_CACHE) { /* many distinct field sets: evict the oldest */
+        gw_msg_unref(in->cache[0].msg);
+        memmove(&in->cache[0], &in->cache[1], (GW_ENC_CACHE - 1) * sizeof in->cache[0]);
+        in->n_cache--;
+    }
+    in->cache[in->n_cache].mask = *mask;
+    in->cache[in->n_cache].msg = msg;
+    in->n_cache++;
+    return msg;
+}
+
+static void deliver(fs_gateway *gw, gw_inst *in, double now)
+{
+    cache_clear(in);
+    if (in->lat_seq && in->seq >= in->lat_seq) {
+        gw_metrics_latency(&gw->m, now - in->lat_t0);
+        in->lat_seq = 0;
+    }
+    for (unsigned i = 0; i < in->n_subs; i++) {
+        gw_sub *sub = in->subs[i];
+        gw_conn *c = sub->s->conn;
+        if (!c || c->close_code || now < sub->next_due)
+            continue;
+        gw_msg *msg = encode(gw, in, &sub->mask);
+        if (!msg)
+            continue;
+        if (sub->pending) {
+            gw_msg_unref(sub->pending);
+            sub->coalesced++;
+            gw->m.states_coalesced++;
+        } else {
+            c->n_state_pending++;
+        }
+        sub->pending = gw_msg_ref(msg);
+        /* Keep the average rate; never bunch up after a gap. */
+        sub->next_due += sub->period;
+        if (sub->next_due < now - sub->period)
+            sub->next_due = now;
+        lws_callback_on_writable(c->wsi);
+    }
+}
+
+void gw_fanout(fs_gateway *gw)
+{
+    double now = gw_now();
+    pthread_mutex_lock(&gw->pub_mu);
+    for (gw_inst *in = gw->insts; in; in = in->next) {
+        gw_pub *p = in->pub;
+        in->fresh = p->dirty;
+        if (!p->dirty)
+            continue;
+        memcpy(in->obs, p->obs, p->obs_size);
+        in->step = p->step;
+        in->seq = p->seq;
+        in->t = p->t;
+        in->have_state = 1;
+        p->dirty = 0;
+    }
+    pthread_mutex_unlock(&gw->pub_mu);
+    for (gw_inst *in = gw->insts; in; in = in->next)
+        if (in->fresh)
+            deliver(gw, in, now);
+}
+
+static int listed(const json_t *list, const char *id)
+{
+    size_t i;
+    json_t *o;
+    json_array_foreach(list, i, o)
+    {
+        const char *x = json_string_value(json_object_get(o, "id"));
+        if (x && strcmp(x, id) == 0)
+            return 1;
+    }
+    return 0;
+}
+
+void gw_directory_refresh(fs_gateway *gw)
+{
+    json_t *list = gw->be.ops->list_instances(gw->be.impl);
+    if (!list)
+        return;
+    json_decref(gw->directory);
+    gw->directory = list;
+    /* Instances that went away: tell their users, drop subscriptions/leases. */
+    gw_inst *in = gw->insts;
+    while (in) {
+        gw_inst *next = in->next;
+        if (!listed(list, in->id)) {
+            char id[GW_ID_MAX];
+            snprintf(id, sizeof id, "%s", in->id);
+            for (gw_session *s = gw->sessions; s; s = s->next) {
+                gw_sub *sub = gw_session_sub(s, id);
+                gw_lease *l = gw_session_lease(s, id);
+                if ((sub || l) && s->conn)
+                    gw_conn_send(s->conn, json_pack("{s:s, s:s, s:s}", "type", "event", "event",
+                                                    "instance_gone", "instance", id));
+                if (l)
+                    gw_session_drop_lease(gw, s, l, 0);
+                if (sub)
+                    gw_session_drop_sub(gw, s, sub); /* may free in */
+            }
+            for (gw_inst *x = gw->insts; x; x = x->next) {
+                if (strcmp(x->id, id) == 0) {
+                    gw_inst_release(gw, x);
+                    break;
+                }
+            }
+        }
+        in = next;
+    }
+    json_t *msg = json_pack("{s:s, s:O}", "type", "directory", "instances", list);
+    gw_msg *m = msg ? gw_msg_from_json(msg) : NULL;
+    json_decref(msg);
+    if (!m)
+        return;
+    for (gw_conn *c = gw->conns; c; c = c->next) {
+        if (!c->s || !c->s->watching)
+            continue;
+        gw_msg_unref(c->dir_pending);
+        c->dir_pending = gw_msg_ref(m);
+        lws_callback_on_writable(c->wsi);
+    }
+    gw_msg_unref(m);
+}

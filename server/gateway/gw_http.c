@@ -1,0 +1,122 @@
+/* gw_http.c — plain HTTP on the gateway's port: the station's static files
+ * from web_root, /healthz and /metrics. */
+#include "gw_internal.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct http_pss {
+    unsigned char *body; /* LWS_PRE headroom + len bytes */
+    size_t len;
+} http_pss;
+
+static const char *mime_of(const char *path)
+{
+    static const struct {
+        const char *ext, *mime;
+    } T[] = {{".html", "text/html; charset=utf-8"},
+             {".js", "text/javascript; charset=utf-8"},
+             {".mjs", "text/javascript; charset=utf-8"},
+             {".css", "text/css; charset=utf-8"},
+             {".json", "application/json"},
+             {".svg", "image/svg+xml"},
+             {".png", "image/png"},
+             {".ico", "image/x-icon"}};
+    const char *dot = strrchr(path, '.');
+    for (size_t i = 0; dot && i < sizeof T / sizeof T[0]; i++)
+        if (strcmp(dot, T[i].ext) == 0)
+            return T[i].mime;
+    return "application/octet-stream";
+}
+
+static int respond(struct lws *wsi, http_pss *pss, int status, const char *ctype, const char *body,
+                   size_t len)
+{
+    pss->body = malloc(LWS_PRE + len + 1);
+    if (!pss->body)
+        return -1;
+    memcpy(pss->body + LWS_PRE, body, len);
+    pss->len = len;
+    unsigned char hb[LWS_PRE + 512], *start = hb + LWS_PRE, *p = start, *end = hb + sizeof hb - 1;
+    if (lws_add_http_common_headers(wsi, (unsigned)status, ctype, len, &p, end) ||
+        lws_add_http_header_by_name(wsi, (const unsigned char *)"cache-control:",
+                                    (const unsigned char *)"no-store", 8, &p, end) ||
+        lws_finalize_write_http_header(wsi, start, &p, end))
+        return -1;
+    lws_callback_on_writable(wsi);
+    return 0;
+}
+
+static int metrics(struct lws *wsi, fs_gateway *gw, http_pss *pss)
+{
+    unsigned subs = 0;
+    size_t queued = 0;
+    for (gw_session *s = gw->sessions; s; s = s->next)
+        subs += s->n_subs;
+    for (gw_conn *c = gw->conns; c; c = c->next)
+        queued += c->q.bytes;
+    size_t n_inst = gw->directory ? json_array_size(gw->directory) : 0;
+    uint64_t late = gw->be.ops->late_steps(gw->be.impl);
+    char *buf = malloc(16384);
+    if (!buf)
+        return -1;
+    size_t len = gw_metrics_render(&gw->m, buf, 16384, gw->n_conns, gw->n_sessions, subs, queued,
+                                   n_inst, late);
+    int rc = respond(wsi, pss, HTTP_STATUS_OK, "text/plain; version=0.0.4", buf, len);
+    free(buf);
+    return rc;
+}
+
+static int serve_file(struct lws *wsi, fs_gateway *gw, const char *uri)
+{
+    if (strstr(uri, "..") || strchr(uri, '\\') || uri[0] != '/')
+        return lws_return_http_status(wsi, HTTP_STATUS_FORBIDDEN, NULL), -1;
+    char path[512];
+    const char *rel = strcmp(uri, "/") == 0 ? "/index.html" : uri;
+    if ((size_t)snprintf(path, sizeof path, "%s%s", gw->cfg.web_root, rel) >= sizeof path)
+        return lws_return_http_status(wsi, HTTP_STATUS_NOT_FOUND, NULL), -1;
+    int n = lws_serve_http_file(wsi, path, mime_of(path), NULL, 0);
+    if (n < 0 || (n > 0 && lws_http_transaction_completed(wsi)))
+        return -1;
+    return 0;
+}
+
+int gw_http(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in, size_t len)
+{
+    http_pss *pss = user;
+    fs_gateway *gw = lws_context_user(lws_get_context(wsi));
+    switch (reason) {
+    case LWS_CALLBACK_HTTP: {
+        const char *uri = in;
+        pss->body = NULL;
+        if (strcmp(uri, "/healthz") == 0)
+            return respond(wsi, pss, HTTP_STATUS_OK, "text/plain", "ok\n", 3);
+        if (strcmp(uri, "/metrics") == 0)
+            return metrics(wsi, gw, pss);
+        return serve_file(wsi, gw, uri);
+    }
+    case LWS_CALLBACK_HTTP_WRITEABLE:
+        if (!pss || !pss->body)
+            break;
+        if (lws_write(wsi, pss->body + LWS_PRE, pss->len, LWS_WRITE_HTTP_FINAL) != (int)pss->len) {
+            free(pss->body);
+            pss->body = NULL;
+            return -1;
+        }
+        free(pss->body);
+        pss->body = NULL;
+        if (lws_http_transaction_completed(wsi))
+            return -1;
+        return 0;
+    case LWS_CALLBACK_CLOSED_HTTP:
+        if (pss) {
+            free(pss->body);
+            pss->body = NULL;
+        }
+        break;
+    default:
+        break;
+    }
+    return lws_callback_http_dummy(wsi, reason, user, in, len);
+}

@@ -1,0 +1,179 @@
+/* gw_internal.h — the gateway's private structures. Everything here except
+ * gw_pub is owned and touched by the service thread alone. */
+#ifndef FS_GW_INTERNAL_H
+#define FS_GW_INTERNAL_H
+
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdint.h>
+#include <libwebsockets.h>
+
+#include "gateway.h"
+#include "gw_backend.h"
+#include "gw_config.h"
+#include "gw_fields.h"
+#include "gw_metrics.h"
+#include "gw_msg.h"
+#include "gw_proto.h"
+#include "gw_sendq.h"
+
+/* Latest published state of one watched instance: written by backend threads,
+ * read by the service thread, both under gateway.pub_mu (held for a memcpy). */
+typedef struct gw_pub {
+    struct fs_gateway *gw; /* immutable */
+    unsigned char *obs;    /* model->obs_size bytes */
+    size_t obs_size;
+    uint64_t step, seq;
+    double t;
+    int dirty;
+} gw_pub;
+
+#define GW_ENC_CACHE 4
+
+/* An instance someone subscribed to or commands. */
+typedef struct gw_inst {
+    char id[GW_ID_MAX];
+    const fs_model *model;
+    gw_pub *pub;
+    int watched;
+    struct gw_sub **subs;
+    unsigned n_subs, cap_subs;
+    /* Latest state copied out of pub, and its encodings by field set. */
+    unsigned char *obs;
+    uint64_t step, seq;
+    double t;
+    int have_state;
+    int fresh; /* copied out in this pass */
+    struct {
+        gw_mask mask;
+        gw_msg *msg;
+    } cache[GW_ENC_CACHE];
+    unsigned n_cache;
+    /* Command-to-state latency: the newest forwarded command not yet seen. */
+    uint64_t lat_seq;
+    double lat_t0;
+    double max_rate_asked; /* highest publish rate asked of the backend */
+    struct gw_inst *next;
+} gw_inst;
+
+typedef struct gw_sub {
+    gw_inst *inst;
+    struct gw_session *s;
+    double rate, period, next_due;
+    gw_mask mask;
+    gw_msg *pending; /* latest-wins slot: at most one unsent state */
+    uint64_t sent, coalesced;
+} gw_sub;
+
+typedef struct gw_lease {
+    gw_inst *inst;
+    unsigned char *cmd; /* the session's current full command */
+    uint64_t seq;       /* last seq sent */
+} gw_lease;
+
+#define GW_MAX_LEASES 8
+
+typedef struct gw_session {
+    char sid[40];
+    uint64_t num; /* backend client number */
+    gw_role role;
+    char name[64];
+    unsigned token_index; /* which token authenticated (resume needs the same) */
+    struct gw_conn *conn; /* NULL while detached */
+    double detached_at;
+    gw_sub **subs;
+    unsigned n_subs, cap_subs;
+    gw_lease leases[GW_MAX_LEASES];
+    unsigned n_leases;
+    int watching;
+    struct gw_session *next;
+} gw_session;
+
+typedef struct gw_conn {
+    struct lws *wsi;
+    struct fs_gateway *gw;
+    gw_session *s; /* NULL until hello */
+    gw_sendq q;
+    gw_msg *dir_pending; /* latest-wins directory snapshot */
+    unsigned n_state_pending;
+    unsigned rr; /* round-robin start among subscriptions */
+    unsigned char *rx;
+    size_t rx_len, rx_cap;
+    int rx_binary;
+    double tokens, last_refill;
+    unsigned strikes; /* rate-limit violations in a row */
+    int close_code;   /* nonzero: close at the next writeable */
+    char close_reason[64];
+    struct gw_conn *next;
+} gw_conn;
+
+struct fs_gateway {
+    gw_config cfg;
+    gw_backend be;
+    struct lws_context *ctx;
+    struct lws_vhost *vhost;
+    int port;
+    pthread_t thread;
+    int thread_started;
+    atomic_int stop;
+    atomic_int wake_pending;
+    atomic_int dir_dirty;
+    atomic_int started;
+
+    pthread_mutex_t pub_mu;
+    gw_inst *insts;
+    gw_session *sessions;
+    gw_conn *conns;
+    unsigned n_conns, n_sessions;
+    uint64_t next_session_num;
+    json_t *directory; /* last instance list */
+    lws_sorted_usec_list_t sweep_sul;
+    lws_retry_bo_t retry;
+    struct lws_protocols protocols[3];
+    char origin_defaults[4][96];
+    gw_metrics m;
+};
+
+double gw_now(void); /* CLOCK_MONOTONIC, s */
+
+/* gw_conn.c: queueing to one client (never drops replies/errors). */
+void gw_conn_send(gw_conn *c, json_t *j);                          /* steals j */
+void gw_conn_reply(gw_conn *c, const gw_request *r, json_t *body); /* steals body (may be NULL) */
+void gw_conn_error(gw_conn *c, const gw_request *r, gw_op op, const gw_error *e);
+void gw_conn_close(gw_conn *c, int code, const char *reason);
+int gw_conn_writeable(gw_conn *c); /* -1: close now */
+
+/* gw_dispatch.c */
+void gw_dispatch(gw_conn *c, const char *text, size_t len);
+
+/* gw_session.c */
+gw_session *gw_session_new(struct fs_gateway *gw, gw_role role, const char *name,
+                           unsigned token_index);
+gw_session *gw_session_find(struct fs_gateway *gw, const char *sid);
+void gw_session_attach(gw_session *s, gw_conn *c);
+void gw_session_detach(gw_session *s); /* connection closed: start the grace period */
+void gw_session_free(struct fs_gateway *gw, gw_session *s); /* releases leases, subs */
+void gw_session_sweep(struct fs_gateway *gw);               /* free expired detached sessions */
+gw_lease *gw_session_lease(gw_session *s, const char *id);
+void gw_session_drop_lease(struct fs_gateway *gw, gw_session *s, gw_lease *l, int tell_backend);
+gw_sub *gw_session_sub(gw_session *s, const char *id);
+void gw_session_drop_sub(struct fs_gateway *gw, gw_session *s, gw_sub *sub);
+
+/* gw_fanout.c */
+gw_inst *gw_inst_get(struct fs_gateway *gw, const char *id, gw_error *err); /* find or create */
+int gw_inst_add_sub(struct fs_gateway *gw, gw_inst *in, gw_sub *sub, gw_error *err);
+void gw_inst_release(struct fs_gateway *gw, gw_inst *in); /* free if unused */
+void gw_inst_remove_sub(struct fs_gateway *gw, gw_inst *in, gw_sub *sub);
+void gw_fanout(struct fs_gateway *gw);            /* move fresh states to subscribers */
+void gw_directory_refresh(struct fs_gateway *gw); /* re-list, notify watchers */
+void gw_sink_on_state(void *cookie, const gw_state_in *st);
+void gw_sink_on_directory(void *ctx);
+
+/* gw_http.c */
+int gw_http(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in, size_t len);
+
+/* gw_models.c: the machines this build knows. */
+const fs_model *gw_model_named(const char *name);
+json_t *gw_models_describe(void);
+
+#endif

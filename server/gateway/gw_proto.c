@@ -1,0 +1,264 @@
+/* gw_proto.c — one message in: JSON text -> checked gw_request. */
+#include "gw_proto.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+static const struct {
+    const char *name;
+    gw_role role;
+    int needs_instance;
+} OPS[GW_OP_COUNT] = {
+    [GW_OP_HELLO] = {"hello", GW_ROLE_NONE, 0},
+    [GW_OP_PING] = {"ping", GW_ROLE_OBSERVER, 0},
+    [GW_OP_LIST_SERVERS] = {"list_servers", GW_ROLE_OBSERVER, 0},
+    [GW_OP_LIST_INSTANCES] = {"list_instances", GW_ROLE_OBSERVER, 0},
+    [GW_OP_LIST_MODELS] = {"list_models", GW_ROLE_OBSERVER, 0},
+    [GW_OP_WATCH] = {"watch", GW_ROLE_OBSERVER, 0},
+    [GW_OP_CREATE] = {"create", GW_ROLE_ADMIN, 0},
+    [GW_OP_DESTROY] = {"destroy", GW_ROLE_ADMIN, 1},
+    [GW_OP_PAUSE] = {"pause", GW_ROLE_ADMIN, 1},
+    [GW_OP_RESUME] = {"resume", GW_ROLE_ADMIN, 1},
+    /* step: admin, or the operator holding the lease (lock-step controller);
+     * the dispatcher checks the lease case. */
+    [GW_OP_STEP] = {"step", GW_ROLE_OPERATOR, 1},
+    [GW_OP_RESET] = {"reset", GW_ROLE_ADMIN, 1},
+    [GW_OP_SET_RATE] = {"set_rate", GW_ROLE_ADMIN, 1},
+    [GW_OP_LOCK_STEP] = {"lock_step", GW_ROLE_ADMIN, 1},
+    [GW_OP_TAKE_CONTROL] = {"take_control", GW_ROLE_OPERATOR, 1},
+    [GW_OP_RELEASE_CONTROL] = {"release_control", GW_ROLE_OPERATOR, 1},
+    [GW_OP_COMMAND] = {"command", GW_ROLE_OPERATOR, 1},
+    [GW_OP_SUBSCRIBE] = {"subscribe", GW_ROLE_OBSERVER, 1},
+    [GW_OP_UNSUBSCRIBE] = {"unsubscribe", GW_ROLE_OBSERVER, 1},
+};
+
+const char *gw_op_name(gw_op op)
+{
+    return op < GW_OP_COUNT ? OPS[op].name : "?";
+}
+gw_role gw_op_role(gw_op op)
+{
+    return op < GW_OP_COUNT ? OPS[op].role : GW_ROLE_ADMIN;
+}
+
+const char *gw_role_name(gw_role r)
+{
+    switch (r) {
+    case GW_ROLE_OBSERVER:
+        return "observer";
+    case GW_ROLE_OPERATOR:
+        return "operator";
+    case GW_ROLE_ADMIN:
+        return "admin";
+    default:
+        return "none";
+    }
+}
+
+gw_role gw_role_parse(const char *s)
+{
+    if (!s)
+        return GW_ROLE_NONE;
+    if (strcmp(s, "observer") == 0)
+        return GW_ROLE_OBSERVER;
+    if (strcmp(s, "operator") == 0)
+        return GW_ROLE_OPERATOR;
+    if (strcmp(s, "admin") == 0)
+        return GW_ROLE_ADMIN;
+    return GW_ROLE_NONE;
+}
+
+/* Optional member helpers: absent is fine, present-but-wrong is an error. */
+static int opt_string(const json_t *o, const char *key, const char **out, gw_error *err)
+{
+    const json_t *v = json_object_get(o, key);
+    *out = NULL;
+    if (!v)
+        return 0;
+    if (!json_is_string(v))
+        return gw_fail(err, GW_E_BAD_REQUEST, "\"%s\" must be a string", key);
+    *out = json_string_value(v);
+    return 0;
+}
+
+static int opt_number(const json_t *o, const char *key, double lo, double hi, double *out,
+                      gw_error *err)
+{
+    const json_t *v = json_object_get(o, key);
+    if (!v)
+        return 0;
+    if (!json_is_number(v))
+        return gw_fail(err, GW_E_BAD_REQUEST, "\"%s\" must be a number", key);
+    double d = json_number_value(v);
+    if (!isfinite(d) || d < lo || d > hi)
+        return gw_fail(err, GW_E_BAD_REQUEST, "\"%s\" must be in [%g, %g]", key, lo, hi);
+    *out = d;
+    return 0;
+}
+
+static int opt_bool(const json_t *o, const char *key, int *out, gw_error *err)
+{
+    const json_t *v = json_object_get(o, key);
+    if (!v)
+        return 0;
+    if (!json_is_boolean(v))
+        return gw_fail(err, GW_E_BAD_REQUEST, "\"%s\" must be true or false", key);
+    *out = json_is_true(v);
+    return 0;
+}
+
+static int opt_kind(const json_t *o, const char *key, json_type type, const json_t **out,
+                    gw_error *err)
+{
+    const json_t *v = json_object_get(o, key);
+    *out = NULL;
+    if (!v)
+        return 0;
+    if (json_typeof(v) != type)
+        return gw_fail(err, GW_E_BAD_REQUEST, "\"%s\" must be an %s", key,
+                       type == JSON_OBJECT ? "object" : "array");
+    *out = v;
+    return 0;
+}
+
+static int parse_instance(const json_t *o, char out[GW_ID_MAX], gw_error *err)
+{
+    const json_t *v = json_object_get(o, "instance");
+    if (!v)
+        return gw_fail(err, GW_E_BAD_REQUEST, "\"instance\" is missing");
+    if (json_is_string(v)) {
+        size_t n = json_string_length(v);
+        if (n == 0 || n >= GW_ID_MAX || memchr(json_string_value(v), 0, n))
+            return gw_fail(err, GW_E_BAD_REQUEST, "\"instance\" must be 1..%d characters",
+                           GW_ID_MAX - 1);
+        memcpy(out, json_string_value(v), n + 1);
+        return 0;
+    }
+    if (json_is_integer(v) && json_integer_value(v) > 0) {
+        snprintf(out, GW_ID_MAX, "%lld", (long long)json_integer_value(v));
+        return 0;
+    }
+    return gw_fail(err, GW_E_BAD_REQUEST, "\"instance\" must be a string (or a positive integer)");
+}
+
+/* The create options the engine understands; anything else is a typo. */
+static int check_options(const json_t *opt, gw_error *err)
+{
+    static const char *const known[] = {"dt",     "rtf",      "publish_hz",
+                                        "paused", "lockstep", "lockstep_timeout_s"};
+    const char *key;
+    json_t *v;
+    json_object_foreach((json_t *)opt, key, v)
+    {
+        int ok = 0;
+        for (size_t i = 0; i < sizeof known / sizeof known[0]; i++)
+            ok |= strcmp(key, known[i]) == 0;
+        if (!ok)
+            return gw_fail(err, GW_E_BAD_REQUEST, "unknown create option \"%.40s\"", key);
+        int is_bool = strcmp(key, "paused") == 0 || strcmp(key, "lockstep") == 0;
+        if (is_bool ? !json_is_boolean(v) : !json_is_number(v))
+            return gw_fail(err, GW_E_BAD_REQUEST, "create option \"%s\" must be a %s", key,
+                           is_bool ? "boolean" : "number");
+    }
+    return 0;
+}
+
+static int parse_body(const json_t *o, gw_request *r, gw_error *err)
+{
+    switch (r->op) {
+    case GW_OP_HELLO:
+        if (opt_string(o, "token", &r->token, err) || opt_string(o, "session", &r->session, err))
+            return -1;
+        return 0;
+    case GW_OP_PING:
+        return opt_number(o, "t", -1e300, 1e300, &r->t, err);
+    case GW_OP_WATCH:
+        r->on = 1;
+        return opt_bool(o, "on", &r->on, err);
+    case GW_OP_CREATE:
+        if (opt_string(o, "model", &r->model, err))
+            return -1;
+        if (!r->model)
+            return gw_fail(err, GW_E_BAD_REQUEST, "\"model\" is missing");
+        if (opt_kind(o, "params", JSON_OBJECT, &r->params, err) ||
+            opt_kind(o, "options", JSON_OBJECT, &r->options, err))
+            return -1;
+        return r->options ? check_options(r->options, err) : 0;
+    case GW_OP_STEP: {
+        double n = 1;
+        if (opt_number(o, "n", 1, 1e9, &n, err))
+            return -1;
+        if (n != floor(n))
+            return gw_fail(err, GW_E_BAD_REQUEST, "\"n\" must be an integer");
+        r->n = (uint32_t)n;
+        return 0;
+    }
+    case GW_OP_SET_RATE:
+        if (!json_object_get(o, "rate"))
+            return gw_fail(err, GW_E_BAD_REQUEST, "\"rate\" is missing");
+        return opt_number(o, "rate", 0, 1e6, &r->rate, err);
+    case GW_OP_LOCK_STEP:
+        if (!json_object_get(o, "on"))
+            return gw_fail(err, GW_E_BAD_REQUEST, "\"on\" is missing");
+        return opt_bool(o, "on", &r->on, err) ||
+               opt_number(o, "timeout", 0, 3600, &r->timeout, err);
+    case GW_OP_TAKE_CONTROL:
+        return opt_bool(o, "force", &r->force, err);
+    case GW_OP_COMMAND: {
+        double seq = -1;
+        if (opt_number(o, "seq", 1, 9007199254740991.0, &seq, err))
+            return -1;
+        if (seq < 1 || seq != floor(seq))
+            return gw_fail(err, GW_E_BAD_REQUEST, "\"seq\" must be a positive integer");
+        r->seq = (uint64_t)seq;
+        return opt_kind(o, "fields", JSON_OBJECT, &r->fields, err) ||
+               opt_kind(o, "events", JSON_ARRAY, &r->events, err);
+    }
+    case GW_OP_SUBSCRIBE:
+        r->rate = 30; /* DEFAULT [P]: enough for a smooth drawing */
+        return opt_number(o, "rate", 0, 1e6, &r->rate, err) ||
+               opt_kind(o, "fields", JSON_ARRAY, &r->fields, err);
+    default:
+        return 0;
+    }
+}
+
+int gw_request_parse(const char *text, size_t len, gw_request *r, gw_error *err)
+{
+    memset(r, 0, sizeof *r);
+    json_error_t jerr;
+    /* JSON_REJECT_DUPLICATES: "op" twice is ambiguous, so refuse it. */
+    r->root = json_loadb(text, len, JSON_REJECT_DUPLICATES, &jerr);
+    if (!r->root)
+        return gw_fail(err, GW_E_BAD_JSON, "not JSON: %.100s (at %d)", jerr.text, jerr.position);
+    if (!json_is_object(r->root))
+        return gw_fail(err, GW_E_BAD_JSON, "a message must be a JSON object");
+    const json_t *id = json_object_get(r->root, "id");
+    if (id) {
+        if (!(json_is_string(id) && json_string_length(id) <= 64) && !json_is_integer(id))
+            return gw_fail(err, GW_E_BAD_REQUEST, "\"id\" must be an integer or a short string");
+        r->id = id;
+    }
+    const json_t *op = json_object_get(r->root, "op");
+    if (!op)
+        return gw_fail(err, GW_E_BAD_REQUEST, "\"op\" is missing");
+    if (!json_is_string(op))
+        return gw_fail(err, GW_E_BAD_REQUEST, "\"op\" must be a string");
+    int found = -1;
+    for (int i = 0; i < GW_OP_COUNT; i++)
+        if (strcmp(json_string_value(op), OPS[i].name) == 0)
+            found = i;
+    if (found < 0)
+        return gw_fail(err, GW_E_UNKNOWN_OP, "unknown op \"%.40s\"", json_string_value(op));
+    r->op = (gw_op)found;
+    if (OPS[found].needs_instance && parse_instance(r->root, r->instance, err))
+        return -1;
+    return parse_body(r->root, r, err);
+}
+
+void gw_request_free(gw_request *r)
+{
+    json_decref(r->root);
+    r->root = NULL;
+}

@@ -1,0 +1,333 @@
+/* gw_server.c — the libwebsockets context, its service thread, and the
+ * WebSocket callback (connection lifecycle, receive, writeable, wake-ups).
+ * The public functions of gateway.h live here. */
+#include "gw_internal.h"
+
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <time.h>
+
+double gw_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int origin_allowed(fs_gateway *gw, struct lws *wsi)
+{
+    char origin[160];
+    int n = lws_hdr_copy(wsi, origin, sizeof origin, WSI_TOKEN_ORIGIN);
+    if (n <= 0 || gw->cfg.any_origin)
+        return 1; /* no Origin: not a browser, so no cross-site risk */
+    for (unsigned i = 0; i < gw->cfg.n_origins; i++)
+        if (strcmp(origin, gw->cfg.origins[i]) == 0)
+            return 1;
+    if (gw->cfg.n_origins == 0)
+        for (unsigned i = 0; i < 4; i++)
+            if (strcmp(origin, gw->origin_defaults[i]) == 0)
+                return 1;
+    lwsl_user("gateway: refused WebSocket from origin %s\n", origin);
+    return 0;
+}
+
+static void conn_unlink(fs_gateway *gw, gw_conn *c)
+{
+    for (gw_conn **p = &gw->conns; *p; p = &(*p)->next) {
+        if (*p == c) {
+            *p = c->next;
+            break;
+        }
+    }
+    gw->n_conns--;
+}
+
+static void conn_closed(fs_gateway *gw, gw_conn *c)
+{
+    if (c->s) {
+        gw_session *s = c->s;
+        gw_session_detach(s);
+        c->s = NULL;
+        if (gw->cfg.session_grace_s <= 0)
+            gw_session_free(gw, s);
+    }
+    gw_sendq_clear(&c->q);
+    gw_msg_unref(c->dir_pending);
+    free(c->rx);
+    conn_unlink(gw, c);
+    free(c);
+}
+
+static int on_receive(gw_conn *c, struct lws *wsi, const void *in, size_t len)
+{
+    fs_gateway *gw = c->gw;
+    if (lws_is_first_fragment(wsi)) {
+        c->rx_len = 0;
+        c->rx_binary = lws_frame_is_binary(wsi);
+    }
+    if (c->rx_len + len > gw->cfg.max_message_bytes) {
+        gw->m.closed_too_large++;
+        static const char why[] = "message too large";
+        lws_close_reason(wsi, LWS_CLOSE_STATUS_MESSAGE_TOO_LARGE, (unsigned char *)why,
+                         sizeof why - 1);
+        return -1;
+    }
+    if (c->rx_len + len > c->rx_cap) {
+        size_t cap = c->rx_cap ? c->rx_cap : 1024;
+        while (cap < c->rx_len + len)
+            cap *= 2;
+        unsigned char *b = realloc(c->rx, cap);
+        if (!b)
+            return -1;
+        c->rx = b;
+        c->rx_cap = cap;
+    }
+    memcpy(c->rx + c->rx_len, in, len);
+    c->rx_len += len;
+    if (!lws_is_final_fragment(wsi) || lws_remaining_packet_payload(wsi))
+        return 0;
+    if (c->rx_binary) {
+        gw_error e;
+        gw_fail(&e, GW_E_UNSUPPORTED, "binary frames are not part of %s", GW_SUBPROTOCOL);
+        gw->m.msgs_in++;
+        gw_conn_error(c, NULL, GW_OP_COUNT, &e);
+    } else {
+        gw_dispatch(c, (const char *)c->rx, c->rx_len);
+    }
+    c->rx_len = 0;
+    return 0;
+}
+
+static void service_wakeup(fs_gateway *gw)
+{
+    atomic_store(&gw->wake_pending, 0);
+    if (atomic_exchange(&gw->dir_dirty, 0))
+        gw_directory_refresh(gw);
+    gw_fanout(gw);
+}
+
+static int gw_ws(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in,
+                 size_t len)
+{
+    struct lws_context *ctx = lws_get_context(wsi);
+    fs_gateway *gw = lws_context_user(ctx);
+    gw_conn **pc = user;
+    gw_conn *c = pc ? *pc : NULL;
+    switch (reason) {
+    case LWS_CALLBACK_FILTER_PROTOCOL_CONNECTION:
+        return origin_allowed(gw, wsi) ? 0 : 1;
+    case LWS_CALLBACK_ESTABLISHED: {
+        c = calloc(1, sizeof *c);
+        if (!c)
+            return -1;
+        c->wsi = wsi;
+        c->gw = gw;
+        gw_sendq_init(&c->q, gw->cfg.send_queue_bytes);
+        c->tokens = gw->cfg.burst;
+        c->last_refill = gw_now();
+        *pc = c;
+        c->next = gw->conns;
+        gw->conns = c;
+        gw->n_conns++;
+        /* Small frames, latency matters: no Nagle (lws sets it too; be sure). */
+        int one = 1;
+        setsockopt(lws_get_socket_fd(wsi), IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+        setsockopt(lws_get_socket_fd(wsi), SOL_SOCKET, SO_SNDBUF, &gw->cfg.socket_send_buffer,
+                   sizeof gw->cfg.socket_send_buffer);
+        if (gw->n_conns > gw->cfg.max_clients)
+            gw_conn_close(c, (int)1013 /* try again later */, "too many clients");
+        return 0;
+    }
+    case LWS_CALLBACK_RECEIVE:
+        return c ? on_receive(c, wsi, in, len) : -1;
+    case LWS_CALLBACK_SERVER_WRITEABLE:
+        return c ? gw_conn_writeable(c) : -1;
+    case LWS_CALLBACK_CLOSED:
+        if (c) {
+            conn_closed(gw, c);
+            *pc = NULL;
+        }
+        return 0;
+    default:
+        return 0;
+    }
+}
+
+/* Wake-ups from other threads arrive on every protocol; handle them once,
+ * on the http protocol, which also serves plain HTTP. */
+static int gw_http_and_wake(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in,
+                            size_t len)
+{
+    if (reason == LWS_CALLBACK_EVENT_WAIT_CANCELLED) {
+        fs_gateway *gw = lws_context_user(lws_get_context(wsi));
+        service_wakeup(gw);
+        return 0;
+    }
+    if (reason == LWS_CALLBACK_FILTER_PROTOCOL_CONNECTION)
+        return 1; /* a WebSocket without our subprotocol */
+    return gw_http(wsi, reason, user, in, len);
+}
+
+static void sweep(lws_sorted_usec_list_t *sul)
+{
+    fs_gateway *gw = lws_container_of(sul, fs_gateway, sweep_sul);
+    gw_session_sweep(gw);
+    lws_sul_schedule(gw->ctx, 0, &gw->sweep_sul, sweep, 250 * LWS_US_PER_MS);
+}
+
+static void *service_main(void *arg)
+{
+    fs_gateway *gw = arg;
+    lws_sul_schedule(gw->ctx, 0, &gw->sweep_sul, sweep, 250 * LWS_US_PER_MS);
+    atomic_store(&gw->dir_dirty, 1);
+    while (!atomic_load(&gw->stop))
+        if (lws_service(gw->ctx, 0) < 0)
+            break;
+    return NULL;
+}
+
+/* ---- public API -------------------------------------------------------- */
+
+fs_gateway *fs_gateway_create(struct fs_engine *engine, void *dds_client, const json_t *cfg,
+                              char *err, size_t errlen)
+{
+    fs_gateway *gw = calloc(1, sizeof *gw);
+    if (!gw) {
+        snprintf(err, errlen, "gateway: out of memory");
+        return NULL;
+    }
+    if (gw_config_parse(cfg, &gw->cfg, err, errlen) != 0) {
+        free(gw);
+        return NULL;
+    }
+    pthread_mutex_init(&gw->pub_mu, NULL);
+    gw_sink sink = {gw, gw_sink_on_state, gw_sink_on_directory};
+    gw_error e = {0};
+    int rc = -1;
+    if (engine)
+        rc = gw_backend_engine_init(&gw->be, engine, &sink, &e);
+    else if (dds_client)
+        gw_fail(&e, GW_E_UNSUPPORTED, "the DDS backend is not built yet (use a local engine)");
+    else
+        gw_fail(&e, GW_E_BAD_REQUEST, "needs an engine or a DDS client");
+    if (rc != 0) {
+        snprintf(err, errlen, "gateway: %s", e.message);
+        pthread_mutex_destroy(&gw->pub_mu);
+        free(gw);
+        return NULL;
+    }
+    gw->port = -1;
+    return gw;
+}
+
+int fs_gateway_start(fs_gateway *gw, char *err, size_t errlen)
+{
+    if (gw->thread_started)
+        return 0;
+    lws_set_log_level(LLL_ERR | LLL_WARN | LLL_USER, NULL);
+    gw->protocols[0] = (struct lws_protocols){"http", gw_http_and_wake, sizeof(void *) * 4, 0};
+    gw->protocols[1] =
+        (struct lws_protocols){GW_SUBPROTOCOL, gw_ws, sizeof(gw_conn *), 4096, 0, NULL, 0};
+    gw->retry.secs_since_valid_ping = (uint16_t)gw->cfg.ping_s;
+    gw->retry.secs_since_valid_hangup = (uint16_t)gw->cfg.hangup_s;
+
+    struct lws_context_creation_info info;
+    memset(&info, 0, sizeof info);
+    info.port = gw->cfg.port;
+    info.iface = gw->cfg.bind;
+    info.protocols = gw->protocols;
+    info.user = gw;
+    info.retry_and_idle_policy = &gw->retry;
+    info.options = LWS_SERVER_OPTION_VALIDATE_UTF8;
+    info.server_string = "fieldsimd";
+    if (gw->cfg.tls_cert[0]) {
+        info.options |= LWS_SERVER_OPTION_DO_SSL_GLOBAL_INIT;
+        info.ssl_cert_filepath = gw->cfg.tls_cert;
+        info.ssl_private_key_filepath = gw->cfg.tls_key;
+    }
+    if (!strchr(gw->cfg.bind, ':'))
+        info.options |= LWS_SERVER_OPTION_DISABLE_IPV6;
+    gw->ctx = lws_create_context(&info);
+    if (!gw->ctx) {
+        snprintf(err, errlen, "gateway: cannot listen on %s:%d%s", gw->cfg.bind, gw->cfg.port,
+                 gw->cfg.tls_cert[0] ? " (or TLS files unusable)" : "");
+        return -1;
+    }
+    gw->vhost = lws_get_vhost_by_name(gw->ctx, "default");
+    gw->port = gw->vhost ? lws_get_vhost_listen_port(gw->vhost) : gw->cfg.port;
+    const char *sch = gw->cfg.tls_cert[0] ? "https" : "http";
+    snprintf(gw->origin_defaults[0], 96, "%s://127.0.0.1:%d", sch, gw->port);
+    snprintf(gw->origin_defaults[1], 96, "%s://localhost:%d", sch, gw->port);
+    snprintf(gw->origin_defaults[2], 96, "%s://[::1]:%d", sch, gw->port);
+    snprintf(gw->origin_defaults[3], 96, "%s://%s:%d", sch, gw->cfg.bind, gw->port);
+    if (pthread_create(&gw->thread, NULL, service_main, gw) != 0) {
+        lws_context_destroy(gw->ctx);
+        gw->ctx = NULL;
+        snprintf(err, errlen, "gateway: cannot start the service thread");
+        return -1;
+    }
+    gw->thread_started = 1;
+    fprintf(stderr, "gateway: station at %s://%s:%d/ (WebSocket subprotocol %s)\n", sch,
+            gw->cfg.bind, gw->port, GW_SUBPROTOCOL);
+    if (gw->cfg.local_mode)
+        fprintf(stderr, "gateway: no tokens configured: local mode, every client on this "
+                        "machine is admin (loopback only)\n");
+    else
+        fprintf(stderr, "gateway: %u token(s) configured\n", gw->cfg.n_tokens);
+    return 0;
+}
+
+int fs_gateway_port(const fs_gateway *gw)
+{
+    return gw && gw->thread_started ? gw->port : -1;
+}
+
+void fs_gateway_stop(fs_gateway *gw)
+{
+    if (!gw || !gw->thread_started)
+        return;
+    atomic_store(&gw->stop, 1);
+    lws_cancel_service(gw->ctx);
+    pthread_join(gw->thread, NULL);
+    gw->thread_started = 0;
+    /* Stop states from arriving before tearing down what they point at. */
+    for (gw_inst *in = gw->insts; in; in = in->next) {
+        gw_error e;
+        if (in->watched)
+            gw->be.ops->watch(gw->be.impl, in->id, 0, in->pub, &e);
+        in->watched = 0;
+    }
+    lws_sul_cancel(&gw->sweep_sul);
+    lws_context_destroy(gw->ctx); /* closes every connection (CLOSED callbacks) */
+    gw->ctx = NULL;
+    while (gw->sessions)
+        gw_session_free(gw, gw->sessions); /* releases leases */
+    json_decref(gw->directory);
+    gw->directory = NULL;
+}
+
+void fs_gateway_destroy(fs_gateway *gw)
+{
+    if (!gw)
+        return;
+    fs_gateway_stop(gw);
+    while (gw->insts) {
+        gw_inst *in = gw->insts;
+        gw->insts = in->next;
+        for (unsigned i = 0; i < in->n_cache; i++)
+            gw_msg_unref(in->cache[i].msg);
+        free(in->pub->obs);
+        free(in->pub);
+        free(in->obs);
+        free(in->subs);
+        free(in);
+    }
+    if (gw->be.ops)
+        gw->be.ops->destroy_backend(gw->be.impl);
+    pthread_mutex_destroy(&gw->pub_mu);
+    free(gw);
+}

@@ -1,0 +1,151 @@
+/* gw_session.c — a session outlives its connection by the grace period, so
+ * a client that reconnects with its session id gets its subscriptions and
+ * leases back. While detached its leased machines are commanded neutral
+ * (hold still) but the lease is kept. */
+#include "gw_internal.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/random.h>
+
+static void make_sid(char out[40])
+{
+    unsigned char r[16];
+    if (getrandom(r, sizeof r, 0) != (ssize_t)sizeof r) {
+        /* Fallback: unique, if guessable; only the resume feature is weaker. */
+        uint64_t t = (uint64_t)(gw_now() * 1e9);
+        memcpy(r, &t, 8);
+        memcpy(r + 8, &t, 8);
+    }
+    for (int i = 0; i < 16; i++)
+        snprintf(out + 2 * i, 3, "%02x", r[i]);
+}
+
+gw_session *gw_session_new(fs_gateway *gw, gw_role role, const char *name, unsigned token_index)
+{
+    gw_session *s = calloc(1, sizeof *s);
+    if (!s)
+        return NULL;
+    make_sid(s->sid);
+    s->num = ++gw->next_session_num;
+    s->role = role;
+    snprintf(s->name, sizeof s->name, "%s", name);
+    s->token_index = token_index;
+    s->next = gw->sessions;
+    gw->sessions = s;
+    gw->n_sessions++;
+    return s;
+}
+
+gw_session *gw_session_find(fs_gateway *gw, const char *sid)
+{
+    for (gw_session *s = gw->sessions; s; s = s->next)
+        if (strcmp(s->sid, sid) == 0)
+            return s;
+    return NULL;
+}
+
+void gw_session_attach(gw_session *s, gw_conn *c)
+{
+    s->conn = c;
+    c->s = s;
+    c->rr = 0;
+    c->n_state_pending = 0;
+}
+
+void gw_session_detach(gw_session *s)
+{
+    fs_gateway *gw = s->conn ? s->conn->gw : NULL;
+    for (unsigned i = 0; i < s->n_subs; i++) {
+        gw_msg_unref(s->subs[i]->pending);
+        s->subs[i]->pending = NULL;
+    }
+    s->conn = NULL;
+    s->detached_at = gw_now();
+    if (!gw)
+        return;
+    /* Hold the machines still while nobody drives them. */
+    for (unsigned i = 0; i < s->n_leases; i++) {
+        gw_lease *l = &s->leases[i];
+        gw_error e;
+        gw->be.ops->neutral_command(gw->be.impl, l->inst->id, l->cmd);
+        gw->be.ops->command(gw->be.impl, l->inst->id, s->num, ++l->seq, l->cmd, &e);
+    }
+}
+
+gw_lease *gw_session_lease(gw_session *s, const char *id)
+{
+    for (unsigned i = 0; i < s->n_leases; i++)
+        if (strcmp(s->leases[i].inst->id, id) == 0)
+            return &s->leases[i];
+    return NULL;
+}
+
+void gw_session_drop_lease(fs_gateway *gw, gw_session *s, gw_lease *l, int tell_backend)
+{
+    if (tell_backend) {
+        gw_error e;
+        gw->be.ops->release_lease(gw->be.impl, l->inst->id, s->num, &e);
+    }
+    gw_inst *in = l->inst;
+    free(l->cmd);
+    *l = s->leases[--s->n_leases];
+    gw_inst_release(gw, in);
+}
+
+gw_sub *gw_session_sub(gw_session *s, const char *id)
+{
+    for (unsigned i = 0; i < s->n_subs; i++)
+        if (strcmp(s->subs[i]->inst->id, id) == 0)
+            return s->subs[i];
+    return NULL;
+}
+
+void gw_session_drop_sub(fs_gateway *gw, gw_session *s, gw_sub *sub)
+{
+    for (unsigned i = 0; i < s->n_subs; i++) {
+        if (s->subs[i] != sub)
+            continue;
+        s->subs[i] = s->subs[--s->n_subs];
+        break;
+    }
+    if (sub->pending && s->conn && s->conn->n_state_pending)
+        s->conn->n_state_pending--;
+    gw_msg_unref(sub->pending);
+    gw_inst_remove_sub(gw, sub->inst, sub);
+    free(sub);
+}
+
+void gw_session_free(fs_gateway *gw, gw_session *s)
+{
+    while (s->n_subs)
+        gw_session_drop_sub(gw, s, s->subs[s->n_subs - 1]);
+    free(s->subs);
+    while (s->n_leases)
+        gw_session_drop_lease(gw, s, &s->leases[s->n_leases - 1], 1);
+    if (s->conn)
+        s->conn->s = NULL;
+    for (gw_session **p = &gw->sessions; *p; p = &(*p)->next) {
+        if (*p == s) {
+            *p = s->next;
+            break;
+        }
+    }
+    gw->n_sessions--;
+    free(s);
+}
+
+void gw_session_sweep(fs_gateway *gw)
+{
+    double now = gw_now();
+    gw_session *s = gw->sessions;
+    while (s) {
+        gw_session *next = s->next;
+        if (!s->conn && now - s->detached_at >= gw->cfg.session_grace_s) {
+            gw->m.sessions_expired++;
+            gw_session_free(gw, s);
+        }
+        s = next;
+    }
+}
