@@ -105,6 +105,14 @@ static void mass_matrix_spd(void **s)
                 for (int j = 0; j < p.n; j++)
                     assert_true(M[i * p.n + j] == M[j * p.n + i]);
             assert_int_equal(fs_cholesky_factor(p.n, M, L), 0);
+            /* Second implementation: composite rigid bodies, both rules. */
+            for (int sym = 0; sym < 2; sym++) {
+                double Mn[64], Mc[64];
+                fs_fw_mass_matrix(&m, q, sym, Mn);
+                fs_fw_mass_matrix_crba(&m, q, sym, Mc);
+                for (int i = 0; i < p.n * p.n; i++)
+                    assert_close_abs(Mc[i], Mn[i], 1e-10 * fabs(Mn[(i / p.n) * (p.n + 1)]));
+            }
             /* Independent check: vᵀ M v > 0 for random v. */
             for (int r = 0; r < 5; r++) {
                 double v8[8], e = 0;

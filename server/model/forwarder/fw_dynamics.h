@@ -54,6 +54,14 @@ void fs_fw_ne(const fs_fw_mech *m, const double *q, const double *qd, const doub
  * base and in exact mode, where the lower triangle is mirrored). */
 void fs_fw_mass_matrix(const fs_fw_mech *m, const double *q, int thesis_sym, double *M);
 
+/* The same matrix by the composite-rigid-body method (all spatial vectors in
+ * frame 0, composite inertias of each subtree): O(n²) instead of n
+ * Newton–Euler passes. thesis_sym as above; in faithful mode the entries are
+ * the very coefficients the symmetrisation rule picks (arm rows: the outer
+ * row; base block: the lower-index row), so both functions agree to
+ * round-off. This is what forward dynamics uses. */
+void fs_fw_mass_matrix_crba(const fs_fw_mech *m, const double *q, int thesis_sym, double *M);
+
 /* Gravity G(q) and bias V + G (with joint friction b_i q̇_i), n entries. */
 void fs_fw_gravity(const fs_fw_mech *m, const double *q, double *G);
 void fs_fw_bias(const fs_fw_mech *m, const double *q, const double *qd, double *h);
