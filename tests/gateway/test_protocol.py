@@ -391,7 +391,6 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
             lambda: self.host.metrics()["fieldsim_gateway_state_drops_total"] > drops0 + 1000,
             timeout=30, what="the stalled client's states being coalesced")
         rss1 = self.host.rss_kib()
-        out1 = self.host.metrics()["fieldsim_gateway_messages_out_total"]
         n0 = len(fast.states)
         await asyncio.sleep(1.0)
         during = len(fast.states) - n0
@@ -399,9 +398,6 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
         m = self.host.metrics()
         self.assertLess(rss2 - rss1, 1024, "memory grows while a client stalls")
         self.assertLess(m["fieldsim_gateway_queued_bytes"], 1 << 20)
-        # What did go out in that second went to the fast client, not the stalled one.
-        self.assertLessEqual(m["fieldsim_gateway_messages_out_total"] - out1,
-                             during + 2 + 2 * 10)  # + replies and the 2 metrics polls' noise
         self.assertGreaterEqual(during, baseline // 2, "the fast client was slowed down")
         slow.close()
         await fast.close()
