@@ -1,11 +1,211 @@
-/* forwarder_cli.c — placeholder until the forwarder verbs land: says so and fails. */
+/* forwarder_cli.c — `fieldsim-model forwarder <verb>`: dispatch and the
+ * option handling the verbs share. */
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 
 #include "cli.h"
+#include "forwarder_verbs.h"
+#include "json_util.h"
+
+int fw_fail(const fw_cli *c, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    fprintf(stderr, "fieldsim-model forwarder %s: ", c->verb);
+    vfprintf(stderr, fmt, ap);
+    fputc('\n', stderr);
+    va_end(ap);
+    return 2;
+}
+
+int fw_opt(const fw_cli *c, int argc, char **argv, int *i, const char *name, const char **val)
+{
+    const char *a = argv[*i];
+    size_t n = strlen(name);
+    if (strncmp(a, name, n) != 0)
+        return 0;
+    if (a[n] == '=') {
+        *val = a + n + 1;
+        return 1;
+    }
+    if (a[n] != '\0')
+        return 0;
+    if (*i + 1 >= argc) {
+        fw_fail(c, "option %s needs a value", name);
+        return -1;
+    }
+    *val = argv[++*i];
+    return 1;
+}
+
+int fw_number(const fw_cli *c, const char *name, const char *text, double lo, double hi,
+              double *out)
+{
+    char *end;
+    errno = 0;
+    double x = strtod(text, &end);
+    if (end == text || *end != '\0') {
+        fw_fail(c, "%s: \"%s\" is not a number", name, text);
+        return -1;
+    }
+    if (errno == ERANGE || !isfinite(x)) {
+        fw_fail(c, "%s: %s is not a finite number", name, text);
+        return -1;
+    }
+    if (x < lo || x > hi) {
+        fw_fail(c, "%s = %g is outside [%g, %g]", name, x, lo, hi);
+        return -1;
+    }
+    *out = x;
+    return 0;
+}
+
+static int set_param(void *p, const char *key, double number, const char *text, char *err,
+                     size_t errlen)
+{
+    return fs_fw_params_set(p, key, number, text, err, errlen);
+}
+
+const char fw_common_help[] =
+    "common options:\n"
+    "  --variant 3dof|5dof|6dof|8dof   model variant (spec §0)\n"
+    "  --base-mode faithful|exact      compliant-base kinematics (spec §3.3)\n"
+    "  --control setpoint|joystick|hydraulic|torque\n"
+    "  --set key=value                 any model parameter, SI units (repeatable)\n"
+    "  --params FILE.json              {\"key\": value, ...} (arrays: key[i])\n";
+
+int fw_common_option(fw_cli *c, int argc, char **argv, int *i)
+{
+    static const char *const enums[][2] = {
+        {"--variant", "variant"}, {"--base-mode", "base_mode"}, {"--control", "control"}};
+    const char *v;
+    char err[200];
+    for (int k = 0; k < 3; k++) {
+        int r = fw_opt(c, argc, argv, i, enums[k][0], &v);
+        if (r < 0)
+            return -1;
+        if (r == 0)
+            continue;
+        if (fs_fw_params_set(&c->p, enums[k][1], 0.0, v, err, sizeof err)) {
+            fw_fail(c, "%s %s: unknown value", enums[k][0], v);
+            return -1;
+        }
+        if (k == 0)
+            c->variant_given = 1;
+        return 1;
+    }
+    int r = fw_opt(c, argc, argv, i, "--set", &v);
+    if (r < 0)
+        return -1;
+    if (r) {
+        if (fs_json_apply_assignment(v, set_param, &c->p, err, sizeof err)) {
+            fw_fail(c, "%s", err);
+            return -1;
+        }
+        return 1;
+    }
+    r = fw_opt(c, argc, argv, i, "--params", &v);
+    if (r) {
+        if (r < 0)
+            return -1;
+        json_t *j = fs_json_load(v, err, sizeof err);
+        if (!j) {
+            fw_fail(c, "%s", err);
+            return -1;
+        }
+        int rc = fs_json_apply_params(j, set_param, &c->p, err, sizeof err);
+        json_decref(j);
+        if (rc) {
+            fw_fail(c, "%s: %s", v, err);
+            return -1;
+        }
+        return 1;
+    }
+    return 0;
+}
+
+int fw_finalize(fw_cli *c)
+{
+    char err[200];
+    if (fs_fw_params_finalize(&c->p, err, sizeof err)) {
+        fw_fail(c, "%s", err);
+        return -1;
+    }
+    return 0;
+}
+
+FILE *fw_open_out(const fw_cli *c, const char *path)
+{
+    if (!path || !strcmp(path, "-"))
+        return stdout;
+    FILE *f = fopen(path, "w");
+    if (!f)
+        fw_fail(c, "cannot write %s: %s", path, strerror(errno));
+    return f;
+}
+
+void fw_close_out(FILE *f)
+{
+    if (f && f != stdout)
+        fclose(f);
+    else
+        fflush(stdout);
+}
+
+const char *fw_variant_name(fs_fw_variant v)
+{
+    switch (v) {
+    case FS_FW_3DOF:
+        return "3dof";
+    case FS_FW_5DOF:
+        return "5dof";
+    case FS_FW_6DOF:
+        return "6dof";
+    case FS_FW_8DOF:
+        return "8dof";
+    }
+    return "?";
+}
+
+static const struct {
+    const char *name;
+    int (*fn)(fw_cli *, int, char **);
+    const char *help;
+} verbs[] = {
+    {"simulate", fw_verb_simulate, "run a scenario for T seconds, CSV out"},
+    {"inverse-dynamics", fw_verb_inverse_dynamics,
+     "JSON lines of q, qd, qdd (and load) in, generalized forces out"},
+    {"profile", fw_verb_profile, "inverse-dynamics profile of the §5.4 (or a given) trajectory"},
+    {"size-valves", fw_verb_profile, "valve sizing verdict for a trajectory, load and supply"},
+    {"export-urdf", fw_verb_export_urdf, "the crane as URDF (masses, COMs, inertias)"},
+    {"bench", fw_verb_bench, "step cost per variant, side by side with MuJoCo"},
+    {"demo", fw_verb_demo, "a set-point run with a readable summary (make run)"},
+};
+#define N_VERBS (sizeof verbs / sizeof verbs[0])
+
+static void usage(FILE *f)
+{
+    fprintf(f, "usage: fieldsim-model forwarder <verb> [options]   (<verb> --help for more)\n");
+    for (size_t i = 0; i < N_VERBS; i++)
+        fprintf(f, "  %-17s %s\n", verbs[i].name, verbs[i].help);
+}
 
 int forwarder_cli(int argc, char **argv)
 {
-    (void)argc, (void)argv;
-    fprintf(stderr, "fieldsim-model: the forwarder verbs are not built yet\n");
-    return 1;
+    if (argc < 2 || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
+        usage(argc < 2 ? stderr : stdout);
+        return argc < 2 ? 2 : 0;
+    }
+    for (size_t i = 0; i < N_VERBS; i++)
+        if (!strcmp(argv[1], verbs[i].name)) {
+            fw_cli c = {.verb = verbs[i].name};
+            fs_fw_params_default(&c.p);
+            return verbs[i].fn(&c, argc - 1, argv + 1);
+        }
+    fprintf(stderr, "fieldsim-model forwarder: unknown verb '%s' (try --help)\n", argv[1]);
+    return 2;
 }

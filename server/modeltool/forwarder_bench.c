@@ -1,0 +1,185 @@
+/* forwarder_bench.c — `fieldsim-model forwarder bench`: the cost of one
+ * model step per variant and mode (best of N timed runs of many steps), side
+ * by side with MuJoCo stepping the exported URDF of the same rigid chain with
+ * RK4 at the same step, and the sizes of the model's structs. A benchmark,
+ * not a test: it asserts nothing. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "forwarder/forwarder.h"
+#include "forwarder_export.h"
+#include "forwarder_verbs.h"
+#include "mujoco_bench.h"
+
+static void help(void)
+{
+    printf("usage: fieldsim-model forwarder bench [options]\n"
+           "  --only 3dof|5dof|6dof|8dof   one variant (default all four, plus the 8-dof\n"
+           "                               joystick and hydraulic modes)\n"
+           "  --dt SECONDS    step (default 0.001)\n"
+           "  --steps N       steps per timed run (default 20000)\n"
+           "  --repeats N     timed runs, best kept (default 5)\n"
+           "  --no-mujoco     skip the MuJoCo comparison\n%s",
+           fw_common_help);
+}
+
+static double now_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec * 1e9 + ts.tv_nsec;
+}
+
+/* Best ns per fs_fw_step over `repeats` runs from the same initial state. */
+static double bench_model(const fs_fw_params *p, double dt, long steps, int repeats, int *fault)
+{
+    fs_fw_state s0, s;
+    fs_fw_command cmd;
+    fs_fw_state_init(p, &s0);
+    fs_fw_command_neutral(p, &cmd);
+    if (p->control == FS_FW_CTRL_JOYSTICK || p->control == FS_FW_CTRL_HYDRAULIC)
+        cmd.axis[0] = 0.3, cmd.axis[1] = 0.5, cmd.axis[2] = -0.4; /* something moving */
+    double best = 1e300;
+    *fault = 0;
+    for (int r = 0; r < repeats; r++) {
+        memcpy(&s, &s0, sizeof s);
+        double t0 = now_ns();
+        for (long k = 0; k < steps; k++)
+            fs_fw_step(p, &s, &cmd, dt);
+        double ns = (now_ns() - t0) / (double)steps;
+        best = fmin(best, ns);
+        *fault |= s.fault;
+    }
+    return best;
+}
+
+/* MuJoCo on the same rigid chain (URDF export), RK4, the same step, from the
+ * model's initial configuration, holding torques = gravity there. */
+static double bench_mujoco(const fs_fw_params *p, double dt, long steps, int repeats, char *err,
+                           size_t errlen)
+{
+    fs_fw_params q = *p;
+    q.limits = 0; /* continuous joints: no constraint rows, as in the model */
+    double load = p->n_arm == 3 ? p->tip_load + p->tree_mass : p->tree_mass;
+    char *urdf = p->compliant ? fs_fw_urdf_string_moving_base(&q, p->n_arm, load, 1e-9)
+                              : fs_fw_urdf_string(&q, p->n_arm, load, 1e-9);
+    if (!urdf) {
+        snprintf(err, errlen, "URDF export failed");
+        return NAN;
+    }
+    fs_mj *mj = fs_mj_load_urdf(urdf, err, errlen);
+    free(urdf);
+    if (!mj)
+        return NAN;
+    fs_fw_state s;
+    fs_fw_state_init(p, &s);
+    double qj[FS_FW_NMAX], tau[FS_FW_NMAX] = {0}, h[FS_FW_NMAX], mass[FS_FW_NMAX * FS_FW_NMAX];
+    const int n = p->n;
+    for (int i = 0; i < n; i++)
+        qj[i] = s.q[i];
+    if (p->compliant) {
+        qj[1] = s.q[2], qj[2] = s.q[1]; /* MuJoCo order: z, pitch, roll */
+        fs_mj_set_joint_spring(mj, 0, p->k_z, p->b_z);
+        fs_mj_set_joint_spring(mj, 1, p->k_pitch, p->b_pitch);
+        fs_mj_set_joint_spring(mj, 2, p->k_roll, p->b_roll);
+    }
+    fs_mj_dynamics(mj, qj, NULL, mass, h);
+    for (int i = p->nb; i < p->nb + 3; i++)
+        tau[i] = h[i];
+    fs_mj_use_rk4(mj, dt);
+    double ns = fs_mj_bench(mj, qj, NULL, tau, steps, repeats);
+    fs_mj_free(mj);
+    return ns;
+}
+
+int fw_verb_bench(fw_cli *c, int argc, char **argv)
+{
+    const char *only = NULL, *v;
+    double dt = 0.001, steps = 20000, repeats = 5;
+    int mujoco = 1;
+    for (int i = 1; i < argc; i++) {
+        int r = fw_common_option(c, argc, argv, &i);
+        if (r < 0)
+            return 2;
+        if (r)
+            continue;
+#define OPT(name) ((r = fw_opt(c, argc, argv, &i, name, &v)) != 0)
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            help();
+            return 0;
+        } else if (!strcmp(argv[i], "--no-mujoco")) {
+            mujoco = 0;
+        } else if (OPT("--only")) {
+            if (r < 0)
+                return 2;
+            only = v;
+        } else if (OPT("--dt")) {
+            if (r < 0 || fw_number(c, "--dt", v, 1e-6, 0.1, &dt))
+                return 2;
+        } else if (OPT("--steps")) {
+            if (r < 0 || fw_number(c, "--steps", v, 1, 1e9, &steps))
+                return 2;
+        } else if (OPT("--repeats")) {
+            if (r < 0 || fw_number(c, "--repeats", v, 1, 1000, &repeats))
+                return 2;
+        } else {
+            return fw_fail(c, "unknown option %s", argv[i]);
+        }
+#undef OPT
+    }
+    struct {
+        fs_fw_variant variant;
+        fs_fw_control control;
+    } runs[6] = {{FS_FW_3DOF, FS_FW_CTRL_SETPOINT}, {FS_FW_5DOF, FS_FW_CTRL_SETPOINT},
+                 {FS_FW_6DOF, FS_FW_CTRL_SETPOINT}, {FS_FW_8DOF, FS_FW_CTRL_SETPOINT},
+                 {FS_FW_8DOF, FS_FW_CTRL_JOYSTICK}, {FS_FW_8DOF, FS_FW_CTRL_HYDRAULIC}};
+    int n_runs = 6;
+    if (only) {
+        fs_fw_params tmp = c->p;
+        char err[200];
+        if (fs_fw_params_set(&tmp, "variant", 0, only, err, sizeof err))
+            return fw_fail(c, "--only %s: expected 3dof, 5dof, 6dof or 8dof", only);
+        runs[0].variant = tmp.variant;
+        runs[0].control = c->p.control;
+        n_runs = 1;
+    }
+    if (fw_finalize(c))
+        return 2;
+    printf("forwarder model step cost: dt = %g s, %ld steps per run, best of %d runs\n", dt,
+           (long)steps, (int)repeats);
+    printf("sizeof: state %zu B (limit 4096), params %zu B, command %zu B, observation %zu B\n",
+           sizeof(fs_fw_state), sizeof(fs_fw_params), sizeof(fs_fw_command), sizeof(fs_fw_obs));
+    if (mujoco)
+        printf("MuJoCo %s: the exported URDF of the same rigid chain (6/8-dof: base joints "
+               "with the tire springs), RK4, same dt\n",
+               fs_mj_version());
+    printf("%-8s %-10s %-10s %12s %14s %12s %8s\n", "variant", "control", "base", "ns/step",
+           "real-time x", "MuJoCo ns", "ratio");
+    static const char *const ctrl[] = {"setpoint", "joystick", "hydraulic", "torque"};
+    for (int k = 0; k < n_runs; k++) {
+        fs_fw_params p = c->p;
+        p.variant = runs[k].variant;
+        p.control = runs[k].control;
+        p.limits = 0; /* the thesis set-point starts outside the stick stroke */
+        char err[1200];
+        if (fs_fw_params_finalize(&p, err, sizeof err))
+            return fw_fail(c, "%s", err);
+        int fault;
+        double ns = bench_model(&p, dt, (long)steps, (int)repeats, &fault);
+        double mj = NAN;
+        if (mujoco) {
+            mj = bench_mujoco(&p, dt, (long)steps, (int)repeats, err, sizeof err);
+            if (isnan(mj))
+                fprintf(stderr, "bench: MuJoCo comparison skipped: %s\n", err);
+        }
+        printf("%-8s %-10s %-10s %12.0f %14.0f %12.0f %8.2f%s\n", fw_variant_name(p.variant),
+               ctrl[p.control],
+               p.compliant ? (p.base_mode == FS_FW_BASE_EXACT ? "exact" : "faithful") : "fixed", ns,
+               dt * 1e9 / ns, mj, ns / mj, fault ? "  (fault!)" : "");
+    }
+    printf("ratio = our ns per step / MuJoCo ns per step (MuJoCo: rigid chain only, no\n"
+           "controller or hydraulics; ours: the complete step of that mode)\n");
+    return 0;
+}

@@ -1,0 +1,126 @@
+/* forwarder_id.c — `fieldsim-model forwarder inverse-dynamics`: one JSON
+ * object per input line, {"q": [...], "qd": [...], "qdd": [...], "load": kg},
+ * → one JSON object per output line, {"tau": [...]} (and "M" on request).
+ *
+ * tau are the raw generalized forces of spec §3.1–3.3 in the variant's
+ * coordinate order ([z, qx, qy,] q1 …): gravity included, no tire forces
+ * and, unless --friction, no joint friction — the quantity the R-values of
+ * spec §7.2 call "NE". */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "forwarder/fw_dynamics.h"
+#include "forwarder_verbs.h"
+#include "json_util.h"
+
+static void help(void)
+{
+    printf("usage: fieldsim-model forwarder inverse-dynamics [options] < lines.jsonl\n"
+           "  input, one JSON object per line: {\"q\": [n], \"qd\": [n], \"qdd\": [n],\n"
+           "    \"load\": kg}  (qd, qdd default 0; load: tip load (3/6-dof) or tree at\n"
+           "    frame 6 (5/8-dof), default the parameters' tip_load/tree_mass).\n"
+           "    n = 3, 5, 6 or 8 in the order [z, qx, qy,] q1..; SI units, rad.\n"
+           "  output, one line each: {\"tau\": [n]}  (+ \"M\" with --mass-matrix)\n"
+           "  --friction       add the viscous joint friction b_i qd_i\n"
+           "  --mass-matrix    also print M(q) (thesis symmetrisation in faithful mode)\n"
+           "%s",
+           fw_common_help);
+}
+
+static void print_vec(const char *key, const double *v, int n)
+{
+    printf("\"%s\": [", key);
+    for (int i = 0; i < n; i++)
+        printf("%s%.17g", i ? ", " : "", v[i]);
+    printf("]");
+}
+
+int fw_verb_inverse_dynamics(fw_cli *c, int argc, char **argv)
+{
+    int friction = 0, want_m = 0;
+    for (int i = 1; i < argc; i++) {
+        int r = fw_common_option(c, argc, argv, &i);
+        if (r < 0)
+            return 2;
+        if (r)
+            continue;
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            help();
+            return 0;
+        } else if (!strcmp(argv[i], "--friction")) {
+            friction = 1;
+        } else if (!strcmp(argv[i], "--mass-matrix")) {
+            want_m = 1;
+        } else {
+            return fw_fail(c, "unknown option %s", argv[i]);
+        }
+    }
+    if (fw_finalize(c))
+        return 2;
+    const fs_fw_params *p = &c->p;
+    const int n = p->n;
+    double load0 = p->n_arm == 3 ? p->tip_load + p->tree_mass : p->tree_mass;
+
+    char *line = NULL;
+    size_t cap = 0;
+    long lineno = 0;
+    int status = 0;
+    while (getline(&line, &cap, stdin) > 0) {
+        lineno++;
+        if (strspn(line, " \t\r\n") == strlen(line))
+            continue; /* blank line */
+        char err[200];
+        json_error_t je;
+        json_t *j = json_loads(line, 0, &je);
+        if (!j) {
+            status = fw_fail(c, "line %ld: malformed JSON: %s", lineno, je.text);
+            break;
+        }
+        double q[FS_FW_NMAX] = {0}, qd[FS_FW_NMAX] = {0}, qdd[FS_FW_NMAX] = {0};
+        double load = load0;
+        const json_t *jq = json_object_get(j, "q");
+        int bad = !json_is_object(j) ? (snprintf(err, sizeof err, "expected a JSON object"), 1)
+                  : !jq              ? (snprintf(err, sizeof err, "missing \"q\""), 1)
+                                     : fs_json_numbers(jq, "q", n, q, err, sizeof err);
+        if (!bad && json_object_get(j, "qd"))
+            bad = fs_json_numbers(json_object_get(j, "qd"), "qd", n, qd, err, sizeof err);
+        if (!bad && json_object_get(j, "qdd"))
+            bad = fs_json_numbers(json_object_get(j, "qdd"), "qdd", n, qdd, err, sizeof err);
+        if (!bad)
+            bad = fs_json_opt_number(j, "load", &load, err, sizeof err);
+        if (!bad && (load < 0 || load > 1e5))
+            bad = (snprintf(err, sizeof err, "load = %g kg is outside [0, 1e5]", load), 1);
+        json_decref(j);
+        if (bad) {
+            status = fw_fail(c, "line %ld: %s (variant %s has %d coordinates)", lineno, err,
+                             fw_variant_name(p->variant), n);
+            break;
+        }
+        fs_fw_mech m;
+        fs_fw_mech_build(p, load, &m);
+        double tau[FS_FW_NMAX];
+        fs_fw_ne(&m, q, qd, qdd, m.g, tau);
+        if (friction)
+            for (int i = 0; i < m.n_arm; i++)
+                tau[m.nb + i] += m.bj[i] * qd[m.nb + i];
+        printf("{");
+        print_vec("tau", tau, n);
+        if (want_m) {
+            double M[FS_FW_NMAX * FS_FW_NMAX];
+            fs_fw_mass_matrix(&m, q, p->compliant && p->base_mode == FS_FW_BASE_FAITHFUL, M);
+            printf(", \"M\": [");
+            for (int r = 0; r < n; r++) {
+                printf("%s[", r ? ", " : "");
+                for (int k = 0; k < n; k++)
+                    printf("%s%.17g", k ? ", " : "", M[r * n + k]);
+                printf("]");
+            }
+            printf("]");
+        }
+        printf("}\n");
+    }
+    free(line);
+    fflush(stdout);
+    return status;
+}

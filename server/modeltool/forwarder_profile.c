@@ -1,0 +1,334 @@
+/* forwarder_profile.c — `fieldsim-model forwarder profile` and `size-valves`:
+ * the inverse-dynamics profile of the spec §5.4 test trajectory (or one given
+ * as JSON) as CSV, and the valve-sizing verdict of spec §4.4 for a load, a
+ * tilt and a supply pressure (all three thesis cases by default). */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "forwarder/profile.h"
+#include "forwarder_verbs.h"
+#include "json_util.h"
+
+static const double DEG = M_PI / 180.0;
+
+static void help(int sizing)
+{
+    printf("usage: fieldsim-model forwarder %s [options]\n", sizing ? "size-valves" : "profile");
+    printf("  --case no-load|loaded|tilted   a thesis case (Sec 5.2.3)%s\n",
+           sizing ? "; default: all three" : "; default loaded");
+    printf("  --load-kg M --roll-deg R --pitch-deg P   override the case's load and tilt\n"
+           "  --traj FILE.json   {\"kind\": \"quintic\"|\"cubic\"|\"trapezoid\", \"tf\": s,\n"
+           "                      \"level\": \"piston\"|\"joint\", \"start\": [3], \"end\": [3]}\n"
+           "                     (swing in rad; boom, stick in m (piston) or rad (joint));\n"
+           "                     default: spec §5.4 (quintic, 12 s, full strokes, swing 0→90°)\n"
+           "  --samples N        samples over [0, tf] (default tf/0.01 + 1)\n"
+           "  --p-op-bar P       supply pressure (default the parameter p_supply)\n"
+           "  --check-valves 0|1 check valves on the actuator ports (default the parameter)\n"
+           "  --line-loss        derate the valve pressure drop by 10 %% (Sec 5.3)\n"
+           "  --valve-c C        valve coefficient at full opening [(L/min)/sqrt(bar)]\n"
+           "  --replay           also feed the torques open-loop into the forward dynamics\n"
+           "                     (RKN, h = 0.01 s) and report the largest deviation (T18)\n"
+           "  -o FILE            %s\n%s",
+           sizing ? "write the |Q| / valve-dp curves as CSV to FILE"
+                  : "write the CSV to FILE (default stdout; the summary goes to stderr)",
+           fw_common_help);
+}
+
+static int read_traj(fw_cli *c, const char *path, const fs_profile_setup *s, fs_arm_traj *tr)
+{
+    char err[200];
+    json_t *j = fs_json_load(path, err, sizeof err);
+    if (!j)
+        return fw_fail(c, "%s", err);
+    *tr = fs_arm_traj_standard(&s->boom, &s->stick);
+    int rc = 0;
+    if (!json_is_object(j)) {
+        rc = fw_fail(c, "%s: the trajectory must be a JSON object", path);
+        goto out;
+    }
+    const json_t *v = json_object_get(j, "kind");
+    if (v && (!json_is_string(v) || fs_traj_kind_parse(json_string_value(v), &tr->kind))) {
+        rc = fw_fail(c, "%s: kind must be trapezoid, cubic or quintic", path);
+        goto out;
+    }
+    v = json_object_get(j, "level");
+    if (v) {
+        const char *l = json_is_string(v) ? json_string_value(v) : "";
+        if (strcmp(l, "piston") && strcmp(l, "joint")) {
+            rc = fw_fail(c, "%s: level must be piston or joint", path);
+            goto out;
+        }
+        tr->piston_level = !strcmp(l, "piston");
+    }
+    if (fs_json_opt_number(j, "tf", &tr->tf, err, sizeof err) ||
+        (json_object_get(j, "start") &&
+         fs_json_numbers(json_object_get(j, "start"), "start", 3, tr->start, err, sizeof err)) ||
+        (json_object_get(j, "end") &&
+         fs_json_numbers(json_object_get(j, "end"), "end", 3, tr->end, err, sizeof err))) {
+        rc = fw_fail(c, "%s: %s", path, err);
+        goto out;
+    }
+    if (fs_arm_traj_check(tr, &s->swing, err, sizeof err))
+        rc = fw_fail(c, "%s: %s", path, err);
+out:
+    json_decref(j);
+    return rc;
+}
+
+static void csv_header(FILE *f)
+{
+    fprintf(f, "t,q1,q2,q3,qd1,qd2,qd3,qdd1,qdd2,qdd3,x_b,x_s,xd_b,xd_s,"
+               "tau_sw,tau_b,tau_s,tau_motor,f_b,f_s,"
+               "dp_sw_bar,dp_b_bar,dp_s_bar,Q_sw_lpm,Q_b_lpm,Q_s_lpm,"
+               "dpv_sw_bar,dpv_b_bar,dpv_s_bar,margin_sw_lpm,margin_b_lpm,margin_s_lpm,"
+               "P_sw,P_b,P_s,P_total,v_tip\n");
+}
+
+static void csv_row(FILE *f, const fs_profile_row *r)
+{
+    const fs_arm_sample *m = &r->m;
+    fprintf(f, "%.6f", r->t);
+    const double a[] = {m->q[0],
+                        m->q[1],
+                        m->q[2],
+                        m->qd[0],
+                        m->qd[1],
+                        m->qd[2],
+                        m->qdd[0],
+                        m->qdd[1],
+                        m->qdd[2],
+                        m->x[0],
+                        m->x[1],
+                        m->xd[0],
+                        m->xd[1],
+                        r->tau[0],
+                        r->tau[1],
+                        r->tau[2],
+                        r->motor_torque,
+                        r->force[0],
+                        r->force[1],
+                        r->dp[0] / FS_BAR,
+                        r->dp[1] / FS_BAR,
+                        r->dp[2] / FS_BAR,
+                        r->flow[0] / FS_LPM,
+                        r->flow[1] / FS_LPM,
+                        r->flow[2] / FS_LPM,
+                        r->dp_valve[0] / FS_BAR,
+                        r->dp_valve[1] / FS_BAR,
+                        r->dp_valve[2] / FS_BAR,
+                        r->margin[0] / FS_LPM,
+                        r->margin[1] / FS_LPM,
+                        r->margin[2] / FS_LPM,
+                        r->power[0],
+                        r->power[1],
+                        r->power[2],
+                        r->power_total,
+                        r->tip_speed};
+    for (size_t i = 0; i < sizeof a / sizeof a[0]; i++)
+        fprintf(f, ",%.9g", a[i]);
+    fputc('\n', f);
+}
+
+static const char *const act[3] = {"swing", "boom", "stick"};
+
+static void summary(FILE *f, const char *title, const fs_profile_setup *s, const fs_arm_traj *tr,
+                    const fs_profile_summary *m)
+{
+    fprintf(f,
+            "%s: load %.0f kg, roll %.1f deg, pitch %.1f deg; %s %s-level trajectory, "
+            "tf %.3g s, %d samples\n",
+            title, s->load, s->roll / DEG, s->pitch / DEG, fs_traj_kind_name(tr->kind),
+            tr->piston_level ? "piston" : "joint", tr->tf, m->n);
+    fprintf(
+        f, "  torque [N m]           swing [%.0f, %.0f]  boom [%.0f, %.0f]  stick [%.0f, %.0f]\n",
+        m->tau_min[0], m->tau_max[0], m->tau_min[1], m->tau_max[1], m->tau_min[2], m->tau_max[2]);
+    fprintf(f, "  piston force [kN]      boom [%.1f, %.1f]  stick [%.1f, %.1f]\n",
+            m->force_min[0] / 1e3, m->force_max[0] / 1e3, m->force_min[1] / 1e3,
+            m->force_max[1] / 1e3);
+    fprintf(f, "  max |dp| [bar]         swing %.1f  boom %.1f  stick %.1f\n",
+            m->dp_abs_max[0] / FS_BAR, m->dp_abs_max[1] / FS_BAR, m->dp_abs_max[2] / FS_BAR);
+    fprintf(f, "  max |Q| [L/min]        swing %.1f  boom %.1f  stick %.1f  total %.1f\n",
+            m->flow_abs_max[0] / FS_LPM, m->flow_abs_max[1] / FS_LPM, m->flow_abs_max[2] / FS_LPM,
+            m->flow_total_max / FS_LPM);
+    fprintf(f, "  peak piston speed      boom %.5f m/s  stick %.5f m/s; swing rate %.5f rad/s\n",
+            m->xd_abs_max[0], m->xd_abs_max[1], m->qd_abs_max[0]);
+    fprintf(f, "  peak total power       %.1f kW;  peak tip speed %.3f m/s at t = %.2f s\n",
+            m->power_total_max / 1e3, m->tip_speed_max, m->t_tip_speed_max);
+}
+
+static int valve_report(FILE *f, const fs_profile_setup *s, const fs_profile_summary *m)
+{
+    const fs_valve_spec *v = &s->valve;
+    fprintf(f,
+            "  valves: c = %.2f (L/min)/sqrt(bar), P_op = %.0f bar, check valves %s (k = %.0f), "
+            "line loss %.0f %%\n",
+            v->c, v->p_supply / FS_BAR, v->check_valves ? "yes" : "no", v->k_check,
+            100 * v->line_derate);
+    int ok = 1;
+    for (int i = 0; i < 3; i++) {
+        const fs_valve_verdict *r = &m->valve[i];
+        fprintf(f, "    %-5s  min margin %7.1f L/min at t = %5.2f s (valve dp %.1f bar)  %s\n",
+                act[i], r->min_margin / FS_LPM, r->t_min_margin, r->dp_valve_at_min / FS_BAR,
+                r->adequate ? "adequate" : "INADEQUATE");
+        ok &= r->adequate;
+    }
+    return ok;
+}
+
+int fw_verb_profile(fw_cli *c, int argc, char **argv)
+{
+    const int sizing = !strcmp(c->verb, "size-valves");
+    const char *case_name = NULL, *traj_path = NULL, *out_path = NULL, *v;
+    double load = -1, roll = NAN, pitch = NAN, p_op = NAN, cv = NAN, valve_c = NAN;
+    double samples = 0;
+    int line_loss = 0, replay = 0;
+    for (int i = 1; i < argc; i++) {
+        int r = fw_common_option(c, argc, argv, &i);
+        if (r < 0)
+            return 2;
+        if (r)
+            continue;
+#define OPT(name) ((r = fw_opt(c, argc, argv, &i, name, &v)) != 0)
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            help(sizing);
+            return 0;
+        } else if (!strcmp(argv[i], "--line-loss")) {
+            line_loss = 1;
+        } else if (!strcmp(argv[i], "--replay")) {
+            replay = 1;
+        } else if (OPT("--case")) {
+            if (r < 0)
+                return 2;
+            case_name = v;
+        } else if (OPT("--traj")) {
+            if (r < 0)
+                return 2;
+            traj_path = v;
+        } else if (OPT("-o")) {
+            if (r < 0)
+                return 2;
+            out_path = v;
+        } else if (OPT("--load-kg")) {
+            if (r < 0 || fw_number(c, "--load-kg", v, 0, 1e5, &load))
+                return 2;
+        } else if (OPT("--roll-deg")) {
+            if (r < 0 || fw_number(c, "--roll-deg", v, -60, 60, &roll))
+                return 2;
+        } else if (OPT("--pitch-deg")) {
+            if (r < 0 || fw_number(c, "--pitch-deg", v, -60, 60, &pitch))
+                return 2;
+        } else if (OPT("--samples")) {
+            if (r < 0 || fw_number(c, "--samples", v, 2, 1e7, &samples))
+                return 2;
+        } else if (OPT("--p-op-bar")) {
+            if (r < 0 || fw_number(c, "--p-op-bar", v, 1, 1e4, &p_op))
+                return 2;
+        } else if (OPT("--check-valves")) {
+            if (r < 0 || fw_number(c, "--check-valves", v, 0, 1, &cv))
+                return 2;
+        } else if (OPT("--valve-c")) {
+            if (r < 0 || fw_number(c, "--valve-c", v, 1e-6, 1e6, &valve_c))
+                return 2;
+        } else {
+            return fw_fail(c, "unknown option %s", argv[i]);
+        }
+#undef OPT
+    }
+    if (!isnan(p_op))
+        c->p.p_supply = p_op * FS_BAR;
+    if (!isnan(cv))
+        c->p.check_valves = (int)cv;
+    if (!isnan(valve_c))
+        c->p.c_valve = valve_c;
+    if (line_loss)
+        c->p.line_derate = FS_VALVE_LINE_LOSS_10PC;
+    if (fw_finalize(c))
+        return 2;
+
+    /* Which cases: one named case, a custom load/tilt, or (size-valves) all three. */
+    fs_profile_case cases[3] = {FS_PROFILE_NO_LOAD, FS_PROFILE_LOADED, FS_PROFILE_TILTED};
+    int n_cases = sizing ? 3 : 1, custom = load >= 0 || !isnan(roll) || !isnan(pitch);
+    if (!sizing)
+        cases[0] = FS_PROFILE_LOADED;
+    if (case_name) {
+        if (fs_profile_case_parse(case_name, &cases[0]))
+            return fw_fail(c, "--case %s: expected no-load, loaded or tilted", case_name);
+        n_cases = 1;
+    }
+    if (custom) {
+        n_cases = 1;
+        if (!case_name)
+            cases[0] = FS_PROFILE_LOADED;
+    }
+
+    FILE *out = NULL;
+    if (!sizing || out_path) {
+        out = fw_open_out(c, out_path);
+        if (!out)
+            return 1;
+    }
+    FILE *text = sizing ? stdout : stderr;
+    int all_ok = 1, status = 0;
+    for (int k = 0; k < n_cases && !status; k++) {
+        /* The case's load and tilt, then any of them the options override. */
+        fs_profile_setup s;
+        char err[200];
+        double L = cases[k] == FS_PROFILE_NO_LOAD ? 0.0 : FS_PROFILE_LOAD_EXTREME;
+        double R = cases[k] == FS_PROFILE_TILTED ? FS_PROFILE_TILT_DEG * DEG : 0.0, P = 0.0;
+        if (load >= 0)
+            L = load;
+        if (!isnan(roll))
+            R = roll * DEG;
+        if (!isnan(pitch))
+            P = pitch * DEG;
+        int rc = fs_profile_setup_init(&s, &c->p, L, R, P, err, sizeof err);
+        if (rc) {
+            status = fw_fail(c, "%s", err);
+            break;
+        }
+        fs_arm_traj tr = fs_arm_traj_standard(&s.boom, &s.stick);
+        if (traj_path && (status = read_traj(c, traj_path, &s, &tr)))
+            break;
+        int n = samples > 0 ? (int)samples : (int)lround(tr.tf / 0.01) + 1;
+        if (n < 2)
+            n = 2;
+        fs_profile_summary m;
+        fs_profile_summary_init(&m);
+        if (out && k == 0)
+            csv_header(out);
+        for (int i = 0; i < n; i++) {
+            fs_profile_row row;
+            if (fs_profile_eval(&s, &tr, tr.tf * i / (double)(n - 1), &row)) {
+                status =
+                    fw_fail(c, "the trajectory leaves the cylinder geometry at t = %g s", row.t);
+                break;
+            }
+            fs_profile_summary_add(&m, &s, &row);
+            if (out)
+                csv_row(out, &row);
+        }
+        if (status)
+            break;
+        char title[64];
+        snprintf(title, sizeof title, "case %s%s", fs_profile_case_name(cases[k]),
+                 custom ? " (load/tilt overridden)" : "");
+        summary(text, title, &s, &tr, &m);
+        all_ok &= valve_report(text, &s, &m);
+        if (replay) {
+            double e;
+            if (fs_profile_replay(&s, &tr, 0.01, &e))
+                status = fw_fail(c, "open-loop replay failed (M not positive definite)");
+            else
+                fprintf(text, "  open-loop replay (RKN, h = 0.01 s): max |q - q_des| = %.3g deg\n",
+                        e / DEG);
+        }
+    }
+    if (out)
+        fw_close_out(out);
+    if (!status)
+        fprintf(text, "verdict: %s\n",
+                all_ok ? "adequate (every |Q| lies below c*sqrt(valve dp))"
+                       : "INADEQUATE (some actuator needs more flow than the valve passes)");
+    return status;
+}

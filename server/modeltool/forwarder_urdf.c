@@ -1,0 +1,149 @@
+/* forwarder_urdf.c — `fieldsim-model forwarder export-urdf`: the crane as a
+ * URDF (forwarder_export.h says what it contains and what a URDF cannot
+ * express), optionally checked by loading it in MuJoCo and comparing the mass
+ * matrix and gravity torques with the model's at a configuration. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "forwarder/fw_kinematics.h"
+#include "forwarder_export.h"
+#include "forwarder_verbs.h"
+#include "mujoco_bench.h"
+
+static const double DEG = M_PI / 180.0;
+
+static void help(void)
+{
+    printf("usage: fieldsim-model forwarder export-urdf [options]\n"
+           "  --arm 3|5          3 links (stick with the lumped tip load) or 5 (pin, head);\n"
+           "                     default from --variant (3/6-dof: 3, 5/8-dof: 5)\n"
+           "  --load-kg M        tip load (3 links) or tree at frame 6 (5 links)\n"
+           "  --roll-deg R --pitch-deg P   fixed-base tilt (a fixed joint world -> base)\n"
+           "  --no-limits        continuous joints instead of the cylinder/swing limits\n"
+           "  --no-mujoco-hint   omit <mujoco><compiler boundinertia/></mujoco> (MuJoCo\n"
+           "                     then refuses the pin's and head's zero Ixx)\n"
+           "  --check            load the URDF in MuJoCo and compare M(q) and G(q) with\n"
+           "                     the model at mid-range joint angles (report on stderr)\n"
+           "  -o FILE            output file (default stdout)\n"
+           "The compliant base of the 6/8-dof variants cannot be expressed in URDF; those\n"
+           "variants export their arm on a fixed base.\n%s",
+           fw_common_help);
+}
+
+/* Compare MuJoCo's M and gravity with the model's; returns the largest
+ * deviation relative to the largest entry. */
+static int check(fw_cli *c, const char *urdf, int n_arm, double load, double *dev_m, double *dev_g)
+{
+    char err[1200];
+    fs_mj *mj = fs_mj_load_urdf(urdf, err, sizeof err);
+    if (!mj) {
+        fw_fail(c, "%s", err);
+        return -1;
+    }
+    fs_fw_mech m;
+    fs_fw_export_mech(&c->p, n_arm, load, &m);
+    double lo[3], hi[3], q[5] = {0, 0, 0, -0.3, 0.2};
+    fs_fw_joint_limits(&c->p, lo, hi);
+    for (int i = 0; i < 3; i++)
+        q[i] = 0.37 * lo[i] + 0.63 * hi[i]; /* inside the limits, not symmetric */
+    double Mm[25], Mj[25], Gm[5], Gj[5];
+    fs_fw_mass_matrix(&m, q, 0, Mm);
+    fs_fw_gravity(&m, q, Gm);
+    fs_mj_dynamics(mj, q, NULL, Mj, Gj);
+    fs_mj_free(mj);
+    double sm = 0, sg = 0, dm = 0, dg = 0;
+    for (int i = 0; i < n_arm * n_arm; i++)
+        sm = fmax(sm, fabs(Mm[i])), dm = fmax(dm, fabs(Mm[i] - Mj[i]));
+    for (int i = 0; i < n_arm; i++)
+        sg = fmax(sg, fabs(Gm[i])), dg = fmax(dg, fabs(Gm[i] - Gj[i]));
+    *dev_m = dm / sm;
+    *dev_g = dg / sg;
+    fprintf(stderr,
+            "export-urdf --check: MuJoCo %s at q = (%.4f, %.4f, %.4f%s) rad: "
+            "max |dM|/max|M| = %.3g, max |dG|/max|G| = %.3g\n",
+            fs_mj_version(), q[0], q[1], q[2], n_arm == 5 ? ", -0.3, 0.2" : "", *dev_m, *dev_g);
+    return 0;
+}
+
+int fw_verb_export_urdf(fw_cli *c, int argc, char **argv)
+{
+    const char *out_path = NULL, *v;
+    double arm = 0, load = -1, roll = NAN, pitch = NAN;
+    int hint = 1, do_check = 0, limits = -1;
+    for (int i = 1; i < argc; i++) {
+        int r = fw_common_option(c, argc, argv, &i);
+        if (r < 0)
+            return 2;
+        if (r)
+            continue;
+#define OPT(name) ((r = fw_opt(c, argc, argv, &i, name, &v)) != 0)
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            help();
+            return 0;
+        } else if (!strcmp(argv[i], "--no-limits")) {
+            limits = 0;
+        } else if (!strcmp(argv[i], "--no-mujoco-hint")) {
+            hint = 0;
+        } else if (!strcmp(argv[i], "--check")) {
+            do_check = 1;
+        } else if (OPT("-o")) {
+            if (r < 0)
+                return 2;
+            out_path = v;
+        } else if (OPT("--arm")) {
+            if (r < 0 || fw_number(c, "--arm", v, 3, 5, &arm))
+                return 2;
+            if (arm != 3 && arm != 5)
+                return fw_fail(c, "--arm must be 3 or 5");
+        } else if (OPT("--load-kg")) {
+            if (r < 0 || fw_number(c, "--load-kg", v, 0, 1e5, &load))
+                return 2;
+        } else if (OPT("--roll-deg")) {
+            if (r < 0 || fw_number(c, "--roll-deg", v, -57, 57, &roll))
+                return 2;
+        } else if (OPT("--pitch-deg")) {
+            if (r < 0 || fw_number(c, "--pitch-deg", v, -57, 57, &pitch))
+                return 2;
+        } else {
+            return fw_fail(c, "unknown option %s", argv[i]);
+        }
+#undef OPT
+    }
+    if (!isnan(roll))
+        c->p.tilt_roll = roll * DEG;
+    if (!isnan(pitch))
+        c->p.tilt_pitch = pitch * DEG;
+    if (limits >= 0)
+        c->p.limits = limits;
+    if (fw_finalize(c))
+        return 2;
+    int n_arm = arm ? (int)arm : c->p.n_arm;
+    if (load < 0)
+        load = n_arm == 3 ? c->p.tip_load + c->p.tree_mass : c->p.tree_mass;
+    if (c->p.compliant)
+        fprintf(stderr,
+                "export-urdf: note: URDF has no springs; the %s variant's compliant "
+                "base is exported as a fixed base\n",
+                fw_variant_name(c->p.variant));
+    char *urdf = fs_fw_urdf_string(&c->p, n_arm, load, hint ? 1e-9 : 0.0);
+    if (!urdf)
+        return fw_fail(c, "could not write the URDF");
+    int status = 0;
+    FILE *f = fw_open_out(c, out_path);
+    if (!f) {
+        free(urdf);
+        return 1;
+    }
+    fputs(urdf, f);
+    fw_close_out(f);
+    if (do_check) {
+        double dm, dg;
+        if (check(c, urdf, n_arm, load, &dm, &dg))
+            status = 1;
+        else if (!(dm < 1e-6 && dg < 1e-6))
+            status = (fprintf(stderr, "export-urdf --check: MuJoCo disagrees with the model\n"), 1);
+    }
+    free(urdf);
+    return status;
+}
