@@ -317,8 +317,7 @@ static unsigned pick_worker(fs_engine *e)
         fs_worker *a = &e->workers[i], *b = &e->workers[best];
         int64_t la = atomic_load_explicit(&a->load_est, memory_order_relaxed);
         int64_t lb = atomic_load_explicit(&b->load_est, memory_order_relaxed);
-        if (la < lb ||
-            (la == lb && atomic_load(&a->n_inst) + a->n_add < atomic_load(&b->n_inst) + b->n_add))
+        if (la < lb || (la == lb && atomic_load(&a->n_inst) < atomic_load(&b->n_inst)))
             best = i;
     }
     return best;
@@ -347,7 +346,7 @@ int fs_engine_create_instance(fs_engine *e, const fs_model *model, const void *p
         return FS_ENOMEM;
     in->cost_entry = fs_model_cost_entry(e, model);
     if (o.start_paused || o.lockstep)
-        in->placement_cost = 0;
+        in->placement_cost = 1000; /* not stepping yet: a token cost spreads them by count */
     else if (o.rtf == 0)
         in->placement_cost = 1000000000;
     else

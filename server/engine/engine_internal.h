@@ -55,7 +55,9 @@ typedef struct fs_instance_run {
     uint64_t reset_done, fallback_done;
     int64_t idle_since_ns; /* lock-step: waiting since */
     uint64_t step;
-    double cost_ns; /* EWMA of one step's wall cost */
+    double cost_ns;           /* EWMA of one step's wall cost */
+    int snap_pending;         /* the last publication is not in the snapshot yet */
+    fs_state_record last_rec; /* the last publication (its obs is fs_instance.obs) */
 } fs_instance_run;
 
 typedef struct fs_instance_stats {
@@ -164,6 +166,9 @@ void fs_instance_read_ctl(fs_instance *in, int64_t now);
 
 /* publish.c */
 void fs_publish_state(struct fs_engine *e, fs_instance *in, int64_t now);
+/* Copy the last publication into the snapshot if its lock is free; returns
+ * nonzero while it is still pending (the worker retries next pass). */
+int fs_snapshot_update(fs_instance *in);
 /* Deliver a lifecycle event; from_worker: listeners are QSBR-protected
  * instead of taking ls_lock. */
 void fs_publish_event(struct fs_engine *e, fs_lifecycle_event ev, const fs_instance_info *info,

@@ -37,15 +37,27 @@ void fs_publish_state(struct fs_engine *e, fs_instance *in, int64_t now)
     atomic_store_explicit(&in->st.pubs,
                           atomic_load_explicit(&in->st.pubs, memory_order_relaxed) + 1,
                           memory_order_relaxed);
-    /* The snapshot for late subscribers: skipped (stale by one publication)
-     * if a reader holds it right now; the worker never waits. */
-    if (pthread_mutex_trylock(&in->snap_mu) == 0) {
-        memcpy(in->snap_obs, in->obs, m->obs_size);
-        in->snap = rec;
-        in->snap.obs = NULL;
-        in->snap_valid = 1;
-        pthread_mutex_unlock(&in->snap_mu);
-    }
+    in->run.last_rec = rec;
+    in->run.snap_pending = 1;
+    (void)fs_snapshot_update(in);
+}
+
+/* The snapshot for late subscribers. The worker never waits for a reader:
+ * if one holds the lock, the copy is retried on the next pass (in->obs keeps
+ * the observation until the next publication). */
+int fs_snapshot_update(fs_instance *in)
+{
+    if (!in->run.snap_pending)
+        return 0;
+    if (pthread_mutex_trylock(&in->snap_mu) != 0)
+        return 1;
+    memcpy(in->snap_obs, in->obs, in->model->obs_size);
+    in->snap = in->run.last_rec;
+    in->snap.obs = NULL;
+    in->snap_valid = 1;
+    pthread_mutex_unlock(&in->snap_mu);
+    in->run.snap_pending = 0;
+    return 0;
 }
 
 void fs_publish_event(struct fs_engine *e, fs_lifecycle_event ev, const fs_instance_info *info,

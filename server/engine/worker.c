@@ -234,7 +234,7 @@ static void serve_paced(fs_worker *w, fs_instance *in, int64_t *now, pass_ctx *p
     p->wake = min64(p->wake, due);
 }
 
-static void serve(fs_worker *w, fs_instance *in, int64_t *now, pass_ctx *p)
+static void serve_mode(fs_worker *w, fs_instance *in, int64_t *now, pass_ctx *p)
 {
     fs_instance_run *r = &in->run;
     unsigned flags = read_ctl(in, *now);
@@ -270,6 +270,14 @@ static void serve(fs_worker *w, fs_instance *in, int64_t *now, pass_ctx *p)
         return;
     }
     serve_paced(w, in, now, p);
+}
+
+static void serve(fs_worker *w, fs_instance *in, int64_t *now, pass_ctx *p)
+{
+    (void)fs_snapshot_update(in);
+    serve_mode(w, in, now, p);
+    if (in->run.snap_pending)
+        p->wake = min64(p->wake, *now + 100000); /* retry the snapshot copy soon */
 }
 
 /* Step greedy work (rtf 0, step-N batches) until share_end; at least one

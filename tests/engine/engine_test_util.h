@@ -57,6 +57,24 @@ static inline toy_obs obs_of(fs_engine *e, fs_instance_id id, fs_state_record *r
     return o;
 }
 
+/* Wait until the snapshot shows step `step`; returns its observation. */
+static inline toy_obs obs_at_step(fs_engine *e, fs_instance_id id, uint64_t step,
+                                  fs_state_record *rec_out)
+{
+    fs_state_record rec = {0};
+    toy_obs o = {0};
+    double end = now_s() + WAIT_S;
+    do {
+        o = obs_of(e, id, &rec);
+        if (rec.step == step && rec.obs)
+            break;
+        sleep_ms(1);
+    } while (now_s() < end);
+    if (rec_out)
+        *rec_out = rec;
+    return o;
+}
+
 static inline toy_params toy_default_params(void)
 {
     toy_params p;

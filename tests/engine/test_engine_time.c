@@ -42,7 +42,7 @@ static void test_pause_step_resume(void **st)
     sleep_ms(30);
     assert_int_equal(info_of(e, id).step, s1); /* paused: no step */
     fs_state_record rec;
-    toy_obs ob = obs_of(e, id, &rec);
+    toy_obs ob = obs_at_step(e, id, s1, &rec);
     assert_int_equal(rec.step, s1);
     assert_int_equal((uint64_t)ob.steps, s1); /* the model's own count agrees */
     assert_close_rel(ob.t, (double)s1 * o.dt, 1e-9, 1e-300);
@@ -53,7 +53,7 @@ static void test_pause_step_resume(void **st)
     assert_true(ok);
     sleep_ms(20);
     assert_int_equal(info_of(e, id).step, s1 + 5); /* exactly 5, then held */
-    ob = obs_of(e, id, &rec);
+    ob = obs_at_step(e, id, s1 + 5, &rec);
     assert_int_equal((uint64_t)ob.steps, s1 + 5);
     assert_int_equal(rec.step, s1 + 5);
     assert_close_rel(rec.sim_time, (double)(s1 + 5) * o.dt, 1e-12, 1e-300);
