@@ -105,6 +105,12 @@ static void mass_matrix_spd(void **s)
                 for (int j = 0; j < p.n; j++)
                     assert_true(M[i * p.n + j] == M[j * p.n + i]);
             assert_int_equal(fs_cholesky_factor(p.n, M, L), 0);
+            /* The fast bias equals the reference Newton–Euler bias. */
+            double hf[8], hs[8];
+            fs_fw_bias_fast(&m, q, qd, hf);
+            fs_fw_bias(&m, q, qd, hs);
+            for (int i = 0; i < p.n; i++)
+                assert_close_abs(hf[i], hs[i], 1e-10 * (1e3 + fabs(hs[i])));
             /* Second implementation: composite rigid bodies, both rules. */
             for (int sym = 0; sym < 2; sym++) {
                 double Mn[64], Mc[64];

@@ -60,6 +60,12 @@ static void build_arm(const fs_fw_params *p, int n_arm, double load, int complia
         merge_point_mass(&m->chain.link[4], load, f6);
     }
     fs_chain_finalize(&m->chain);
+    for (int i = 0; i < n_arm; i++) {
+        double r[9];
+        m->ca[i] = cos(m->chain.link[i].alpha);
+        m->sa[i] = sin(m->chain.link[i].alpha);
+        fs_chain_link_transform(&m->chain.link[i], 0.0, r, m->p_link[i]);
+    }
     m->g = p->g;
     m->end_offset = (n_arm == 5) ? p->l5 : p->l3;
     fs_m3_identity(m->rw0);
@@ -199,17 +205,6 @@ void fs_fw_bias(const fs_fw_mech *m, const double *q, const double *qd, double *
         h[m->nb + i] += m->bj[i] * qd[m->nb + i];
 }
 
-int fs_fw_forward_dynamics(const fs_fw_mech *m, const double *q, const double *qd, const double *T,
-                           double *qdd)
-{
-    double M[FS_FW_NMAX * FS_FW_NMAX], h[FS_FW_NMAX], b[FS_FW_NMAX];
-    fs_fw_mass_matrix_crba(m, q, 1, M);
-    fs_fw_bias(m, q, qd, h);
-    for (int i = 0; i < m->n; i++)
-        b[i] = T[i] - h[i];
-    return fs_cholesky_solve(m->n, M, b, qdd);
-}
-
 void fs_fw_tire_forces(const fs_fw_params *p, const double *q, const double *qd, double out[3])
 {
     out[0] = -p->k_z * q[0] - p->b_z * qd[0];
@@ -314,138 +309,4 @@ double fs_fw_energy(const fs_fw_params *p, const fs_fw_mech *m, const double *q,
     if (m->nb)
         pe += 0.5 * (p->k_z * q[0] * q[0] + p->k_roll * q[1] * q[1] + p->k_pitch * q[2] * q[2]);
     return ke + pe;
-}
-
-/* ------------------------------------------------ composite rigid bodies */
-
-/* A spatial inertia about the origin of frame 0: mass, first moment m c and
- * the rotational inertia about the origin. */
-typedef struct {
-    double m, h[3], io[9];
-} sp_inertia;
-
-/* Motion (ω, v) of frame 0's origin -> wrench (n about the origin, f). */
-static void sp_apply(const sp_inertia *I, const double w[3], const double v[3], double n[3],
-                     double f[3])
-{
-    double t[3];
-    fs_m3_mulv(n, I->io, w);
-    fs_v3_cross(t, I->h, v);
-    fs_v3_add(n, n, t);
-    fs_v3_cross(t, w, I->h);
-    for (int k = 0; k < 3; k++)
-        f[k] = I->m * v[k] + t[k];
-}
-
-static void sp_add(sp_inertia *a, const sp_inertia *b)
-{
-    a->m += b->m;
-    for (int k = 0; k < 3; k++)
-        a->h[k] += b->h[k];
-    for (int k = 0; k < 9; k++)
-        a->io[k] += b->io[k];
-}
-
-void fs_fw_mass_matrix_crba(const fs_fw_mech *m, const double *q, int thesis_sym, double *M)
-{
-    const int nb = m->nb, na = m->n_arm, n = m->n;
-    double r0[FS_CHAIN_MAX_LINKS][9], p0[FS_CHAIN_MAX_LINKS][3];
-    fs_chain_forward(&m->chain, q + nb, r0, p0);
-
-    /* Composite inertias: ic[k] = bodies k..na-1 (arm), ic_all = + base. */
-    sp_inertia ic[FS_CHAIN_MAX_LINKS + 1];
-    memset(&ic[na], 0, sizeof ic[na]);
-    for (int k = na - 1; k >= 0; k--) {
-        const fs_link *l = &m->chain.link[k];
-        double c[3], t[3], tmp[9];
-        fs_m3_mulv(t, r0[k], l->com);
-        fs_v3_add(c, p0[k], t);
-        sp_inertia b;
-        b.m = l->mass;
-        fs_v3_scale(b.h, c, l->mass);
-        /* R I Rᵀ shifted to the origin: Σ m(|c|²E − c cᵀ). */
-        fs_m3_mul(tmp, r0[k], l->inertia);
-        for (int i = 0; i < 3; i++)
-            for (int j = 0; j < 3; j++)
-                b.io[3 * i + j] = tmp[3 * i] * r0[k][3 * j] + tmp[3 * i + 1] * r0[k][3 * j + 1] +
-                                  tmp[3 * i + 2] * r0[k][3 * j + 2];
-        fs_inertia_shift(b.io, b.io, l->mass, c);
-        ic[k] = ic[k + 1];
-        sp_add(&ic[k], &b);
-    }
-
-    /* Motion subspaces s (the velocity map) and, for faithful base columns,
-     * the acceleration directions a and row covectors r of the thesis's
-     * base equations (spec §3.3). Index order = generalized coordinates. */
-    double sw[FS_FW_NMAX][3], sv[FS_FW_NMAX][3]; /* s = a for arm joints and exact base */
-    double aw[3][3], av[3][3], rw[3][3], rv[3][3];
-    for (int j = 0; j < na; j++) {
-        double z[3] = {r0[j][2], r0[j][5], r0[j][8]};
-        fs_v3_copy(sw[nb + j], z);
-        fs_v3_cross(sv[nb + j], p0[j], z); /* v of the origin = p × z */
-    }
-    sp_inertia all;
-    if (nb) {
-        all = ic[0];
-        sp_inertia base = {.m = m->m0};
-        memcpy(base.io, m->i0, sizeof base.io);
-        sp_add(&all, &base);
-        double rw0[9];
-        base_rotation(q[1], q[2], rw0);
-        const double cx = cos(q[1]), sx = sin(q[1]);
-        const double ezw[3] = {rw0[6], rw0[7], rw0[8]}; /* world z in frame 0 */
-        for (int i = 0; i < 3; i++)
-            for (int k = 0; k < 3; k++)
-                aw[i][k] = av[i][k] = rw[i][k] = rv[i][k] = 0.0;
-        if (m->exact) {
-            fs_v3_copy(av[0], ezw);
-            fs_v3_set(aw[1], 1, 0, 0);
-            fs_v3_set(aw[2], 0, cx, -sx);
-            for (int i = 0; i < 3; i++)
-                fs_v3_copy(rw[i], aw[i]), fs_v3_copy(rv[i], av[i]);
-        } else {
-            fs_v3_set(av[0], 0, 0, 1); /* bounce along the base z axis */
-            fs_v3_set(aw[1], 1, 0, 0);
-            fs_v3_set(aw[2], 0, 1, 0);
-            fs_v3_copy(rv[0], ezw); /* world-frame components of f0, n0 */
-            fs_v3_set(rw[1], rw0[0], rw0[1], rw0[2]);
-            fs_v3_set(rw[2], rw0[3], rw0[4], rw0[5]);
-        }
-        for (int i = 0; i < 3; i++)
-            fs_v3_copy(sw[i], aw[i]), fs_v3_copy(sv[i], av[i]);
-    }
-
-    /* Entries: coefficient of q̈_lo in the equation of the outer coordinate
-     * hi, through the composite inertia of hi's subtree. */
-    for (int hi = 0; hi < n; hi++) {
-        for (int lo = 0; lo <= hi; lo++) {
-            double nn[3], ff[3], v;
-            if (hi < nb) {
-                /* Base block: the thesis takes row lo, column hi. */
-                sp_apply(&all, sw[hi], sv[hi], nn, ff);
-                if (!thesis_sym && !m->exact) {
-                    /* Raw matrix: row i, column j both ways. */
-                    double n2[3], f2[3];
-                    sp_apply(&all, sw[lo], sv[lo], n2, f2);
-                    M[lo * n + hi] = fs_v3_dot(rw[lo], nn) + fs_v3_dot(rv[lo], ff);
-                    M[hi * n + lo] = fs_v3_dot(rw[hi], n2) + fs_v3_dot(rv[hi], f2);
-                    continue;
-                }
-                v = fs_v3_dot(rw[lo], nn) + fs_v3_dot(rv[lo], ff);
-            } else {
-                const sp_inertia *I = &ic[hi - nb];
-                sp_apply(I, sw[lo], sv[lo], nn, ff);
-                v = fs_v3_dot(sw[hi], nn) + fs_v3_dot(sv[hi], ff);
-                if (!thesis_sym && !m->exact && lo < nb) {
-                    /* Raw: base row lo, arm column hi (subtree hi moves). */
-                    double n2[3], f2[3];
-                    sp_apply(I, sw[hi], sv[hi], n2, f2);
-                    M[lo * n + hi] = fs_v3_dot(rw[lo], n2) + fs_v3_dot(rv[lo], f2);
-                    M[hi * n + lo] = v;
-                    continue;
-                }
-            }
-            M[hi * n + lo] = M[lo * n + hi] = v;
-        }
-    }
 }

@@ -31,8 +31,10 @@ typedef struct fs_fw_mech {
     double i0[9];
     double rw0[9]; /* fixed base: orientation in the world (tilt) */
     double g;
-    double bj[5];      /* joint viscous friction, arm joints */
-    double end_offset; /* end point along x of the last link: l5 (frame 6) or l3 (tip) */
+    double bj[5];        /* joint viscous friction, arm joints */
+    double end_offset;   /* end point along x of the last link: l5 (frame 6) or l3 (tip) */
+    double ca[5], sa[5]; /* cos, sin of each link's twist α_{i-1} (fast path) */
+    double p_link[5][3]; /* fixed origin of each link in its parent frame */
 } fs_fw_mech;
 
 /* The mechanism of p's variant carrying `load` kg: lumped at the stick tip
@@ -61,6 +63,9 @@ void fs_fw_mass_matrix(const fs_fw_mech *m, const double *q, int thesis_sym, dou
  * row; base block: the lower-index row), so both functions agree to
  * round-off. This is what forward dynamics uses. */
 void fs_fw_mass_matrix_crba(const fs_fw_mech *m, const double *q, int thesis_sym, double *M);
+
+/* V + G with friction by the fast path (fw_eval.c); equals fs_fw_bias. */
+void fs_fw_bias_fast(const fs_fw_mech *m, const double *q, const double *qd, double *h);
 
 /* Gravity G(q) and bias V + G (with joint friction b_i q̇_i), n entries. */
 void fs_fw_gravity(const fs_fw_mech *m, const double *q, double *G);
