@@ -9,8 +9,7 @@
 
 /* A printed value matches when within 0.5 % or half a unit of its last digit. */
 #define assert_printed(got, want, decimals)                                                        \
-    assert_close_abs(got, want,                                                                    \
-                     fmax(0.005 * fabs(want), 0.5 * pow(10.0, -(decimals))) * (1 + 1e-9))
+    assert_close_abs(got, want, fmax(0.005 * fabs(want), 0.5 * pow(10.0, -(decimals))) * (1 + 1e-9))
 
 /* The printed coefficient tables (a22, a23, a32, a33, b3) and Td gains d:
  * analytical (9.13), (9.25), (9.33) and empirical (7.30)–(7.53); the
@@ -136,8 +135,8 @@ static void test_a4_arx(void **st)
     const double p_real[3] = {0.99982, 0.99989, 0.99969}, p_mag[3] = {0.9276, 0.9338, 0.9827},
                  p_ang[3] = {2.0962, 2.0957, 2.0945}, gain[3] = {-0.00125, -0.00192, -0.00227};
     /* (7.15), (7.17), (7.19): s² and s coefficients and the constant */
-    const double cont[3][3] = {{0.1506, 4.3997, 0.0008}, {0.1372, 4.3968, 0.0005},
-                               {0.0352, 4.3873, 0.0013}};
+    const double cont[3][3] = {
+        {0.1506, 4.3997, 0.0008}, {0.1372, 4.3968, 0.0005}, {0.0352, 4.3873, 0.0013}};
     for (int j = 0; j < 3; j++) {
         const fs_sh_arx *m = &fs_sh_arx_models[j];
         double re[3], im[3];
@@ -148,7 +147,7 @@ static void test_a4_arx(void **st)
         /* integrator gain per sample: B(1) / (remaining quadratic at z = 1) */
         double B1 = m->num[0] + m->num[1] + m->num[2];
         double quad1 = (1 - re[1]) * (1 - re[1]) + im[1] * im[1];
-        assert_close_rel(B1 / quad1 / (1 - 0) , gain[j], 2e-2, 1e-9);
+        assert_close_rel(B1 / quad1 / (1 - 0), gain[j], 2e-2, 1e-9);
         /* log(z) with T = 1 gives the printed continuous denominators */
         double s0 = log(re[0]), sr = log(hypot(re[1], im[1])), si = atan2(im[1], re[1]);
         double c2 = -(s0 + 2 * sr), c1 = 2 * s0 * sr + sr * sr + si * si,
@@ -164,14 +163,12 @@ static void test_a4_arx(void **st)
 static void test_c1_controllability(void **st)
 {
     (void)st;
-    const double QA[3][9] = {
-        {0, 9.9597, -508.1456, 101.63, -4234.9221, 176195.91, 0, 0, 9.9597},
-        {0, 2.48, -72.5896, 99.2, -2755.776, 75709.108, 0, 0, 2.48},
-        {0, 22.1782, -1003.56, 100.81, -3252.13, 103393.4, 0, 0, 22.1782}};
-    const double QE[3][9] = {
-        {0, 79.2429, -3612.6775, 11.941, -374.18, 9146.6419, 0, 0, 79.2429},
-        {0, 3.5488, -27.2562, 11.2947, -46.018, -0.884, 0, 0, 3.5488},
-        {0, 84.007, -4423.72, 30.9475, -1258.55, 48623.24, 0, 0, 84.007}};
+    const double QA[3][9] = {{0, 9.9597, -508.1456, 101.63, -4234.9221, 176195.91, 0, 0, 9.9597},
+                             {0, 2.48, -72.5896, 99.2, -2755.776, 75709.108, 0, 0, 2.48},
+                             {0, 22.1782, -1003.56, 100.81, -3252.13, 103393.4, 0, 0, 22.1782}};
+    const double QE[3][9] = {{0, 79.2429, -3612.6775, 11.941, -374.18, 9146.6419, 0, 0, 79.2429},
+                             {0, 3.5488, -27.2562, 11.2947, -46.018, -0.884, 0, 0, 3.5488},
+                             {0, 84.007, -4423.72, 30.9475, -1258.55, 48623.24, 0, 0, 84.007}};
     for (int j = 0; j < 3; j++) {
         double q[9];
         fs_sh_ctrb(COEF_A[j], q);
@@ -369,11 +366,16 @@ static void test_default_set_reaches_rated_speed(void **st)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_p1_phdata),          cmocka_unit_test(test_a1_state_matrices),
-        cmocka_unit_test(test_a2_mle),             cmocka_unit_test(test_a3_open_loop),
-        cmocka_unit_test(test_a4_arx),             cmocka_unit_test(test_c1_controllability),
-        cmocka_unit_test(test_c2_char_poly),       cmocka_unit_test(test_c3_feedforward),
-        cmocka_unit_test(test_c4_step_response),   cmocka_unit_test(test_c5_disturbance),
+        cmocka_unit_test(test_p1_phdata),
+        cmocka_unit_test(test_a1_state_matrices),
+        cmocka_unit_test(test_a2_mle),
+        cmocka_unit_test(test_a3_open_loop),
+        cmocka_unit_test(test_a4_arx),
+        cmocka_unit_test(test_c1_controllability),
+        cmocka_unit_test(test_c2_char_poly),
+        cmocka_unit_test(test_c3_feedforward),
+        cmocka_unit_test(test_c4_step_response),
+        cmocka_unit_test(test_c5_disturbance),
         cmocka_unit_test(test_default_set_reaches_rated_speed),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

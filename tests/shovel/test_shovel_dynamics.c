@@ -239,14 +239,10 @@ static void test_bucket_accel(void **st)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_p2_inertias),
-        cmocka_unit_test(test_d1_static),
-        cmocka_unit_test(test_d2_mass_matrix),
-        cmocka_unit_test(test_d3_moving),
-        cmocka_unit_test(test_d4_dig_load),
-        cmocka_unit_test(test_d5_energy_fixed_cm),
-        cmocka_unit_test(test_d5_moving_cm_drifts),
-        cmocka_unit_test(test_inverse_forward_identity),
+        cmocka_unit_test(test_p2_inertias),         cmocka_unit_test(test_d1_static),
+        cmocka_unit_test(test_d2_mass_matrix),      cmocka_unit_test(test_d3_moving),
+        cmocka_unit_test(test_d4_dig_load),         cmocka_unit_test(test_d5_energy_fixed_cm),
+        cmocka_unit_test(test_d5_moving_cm_drifts), cmocka_unit_test(test_inverse_forward_identity),
         cmocka_unit_test(test_bucket_accel),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -154,10 +154,14 @@ static void test_k6(void **st)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_k1),       cmocka_unit_test(test_k2),
-        cmocka_unit_test(test_k3),       cmocka_unit_test(test_fk_table),
-        cmocka_unit_test(test_rotation), cmocka_unit_test(test_k4),
-        cmocka_unit_test(test_k4_table_rows), cmocka_unit_test(test_k5),
+        cmocka_unit_test(test_k1),
+        cmocka_unit_test(test_k2),
+        cmocka_unit_test(test_k3),
+        cmocka_unit_test(test_fk_table),
+        cmocka_unit_test(test_rotation),
+        cmocka_unit_test(test_k4),
+        cmocka_unit_test(test_k4_table_rows),
+        cmocka_unit_test(test_k5),
         cmocka_unit_test(test_k6),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

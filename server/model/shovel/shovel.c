@@ -71,7 +71,10 @@ void fs_shovel_observe(const fs_shovel_params *p, const fs_shovel_state *s, fs_s
 
 /* ---- fs_model glue ---- */
 
-static void m_params_default(void *p) { fs_shovel_params_default(p); }
+static void m_params_default(void *p)
+{
+    fs_shovel_params_default(p);
+}
 static int m_params_set(void *p, const char *key, double number, const char *text, char *err,
                         size_t errlen)
 {
@@ -81,13 +84,27 @@ static int m_params_finalize(void *p, char *err, size_t errlen)
 {
     return fs_shovel_params_finalize(p, err, errlen);
 }
-static void m_state_init(const void *p, void *s) { fs_shovel_state_init(p, s); }
-static void m_command_neutral(const void *p, void *c) { fs_shovel_command_neutral(p, c); }
-static void m_step(const void *p, void *s, const void *c, double dt) { fs_shovel_step(p, s, c, dt); }
-static void m_observe(const void *p, const void *s, void *o) { fs_shovel_observe(p, s, o); }
+static void m_state_init(const void *p, void *s)
+{
+    fs_shovel_state_init(p, s);
+}
+static void m_command_neutral(const void *p, void *c)
+{
+    fs_shovel_command_neutral(p, c);
+}
+static void m_step(const void *p, void *s, const void *c, double dt)
+{
+    fs_shovel_step(p, s, c, dt);
+}
+static void m_observe(const void *p, const void *s, void *o)
+{
+    fs_shovel_observe(p, s, o);
+}
 
 #define CF(name, type, field, count, unit, doc)                                                    \
-    {name, type, offsetof(fs_shovel_command, field), count, unit, doc}
+    {                                                                                              \
+        name, type, offsetof(fs_shovel_command, field), count, unit, doc                           \
+    }
 static const fs_field CMD_FIELDS[] = {
     CF("axis", FS_FIELD_F64, axis, 3, "1",
        "joysticks swing, hoist, crowd in [-1, 1] (+ = swing left, hoist up, crowd out); 5 % "
@@ -100,7 +117,9 @@ static const fs_field CMD_FIELDS[] = {
 };
 
 #define OF(name, field, count, unit, doc)                                                          \
-    {name, FS_FIELD_F64, offsetof(fs_shovel_obs, field), count, unit, doc}
+    {                                                                                              \
+        name, FS_FIELD_F64, offsetof(fs_shovel_obs, field), count, unit, doc                       \
+    }
 static const fs_field OBS_FIELDS[] = {
     OF("t", t, 1, "s", "simulated time"),
     OF("q", q, 3, "rad|rad|m", "joints: swing θ1, saddle θ3, crowd extension d4"),

@@ -11,14 +11,16 @@
 
 #define DEG (M_PI / 180.0)
 /* [P] cycle geometry and speeds */
-static const double KP = 2.0;               /* joint position gain [1/s] */
-static const double LINE_V = 0.7, LINE_A = 0.5;   /* bucket moves [m/s, m/s²] */
-static const double DIG_V = 0.5;                  /* bucket speed in the dig [m/s] */
-static const double SWING_V = 0.25, SWING_A = 0.08; /* [rad/s, rad/s²] */
-static const double DIG_ANGLE = 20 * DEG;         /* dig path elevation in {6} */
-static const double DIG_LEN = 6.0;                /* path length (> D = 5 m) [m] */
-static const double DIG_TIMEOUT = 25.0;           /* give up a stalled dig [s] */
-static const double DUMP_WAIT = 3.0;              /* §10: dump 3 s */
+static const double KP = 2.0;                       /* joint position gain [1/s] */
+static const double LINE_V = 0.7, LINE_A = 0.5;     /* bucket moves [m/s, m/s²] */
+static const double EXIT_V = 0.35;                  /* loaded exit through the pile [m/s] */
+static const double DIG_V = 0.5;                    /* bucket speed in the dig [m/s] */
+static const double SWING_V = 0.25, SWING_A = 0.04; /* [rad/s, rad/s²]: within 1450 A */
+static const double DIG_ANGLE = 20 * DEG;           /* dig path elevation in {6} */
+static const double DIG_LEN = 6.0;                  /* path length (> D = 5 m) [m] */
+static const double DIG_TIMEOUT = 25.0;             /* give up a stalled dig [s] */
+static const double STALL_TIME = 1.0;               /* end the pass after a 1 s hoist stall */
+static const double DUMP_WAIT = 3.0;                /* §10: dump 3 s */
 
 void fs_sh_autopilot_poses(const fs_shovel_params *p, double start6[3], double dir6[3],
                            double exit6[3], double *dump_swing)
@@ -26,7 +28,7 @@ void fs_sh_autopilot_poses(const fs_shovel_params *p, double start6[3], double d
     (void)p;
     start6[0] = -0.3, start6[1] = 0.0, start6[2] = 0.0; /* just in front of the toe */
     dir6[0] = cos(DIG_ANGLE), dir6[1] = -sin(DIG_ANGLE), dir6[2] = 0.0; /* y6 is down */
-    exit6[0] = 4.0, exit6[1] = -5.5, exit6[2] = 0.0;    /* above the face */
+    exit6[0] = 4.0, exit6[1] = -5.5, exit6[2] = 0.0;                    /* above the face */
     *dump_swing = M_PI / 2;
 }
 
@@ -138,8 +140,8 @@ void fs_sh_autopilot(const fs_shovel_params *p, fs_shovel_state *s, double dt, d
         qd_des[0] = dir * (x2 - x) / 1e-3;
         qd_des[1] = qd_des[2] = 0.0;
         if (done && fabs(s->q[0] - goal) < 0.01 && fabs(s->qd[0]) < 0.02)
-            next_phase(p, s, s->ap_phase == FS_SH_AP_SWING_EMPTY ? FS_SH_AP_APPROACH
-                                                                 : FS_SH_AP_DUMP);
+            next_phase(p, s,
+                       s->ap_phase == FS_SH_AP_SWING_EMPTY ? FS_SH_AP_APPROACH : FS_SH_AP_DUMP);
         break;
     }
     case FS_SH_AP_APPROACH:
@@ -149,9 +151,10 @@ void fs_sh_autopilot(const fs_shovel_params *p, fs_shovel_state *s, double dt, d
         fs_v3_sub(d, goal, s->ap_from);
         d[2] = 0.0;
         L = fs_v3_norm(d);
-        double x = L > 1e-9 ? trapezoid(L, LINE_V, LINE_A, s->ap_t, &done) : 0.0;
+        double vmax = s->ap_phase == FS_SH_AP_EXIT ? EXIT_V : LINE_V;
+        double x = L > 1e-9 ? trapezoid(L, vmax, LINE_A, s->ap_t, &done) : 0.0;
         int d2;
-        double x2 = L > 1e-9 ? trapezoid(L, LINE_V, LINE_A, s->ap_t + 1e-3, &d2) : 0.0;
+        double x2 = L > 1e-9 ? trapezoid(L, vmax, LINE_A, s->ap_t + 1e-3, &d2) : 0.0;
         if (L <= 1e-9)
             done = 1;
         double u[3] = {0, 0, 0}, p6[3], v6[3];
@@ -167,8 +170,8 @@ void fs_sh_autopilot(const fs_shovel_params *p, fs_shovel_state *s, double dt, d
         fs_v3_sub(d, goal, now6);
         d[2] = 0.0;
         if (done && fs_v3_norm(d) < 0.1)
-            next_phase(p, s, s->ap_phase == FS_SH_AP_APPROACH ? FS_SH_AP_DIG
-                                                              : FS_SH_AP_SWING_LOADED);
+            next_phase(p, s,
+                       s->ap_phase == FS_SH_AP_APPROACH ? FS_SH_AP_DIG : FS_SH_AP_SWING_LOADED);
         break;
     }
     case FS_SH_AP_DIG: {
@@ -190,7 +193,13 @@ void fs_sh_autopilot(const fs_shovel_params *p, fs_shovel_state *s, double dt, d
             v6[k] = s->ap_s < DIG_LEN ? dir6[k] * v : 0.0;
         }
         joint_target(p, p6, v6, s->q[0], q_des, qd_des);
-        if (s->lambda >= 1.0 || s->ap_s >= DIG_LEN || s->ap_t > DIG_TIMEOUT)
+        /* A stalled hoist (current at its limit, bucket not advancing) ends
+         * the pass with a partial fill, as an operator would. */
+        const fs_sh_motor *mh = &p->motor[FS_SH_HOIST];
+        int stalled = fabs(s->ia[FS_SH_HOIST]) >= 0.98 * mh->i_max && fs_v3_norm(e) >= 0.25;
+        s->ap_stall = stalled ? s->ap_stall + dt : 0.0;
+        if (s->lambda >= 1.0 || s->ap_s >= DIG_LEN || s->ap_t > DIG_TIMEOUT ||
+            s->ap_stall > STALL_TIME)
             next_phase(p, s, FS_SH_AP_EXIT);
         break;
     }

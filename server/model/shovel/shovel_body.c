@@ -16,8 +16,8 @@ int fs_sh_build_chain(fs_shovel_params *p)
     c->n_links = 5;
     /* Table 2.1 (modified DH): α(i−1), a(i−1), d_i, θ_i. */
     c->link[0] = (fs_link){.type = FS_JOINT_REVOLUTE, .mass = p->m1};
-    c->link[1] = (fs_link){.type = FS_JOINT_FIXED, .alpha = M_PI / 2, .a = p->L1,
-                           .theta = M_PI / 4, .mass = p->m2};
+    c->link[1] = (fs_link){
+        .type = FS_JOINT_FIXED, .alpha = M_PI / 2, .a = p->L1, .theta = M_PI / 4, .mass = p->m2};
     c->link[2] = (fs_link){.type = FS_JOINT_REVOLUTE, .a = p->L2, .mass = p->m3};
     c->link[3] = (fs_link){.type = FS_JOINT_FIXED, .alpha = M_PI / 2, .a = p->L3};
     c->link[4] = (fs_link){.type = FS_JOINT_PRISMATIC, .mass = p->m4 + p->m5};
@@ -94,8 +94,7 @@ void fs_sh_dynamics(const fs_shovel_params *p, const double q[3], const double q
 }
 
 void fs_sh_inverse_dynamics(const fs_shovel_params *p, const double q[3], const double qd[3],
-                            const double qdd[3], const double F5[2], double payload,
-                            double tau[3])
+                            const double qdd[3], const double F5[2], double payload, double tau[3])
 {
     /* One RNE pass with q̈ (independent of the Jacobian-form mass matrix that
      * forward dynamics uses), plus the payload point mass m Jᵀ(J q̈ + J̇ q̇ + g). */

@@ -24,8 +24,7 @@ void fs_sh_dynamics(const fs_shovel_params *p, const double q[3], const double q
 
 /* Full inverse dynamics τ = M q̈ + h. */
 void fs_sh_inverse_dynamics(const fs_shovel_params *p, const double q[3], const double qd[3],
-                            const double qdd[3], const double F5[2], double payload,
-                            double tau[3]);
+                            const double qdd[3], const double F5[2], double payload, double tau[3]);
 
 /* Kinetic energy ½ q̇ᵀ M q̇ of the bodies and the payload [J]. */
 double fs_sh_kinetic_energy(const fs_shovel_params *p, const double q[3], const double qd[3],

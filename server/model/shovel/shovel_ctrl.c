@@ -9,8 +9,8 @@ void fs_sh_char_poly(const double k[5], double k_w, double k_i, double k_I, doub
     c[0] = a23 * b3 * k_I;
 }
 
-void fs_sh_place_poles(const double k[5], double p2, double p1, double p0, double *k_w,
-                       double *k_i, double *k_I)
+void fs_sh_place_poles(const double k[5], double p2, double p1, double p0, double *k_w, double *k_i,
+                       double *k_I)
 {
     double a22 = k[0], a23 = k[1], a32 = k[2], a33 = k[3], b3 = k[4];
     *k_i = (p2 - a22 - a33) / b3;
@@ -56,7 +56,7 @@ static const double GAINS_E[3][5] = {
 
 int fs_sh_thesis_gains(fs_sh_motor_set set, int motor, double g[5])
 {
-    const double(*t)[5] = set == FS_SH_MOTORS_ANALYTICAL ? GAINS_A
+    const double(*t)[5] = set == FS_SH_MOTORS_ANALYTICAL  ? GAINS_A
                           : set == FS_SH_MOTORS_EMPIRICAL ? GAINS_E
                                                           : 0;
     if (!t || motor < 0 || motor > 2)

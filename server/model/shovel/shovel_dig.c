@@ -34,7 +34,10 @@ void fs_sh_impact_const(const fs_sh_soil *s, fs_sh_impact mode, double dir_x, do
     }
 }
 
-double fs_sh_hertz_K2(double E_star, double R) { return 4.0 / 3.0 * E_star * sqrt(R); }
+double fs_sh_hertz_K2(double E_star, double R)
+{
+    return 4.0 / 3.0 * E_star * sqrt(R);
+}
 
 void fs_sh_hertz_eval(double M1, double M2, double K2, double V, fs_sh_hertz *o)
 {

@@ -11,7 +11,7 @@
 
 typedef struct fs_sh_dig_terms {
     double f1, f2, f3, f4, T, L, fpx, fpz; /* (6.18)–(6.28) [N] */
-    double Fx5, Fz5;                        /* thesis resultant without impacts [N] */
+    double Fx5, Fz5;                       /* thesis resultant without impacts [N] */
 } fs_sh_dig_terms;
 
 /* Terms at fill fraction lambda with cos φ, sin φ given (so the thesis's

@@ -4,9 +4,15 @@
 #include <math.h>
 
 /* Limits §5.6 [P] (P&H stall data), rated speeds §3.4 (k2 operating point),
- * gear ratios (5.56)–(5.58) at full precision. */
+ * gear ratios (5.56)–(5.58) at full precision.
+ * DEVIATION [P]: the hoist current limit is 3534 A, the thesis's 2250 HP peak
+ * rating at 475 V (Sec. 9.9), not the 2000 A stall-test point of §5.6. With
+ * 2000 A the spec's rope model cannot hold the thesis's end-of-dig load
+ * (§4.6: 1.5× the 2000 A torque; 2500–3400 A needed anywhere in the pile),
+ * so no dig could ever fill the bucket. Set hoist.i_max = 2000 for the spec
+ * value. */
 static const double V_MAX[3] = {600.0, 550.0, 550.0};
-static const double I_MAX[3] = {1450.0, 2000.0, 1719.0};
+static const double I_MAX[3] = {1450.0, 2250.0 * 745.7 / 475.0, 1719.0};
 static const double W_RATED[3] = {108.85, 78.5, 87.92};
 static const double GEAR[3] = {1.0 / 382.3692, 1.0 / 47.8647, 1.0 / 42.1513};
 /* Motor + gear inertia Im (5.35), (5.38), (5.41). */
@@ -97,14 +103,14 @@ void fs_sh_motor_deriv(const fs_sh_motor *m, double w, double i, double v, doubl
 
 /* Raw P&H data (§3.4). */
 static const struct {
-    double stall_v, stall_i;       /* Ra = V/I (5.14)–(5.17) */
-    double ra_printed;             /* the thesis's rounding, used downstream */
-    double ra_for_k2;              /* erratum 5: crowd uses 0.49 */
-    double torque_ftlbf, torque_a; /* (5.20)–(5.22) */
-    double op_v, op_i, op_w;       /* (5.29)–(5.31) */
-    double ia_lbft2;               /* (5.33), (5.36), (5.39) */
+    double stall_v, stall_i;              /* Ra = V/I (5.14)–(5.17) */
+    double ra_printed;                    /* the thesis's rounding, used downstream */
+    double ra_for_k2;                     /* erratum 5: crowd uses 0.49 */
+    double torque_ftlbf, torque_a;        /* (5.20)–(5.22) */
+    double op_v, op_i, op_w;              /* (5.29)–(5.31) */
+    double ia_lbft2;                      /* (5.33), (5.36), (5.39) */
     double ig_mass, ig_radius, ig_direct; /* Ig = M R²/2, or a direct value */
-    double power;                  /* (5.43)–(5.48) */
+    double power;                         /* (5.43)–(5.48) */
 } PH[3] = {
     {600, 1450, 0.41, 0.41, 2460, 1400, 275, 600, 108.85, 100, 0, 0, 20.0, 2.7e6},
     {550, 2000, 0.28, 0.28, 9000, 2000, 550, 1000, 78.5, 925, 200, 1.4224, 0, 2.7e6},

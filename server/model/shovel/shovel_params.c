@@ -81,7 +81,7 @@ void fs_shovel_params_default(fs_shovel_params *p)
     p->structural = 0;
     p->mode_hz = 33.0, p->mode_zeta = 0.03;
     p->noise = 0;
-    p->noise_v = 2.0, p->noise_i = 10.0;    /* [P] */
+    p->noise_v = 2.0, p->noise_i = 10.0;       /* [P] */
     p->spike_rate = 0.05, p->spike_amp = 30.0; /* one per 20 s [P]; 60 V / 300 A */
     p->seed = 1;
     /* §3.6, §6 */
@@ -91,10 +91,10 @@ void fs_shovel_params_default(fs_shovel_params *p)
     s->D = 5.0; /* [P] */
     s->FI = 9800, s->FII = 4900;
     s->beta = 38 * DEG, s->Hb = 8.0, s->v_smooth = 0.01; /* §6.5, §6.3 [P] */
-    s->hard_factor = 1.3;                               /* [P] */
-    s->rate_easy = 0.1, s->rate_hard = 0.5;             /* §6.4 [P] */
+    s->hard_factor = 1.3;                                /* [P] */
+    s->rate_easy = 0.1, s->rate_hard = 0.5;              /* §6.4 [P] */
     s->E_star = 2.79e10, s->R_frag = 0.5, s->M_frag = 1000;
-    s->dump_time = 1.0;                   /* [P] */
+    s->dump_time = 1.0;                                              /* [P] */
     s->noise_easy = 0.05, s->noise_hard = 0.15, s->noise_tau = 0.05; /* [P] */
     fs_sh_motor_load_set(p->motor, p->motor_set);
 }
@@ -106,7 +106,7 @@ typedef enum { K_DOUBLE, K_FLAG, K_ENUM, K_MOTOR, K_SOIL, K_U32 } key_kind;
 typedef struct {
     const char *key;
     key_kind kind;
-    size_t off; /* into params, fs_sh_motor or fs_sh_soil */
+    size_t off;               /* into params, fs_sh_motor or fs_sh_soil */
     const char *const *names; /* K_ENUM */
 } key_def;
 
@@ -120,20 +120,35 @@ static const char *const N_IMPACT[] = {"oppose", "add", "hertz", "off", NULL};
 #define M_(f) offsetof(fs_sh_motor, f)
 #define S_(f) offsetof(fs_sh_soil, f)
 static const key_def KEYS[] = {
-    {"L1", K_DOUBLE, P_(L1), 0}, {"L2", K_DOUBLE, P_(L2), 0}, {"L3", K_DOUBLE, P_(L3), 0},
-    {"L4", K_DOUBLE, P_(L4), 0}, {"boom_len", K_DOUBLE, P_(boom_len), 0},
-    {"x0", K_DOUBLE, P_(x0), 0}, {"y0", K_DOUBLE, P_(y0), 0}, {"z0", K_DOUBLE, P_(z0), 0},
-    {"m1", K_DOUBLE, P_(m1), 0}, {"m2", K_DOUBLE, P_(m2), 0}, {"m3", K_DOUBLE, P_(m3), 0},
-    {"m4", K_DOUBLE, P_(m4), 0}, {"m5", K_DOUBLE, P_(m5), 0}, {"g", K_DOUBLE, P_(g), 0},
-    {"c4_fixed", K_DOUBLE, P_(c4_fixed), 0}, {"R_h", K_DOUBLE, P_(R_h), 0},
-    {"R_c", K_DOUBLE, P_(R_c), 0}, {"th3_min", K_DOUBLE, P_(th3_min), 0},
-    {"th3_max", K_DOUBLE, P_(th3_max), 0}, {"d4_min", K_DOUBLE, P_(d4_min), 0},
-    {"d4_max", K_DOUBLE, P_(d4_max), 0}, {"k_stop_th3", K_DOUBLE, P_(k_stop_th3), 0},
-    {"k_stop_d4", K_DOUBLE, P_(k_stop_d4), 0}, {"c_stop_th3", K_DOUBLE, P_(c_stop_th3), 0},
+    {"L1", K_DOUBLE, P_(L1), 0},
+    {"L2", K_DOUBLE, P_(L2), 0},
+    {"L3", K_DOUBLE, P_(L3), 0},
+    {"L4", K_DOUBLE, P_(L4), 0},
+    {"boom_len", K_DOUBLE, P_(boom_len), 0},
+    {"x0", K_DOUBLE, P_(x0), 0},
+    {"y0", K_DOUBLE, P_(y0), 0},
+    {"z0", K_DOUBLE, P_(z0), 0},
+    {"m1", K_DOUBLE, P_(m1), 0},
+    {"m2", K_DOUBLE, P_(m2), 0},
+    {"m3", K_DOUBLE, P_(m3), 0},
+    {"m4", K_DOUBLE, P_(m4), 0},
+    {"m5", K_DOUBLE, P_(m5), 0},
+    {"g", K_DOUBLE, P_(g), 0},
+    {"c4_fixed", K_DOUBLE, P_(c4_fixed), 0},
+    {"R_h", K_DOUBLE, P_(R_h), 0},
+    {"R_c", K_DOUBLE, P_(R_c), 0},
+    {"th3_min", K_DOUBLE, P_(th3_min), 0},
+    {"th3_max", K_DOUBLE, P_(th3_max), 0},
+    {"d4_min", K_DOUBLE, P_(d4_min), 0},
+    {"d4_max", K_DOUBLE, P_(d4_max), 0},
+    {"k_stop_th3", K_DOUBLE, P_(k_stop_th3), 0},
+    {"k_stop_d4", K_DOUBLE, P_(k_stop_d4), 0},
+    {"c_stop_th3", K_DOUBLE, P_(c_stop_th3), 0},
     {"c_stop_d4", K_DOUBLE, P_(c_stop_d4), 0},
     {"motor_set", K_ENUM, P_(motor_set), N_MOTORS},
     {"transmission", K_ENUM, P_(transmission), N_TRANS},
-    {"coupling", K_ENUM, P_(coupling), N_COUP}, {"handle_cm", K_ENUM, P_(handle_cm), N_CM},
+    {"coupling", K_ENUM, P_(coupling), N_COUP},
+    {"handle_cm", K_ENUM, P_(handle_cm), N_CM},
     {"impact", K_ENUM, P_(impact), N_IMPACT},
     {"thesis_inertia", K_FLAG, P_(thesis_inertia), 0},
     {"thesis_boom_cm", K_FLAG, P_(thesis_boom_cm), 0},
@@ -143,35 +158,65 @@ static const key_def KEYS[] = {
     {"thesis_td_gain", K_FLAG, P_(thesis_td_gain), 0},
     {"thesis_gains", K_FLAG, P_(thesis_gains), 0},
     {"accel_filter_tau", K_DOUBLE, P_(accel_filter_tau), 0},
-    {"pole_p2", K_DOUBLE, P_(pole_p2), 0}, {"pole_p1", K_DOUBLE, P_(pole_p1), 0},
-    {"pole_p0", K_DOUBLE, P_(pole_p0), 0}, {"deadband", K_DOUBLE, P_(deadband), 0},
-    {"ref_rate", K_DOUBLE, P_(ref_rate), 0}, {"filter_hz", K_DOUBLE, P_(filter_hz), 0},
-    {"structural", K_FLAG, P_(structural), 0}, {"mode_zeta", K_DOUBLE, P_(mode_zeta), 0},
-    {"mode_hz", K_DOUBLE, P_(mode_hz), 0}, {"noise", K_FLAG, P_(noise), 0},
-    {"noise_v", K_DOUBLE, P_(noise_v), 0}, {"noise_i", K_DOUBLE, P_(noise_i), 0},
-    {"spike_rate", K_DOUBLE, P_(spike_rate), 0}, {"spike_amp", K_DOUBLE, P_(spike_amp), 0},
+    {"pole_p2", K_DOUBLE, P_(pole_p2), 0},
+    {"pole_p1", K_DOUBLE, P_(pole_p1), 0},
+    {"pole_p0", K_DOUBLE, P_(pole_p0), 0},
+    {"deadband", K_DOUBLE, P_(deadband), 0},
+    {"ref_rate", K_DOUBLE, P_(ref_rate), 0},
+    {"filter_hz", K_DOUBLE, P_(filter_hz), 0},
+    {"structural", K_FLAG, P_(structural), 0},
+    {"mode_zeta", K_DOUBLE, P_(mode_zeta), 0},
+    {"mode_hz", K_DOUBLE, P_(mode_hz), 0},
+    {"noise", K_FLAG, P_(noise), 0},
+    {"noise_v", K_DOUBLE, P_(noise_v), 0},
+    {"noise_i", K_DOUBLE, P_(noise_i), 0},
+    {"spike_rate", K_DOUBLE, P_(spike_rate), 0},
+    {"spike_amp", K_DOUBLE, P_(spike_amp), 0},
     {"seed", K_U32, P_(seed), 0},
-    {"Ra", K_MOTOR, M_(Ra), 0}, {"La", K_MOTOR, M_(La), 0}, {"kt", K_MOTOR, M_(kt), 0},
-    {"k2", K_MOTOR, M_(k2), 0}, {"J", K_MOTOR, M_(J), 0}, {"Ia", K_MOTOR, M_(Ia), 0},
-    {"b", K_MOTOR, M_(b), 0}, {"v_max", K_MOTOR, M_(v_max), 0},
-    {"i_max", K_MOTOR, M_(i_max), 0}, {"w_rated", K_MOTOR, M_(w_rated), 0},
+    {"Ra", K_MOTOR, M_(Ra), 0},
+    {"La", K_MOTOR, M_(La), 0},
+    {"kt", K_MOTOR, M_(kt), 0},
+    {"k2", K_MOTOR, M_(k2), 0},
+    {"J", K_MOTOR, M_(J), 0},
+    {"Ia", K_MOTOR, M_(Ia), 0},
+    {"b", K_MOTOR, M_(b), 0},
+    {"v_max", K_MOTOR, M_(v_max), 0},
+    {"i_max", K_MOTOR, M_(i_max), 0},
+    {"w_rated", K_MOTOR, M_(w_rated), 0},
     {"r", K_MOTOR, M_(r), 0},
-    {"Mp", K_SOIL, S_(Mp), 0}, {"Mb", K_SOIL, S_(Mb), 0}, {"Hf", K_SOIL, S_(Hf), 0},
-    {"phi", K_SOIL, S_(phi), 0}, {"mu", K_SOIL, S_(mu), 0}, {"gamma", K_SOIL, S_(gamma), 0},
-    {"kp", K_SOIL, S_(kp), 0}, {"kr", K_SOIL, S_(kr), 0}, {"n_teeth", K_SOIL, S_(n_teeth), 0},
-    {"wT", K_SOIL, S_(wT), 0}, {"wL", K_SOIL, S_(wL), 0}, {"D", K_SOIL, S_(D), 0},
-    {"FI", K_SOIL, S_(FI), 0}, {"FII", K_SOIL, S_(FII), 0}, {"beta", K_SOIL, S_(beta), 0},
-    {"Hb", K_SOIL, S_(Hb), 0}, {"v_smooth", K_SOIL, S_(v_smooth), 0},
-    {"hard_factor", K_SOIL, S_(hard_factor), 0}, {"rate_easy", K_SOIL, S_(rate_easy), 0},
-    {"rate_hard", K_SOIL, S_(rate_hard), 0}, {"E_star", K_SOIL, S_(E_star), 0},
-    {"R_frag", K_SOIL, S_(R_frag), 0}, {"M_frag", K_SOIL, S_(M_frag), 0},
-    {"dump_time", K_SOIL, S_(dump_time), 0}, {"noise_easy", K_SOIL, S_(noise_easy), 0},
-    {"noise_hard", K_SOIL, S_(noise_hard), 0}, {"noise_tau", K_SOIL, S_(noise_tau), 0},
+    {"Mp", K_SOIL, S_(Mp), 0},
+    {"Mb", K_SOIL, S_(Mb), 0},
+    {"Hf", K_SOIL, S_(Hf), 0},
+    {"phi", K_SOIL, S_(phi), 0},
+    {"mu", K_SOIL, S_(mu), 0},
+    {"gamma", K_SOIL, S_(gamma), 0},
+    {"kp", K_SOIL, S_(kp), 0},
+    {"kr", K_SOIL, S_(kr), 0},
+    {"n_teeth", K_SOIL, S_(n_teeth), 0},
+    {"wT", K_SOIL, S_(wT), 0},
+    {"wL", K_SOIL, S_(wL), 0},
+    {"D", K_SOIL, S_(D), 0},
+    {"FI", K_SOIL, S_(FI), 0},
+    {"FII", K_SOIL, S_(FII), 0},
+    {"beta", K_SOIL, S_(beta), 0},
+    {"Hb", K_SOIL, S_(Hb), 0},
+    {"v_smooth", K_SOIL, S_(v_smooth), 0},
+    {"hard_factor", K_SOIL, S_(hard_factor), 0},
+    {"rate_easy", K_SOIL, S_(rate_easy), 0},
+    {"rate_hard", K_SOIL, S_(rate_hard), 0},
+    {"E_star", K_SOIL, S_(E_star), 0},
+    {"R_frag", K_SOIL, S_(R_frag), 0},
+    {"M_frag", K_SOIL, S_(M_frag), 0},
+    {"dump_time", K_SOIL, S_(dump_time), 0},
+    {"noise_easy", K_SOIL, S_(noise_easy), 0},
+    {"noise_hard", K_SOIL, S_(noise_hard), 0},
+    {"noise_tau", K_SOIL, S_(noise_tau), 0},
 };
 #define N_KEYS (sizeof KEYS / sizeof KEYS[0])
 
 const char *const fs_shovel_param_keys[] = {
-    "variant (thesis|recommended)", "<key> for geometry/options: L1 L2 L3 L4 boom_len x0 y0 z0 "
+    "variant (thesis|recommended)",
+    "<key> for geometry/options: L1 L2 L3 L4 boom_len x0 y0 z0 "
     "m1..m5 g c4_fixed R_h R_c th3_min th3_max d4_min d4_max k_stop_* c_stop_* motor_set "
     "transmission coupling handle_cm impact thesis_* payload_as_force accel_filter_tau pole_p* "
     "deadband ref_rate filter_hz structural mode_hz mode_zeta noise noise_v noise_i "
@@ -305,8 +350,7 @@ int fs_shovel_params_finalize(fs_shovel_params *p, char *err, size_t errlen)
     CHECK(s->phi > -M_PI / 2 && s->phi < M_PI / 2, "soil.phi must be in (-pi/2, pi/2)");
     CHECK(s->beta > 0 && s->beta < M_PI / 2 && s->Hb > 0, "soil.beta in (0, pi/2), soil.Hb > 0");
     CHECK(s->v_smooth > 0 && s->hard_factor > 0, "soil.v_smooth and soil.hard_factor > 0");
-    CHECK(s->rate_easy >= 0 && s->rate_hard >= 0 && s->E_star > 0 && s->R_frag > 0 &&
-              s->M_frag > 0,
+    CHECK(s->rate_easy >= 0 && s->rate_hard >= 0 && s->E_star > 0 && s->R_frag > 0 && s->M_frag > 0,
           "impact constants must be positive");
     CHECK(s->dump_time >= 0 && s->noise_easy >= 0 && s->noise_hard >= 0 && s->noise_tau > 0,
           "soil.dump_time, noise levels >= 0, soil.noise_tau > 0");
@@ -344,8 +388,7 @@ int fs_shovel_params_finalize(fs_shovel_params *p, char *err, size_t errlen)
             m->k_w = gk[0], m->k_i = gk[1], m->k_I = gk[2], m->c_w = gk[3], m->c_d = gk[4];
         } else {
             CHECK(m->kt > 0, "%s: kt must be > 0 for pole placement", mname[j]);
-            fs_sh_place_poles(coef, p->pole_p2, p->pole_p1, p->pole_p0, &m->k_w, &m->k_i,
-                              &m->k_I);
+            fs_sh_place_poles(coef, p->pole_p2, p->pole_p1, p->pole_p0, &m->k_w, &m->k_i, &m->k_I);
             fs_sh_feedforward(coef, m->d, &m->c_w, &m->c_d);
         }
     }

@@ -49,8 +49,8 @@ void fs_sh_mode_zoh(double hz, double zeta, double dt, double phi[4], double gam
     phi[1] = e * s / wd;
     phi[2] = -e * w * w / wd * s;
     phi[3] = e * (c - sg / wd * s);
-    gam[0] = 1.0 - phi[0];  /* unit-step response of x */
-    gam[1] = -phi[2];       /* and of x' */
+    gam[0] = 1.0 - phi[0]; /* unit-step response of x */
+    gam[1] = -phi[2];      /* and of x' */
 }
 
 void fs_sh_dig_acc_reset(fs_sh_dig_acc *a)

@@ -17,11 +17,16 @@
 
 /* The RK4 vector is copied straight from q, wm, ia, z. */
 _Static_assert(offsetof(fs_shovel_state, wm) == offsetof(fs_shovel_state, q) + 3 * sizeof(double) &&
-                   offsetof(fs_shovel_state, ia) == offsetof(fs_shovel_state, q) + 6 * sizeof(double) &&
-                   offsetof(fs_shovel_state, z) == offsetof(fs_shovel_state, q) + 9 * sizeof(double),
+                   offsetof(fs_shovel_state, ia) ==
+                       offsetof(fs_shovel_state, q) + 6 * sizeof(double) &&
+                   offsetof(fs_shovel_state, z) ==
+                       offsetof(fs_shovel_state, q) + 9 * sizeof(double),
                "q, wm, ia, z must be contiguous");
 
-static double clampd(double x, double lo, double hi) { return x < lo ? lo : (x > hi ? hi : x); }
+static double clampd(double x, double lo, double hi)
+{
+    return x < lo ? lo : (x > hi ? hi : x);
+}
 
 /* Generalized end-stop forces the actuators must overcome (added to h). */
 static void stop_forces(const fs_shovel_params *p, const double q[3], const double qd[3],
@@ -265,7 +270,8 @@ static void dig_update(const fs_shovel_params *p, fs_shovel_state *s, double dt,
         double sig = hard ? so->noise_hard : so->noise_easy;
         if (sig > 0) {
             double a = exp(-dt / so->noise_tau);
-            s->soil_noise = a * s->soil_noise + sig * sqrt(1.0 - a * a) * fs_sh_rand_normal(&s->rng);
+            s->soil_noise =
+                a * s->soil_noise + sig * sqrt(1.0 - a * a) * fs_sh_rand_normal(&s->rng);
         }
         double phi = p->thesis_dig_angle ? so->phi : s->q[1] + M_PI / 4.0;
         fs_sh_dig_terms t;

@@ -22,10 +22,12 @@ static double rope_eval(const fs_shovel_params *p, double th3, double d4, rope_g
     return sqrt(g->e[0] * g->e[0] + g->e[1] * g->e[1]);
 }
 
-static double dot2(const double a[2], const double b[2]) { return a[0] * b[0] + a[1] * b[1]; }
+static double dot2(const double a[2], const double b[2])
+{
+    return a[0] * b[0] + a[1] * b[1];
+}
 
-double fs_sh_rope_length(const fs_shovel_params *p, double th3, double d4, double *l_t,
-                         double *l_d)
+double fs_sh_rope_length(const fs_shovel_params *p, double th3, double d4, double *l_t, double *l_d)
 {
     rope_geom g;
     double l = rope_eval(p, th3, d4, &g);

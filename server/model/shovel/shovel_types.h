@@ -28,25 +28,29 @@ typedef enum {
 } fs_sh_motor_set;
 
 /* Every thesis-literal / recommended choice: 0 = recommended (default). */
-typedef enum { FS_SH_ROPE = 0, FS_SH_GEAR_ONLY = 1 } fs_sh_transmission; /* §4.5 / §4.6 */
-typedef enum { FS_SH_IMPLICIT = 0, FS_SH_EXPLICIT = 1 } fs_sh_coupling;    /* §4.7 */
-typedef enum { FS_SH_CM_FIXED = 0, FS_SH_CM_MOVING = 1 } fs_sh_handle_cm;  /* §4.2 */
-typedef enum { FS_SH_IMPACT_OPPOSE = 0, FS_SH_IMPACT_ADD = 1, FS_SH_IMPACT_HERTZ = 2,
-               FS_SH_IMPACT_OFF = 3 } fs_sh_impact;                        /* §6.4 */
-typedef enum { FS_SH_EASY = 0, FS_SH_HARD = 1 } fs_sh_digging;             /* §9.5(d) */
+typedef enum { FS_SH_ROPE = 0, FS_SH_GEAR_ONLY = 1 } fs_sh_transmission;  /* §4.5 / §4.6 */
+typedef enum { FS_SH_IMPLICIT = 0, FS_SH_EXPLICIT = 1 } fs_sh_coupling;   /* §4.7 */
+typedef enum { FS_SH_CM_FIXED = 0, FS_SH_CM_MOVING = 1 } fs_sh_handle_cm; /* §4.2 */
+typedef enum {
+    FS_SH_IMPACT_OPPOSE = 0,
+    FS_SH_IMPACT_ADD = 1,
+    FS_SH_IMPACT_HERTZ = 2,
+    FS_SH_IMPACT_OFF = 3
+} fs_sh_impact;                                                /* §6.4 */
+typedef enum { FS_SH_EASY = 0, FS_SH_HARD = 1 } fs_sh_digging; /* §9.5(d) */
 
 /* One DC shunt drive (§5.1): physical constants, limits, derived linear
  * coefficients and speed-controller gains. */
 typedef struct fs_sh_motor {
-    double Ra, La;     /* armature resistance [Ω], inductance [H] */
-    double kt, k2;     /* torque constant [N·m/A], back-emf constant [V·s/rad] */
-    double J;          /* motor + gear inertia seen by the shaft [kg·m²] (Im) */
-    double Ia;         /* armature-only inertia [kg·m²] (thesis Td gain option) */
-    double b;          /* viscous friction [N·m·s/rad] */
-    double v_max;      /* armature voltage limit [V] */
-    double i_max;      /* armature current limit [A] */
-    double w_rated;    /* rated speed [rad/s] (joystick full scale) */
-    double r;          /* gear ratio joint/motor (swing, hoist drum, crowd pinion) */
+    double Ra, La;  /* armature resistance [Ω], inductance [H] */
+    double kt, k2;  /* torque constant [N·m/A], back-emf constant [V·s/rad] */
+    double J;       /* motor + gear inertia seen by the shaft [kg·m²] (Im) */
+    double Ia;      /* armature-only inertia [kg·m²] (thesis Td gain option) */
+    double b;       /* viscous friction [N·m·s/rad] */
+    double v_max;   /* armature voltage limit [V] */
+    double i_max;   /* armature current limit [A] */
+    double w_rated; /* rated speed [rad/s] (joystick full scale) */
+    double r;       /* gear ratio joint/motor (swing, hoist drum, crowd pinion) */
     /* derived by finalize (§5.1): ω̇ = −a22 ω + a23 i − d·T, i̇ = −a32 ω − a33 i + b3 v */
     double a22, a23, a32, a33, b3, d;
     double k_w, k_i, k_I; /* state feedback on speed, current; integral gain (§7.1) */
@@ -78,7 +82,7 @@ typedef struct fs_shovel_params {
     double c4_fixed;                   /* handle+dipper CM behind frame {5} [m] */
     double g;                          /* [m/s²] */
     /* transmission §4.6 */
-    double R_h, R_c;                   /* hoist drum, crowd pinion radius [m] */
+    double R_h, R_c; /* hoist drum, crowd pinion radius [m] */
     /* joint limits [P] §2.6 */
     double th3_min, th3_max, d4_min, d4_max, k_stop_th3, k_stop_d4, c_stop_th3, c_stop_d4;
     /* options */
@@ -87,31 +91,31 @@ typedef struct fs_shovel_params {
     fs_sh_coupling coupling;
     fs_sh_handle_cm handle_cm;
     fs_sh_impact impact;
-    int thesis_inertia;     /* 1: I4 with the thesis's subtracted parallel axis */
-    int thesis_boom_cm;     /* 1: boom CM at L2/2 */
-    int thesis_dig_angle;   /* 1: φ = 20° constant; 0: φ = θ3 + 45° */
-    int thesis_friction;    /* 1: resistance always along −x5; 0: opposes velocity */
-    int payload_as_force;   /* 1: payload only as the force fp (thesis); 0: point mass at {5} */
-    int thesis_td_gain;     /* 1: plant and controller use d = 1/Ia (empirical set) */
-    int thesis_gains;       /* 1: printed thesis gains (sets A/E); 0: pole placement */
-    double accel_filter_tau;/* explicit coupling: q̈ low-pass [s] */
+    int thesis_inertia;      /* 1: I4 with the thesis's subtracted parallel axis */
+    int thesis_boom_cm;      /* 1: boom CM at L2/2 */
+    int thesis_dig_angle;    /* 1: φ = 20° constant; 0: φ = θ3 + 45° */
+    int thesis_friction;     /* 1: resistance always along −x5; 0: opposes velocity */
+    int payload_as_force;    /* 1: payload only as the force fp (thesis); 0: point mass at {5} */
+    int thesis_td_gain;      /* 1: plant and controller use d = 1/Ia (empirical set) */
+    int thesis_gains;        /* 1: printed thesis gains (sets A/E); 0: pole placement */
+    double accel_filter_tau; /* explicit coupling: q̈ low-pass [s] */
     /* controller design (§7.1): desired s³ + p2 s² + p1 s + p0 */
     double pole_p2, pole_p1, pole_p0;
     double deadband, ref_rate; /* joystick dead band [1], full-scale rate [1/s] */
     double filter_hz;          /* reported v, ia Butterworth cut-off [Hz] */
     /* structural modes and measurement noise §8 [P] */
-    int structural;                       /* 0/1 */
-    double mode_hz, mode_zeta;            /* lightly damped mode on the dig load (33 Hz) */
-    int noise;                            /* 0/1 measurement noise */
-    double noise_v, noise_i;              /* white std on reported v [V], ia [A] */
-    double spike_rate, spike_amp;         /* contactor spikes [1/s], amplitude [× noise std] */
+    int structural;               /* 0/1 */
+    double mode_hz, mode_zeta;    /* lightly damped mode on the dig load (33 Hz) */
+    int noise;                    /* 0/1 measurement noise */
+    double noise_v, noise_i;      /* white std on reported v [V], ia [A] */
+    double spike_rate, spike_amp; /* contactor spikes [1/s], amplitude [× noise std] */
     uint32_t seed;
     fs_sh_soil soil;
     fs_sh_motor motor[3];
     /* derived by finalize */
-    fs_chain chain;        /* R θ1, fixed 45°, R θ3, fixed, P d4 */
-    double sheave[2];      /* boom-point sheave (ρ, z) in the boom plane [m] */
-    double gx[3];          /* actuator-coordinate rate per motor rad */
+    fs_chain chain;                  /* R θ1, fixed 45°, R θ3, fixed, P d4 */
+    double sheave[2];                /* boom-point sheave (ρ, z) in the boom plane [m] */
+    double gx[3];                    /* actuator-coordinate rate per motor rad */
     double mode_phi[4], mode_gam[2]; /* 33 Hz mode discrete transition (per dt_design) */
     double bw_b[3], bw_a[2];         /* reported-signal biquad (at dt 1 ms) */
     double dt_design;                /* step the discrete filters were built for [s] */
@@ -121,11 +125,22 @@ typedef struct fs_shovel_params {
 /* Dig phase as seen by the engagement logic (§6.5). */
 enum { FS_SH_PHASE_EMPTY = 0, FS_SH_PHASE_DIG = 1, FS_SH_PHASE_LOADED = 2, FS_SH_PHASE_DUMP = 3 };
 /* Autopilot cycle phases (§10). */
-enum { FS_SH_AP_SWING_EMPTY = 0, FS_SH_AP_APPROACH = 1, FS_SH_AP_DIG = 2, FS_SH_AP_EXIT = 3,
-       FS_SH_AP_SWING_LOADED = 4, FS_SH_AP_DUMP = 5 };
+enum {
+    FS_SH_AP_SWING_EMPTY = 0,
+    FS_SH_AP_APPROACH = 1,
+    FS_SH_AP_DIG = 2,
+    FS_SH_AP_EXIT = 3,
+    FS_SH_AP_SWING_LOADED = 4,
+    FS_SH_AP_DUMP = 5
+};
 
 /* Command modes. */
-enum { FS_SH_CMD_JOYSTICK = 0, FS_SH_CMD_SPEED = 1, FS_SH_CMD_VOLTAGE = 2, FS_SH_CMD_AUTOPILOT = 3 };
+enum {
+    FS_SH_CMD_JOYSTICK = 0,
+    FS_SH_CMD_SPEED = 1,
+    FS_SH_CMD_VOLTAGE = 2,
+    FS_SH_CMD_AUTOPILOT = 3
+};
 
 typedef struct fs_shovel_command {
     double axis[3];   /* joystick swing, hoist, crowd in [-1, 1] */
@@ -149,37 +164,38 @@ typedef struct fs_shovel_state {
     double ia[3]; /* armature currents [A] */
     double z[3];  /* controller integrators ∫(ω* − ω) dt [rad] */
     /* drive */
-    double wref[3];    /* rate-limited speed references [rad/s] */
-    double v[3];       /* applied armature voltages [V] */
-    double tload[3];   /* motor-side load torque Gᵀh [N·m] */
-    double tau[3];     /* joint generalized load (τ1, τ3, f4) [N·m, N·m, N] */
-    double qdd[3];     /* joint accelerations (low-passed for explicit coupling) */
-    double qd[3];      /* joint velocities */
-    double bw[6][2];   /* biquad states of reported v (0..2) and ia (3..5) */
+    double wref[3];            /* rate-limited speed references [rad/s] */
+    double v[3];               /* applied armature voltages [V] */
+    double tload[3];           /* motor-side load torque Gᵀh [N·m] */
+    double tau[3];             /* joint generalized load (τ1, τ3, f4) [N·m, N·m, N] */
+    double qdd[3];             /* joint accelerations (low-passed for explicit coupling) */
+    double qd[3];              /* joint velocities */
+    double bw[6][2];           /* biquad states of reported v (0..2) and ia (3..5) */
     double v_rep[3], i_rep[3]; /* reported (filtered, noisy) voltage and current */
     /* dig */
-    double F5[2];        /* force on the bucket (Fx5, Fz5) in {5} applied this step [N] */
-    double F5_raw[2];    /* before the structural mode [N] */
-    double forces[8];    /* f1 f2 f3 f4 T L fpx fpz [N] */
-    double dig_start[3]; /* bucket position in {6} at the start of engagement [m] */
-    double s_offset;     /* dig distance accumulated in earlier engagements [m] */
-    double lambda;       /* fill fraction [0, 1] */
-    double payload;      /* payload mass [kg] */
-    double soil_noise;   /* coloured soil-resistance noise [1] */
-    double impact_t;     /* remaining Hertz pulse time [s] */
+    double F5[2];              /* force on the bucket (Fx5, Fz5) in {5} applied this step [N] */
+    double F5_raw[2];          /* before the structural mode [N] */
+    double forces[8];          /* f1 f2 f3 f4 T L fpx fpz [N] */
+    double dig_start[3];       /* bucket position in {6} at the start of engagement [m] */
+    double s_offset;           /* dig distance accumulated in earlier engagements [m] */
+    double lambda;             /* fill fraction [0, 1] */
+    double payload;            /* payload mass [kg] */
+    double soil_noise;         /* coloured soil-resistance noise [1] */
+    double impact_t;           /* remaining Hertz pulse time [s] */
     double impact_T, impact_F; /* pulse duration [s], peak [N] */
-    double mode_x[2][2]; /* 33 Hz mode states on Fx5, Fz5 */
-    double n_v[3], n_i[3]; /* this step's measurement noise on v, ia [V, A] */
+    double mode_x[2][2];       /* 33 Hz mode states on Fx5, Fz5 */
+    double n_v[3], n_i[3];     /* this step's measurement noise on v, ia [V, A] */
     uint32_t phase, in_pile, digging, last_trip;
     /* diggability (§9.6): current dig's accumulators and last finished values */
     fs_sh_dig_acc acc[4]; /* hoist V, hoist I, crowd V, crowd I */
     double hdi, cdi, hvdi, hcdi, cvdi, ccdi;
-    double sample_t;      /* time since the last 100 Hz diggability sample [s] */
+    double sample_t; /* time since the last 100 Hz diggability sample [s] */
     uint32_t n_digs, mode_used;
     /* autopilot */
-    double ap_t;          /* time in the current autopilot phase [s] */
-    double ap_from[3];    /* bucket {6} position (line moves) or joints at the phase start */
-    double ap_s;          /* progress along the current move [m or rad] */
+    double ap_t;       /* time in the current autopilot phase [s] */
+    double ap_from[3]; /* bucket {6} position (line moves) or joints at the phase start */
+    double ap_s;       /* progress along the current move [m or rad] */
+    double ap_stall;   /* time the hoist has been stalled in this dig [s] */
     uint32_t ap_phase, ap_cycles;
     /* bookkeeping */
     uint64_t rng;
@@ -190,31 +206,31 @@ typedef struct fs_shovel_state {
 /* The published record (field table in shovel.c). */
 typedef struct fs_shovel_obs {
     double t;
-    double q[3], qd[3];        /* θ1 θ3 d4 and rates */
-    double motor_angle[3];     /* θm (swing from θ1; hoist from rope length or θ3; crowd) */
-    double wm[3], ia[3], v[3]; /* raw motor speed, current, voltage */
-    double ia_rep[3], v_rep[3];/* reported (5 Hz Butterworth + optional noise) */
-    double torque[3];          /* motor torque kt·ia [N·m] */
-    double tload[3];           /* motor-side load torque [N·m] */
-    double tau[3];             /* joint loads τ1, τ3, f4 */
-    double wref[3];            /* speed references [rad/s] */
-    double rope_length;        /* sheave to bucket [m] */
-    double bucket0[3];         /* frame {5} origin in {0} [m] */
-    double bucket6[3];         /* frame {5} origin in {6} [m] */
-    double bucket_v6[3];       /* its velocity in {6} [m/s] */
-    double cut_angle;          /* elevation of x5 (cutting direction) [rad] */
-    double saddle0[3];         /* shipper shaft (frame {3} origin) in {0} [m] */
-    double handle_axis0[3];    /* frame {4} origin (handle axis at the saddle) in {0} [m] */
-    double sheave0[3];         /* boom-point sheave in {0} [m] */
-    double boom_foot0[3];      /* boom foot (frame {2} origin) in {0} [m] */
-    double F5[2];              /* Fx5, Fz5 on the bucket [N] */
-    double dig_forces[8];      /* f1 f2 f3 f4 T L fpx fpz [N] */
-    double payload, lambda;    /* kg, 1 */
+    double q[3], qd[3];         /* θ1 θ3 d4 and rates */
+    double motor_angle[3];      /* θm (swing from θ1; hoist from rope length or θ3; crowd) */
+    double wm[3], ia[3], v[3];  /* raw motor speed, current, voltage */
+    double ia_rep[3], v_rep[3]; /* reported (5 Hz Butterworth + optional noise) */
+    double torque[3];           /* motor torque kt·ia [N·m] */
+    double tload[3];            /* motor-side load torque [N·m] */
+    double tau[3];              /* joint loads τ1, τ3, f4 */
+    double wref[3];             /* speed references [rad/s] */
+    double rope_length;         /* sheave to bucket [m] */
+    double bucket0[3];          /* frame {5} origin in {0} [m] */
+    double bucket6[3];          /* frame {5} origin in {6} [m] */
+    double bucket_v6[3];        /* its velocity in {6} [m/s] */
+    double cut_angle;           /* elevation of x5 (cutting direction) [rad] */
+    double saddle0[3];          /* shipper shaft (frame {3} origin) in {0} [m] */
+    double handle_axis0[3];     /* frame {4} origin (handle axis at the saddle) in {0} [m] */
+    double sheave0[3];          /* boom-point sheave in {0} [m] */
+    double boom_foot0[3];       /* boom foot (frame {2} origin) in {0} [m] */
+    double F5[2];               /* Fx5, Fz5 on the bucket [N] */
+    double dig_forces[8];       /* f1 f2 f3 f4 T L fpx fpz [N] */
+    double payload, lambda;     /* kg, 1 */
     double phase, in_pile, digging, ap_phase;
     double hdi, cdi, hvdi, hcdi, cvdi, ccdi;
     double n_digs;
     /* static geometry for a drawing */
-    double pile_origin0[3];    /* {6} origin (pile toe) in {0} [m] */
+    double pile_origin0[3]; /* {6} origin (pile toe) in {0} [m] */
     double pile_beta, pile_height;
     double L1, L2, L3, boom_len, d4_max;
     double payload_max;

@@ -1,0 +1,423 @@
+/* The whole shovel model: spec §11 F1–F4 and S1, the autopilot dig cycle,
+ * determinism, energy conservation of the coupled motor + body system,
+ * transmission derivatives, both variants, commands and the interface. */
+#include "shovel_test_util.h"
+
+#include <string.h>
+
+#include "shovel/shovel.h"
+#include "shovel/shovel_body.h"
+#include "shovel/shovel_dig.h"
+#include "shovel/shovel_kin.h"
+#include "shovel/shovel_step.h"
+#include "shovel/shovel_trans.h"
+
+static void test_f1_end_of_dig(void **st)
+{
+    (void)st;
+    fs_shovel_params p;
+    sh_params(&p);
+    fs_sh_dig_terms t;
+    fs_sh_dig_terms_eval(&p.soil, 9.8, 1.0, 0.939, 0.342, &t);
+    assert_close_rel(t.f1, 264184.5, 1e-3, 1);
+    assert_close_rel(t.f2, 53372.76, 1e-3, 1);
+    assert_close_rel(t.f3, 20227.5, 1e-3, 1);
+    assert_close_rel(t.f4, 20227.5, 1e-3, 1);
+    assert_close_rel(t.T, 175770, 1e-3, 1);
+    assert_close_rel(t.L, 146475, 1e-3, 1);
+    assert_close_rel(t.fpx, 33517.9, 1e-3, 1);
+    assert_close_rel(t.fpz, 92089.9, 1e-3, 1);
+    assert_close_rel(t.Fx5, -713775.16, 1e-3, 1);
+    assert_close_rel(t.Fz5, 92089.9, 1e-3, 1);
+    /* exact trig: 0.05 % */
+    fs_sh_dig_terms_eval(&p.soil, 9.8, 1.0, cos(20 * DEG), sin(20 * DEG), &t);
+    assert_close_rel(t.Fx5, -713775.16, 5e-4, 1);
+}
+
+static void test_f2_partial(void **st)
+{
+    (void)st;
+    fs_shovel_params p;
+    sh_params(&p);
+    fs_sh_dig_terms t;
+    fs_sh_dig_terms_eval(&p.soil, 9.8, 0.0, 0.939, 0.342, &t);
+    assert_close_rel(t.Fx5, -210811.7, 1e-3, 1);
+    assert_close_abs(t.Fz5, 0.0, 1e-9);
+    fs_sh_dig_terms_eval(&p.soil, 9.8, 0.5, 0.939, 0.342, &t);
+    assert_close_rel(t.Fx5, -371617, 1e-3, 1);
+    assert_close_rel(t.Fz5, 46045, 1e-3, 1);
+}
+
+static void test_f3_impact_constants(void **st)
+{
+    (void)st;
+    fs_shovel_params p;
+    sh_params(&p);
+    double F[2] = {-713775.16, 92089.9};
+    fs_sh_impact_const(&p.soil, FS_SH_IMPACT_ADD, 1, 1, F);
+    assert_close_abs(F[0], -703975.16, 1e-6);
+    assert_close_abs(F[1], 96989.9, 1e-6);
+    double G[2] = {-713775.16, 92089.9};
+    fs_sh_impact_const(&p.soil, FS_SH_IMPACT_OPPOSE, 1, 1, G);
+    assert_close_abs(G[0], -723575.16, 1e-6);
+    assert_close_abs(G[1], 87189.9, 1e-6);
+}
+
+static void test_f4_hertz(void **st)
+{
+    (void)st;
+    fs_sh_hertz h;
+    fs_sh_hertz_eval(49498, 1000, 2.634e10, 1.0, &h);
+    assert_close_rel(h.alpha_max, 1.167e-3, 5e-3, 1e-12);
+    assert_close_rel(h.F_max, 1.050e6, 5e-3, 1);
+    assert_close_rel(h.eta, 1.050e6, 5e-3, 1);
+    assert_close_rel(h.duration, 3.4e-3, 1.5e-2, 1e-12);
+    /* F_max = η V^(6/5) */
+    fs_sh_hertz h2;
+    fs_sh_hertz_eval(49498, 1000, 2.634e10, 2.0, &h2);
+    assert_close_rel(h2.F_max, h.eta * pow(2.0, 1.2), 1e-12, 1);
+    assert_close_rel(fs_sh_hertz_K2(2.79e10, 0.5), 2.63e10, 5e-3, 1);
+}
+
+static void test_engagement(void **st)
+{
+    (void)st;
+    fs_shovel_params p;
+    sh_params(&p);
+    double a[3] = {1.0, -0.5, 0}, b[3] = {1.0, -1.0, 0}, c[3] = {-0.1, 0.5, 0},
+           d[3] = {20, -7.9, 0}, e[3] = {20, -8.1, 0};
+    assert_true(fs_sh_in_pile(&p.soil, a));  /* 0.5 m up, surface at 0.78 m */
+    assert_false(fs_sh_in_pile(&p.soil, b)); /* above the 38° face */
+    assert_false(fs_sh_in_pile(&p.soil, c)); /* in front of the toe */
+    assert_true(fs_sh_in_pile(&p.soil, d));  /* below the 8 m bench */
+    assert_false(fs_sh_in_pile(&p.soil, e));
+}
+
+/* G and Ġω of the rope/pinion map against finite differences of the rope
+ * length along the motion. */
+static void test_transmission(void **st)
+{
+    (void)st;
+    fs_shovel_params p;
+    sh_params(&p);
+    double q[3] = {0.1, -25 * DEG, 6}, wm[3] = {30, 50, -40}, G[9], qd[3], gdw[3];
+    fs_sh_trans_map(&p, q, wm, G, qd, gdw);
+    /* ℓ̇ = −R_h r2 ω_h and ḋ4 = R_c r3 ω_c must hold along q̇ */
+    double lt, ld, l = fs_sh_rope_length(&p, q[1], q[2], &lt, &ld);
+    assert_close_rel(lt * qd[1] + ld * qd[2], -p.R_h * p.motor[1].r * wm[1], 1e-12, 1e-9);
+    assert_close_rel(qd[2], p.R_c * p.motor[2].r * wm[2], 1e-12, 1e-9);
+    /* spec §4.6 example: ℓ = 12.722 m at (0, −25°, 6) */
+    assert_close_rel(l, 12.722, 1e-3, 1);
+    /* Ġω: the θ3 acceleration at constant motor speeds, by central differences */
+    const double h = 1e-5;
+    double qp[3], qm[3], Gp[9], Gm[9], qdp[3], qdm[3], t3[3];
+    for (int k = 0; k < 3; k++)
+        qp[k] = q[k] + h * qd[k], qm[k] = q[k] - h * qd[k];
+    fs_sh_trans_map(&p, qp, wm, Gp, qdp, t3);
+    fs_sh_trans_map(&p, qm, wm, Gm, qdm, t3);
+    for (int k = 0; k < 3; k++)
+        assert_close_abs(gdw[k], (qdp[k] - qdm[k]) / (2 * h), 1e-6);
+}
+
+static void run(const fs_shovel_params *p, fs_shovel_state *s, const fs_shovel_command *c, double T)
+{
+    int n = (int)(T / 1e-3 + 0.5);
+    for (int i = 0; i < n; i++)
+        fs_shovel_step(p, s, c, 1e-3);
+}
+
+/* S1: rated swing reference with set C gives θ̇1 = r1 · 108.85 rad/s. */
+static void test_s1_swing_rate(void **st)
+{
+    (void)st;
+    fs_shovel_params p;
+    sh_params(&p);
+    static fs_shovel_state s;
+    fs_shovel_state_init(&p, &s);
+    fs_shovel_command c;
+    fs_shovel_command_neutral(&p, &c);
+    c.axis[0] = 1.0;
+    run(&p, &s, &c, 8.0);
+    assert_close_rel(s.qd[0], 108.85 / 382.3692, 2e-2, 1e-9);
+    assert_close_rel(s.qd[0], 0.2847, 2e-2, 1e-9);
+    assert_true(fabs(s.v[0]) < p.motor[0].v_max); /* reached within the supply */
+    /* a 90° swing from rest takes about 5.5 s plus acceleration */
+    fs_shovel_state_init(&p, &s);
+    double t = 0;
+    while (s.q[0] < M_PI / 2 && t < 20) {
+        fs_shovel_step(&p, &s, &c, 1e-3);
+        t += 1e-3;
+    }
+    assert_true(t > 5.5 && t < 9.0);
+}
+
+/* The autopilot fills the bucket, dumps it, and the drives stay within
+ * their voltage and current limits; a second cycle starts. */
+static void test_autopilot_cycle(void **st)
+{
+    (void)st;
+    fs_shovel_params p;
+    sh_params(&p);
+    static fs_shovel_state s;
+    fs_shovel_state_init(&p, &s);
+    fs_shovel_command c;
+    fs_shovel_command_neutral(&p, &c);
+    c.mode = FS_SH_CMD_AUTOPILOT;
+    double max_pay = 0, imax[3] = {0}, vmax[3] = {0};
+    int dumped = 0;
+    for (int n = 0; n < 70000 && s.ap_cycles < 1; n++) {
+        fs_shovel_step(&p, &s, &c, 1e-3);
+        if (s.payload > max_pay)
+            max_pay = s.payload;
+        if (max_pay >= p.soil.Mp && s.payload == 0.0)
+            dumped = 1;
+        for (int j = 0; j < 3; j++) {
+            imax[j] = fmax(imax[j], fabs(s.ia[j]));
+            vmax[j] = fmax(vmax[j], fabs(s.v[j]));
+        }
+        assert_true(isfinite(s.q[0]) && isfinite(s.q[1]) && isfinite(s.q[2]));
+    }
+    assert_int_equal(s.ap_cycles, 1);
+    assert_close_rel(max_pay, p.soil.Mp, 1e-9, 1); /* full bucket */
+    assert_true(dumped);
+    assert_true(s.n_digs >= 1);
+    for (int j = 0; j < 3; j++) {
+        assert_true(imax[j] <= p.motor[j].i_max * (1 + 1e-12));
+        assert_true(vmax[j] <= p.motor[j].v_max * (1 + 1e-12));
+    }
+    /* swing and crowd never needed their current limit */
+    assert_true(imax[2] < p.motor[2].i_max);
+    assert_true(s.t < 70.0);
+}
+
+/* Two runs with the same seed and inputs are bit-identical (noise, Hertz
+ * impacts and structural modes on); a different seed differs. */
+static void test_determinism(void **st)
+{
+    (void)st;
+    fs_shovel_params p;
+    fs_shovel_params_default(&p);
+    p.noise = 1, p.structural = 1, p.impact = FS_SH_IMPACT_HERTZ, p.seed = 42;
+    sh_finalize(&p);
+    static fs_shovel_state a, b;
+    fs_shovel_command c;
+    fs_shovel_command_neutral(&p, &c);
+    c.mode = FS_SH_CMD_AUTOPILOT;
+    c.digging = FS_SH_HARD;
+    fs_shovel_state_init(&p, &a);
+    fs_shovel_state_init(&p, &b);
+    run(&p, &a, &c, 20.0);
+    run(&p, &b, &c, 20.0);
+    assert_memory_equal(&a, &b, sizeof a);
+    p.seed = 43;
+    sh_finalize(&p);
+    fs_shovel_state_init(&p, &b);
+    run(&p, &b, &c, 20.0);
+    assert_true(memcmp(&a, &b, sizeof a) != 0);
+}
+
+/* Coupled motors + rope + body conserve kinetic energy with damping,
+ * gravity and inputs off (k2 = 0 and v = 0 keep the currents at zero). */
+static void test_energy_coupled(void **st)
+{
+    (void)st;
+    for (int variant = 0; variant < 2; variant++) {
+        fs_shovel_params p;
+        fs_shovel_params_default(&p);
+        p.g = 0.0;
+        if (variant)
+            p.transmission = FS_SH_GEAR_ONLY;
+        for (int j = 0; j < 3; j++)
+            p.motor[j].b = 0.0, p.motor[j].k2 = 0.0;
+        sh_finalize(&p);
+        static fs_shovel_state s;
+        fs_shovel_state_init(&p, &s);
+        memset(s.ia, 0, sizeof s.ia);
+        /* speeds that keep θ3 and d4 off their end stops for 10 s */
+        s.wm[0] = 20, s.wm[1] = variant ? 3 : 15, s.wm[2] = variant ? -5 : -10;
+        fs_shovel_command c;
+        fs_shovel_command_neutral(&p, &c);
+        c.mode = FS_SH_CMD_VOLTAGE;
+        double G[9], gdw[3];
+        fs_sh_trans_map(&p, s.q, s.wm, G, s.qd, gdw);
+        double e0 = fs_sh_kinetic_energy(&p, s.q, s.qd, 0), emax = 0;
+        for (int j = 0; j < 3; j++)
+            e0 += 0.5 * p.motor[j].J * s.wm[j] * s.wm[j];
+        for (int n = 0; n < 10000; n++) {
+            fs_shovel_step(&p, &s, &c, 1e-3);
+            double e = fs_sh_kinetic_energy(&p, s.q, s.qd, 0);
+            for (int j = 0; j < 3; j++)
+                e += 0.5 * p.motor[j].J * s.wm[j] * s.wm[j];
+            emax = fmax(emax, fabs(e - e0) / e0);
+        }
+        assert_true(s.q[2] > p.d4_min && s.q[2] < p.d4_max); /* no end stop touched */
+        assert_true(emax < 1e-6);
+    }
+}
+
+/* The thesis-literal variant (gear-only mapping, explicit coupling, moving
+ * CM, analytical motors with printed gains) runs and holds still. */
+static void test_thesis_variant_runs(void **st)
+{
+    (void)st;
+    char err[200];
+    fs_shovel_params p;
+    fs_shovel_params_default(&p);
+    assert_int_equal(fs_shovel_params_set(&p, "motor_set", 0, "analytical", err, sizeof err), 0);
+    assert_int_equal(fs_shovel_params_set(&p, "variant", 0, "thesis", err, sizeof err), 0);
+    /* the gear-only hoist cannot hold the dipper within 3.5 kA (§4.5):
+     * lift the limits to observe the thesis's own loop */
+    for (int j = 0; j < 3; j++)
+        p.motor[j].i_max = 1e5, p.motor[j].v_max = 1e5;
+    sh_finalize(&p);
+    assert_int_equal(p.transmission, FS_SH_GEAR_ONLY);
+    assert_true(p.thesis_gains);
+    static fs_shovel_state s;
+    fs_shovel_state_init(&p, &s);
+    fs_shovel_command c;
+    fs_shovel_command_neutral(&p, &c);
+    double q0[3] = {s.q[0], s.q[1], s.q[2]};
+    run(&p, &s, &c, 3.0);
+    for (int k = 0; k < 3; k++)
+        assert_close_abs(s.q[k], q0[k], 1e-3);
+    /* and follows a hoist reference */
+    c.axis[1] = 0.5;
+    run(&p, &s, &c, 0.6); /* θ̇3 = r2 ω_h ≈ 0.78 rad/s: the limit is near (§4.5) */
+    assert_true(s.qd[1] > 0);
+    assert_close_rel(s.wm[1], (0.5 - 0.05) / 0.95 * 78.5, 5e-2, 1e-9);
+}
+
+static void test_joystick_and_trip(void **st)
+{
+    (void)st;
+    fs_shovel_params p;
+    sh_params(&p);
+    static fs_shovel_state s;
+    fs_shovel_state_init(&p, &s);
+    fs_shovel_command c;
+    fs_shovel_command_neutral(&p, &c);
+    /* inside the dead band nothing moves */
+    c.axis[0] = 0.04, c.axis[1] = -0.04, c.axis[2] = 0.049;
+    fs_shovel_step(&p, &s, &c, 1e-3);
+    for (int j = 0; j < 3; j++)
+        assert_close_abs(s.wref[j], 0.0, 1e-12);
+    /* full stick: the reference ramps at full scale per 0.5 s */
+    c.axis[0] = 1.0;
+    run(&p, &s, &c, 0.25);
+    assert_close_rel(s.wref[0], 0.5 * 108.85, 1e-2, 1);
+    run(&p, &s, &c, 0.5);
+    assert_close_rel(s.wref[0], 108.85, 1e-12, 1);
+    /* trip counter: a new value dumps a loaded bucket once */
+    s.payload = 5000, s.lambda = 0.5, s.phase = FS_SH_PHASE_LOADED;
+    c.axis[0] = 0;
+    c.trip = 7;
+    fs_shovel_step(&p, &s, &c, 1e-3);
+    assert_int_equal(s.phase, FS_SH_PHASE_DUMP);
+    run(&p, &s, &c, 1.1);
+    assert_close_abs(s.payload, 0.0, 1e-12);
+    assert_int_equal(s.phase, FS_SH_PHASE_EMPTY);
+    /* the same counter value again does nothing */
+    s.payload = 5000, s.phase = FS_SH_PHASE_LOADED;
+    fs_shovel_step(&p, &s, &c, 1e-3);
+    assert_int_equal(s.phase, FS_SH_PHASE_LOADED);
+}
+
+static void test_direct_modes(void **st)
+{
+    (void)st;
+    fs_shovel_params p;
+    sh_params(&p);
+    static fs_shovel_state s;
+    fs_shovel_state_init(&p, &s);
+    fs_shovel_command c;
+    fs_shovel_command_neutral(&p, &c);
+    c.mode = FS_SH_CMD_SPEED;
+    c.direct[2] = 20.0; /* crowd out */
+    run(&p, &s, &c, 1.0);
+    assert_close_rel(s.wm[2], 20.0, 2e-2, 1);
+    assert_close_rel(s.qd[2], 20.0 * p.R_c * p.motor[2].r, 2e-2, 1e-9);
+    c.mode = FS_SH_CMD_VOLTAGE;
+    c.direct[0] = 5000, c.direct[1] = 0, c.direct[2] = 0; /* clamped to 600 V */
+    fs_shovel_step(&p, &s, &c, 1e-3);
+    assert_close_abs(s.v[0], 600.0, 1e-9);
+}
+
+static void test_params_errors(void **st)
+{
+    (void)st;
+    char err[200];
+    fs_shovel_params p;
+    fs_shovel_params_default(&p);
+    assert_int_equal(fs_shovel_params_set(&p, "nonsense", 1, NULL, err, sizeof err), -1);
+    assert_non_null(strstr(err, "nonsense"));
+    assert_int_equal(fs_shovel_params_set(&p, "motor_set", 0, "bogus", err, sizeof err), -1);
+    assert_int_equal(fs_shovel_params_set(&p, "noise", 2, NULL, err, sizeof err), -1);
+    assert_int_equal(fs_shovel_params_set(&p, "hoist.Ra", 0.1, NULL, err, sizeof err), 0);
+    assert_close_abs(p.motor[1].Ra, 0.1, 0);
+    assert_int_equal(fs_shovel_params_set(&p, "soil.mu", 0.4, NULL, err, sizeof err), 0);
+    assert_close_abs(p.soil.mu, 0.4, 0);
+    assert_int_equal(fs_shovel_params_set(&p, "d4_max", 0.5, NULL, err, sizeof err), 0);
+    assert_int_equal(fs_shovel_params_finalize(&p, err, sizeof err), -1);
+    assert_non_null(strstr(err, "d4"));
+    fs_shovel_params_default(&p);
+    assert_int_equal(fs_shovel_params_set(&p, "thesis_gains", 1, NULL, err, sizeof err), 0);
+    assert_int_equal(fs_shovel_params_finalize(&p, err, sizeof err), -1);
+    fs_shovel_params_default(&p);
+    p.motor[2].La = -1;
+    assert_int_equal(fs_shovel_params_finalize(&p, err, sizeof err), -1);
+    assert_non_null(strstr(err, "crowd"));
+}
+
+static void test_interface(void **st)
+{
+    (void)st;
+    const fs_model *m = &fs_shovel_model;
+    assert_string_equal(m->name, "shovel");
+    assert_true(m->state_size < 2048);
+    char pbuf[sizeof(fs_shovel_params)], err[200];
+    m->params_default(pbuf);
+    assert_int_equal(m->params_finalize(pbuf, err, sizeof err), 0);
+    /* field tables cover their structs and are in range */
+    for (unsigned i = 0; i < m->n_obs_fields; i++) {
+        const fs_field *f = &m->obs_fields[i];
+        assert_true(f->offset + f->count * 8 <= m->obs_size);
+        assert_non_null(f->doc);
+    }
+    for (unsigned i = 0; i < m->n_command_fields; i++) {
+        const fs_field *f = &m->command_fields[i];
+        assert_true(f->offset + f->count * (f->type == FS_FIELD_F64 ? 8 : 4) <= m->command_size);
+    }
+    static fs_shovel_state s;
+    fs_shovel_obs o;
+    fs_shovel_command c;
+    m->state_init(pbuf, &s);
+    m->command_neutral(pbuf, &c);
+    m->step(pbuf, &s, &c, 1e-3);
+    m->observe(pbuf, &s, &o);
+    /* the observation agrees with forward kinematics and the drawing points */
+    double p0[3];
+    fs_sh_fk((fs_shovel_params *)pbuf, s.q, p0);
+    for (int k = 0; k < 3; k++)
+        assert_close_abs(o.bucket0[k], p0[k], 1e-12);
+    double d[3] = {o.bucket0[0] - o.sheave0[0], 0, o.bucket0[2] - o.sheave0[2]};
+    assert_close_rel(sqrt(d[0] * d[0] + d[2] * d[2]), o.rope_length, 1e-9, 1);
+    /* at rest: neutral command holds the machine */
+    run((const fs_shovel_params *)pbuf, &s, &c, 2.0);
+    assert_close_abs(s.q[1], 0.0, 1e-3);
+    assert_close_abs(s.q[2], 4.0, 1e-3);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_f1_end_of_dig),       cmocka_unit_test(test_f2_partial),
+        cmocka_unit_test(test_f3_impact_constants), cmocka_unit_test(test_f4_hertz),
+        cmocka_unit_test(test_engagement),          cmocka_unit_test(test_transmission),
+        cmocka_unit_test(test_s1_swing_rate),       cmocka_unit_test(test_autopilot_cycle),
+        cmocka_unit_test(test_determinism),         cmocka_unit_test(test_energy_coupled),
+        cmocka_unit_test(test_thesis_variant_runs), cmocka_unit_test(test_joystick_and_trip),
+        cmocka_unit_test(test_direct_modes),        cmocka_unit_test(test_params_errors),
+        cmocka_unit_test(test_interface),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
