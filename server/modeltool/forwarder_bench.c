@@ -56,7 +56,7 @@ static double bench_model(const fs_fw_params *p, double dt, long steps, int repe
 }
 
 /* MuJoCo on the same rigid chain (URDF export), RK4, the same step, from the
- * model's initial configuration, holding torques = gravity there. */
+ * model's initial state. */
 static double bench_mujoco(const fs_fw_params *p, double dt, long steps, int repeats, char *err,
                            size_t errlen)
 {
@@ -73,21 +73,35 @@ static double bench_mujoco(const fs_fw_params *p, double dt, long steps, int rep
     free(urdf);
     if (!mj)
         return NAN;
+    /* The same scenario as the model's set-point run, with MuJoCo's own
+     * passive joint springs standing in for the tires and for the §6 law:
+     * τ = G(q_d) + K_p (q_d − q) − K_v q̇ with K from Eq. 6.21–6.22 on
+     * MuJoCo's M(q_d); the pendulum friction as joint damping. */
     fs_fw_state s;
     fs_fw_state_init(p, &s);
-    double qj[FS_FW_NMAX], tau[FS_FW_NMAX] = {0}, h[FS_FW_NMAX], mass[FS_FW_NMAX * FS_FW_NMAX];
-    const int n = p->n;
+    const int n = p->n, nb = p->nb;
+    double qj[FS_FW_NMAX], qn[FS_FW_NMAX], tau[FS_FW_NMAX] = {0}, h[FS_FW_NMAX];
+    double mass[FS_FW_NMAX * FS_FW_NMAX];
     for (int i = 0; i < n; i++)
         qj[i] = s.q[i];
     if (p->compliant) {
         qj[1] = s.q[2], qj[2] = s.q[1]; /* MuJoCo order: z, pitch, roll */
-        fs_mj_set_joint_spring(mj, 0, p->k_z, p->b_z);
-        fs_mj_set_joint_spring(mj, 1, p->k_pitch, p->b_pitch);
-        fs_mj_set_joint_spring(mj, 2, p->k_roll, p->b_roll);
+        fs_mj_set_joint_spring(mj, 0, p->k_z, p->b_z, 0.0);
+        fs_mj_set_joint_spring(mj, 1, p->k_pitch, p->b_pitch, 0.0);
+        fs_mj_set_joint_spring(mj, 2, p->k_roll, p->b_roll, 0.0);
     }
-    fs_mj_dynamics(mj, qj, NULL, mass, h);
-    for (int i = p->nb; i < p->nb + 3; i++)
-        tau[i] = h[i];
+    for (int i = 0; i < n; i++)
+        qn[i] = qj[i];
+    for (int i = 0; i < 3; i++)
+        qn[nb + i] = s.qs[i];
+    fs_mj_dynamics(mj, qn, NULL, mass, h);
+    for (int i = 0; i < 3; i++) {
+        double w = 2.0 * M_PI * p->nu[i], mii = mass[(nb + i) * n + nb + i];
+        tau[nb + i] = h[nb + i];
+        fs_mj_set_joint_spring(mj, nb + i, w * w * mii, 2.0 * p->zeta[i] * w * mii, s.qs[i]);
+    }
+    for (int i = 3; i < p->n_arm; i++)
+        fs_mj_set_joint_spring(mj, nb + i, 0.0, p->bj[i], 0.0);
     fs_mj_use_rk4(mj, dt);
     double ns = fs_mj_bench(mj, qj, NULL, tau, steps, repeats);
     fs_mj_free(mj);
@@ -179,7 +193,9 @@ int fw_verb_bench(fw_cli *c, int argc, char **argv)
                p.compliant ? (p.base_mode == FS_FW_BASE_EXACT ? "exact" : "faithful") : "fixed", ns,
                dt * 1e9 / ns, mj, ns / mj, fault ? "  (fault!)" : "");
     }
-    printf("ratio = our ns per step / MuJoCo ns per step (MuJoCo: rigid chain only, no\n"
-           "controller or hydraulics; ours: the complete step of that mode)\n");
+    printf("ratio = our ns per step / MuJoCo ns per step. MuJoCo steps the rigid chain with\n"
+           "its passive joint springs as tires and as the set-point PD law (gravity\n"
+           "feed-forward as a constant applied force); it has no hydraulics: for the\n"
+           "joystick and hydraulic rows it runs the same set-point scenario.\n");
     return 0;
 }

@@ -126,10 +126,10 @@ double fs_mj_bench(fs_mj *mj, const double *q, const double *qd, const double *t
     return best;
 }
 
-void fs_mj_set_joint_spring(fs_mj *mj, int j, double stiffness, double damping)
+void fs_mj_set_joint_spring(fs_mj *mj, int j, double stiffness, double damping, double q_ref)
 {
     mj->m->jnt_stiffness[j] = stiffness;
-    mj->m->qpos_spring[mj->m->jnt_qposadr[j]] = 0.0;
+    mj->m->qpos_spring[mj->m->jnt_qposadr[j]] = q_ref;
     mj->m->dof_damping[mj->m->jnt_dofadr[j]] = damping;
 }
 

@@ -41,9 +41,9 @@ void fs_mj_accel(fs_mj *mj, const double *q, const double *qd, const double *tau
 double fs_mj_bench(fs_mj *mj, const double *q, const double *qd, const double *tau, long steps,
                    int repeats);
 
-/* A linear spring (stiffness about q = 0, i.e. MuJoCo's qpos_spring) and a
- * viscous damper on joint j (chain order). */
-void fs_mj_set_joint_spring(fs_mj *mj, int j, double stiffness, double damping);
+/* A linear spring −stiffness·(q − q_ref) (MuJoCo's jnt_stiffness about
+ * qpos_spring) and a viscous damper −damping·q̇ on joint j (chain order). */
+void fs_mj_set_joint_spring(fs_mj *mj, int j, double stiffness, double damping, double q_ref);
 
 /* Range of joint j (chain order); returns 1 if MuJoCo treats it as limited. */
 int fs_mj_joint_range(const fs_mj *mj, int j, double *lo, double *hi);

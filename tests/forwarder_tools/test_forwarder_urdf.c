@@ -169,7 +169,7 @@ static void test_moving_base_exact_mode(void **st)
         assert_int_equal(fs_mj_nv(mj), n);
         const double k[3] = {p.k_z, p.k_pitch, p.k_roll}, b[3] = {p.b_z, p.b_pitch, p.b_roll};
         for (int j = 0; j < 3; j++)
-            fs_mj_set_joint_spring(mj, j, k[j], b[j]);
+            fs_mj_set_joint_spring(mj, j, k[j], b[j], 0.0);
         fs_fw_mech m;
         fs_fw_mech_build(&p, 0.0, &m);
         for (int i = 0; i < 5; i++)
