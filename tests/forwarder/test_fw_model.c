@@ -271,6 +271,56 @@ static void hydraulic_relief_limits_pressure(void **s)
     assert_true(pmax < 1.05 * p.p_supply);
 }
 
+/* The default sub-step is converged: a 4x finer one changes a 1.5 s boom
+ * raise with swing by well under a millimetre. Also on the 8-dof machine. */
+static void hydraulic_substep_converged(void **s)
+{
+    (void)s;
+    double piston[2][2], q1[2];
+    for (int r = 0; r < 2; r++) {
+        fs_fw_params p = hydraulic(FS_FW_8DOF, 500);
+        p.hyd_substep = r ? 2.5e-4 : 1e-3;
+        char err[128];
+        assert_int_equal(fs_fw_params_finalize(&p, err, sizeof err), 0);
+        fs_fw_state st;
+        fs_fw_command c;
+        fs_fw_state_init(&p, &st);
+        fs_fw_command_neutral(&p, &c);
+        c.axis[0] = 0.5, c.axis[1] = 1.0, c.axis[2] = -0.7;
+        for (int k = 0; k < 1500; k++)
+            fs_fw_step(&p, &st, &c, 1e-3);
+        assert_int_equal(st.fault, 0);
+        fs_fw_obs o;
+        fs_fw_observe(&p, &st, &o);
+        piston[r][0] = o.piston[0], piston[r][1] = o.piston[1], q1[r] = o.q[0];
+    }
+    assert_true(fabs(piston[0][0] - piston[1][0]) < 1e-4);
+    assert_true(fabs(piston[0][1] - piston[1][1]) < 1e-4);
+    assert_true(fabs(q1[0] - q1[1]) < 1e-4);
+    assert_true(piston[0][0] > 1.75); /* the boom did rise */
+}
+
+static void hydraulic_holds_load_8dof(void **s)
+{
+    (void)s;
+    /* On tires: the base starts in equilibrium and the closed valves hold
+     * the arm (pin and head hang, so nothing excites the base). */
+    fs_fw_params p = hydraulic(FS_FW_8DOF, 800);
+    fs_fw_state st;
+    fs_fw_command c;
+    fs_fw_state_init(&p, &st);
+    fs_fw_command_neutral(&p, &c);
+    fs_fw_obs o0, o1;
+    fs_fw_observe(&p, &st, &o0);
+    for (int k = 0; k < 3000; k++)
+        fs_fw_step(&p, &st, &c, 1e-3);
+    fs_fw_observe(&p, &st, &o1);
+    for (int i = 0; i < 2; i++)
+        assert_close_abs(o1.piston[i], o0.piston[i], 0.5e-3);
+    for (int i = 0; i < 3; i++)
+        assert_close_abs(o1.base[i], o0.base[i], 1e-4);
+}
+
 static void deterministic_runs(void **s)
 {
     (void)s;
@@ -449,6 +499,8 @@ int main(void)
         cmocka_unit_test(hydraulic_holds_load),
         cmocka_unit_test(hydraulic_flow_limited_speed),
         cmocka_unit_test(hydraulic_relief_limits_pressure),
+        cmocka_unit_test(hydraulic_substep_converged),
+        cmocka_unit_test(hydraulic_holds_load_8dof),
         cmocka_unit_test(deterministic_runs),
         cmocka_unit_test(joystick_joint_mode),
         cmocka_unit_test(joystick_cartesian_mode),

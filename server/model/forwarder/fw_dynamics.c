@@ -257,6 +257,52 @@ int fs_fw_base_equilibrium(const fs_fw_params *p, const fs_fw_mech *m, const dou
     return -1;
 }
 
+/* Residual of the passive rows listed in idx: G + K X on base rows, G on
+ * pendulum rows. */
+static void static_residual(const fs_fw_params *p, const fs_fw_mech *m, const double *q,
+                            const int *idx, int k, double *r)
+{
+    double G[FS_FW_NMAX];
+    fs_fw_gravity(m, q, G);
+    const double kb[3] = {p->k_z, p->k_roll, p->k_pitch};
+    for (int i = 0; i < k; i++)
+        r[i] = G[idx[i]] + (idx[i] < m->nb ? kb[idx[i]] * q[idx[i]] : 0.0);
+}
+
+int fs_fw_static_equilibrium(const fs_fw_params *p, const fs_fw_mech *m, int pendulum, double *q)
+{
+    int idx[5], k = 0;
+    for (int i = 0; i < m->nb; i++)
+        idx[k++] = i;
+    if (pendulum && m->n_arm == 5)
+        idx[k++] = m->nb + 3, idx[k++] = m->nb + 4;
+    if (k == 0)
+        return 0;
+    for (int it = 0; it < 40; it++) {
+        double r0[5], J[25], dx[5], nr[5], step = 0.0;
+        static_residual(p, m, q, idx, k, r0);
+        for (int j = 0; j < k; j++) {
+            double qq[FS_FW_NMAX], r1[5];
+            memcpy(qq, q, sizeof(double) * (size_t)m->n);
+            qq[idx[j]] += 1e-7;
+            static_residual(p, m, qq, idx, k, r1);
+            for (int i = 0; i < k; i++)
+                J[k * i + j] = (r1[i] - r0[i]) / 1e-7;
+        }
+        for (int i = 0; i < k; i++)
+            nr[i] = -r0[i];
+        if (fs_lu_solve(k, J, nr, dx) != 0)
+            return -1;
+        for (int i = 0; i < k; i++) {
+            q[idx[i]] += dx[i];
+            step = fmax(step, fabs(dx[i]));
+        }
+        if (step < 1e-13)
+            return 0;
+    }
+    return -1;
+}
+
 void fs_fw_body_poses(const fs_fw_mech *m, const double *q, double r[][9], double pos[][3])
 {
     double r0[FS_CHAIN_MAX_LINKS][9], p0[FS_CHAIN_MAX_LINKS][3];

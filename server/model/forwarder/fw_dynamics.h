@@ -84,6 +84,13 @@ void fs_fw_tire_forces(const fs_fw_params *p, const double *q, const double *qd,
 int fs_fw_base_equilibrium(const fs_fw_params *p, const fs_fw_mech *m, const double *qa,
                            double X[3]);
 
+/* Static equilibrium of the passive coordinates at q (n entries, updated in
+ * place): the base (when compliant) and, with pendulum = 1 on a 5-link arm,
+ * the pin and head hanging (G4 = G5 = 0), the powered joints held. Newton
+ * from the given q (start near Eq. 6.25 for the hanging branch). Returns 0
+ * or -1. */
+int fs_fw_static_equilibrium(const fs_fw_params *p, const fs_fw_mech *m, int pendulum, double *q);
+
 /* World poses of the bodies: body 0 is the base (identity pose on a fixed
  * base), bodies 1..n_arm the arm links, body n_arm+1 frame 6 (5-link arm) or
  * the stick tip (3-link). Positions relative to the base COM (compliant) or

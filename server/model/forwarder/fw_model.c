@@ -51,6 +51,10 @@ void fs_fw_state_init(const fs_fw_params *p, fs_fw_state *s)
         fs_fw_base_equilibrium(p, &m, qa, X); /* spec §3.10 */
         s->q[0] = X[0], s->q[1] = X[1], s->q[2] = X[2];
     }
+    /* Hanging pendulums: Eq. 6.24/6.25 is exact only on a level base; solve
+     * G4 = G5 = 0 together with the base so the machine starts at rest. */
+    if (p->q0_pin_hanging && p->n_arm == 5)
+        fs_fw_static_equilibrium(p, &m, 1, s->q);
     for (int i = 0; i < 3; i++)
         s->qs[i] = (p->control == FS_FW_CTRL_SETPOINT) ? p->qd[i] : qa[i];
     s->limit_flags = fs_fw_clamp_setpoint(p, s->qs);

@@ -98,7 +98,7 @@ void fs_fw_params_default(fs_fw_params *p)
     p->p_tank = 2.0 * BAR;
     p->relief_gain = 1.0e-9; /* 60 L/min at 10 bar override */
     p->spool_tau = 0.05;
-    p->hyd_substep = 5.0e-4;
+    p->hyd_substep = 1.0e-3; /* stiffest pole ~1300/s (laminar orifice): RK4 stable to 2.1 ms */
     p->stop_k = 5.0e7, p->stop_c = 2.0e6;
     p->stop_k_swing = 5.0e7, p->stop_c_swing = 2.0e6;
 
