@@ -10,6 +10,7 @@
  */
 #include "engine_internal.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -104,6 +105,8 @@ fs_engine *fs_engine_create(const fs_engine_config *config, char *err, size_t er
         bad = "max_backlog must be at most 100000";
     else if (!(c.afap_slice_s > 0 && c.afap_slice_s <= 1.0))
         bad = "afap_slice_s must be in (0, 1] s";
+    else if (c.rt_priority < 0 || c.rt_priority > 99)
+        bad = "rt_priority must be 0 (normal) or 1..99 (SCHED_FIFO)";
     if (bad) {
         if (err && errlen)
             snprintf(err, errlen, "engine config: %s", bad);
@@ -144,10 +147,11 @@ int fs_engine_start(fs_engine *e)
     pthread_mutex_lock(&e->ctl_mu);
     if (!e->running) {
         for (unsigned i = 0; i < e->n_workers; i++) {
-            if (fs_worker_start(&e->workers[i]) != 0) {
+            int err = fs_worker_start(&e->workers[i]);
+            if (err != 0) {
                 for (unsigned j = 0; j < i; j++)
                     fs_worker_stop(&e->workers[j]);
-                rc = FS_ENOMEM;
+                rc = err == EPERM ? FS_EPERM : FS_ENOMEM;
                 break;
             }
         }

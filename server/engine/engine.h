@@ -33,7 +33,7 @@
  *
  * Stability: this header is used by server/dds and server/gateway. Additions
  * are made at the end of structs/enums; any change is noted in CHANGES below.
- * CHANGES: (none yet)
+ * CHANGES: 08:15 added fs_engine_config.rt_priority and FS_EPERM (additions only).
  */
 #ifndef FS_ENGINE_H
 #define FS_ENGINE_H
@@ -58,7 +58,8 @@ enum {
     FS_EFULL = -5,      /* max_instances / max_listeners reached */
     FS_ESTATE = -6,     /* not allowed in the current mode (e.g. step N while running) */
     FS_ENOMEM = -7,     /* allocation failed */
-    FS_EPARAMS = -8     /* model->params_finalize rejected the params (reason in err) */
+    FS_EPARAMS = -8,    /* model->params_finalize rejected the params (reason in err) */
+    FS_EPERM = -9       /* not permitted (e.g. real-time scheduling without privilege) */
 };
 /* A short English text for a result code ("no such instance", ...). */
 const char *fs_engine_strerror(int result);
@@ -95,6 +96,11 @@ typedef struct fs_engine_config {
     /* Wall time an as-fast-as-possible (rtf 0) instance may step in one pass
      * before the worker serves the others; 0 = 0.0005 s (DEFAULT [P]). */
     double afap_slice_s;
+    /* 0 = normal scheduling (DEFAULT). 1..99 = run the workers SCHED_FIFO at
+     * this priority, so compilers and other busy processes on the host cannot
+     * delay a deadline (needs CAP_SYS_NICE; fs_engine_start returns FS_EPERM
+     * otherwise). The kernel's RT throttling still leaves other processes 5 %. */
+    int rt_priority;
 } fs_engine_config;
 
 /* Fill with the defaults above (all zeros means the same). */
@@ -104,7 +110,8 @@ void fs_engine_config_default(fs_engine_config *config);
  * Returns NULL on a bad config (reason in err) or out of memory. */
 fs_engine *fs_engine_create(const fs_engine_config *config, char *err, size_t errlen);
 /* Start the worker threads. Instances created before start begin stepping
- * now. Returns FS_OK or FS_ENOMEM (thread creation failed). Control threads. */
+ * now. Returns FS_OK, FS_EPERM (rt_priority not permitted) or FS_ENOMEM
+ * (thread creation failed). Control threads. */
 int fs_engine_start(fs_engine *e);
 /* Stop gracefully: each worker finishes its current step and exits; joins all
  * threads. Instances stay (frozen) and can be listed; start() resumes them.

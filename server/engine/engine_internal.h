@@ -154,7 +154,7 @@ struct fs_engine {
 /* worker.c */
 int fs_worker_init(fs_worker *w, struct fs_engine *e, unsigned index);
 void fs_worker_fini(fs_worker *w);
-int fs_worker_start(fs_worker *w);
+int fs_worker_start(fs_worker *w); /* 0 or an errno value */
 void fs_worker_stop(fs_worker *w);
 void fs_worker_kick(fs_worker *w);
 /* Apply queued adds/removes; caller holds inbox_mu (worker: try-locked). */

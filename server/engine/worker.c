@@ -13,6 +13,7 @@
 #include "engine_internal.h"
 
 #include <errno.h>
+#include <sched.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -25,6 +26,9 @@
 #define IDLE_SLEEP_NS 100000000
 /* Load (busy fraction) and placement estimates are refreshed this often. [P] */
 #define WINDOW_NS 100000000
+/* A paced step due this close ahead is taken now rather than after another
+ * sleep (it then counts as on time). [P] */
+#define EARLY_NS 20000
 /* Smoothing of the per-instance step cost. [P] */
 #define COST_EWMA 0.05
 
@@ -65,11 +69,21 @@ static int64_t due_ns(const fs_instance_run *r)
     return r->pace_base_ns + (int64_t)llround((double)r->pace_steps * r->period_ns);
 }
 
+/* Pacing restarts at the next multiple of the step period on the absolute
+ * CLOCK_MONOTONIC scale, so instances with the same period share deadlines
+ * and a worker wakes once per period instead of once per instance (every
+ * wake-up is a chance to lose the CPU on a loaded machine). */
 void fs_instance_rebase(fs_instance *in, int64_t now)
 {
-    in->run.pace_base_ns = now;
+    double period = in->run.period_ns;
+    int64_t base = now;
+    if (period >= 1000.0) {
+        double k = ceil((double)now / period);
+        base = (int64_t)llround(k * period);
+    }
+    in->run.pace_base_ns = base;
     in->run.pace_steps = 0;
-    in->run.next_pub_ns = now;
+    in->run.next_pub_ns = base;
 }
 
 static int64_t pub_period(double hz, double step_period_ns)
@@ -202,7 +216,7 @@ static void serve_paced(fs_worker *w, fs_instance *in, int64_t *now, pass_ctx *p
     unsigned max_backlog = w->e->cfg.max_backlog;
     int64_t due = due_ns(r);
     unsigned k = 0;
-    while (due <= *now && k < max_backlog) {
+    while (due <= *now + EARLY_NS && k < max_backlog) {
         int64_t late = *now - due;
         if ((double)late > r->period_ns) {
             relaxed_inc(&in->st.late);
@@ -229,7 +243,7 @@ static void serve_paced(fs_worker *w, fs_instance *in, int64_t *now, pass_ctx *p
         int64_t next_pub = r->next_pub_ns;
         fs_instance_rebase(in, *now);
         r->next_pub_ns = next_pub;
-        due = *now;
+        due = due_ns(r);
     }
     p->wake = min64(p->wake, due);
 }
@@ -457,11 +471,22 @@ void fs_worker_fini(fs_worker *w)
     }
 }
 
+/* Returns 0 or an errno value (EPERM: real-time scheduling refused). */
 int fs_worker_start(fs_worker *w)
 {
     atomic_store(&w->stop, 0);
-    if (pthread_create(&w->thread, NULL, worker_main, w) != 0)
-        return -1;
+    pthread_attr_t attr;
+    pthread_attr_init(&attr);
+    if (w->e->cfg.rt_priority > 0) {
+        struct sched_param sp = {.sched_priority = w->e->cfg.rt_priority};
+        pthread_attr_setinheritsched(&attr, PTHREAD_EXPLICIT_SCHED);
+        pthread_attr_setschedpolicy(&attr, SCHED_FIFO);
+        pthread_attr_setschedparam(&attr, &sp);
+    }
+    int err = pthread_create(&w->thread, &attr, worker_main, w);
+    pthread_attr_destroy(&attr);
+    if (err != 0)
+        return err;
     w->thread_started = 1;
     return 0;
 }

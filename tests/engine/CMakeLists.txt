@@ -10,3 +10,15 @@ target_include_directories(test_engine_mailbox PRIVATE ${CMAKE_SOURCE_DIR}/serve
 foreach(t time commands lifecycle overload)
   fs_unit_test(test_engine_${t} test_engine_${t}.c LIBS fs_engine fs_toy_model LABELS unit threaded)
 endforeach()
+
+# fieldsim-bench-engine: capacity at 1 kHz, memory per instance, idle CPU.
+# A benchmark, not a test (not registered with ctest). Mixed machines when the
+# forwarder / shovel models exist in the tree, the toy model always.
+add_executable(fieldsim-bench-engine bench_capacity.c)
+target_link_libraries(fieldsim-bench-engine PRIVATE fs_engine fs_toy_model fs_model)
+foreach(m forwarder shovel)
+  if(TARGET fs_${m})
+    string(TOUPPER ${m} M)
+    target_compile_definitions(fieldsim-bench-engine PRIVATE FS_HAVE_${M})
+  endif()
+endforeach()

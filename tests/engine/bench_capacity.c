@@ -1,0 +1,389 @@
+/* bench_capacity.c — fieldsim-bench-engine: how many instances one process
+ * holds at 1 kHz with under 0.1 % late steps and 50 Hz publication to a
+ * no-op listener; memory per instance; idle CPU. A benchmark, not a test: it
+ * prints figures (docs/benchmarks.md "## Engine").
+ *
+ *   fieldsim-bench-engine [--machines toy|forwarder|shovel|mixed] [--instances N]
+ *                         [--search] [--seconds S] [--workers W] [--publish-hz HZ]
+ *                         [--max-late 0.001] [--idle] [--rt PRIO]
+ *
+ * --search ramps the instance count (adding instances to the running engine)
+ * until a run exceeds --max-late late steps or slips, then bisects.
+ */
+#include <errno.h>
+#include <stdatomic.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "engine.h"
+#include "toy_model.h"
+
+#ifdef FS_HAVE_FORWARDER
+extern const fs_model fs_forwarder_model;
+#endif
+#ifdef FS_HAVE_SHOVEL
+extern const fs_model fs_shovel_model;
+#endif
+
+typedef struct bench_opts {
+    const char *machines;
+    unsigned instances, workers;
+    double seconds, publish_hz, max_late;
+    int search, idle, rt;
+} bench_opts;
+
+typedef struct machine {
+    const fs_model *model;
+    void *params;
+} machine;
+
+static machine machines[3];
+static unsigned n_machines;
+
+/* The no-op listener does what a transport would do at minimum: copy the
+ * record into its own buffer. */
+static atomic_uint_least64_t records;
+static _Thread_local unsigned char sink[65536];
+static void on_state(void *user, const fs_state_record *rec)
+{
+    (void)user;
+    size_t n = rec->obs_size < sizeof sink ? rec->obs_size : sizeof sink;
+    memcpy(sink, rec->obs, n);
+    atomic_fetch_add_explicit(&records, 1, memory_order_relaxed);
+}
+
+static double now_s(void)
+{
+    return (double)fs_engine_now_ns() * 1e-9;
+}
+
+static double cpu_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+static long rss_kb(void)
+{
+    FILE *f = fopen("/proc/self/statm", "r");
+    long pages = 0, resident = 0;
+    if (f) {
+        if (fscanf(f, "%ld %ld", &pages, &resident) != 2)
+            resident = 0;
+        fclose(f);
+    }
+    return resident * (sysconf(_SC_PAGESIZE) / 1024);
+}
+
+static void sleep_s(double s)
+{
+    struct timespec ts = {(time_t)s, (long)((s - (double)(time_t)s) * 1e9)};
+    while (nanosleep(&ts, &ts) == -1 && errno == EINTR) {
+    }
+}
+
+static int add_machine(const fs_model *m)
+{
+    void *p = calloc(1, m->params_size);
+    char err[256] = "";
+    m->params_default(p);
+    if (m->params_finalize(p, err, sizeof err) != 0) {
+        fprintf(stderr, "bench: %s params: %s\n", m->name, err);
+        free(p);
+        return -1;
+    }
+    machines[n_machines++] = (machine){m, p};
+    return 0;
+}
+
+static int pick_machines(const char *which)
+{
+    int any = !strcmp(which, "mixed");
+    if (!strcmp(which, "toy"))
+        return add_machine(&toy_model);
+#ifdef FS_HAVE_FORWARDER
+    if (any || !strcmp(which, "forwarder"))
+        if (add_machine(&fs_forwarder_model) != 0)
+            return -1;
+#endif
+#ifdef FS_HAVE_SHOVEL
+    if (any || !strcmp(which, "shovel"))
+        if (add_machine(&fs_shovel_model) != 0)
+            return -1;
+#endif
+    if (n_machines == 0) {
+        fprintf(stderr, "bench: machine set '%s' not available in this build\n", which);
+        return -1;
+    }
+    return 0;
+}
+
+/* Wall cost of one model step, measured outside the engine (1 s of steps
+ * from the initial state with the neutral command). */
+static double step_cost_s(const machine *m)
+{
+    void *s = malloc(m->model->state_size), *c = malloc(m->model->command_size);
+    m->model->state_init(m->params, s);
+    m->model->command_neutral(m->params, c);
+    unsigned n = 0;
+    double t0 = now_s(), t;
+    do {
+        for (unsigned i = 0; i < 100; i++)
+            m->model->step(m->params, s, c, 0.001);
+        n += 100;
+        t = now_s();
+    } while (t - t0 < 0.5);
+    free(s);
+    free(c);
+    return (t - t0) / n;
+}
+
+typedef struct totals {
+    uint64_t steps, late, slips, pubs;
+    double worst;
+    size_t memory;
+} totals;
+
+static totals sum(fs_engine *e, fs_instance_info *buf, size_t cap)
+{
+    totals t = {0};
+    size_t n = fs_engine_list(e, buf, cap);
+    if (n > cap)
+        n = cap;
+    for (size_t i = 0; i < n; i++) {
+        t.steps += buf[i].step;
+        t.late += buf[i].late_steps;
+        t.slips += buf[i].slips;
+        t.pubs += buf[i].publications;
+        t.memory += buf[i].memory_bytes;
+        if (buf[i].worst_lateness_s > t.worst)
+            t.worst = buf[i].worst_lateness_s;
+    }
+    return t;
+}
+
+typedef struct run_result {
+    unsigned n;
+    double late_frac, worst_s, cpu_frac, steps_per_s, pubs_per_s;
+    uint64_t slips;
+} run_result;
+
+static fs_instance_id *ids;
+static unsigned n_ids;
+
+static int grow_to(fs_engine *e, unsigned n, double publish_hz)
+{
+    fs_instance_options o;
+    fs_instance_options_default(&o);
+    o.publish_hz = publish_hz;
+    while (n_ids < n) {
+        const machine *m = &machines[n_ids % n_machines];
+        if (fs_engine_create_instance(e, m->model, m->params, &o, &ids[n_ids]) != FS_OK)
+            return -1;
+        n_ids++;
+    }
+    while (n_ids > n)
+        fs_engine_destroy_instance(e, ids[--n_ids]);
+    return 0;
+}
+
+static run_result measure(fs_engine *e, const bench_opts *o, fs_instance_info *buf, size_t cap)
+{
+    sleep_s(1.0); /* settle: new instances, placement estimates */
+    totals a = sum(e, buf, cap);
+    double c0 = cpu_s(), t0 = now_s();
+    sleep_s(o->seconds);
+    totals b = sum(e, buf, cap);
+    double c1 = cpu_s(), t1 = now_s();
+    run_result r = {0};
+    r.n = n_ids;
+    uint64_t steps = b.steps - a.steps;
+    r.late_frac = steps ? (double)(b.late - a.late) / (double)steps : 1.0;
+    r.slips = b.slips - a.slips;
+    r.worst_s = b.worst;
+    r.cpu_frac = (c1 - c0) / (t1 - t0);
+    r.steps_per_s = (double)steps / (t1 - t0);
+    r.pubs_per_s = (double)(b.pubs - a.pubs) / (t1 - t0);
+    return r;
+}
+
+static void print_run(const run_result *r)
+{
+    printf("  %5u instances: %9.0f steps/s (%.3f of 1 kHz x N), late %.4f %%, slips %llu, "
+           "worst lateness %.2f ms (since start), pub %.0f/s, CPU %.2f cores\n",
+           r->n, r->steps_per_s, r->steps_per_s / (1000.0 * r->n), 100.0 * r->late_frac,
+           (unsigned long long)r->slips, r->worst_s * 1e3, r->pubs_per_s, r->cpu_frac);
+    fflush(stdout);
+}
+
+static int ok(const run_result *r, const bench_opts *o)
+{
+    return r->late_frac < o->max_late && r->slips == 0 && r->steps_per_s > 0.99 * 1000.0 * r->n;
+}
+
+static void idle_figures(const bench_opts *o)
+{
+    fs_engine_config c;
+    fs_engine_config_default(&c);
+    c.n_workers = o->workers;
+    fs_engine *e = fs_engine_create(&c, NULL, 0);
+    fs_engine_start(e);
+    sleep_s(0.5);
+    double c0 = cpu_s(), t0 = now_s();
+    sleep_s(o->seconds);
+    printf("idle CPU, no instances: %.4f %% of one core\n",
+           100.0 * (cpu_s() - c0) / (now_s() - t0));
+    fs_instance_options io;
+    fs_instance_options_default(&io);
+    io.start_paused = 1;
+    for (unsigned i = 0; i < 100; i++) {
+        fs_instance_id id;
+        fs_engine_create_instance(e, machines[i % n_machines].model,
+                                  machines[i % n_machines].params, &io, &id);
+    }
+    sleep_s(0.5);
+    c0 = cpu_s();
+    t0 = now_s();
+    sleep_s(o->seconds);
+    printf("idle CPU, 100 paused instances: %.4f %% of one core\n",
+           100.0 * (cpu_s() - c0) / (now_s() - t0));
+    fs_engine_destroy(e);
+}
+
+int main(int argc, char **argv)
+{
+    bench_opts o = {"mixed", 0, 0, 3.0, 50.0, 0.001, 0, 0, 0};
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+        if (!strcmp(a, "--machines") && v)
+            o.machines = argv[++i];
+        else if (!strcmp(a, "--instances") && v)
+            o.instances = (unsigned)atoi(argv[++i]);
+        else if (!strcmp(a, "--workers") && v)
+            o.workers = (unsigned)atoi(argv[++i]);
+        else if (!strcmp(a, "--seconds") && v)
+            o.seconds = atof(argv[++i]);
+        else if (!strcmp(a, "--publish-hz") && v)
+            o.publish_hz = atof(argv[++i]);
+        else if (!strcmp(a, "--max-late") && v)
+            o.max_late = atof(argv[++i]);
+        else if (!strcmp(a, "--rt") && v)
+            o.rt = atoi(argv[++i]);
+        else if (!strcmp(a, "--search"))
+            o.search = 1;
+        else if (!strcmp(a, "--idle"))
+            o.idle = 1;
+        else {
+            fprintf(stderr,
+                    "usage: %s [--machines toy|forwarder|shovel|mixed] [--instances N] "
+                    "[--search] [--seconds S] [--workers W] [--publish-hz HZ] "
+                    "[--max-late F] [--idle]\n",
+                    argv[0]);
+            return 2;
+        }
+    }
+    if (pick_machines(o.machines) != 0)
+        return 2;
+    long cores = sysconf(_SC_NPROCESSORS_ONLN);
+    printf("fieldsim-bench-engine: %ld cores, workers %u (0 = one per core), machines %s, "
+           "dt 1 ms, rtf 1, publish %.0f Hz, run %.1f s per point, %s\n",
+           cores, o.workers, o.machines, o.publish_hz, o.seconds,
+           o.rt ? "SCHED_FIFO workers" : "normal scheduling");
+    double mean_cost = 0;
+    for (unsigned i = 0; i < n_machines; i++) {
+        double c = step_cost_s(&machines[i]);
+        mean_cost += c / n_machines;
+        printf("step cost %-10s %.2f us (measured alone)\n", machines[i].model->name, c * 1e6);
+    }
+    if (o.idle) {
+        idle_figures(&o);
+        return 0;
+    }
+
+    fs_engine_config c;
+    fs_engine_config_default(&c);
+    c.n_workers = o.workers;
+    c.max_instances = 20000;
+    c.rt_priority = o.rt;
+    char err[128] = "";
+    fs_engine *e = fs_engine_create(&c, err, sizeof err);
+    if (!e) {
+        fprintf(stderr, "bench: %s\n", err);
+        return 1;
+    }
+    fs_listener l = {on_state, NULL, NULL};
+    fs_engine_add_listener(e, &l);
+    ids = calloc(c.max_instances, sizeof *ids);
+    size_t cap = c.max_instances;
+    fs_instance_info *buf = calloc(cap, sizeof *buf);
+    int rc = fs_engine_start(e);
+    if (rc != FS_OK) {
+        fprintf(stderr, "bench: start: %s\n", fs_engine_strerror(rc));
+        return 1;
+    }
+
+    long rss0 = rss_kb();
+    if (!o.search) {
+        unsigned n = o.instances ? o.instances : 100;
+        grow_to(e, n, o.publish_hz);
+        long rss1 = rss_kb();
+        run_result r = measure(e, &o, buf, cap);
+        print_run(&r);
+        totals t = sum(e, buf, cap);
+        printf("memory per instance: %.0f bytes allocated by the engine, %.0f bytes RSS growth\n",
+               (double)t.memory / n_ids, 1024.0 * (double)(rss1 - rss0) / n_ids);
+    } else {
+        /* Ramp from a guess at 50 % of the cores, then bisect. */
+        unsigned lo = 0, hi = 0;
+        unsigned n = (unsigned)(0.5 * (double)fs_engine_n_workers(e) / (mean_cost * 1000.0));
+        if (n < 10)
+            n = 10;
+        while (!hi) {
+            grow_to(e, n, o.publish_hz);
+            run_result r = measure(e, &o, buf, cap);
+            print_run(&r);
+            if (ok(&r, &o)) {
+                lo = n;
+                n = n + n / 4 + 1;
+                if (n > c.max_instances)
+                    break;
+            } else {
+                hi = n;
+            }
+        }
+        while (hi && hi - lo > (lo / 50 > 1 ? lo / 50 : 1)) {
+            unsigned mid = (lo + hi) / 2;
+            grow_to(e, mid, o.publish_hz);
+            /* Recent history only: restart counters by recreating nothing;
+             * measure() works on deltas, worst lateness is since start. */
+            run_result r = measure(e, &o, buf, cap);
+            print_run(&r);
+            if (ok(&r, &o))
+                lo = mid;
+            else
+                hi = mid;
+        }
+        grow_to(e, lo, o.publish_hz);
+        totals t = sum(e, buf, cap);
+        printf("held at 1 kHz with < %.2f %% late and no slips: %u instances (%s)\n",
+               100.0 * o.max_late, lo, o.machines);
+        if (n_ids)
+            printf("memory per instance: %.0f bytes allocated by the engine\n",
+                   (double)t.memory / n_ids);
+    }
+    for (unsigned i = 0; i < fs_engine_n_workers(e); i++) {
+        fs_worker_info wi;
+        fs_engine_worker_info(e, i, &wi);
+        printf("worker %u: %u instances, load %.2f, late %llu, slips %llu, worst %.2f ms\n", i,
+               wi.n_instances, wi.load, (unsigned long long)wi.late_steps,
+               (unsigned long long)wi.slips, wi.worst_lateness_s * 1e3);
+    }
+    fs_engine_destroy(e);
+    free(buf);
+    free(ids);
+    return 0;
+}
