@@ -18,12 +18,14 @@ static const double DEG = M_PI / 180.0;
 
 static void help(void)
 {
-    printf("usage: fieldsim-model forwarder demo [options]\n"
-           "  -T SECONDS   duration (default 20, Table 6.4)\n"
-           "  --dt SECONDS step (default 0.01, Table 6.4)\n"
-           "Runs the set-point scenario of Table 6.2/6.4 without joint limits (the thesis's\n"
-           "own run starts outside the stick stroke, spec §11) and prints a summary.\n%s",
-           fw_common_help);
+    printf(
+        "usage: fieldsim-model forwarder demo [options]\n"
+        "  -T SECONDS   duration (default 20, Table 6.4)\n"
+        "  --dt SECONDS step (default 0.01, Table 6.4)\n"
+        "  --no-hydraulic  skip part two (hydraulic mode: boom valve open, light vs heavy tree)\n"
+        "Runs the set-point scenario of Table 6.2/6.4 without joint limits (the thesis's\n"
+        "own run starts outside the stick stroke, spec §11) and prints a summary.\n%s",
+        fw_common_help);
 }
 
 static double now_ns(void)
@@ -33,9 +35,53 @@ static double now_ns(void)
     return ts.tv_sec * 1e9 + ts.tv_nsec;
 }
 
+/* Part two: the hydraulic mode. From rest with the valves closed, open the
+ * boom valve fully for 3 s, then close it again, once without and once with
+ * a heavy tree: the heavy tree leaves less pressure for the valve, so the
+ * boom rises more slowly; closing the valve stops it (the closed spool and the
+ * check valves trap the oil). */
+static void hydraulic_demo(const fs_fw_params *base)
+{
+    fs_fw_params p = *base;
+    p.control = FS_FW_CTRL_HYDRAULIC;
+    p.limits = 1;
+    char err[200];
+    if (fs_fw_params_finalize(&p, err, sizeof err)) {
+        printf("  (hydraulic part skipped: %s)\n", err);
+        return;
+    }
+    const double dt = 0.001, trees[2] = {0.0, 1500.0};
+    printf("hydraulic mode (%s, 1 ms step, P_op %.0f bar, valve c %.2f): boom valve fully open "
+           "for 3 s from rest, then closed for 1 s\n",
+           fw_variant_name(p.variant), p.p_supply / FS_BAR, p.c_valve);
+    for (int k = 0; k < 2; k++) {
+        p.tree_mass = trees[k];
+        fs_fw_state s;
+        fs_fw_command cmd;
+        fs_fw_obs o;
+        fs_fw_state_init(&p, &s);
+        fs_fw_command_neutral(&p, &cmd);
+        fs_fw_observe(&p, &s, &o);
+        double q_start = o.q[1], q_open = 0, x0 = o.piston[0], x_open = 0, pmax = 0;
+        for (int i = 0; i < 4000; i++) {
+            cmd.axis[1] = i < 3000 ? 1.0 : 0.0;
+            fs_fw_step(&p, &s, &cmd, dt);
+            fs_fw_observe(&p, &s, &o);
+            pmax = fmax(pmax, fmax(o.p_a[1], o.p_b[1]));
+            if (i == 2999)
+                q_open = o.q[1], x_open = o.piston[0];
+        }
+        printf("  tree %4.0f kg: boom %+.2f -> %+.2f deg in 3 s (mean piston speed %.4f m/s), "
+               "then %+.3f deg more after the valve closes, peak chamber %.0f bar%s\n",
+               trees[k], q_start / DEG, q_open / DEG, (x_open - x0) / 3.0, (o.q[1] - q_open) / DEG,
+               pmax / FS_BAR, s.fault ? "  (fault!)" : "");
+    }
+}
+
 int fw_verb_demo(fw_cli *c, int argc, char **argv)
 {
     double T = 20.0, dt = 0.01;
+    int hydraulic = 1;
     const char *v;
     c->p.control = FS_FW_CTRL_SETPOINT;
     c->p.limits = 0;
@@ -48,6 +94,8 @@ int fw_verb_demo(fw_cli *c, int argc, char **argv)
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
             help();
             return 0;
+        } else if (!strcmp(argv[i], "--no-hydraulic")) {
+            hydraulic = 0;
         } else if ((r = fw_opt(c, argc, argv, &i, "-T", &v)) != 0) {
             if (r < 0 || fw_number(c, "-T", v, 0.01, 1e5, &T))
                 return 2;
@@ -164,5 +212,7 @@ int fw_verb_demo(fw_cli *c, int argc, char **argv)
     printf("  cost: %.1f us per step, %.0fx faster than real time (thesis SGI R4400: 8-dof "
            "11.87 ms, 5-dof 1.50 ms per step)\n",
            ns / 1e3, dt * 1e9 / ns);
+    if (hydraulic)
+        hydraulic_demo(p);
     return 0;
 }
