@@ -1,0 +1,317 @@
+/* latency_ws.c — fieldsim-latency-ws: command-to-state latency over the
+ * WebSocket gateway for 1..N concurrent controllers, as a table and CSV.
+ *
+ *   fieldsim-latency-ws [--host H] [--port P | --spawn FIELDSIMD]
+ *                       [--clients 1,10,100] [--commands N] [--hz F]
+ *                       [--machine forwarder|shovel] [--publish-hz F]
+ *                       [--sub-rate F] [--timeout S]
+ *                       [--csv SUMMARY.csv] [--samples SAMPLES.csv]
+ *
+ * For each entry of --clients, that many controller threads each open their
+ * own connection, create their own instance, take its lease and subscribe
+ * to it; then all start together and each sends --commands commands at --hz
+ * (neutral axes, so the machine stays put), timing each from just before the
+ * send to the first state message whose "seq" (last command applied) is at
+ * least the one sent. A command with no such state within --timeout is
+ * counted lost. The latency therefore includes waiting for the next step
+ * boundary and for the gateway's next delivery at the subscription rate.
+ *
+ * Exit status: 0 when every command was seen applied, 1 when some were
+ * lost, 2 on usage or set-up errors.
+ */
+#include <errno.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "gwc.h"
+#include "rig_server.h"
+#include "rig_stats.h"
+
+#define MAX_RUNS    16
+#define MAX_CLIENTS 1000
+
+typedef struct opts {
+    const char *host, *spawn, *machine, *csv, *samples_csv;
+    int port;
+    int clients[MAX_RUNS], n_runs;
+    int commands;
+    double hz, publish_hz, sub_rate, timeout;
+} opts;
+
+typedef struct run_shared {
+    const opts *o;
+    pthread_mutex_t lock;
+    pthread_barrier_t start;
+    rig_samples lat; /* seconds */
+    unsigned lost, setup_failed;
+    char first_error[256];
+} run_shared;
+
+typedef struct ctl {
+    run_shared *sh;
+    int index;
+    fs_gwc *g;
+    char instance[64];
+    uint64_t seen_seq; /* highest "seq" seen in a state of our instance */
+} ctl;
+
+static void on_msg(void *user, const json_t *m)
+{
+    ctl *c = user;
+    const char *type = json_string_value(json_object_get(m, "type"));
+    if (!type || strcmp(type, "state") != 0)
+        return;
+    const char *inst = json_string_value(json_object_get(m, "instance"));
+    json_int_t seq = json_integer_value(json_object_get(m, "seq"));
+    if (inst && strcmp(inst, c->instance) == 0 && (uint64_t)seq > c->seen_seq)
+        c->seen_seq = (uint64_t)seq;
+}
+
+static void note_error(run_shared *sh, const char *what)
+{
+    pthread_mutex_lock(&sh->lock);
+    sh->setup_failed++;
+    if (!sh->first_error[0])
+        snprintf(sh->first_error, sizeof sh->first_error, "%s", what);
+    pthread_mutex_unlock(&sh->lock);
+}
+
+static void sleep_until(double t)
+{
+    double now = fs_wsc_now();
+    if (t <= now)
+        return;
+    double d = t - now;
+    struct timespec ts = {(time_t)d, (long)((d - (double)(time_t)d) * 1e9)};
+    while (nanosleep(&ts, &ts) != 0 && errno == EINTR)
+        ;
+}
+
+static int setup(ctl *c)
+{
+    const opts *o = c->sh->o;
+    char err[256], opt[128];
+    c->g = fs_gwc_open(o->host, o->port, NULL, NULL, 5, err, sizeof err);
+    if (!c->g)
+        goto bad;
+    fs_gwc_on_message(c->g, on_msg, c);
+    snprintf(opt, sizeof opt, "{\"publish_hz\": %g}", o->publish_hz);
+    if (fs_gwc_create(c->g, o->machine, NULL, opt, c->instance, sizeof c->instance, 5, err,
+                      sizeof err) ||
+        fs_gwc_simple(c->g, "take_control", c->instance, 5, err, sizeof err) ||
+        fs_gwc_subscribe(c->g, c->instance, o->sub_rate, "[\"tip_speed\"]", 5, err, sizeof err))
+        goto bad;
+    return 0;
+bad:
+    note_error(c->sh, err);
+    return -1;
+}
+
+static void *controller(void *arg)
+{
+    ctl *c = arg;
+    run_shared *sh = c->sh;
+    const opts *o = sh->o;
+    int ok = setup(c) == 0;
+    pthread_barrier_wait(&sh->start);
+    if (!ok)
+        return NULL;
+    rig_samples mine = {0};
+    unsigned lost = 0;
+    /* Spread the controllers over one period so they do not all send in
+     * the same millisecond (which would measure a burst, not N clients). */
+    double period = 1.0 / o->hz;
+    double t_next = fs_wsc_now() + period * (double)(c->index % 97) / 97.0;
+    uint64_t seq = 0;
+    for (int k = 0; k < o->commands; k++) {
+        sleep_until(t_next);
+        t_next += period;
+        seq++;
+        json_t *cmd =
+            json_pack("{s:s, s:s, s:I, s:{s:[f,f,f]}}", "op", "command", "instance", c->instance,
+                      "seq", (json_int_t)seq, "fields", "axis", 0.0, 0.0, 0.0);
+        double t0 = fs_wsc_now();
+        if (fs_gwc_send(c->g, cmd) != 0) {
+            lost += (unsigned)(o->commands - k);
+            break;
+        }
+        double deadline = t0 + o->timeout;
+        while (c->seen_seq < seq && fs_wsc_now() < deadline)
+            if (fs_gwc_poll(c->g, deadline - fs_wsc_now()) < 0)
+                break;
+        if (c->seen_seq >= seq)
+            rig_samples_add(&mine, fs_wsc_now() - t0);
+        else
+            lost++;
+    }
+    char err[256];
+    fs_gwc_simple(c->g, "destroy", c->instance, 5, err, sizeof err);
+    pthread_mutex_lock(&sh->lock);
+    rig_samples_merge(&sh->lat, &mine);
+    sh->lost += lost;
+    pthread_mutex_unlock(&sh->lock);
+    rig_samples_free(&mine);
+    return NULL;
+}
+
+static int parse_list(const char *s, int *out, int cap)
+{
+    int n = 0;
+    char *end;
+    while (*s && n < cap) {
+        long v = strtol(s, &end, 10);
+        if (end == s || v < 1 || v > MAX_CLIENTS)
+            return -1;
+        out[n++] = (int)v;
+        s = *end == ',' ? end + 1 : end;
+        if (*end && *end != ',')
+            return -1;
+    }
+    return n;
+}
+
+static void usage(void)
+{
+    fprintf(stderr, "usage: fieldsim-latency-ws [--host H] [--port P | --spawn FIELDSIMD]\n"
+                    "         [--clients 1,10,100] [--commands N] [--hz F] [--machine M]\n"
+                    "         [--publish-hz F] [--sub-rate F] [--timeout S]\n"
+                    "         [--csv SUMMARY.csv] [--samples SAMPLES.csv]\n");
+}
+
+static int parse_args(int argc, char **argv, opts *o)
+{
+    *o = (opts){.host = "127.0.0.1",
+                .port = 8080,
+                .machine = "forwarder",
+                .commands = 200,
+                .hz = 50,
+                .publish_hz = 50,
+                .sub_rate = 50,
+                .timeout = 1.0};
+    o->clients[0] = 1;
+    o->n_runs = 1;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+        int has = v != NULL;
+        if (strcmp(a, "--host") == 0 && has)
+            o->host = argv[++i];
+        else if (strcmp(a, "--port") == 0 && has)
+            o->port = atoi(argv[++i]);
+        else if (strcmp(a, "--spawn") == 0 && has)
+            o->spawn = argv[++i];
+        else if (strcmp(a, "--machine") == 0 && has)
+            o->machine = argv[++i];
+        else if (strcmp(a, "--csv") == 0 && has)
+            o->csv = argv[++i];
+        else if (strcmp(a, "--samples") == 0 && has)
+            o->samples_csv = argv[++i];
+        else if (strcmp(a, "--commands") == 0 && has)
+            o->commands = atoi(argv[++i]);
+        else if (strcmp(a, "--hz") == 0 && has)
+            o->hz = atof(argv[++i]);
+        else if (strcmp(a, "--publish-hz") == 0 && has)
+            o->publish_hz = atof(argv[++i]);
+        else if (strcmp(a, "--sub-rate") == 0 && has)
+            o->sub_rate = atof(argv[++i]);
+        else if (strcmp(a, "--timeout") == 0 && has)
+            o->timeout = atof(argv[++i]);
+        else if (strcmp(a, "--clients") == 0 && has) {
+            o->n_runs = parse_list(argv[++i], o->clients, MAX_RUNS);
+            if (o->n_runs <= 0)
+                return -1;
+        } else
+            return -1;
+    }
+    if (o->commands < 1 || o->hz <= 0 || o->timeout <= 0 || o->port <= 0)
+        return -1;
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    opts o;
+    if (parse_args(argc, argv, &o) != 0) {
+        usage();
+        return 2;
+    }
+    rig_server srv = {.pid = -1};
+    char err[256];
+    if (o.spawn) {
+        static const char *const extra[] = {"--no-boot", NULL};
+        if (rig_server_start(&srv, o.spawn, extra, "fieldsim-latency-ws.server.log", 20, err,
+                             sizeof err) != 0) {
+            fprintf(stderr, "fieldsim-latency-ws: %s\n", err);
+            return 2;
+        }
+        o.port = srv.port;
+        o.host = "127.0.0.1";
+    }
+    FILE *csv = o.csv ? fopen(o.csv, "w") : NULL;
+    FILE *samples = o.samples_csv ? fopen(o.samples_csv, "w") : NULL;
+    if ((o.csv && !csv) || (o.samples_csv && !samples)) {
+        fprintf(stderr, "fieldsim-latency-ws: cannot write the CSV files\n");
+        return 2;
+    }
+    if (csv)
+        fprintf(csv, "transport,machine,clients,hz,publish_hz,sub_rate,commands,lost,mean_us,"
+                     "p50_us,p90_us,p99_us,p999_us,max_us\n");
+    if (samples)
+        fprintf(samples, "transport,clients,latency_us\n");
+    printf("WebSocket command-to-state latency, %s, %d commands per controller at %g Hz, "
+           "publish %g Hz, subscription %g Hz\n",
+           o.machine, o.commands, o.hz, o.publish_hz, o.sub_rate);
+    printf("%8s %8s %6s %9s %9s %9s %9s %9s %9s\n", "clients", "samples", "lost", "mean_ms",
+           "p50_ms", "p90_ms", "p99_ms", "p99.9_ms", "max_ms");
+    int status = 0;
+    for (int r = 0; r < o.n_runs; r++) {
+        int n = o.clients[r];
+        run_shared sh = {.o = &o};
+        pthread_mutex_init(&sh.lock, NULL);
+        pthread_barrier_init(&sh.start, NULL, (unsigned)n);
+        ctl *cs = calloc((size_t)n, sizeof *cs);
+        pthread_t *th = calloc((size_t)n, sizeof *th);
+        for (int i = 0; i < n; i++) {
+            cs[i].sh = &sh;
+            cs[i].index = i;
+            pthread_create(&th[i], NULL, controller, &cs[i]);
+        }
+        for (int i = 0; i < n; i++) {
+            pthread_join(th[i], NULL);
+            fs_gwc_close(cs[i].g);
+        }
+        if (sh.setup_failed) {
+            fprintf(stderr, "fieldsim-latency-ws: %u of %d controllers failed to set up: %s\n",
+                    sh.setup_failed, n, sh.first_error);
+            status = 1;
+        }
+        rig_summary s;
+        rig_summarize(&sh.lat, &s);
+        printf("%8d %8zu %6u %9.3f %9.3f %9.3f %9.3f %9.3f %9.3f\n", n, s.n, sh.lost, s.mean * 1e3,
+               s.p50 * 1e3, s.p90 * 1e3, s.p99 * 1e3, s.p999 * 1e3, s.max * 1e3);
+        fflush(stdout);
+        if (csv)
+            fprintf(csv, "ws,%s,%d,%g,%g,%g,%d,%u,%.1f,%.1f,%.1f,%.1f,%.1f,%.1f\n", o.machine, n,
+                    o.hz, o.publish_hz, o.sub_rate, o.commands, sh.lost, s.mean * 1e6, s.p50 * 1e6,
+                    s.p90 * 1e6, s.p99 * 1e6, s.p999 * 1e6, s.max * 1e6);
+        if (samples)
+            for (size_t i = 0; i < sh.lat.n; i++)
+                fprintf(samples, "ws,%d,%.1f\n", n, sh.lat.v[i] * 1e6);
+        if (sh.lost)
+            status = 1;
+        rig_samples_free(&sh.lat);
+        pthread_barrier_destroy(&sh.start);
+        pthread_mutex_destroy(&sh.lock);
+        free(cs);
+        free(th);
+    }
+    if (csv)
+        fclose(csv);
+    if (samples)
+        fclose(samples);
+    if (srv.pid > 0)
+        rig_server_stop(&srv, 5);
+    return status;
+}
