@@ -83,9 +83,6 @@ struct fs_dds_server {
     atomic_uint_fast64_t n_commands, n_commands_dropped, n_states;
 };
 
-/* FNV-1a of a client id string, as an engine client id. */
-fs_client_id fs_dds_client_hash(const char *name);
-
 /* dds_requests.c */
 void fs_dds_handle_requests(fs_dds_server *s);
 void fs_dds_check_liveness(fs_dds_server *s);

@@ -31,12 +31,57 @@ static const fs_field forwarder_command[] = {
 #undef FC
 #define SS fieldsim_ShovelState
 static const fs_field shovel_state[] = {
+    F64(SS, t),
     F64(SS, q),
+    F64(SS, qd),
+    F64(SS, motor_angle),
+    F64(SS, motor_speed),
+    F64(SS, current),
+    F64(SS, voltage),
+    F64(SS, current_reported),
+    F64(SS, voltage_reported),
+    F64(SS, motor_torque),
+    F64(SS, load_torque),
+    F64(SS, joint_load),
+    F64(SS, speed_ref),
+    F64(SS, rope_length),
+    F64(SS, bucket),
+    F64(SS, bucket_site),
+    F64(SS, bucket_velocity_site),
+    F64(SS, cut_angle),
+    F64(SS, boom_foot),
+    F64(SS, saddle),
+    F64(SS, handle_axis),
+    F64(SS, sheave),
+    F64(SS, bucket_force),
+    F64(SS, dig_forces),
+    F64(SS, payload),
+    F64(SS, fill),
+    F64(SS, phase),
+    F64(SS, in_pile),
+    F64(SS, digging),
+    F64(SS, autopilot_phase),
+    F64(SS, hdi),
+    F64(SS, cdi),
+    F64(SS, hvdi),
+    F64(SS, hcdi),
+    F64(SS, cvdi),
+    F64(SS, ccdi),
+    F64(SS, digs),
+    F64(SS, pile_toe),
+    F64(SS, pile_beta),
+    F64(SS, pile_height),
+    F64(SS, L1),
+    F64(SS, L2),
+    F64(SS, L3),
+    F64(SS, boom_length),
+    F64(SS, d4_max),
+    F64(SS, payload_max),
 };
 #undef SS
 #define SC fieldsim_ShovelCommand
 static const fs_field shovel_command[] = {
-    F64(SC, placeholder),
+    F64(SC, axis), F64(SC, direct), U32(SC, mode), U32(SC, trip), U32(SC, digging),
 };
 #undef SC
 

@@ -1,0 +1,515 @@
+/* test_dds_api.c — the DDS API end to end, in one process: an engine with
+ * the DDS adapter on a private domain, and clients (separate participants)
+ * driving it through the client library. Each request must change what the
+ * state and the directory show; the engine's own instance info is the
+ * independent witness. */
+#include "fs_test.h"
+
+#include <inttypes.h>
+#include <string.h>
+
+#include "dds_client.h"
+#include "dds_server.h"
+#include "dds_test.h"
+#include "engine.h"
+#include "machines.h"
+
+#define SERVER_ID 7u
+#define TIMEOUT   5.0
+
+typedef union {
+    fieldsim_ForwarderState f;
+    fieldsim_ShovelState s;
+} any_state;
+
+static fs_engine *g_engine;
+static fs_dds_server *g_server;
+static fs_dds_client *g_a, *g_b; /* two clients: "ctl-a", "ctl-b" */
+static int g_domain;
+
+static int setup(void **st)
+{
+    (void)st;
+    g_domain = fs_test_domain();
+    char err[256];
+    fs_engine_config ec;
+    fs_engine_config_default(&ec);
+    ec.n_workers = 2;
+    g_engine = fs_engine_create(&ec, err, sizeof err);
+    if (!g_engine || fs_engine_start(g_engine) != FS_OK)
+        return -1;
+    fs_dds_server_config dc = {g_domain, SERVER_ID, 1, 0.2, 0.001, 1.0, 50.0};
+    g_server = fs_dds_server_create(g_engine, &dc, err, sizeof err);
+    if (!g_server || fs_dds_server_start(g_server, err, sizeof err)) {
+        fprintf(stderr, "server: %s\n", err);
+        return -1;
+    }
+    g_a = fs_dds_client_create(g_domain, "ctl-a", true, err, sizeof err);
+    g_b = fs_dds_client_create(g_domain, "ctl-b", true, err, sizeof err);
+    return g_a && g_b ? 0 : -1;
+}
+
+static int teardown(void **st)
+{
+    (void)st;
+    fs_dds_client_destroy(g_a);
+    fs_dds_client_destroy(g_b);
+    fs_dds_server_destroy(g_server);
+    fs_engine_destroy(g_engine);
+    return 0;
+}
+
+static const char *first_machine(void)
+{
+    return fs_machines[0] ? fs_machines[0]->name : "none";
+}
+
+static fs_wire_machine wire_of(const char *machine)
+{
+    return (fs_wire_machine)(fs_wire_find(machine) - fs_wire_machines);
+}
+
+static uint64_t create(fs_dds_client *c, const char *machine, double publish_hz)
+{
+    uint64_t inst = 0;
+    fs_dds_reply r;
+    int rc = fs_dds_create(c, SERVER_ID, machine, NULL, 0.001, 1.0, publish_hz, TIMEOUT, &inst, &r);
+    if (rc != 0)
+        fail_msg("create %s: %s: %s", machine, fs_dds_status_name(r.status), r.reason);
+    assert_int_equal(FS_DDS_GID_SERVER(inst), SERVER_ID);
+    return inst;
+}
+
+static void destroy(uint64_t inst)
+{
+    fs_dds_reply r;
+    assert_int_equal(fs_dds_simple(g_a, fieldsim_OP_DESTROY, inst, TIMEOUT, &r), 0);
+}
+
+static int request(fs_dds_client *c, fieldsim_Request *q, fs_dds_reply *r)
+{
+    if (fs_dds_request(c, q, TIMEOUT, r) != 0)
+        fail_msg("%s: no reply: %s", fs_dds_op_name(q->op), r->reason);
+    return r->status == fieldsim_STATUS_OK ? 0 : -1;
+}
+
+static fieldsim_StateHeader next_state(fs_dds_client *c, uint64_t inst, const char *machine)
+{
+    any_state s;
+    fs_wire_machine m = wire_of(machine);
+    if (fs_dds_wait_state(c, m, inst, TIMEOUT, &s) != 0)
+        fail_msg("no state of %" PRIu64 " within %.0f s", inst, TIMEOUT);
+    return *fs_wire_state_hdr(&fs_wire_machines[m], &s);
+}
+
+static fs_instance_info engine_info(uint64_t inst)
+{
+    fs_instance_info ii;
+    assert_int_equal(fs_engine_instance_info(g_engine, FS_DDS_GID_LOCAL(inst), &ii), FS_OK);
+    return ii;
+}
+
+/* Wait until the engine reports the instance not advancing (a pause or a
+ * lock-step hold has taken effect); returns the step it holds at. */
+static uint64_t settled_step(uint64_t inst)
+{
+    uint64_t prev = engine_info(inst).step;
+    for (int i = 0; i < 100; i++) {
+        fs_test_sleep(0.03);
+        uint64_t now = engine_info(inst).step;
+        if (now == prev)
+            return now;
+        prev = now;
+    }
+    fail_msg("instance %" PRIu64 " keeps stepping", inst);
+    return 0;
+}
+
+/* ---- directory ---------------------------------------------------------- */
+
+static void test_late_joiner_sees_directory(void **st)
+{
+    (void)st;
+    const char *m = first_machine();
+    uint64_t i1 = create(g_a, m, 50), i2 = create(g_a, m, 50);
+    /* a client that joins after the instances exist */
+    char err[256];
+    fs_dds_client *late = fs_dds_client_create(g_domain, "late-joiner", false, err, sizeof err);
+    assert_non_null(late);
+    fs_dds_instance_entry e;
+    assert_int_equal(fs_dds_wait_instance(late, i1, true, TIMEOUT, &e), 0);
+    assert_string_equal(e.info.machine, m);
+    assert_int_equal(e.info.server_id, SERVER_ID);
+    assert_int_equal(fs_dds_wait_instance(late, i2, true, TIMEOUT, NULL), 0);
+    assert_int_equal(fs_dds_wait_servers(late, 1, TIMEOUT), 0);
+    fieldsim_ServerInfo si[8];
+    int n = fs_dds_list_servers(late, si, 8);
+    int found = 0;
+    for (int i = 0; i < n && i < 8; i++)
+        if (si[i].server_id == SERVER_ID) {
+            found = 1;
+            assert_true(si[i].instances >= 2);
+            assert_int_equal(si[i].pid, (uint32_t)getpid());
+        }
+    assert_true(found);
+    /* destroy is seen as a disposal */
+    destroy(i1);
+    assert_int_equal(fs_dds_wait_instance(late, i1, false, TIMEOUT, NULL), 0);
+    assert_int_equal(fs_dds_wait_instance(late, i2, true, 0.1, NULL), 0);
+    fs_dds_client_destroy(late);
+    destroy(i2);
+}
+
+/* ---- time control ------------------------------------------------------- */
+
+static void test_pause_resume(void **st)
+{
+    (void)st;
+    const char *m = first_machine();
+    uint64_t inst = create(g_a, m, 200);
+    fieldsim_StateHeader h1 = next_state(g_a, inst, m), h2 = next_state(g_a, inst, m);
+    assert_true(h2.step > h1.step);
+    assert_false(h2.flags & fieldsim_FLAG_PAUSED);
+    fs_dds_reply r;
+    assert_int_equal(fs_dds_simple(g_a, fieldsim_OP_PAUSE, inst, TIMEOUT, &r), 0);
+    uint64_t held = settled_step(inst);
+    assert_int_equal(engine_info(inst).status, FS_STATUS_PAUSED);
+    fs_dds_instance_entry e;
+    for (int i = 0; i < 50; i++) { /* the directory follows */
+        fs_dds_wait_instance(g_b, inst, true, TIMEOUT, &e);
+        if (e.info.paused)
+            break;
+        fs_test_sleep(0.05);
+    }
+    assert_true(e.info.paused);
+    assert_int_equal(fs_dds_simple(g_a, fieldsim_OP_RESUME, inst, TIMEOUT, &r), 0);
+    fieldsim_StateHeader h3;
+    do
+        h3 = next_state(g_a, inst, m);
+    while (h3.step <= held);
+    assert_false(h3.flags & fieldsim_FLAG_PAUSED);
+    destroy(inst);
+}
+
+static void test_step_n_while_paused(void **st)
+{
+    (void)st;
+    const char *m = first_machine();
+    uint64_t inst = create(g_a, m, 50);
+    fs_dds_reply r;
+    assert_int_equal(fs_dds_simple(g_a, fieldsim_OP_PAUSE, inst, TIMEOUT, &r), 0);
+    uint64_t s0 = settled_step(inst);
+    fieldsim_Request q;
+    fs_dds_request_init(&q, fieldsim_OP_STEP, inst);
+    q.steps = 25;
+    assert_int_equal(request(g_a, &q, &r), 0);
+    /* the last step of a batch is always published */
+    fieldsim_StateHeader h;
+    do
+        h = next_state(g_a, inst, m);
+    while (h.step < s0 + 25);
+    assert_int_equal(h.step, s0 + 25);
+    assert_close_rel(h.sim_time, (double)(s0 + 25) * 0.001, 1e-9, 1e-9);
+    assert_int_equal(settled_step(inst), s0 + 25);
+    /* step N while running is refused with a reason */
+    assert_int_equal(fs_dds_simple(g_a, fieldsim_OP_RESUME, inst, TIMEOUT, &r), 0);
+    assert_int_equal(request(g_a, &q, &r), -1);
+    assert_int_equal(r.status, fieldsim_STATUS_BAD_REQUEST);
+    assert_true(strlen(r.reason) > 0);
+    destroy(inst);
+}
+
+static void test_reset(void **st)
+{
+    (void)st;
+    const char *m = first_machine();
+    uint64_t inst = create(g_a, m, 200);
+    fieldsim_StateHeader h;
+    do
+        h = next_state(g_a, inst, m);
+    while (h.step < 300);
+    fs_dds_reply r;
+    assert_int_equal(fs_dds_simple(g_a, fieldsim_OP_RESET, inst, TIMEOUT, &r), 0);
+    /* a state from before the reset may still be in flight; the reset one
+     * (published once) has a step far below 300 */
+    for (int i = 0; i < 100; i++) {
+        h = next_state(g_a, inst, m);
+        if (h.step < 300)
+            break;
+    }
+    assert_true(h.step < 300);
+    assert_close_rel(h.sim_time, (double)h.step * 0.001, 1e-9, 1e-9);
+    destroy(inst);
+}
+
+static void test_rate(void **st)
+{
+    (void)st;
+    const char *m = first_machine();
+    uint64_t inst = create(g_a, m, 50);
+    fieldsim_Request q;
+    fs_dds_reply r;
+    fs_dds_request_init(&q, fieldsim_OP_SET_RATE, inst);
+    q.rate = 0.0; /* as fast as possible */
+    assert_int_equal(request(g_a, &q, &r), 0);
+    assert_close_abs(engine_info(inst).rtf, 0.0, 0.0);
+    double t0 = fs_test_now(), sim0 = engine_info(inst).sim_time;
+    fs_test_sleep(0.3);
+    double wall = fs_test_now() - t0, sim = engine_info(inst).sim_time - sim0;
+    /* as fast as possible runs well ahead of the wall clock */
+    assert_true(sim > 2.0 * wall);
+    q.rate = 0.5;
+    assert_int_equal(request(g_a, &q, &r), 0);
+    assert_close_abs(engine_info(inst).rtf, 0.5, 0.0);
+    fs_dds_instance_entry e;
+    for (int i = 0; i < 50; i++) {
+        fs_dds_wait_instance(g_b, inst, true, TIMEOUT, &e);
+        if (e.info.rate == 0.5)
+            break;
+        fs_test_sleep(0.05);
+    }
+    assert_close_abs(e.info.rate, 0.5, 0.0);
+    destroy(inst);
+}
+
+static void test_lockstep(void **st)
+{
+    (void)st;
+    const char *m = first_machine();
+    uint64_t inst = create(g_a, m, 50);
+    fieldsim_Request q;
+    fs_dds_reply r;
+    fs_dds_request_init(&q, fieldsim_OP_LOCKSTEP, inst);
+    q.lockstep_on = true;
+    q.lockstep_timeout = 30.0;
+    q.lockstep_fallback = fieldsim_FALLBACK_PAUSE;
+    assert_int_equal(request(g_a, &q, &r), 0);
+    uint64_t s0 = settled_step(inst);
+    assert_true(engine_info(inst).lockstep);
+    for (int k = 1; k <= 3; k++) {
+        fieldsim_Request sq;
+        fs_dds_request_init(&sq, fieldsim_OP_STEP, inst);
+        sq.steps = 7;
+        assert_int_equal(request(g_a, &sq, &r), 0);
+        fieldsim_StateHeader h;
+        do
+            h = next_state(g_a, inst, m);
+        while (h.step < s0 + 7u * k);
+        assert_int_equal(h.step, s0 + 7u * k);
+        assert_true(h.flags & fieldsim_FLAG_LOCKSTEP);
+    }
+    assert_int_equal(settled_step(inst), s0 + 21);
+    q.lockstep_on = false;
+    assert_int_equal(request(g_a, &q, &r), 0);
+    fieldsim_StateHeader h;
+    do
+        h = next_state(g_a, inst, m);
+    while (h.step <= s0 + 21);
+    assert_false(h.flags & fieldsim_FLAG_LOCKSTEP);
+    destroy(inst);
+}
+
+/* ---- commands and the control lease --------------------------------------- */
+
+static void send_neutral(fs_dds_client *c, const char *machine, uint64_t inst, uint64_t seq)
+{
+    const fs_model *model = fs_machines_find(machine);
+    fs_wire_machine wm = wire_of(machine);
+    fs_wire_map map;
+    char err[512];
+    fs_wire_map_build(&map, model, &fs_wire_machines[wm], err, sizeof err);
+    void *params = fs_machines_params(model, NULL, err, sizeof err);
+    void *cmd = calloc(1, model->command_size);
+    model->command_neutral(params, cmd);
+    union {
+        fieldsim_ForwarderCommand f;
+        fieldsim_ShovelCommand s;
+    } w;
+    memset(&w, 0, sizeof w);
+    fs_wire_command_to_wire(&map, cmd, &w);
+    *fs_wire_command_instance(&fs_wire_machines[wm], &w) = inst;
+    fs_wire_command_hdr(&fs_wire_machines[wm], &w)->seq = seq;
+    assert_int_equal(fs_dds_send_command(c, wm, &w), 0);
+    free(cmd);
+    free(params);
+}
+
+static fieldsim_StateHeader state_with_seq(fs_dds_client *c, uint64_t inst, const char *m,
+                                           uint64_t seq)
+{
+    fieldsim_StateHeader h;
+    for (int i = 0; i < 500; i++) {
+        h = next_state(c, inst, m);
+        if (h.cmd_seq == seq)
+            return h;
+    }
+    fail_msg("cmd_seq %" PRIu64 " never echoed (last %" PRIu64 ")", seq, h.cmd_seq);
+    return h;
+}
+
+static void test_lease_and_commands(void **st)
+{
+    (void)st;
+    const char *m = first_machine();
+    uint64_t inst = create(g_a, m, 500);
+    /* without a lease anyone's command is applied and its seq echoed */
+    send_neutral(g_b, m, inst, 5);
+    state_with_seq(g_a, inst, m, 5);
+    fs_dds_reply r;
+    assert_int_equal(fs_dds_simple(g_a, fieldsim_OP_TAKE_CONTROL, inst, TIMEOUT, &r), 0);
+    assert_int_equal(engine_info(inst).lease_holder, fs_dds_client_hash("ctl-a"));
+    /* B cannot take it, and is told who holds it */
+    assert_int_equal(fs_dds_simple(g_b, fieldsim_OP_TAKE_CONTROL, inst, TIMEOUT, &r), -1);
+    assert_int_equal(r.status, fieldsim_STATUS_NOT_HOLDER);
+    assert_non_null(strstr(r.reason, "ctl-a"));
+    /* B's commands are counted and ignored; A's are applied */
+    uint64_t rejected0 = engine_info(inst).commands_rejected;
+    send_neutral(g_b, m, inst, 77);
+    for (int i = 0; i < 200 && engine_info(inst).commands_rejected == rejected0; i++)
+        fs_test_sleep(0.01);
+    assert_true(engine_info(inst).commands_rejected > rejected0);
+    send_neutral(g_a, m, inst, 88);
+    state_with_seq(g_a, inst, m, 88);
+    assert_int_equal(engine_info(inst).cmd_seq, 88);
+    /* released, B may take it */
+    assert_int_equal(fs_dds_simple(g_b, fieldsim_OP_RELEASE_CONTROL, inst, TIMEOUT, &r), -1);
+    assert_int_equal(r.status, fieldsim_STATUS_NOT_HOLDER);
+    assert_int_equal(fs_dds_simple(g_a, fieldsim_OP_RELEASE_CONTROL, inst, TIMEOUT, &r), 0);
+    assert_int_equal(fs_dds_simple(g_b, fieldsim_OP_TAKE_CONTROL, inst, TIMEOUT, &r), 0);
+    assert_int_equal(fs_dds_simple(g_b, fieldsim_OP_RELEASE_CONTROL, inst, TIMEOUT, &r), 0);
+    destroy(inst);
+}
+
+/* ---- bad input ---------------------------------------------------------- */
+
+static void expect_error(fieldsim_Request *q, fieldsim_Status want)
+{
+    fs_dds_reply r;
+    int rc = request(g_a, q, &r);
+    if (rc == 0 || r.status != want)
+        fail_msg("%s: got %s (%s), expected %s", fs_dds_op_name(q->op),
+                 fs_dds_status_name(r.status), r.reason, fs_dds_status_name(want));
+    assert_true(strlen(r.reason) > 0);
+}
+
+static void test_bad_requests(void **st)
+{
+    (void)st;
+    const char *m = first_machine();
+    uint64_t inst = create(g_a, m, 50);
+    fieldsim_Request q;
+
+    fs_dds_request_init(&q, fieldsim_OP_CREATE, 0);
+    q.server_id = SERVER_ID;
+    snprintf(q.machine, sizeof q.machine, "digger");
+    expect_error(&q, fieldsim_STATUS_UNKNOWN_MACHINE);
+    snprintf(q.machine, sizeof q.machine, "%s", m);
+    q.overrides = "{not json";
+    expect_error(&q, fieldsim_STATUS_BAD_OVERRIDES);
+    q.overrides = "[1, 2]";
+    expect_error(&q, fieldsim_STATUS_BAD_OVERRIDES);
+    q.overrides = "{\"no_such_parameter\": 1}";
+    expect_error(&q, fieldsim_STATUS_BAD_OVERRIDES);
+    q.overrides = "";
+    q.dt = 5.0;
+    expect_error(&q, fieldsim_STATUS_BAD_REQUEST);
+    q.dt = NAN;
+    expect_error(&q, fieldsim_STATUS_BAD_REQUEST);
+    q.dt = 0.0;
+    q.publish_hz = -3;
+    expect_error(&q, fieldsim_STATUS_BAD_REQUEST);
+
+    fs_dds_request_init(&q, fieldsim_OP_PAUSE, FS_DDS_GID(SERVER_ID, 999999u));
+    expect_error(&q, fieldsim_STATUS_UNKNOWN_INSTANCE);
+    fs_dds_request_init(&q, fieldsim_OP_PAUSE, 12345); /* names no server */
+    q.server_id = SERVER_ID;
+    expect_error(&q, fieldsim_STATUS_UNKNOWN_INSTANCE);
+
+    fs_dds_request_init(&q, fieldsim_OP_SET_RATE, inst);
+    q.rate = -1.0;
+    expect_error(&q, fieldsim_STATUS_BAD_REQUEST);
+    q.rate = INFINITY;
+    expect_error(&q, fieldsim_STATUS_BAD_REQUEST);
+    fs_dds_request_init(&q, fieldsim_OP_SET_PUBLISH, inst);
+    expect_error(&q, fieldsim_STATUS_BAD_REQUEST); /* publish_hz 0 */
+    fs_dds_request_init(&q, fieldsim_OP_STEP, inst);
+    q.steps = 0;
+    expect_error(&q, fieldsim_STATUS_BAD_REQUEST);
+    fs_dds_request_init(&q, fieldsim_OP_LOCKSTEP, inst);
+    q.lockstep_on = true;
+    q.lockstep_timeout = NAN;
+    expect_error(&q, fieldsim_STATUS_BAD_REQUEST);
+    q.lockstep_timeout = -1.0;
+    expect_error(&q, fieldsim_STATUS_BAD_REQUEST);
+    /* (enum values outside the IDL enum are refused by Cyclone's serializer
+     * on the sending side and by its deserializer on ours; the server
+     * checks them anyway.) */
+
+    /* after all that the instance still runs and the server answers */
+    fieldsim_StateHeader h1 = next_state(g_a, inst, m), h2 = next_state(g_a, inst, m);
+    assert_true(h2.step > h1.step);
+    fs_dds_reply r;
+    fs_dds_request_init(&q, fieldsim_OP_PING, 0);
+    q.server_id = SERVER_ID;
+    assert_int_equal(request(g_a, &q, &r), 0);
+    destroy(inst);
+}
+
+/* Commands a peer may send that must never reach a model. */
+static void test_bad_commands_dropped(void **st)
+{
+    (void)st;
+    const char *m = first_machine();
+    fs_wire_machine wm = wire_of(m);
+    const fs_wire_types *t = &fs_wire_machines[wm];
+    uint64_t inst = create(g_a, m, 200);
+    fs_dds_server_stats s0, s1;
+    fs_dds_server_stats_get(g_server, &s0);
+    union {
+        fieldsim_ForwarderCommand f;
+        fieldsim_ShovelCommand s;
+    } w;
+    memset(&w, 0, sizeof w);
+    for (unsigned i = 0; i < t->n_command_fields; i++)
+        if (t->command_fields[i].type == FS_FIELD_F64)
+            ((double *)((char *)&w + t->command_fields[i].offset))[0] = NAN;
+    *fs_wire_command_instance(t, &w) = inst;
+    fs_wire_command_hdr(t, &w)->seq = 999;
+    assert_int_equal(fs_dds_send_command(g_b, wm, &w), 0);
+    /* and one for an instance that does not exist */
+    memset(&w, 0, sizeof w);
+    *fs_wire_command_instance(t, &w) = FS_DDS_GID(SERVER_ID, 888888u);
+    fs_wire_command_hdr(t, &w)->seq = 1;
+    assert_int_equal(fs_dds_send_command(g_b, wm, &w), 0);
+    for (int i = 0; i < 300; i++) {
+        fs_dds_server_stats_get(g_server, &s1);
+        if (s1.commands_dropped >= s0.commands_dropped + 2)
+            break;
+        fs_test_sleep(0.01);
+    }
+    assert_true(s1.commands_dropped >= s0.commands_dropped + 2);
+    assert_true(engine_info(inst).cmd_seq != 999);
+    fieldsim_StateHeader h1 = next_state(g_a, inst, m), h2 = next_state(g_a, inst, m);
+    assert_true(h2.step > h1.step);
+    destroy(inst);
+}
+
+int main(void)
+{
+    if (!fs_machines[0]) {
+        fprintf(stderr, "no machine built: skipping\n");
+        return 0;
+    }
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_late_joiner_sees_directory),
+        cmocka_unit_test(test_pause_resume),
+        cmocka_unit_test(test_step_n_while_paused),
+        cmocka_unit_test(test_reset),
+        cmocka_unit_test(test_rate),
+        cmocka_unit_test(test_lockstep),
+        cmocka_unit_test(test_lease_and_commands),
+        cmocka_unit_test(test_bad_requests),
+        cmocka_unit_test(test_bad_commands_dropped),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
