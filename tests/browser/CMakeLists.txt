@@ -1,0 +1,11 @@
+# The web station in headless Chromium (tests/browser/station.test.mjs).
+if(NOT TARGET fs_gateway) # gw_test_host comes from tests/gateway
+  return()
+endif()
+find_program(FS_NODE node)
+if(FS_NODE AND EXISTS /usr/bin/chromium)
+  add_test(NAME browser_station
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run.sh $<TARGET_FILE:gw_test_host>
+                   ${CMAKE_SOURCE_DIR}/clients/web ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(browser_station PROPERTIES LABELS "browser" TIMEOUT 300)
+endif()
