@@ -23,17 +23,20 @@ static void help(void)
            "  --no-limits        continuous joints instead of the cylinder/swing limits\n"
            "  --no-mujoco-hint   omit <mujoco><compiler boundinertia/></mujoco> (MuJoCo\n"
            "                     then refuses the pin's and head's zero Ixx)\n"
+           "  --moving-base      6/8-dof: the arm on its base body with joints z, pitch,\n"
+           "                     roll (the exact base of spec 3.3; no tire springs)\n"
            "  --check            load the URDF in MuJoCo and compare M(q) and G(q) with\n"
            "                     the model at mid-range joint angles (report on stderr)\n"
            "  -o FILE            output file (default stdout)\n"
-           "The compliant base of the 6/8-dof variants cannot be expressed in URDF; those\n"
-           "variants export their arm on a fixed base.\n%s",
+           "URDF has no springs: without --moving-base the 6/8-dof variants export their\n"
+           "arm on a fixed base; with it, the base joints carry no tire stiffness.\n%s",
            fw_common_help);
 }
 
 /* Compare MuJoCo's M and gravity with the model's; returns the largest
  * deviation relative to the largest entry. */
-static int check(fw_cli *c, const char *urdf, int n_arm, double load, double *dev_m, double *dev_g)
+static int check(fw_cli *c, const char *urdf, int n_arm, int moving, double load, double *dev_m,
+                 double *dev_g)
 {
     char err[1200];
     fs_mj *mj = fs_mj_load_urdf(urdf, err, sizeof err);
@@ -41,28 +44,50 @@ static int check(fw_cli *c, const char *urdf, int n_arm, double load, double *de
         fw_fail(c, "%s", err);
         return -1;
     }
+    fs_fw_params p = c->p;
     fs_fw_mech m;
-    fs_fw_export_mech(&c->p, n_arm, load, &m);
-    double lo[3], hi[3], q[5] = {0, 0, 0, -0.3, 0.2};
-    fs_fw_joint_limits(&c->p, lo, hi);
+    int nb = moving ? 3 : 0, n = nb + n_arm;
+    if (moving) {
+        p.variant = n_arm == 3 ? FS_FW_6DOF : FS_FW_8DOF;
+        p.base_mode = FS_FW_BASE_EXACT;
+        p.n_arm = n_arm, p.compliant = 1, p.nb = 3, p.n = n;
+        fs_fw_mech_build(&p, load, &m);
+    } else {
+        fs_fw_export_mech(&p, n_arm, load, &m);
+    }
+    double lo[3], hi[3], q[8] = {-0.1, 0.02, -0.03, 0, 0, 0, -0.3, 0.2};
+    fs_fw_joint_limits(&p, lo, hi);
+    double *qa = q + nb;
+    qa[3] = -0.3, qa[4] = 0.2;
     for (int i = 0; i < 3; i++)
-        q[i] = 0.37 * lo[i] + 0.63 * hi[i]; /* inside the limits, not symmetric */
-    double Mm[25], Mj[25], Gm[5], Gj[5];
+        qa[i] = 0.37 * lo[i] + 0.63 * hi[i]; /* inside the limits, not symmetric */
+    /* model order (z, qx, qy, arm) ↔ MuJoCo's (z, qy, qx, arm) */
+    int perm[8];
+    for (int i = 0; i < n; i++)
+        perm[i] = i;
+    if (moving)
+        perm[1] = 2, perm[2] = 1;
+    double qj[8], Mm[64], Mj[64], Gm[8], Gj[8];
+    for (int i = 0; i < n; i++)
+        qj[perm[i]] = q[i];
     fs_fw_mass_matrix(&m, q, 0, Mm);
     fs_fw_gravity(&m, q, Gm);
-    fs_mj_dynamics(mj, q, NULL, Mj, Gj);
+    fs_mj_dynamics(mj, qj, NULL, Mj, Gj);
     fs_mj_free(mj);
     double sm = 0, sg = 0, dm = 0, dg = 0;
-    for (int i = 0; i < n_arm * n_arm; i++)
-        sm = fmax(sm, fabs(Mm[i])), dm = fmax(dm, fabs(Mm[i] - Mj[i]));
-    for (int i = 0; i < n_arm; i++)
-        sg = fmax(sg, fabs(Gm[i])), dg = fmax(dg, fabs(Gm[i] - Gj[i]));
+    for (int i = 0; i < n; i++) {
+        sg = fmax(sg, fabs(Gm[i])), dg = fmax(dg, fabs(Gm[i] - Gj[perm[i]]));
+        for (int k = 0; k < n; k++)
+            sm = fmax(sm, fabs(Mm[i * n + k])),
+            dm = fmax(dm, fabs(Mm[i * n + k] - Mj[perm[i] * n + perm[k]]));
+    }
     *dev_m = dm / sm;
     *dev_g = dg / sg;
     fprintf(stderr,
-            "export-urdf --check: MuJoCo %s at q = (%.4f, %.4f, %.4f%s) rad: "
+            "export-urdf --check: MuJoCo %s, %d joints, arm at (%.4f, %.4f, %.4f%s) rad: "
             "max |dM|/max|M| = %.3g, max |dG|/max|G| = %.3g\n",
-            fs_mj_version(), q[0], q[1], q[2], n_arm == 5 ? ", -0.3, 0.2" : "", *dev_m, *dev_g);
+            fs_mj_version(), n, qa[0], qa[1], qa[2], n_arm == 5 ? ", -0.3, 0.2" : "", *dev_m,
+            *dev_g);
     return 0;
 }
 
@@ -70,7 +95,7 @@ int fw_verb_export_urdf(fw_cli *c, int argc, char **argv)
 {
     const char *out_path = NULL, *v;
     double arm = 0, load = -1, roll = NAN, pitch = NAN;
-    int hint = 1, do_check = 0, limits = -1;
+    int hint = 1, do_check = 0, limits = -1, moving = 0;
     for (int i = 1; i < argc; i++) {
         int r = fw_common_option(c, argc, argv, &i);
         if (r < 0)
@@ -85,6 +110,8 @@ int fw_verb_export_urdf(fw_cli *c, int argc, char **argv)
             limits = 0;
         } else if (!strcmp(argv[i], "--no-mujoco-hint")) {
             hint = 0;
+        } else if (!strcmp(argv[i], "--moving-base")) {
+            moving = 1;
         } else if (!strcmp(argv[i], "--check")) {
             do_check = 1;
         } else if (OPT("-o")) {
@@ -121,12 +148,13 @@ int fw_verb_export_urdf(fw_cli *c, int argc, char **argv)
     int n_arm = arm ? (int)arm : c->p.n_arm;
     if (load < 0)
         load = n_arm == 3 ? c->p.tip_load + c->p.tree_mass : c->p.tree_mass;
-    if (c->p.compliant)
+    if (c->p.compliant && !moving)
         fprintf(stderr,
                 "export-urdf: note: URDF has no springs; the %s variant's compliant "
-                "base is exported as a fixed base\n",
+                "base is exported as a fixed base (see --moving-base)\n",
                 fw_variant_name(c->p.variant));
-    char *urdf = fs_fw_urdf_string(&c->p, n_arm, load, hint ? 1e-9 : 0.0);
+    char *urdf = moving ? fs_fw_urdf_string_moving_base(&c->p, n_arm, load, hint ? 1e-9 : 0.0)
+                        : fs_fw_urdf_string(&c->p, n_arm, load, hint ? 1e-9 : 0.0);
     if (!urdf)
         return fw_fail(c, "could not write the URDF");
     int status = 0;
@@ -139,7 +167,7 @@ int fw_verb_export_urdf(fw_cli *c, int argc, char **argv)
     fw_close_out(f);
     if (do_check) {
         double dm, dg;
-        if (check(c, urdf, n_arm, load, &dm, &dg))
+        if (check(c, urdf, n_arm, moving, load, &dm, &dg))
             status = 1;
         else if (!(dm < 1e-6 && dg < 1e-6))
             status = (fprintf(stderr, "export-urdf --check: MuJoCo disagrees with the model\n"), 1);

@@ -120,7 +120,10 @@ grep -q '<robot name="feric_forwarder_5dof">' "$T/f.urdf" || fail "export-urdf: 
 [ "$(grep -c '<inertial>' "$T/f.urdf")" -eq 5 ] || fail "export-urdf: expected 5 inertial blocks"
 "$BIN" forwarder export-urdf --variant 8dof >/dev/null 2>"$T/u8.txt" || fail "export-urdf 8dof"
 grep -q "compliant" "$T/u8.txt" || fail "export-urdf 8dof: no note about the compliant base"
-ok "export-urdf ($(cat "$T/urdf.txt"))"
+"$BIN" forwarder export-urdf --variant 8dof --moving-base --check >"$T/m8.urdf" 2>"$T/m8.txt" ||
+    fail "export-urdf --moving-base --check: $(cat "$T/m8.txt")"
+[ "$(grep -c '<joint ' "$T/m8.urdf")" -eq 8 ] || fail "export-urdf --moving-base: expected 8 joints"
+ok "export-urdf ($(cat "$T/urdf.txt"); $(cat "$T/m8.txt"))"
 
 # --- simulate: the 5-dof set-point run reproduces R6's q(20 s) ------------------
 echo '{"params": {"variant": "5dof", "control": "setpoint", "limits": 0}, "duration": 20, "dt": 0.01, "rate": 10}' |
