@@ -7,7 +7,7 @@ BUILD      ?= build
 JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_ARGS ?=
 
-.PHONY: all deps build run test test-fast test-asan test-tsan bench format clean
+.PHONY: all deps build run test test-fast test-asan test-tsan bench fuzz format clean
 
 all: build
 
@@ -45,6 +45,13 @@ test-tsan:
 	cmake -S . -B $(BUILD)/tsan -DCMAKE_BUILD_TYPE=Debug -DFS_SANITIZE=thread $(CMAKE_ARGS) >/dev/null
 	cmake --build $(BUILD)/tsan -j $(JOBS)
 	cd $(BUILD)/tsan && TSAN_OPTIONS=halt_on_error=1 ctest --output-on-failure -L threaded
+
+# A longer libFuzzer run of the gateway's message parser (FUZZ_SECONDS, default 600).
+FUZZ_SECONDS ?= 600
+fuzz: deps
+	cmake -S . -B $(BUILD)/fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFS_FUZZ_SECONDS=$(FUZZ_SECONDS) $(CMAKE_ARGS) >/dev/null
+	cmake --build $(BUILD)/fuzz --target fuzz_proto_bin
+	cd $(BUILD)/fuzz && ctest --output-on-failure -R gateway_fuzz_proto
 
 format:
 	find server clients tests -name '*.[ch]' | xargs clang-format -i

@@ -23,3 +23,26 @@ add_test(NAME gateway_protocol
                  --host $<TARGET_FILE:gw_test_host>)
 # "unit": also run against the ASan+UBSan build of the host by `make test`.
 set_tests_properties(gateway_protocol PROPERTIES LABELS "unit;gateway" TIMEOUT 180)
+
+# libFuzzer on the message parser. Built with clang whatever the main
+# compiler is; a bounded 30 s run is part of `make test` (label "fuzz"),
+# `make fuzz` runs longer.
+find_program(FS_CLANG NAMES clang clang-14)
+if(FS_CLANG)
+  set(_gw ${CMAKE_SOURCE_DIR}/server/gateway)
+  set(_fuzz_src ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_proto.c ${_gw}/gw_proto.c ${_gw}/gw_fields.c
+                ${_gw}/gw_error.c ${CMAKE_CURRENT_SOURCE_DIR}/test_cart.c)
+  add_custom_command(
+    OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/fuzz_proto
+    COMMAND ${FS_CLANG} -std=c17 -g -O1 -D_XOPEN_SOURCE=700 -fsanitize=fuzzer,address,undefined
+            -I${_gw} -I${CMAKE_SOURCE_DIR}/server/model -I${CMAKE_CURRENT_SOURCE_DIR}
+            ${_fuzz_src} -ljansson -lm -o ${CMAKE_CURRENT_BINARY_DIR}/fuzz_proto
+    DEPENDS ${_fuzz_src}
+    COMMENT "Building the gateway parser fuzzer with clang")
+  add_custom_target(fuzz_proto_bin ALL DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/fuzz_proto)
+  set(FS_FUZZ_SECONDS 30 CACHE STRING "Length of the fuzz run in ctest")
+  add_test(NAME gateway_fuzz_proto
+           COMMAND sh -c "mkdir -p corpus && exec ./fuzz_proto -max_total_time=${FS_FUZZ_SECONDS} -rss_limit_mb=1024 -max_len=4096 corpus ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds"
+           WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(gateway_fuzz_proto PROPERTIES LABELS "fuzz" TIMEOUT 900)
+endif()
