@@ -17,8 +17,11 @@ void fs_fw_control_gains(const fs_fw_params *p, double load, const double qs[3],
     if (m.n_arm == 5)
         qn[3] = -(M_PI / 2.0 + qs[1] + qs[2] - pitch); /* Eq. 6.24 / 6.25 */
     double M[25], G[5];
-    fs_fw_mass_matrix(&m, qn, 1, M);
-    fs_fw_gravity(&m, qn, G);
+    const double zero[5] = {0, 0, 0, 0, 0};
+    /* Fast path (CRBA, one NE pass); bit-for-bit the same numbers as the
+     * reference path up to round-off (tests/forwarder/test_fw_model.c). */
+    fs_fw_mass_matrix_crba(&m, qn, 1, M);
+    fs_fw_bias_fast(&m, qn, zero, G);
     for (int i = 0; i < 3; i++) {
         double w = 2.0 * M_PI * p->nu[i];
         g->mii[i] = M[i * m.n + i];

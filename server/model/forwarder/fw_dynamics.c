@@ -60,11 +60,16 @@ static void build_arm(const fs_fw_params *p, int n_arm, double load, int complia
         merge_point_mass(&m->chain.link[4], load, f6);
     }
     fs_chain_finalize(&m->chain);
+    /* Twists are 0 or ±π/2 (Table 3.1): exact cosines and sines, no trig per
+     * build (a mechanism is rebuilt every step). */
+    const double ca[5] = {1.0, 0.0, 1.0, 1.0, 0.0}, sa[5] = {0.0, 1.0, 0.0, 0.0, -1.0};
     for (int i = 0; i < n_arm; i++) {
-        double r[9];
-        m->ca[i] = cos(m->chain.link[i].alpha);
-        m->sa[i] = sin(m->chain.link[i].alpha);
-        fs_chain_link_transform(&m->chain.link[i], 0.0, r, m->p_link[i]);
+        const fs_link *l = &m->chain.link[i];
+        m->ca[i] = ca[i], m->sa[i] = sa[i];
+        if (l->use_origin)
+            fs_v3_copy(m->p_link[i], l->origin);
+        else
+            fs_v3_set(m->p_link[i], l->a, -sa[i] * l->d, ca[i] * l->d);
     }
     m->g = p->g;
     m->end_offset = (n_arm == 5) ? p->l5 : p->l3;

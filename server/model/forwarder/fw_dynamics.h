@@ -71,6 +71,26 @@ void fs_fw_bias_fast(const fs_fw_mech *m, const double *q, const double *qd, dou
 void fs_fw_gravity(const fs_fw_mech *m, const double *q, double *G);
 void fs_fw_bias(const fs_fw_mech *m, const double *q, const double *qd, double *h);
 
+/* Kinematics and the factored M at one configuration, reused while q stays
+ * the same (RKN4 evaluates stages 2 and 3 at one q). A plain value on the
+ * caller's stack; set valid = 0 before first use and whenever m changes. */
+typedef struct fs_fw_kin {
+    double R[FS_CHAIN_MAX_LINKS][9], P[FS_CHAIN_MAX_LINKS][3];   /* link i in frame i-1 */
+    double r0[FS_CHAIN_MAX_LINKS][9], p0[FS_CHAIN_MAX_LINKS][3]; /* link i in frame 0 */
+    double rw0[9];                                               /* base in the world */
+    double cx, sx;                                               /* cos, sin of roll */
+} fs_fw_kin;
+
+typedef struct fs_fw_eval_cache {
+    int valid;
+    double q[FS_FW_NMAX];
+    fs_fw_kin kin;
+    double L[FS_FW_NMAX * FS_FW_NMAX], inv[FS_FW_NMAX]; /* Cholesky factor, 1/L_ii */
+} fs_fw_eval_cache;
+
+int fs_fw_forward_dynamics_cached(const fs_fw_mech *m, fs_fw_eval_cache *c, const double *q,
+                                  const double *qd, const double *T, double *qdd);
+
 /* q̈ = M⁻¹ (T − V − G) with the mechanism's own symmetrisation (thesis rule
  * in faithful mode). Returns 0, or -1 if M is not positive definite. */
 int fs_fw_forward_dynamics(const fs_fw_mech *m, const double *q, const double *qd, const double *T,

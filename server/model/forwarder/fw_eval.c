@@ -8,15 +8,7 @@
 #include "core/linalg.h"
 #include "fw_dynamics.h"
 
-/* Link transforms and poses at one configuration. */
-typedef struct kin_cache {
-    double R[FS_CHAIN_MAX_LINKS][9], P[FS_CHAIN_MAX_LINKS][3];   /* link i in frame i-1 */
-    double r0[FS_CHAIN_MAX_LINKS][9], p0[FS_CHAIN_MAX_LINKS][3]; /* link i in frame 0 */
-    double rw0[9];                                               /* base in the world */
-    double cx, sx;                                               /* cos, sin of roll */
-} kin_cache;
-
-static void kin_fill(const fs_fw_mech *m, const double *q, kin_cache *k)
+static void kin_fill(const fs_fw_mech *m, const double *q, fs_fw_kin *k)
 {
     const double *qa = q + m->nb;
     for (int i = 0; i < m->n_arm; i++) {
@@ -52,7 +44,7 @@ static void kin_fill(const fs_fw_mech *m, const double *q, kin_cache *k)
 
 /* V + G (+ friction) by one Newton–Euler pass with q̈ = 0 (spec §3.1–3.3);
  * the same recursion as fs_chain_rne and fs_fw_ne. */
-static void bias(const fs_fw_mech *m, const kin_cache *k, const double *qd, double *h)
+static void bias(const fs_fw_mech *m, const fs_fw_kin *k, const double *qd, double *h)
 {
     const int nb = m->nb, na = m->n_arm;
     const double g = m->g;
@@ -273,27 +265,87 @@ static void crba(const fs_fw_mech *m, const double r0[][9], const double p0[][3]
 
 void fs_fw_mass_matrix_crba(const fs_fw_mech *m, const double *q, int thesis_sym, double *M)
 {
-    kin_cache k;
+    fs_fw_kin k;
     kin_fill(m, q, &k);
     crba(m, (const double(*)[9])k.r0, (const double(*)[3])k.p0, k.rw0, k.cx, k.sx, thesis_sym, M);
 }
 
 void fs_fw_bias_fast(const fs_fw_mech *m, const double *q, const double *qd, double *h)
 {
-    kin_cache k;
+    fs_fw_kin k;
     kin_fill(m, q, &k);
     bias(m, &k, qd, h);
+}
+
+/* Cholesky factor with reciprocal pivots (no divisions in the solves). */
+static int chol_factor(int n, const double *M, double *L, double *inv)
+{
+    for (int j = 0; j < n; j++) {
+        double s = M[j * n + j];
+        for (int k = 0; k < j; k++)
+            s -= L[j * n + k] * L[j * n + k];
+        if (!(s > 0.0)) /* NaN fails too */
+            return -1;
+        double ljj = sqrt(s);
+        L[j * n + j] = ljj;
+        inv[j] = 1.0 / ljj;
+        for (int i = j + 1; i < n; i++) {
+            double t = M[i * n + j];
+            for (int k = 0; k < j; k++)
+                t -= L[i * n + k] * L[j * n + k];
+            L[i * n + j] = t * inv[j];
+        }
+    }
+    return 0;
+}
+
+static void chol_solve(int n, const double *L, const double *inv, const double *b, double *x)
+{
+    double y[FS_FW_NMAX];
+    for (int i = 0; i < n; i++) { /* L y = b (Eq. 6.13–6.14) */
+        double s = b[i];
+        for (int k = 0; k < i; k++)
+            s -= L[i * n + k] * y[k];
+        y[i] = s * inv[i];
+    }
+    for (int i = n - 1; i >= 0; i--) { /* Lᵀ x = y (Eq. 6.15–6.16) */
+        double s = y[i];
+        for (int k = i + 1; k < n; k++)
+            s -= L[k * n + i] * x[k];
+        x[i] = s * inv[i];
+    }
+}
+
+int fs_fw_forward_dynamics_cached(const fs_fw_mech *m, fs_fw_eval_cache *c, const double *q,
+                                  const double *qd, const double *T, double *qdd)
+{
+    const int n = m->n;
+    if (!c->valid || memcmp(c->q, q, sizeof(double) * (size_t)n) != 0) {
+        /* New configuration: kinematics, M and its factor. RKN's stages 2
+         * and 3 share q, so they reuse all of this. */
+        double M[FS_FW_NMAX * FS_FW_NMAX];
+        kin_fill(m, q, &c->kin);
+        crba(m, (const double(*)[9])c->kin.r0, (const double(*)[3])c->kin.p0, c->kin.rw0, c->kin.cx,
+             c->kin.sx, 1, M);
+        memcpy(c->q, q, sizeof(double) * (size_t)n);
+        c->valid = chol_factor(n, M, c->L, c->inv) == 0 ? 1 : -1;
+    }
+    if (c->valid < 0) {
+        c->valid = 0;
+        return -1;
+    }
+    double h[FS_FW_NMAX], b[FS_FW_NMAX];
+    bias(m, &c->kin, qd, h);
+    for (int i = 0; i < n; i++)
+        b[i] = T[i] - h[i];
+    chol_solve(n, c->L, c->inv, b, qdd);
+    return 0;
 }
 
 int fs_fw_forward_dynamics(const fs_fw_mech *m, const double *q, const double *qd, const double *T,
                            double *qdd)
 {
-    kin_cache k;
-    double M[FS_FW_NMAX * FS_FW_NMAX], h[FS_FW_NMAX], b[FS_FW_NMAX];
-    kin_fill(m, q, &k);
-    crba(m, (const double(*)[9])k.r0, (const double(*)[3])k.p0, k.rw0, k.cx, k.sx, 1, M);
-    bias(m, &k, qd, h);
-    for (int i = 0; i < m->n; i++)
-        b[i] = T[i] - h[i];
-    return fs_cholesky_solve(m->n, M, b, qdd);
+    fs_fw_eval_cache c;
+    c.valid = 0;
+    return fs_fw_forward_dynamics_cached(m, &c, q, qd, T, qdd);
 }

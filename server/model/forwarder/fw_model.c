@@ -93,6 +93,7 @@ typedef struct step_ctx {
     double torque[3]; /* torque mode, sanitized */
     double spool_cmd[3];
     int fault;
+    fs_fw_eval_cache cache;
 } step_ctx;
 
 /* Generalized forces T at (q, q̇) except in hydraulic mode. */
@@ -117,7 +118,7 @@ static void accel(void *vctx, double t, const double *q, const double *qd, doubl
     step_ctx *c = vctx;
     double T[FS_FW_NMAX];
     applied_forces(c, q, qd, T);
-    if (fs_fw_forward_dynamics(c->m, q, qd, T, qdd) != 0) {
+    if (fs_fw_forward_dynamics_cached(c->m, &c->cache, q, qd, T, qdd) != 0) {
         c->fault = 1;
         for (int i = 0; i < c->p->n; i++)
             qdd[i] = 0.0;
@@ -148,7 +149,7 @@ static void hyd_deriv(void *vctx, double t, const double *y, double *yd)
     hyd_forces(c, y, T);
     for (int i = 0; i < n; i++)
         yd[i] = y[n + i];
-    if (fs_fw_forward_dynamics(c->m, y, y + n, T, yd + n) != 0) {
+    if (fs_fw_forward_dynamics_cached(c->m, &c->cache, y, y + n, T, yd + n) != 0) {
         c->fault = 1;
         for (int i = 0; i < n; i++)
             yd[n + i] = 0.0;
