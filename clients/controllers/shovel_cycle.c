@@ -158,7 +158,7 @@ int main(int argc, char **argv)
         double t = s.hdr.sim_time;
         if (cycle_start >= 0 && phase >= 0 && phase < N_PHASES)
             phase_time[phase] += t - phase_start; /* only within complete cycles */
-        if (phase == 5)
+        if (phase == 5 && cycle_start >= 0)
             dumped += payload_before;
         if (now == 0) { /* a new cycle starts with "swing empty" */
             if (cycle_start >= 0) {

@@ -10,3 +10,14 @@ target_include_directories(test_dds_fields PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
 fs_unit_test(test_dds_api test_dds_api.c LIBS fs_dds fs_dds_client LABELS threaded dds)
 set_tests_properties(test_dds_api PROPERTIES ENVIRONMENT "${FS_DDS_TEST_ENV}" TIMEOUT 120)
+
+# fieldsimd as its own process, with the shipped controllers and a hostile peer.
+if(TARGET fieldsimd AND TARGET fieldsim-forwarder-track AND TARGET fieldsim-shovel-cycle)
+  fs_unit_test(test_dds_process test_dds_process.c LIBS fs_dds_client LABELS dds integration)
+  target_compile_definitions(test_dds_process PRIVATE
+    FS_FIELDSIMD="$<TARGET_FILE:fieldsimd>"
+    FS_TRACK="$<TARGET_FILE:fieldsim-forwarder-track>"
+    FS_CYCLE="$<TARGET_FILE:fieldsim-shovel-cycle>")
+  add_dependencies(test_dds_process fieldsimd fieldsim-forwarder-track fieldsim-shovel-cycle)
+  set_tests_properties(test_dds_process PROPERTIES ENVIRONMENT "${FS_DDS_TEST_ENV}" TIMEOUT 180)
+endif()
