@@ -415,6 +415,71 @@ static void joystick_cartesian_mode(void **s)
     assert_close_abs(x1[1], x0[1], 1e-6);
 }
 
+/* --- observation and the 6-dof variant ---------------------------------- */
+
+static void observation_matches_kinematics(void **s)
+{
+    (void)s;
+    fs_fw_params p = hydraulic(FS_FW_5DOF, 0);
+    p.control = FS_FW_CTRL_JOYSTICK;
+    char err[128];
+    assert_int_equal(fs_fw_params_finalize(&p, err, sizeof err), 0);
+    fs_fw_state st;
+    fs_fw_command c;
+    fs_fw_state_init(&p, &st);
+    fs_fw_command_neutral(&p, &c);
+    c.axis[0] = 0.6, c.axis[1] = 0.3, c.axis[2] = 0.8;
+    for (int k = 0; k < 700; k++)
+        fs_fw_step(&p, &st, &c, 1e-3);
+    fs_fw_obs o;
+    fs_fw_observe(&p, &st, &o);
+    double tip[3], g6[3], J[9], v[3];
+    fs_fw_tip_position(&p, st.q, tip);
+    fs_fw_grapple_position(&p, st.q, g6);
+    for (int k = 0; k < 3; k++) {
+        assert_close_abs(o.tip[k], tip[k], 1e-12);
+        assert_close_abs(o.grapple[k], g6[k], 1e-12);
+        assert_close_abs(o.frames[3 * 6 + k], g6[k], 1e-12);
+    }
+    fs_fw_tip_jacobian(&p, st.q, J);
+    fs_m3_mulv(v, J, st.qd);
+    assert_close_abs(o.tip_speed, fs_v3_norm(v), 1e-12);
+    assert_true(o.tip_speed > 0.01);
+    fs_fw_piston b = fs_fw_boom_piston(&p, st.q[1]), k3 = fs_fw_stick_piston(&p, st.q[2]);
+    assert_close_abs(o.piston[0], b.x, 1e-12);
+    assert_close_abs(o.piston[1], k3.x, 1e-12);
+    assert_close_abs(o.piston_rate[1], k3.dxdq * st.qd[2], 1e-12);
+    /* Spec §4.4: Δp = f/A, Q = A ẋ, P = τ q̇ for the boom. */
+    assert_close_rel(o.dp[1], o.tau[1] / b.dxdq / p.area_b, 1e-12, 1);
+    assert_close_rel(o.flow[1], p.area_b * b.dxdq * st.qd[1], 1e-12, 1e-9);
+    assert_close_rel(o.power[1], o.tau[1] * st.qd[1], 1e-12, 1e-9);
+}
+
+static void six_dof_setpoint_settles(void **s)
+{
+    (void)s;
+    fs_fw_params p;
+    char err[128];
+    fs_fw_params_default(&p);
+    p.variant = FS_FW_6DOF, p.control = FS_FW_CTRL_SETPOINT, p.limits = 0;
+    p.tip_load = 1290; /* pin + head lumped at the stick tip */
+    assert_int_equal(fs_fw_params_finalize(&p, err, sizeof err), 0);
+    fs_fw_state st;
+    fs_fw_command c;
+    fs_fw_state_init(&p, &st);
+    fs_fw_command_neutral(&p, &c);
+    for (int k = 0; k < 2000; k++)
+        fs_fw_step(&p, &st, &c, 0.01);
+    assert_int_equal(st.fault, 0);
+    /* Near the set-point with the small base-induced error of T20, base at
+     * rest near its equilibrium (about −0.104 m). */
+    for (int i = 0; i < 3; i++)
+        assert_close_abs(st.q[3 + i], p.qd[i], 0.5 * D2R);
+    assert_close_abs(st.q[0], -0.104, 2e-3);
+    for (int i = 0; i < 6; i++)
+        assert_close_abs(st.qd[i], 0.0, 1e-3);
+}
+
 /* --- params, interface --------------------------------------------------- */
 
 static void params_validation(void **s)
@@ -504,6 +569,8 @@ int main(void)
         cmocka_unit_test(deterministic_runs),
         cmocka_unit_test(joystick_joint_mode),
         cmocka_unit_test(joystick_cartesian_mode),
+        cmocka_unit_test(observation_matches_kinematics),
+        cmocka_unit_test(six_dof_setpoint_settles),
         cmocka_unit_test(params_validation),
         cmocka_unit_test(interface_tables),
     };
