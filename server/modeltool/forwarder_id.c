@@ -36,6 +36,36 @@ static void print_vec(const char *key, const double *v, int n)
     printf("]");
 }
 
+/* One input object → q, q̇, q̈ (n each) and the load. Returns 0 or -1. */
+static int read_line(const json_t *j, int n, double *q, double *qd, double *qdd, double *load,
+                     char *err, size_t errlen)
+{
+    if (!json_is_object(j)) {
+        snprintf(err, errlen, "expected a JSON object");
+        return -1;
+    }
+    const json_t *jq = json_object_get(j, "q");
+    if (!jq) {
+        snprintf(err, errlen, "missing \"q\"");
+        return -1;
+    }
+    if (fs_json_numbers(jq, "q", n, q, err, errlen))
+        return -1;
+    if (json_object_get(j, "qd") &&
+        fs_json_numbers(json_object_get(j, "qd"), "qd", n, qd, err, errlen))
+        return -1;
+    if (json_object_get(j, "qdd") &&
+        fs_json_numbers(json_object_get(j, "qdd"), "qdd", n, qdd, err, errlen))
+        return -1;
+    if (fs_json_opt_number(j, "load", load, err, errlen))
+        return -1;
+    if (*load < 0 || *load > 1e5) {
+        snprintf(err, errlen, "load = %g kg is outside [0, 1e5]", *load);
+        return -1;
+    }
+    return 0;
+}
+
 int fw_verb_inverse_dynamics(fw_cli *c, int argc, char **argv)
 {
     int friction = 0, want_m = 0;
@@ -79,18 +109,7 @@ int fw_verb_inverse_dynamics(fw_cli *c, int argc, char **argv)
         }
         double q[FS_FW_NMAX] = {0}, qd[FS_FW_NMAX] = {0}, qdd[FS_FW_NMAX] = {0};
         double load = load0;
-        const json_t *jq = json_object_get(j, "q");
-        int bad = !json_is_object(j) ? (snprintf(err, sizeof err, "expected a JSON object"), 1)
-                  : !jq              ? (snprintf(err, sizeof err, "missing \"q\""), 1)
-                                     : fs_json_numbers(jq, "q", n, q, err, sizeof err);
-        if (!bad && json_object_get(j, "qd"))
-            bad = fs_json_numbers(json_object_get(j, "qd"), "qd", n, qd, err, sizeof err);
-        if (!bad && json_object_get(j, "qdd"))
-            bad = fs_json_numbers(json_object_get(j, "qdd"), "qdd", n, qdd, err, sizeof err);
-        if (!bad)
-            bad = fs_json_opt_number(j, "load", &load, err, sizeof err);
-        if (!bad && (load < 0 || load > 1e5))
-            bad = (snprintf(err, sizeof err, "load = %g kg is outside [0, 1e5]", load), 1);
+        int bad = read_line(j, n, q, qd, qdd, &load, err, sizeof err);
         json_decref(j);
         if (bad) {
             status = fw_fail(c, "line %ld: %s (variant %s has %d coordinates)", lineno, err,

@@ -169,8 +169,10 @@ int fw_verb_export_urdf(fw_cli *c, int argc, char **argv)
         double dm, dg;
         if (check(c, urdf, n_arm, moving, load, &dm, &dg))
             status = 1;
-        else if (!(dm < 1e-6 && dg < 1e-6))
-            status = (fprintf(stderr, "export-urdf --check: MuJoCo disagrees with the model\n"), 1);
+        else if (!(dm < 1e-6 && dg < 1e-6)) {
+            fprintf(stderr, "export-urdf --check: MuJoCo disagrees with the model\n");
+            status = 1;
+        }
     }
     free(urdf);
     return status;
