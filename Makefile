@@ -18,10 +18,11 @@ build: deps
 	@cmake -S . -B $(BUILD)/release -DCMAKE_BUILD_TYPE=Release $(CMAKE_ARGS) >/dev/null
 	@cmake --build $(BUILD)/release -j $(JOBS)
 
-# The main job. Until fieldsimd exists: a forwarder demo simulation that prints
-# a readable summary.
+# The main job: fieldsimd on its embedded default configuration (a forwarder
+# and a shovel, DDS on domain 0 over loopback, the gateway when built).
+# Ctrl-C stops it.
 run: build
-	$(BUILD)/release/server/modeltool/fieldsim-model forwarder demo
+	$(BUILD)/release/server/fieldsimd
 
 # Everything, from scratch, in its own build directories.
 test: deps
