@@ -1,0 +1,183 @@
+/* main.c — fieldsim-joy: the native gamepad operator station.
+ *
+ *   fieldsim-joy [--machine forwarder|shovel] [--mapping FILE]
+ *                [--instance ID] [--no-create] [--force]
+ *                [--url ws://HOST:PORT | --host H --port P] [--token T]
+ *                [--dds [--domain N]] [--virtual] [--duration S] [--quiet]
+ *
+ * Attaches to an instance (or creates one of --machine), takes its control
+ * lease, and drives it from the first game controller, with the machine's
+ * mapping file (default config/joystick-<machine>.json). A one-line status
+ * (state, latency, lease, the mapped axes) is redrawn in place on stderr.
+ * Pad unplugged or server lost: commands go to neutral, it reconnects. Stop
+ * with Ctrl-C (it sends neutral and releases the lease).
+ * Exit status: 0 after a clean stop, 2 on a usage or mapping error.
+ */
+#include <errno.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "joy_models.h"
+#include "joy_station.h"
+
+#ifndef FS_SOURCE_DIR
+#define FS_SOURCE_DIR "."
+#endif
+
+static volatile sig_atomic_t g_stop;
+static void on_signal(int sig)
+{
+    (void)sig;
+    g_stop = 1;
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void sleep_until(double t)
+{
+    double d = t - now_s();
+    if (d <= 0)
+        return;
+    struct timespec ts = {(time_t)d, (long)((d - (double)(time_t)d) * 1e9)};
+    while (nanosleep(&ts, &ts) != 0 && errno == EINTR && !g_stop)
+        ;
+}
+
+static void usage(void)
+{
+    fprintf(stderr, "usage: fieldsim-joy [--machine forwarder|shovel] [--mapping FILE]\n"
+                    "         [--instance ID] [--no-create] [--force]\n"
+                    "         [--url ws://HOST:PORT | --host H --port P] [--token T]\n"
+                    "         [--dds [--domain N]] [--virtual] [--duration S] [--quiet]\n");
+}
+
+static int parse_url(const char *url, char *host, size_t cap, int *port)
+{
+    if (strncmp(url, "ws://", 5) != 0)
+        return -1;
+    const char *h = url + 5, *colon = strrchr(h, ':');
+    if (!colon || (size_t)(colon - h) >= cap)
+        return -1;
+    memcpy(host, h, (size_t)(colon - h));
+    host[colon - h] = 0;
+    *port = atoi(colon + 1);
+    return *port > 0 ? 0 : -1;
+}
+
+int main(int argc, char **argv)
+{
+    const char *machine = "forwarder", *mapping = NULL, *instance = "", *token = NULL;
+    char host[128] = "127.0.0.1";
+    int port = 8080, use_dds = 0, domain = 0, may_create = 1, force = 0, virt = 0, quiet = 0;
+    double duration = 0;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        int has = i + 1 < argc;
+        if (strcmp(a, "--machine") == 0 && has)
+            machine = argv[++i];
+        else if (strcmp(a, "--mapping") == 0 && has)
+            mapping = argv[++i];
+        else if (strcmp(a, "--instance") == 0 && has)
+            instance = argv[++i];
+        else if (strcmp(a, "--no-create") == 0)
+            may_create = 0;
+        else if (strcmp(a, "--force") == 0)
+            force = 1;
+        else if (strcmp(a, "--url") == 0 && has) {
+            if (parse_url(argv[++i], host, sizeof host, &port) != 0) {
+                fprintf(stderr, "fieldsim-joy: --url must look like ws://127.0.0.1:8080\n");
+                return 2;
+            }
+        } else if (strcmp(a, "--host") == 0 && has)
+            snprintf(host, sizeof host, "%s", argv[++i]);
+        else if (strcmp(a, "--port") == 0 && has)
+            port = atoi(argv[++i]);
+        else if (strcmp(a, "--token") == 0 && has)
+            token = argv[++i];
+        else if (strcmp(a, "--dds") == 0)
+            use_dds = 1;
+        else if (strcmp(a, "--domain") == 0 && has)
+            domain = atoi(argv[++i]);
+        else if (strcmp(a, "--virtual") == 0)
+            virt = 1;
+        else if (strcmp(a, "--duration") == 0 && has)
+            duration = atof(argv[++i]);
+        else if (strcmp(a, "--quiet") == 0)
+            quiet = 1;
+        else {
+            usage();
+            return 2;
+        }
+    }
+    char path[512], err[256];
+    if (!mapping) {
+        snprintf(path, sizeof path, "config/joystick-%s.json", machine);
+        if (access(path, R_OK) != 0)
+            snprintf(path, sizeof path, "%s/config/joystick-%s.json", FS_SOURCE_DIR, machine);
+        mapping = path;
+    }
+    joy_config cfg;
+    if (joy_config_load(mapping, &cfg, err, sizeof err) != 0) {
+        fprintf(stderr, "fieldsim-joy: %s\n", err);
+        return 2;
+    }
+    const fs_model *mdl = joy_model_named(cfg.map.machine);
+    if (mdl && joy_mapping_check(&cfg.map, mdl->command_fields, mdl->n_command_fields, err,
+                                 sizeof err) != 0) {
+        fprintf(stderr, "fieldsim-joy: %s: %s\n", mapping, err);
+        return 2;
+    }
+    joy_pad *pad = joy_pad_init(err, sizeof err);
+    if (!pad) {
+        fprintf(stderr, "fieldsim-joy: %s\n", err);
+        return 2;
+    }
+    if (virt && joy_pad_attach_virtual() < 0)
+        fprintf(stderr, "fieldsim-joy: could not attach a virtual pad\n");
+    joy_transport tr = {0};
+    int trc = use_dds ? joy_transport_dds(&tr, domain, err, sizeof err)
+                      : joy_transport_ws(&tr, host, port, token);
+    if (trc != 0) {
+        fprintf(stderr, "fieldsim-joy: %s\n", use_dds ? err : "out of memory");
+        joy_pad_quit(pad);
+        return 2;
+    }
+    signal(SIGINT, on_signal);
+    signal(SIGTERM, on_signal);
+    signal(SIGPIPE, SIG_IGN);
+    joy_station s;
+    joy_station_init(&s, &cfg, pad, &tr, instance, may_create, force);
+    const double dt = 1.0 / cfg.rate_hz;
+    double t0 = now_s(), next = t0, next_status = t0;
+    char line[512];
+    while (!g_stop && (duration <= 0 || now_s() - t0 < duration)) {
+        next += dt;
+        joy_station_tick(&s, now_s(), next - now_s());
+        if (!quiet && now_s() >= next_status) {
+            joy_status_line(&s, line, sizeof line);
+            fprintf(stderr, "\r\033[K%s", line);
+            next_status = now_s() + 0.2;
+        }
+        sleep_until(next);
+        if (now_s() - next > 1.0)
+            next = now_s(); /* after a stall (reconnect), do not race to catch up */
+    }
+    joy_station_stop(&s);
+    if (!quiet) {
+        joy_status_line(&s, line, sizeof line);
+        fprintf(stderr, "\r\033[K%s\nfieldsim-joy: sent %llu commands, %u attaches\n", line,
+                (unsigned long long)s.st.sent, s.st.attaches);
+    }
+    joy_transport_destroy(&tr);
+    joy_pad_quit(pad);
+    return 0;
+}
