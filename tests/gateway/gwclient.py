@@ -22,10 +22,14 @@ class Host:
     def __init__(self, binary, config=None, timeout=120, workers=1):
         cfg = {"port": 0}
         cfg.update(config or {})
+        # Under AddressSanitizer freed memory sits in a quarantine, which
+        # would read as growth in the memory-bound test: keep it small.
+        env = dict(os.environ)
+        env["ASAN_OPTIONS"] = env.get("ASAN_OPTIONS", "") + ":quarantine_size_mb=1"
         self.proc = subprocess.Popen(
             [binary, "--config", json.dumps(cfg), "--timeout", str(timeout),
              "--workers", str(workers)],
-            stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+            stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env)
         line = self.proc.stdout.readline().decode()
         if not line.startswith("PORT "):
             self.proc.kill()
@@ -80,6 +84,7 @@ class Client:
         self.events = []
         self.others = []  # replies/errors without an id
         self.pending = {}
+        self.new_state = asyncio.Event()  # set on every state (benchmarks)
         self.session = None
         self.reader = asyncio.get_event_loop().create_task(self._read())
 
@@ -110,6 +115,7 @@ class Client:
                 t = m.get("type")
                 if t == "state":
                     self.states.append(m)
+                    self.new_state.set()
                 elif t == "directory":
                     self.directories.append(m)
                 elif t == "event":
