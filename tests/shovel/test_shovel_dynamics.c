@@ -236,6 +236,34 @@ static void test_bucket_accel(void **st)
     }
 }
 
+/* The core's trigonometry cache (added for this model's step cost) must
+ * never serve stale values: a link edited after finalize transforms as if
+ * never cached. */
+static void test_core_trig_cache(void **st)
+{
+    (void)st;
+    fs_shovel_params p;
+    sh_params(&p);
+    fs_chain c = p.chain;
+    double r1[9], p1[3], r2[9], p2[3];
+    c.link[1].alpha = 0.3, c.link[1].theta = 0.2;
+    fs_chain_link_transform(&c.link[1], 0.0, r1, p1);
+    fs_link fresh = c.link[1];
+    fresh.trig_cached = 0;
+    fs_chain_link_transform(&fresh, 0.0, r2, p2);
+    for (int k = 0; k < 9; k++)
+        assert_true(r1[k] == r2[k]);
+    for (int k = 0; k < 3; k++)
+        assert_true(p1[k] == p2[k]);
+    /* and the cached path equals the computed one bit for bit */
+    fs_chain_link_transform(&p.chain.link[1], 0.0, r1, p1);
+    fresh = p.chain.link[1];
+    fresh.trig_cached = 0;
+    fs_chain_link_transform(&fresh, 0.0, r2, p2);
+    for (int k = 0; k < 9; k++)
+        assert_true(r1[k] == r2[k]);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -243,7 +271,7 @@ int main(void)
         cmocka_unit_test(test_d2_mass_matrix),      cmocka_unit_test(test_d3_moving),
         cmocka_unit_test(test_d4_dig_load),         cmocka_unit_test(test_d5_energy_fixed_cm),
         cmocka_unit_test(test_d5_moving_cm_drifts), cmocka_unit_test(test_inverse_forward_identity),
-        cmocka_unit_test(test_bucket_accel),
+        cmocka_unit_test(test_bucket_accel),        cmocka_unit_test(test_core_trig_cache),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

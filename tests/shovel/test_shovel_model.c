@@ -225,6 +225,7 @@ static void test_energy_coupled(void **st)
         fs_shovel_params p;
         fs_shovel_params_default(&p);
         p.g = 0.0;
+        p.integrator = FS_SH_INTEGRATOR_FULL; /* RK4 over the whole coupled system */
         if (variant)
             p.transmission = FS_SH_GEAR_ONLY;
         for (int j = 0; j < 3; j++)
@@ -253,6 +254,67 @@ static void test_energy_coupled(void **st)
         assert_true(s.q[2] > p.d4_min && s.q[2] < p.d4_max); /* no end stop touched */
         assert_true(emax < 1e-6);
     }
+}
+
+/* The default integrator holds the rigid-body terms over a step (at the
+ * predicted mid-step pose); it must agree with RK4 over the whole coupled
+ * system through a dig: bucket path within 5 mm, payload within 1 %. */
+static void test_held_matches_full(void **st)
+{
+    (void)st;
+    fs_shovel_params a, b;
+    sh_params(&a);
+    fs_shovel_params_default(&b);
+    b.integrator = FS_SH_INTEGRATOR_FULL;
+    sh_finalize(&b);
+    static fs_shovel_state sa, sb;
+    fs_shovel_state_init(&a, &sa);
+    fs_shovel_state_init(&b, &sb);
+    fs_shovel_command c;
+    fs_shovel_command_neutral(&a, &c);
+    c.mode = FS_SH_CMD_AUTOPILOT;
+    double worst = 0;
+    for (int n = 0; n < 22000; n++) {
+        fs_shovel_step(&a, &sa, &c, 1e-3);
+        fs_shovel_step(&b, &sb, &c, 1e-3);
+        double pa[3], pb[3];
+        fs_sh_fk(&a, sa.q, pa);
+        fs_sh_fk(&b, sb.q, pb);
+        double d = hypot(hypot(pa[0] - pb[0], pa[1] - pb[1]), pa[2] - pb[2]);
+        worst = fmax(worst, d);
+    }
+    assert_true(sb.lambda > 0.5); /* the comparison went through a dig */
+    assert_true(worst < 5e-3);
+    assert_close_rel(sa.payload, sb.payload, 1e-2, 1);
+}
+
+/* Held-term energy drift with gravity, damping and inputs off stays small. */
+static void test_energy_held(void **st)
+{
+    (void)st;
+    fs_shovel_params p;
+    fs_shovel_params_default(&p);
+    p.g = 0.0;
+    for (int j = 0; j < 3; j++)
+        p.motor[j].b = 0.0, p.motor[j].k2 = 0.0;
+    sh_finalize(&p);
+    static fs_shovel_state s;
+    fs_shovel_state_init(&p, &s);
+    memset(s.ia, 0, sizeof s.ia);
+    s.wm[0] = 20, s.wm[1] = 15, s.wm[2] = -10;
+    fs_shovel_command c;
+    fs_shovel_command_neutral(&p, &c);
+    c.mode = FS_SH_CMD_VOLTAGE;
+    double G[9], gdw[3];
+    fs_sh_trans_map(&p, s.q, s.wm, G, s.qd, gdw);
+    double e0 = fs_sh_kinetic_energy(&p, s.q, s.qd, 0), e = 0;
+    for (int j = 0; j < 3; j++)
+        e0 += 0.5 * p.motor[j].J * s.wm[j] * s.wm[j];
+    run(&p, &s, &c, 10.0);
+    e = fs_sh_kinetic_energy(&p, s.q, s.qd, 0);
+    for (int j = 0; j < 3; j++)
+        e += 0.5 * p.motor[j].J * s.wm[j] * s.wm[j];
+    assert_true(fabs(e - e0) / e0 < 1e-3);
 }
 
 /* The thesis-literal variant (gear-only mapping, explicit coupling, moving
@@ -415,6 +477,7 @@ int main(void)
         cmocka_unit_test(test_engagement),          cmocka_unit_test(test_transmission),
         cmocka_unit_test(test_s1_swing_rate),       cmocka_unit_test(test_autopilot_cycle),
         cmocka_unit_test(test_determinism),         cmocka_unit_test(test_energy_coupled),
+        cmocka_unit_test(test_held_matches_full),   cmocka_unit_test(test_energy_held),
         cmocka_unit_test(test_thesis_variant_runs), cmocka_unit_test(test_joystick_and_trip),
         cmocka_unit_test(test_direct_modes),        cmocka_unit_test(test_params_errors),
         cmocka_unit_test(test_interface),

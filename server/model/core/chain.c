@@ -28,16 +28,32 @@ int fs_chain_finalize(fs_chain *chain)
         if (l->type != FS_JOINT_FIXED)
             n++;
     }
+    for (int i = 0; i < chain->n_links; i++) {
+        fs_link *l = &chain->link[i];
+        l->trig_alpha = l->alpha, l->trig_theta = l->theta;
+        l->ca = cos(l->alpha), l->sa = sin(l->alpha);
+        l->ct = cos(l->theta), l->st = sin(l->theta);
+        l->trig_cached = 1;
+    }
     chain->n_dof = n;
     return n;
 }
 
 void fs_chain_link_transform(const fs_link *l, double qi, double r[9], double p[3])
 {
-    double ca = cos(l->alpha), sa = sin(l->alpha);
+    double ca, sa, ct, st;
     double th = l->theta + (l->type == FS_JOINT_REVOLUTE ? qi : 0.0);
     double d = l->d + (l->type == FS_JOINT_PRISMATIC ? qi : 0.0);
-    double ct = cos(th), st = sin(th);
+    if (l->trig_cached && l->alpha == l->trig_alpha) {
+        ca = l->ca, sa = l->sa;
+    } else {
+        ca = cos(l->alpha), sa = sin(l->alpha);
+    }
+    if (l->type != FS_JOINT_REVOLUTE && l->trig_cached && l->theta == l->trig_theta) {
+        ct = l->ct, st = l->st;
+    } else {
+        ct = cos(th), st = sin(th);
+    }
     /* Craig Eq. 2.49 (forwarder) / 2.1 (shovel): R = Rx(α) Rz(θ). */
     r[0] = ct, r[1] = -st, r[2] = 0.0;
     r[3] = st * ca, r[4] = ct * ca, r[5] = -sa;

@@ -31,6 +31,11 @@ typedef struct fs_link {
     double mass;        /* [kg] */
     double com[3];      /* centre of mass in frame i [m] */
     double inertia[9];  /* inertia about the COM, axes of frame i [kg m^2] */
+    /* Trigonometry cache filled by fs_chain_finalize (cos/sin of alpha and
+     * theta, and the values they were taken of): transforms skip the trig of
+     * constant parts while alpha/theta still equal the cached values. */
+    int trig_cached;
+    double trig_alpha, trig_theta, ca, sa, ct, st;
 } fs_link;
 
 typedef struct fs_chain {

@@ -43,10 +43,11 @@ static const fs_chain *chain_at(const fs_shovel_params *p, const double q[3], fs
     return tmp;
 }
 
-void fs_sh_bucket_accel_vp(const fs_shovel_params *p, const double q[3], const double qd[3],
-                           double a[3])
+/* J̇q̇ from precomputed cos/sin of θ1 and θ3. */
+static void accel_vp(const fs_shovel_params *p, double c1, double s1, double c3, double s3,
+                     const double q[3], const double qd[3], double a[3])
 {
-    double c1 = cos(q[0]), s1 = sin(q[0]), c3 = cos(q[1]), s3 = sin(q[1]), d = q[2];
+    double d = q[2];
     double L3 = p->L3, w1 = qd[0], w3 = qd[1], dd = qd[2];
     double rho = K * (d * (s3 + c3) + L3 * (c3 - s3)) + K * p->L2 + p->L1;
     double r_t = K * (d * (c3 - s3) - L3 * (s3 + c3));
@@ -59,6 +60,28 @@ void fs_sh_bucket_accel_vp(const fs_shovel_params *p, const double q[3], const d
     a[0] = -c1 * rho * w1 * w1 - 2.0 * s1 * rhod * w1 + c1 * rhodd;
     a[1] = -s1 * rho * w1 * w1 + 2.0 * c1 * rhod * w1 + s1 * rhodd;
     a[2] = z_tt * w3 * w3 + 2.0 * z_td * w3 * dd;
+}
+
+void fs_sh_bucket_accel_vp(const fs_shovel_params *p, const double q[3], const double qd[3],
+                           double a[3])
+{
+    accel_vp(p, cos(q[0]), sin(q[0]), cos(q[1]), sin(q[1]), q, qd, a);
+}
+
+/* 0J and J̇q̇ of the bucket point with one evaluation of the trigonometry. */
+static void jac_accel(const fs_shovel_params *p, const double q[3], const double qd[3], double j[9],
+                      double a[3])
+{
+    double c1 = cos(q[0]), s1 = sin(q[0]), c3 = cos(q[1]), s3 = sin(q[1]), d4 = q[2];
+    double L3 = p->L3;
+    double rho = K * (d4 * (s3 + c3) + L3 * (c3 - s3)) + K * p->L2 + p->L1;
+    double rho3 = K * (d4 * (c3 - s3) - L3 * (s3 + c3));
+    double z3 = K * (d4 * (c3 + s3) + L3 * (c3 - s3));
+    double rhod = K * (s3 + c3), zd = K * (s3 - c3);
+    j[0] = -s1 * rho, j[1] = c1 * rho3, j[2] = c1 * rhod;
+    j[3] = c1 * rho, j[4] = s1 * rho3, j[5] = s1 * rhod;
+    j[6] = 0.0, j[7] = z3, j[8] = zd;
+    accel_vp(p, c1, s1, c3, s3, q, qd, a);
 }
 
 void fs_sh_dynamics(const fs_shovel_params *p, const double q[3], const double qd[3],
@@ -80,8 +103,7 @@ void fs_sh_dynamics(const fs_shovel_params *p, const double q[3], const double q
     if (payload > 0.0) {
         /* Point mass at the {5} origin: M += m JᵀJ, h += m Jᵀ(J̇q̇ + g ẑ0). */
         double j[9], a[3];
-        fs_sh_jacobian(p, q, j);
-        fs_sh_bucket_accel_vp(p, q, qd, a);
+        jac_accel(p, q, qd, j, a);
         a[2] += p->g;
         for (int r = 0; r < 3; r++) {
             h[r] += payload * (j[r] * a[0] + j[3 + r] * a[1] + j[6 + r] * a[2]);
@@ -110,8 +132,7 @@ void fs_sh_inverse_dynamics(const fs_shovel_params *p, const double q[3], const 
     fs_chain_rne(c, q, qd, qdd, &base, F5 ? ext : NULL, tau, NULL);
     if (payload > 0.0) {
         double j[9], a[3], jq[3];
-        fs_sh_jacobian(p, q, j);
-        fs_sh_bucket_accel_vp(p, q, qd, a);
+        jac_accel(p, q, qd, j, a);
         fs_m3_mulv(jq, j, qdd);
         fs_v3_add(a, a, jq);
         a[2] += p->g;

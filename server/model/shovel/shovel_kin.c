@@ -62,6 +62,32 @@ void fs_sh_jacobian(const fs_shovel_params *p, const double q[3], double j[9])
     j[6] = 0.0, j[7] = z3, j[8] = zd;
 }
 
+void fs_sh_pose(const fs_shovel_params *p, const double q[3], double p0[3], double j[9],
+                double r[9])
+{
+    double c1 = cos(q[0]), s1 = sin(q[0]), c3 = cos(q[1]), s3 = sin(q[1]), d4 = q[2];
+    double L3 = p->L3;
+    double rho = K * (d4 * (s3 + c3) + L3 * (c3 - s3)) + K * p->L2 + p->L1;
+    if (p0) {
+        p0[0] = c1 * rho;
+        p0[1] = s1 * rho;
+        p0[2] = K * (d4 * (s3 - c3) + L3 * (c3 + s3)) + K * p->L2;
+    }
+    if (j) {
+        double rho3 = K * (d4 * (c3 - s3) - L3 * (s3 + c3));
+        double z3 = K * (d4 * (c3 + s3) + L3 * (c3 - s3));
+        double rhod = K * (s3 + c3), zd = K * (s3 - c3);
+        j[0] = -s1 * rho, j[1] = c1 * rho3, j[2] = c1 * rhod;
+        j[3] = c1 * rho, j[4] = s1 * rho3, j[5] = s1 * rhod;
+        j[6] = 0.0, j[7] = z3, j[8] = zd;
+    }
+    if (r) {
+        r[0] = K * c1 * (c3 - s3), r[1] = s1, r[2] = K * c1 * (s3 + c3);
+        r[3] = K * s1 * (c3 - s3), r[4] = -c1, r[5] = K * s1 * (s3 + c3);
+        r[6] = K * (c3 + s3), r[7] = 0.0, r[8] = K * (s3 - c3);
+    }
+}
+
 int fs_sh_ik(const fs_shovel_params *p, const double p0[3], double q[3])
 {
     double th1 = atan2(p0[1], p0[0]);

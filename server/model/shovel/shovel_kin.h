@@ -28,6 +28,11 @@ void fs_sh_vec_to_site(const double v0[3], double v6[3]);
 /* Analytic Jacobian 0J (row-major 3x3) of the {5} origin: ṗ0 = J q̇ (§2.5). */
 void fs_sh_jacobian(const fs_shovel_params *p, const double q[3], double j[9]);
 
+/* Origin of {5} in {0}, 0J and 0R5 from one evaluation of the trigonometry
+ * (any output may be NULL). */
+void fs_sh_pose(const fs_shovel_params *p, const double q[3], double p0[3], double j[9],
+                double r[9]);
+
 /* Corrected inverse kinematics (§2.4) of a point in {0}, branch facing the
  * target and d4 > 0. Returns 0, or -1 when the point is closer than L3 to the
  * shipper shaft line (no solution). */

@@ -115,6 +115,7 @@ static const char *const N_TRANS[] = {"rope", "gear", NULL};
 static const char *const N_COUP[] = {"implicit", "explicit", NULL};
 static const char *const N_CM[] = {"fixed", "moving", NULL};
 static const char *const N_IMPACT[] = {"oppose", "add", "hertz", "off", NULL};
+static const char *const N_INTEG[] = {"held", "full", NULL};
 
 #define P_(f) offsetof(fs_shovel_params, f)
 #define M_(f) offsetof(fs_sh_motor, f)
@@ -150,6 +151,7 @@ static const key_def KEYS[] = {
     {"coupling", K_ENUM, P_(coupling), N_COUP},
     {"handle_cm", K_ENUM, P_(handle_cm), N_CM},
     {"impact", K_ENUM, P_(impact), N_IMPACT},
+    {"integrator", K_ENUM, P_(integrator), N_INTEG},
     {"thesis_inertia", K_FLAG, P_(thesis_inertia), 0},
     {"thesis_boom_cm", K_FLAG, P_(thesis_boom_cm), 0},
     {"thesis_dig_angle", K_FLAG, P_(thesis_dig_angle), 0},
@@ -218,7 +220,8 @@ const char *const fs_shovel_param_keys[] = {
     "variant (thesis|recommended)",
     "<key> for geometry/options: L1 L2 L3 L4 boom_len x0 y0 z0 "
     "m1..m5 g c4_fixed R_h R_c th3_min th3_max d4_min d4_max k_stop_* c_stop_* motor_set "
-    "transmission coupling handle_cm impact thesis_* payload_as_force accel_filter_tau pole_p* "
+    "transmission coupling handle_cm impact integrator thesis_* payload_as_force accel_filter_tau "
+    "pole_p* "
     "deadband ref_rate filter_hz structural mode_hz mode_zeta noise noise_v noise_i "
     "spike_rate spike_amp seed",
     "<swing|hoist|crowd>.<Ra La kt k2 J Ia b v_max i_max w_rated r>",
@@ -327,7 +330,8 @@ int fs_shovel_params_finalize(fs_shovel_params *p, char *err, size_t errlen)
           "end-stop stiffness and damping must be >= 0");
     CHECK(p->motor_set <= FS_SH_MOTORS_EMPIRICAL, "motor_set out of range");
     CHECK(p->transmission <= FS_SH_GEAR_ONLY && p->coupling <= FS_SH_EXPLICIT &&
-              p->handle_cm <= FS_SH_CM_MOVING && p->impact <= FS_SH_IMPACT_OFF,
+              p->handle_cm <= FS_SH_CM_MOVING && p->impact <= FS_SH_IMPACT_OFF &&
+              p->integrator <= FS_SH_INTEGRATOR_FULL,
           "option out of range");
     CHECK(p->accel_filter_tau > 0, "accel_filter_tau must be > 0");
     CHECK(p->pole_p2 > 0 && p->pole_p1 > 0 && p->pole_p0 > 0 &&

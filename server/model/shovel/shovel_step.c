@@ -42,55 +42,84 @@ static void stop_forces(const fs_shovel_params *p, const double q[3], const doub
         h[2] += p->k_stop_d4 * (q[2] - p->d4_min) + p->c_stop_d4 * qd[2];
 }
 
+void fs_sh_coupling_eval(const fs_sh_rhs_in *c, const double q[3], const double wm[3],
+                         fs_sh_couple *k)
+{
+    const fs_shovel_params *p = c->p;
+    double qd[3], MG[9], mg[3];
+    fs_sh_trans_map(p, q, wm, k->G, qd, k->gdw);
+    fs_sh_dynamics(p, q, qd, c->F5, c->payload_inertial, k->h, k->M);
+    stop_forces(p, q, qd, k->h);
+    const double *G = k->G, *M = k->M, *h = k->h;
+    double A[9];
+    if (p->coupling == FS_SH_EXPLICIT) {
+        /* Thesis-literal: Td = RNE(q, q̇, q̈_prev) fed back as a disturbance. */
+        double tj[3];
+        fs_m3_mulv(tj, M, c->qdd_explicit);
+        fs_v3_add(tj, tj, h);
+        for (int j = 0; j < 3; j++) {
+            const fs_sh_motor *m = &p->motor[j];
+            k->tl[j] = G[j] * h[0] + G[3 + j] * h[1] + G[6 + j] * h[2];
+            k->tplant[j] = m->J * m->d * (G[j] * tj[0] + G[3 + j] * tj[1] + G[6 + j] * tj[2]);
+        }
+        for (int i = 0; i < 9; i++)
+            k->Ainv[i] = 0.0;
+        for (int j = 0; j < 3; j++)
+            k->Ainv[4 * j] = 1.0 / p->motor[j].J;
+        return;
+    }
+    /* §4.7 implicit: (J + s GᵀMG) ω̇ = kt i − b ω − s Gᵀ(h + M Ġω), s = J d
+     * (1 unless the thesis's 1/Ia disturbance gain is chosen). */
+    for (int r = 0; r < 3; r++)
+        for (int j = 0; j < 3; j++)
+            MG[3 * r + j] = M[3 * r] * G[j] + M[3 * r + 1] * G[3 + j] + M[3 * r + 2] * G[6 + j];
+    fs_m3_mulv(mg, M, k->gdw);
+    for (int j = 0; j < 3; j++) {
+        const fs_sh_motor *m = &p->motor[j];
+        double s = m->J * m->d;
+        for (int i = 0; i < 3; i++)
+            A[3 * j + i] = s * (G[j] * MG[i] + G[3 + j] * MG[3 + i] + G[6 + j] * MG[6 + i]);
+        A[4 * j] += m->J;
+        k->tl[j] = G[j] * h[0] + G[3 + j] * h[1] + G[6 + j] * h[2];
+        k->tplant[j] = s * (k->tl[j] + G[j] * mg[0] + G[3 + j] * mg[1] + G[6 + j] * mg[2]);
+    }
+    /* A is symmetric positive definite: invert once (adjugate), apply per
+     * stage. */
+    double c00 = A[4] * A[8] - A[5] * A[7], c01 = A[5] * A[6] - A[3] * A[8],
+           c02 = A[3] * A[7] - A[4] * A[6];
+    double det = A[0] * c00 + A[1] * c01 + A[2] * c02, inv = 1.0 / det;
+    k->Ainv[0] = c00 * inv;
+    k->Ainv[1] = (A[2] * A[7] - A[1] * A[8]) * inv;
+    k->Ainv[2] = (A[1] * A[5] - A[2] * A[4]) * inv;
+    k->Ainv[3] = c01 * inv;
+    k->Ainv[4] = (A[0] * A[8] - A[2] * A[6]) * inv;
+    k->Ainv[5] = (A[2] * A[3] - A[0] * A[5]) * inv;
+    k->Ainv[6] = c02 * inv;
+    k->Ainv[7] = (A[1] * A[6] - A[0] * A[7]) * inv;
+    k->Ainv[8] = (A[0] * A[4] - A[1] * A[3]) * inv;
+}
+
 void fs_sh_rhs(void *vctx, double t, const double *y, double *yd)
 {
     (void)t;
     fs_sh_rhs_in *c = vctx;
     const fs_shovel_params *p = c->p;
     const double *q = y, *wm = y + 3, *ia = y + 6;
-    double G[9], qd[3], gdw[3], h[3], M[9];
-    fs_sh_trans_map(p, q, wm, G, qd, gdw);
-    fs_sh_dynamics(p, q, qd, c->F5, c->payload_inertial, h, M);
-    stop_forces(p, q, qd, h);
-
-    /* Motor-side static load Gᵀh (feed-forward signal, §7.3). */
-    double tl[3];
-    for (int j = 0; j < 3; j++)
-        tl[j] = G[j] * h[0] + G[3 + j] * h[1] + G[6 + j] * h[2];
-
-    double wdot[3];
-    if (p->coupling == FS_SH_EXPLICIT) {
-        /* Thesis-literal: Td = RNE(q, q̇, q̈_prev) fed back as a disturbance. */
-        double tj[3];
-        for (int r = 0; r < 3; r++)
-            tj[r] = h[r] + M[3 * r] * c->qdd_explicit[0] + M[3 * r + 1] * c->qdd_explicit[1] +
-                    M[3 * r + 2] * c->qdd_explicit[2];
-        for (int j = 0; j < 3; j++) {
-            const fs_sh_motor *m = &p->motor[j];
-            double T = G[j] * tj[0] + G[3 + j] * tj[1] + G[6 + j] * tj[2];
-            wdot[j] = (m->kt * ia[j] - m->b * wm[j]) / m->J - m->d * T;
-        }
-    } else {
-        /* §4.7 implicit: (J + s GᵀMG) ω̇ = kt i − b ω − s Gᵀ(h + M Ġω),
-         * s = J d (1 unless the thesis's 1/Ia disturbance gain is chosen). */
-        double MG[9], A[9], mg[3], rhs[3];
-        for (int r = 0; r < 3; r++)
-            for (int k = 0; k < 3; k++)
-                MG[3 * r + k] = M[3 * r] * G[k] + M[3 * r + 1] * G[3 + k] + M[3 * r + 2] * G[6 + k];
-        fs_m3_mulv(mg, M, gdw);
-        for (int j = 0; j < 3; j++) {
-            const fs_sh_motor *m = &p->motor[j];
-            double s = m->J * m->d;
-            for (int k = 0; k < 3; k++)
-                A[3 * j + k] = s * (G[j] * MG[k] + G[3 + j] * MG[3 + k] + G[6 + j] * MG[6 + k]);
-            A[4 * j] += m->J;
-            double gm = G[j] * mg[0] + G[3 + j] * mg[1] + G[6 + j] * mg[2];
-            rhs[j] = m->kt * ia[j] - m->b * wm[j] - s * (tl[j] + gm);
-        }
-        if (fs_cholesky_solve(3, A, rhs, wdot) != 0)
-            fs_lu_solve(3, A, rhs, wdot);
+    /* Full mode re-evaluates the rigid body at every stage; held mode uses
+     * the evaluation the step made at the predicted mid-step pose. */
+    fs_sh_couple local;
+    const fs_sh_couple *k = &c->held;
+    if (!c->use_held) {
+        fs_sh_coupling_eval(c, q, wm, &local);
+        k = &local;
     }
-
+    double f[3];
+    for (int j = 0; j < 3; j++) {
+        const fs_sh_motor *m = &p->motor[j];
+        f[j] = m->kt * ia[j] - m->b * wm[j] - k->tplant[j];
+    }
+    double wdot[3];
+    fs_m3_mulv(wdot, k->Ainv, f);
     for (int j = 0; j < 3; j++) {
         const fs_sh_motor *m = &p->motor[j];
         double e = c->wref[j] - wm[j], v, zd = e;
@@ -98,7 +127,7 @@ void fs_sh_rhs(void *vctx, double t, const double *y, double *yd)
             v = clampd(c->volt[j], -m->v_max, m->v_max);
             zd = 0.0;
         } else {
-            double vu = fs_sh_ctrl_law(m, c->wref[j], wm[j], ia[j], y[9 + j], tl[j]);
+            double vu = fs_sh_ctrl_law(m, c->wref[j], wm[j], ia[j], y[9 + j], k->tl[j]);
             v = clampd(vu, -m->v_max, m->v_max);
             /* Anti-windup (§5.6): freeze the integrator while saturated in
              * the direction the error pushes. */
@@ -111,20 +140,31 @@ void fs_sh_rhs(void *vctx, double t, const double *y, double *yd)
         /* Current limit: the drive holds |i| at i_max (state clamped too). */
         if ((ia[j] >= m->i_max && di > 0) || (ia[j] <= -m->i_max && di < 0))
             di = 0.0;
-        yd[j] = qd[j];
         yd[3 + j] = wdot[j];
         yd[6 + j] = di;
         yd[9 + j] = zd;
-        c->v[j] = v;
-        c->tload[j] = tl[j];
+        if (c->n_eval == 0)
+            c->v[j] = v;
     }
-    double qdd[3];
-    fs_m3_mulv(qdd, G, wdot);
-    for (int r = 0; r < 3; r++) {
-        qdd[r] += gdw[r];
-        c->qdd[r] = qdd[r];
-        c->tau[r] = h[r] + M[3 * r] * qdd[0] + M[3 * r + 1] * qdd[1] + M[3 * r + 2] * qdd[2];
+    /* q̇ = G ω (G held, or exact in full mode) */
+    yd[0] = k->G[0] * wm[0];
+    yd[1] = k->G[4] * wm[1] + k->G[5] * wm[2];
+    yd[2] = k->G[8] * wm[2];
+    if (c->n_eval == 0) {
+        /* The first stage is the step's start: record its loads. */
+        double qdd[3];
+        fs_m3_mulv(qdd, k->G, wdot);
+        for (int r = 0; r < 3; r++) {
+            qdd[r] += k->gdw[r];
+            c->tload[r] = k->tl[r];
+        }
+        for (int r = 0; r < 3; r++) {
+            c->qdd[r] = qdd[r];
+            c->tau[r] = k->h[r] + k->M[3 * r] * qdd[0] + k->M[3 * r + 1] * qdd[1] +
+                        k->M[3 * r + 2] * qdd[2];
+        }
     }
+    c->n_eval++;
 }
 
 /* ---- initial state and neutral command ---- */
@@ -218,11 +258,9 @@ static void dig_update(const fs_shovel_params *p, fs_shovel_state *s, double dt,
 {
     const fs_sh_soil *so = &p->soil;
     double p0[3], p6[3], j[9], v0[3], r05[9], v5[3];
-    fs_sh_fk(p, s->q, p0);
+    fs_sh_pose(p, s->q, p0, j, r05);
     fs_sh_to_site(p, p0, p6);
-    fs_sh_jacobian(p, s->q, j);
     fs_m3_mulv(v0, j, s->qd);
-    fs_sh_rot05(s->q, r05);
     fs_m3_tmulv(v5, r05, v0);
     int in = fs_sh_in_pile(so, p6);
     s->in_pile = (uint32_t)in;
@@ -395,16 +433,22 @@ void fs_shovel_step(const fs_shovel_params *p, fs_shovel_state *s, const fs_shov
     double y[12], qd0[3];
     memcpy(y, s->q, sizeof y); /* q, wm, ia, z are contiguous */
     memcpy(qd0, s->qd, sizeof qd0);
-    /* One evaluation at the start records the loads and voltage of this step. */
-    double yd[12];
-    fs_sh_rhs(&in, s->t, y, yd);
+    if (p->integrator == FS_SH_INTEGRATOR_HELD) {
+        /* Rigid-body terms once per step, at the mid-step pose predicted with
+         * the current rates (second order in the slow configuration change). */
+        double qm[3];
+        for (int k = 0; k < 3; k++)
+            qm[k] = s->q[k] + 0.5 * dt * s->qd[k];
+        fs_sh_coupling_eval(&in, qm, s->wm, &in.held);
+        in.use_held = 1;
+    }
+    fs_rk4_step(fs_sh_rhs, &in, 12, s->t, dt, y);
     for (int j = 0; j < 3; j++) {
         s->v[j] = in.v[j];
         s->tload[j] = in.tload[j];
         s->tau[j] = in.tau[j];
     }
     double qdd_start[3] = {in.qdd[0], in.qdd[1], in.qdd[2]};
-    fs_rk4_step(fs_sh_rhs, &in, 12, s->t, dt, y);
     for (int j = 0; j < 3; j++) {
         const fs_sh_motor *m = &p->motor[j];
         y[6 + j] = clampd(y[6 + j], -m->i_max, m->i_max);

@@ -38,6 +38,9 @@ typedef enum {
     FS_SH_IMPACT_OFF = 3
 } fs_sh_impact;                                                /* §6.4 */
 typedef enum { FS_SH_EASY = 0, FS_SH_HARD = 1 } fs_sh_digging; /* §9.5(d) */
+/* RK4 of the 12 states with the rigid-body coupling evaluated once per step
+ * at the predicted mid-step pose (held, default, fast) or at every stage. */
+typedef enum { FS_SH_INTEGRATOR_HELD = 0, FS_SH_INTEGRATOR_FULL = 1 } fs_sh_integrator;
 
 /* One DC shunt drive (§5.1): physical constants, limits, derived linear
  * coefficients and speed-controller gains. */
@@ -91,6 +94,7 @@ typedef struct fs_shovel_params {
     fs_sh_coupling coupling;
     fs_sh_handle_cm handle_cm;
     fs_sh_impact impact;
+    fs_sh_integrator integrator;
     int thesis_inertia;      /* 1: I4 with the thesis's subtracted parallel axis */
     int thesis_boom_cm;      /* 1: boom CM at L2/2 */
     int thesis_dig_angle;    /* 1: φ = 20° constant; 0: φ = θ3 + 45° */
