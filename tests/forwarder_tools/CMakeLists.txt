@@ -4,6 +4,7 @@ fs_unit_test(test_forwarder_cylinders test_forwarder_cylinders.c LIBS fs_forward
 fs_unit_test(test_forwarder_trajectory test_forwarder_trajectory.c LIBS fs_forwarder)
 fs_unit_test(test_forwarder_profile test_forwarder_profile.c LIBS fs_forwarder)
 fs_unit_test(test_forwarder_urdf test_forwarder_urdf.c LIBS fs_modeltool_util fs_forwarder)
+fs_unit_test(test_modeltool_helpers test_modeltool_helpers.c LIBS fs_modeltool_util fs_forwarder)
 fs_unit_test(test_forwarder_replay test_forwarder_replay.c LIBS fs_forwarder)
 # The CLI, black box: results against spec values, bad input against the contract.
 if(TARGET fieldsim-model)
