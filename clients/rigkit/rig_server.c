@@ -75,9 +75,10 @@ int rig_server_alive(rig_server *s, int *status)
 int rig_server_start(rig_server *s, const char *fieldsimd, const char *const *extra_args,
                      const char *log_path, double timeout_s, char *err, size_t errlen)
 {
+    int want_port = s->port, want_domain = s->domain;
     memset(s, 0, sizeof *s);
-    s->port = rig_free_port();
-    s->domain = rig_private_domain();
+    s->port = want_port > 0 ? want_port : rig_free_port();
+    s->domain = want_domain > 0 ? want_domain : rig_private_domain();
     if (s->port < 0)
         return fail(err, errlen, "no free port");
     snprintf(s->log, sizeof s->log, "%s", log_path ? log_path : "/dev/null");

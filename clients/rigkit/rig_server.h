@@ -27,7 +27,9 @@ int rig_free_port(void);
  * (from the pid and the clock). */
 int rig_private_domain(void);
 
-/* Start `fieldsimd` (path) with --port/--domain plus extra_args (NULL-ended,
+/* Start `fieldsimd` (path) on s->port / s->domain when they are > 0 on
+ * entry (a restart on the same address), else on a free port and a private
+ * domain; with --port/--domain plus extra_args (NULL-ended,
  * may be NULL), e.g. {"--no-boot", NULL}; wait up to timeout_s until the
  * gateway accepts a WebSocket hello. log_path NULL = /dev/null.
  * 0, or -1 with a reason in err (the child is stopped). */

@@ -7,3 +7,15 @@ endif()
 if(TARGET fs_rigkit)
   fs_unit_test(test_rig_stats test_rig_stats.c LIBS fs_rigkit LABELS unit)
 endif()
+# End to end: fieldsimd on loopback + the station over WebSocket + an SDL
+# virtual pad + an independent observer.
+if(TARGET fs_joy AND TARGET fieldsimd AND TARGET fs_forwarder)
+  fs_unit_test(test_joy_station test_joy_station.c LIBS fs_joy fs_rigkit fs_forwarder
+               LABELS integration)
+  target_compile_definitions(test_joy_station PRIVATE FS_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                             FIELDSIMD="$<TARGET_FILE:fieldsimd>")
+  target_include_directories(test_joy_station PRIVATE ${CMAKE_SOURCE_DIR}/server/model/forwarder)
+  add_dependencies(test_joy_station fieldsimd)
+  set_tests_properties(test_joy_station PROPERTIES ENVIRONMENT "SDL_VIDEODRIVER=dummy"
+                       TIMEOUT 120)
+endif()
