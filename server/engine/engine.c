@@ -306,6 +306,25 @@ static fs_instance *instance_alloc(const fs_model *m, const void *params,
     return in;
 }
 
+/* A model never measured yet: time a few steps of this instance from its
+ * initial state (on this control thread, before it goes live; the state is
+ * restored after) so that a burst of creates is placed by real costs instead
+ * of a guess. Workers refine the estimate from then on. */
+static void calibrate_cost(fs_instance *in)
+{
+    enum { N = 16 };
+    if (!in->cost_entry || atomic_load(&in->cost_entry->cost_ns) > 0)
+        return;
+    const void *cmd = fs_mailbox_front(&in->mbox, NULL, NULL);
+    int64_t t0 = fs_engine_now_ns();
+    for (int i = 0; i < N; i++)
+        in->model->step(in->params, in->state, cmd, in->dt);
+    int64_t cost = (fs_engine_now_ns() - t0) / N;
+    memcpy(in->state, in->state0, in->model->state_size);
+    int64_t zero = 0;
+    atomic_compare_exchange_strong(&in->cost_entry->cost_ns, &zero, cost > 0 ? cost : 1);
+}
+
 static void instance_free(fs_instance *in)
 {
     pthread_mutex_destroy(&in->mu);
@@ -349,6 +368,7 @@ int fs_engine_create_instance(fs_engine *e, const fs_model *model, const void *p
     if (!in)
         return FS_ENOMEM;
     in->cost_entry = fs_model_cost_entry(e, model);
+    calibrate_cost(in);
     if (o.start_paused || o.lockstep)
         in->placement_cost = 1000; /* not stepping yet: a token cost spreads them by count */
     else if (o.rtf == 0)

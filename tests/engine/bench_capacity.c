@@ -5,12 +5,17 @@
  *
  *   fieldsim-bench-engine [--machines toy|forwarder|shovel|mixed] [--instances N]
  *                         [--search] [--seconds S] [--workers W] [--publish-hz HZ]
- *                         [--max-late 0.001] [--idle] [--rt PRIO]
+ *                         [--max-late 0.001] [--net] [--idle] [--rt PRIO]
  *
+ * Each point also runs a bare 1 kHz probe thread (same scheduling class) and
+ * prints how often the host alone makes it more than 1 ms late; --net judges
+ * the engine's late steps beyond that floor instead of absolutely.
  * --search ramps the instance count (adding instances to the running engine)
  * until a run exceeds --max-late late steps or slips, then bisects.
  */
 #include <errno.h>
+#include <pthread.h>
+#include <sched.h>
 #include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -170,7 +175,62 @@ typedef struct run_result {
     unsigned n;
     double late_frac, worst_s, cpu_frac, steps_per_s, pubs_per_s;
     uint64_t slips;
+    double probe_late_frac, probe_worst_s; /* the host's own floor, same interval */
 } run_result;
+
+/* The platform floor: a bare thread with the workers' scheduling class that
+ * only sleeps to 1 ms absolute deadlines, counting wake-ups more than 1 ms
+ * late (the engine's definition of a late step). Whatever it sees, the host
+ * imposes on any 1 kHz loop; the engine's own share is the difference. */
+typedef struct probe {
+    pthread_t thread;
+    int rt;
+    atomic_int stop;
+    atomic_uint_least64_t wakes, late, worst_ns;
+} probe;
+
+static void *probe_main(void *arg)
+{
+    probe *p = arg;
+    int64_t due = fs_engine_now_ns() + 1000000;
+    while (!atomic_load(&p->stop)) {
+        struct timespec ts = {due / 1000000000, due % 1000000000};
+        clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL);
+        int64_t late = fs_engine_now_ns() - due;
+        atomic_fetch_add(&p->wakes, 1);
+        if (late > 1000000)
+            atomic_fetch_add(&p->late, 1);
+        if (late > 0 && (uint64_t)late > atomic_load(&p->worst_ns))
+            atomic_store(&p->worst_ns, (uint64_t)late);
+        due += 1000000;
+        if (fs_engine_now_ns() - due > 10000000)
+            due = fs_engine_now_ns(); /* slip like the engine does */
+    }
+    return NULL;
+}
+
+static void probe_start(probe *p, int rt)
+{
+    memset(p, 0, sizeof *p);
+    p->rt = rt;
+    pthread_attr_t attr;
+    pthread_attr_init(&attr);
+    if (rt > 0) {
+        /* one above the workers: it sees the host's interference, not theirs */
+        struct sched_param sp = {.sched_priority = rt + 1};
+        pthread_attr_setinheritsched(&attr, PTHREAD_EXPLICIT_SCHED);
+        pthread_attr_setschedpolicy(&attr, SCHED_FIFO);
+        pthread_attr_setschedparam(&attr, &sp);
+    }
+    pthread_create(&p->thread, &attr, probe_main, p);
+    pthread_attr_destroy(&attr);
+}
+
+static void probe_stop(probe *p)
+{
+    atomic_store(&p->stop, 1);
+    pthread_join(p->thread, NULL);
+}
 
 static fs_instance_id *ids;
 static unsigned n_ids;
@@ -194,18 +254,24 @@ static int grow_to(fs_engine *e, unsigned n, double publish_hz)
 static run_result measure(fs_engine *e, const bench_opts *o, fs_instance_info *buf, size_t cap)
 {
     sleep_s(1.0); /* settle: new instances, placement estimates */
+    probe pr;
+    probe_start(&pr, o->rt);
     totals a = sum(e, buf, cap);
     double c0 = cpu_s(), t0 = now_s();
     sleep_s(o->seconds);
     totals b = sum(e, buf, cap);
     double c1 = cpu_s(), t1 = now_s();
+    probe_stop(&pr);
     run_result r = {0};
+    uint64_t wakes = atomic_load(&pr.wakes);
+    r.probe_late_frac = wakes ? (double)atomic_load(&pr.late) / (double)wakes : 0;
+    r.probe_worst_s = (double)atomic_load(&pr.worst_ns) * 1e-9;
     r.n = n_ids;
     uint64_t steps = b.steps - a.steps;
     r.late_frac = steps ? (double)(b.late - a.late) / (double)steps : 1.0;
     r.slips = b.slips - a.slips;
     r.worst_s = b.worst;
-    r.cpu_frac = (c1 - c0) / (t1 - t0);
+    r.cpu_frac = (c1 - c0 - 0.0) / (t1 - t0); /* includes the probe's tiny share */
     r.steps_per_s = (double)steps / (t1 - t0);
     r.pubs_per_s = (double)(b.pubs - a.pubs) / (t1 - t0);
     return r;
@@ -214,15 +280,22 @@ static run_result measure(fs_engine *e, const bench_opts *o, fs_instance_info *b
 static void print_run(const run_result *r)
 {
     printf("  %5u instances: %9.0f steps/s (%.3f of 1 kHz x N), late %.4f %%, slips %llu, "
-           "worst lateness %.2f ms (since start), pub %.0f/s, CPU %.2f cores\n",
+           "worst lateness %.2f ms (since start), pub %.0f/s, CPU %.2f cores | "
+           "host floor: bare 1 kHz thread late %.4f %%, worst %.2f ms\n",
            r->n, r->steps_per_s, r->steps_per_s / (1000.0 * r->n), 100.0 * r->late_frac,
-           (unsigned long long)r->slips, r->worst_s * 1e3, r->pubs_per_s, r->cpu_frac);
+           (unsigned long long)r->slips, r->worst_s * 1e3, r->pubs_per_s, r->cpu_frac,
+           100.0 * r->probe_late_frac, r->probe_worst_s * 1e3);
     fflush(stdout);
 }
 
+/* Held: no slips, the full step rate, and late steps under max_late — either
+ * absolutely (strict) or beyond what the host imposes on a bare 1 kHz thread
+ * in the same interval (--net). */
+static int net_mode;
 static int ok(const run_result *r, const bench_opts *o)
 {
-    return r->late_frac < o->max_late && r->slips == 0 && r->steps_per_s > 0.99 * 1000.0 * r->n;
+    double late = net_mode ? r->late_frac - r->probe_late_frac : r->late_frac;
+    return late < o->max_late && r->slips == 0 && r->steps_per_s > 0.99 * 1000.0 * r->n;
 }
 
 static void idle_figures(const bench_opts *o)
@@ -273,6 +346,8 @@ int main(int argc, char **argv)
             o.max_late = atof(argv[++i]);
         else if (!strcmp(a, "--rt") && v)
             o.rt = atoi(argv[++i]);
+        else if (!strcmp(a, "--net"))
+            net_mode = 1;
         else if (!strcmp(a, "--search"))
             o.search = 1;
         else if (!strcmp(a, "--idle"))
@@ -281,7 +356,7 @@ int main(int argc, char **argv)
             fprintf(stderr,
                     "usage: %s [--machines toy|forwarder|shovel|mixed] [--instances N] "
                     "[--search] [--seconds S] [--workers W] [--publish-hz HZ] "
-                    "[--max-late F] [--idle]\n",
+                    "[--max-late F] [--net] [--idle] [--rt PRIO]\n",
                     argv[0]);
             return 2;
         }
@@ -342,6 +417,8 @@ int main(int argc, char **argv)
         unsigned n = (unsigned)(0.5 * (double)fs_engine_n_workers(e) / (mean_cost * 1000.0));
         if (n < 10)
             n = 10;
+        if (n > 1000)
+            n = 1000;
         while (!hi) {
             grow_to(e, n, o.publish_hz);
             run_result r = measure(e, &o, buf, cap);
@@ -369,8 +446,8 @@ int main(int argc, char **argv)
         }
         grow_to(e, lo, o.publish_hz);
         totals t = sum(e, buf, cap);
-        printf("held at 1 kHz with < %.2f %% late and no slips: %u instances (%s)\n",
-               100.0 * o.max_late, lo, o.machines);
+        printf("held at 1 kHz with < %.2f %% late%s and no slips: %u instances (%s)\n",
+               100.0 * o.max_late, net_mode ? " beyond the host floor" : "", lo, o.machines);
         if (n_ids)
             printf("memory per instance: %.0f bytes allocated by the engine\n",
                    (double)t.memory / n_ids);
