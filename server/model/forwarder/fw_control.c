@@ -42,9 +42,8 @@ unsigned fs_fw_clamp_setpoint(const fs_fw_params *p, double qs[3])
 {
     if (!p->limits)
         return 0;
-    double lo[3], hi[3];
+    const double *lo = p->q_lo, *hi = p->q_hi; /* from fs_fw_params_finalize */
     unsigned mask = 0;
-    fs_fw_joint_limits(p, lo, hi);
     for (int i = 0; i < 3; i++) {
         if (qs[i] < lo[i])
             qs[i] = lo[i], mask |= 1u << i;

@@ -126,17 +126,16 @@ static void accel(void *vctx, double t, const double *q, const double *qd, doubl
 }
 
 /* Hydraulic mode: y = [q (n), q̇ (n), pressures (6), spools (3)]. */
-static void hyd_forces(const step_ctx *c, const double *y, double *T)
+static void hyd_forces(const step_ctx *c, const double *y, fs_fw_hyd_kin *k, double *T)
 {
     const fs_fw_params *p = c->p;
     const int n = p->n, nb = p->nb;
-    fs_fw_hyd_kin k;
     for (int i = 0; i < n; i++)
         T[i] = 0.0;
     if (nb)
         fs_fw_tire_forces(p, y, y + n, T);
-    fs_fw_hyd_kinematics(p, y + nb, y + n + nb, &k);
-    fs_fw_hyd_torques(p, &k, y + 2 * n, T + nb);
+    fs_fw_hyd_kinematics(p, y + nb, y + n + nb, k);
+    fs_fw_hyd_torques(p, k, y + 2 * n, T + nb);
 }
 
 static void hyd_deriv(void *vctx, double t, const double *y, double *yd)
@@ -144,9 +143,10 @@ static void hyd_deriv(void *vctx, double t, const double *y, double *yd)
     (void)t;
     step_ctx *c = vctx;
     const fs_fw_params *p = c->p;
-    const int n = p->n, nb = p->nb;
+    const int n = p->n;
     double T[FS_FW_NMAX];
-    hyd_forces(c, y, T);
+    fs_fw_hyd_kin k;
+    hyd_forces(c, y, &k, T);
     for (int i = 0; i < n; i++)
         yd[i] = y[n + i];
     if (fs_fw_forward_dynamics_cached(c->m, &c->cache, y, y + n, T, yd + n) != 0) {
@@ -154,8 +154,6 @@ static void hyd_deriv(void *vctx, double t, const double *y, double *yd)
         for (int i = 0; i < n; i++)
             yd[n + i] = 0.0;
     }
-    fs_fw_hyd_kin k;
-    fs_fw_hyd_kinematics(p, y + nb, y + n + nb, &k);
     fs_fw_hyd_pressure_rates(p, &k, y + 2 * n, y + 2 * n + 6, yd + 2 * n);
     for (int i = 0; i < 3; i++)
         yd[2 * n + 6 + i] = (c->spool_cmd[i] - y[2 * n + 6 + i]) / p->spool_tau;
@@ -237,7 +235,8 @@ void fs_fw_step(const fs_fw_params *p, fs_fw_state *s, const fs_fw_command *cmd,
         memcpy(s->qd, y + n, sizeof(double) * (size_t)n);
         memcpy(s->pr, y + 2 * n, sizeof s->pr);
         memcpy(s->spool, y + 2 * n + 6, sizeof s->spool);
-        hyd_forces(&c, y, s->tau);
+        fs_fw_hyd_kin k;
+        hyd_forces(&c, y, &k, s->tau);
     } else {
         /* RKN4 (Eq. 6.1–6.7); the control law is re-evaluated at every stage. */
         fs_rkn4_step(accel, &c, n, s->t, dt, s->q, s->qd);

@@ -4,6 +4,8 @@
  * [P] (a proposed default: the thesis gives no value) or FITTED (spec §2.3). */
 #include "fw_params.h"
 
+#include "fw_kinematics.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -365,6 +367,7 @@ int fs_fw_params_finalize(fs_fw_params *p, char *err, size_t errlen)
         FAIL("a cylinder rod must be thinner than its bore");
     if (p->p_tank >= p->p_supply)
         FAIL("p_tank must be below p_supply");
+    fs_fw_joint_limits(p, p->q_lo, p->q_hi);
     if (p->q0_pin_hanging) {
         /* Eq. 6.24 / 6.25: the pin hangs plumb; on a fixed tilted base the
          * tilt pitch plays the role of the initial base pitch. */

@@ -107,10 +107,11 @@ typedef struct fs_fw_params {
     double tip_speed_max;  /* joystick, Cartesian: tip speed at full deflection [m/s] */
 
     /* --- derived by fs_fw_params_finalize() ------------------------------- */
-    int n_arm;     /* 3 or 5 */
-    int compliant; /* 1 for 6/8-dof */
-    int nb;        /* base coordinates: 0 or 3 */
-    int n;         /* generalized coordinates nb + n_arm */
+    int n_arm;               /* 3 or 5 */
+    int compliant;           /* 1 for 6/8-dof */
+    int nb;                  /* base coordinates: 0 or 3 */
+    int n;                   /* generalized coordinates nb + n_arm */
+    double q_lo[3], q_hi[3]; /* joint ranges of swing, boom, stick from the limits [rad] */
     int finalized;
 } fs_fw_params;
 
