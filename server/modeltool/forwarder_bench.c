@@ -172,6 +172,7 @@ int fw_verb_bench(fw_cli *c, int argc, char **argv)
     printf("%-8s %-10s %-10s %12s %14s %12s %8s\n", "variant", "control", "base", "ns/step",
            "real-time x", "MuJoCo ns", "ratio");
     static const char *const ctrl[] = {"setpoint", "joystick", "hydraulic", "torque"};
+    double aim_ns = NAN;
     for (int k = 0; k < n_runs; k++) {
         fs_fw_params p = c->p;
         p.variant = runs[k].variant;
@@ -188,11 +189,17 @@ int fw_verb_bench(fw_cli *c, int argc, char **argv)
             if (isnan(mj))
                 fprintf(stderr, "bench: MuJoCo comparison skipped: %s\n", err);
         }
+        if (p.variant == FS_FW_8DOF && p.control == FS_FW_CTRL_HYDRAULIC)
+            aim_ns = ns;
         printf("%-8s %-10s %-10s %12.0f %14.0f %12.0f %8.2f%s\n", fw_variant_name(p.variant),
                ctrl[p.control],
                p.compliant ? (p.base_mode == FS_FW_BASE_EXACT ? "exact" : "faithful") : "fixed", ns,
                dt * 1e9 / ns, mj, ns / mj, fault ? "  (fault!)" : "");
     }
+    if (!isnan(aim_ns))
+        printf("issue 2 aim: a complete 8-dof hydraulic step in <= 2 us at dt = 1 ms; "
+               "measured %.2f us at dt = %g s: %s\n",
+               aim_ns / 1e3, dt, aim_ns <= 2000 && dt == 0.001 ? "met" : "NOT met");
     printf("ratio = our ns per step / MuJoCo ns per step. MuJoCo steps the rigid chain with\n"
            "its passive joint springs as tires and as the set-point PD law (gravity\n"
            "feed-forward as a constant applied force); it has no hydraulics: for the\n"
