@@ -344,7 +344,8 @@ double fs_fw_energy(const fs_fw_params *p, const fs_fw_mech *m, const double *q,
 {
     const int n = m->n;
     double M[FS_FW_NMAX * FS_FW_NMAX], ke = 0.0;
-    fs_fw_mass_matrix(m, q, 0, M);
+    fs_fw_mass_matrix_crba(m, q, 0,
+                           M); /* raw ∂Q/∂q̈: the true kinetic-energy matrix in exact mode */
     for (int i = 0; i < n; i++)
         for (int j = 0; j < n; j++)
             ke += 0.5 * qd[i] * M[i * n + j] * qd[j];
