@@ -37,10 +37,13 @@ void fs_fw_state_init(const fs_fw_params *p, fs_fw_state *s)
     /* An operator-driven machine starts inside its limits; the thesis's own
      * set-point runs start outside them (spec §11), so setpoint and torque
      * modes keep q0 as given. */
+    int rehang = p->q0_pin_hanging;
     if (p->control == FS_FW_CTRL_JOYSTICK || p->control == FS_FW_CTRL_HYDRAULIC)
         if (fs_fw_clamp_setpoint(p, qa) && p->n_arm == 5) {
+            /* Eq. 6.24/6.25 as the start of the equilibrium solve below. */
             qa[3] = -(M_PI / 2.0 + qa[1] + qa[2] - (p->compliant ? 0.0 : p->tilt_pitch));
             qa[4] = 0.0;
+            rehang = 1;
         }
     fs_fw_mech m;
     fs_fw_mech_build(p, load_of(p, s->tree_mass), &m);
@@ -53,7 +56,7 @@ void fs_fw_state_init(const fs_fw_params *p, fs_fw_state *s)
     }
     /* Hanging pendulums: Eq. 6.24/6.25 is exact only on a level base; solve
      * G4 = G5 = 0 together with the base so the machine starts at rest. */
-    if (p->q0_pin_hanging && p->n_arm == 5)
+    if (rehang && p->n_arm == 5)
         fs_fw_static_equilibrium(p, &m, 1, s->q);
     for (int i = 0; i < 3; i++)
         s->qs[i] = (p->control == FS_FW_CTRL_SETPOINT) ? p->qd[i] : qa[i];
