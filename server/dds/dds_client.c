@@ -321,10 +321,31 @@ int fs_dds_simple(fs_dds_client *c, fieldsim_Op op, uint64_t instance, double ti
 
 #define LIST_MAX 8192
 
-/* Read every alive sample with a loan; calls fn for each valid one. */
-static int read_alive(dds_entity_t reader, void (*fn)(const void *, int, void *, int), void *out,
-                      int cap)
+/* Take what the directory says is gone (disposed, or its writer lost), so
+ * the reader does not grow with every instance ever created. Into our own
+ * buffers: taking not-alive samples on a loan crashes Cyclone 0.10.2. */
+static void purge_dead(dds_entity_t reader, const dds_topic_descriptor_t *desc)
 {
+    enum { N = 16 };
+    void *ptrs[N];
+    dds_sample_info_t si[N];
+    for (int i = 0; i < N; i++)
+        ptrs[i] = dds_alloc(desc->m_size);
+    int n;
+    while ((n = dds_take_mask(reader, ptrs, si, N, N,
+                              DDS_ANY_SAMPLE_STATE | DDS_ANY_VIEW_STATE |
+                                  DDS_NOT_ALIVE_DISPOSED_INSTANCE_STATE |
+                                  DDS_NOT_ALIVE_NO_WRITERS_INSTANCE_STATE)) > 0)
+        ;
+    for (int i = 0; i < N; i++)
+        dds_sample_free(ptrs[i], desc, DDS_FREE_ALL);
+}
+
+/* Read every alive sample with a loan; calls fn for each valid one. */
+static int read_alive(dds_entity_t reader, const dds_topic_descriptor_t *desc,
+                      void (*fn)(const void *, int, void *, int), void *out, int cap)
+{
+    purge_dead(reader, desc);
     void **ptrs = calloc(LIST_MAX, sizeof *ptrs);
     dds_sample_info_t *si = calloc(LIST_MAX, sizeof *si);
     int count = 0;
@@ -365,12 +386,12 @@ static void copy_instance(const void *s, int i, void *out, int cap)
 
 int fs_dds_list_servers(fs_dds_client *c, fieldsim_ServerInfo *out, int cap)
 {
-    return read_alive(c->server_reader, copy_server, out, cap);
+    return read_alive(c->server_reader, &fieldsim_ServerInfo_desc, copy_server, out, cap);
 }
 
 int fs_dds_list_instances(fs_dds_client *c, fs_dds_instance_entry *out, int cap)
 {
-    return read_alive(c->info_reader, copy_instance, out, cap);
+    return read_alive(c->info_reader, &fieldsim_InstanceInfo_desc, copy_instance, out, cap);
 }
 
 int fs_dds_wait_servers(fs_dds_client *c, int n, double timeout_s)
