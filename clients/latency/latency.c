@@ -6,7 +6,9 @@
  * (the engine applies a command at the next step boundary and stamps every
  * state it publishes with the seq of the last command applied). The target
  * instance publishes every step, so the figure is: DDS command path + wait
- * for the step boundary (≤ dt) + one step + DDS state path.
+ * for the step boundary (≤ dt) + one step + DDS state path. Commands are sent
+ * at a random phase of the step clock (interval + U(0, dt)), so the wait for
+ * the step boundary is sampled uniformly.
  * --load K creates K more instances (of both machines, 50 Hz publication) on
  * the same server for the duration of the run, to measure under load.
  *
@@ -135,6 +137,7 @@ int main(int argc, char **argv)
     for (int i = 0; i < 200; i++)
         fs_dds_wait_state(c, m, instance, 0.1, &st);
 
+    srand((unsigned)fs_dds_now_ns());
     double *lat = malloc((size_t)count * sizeof *lat);
     int n = 0, lost = 0;
     for (int i = 0; i < count; i++) {
@@ -152,8 +155,11 @@ int main(int argc, char **argv)
             lat[n++] = (double)(fs_dds_now_ns() - t0) * 1e-6;
         else
             lost++;
-        if (interval_ms > 0)
-            sleep_ms(interval_ms);
+        /* A random fraction of a step on top of the interval: otherwise the
+         * send time locks to a fixed phase of the step clock (the loop is
+         * driven by the states) and the wait for the step boundary would be
+         * the same every time instead of uniform over one step. */
+        sleep_ms(interval_ms + 1000.0 * dt * ((double)rand() / RAND_MAX));
     }
     qsort(lat, (size_t)n, sizeof *lat, cmp_double);
     double mean = 0;
