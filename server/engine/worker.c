@@ -26,9 +26,12 @@
 #define IDLE_SLEEP_NS 100000000
 /* Load (busy fraction) and placement estimates are refreshed this often. [P] */
 #define WINDOW_NS 100000000
-/* A paced step due this close ahead is taken now rather than after another
- * sleep (it then counts as on time). [P] */
-#define EARLY_NS 20000
+/* Lead: a paced step due within min(period / 5, 200 us) is taken now, and
+ * the worker wakes that much before the deadline. A worker's tick steps its
+ * instances one after another, so without a lead the last of them starts
+ * late by the whole tick's work plus the host's wake-up delay; with it, the
+ * sim runs at most this far ahead of the wall clock. [P] */
+#define LEAD_MAX_NS 200000
 /* Smoothing of the per-instance step cost. [P] */
 #define COST_EWMA 0.05
 
@@ -83,7 +86,12 @@ void fs_instance_rebase(fs_instance *in, int64_t now)
     }
     in->run.pace_base_ns = base;
     in->run.pace_steps = 0;
-    in->run.next_pub_ns = base;
+    /* Aligned deadlines must not mean aligned publications: spread each
+     * instance's publication phase over its publication period (by id) so
+     * that observe() work does not land on every instance in the same tick. */
+    int64_t pp = in->run.pub_period_ns;
+    in->run.next_pub_ns =
+        base + (pp > 0 ? (int64_t)(((uint64_t)in->id * 2654435761u) % (uint64_t)pp) : 0);
 }
 
 static int64_t pub_period(double hz, double step_period_ns)
@@ -215,8 +223,10 @@ static void serve_paced(fs_worker *w, fs_instance *in, int64_t *now, pass_ctx *p
     fs_instance_run *r = &in->run;
     unsigned max_backlog = w->e->cfg.max_backlog;
     int64_t due = due_ns(r);
+    int64_t lead =
+        (int64_t)(r->period_ns / 5) < LEAD_MAX_NS ? (int64_t)(r->period_ns / 5) : LEAD_MAX_NS;
     unsigned k = 0;
-    while (due <= *now + EARLY_NS && k < max_backlog) {
+    while (due <= *now + lead && k < max_backlog) {
         int64_t late = *now - due;
         if ((double)late > r->period_ns) {
             relaxed_inc(&in->st.late);
@@ -245,7 +255,7 @@ static void serve_paced(fs_worker *w, fs_instance *in, int64_t *now, pass_ctx *p
         r->next_pub_ns = next_pub;
         due = due_ns(r);
     }
-    p->wake = min64(p->wake, due);
+    p->wake = min64(p->wake, due - lead);
 }
 
 static void serve_mode(fs_worker *w, fs_instance *in, int64_t *now, pass_ctx *p)
