@@ -132,6 +132,7 @@ static void t10_bounce(void **s)
 typedef struct {
     double q[FS_FW_NMAX];
     double min_boom, min_stick, max_swing, head_lo, head_hi;
+    double peak_tau[3], settle[3]; /* from the 0.1 s log */
 } run_result;
 
 static run_result setpoint_run(const fs_fw_params *p)
@@ -146,9 +147,22 @@ static run_result setpoint_run(const fs_fw_params *p)
                     .head_lo = INFINITY,
                     .head_hi = -INFINITY};
     const int nb = p->nb;
+    /* The log starts with the controller's torque at t = 0. */
+    fs_fw_gains g;
+    double tau0[3], zero[3] = {0, 0, 0};
+    fs_fw_control_gains(p, 0, p->qd, &g);
+    fs_fw_control_torque(&g, p->qd, zero, s.q + nb, zero, tau0);
+    for (int i = 0; i < 3; i++)
+        r.peak_tau[i] = fabs(tau0[i]), r.settle[i] = 0.0;
     for (int k = 1; k <= 2000; k++) {
         fs_fw_step(p, &s, &c, 0.01);
         if (k % 10 == 0) { /* the reference logs every 0.1 s */
+            for (int i = 0; i < 3; i++) {
+                r.peak_tau[i] = fmax(r.peak_tau[i], fabs(s.tau[nb + i]));
+                /* 2 % settling: the last logged time outside the band, + 0.1 s */
+                if (fabs(s.q[nb + i] - p->qd[i]) > 0.02 * fabs(p->qd[i] - p->q0[i]))
+                    r.settle[i] = 0.01 * k + 0.1;
+            }
             r.min_boom = fmin(r.min_boom, s.q[nb + 1] / D2R);
             r.min_stick = fmin(r.min_stick, s.q[nb + 2] / D2R);
             r.max_swing = fmax(r.max_swing, s.q[nb] / D2R);
@@ -186,6 +200,15 @@ static void r6_t19_setpoint_5dof(void **s)
     assert_true(r.max_swing <= 10.0 + 1e-6); /* swing: no overshoot */
     assert_close_abs(r.head_lo, -4.44, 5e-3);
     assert_close_abs(r.head_hi, 3.22, 5e-3);
+    /* Spec R6: peak |τ| swing 16 068 (t = 0), boom 153 840, stick 64 117 N·m;
+     * 2 % settling swing 6.2 s, boom 2.2 s, stick 3.8 s. */
+    assert_close_abs(r.peak_tau[0], 16068, 0.5);
+    assert_close_abs(r.peak_tau[1], 153840, 0.5);
+    assert_close_abs(r.peak_tau[2], 64117, 0.5);
+    print_message("settling %.1f %.1f %.1f s\n", r.settle[0], r.settle[1], r.settle[2]);
+    assert_close_abs(r.settle[0], 6.2, 0.1 + 1e-9);
+    assert_close_abs(r.settle[1], 2.2, 0.1 + 1e-9);
+    assert_close_abs(r.settle[2], 3.8, 0.1 + 1e-9);
     /* T19: settled within 0.05°, the pin near −70°, the head at 0. */
     for (int i = 0; i < 3; i++)
         assert_close_abs(r.q[i], p.qd[i], 0.05 * D2R);
