@@ -1,0 +1,815 @@
+/* soak_main.c — fieldsim-soak: the parent of the soak rig (see soak.h).
+ *
+ *   fieldsim-soak [--duration S] [--report S] [--fault S]
+ *                 [--spawn FIELDSIMD | --port P --domain N [--pid PID]]
+ *                 [--ws N] [--dds N] [--observers N] [--life MIN,MAX]
+ *                 [--cmd-hz F] [--sub-hz F] [--csv FILE] [--no-dds]
+ *                 [--rss-growth F] [--rss-slack-mb M]
+ *
+ * Keeps a population of WebSocket operators, DDS controllers and observers
+ * alive (each with a bounded lifetime, replaced when it ends), and every
+ * --fault seconds injects one fault in turn: SIGKILL of a random actor, a
+ * reconnect storm, a client that stops reading, malformed/oversized
+ * messages, a lock-step controller that vanishes. Samples the server's RSS
+ * and CPU every second (/proc), reports every --report seconds and at the
+ * end. Stops by itself after --duration (+ the actors' bounded wind-down).
+ *
+ * Exit status: 0 all good; 1 something was lost (a reliable command never
+ * shown applied, a reply missing), the server died, memory grew beyond
+ * --rss-growth x + --rss-slack-mb between warm-up and the end, a malformed
+ * message was accepted or unanswered, or a lock-step instance stayed stuck;
+ * 2 usage or set-up error.
+ */
+#include <errno.h>
+#include <fcntl.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "gwc.h"
+#include "rig_proc.h"
+#include "rig_server.h"
+#include "rig_stats.h"
+#include "soak.h"
+
+#define MAX_INST_PER_ACTOR 4
+#define MAX_KINDS          64
+#define LOCKSTEP_KILL_S    2.0 /* a lock-step controller lives this long, then SIGKILL */
+#define LOCKSTEP_CHECK_S   2.5 /* after its death: 0.5 s timeout + margin */
+#define WIND_DOWN_S        8.0 /* after the last lifetime: final waits + slack */
+
+typedef struct actor {
+    pid_t pid;
+    soak_role role;
+    double start, life;
+    int killed, reaped, clean; /* clean: said "done" */
+    int n_inst;
+    char inst[MAX_INST_PER_ACTOR][32];
+    unsigned long long sent, acked;
+    unsigned long ids, replies, states;
+    double expected;
+    double check_at; /* lock-step: when to check its instance; 0 = not pending */
+    double kill_at;  /* lock-step: when to SIGKILL it; 0 = never */
+} actor;
+
+typedef struct kind_count {
+    char kind[40];
+    unsigned long n;
+    char example[120];
+} kind_count;
+
+typedef struct rig {
+    soak_opts o;
+    rig_server srv;
+    fs_gwc *admin;
+    char anchors[2][32];
+    int pipe_rd, pipe_wr;
+    char linebuf[65536];
+    size_t line_len;
+    actor *a;
+    size_t n_a, cap_a;
+    unsigned seed;
+    kind_count kinds[MAX_KINDS];
+    unsigned n_kinds;
+    unsigned long lost;
+    char lost_example[200];
+    rig_samples lat_ws, lat_dds, int_ws, int_dds, ratio_ws, ratio_obs;
+    rig_samples rss; /* MB, one per second */
+    double rss_t0;   /* time of the first rss sample kept */
+    rig_proc_sample prev_proc;
+    int have_proc;
+    double cpu_sum, cpu_n;
+    unsigned long faults[SOAK_N_ROLES + 1];
+    unsigned long spawned[SOAK_N_ROLES];
+    unsigned long killed;
+    int server_died;
+    unsigned instances_now;
+    unsigned long long late_now, steps_now;
+    FILE *csv;
+    double t_start;
+} rig;
+
+static volatile sig_atomic_t g_stop;
+static void on_signal(int sig)
+{
+    (void)sig;
+    g_stop = 1;
+}
+
+static double now_s(void)
+{
+    return fs_wsc_now();
+}
+
+static void nap(double s)
+{
+    struct timespec ts = {(time_t)s, (long)((s - (double)(time_t)s) * 1e9)};
+    while (nanosleep(&ts, &ts) != 0 && errno == EINTR && !g_stop)
+        ;
+}
+
+static void count_kind(rig *r, const char *kind, const char *example)
+{
+    for (unsigned i = 0; i < r->n_kinds; i++)
+        if (strcmp(r->kinds[i].kind, kind) == 0) {
+            r->kinds[i].n++;
+            return;
+        }
+    if (r->n_kinds == MAX_KINDS)
+        return;
+    kind_count *k = &r->kinds[r->n_kinds++];
+    snprintf(k->kind, sizeof k->kind, "%s", kind);
+    snprintf(k->example, sizeof k->example, "%s", example ? example : "");
+    k->n = 1;
+}
+
+static unsigned long kind_n(const rig *r, const char *prefix)
+{
+    unsigned long n = 0;
+    for (unsigned i = 0; i < r->n_kinds; i++)
+        if (strncmp(r->kinds[i].kind, prefix, strlen(prefix)) == 0)
+            n += r->kinds[i].n;
+    return n;
+}
+
+static actor *actor_by_pid(rig *r, pid_t pid)
+{
+    for (size_t i = r->n_a; i-- > 0;)
+        if (r->a[i].pid == pid)
+            return &r->a[i];
+    return NULL;
+}
+
+/* ---- children --------------------------------------------------------- */
+
+static actor *spawn(rig *r, soak_role role, double life)
+{
+    if (r->n_a == r->cap_a) {
+        size_t cap = r->cap_a ? 2 * r->cap_a : 256;
+        actor *a = realloc(r->a, cap * sizeof *a);
+        if (!a)
+            return NULL;
+        r->a = a;
+        r->cap_a = cap;
+    }
+    unsigned seed = r->seed = r->seed * 1103515245u + 12345u;
+    fflush(stdout);
+    fflush(stderr);
+    pid_t parent = getpid();
+    pid_t pid = fork();
+    if (pid < 0) {
+        count_kind(r, "fork", strerror(errno));
+        return NULL;
+    }
+    if (pid == 0) {
+        prctl(PR_SET_PDEATHSIG, SIGKILL); /* no actor outlives the rig */
+        if (getppid() != parent)
+            _exit(3);
+        close(r->pipe_rd);
+        signal(SIGPIPE, SIG_IGN);
+        signal(SIGINT, SIG_IGN); /* the parent decides when the run ends */
+        _exit(soak_actor_run(&r->o, role, r->pipe_wr, seed >> 8, life));
+    }
+    actor *a = &r->a[r->n_a++];
+    memset(a, 0, sizeof *a);
+    a->pid = pid;
+    a->role = role;
+    a->start = now_s();
+    a->life = life;
+    r->spawned[role]++;
+    return a;
+}
+
+static double rand_life(rig *r)
+{
+    r->seed = r->seed * 1103515245u + 12345u;
+    double u = (double)((r->seed >> 8) & 0xffff) / 65535.0;
+    return r->o.life_min_s + u * (r->o.life_max_s - r->o.life_min_s);
+}
+
+static unsigned alive(const rig *r, soak_role role)
+{
+    unsigned n = 0;
+    for (size_t i = 0; i < r->n_a; i++)
+        n += r->a[i].role == role && !r->a[i].reaped;
+    return n;
+}
+
+/* ---- lines from the children ----------------------------------------- */
+
+static void handle_line(rig *r, char *line)
+{
+    char *save = NULL;
+    char *spid = strtok_r(line, " ", &save), *what = strtok_r(NULL, " ", &save);
+    if (!spid || !what)
+        return;
+    actor *a = actor_by_pid(r, (pid_t)atoi(spid));
+    if (!a)
+        return;
+    char *rest = save ? save : (char *)"";
+    if (strcmp(what, "inst") == 0) {
+        if (a->n_inst < MAX_INST_PER_ACTOR)
+            snprintf(a->inst[a->n_inst++], sizeof a->inst[0], "%.31s", rest);
+    } else if (strcmp(what, "lat") == 0) {
+        rig_samples *all = a->role == SOAK_DDS_CONTROLLER ? &r->lat_dds : &r->lat_ws;
+        rig_samples *iv = a->role == SOAK_DDS_CONTROLLER ? &r->int_dds : &r->int_ws;
+        for (char *t = strtok_r(NULL, " ", &save); t; t = strtok_r(NULL, " ", &save)) {
+            double s = atof(t) * 1e-6;
+            rig_samples_add(all, s);
+            rig_samples_add(iv, s);
+        }
+    } else if (strcmp(what, "cnt") == 0) {
+        sscanf(rest, "%llu %llu %lu %lu %lu %lf", &a->sent, &a->acked, &a->ids, &a->replies,
+               &a->states, &a->expected);
+    } else if (strcmp(what, "lost") == 0) {
+        unsigned long n = strtoul(rest, NULL, 10);
+        r->lost += n ? n : 1;
+        if (!r->lost_example[0])
+            snprintf(r->lost_example, sizeof r->lost_example, "%s: %.150s", soak_role_name(a->role),
+                     rest);
+    } else if (strcmp(what, "err") == 0) {
+        char *kind = strtok_r(NULL, " ", &save);
+        count_kind(r, kind ? kind : "?", save);
+    } else if (strcmp(what, "done") == 0) {
+        a->clean = 1;
+    }
+}
+
+static void read_lines(rig *r)
+{
+    for (;;) {
+        ssize_t n = read(r->pipe_rd, r->linebuf + r->line_len, sizeof r->linebuf - r->line_len - 1);
+        if (n <= 0)
+            return;
+        r->line_len += (size_t)n;
+        r->linebuf[r->line_len] = 0;
+        char *start = r->linebuf, *nl;
+        while ((nl = strchr(start, '\n'))) {
+            *nl = 0;
+            handle_line(r, start);
+            start = nl + 1;
+        }
+        r->line_len = strlen(start);
+        memmove(r->linebuf, start, r->line_len);
+        if (r->line_len > sizeof r->linebuf / 2)
+            r->line_len = 0; /* a line this long is garbage */
+    }
+}
+
+/* ---- the server through the admin connection -------------------------- */
+
+static int admin_call_ok(rig *r, json_t *req, json_t **out)
+{
+    char err[256];
+    if (!r->admin)
+        r->admin = fs_gwc_open(r->o.host, r->o.port, NULL, NULL, 5, err, sizeof err);
+    if (!r->admin)
+        return -1;
+    json_t *rep = fs_gwc_call(r->admin, req, 5, err, sizeof err);
+    if (!rep) {
+        if (strstr(err, "connection closed") || strstr(err, "send failed")) {
+            fs_gwc_abort(r->admin);
+            r->admin = NULL;
+        }
+        return -1;
+    }
+    if (out)
+        *out = rep;
+    else
+        json_decref(rep);
+    return 0;
+}
+
+static json_t *find_instance(json_t *list, const char *id)
+{
+    size_t i;
+    json_t *v;
+    json_array_foreach(json_object_get(list, "instances"), i, v)
+    {
+        const char *x = json_string_value(json_object_get(v, "id"));
+        if (x && strcmp(x, id) == 0)
+            return v;
+    }
+    return NULL;
+}
+
+static void destroy_instances(rig *r, actor *a)
+{
+    for (int i = 0; i < a->n_inst; i++)
+        admin_call_ok(r, json_pack("{s:s, s:s}", "op", "destroy", "instance", a->inst[i]), NULL);
+    a->n_inst = 0; /* a "not found" is fine: it destroyed its own */
+}
+
+/* A vanished lock-step controller must not freeze its instance. */
+static void check_lockstep(rig *r, actor *a)
+{
+    json_t *list = NULL;
+    a->check_at = 0;
+    if (a->n_inst == 0)
+        return;
+    if (admin_call_ok(r, json_pack("{s:s}", "op", "list_instances"), &list) != 0) {
+        count_kind(r, "admin_list", "list_instances failed");
+        return;
+    }
+    json_t *e = find_instance(list, a->inst[0]);
+    if (!e)
+        count_kind(r, "lockstep_gone", a->inst[0]);
+    else {
+        const char *status = json_string_value(json_object_get(e, "status"));
+        if (json_is_true(json_object_get(e, "lock_step")) &&
+            !(status && strcmp(status, "running") == 0))
+            count_kind(r, "lockstep_stuck", a->inst[0]);
+    }
+    json_decref(list);
+    destroy_instances(r, a);
+}
+
+static void reap(rig *r)
+{
+    int st;
+    pid_t pid;
+    while ((pid = waitpid(-1, &st, WNOHANG)) > 0) {
+        if (r->srv.pid > 0 && pid == r->srv.pid) {
+            r->server_died = 1;
+            r->srv.pid = -1;
+            continue;
+        }
+        actor *a = actor_by_pid(r, pid);
+        if (!a)
+            continue;
+        read_lines(r); /* its last words */
+        a->reaped = 1;
+        if (!a->killed && !a->clean)
+            count_kind(r, "actor_crashed", soak_role_name(a->role));
+        if (a->role == SOAK_WS_OPERATOR && a->expected > 0 && !a->killed)
+            rig_samples_add(&r->ratio_ws, (double)a->states / a->expected);
+        if (a->role == SOAK_OBSERVER && a->expected > 0 && !a->killed)
+            rig_samples_add(&r->ratio_obs, (double)a->states / a->expected);
+        if (a->role == SOAK_LOCKSTEP)
+            a->check_at = now_s() + LOCKSTEP_CHECK_S;
+        else
+            destroy_instances(r, a);
+    }
+}
+
+/* ---- faults ------------------------------------------------------------ */
+
+static void kill_random(rig *r)
+{
+    size_t cand[4096], n = 0;
+    for (size_t i = 0; i < r->n_a && n < 4096; i++) {
+        actor *a = &r->a[i];
+        if (!a->reaped && !a->killed &&
+            (a->role == SOAK_WS_OPERATOR || a->role == SOAK_DDS_CONTROLLER ||
+             a->role == SOAK_OBSERVER))
+            cand[n++] = i;
+    }
+    if (n == 0)
+        return;
+    r->seed = r->seed * 1103515245u + 12345u;
+    actor *a = &r->a[cand[(r->seed >> 8) % n]];
+    a->killed = 1;
+    kill(a->pid, SIGKILL);
+    r->killed++;
+}
+
+static void fault(rig *r, unsigned k)
+{
+    static const soak_role order[] = {SOAK_N_ROLES /* = SIGKILL */, SOAK_STORM, SOAK_MALFORMED,
+                                      SOAK_STALLED, SOAK_LOCKSTEP};
+    soak_role f = order[k % (sizeof order / sizeof order[0])];
+    r->faults[f]++;
+    if (f == SOAK_N_ROLES) {
+        kill_random(r);
+    } else if (f == SOAK_LOCKSTEP) {
+        actor *a = spawn(r, SOAK_LOCKSTEP, 30);
+        if (a)
+            a->kill_at = now_s() + LOCKSTEP_KILL_S;
+    } else {
+        spawn(r, f, f == SOAK_STALLED ? rand_life(r) : 30);
+    }
+}
+
+/* ---- sampling and reports --------------------------------------------- */
+
+static int server_alive(rig *r)
+{
+    if (r->srv.pid > 0)
+        return rig_server_alive(&r->srv, NULL);
+    if (r->o.server_pid > 0)
+        return kill(r->o.server_pid, 0) == 0;
+    return 1;
+}
+
+static void sample(rig *r)
+{
+    double t = now_s() - r->t_start;
+    rig_proc_sample ps;
+    int have = r->o.server_pid > 0 && rig_proc_read(r->o.server_pid, &ps) == 0;
+    double cpu = NAN;
+    if (have && r->have_proc) {
+        cpu = 100.0 * rig_proc_cpu_share(&r->prev_proc, &ps);
+        r->cpu_sum += cpu;
+        r->cpu_n++;
+    }
+    if (have) {
+        r->prev_proc = ps;
+        r->have_proc = 1;
+        /* Skip warm-up (first 10 % or 10 s) before judging memory. */
+        double warm = fmin(10.0, 0.1 * r->o.duration_s);
+        if (t >= warm) {
+            if (r->rss.n == 0)
+                r->rss_t0 = t;
+            rig_samples_add(&r->rss, (double)ps.rss / 1048576.0);
+        }
+    }
+    json_t *list = NULL;
+    if (admin_call_ok(r, json_pack("{s:s}", "op", "list_instances"), &list) == 0) {
+        size_t i;
+        json_t *v;
+        r->instances_now = (unsigned)json_array_size(json_object_get(list, "instances"));
+        r->late_now = r->steps_now = 0;
+        json_array_foreach(json_object_get(list, "instances"), i, v)
+        {
+            r->late_now += (unsigned long long)json_integer_value(json_object_get(v, "late_steps"));
+            r->steps_now += (unsigned long long)json_integer_value(json_object_get(v, "step"));
+        }
+        json_decref(list);
+    }
+    rig_summary ws, dds;
+    rig_summarize(&r->int_ws, &ws);
+    rig_summarize(&r->int_dds, &dds);
+    unsigned n_alive = 0;
+    for (size_t i = 0; i < r->n_a; i++)
+        n_alive += !r->a[i].reaped;
+    if (r->csv)
+        fprintf(r->csv, "%.1f,%.2f,%.1f,%u,%u,%llu,%llu,%u,%.3f,%.3f,%.3f,%.3f\n", t,
+                have ? (double)ps.rss / 1048576.0 : NAN, cpu, have ? ps.threads : 0,
+                r->instances_now, r->late_now, r->steps_now, n_alive, ws.p50 * 1e3, ws.p99 * 1e3,
+                dds.p50 * 1e3, dds.p99 * 1e3);
+    rig_samples_clear(&r->int_ws);
+    rig_samples_clear(&r->int_dds);
+}
+
+static void totals(const rig *r, soak_role role, unsigned long long *sent,
+                   unsigned long long *acked, unsigned long *ids, unsigned long *replies)
+{
+    *sent = *acked = 0;
+    *ids = *replies = 0;
+    for (size_t i = 0; i < r->n_a; i++)
+        if (r->a[i].role == role) {
+            *sent += r->a[i].sent;
+            *acked += r->a[i].acked;
+            *ids += r->a[i].ids;
+            *replies += r->a[i].replies;
+        }
+}
+
+static void report(rig *r, int final)
+{
+    double t = now_s() - r->t_start;
+    unsigned long long ws_sent, ws_acked, dds_sent, dds_acked;
+    unsigned long ids, replies, i2, r2;
+    totals(r, SOAK_WS_OPERATOR, &ws_sent, &ws_acked, &ids, &replies);
+    totals(r, SOAK_DDS_CONTROLLER, &dds_sent, &dds_acked, &i2, &r2);
+    rig_summary ws, dds;
+    rig_summarize(&r->lat_ws, &ws);
+    rig_summarize(&r->lat_dds, &dds);
+    unsigned long errors = 0;
+    for (unsigned i = 0; i < r->n_kinds; i++)
+        errors += r->kinds[i].n;
+    double rss = r->have_proc ? (double)r->prev_proc.rss / 1048576.0 : NAN;
+    printf("[%6.0f s] inst %u | ws cmds %llu (last applied %llu) dds cmds %llu | lost %lu | "
+           "lat ws p50 %.2f p99 %.2f ms, dds p50 %.2f p99 %.2f ms | late %llu/%llu | "
+           "rss %.1f MB cpu %.0f %% | killed %lu | errors %lu\n",
+           t, r->instances_now, ws_sent, ws_acked, dds_sent, r->lost, ws.p50 * 1e3, ws.p99 * 1e3,
+           dds.p50 * 1e3, dds.p99 * 1e3, r->late_now, r->steps_now, rss,
+           r->cpu_n ? r->cpu_sum / r->cpu_n : NAN, r->killed, errors);
+    if (!final) {
+        fflush(stdout);
+        return;
+    }
+    printf("\n== fieldsim-soak summary (%.0f s) ==\n", t);
+    printf("actors spawned:");
+    for (int i = 0; i < SOAK_N_ROLES; i++)
+        printf(" %s %lu", soak_role_name((soak_role)i), r->spawned[i]);
+    printf("\nfaults: sigkill %lu, storm %lu, malformed %lu, stalled %lu, lockstep-vanish %lu\n",
+           r->faults[SOAK_N_ROLES], r->faults[SOAK_STORM], r->faults[SOAK_MALFORMED],
+           r->faults[SOAK_STALLED], r->faults[SOAK_LOCKSTEP]);
+    printf("ws commands: sent %llu, with reply asked %lu, replies %lu\n", ws_sent, ids, replies);
+    printf("dds commands: sent %llu\n", dds_sent);
+    printf("lost on reliable paths: %lu%s%s\n", r->lost, r->lost ? " e.g. " : "", r->lost_example);
+    rig_summary q;
+    rig_summarize(&r->ratio_ws, &q);
+    printf("states/asked per operator: n %zu, min %.2f, median %.2f\n", q.n,
+           rig_percentile(&r->ratio_ws, 0), q.p50);
+    rig_summarize(&r->ratio_obs, &q);
+    printf("states/asked per observer: n %zu, min %.2f, median %.2f\n", q.n,
+           rig_percentile(&r->ratio_obs, 0), q.p50);
+    printf("latency ws : n %zu p50 %.3f p90 %.3f p99 %.3f p99.9 %.3f max %.3f ms\n", ws.n,
+           ws.p50 * 1e3, ws.p90 * 1e3, ws.p99 * 1e3, ws.p999 * 1e3, ws.max * 1e3);
+    printf("latency dds: n %zu p50 %.3f p90 %.3f p99 %.3f p99.9 %.3f max %.3f ms\n", dds.n,
+           dds.p50 * 1e3, dds.p90 * 1e3, dds.p99 * 1e3, dds.p999 * 1e3, dds.max * 1e3);
+    printf("late steps (instances alive at the end): %llu of %llu\n", r->late_now, r->steps_now);
+    printf("server cpu: mean %.1f %% of one core\n", r->cpu_n ? r->cpu_sum / r->cpu_n : NAN);
+    printf("errors by kind:%s\n", r->n_kinds ? "" : " none");
+    for (unsigned i = 0; i < r->n_kinds; i++)
+        printf("  %-28s %6lu  e.g. %s\n", r->kinds[i].kind, r->kinds[i].n, r->kinds[i].example);
+}
+
+/* RSS after warm-up: median of the first quarter vs the last quarter. */
+static int memory_grew(rig *r, double *first, double *last)
+{
+    size_t n = r->rss.n;
+    *first = *last = NAN;
+    if (n < 8)
+        return 0;
+    rig_samples a = {0}, b = {0};
+    for (size_t i = 0; i < n / 4; i++)
+        rig_samples_add(&a, r->rss.v[i]);
+    for (size_t i = n - n / 4; i < n; i++)
+        rig_samples_add(&b, r->rss.v[i]);
+    *first = rig_percentile(&a, 50);
+    *last = rig_percentile(&b, 50);
+    rig_samples_free(&a);
+    rig_samples_free(&b);
+    return *last > *first * r->o.rss_growth_limit + r->o.rss_growth_slack_mb;
+}
+
+/* ---- main -------------------------------------------------------------- */
+
+static void usage(void)
+{
+    fprintf(stderr, "usage: fieldsim-soak [--duration S] [--report S] [--fault S]\n"
+                    "         [--spawn FIELDSIMD | --port P --domain N [--pid PID]] [--host H]\n"
+                    "         [--ws N] [--dds N] [--observers N] [--life MIN,MAX]\n"
+                    "         [--cmd-hz F] [--sub-hz F] [--csv FILE] [--no-dds]\n"
+                    "         [--rss-growth F] [--rss-slack-mb M]\n");
+}
+
+static int parse(int argc, char **argv, soak_opts *o, const char **spawn_path)
+{
+    *o = (soak_opts){.duration_s = 120,
+                     .report_s = 10,
+                     .fault_s = 4,
+                     .ws_operators = 4,
+                     .dds_controllers = 2,
+                     .observers = 4,
+                     .life_min_s = 5,
+                     .life_max_s = 20,
+                     .cmd_hz = 50,
+                     .sub_hz = 30,
+                     .host = "127.0.0.1",
+                     .port = 8080,
+                     .rss_growth_limit = 1.5,
+                     .rss_growth_slack_mb = 32};
+    *spawn_path = NULL;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+        if (!v && strcmp(a, "--no-dds") != 0)
+            return -1;
+        if (strcmp(a, "--duration") == 0)
+            o->duration_s = atof(argv[++i]);
+        else if (strcmp(a, "--report") == 0)
+            o->report_s = atof(argv[++i]);
+        else if (strcmp(a, "--fault") == 0)
+            o->fault_s = atof(argv[++i]);
+        else if (strcmp(a, "--spawn") == 0)
+            *spawn_path = argv[++i];
+        else if (strcmp(a, "--host") == 0)
+            o->host = argv[++i];
+        else if (strcmp(a, "--port") == 0)
+            o->port = atoi(argv[++i]);
+        else if (strcmp(a, "--domain") == 0)
+            o->domain = atoi(argv[++i]);
+        else if (strcmp(a, "--pid") == 0)
+            o->server_pid = (pid_t)atoi(argv[++i]);
+        else if (strcmp(a, "--ws") == 0)
+            o->ws_operators = atoi(argv[++i]);
+        else if (strcmp(a, "--dds") == 0)
+            o->dds_controllers = atoi(argv[++i]);
+        else if (strcmp(a, "--observers") == 0)
+            o->observers = atoi(argv[++i]);
+        else if (strcmp(a, "--life") == 0) {
+            if (sscanf(argv[++i], "%lf,%lf", &o->life_min_s, &o->life_max_s) != 2)
+                return -1;
+        } else if (strcmp(a, "--cmd-hz") == 0)
+            o->cmd_hz = atof(argv[++i]);
+        else if (strcmp(a, "--sub-hz") == 0)
+            o->sub_hz = atof(argv[++i]);
+        else if (strcmp(a, "--csv") == 0)
+            o->csv = argv[++i];
+        else if (strcmp(a, "--rss-growth") == 0)
+            o->rss_growth_limit = atof(argv[++i]);
+        else if (strcmp(a, "--rss-slack-mb") == 0)
+            o->rss_growth_slack_mb = atof(argv[++i]);
+        else if (strcmp(a, "--no-dds") == 0)
+            o->no_dds = 1;
+        else
+            return -1;
+    }
+    if (o->duration_s <= 0 || o->duration_s > 86400 || o->report_s <= 0 || o->fault_s <= 0 ||
+        o->life_min_s <= 0 || o->life_max_s < o->life_min_s || o->life_max_s > 3600 ||
+        o->cmd_hz <= 0 || o->sub_hz <= 0 || o->ws_operators < 0 || o->ws_operators > 200 ||
+        o->dds_controllers < 0 || o->dds_controllers > 50 || o->observers < 0 || o->observers > 500)
+        return -1;
+    if (o->no_dds)
+        o->dds_controllers = 0;
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    static rig r;
+    const char *spawn_path;
+    if (parse(argc, argv, &r.o, &spawn_path) != 0) {
+        usage();
+        return 2;
+    }
+    char err[256];
+    r.srv.pid = -1;
+    if (spawn_path) {
+        static const char *const extra[] = {"--no-boot", NULL};
+        if (rig_server_start(&r.srv, spawn_path, extra, "fieldsim-soak.server.log", 30, err,
+                             sizeof err) != 0) {
+            fprintf(stderr, "fieldsim-soak: %s\n", err);
+            return 2;
+        }
+        r.o.port = r.srv.port;
+        r.o.domain = r.srv.domain;
+        r.o.server_pid = r.srv.pid;
+        r.o.host = "127.0.0.1";
+        printf("fieldsim-soak: started %s (pid %d) on port %d, DDS domain %d\n", spawn_path,
+               (int)r.srv.pid, r.srv.port, r.srv.domain);
+    }
+    int p[2];
+    if (pipe(p) != 0) {
+        perror("pipe");
+        return 2;
+    }
+    r.pipe_rd = p[0];
+    r.pipe_wr = p[1];
+    fcntl(r.pipe_rd, F_SETFL, O_NONBLOCK);
+    r.seed = (unsigned)getpid() ^ (unsigned)time(NULL);
+    if (r.o.csv) {
+        r.csv = fopen(r.o.csv, "w");
+        if (!r.csv) {
+            fprintf(stderr, "fieldsim-soak: cannot write %s\n", r.o.csv);
+            return 2;
+        }
+        fprintf(r.csv, "t_s,rss_mb,cpu_pct,threads,instances,late_steps,steps,actors,"
+                       "ws_p50_ms,ws_p99_ms,dds_p50_ms,dds_p99_ms\n");
+    }
+    /* Two anchor instances (one per machine) live for the whole run, for
+     * the observers, the storm and the stalled reader. */
+    for (int i = 0; i < 2; i++) {
+        json_t *rep = NULL;
+        const char *m = i ? "shovel" : "forwarder";
+        if (admin_call_ok(&r, json_pack("{s:s, s:s}", "op", "create", "model", m), &rep) != 0) {
+            fprintf(stderr, "fieldsim-soak: cannot create the %s anchor on %s:%d\n", m, r.o.host,
+                    r.o.port);
+            rig_server_stop(&r.srv, 5);
+            return 2;
+        }
+        snprintf(r.anchors[i], sizeof r.anchors[i], "%s",
+                 json_string_value(json_object_get(rep, "instance")));
+        json_decref(rep);
+    }
+    char anchors[80];
+    snprintf(anchors, sizeof anchors, "%s,%s", r.anchors[0], r.anchors[1]);
+    setenv("FS_SOAK_ANCHORS", anchors, 1);
+    signal(SIGINT, on_signal);
+    signal(SIGTERM, on_signal);
+    signal(SIGPIPE, SIG_IGN);
+
+    r.t_start = now_s();
+    const double end = r.t_start + r.o.duration_s;
+    double next_sample = r.t_start + 1, next_report = r.t_start + r.o.report_s;
+    double next_fault = r.t_start + r.o.fault_s;
+    unsigned fault_k = 0;
+    printf("fieldsim-soak: %.0f s against %s:%d (ws %d, dds %d, observers %d; a fault every "
+           "%.0f s)\n",
+           r.o.duration_s, r.o.host, r.o.port, r.o.ws_operators, r.o.dds_controllers, r.o.observers,
+           r.o.fault_s);
+    /* The main loop: bounded by the duration; then a bounded wind-down. */
+    const double hard_end = end + r.o.life_max_s + WIND_DOWN_S + 30;
+    for (;;) {
+        double now = now_s();
+        int running = now < end && !g_stop;
+        read_lines(&r);
+        reap(&r);
+        if (!server_alive(&r)) {
+            r.server_died = 1;
+            break;
+        }
+        for (size_t i = 0; i < r.n_a; i++) {
+            actor *a = &r.a[i];
+            if (a->kill_at > 0 && now >= a->kill_at && !a->reaped) {
+                a->killed = 1;
+                a->kill_at = 0;
+                kill(a->pid, SIGKILL);
+            }
+            if (a->check_at > 0 && now >= a->check_at)
+                check_lockstep(&r, a);
+        }
+        if (running) {
+            int budget = 2; /* spawns per tick: replacements, not a burst */
+            for (; budget > 0 && alive(&r, SOAK_WS_OPERATOR) < (unsigned)r.o.ws_operators; budget--)
+                spawn(&r, SOAK_WS_OPERATOR, rand_life(&r));
+            for (; budget > 0 && alive(&r, SOAK_DDS_CONTROLLER) < (unsigned)r.o.dds_controllers;
+                 budget--)
+                spawn(&r, SOAK_DDS_CONTROLLER, rand_life(&r));
+            for (; budget > 0 && alive(&r, SOAK_OBSERVER) < (unsigned)r.o.observers; budget--)
+                spawn(&r, SOAK_OBSERVER, rand_life(&r));
+            if (now >= next_fault) {
+                fault(&r, fault_k++);
+                next_fault += r.o.fault_s;
+            }
+        } else {
+            int pending = 0;
+            for (size_t i = 0; i < r.n_a; i++)
+                pending |= !r.a[i].reaped || r.a[i].check_at > 0;
+            if (!pending)
+                break;
+            if (now > hard_end || g_stop > 1) {
+                for (size_t i = 0; i < r.n_a; i++)
+                    if (!r.a[i].reaped) {
+                        count_kind(&r, "straggler", soak_role_name(r.a[i].role));
+                        r.a[i].killed = 1;
+                        kill(r.a[i].pid, SIGKILL);
+                    }
+                nap(0.2);
+                reap(&r);
+                break;
+            }
+            if (g_stop == 1) { /* Ctrl-C: end the actors now */
+                for (size_t i = 0; i < r.n_a; i++)
+                    if (!r.a[i].reaped) {
+                        r.a[i].killed = 1;
+                        kill(r.a[i].pid, SIGKILL);
+                    }
+                g_stop = 2;
+            }
+        }
+        if (now >= next_sample) {
+            sample(&r);
+            next_sample += 1;
+        }
+        if (now >= next_report) {
+            report(&r, 0);
+            next_report += r.o.report_s;
+        }
+        nap(0.05);
+    }
+    read_lines(&r);
+    if (server_alive(&r)) {
+        for (int i = 0; i < 2; i++)
+            admin_call_ok(&r, json_pack("{s:s, s:s}", "op", "destroy", "instance", r.anchors[i]),
+                          NULL);
+        sample(&r);
+    }
+    report(&r, 1);
+    double first, last;
+    int grew = memory_grew(&r, &first, &last);
+    printf("server rss after warm-up: first quarter median %.1f MB, last quarter median %.1f MB "
+           "(limit %.2f x + %.0f MB)\n",
+           first, last, r.o.rss_growth_limit, r.o.rss_growth_slack_mb);
+    int fail = 0;
+    if (r.server_died) {
+        printf("FAIL: the server died\n");
+        fail = 1;
+    }
+    if (r.lost) {
+        printf("FAIL: %lu commands/replies lost on reliable paths\n", r.lost);
+        fail = 1;
+    }
+    if (grew) {
+        printf("FAIL: server memory grew without bound\n");
+        fail = 1;
+    }
+    if (kind_n(&r, "malformed_") || kind_n(&r, "lockstep_stuck")) {
+        printf("FAIL: a malformed message was accepted/unanswered, or a lock-step instance "
+               "stayed stuck\n");
+        fail = 1;
+    }
+    if (!fail)
+        printf("PASS\n");
+    if (r.csv)
+        fclose(r.csv);
+    fs_gwc_close(r.admin);
+    if (r.srv.pid > 0) {
+        int rc = rig_server_stop(&r.srv, 10);
+        if (rc != 0) {
+            printf("FAIL: the server did not stop cleanly (status %d)\n", rc);
+            fail = 1;
+        }
+    }
+    return fail;
+}
