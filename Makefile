@@ -26,8 +26,8 @@ run: build
 
 # Everything, from scratch, in its own build directories.
 test: deps
-	@rm -rf $(BUILD)/test $(BUILD)/asan
-	$(MAKE) --no-print-directory test-fast test-asan
+	@rm -rf $(BUILD)/test $(BUILD)/asan $(BUILD)/tsan
+	$(MAKE) --no-print-directory test-fast test-asan test-tsan
 
 test-fast:
 	cmake -S . -B $(BUILD)/test -DCMAKE_BUILD_TYPE=RelWithDebInfo $(CMAKE_ARGS) >/dev/null

@@ -519,7 +519,7 @@ int fs_engine_resume(fs_engine *e, fs_instance_id id)
 int fs_engine_step(fs_engine *e, fs_instance_id id, uint32_t n)
 {
     if (n == 0)
-        return e ? FS_EINVAL : FS_EINVAL;
+        return FS_EINVAL;
     fs_instance *in = ctl_begin(e, id);
     if (!in)
         return FS_ENOINST;
