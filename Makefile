@@ -7,7 +7,7 @@ BUILD      ?= build
 JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_ARGS ?=
 
-.PHONY: all deps build run test test-fast test-asan test-tsan bench fuzz format clean
+.PHONY: all deps build run test test-fast test-asan test-tsan bench soak fuzz format clean
 
 all: build
 
@@ -53,6 +53,16 @@ fuzz: deps
 	cmake -S . -B $(BUILD)/fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFS_FUZZ_SECONDS=$(FUZZ_SECONDS) $(CMAKE_ARGS) >/dev/null
 	cmake --build $(BUILD)/fuzz --target fuzz_proto_bin
 	cd $(BUILD)/fuzz && ctest --output-on-failure -R gateway_fuzz_proto
+
+# fieldsim-soak for 30 minutes against its own fieldsimd (issue 6); the
+# 2-minute version runs inside `make test` (ctest label "soak").
+soak: build
+	$(BUILD)/release/clients/soak/fieldsim-soak --spawn $(BUILD)/release/server/fieldsimd \
+		--duration 1800 --report 60 --csv $(BUILD)/soak.csv
+
+# The benchmark set of every issue; rewrites docs/benchmarks.md and docs/img/.
+bench: build
+	sh scripts/bench.sh $(BUILD)/release
 
 format:
 	find server clients tests -name '*.[ch]' | xargs clang-format -i

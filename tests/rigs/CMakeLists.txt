@@ -19,3 +19,14 @@ if(TARGET fs_joy AND TARGET fieldsimd AND TARGET fs_forwarder)
   set_tests_properties(test_joy_station PROPERTIES ENVIRONMENT "SDL_VIDEODRIVER=dummy"
                        TIMEOUT 120)
 endif()
+
+# The 2-minute soak (label "soak"; `make soak` runs the 30-minute one). A
+# private fieldsimd on a free port and domain; exits non-zero on loss, a dead
+# server, unbounded memory, an accepted malformed message or a stuck
+# lock-step instance.
+if(TARGET fieldsim-soak AND TARGET fieldsimd)
+  add_test(NAME soak_2min
+           COMMAND fieldsim-soak --spawn $<TARGET_FILE:fieldsimd> --duration 120 --report 30
+                   --fault 4 --life 4,12 --csv soak_2min.csv)
+  set_tests_properties(soak_2min PROPERTIES LABELS soak TIMEOUT 300)
+endif()
