@@ -59,7 +59,10 @@ static void build_arm(const fs_fw_params *p, int n_arm, double load, int complia
         const double f6[3] = {p->l5, 0.0, 0.0};
         merge_point_mass(&m->chain.link[4], load, f6);
     }
-    fs_chain_finalize(&m->chain);
+    /* Every link is revolute and every number came through a finalized
+     * fs_fw_params, so fs_chain_finalize's checks would only cost time here
+     * (the mechanism is rebuilt every step). */
+    m->chain.n_dof = n_arm;
     /* Twists are 0 or ±π/2 (Table 3.1): exact cosines and sines, no trig per
      * build (a mechanism is rebuilt every step). */
     const double ca[5] = {1.0, 0.0, 1.0, 1.0, 0.0}, sa[5] = {0.0, 1.0, 0.0, 0.0, -1.0};

@@ -178,21 +178,32 @@ static void crba(const fs_fw_mech *m, const double r0[][9], const double p0[][3]
     memset(&ic[na], 0, sizeof ic[na]);
     for (int k = na - 1; k >= 0; k--) {
         const fs_link *l = &m->chain.link[k];
-        double c[3], t[3], tmp[9];
-        fs_m3_mulv(t, r0[k], l->com);
+        const double *R = r0[k], mk = l->mass;
+        double c[3], t[3], T[9];
+        fs_m3_mulv(t, R, l->com);
         fs_v3_add(c, p0[k], t);
-        sp_inertia b;
-        b.m = l->mass;
-        fs_v3_scale(b.h, c, l->mass);
-        /* R I Rᵀ shifted to the origin: Σ m(|c|²E − c cᵀ). */
-        fs_m3_mul(tmp, r0[k], l->inertia);
-        for (int i = 0; i < 3; i++)
-            for (int j = 0; j < 3; j++)
-                b.io[3 * i + j] = tmp[3 * i] * r0[k][3 * j] + tmp[3 * i + 1] * r0[k][3 * j + 1] +
-                                  tmp[3 * i + 2] * r0[k][3 * j + 2];
-        fs_inertia_shift(b.io, b.io, l->mass, c);
-        ic[k] = ic[k + 1];
-        sp_add(&ic[k], &b);
+        /* R I Rᵀ (symmetric: six entries) plus the shift to the origin,
+         * m (|c|² E − c cᵀ), accumulated onto the outer subtree. */
+        fs_m3_mul(T, R, l->inertia);
+        const double a00 = T[0] * R[0] + T[1] * R[1] + T[2] * R[2];
+        const double a01 = T[0] * R[3] + T[1] * R[4] + T[2] * R[5];
+        const double a02 = T[0] * R[6] + T[1] * R[7] + T[2] * R[8];
+        const double a11 = T[3] * R[3] + T[4] * R[4] + T[5] * R[5];
+        const double a12 = T[3] * R[6] + T[4] * R[7] + T[5] * R[8];
+        const double a22 = T[6] * R[6] + T[7] * R[7] + T[8] * R[8];
+        const double cc = fs_v3_dot(c, c);
+        sp_inertia *d = &ic[k];
+        *d = ic[k + 1];
+        d->m += mk;
+        fs_v3_addscaled(d->h, c, mk);
+        d->io[0] += a00 + mk * (cc - c[0] * c[0]);
+        d->io[4] += a11 + mk * (cc - c[1] * c[1]);
+        d->io[8] += a22 + mk * (cc - c[2] * c[2]);
+        const double o01 = a01 - mk * c[0] * c[1], o02 = a02 - mk * c[0] * c[2],
+                     o12 = a12 - mk * c[1] * c[2];
+        d->io[1] += o01, d->io[3] += o01;
+        d->io[2] += o02, d->io[6] += o02;
+        d->io[5] += o12, d->io[7] += o12;
     }
 
     /* Motion subspaces s (the velocity map) and, for faithful base columns,
@@ -277,8 +288,10 @@ void fs_fw_bias_fast(const fs_fw_mech *m, const double *q, const double *qd, dou
     bias(m, &k, qd, h);
 }
 
-/* Cholesky factor with reciprocal pivots (no divisions in the solves). */
-static int chol_factor(int n, const double *M, double *L, double *inv)
+/* Cholesky factor with reciprocal pivots (no divisions in the solves).
+ * Written for a compile-time n (see the dispatchers below) so the compiler
+ * unrolls the short loops. */
+static inline int chol_factor_n(const int n, const double *M, double *L, double *inv)
 {
     for (int j = 0; j < n; j++) {
         double s = M[j * n + j];
@@ -299,7 +312,8 @@ static int chol_factor(int n, const double *M, double *L, double *inv)
     return 0;
 }
 
-static void chol_solve(int n, const double *L, const double *inv, const double *b, double *x)
+static inline void chol_solve_n(const int n, const double *L, const double *inv, const double *b,
+                                double *x)
 {
     double y[FS_FW_NMAX];
     for (int i = 0; i < n; i++) { /* L y = b (Eq. 6.13–6.14) */
@@ -313,6 +327,43 @@ static void chol_solve(int n, const double *L, const double *inv, const double *
         for (int k = i + 1; k < n; k++)
             s -= L[k * n + i] * x[k];
         x[i] = s * inv[i];
+    }
+}
+
+static int chol_factor(int n, const double *M, double *L, double *inv)
+{
+    switch (n) {
+    case 3:
+        return chol_factor_n(3, M, L, inv);
+    case 5:
+        return chol_factor_n(5, M, L, inv);
+    case 6:
+        return chol_factor_n(6, M, L, inv);
+    case 8:
+        return chol_factor_n(8, M, L, inv);
+    default:
+        return chol_factor_n(n, M, L, inv);
+    }
+}
+
+static void chol_solve(int n, const double *L, const double *inv, const double *b, double *x)
+{
+    switch (n) {
+    case 3:
+        chol_solve_n(3, L, inv, b, x);
+        break;
+    case 5:
+        chol_solve_n(5, L, inv, b, x);
+        break;
+    case 6:
+        chol_solve_n(6, L, inv, b, x);
+        break;
+    case 8:
+        chol_solve_n(8, L, inv, b, x);
+        break;
+    default:
+        chol_solve_n(n, L, inv, b, x);
+        break;
     }
 }
 
