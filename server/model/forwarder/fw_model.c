@@ -34,17 +34,16 @@ void fs_fw_state_init(const fs_fw_params *p, fs_fw_state *s)
     double qa[5];
     for (int i = 0; i < 5; i++)
         qa[i] = p->q0[i];
-    /* An operator-driven machine starts inside its limits; the thesis's own
-     * set-point runs start outside them (spec §11), so setpoint and torque
-     * modes keep q0 as given. */
+    /* With limits on, the machine starts inside them; the thesis's own
+     * set-point runs start outside (spec §11) and need limits = 0, which
+     * keeps q0 as given (fs_fw_clamp_setpoint is then a no-op). */
     int rehang = p->q0_pin_hanging;
-    if (p->control == FS_FW_CTRL_JOYSTICK || p->control == FS_FW_CTRL_HYDRAULIC)
-        if (fs_fw_clamp_setpoint(p, qa) && p->n_arm == 5) {
-            /* Eq. 6.24/6.25 as the start of the equilibrium solve below. */
-            qa[3] = -(M_PI / 2.0 + qa[1] + qa[2] - (p->compliant ? 0.0 : p->tilt_pitch));
-            qa[4] = 0.0;
-            rehang = 1;
-        }
+    if (fs_fw_clamp_setpoint(p, qa) && p->n_arm == 5) {
+        /* Eq. 6.24/6.25 as the start of the equilibrium solve below. */
+        qa[3] = -(M_PI / 2.0 + qa[1] + qa[2] - (p->compliant ? 0.0 : p->tilt_pitch));
+        qa[4] = 0.0;
+        rehang = 1;
+    }
     fs_fw_mech m;
     fs_fw_mech_build(p, load_of(p, s->tree_mass), &m);
     for (int i = 0; i < p->n_arm; i++)
