@@ -92,6 +92,10 @@ typedef struct gw_backend_ops {
     /* Stats for /metrics: late steps summed over local instances. */
     uint64_t (*late_steps)(void *impl);
 
+    /* Called every 250 ms on the service thread (a backend without change
+     * notifications polls its directory here). May be NULL. */
+    void (*tick)(void *impl);
+
     void (*destroy_backend)(void *impl);
 } gw_backend_ops;
 
@@ -104,5 +108,9 @@ struct fs_engine;
 /* The local-engine backend. Returns 0 or -1 with err. */
 int gw_backend_engine_init(gw_backend *be, struct fs_engine *engine, const gw_sink *sink,
                            gw_error *err);
+
+/* The DDS backend over fs_dds_client (server/dds/dds_client.h); only in
+ * builds with DDS (FS_GW_HAVE_DDS). Returns 0 or -1 with err. */
+int gw_backend_dds_init(gw_backend *be, void *dds_client, const gw_sink *sink, gw_error *err);
 
 #endif

@@ -9,6 +9,7 @@
  * the model's default params instead (see neutral_command()). */
 #include "gw_backend.h"
 #include "engine.h"
+#include "gw_idmap.h"
 
 #include <errno.h>
 #include <pthread.h>
@@ -19,21 +20,12 @@
 
 const fs_model *gw_model_named(const char *name);
 
-#define TABLE_CAP 8192u /* power of two; > 2x the engine's default max_instances */
-#define TOMB      UINT32_MAX
-
-typedef struct {
-    fs_instance_id id; /* 0 empty, TOMB deleted */
-    void *cookie;
-} slot_t;
-
 typedef struct engine_be {
     fs_engine *e;
     gw_sink sink;
     int listener;
     pthread_mutex_t mu; /* guards table */
-    slot_t table[TABLE_CAP];
-    unsigned used, tombs;
+    gw_idmap table;     /* watched instance -> gateway cookie */
 } engine_be;
 
 static fs_client_id client_of(uint64_t n)
@@ -75,82 +67,11 @@ static int engine_fail(gw_error *err, int rc, const char *id)
     if (parse_id(idstr, &var) != 0)                                                                \
     return gw_fail(err, GW_E_NOT_FOUND, "no instance \"%s\"", idstr)
 
-/* ---- listener table -------------------------------------------------------- */
-
-static unsigned hash(fs_instance_id id)
-{
-    return (id * 2654435761u) & (TABLE_CAP - 1);
-}
-
-static void *table_get(engine_be *b, fs_instance_id id)
-{
-    for (unsigned i = hash(id), k = 0; k < TABLE_CAP; k++, i = (i + 1) & (TABLE_CAP - 1)) {
-        if (b->table[i].id == id)
-            return b->table[i].cookie;
-        if (b->table[i].id == 0)
-            return NULL;
-    }
-    return NULL;
-}
-
-static void table_rebuild(engine_be *b)
-{
-    slot_t *old = malloc(sizeof b->table);
-    if (!old)
-        return;
-    memcpy(old, b->table, sizeof b->table);
-    memset(b->table, 0, sizeof b->table);
-    b->used = b->tombs = 0;
-    for (unsigned i = 0; i < TABLE_CAP; i++) {
-        if (old[i].id == 0 || old[i].id == TOMB)
-            continue;
-        unsigned j = hash(old[i].id);
-        while (b->table[j].id)
-            j = (j + 1) & (TABLE_CAP - 1);
-        b->table[j] = old[i];
-        b->used++;
-    }
-    free(old);
-}
-
-static int table_put(engine_be *b, fs_instance_id id, void *cookie)
-{
-    if (b->used + b->tombs >= TABLE_CAP * 3 / 4)
-        table_rebuild(b);
-    if (b->used >= TABLE_CAP / 2)
-        return -1;
-    unsigned i = hash(id);
-    while (b->table[i].id && b->table[i].id != TOMB && b->table[i].id != id)
-        i = (i + 1) & (TABLE_CAP - 1);
-    if (b->table[i].id == TOMB)
-        b->tombs--;
-    if (b->table[i].id != id)
-        b->used++;
-    b->table[i].id = id;
-    b->table[i].cookie = cookie;
-    return 0;
-}
-
-static void table_del(engine_be *b, fs_instance_id id)
-{
-    for (unsigned i = hash(id), k = 0; k < TABLE_CAP; k++, i = (i + 1) & (TABLE_CAP - 1)) {
-        if (b->table[i].id == id) {
-            b->table[i].id = TOMB;
-            b->table[i].cookie = NULL;
-            b->used--;
-            b->tombs++;
-            return;
-        }
-        if (b->table[i].id == 0)
-            return;
-    }
-}
-
 static void on_state(void *user, const fs_state_record *rec)
 {
     engine_be *b = user;
     pthread_mutex_lock(&b->mu);
-    void *cookie = b->used ? table_get(b, rec->id) : NULL;
+    void *cookie = b->table.used ? gw_idmap_get(&b->table, rec->id) : NULL;
     if (cookie) {
         gw_state_in st = {rec->step, rec->sim_time, rec->cmd_seq, rec->obs};
         b->sink.on_state(cookie, &st);
@@ -322,7 +243,7 @@ static int destroy(void *impl, const char *ids, gw_error *err)
         return engine_fail(err, rc, ids);
     /* No state of it can arrive any more: forget its listener entry. */
     pthread_mutex_lock(&b->mu);
-    table_del(b, id);
+    gw_idmap_del(&b->table, id);
     pthread_mutex_unlock(&b->mu);
     return 0;
 }
@@ -410,9 +331,9 @@ static int watch(void *impl, const char *ids, int on, void *cookie, gw_error *er
     pthread_mutex_lock(&b->mu);
     int rc = 0;
     if (on)
-        rc = table_put(b, id, cookie);
+        rc = gw_idmap_put(&b->table, id, cookie);
     else
-        table_del(b, id);
+        gw_idmap_del(&b->table, id);
     pthread_mutex_unlock(&b->mu);
     /* Once the table entry is gone (under mu) no on_state can reach the cookie. */
     return rc ? gw_fail(err, GW_E_LIMIT, "too many watched instances") : 0;

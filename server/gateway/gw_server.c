@@ -176,6 +176,8 @@ static void sweep(lws_sorted_usec_list_t *sul)
 {
     fs_gateway *gw = lws_container_of(sul, fs_gateway, sweep_sul);
     gw_session_sweep(gw);
+    if (gw->be.ops->tick)
+        gw->be.ops->tick(gw->be.impl);
     lws_sul_schedule(gw->ctx, 0, &gw->sweep_sul, sweep, 250 * LWS_US_PER_MS);
 }
 
@@ -211,7 +213,11 @@ fs_gateway *fs_gateway_create(struct fs_engine *engine, void *dds_client, const 
     if (engine)
         rc = gw_backend_engine_init(&gw->be, engine, &sink, &e);
     else if (dds_client)
-        gw_fail(&e, GW_E_UNSUPPORTED, "the DDS backend is not built yet (use a local engine)");
+#ifdef FS_GW_HAVE_DDS
+        rc = gw_backend_dds_init(&gw->be, dds_client, &sink, &e);
+#else
+        gw_fail(&e, GW_E_UNSUPPORTED, "this build has no DDS backend (use a local engine)");
+#endif
     else
         gw_fail(&e, GW_E_BAD_REQUEST, "needs an engine or a DDS client");
     if (rc != 0) {

@@ -46,3 +46,11 @@ if(FS_CLANG)
            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(gateway_fuzz_proto PROPERTIES LABELS "fuzz" TIMEOUT 900)
 endif()
+
+# The DDS backend: fieldsimd --gateway-only driving a separate fieldsimd.
+if(TARGET fieldsimd AND TARGET fs_dds_client)
+  add_test(NAME gateway_dds
+           COMMAND ${FS_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_dds_gateway.py
+                   --fieldsimd $<TARGET_FILE:fieldsimd>)
+  set_tests_properties(gateway_dds PROPERTIES LABELS "gateway;dds" TIMEOUT 120)
+endif()

@@ -21,7 +21,7 @@ function dot(v, x, z, r, color) {
 }
 
 export function drawForwarder(canvas, f) {
-  const v = view(canvas, -4, 10, -1.5, 7);
+  const v = view(canvas, -4, 12, -4, 8);
   v.g.clearRect(0, 0, v.w, v.h);
   const [bz, roll, pitch] = f.base || [0, 0, 0];
   // Chassis tilted by the base pitch, lifted by the bounce; the tires' drawn

@@ -1,0 +1,520 @@
+/* gw_backend_dds.c — the gateway's backend over the DDS client library, so a
+ * gateway without a local engine (fieldsimd --gateway-only) drives the
+ * instances of every server in the domain.
+ *
+ * Leases: DDS leases belong to a DDS client id, and this gateway is one DDS
+ * client. So the gateway holds the DDS lease on behalf of one of its
+ * sessions and arbitrates among its own sessions here (lease table below);
+ * other DDS clients are kept out by the servers as usual.
+ *
+ * Requests are blocking DDS request/replies with a short timeout
+ * (GW_DDS_TIMEOUT_S) on the service thread: a dead server stalls the
+ * gateway's service thread for at most that long per request.
+ *
+ * The directory has no change notification: tick() polls it and reports a
+ * change (instance set, pause, lock-step, lease, rate) to the sink.
+ * States arrive on a Cyclone thread (fs_dds_client_on_state), are converted
+ * to the model's observation struct with wire.h and handed to the sink. */
+#include "gw_backend.h"
+#include "gw_idmap.h"
+
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "dds_client.h"
+
+const fs_model *gw_model_named(const char *name);
+
+#define GW_DDS_TIMEOUT_S 1.0 /* DEFAULT [P] */
+#define MAX_LIST         4096
+
+typedef struct watch_t {
+    void *cookie;
+    fs_wire_machine machine;
+    unsigned char *obs; /* scratch, used under mu */
+} watch_t;
+
+typedef struct dds_be {
+    fs_dds_client *c;
+    gw_sink sink;
+    fs_wire_map maps[FS_WIRE_N_MACHINES];
+    int have_map[FS_WIRE_N_MACHINES];
+    pthread_mutex_t mu;          /* guards watched */
+    gw_idmap watched;            /* instance -> watch_t* */
+    gw_idmap leases;             /* instance -> (void*)session number (service thread only) */
+    fs_dds_instance_entry *list; /* scratch for directory copies */
+    uint64_t dir_hash;
+} dds_be;
+
+static int parse_id(const char *s, uint64_t *out)
+{
+    char *end;
+    unsigned long long v = strtoull(s, &end, 10);
+    if (!*s || *end || v == 0 || s[0] == '-')
+        return -1;
+    *out = v;
+    return 0;
+}
+
+static int find_machine(const char *name, fs_wire_machine *out)
+{
+    for (int i = 0; i < FS_WIRE_N_MACHINES; i++)
+        if (strcmp(fs_wire_machines[i].machine, name) == 0) {
+            *out = (fs_wire_machine)i;
+            return 0;
+        }
+    return -1;
+}
+
+static int reply_fail(gw_error *err, const fs_dds_reply *r, int rc)
+{
+    if (rc != 0)
+        return gw_fail(err, GW_E_BACKEND, "DDS: %s", r->reason[0] ? r->reason : "no reply");
+    switch (r->status) {
+    case fieldsim_STATUS_OK:
+        return 0;
+    case fieldsim_STATUS_UNKNOWN_INSTANCE:
+        return gw_fail(err, GW_E_NOT_FOUND, "no such instance (%s)", r->reason);
+    case fieldsim_STATUS_UNKNOWN_MACHINE:
+        return gw_fail(err, GW_E_NOT_FOUND, "%s", r->reason);
+    case fieldsim_STATUS_NOT_HOLDER:
+        return gw_fail(err, GW_E_LEASE_HELD, "another client holds the lease (%s)", r->reason);
+    case fieldsim_STATUS_BAD_REQUEST:
+    case fieldsim_STATUS_BAD_OVERRIDES:
+        return gw_fail(err, GW_E_BAD_REQUEST, "%s", r->reason);
+    default:
+        return gw_fail(err, GW_E_BACKEND, "%s", r->reason);
+    }
+}
+
+/* Look one instance up in the directory. 0 if listed. */
+static int lookup(dds_be *b, uint64_t id, fs_dds_instance_entry *out)
+{
+    int n = fs_dds_list_instances(b->c, b->list, MAX_LIST);
+    for (int i = 0; i < n && i < MAX_LIST; i++)
+        if (b->list[i].info.instance == id) {
+            *out = b->list[i];
+            out->info.overrides = out->overrides;
+            return 0;
+        }
+    return -1;
+}
+
+static void on_state(void *user, fs_wire_machine machine, const void *sample)
+{
+    dds_be *b = user;
+    const fs_wire_types *t = &fs_wire_machines[machine];
+    uint64_t id = *fs_wire_state_instance(t, (void *)sample);
+    pthread_mutex_lock(&b->mu);
+    watch_t *w = b->watched.used ? gw_idmap_get(&b->watched, id) : NULL;
+    if (w && w->machine == machine && b->have_map[machine]) {
+        const fieldsim_StateHeader *h = fs_wire_state_hdr(t, (void *)sample);
+        fs_wire_state_to_obs(&b->maps[machine], sample, w->obs);
+        gw_state_in st = {h->step, h->sim_time, h->cmd_seq, w->obs};
+        b->sink.on_state(w->cookie, &st);
+    }
+    pthread_mutex_unlock(&b->mu);
+}
+
+static json_t *list_servers(void *impl)
+{
+    dds_be *b = impl;
+    fieldsim_ServerInfo si[256];
+    int n = fs_dds_list_servers(b->c, si, 256);
+    json_t *a = json_array();
+    for (int i = 0; i < n && i < 256; i++) {
+        char name[16];
+        snprintf(name, sizeof name, "%u", si[i].server_id);
+        json_array_append_new(a, json_pack("{s:s, s:s, s:i, s:s, s:i, s:i, s:f, s:I, s:I, s:f}",
+                                           "name", name, "host", si[i].host, "pid", (int)si[i].pid,
+                                           "version", si[i].version, "workers", (int)si[i].workers,
+                                           "instances", (int)si[i].instances, "load", si[i].load,
+                                           "late_steps", (json_int_t)si[i].late_steps, "slips",
+                                           (json_int_t)si[i].slips, "uptime_s", si[i].uptime));
+    }
+    return a;
+}
+
+static json_t *entry_json(const fieldsim_InstanceInfo *in)
+{
+    char id[24], server[16];
+    snprintf(id, sizeof id, "%llu", (unsigned long long)in->instance);
+    snprintf(server, sizeof server, "%u", in->server_id);
+    const char *status = in->lockstep ? "lockstep" : in->paused ? "paused" : "running";
+    return json_pack("{s:s, s:s, s:s, s:s, s:I, s:f, s:f, s:f, s:f, s:b, s:b, s:I, s:f}", "id", id,
+                     "model", in->machine, "server", server, "status", status, "step",
+                     (json_int_t)in->step, "sim_time", in->sim_time, "dt", in->dt, "rtf", in->rate,
+                     "publish_hz", in->publish_hz, "lock_step", in->lockstep, "leased",
+                     in->controller[0] != 0, "late_steps", (json_int_t)in->late_steps,
+                     "worst_lateness_s", in->worst_late);
+}
+
+static json_t *list_instances(void *impl)
+{
+    dds_be *b = impl;
+    int n = fs_dds_list_instances(b->c, b->list, MAX_LIST);
+    json_t *a = json_array();
+    for (int i = 0; i < n && i < MAX_LIST; i++)
+        json_array_append_new(a, entry_json(&b->list[i].info));
+    return a;
+}
+
+static const fs_model *model_of(void *impl, const char *ids)
+{
+    dds_be *b = impl;
+    uint64_t id;
+    fs_dds_instance_entry e;
+    if (parse_id(ids, &id) || lookup(b, id, &e))
+        return NULL;
+    return gw_model_named(e.info.machine);
+}
+
+static const fs_model *model_named(void *impl, const char *name)
+{
+    (void)impl;
+    fs_wire_machine m;
+    /* Only machines the DDS API carries can be created over DDS. */
+    return find_machine(name, &m) == 0 ? gw_model_named(name) : NULL;
+}
+
+static int create(void *impl, const char *model, const json_t *params, const json_t *options,
+                  char id_out[GW_ID_MAX], gw_error *err)
+{
+    dds_be *b = impl;
+    char *over = params ? json_dumps(params, JSON_COMPACT) : NULL;
+    const json_t *v;
+    double dt = json_is_number(v = json_object_get(options, "dt")) ? json_number_value(v) : 0;
+    double rate = json_is_number(v = json_object_get(options, "rtf")) ? json_number_value(v) : -1;
+    double pub =
+        json_is_number(v = json_object_get(options, "publish_hz")) ? json_number_value(v) : 0;
+    uint64_t id = 0;
+    fs_dds_reply r;
+    memset(&r, 0, sizeof r);
+    int rc = fs_dds_create(b->c, 0, model, over, dt, rate, pub, GW_DDS_TIMEOUT_S * 2, &id, &r);
+    free(over);
+    if (rc != 0 || r.status != fieldsim_STATUS_OK)
+        return reply_fail(err, &r, rc != 0 ? -1 : 0) ? -1 : gw_fail(err, GW_E_BACKEND, "create");
+    snprintf(id_out, GW_ID_MAX, "%llu", (unsigned long long)id);
+    if (json_is_true(json_object_get(options, "paused")))
+        fs_dds_simple(b->c, fieldsim_OP_PAUSE, id, GW_DDS_TIMEOUT_S, &r);
+    if (json_is_true(json_object_get(options, "lockstep"))) {
+        fieldsim_Request q;
+        fs_dds_request_init(&q, fieldsim_OP_LOCKSTEP, id);
+        q.lockstep_on = true;
+        q.lockstep_timeout = json_is_number(v = json_object_get(options, "lockstep_timeout_s"))
+                                 ? json_number_value(v)
+                                 : 1.0;
+        q.lockstep_fallback = fieldsim_FALLBACK_RUN;
+        fs_dds_request(b->c, &q, GW_DDS_TIMEOUT_S, &r);
+    }
+    b->sink.on_directory(b->sink.ctx);
+    return 0;
+}
+
+static int simple(dds_be *b, fieldsim_Op op, const char *ids, gw_error *err)
+{
+    uint64_t id;
+    if (parse_id(ids, &id))
+        return gw_fail(err, GW_E_NOT_FOUND, "no instance \"%s\"", ids);
+    fs_dds_reply r;
+    memset(&r, 0, sizeof r);
+    int rc = fs_dds_simple(b->c, op, id, GW_DDS_TIMEOUT_S, &r);
+    if (rc == 0 && r.status == fieldsim_STATUS_OK) {
+        b->sink.on_directory(b->sink.ctx);
+        return 0;
+    }
+    return reply_fail(err, &r, rc);
+}
+
+static int destroy(void *impl, const char *ids, gw_error *err)
+{
+    dds_be *b = impl;
+    uint64_t id;
+    if (simple(b, fieldsim_OP_DESTROY, ids, err) != 0)
+        return -1;
+    if (parse_id(ids, &id) == 0)
+        gw_idmap_del(&b->leases, id);
+    return 0;
+}
+
+static int time_control(void *impl, const char *ids, gw_time_op op, double arg, gw_error *err)
+{
+    dds_be *b = impl;
+    uint64_t id;
+    if (parse_id(ids, &id))
+        return gw_fail(err, GW_E_NOT_FOUND, "no instance \"%s\"", ids);
+    fieldsim_Request q;
+    switch (op) {
+    case GW_TIME_PAUSE:
+        return simple(b, fieldsim_OP_PAUSE, ids, err);
+    case GW_TIME_RESUME:
+        return simple(b, fieldsim_OP_RESUME, ids, err);
+    case GW_TIME_RESET:
+        return simple(b, fieldsim_OP_RESET, ids, err);
+    case GW_TIME_STEP:
+        fs_dds_request_init(&q, fieldsim_OP_STEP, id);
+        q.steps = (uint32_t)arg;
+        break;
+    case GW_TIME_RATE:
+        fs_dds_request_init(&q, fieldsim_OP_SET_RATE, id);
+        q.rate = arg;
+        break;
+    default:
+        fs_dds_request_init(&q, fieldsim_OP_LOCKSTEP, id);
+        q.lockstep_on = arg != 0;
+        q.lockstep_timeout = arg > 0 ? arg : 1.0;
+        q.lockstep_fallback = fieldsim_FALLBACK_RUN;
+        break;
+    }
+    fs_dds_reply r;
+    memset(&r, 0, sizeof r);
+    int rc = fs_dds_request(b->c, &q, GW_DDS_TIMEOUT_S, &r);
+    if (rc == 0 && r.status == fieldsim_STATUS_OK) {
+        b->sink.on_directory(b->sink.ctx);
+        return 0;
+    }
+    return reply_fail(err, &r, rc);
+}
+
+static int take_lease(void *impl, const char *ids, uint64_t client, int force, gw_error *err)
+{
+    dds_be *b = impl;
+    uint64_t id;
+    if (parse_id(ids, &id))
+        return gw_fail(err, GW_E_NOT_FOUND, "no instance \"%s\"", ids);
+    uintptr_t holder = (uintptr_t)gw_idmap_get(&b->leases, id);
+    if (holder && holder != client && !force)
+        return gw_fail(err, GW_E_LEASE_HELD, "another client holds the lease of \"%s\"", ids);
+    if (!holder && simple(b, fieldsim_OP_TAKE_CONTROL, ids, err) != 0)
+        return -1;
+    if (gw_idmap_put(&b->leases, id, (void *)(uintptr_t)client) != 0)
+        return gw_fail(err, GW_E_LIMIT, "too many leases");
+    return 0;
+}
+
+static int release_lease(void *impl, const char *ids, uint64_t client, gw_error *err)
+{
+    dds_be *b = impl;
+    uint64_t id;
+    if (parse_id(ids, &id) || (uintptr_t)gw_idmap_get(&b->leases, id) != client)
+        return gw_fail(err, GW_E_NO_LEASE, "you do not hold the lease of \"%s\"", ids);
+    gw_idmap_del(&b->leases, id);
+    return simple(b, fieldsim_OP_RELEASE_CONTROL, ids, err);
+}
+
+static int command(void *impl, const char *ids, uint64_t client, uint64_t seq, const void *cmd,
+                   gw_error *err)
+{
+    dds_be *b = impl;
+    uint64_t id;
+    fs_dds_instance_entry e;
+    fs_wire_machine m;
+    if (parse_id(ids, &id))
+        return gw_fail(err, GW_E_NOT_FOUND, "no instance \"%s\"", ids);
+    if ((uintptr_t)gw_idmap_get(&b->leases, id) != client)
+        return gw_fail(err, GW_E_NO_LEASE, "you do not hold the lease of \"%s\"", ids);
+    /* The machine is cached in the watch entry when there is one. */
+    pthread_mutex_lock(&b->mu);
+    watch_t *w = gw_idmap_get(&b->watched, id);
+    int known = w != NULL;
+    if (w)
+        m = w->machine;
+    pthread_mutex_unlock(&b->mu);
+    if (!known && (lookup(b, id, &e) || find_machine(e.info.machine, &m)))
+        return gw_fail(err, GW_E_NOT_FOUND, "no instance \"%s\"", ids);
+    if (!b->have_map[m])
+        return gw_fail(err, GW_E_BACKEND, "no wire map for %s", fs_wire_machines[m].machine);
+    const fs_wire_types *t = &fs_wire_machines[m];
+    unsigned char *sample = calloc(1, t->command_size);
+    if (!sample)
+        return gw_fail(err, GW_E_INTERNAL, "out of memory");
+    *fs_wire_command_instance(t, sample) = id;
+    fs_wire_command_hdr(t, sample)->seq = seq;
+    fs_wire_command_to_wire(&b->maps[m], cmd, sample);
+    int rc = fs_dds_send_command(b->c, m, sample);
+    free(sample);
+    return rc == 0 ? 0 : gw_fail(err, GW_E_BACKEND, "DDS write failed");
+}
+
+static void neutral_command(void *impl, const char *ids, void *cmd)
+{
+    const fs_model *m = model_of(impl, ids);
+    if (!m)
+        return;
+    void *p = calloc(1, m->params_size + 1);
+    if (!p)
+        return;
+    char why[80];
+    m->params_default(p);
+    m->params_finalize(p, why, sizeof why);
+    m->command_neutral(p, cmd);
+    free(p);
+}
+
+static int watch(void *impl, const char *ids, int on, void *cookie, gw_error *err)
+{
+    dds_be *b = impl;
+    uint64_t id;
+    fs_dds_instance_entry e;
+    fs_wire_machine m;
+    if (parse_id(ids, &id))
+        return gw_fail(err, GW_E_NOT_FOUND, "no instance \"%s\"", ids);
+    if (!on) {
+        pthread_mutex_lock(&b->mu);
+        watch_t *w = gw_idmap_get(&b->watched, id);
+        gw_idmap_del(&b->watched, id);
+        pthread_mutex_unlock(&b->mu);
+        if (w)
+            free(w->obs);
+        free(w);
+        return 0;
+    }
+    if (lookup(b, id, &e) || find_machine(e.info.machine, &m))
+        return gw_fail(err, GW_E_NOT_FOUND, "no instance \"%s\"", ids);
+    const fs_model *model = gw_model_named(e.info.machine);
+    watch_t *w = calloc(1, sizeof *w);
+    if (!w || !model || !(w->obs = calloc(1, model->obs_size + 1))) {
+        free(w);
+        return gw_fail(err, GW_E_INTERNAL, "out of memory");
+    }
+    w->cookie = cookie;
+    w->machine = m;
+    pthread_mutex_lock(&b->mu);
+    watch_t *old = gw_idmap_get(&b->watched, id);
+    int rc = gw_idmap_put(&b->watched, id, w);
+    pthread_mutex_unlock(&b->mu);
+    if (old) {
+        free(old->obs);
+        free(old);
+    }
+    if (rc) {
+        free(w->obs);
+        free(w);
+        return gw_fail(err, GW_E_LIMIT, "too many watched instances");
+    }
+    return 0;
+}
+
+static void want_rate(void *impl, const char *ids, double hz)
+{
+    dds_be *b = impl;
+    uint64_t id;
+    fs_dds_instance_entry e;
+    if (parse_id(ids, &id) || lookup(b, id, &e) || hz <= e.info.publish_hz)
+        return;
+    fieldsim_Request q;
+    fs_dds_request_init(&q, fieldsim_OP_SET_PUBLISH, id);
+    q.publish_hz = hz > 0 ? hz : 1000; /* "every step" as the DDS API has no 0 */
+    fs_dds_reply r;
+    fs_dds_request(b->c, &q, GW_DDS_TIMEOUT_S, &r);
+}
+
+static void snapshot(void *impl, const char *ids, void *cookie)
+{
+    (void)impl, (void)ids, (void)cookie; /* the DDS API keeps no last state */
+}
+
+static uint64_t late_steps(void *impl)
+{
+    dds_be *b = impl;
+    fieldsim_ServerInfo si[256];
+    int n = fs_dds_list_servers(b->c, si, 256);
+    uint64_t sum = 0;
+    for (int i = 0; i < n && i < 256; i++)
+        sum += si[i].late_steps;
+    return sum;
+}
+
+/* FNV-1a over what a directory watcher cares about (not step/sim time). */
+static uint64_t fnv(uint64_t h, const void *p, size_t n)
+{
+    const unsigned char *c = p;
+    for (size_t i = 0; i < n; i++)
+        h = (h ^ c[i]) * 0x100000001b3ull;
+    return h;
+}
+
+static void tick(void *impl)
+{
+    dds_be *b = impl;
+    int n = fs_dds_list_instances(b->c, b->list, MAX_LIST);
+    uint64_t h = 0xcbf29ce484222325ull;
+    for (int i = 0; i < n && i < MAX_LIST; i++) {
+        const fieldsim_InstanceInfo *in = &b->list[i].info;
+        h = fnv(h, &in->instance, sizeof in->instance);
+        h = fnv(h, &in->paused, sizeof in->paused);
+        h = fnv(h, &in->lockstep, sizeof in->lockstep);
+        h = fnv(h, &in->rate, sizeof in->rate);
+        h = fnv(h, in->controller, strlen(in->controller));
+    }
+    if (h != b->dir_hash) {
+        b->dir_hash = h;
+        b->sink.on_directory(b->sink.ctx);
+    }
+}
+
+static void destroy_backend(void *impl)
+{
+    dds_be *b = impl;
+    fs_dds_client_on_state(b->c, NULL, NULL);
+    for (unsigned i = 0; i < GW_IDMAP_CAP; i++) {
+        gw_idmap_slot *s = &b->watched.slot[i];
+        if (s->id && s->id != UINT64_MAX) {
+            watch_t *w = s->value;
+            free(w->obs);
+            free(w);
+        }
+    }
+    pthread_mutex_destroy(&b->mu);
+    free(b->list);
+    free(b);
+}
+
+static const gw_backend_ops DDS_OPS = {
+    .list_servers = list_servers,
+    .list_instances = list_instances,
+    .model_of = model_of,
+    .model_named = model_named,
+    .create = create,
+    .destroy = destroy,
+    .time_control = time_control,
+    .take_lease = take_lease,
+    .release_lease = release_lease,
+    .command = command,
+    .neutral_command = neutral_command,
+    .watch = watch,
+    .want_rate = want_rate,
+    .snapshot = snapshot,
+    .late_steps = late_steps,
+    .tick = tick,
+    .destroy_backend = destroy_backend,
+};
+
+int gw_backend_dds_init(gw_backend *be, void *dds_client, const gw_sink *sink, gw_error *err)
+{
+    dds_be *b = calloc(1, sizeof *b);
+    if (!b || !(b->list = calloc(MAX_LIST, sizeof *b->list))) {
+        free(b);
+        return gw_fail(err, GW_E_INTERNAL, "out of memory");
+    }
+    b->c = dds_client;
+    b->sink = *sink;
+    pthread_mutex_init(&b->mu, NULL);
+    for (int i = 0; i < FS_WIRE_N_MACHINES; i++) {
+        const fs_model *m = gw_model_named(fs_wire_machines[i].machine);
+        char why[256];
+        if (m && fs_wire_map_build(&b->maps[i], m, &fs_wire_machines[i], why, sizeof why) >= 0)
+            b->have_map[i] = 1;
+    }
+    if (fs_dds_client_on_state(b->c, on_state, b) != 0) {
+        pthread_mutex_destroy(&b->mu);
+        free(b->list);
+        free(b);
+        return gw_fail(err, GW_E_BACKEND, "cannot follow DDS states");
+    }
+    be->ops = &DDS_OPS;
+    be->impl = b;
+    return 0;
+}

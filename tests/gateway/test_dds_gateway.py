@@ -1,0 +1,122 @@
+#!/usr/bin/env python3
+"""The gateway's DDS backend: `fieldsimd --gateway-only` (no local engine)
+drives a separate `fieldsimd --no-gateway` over DDS, on loopback and a
+private DDS domain. A WebSocket client (python3-websockets) creates a
+forwarder on the remote server, commands it, and sees it move.
+"""
+import argparse
+import asyncio
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+import unittest
+
+from gwclient import Client
+
+FIELDSIMD = None
+SRC = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
+
+
+class GatewayOnly(unittest.IsolatedAsyncioTestCase):
+    @classmethod
+    def setUpClass(cls):
+        env = dict(os.environ)
+        env["CYCLONEDDS_URI"] = "file://" + os.path.abspath(os.path.join(SRC, "config", "cyclonedds.xml"))
+        dom = str(100 + os.getpid() % 100)
+        cls.server = subprocess.Popen([FIELDSIMD, "--domain", dom, "--no-gateway", "--workers", "1"],
+                                      env=env, stdin=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        cls.gw = subprocess.Popen([FIELDSIMD, "--domain", dom, "--gateway-only", "--port", "0"],
+                                  env=env, stdin=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                  cwd=SRC)
+        cls.port = None
+        deadline = time.monotonic() + 20
+        while cls.port is None and time.monotonic() < deadline:
+            line = cls.gw.stderr.readline().decode()
+            if not line:
+                break
+            m = re.search(r"gateway http://127\.0\.0\.1:(\d+)/", line)
+            if m:
+                cls.port = int(m.group(1))
+        if cls.port is None:
+            cls.tearDownClass()
+            raise RuntimeError("the gateway-only fieldsimd did not start")
+
+        class H:  # what gwclient.Client needs of a host
+            scheme = "ws"
+            url = "ws://127.0.0.1:%d/" % cls.port
+        cls.host = H()
+
+    @classmethod
+    def tearDownClass(cls):
+        for p in (cls.gw, cls.server):
+            if p.poll() is None:
+                p.send_signal(signal.SIGTERM)
+                try:
+                    p.wait(timeout=20)
+                except subprocess.TimeoutExpired:
+                    p.kill()
+                    p.wait()
+
+    async def poll(self, c, op, pred, what, timeout=20.0, **args):
+        deadline = time.monotonic() + timeout
+        while True:
+            r = await c.ok(op, **args)
+            if pred(r):
+                return r
+            self.assertLess(time.monotonic(), deadline, "timed out waiting for " + what)
+            await asyncio.sleep(0.2)
+
+    async def test_drive_a_remote_forwarder(self):
+        c = await Client.connect(self.host)
+        self.assertEqual(c.hello["role"], "admin")
+        await self.poll(c, "list_servers", lambda r: len(r["servers"]) == 1, "the server")
+        await self.poll(c, "list_instances", lambda r: len(r["instances"]) >= 2,
+                        "the booted instances")
+        await c.ok("watch", on=True)
+        r = await c.ok("create", model="forwarder", params={"control": "joystick"})
+        iid = r["instance"]
+        self.assertGreater(int(iid), 1 << 32)  # (server_id << 32) | local id
+        await c.wait_for(lambda: c.directories and any(
+            i["id"] == iid for i in c.directories[-1]["instances"]), timeout=10,
+            what="the new instance in the directory")
+        await c.ok("subscribe", instance=iid, rate=50, fields=["q"])
+        first = await c.wait_state(lambda s: s["instance"] == iid, timeout=10, what="a state")
+        q0 = first["fields"]["q"][0]
+        await c.ok("take_control", instance=iid)
+        other = await Client.connect(self.host)
+        r = await other.req("take_control", instance=iid)
+        self.assertEqual(r["code"], "lease_held")  # arbitrated by the gateway
+        r = await other.req("command", instance=iid, seq=1, fields={"axis": [1, 0, 0]})
+        self.assertEqual(r["code"], "no_lease")
+        await other.close()
+        seq = 0
+        deadline = time.monotonic() + 15
+        while True:
+            seq += 1
+            await c.ok("command", instance=iid, seq=seq, fields={"axis": [0.8, 0.0, 0.0]})
+            s = c.states[-1] if c.states else first
+            if s["seq"] >= 1 and abs(s["fields"]["q"][0] - q0) > 0.01:
+                break
+            self.assertLess(time.monotonic(), deadline, "the swing did not move")
+            await asyncio.sleep(0.05)
+        await c.ok("command", instance=iid, seq=seq + 1, fields={"axis": [0, 0, 0]})
+        await c.ok("pause", instance=iid)
+        await c.wait_for(lambda: any(i["id"] == iid and i["status"] == "paused"
+                                     for i in c.directories[-1]["instances"]), timeout=10,
+                         what="paused in the directory")
+        await c.ok("release_control", instance=iid)
+        await c.ok("destroy", instance=iid)
+        await c.wait_for(lambda: any(e["event"] == "instance_gone" for e in c.events), timeout=10,
+                         what="instance_gone")
+        await c.close()
+
+
+if __name__ == "__main__":
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--fieldsimd", required=True)
+    args, rest = ap.parse_known_args()
+    FIELDSIMD = args.fieldsimd
+    unittest.main(argv=[sys.argv[0]] + rest, verbosity=2)
