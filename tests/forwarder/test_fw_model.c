@@ -480,6 +480,46 @@ static void six_dof_setpoint_settles(void **s)
         assert_close_abs(st.qd[i], 0.0, 1e-3);
 }
 
+/* Hostile commands in every mode and variant: out-of-range, huge and
+ * non-finite values never crash the model or make its state non-finite; at
+ * worst the state freezes with the fault flag set. */
+static void hostile_commands(void **s)
+{
+    (void)s;
+    uint64_t seed = 99;
+    const double bad[] = {NAN, INFINITY, -INFINITY, 1e300, -1e300, 1e9, 0.0, 7.0};
+    const int nbad = (int)(sizeof bad / sizeof bad[0]);
+    for (int v = 0; v < 4; v++)
+        for (int ctl = 0; ctl < 4; ctl++) {
+            const fs_fw_variant vs[4] = {FS_FW_3DOF, FS_FW_5DOF, FS_FW_6DOF, FS_FW_8DOF};
+            fs_fw_params p = make(vs[v], FS_FW_BASE_EXACT, (fs_fw_control)ctl);
+            fs_fw_state st;
+            fs_fw_command c;
+            fs_fw_state_init(&p, &st);
+            fs_fw_command_neutral(&p, &c);
+            for (int k = 0; k < 60; k++) {
+                for (int i = 0; i < 3; i++) {
+                    c.axis[i] = bad[(int)((urand(&seed) + 1) * 0.5 * nbad) % nbad];
+                    c.setpoint[i] = bad[(int)((urand(&seed) + 1) * 0.5 * nbad) % nbad];
+                    c.torque[i] = bad[(int)((urand(&seed) + 1) * 0.5 * nbad) % nbad];
+                }
+                c.tree_mass = bad[(int)((urand(&seed) + 1) * 0.5 * nbad) % nbad];
+                c.cartesian = k & 1;
+                fs_fw_step(&p, &st, &c, k == 30 ? NAN : 1e-3);
+                for (int i = 0; i < p.n; i++)
+                    assert_true(isfinite(st.q[i]) && isfinite(st.qd[i]));
+                fs_fw_obs o;
+                fs_fw_observe(&p, &st, &o);
+                assert_true(o.tree_mass >= 0.0 && o.tree_mass <= 1e4);
+            }
+            /* A reset (a new counter value) restarts cleanly. */
+            fs_fw_command_neutral(&p, &c);
+            c.reset = st.last_reset + 1;
+            fs_fw_step(&p, &st, &c, 1e-3);
+            assert_int_equal(st.fault, 0);
+        }
+}
+
 /* --- params, interface --------------------------------------------------- */
 
 static void params_validation(void **s)
@@ -571,6 +611,7 @@ int main(void)
         cmocka_unit_test(joystick_cartesian_mode),
         cmocka_unit_test(observation_matches_kinematics),
         cmocka_unit_test(six_dof_setpoint_settles),
+        cmocka_unit_test(hostile_commands),
         cmocka_unit_test(params_validation),
         cmocka_unit_test(interface_tables),
     };

@@ -12,6 +12,7 @@
 
 #define HOLD_PRESSURE 20.0e5 /* [P] lower-chamber pressure of a held load */
 #define TREE_MAX      1.0e4  /* [P] heaviest tree the head takes [kg] */
+#define TORQUE_MAX    1.0e7  /* [P] torque-mode bound, ~50x the cylinders' reach [N m] */
 
 _Static_assert(sizeof(fs_fw_state) < 4096, "an instance state must stay under 4 KiB");
 
@@ -208,7 +209,9 @@ void fs_fw_step(const fs_fw_params *p, fs_fw_state *s, const fs_fw_command *cmd,
         break;
     case FS_FW_CTRL_TORQUE:
         for (int i = 0; i < 3; i++)
-            c.torque[i] = isfinite(cmd->torque[i]) ? cmd->torque[i] : 0.0;
+            c.torque[i] = isfinite(cmd->torque[i])
+                              ? fmax(-TORQUE_MAX, fmin(TORQUE_MAX, cmd->torque[i]))
+                              : 0.0;
         break;
     }
     if (uses_controller(p) &&
@@ -221,6 +224,8 @@ void fs_fw_step(const fs_fw_params *p, fs_fw_state *s, const fs_fw_command *cmd,
     }
 
     const int n = p->n;
+    fs_fw_state before;
+    memcpy(&before, s, sizeof before);
     if (p->control == FS_FW_CTRL_HYDRAULIC) {
         double y[FS_INT_MAX];
         memcpy(y, s->q, sizeof(double) * (size_t)n);
@@ -244,8 +249,18 @@ void fs_fw_step(const fs_fw_params *p, fs_fw_state *s, const fs_fw_command *cmd,
         fs_rkn4_step(accel, &c, n, s->t, dt, s->q, s->qd);
         applied_forces(&c, s->q, s->qd, s->tau);
     }
-    if (c.fault)
+    /* A step that fails (M not positive definite) or leaves the numbers
+     * finite no more is undone: the state keeps its last good values and
+     * says so in `fault` until a reset. */
+    int finite = 1;
+    for (int i = 0; i < n; i++)
+        finite &= isfinite(s->q[i]) && isfinite(s->qd[i]);
+    for (int i = 0; i < 6; i++)
+        finite &= isfinite(s->pr[i]);
+    if (c.fault || !finite) {
+        memcpy(s, &before, sizeof *s);
         s->fault = 1;
+    }
     s->t += dt;
     s->steps++;
 }
