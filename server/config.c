@@ -112,9 +112,16 @@ static int parse_server(fs_config *c, const json_t *o, char *err, size_t errlen)
 static int parse_timing(const json_t *o, const char *where, double *dt, double *rate, double *pub,
                         char *err, size_t errlen)
 {
-    return get_num(o, where, "dt", DT_MIN, DT_MAX, dt, err, errlen) ||
-           get_num(o, where, "rate", 0.0, RATE_MAX, rate, err, errlen) ||
-           get_num(o, where, "publish_hz", 0.01, PUB_MAX, pub, err, errlen);
+    if (get_num(o, where, "dt", DT_MIN, DT_MAX, dt, err, errlen) ||
+        get_num(o, where, "rate", 0.0, RATE_MAX, rate, err, errlen) ||
+        get_num(o, where, "publish_hz", 0.01, PUB_MAX, pub, err, errlen))
+        return -1;
+    /* a positive rate that small would overflow the engine's pacing clock */
+    if (*rate > 0 && *rate < 1e-3) {
+        snprintf(err, errlen, "%s.rate: must be 0 or at least 0.001", where);
+        return -1;
+    }
+    return 0;
 }
 
 static int parse_dds(fs_config *c, const json_t *o, char *err, size_t errlen)

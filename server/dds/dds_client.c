@@ -96,8 +96,8 @@ fs_dds_client *fs_dds_client_create(int domain, const char *client_id, bool subs
     } else {
         char host[64] = "host";
         gethostname(host, sizeof host - 1);
-        host[16] = '\0';
-        snprintf(c->id, sizeof c->id, "client-%s-%ld", host, (long)getpid());
+        /* 7 + 12 + 1 + up to 10 digits + NUL fits the 32 bytes */
+        snprintf(c->id, sizeof c->id, "client-%.12s-%ld", host, (long)getpid() % 10000000000L);
     }
     /* Request ids start from the clock so a restarted client with the same
      * id is never mistaken for a retry of its previous life. */

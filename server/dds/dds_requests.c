@@ -10,10 +10,14 @@
 
 #include "machines.h"
 
-#define MAX_STEPS        1000000u
-#define DT_MIN           1e-5
-#define DT_MAX           1.0
-#define RATE_MAX         1000.0
+#define MAX_STEPS 1000000u
+#define DT_MIN    1e-5
+#define DT_MAX    1.0
+#define RATE_MAX  1000.0
+/* A positive rate below this is refused: the engine's pacing period dt/rate
+ * overflows its int64 ns clock for tiny rates (found by the hostile-peer
+ * test under UBSan with rate = 1e-320). */
+#define RATE_MIN         1e-3
 #define PUBLISH_MAX      10000.0
 #define LOCKSTEP_TIMEOUT 3600.0
 
@@ -102,6 +106,12 @@ static bool finite_in(double x, double lo, double hi)
     return isfinite(x) && x >= lo && x <= hi;
 }
 
+/* 0 (as fast as possible) or a real-time factor in [RATE_MIN, RATE_MAX]. */
+static bool valid_rate(double r)
+{
+    return r == 0.0 || finite_in(r, RATE_MIN, RATE_MAX);
+}
+
 static void op_create(fs_dds_server *s, const fieldsim_Request *q, reply_ctx *c)
 {
     char machine[sizeof q->machine];
@@ -123,8 +133,8 @@ static void op_create(fs_dds_server *s, const fieldsim_Request *q, reply_ctx *c)
         fail(c, fieldsim_STATUS_BAD_REQUEST, "dt must be in [1e-5, 1] s%s", NULL);
         return;
     }
-    if (!finite_in(opt.rtf, 0.0, RATE_MAX)) {
-        fail(c, fieldsim_STATUS_BAD_REQUEST, "rate must be in [0, 1000]%s", NULL);
+    if (!valid_rate(opt.rtf)) {
+        fail(c, fieldsim_STATUS_BAD_REQUEST, "rate must be 0 or in [0.001, 1000]%s", NULL);
         return;
     }
     if (!finite_in(opt.publish_hz, 0.01, PUBLISH_MAX)) {
@@ -193,8 +203,8 @@ static void op_instance(fs_dds_server *s, const fieldsim_Request *q, fs_dds_clie
         engine_result(c, fs_engine_reset(e, id));
         break;
     case fieldsim_OP_SET_RATE:
-        if (!finite_in(q->rate, 0.0, RATE_MAX))
-            fail(c, fieldsim_STATUS_BAD_REQUEST, "rate must be in [0, 1000]%s", NULL);
+        if (!valid_rate(q->rate))
+            fail(c, fieldsim_STATUS_BAD_REQUEST, "rate must be 0 or in [0.001, 1000]%s", NULL);
         else
             engine_result(c, fs_engine_set_rtf(e, id, q->rate));
         break;

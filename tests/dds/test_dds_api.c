@@ -430,6 +430,8 @@ static void test_bad_requests(void **st)
     expect_error(&q, fieldsim_STATUS_BAD_REQUEST);
     q.rate = INFINITY;
     expect_error(&q, fieldsim_STATUS_BAD_REQUEST);
+    q.rate = 1e-320; /* positive, but would overflow the pacing clock */
+    expect_error(&q, fieldsim_STATUS_BAD_REQUEST);
     fs_dds_request_init(&q, fieldsim_OP_SET_PUBLISH, inst);
     expect_error(&q, fieldsim_STATUS_BAD_REQUEST); /* publish_hz 0 */
     fs_dds_request_init(&q, fieldsim_OP_STEP, inst);
