@@ -51,7 +51,8 @@ typedef struct fs_fw_state {
     double tree_mass;       /* [kg] */
     uint32_t last_reset;
     uint32_t limit_flags; /* bit i: set-point of joint i held at a limit */
-    int fault;            /* 1: M lost positive definiteness; the state froze */
+    int fault;            /* 1: a step failed (M not positive definite or non-finite
+                             numbers) and was undone; frozen until a reset */
 } fs_fw_state;
 
 #define FS_FW_NFRAMES 7 /* base, links 1..5 (unused repeat the last), end point */

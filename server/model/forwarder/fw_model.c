@@ -424,7 +424,7 @@ static const fs_field obs_fields[] = {
     OU(variant, "", "model variant: 3, 5, 6 or 8 (dof)"),
     OU(control, "", "0 setpoint, 1 joystick, 2 hydraulic, 3 torque"),
     OU(limit_flags, "", "bit i: joint i's set-point held at a limit"),
-    OU(fault, "", "1: the dynamics failed (M not positive definite); the state froze"),
+    OU(fault, "", "1: a step failed and was undone; the state is frozen until a reset"),
 };
 
 const fs_model fs_forwarder_model = {
