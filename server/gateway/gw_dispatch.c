@@ -191,6 +191,9 @@ static int op_take(gw_conn *c, const gw_request *r, gw_error *e)
         l->inst = in;
         l->cmd = cmd;
         l->seq = 0;
+        gw_sub *sub = gw_session_sub(s, r->instance);
+        if (sub)
+            sub->seq_sent = 0; /* our seqs start afresh: echo from the first */
     }
     gw_conn_reply(c, r, json_pack("{s:s, s:b}", "instance", r->instance, "lease", 1));
     return 0;

@@ -170,7 +170,13 @@ static void deliver(fs_gateway *gw, gw_inst *in, double now)
     for (unsigned i = 0; i < in->n_subs; i++) {
         gw_sub *sub = in->subs[i];
         gw_conn *c = sub->s->conn;
-        if (!c || c->close_code || now < sub->next_due)
+        if (!c || c->close_code)
+            continue;
+        /* The operator's own view: the first state that applied a new
+         * command of its session goes out at once, off the rate schedule, so
+         * command-to-state latency is not padded by the subscription period. */
+        int echo = in->seq > sub->seq_sent && gw_session_lease(sub->s, in->id) != NULL;
+        if (now < sub->next_due && !echo)
             continue;
         gw_msg *msg = encode(gw, in, &sub->mask);
         if (!msg)
@@ -183,10 +189,13 @@ static void deliver(fs_gateway *gw, gw_inst *in, double now)
             c->n_state_pending++;
         }
         sub->pending = gw_msg_ref(msg);
-        /* Keep the average rate; never bunch up after a gap. */
-        sub->next_due += sub->period;
-        if (sub->next_due < now - sub->period)
-            sub->next_due = now;
+        sub->seq_sent = in->seq;
+        if (now >= sub->next_due) {
+            /* Keep the average rate; never bunch up after a gap. */
+            sub->next_due += sub->period;
+            if (sub->next_due < now - sub->period)
+                sub->next_due = now;
+        }
         lws_callback_on_writable(c->wsi);
     }
 }

@@ -199,6 +199,19 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
         self.assertEqual(r["code"], "no_lease")
         await self.c.ok("destroy", instance=iid)
 
+    async def test_own_commands_are_echoed_off_schedule(self):
+        # A 0.2 Hz subscription would deliver one state per 5 s; the lease
+        # holder still sees each of its commands applied, one state each.
+        iid = await self.create()
+        await self.c.ok("take_control", instance=iid)
+        await self.c.ok("subscribe", instance=iid, rate=0.2, fields=["x"])
+        await self.c.wait_state(lambda s: s["instance"] == iid, what="first state")
+        for seq in (1, 2, 3):
+            await self.c.ok("command", instance=iid, seq=seq, fields={"force": float(seq)})
+            await self.c.wait_state(lambda s, seq=seq: s["seq"] >= seq, timeout=2.5,
+                                    what="state applying seq %d" % seq)
+        await self.c.ok("destroy", instance=iid)
+
     async def test_subscription_field_set_and_unsubscribe(self):
         iid = await self.create()
         r = await self.c.req("subscribe", instance=iid, fields=["x", "nope"])
