@@ -44,8 +44,9 @@ typedef struct fs_fw_params {
     fs_fw_variant variant;
     fs_fw_base_mode base_mode;
     fs_fw_control control;
-    int limits;       /* 1: clamp set-points to the joint/cylinder limits and
-                         (hydraulic mode) stop pistons at their ends */
+    int limits;       /* 1: start inside the joint/cylinder limits, clamp set-points
+                         to them and (hydraulic mode) stop pistons at their ends;
+                         0: the thesis's unlimited runs (spec §11) */
     double tilt_roll; /* fixed-base tilt, wR0 = Ry(pitch) Rx(roll) [rad] */
     double tilt_pitch;
     double tip_load;    /* 3/6-dof: point mass at the stick tip (Sec 5.2.2) [kg] */
