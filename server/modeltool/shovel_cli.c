@@ -1,11 +1,187 @@
-/* shovel_cli.c — placeholder until the shovel verbs land: says so and fails. */
+/* shovel_cli.c — `fieldsim-model shovel <verb>`: dispatch and the option
+ * handling the verbs share. */
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 
 #include "cli.h"
+#include "json_util.h"
+#include "shovel_verbs.h"
+
+int sh_fail(const sh_cli *c, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    fprintf(stderr, "fieldsim-model shovel %s: ", c->verb);
+    vfprintf(stderr, fmt, ap);
+    fputc('\n', stderr);
+    va_end(ap);
+    return 2;
+}
+
+int sh_opt(const sh_cli *c, int argc, char **argv, int *i, const char *name, const char **val)
+{
+    const char *a = argv[*i];
+    size_t n = strlen(name);
+    if (strncmp(a, name, n) != 0)
+        return 0;
+    if (a[n] == '=') {
+        *val = a + n + 1;
+        return 1;
+    }
+    if (a[n] != '\0')
+        return 0;
+    if (*i + 1 >= argc) {
+        sh_fail(c, "option %s needs a value", name);
+        return -1;
+    }
+    *val = argv[++*i];
+    return 1;
+}
+
+int sh_number(const sh_cli *c, const char *name, const char *text, double lo, double hi,
+              double *out)
+{
+    char *end;
+    errno = 0;
+    double x = strtod(text, &end);
+    if (end == text || *end != '\0') {
+        sh_fail(c, "%s: \"%s\" is not a number", name, text);
+        return -1;
+    }
+    if (errno == ERANGE || !isfinite(x)) {
+        sh_fail(c, "%s: %s is not a finite number", name, text);
+        return -1;
+    }
+    if (x < lo || x > hi) {
+        sh_fail(c, "%s = %g is outside [%g, %g]", name, x, lo, hi);
+        return -1;
+    }
+    *out = x;
+    return 0;
+}
+
+static int set_param(void *p, const char *key, double number, const char *text, char *err,
+                     size_t errlen)
+{
+    return fs_shovel_params_set(p, key, number, text, err, errlen);
+}
+
+const char sh_common_help[] =
+    "common options:\n"
+    "  --variant thesis|recommended     every thesis-literal / recommended choice at once\n"
+    "  --motors consistent|analytical|empirical   motor parameter set (default consistent,\n"
+    "                                   set C: the one reaching rated speed within the supply)\n"
+    "  --set key=value                  any model parameter, SI units (repeatable), e.g.\n"
+    "                                   hoist.i_max=2000, soil.mu=0.5, transmission=gear\n"
+    "  --params FILE.json               {\"key\": value, ...}\n";
+
+int sh_common_option(sh_cli *c, int argc, char **argv, int *i)
+{
+    static const char *const enums[][2] = {{"--variant", "variant"}, {"--motors", "motor_set"}};
+    const char *v;
+    char err[200];
+    for (int k = 0; k < 2; k++) {
+        int r = sh_opt(c, argc, argv, i, enums[k][0], &v);
+        if (r < 0)
+            return -1;
+        if (r == 0)
+            continue;
+        if (fs_shovel_params_set(&c->p, enums[k][1], 0.0, v, err, sizeof err)) {
+            sh_fail(c, "%s %s: unknown value", enums[k][0], v);
+            return -1;
+        }
+        return 1;
+    }
+    int r = sh_opt(c, argc, argv, i, "--set", &v);
+    if (r < 0)
+        return -1;
+    if (r) {
+        if (fs_json_apply_assignment(v, set_param, &c->p, err, sizeof err)) {
+            sh_fail(c, "%s", err);
+            return -1;
+        }
+        return 1;
+    }
+    r = sh_opt(c, argc, argv, i, "--params", &v);
+    if (r < 0)
+        return -1;
+    if (r) {
+        json_t *j = fs_json_load(v, err, sizeof err);
+        if (!j) {
+            sh_fail(c, "%s", err);
+            return -1;
+        }
+        int rc = fs_json_apply_params(j, set_param, &c->p, err, sizeof err);
+        json_decref(j);
+        if (rc) {
+            sh_fail(c, "%s: %s", v, err);
+            return -1;
+        }
+        return 1;
+    }
+    return 0;
+}
+
+int sh_finalize(sh_cli *c)
+{
+    char err[256];
+    if (fs_shovel_params_finalize(&c->p, err, sizeof err)) {
+        sh_fail(c, "%s", err);
+        return -1;
+    }
+    return 0;
+}
+
+FILE *sh_open_out(const sh_cli *c, const char *path)
+{
+    if (!path || !strcmp(path, "-"))
+        return stdout;
+    FILE *f = fopen(path, "w");
+    if (!f)
+        sh_fail(c, "%s: %s", path, strerror(errno));
+    return f;
+}
+
+void sh_close_out(FILE *f)
+{
+    if (f && f != stdout)
+        fclose(f);
+    else
+        fflush(stdout);
+}
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: fieldsim-model shovel <verb> [options]   (<verb> --help for details)\n"
+            "  simulate           a scenario JSON or the dig-cycle autopilot, CSV out\n"
+            "  inverse-dynamics   JSON lines {q, qd, qdd, F5, payload} -> joint and motor loads\n"
+            "  export-urdf        the rigid chain as URDF (--check: against MuJoCo)\n"
+            "  bench              step cost, side by side with MuJoCo; struct sizes\n");
+}
 
 int shovel_cli(int argc, char **argv)
 {
-    (void)argc, (void)argv;
-    fprintf(stderr, "fieldsim-model: the shovel verbs are not built yet\n");
-    return 1;
+    if (argc < 2 || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
+        usage(argc < 2 ? stderr : stdout);
+        return argc < 2 ? 2 : 0;
+    }
+    static sh_cli c; /* params are a few kB: keep them off the stack */
+    c.verb = argv[1];
+    fs_shovel_params_default(&c.p);
+    if (!strcmp(argv[1], "simulate"))
+        return sh_verb_simulate(&c, argc - 1, argv + 1);
+    if (!strcmp(argv[1], "inverse-dynamics"))
+        return sh_verb_inverse_dynamics(&c, argc - 1, argv + 1);
+    if (!strcmp(argv[1], "export-urdf"))
+        return sh_verb_export_urdf(&c, argc - 1, argv + 1);
+    if (!strcmp(argv[1], "bench"))
+        return sh_verb_bench(&c, argc - 1, argv + 1);
+    fprintf(stderr, "fieldsim-model shovel: unknown verb '%s'\n", argv[1]);
+    usage(stderr);
+    return 2;
 }

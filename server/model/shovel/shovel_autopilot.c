@@ -13,13 +13,14 @@
 /* [P] cycle geometry and speeds */
 static const double KP = 2.0;                       /* joint position gain [1/s] */
 static const double LINE_V = 0.7, LINE_A = 0.5;     /* bucket moves [m/s, m/s²] */
-static const double EXIT_V = 0.35;                  /* loaded exit through the pile [m/s] */
+static const double EXIT_V = 0.25;                  /* loaded exit through the pile [m/s] */
 static const double DIG_V = 0.5;                    /* bucket speed in the dig [m/s] */
 static const double SWING_V = 0.25, SWING_A = 0.04; /* [rad/s, rad/s²]: within 1450 A */
 static const double DIG_ANGLE = 20 * DEG;           /* dig path elevation in {6} */
 static const double DIG_LEN = 6.0;                  /* path length (> D = 5 m) [m] */
-static const double DIG_TIMEOUT = 25.0;             /* give up a stalled dig [s] */
-static const double STALL_TIME = 1.0;               /* end the pass after a 1 s hoist stall */
+static const double DIG_TIMEOUT = 60.0;             /* give up a stalled dig [s] */
+static const double STALL_TIME = 1.0;               /* end the pass after a 1 s hoist stall [s] */
+static const double STOP_TIME = 1.0;                /* dig speed ramp-down before the exit [s] */
 static const double DUMP_WAIT = 3.0;                /* §10: dump 3 s */
 
 void fs_sh_autopilot_poses(const fs_shovel_params *p, double start6[3], double dir6[3],
@@ -30,6 +31,16 @@ void fs_sh_autopilot_poses(const fs_shovel_params *p, double start6[3], double d
     dir6[0] = cos(DIG_ANGLE), dir6[1] = -sin(DIG_ANGLE), dir6[2] = 0.0; /* y6 is down */
     exit6[0] = 4.0, exit6[1] = -5.5, exit6[2] = 0.0;                    /* above the face */
     *dump_swing = M_PI / 2;
+}
+
+/* Fraction of the rated speed a drive reaches at no load within 80 % of its
+ * supply (v = c_w ω at steady state, §7.3): 1 for set C; about 0.3 (hoist,
+ * crowd) and 0.14 (swing) for the analytical set, whose rated speeds need
+ * kilovolts (§5.3 gap). The cycle's speeds scale with it (§10). */
+static double speed_scale(const fs_sh_motor *m)
+{
+    double w = 0.8 * m->v_max / m->c_w;
+    return w >= m->w_rated ? 1.0 : w / m->w_rated;
 }
 
 /* Distance along a trapezoidal profile of length L at time t; *done at the end. */
@@ -107,6 +118,8 @@ static void next_phase(const fs_shovel_params *p, fs_shovel_state *s, uint32_t p
     s->ap_phase = ph;
     s->ap_t = 0.0;
     s->ap_s = 0.0;
+    s->ap_stop = 0.0;
+    s->ap_stall = 0.0;
     if (ph == FS_SH_AP_SWING_EMPTY || ph == FS_SH_AP_SWING_LOADED)
         for (int k = 0; k < 3; k++)
             s->ap_from[k] = s->q[k];
@@ -129,9 +142,11 @@ void fs_sh_autopilot(const fs_shovel_params *p, fs_shovel_state *s, double dt, d
     case FS_SH_AP_SWING_LOADED: {
         double goal = s->ap_phase == FS_SH_AP_SWING_EMPTY ? 0.0 : dump_swing;
         double L = goal - s->ap_from[0], dir = L >= 0 ? 1.0 : -1.0;
-        double x = fabs(L) > 1e-9 ? trapezoid(fabs(L), SWING_V, SWING_A, s->ap_t, &done) : 0.0;
+        double ks = speed_scale(&p->motor[FS_SH_SWING]);
+        double sv = SWING_V * ks, sa = SWING_A * ks;
+        double x = fabs(L) > 1e-9 ? trapezoid(fabs(L), sv, sa, s->ap_t, &done) : 0.0;
         int d2;
-        double x2 = fabs(L) > 1e-9 ? trapezoid(fabs(L), SWING_V, SWING_A, s->ap_t + 1e-3, &d2) : 0;
+        double x2 = fabs(L) > 1e-9 ? trapezoid(fabs(L), sv, sa, s->ap_t + 1e-3, &d2) : 0;
         if (fabs(L) <= 1e-9)
             done = 1;
         q_des[0] = s->ap_from[0] + dir * x;
@@ -151,10 +166,11 @@ void fs_sh_autopilot(const fs_shovel_params *p, fs_shovel_state *s, double dt, d
         fs_v3_sub(d, goal, s->ap_from);
         d[2] = 0.0;
         L = fs_v3_norm(d);
-        double vmax = s->ap_phase == FS_SH_AP_EXIT ? EXIT_V : LINE_V;
-        double x = L > 1e-9 ? trapezoid(L, vmax, LINE_A, s->ap_t, &done) : 0.0;
+        double kl = fmin(speed_scale(&p->motor[FS_SH_HOIST]), speed_scale(&p->motor[FS_SH_CROWD]));
+        double vmax = (s->ap_phase == FS_SH_AP_EXIT ? EXIT_V : LINE_V) * kl, la = LINE_A * kl;
+        double x = L > 1e-9 ? trapezoid(L, vmax, la, s->ap_t, &done) : 0.0;
         int d2;
-        double x2 = L > 1e-9 ? trapezoid(L, vmax, LINE_A, s->ap_t + 1e-3, &d2) : 0.0;
+        double x2 = L > 1e-9 ? trapezoid(L, vmax, la, s->ap_t + 1e-3, &d2) : 0.0;
         if (L <= 1e-9)
             done = 1;
         double u[3] = {0, 0, 0}, p6[3], v6[3];
@@ -182,9 +198,15 @@ void fs_sh_autopilot(const fs_shovel_params *p, fs_shovel_state *s, double dt, d
         for (int k = 0; k < 3; k++)
             des6[k] = s->ap_from[k] + dir6[k] * s->ap_s;
         fs_v3_sub(e, des6, now6);
-        double v = DIG_V * (s->ap_t < 1.0 ? s->ap_t : 1.0);
-        if (fs_v3_norm(e) < 0.25)
-            s->ap_s += v * dt;
+        /* Ramp up over 1 s; once full (or at the path end, or stalled) ramp
+         * down over 1 s before the exit, so no reference jumps. */
+        double dv =
+            DIG_V * fmin(speed_scale(&p->motor[FS_SH_HOIST]), speed_scale(&p->motor[FS_SH_CROWD]));
+        double v = dv * (s->ap_t < 1.0 ? s->ap_t : 1.0);
+        if (s->ap_stop > 0.0)
+            v = dv * fmax(0.0, 1.0 - s->ap_stop / STOP_TIME);
+        /* smooth: full speed under 0.15 m of lag, none beyond 0.35 m */
+        s->ap_s += v * dt * fmin(1.0, fmax(0.0, (0.35 - fs_v3_norm(e)) / 0.2));
         if (s->ap_s > DIG_LEN)
             s->ap_s = DIG_LEN;
         double p6[3], v6[3];
@@ -198,8 +220,11 @@ void fs_sh_autopilot(const fs_shovel_params *p, fs_shovel_state *s, double dt, d
         const fs_sh_motor *mh = &p->motor[FS_SH_HOIST];
         int stalled = fabs(s->ia[FS_SH_HOIST]) >= 0.98 * mh->i_max && fs_v3_norm(e) >= 0.25;
         s->ap_stall = stalled ? s->ap_stall + dt : 0.0;
-        if (s->lambda >= 1.0 || s->ap_s >= DIG_LEN || s->ap_t > DIG_TIMEOUT ||
-            s->ap_stall > STALL_TIME)
+        if (s->ap_stall > STALL_TIME || s->ap_t > DIG_TIMEOUT)
+            next_phase(p, s, FS_SH_AP_EXIT); /* stalled: leave at once */
+        else if (s->ap_stop > 0.0 || s->lambda >= 1.0 || s->ap_s >= DIG_LEN - 0.5 * DIG_V)
+            s->ap_stop += dt;
+        if (s->ap_stop > STOP_TIME)
             next_phase(p, s, FS_SH_AP_EXIT);
         break;
     }

@@ -54,7 +54,9 @@ int fs_sh_in_pile(const fs_sh_soil *s, const double p6[3])
 {
     if (p6[0] < 0.0)
         return 0;
-    double h = -p6[1], top = p6[0] * tan(s->beta);
+    /* tan β is constant; recomputed here only for callers that edit beta. */
+    double tb = s->tan_beta_beta == s->beta ? s->tan_beta : tan(s->beta);
+    double h = -p6[1], top = p6[0] * tb;
     if (top > s->Hb)
         top = s->Hb;
     return h <= top;

@@ -94,8 +94,11 @@ void fs_shovel_params_default(fs_shovel_params *p)
     s->hard_factor = 1.3;                                /* [P] */
     s->rate_easy = 0.1, s->rate_hard = 0.5;              /* §6.4 [P] */
     s->E_star = 2.79e10, s->R_frag = 0.5, s->M_frag = 1000;
-    s->dump_time = 1.0;                                              /* [P] */
-    s->noise_easy = 0.05, s->noise_hard = 0.15, s->noise_tau = 0.05; /* [P] */
+    s->dump_time = 1.0; /* [P] */
+    /* [P] soil heterogeneity: calibrated so the simulated HDI falls in the
+     * thesis's simulated ranges (easy 0.2–0.4, hard 0.5–0.9, §9.6/S4); hard
+     * digging is slower (longer correlation: more low-frequency content, Ch. 8) */
+    s->noise_easy = 0.02, s->noise_hard = 0.065, s->noise_tau = 0.02, s->noise_tau_hard = 0.1;
     fs_sh_motor_load_set(p->motor, p->motor_set);
 }
 
@@ -213,6 +216,7 @@ static const key_def KEYS[] = {
     {"noise_easy", K_SOIL, S_(noise_easy), 0},
     {"noise_hard", K_SOIL, S_(noise_hard), 0},
     {"noise_tau", K_SOIL, S_(noise_tau), 0},
+    {"noise_tau_hard", K_SOIL, S_(noise_tau_hard), 0},
 };
 #define N_KEYS (sizeof KEYS / sizeof KEYS[0])
 
@@ -226,7 +230,8 @@ const char *const fs_shovel_param_keys[] = {
     "spike_rate spike_amp seed",
     "<swing|hoist|crowd>.<Ra La kt k2 J Ia b v_max i_max w_rated r>",
     "soil.<Mp Mb Hf phi mu gamma kp kr n_teeth wT wL D FI FII beta Hb v_smooth hard_factor "
-    "rate_easy rate_hard E_star R_frag M_frag dump_time noise_easy noise_hard noise_tau>",
+    "rate_easy rate_hard E_star R_frag M_frag dump_time noise_easy noise_hard noise_tau "
+    "noise_tau_hard>",
     NULL};
 
 int fs_shovel_params_set(fs_shovel_params *p, const char *key, double number, const char *text,
@@ -356,8 +361,9 @@ int fs_shovel_params_finalize(fs_shovel_params *p, char *err, size_t errlen)
     CHECK(s->v_smooth > 0 && s->hard_factor > 0, "soil.v_smooth and soil.hard_factor > 0");
     CHECK(s->rate_easy >= 0 && s->rate_hard >= 0 && s->E_star > 0 && s->R_frag > 0 && s->M_frag > 0,
           "impact constants must be positive");
-    CHECK(s->dump_time >= 0 && s->noise_easy >= 0 && s->noise_hard >= 0 && s->noise_tau > 0,
-          "soil.dump_time, noise levels >= 0, soil.noise_tau > 0");
+    CHECK(s->dump_time >= 0 && s->noise_easy >= 0 && s->noise_hard >= 0 && s->noise_tau > 0 &&
+              s->noise_tau_hard > 0,
+          "soil.dump_time, noise levels >= 0, soil.noise_tau and noise_tau_hard > 0");
     static const char *const mname[3] = {"swing", "hoist", "crowd"};
     for (int j = 0; j < 3; j++) {
         const fs_sh_motor *m = &p->motor[j];
@@ -397,6 +403,10 @@ int fs_shovel_params_finalize(fs_shovel_params *p, char *err, size_t errlen)
         }
     }
     p->dt_design = 1e-3;
+    p->soil.tan_beta = tan(p->soil.beta);
+    p->soil.tan_beta_beta = p->soil.beta;
+    p->soil_decay[0] = exp(-p->dt_design / p->soil.noise_tau);
+    p->soil_decay[1] = exp(-p->dt_design / p->soil.noise_tau_hard);
     fs_sh_butter2(p->filter_hz, p->dt_design, p->bw_b, p->bw_a);
     fs_sh_mode_zoh(p->mode_hz, p->mode_zeta, p->dt_design, p->mode_phi, p->mode_gam);
     p->finalized = 1;

@@ -307,13 +307,23 @@ static void dig_update(const fs_shovel_params *p, fs_shovel_state *s, double dt,
         /* Coloured soil-resistance noise [P] (first-order, correlation noise_tau). */
         double sig = hard ? so->noise_hard : so->noise_easy;
         if (sig > 0) {
-            double a = exp(-dt / so->noise_tau);
+            double tau = hard ? so->noise_tau_hard : so->noise_tau;
+            double a = dt == p->dt_design ? p->soil_decay[hard] : exp(-dt / tau);
             s->soil_noise =
                 a * s->soil_noise + sig * sqrt(1.0 - a * a) * fs_sh_rand_normal(&s->rng);
         }
-        double phi = p->thesis_dig_angle ? so->phi : s->q[1] + M_PI / 4.0;
+        /* φ: 20° (thesis) or the cutting-direction elevation θ3 + 45°, whose
+         * cos/sin are the x5 column of 0R5 in the boom plane. */
+        double cphi, sphi;
+        if (p->thesis_dig_angle) {
+            cphi = cos(so->phi), sphi = sin(so->phi);
+        } else {
+            /* x5 = (k c1 (c3 − s3), k s1 (c3 − s3), k (c3 + s3)); y5 = (s1, −c1, 0) */
+            sphi = r05[6];
+            cphi = -r05[0] * r05[4] + r05[3] * r05[1];
+        }
         fs_sh_dig_terms t;
-        fs_sh_dig_terms_eval(so, p->g, s->lambda, cos(phi), sin(phi), &t);
+        fs_sh_dig_terms_eval(so, p->g, s->lambda, cphi, sphi, &t);
         double resist = (t.f1 + t.f2 + t.f3 + t.f4 + t.T + t.L) * (hard ? so->hard_factor : 1.0) *
                         (1.0 + s->soil_noise);
         double dx = p->thesis_friction ? 1.0 : tanh(v5[0] / so->v_smooth);

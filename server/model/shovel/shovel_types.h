@@ -72,7 +72,8 @@ typedef struct fs_sh_soil {
     double E_star, R_frag, M_frag;             /* Hertz: Pa, m, kg */
     double dump_time;                          /* dipper-trip emptying time [s] [P] */
     double noise_easy, noise_hard;             /* relative soil-resistance noise [P] */
-    double noise_tau;                          /* soil-noise correlation time [s] [P] */
+    double noise_tau, noise_tau_hard;          /* soil-noise correlation times [s] [P] */
+    double tan_beta, tan_beta_beta;            /* derived: tan β and the β it was taken of */
 } fs_sh_soil;
 
 typedef struct fs_shovel_params {
@@ -122,6 +123,7 @@ typedef struct fs_shovel_params {
     double gx[3];                    /* actuator-coordinate rate per motor rad */
     double mode_phi[4], mode_gam[2]; /* 33 Hz mode discrete transition (per dt_design) */
     double bw_b[3], bw_a[2];         /* reported-signal biquad (at dt 1 ms) */
+    double soil_decay[2];            /* exp(−dt_design / τ) for easy, hard */
     double dt_design;                /* step the discrete filters were built for [s] */
     int finalized;
 } fs_shovel_params;
@@ -200,6 +202,7 @@ typedef struct fs_shovel_state {
     double ap_from[3]; /* bucket {6} position (line moves) or joints at the phase start */
     double ap_s;       /* progress along the current move [m or rad] */
     double ap_stall;   /* time the hoist has been stalled in this dig [s] */
+    double ap_stop;    /* time since the dig began to slow down [s] */
     uint32_t ap_phase, ap_cycles;
     /* bookkeeping */
     uint64_t rng;

@@ -1,0 +1,233 @@
+/* shovel_sim.c — `fieldsim-model shovel simulate`: step the shovel
+ * (fs_shovel_model) through a scenario, or under its dig-cycle autopilot,
+ * and write the observations as CSV through the model's field table.
+ *
+ * Scenario JSON (file or "-"), every member optional:
+ *   {"params": {"motor_set": "empirical", "noise": 1, ...},
+ *    "duration": 60, "dt": 0.001, "rate": 100,
+ *    "commands": [{"t": 0, "axis": [0, 0.8, 0.5]},
+ *                 {"t": 6, "trip": 1}, {"t": 10, "mode": 3}]}
+ * A command entry changes the named command fields from time t on (latest
+ * wins; others keep their values). Without a scenario the command is the
+ * autopilot (mode 3). Command-line options override the scenario. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "json_util.h"
+#include "shovel/shovel.h"
+#include "shovel_verbs.h"
+#include "sim_util.h"
+
+static void help(void)
+{
+    printf("usage: fieldsim-model shovel simulate [options]\n"
+           "  --scenario FILE|-   scenario JSON (see below); default: the autopilot\n"
+           "  --autopilot         run the dig-cycle autopilot (also with a scenario)\n"
+           "  --hard              hard digging condition (impact rate, resistance, noise)\n"
+           "  -T SECONDS          duration (default 60, or the scenario's)\n"
+           "  --dt SECONDS        step (default 0.001, or the scenario's)\n"
+           "  --rate HZ           CSV rows per simulated second (default 100, the thesis's\n"
+           "                      logging rate)\n"
+           "  --fields a,b,...    observation fields to write (default all; see below)\n"
+           "  -o FILE             CSV output (default stdout)\n"
+           "scenario: {\"params\": {name: value}, \"duration\": s, \"dt\": s, \"rate\": Hz,\n"
+           "           \"commands\": [{\"t\": s, <command field>: value, ...}, ...]}\n"
+           "command fields:");
+    for (unsigned i = 0; i < fs_shovel_model.n_command_fields; i++)
+        printf(" %s", fs_shovel_model.command_fields[i].name);
+    printf("\nobservation fields:");
+    for (unsigned i = 0; i < fs_shovel_model.n_obs_fields; i++)
+        printf(" %s", fs_shovel_model.obs_fields[i].name);
+    printf("\n%s", sh_common_help);
+}
+
+static int set_param(void *p, const char *key, double number, const char *text, char *err,
+                     size_t errlen)
+{
+    return fs_shovel_params_set(p, key, number, text, err, errlen);
+}
+
+int sh_verb_simulate(sh_cli *c, int argc, char **argv)
+{
+    const fs_model *M = &fs_shovel_model;
+    const char *scen_path = NULL, *fields = NULL, *out_path = NULL, *v;
+    double T = NAN, dt = NAN, rate = NAN;
+    int autopilot = 0, hard = 0;
+    char err[256];
+    for (int i = 1; i < argc; i++) {
+        if (!strncmp(argv[i], "--scenario=", 11))
+            scen_path = argv[i] + 11;
+        else if (!strcmp(argv[i], "--scenario") && i + 1 < argc)
+            scen_path = argv[++i];
+    }
+    json_t *scen = NULL, *cmds = NULL;
+    if (scen_path) {
+        scen = fs_json_load(scen_path, err, sizeof err);
+        if (!scen)
+            return sh_fail(c, "%s", err);
+        if (!json_is_object(scen)) {
+            json_decref(scen);
+            return sh_fail(c, "%s: the scenario must be a JSON object", scen_path);
+        }
+        const json_t *jp = json_object_get(scen, "params");
+        if ((jp && fs_json_apply_params(jp, set_param, &c->p, err, sizeof err)) ||
+            fs_json_opt_number(scen, "duration", &T, err, sizeof err) ||
+            fs_json_opt_number(scen, "dt", &dt, err, sizeof err) ||
+            fs_json_opt_number(scen, "rate", &rate, err, sizeof err)) {
+            json_decref(scen);
+            return sh_fail(c, "%s: %s", scen_path, err);
+        }
+        cmds = json_object_get(scen, "commands");
+        if (cmds && !json_is_array(cmds)) {
+            json_decref(scen);
+            return sh_fail(c, "%s: commands must be an array", scen_path);
+        }
+    } else {
+        autopilot = 1;
+    }
+    int status = 0;
+#define BAIL(...)                                                                                  \
+    do {                                                                                           \
+        status = sh_fail(c, __VA_ARGS__);                                                          \
+        goto out;                                                                                  \
+    } while (0)
+    for (int i = 1; i < argc; i++) {
+        int r = sh_common_option(c, argc, argv, &i);
+        if (r < 0) {
+            status = 2;
+            goto out;
+        }
+        if (r)
+            continue;
+#define OPT(name) ((r = sh_opt(c, argc, argv, &i, name, &v)) != 0)
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            help();
+            goto out;
+        } else if (!strcmp(argv[i], "--autopilot")) {
+            autopilot = 1;
+        } else if (!strcmp(argv[i], "--hard")) {
+            hard = 1;
+        } else if (OPT("--scenario")) {
+            /* read in the first pass */
+        } else if (OPT("-T")) {
+            if (r < 0 || sh_number(c, "-T", v, 0, 1e6, &T)) {
+                status = 2;
+                goto out;
+            }
+        } else if (OPT("--dt")) {
+            if (r < 0 || sh_number(c, "--dt", v, 1e-5, 0.01, &dt)) {
+                status = 2;
+                goto out;
+            }
+        } else if (OPT("--rate")) {
+            if (r < 0 || sh_number(c, "--rate", v, 1e-6, 1e7, &rate)) {
+                status = 2;
+                goto out;
+            }
+        } else if (OPT("--fields")) {
+            fields = v;
+        } else if (OPT("-o")) {
+            out_path = v;
+        } else {
+            BAIL("unknown option %s", argv[i]);
+        }
+        if (r < 0) {
+            status = 2;
+            goto out;
+        }
+#undef OPT
+    }
+    if (isnan(T))
+        T = 60.0;
+    if (isnan(dt))
+        dt = 0.001;
+    if (!(T >= 0 && T <= 1e6))
+        BAIL("duration %g s is outside [0, 1e6]", T);
+    if (!(dt >= 1e-5 && dt <= 0.01))
+        BAIL("dt %g s is outside [1e-5, 0.01] (the drives' electrical poles need a small step)",
+             dt);
+    if (isnan(rate))
+        rate = 100.0;
+    if (!(rate > 0))
+        BAIL("rate must be positive");
+    if (sh_finalize(c)) {
+        status = 2;
+        goto out;
+    }
+    unsigned char mask[128];
+    if (M->n_obs_fields > sizeof mask)
+        BAIL("too many observation fields");
+    if (fs_sim_select_fields(M, fields, mask, err, sizeof err))
+        BAIL("--fields: %s", err);
+
+    size_t n_cmds = cmds ? json_array_size(cmds) : 0;
+    static const char *const ignore[] = {"t", NULL};
+    double t_prev = -INFINITY;
+    fs_shovel_command probe;
+    for (size_t k = 0; k < n_cmds; k++) {
+        const json_t *e = json_array_get(cmds, k);
+        double tk = 0;
+        if (!json_is_object(e) || fs_json_opt_number(e, "t", &tk, err, sizeof err) ||
+            fs_sim_command_from_json(M, &probe, e, ignore, err, sizeof err))
+            BAIL("%s: commands[%zu]: %s", scen_path, k, json_is_object(e) ? err : "not an object");
+        if (tk < t_prev)
+            BAIL("%s: commands[%zu]: times must not decrease", scen_path, k);
+        t_prev = tk;
+    }
+
+    FILE *f = sh_open_out(c, out_path);
+    if (!f) {
+        status = 1;
+        goto out;
+    }
+    static fs_shovel_state s;
+    fs_shovel_command cmd;
+    fs_shovel_obs obs;
+    M->state_init(&c->p, &s);
+    M->command_neutral(&c->p, &cmd);
+    if (autopilot)
+        cmd.mode = FS_SH_CMD_AUTOPILOT;
+    cmd.digging = hard ? FS_SH_HARD : FS_SH_EASY;
+    long steps = lround(T / dt), every = lround(1.0 / (rate * dt));
+    if (every < 1)
+        every = 1;
+    size_t next = 0;
+    fs_sim_csv_header(M, mask, f);
+    for (long k = 0; k <= steps; k++) {
+        double t = k * dt;
+        while (next < n_cmds) {
+            const json_t *e = json_array_get(cmds, next);
+            double tk = 0;
+            fs_json_opt_number(e, "t", &tk, err, sizeof err);
+            if (tk > t + 1e-9 * dt)
+                break;
+            fs_sim_command_from_json(M, &cmd, e, ignore, err, sizeof err);
+            next++;
+        }
+        if (k % every == 0) {
+            M->observe(&c->p, &s, &obs);
+            fs_sim_csv_row(M, mask, t, &obs, f);
+        }
+        if (k < steps)
+            M->step(&c->p, &s, &cmd, dt);
+        if (!isfinite(s.q[0] + s.q[1] + s.q[2] + s.wm[0] + s.wm[1] + s.wm[2])) {
+            sh_close_out(f);
+            fprintf(stderr,
+                    "fieldsim-model shovel simulate: the state became non-finite at "
+                    "t = %g s\n",
+                    t);
+            status = 1;
+            goto out;
+        }
+    }
+    sh_close_out(f);
+    fprintf(stderr,
+            "simulate: %.1f s, %u dig(s) finished, last HDI %.3f CDI %.3f, payload %.0f kg, "
+            "autopilot cycles %u\n",
+            s.t, s.n_digs, s.hdi, s.cdi, s.payload, s.ap_cycles);
+out:
+#undef BAIL
+    json_decref(scen);
+    return status;
+}
