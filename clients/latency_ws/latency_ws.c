@@ -1,7 +1,8 @@
 /* latency_ws.c — fieldsim-latency-ws: command-to-state latency over the
- * WebSocket gateway for 1..N concurrent controllers, as a table and CSV.
+ * WebSocket gateway (default) or DDS (--dds, latency_dds.c) for 1..N
+ * concurrent controllers, as a table and CSV.
  *
- *   fieldsim-latency-ws [--host H] [--port P | --spawn FIELDSIMD]
+ *   fieldsim-latency-ws [--dds [--domain N]] [--host H] [--port P | --spawn FIELDSIMD]
  *                       [--clients 1,10,100] [--commands N] [--hz F]
  *                       [--machine forwarder|shovel] [--publish-hz F]
  *                       [--sub-rate F] [--timeout S]
@@ -15,6 +16,11 @@
  * least the one sent. A command with no such state within --timeout is
  * counted lost. The latency therefore includes waiting for the next step
  * boundary and for the gateway's next delivery at the subscription rate.
+ * Sends are spaced 1/hz plus a random 0..1 ms, so the wait for the step
+ * boundary is sampled uniformly.
+ * --dds: the controllers share one DDS participant; states arrive by
+ * callback (timed there); --sub-rate does not apply (DDS state comes at the
+ * instance's publication rate).
  *
  * Exit status: 0 when every command was seen applied, 1 when some were
  * lost, 2 on usage or set-up errors.
@@ -27,36 +33,9 @@
 #include <time.h>
 
 #include "gwc.h"
+#include "latency_rig.h"
 #include "rig_server.h"
 #include "rig_stats.h"
-
-#define MAX_RUNS    16
-#define MAX_CLIENTS 1000
-
-typedef struct opts {
-    const char *host, *spawn, *machine, *csv, *samples_csv;
-    int port;
-    int clients[MAX_RUNS], n_runs;
-    int commands;
-    double hz, publish_hz, sub_rate, timeout;
-} opts;
-
-typedef struct run_shared {
-    const opts *o;
-    pthread_mutex_t lock;
-    pthread_barrier_t start;
-    rig_samples lat; /* seconds */
-    unsigned lost, setup_failed;
-    char first_error[256];
-} run_shared;
-
-typedef struct ctl {
-    run_shared *sh;
-    int index;
-    fs_gwc *g;
-    char instance[64];
-    uint64_t seen_seq; /* highest "seq" seen in a state of our instance */
-} ctl;
 
 static void on_msg(void *user, const json_t *m)
 {
@@ -66,8 +45,8 @@ static void on_msg(void *user, const json_t *m)
         return;
     const char *inst = json_string_value(json_object_get(m, "instance"));
     json_int_t seq = json_integer_value(json_object_get(m, "seq"));
-    if (inst && strcmp(inst, c->instance) == 0 && (uint64_t)seq > c->seen_seq)
-        c->seen_seq = (uint64_t)seq;
+    if (inst && strcmp(inst, c->instance) == 0 && (uint64_t)seq > atomic_load(&c->seen_seq))
+        atomic_store(&c->seen_seq, (uint64_t)seq);
 }
 
 static void note_error(run_shared *sh, const char *what)
@@ -115,7 +94,10 @@ static void *controller(void *arg)
     ctl *c = arg;
     run_shared *sh = c->sh;
     const opts *o = sh->o;
-    int ok = setup(c) == 0;
+    char err[256] = "";
+    int ok = (o->dds ? lat_dds_setup(c, err, sizeof err) : setup(c)) == 0;
+    if (!ok && o->dds)
+        note_error(sh, err);
     pthread_barrier_wait(&sh->start);
     if (!ok)
         return NULL;
@@ -125,11 +107,33 @@ static void *controller(void *arg)
      * the same millisecond (which would measure a burst, not N clients). */
     double period = 1.0 / o->hz;
     double t_next = fs_wsc_now() + period * (double)(c->index % 97) / 97.0;
+    unsigned rnd = 2654435761u * (unsigned)(c->index + 1);
     uint64_t seq = 0;
     for (int k = 0; k < o->commands; k++) {
         sleep_until(t_next);
-        t_next += period;
+        /* A random phase against the 1 kHz step clock: 50 Hz is a multiple
+         * of it, and a fixed interval would sample one wait for the step
+         * boundary over and over. */
+        t_next += period + 0.001 * (double)(rand_r(&rnd) % 1000) / 1000.0;
         seq++;
+        if (o->dds) {
+            atomic_store(&c->t_seen_ns, 0);
+            atomic_store(&c->pending, seq);
+            double t0 = fs_wsc_now();
+            if (lat_dds_send(c, seq) != 0) {
+                lost += (unsigned)(o->commands - k);
+                break;
+            }
+            double deadline = t0 + o->timeout;
+            while (atomic_load(&c->seen_seq) < seq && fs_wsc_now() < deadline)
+                sleep_until(fs_wsc_now() + 50e-6);
+            int64_t ts = atomic_load(&c->t_seen_ns);
+            if (atomic_load(&c->seen_seq) >= seq && ts > 0)
+                rig_samples_add(&mine, 1e-9 * (double)ts - t0);
+            else
+                lost++;
+            continue;
+        }
         json_t *cmd =
             json_pack("{s:s, s:s, s:I, s:{s:[f,f,f]}}", "op", "command", "instance", c->instance,
                       "seq", (json_int_t)seq, "fields", "axis", 0.0, 0.0, 0.0);
@@ -139,16 +143,18 @@ static void *controller(void *arg)
             break;
         }
         double deadline = t0 + o->timeout;
-        while (c->seen_seq < seq && fs_wsc_now() < deadline)
+        while (atomic_load(&c->seen_seq) < seq && fs_wsc_now() < deadline)
             if (fs_gwc_poll(c->g, deadline - fs_wsc_now()) < 0)
                 break;
-        if (c->seen_seq >= seq)
+        if (atomic_load(&c->seen_seq) >= seq)
             rig_samples_add(&mine, fs_wsc_now() - t0);
         else
             lost++;
     }
-    char err[256];
-    fs_gwc_simple(c->g, "destroy", c->instance, 5, err, sizeof err);
+    if (o->dds)
+        lat_dds_teardown(c);
+    else
+        fs_gwc_simple(c->g, "destroy", c->instance, 5, err, sizeof err);
     pthread_mutex_lock(&sh->lock);
     rig_samples_merge(&sh->lat, &mine);
     sh->lost += lost;
@@ -175,7 +181,8 @@ static int parse_list(const char *s, int *out, int cap)
 
 static void usage(void)
 {
-    fprintf(stderr, "usage: fieldsim-latency-ws [--host H] [--port P | --spawn FIELDSIMD]\n"
+    fprintf(stderr, "usage: fieldsim-latency-ws [--dds [--domain N]] [--host H] [--port P | "
+                    "--spawn FIELDSIMD]\n"
                     "         [--clients 1,10,100] [--commands N] [--hz F] [--machine M]\n"
                     "         [--publish-hz F] [--sub-rate F] [--timeout S]\n"
                     "         [--csv SUMMARY.csv] [--samples SAMPLES.csv]\n");
@@ -216,6 +223,10 @@ static int parse_args(int argc, char **argv, opts *o)
             o->publish_hz = atof(argv[++i]);
         else if (strcmp(a, "--sub-rate") == 0 && has)
             o->sub_rate = atof(argv[++i]);
+        else if (strcmp(a, "--dds") == 0)
+            o->dds = 1;
+        else if (strcmp(a, "--domain") == 0 && has)
+            o->domain = atoi(argv[++i]);
         else if (strcmp(a, "--timeout") == 0 && has)
             o->timeout = atof(argv[++i]);
         else if (strcmp(a, "--clients") == 0 && has) {
@@ -247,6 +258,7 @@ int main(int argc, char **argv)
             return 2;
         }
         o.port = srv.port;
+        o.domain = srv.domain;
         o.host = "127.0.0.1";
     }
     FILE *csv = o.csv ? fopen(o.csv, "w") : NULL;
@@ -260,9 +272,14 @@ int main(int argc, char **argv)
                      "p50_us,p90_us,p99_us,p999_us,max_us\n");
     if (samples)
         fprintf(samples, "transport,clients,latency_us\n");
-    printf("WebSocket command-to-state latency, %s, %d commands per controller at %g Hz, "
-           "publish %g Hz, subscription %g Hz\n",
-           o.machine, o.commands, o.hz, o.publish_hz, o.sub_rate);
+    const char *tname = o.dds ? "dds" : "ws";
+    char sub[64] = "";
+    if (!o.dds)
+        snprintf(sub, sizeof sub, ", subscription %g Hz%s", o.sub_rate,
+                 o.sub_rate == 0 ? " (every publication)" : "");
+    printf("%s command-to-state latency, %s, %d commands per controller at %g Hz, "
+           "publish %g Hz%s\n",
+           o.dds ? "DDS" : "WebSocket", o.machine, o.commands, o.hz, o.publish_hz, sub);
     printf("%8s %8s %6s %9s %9s %9s %9s %9s %9s\n", "clients", "samples", "lost", "mean_ms",
            "p50_ms", "p90_ms", "p99_ms", "p99.9_ms", "max_ms");
     int status = 0;
@@ -276,11 +293,21 @@ int main(int argc, char **argv)
         for (int i = 0; i < n; i++) {
             cs[i].sh = &sh;
             cs[i].index = i;
+        }
+        if (o.dds && lat_dds_init(&o, cs, n, err, sizeof err) != 0) {
+            fprintf(stderr, "fieldsim-latency-ws: %s\n", err);
+            status = 2;
+            free(cs);
+            free(th);
+            break;
+        }
+        for (int i = 0; i < n; i++) {
             pthread_create(&th[i], NULL, controller, &cs[i]);
         }
         for (int i = 0; i < n; i++) {
             pthread_join(th[i], NULL);
-            fs_gwc_close(cs[i].g);
+            if (!o.dds)
+                fs_gwc_close(cs[i].g);
         }
         if (sh.setup_failed) {
             fprintf(stderr, "fieldsim-latency-ws: %u of %d controllers failed to set up: %s\n",
@@ -293,12 +320,12 @@ int main(int argc, char **argv)
                s.p50 * 1e3, s.p90 * 1e3, s.p99 * 1e3, s.p999 * 1e3, s.max * 1e3);
         fflush(stdout);
         if (csv)
-            fprintf(csv, "ws,%s,%d,%g,%g,%g,%d,%u,%.1f,%.1f,%.1f,%.1f,%.1f,%.1f\n", o.machine, n,
-                    o.hz, o.publish_hz, o.sub_rate, o.commands, sh.lost, s.mean * 1e6, s.p50 * 1e6,
-                    s.p90 * 1e6, s.p99 * 1e6, s.p999 * 1e6, s.max * 1e6);
+            fprintf(csv, "%s,%s,%d,%g,%g,%g,%d,%u,%.1f,%.1f,%.1f,%.1f,%.1f,%.1f\n", tname,
+                    o.machine, n, o.hz, o.publish_hz, o.sub_rate, o.commands, sh.lost, s.mean * 1e6,
+                    s.p50 * 1e6, s.p90 * 1e6, s.p99 * 1e6, s.p999 * 1e6, s.max * 1e6);
         if (samples)
             for (size_t i = 0; i < sh.lat.n; i++)
-                fprintf(samples, "ws,%d,%.1f\n", n, sh.lat.v[i] * 1e6);
+                fprintf(samples, "%s,%d,%.1f\n", tname, n, sh.lat.v[i] * 1e6);
         if (sh.lost)
             status = 1;
         rig_samples_free(&sh.lat);
@@ -311,6 +338,8 @@ int main(int argc, char **argv)
         fclose(csv);
     if (samples)
         fclose(samples);
+    if (o.dds)
+        lat_dds_fini();
     if (srv.pid > 0)
         rig_server_stop(&srv, 5);
     return status;

@@ -1,0 +1,59 @@
+/* latency_rig.h — shared types of fieldsim-latency-ws (latency_ws.c, the
+ * WebSocket transport and the runs) and its DDS transport (latency_dds.c).
+ * Threading: one controller thread per ctl; the DDS state callback (a
+ * Cyclone thread) writes only the atomics of a ctl. Times in seconds.
+ */
+#ifndef FS_LATENCY_RIG_H
+#define FS_LATENCY_RIG_H
+
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "gwc.h"
+#include "rig_stats.h"
+
+#define MAX_RUNS    16
+#define MAX_CLIENTS 1000
+
+typedef struct opts {
+    const char *host, *spawn, *machine, *csv, *samples_csv;
+    int port;
+    int clients[MAX_RUNS], n_runs;
+    int commands;
+    int dds, domain;
+    double hz, publish_hz, sub_rate, timeout;
+} opts;
+
+typedef struct run_shared {
+    const opts *o;
+    pthread_mutex_t lock;
+    pthread_barrier_t start;
+    rig_samples lat; /* seconds */
+    unsigned lost, setup_failed;
+    char first_error[256];
+} run_shared;
+
+typedef struct ctl {
+    run_shared *sh;
+    int index;
+    fs_gwc *g;
+    char instance[64];
+    _Atomic uint64_t seen_seq; /* highest "seq" seen in a state of our instance */
+    /* DDS: the callback stamps the arrival of the first state showing
+     * `pending` applied (CLOCK_MONOTONIC ns). */
+    _Atomic uint64_t pending;
+    _Atomic int64_t t_seen_ns;
+    _Atomic uint64_t dds_instance; /* 0 until created */
+    int dds_machine;
+} ctl;
+
+/* The DDS transport: one participant shared by every controller. */
+int lat_dds_init(const opts *o, ctl *ctls, int n, char *err, size_t errlen);
+void lat_dds_fini(void);
+int lat_dds_setup(ctl *c, char *err, size_t errlen); /* create + take control */
+int lat_dds_send(ctl *c, uint64_t seq);
+void lat_dds_teardown(ctl *c); /* destroy the instance */
+
+#endif

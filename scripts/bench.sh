@@ -1,0 +1,182 @@
+#!/bin/sh
+# bench.sh — `make bench`: run the benchmark set of every issue and rewrite
+# docs/benchmarks.md with the figures, the machine and the commands.
+#
+#   scripts/bench.sh [BUILD_DIR]          (default build/release)
+#
+# Each benchmark's raw output goes into a generated block between
+# <!-- bench:NAME begin --> / <!-- bench:NAME end --> markers in its section
+# (scripts/bench_md.py); everything outside the markers — each engineer's
+# own commentary and hand-measured tables — is kept. A benchmark whose
+# binary is not built gets "not built" in its block, one that fails gets
+# "failed" with its exit status: no figure is ever written that a command
+# did not print. Plots (gnuplot) go to docs/img/.
+#
+# Environment:
+#   BENCH_ONLY="machine latency soak"  run only these blocks (names below)
+#   BENCH_DOC=docs/benchmarks.md       the document to update (plots go beside it, img/)
+#   BENCH_SOAK_S=120                   soak duration for the summary
+#   BENCH_LAT_CLIENTS=1,10,100         controller counts of the latency rig
+#   BENCH_LAT_COMMANDS=300             commands per controller
+# Blocks: machine forwarder shovel engine dds ws-fanout latency soak.
+set -u
+ROOT=$(cd "$(dirname "$0")/.." && pwd)
+B=${1:-$ROOT/build/release}
+case $B in /*) ;; *) B=$ROOT/$B ;; esac
+DOC=${BENCH_DOC:-$ROOT/docs/benchmarks.md}
+IMG=$(dirname "$DOC")/img
+OUT=$B/bench
+mkdir -p "$OUT" "$IMG"
+PY=/usr/bin/python3
+[ -x $PY ] || PY=python3
+ONLY=${BENCH_ONLY:-}
+SOAK_S=${BENCH_SOAK_S:-120}
+LAT_CLIENTS=${BENCH_LAT_CLIENTS:-1,10,100}
+LAT_COMMANDS=${BENCH_LAT_COMMANDS:-300}
+STAMP="$(date -u '+%Y-%m-%d %H:%M UTC'), commit $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo '?')"
+
+want() { [ -z "$ONLY" ] || echo " $ONLY " | grep -q " $1 "; }
+rel() { echo "$1" | sed "s|$ROOT/||g"; }
+
+# block NAME "SECTION" FILE: put FILE's markdown into the document.
+block() { $PY "$ROOT/scripts/bench_md.py" "$DOC" "$2" "$1" < "$3"; }
+
+# run NAME "SECTION" TIMEOUT_S BINARY ARGS...: run, capture, and write the
+# block (intro text from $NAME.intro if present).
+run() {
+    name=$1 section=$2 limit=$3
+    shift 3
+    md=$OUT/$name.md
+    log=$OUT/$name.txt
+    {
+        echo "**Latest \`make bench\` run** ($STAMP)."
+        [ -f "$OUT/$name.intro" ] && cat "$OUT/$name.intro"
+        echo
+        echo "Command: \`$(rel "$*")\`"
+        echo
+    } > "$md"
+    if [ ! -e "$1" ]; then
+        echo "not built: \`$(rel "$1")\` does not exist in this build." >> "$md"
+        echo "bench: $name: not built ($1)"
+        block "$name" "$section" "$md"
+        return 1
+    fi
+    echo "bench: $name: $(rel "$*")"
+    (cd "$OUT" && timeout "$limit" "$@") > "$log" 2>&1
+    rc=$?
+    if [ $rc -ne 0 ]; then
+        if [ $rc -eq 124 ]; then
+            echo "**failed**: stopped after the ${limit} s time limit; output so far:" >> "$md"
+        else
+            echo "**failed** (exit status $rc); output:" >> "$md"
+        fi
+    fi
+    { echo '```text'; tail -n 80 "$log"; echo '```'; } >> "$md"
+    block "$name" "$section" "$md"
+    return $rc
+}
+
+if want machine; then
+    md=$OUT/machine.md
+    {
+        echo "**Latest \`make bench\` run** ($STAMP). The figures in the generated blocks"
+        echo "below were all measured on this machine in that run."
+        echo
+        echo '```text'
+        lscpu | grep -E '^(Model name|CPU\(s\)|Thread\(s\) per core|Core\(s\) per socket|CPU max MHz|L3 cache)' || true
+        uname -srmo
+        free -h | sed -n '1,2p'
+        echo "load average at start: $(cut -d' ' -f1-3 /proc/loadavg)"
+        echo '```'
+    } > "$md"
+    block machine "Machine" "$md"
+fi
+
+MODEL=$B/server/modeltool/fieldsim-model
+want forwarder && run forwarder "Forwarder model step" 600 "$MODEL" forwarder bench
+want shovel && run shovel "Shovel model step" 600 "$MODEL" shovel bench
+
+if want engine; then
+    run engine "Engine" 300 "$B/tests/engine/fieldsim-bench-engine" --machines mixed \
+        --instances 100 --seconds 4
+fi
+
+if want dds; then
+    # H5's script (ddsperf ping/pong, fieldsim-latency --dds under load, idle
+    # CPU, memory per instance).
+    if [ -x "$B/clients/latency/fieldsim-latency" ]; then
+        run dds "Server capacity and DDS latency" 900 /bin/sh "$ROOT/clients/latency/bench-dds.sh" "$B" 100
+    else
+        run dds "Server capacity and DDS latency" 900 "$B/clients/latency/fieldsim-latency"
+    fi
+fi
+
+if want ws-fanout; then
+    # H6's script (fan-out of one instance to many subscribers, gateway CPU).
+    if [ -x "$B/tests/gateway/gw_test_host" ]; then
+        run ws-fanout "WebSocket latency and fan-out" 600 $PY "$ROOT/tests/gateway/bench_ws.py" \
+            --host "$B/tests/gateway/gw_test_host" fanout --subscribers 100 300 --rate 30
+    else
+        run ws-fanout "WebSocket latency and fan-out" 600 "$B/tests/gateway/gw_test_host"
+    fi
+fi
+
+LATB=$B/clients/latency_ws/fieldsim-latency-ws
+FSD=$B/server/fieldsimd
+if want latency; then
+    cat > "$OUT/latency-ws.intro" <<EOF
+Each of N controllers opens its own connection, creates its own forwarder
+(published every step, 1 kHz), takes its lease and subscribes to every
+publication; all send $LAT_COMMANDS commands at 50 Hz at spread phases. Latency:
+command sent -> first state showing it applied (client clock). A private
+fieldsimd (free port, private DDS domain) per run.
+EOF
+    run latency-ws "Latency rig (fieldsim-latency-ws)" 900 "$LATB" --spawn "$FSD" \
+        --clients "$LAT_CLIENTS" --commands "$LAT_COMMANDS" --publish-hz 1000 --sub-rate 0 \
+        --csv latency-ws.csv --samples latency-ws-samples.csv
+    samples=$OUT/latency-ws-samples.csv
+    if [ -x "$LATB" ] && "$LATB" --help 2>&1 | grep -q -- '--dds'; then
+        cat > "$OUT/latency-dds.intro" <<EOF
+The same over DDS: N controllers share one participant; each creates its own
+forwarder (published every step), takes control and sends $LAT_COMMANDS commands at
+50 Hz; latency is timed on the state callback's arrival.
+EOF
+        run latency-dds "Latency rig (fieldsim-latency-ws)" 900 "$LATB" --dds --spawn "$FSD" \
+            --clients "$LAT_CLIENTS" --commands "$LAT_COMMANDS" --publish-hz 1000 \
+            --csv latency-dds.csv --samples latency-dds-samples.csv
+        if [ -f "$OUT/latency-dds-samples.csv" ]; then
+            tail -n +2 "$OUT/latency-dds-samples.csv" | cat "$samples" - > "$OUT/latency-all.csv"
+            samples=$OUT/latency-all.csv
+        fi
+    fi
+    if [ -f "$samples" ] && sh "$ROOT/scripts/bench-plot.sh" latency "$samples" "$IMG" > "$OUT/plot-latency.txt" 2>&1; then
+        {
+            echo "Distributions of the runs above (\`scripts/bench-plot.sh latency\`):"
+            echo
+            echo "![command-to-state latency, CDF](img/latency-cdf.png)"
+            echo "![command-to-state latency, histogram](img/latency-hist.png)"
+        } > "$OUT/latency-plots.md"
+    else
+        echo "Plots not made: $(tail -n 1 "$OUT/plot-latency.txt" 2>/dev/null)" > "$OUT/latency-plots.md"
+    fi
+    block latency-plots "Latency rig (fieldsim-latency-ws)" "$OUT/latency-plots.md"
+fi
+
+if want soak; then
+    cat > "$OUT/soak.intro" <<EOF
+A ${SOAK_S}-second fieldsim-soak against its own fieldsimd: 4 WebSocket operators,
+2 DDS controllers and 4 observers kept alive (lives of 5–20 s), a fault every 4 s
+in turn (SIGKILL of an actor, reconnect storm, malformed/oversized messages,
+stalled reader, vanishing lock-step controller). \`make soak\` runs 30 minutes.
+EOF
+    run soak "Soak (fieldsim-soak)" $((SOAK_S + 300)) "$B/clients/soak/fieldsim-soak" \
+        --spawn "$FSD" --duration "$SOAK_S" --report 30 --csv soak.csv
+    if [ -f "$OUT/soak.csv" ] && sh "$ROOT/scripts/bench-plot.sh" soak "$OUT/soak.csv" "$IMG" > "$OUT/plot-soak.txt" 2>&1; then
+        printf '%s\n\n%s\n' "Time series of that run (\`scripts/bench-plot.sh soak\`):" \
+            "![soak: server RSS, CPU and latency over time](img/soak-timeseries.png)" > "$OUT/soak-plots.md"
+    else
+        echo "Plot not made: $(tail -n 1 "$OUT/plot-soak.txt" 2>/dev/null)" > "$OUT/soak-plots.md"
+    fi
+    block soak-plots "Soak (fieldsim-soak)" "$OUT/soak-plots.md"
+fi
+echo "bench: wrote $(rel "$DOC") (raw outputs in $(rel "$OUT"))"
