@@ -284,12 +284,12 @@ static void r8_base_modes(void **s)
 
 /* --- R9: energy conservation in exact mode ------------------------------ */
 
-static double energy_drift(double h)
+static double energy_drift(fs_fw_base_mode mode, double h)
 {
     fs_fw_params p;
     char err[128];
     fs_fw_params_default(&p);
-    p.variant = FS_FW_8DOF, p.base_mode = FS_FW_BASE_EXACT, p.control = FS_FW_CTRL_TORQUE;
+    p.variant = FS_FW_8DOF, p.base_mode = mode, p.control = FS_FW_CTRL_TORQUE;
     p.limits = 0;
     p.b_z = p.b_roll = p.b_pitch = 0.0;
     for (int i = 0; i < 5; i++)
@@ -316,11 +316,17 @@ static double energy_drift(double h)
 static void r9_energy(void **s)
 {
     (void)s;
-    double d1 = energy_drift(0.01), d2 = energy_drift(0.005);
+    double d1 = energy_drift(FS_FW_BASE_EXACT, 0.01), d2 = energy_drift(FS_FW_BASE_EXACT, 0.005);
     /* Spec R9: 0.0127 J at h = 0.01 s and 0.00086 J at h = 0.005 s. */
     assert_close_rel(d1, 0.0127, 0.02, 1e-9);
     assert_close_rel(d2, 0.00086, 0.02, 1e-9);
     assert_true(d1 / d2 > 12.0); /* O(h⁴) */
+    /* Faithful mode drifts about 130–200 J whatever h: a property of the
+     * thesis's small-angle base, not of the integrator. */
+    double f1 = energy_drift(FS_FW_BASE_FAITHFUL, 0.01),
+           f2 = energy_drift(FS_FW_BASE_FAITHFUL, 0.005);
+    assert_true(f1 > 130.0 && f1 < 200.0);
+    assert_close_rel(f2, f1, 0.01, 1);
 }
 
 /* --- R10 / T18: open-loop replay of the Ch.5 trajectory ----------------- */
