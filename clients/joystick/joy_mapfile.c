@@ -150,7 +150,9 @@ static int parse_root(const json_t *root, joy_config *cfg, char *err, size_t err
     const json_t *cp = json_object_get(root, "create_params");
     if (cp && !json_is_object(cp))
         return fail(err, errlen, "mapping: \"create_params\" must be an object");
-    char *dump = json_dumps(cp ? cp : json_object(), JSON_COMPACT);
+    json_t *empty = json_object();
+    char *dump = json_dumps(cp ? cp : empty, JSON_COMPACT);
+    json_decref(empty);
     if (!dump)
         return fail(err, errlen, "mapping: out of memory");
     size_t dl = strlen(dump);
