@@ -236,6 +236,50 @@ static void test_bucket_accel(void **st)
     }
 }
 
+/* The folded 3-link chain the step uses equals the Table 2.1 chain (R,
+ * fixed 45°, R, fixed, P): RNE with gravity and the bucket load, and M. */
+static void test_folded_chain_equals_dh_chain(void **st)
+{
+    (void)st;
+    fs_shovel_params p;
+    sh_params(&p);
+    assert_int_equal(p.chain.n_links, 5);
+    assert_int_equal(p.chain_fold.n_links, 3);
+    unsigned s = 5;
+    fs_base_motion base = {.vd = {0, 0, 9.8}};
+    for (int n = 0; n < 100; n++) {
+        double q[3] = {2 * M_PI * sh_urand(&s), (-60 + 120 * sh_urand(&s)) * DEG,
+                       1 + 7.5 * sh_urand(&s)};
+        double qd[3] = {sh_urand(&s) - 0.5, sh_urand(&s) - 0.5, sh_urand(&s) - 0.5};
+        double qdd[3] = {sh_urand(&s) - 0.5, sh_urand(&s) - 0.5, sh_urand(&s) - 0.5};
+        fs_wrench e5[5], e3[3];
+        memset(e5, 0, sizeof e5);
+        memset(e3, 0, sizeof e3);
+        e5[4].f[0] = e3[2].f[0] = -7e5 * sh_urand(&s);
+        e5[4].f[2] = e3[2].f[2] = 1e5 * sh_urand(&s);
+        double t5[3], t3[3], M5[9], M3[9];
+        fs_chain_rne(&p.chain, q, qd, qdd, &base, e5, t5, NULL);
+        fs_chain_rne(&p.chain_fold, q, qd, qdd, &base, e3, t3, NULL);
+        fs_chain_mass_matrix(&p.chain, q, M5);
+        fs_chain_mass_matrix(&p.chain_fold, q, M3);
+        for (int k = 0; k < 3; k++)
+            assert_close_rel(t3[k], t5[k], 1e-11, 1e3);
+        for (int k = 0; k < 9; k++)
+            assert_close_abs(M3[k], M5[k], 1e-11 * M5[0]);
+        /* and the bucket frame sits where the closed-form FK puts it */
+        double r5[5][9], p5[5][3], r3[3][9], p3[3][3], pk[3];
+        fs_chain_forward(&p.chain, q, r5, p5);
+        fs_chain_forward(&p.chain_fold, q, r3, p3);
+        fs_sh_fk(&p, q, pk);
+        for (int k = 0; k < 3; k++) {
+            assert_close_abs(p5[4][k], pk[k], 1e-12);
+            assert_close_abs(p3[2][k], pk[k], 1e-12);
+        }
+        for (int k = 0; k < 9; k++)
+            assert_close_abs(r3[2][k], r5[4][k], 1e-14);
+    }
+}
+
 /* The core's trigonometry cache (added for this model's step cost) must
  * never serve stale values: a link edited after finalize transforms as if
  * never cached. */
@@ -267,11 +311,17 @@ static void test_core_trig_cache(void **st)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_p2_inertias),         cmocka_unit_test(test_d1_static),
-        cmocka_unit_test(test_d2_mass_matrix),      cmocka_unit_test(test_d3_moving),
-        cmocka_unit_test(test_d4_dig_load),         cmocka_unit_test(test_d5_energy_fixed_cm),
-        cmocka_unit_test(test_d5_moving_cm_drifts), cmocka_unit_test(test_inverse_forward_identity),
-        cmocka_unit_test(test_bucket_accel),        cmocka_unit_test(test_core_trig_cache),
+        cmocka_unit_test(test_p2_inertias),
+        cmocka_unit_test(test_d1_static),
+        cmocka_unit_test(test_d2_mass_matrix),
+        cmocka_unit_test(test_d3_moving),
+        cmocka_unit_test(test_d4_dig_load),
+        cmocka_unit_test(test_d5_energy_fixed_cm),
+        cmocka_unit_test(test_d5_moving_cm_drifts),
+        cmocka_unit_test(test_inverse_forward_identity),
+        cmocka_unit_test(test_bucket_accel),
+        cmocka_unit_test(test_core_trig_cache),
+        cmocka_unit_test(test_folded_chain_equals_dh_chain),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

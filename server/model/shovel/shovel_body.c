@@ -30,16 +30,54 @@ int fs_sh_build_chain(fs_shovel_params *p)
     const int body_link[4] = {0, 1, 2, 4};
     for (int b = 0; b < 4; b++)
         fs_inertia_tensor(c->link[body_link[b]].inertia, I[b][0], I[b][1], I[b][2], 0, 0, 0);
-    return fs_chain_finalize(c) == 3 ? 0 : -1;
+    if (fs_chain_finalize(c) != 3)
+        return -1;
+
+    /* The folded chain the step uses: the boom is rigid on the house, so its
+     * body joins link 1's (parallel-axis combination in frame {1}); 1T2·2T3
+     * is one modified-DH revolute link (α = 90°, θ offset 45°, origin
+     * (L1 + k L2, 0, k L2)); 3T4·4T5 is one prismatic link (α = 90°, a = L3).
+     * Identical dynamics (tested) at 3/5 of the Newton–Euler cost. */
+    fs_chain *f = &p->chain_fold;
+    memset(f, 0, sizeof *f);
+    f->n_links = 3;
+    const double k = 0.70710678118654752440;
+    double r12[9], p12[3], com2[3], t[3];
+    fs_chain_link_transform(&c->link[1], 0.0, r12, p12);
+    fs_m3_mulv(t, r12, c->link[1].com);
+    fs_v3_add(com2, p12, t);
+    double m1 = c->link[0].mass, m2 = c->link[1].mass, mt = m1 + m2;
+    double com[3], i2[9], tmp[9], d1[3], d2[3], I0[9], I1[9];
+    for (int a = 0; a < 3; a++)
+        com[a] = (m1 * c->link[0].com[a] + m2 * com2[a]) / mt;
+    fs_m3_mul(tmp, r12, c->link[1].inertia);
+    for (int a = 0; a < 3; a++)
+        for (int b = 0; b < 3; b++)
+            i2[3 * a + b] = tmp[3 * a] * r12[3 * b] + tmp[3 * a + 1] * r12[3 * b + 1] +
+                            tmp[3 * a + 2] * r12[3 * b + 2];
+    fs_v3_sub(d1, c->link[0].com, com);
+    fs_v3_sub(d2, com2, com);
+    fs_inertia_shift(I0, c->link[0].inertia, m1, d1);
+    fs_inertia_shift(I1, i2, m2, d2);
+    f->link[0] = (fs_link){.type = FS_JOINT_REVOLUTE, .mass = mt};
+    fs_v3_copy(f->link[0].com, com);
+    for (int a = 0; a < 9; a++)
+        f->link[0].inertia[a] = I0[a] + I1[a];
+    f->link[1] = c->link[2];
+    f->link[1].alpha = M_PI / 2, f->link[1].theta = M_PI / 4, f->link[1].use_origin = 1;
+    fs_v3_set(f->link[1].origin, p->L1 + k * p->L2, 0.0, k * p->L2);
+    f->link[2] = c->link[4];
+    f->link[2].alpha = M_PI / 2, f->link[2].a = p->L3;
+    return fs_chain_finalize(f) == 3 ? 0 : -1;
 }
 
 /* The chain to use at q: the shared one, or a copy with the moving CM. */
 static const fs_chain *chain_at(const fs_shovel_params *p, const double q[3], fs_chain *tmp)
 {
     if (p->handle_cm != FS_SH_CM_MOVING)
-        return &p->chain;
-    memcpy(tmp, &p->chain, sizeof *tmp);
-    tmp->link[4].com[2] = -q[2] / 2.0; /* (d4/2) ẑ4 from {4} = −(d4/2) ẑ5 */
+        return &p->chain_fold;
+    memcpy(tmp, &p->chain_fold, sizeof *tmp);
+    tmp->link[2].com[2] = -q[2] / 2.0; /* (d4/2) ẑ4 from {4} = −(d4/2) ẑ5 */
     return tmp;
 }
 
@@ -90,11 +128,11 @@ void fs_sh_dynamics(const fs_shovel_params *p, const double q[3], const double q
     fs_chain tmp;
     const fs_chain *c = chain_at(p, q, &tmp);
     fs_base_motion base = {.vd = {0, 0, p->g}};
-    fs_wrench ext[5];
+    fs_wrench ext[3]; /* the bucket load acts ON the last link (frame {5}) */
     memset(ext, 0, sizeof ext);
     if (F5) {
-        ext[4].f[0] = F5[0];
-        ext[4].f[2] = F5[1];
+        ext[2].f[0] = F5[0];
+        ext[2].f[2] = F5[1];
     }
     double zero[3] = {0, 0, 0};
     fs_chain_rne(c, q, qd, zero, &base, F5 ? ext : NULL, h, NULL);
@@ -123,11 +161,11 @@ void fs_sh_inverse_dynamics(const fs_shovel_params *p, const double q[3], const 
     fs_chain tmp;
     const fs_chain *c = chain_at(p, q, &tmp);
     fs_base_motion base = {.vd = {0, 0, p->g}};
-    fs_wrench ext[5];
+    fs_wrench ext[3]; /* the bucket load acts ON the last link (frame {5}) */
     memset(ext, 0, sizeof ext);
     if (F5) {
-        ext[4].f[0] = F5[0];
-        ext[4].f[2] = F5[1];
+        ext[2].f[0] = F5[0];
+        ext[2].f[2] = F5[1];
     }
     fs_chain_rne(c, q, qd, qdd, &base, F5 ? ext : NULL, tau, NULL);
     if (payload > 0.0) {

@@ -118,7 +118,8 @@ typedef struct fs_shovel_params {
     fs_sh_soil soil;
     fs_sh_motor motor[3];
     /* derived by finalize */
-    fs_chain chain;                  /* R θ1, fixed 45°, R θ3, fixed, P d4 */
+    fs_chain chain;                  /* R θ1, fixed 45°, R θ3, fixed, P d4 (Table 2.1) */
+    fs_chain chain_fold;             /* the same mechanism, fixed links folded: R, R, P */
     double sheave[2];                /* boom-point sheave (ρ, z) in the boom plane [m] */
     double gx[3];                    /* actuator-coordinate rate per motor rad */
     double mode_phi[4], mode_gam[2]; /* 33 Hz mode discrete transition (per dt_design) */
