@@ -14,6 +14,15 @@ target_link_libraries(gw_test_host PRIVATE fs_gateway fs_test_cart)
 
 # Debian's python3 (where python3-websockets is installed), not whatever
 # python3 comes first on PATH.
+# Benchmarks (run by bench_gateway.py; print figures, assert nothing).
+pkg_check_modules(LWS REQUIRED IMPORTED_TARGET libwebsockets)
+pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
+find_package(Threads REQUIRED)
+add_executable(gw_bench gw_bench.c)
+target_link_libraries(gw_bench PRIVATE PkgConfig::LWS PkgConfig::JANSSON)
+add_executable(lws_echo lws_echo.c)
+target_link_libraries(lws_echo PRIVATE PkgConfig::LWS Threads::Threads)
+
 find_program(FS_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(NOT FS_DEBIAN_PYTHON)
   find_program(FS_DEBIAN_PYTHON python3 REQUIRED)
