@@ -300,6 +300,7 @@ static fs_instance *instance_alloc(const fs_model *m, const void *params,
     atomic_store(&in->ctl.ls_timeout_ns, (int64_t)llround(o->lockstep_timeout_s * 1e9));
     atomic_store(&in->ctl.gen, 1u); /* the worker's first pass reads it all */
     in->run.rtf = -1;               /* forces a pacing rebase on that pass */
+    in->run.fresh = 1;
     atomic_store(&in->st.status, o->lockstep       ? FS_STATUS_LOCKSTEP
                                  : o->start_paused ? FS_STATUS_PAUSED
                                                    : FS_STATUS_RUNNING);

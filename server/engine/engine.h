@@ -139,7 +139,9 @@ typedef struct fs_instance_options {
                           0 = as fast as possible (without starving others) */
     double publish_hz; /* state publication rate in wall-clock Hz (DEFAULT 50);
                           0 or any value >= the step rate = every step;
-                          < 0 = only on demand (reset, end of a step-N batch) */
+                          < 0 = only on demand (reset, end of a step-N batch).
+                          Whatever the rate, the initial state (step 0) is
+                          published once when the instance starts on its worker. */
     int start_paused;  /* nonzero: created paused */
     int lockstep;      /* nonzero: created in lock-step mode (advances only on fs_engine_step) */
     double lockstep_timeout_s;              /* 0 = 1.0 s (DEFAULT [P]); must be > 0 */

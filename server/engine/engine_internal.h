@@ -57,6 +57,7 @@ typedef struct fs_instance_run {
     uint64_t step;
     double cost_ns;           /* EWMA of one step's wall cost */
     int snap_pending;         /* the last publication is not in the snapshot yet */
+    int fresh;                /* not published yet: publish the initial state once */
     fs_state_record last_rec; /* the last publication (its obs is fs_instance.obs) */
 } fs_instance_run;
 

@@ -266,6 +266,10 @@ static void serve_mode(fs_worker *w, fs_instance *in, int64_t *now, pass_ctx *p)
         do_reset(w, in, *now);
     if ((flags & CTL_FALLBACK) && r->lockstep)
         apply_fallback(w, in, *now);
+    if (r->fresh) { /* subscribers see a new instance at once, even paused */
+        r->fresh = 0;
+        fs_publish_state(w->e, in, *now);
+    }
 
     if (r->paused || r->lockstep) {
         uint64_t req = atomic_load_explicit(&in->ctl.step_req, memory_order_acquire);

@@ -165,16 +165,19 @@ static void test_events_not_lost_under_latest_wins(void **st)
     fs_engine_destroy(e);
 }
 
+/* Posts until n commands were accepted (the flipper's lease makes some fail). */
 static void *hammer(void *p)
 {
     producer_arg *a = p;
-    for (unsigned i = 1; i <= a->n; i++) {
+    for (unsigned i = 1; a->ok < a->n; i++) {
         toy_command c = cmd(1e6 * a->index + i, 0);
         int rc = fs_engine_command(a->e, a->id, a->client, i, &c, sizeof c);
         if (rc == FS_OK)
             a->ok++;
         else if (rc == FS_ENOTHOLDER)
             a->rejected++;
+        else
+            break;
     }
     return NULL;
 }
@@ -236,7 +239,7 @@ static void test_many_producers_hammer_one_mailbox(void **st)
     }
     atomic_store(&f.stop, 1);
     pthread_join(ft, NULL);
-    assert_int_equal(ok_total + rejected_total, P * N);
+    assert_int_equal(ok_total, P * N);
 
     uint64_t s = info_of(e, id).step;
     int ok;
@@ -251,7 +254,8 @@ static void test_many_producers_hammer_one_mailbox(void **st)
     /* The command in effect is one that some producer actually posted. */
     int found = 0;
     for (unsigned i = 0; i < P; i++)
-        found |= info.cmd_client == a[i].client && info.cmd_seq >= 1 && info.cmd_seq <= N;
+        found |= info.cmd_client == a[i].client && info.cmd_seq >= 1 &&
+                 info.cmd_seq <= N + a[i].rejected;
     assert_true(found);
     fs_engine_destroy(e);
 }

@@ -31,7 +31,7 @@ static void on_state(void *user, const fs_state_record *rec)
     if (atomic_load(&l->removed))
         atomic_fetch_add(&l->calls_after_removal, 1);
     atomic_fetch_add(&l->records, 1);
-    if (rec->id != l->watch)
+    if (rec->id != l->watch || rec->step == 0) /* step 0: the initial publication */
         return;
     const toy_obs *ob = rec->obs;
     pthread_mutex_lock(&l->mu); /* short, uncontended: fine for a test listener */

@@ -120,9 +120,13 @@ static void test_rtf_zero_outruns_wall_clock(void **st)
     fs_instance_id a = make(e, &paced), b = make(e, &fast);
     assert_int_equal(fs_engine_start(e), FS_OK);
     int ok;
-    WAIT_UNTIL(info_of(e, a).step >= 100, WAIT_S, ok);
+    /* Wait on the fast one's count (not on wall time): by the time it has
+     * done 20 000 steps, the paced one has done one per elapsed millisecond.
+     * A brief starvation of either thread on a loaded host cannot flip it. */
+    WAIT_UNTIL(info_of(e, b).step >= 20000, WAIT_S, ok);
     assert_true(ok);
-    fs_instance_info ia = info_of(e, a), ib = info_of(e, b);
+    fs_instance_info ib = info_of(e, b), ia = info_of(e, a);
+    assert_true(ia.step > 0);
     /* rtf 0 does far more steps in the same wall time than 1 kHz pacing. */
     assert_true(ib.step > 5 * ia.step);
     assert_close_rel(ib.sim_time, (double)ib.step * fast.dt, 1e-12, 1e-300);
