@@ -12,10 +12,10 @@
 #define DEG (M_PI / 180.0)
 /* [P] cycle geometry and speeds */
 static const double KP = 2.0;                       /* joint position gain [1/s] */
-static const double LINE_V = 0.7, LINE_A = 0.5;     /* bucket moves [m/s, m/s²] */
-static const double EXIT_V = 0.25;                  /* loaded exit through the pile [m/s] */
+static const double LINE_V = 0.9, LINE_A = 0.5;     /* bucket moves [m/s, m/s²] */
+static const double EXIT_V = 0.35;                  /* loaded exit through the pile [m/s] */
 static const double DIG_V = 0.5;                    /* bucket speed in the dig [m/s] */
-static const double SWING_V = 0.25, SWING_A = 0.04; /* [rad/s, rad/s²]: within 1450 A */
+static const double SWING_V = 0.26, SWING_A = 0.05; /* [rad/s, rad/s²]: within 1450 A */
 static const double DIG_ANGLE = 20 * DEG;           /* dig path elevation in {6} */
 static const double DIG_LEN = 6.0;                  /* path length (> D = 5 m) [m] */
 static const double DIG_TIMEOUT = 60.0;             /* give up a stalled dig [s] */
