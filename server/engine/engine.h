@@ -12,7 +12,10 @@
  *   - Every other function here may be called from any thread, concurrently,
  *     unless its comment says otherwise ("control threads"). None of them ever
  *     makes a worker wait: requests are posted through atomics and applied by
- *     the worker at its next step boundary (see docs/engine.md).
+ *     the worker at its next step boundary (see docs/engine.md). Control
+ *     calls do take short engine locks (the registry's read lock, the
+ *     instance's mutex for a memcpy) that workers never take, so control
+ *     threads may briefly wait for each other, never for a step.
  *   - Calls that change the set of instances or listeners (create, destroy,
  *     remove_listener, stop, destroy engine) may wait for a worker to pass a
  *     step boundary (bounded by one worker pass, typically < 1 ms). They must
@@ -34,6 +37,8 @@
  * Stability: this header is used by server/dds and server/gateway. Additions
  * are made at the end of structs/enums; any change is noted in CHANGES below.
  * CHANGES: 08:15 added fs_engine_config.rt_priority and FS_EPERM (additions only).
+ *          08:32 the initial state (step 0) is published once when an instance
+ *          starts on its worker (behaviour; no API change).
  */
 #ifndef FS_ENGINE_H
 #define FS_ENGINE_H
@@ -249,8 +254,10 @@ typedef struct fs_instance_info fs_instance_info;
 typedef struct fs_listener {
     /* Called on a worker thread after a step due for publication. MUST NOT
      * BLOCK (no blocking locks, no I/O waits): copy what you need into your
-     * own buffer and wake your own thread. May call fs_engine_command,
-     * fs_engine_instance_info and time-control functions; nothing else.
+     * own buffer and wake your own thread. May call fs_engine_command and
+     * fs_engine_instance_info / fs_engine_snapshot (short locks shared with
+     * control threads only); avoid time control from here (it delivers
+     * FS_EVENT_CHANGED on this thread); nothing else.
      * NULL = not interested. */
     void (*on_state)(void *user, const fs_state_record *rec);
     /* Lifecycle; `info` is valid during the call. Must not block for long;
