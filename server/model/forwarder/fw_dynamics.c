@@ -69,6 +69,7 @@ static void build_arm(const fs_fw_params *p, int n_arm, double load, int complia
     for (int i = 0; i < n_arm; i++) {
         const fs_link *l = &m->chain.link[i];
         m->ca[i] = ca[i], m->sa[i] = sa[i];
+        m->twist[i] = sa[i] > 0.0 ? 1 : (sa[i] < 0.0 ? 2 : 0);
         if (l->use_origin)
             fs_v3_copy(m->p_link[i], l->origin);
         else

@@ -34,6 +34,7 @@ typedef struct fs_fw_mech {
     double bj[5];        /* joint viscous friction, arm joints */
     double end_offset;   /* end point along x of the last link: l5 (frame 6) or l3 (tip) */
     double ca[5], sa[5]; /* cos, sin of each link's twist α_{i-1} (fast path) */
+    int twist[5];        /* each twist as 0 (α = 0), 1 (+π/2), 2 (−π/2) */
     double p_link[5][3]; /* fixed origin of each link in its parent frame */
 } fs_fw_mech;
 
@@ -75,7 +76,8 @@ void fs_fw_bias(const fs_fw_mech *m, const double *q, const double *qd, double *
  * the same (RKN4 evaluates stages 2 and 3 at one q). A plain value on the
  * caller's stack; set valid = 0 before first use and whenever m changes. */
 typedef struct fs_fw_kin {
-    double R[FS_CHAIN_MAX_LINKS][9], P[FS_CHAIN_MAX_LINKS][3];   /* link i in frame i-1 */
+    double c[FS_CHAIN_MAX_LINKS], s[FS_CHAIN_MAX_LINKS];         /* cos, sin of q_i */
+    double P[FS_CHAIN_MAX_LINKS][3];                             /* link i origin in i-1 */
     double r0[FS_CHAIN_MAX_LINKS][9], p0[FS_CHAIN_MAX_LINKS][3]; /* link i in frame 0 */
     double rw0[9];                                               /* base in the world */
     double cx, sx;                                               /* cos, sin of roll */

@@ -8,22 +8,55 @@
 #include "core/linalg.h"
 #include "fw_dynamics.h"
 
+/* The link rotations are R_i = Rx(α_i) Rz(q_i) with α_i ∈ {0, +π/2, −π/2}
+ * (Table 3.1), so R_i v and R_iᵀ v need four multiplications, not nine.
+ * kind: 0 (α = 0), 1 (+π/2), 2 (−π/2); c, s = cos q_i, sin q_i.
+ * r must not alias v. */
+static inline void rot(int kind, double c, double s, const double v[3], double r[3])
+{
+    const double t = s * v[0] + c * v[1];
+    r[0] = c * v[0] - s * v[1];
+    if (kind == 1)
+        r[1] = -v[2], r[2] = t;
+    else if (kind == 2)
+        r[1] = v[2], r[2] = -t;
+    else
+        r[1] = t, r[2] = v[2];
+}
+
+static inline void rot_t(int kind, double c, double s, const double v[3], double r[3])
+{
+    double u, w;
+    if (kind == 1)
+        u = v[2], w = -v[1];
+    else if (kind == 2)
+        u = -v[2], w = v[1];
+    else
+        u = v[1], w = v[2];
+    r[0] = c * v[0] + s * u;
+    r[1] = -s * v[0] + c * u;
+    r[2] = w;
+}
+
 static void kin_fill(const fs_fw_mech *m, const double *q, fs_fw_kin *k)
 {
     const double *qa = q + m->nb;
     for (int i = 0; i < m->n_arm; i++) {
-        const double c = cos(qa[i]), s = sin(qa[i]), ca = m->ca[i], sa = m->sa[i];
-        double *r = k->R[i];
-        r[0] = c, r[1] = -s, r[2] = 0.0;
-        r[3] = s * ca, r[4] = c * ca, r[5] = -sa;
-        r[6] = s * sa, r[7] = c * sa, r[8] = ca;
+        const double c = cos(qa[i]), s = sin(qa[i]);
+        const int kind = m->twist[i];
+        k->c[i] = c, k->s[i] = s;
         fs_v3_copy(k->P[i], m->p_link[i]);
         if (i == 0) {
-            memcpy(k->r0[0], r, sizeof k->r0[0]);
+            /* r0[0] = R_0: its rows are R_0ᵀ applied to the rows of I. */
+            const double e[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+            for (int j = 0; j < 3; j++)
+                rot_t(kind, c, s, e[j], &k->r0[0][3 * j]);
             fs_v3_copy(k->p0[0], k->P[0]);
         } else {
+            /* Row j of r0[i-1] R_i is R_iᵀ (row j of r0[i-1]). */
             double t[3];
-            fs_m3_mul(k->r0[i], k->r0[i - 1], r);
+            for (int j = 0; j < 3; j++)
+                rot_t(kind, c, s, &k->r0[i - 1][3 * j], &k->r0[i][3 * j]);
             fs_m3_mulv(t, k->r0[i - 1], k->P[i]);
             fs_v3_add(k->p0[i], k->p0[i - 1], t);
         }
@@ -70,7 +103,8 @@ static void bias(const fs_fw_mech *m, const fs_fw_kin *k, const double *qd, doub
 
     double F[FS_CHAIN_MAX_LINKS][3], N[FS_CHAIN_MAX_LINKS][3];
     for (int i = 0; i < na; i++) {
-        const double *R = k->R[i], *P = k->P[i];
+        const double *P = k->P[i], c = k->c[i], sn = k->s[i];
+        const int kind = m->twist[i];
         const fs_link *l = &m->chain.link[i];
         double t1[3], t2[3], acc[3], wn[3], wdn[3], vdn[3];
         fs_v3_cross(t1, wd, P);
@@ -78,9 +112,9 @@ static void bias(const fs_fw_mech *m, const fs_fw_kin *k, const double *qd, doub
         fs_v3_cross(acc, w, t2);
         fs_v3_add(acc, acc, t1);
         fs_v3_add(acc, acc, vd);
-        fs_m3_tmulv(vdn, R, acc);
-        fs_m3_tmulv(wn, R, w);
-        fs_m3_tmulv(wdn, R, wd);
+        rot_t(kind, c, sn, acc, vdn);
+        rot_t(kind, c, sn, w, wn);
+        rot_t(kind, c, sn, wd, wdn);
         /* ω̇' += (Rᵀω) × q̇ẑ = (wn_y q̇, −wn_x q̇, 0) */
         wdn[0] += wn[1] * qad[i];
         wdn[1] -= wn[0] * qad[i];
@@ -105,8 +139,8 @@ static void bias(const fs_fw_mech *m, const fs_fw_kin *k, const double *qd, doub
         const fs_link *l = &m->chain.link[i];
         double fo[3] = {0, 0, 0}, no[3] = {0, 0, 0}, t[3];
         if (i < na - 1) {
-            fs_m3_mulv(fo, k->R[i + 1], f);
-            fs_m3_mulv(no, k->R[i + 1], n);
+            rot(m->twist[i + 1], k->c[i + 1], k->s[i + 1], f, fo);
+            rot(m->twist[i + 1], k->c[i + 1], k->s[i + 1], n, no);
             fs_v3_cross(t, k->P[i + 1], fo);
             fs_v3_add(no, no, t);
         }
@@ -120,8 +154,8 @@ static void bias(const fs_fw_mech *m, const fs_fw_kin *k, const double *qd, doub
         return;
     /* Body 0 and the base rows (Eq. 3.61–3.66), as in fs_fw_ne. */
     double f0[3], n0[3], t[3], iw[3], iwd[3];
-    fs_m3_mulv(f0, k->R[0], f);
-    fs_m3_mulv(n0, k->R[0], n);
+    rot(m->twist[0], k->c[0], k->s[0], f, f0);
+    rot(m->twist[0], k->c[0], k->s[0], n, n0);
     fs_v3_cross(t, k->P[0], f0);
     fs_v3_add(n0, n0, t);
     fs_m3_mulv(iwd, m->i0, wd0);
