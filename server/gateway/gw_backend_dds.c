@@ -449,6 +449,10 @@ static void tick(void *impl)
         h = fnv(h, &in->rate, sizeof in->rate);
         h = fnv(h, in->controller, strlen(in->controller));
     }
+    fieldsim_ServerInfo si[256];
+    int ns = fs_dds_list_servers(b->c, si, 256);
+    for (int i = 0; i < ns && i < 256; i++)
+        h = fnv(h, &si[i].server_id, sizeof si[i].server_id);
     if (h != b->dir_hash) {
         b->dir_hash = h;
         b->sink.on_directory(b->sink.ctx);

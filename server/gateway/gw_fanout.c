@@ -269,7 +269,8 @@ void gw_directory_refresh(fs_gateway *gw)
         }
         in = next;
     }
-    json_t *msg = json_pack("{s:s, s:O}", "type", "directory", "instances", list);
+    json_t *msg = json_pack("{s:s, s:O, s:o}", "type", "directory", "instances", list, "servers",
+                            gw->be.ops->list_servers(gw->be.impl));
     gw_msg *m = msg ? gw_msg_from_json(msg) : NULL;
     json_decref(msg);
     if (!m)

@@ -70,7 +70,8 @@ void gw_session_detach(gw_session *s)
         gw_lease *l = &s->leases[i];
         gw_error e;
         gw->be.ops->neutral_command(gw->be.impl, l->inst->id, l->cmd);
-        gw->be.ops->command(gw->be.impl, l->inst->id, s->num, ++l->seq, l->cmd, &e);
+        /* Same seq as the last command: the client's sequence space is its own. */
+        gw->be.ops->command(gw->be.impl, l->inst->id, s->num, l->seq, l->cmd, &e);
     }
 }
 

@@ -74,6 +74,14 @@ test('station: create, take control, stick moves the machine', async () => {
     await page.waitForFunction(moved, before, { timeout: 15000 });
     // The command-to-state latency is measured and shown.
     await page.waitForFunction(() => /ms/.test(document.getElementById('latency').textContent));
+    // Drop the connection under the page's feet: it reconnects by itself,
+    // resumes its session (lease and subscription come back) and the stick
+    // keeps driving the machine.
+    const seqBefore = await page.evaluate(() => window.fieldsim.last.seq);
+    await page.evaluate(() => window.fieldsimConn.ws.close());
+    await page.waitForFunction(() => document.getElementById('conn').textContent === 'resumed');
+    await page.waitForFunction((s0) => window.fieldsim.last.seq > s0 + 5, seqBefore);
+    assert.match(await page.textContent('#attached'), /operator/);
     const readoutAfter = await page.textContent('#readout');
     assert.notEqual(readoutAfter, readoutBefore, 'the page shows the new state');
     const dir = process.env.ARTIFACTS || '.';

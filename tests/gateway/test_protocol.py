@@ -331,9 +331,10 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
         self.assertEqual(h["subscriptions"], [iid])
         self.assertEqual(h["leases"], [iid])
         await c2.wait_state(lambda s: s["instance"] == iid, what="states without resubscribing")
-        # Disconnected means neutral: force 0 was applied, seq moved on.
-        await c2.ok("command", instance=iid, seq=10, fields={"force": 30.0})
-        await c2.wait_state(lambda s: s["seq"] >= 10 and s["fields"]["v"] > 0.05)
+        # The client's sequence goes on where it left off (the neutral command
+        # sent while it was away did not use up a number of its own).
+        await c2.ok("command", instance=iid, seq=2, fields={"force": 30.0})
+        await c2.wait_state(lambda s: s["seq"] >= 2 and s["fields"]["v"] > 0.05)
         await c2.close()
         c3 = await Client.connect(self.host, session="0" * 32)
         self.assertFalse(c3.hello["resumed"])

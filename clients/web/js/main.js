@@ -20,6 +20,7 @@ const st = {
   events: { trip: 0, reset: 0 }, prevButtons: {},
 };
 window.fieldsim = st; // for the browser test and for curious operators
+window.fieldsimConn = conn;
 
 function log(msg) { $('log').textContent = msg; }
 
