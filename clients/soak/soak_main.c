@@ -79,7 +79,7 @@ typedef struct rig {
     unsigned n_kinds;
     unsigned long lost;
     char lost_example[200];
-    rig_samples lat_ws, lat_dds, int_ws, int_dds, ratio_ws, ratio_obs;
+    rig_samples lat_ws, lat_dds, int_ws, int_dds, rep_ws, rep_dds, ratio_ws, ratio_obs;
     rig_samples rss; /* MB, one per second */
     double rss_t0;   /* time of the first rss sample kept */
     rig_proc_sample prev_proc;
@@ -219,10 +219,12 @@ static void handle_line(rig *r, char *line)
     } else if (strcmp(what, "lat") == 0) {
         rig_samples *all = a->role == SOAK_DDS_CONTROLLER ? &r->lat_dds : &r->lat_ws;
         rig_samples *iv = a->role == SOAK_DDS_CONTROLLER ? &r->int_dds : &r->int_ws;
+        rig_samples *rp = a->role == SOAK_DDS_CONTROLLER ? &r->rep_dds : &r->rep_ws;
         for (char *t = strtok_r(NULL, " ", &save); t; t = strtok_r(NULL, " ", &save)) {
             double s = atof(t) * 1e-6;
             rig_samples_add(all, s);
             rig_samples_add(iv, s);
+            rig_samples_add(rp, s);
         }
     } else if (strcmp(what, "cnt") == 0) {
         sscanf(rest, "%llu %llu %lu %lu %lu %lf", &a->sent, &a->acked, &a->ids, &a->replies,
@@ -478,18 +480,21 @@ static void report(rig *r, int final)
     unsigned long ids, replies, i2, r2;
     totals(r, SOAK_WS_OPERATOR, &ws_sent, &ws_acked, &ids, &replies);
     totals(r, SOAK_DDS_CONTROLLER, &dds_sent, &dds_acked, &i2, &r2);
+    /* The interval line shows this interval's latency; the summary the whole run's. */
     rig_summary ws, dds;
-    rig_summarize(&r->lat_ws, &ws);
-    rig_summarize(&r->lat_dds, &dds);
+    rig_summarize(final ? &r->lat_ws : &r->rep_ws, &ws);
+    rig_summarize(final ? &r->lat_dds : &r->rep_dds, &dds);
+    rig_samples_clear(&r->rep_ws);
+    rig_samples_clear(&r->rep_dds);
     unsigned long errors = 0;
     for (unsigned i = 0; i < r->n_kinds; i++)
         errors += r->kinds[i].n;
     double rss = r->have_proc ? (double)r->prev_proc.rss / 1048576.0 : NAN;
     printf("[%6.0f s] inst %u | ws cmds %llu (last applied %llu) dds cmds %llu | lost %lu | "
-           "lat ws p50 %.2f p99 %.2f ms, dds p50 %.2f p99 %.2f ms | late %llu/%llu | "
+           "lat%s ws p50 %.2f p99 %.2f ms, dds p50 %.2f p99 %.2f ms | late %llu/%llu | "
            "rss %.1f MB cpu %.0f %% | killed %lu | errors %lu\n",
-           t, r->instances_now, ws_sent, ws_acked, dds_sent, r->lost, ws.p50 * 1e3, ws.p99 * 1e3,
-           dds.p50 * 1e3, dds.p99 * 1e3, r->late_now, r->steps_now, rss,
+           t, r->instances_now, ws_sent, ws_acked, dds_sent, r->lost, final ? " (run)" : "",
+           ws.p50 * 1e3, ws.p99 * 1e3, dds.p50 * 1e3, dds.p99 * 1e3, r->late_now, r->steps_now, rss,
            r->cpu_n ? r->cpu_sum / r->cpu_n : NAN, r->killed, errors);
     if (!final) {
         fflush(stdout);
