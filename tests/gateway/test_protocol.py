@@ -320,8 +320,13 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
         await c.ok("subscribe", instance=iid, rate=50, fields=["v"])
         await c.ok("command", instance=iid, seq=1, fields={"force": 30.0})
         sid = c.session
+        await self.c.ok("subscribe", instance=iid, rate=100, fields=["v"])
+        peak = (await self.c.wait_state(lambda s: s["seq"] >= 1 and s["fields"]["v"] > 0.2,
+                                        what="pushed"))["fields"]["v"]
         c.ws.transport.abort()  # vanish without a close handshake
-        await asyncio.sleep(0.2)
+        # While it is away its machine is commanded neutral: the cart coasts down.
+        await self.c.wait_state(lambda s: s["fields"]["v"] < 0.8 * peak, timeout=2.0,
+                                what="neutral command after the disconnect")
         r = await self.c.req("take_control", instance=iid)
         self.assertEqual(r["code"], "lease_held")  # kept for the grace period
         c2 = await Client.connect(self.host, session=sid)
