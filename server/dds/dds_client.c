@@ -63,13 +63,6 @@ const char *fs_dds_op_name(fieldsim_Op op)
     return (unsigned)op < sizeof names / sizeof names[0] ? names[op] : "?";
 }
 
-/* Cyclone's reader-side filter: keep only the replies to this client. */
-static bool reply_for_me(const void *sample, void *arg)
-{
-    const fieldsim_Reply *r = sample;
-    return strcmp(r->client_id, (const char *)arg) == 0;
-}
-
 #define CHECK(e, what)                                                                             \
     do {                                                                                           \
         if ((e) < 0) {                                                                             \
@@ -117,8 +110,9 @@ fs_dds_client *fs_dds_client_create(int domain, const char *client_id, bool subs
                                         FS_DDS_TOPIC_INSTANCE_INFO, NULL, NULL);
     dds_entity_t tsi = dds_create_topic(c->participant, &fieldsim_ServerInfo_desc,
                                         FS_DDS_TOPIC_SERVER_INFO, NULL, NULL);
-    if (trep >= 0)
-        dds_set_topic_filter_and_arg(trep, reply_for_me, c->id);
+    /* Every client receives every Reply and keeps its own (await_reply);
+     * replies are few, and a reader-side content filter would run client code
+     * on whichever thread writes the reply. */
     c->request_writer = treq < 0 ? treq : dds_create_writer(c->participant, treq, qr, NULL);
     c->reply_reader = trep < 0 ? trep : dds_create_reader(c->participant, trep, qr, NULL);
     c->info_reader = tii < 0 ? tii : dds_create_reader(c->participant, tii, qd, NULL);

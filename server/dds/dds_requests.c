@@ -77,6 +77,14 @@ static fs_dds_client_rec *client_find(fs_dds_server *s, const char *name)
     fs_dds_client_rec *c = free_slot ? free_slot : oldest;
     if (!c)
         return NULL;
+    if (c->used) {
+        /* forget the evicted client's reply instance too */
+        fieldsim_Reply key;
+        memset(&key, 0, sizeof key);
+        memcpy(key.client_id, c->name, sizeof key.client_id);
+        key.reason = "";
+        dds_unregister_instance(s->reply_writer, &key);
+    }
     memset(c, 0, sizeof *c);
     c->used = true;
     snprintf(c->name, sizeof c->name, "%s", name);

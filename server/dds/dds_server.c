@@ -105,7 +105,7 @@ static bool all_finite(const fs_wire_map *m, const void *sample)
     return true;
 }
 
-static void take_commands(fs_dds_server *s, int mi)
+static void take_commands(fs_dds_server *s, int mi, dds_entity_t reader)
 {
     const fs_wire_map *m = &s->maps[mi];
     const fs_wire_types *t = m->types;
@@ -116,7 +116,7 @@ static void take_commands(fs_dds_server *s, int mi)
     for (int i = 0; i < CMD_BATCH; i++)
         ptrs[i] = &buf[i];
     for (;;) {
-        int n = dds_take(s->command_reader[mi], ptrs, infos, CMD_BATCH, CMD_BATCH);
+        int n = dds_take(reader, ptrs, infos, CMD_BATCH, CMD_BATCH);
         if (n <= 0)
             return;
         for (int i = 0; i < n; i++) {
@@ -152,12 +152,13 @@ static void take_commands(fs_dds_server *s, int mi)
     }
 }
 
+/* The listener's argument names the machine: the callback may run before
+ * dds_create_reader has returned the reader's handle to us. */
 static void on_command_data(dds_entity_t reader, void *arg)
 {
-    fs_dds_server *s = arg;
-    for (int mi = 0; mi < FS_WIRE_N_MACHINES; mi++)
-        if (s->command_reader[mi] == reader)
-            take_commands(s, mi);
+    fs_dds_cmd_ctx *ctx = arg;
+    fs_dds_server *s = atomic_load_explicit(&ctx->s, memory_order_acquire);
+    take_commands(s, atomic_load_explicit(&ctx->machine, memory_order_acquire), reader);
 }
 
 /* ---- service thread --------------------------------------------------------- */
@@ -266,11 +267,13 @@ fs_dds_server *fs_dds_server_create(fs_engine *engine, const fs_dds_server_confi
 
     dds_qos_t *qs = fs_dds_qos_state(), *qc = fs_dds_qos_command(), *qr = fs_dds_qos_request(),
               *qd = fs_dds_qos_directory();
-    dds_listener_t *cl = dds_create_listener(s);
-    dds_lset_data_available(cl, on_command_data);
     for (int i = 0; i < FS_WIRE_N_MACHINES; i++) {
         if (!s->have_map[i])
             continue;
+        atomic_store_explicit(&s->cmd_ctx[i].machine, i, memory_order_release);
+        atomic_store_explicit(&s->cmd_ctx[i].s, s, memory_order_release);
+        dds_listener_t *cl = dds_create_listener(&s->cmd_ctx[i]);
+        dds_lset_data_available(cl, on_command_data);
         const fs_wire_types *t = &fs_wire_machines[i];
         dds_entity_t ts =
             dds_create_topic(s->participant, t->state_desc, t->state_topic, NULL, NULL);
@@ -278,6 +281,7 @@ fs_dds_server *fs_dds_server_create(fs_engine *engine, const fs_dds_server_confi
             dds_create_topic(s->participant, t->command_desc, t->command_topic, NULL, NULL);
         s->state_writer[i] = ts < 0 ? ts : dds_create_writer(s->participant, ts, qs, NULL);
         s->command_reader[i] = tc < 0 ? tc : dds_create_reader(s->participant, tc, qc, cl);
+        dds_delete_listener(cl);
     }
     dds_entity_t treq =
         dds_create_topic(s->participant, &fieldsim_Request_desc, FS_DDS_TOPIC_REQUEST, NULL, NULL);
@@ -291,7 +295,6 @@ fs_dds_server *fs_dds_server_create(fs_engine *engine, const fs_dds_server_confi
     s->reply_writer = trep < 0 ? trep : dds_create_writer(s->participant, trep, qr, NULL);
     s->info_writer = tii < 0 ? tii : dds_create_writer(s->participant, tii, qd, NULL);
     s->server_writer = tsi < 0 ? tsi : dds_create_writer(s->participant, tsi, qd, NULL);
-    dds_delete_listener(cl);
     dds_delete_qos(qs);
     dds_delete_qos(qc);
     dds_delete_qos(qr);

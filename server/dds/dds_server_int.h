@@ -45,6 +45,16 @@ typedef struct fs_dds_overrides {
     char *json;
 } fs_dds_overrides;
 
+/* Argument of a command reader's listener. Stored with release and loaded
+ * with acquire: Cyclone hands the listener to its receive thread through
+ * its own (uninstrumented, partly lock-free) structures, and this pair is
+ * what makes everything set up before the reader existed visibly published
+ * to that thread, for ThreadSanitizer too. */
+typedef struct fs_dds_cmd_ctx {
+    _Atomic(struct fs_dds_server *) s;
+    atomic_int machine;
+} fs_dds_cmd_ctx;
+
 struct fs_dds_server {
     fs_engine *engine;
     fs_dds_server_config cfg;
@@ -58,6 +68,7 @@ struct fs_dds_server {
     dds_entity_t participant;
     dds_entity_t state_writer[FS_WIRE_N_MACHINES];
     dds_entity_t command_reader[FS_WIRE_N_MACHINES];
+    fs_dds_cmd_ctx cmd_ctx[FS_WIRE_N_MACHINES];
     dds_entity_t request_reader, reply_writer;
     dds_entity_t info_writer, server_writer;
     dds_entity_t waitset, wake, request_cond;

@@ -10,7 +10,8 @@ fs_unit_test(test_dds_fields test_dds_fields.c LIBS fs_idl fs_machines LABELS un
 target_include_directories(test_dds_fields PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
 fs_unit_test(test_dds_api test_dds_api.c LIBS fs_dds fs_dds_client LABELS unit threaded dds)
-set_tests_properties(test_dds_api PROPERTIES ENVIRONMENT "${FS_DDS_TEST_ENV}" TIMEOUT 120)
+set_tests_properties(test_dds_api PROPERTIES TIMEOUT 120 ENVIRONMENT
+  "${FS_DDS_TEST_ENV};TSAN_OPTIONS=halt_on_error=1 suppressions=${CMAKE_CURRENT_SOURCE_DIR}/tsan.supp")
 
 # fieldsimd as its own process, with the shipped controllers and a hostile peer.
 if(TARGET fieldsimd AND TARGET fieldsim-forwarder-track AND TARGET fieldsim-shovel-cycle)
