@@ -62,7 +62,7 @@ static void run_cycle(fs_shovel_params *p, int hard, double T, cycle_log *L)
     c.digging = hard ? FS_SH_HARD : FS_SH_EASY;
     L->crowd_min_dig = 1e9, L->crowd_max_dig = -1e9;
     int n = (int)(T / 1e-3);
-    double acc[2] = {0, 0}, dig_t = 0.0;
+    double acc[2] = {0, 0}, dig_t = 0.0, idle_t = 0.0;
     for (int k = 0; k < n; k++) {
         fs_shovel_step(p, &s, &c, 1e-3);
         /* a data logger at 100 Hz averaging over its 10 ms sample (anti-alias) */
@@ -79,8 +79,10 @@ static void run_cycle(fs_shovel_params *p, int hard, double T, cycle_log *L)
             L->crowd_min_dig = fmin(L->crowd_min_dig, s.ia[2]);
             L->crowd_max_dig = fmax(L->crowd_max_dig, s.ia[2]);
         }
-        /* the idle reference: the loaded swing, no bucket–pile contact */
-        int idle = s.ap_phase == FS_SH_AP_SWING_LOADED;
+        /* the idle reference: the loaded swing, no bucket–pile contact, after
+         * the first second (the hoist settling from the exit) */
+        idle_t = s.ap_phase == FS_SH_AP_SWING_LOADED ? idle_t + 0.01 : 0.0;
+        int idle = idle_t > 1.0;
         if (L->cap && dig && L->n_dig < L->cap) {
             L->dig_i[0][L->n_dig] = avg[0];
             L->dig_i[1][L->n_dig++] = avg[1];

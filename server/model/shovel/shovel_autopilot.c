@@ -120,6 +120,7 @@ static void next_phase(const fs_shovel_params *p, fs_shovel_state *s, uint32_t p
     s->ap_s = 0.0;
     s->ap_stop = 0.0;
     s->ap_stall = 0.0;
+    s->ap_v = 0.0;
     if (ph == FS_SH_AP_SWING_EMPTY || ph == FS_SH_AP_SWING_LOADED)
         for (int k = 0; k < 3; k++)
             s->ap_from[k] = s->q[k];
@@ -167,18 +168,22 @@ void fs_sh_autopilot(const fs_shovel_params *p, fs_shovel_state *s, double dt, d
         d[2] = 0.0;
         L = fs_v3_norm(d);
         double kl = fmin(speed_scale(&p->motor[FS_SH_HOIST]), speed_scale(&p->motor[FS_SH_CROWD]));
-        double vmax = (s->ap_phase == FS_SH_AP_EXIT ? EXIT_V : LINE_V) * kl, la = LINE_A * kl;
-        double x = L > 1e-9 ? trapezoid(L, vmax, la, s->ap_t, &done) : 0.0;
-        int d2;
-        double x2 = L > 1e-9 ? trapezoid(L, vmax, la, s->ap_t + 1e-3, &d2) : 0.0;
-        if (L <= 1e-9)
-            done = 1;
+        /* Progress along the line at a speed that ramps at la toward the
+         * target (slow while a loaded bucket is still in the pile) and brakes
+         * to stop at the goal. */
+        double la = LINE_A * kl;
+        double vt = (s->ap_phase == FS_SH_AP_EXIT && s->in_pile ? EXIT_V : LINE_V) * kl;
+        vt = fmin(vt, sqrt(2.0 * la * fmax(0.0, L - s->ap_s)));
+        s->ap_v += fmax(-la * dt, fmin(la * dt, vt - s->ap_v));
+        s->ap_s = fmin(L, s->ap_s + s->ap_v * dt);
+        double x = s->ap_s, vx = s->ap_v;
+        done = L <= 1e-9 || (L - s->ap_s < 1e-3 && s->ap_v < 0.02);
         double u[3] = {0, 0, 0}, p6[3], v6[3];
         if (L > 1e-9)
             fs_v3_scale(u, d, 1.0 / L);
         for (int k = 0; k < 3; k++) {
             p6[k] = s->ap_from[k] + u[k] * x;
-            v6[k] = u[k] * (x2 - x) / 1e-3;
+            v6[k] = u[k] * vx;
         }
         joint_target(p, p6, v6, s->q[0], q_des, qd_des);
         double now6[3];

@@ -204,6 +204,7 @@ typedef struct fs_shovel_state {
     double ap_s;       /* progress along the current move [m or rad] */
     double ap_stall;   /* time the hoist has been stalled in this dig [s] */
     double ap_stop;    /* time since the dig began to slow down [s] */
+    double ap_v;       /* speed along the current line move [m/s] */
     uint32_t ap_phase, ap_cycles;
     /* bookkeeping */
     uint64_t rng;
