@@ -30,8 +30,9 @@ endif()
 add_test(NAME gateway_protocol
          COMMAND ${FS_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_protocol.py
                  --host $<TARGET_FILE:gw_test_host>)
-# "unit": also run against the ASan+UBSan build of the host by `make test`.
-set_tests_properties(gateway_protocol PROPERTIES LABELS "unit;gateway" TIMEOUT 180)
+# "unit": also run against the ASan+UBSan build of the host by `make test`;
+# "threaded": against the TSan build by `make test-tsan`.
+set_tests_properties(gateway_protocol PROPERTIES LABELS "unit;threaded;gateway" TIMEOUT 300)
 
 # libFuzzer on the message parser. Built with clang whatever the main
 # compiler is; a bounded 30 s run is part of `make test` (label "fuzz"),
