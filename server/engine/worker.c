@@ -202,20 +202,22 @@ static void apply_fallback(fs_worker *w, fs_instance *in, int64_t now)
     fs_publish_event(w->e, FS_EVENT_CHANGED, &info, 1);
 }
 
-/* Periodic publication on the pacing clock (deterministic for paced runs). */
-static void maybe_publish(fs_worker *w, fs_instance *in, int64_t at, int64_t now)
+/* Periodic publication on the pacing clock (deterministic for paced runs).
+ * Returns 1 if it published (the caller's clock reading is then stale). */
+static int maybe_publish(fs_worker *w, fs_instance *in, int64_t at, int64_t now)
 {
     fs_instance_run *r = &in->run;
     if (r->pub_period_ns < 0)
-        return;
+        return 0;
     if (r->pub_period_ns > 0) {
         if (at < r->next_pub_ns)
-            return;
+            return 0;
         r->next_pub_ns += r->pub_period_ns;
         if (r->next_pub_ns <= at)
             r->next_pub_ns = at + r->pub_period_ns;
     }
     fs_publish_state(w->e, in, now);
+    return 1;
 }
 
 static void serve_paced(fs_worker *w, fs_instance *in, int64_t *now, pass_ctx *p)
@@ -239,7 +241,8 @@ static void serve_paced(fs_worker *w, fs_instance *in, int64_t *now, pass_ctx *p
         note_cost(in, t1 - *now);
         *now = t1;
         r->pace_steps++;
-        maybe_publish(w, in, due, *now);
+        if (maybe_publish(w, in, due, *now))
+            *now = fs_engine_now_ns();
         due = due_ns(r);
         k++;
     }
@@ -333,7 +336,8 @@ static int serve_greedy(fs_worker *w, fs_instance *in, int64_t *now, int64_t sha
                 return 0;
             }
         }
-        maybe_publish(w, in, *now, *now);
+        if (maybe_publish(w, in, *now, *now))
+            *now = fs_engine_now_ns();
     } while (*now < share_end);
     if (batch)
         return atomic_load_explicit(&in->ctl.step_req, memory_order_acquire) != r->step_done;
