@@ -181,7 +181,9 @@ int shovel_cli(int argc, char **argv)
         return sh_verb_export_urdf(&c, argc - 1, argv + 1);
     if (!strcmp(argv[1], "bench"))
         return sh_verb_bench(&c, argc - 1, argv + 1);
-    fprintf(stderr, "fieldsim-model shovel: unknown verb '%s'\n", argv[1]);
-    usage(stderr);
+    fprintf(stderr,
+            "fieldsim-model shovel: unknown verb '%s' (simulate, inverse-dynamics, "
+            "export-urdf, bench)\n",
+            argv[1]);
     return 2;
 }

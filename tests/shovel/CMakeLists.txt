@@ -12,3 +12,9 @@ endif()
 if(TARGET fs_shovel)
   fs_unit_test(test_shovel_validation test_shovel_validation.c LIBS fs_shovel)
 endif()
+# The CLI, black box: results against spec values, bad input against the contract.
+if(TARGET fieldsim-model)
+  add_test(NAME shovel_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh
+                                    $<TARGET_FILE:fieldsim-model>)
+  set_tests_properties(shovel_cli PROPERTIES LABELS cli TIMEOUT 300)
+endif()

@@ -1,0 +1,86 @@
+#!/bin/sh
+# Black-box tests of `fieldsim-model shovel`: results against the spec's
+# reference values (shovel.md §4.4 D4, §11 S1, F-cases through a dig) and bad
+# input against the CLI contract (one line on stderr naming the problem, exit 2).
+# usage: cli_test.sh /path/to/fieldsim-model
+set -u
+BIN=$1
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+fails=0
+fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+ok() { echo "ok: $*"; }
+
+expect_bad() {
+    desc=$1 pat=$2
+    shift 2
+    "$@" >"$T/out" 2>"$T/err" <"$T/stdin"
+    rc=$?
+    lines=$(wc -l <"$T/err")
+    if [ "$rc" -ne 2 ]; then fail "$desc: exit $rc, expected 2"; return; fi
+    if [ "$lines" -ne 1 ]; then fail "$desc: $lines stderr lines, expected 1"; cat "$T/err"; return; fi
+    if ! grep -q -- "$pat" "$T/err"; then fail "$desc: stderr lacks '$pat': $(cat "$T/err")"; return; fi
+    ok "$desc -> $(cat "$T/err")"
+}
+
+close() {
+    awk -v g="$1" -v w="$2" -v t="$3" 'BEGIN { d = g - w; if (d < 0) d = -d; s = w < 0 ? -w : w;
+        if (s < 1) s = 1; exit !(d <= t * s) }'
+}
+: >"$T/stdin"
+
+# --- dispatch and bad input -------------------------------------------------
+"$BIN" shovel --help >/dev/null 2>&1 || fail "shovel --help"
+expect_bad "unknown verb" "unknown verb" "$BIN" shovel fly
+expect_bad "unknown option" "unknown option" "$BIN" shovel simulate --frobnicate
+expect_bad "unknown parameter" "unknown shovel parameter" "$BIN" shovel simulate --set warp=3
+expect_bad "bad enumeration" "unknown value" "$BIN" shovel bench --motors magic
+expect_bad "range check" "d4" "$BIN" shovel simulate --set d4_max=0.5
+expect_bad "bad dt" "dt" "$BIN" shovel simulate --dt 0.5
+echo '{"q": [0, 1]}' >"$T/stdin"
+expect_bad "short q" "3 numbers" "$BIN" shovel inverse-dynamics
+echo '{"q": [0, 1, 5], "warp": 1}' >"$T/stdin"
+expect_bad "unknown member" "warp" "$BIN" shovel inverse-dynamics
+echo '{"q": [0, 1' >"$T/stdin"
+expect_bad "malformed JSON" "malformed" "$BIN" shovel inverse-dynamics
+echo '{"commands": [{"t": 0, "axis": [1, 2]}]}' >"$T/scen.json"
+: >"$T/stdin"
+expect_bad "bad scenario command" "commands\[0\]" "$BIN" shovel simulate --scenario "$T/scen.json"
+
+# --- inverse dynamics: D4 with the thesis-literal body (§4.4) -----------------
+echo '{"q": [0, -0.43633231299858238, 6], "F5": [-713775.16, 92089.9]}' |
+    "$BIN" shovel inverse-dynamics --set handle_cm=moving --set thesis_inertia=1 \
+        --set thesis_boom_cm=1 >"$T/id.json" || fail "inverse-dynamics D4"
+t3=$(sed 's/.*"tau": \[[^,]*, \([^,]*\),.*/\1/' "$T/id.json")
+f4=$(sed 's/.*"tau": \[[^,]*, [^,]*, \([^]]*\)\].*/\1/' "$T/id.json")
+if close "$t3" 5043244 1e-3 && close "$f4" -639785 1e-3; then ok "D4 tau3 $t3 f4 $f4"; else
+    fail "D4: tau3 $t3 f4 $f4, expected 5043244 -639785"; fi
+
+# --- S1 through a scenario: full swing stick → θ̇1 = r1·108.85 ----------------
+echo '{"duration": 8, "rate": 10, "commands": [{"t": 0, "axis": [1, 0, 0]}]}' >"$T/s1.json"
+"$BIN" shovel simulate --scenario "$T/s1.json" --fields qd -o "$T/s1.csv" 2>/dev/null ||
+    fail "simulate S1"
+w=$(tail -1 "$T/s1.csv" | cut -d, -f2)
+if close "$w" 0.28467 2e-2; then ok "S1 swing rate $w rad/s"; else fail "S1: $w, expected 0.2847"; fi
+
+# --- autopilot: the bucket fills, CSV at the chosen rate ------------------------
+"$BIN" shovel simulate -T 30 --rate 10 --fields payload,phase -o "$T/ap.csv" 2>"$T/ap.err" ||
+    fail "simulate autopilot"
+rows=$(($(wc -l <"$T/ap.csv") - 1))
+[ "$rows" -eq 301 ] && ok "301 rows at 10 Hz over 30 s" || fail "rows $rows, expected 301"
+head -1 "$T/ap.csv" | grep -q '^t,payload,phase$' && ok "CSV header" || fail "header $(head -1 "$T/ap.csv")"
+maxpay=$(awk -F, 'NR > 1 && $2 > m { m = $2 } END { print m + 0 }' "$T/ap.csv")
+close "$maxpay" 10000 1e-9 && ok "autopilot filled the bucket ($maxpay kg)" || fail "payload $maxpay"
+
+# --- URDF export, checked in MuJoCo ---------------------------------------------
+"$BIN" shovel export-urdf --check -o "$T/shovel.urdf" 2>"$T/urdf.err" && ok "$(cat "$T/urdf.err")" ||
+    fail "export-urdf --check: $(cat "$T/urdf.err")"
+n=$(grep -c 'type="\(continuous\|revolute\|prismatic\)"' "$T/shovel.urdf")
+[ "$n" -eq 3 ] && ok "3 moving joints" || fail "$n moving joints"
+
+# --- bench runs (figures are not asserted) ----------------------------------------
+"$BIN" shovel bench --steps 200 --repeats 1 --no-mujoco >"$T/bench.txt" 2>&1 &&
+    grep -q "state" "$T/bench.txt" && ok "bench" || fail "bench: $(cat "$T/bench.txt")"
+
+[ "$fails" -eq 0 ] && echo "all shovel CLI tests passed" || echo "$fails shovel CLI test(s) failed"
+exit $((fails != 0))
