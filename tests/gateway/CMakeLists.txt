@@ -9,6 +9,8 @@ add_library(fs_test_cart STATIC test_cart.c)
 target_link_libraries(fs_test_cart PUBLIC fs_core)
 target_include_directories(fs_test_cart PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
+fs_unit_test(test_gw_parts test_gw_parts.c LIBS fs_gateway fs_test_cart LABELS unit gateway)
+
 add_executable(gw_test_host gw_test_host.c)
 target_link_libraries(gw_test_host PRIVATE fs_gateway fs_test_cart)
 
