@@ -147,7 +147,7 @@ static void test_a4_arx(void **st)
         /* integrator gain per sample: B(1) / (remaining quadratic at z = 1) */
         double B1 = m->num[0] + m->num[1] + m->num[2];
         double quad1 = (1 - re[1]) * (1 - re[1]) + im[1] * im[1];
-        assert_close_rel(B1 / quad1 / (1 - 0), gain[j], 2e-2, 1e-9);
+        assert_close_rel(B1 / quad1, gain[j], 2e-2, 1e-9);
         /* log(z) with T = 1 gives the printed continuous denominators */
         double s0 = log(re[0]), sr = log(hypot(re[1], im[1])), si = atan2(im[1], re[1]);
         double c2 = -(s0 + 2 * sr), c1 = 2 * s0 * sr + sr * sr + si * si,
@@ -302,6 +302,9 @@ static void test_c4_step_response(void **st)
     (void)st;
     const double peak[2][3] = {{1.4125, 1.4449, 1.3809}, {1.3743, 1.4180, 1.3988}};
     const double ia[2][3] = {{95.41, 59.60, 59.05}, {2.148, 11.48, 4.418}};
+    const double tp[2][3] = {{0.053, 0.052, 0.054}, {0.054, 0.053, 0.053}};
+    const double tr[2][3] = {{0.020, 0.019, 0.021}, {0.021, 0.020, 0.020}};
+    const double ts[2][3] = {{0.140, 0.140, 0.140}, {0.140, 0.141, 0.140}};
     for (int s = 0; s < 2; s++)
         for (int j = 0; j < 3; j++) {
             double g[5];
@@ -311,9 +314,10 @@ static void test_c4_step_response(void **st)
             closed_loop(coef, g, s ? D_E[j] : D_A[j], 1.0, 0.0, 1, &r);
             assert_close_rel(r.peak, peak[s][j], 2e-2, 1e-9);
             assert_true(r.peak > 1.37 && r.peak < 1.45); /* overshoot 37–45 % */
-            assert_close_rel(r.t_peak, 0.053, 5e-2, 1e-9);
-            assert_close_rel(r.t_r, 0.020, 5e-2 + 0.001 / 0.020, 1e-9);
-            assert_close_rel(r.t_s, 0.140, 5e-2, 1e-9);
+            /* §7.4 per-case times, ±5 % */
+            assert_close_rel(r.t_peak, tp[s][j], 5e-2, 1e-9);
+            assert_close_rel(r.t_r, tr[s][j], 5e-2, 1e-9);
+            assert_close_rel(r.t_s, ts[s][j], 5e-2, 1e-9);
             assert_close_rel(r.i_end, ia[s][j], 5e-3, 1e-9);
         }
 }

@@ -5,6 +5,7 @@
 
 #include <string.h>
 
+#include "core/linalg.h"
 #include "shovel/shovel.h"
 #include "shovel/shovel_body.h"
 #include "shovel/shovel_dig.h"
@@ -91,6 +92,94 @@ static void test_engagement(void **st)
     assert_false(fs_sh_in_pile(&p.soil, c)); /* in front of the toe */
     assert_true(fs_sh_in_pile(&p.soil, d));  /* below the 8 m bench */
     assert_false(fs_sh_in_pile(&p.soil, e));
+}
+
+/* The bucket force the step applies while digging is the §6 resultant at the
+ * current fill: recommended (φ = θ3 + 45°, friction and impacts opposing the
+ * motion, payload as a mass) and thesis-literal (φ = 20°, resistance along −x5,
+ * payload force fp, impacts added). */
+static void test_dig_force_assembly(void **st)
+{
+    (void)st;
+    for (int thesis = 0; thesis < 2; thesis++) {
+        fs_shovel_params p;
+        fs_shovel_params_default(&p);
+        p.soil.noise_easy = 0.0;
+        if (thesis) {
+            p.thesis_dig_angle = 1, p.thesis_friction = 1, p.payload_as_force = 1;
+            p.impact = FS_SH_IMPACT_ADD;
+        }
+        sh_finalize(&p);
+        static fs_shovel_state s;
+        fs_shovel_state_init(&p, &s);
+        double p6[3] = {2.0, -0.5, 0.0}, p0[3], q[3];
+        fs_sh_from_site(&p, p6, p0);
+        assert_int_equal(fs_sh_ik(&p, p0, q), 0);
+        memcpy(s.q, q, sizeof q);
+        s.qd[0] = 0.0, s.qd[1] = 0.08, s.qd[2] = -0.05;
+        s.phase = FS_SH_PHASE_DIG, s.lambda = 0.5, s.payload = 5000;
+        memcpy(s.dig_start, p6, sizeof p6);
+        s.s_offset = 0.5 * p.soil.D;
+        fs_shovel_command c;
+        fs_shovel_command_neutral(&p, &c);
+        fs_shovel_step(&p, &s, &c, 1e-3);
+        assert_int_equal(s.phase, FS_SH_PHASE_DIG);
+        assert_close_abs(s.lambda, 0.5, 1e-12);
+        /* independent assembly from the spec's formulas */
+        double j[9], r[9], v0[3], v5[3];
+        fs_sh_jacobian(&p, q, j);
+        fs_sh_rot05(q, r);
+        double qd0[3] = {0.0, 0.08, -0.05};
+        fs_m3_mulv(v0, j, qd0);
+        fs_m3_tmulv(v5, r, v0);
+        double phi = thesis ? 20 * DEG : q[1] + 45 * DEG;
+        fs_sh_dig_terms t;
+        fs_sh_dig_terms_eval(&p.soil, p.g, 0.5, cos(phi), sin(phi), &t);
+        double resist = t.f1 + t.f2 + t.f3 + t.f4 + t.T + t.L, fx, fz;
+        if (thesis) {
+            fx = -resist - t.fpx + p.soil.FI;
+            fz = t.fpz + p.soil.FII;
+        } else {
+            double sx = tanh(v5[0] / 0.01), sz = tanh(v5[2] / 0.01);
+            fx = -(resist + p.soil.FI) * sx;
+            fz = -p.soil.FII * sz;
+        }
+        assert_close_rel(s.F5[0], fx, 1e-12, 1);
+        assert_close_rel(s.F5[1], fz, 1e-12, 1);
+        assert_true(v5[0] > 0.05); /* the pose really is hoisting through the cut */
+    }
+}
+
+/* §4.7: the thesis's explicit coupling is unstable without the low-pass on
+ * q̈ (reflected inertias exceed the motor inertias), stable with 50 ms. */
+static void test_explicit_coupling_needs_filter(void **st)
+{
+    (void)st;
+    for (int filt = 0; filt < 2; filt++) {
+        char err[200];
+        fs_shovel_params p;
+        fs_shovel_params_default(&p);
+        fs_shovel_params_set(&p, "motor_set", 0, "analytical", err, sizeof err);
+        fs_shovel_params_set(&p, "variant", 0, "thesis", err, sizeof err);
+        for (int j = 0; j < 3; j++)
+            p.motor[j].i_max = 1e5, p.motor[j].v_max = 1e5;
+        p.accel_filter_tau = filt ? 0.05 : 1e-4;
+        sh_finalize(&p);
+        static fs_shovel_state s;
+        fs_shovel_state_init(&p, &s);
+        fs_shovel_command c;
+        fs_shovel_command_neutral(&p, &c);
+        c.axis[0] = 0.5, c.axis[2] = 0.3;
+        double wmax = 0;
+        for (int n = 0; n < 3000 && isfinite(wmax); n++) {
+            fs_shovel_step(&p, &s, &c, 1e-3);
+            wmax = fmax(wmax, fabs(s.wm[2]));
+        }
+        if (filt)
+            assert_true(wmax < 2.0 * p.motor[2].w_rated);
+        else
+            assert_true(!isfinite(wmax) || wmax > 1e6);
+    }
 }
 
 /* G and Ġω of the rope/pinion map against finite differences of the rope
@@ -472,14 +561,24 @@ static void test_interface(void **st)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_f1_end_of_dig),       cmocka_unit_test(test_f2_partial),
-        cmocka_unit_test(test_f3_impact_constants), cmocka_unit_test(test_f4_hertz),
-        cmocka_unit_test(test_engagement),          cmocka_unit_test(test_transmission),
-        cmocka_unit_test(test_s1_swing_rate),       cmocka_unit_test(test_autopilot_cycle),
-        cmocka_unit_test(test_determinism),         cmocka_unit_test(test_energy_coupled),
-        cmocka_unit_test(test_held_matches_full),   cmocka_unit_test(test_energy_held),
-        cmocka_unit_test(test_thesis_variant_runs), cmocka_unit_test(test_joystick_and_trip),
-        cmocka_unit_test(test_direct_modes),        cmocka_unit_test(test_params_errors),
+        cmocka_unit_test(test_f1_end_of_dig),
+        cmocka_unit_test(test_f2_partial),
+        cmocka_unit_test(test_f3_impact_constants),
+        cmocka_unit_test(test_f4_hertz),
+        cmocka_unit_test(test_engagement),
+        cmocka_unit_test(test_transmission),
+        cmocka_unit_test(test_dig_force_assembly),
+        cmocka_unit_test(test_explicit_coupling_needs_filter),
+        cmocka_unit_test(test_s1_swing_rate),
+        cmocka_unit_test(test_autopilot_cycle),
+        cmocka_unit_test(test_determinism),
+        cmocka_unit_test(test_energy_coupled),
+        cmocka_unit_test(test_held_matches_full),
+        cmocka_unit_test(test_energy_held),
+        cmocka_unit_test(test_thesis_variant_runs),
+        cmocka_unit_test(test_joystick_and_trip),
+        cmocka_unit_test(test_direct_modes),
+        cmocka_unit_test(test_params_errors),
         cmocka_unit_test(test_interface),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
