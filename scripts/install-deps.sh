@@ -12,6 +12,7 @@ libmujoco-dev libsdl2-dev
 python3 python3-numpy python3-websockets
 clang libclang-rt-14-dev
 chromium
+openssl
 gnuplot-nox
 "
 
