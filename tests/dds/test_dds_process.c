@@ -5,6 +5,7 @@
  *     not disturb another instance, and its own instance falls back;
  *   - a peer sending thousands of malformed requests and commands does not
  *     crash it, and it still serves afterwards;
+ *   - two servers share a domain, each answering for its own instances;
  *   - SIGTERM stops it cleanly (exit status 0), a bad config exits non-zero.
  */
 #include "fs_test.h"
@@ -283,6 +284,50 @@ static void test_hostile_peer_cannot_crash_it(void **st)
     assert_int_equal(fs_dds_simple(g_c, fieldsim_OP_DESTROY, inst, 5.0, &r), 0);
 }
 
+/* Two servers on one domain: DDS is the distributed engine. Each answers for
+ * its own instances only, creates land where they are addressed, and a
+ * client sees both in the directory. */
+static void test_two_servers_one_domain(void **st)
+{
+    (void)st;
+    const uint32_t other_id = SERVER_ID + 1;
+    char other_s[16];
+    snprintf(other_s, sizeof other_s, "%u", other_id);
+    const char *argv[] = {FS_FIELDSIMD, "--config",  g_config,       "--server-id",
+                          other_s,      "--no-boot", "--no-gateway", NULL};
+    pid_t other = spawn(argv, 1);
+    assert_int_equal(fs_dds_wait_servers(g_c, 2, 10.0), 0);
+    fs_dds_reply r;
+    uint64_t a, b;
+    assert_int_equal(fs_dds_create(g_c, SERVER_ID, "shovel", NULL, 0.001, 1.0, 50.0, 5.0, &a, &r),
+                     0);
+    assert_int_equal(fs_dds_create(g_c, other_id, "shovel", NULL, 0.001, 1.0, 50.0, 5.0, &b, &r),
+                     0);
+    assert_int_equal(r.server_id, other_id);
+    assert_int_equal(FS_DDS_GID_SERVER(a), SERVER_ID);
+    assert_int_equal(FS_DDS_GID_SERVER(b), other_id);
+    fs_dds_instance_entry e;
+    assert_int_equal(fs_dds_wait_instance(g_c, b, true, 5.0, &e), 0);
+    assert_int_equal(e.info.server_id, other_id);
+    /* an op on b is answered by the other server, and only b pauses */
+    assert_int_equal(fs_dds_simple(g_c, fieldsim_OP_PAUSE, b, 5.0, &r), 0);
+    assert_int_equal(r.server_id, other_id);
+    int paused = 0;
+    for (int i = 0; i < 100 && !paused; i++) {
+        fs_dds_wait_instance(g_c, b, true, 1.0, &e);
+        paused = e.info.paused;
+        fs_test_sleep(0.05);
+    }
+    assert_true(paused);
+    assert_int_equal(fs_dds_wait_instance(g_c, a, true, 5.0, &e), 0);
+    assert_false(e.info.paused);
+    assert_int_equal(fs_dds_simple(g_c, fieldsim_OP_DESTROY, a, 5.0, &r), 0);
+    /* the other server's clean stop disposes its ServerInfo and instances */
+    kill(other, SIGTERM);
+    assert_int_equal(wait_exit(other, 10.0), 0);
+    assert_int_equal(fs_dds_wait_instance(g_c, b, false, 5.0, NULL), 0);
+}
+
 static void test_clean_stop_and_bad_config(void **st)
 {
     (void)st;
@@ -311,6 +356,7 @@ int main(void)
         cmocka_unit_test(test_controllers_reach_goals),
         cmocka_unit_test(test_killed_controller_disturbs_nobody),
         cmocka_unit_test(test_hostile_peer_cannot_crash_it),
+        cmocka_unit_test(test_two_servers_one_domain),
         cmocka_unit_test(test_clean_stop_and_bad_config),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
