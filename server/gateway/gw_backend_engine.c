@@ -110,8 +110,9 @@ static json_t *list_instances(void *impl)
     json_t *a = json_array();
     if (!infos)
         return a;
-    n = fs_engine_list(b->e, infos, n + 16);
-    for (size_t i = 0; i < n && i < n + 16; i++)
+    size_t cap = n + 16;
+    n = fs_engine_list(b->e, infos, cap);
+    for (size_t i = 0; i < n && i < cap; i++)
         json_array_append_new(a, info_json(&infos[i]));
     free(infos);
     return a;

@@ -61,7 +61,7 @@ typedef struct gw_sub {
     struct gw_session *s;
     double rate, period, next_due;
     gw_mask mask;
-    gw_msg *pending; /* latest-wins slot: at most one unsent state */
+    gw_msg *pending;   /* latest-wins slot: at most one unsent state */
     uint64_t seq_sent; /* highest command seq in a state queued to it */
     uint64_t sent, coalesced;
 } gw_sub;

@@ -12,7 +12,9 @@ void gw_sendq_init(gw_sendq *q, size_t limit_bytes)
 
 int gw_sendq_push(gw_sendq *q, gw_msg *m)
 {
-    if (q->bytes + m->len > q->limit_bytes)
+    /* One message always fits (a large directory listing must get through);
+     * it is a backlog beyond the bound that marks a client that does not read. */
+    if (q->count && q->bytes + m->len > q->limit_bytes)
         return -1;
     gw_qnode *n = malloc(sizeof *n);
     if (!n)

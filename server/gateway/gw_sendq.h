@@ -22,8 +22,9 @@ typedef struct gw_sendq {
 } gw_sendq;
 
 void gw_sendq_init(gw_sendq *q, size_t limit_bytes);
-/* Append (takes a new reference). Returns 0, or -1 when the bound would be
- * exceeded or memory is out: the caller closes the client. */
+/* Append (takes a new reference). Returns 0, or -1 when the queue is not
+ * empty and the bound would be exceeded, or memory is out: the caller closes
+ * the client. */
 int gw_sendq_push(gw_sendq *q, gw_msg *m);
 /* Remove the head; the caller owns the returned reference. NULL if empty. */
 gw_msg *gw_sendq_pop(gw_sendq *q);

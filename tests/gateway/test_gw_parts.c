@@ -96,6 +96,13 @@ static void test_sendq_is_bounded_fifo(void **state)
     }
     assert_null(gw_sendq_pop(&q));
     assert_int_equal(q.bytes, 0);
+    /* An empty queue takes one message even above the bound. */
+    gw_msg *big = msg_of_len(250);
+    gw_sendq_init(&q, 100);
+    assert_int_equal(gw_sendq_push(&q, big), 0);
+    assert_int_equal(gw_sendq_push(&q, m[0]), -1);
+    gw_sendq_clear(&q);
+    gw_msg_unref(big);
     for (unsigned i = 0; i < 20; i++)
         gw_msg_unref(m[i]);
 }
