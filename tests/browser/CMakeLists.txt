@@ -3,7 +3,11 @@ if(NOT TARGET fs_gateway) # gw_test_host comes from tests/gateway
   return()
 endif()
 find_program(FS_NODE node)
-if(FS_NODE AND EXISTS /usr/bin/chromium)
+find_program(FS_NPM npm)
+if(NOT FS_NODE OR NOT FS_NPM OR NOT EXISTS /usr/bin/chromium)
+  message(STATUS "browser test skipped: needs node, npm and /usr/bin/chromium")
+endif()
+if(FS_NODE AND FS_NPM AND EXISTS /usr/bin/chromium)
   add_test(NAME browser_station
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run.sh $<TARGET_FILE:gw_test_host>
                    ${CMAKE_SOURCE_DIR}/clients/web ${CMAKE_CURRENT_BINARY_DIR})
