@@ -42,6 +42,11 @@ test('station: create, take control, stick moves the machine', async () => {
     const page = browser.pages()[0] || await browser.newPage();
     const errors = [];
     page.on('pageerror', (e) => errors.push(String(e)));
+    // A stand-in USB gamepad: the Gamepad API reads whatever this returns.
+    await page.addInitScript(() => {
+      window.__pad = null;
+      navigator.getGamepads = () => [window.__pad];
+    });
     await page.goto(`http://127.0.0.1:${port}/`);
     await page.waitForFunction(() => document.getElementById('conn').textContent === 'connected');
     assert.match(await page.textContent('#role'), /admin/);
@@ -84,10 +89,23 @@ test('station: create, take control, stick moves the machine', async () => {
     assert.match(await page.textContent('#attached'), /operator/);
     const readoutAfter = await page.textContent('#readout');
     assert.notEqual(readoutAfter, readoutBefore, 'the page shows the new state');
+    await page.mouse.up();
+
+    // The same through the keyboard and through a gamepad.
+    const moves = async (what, act, undo) => {
+      const f0 = await page.evaluate(() => JSON.parse(JSON.stringify(window.fieldsim.last.fields)));
+      await act();
+      await page.waitForFunction((w) => document.getElementById('input-source').textContent.includes(w), what);
+      await page.waitForFunction(moved, f0, { timeout: 15000 });
+      await undo();
+    };
+    await moves('keyboard', () => page.keyboard.down('w'), () => page.keyboard.up('w'));
+    await moves('gamepad',
+      () => page.evaluate(() => { window.__pad = { id: 'test pad', axes: [0.9, -0.9, 0, 0], buttons: [] }; }),
+      () => page.evaluate(() => { window.__pad = null; }));
     const dir = process.env.ARTIFACTS || '.';
     mkdirSync(dir, { recursive: true });
     await page.screenshot({ path: join(dir, 'station.png') });
-    await page.mouse.up();
     assert.deepEqual(errors, []);
   } finally {
     if (browser) await browser.close();
