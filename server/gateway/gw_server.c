@@ -188,6 +188,14 @@ static void *service_main(void *arg)
     atomic_store(&gw->dir_dirty, 1);
     while (!atomic_load(&gw->stop))
         if (lws_service(gw->ctx, 0) < 0)
+            return NULL;
+    /* Going away: tell every client (1001), then give the close handshakes
+     * up to half a second before the context is torn down. */
+    for (gw_conn *c = gw->conns; c; c = c->next)
+        gw_conn_close(c, LWS_CLOSE_STATUS_GOINGAWAY, "server shutting down");
+    double deadline = gw_now() + 0.5;
+    while (gw->conns && gw_now() < deadline)
+        if (lws_service(gw->ctx, 0) < 0)
             break;
     return NULL;
 }

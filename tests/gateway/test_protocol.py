@@ -528,6 +528,13 @@ class Limits(unittest.IsolatedAsyncioTestCase):
         finally:
             self.assertEqual(host.close(), 0)
 
+    async def test_shutdown_closes_clients_1001(self):
+        host = Host(HOST_BIN, {})
+        c = await Client.connect(host)
+        self.assertEqual(host.close(), 0)
+        await c.wait_for(lambda: c.ws.closed, what="close")
+        self.assertEqual(c.ws.close_code, 1001)
+
     async def test_non_loopback_without_tokens_refused(self):
         proc = subprocess.run([HOST_BIN, "--config", json.dumps({"port": 0, "bind": "0.0.0.0"}),
                                "--timeout", "5"], stdin=subprocess.DEVNULL,
