@@ -39,6 +39,8 @@
  * CHANGES: 08:15 added fs_engine_config.rt_priority and FS_EPERM (additions only).
  *          08:32 the initial state (step 0) is published once when an instance
  *          starts on its worker (behaviour; no API change).
+ *          08:45 fs_state_record gained status, lockstep, lease_holder (at the
+ *          end); fs_instance_status moved above it (same values).
  */
 #ifndef FS_ENGINE_H
 #define FS_ENGINE_H
@@ -227,6 +229,14 @@ unsigned fs_engine_client_gone(fs_engine *e, fs_client_id client);
 
 /* ---- Publication -------------------------------------------------------- */
 
+typedef enum {
+    FS_STATUS_RUNNING = 0,
+    FS_STATUS_PAUSED = 1,
+    FS_STATUS_STEPPING = 2, /* executing a step-N batch (paused or lock-step) */
+    FS_STATUS_LOCKSTEP = 3  /* lock-step, waiting for the controller's request */
+} fs_instance_status;
+const char *fs_instance_status_name(fs_instance_status s); /* "running", ... */
+
 /* What a listener receives after each step due for publication. */
 typedef struct fs_state_record {
     fs_instance_id id;
@@ -239,6 +249,11 @@ typedef struct fs_state_record {
     const void *obs;         /* model->obs_size bytes from model->observe; valid
                                 only during the callback */
     size_t obs_size;
+    /* Added 08:45 — the instance's mode at this publication, so a transport
+     * need not look the instance up on the worker thread: */
+    fs_instance_status status; /* the end of a step-N batch shows the held state */
+    int lockstep;
+    fs_client_id lease_holder; /* 0: nobody */
 } fs_state_record;
 
 typedef enum {
@@ -280,14 +295,6 @@ int fs_engine_snapshot(fs_engine *e, fs_instance_id id, fs_state_record *rec, vo
                        size_t obs_size);
 
 /* ---- Inspection --------------------------------------------------------- */
-
-typedef enum {
-    FS_STATUS_RUNNING = 0,
-    FS_STATUS_PAUSED = 1,
-    FS_STATUS_STEPPING = 2, /* executing a step-N batch (paused or lock-step) */
-    FS_STATUS_LOCKSTEP = 3  /* lock-step, waiting for the controller's request */
-} fs_instance_status;
-const char *fs_instance_status_name(fs_instance_status s); /* "running", ... */
 
 struct fs_instance_info {
     fs_instance_id id;

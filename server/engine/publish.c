@@ -28,6 +28,9 @@ void fs_publish_state(struct fs_engine *e, fs_instance *in, int64_t now)
         .wall_ns = now,
         .obs = in->obs,
         .obs_size = m->obs_size,
+        .status = (fs_instance_status)atomic_load_explicit(&in->st.status, memory_order_relaxed),
+        .lockstep = in->run.lockstep,
+        .lease_holder = atomic_load_explicit(&in->lease, memory_order_relaxed),
     };
     for (unsigned i = 0; i < e->cfg.max_listeners; i++) {
         fs_listener_slot *s = &e->listeners[i];

@@ -330,9 +330,9 @@ static int serve_greedy(fs_worker *w, fs_instance *in, int64_t *now, int64_t sha
         if (batch) {
             r->step_done++;
             if (r->step_done == atomic_load_explicit(&in->ctl.step_req, memory_order_acquire)) {
+                set_status(in, r->lockstep ? FS_STATUS_LOCKSTEP : FS_STATUS_PAUSED);
                 fs_publish_state(w->e, in, *now); /* the end of a batch is always published */
                 r->idle_since_ns = *now;
-                set_status(in, r->lockstep ? FS_STATUS_LOCKSTEP : FS_STATUS_PAUSED);
                 return 0;
             }
         }

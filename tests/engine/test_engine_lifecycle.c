@@ -22,7 +22,9 @@ typedef struct counting_listener {
     uint64_t steps[64];
     uint64_t seqs[64];
     unsigned n;
-    atomic_uint_least64_t records; /* all instances */
+    unsigned not_lockstep;          /* watched records not flagged lock-step */
+    fs_instance_status last_status; /* of the last watched record */
+    atomic_uint_least64_t records;  /* all instances */
 } counting_listener;
 
 static void on_state(void *user, const fs_state_record *rec)
@@ -40,6 +42,8 @@ static void on_state(void *user, const fs_state_record *rec)
         l->seqs[l->n] = rec->cmd_seq;
         l->n++;
     }
+    l->not_lockstep += !rec->lockstep;
+    l->last_status = rec->status;
     pthread_mutex_unlock(&l->mu);
 }
 
@@ -191,6 +195,8 @@ static void test_publication_and_listener_removal(void **st)
         assert_int_equal(l.steps[i], i + 1);
         assert_int_equal(l.seqs[i], 41);
     }
+    assert_int_equal(l.not_lockstep, 0);
+    assert_int_equal(l.last_status, FS_STATUS_LOCKSTEP); /* the batch's end shows the hold */
     pthread_mutex_unlock(&l.mu);
 
     /* 50 Hz at 1 kHz: publication is decimated, not every step. */
