@@ -79,8 +79,8 @@ run() {
 if want machine; then
     md=$OUT/machine.md
     {
-        echo "**Latest \`make bench\` run** ($STAMP). The figures in the generated blocks"
-        echo "below were all measured on this machine in that run."
+        echo "**Latest \`make bench\` run** ($STAMP): the machine the generated blocks"
+        echo "below were measured on (each block carries the time of its own run)."
         echo
         echo '```text'
         lscpu | grep -E '^(Model name|CPU\(s\)|Thread\(s\) per core|Core\(s\) per socket|CPU max MHz|L3 cache)' || true
@@ -126,13 +126,13 @@ FSD=$B/server/fieldsimd
 if want latency; then
     cat > "$OUT/latency-ws.intro" <<EOF
 Each of N controllers opens its own connection, creates its own forwarder
-(published every step, 1 kHz), takes its lease and subscribes to every
-publication; all send $LAT_COMMANDS commands at 50 Hz at spread phases. Latency:
+(1 kHz steps, published every step), takes its lease and subscribes at 50 Hz;
+all send $LAT_COMMANDS commands at 50 Hz (+ a random 0..1 ms). Latency:
 command sent -> first state showing it applied (client clock). A private
 fieldsimd (free port, private DDS domain) per run.
 EOF
     run latency-ws "Latency rig (fieldsim-latency-ws)" 900 "$LATB" --spawn "$FSD" \
-        --clients "$LAT_CLIENTS" --commands "$LAT_COMMANDS" --publish-hz 1000 --sub-rate 0 \
+        --clients "$LAT_CLIENTS" --commands "$LAT_COMMANDS" --publish-hz 1000 --sub-rate 50 \
         --csv latency-ws.csv --samples latency-ws-samples.csv
     samples=$OUT/latency-ws-samples.csv
     if [ -x "$LATB" ] && "$LATB" --help 2>&1 | grep -q -- '--dds'; then

@@ -3,7 +3,9 @@
  * instance, takes control, and writes commands; one state callback stamps,
  * per controller, when the first state showing its pending command applied
  * arrived — so the figure does not include the controller thread's wake-up. */
+#include <errno.h>
 #include <stdio.h>
+#include <time.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -18,11 +20,46 @@ typedef union {
 } any_command;
 
 static fs_dds_client *g_client;
-static ctl *g_ctls;
-static int g_n;
 static const opts *g_o;
 static fs_wire_map g_map[FS_WIRE_N_MACHINES];
 static unsigned char g_neutral[FS_WIRE_N_MACHINES][1024];
+
+/* instance id -> controller, for the state callback (which sees every state
+ * of the domain: at 100 instances x 1 kHz a linear scan per sample would make
+ * the callback thread the bottleneck). Open addressing; slots are claimed
+ * with a CAS by the controllers as they create their instances and read
+ * lock-free by the callback. */
+#define SLOTS 4096
+static _Atomic uint64_t g_slot_key[SLOTS];
+static ctl *_Atomic g_slot_ctl[SLOTS];
+
+static unsigned slot_of(uint64_t id)
+{
+    return (unsigned)((id * 0x9E3779B97F4A7C15ull) >> 52);
+}
+
+static void slot_put(uint64_t id, ctl *c)
+{
+    for (unsigned i = slot_of(id), k = 0; k < SLOTS; k++, i = (i + 1) % SLOTS) {
+        uint64_t zero = 0;
+        if (atomic_compare_exchange_strong(&g_slot_key[i], &zero, id) || zero == id) {
+            atomic_store(&g_slot_ctl[i], c);
+            return;
+        }
+    }
+}
+
+static ctl *slot_get(uint64_t id)
+{
+    for (unsigned i = slot_of(id), k = 0; k < SLOTS; k++, i = (i + 1) % SLOTS) {
+        uint64_t key = atomic_load(&g_slot_key[i]);
+        if (key == id)
+            return atomic_load(&g_slot_ctl[i]);
+        if (key == 0)
+            return NULL;
+    }
+    return NULL;
+}
 
 static void on_state(void *user, fs_wire_machine machine, const void *sample)
 {
@@ -31,26 +68,29 @@ static void on_state(void *user, fs_wire_machine machine, const void *sample)
     const fs_wire_types *t = &fs_wire_machines[machine];
     uint64_t inst = *fs_wire_state_instance(t, (void *)sample);
     uint64_t seq = fs_wire_state_hdr(t, (void *)sample)->cmd_seq;
-    for (int i = 0; i < g_n; i++) {
-        ctl *c = &g_ctls[i];
-        if (atomic_load(&c->dds_instance) != inst)
-            continue;
-        if (seq > atomic_load(&c->seen_seq)) {
-            uint64_t p = atomic_load(&c->pending);
-            int64_t zero = 0;
-            if (p && seq >= p)
-                atomic_compare_exchange_strong(&c->t_seen_ns, &zero, now);
-            atomic_store(&c->seen_seq, seq);
-        }
+    ctl *c = slot_get(inst);
+    if (!c || atomic_load(&c->dds_instance) != inst)
         return;
+    if (seq > atomic_load(&c->seen_seq)) {
+        /* Stamp first, then publish the new seq: a controller that sees
+         * seen_seq >= its command reads the stamp of that very jump (only
+         * one command is outstanding per controller). */
+        atomic_store(&c->t_seen_ns, now);
+        atomic_store(&c->seen_seq, seq);
+        sem_post(&c->seen); /* never blocks */
     }
 }
 
 int lat_dds_init(const opts *o, ctl *ctls, int n, char *err, size_t errlen)
 {
     g_o = o;
-    g_ctls = ctls;
-    g_n = n;
+    (void)ctls;
+    (void)n;
+    /* A new run: forget the previous run's controllers. */
+    for (unsigned i = 0; i < SLOTS; i++) {
+        atomic_store(&g_slot_ctl[i], NULL);
+        atomic_store(&g_slot_key[i], 0);
+    }
     if (!g_client) {
         g_client = fs_dds_client_create(o->domain, NULL, true, err, errlen);
         if (!g_client)
@@ -92,6 +132,7 @@ int lat_dds_setup(ctl *c, char *err, size_t errlen)
         return -1;
     }
     c->dds_machine = t == &fs_wire_machines[FS_WIRE_SHOVEL] ? FS_WIRE_SHOVEL : FS_WIRE_FORWARDER;
+    sem_init(&c->seen, 0, 0);
     fs_dds_reply rep;
     uint64_t id = 0;
     if (fs_dds_create(g_client, 0, g_o->machine, NULL, 0, -1, g_o->publish_hz, 10, &id, &rep)) {
@@ -99,6 +140,7 @@ int lat_dds_setup(ctl *c, char *err, size_t errlen)
         return -1;
     }
     atomic_store(&c->dds_instance, id);
+    slot_put(id, c);
     snprintf(c->instance, sizeof c->instance, "%llu", (unsigned long long)id);
     if (fs_dds_simple(g_client, fieldsim_OP_TAKE_CONTROL, id, 10, &rep) != 0) {
         snprintf(err, errlen, "take control: %s", rep.reason);
@@ -107,8 +149,29 @@ int lat_dds_setup(ctl *c, char *err, size_t errlen)
     return 0;
 }
 
+int lat_dds_wait(ctl *c, double deadline)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts); /* sem_timedwait takes CLOCK_REALTIME */
+    double left = deadline - fs_wsc_now();
+    if (left < 0)
+        left = 0;
+    ts.tv_sec += (time_t)left;
+    ts.tv_nsec += (long)((left - (double)(time_t)left) * 1e9);
+    if (ts.tv_nsec >= 1000000000L) {
+        ts.tv_sec++;
+        ts.tv_nsec -= 1000000000L;
+    }
+    while (atomic_load(&c->seen_seq) < atomic_load(&c->pending))
+        if (sem_timedwait(&c->seen, &ts) != 0 && errno != EINTR)
+            return -1;
+    return 0;
+}
+
 int lat_dds_send(ctl *c, uint64_t seq)
 {
+    while (sem_trywait(&c->seen) == 0)
+        ; /* a late post of an earlier command */
     const fs_wire_types *t = &fs_wire_machines[c->dds_machine];
     any_command s;
     memset(&s, 0, sizeof s);

@@ -28,3 +28,9 @@ void lat_dds_teardown(ctl *c)
 {
     (void)c;
 }
+int lat_dds_wait(ctl *c, double deadline)
+{
+    (void)c;
+    (void)deadline;
+    return -1;
+}

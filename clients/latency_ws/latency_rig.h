@@ -7,6 +7,7 @@
 #define FS_LATENCY_RIG_H
 
 #include <pthread.h>
+#include <semaphore.h>
 #include <stdatomic.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -41,12 +42,13 @@ typedef struct ctl {
     fs_gwc *g;
     char instance[64];
     _Atomic uint64_t seen_seq; /* highest "seq" seen in a state of our instance */
-    /* DDS: the callback stamps the arrival of the first state showing
-     * `pending` applied (CLOCK_MONOTONIC ns). */
+    /* DDS: `pending` is the command waited for; the callback stamps
+     * t_seen_ns (CLOCK_MONOTONIC ns) each time seen_seq grows. */
     _Atomic uint64_t pending;
     _Atomic int64_t t_seen_ns;
     _Atomic uint64_t dds_instance; /* 0 until created */
     int dds_machine;
+    sem_t seen; /* DDS: posted by the callback when t_seen_ns is stamped */
 } ctl;
 
 /* The DDS transport: one participant shared by every controller. */
@@ -54,6 +56,9 @@ int lat_dds_init(const opts *o, ctl *ctls, int n, char *err, size_t errlen);
 void lat_dds_fini(void);
 int lat_dds_setup(ctl *c, char *err, size_t errlen); /* create + take control */
 int lat_dds_send(ctl *c, uint64_t seq);
+/* Block until the callback stamped the pending command, or deadline
+ * (fs_wsc_now() clock). 0 or -1 (timeout). */
+int lat_dds_wait(ctl *c, double deadline);
 void lat_dds_teardown(ctl *c); /* destroy the instance */
 
 #endif

@@ -117,7 +117,6 @@ static void *controller(void *arg)
         t_next += period + 0.001 * (double)(rand_r(&rnd) % 1000) / 1000.0;
         seq++;
         if (o->dds) {
-            atomic_store(&c->t_seen_ns, 0);
             atomic_store(&c->pending, seq);
             double t0 = fs_wsc_now();
             if (lat_dds_send(c, seq) != 0) {
@@ -125,10 +124,9 @@ static void *controller(void *arg)
                 break;
             }
             double deadline = t0 + o->timeout;
-            while (atomic_load(&c->seen_seq) < seq && fs_wsc_now() < deadline)
-                sleep_until(fs_wsc_now() + 50e-6);
+            lat_dds_wait(c, deadline);
             int64_t ts = atomic_load(&c->t_seen_ns);
-            if (atomic_load(&c->seen_seq) >= seq && ts > 0)
+            if (atomic_load(&c->seen_seq) >= seq)
                 rig_samples_add(&mine, 1e-9 * (double)ts - t0);
             else
                 lost++;
@@ -283,6 +281,8 @@ int main(int argc, char **argv)
     printf("%8s %8s %6s %9s %9s %9s %9s %9s %9s\n", "clients", "samples", "lost", "mean_ms",
            "p50_ms", "p90_ms", "p99_ms", "p99.9_ms", "max_ms");
     int status = 0;
+    ctl *kept[MAX_RUNS];
+    int n_kept = 0;
     for (int r = 0; r < o.n_runs; r++) {
         int n = o.clients[r];
         run_shared sh = {.o = &o};
@@ -331,7 +331,12 @@ int main(int argc, char **argv)
         rig_samples_free(&sh.lat);
         pthread_barrier_destroy(&sh.start);
         pthread_mutex_destroy(&sh.lock);
-        free(cs);
+        /* DDS: the state callback may still hold a pointer into cs until
+         * the participant is gone; keep the controllers until then. */
+        if (o.dds)
+            kept[n_kept++] = cs;
+        else
+            free(cs);
         free(th);
     }
     if (csv)
@@ -340,6 +345,8 @@ int main(int argc, char **argv)
         fclose(samples);
     if (o.dds)
         lat_dds_fini();
+    for (int i = 0; i < n_kept; i++)
+        free(kept[i]);
     if (srv.pid > 0)
         rig_server_stop(&srv, 5);
     return status;
