@@ -6,6 +6,12 @@
  *   fieldsim-bench-engine [--machines toy|forwarder|shovel|mixed] [--instances N]
  *                         [--search] [--seconds S] [--workers W] [--publish-hz HZ]
  *                         [--max-late 0.001] [--net] [--idle] [--rt PRIO]
+ *                         [--lockstep ROUNDS]
+ *
+ * --lockstep: in-process lock-step round trip — a controller thread asks one
+ * lock-step instance for 1 step and waits until the listener has the state
+ * of that step, ROUNDS times (the engine's share of a lock-step controller's
+ * cycle, without any transport), beside the capacity load if --instances.
  *
  * Each point also runs a bare 1 kHz probe thread (same scheduling class) and
  * prints how often the host alone makes it more than 1 ms late; --net judges
@@ -38,6 +44,7 @@ typedef struct bench_opts {
     unsigned instances, workers;
     double seconds, publish_hz, max_late;
     int search, idle, rt;
+    unsigned lockstep_rounds;
 } bench_opts;
 
 typedef struct machine {
@@ -327,9 +334,52 @@ static void idle_figures(const bench_opts *o)
     fs_engine_destroy(e);
 }
 
+static atomic_uint_least64_t ls_step; /* last published step of the lock-step instance */
+static fs_instance_id ls_id;
+static void on_state_ls(void *user, const fs_state_record *rec)
+{
+    (void)user;
+    if (rec->id == ls_id)
+        atomic_store_explicit(&ls_step, rec->step, memory_order_release);
+}
+
+static int cmp_i64(const void *a, const void *b)
+{
+    int64_t x = *(const int64_t *)a, y = *(const int64_t *)b;
+    return (x > y) - (x < y);
+}
+
+static void lockstep_figures(fs_engine *e, unsigned rounds)
+{
+    fs_listener l = {on_state_ls, NULL, NULL};
+    int h = fs_engine_add_listener(e, &l);
+    fs_instance_options io;
+    fs_instance_options_default(&io);
+    io.lockstep = 1;
+    io.publish_hz = -1; /* only the end of each request */
+    if (fs_engine_create_instance(e, machines[0].model, machines[0].params, &io, &ls_id) != FS_OK)
+        return;
+    int64_t *lat = calloc(rounds, sizeof *lat);
+    for (unsigned k = 1; k <= rounds; k++) {
+        int64_t t0 = fs_engine_now_ns();
+        fs_engine_step(e, ls_id, 1);
+        while (atomic_load_explicit(&ls_step, memory_order_acquire) < k) {
+        }
+        lat[k - 1] = fs_engine_now_ns() - t0;
+    }
+    qsort(lat, rounds, sizeof *lat, cmp_i64);
+    printf("lock-step round trip (%s, step 1, until the listener has it), %u rounds: "
+           "p50 %.1f us, p90 %.1f us, p99 %.1f us, max %.1f us\n",
+           machines[0].model->name, rounds, lat[rounds / 2] * 1e-3, lat[rounds * 9 / 10] * 1e-3,
+           lat[rounds * 99 / 100] * 1e-3, lat[rounds - 1] * 1e-3);
+    free(lat);
+    fs_engine_destroy_instance(e, ls_id);
+    fs_engine_remove_listener(e, h);
+}
+
 int main(int argc, char **argv)
 {
-    bench_opts o = {"mixed", 0, 0, 3.0, 50.0, 0.001, 0, 0, 0};
+    bench_opts o = {"mixed", 0, 0, 3.0, 50.0, 0.001, 0, 0, 0, 0};
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (!strcmp(a, "--machines") && v)
@@ -346,6 +396,8 @@ int main(int argc, char **argv)
             o.max_late = atof(argv[++i]);
         else if (!strcmp(a, "--rt") && v)
             o.rt = atoi(argv[++i]);
+        else if (!strcmp(a, "--lockstep") && v)
+            o.lockstep_rounds = (unsigned)atoi(argv[++i]);
         else if (!strcmp(a, "--net"))
             net_mode = 1;
         else if (!strcmp(a, "--search"))
@@ -356,7 +408,7 @@ int main(int argc, char **argv)
             fprintf(stderr,
                     "usage: %s [--machines toy|forwarder|shovel|mixed] [--instances N] "
                     "[--search] [--seconds S] [--workers W] [--publish-hz HZ] "
-                    "[--max-late F] [--net] [--idle] [--rt PRIO]\n",
+                    "[--max-late F] [--net] [--idle] [--rt PRIO] [--lockstep ROUNDS]\n",
                     argv[0]);
             return 2;
         }
@@ -402,7 +454,12 @@ int main(int argc, char **argv)
     }
 
     long rss0 = rss_kb();
-    if (!o.search) {
+    if (o.lockstep_rounds) {
+        if (o.instances)
+            grow_to(e, o.instances, o.publish_hz);
+        sleep_s(0.5);
+        lockstep_figures(e, o.lockstep_rounds);
+    } else if (!o.search) {
         unsigned n = o.instances ? o.instances : 100;
         grow_to(e, n, o.publish_hz);
         long rss1 = rss_kb();
