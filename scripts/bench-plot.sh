@@ -30,9 +30,10 @@ latency)
         # Histogram on a log axis: bins of 0.05 decade, as the fraction of samples.
         awk -v n="$n" '$1 > 0 { b = int(log($1) / log(10) / 0.05 + 1000) - 1000; c[b]++ }
             END { for (b in c) print 10 ^ ((b + 0.5) * 0.05), c[b] / n }' "$f" | sort -g > "$tmp/$g.hist"
+        case $g in dds_*) dt=2 ;; *) dt=1 ;; esac # DDS dashed, WebSocket solid
         label=$(echo "$g" | awk -F_ '{ printf "%s, %s client%s", toupper($1), $2, ($2 == 1 ? "" : "s") }')
-        cdf="$cdf${cdf:+, }'$tmp/$g.cdf' using 1:2 with lines lw 2 title '$label (n=$n)'"
-        hist="$hist${hist:+, }'$tmp/$g.hist' using 1:2 with linespoints lw 2 pt 7 ps 0.5 title '$label'"
+        cdf="$cdf${cdf:+, }'$tmp/$g.cdf' using 1:2 with lines lw 2 dt $dt title '$label (n=$n)'"
+        hist="$hist${hist:+, }'$tmp/$g.hist' using 1:2 with linespoints lw 2 dt $dt pt 7 ps 0.5 title '$label'"
     done
     gnuplot <<GP
 set terminal pngcairo size 1000,600 font ",11"

@@ -112,12 +112,17 @@ if want dds; then
 fi
 
 if want ws-fanout; then
-    # H6's script (fan-out of one instance to many subscribers, gateway CPU).
-    if [ -x "$B/tests/gateway/gw_test_host" ]; then
+    # H6's script: WebSocket latency with 1/10/100 clients beside a plain
+    # libwebsockets echo, and fan-out with the gateway host's CPU.
+    GWB=$B/tests/gateway
+    if [ -f "$ROOT/tests/gateway/bench_gateway.py" ] && [ -x "$GWB/gw_bench" ]; then
+        run ws-fanout "WebSocket latency and fan-out" 900 $PY "$ROOT/tests/gateway/bench_gateway.py" \
+            --bin "$GWB"
+    elif [ -f "$ROOT/tests/gateway/bench_ws.py" ] && [ -x "$GWB/gw_test_host" ]; then
         run ws-fanout "WebSocket latency and fan-out" 600 $PY "$ROOT/tests/gateway/bench_ws.py" \
-            --host "$B/tests/gateway/gw_test_host" fanout --subscribers 100 300 --rate 30
+            --host "$GWB/gw_test_host" fanout --subscribers 100 300 --rate 30
     else
-        run ws-fanout "WebSocket latency and fan-out" 600 "$B/tests/gateway/gw_test_host"
+        run ws-fanout "WebSocket latency and fan-out" 600 "$GWB/gw_bench"
     fi
 fi
 
