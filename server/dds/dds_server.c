@@ -54,15 +54,13 @@ static void on_state(void *user, const fs_state_record *rec)
     h->step = rec->step;
     h->sim_time = rec->sim_time;
     h->cmd_seq = rec->cmd_seq;
-    fs_instance_info ii;
-    if (fs_engine_instance_info(s->engine, rec->id, &ii) == FS_OK) {
-        if (ii.status == FS_STATUS_PAUSED)
-            h->flags |= fieldsim_FLAG_PAUSED;
-        if (ii.lockstep)
-            h->flags |= fieldsim_FLAG_LOCKSTEP;
-        if (ii.lease_holder)
-            h->flags |= fieldsim_FLAG_CONTROLLED;
-    }
+    /* the mode at this publication comes with the record: no lookup here */
+    if (rec->status == FS_STATUS_PAUSED)
+        h->flags |= fieldsim_FLAG_PAUSED;
+    if (rec->lockstep)
+        h->flags |= fieldsim_FLAG_LOCKSTEP;
+    if (rec->lease_holder)
+        h->flags |= fieldsim_FLAG_CONTROLLED;
     fs_wire_obs_to_state(&s->maps[mi], rec->obs, &buf);
     /* Best-effort, keep-last 1: never waits for a reader. */
     if (dds_write(s->state_writer[mi], &buf) == DDS_RETCODE_OK)
