@@ -120,13 +120,13 @@ static void test_rtf_zero_outruns_wall_clock(void **st)
     fs_instance_id a = make(e, &paced), b = make(e, &fast);
     assert_int_equal(fs_engine_start(e), FS_OK);
     int ok;
-    /* Wait on the fast one's count (not on wall time): by the time it has
-     * done 20 000 steps, the paced one has done one per elapsed millisecond.
-     * A brief starvation of either thread on a loaded host cannot flip it. */
-    WAIT_UNTIL(info_of(e, b).step >= 20000, WAIT_S, ok);
+    /* Wait on counts (not on wall time): by the time the fast one has done
+     * 200 000 steps and the paced one 50, the paced one has done one per
+     * elapsed millisecond. A brief starvation of either thread on a loaded
+     * host cannot flip the comparison. */
+    WAIT_UNTIL(info_of(e, b).step >= 200000 && info_of(e, a).step >= 50, WAIT_S, ok);
     assert_true(ok);
     fs_instance_info ib = info_of(e, b), ia = info_of(e, a);
-    assert_true(ia.step > 0);
     /* rtf 0 does far more steps in the same wall time than 1 kHz pacing. */
     assert_true(ib.step > 5 * ia.step);
     assert_close_rel(ib.sim_time, (double)ib.step * fast.dt, 1e-12, 1e-300);
@@ -139,6 +139,28 @@ static void test_rtf_zero_outruns_wall_clock(void **st)
     assert_int_equal(fs_engine_set_rtf(e, a, -1), FS_EINVAL);
     assert_int_equal(fs_engine_set_rtf(e, a, 2.5), FS_OK);
     assert_close_rel(info_of(e, a).rtf, 2.5, 0, 1e-300);
+    fs_engine_destroy(e);
+}
+
+/* rtf 0 next to a paced instance on the same (single) worker: both advance —
+ * the as-fast-as-possible one far faster, the paced one is not starved. */
+static void test_rtf_zero_shares_a_worker(void **st)
+{
+    (void)st;
+    fs_engine *e = engine_with_workers(1);
+    fs_instance_options paced, fast;
+    fs_instance_options_default(&paced);
+    fs_instance_options_default(&fast);
+    fast.rtf = 0;
+    fs_instance_id b = make(e, &fast), a = make(e, &paced), c = make(e, &fast);
+    assert_int_equal(fs_engine_start(e), FS_OK);
+    int ok;
+    WAIT_UNTIL(info_of(e, a).step >= 200, WAIT_S, ok);
+    assert_true(ok); /* the paced one keeps its pace beside two greedy ones */
+    fs_instance_info ia = info_of(e, a), ib = info_of(e, b), ic = info_of(e, c);
+    assert_int_equal(ia.worker, ib.worker);
+    assert_true(ib.step > 5 * ia.step);
+    assert_true(ic.step > 5 * ia.step); /* the two greedy ones share */
     fs_engine_destroy(e);
 }
 
@@ -244,6 +266,7 @@ int main(void)
         cmocka_unit_test(test_pause_step_resume),
         cmocka_unit_test(test_reset_returns_to_initial_state),
         cmocka_unit_test(test_rtf_zero_outruns_wall_clock),
+        cmocka_unit_test(test_rtf_zero_shares_a_worker),
         cmocka_unit_test(test_lockstep_exact_steps_then_fallback_run),
         cmocka_unit_test(test_lockstep_fallback_pause_and_controller_gone),
     };
