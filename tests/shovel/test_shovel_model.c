@@ -473,6 +473,37 @@ static void test_joystick_and_trip(void **st)
     assert_int_equal(s.phase, FS_SH_PHASE_LOADED);
 }
 
+/* Holding a stick against a limit: the software limit stops the reference
+ * and the end stops keep θ3 and d4 at their limits. */
+static void test_joint_limits(void **st)
+{
+    (void)st;
+    fs_shovel_params p;
+    sh_params(&p);
+    static fs_shovel_state s;
+    fs_shovel_command c;
+    for (int dir = -1; dir <= 1; dir += 2) {
+        fs_shovel_state_init(&p, &s);
+        fs_shovel_command_neutral(&p, &c);
+        c.axis[1] = dir, c.axis[2] = dir;
+        double lo3 = 1e9, hi3 = -1e9, lo4 = 1e9, hi4 = -1e9;
+        for (int n = 0; n < 30000; n++) {
+            fs_shovel_step(&p, &s, &c, 1e-3);
+            lo3 = fmin(lo3, s.q[1]), hi3 = fmax(hi3, s.q[1]);
+            lo4 = fmin(lo4, s.q[2]), hi4 = fmax(hi4, s.q[2]);
+        }
+        /* a full-speed arrival overshoots into the stop by ≈ 1.5° at most */
+        assert_true(lo3 > p.th3_min - 0.03 && hi3 < p.th3_max + 0.03);
+        assert_true(lo4 > p.d4_min - 0.05 && hi4 < p.d4_max + 0.05);
+        /* and it got there: θ3 both ways; d4 outward. (Inward the rope,
+         * a bilateral constraint in this model, holds the handle once θ3 sits
+         * on its lower stop: a real rope would go slack, docs/models.md.) */
+        assert_true(dir > 0 ? hi3 > p.th3_max - 0.01 : lo3 < p.th3_min + 0.01);
+        if (dir > 0)
+            assert_true(hi4 > p.d4_max - 0.01);
+    }
+}
+
 static void test_direct_modes(void **st)
 {
     (void)st;
@@ -578,6 +609,7 @@ int main(void)
         cmocka_unit_test(test_thesis_variant_runs),
         cmocka_unit_test(test_joystick_and_trip),
         cmocka_unit_test(test_direct_modes),
+        cmocka_unit_test(test_joint_limits),
         cmocka_unit_test(test_params_errors),
         cmocka_unit_test(test_interface),
     };
