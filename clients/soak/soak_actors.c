@@ -237,7 +237,11 @@ static int dds_controller(const soak_opts *o, int fd, unsigned seed, double life
         joy_transport_destroy(&tr);
         return 1;
     }
-    soak_say(fd, "inst %s", instance);
+    /* The parent cleans up through the gateway, which names instances by
+     * their local id: a DDS instance id is (server_id << 32) | local id
+     * (idl/fieldsim.idl), and the soak's gateway runs in that same server. */
+    unsigned long long dds_id = strtoull(instance, NULL, 10);
+    soak_say(fd, "inst %llu", dds_id & 0xffffffffull);
     lat_buf lat = {.fd = fd};
     static double sent_at[SEQ_RING];
     double t0 = fs_wsc_now(), next = t0, next_report = t0 + 1, period = 1.0 / o->cmd_hz;

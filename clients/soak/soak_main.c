@@ -301,6 +301,16 @@ static json_t *find_instance(json_t *list, const char *id)
     return NULL;
 }
 
+static unsigned count_instances(rig *r)
+{
+    json_t *list = NULL;
+    if (admin_call_ok(r, json_pack("{s:s}", "op", "list_instances"), &list) != 0)
+        return 0;
+    unsigned n = (unsigned)json_array_size(json_object_get(list, "instances"));
+    json_decref(list);
+    return n;
+}
+
 static void destroy_instances(rig *r, actor *a)
 {
     for (int i = 0; i < a->n_inst; i++)
@@ -672,6 +682,7 @@ int main(int argc, char **argv)
         fprintf(r.csv, "t_s,rss_mb,cpu_pct,threads,instances,late_steps,steps,actors,"
                        "ws_p50_ms,ws_p99_ms,dds_p50_ms,dds_p99_ms\n");
     }
+    unsigned instances_before = count_instances(&r);
     /* Two anchor instances (one per machine) live for the whole run, for
      * the observers, the storm and the stalled reader. */
     for (int i = 0; i < 2; i++) {
@@ -774,11 +785,21 @@ int main(int argc, char **argv)
         nap(0.05);
     }
     read_lines(&r);
+    reap(&r);
     if (server_alive(&r)) {
         for (int i = 0; i < 2; i++)
             admin_call_ok(&r, json_pack("{s:s, s:s}", "op", "destroy", "instance", r.anchors[i]),
                           NULL);
         sample(&r);
+        /* Every instance the rig made was destroyed: the list is back to
+         * what it was before the run. */
+        unsigned after = count_instances(&r);
+        if (after > instances_before) {
+            char what[96];
+            snprintf(what, sizeof what, "%u instances listed after the run, %u before", after,
+                     instances_before);
+            count_kind(&r, "instances_left", what);
+        }
     }
     report(&r, 1);
     double first, last;
@@ -799,9 +820,9 @@ int main(int argc, char **argv)
         printf("FAIL: server memory grew without bound\n");
         fail = 1;
     }
-    if (kind_n(&r, "malformed_") || kind_n(&r, "lockstep_stuck")) {
-        printf("FAIL: a malformed message was accepted/unanswered, or a lock-step instance "
-               "stayed stuck\n");
+    if (kind_n(&r, "malformed_") || kind_n(&r, "lockstep_stuck") || kind_n(&r, "instances_left")) {
+        printf("FAIL: a malformed message was accepted/unanswered, a lock-step instance "
+               "stayed stuck, or instances were left behind\n");
         fail = 1;
     }
     if (!fail)
