@@ -544,6 +544,18 @@ static void test_params_errors(void **st)
     fs_shovel_params_default(&p);
     assert_int_equal(fs_shovel_params_set(&p, "thesis_gains", 1, NULL, err, sizeof err), 0);
     assert_int_equal(fs_shovel_params_finalize(&p, err, sizeof err), -1);
+    /* "variant" then "motor_set" in either order gives the same thesis set */
+    fs_shovel_params q1, q2;
+    fs_shovel_params_default(&q1);
+    fs_shovel_params_default(&q2);
+    assert_int_equal(fs_shovel_params_set(&q1, "variant", 0, "thesis", err, sizeof err), 0);
+    assert_int_equal(fs_shovel_params_set(&q1, "motor_set", 0, "empirical", err, sizeof err), 0);
+    assert_int_equal(fs_shovel_params_set(&q2, "motor_set", 0, "empirical", err, sizeof err), 0);
+    assert_int_equal(fs_shovel_params_set(&q2, "variant", 0, "thesis", err, sizeof err), 0);
+    assert_int_equal(q1.thesis_gains, 1);
+    assert_int_equal(q1.thesis_td_gain, 1);
+    assert_int_equal(q2.thesis_gains, 1);
+    assert_int_equal(q2.thesis_td_gain, 1);
     fs_shovel_params_default(&p);
     p.motor[2].La = -1;
     assert_int_equal(fs_shovel_params_finalize(&p, err, sizeof err), -1);

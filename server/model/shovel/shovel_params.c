@@ -45,6 +45,7 @@ void fs_shovel_params_variant(fs_shovel_params *p, int thesis)
     p->thesis_dig_angle = thesis;
     p->thesis_friction = thesis;
     p->payload_as_force = thesis;
+    p->variant_thesis = thesis;
     p->thesis_td_gain = thesis && p->motor_set == FS_SH_MOTORS_EMPIRICAL;
     p->thesis_gains = thesis && p->motor_set != FS_SH_MOTORS_CONSISTENT;
 }
@@ -269,8 +270,14 @@ int fs_shovel_params_set(fs_shovel_params *p, const char *key, double number, co
                     *(int *)((char *)p + d->off) = v;
                     /* Choosing a motor set loads its constants; later keys
                      * may override single values. */
-                    if (d->off == P_(motor_set))
+                    if (d->off == P_(motor_set)) {
                         fs_sh_motor_load_set(p->motor, p->motor_set);
+                        /* the thesis variant's motor-dependent choices follow */
+                        p->thesis_td_gain =
+                            p->variant_thesis && p->motor_set == FS_SH_MOTORS_EMPIRICAL;
+                        p->thesis_gains =
+                            p->variant_thesis && p->motor_set != FS_SH_MOTORS_CONSISTENT;
+                    }
                     return 0;
                 }
             snprintf(err, errlen, "%s: unknown value \"%s\"", key, text);

@@ -103,6 +103,7 @@ typedef struct fs_shovel_params {
     int payload_as_force;    /* 1: payload only as the force fp (thesis); 0: point mass at {5} */
     int thesis_td_gain;      /* 1: plant and controller use d = 1/Ia (empirical set) */
     int thesis_gains;        /* 1: printed thesis gains (sets A/E); 0: pole placement */
+    int variant_thesis;      /* set by "variant": later motor_set choices follow it */
     double accel_filter_tau; /* explicit coupling: q̈ low-pass [s] */
     /* controller design (§7.1): desired s³ + p2 s² + p1 s + p0 */
     double pole_p2, pole_p1, pole_p0;
