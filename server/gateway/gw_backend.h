@@ -112,5 +112,9 @@ int gw_backend_engine_init(gw_backend *be, struct fs_engine *engine, const gw_si
 /* The DDS backend over fs_dds_client (server/dds/dds_client.h); only in
  * builds with DDS (FS_GW_HAVE_DDS). Returns 0 or -1 with err. */
 int gw_backend_dds_init(gw_backend *be, void *dds_client, const gw_sink *sink, gw_error *err);
+/* Both: local instances through the engine, other servers' through DDS
+ * (gw_backend_multi.c; DDS builds only). */
+int gw_backend_multi_init(gw_backend *be, struct fs_engine *engine, void *dds_client,
+                          const gw_sink *sink, gw_error *err);
 
 #endif

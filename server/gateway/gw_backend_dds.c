@@ -192,7 +192,10 @@ static int create(void *impl, const char *model, const json_t *params, const jso
     uint64_t id = 0;
     fs_dds_reply r;
     memset(&r, 0, sizeof r);
-    int rc = fs_dds_create(b->c, 0, model, over, dt, rate, pub, GW_DDS_TIMEOUT_S * 2, &id, &r);
+    const char *server = json_string_value(json_object_get(options, "server"));
+    uint32_t server_id = server ? (uint32_t)strtoul(server, NULL, 10) : 0; /* 0: least loaded */
+    int rc =
+        fs_dds_create(b->c, server_id, model, over, dt, rate, pub, GW_DDS_TIMEOUT_S * 2, &id, &r);
     free(over);
     if (rc != 0 || r.status != fieldsim_STATUS_OK)
         return reply_fail(err, &r, rc != 0 ? -1 : 0) ? -1 : gw_fail(err, GW_E_BACKEND, "create");

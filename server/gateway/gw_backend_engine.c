@@ -213,6 +213,9 @@ static int create(void *impl, const char *model, const json_t *params, const jso
     const fs_model *m = gw_model_named(model);
     if (!m)
         return gw_fail(err, GW_E_NOT_FOUND, "no model \"%.40s\"", model);
+    const char *server = json_string_value(json_object_get(options, "server"));
+    if (server && strcmp(server, "local") != 0)
+        return gw_fail(err, GW_E_NOT_FOUND, "no server \"%.40s\" here", server);
     void *p = build_params(m, params, err);
     if (!p)
         return -1;

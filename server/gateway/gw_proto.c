@@ -145,8 +145,8 @@ static int parse_instance(const json_t *o, char out[GW_ID_MAX], gw_error *err)
 /* The create options the engine understands; anything else is a typo. */
 static int check_options(const json_t *opt, gw_error *err)
 {
-    static const char *const known[] = {"dt",     "rtf",      "publish_hz",
-                                        "paused", "lockstep", "lockstep_timeout_s"};
+    static const char *const known[] = {"dt",       "rtf",    "publish_hz",        "paused",
+                                        "lockstep", "server", "lockstep_timeout_s"};
     const char *key;
     json_t *v;
     json_object_foreach((json_t *)opt, key, v)
@@ -156,6 +156,11 @@ static int check_options(const json_t *opt, gw_error *err)
             ok |= strcmp(key, known[i]) == 0;
         if (!ok)
             return gw_fail(err, GW_E_BAD_REQUEST, "unknown create option \"%.40s\"", key);
+        if (strcmp(key, "server") == 0) {
+            if (!json_is_string(v))
+                return gw_fail(err, GW_E_BAD_REQUEST, "create option \"server\" must be a string");
+            continue;
+        }
         int is_bool = strcmp(key, "paused") == 0 || strcmp(key, "lockstep") == 0;
         if (is_bool ? !json_is_boolean(v) : !json_is_number(v))
             return gw_fail(err, GW_E_BAD_REQUEST, "create option \"%s\" must be a %s", key,

@@ -218,7 +218,13 @@ fs_gateway *fs_gateway_create(struct fs_engine *engine, void *dds_client, const 
     gw_sink sink = {gw, gw_sink_on_state, gw_sink_on_directory};
     gw_error e = {0};
     int rc = -1;
-    if (engine)
+    if (engine && dds_client)
+#ifdef FS_GW_HAVE_DDS
+        rc = gw_backend_multi_init(&gw->be, engine, dds_client, &sink, &e);
+#else
+        rc = gw_backend_engine_init(&gw->be, engine, &sink, &e);
+#endif
+    else if (engine)
         rc = gw_backend_engine_init(&gw->be, engine, &sink, &e);
     else if (dds_client)
 #ifdef FS_GW_HAVE_DDS

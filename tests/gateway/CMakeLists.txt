@@ -13,6 +13,10 @@ fs_unit_test(test_gw_parts test_gw_parts.c LIBS fs_gateway fs_test_cart LABELS u
 
 add_executable(gw_test_host gw_test_host.c)
 target_link_libraries(gw_test_host PRIVATE fs_gateway fs_test_cart)
+if(TARGET fs_dds_client)
+  target_link_libraries(gw_test_host PRIVATE fs_dds_client)
+  target_compile_definitions(gw_test_host PRIVATE GW_TEST_HAVE_DDS)
+endif()
 
 # Debian's python3 (where python3-websockets is installed), not whatever
 # python3 comes first on PATH.
@@ -59,10 +63,11 @@ if(FS_CLANG)
   set_tests_properties(gateway_fuzz_proto PROPERTIES LABELS "fuzz" TIMEOUT 900)
 endif()
 
-# The DDS backend: fieldsimd --gateway-only driving a separate fieldsimd.
+# The DDS backend: fieldsimd --gateway-only driving a separate fieldsimd,
+# and the gateway over a local engine and DDS at once (gw_test_host).
 if(TARGET fieldsimd AND TARGET fs_dds_client)
   add_test(NAME gateway_dds
            COMMAND ${FS_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_dds_gateway.py
-                   --fieldsimd $<TARGET_FILE:fieldsimd>)
+                   --fieldsimd $<TARGET_FILE:fieldsimd> --host $<TARGET_FILE:gw_test_host>)
   set_tests_properties(gateway_dds PROPERTIES LABELS "gateway;dds" TIMEOUT 120)
 endif()

@@ -4,7 +4,10 @@
  * or --timeout seconds (so it can never outlive a crashed test).
  *
  *   gw_test_host [--config '<gateway json>'] [--timeout 60] [--workers 1]
- *                [--create testcart]...
+ *                [--dds-domain N]
+ *
+ * --dds-domain: also join DDS domain N as a client, so the gateway serves
+ * the local engine and every server of the domain (builds with DDS).
  */
 #include <signal.h>
 #include <stdio.h>
@@ -17,6 +20,9 @@
 #include "engine.h"
 #include "gateway.h"
 #include "test_cart.h"
+#ifdef GW_TEST_HAVE_DDS
+#include "dds_client.h"
+#endif
 
 static volatile sig_atomic_t stop_flag;
 static void on_signal(int sig)
@@ -30,6 +36,7 @@ int main(int argc, char **argv)
     const char *cfg_text = "{\"port\": 0}";
     double timeout = 60;
     unsigned workers = 1;
+    int domain = -1;
     for (int i = 1; i + 1 < argc; i += 2) {
         if (strcmp(argv[i], "--config") == 0)
             cfg_text = argv[i + 1];
@@ -37,6 +44,8 @@ int main(int argc, char **argv)
             timeout = atof(argv[i + 1]);
         else if (strcmp(argv[i], "--workers") == 0)
             workers = (unsigned)atoi(argv[i + 1]);
+        else if (strcmp(argv[i], "--dds-domain") == 0)
+            domain = atoi(argv[i + 1]);
     }
     json_error_t je;
     json_t *cfg = json_loads(cfg_text, 0, &je);
@@ -54,7 +63,20 @@ int main(int argc, char **argv)
         return 1;
     }
     fs_gateway_add_model(&test_cart_model);
-    fs_gateway *gw = fs_gateway_create(e, NULL, cfg, err, sizeof err);
+    void *dds = NULL;
+    if (domain >= 0) {
+#ifdef GW_TEST_HAVE_DDS
+        dds = fs_dds_client_create(domain, NULL, true, err, sizeof err);
+        if (!dds) {
+            fprintf(stderr, "gw_test_host: dds: %s\n", err);
+            return 1;
+        }
+#else
+        fprintf(stderr, "gw_test_host: built without DDS\n");
+        return 2;
+#endif
+    }
+    fs_gateway *gw = fs_gateway_create(e, dds, cfg, err, sizeof err);
     json_decref(cfg);
     if (!gw || fs_gateway_start(gw, err, sizeof err) != 0) {
         fprintf(stderr, "gw_test_host: %s\n", err);
@@ -83,5 +105,9 @@ int main(int argc, char **argv)
     }
     fs_gateway_destroy(gw);
     fs_engine_destroy(e);
+#ifdef GW_TEST_HAVE_DDS
+    if (dds)
+        fs_dds_client_destroy(dds);
+#endif
     return 0;
 }

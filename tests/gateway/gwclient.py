@@ -19,16 +19,16 @@ SUBPROTOCOL = "fieldsim.v1"
 class Host:
     """gw_test_host on a free loopback port; stops by itself after timeout."""
 
-    def __init__(self, binary, config=None, timeout=120, workers=1):
+    def __init__(self, binary, config=None, timeout=120, workers=1, extra_args=(), env=None):
         cfg = {"port": 0}
         cfg.update(config or {})
         # Under AddressSanitizer freed memory sits in a quarantine, which
         # would read as growth in the memory-bound test: keep it small.
-        env = dict(os.environ)
+        env = dict(env or os.environ)
         env["ASAN_OPTIONS"] = env.get("ASAN_OPTIONS", "") + ":quarantine_size_mb=1"
         self.proc = subprocess.Popen(
             [binary, "--config", json.dumps(cfg), "--timeout", str(timeout),
-             "--workers", str(workers)],
+             "--workers", str(workers)] + list(extra_args),
             stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env)
         line = self.proc.stdout.readline().decode()
         if not line.startswith("PORT "):

@@ -14,9 +14,10 @@ import sys
 import time
 import unittest
 
-from gwclient import Client
+from gwclient import Client, Host
 
 FIELDSIMD = None
+HOST_BIN = None
 SRC = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
 
 
@@ -114,9 +115,63 @@ class GatewayOnly(unittest.IsolatedAsyncioTestCase):
         await c.close()
 
 
+class LocalAndDds(unittest.IsolatedAsyncioTestCase):
+    """One gateway over a local engine and a DDS domain at once (what
+    fieldsimd's in-process gateway gets when it is handed a DDS client)."""
+
+    @classmethod
+    def setUpClass(cls):
+        env = dict(os.environ)
+        env["CYCLONEDDS_URI"] = "file://" + os.path.abspath(os.path.join(SRC, "config", "cyclonedds.xml"))
+        dom = str(100 + (os.getpid() + 50) % 100)
+        cls.server = subprocess.Popen([FIELDSIMD, "--domain", dom, "--no-gateway", "--workers", "1"],
+                                      env=env, stdin=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        cls.host = Host(HOST_BIN, {}, timeout=100, extra_args=["--dds-domain", dom], env=env)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.host.close()
+        cls.server.send_signal(signal.SIGTERM)
+        cls.server.wait(timeout=30)
+
+    async def test_local_and_remote_instances_side_by_side(self):
+        c = await Client.connect(self.host)
+        local = (await c.ok("create", model="testcart"))["instance"]
+        self.assertLess(int(local), 1 << 32)
+        deadline = time.monotonic() + 20
+        while True:
+            inst = (await c.ok("list_instances"))["instances"]
+            remote = [i for i in inst if int(i["id"]) > (1 << 32)]
+            if len(remote) >= 2:
+                break
+            self.assertLess(time.monotonic(), deadline, "remote instances not listed")
+            await asyncio.sleep(0.2)
+        self.assertIn(local, [i["id"] for i in inst])
+        servers = (await c.ok("list_servers"))["servers"]
+        self.assertEqual(len(servers), 2)  # this process (no DDS server) + the remote one
+        fw = next(i for i in remote if i["model"] == "forwarder")
+        await c.ok("subscribe", instance=fw["id"], rate=20, fields=["q"])
+        await c.ok("subscribe", instance=local, rate=20, fields=["x"])
+        await c.wait_state(lambda s: s["instance"] == fw["id"], timeout=10, what="remote state")
+        await c.wait_state(lambda s: s["instance"] == local, timeout=10, what="local state")
+        await c.ok("take_control", instance=local)
+        await c.ok("take_control", instance=fw["id"])
+        await c.ok("command", instance=local, seq=1, fields={"force": 20.0})
+        await c.ok("command", instance=fw["id"], seq=1, fields={"axis": [0, 0, 0]})
+        await c.wait_state(lambda s: s["instance"] == local and s["seq"] >= 1 and
+                           s["fields"]["x"] > 0, what="local cart pushed")
+        await c.wait_state(lambda s: s["instance"] == fw["id"] and s["seq"] >= 1, timeout=10,
+                           what="remote command applied")
+        await c.ok("release_control", instance=fw["id"])
+        await c.ok("destroy", instance=local)
+        await c.close()
+
+
 if __name__ == "__main__":
     ap = argparse.ArgumentParser()
     ap.add_argument("--fieldsimd", required=True)
+    ap.add_argument("--host", required=True)
     args, rest = ap.parse_known_args()
     FIELDSIMD = args.fieldsimd
+    HOST_BIN = args.host
     unittest.main(argv=[sys.argv[0]] + rest, verbosity=2)
