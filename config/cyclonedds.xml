@@ -7,7 +7,7 @@
      find each other without multicast. Select it with
        CYCLONEDDS_URI=file://$PWD/config/cyclonedds.xml
      (fieldsimd and the clients do that themselves when CYCLONEDDS_URI is
-     unset). The domain id comes from the application (fieldsimd --domain). -->
+     unset). The domain id comes from the application (the domain option of fieldsimd and fieldsim-ctl). -->
 <CycloneDDS xmlns="https://cdds.io/config">
   <Domain Id="any">
     <General>

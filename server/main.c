@@ -1,7 +1,7 @@
 /* main.c — fieldsimd: the simulation host.
  *
  *   fieldsimd [--config FILE] [--domain N] [--server-id N] [--workers N]
- *             [--no-dds] [--no-gateway] [--gateway-only] [--port N]
+ *             [--no-dds] [--no-gateway] [--gateway-only] [--port N] [--bind ADDR]
  *             [--print-config] [--help]
  *
  * Starts the engine, creates the instances listed in the configuration
@@ -50,12 +50,13 @@ static void usage(FILE *f)
                "  --no-dds          do not join a DDS domain\n"
                "  --no-gateway      do not start the WebSocket gateway\n"
                "  --port N          gateway port (overrides gateway.port)\n"
+               "  --bind ADDR       gateway listen address (overrides gateway.bind)\n"
                "  --gateway-only    no local engine: the gateway drives the DDS domain's servers\n"
                "Environment: CYCLONEDDS_URI (default config/cyclonedds.xml when found).\n");
 }
 
 typedef struct opts {
-    const char *config;
+    const char *config, *bind;
     long domain, server_id, workers, port;
     int no_dds, no_gateway, no_boot, gateway_only;
 } opts;
@@ -107,6 +108,13 @@ static int parse_args(int argc, char **argv, opts *o)
         } else if (strcmp(a, "--port") == 0) {
             if (parse_long(a, v, 0, 65535, &o->port))
                 return -1;
+            i++;
+        } else if (strcmp(a, "--bind") == 0) {
+            if (!v) {
+                fprintf(stderr, "fieldsimd: --bind expects an address\n");
+                return -1;
+            }
+            o->bind = v;
             i++;
         } else if (strcmp(a, "--no-dds") == 0)
             o->no_dds = 1;
@@ -181,6 +189,10 @@ int main(int argc, char **argv)
     opts o = {0};
     if (parse_args(argc, argv, &o))
         return 2;
+    if (o.gateway_only && o.no_gateway) {
+        fprintf(stderr, "fieldsimd: --gateway-only and --no-gateway contradict each other\n");
+        return 2;
+    }
 
     fs_config cfg;
     char err[512];
@@ -200,10 +212,13 @@ int main(int argc, char **argv)
     if (o.no_dds)
         cfg.dds_enabled = false;
     json_t *gw_cfg = NULL;
-    if (cfg.gateway && !o.no_gateway) {
-        gw_cfg = json_deep_copy(cfg.gateway);
+    /* a gateway runs when configured, or asked for on the command line */
+    if (!o.no_gateway && (cfg.gateway || o.gateway_only || o.port >= 0 || o.bind)) {
+        gw_cfg = cfg.gateway ? json_deep_copy(cfg.gateway) : json_object();
         if (o.port >= 0)
             json_object_set_new(gw_cfg, "port", json_integer(o.port));
+        if (o.bind)
+            json_object_set_new(gw_cfg, "bind", json_string(o.bind));
     }
 #ifndef FS_HAVE_GATEWAY
     if (o.gateway_only) {
@@ -295,7 +310,7 @@ int main(int argc, char **argv)
     }
 #endif
 #ifdef FS_HAVE_GATEWAY
-    if (gw_cfg || o.gateway_only) {
+    if (gw_cfg) {
         gateway = fs_gateway_create(engine, o.gateway_only ? dds : NULL, gw_cfg, err, sizeof err);
         if (!gateway || fs_gateway_start(gateway, err, sizeof err)) {
             fprintf(stderr, "fieldsimd: gateway: %s\n", err);
