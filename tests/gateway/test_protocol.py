@@ -313,6 +313,29 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
         self.assertEqual(c.ws.close_code, 1009)
         await self.c.ok("ping")  # the server and other clients are fine
 
+    async def test_large_message_below_the_limit_is_fine(self):
+        # 20 kB arrives in several lws fragments; it is reassembled and parsed.
+        r = await self.c.ok("ping", t=3.0, pad="y" * 20000)
+        self.assertEqual(r["t"], 3.0)
+
+    async def test_invalid_utf8_closes_1007(self):
+        raw = RawClient(self.host.port)
+        raw.send_frame(json.dumps({"op": "hello"}))
+        raw.send_frame(b'{"op": "ping", "x": "\xff\xfe"}')
+        data = b""
+        deadline = time.monotonic() + 5
+        while time.monotonic() < deadline:  # until the server's close frame is in
+            chunk, eof = raw.read_all(0.1)
+            data += chunk
+            i = data.rfind(b"\x88")
+            if eof or (i >= 0 and len(data) >= i + 4):
+                break
+        raw.close()
+        i = data.rfind(b"\x88")  # the server's close frame: 0x88, length, code
+        self.assertGreaterEqual(i, 0, "no close frame")
+        self.assertEqual(int.from_bytes(data[i + 2:i + 4], "big"), 1007)
+        await self.c.ok("ping")
+
     async def test_resume_gets_subscription_and_lease_back(self):
         iid = await self.create()
         c = await Client.connect(self.host)
