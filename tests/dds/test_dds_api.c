@@ -246,18 +246,20 @@ static void test_rate(void **st)
 {
     (void)st;
     const char *m = first_machine();
-    uint64_t inst = create(g_a, m, 50);
+    uint64_t inst = create(g_a, m, 50), paced = create(g_a, m, 50);
     fieldsim_Request q;
     fs_dds_reply r;
     fs_dds_request_init(&q, fieldsim_OP_SET_RATE, inst);
     q.rate = 0.0; /* as fast as possible */
     assert_int_equal(request(g_a, &q, &r), 0);
     assert_close_abs(engine_info(inst).rtf, 0.0, 0.0);
-    double t0 = fs_test_now(), sim0 = engine_info(inst).sim_time;
-    fs_test_sleep(0.3);
-    double wall = fs_test_now() - t0, sim = engine_info(inst).sim_time - sim0;
-    /* as fast as possible runs well ahead of the wall clock */
-    assert_true(sim > 2.0 * wall);
+    /* Compared with a twin at rate 1 over the same wall interval (not with
+     * the clock: on a loaded machine both slow down), it runs ahead. */
+    double a0 = engine_info(inst).sim_time, p0 = engine_info(paced).sim_time;
+    fs_test_sleep(0.5);
+    double da = engine_info(inst).sim_time - a0, dp = engine_info(paced).sim_time - p0;
+    if (!(da > dp))
+        fail_msg("as fast as possible advanced %.3f s, the paced twin %.3f s", da, dp);
     q.rate = 0.5;
     assert_int_equal(request(g_a, &q, &r), 0);
     assert_close_abs(engine_info(inst).rtf, 0.5, 0.0);
@@ -270,6 +272,7 @@ static void test_rate(void **st)
     }
     assert_close_abs(e.info.rate, 0.5, 0.0);
     destroy(inst);
+    destroy(paced);
 }
 
 static void test_lockstep(void **st)
