@@ -96,6 +96,9 @@ typedef struct rig {
 } rig;
 
 static volatile sig_atomic_t g_stop;
+/* Self-test of the verdict (tests/rigs): SIGKILL our own server this many
+ * seconds into the run; the rig must then exit non-zero. 0 = never. */
+static double g_selftest_kill_s;
 static void on_signal(int sig)
 {
     (void)sig;
@@ -627,6 +630,8 @@ static int parse(int argc, char **argv, soak_opts *o, const char **spawn_path)
             o->rss_growth_slack_mb = atof(argv[++i]);
         else if (strcmp(a, "--no-dds") == 0)
             o->no_dds = 1;
+        else if (strcmp(a, "--selftest-kill-server") == 0)
+            g_selftest_kill_s = atof(argv[++i]);
         else
             return -1;
     }
@@ -720,6 +725,10 @@ int main(int argc, char **argv)
         double now = now_s();
         int running = now < end && !g_stop;
         read_lines(&r);
+        if (g_selftest_kill_s > 0 && now - r.t_start >= g_selftest_kill_s && r.srv.pid > 0) {
+            kill(r.srv.pid, SIGKILL);
+            g_selftest_kill_s = 0;
+        }
         reap(&r);
         if (!server_alive(&r)) {
             r.server_died = 1;
@@ -784,6 +793,13 @@ int main(int argc, char **argv)
         }
         nap(0.05);
     }
+    /* Normally none are left; after a dead server, end them now. */
+    for (size_t i = 0; i < r.n_a; i++)
+        if (!r.a[i].reaped) {
+            r.a[i].killed = 1;
+            kill(r.a[i].pid, SIGKILL);
+        }
+    nap(0.2);
     read_lines(&r);
     reap(&r);
     if (server_alive(&r)) {

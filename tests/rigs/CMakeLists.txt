@@ -30,3 +30,14 @@ if(TARGET fieldsim-soak AND TARGET fieldsimd)
                    --fault 4 --life 4,12 --csv soak_2min.csv)
   set_tests_properties(soak_2min PROPERTIES LABELS soak TIMEOUT 300)
 endif()
+
+# The soak's verdict is not vacuous: with its server SIGKILLed 6 s into the
+# run, fieldsim-soak must say so (and exit 1).
+if(TARGET fieldsim-soak AND TARGET fieldsimd)
+  add_test(NAME soak_detects_server_death
+           COMMAND fieldsim-soak --spawn $<TARGET_FILE:fieldsimd> --duration 20 --report 5
+                   --fault 2 --life 3,5 --selftest-kill-server 6)
+  set_tests_properties(soak_detects_server_death PROPERTIES LABELS integration
+                       PASS_REGULAR_EXPRESSION "FAIL: the server died"
+                       TIMEOUT 120)
+endif()
