@@ -74,6 +74,15 @@ static void build_arm(const fs_fw_params *p, int n_arm, double load, int complia
             fs_v3_copy(m->p_link[i], l->origin);
         else
             fs_v3_set(m->p_link[i], l->a, -sa[i] * l->d, ca[i] * l->d);
+        /* About the link origin: I_c + m (|c|² E − c cᵀ) (parallel axes). */
+        const double *c = l->com, *in = l->inertia, mk = l->mass;
+        fs_v3_scale(m->lh[i], c, mk);
+        m->lio[i][0] = in[0] + mk * (c[1] * c[1] + c[2] * c[2]);
+        m->lio[i][1] = in[4] + mk * (c[0] * c[0] + c[2] * c[2]);
+        m->lio[i][2] = in[8] + mk * (c[0] * c[0] + c[1] * c[1]);
+        m->lio[i][3] = in[1] - mk * c[0] * c[1];
+        m->lio[i][4] = in[5] - mk * c[1] * c[2];
+        m->lio[i][5] = in[2] - mk * c[0] * c[2];
     }
     m->g = p->g;
     m->end_offset = (n_arm == 5) ? p->l5 : p->l3;

@@ -36,6 +36,11 @@ typedef struct fs_fw_mech {
     double ca[5], sa[5]; /* cos, sin of each link's twist α_{i-1} (fast path) */
     int twist[5];        /* each twist as 0 (α = 0), 1 (+π/2), 2 (−π/2) */
     double p_link[5][3]; /* fixed origin of each link in its parent frame */
+    /* Each link's spatial inertia about its own origin, in its own frame (the
+     * fast path's CRBA): first moment m c and the inertia about the origin
+     * (xx, yy, zz, xy, yz, xz). Derived by fs_fw_mech_build from chain.link;
+     * whoever changes a link's mass properties afterwards must rebuild. */
+    double lh[5][3], lio[5][6];
 } fs_fw_mech;
 
 /* The mechanism of p's variant carrying `load` kg: lumped at the stick tip
@@ -76,11 +81,10 @@ void fs_fw_bias(const fs_fw_mech *m, const double *q, const double *qd, double *
  * the same (RKN4 evaluates stages 2 and 3 at one q). A plain value on the
  * caller's stack; set valid = 0 before first use and whenever m changes. */
 typedef struct fs_fw_kin {
-    double c[FS_CHAIN_MAX_LINKS], s[FS_CHAIN_MAX_LINKS];         /* cos, sin of q_i */
-    double P[FS_CHAIN_MAX_LINKS][3];                             /* link i origin in i-1 */
-    double r0[FS_CHAIN_MAX_LINKS][9], p0[FS_CHAIN_MAX_LINKS][3]; /* link i in frame 0 */
-    double rw0[9];                                               /* base in the world */
-    double cx, sx;                                               /* cos, sin of roll */
+    double c[FS_CHAIN_MAX_LINKS], s[FS_CHAIN_MAX_LINKS]; /* cos, sin of q_i */
+    double P[FS_CHAIN_MAX_LINKS][3];                     /* link i origin in i-1 */
+    double rw0[9];                                       /* base in the world */
+    double cx, sx;                                       /* cos, sin of roll */
 } fs_fw_kin;
 
 typedef struct fs_fw_eval_cache {

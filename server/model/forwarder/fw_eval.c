@@ -42,24 +42,8 @@ static void kin_fill(const fs_fw_mech *m, const double *q, fs_fw_kin *k)
 {
     const double *qa = q + m->nb;
     for (int i = 0; i < m->n_arm; i++) {
-        const double c = cos(qa[i]), s = sin(qa[i]);
-        const int kind = m->twist[i];
-        k->c[i] = c, k->s[i] = s;
+        k->c[i] = cos(qa[i]), k->s[i] = sin(qa[i]);
         fs_v3_copy(k->P[i], m->p_link[i]);
-        if (i == 0) {
-            /* r0[0] = R_0: its rows are R_0ᵀ applied to the rows of I. */
-            const double e[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-            for (int j = 0; j < 3; j++)
-                rot_t(kind, c, s, e[j], &k->r0[0][3 * j]);
-            fs_v3_copy(k->p0[0], k->P[0]);
-        } else {
-            /* Row j of r0[i-1] R_i is R_iᵀ (row j of r0[i-1]). */
-            double t[3];
-            for (int j = 0; j < 3; j++)
-                rot_t(kind, c, s, &k->r0[i - 1][3 * j], &k->r0[i][3 * j]);
-            fs_m3_mulv(t, k->r0[i - 1], k->P[i]);
-            fs_v3_add(k->p0[i], k->p0[i - 1], t);
-        }
     }
     if (m->nb) {
         const double cx = cos(q[1]), sx = sin(q[1]), cy = cos(q[2]), sy = sin(q[2]);
@@ -173,18 +157,73 @@ static void bias(const fs_fw_mech *m, const fs_fw_kin *k, const double *qd, doub
 
 /* ------------------------------------------------ composite rigid bodies */
 
-/* A spatial inertia about the origin of frame 0: mass, first moment m c and
- * the rotational inertia about the origin. */
+/* A spatial inertia about the origin of some frame, in that frame's axes:
+ * mass, first moment h = m c and the rotational inertia about the origin as
+ * its six entries (xx, yy, zz, xy, yz, xz). */
 typedef struct {
-    double m, h[3], io[9];
+    double m, h[3], io[6];
 } sp_inertia;
 
-/* Motion (ω, v) of frame 0's origin -> wrench (n about the origin, f). */
-static void sp_apply(const sp_inertia *I, const double w[3], const double v[3], double n[3],
-                     double f[3])
+/* The same body seen from the parent frame: v_parent = R v + P with
+ * R = Rx(α) Rz(q) (kind, c, s as in rot()). Rotation first (Rz on the
+ * symmetric tensor, then the ±π/2 twist as a signed permutation), then the
+ * shift of the reference point: with g = R h and w = m P + 2 g,
+ *   Io' = R Io Rᵀ + m(|P|² E − P Pᵀ) + 2(P·g) E − P gᵀ − g Pᵀ
+ *       = R Io Rᵀ + (P·w) E − ½(P wᵀ + w Pᵀ),     h' = m P + g. */
+static inline void sp_to_parent(int kind, double c, double s, const double P[3],
+                                const sp_inertia *a, sp_inertia *o)
 {
+    const double xx = a->io[0], yy = a->io[1], zz = a->io[2];
+    const double xy = a->io[3], yz = a->io[4], xz = a->io[5];
+    const double cc = c * c, ss = s * s, cs = c * s;
+    const double rxx = cc * xx - 2.0 * cs * xy + ss * yy;
+    const double ryy = ss * xx + 2.0 * cs * xy + cc * yy;
+    const double rxy = cs * (xx - yy) + (cc - ss) * xy;
+    const double rxz = c * xz - s * yz, ryz = s * xz + c * yz;
+    double t[6];
+    if (kind == 1) /* (x, y, z) -> (x, -z, y) */
+        t[0] = rxx, t[1] = zz, t[2] = ryy, t[3] = -rxz, t[4] = -ryz, t[5] = rxy;
+    else if (kind == 2) /* (x, y, z) -> (x, z, -y) */
+        t[0] = rxx, t[1] = zz, t[2] = ryy, t[3] = rxz, t[4] = -ryz, t[5] = -rxy;
+    else
+        t[0] = rxx, t[1] = ryy, t[2] = zz, t[3] = rxy, t[4] = ryz, t[5] = rxz;
+    double g[3], w[3];
+    rot(kind, c, s, a->h, g);
+    for (int k = 0; k < 3; k++)
+        w[k] = a->m * P[k] + 2.0 * g[k];
+    const double pw = fs_v3_dot(P, w);
+    o->m = a->m;
+    for (int k = 0; k < 3; k++)
+        o->h[k] = a->m * P[k] + g[k];
+    o->io[0] = t[0] + (pw - P[0] * w[0]);
+    o->io[1] = t[1] + (pw - P[1] * w[1]);
+    o->io[2] = t[2] + (pw - P[2] * w[2]);
+    o->io[3] = t[3] - 0.5 * (P[0] * w[1] + P[1] * w[0]);
+    o->io[4] = t[4] - 0.5 * (P[1] * w[2] + P[2] * w[1]);
+    o->io[5] = t[5] - 0.5 * (P[0] * w[2] + P[2] * w[0]);
+}
+
+/* A spatial force (n about the child origin, f) in the parent frame. */
+static inline void force_to_parent(int kind, double c, double s, const double P[3], double n[3],
+                                   double f[3])
+{
+    double fo[3], no[3], t[3];
+    rot(kind, c, s, f, fo);
+    rot(kind, c, s, n, no);
+    fs_v3_cross(t, P, fo);
+    fs_v3_add(n, no, t);
+    fs_v3_copy(f, fo);
+}
+
+/* Motion (ω, v) of the origin -> wrench (n about the origin, f). */
+static inline void sp_apply(const sp_inertia *I, const double w[3], const double v[3], double n[3],
+                            double f[3])
+{
+    const double *io = I->io;
     double t[3];
-    fs_m3_mulv(n, I->io, w);
+    n[0] = io[0] * w[0] + io[3] * w[1] + io[5] * w[2];
+    n[1] = io[3] * w[0] + io[1] * w[1] + io[4] * w[2];
+    n[2] = io[5] * w[0] + io[4] * w[1] + io[2] * w[2];
     fs_v3_cross(t, I->h, v);
     fs_v3_add(n, n, t);
     fs_v3_cross(t, w, I->h);
@@ -192,78 +231,42 @@ static void sp_apply(const sp_inertia *I, const double w[3], const double v[3], 
         f[k] = I->m * v[k] + t[k];
 }
 
-static void sp_add(sp_inertia *a, const sp_inertia *b)
-{
-    a->m += b->m;
-    for (int k = 0; k < 3; k++)
-        a->h[k] += b->h[k];
-    for (int k = 0; k < 9; k++)
-        a->io[k] += b->io[k];
-}
-
-/* CRBA given the link poses in frame 0 and the base rotation (compliant). */
-static void crba(const fs_fw_mech *m, const double r0[][9], const double p0[][3],
-                 const double rw0[9], double cx, double sx, int thesis_sym, double *M)
+/* CRBA with the composite inertias in each link's own frame (Featherstone's
+ * form): the link rotations stay sparse (rot()), a link's own inertia about
+ * its origin is a constant of the mechanism (fs_fw_mech.lio), and the
+ * column of joint j is its composite force I_j ẑ carried down the chain.
+ * M[hi][lo] = s_loᵀ I_hi s_hi, the coefficient of q̈_lo in the equation of
+ * the outer coordinate hi. */
+static void crba(const fs_fw_mech *m, const fs_fw_kin *k, int thesis_sym, double *M)
 {
     const int nb = m->nb, na = m->n_arm, n = m->n;
 
-    /* Composite inertias: ic[k] = bodies k..na-1 (arm), ic_all = + base. */
-    sp_inertia ic[FS_CHAIN_MAX_LINKS + 1];
-    memset(&ic[na], 0, sizeof ic[na]);
-    for (int k = na - 1; k >= 0; k--) {
-        const fs_link *l = &m->chain.link[k];
-        const double *R = r0[k], mk = l->mass;
-        double c[3], t[3], T[9];
-        fs_m3_mulv(t, R, l->com);
-        fs_v3_add(c, p0[k], t);
-        /* R I Rᵀ (symmetric: six entries) plus the shift to the origin,
-         * m (|c|² E − c cᵀ), accumulated onto the outer subtree. */
-        fs_m3_mul(T, R, l->inertia);
-        const double a00 = T[0] * R[0] + T[1] * R[1] + T[2] * R[2];
-        const double a01 = T[0] * R[3] + T[1] * R[4] + T[2] * R[5];
-        const double a02 = T[0] * R[6] + T[1] * R[7] + T[2] * R[8];
-        const double a11 = T[3] * R[3] + T[4] * R[4] + T[5] * R[5];
-        const double a12 = T[3] * R[6] + T[4] * R[7] + T[5] * R[8];
-        const double a22 = T[6] * R[6] + T[7] * R[7] + T[8] * R[8];
-        const double cc = fs_v3_dot(c, c);
-        sp_inertia *d = &ic[k];
-        *d = ic[k + 1];
-        d->m += mk;
-        fs_v3_addscaled(d->h, c, mk);
-        d->io[0] += a00 + mk * (cc - c[0] * c[0]);
-        d->io[4] += a11 + mk * (cc - c[1] * c[1]);
-        d->io[8] += a22 + mk * (cc - c[2] * c[2]);
-        const double o01 = a01 - mk * c[0] * c[1], o02 = a02 - mk * c[0] * c[2],
-                     o12 = a12 - mk * c[1] * c[2];
-        d->io[1] += o01, d->io[3] += o01;
-        d->io[2] += o02, d->io[6] += o02;
-        d->io[5] += o12, d->io[7] += o12;
+    /* ic[j] = bodies j..na-1 about the origin of frame j. */
+    sp_inertia ic[FS_CHAIN_MAX_LINKS];
+    for (int j = na - 1; j >= 0; j--) {
+        sp_inertia *d = &ic[j];
+        if (j < na - 1)
+            sp_to_parent(m->twist[j + 1], k->c[j + 1], k->s[j + 1], k->P[j + 1], &ic[j + 1], d);
+        else
+            memset(d, 0, sizeof *d);
+        d->m += m->chain.link[j].mass;
+        for (int e = 0; e < 3; e++)
+            d->h[e] += m->lh[j][e];
+        for (int e = 0; e < 6; e++)
+            d->io[e] += m->lio[j][e];
     }
 
-    /* Motion subspaces s (the velocity map) and, for faithful base columns,
-     * the acceleration directions a and row covectors r of the thesis's
-     * base equations (spec §3.3). Index order = generalized coordinates. */
-    double sw[FS_FW_NMAX][3], sv[FS_FW_NMAX][3]; /* s = a for arm joints and exact base */
-    double aw[3][3], av[3][3], rw[3][3], rv[3][3];
-    for (int j = 0; j < na; j++) {
-        double z[3] = {r0[j][2], r0[j][5], r0[j][8]};
-        fs_v3_copy(sw[nb + j], z);
-        fs_v3_cross(sv[nb + j], p0[j], z); /* v of the origin = p × z */
-    }
-    sp_inertia all;
+    /* Base columns (compliant): motion directions a and, for the thesis's
+     * faithful base equations, row covectors r (spec §3.3), in frame 0. */
+    double aw[3][3] = {{0}}, av[3][3] = {{0}}, rw[3][3] = {{0}}, rv[3][3] = {{0}};
+    const int raw_rows = nb && !thesis_sym && !m->exact;
     if (nb) {
-        all = ic[0];
-        sp_inertia base = {.m = m->m0};
-        memcpy(base.io, m->i0, sizeof base.io);
-        sp_add(&all, &base);
+        const double *rw0 = k->rw0;
         const double ezw[3] = {rw0[6], rw0[7], rw0[8]}; /* world z in frame 0 */
-        for (int i = 0; i < 3; i++)
-            for (int k = 0; k < 3; k++)
-                aw[i][k] = av[i][k] = rw[i][k] = rv[i][k] = 0.0;
         if (m->exact) {
             fs_v3_copy(av[0], ezw);
             fs_v3_set(aw[1], 1, 0, 0);
-            fs_v3_set(aw[2], 0, cx, -sx);
+            fs_v3_set(aw[2], 0, k->cx, -k->sx);
             for (int i = 0; i < 3; i++)
                 fs_v3_copy(rw[i], aw[i]), fs_v3_copy(rv[i], av[i]);
         } else {
@@ -274,35 +277,45 @@ static void crba(const fs_fw_mech *m, const double r0[][9], const double p0[][3]
             fs_v3_set(rw[1], rw0[0], rw0[1], rw0[2]);
             fs_v3_set(rw[2], rw0[3], rw0[4], rw0[5]);
         }
-        for (int i = 0; i < 3; i++)
-            fs_v3_copy(sw[i], aw[i]), fs_v3_copy(sv[i], av[i]);
     }
 
-    /* Arm rows: M[hi][lo] = s_hiᵀ I_hi a_lo = a_loᵀ (I_hi s_hi) (the spatial
-     * inertia is symmetric), the coefficient of q̈_lo in the equation of the
-     * outer coordinate hi; one inertia product per row. */
-    for (int hi = nb; hi < n; hi++) {
-        double nn[3], ff[3];
-        sp_apply(&ic[hi - nb], sw[hi], sv[hi], nn, ff);
-        for (int lo = 0; lo <= hi; lo++) {
-            double v = fs_v3_dot(sw[lo], nn) + fs_v3_dot(sv[lo], ff);
-            M[hi * n + lo] = v;
+    /* Arm rows: the composite force of joint j, I_j ẑ = (io ẑ, ẑ × h), in
+     * frame j, then in frames j-1 … 0 (arm columns: its z moment there) and
+     * in the base frame (base columns). */
+    for (int j = 0; j < na; j++) {
+        const int hi = nb + j;
+        const sp_inertia *I = &ic[j];
+        double nn[3] = {I->io[5], I->io[4], I->io[2]}, ff[3] = {-I->h[1], I->h[0], 0.0};
+        M[hi * n + hi] = nn[2];
+        for (int l = j - 1; l >= 0; l--) {
+            force_to_parent(m->twist[l + 1], k->c[l + 1], k->s[l + 1], k->P[l + 1], nn, ff);
+            M[hi * n + nb + l] = M[(nb + l) * n + hi] = nn[2];
+        }
+        if (!nb)
+            continue;
+        force_to_parent(m->twist[0], k->c[0], k->s[0], k->P[0], nn, ff);
+        for (int lo = 0; lo < nb; lo++) {
+            M[hi * n + lo] = fs_v3_dot(aw[lo], nn) + fs_v3_dot(av[lo], ff);
             /* The raw faithful matrix has its own base rows: r_loᵀ I_hi s_hi. */
-            M[lo * n + hi] = (lo < nb && !thesis_sym && !m->exact)
-                                 ? fs_v3_dot(rw[lo], nn) + fs_v3_dot(rv[lo], ff)
-                                 : v;
+            M[lo * n + hi] =
+                raw_rows ? fs_v3_dot(rw[lo], nn) + fs_v3_dot(rv[lo], ff) : M[hi * n + lo];
         }
     }
     /* Base block: raw[i][j] = r_iᵀ I_all a_j; the thesis takes the lower-index
      * row (spec §3.4), which in exact mode is the same number. */
     if (nb) {
+        sp_inertia all;
+        sp_to_parent(m->twist[0], k->c[0], k->s[0], k->P[0], &ic[0], &all);
+        all.m += m->m0;
+        all.io[0] += m->i0[0], all.io[1] += m->i0[4], all.io[2] += m->i0[8];
+        all.io[3] += m->i0[1], all.io[4] += m->i0[5], all.io[5] += m->i0[2];
         double an[3][3], af[3][3];
         for (int j = 0; j < nb; j++)
-            sp_apply(&all, sw[j], sv[j], an[j], af[j]);
+            sp_apply(&all, aw[j], av[j], an[j], af[j]);
         for (int i = 0; i < nb; i++)
             for (int j = 0; j < nb; j++) {
-                int r = (thesis_sym || m->exact) ? (i < j ? i : j) : i;
-                int c = (thesis_sym || m->exact) ? (i < j ? j : i) : j;
+                int r = raw_rows ? i : (i < j ? i : j);
+                int c = raw_rows ? j : (i < j ? j : i);
                 M[i * n + j] = fs_v3_dot(rw[r], an[c]) + fs_v3_dot(rv[r], af[c]);
             }
     }
@@ -312,7 +325,7 @@ void fs_fw_mass_matrix_crba(const fs_fw_mech *m, const double *q, int thesis_sym
 {
     fs_fw_kin k;
     kin_fill(m, q, &k);
-    crba(m, (const double(*)[9])k.r0, (const double(*)[3])k.p0, k.rw0, k.cx, k.sx, thesis_sym, M);
+    crba(m, &k, thesis_sym, M);
 }
 
 void fs_fw_bias_fast(const fs_fw_mech *m, const double *q, const double *qd, double *h)
@@ -410,8 +423,7 @@ int fs_fw_forward_dynamics_cached(const fs_fw_mech *m, fs_fw_eval_cache *c, cons
          * and 3 share q, so they reuse all of this. */
         double M[FS_FW_NMAX * FS_FW_NMAX];
         kin_fill(m, q, &c->kin);
-        crba(m, (const double(*)[9])c->kin.r0, (const double(*)[3])c->kin.p0, c->kin.rw0, c->kin.cx,
-             c->kin.sx, 1, M);
+        crba(m, &c->kin, 1, M);
         memcpy(c->q, q, sizeof(double) * (size_t)n);
         c->valid = chol_factor(n, M, c->L, c->inv) == 0 ? 1 : -1;
     }
