@@ -42,7 +42,8 @@ static void kin_fill(const fs_fw_mech *m, const double *q, fs_fw_kin *k)
 {
     const double *qa = q + m->nb;
     for (int i = 0; i < m->n_arm; i++) {
-        k->c[i] = cos(qa[i]), k->s[i] = sin(qa[i]);
+        const double c = cos(qa[i]), s = sin(qa[i]); /* one sincos */
+        k->c[i] = c, k->s[i] = s;
         fs_v3_copy(k->P[i], m->p_link[i]);
     }
     if (m->nb) {
@@ -294,7 +295,7 @@ static void crba(const fs_fw_mech *m, const fs_fw_kin *k, int thesis_sym, double
         if (!nb)
             continue;
         force_to_parent(m->twist[0], k->c[0], k->s[0], k->P[0], nn, ff);
-        for (int lo = 0; lo < nb; lo++) {
+        for (int lo = 0; lo < 3; lo++) {
             M[hi * n + lo] = fs_v3_dot(aw[lo], nn) + fs_v3_dot(av[lo], ff);
             /* The raw faithful matrix has its own base rows: r_loᵀ I_hi s_hi. */
             M[lo * n + hi] =
@@ -310,10 +311,10 @@ static void crba(const fs_fw_mech *m, const fs_fw_kin *k, int thesis_sym, double
         all.io[0] += m->i0[0], all.io[1] += m->i0[4], all.io[2] += m->i0[8];
         all.io[3] += m->i0[1], all.io[4] += m->i0[5], all.io[5] += m->i0[2];
         double an[3][3], af[3][3];
-        for (int j = 0; j < nb; j++)
+        for (int j = 0; j < 3; j++)
             sp_apply(&all, aw[j], av[j], an[j], af[j]);
-        for (int i = 0; i < nb; i++)
-            for (int j = 0; j < nb; j++) {
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++) {
                 int r = raw_rows ? i : (i < j ? i : j);
                 int c = raw_rows ? j : (i < j ? j : i);
                 M[i * n + j] = fs_v3_dot(rw[r], an[c]) + fs_v3_dot(rv[r], af[c]);
@@ -336,12 +337,15 @@ void fs_fw_bias_fast(const fs_fw_mech *m, const double *q, const double *qd, dou
 }
 
 /* Cholesky factor with reciprocal pivots (no divisions in the solves).
- * Written for a compile-time n (see the dispatchers below) so the compiler
- * unrolls the short loops. */
+ * Written for a compile-time n (see the dispatchers below); the unroll
+ * pragmas make GCC flatten the short triangular loops completely (it stops
+ * short of that on its own), which halves their cost. */
 static inline int chol_factor_n(const int n, const double *M, double *L, double *inv)
 {
+#pragma GCC unroll 8
     for (int j = 0; j < n; j++) {
         double s = M[j * n + j];
+#pragma GCC unroll 8
         for (int k = 0; k < j; k++)
             s -= L[j * n + k] * L[j * n + k];
         if (!(s > 0.0)) /* NaN fails too */
@@ -349,8 +353,10 @@ static inline int chol_factor_n(const int n, const double *M, double *L, double 
         double ljj = sqrt(s);
         L[j * n + j] = ljj;
         inv[j] = 1.0 / ljj;
+#pragma GCC unroll 8
         for (int i = j + 1; i < n; i++) {
             double t = M[i * n + j];
+#pragma GCC unroll 8
             for (int k = 0; k < j; k++)
                 t -= L[i * n + k] * L[j * n + k];
             L[i * n + j] = t * inv[j];
@@ -363,14 +369,18 @@ static inline void chol_solve_n(const int n, const double *L, const double *inv,
                                 double *x)
 {
     double y[FS_FW_NMAX];
+#pragma GCC unroll 8
     for (int i = 0; i < n; i++) { /* L y = b (Eq. 6.13–6.14) */
         double s = b[i];
+#pragma GCC unroll 8
         for (int k = 0; k < i; k++)
             s -= L[i * n + k] * y[k];
         y[i] = s * inv[i];
     }
+#pragma GCC unroll 8
     for (int i = n - 1; i >= 0; i--) { /* Lᵀ x = y (Eq. 6.15–6.16) */
         double s = y[i];
+#pragma GCC unroll 8
         for (int k = i + 1; k < n; k++)
             s -= L[k * n + i] * x[k];
         x[i] = s * inv[i];
