@@ -59,6 +59,8 @@ GP
     ;;
 soak)
     [ "$(wc -l < "$csv")" -gt 2 ] || { echo "bench-plot: no samples in $csv"; exit 0; }
+    # Head room above the largest instance count (gnuplot's autoscale puts it on the frame).
+    imax=$(awk -F, 'NR > 1 && $5 + 0 > m { m = $5 + 0 } END { print m + 2 }' "$csv")
     gnuplot <<GP
 set terminal pngcairo size 1000,900 font ",11"
 set output "$out/soak-timeseries.png"
@@ -72,7 +74,7 @@ set multiplot layout 3,1 title "fieldsim-soak: the server over time"
 set ylabel "RSS [MB]"
 set y2label "instances"
 set yrange [0:*]
-set autoscale y2
+set y2range [0:$imax]
 set ytics nomirror
 set y2tics
 plot "$csv" using 1:2 every ::1 with lines lw 2 title "fieldsimd RSS", \

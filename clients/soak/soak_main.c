@@ -91,6 +91,7 @@ typedef struct rig {
     int server_died;
     unsigned instances_now;
     unsigned long long late_now, steps_now;
+    unsigned long long late_kept, steps_kept; /* the last sample with instances */
     FILE *csv;
     double t_start;
 } rig;
@@ -456,6 +457,10 @@ static void sample(rig *r)
             r->steps_now += (unsigned long long)json_integer_value(json_object_get(v, "step"));
         }
         json_decref(list);
+        if (r->instances_now > 0) {
+            r->late_kept = r->late_now;
+            r->steps_kept = r->steps_now;
+        }
     }
     rig_summary ws, dds;
     rig_summarize(&r->int_ws, &ws);
@@ -534,7 +539,10 @@ static void report(rig *r, int final)
            ws.p50 * 1e3, ws.p90 * 1e3, ws.p99 * 1e3, ws.p999 * 1e3, ws.max * 1e3);
     printf("latency dds: n %zu p50 %.3f p90 %.3f p99 %.3f p99.9 %.3f max %.3f ms\n", dds.n,
            dds.p50 * 1e3, dds.p90 * 1e3, dds.p99 * 1e3, dds.p999 * 1e3, dds.max * 1e3);
-    printf("late steps (instances alive at the end): %llu of %llu\n", r->late_now, r->steps_now);
+    printf("late steps (of the instances alive at the last sample before the end): %llu of %llu "
+           "(%.2f %%)\n",
+           r->late_kept, r->steps_kept,
+           r->steps_kept ? 100.0 * (double)r->late_kept / (double)r->steps_kept : 0.0);
     printf("server cpu: mean %.1f %% of one core\n", r->cpu_n ? r->cpu_sum / r->cpu_n : NAN);
     printf("errors by kind:%s\n", r->n_kinds ? "" : " none");
     for (unsigned i = 0; i < r->n_kinds; i++)
