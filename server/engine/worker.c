@@ -351,7 +351,14 @@ static void run_greedy(fs_worker *w, int64_t *now, pass_ctx *p)
     for (unsigned i = 0; i < p->n_greedy; i++) {
         unsigned remaining = p->n_greedy - i;
         int64_t share_end = *now + (budget_end > *now ? (budget_end - *now) / remaining : 0);
-        more |= serve_greedy(w, w->greedy[i], now, share_end);
+        fs_instance *in = w->greedy[i];
+        int left = serve_greedy(w, in, now, share_end);
+        more |= left;
+        /* A finished batch waits for the next request now: the sleep must be
+         * wakeable, or a lock-step controller's next request would wait for
+         * the next paced deadline. */
+        if (!left && (in->run.paused || in->run.lockstep))
+            p->waiter = 1;
     }
     if (more)
         p->wake = *now;
