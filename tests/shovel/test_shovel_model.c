@@ -504,6 +504,35 @@ static void test_joint_limits(void **st)
     }
 }
 
+/* Lowering the bucket onto the pit floor in front of the toe: the floor
+ * carries it (a few cm of penalty penetration), even with the hoist paying
+ * out rope. */
+static void test_pit_floor(void **st)
+{
+    (void)st;
+    fs_shovel_params p;
+    sh_params(&p);
+    static fs_shovel_state s;
+    fs_shovel_state_init(&p, &s);
+    fs_shovel_command c;
+    fs_shovel_command_neutral(&p, &c);
+    c.axis[1] = -0.5, c.axis[2] = -0.2;
+    run(&p, &s, &c, 3.0);
+    c.axis[0] = -1.0, c.axis[1] = -0.3, c.axis[2] = 0.4; /* swing away from the face */
+    double deepest = -1e9;
+    for (int n = 0; n < 9000; n++) {
+        fs_shovel_step(&p, &s, &c, 1e-3);
+        double p0[3], p6[3];
+        fs_sh_fk(&p, s.q, p0);
+        fs_sh_to_site(&p, p0, p6);
+        if (p6[0] < 0)
+            deepest = fmax(deepest, p6[1]); /* y6 > 0: below the floor */
+    }
+    assert_true(deepest > 0.0);  /* it did reach the floor */
+    assert_true(deepest < 0.25); /* and the floor held it */
+    assert_true(s.F5[1] < 0.0);  /* pushing the bucket up (−z5 points up here) */
+}
+
 static void test_direct_modes(void **st)
 {
     (void)st;
@@ -622,6 +651,7 @@ int main(void)
         cmocka_unit_test(test_joystick_and_trip),
         cmocka_unit_test(test_direct_modes),
         cmocka_unit_test(test_joint_limits),
+        cmocka_unit_test(test_pit_floor),
         cmocka_unit_test(test_params_errors),
         cmocka_unit_test(test_interface),
     };

@@ -96,6 +96,10 @@ void fs_shovel_params_default(fs_shovel_params *p)
     s->rate_easy = 0.1, s->rate_hard = 0.5;              /* §6.4 [P] */
     s->E_star = 2.79e10, s->R_frag = 0.5, s->M_frag = 1000;
     s->dump_time = 1.0; /* [P] */
+    /* [P] pit floor at the toe level in front of the face: a penalty contact
+     * stiff enough to carry the dipper (≈ 3 cm under its weight), damped
+     * against the reflected drive inertias, soft enough for a 1 ms step. */
+    s->floor_k = 2e7, s->floor_c = 2e6;
     /* [P] soil heterogeneity: calibrated so the simulated HDI falls in the
      * thesis's simulated ranges (easy 0.2–0.4, hard 0.5–0.9, §9.6/S4); hard
      * digging is slower (longer correlation: more low-frequency content, Ch. 8) */
@@ -218,6 +222,8 @@ static const key_def KEYS[] = {
     {"noise_hard", K_SOIL, S_(noise_hard), 0},
     {"noise_tau", K_SOIL, S_(noise_tau), 0},
     {"noise_tau_hard", K_SOIL, S_(noise_tau_hard), 0},
+    {"floor_k", K_SOIL, S_(floor_k), 0},
+    {"floor_c", K_SOIL, S_(floor_c), 0},
 };
 #define N_KEYS (sizeof KEYS / sizeof KEYS[0])
 
@@ -366,6 +372,7 @@ int fs_shovel_params_finalize(fs_shovel_params *p, char *err, size_t errlen)
     CHECK(s->phi > -M_PI / 2 && s->phi < M_PI / 2, "soil.phi must be in (-pi/2, pi/2)");
     CHECK(s->beta > 0 && s->beta < M_PI / 2 && s->Hb > 0, "soil.beta in (0, pi/2), soil.Hb > 0");
     CHECK(s->v_smooth > 0 && s->hard_factor > 0, "soil.v_smooth and soil.hard_factor > 0");
+    CHECK(s->floor_k >= 0 && s->floor_c >= 0, "soil.floor_k and soil.floor_c must be >= 0");
     CHECK(s->rate_easy >= 0 && s->rate_hard >= 0 && s->E_star > 0 && s->R_frag > 0 && s->M_frag > 0,
           "impact constants must be positive");
     CHECK(s->dump_time >= 0 && s->noise_easy >= 0 && s->noise_hard >= 0 && s->noise_tau > 0 &&

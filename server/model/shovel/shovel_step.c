@@ -361,6 +361,22 @@ static void dig_update(const fs_shovel_params *p, fs_shovel_state *s, double dt,
         F[1] += fpz;
         s->forces[6] = fpx, s->forces[7] = fpz;
     }
+    /* Pit floor at the toe level outside the pile [P]: a vertical penalty
+     * force on the bucket point, expressed in {5} (x5, z5 lie in the boom
+     * plane; the vertical has no y5 part). */
+    double depth = p6[1]; /* y6 points down: > 0 below the toe level */
+    if (!in && depth > 0.0 && so->floor_k > 0.0) {
+        /* capped at ten times the loaded dipper's weight (well above what
+         * the rope can push, see docs: the rope is bilateral), so a bucket
+         * driven deep under the floor inside the pile and swung out is
+         * pushed up, not catapulted */
+        double cap = 10.0 * (p->m4 + p->m5 + s->payload) * p->g;
+        double fz0 = fmin(so->floor_k * depth - so->floor_c * v0[2], cap);
+        if (fz0 > 0.0) {
+            F[0] += r05[6] * fz0;
+            F[1] += r05[8] * fz0;
+        }
+    }
     s->F5_raw[0] = F[0], s->F5_raw[1] = F[1];
     if (p->structural) {
         double phi[4], gam[2];

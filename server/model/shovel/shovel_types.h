@@ -70,6 +70,7 @@ typedef struct fs_sh_soil {
     double hard_factor;                        /* hard digging: resistance multiplier [P] */
     double rate_easy, rate_hard;               /* Hertz impact Poisson rates [1/s] */
     double E_star, R_frag, M_frag;             /* Hertz: Pa, m, kg */
+    double floor_k, floor_c;                   /* pit-floor contact [N/m, N·s/m] [P]; 0: off */
     double dump_time;                          /* dipper-trip emptying time [s] [P] */
     double noise_easy, noise_hard;             /* relative soil-resistance noise [P] */
     double noise_tau, noise_tau_hard;          /* soil-noise correlation times [s] [P] */
