@@ -105,7 +105,7 @@ static void test_s2_crowd_current(void **st)
     fs_shovel_params p;
     sh_params(&p);
     cycle_log L = {0};
-    run_cycle(&p, 0, 30.0, &L);
+    run_cycle(&p, 0, 40.0, &L);
     assert_true(L.crowd_min_dig >= -400 * 1.3);
     assert_true(L.crowd_max_dig <= 600 * 1.3);
     assert_true(L.crowd_max_dig - L.crowd_min_dig > 100); /* the crowd does work */
@@ -150,8 +150,8 @@ static void test_s4_diggability(void **st)
         p.seed = seed;
         sh_finalize(&p);
         cycle_log e = {0}, h = {0};
-        run_cycle(&p, 0, 30.0, &e);
-        run_cycle(&p, 1, 40.0, &h);
+        run_cycle(&p, 0, 40.0, &e);
+        run_cycle(&p, 1, 50.0, &h);
         assert_true(e.hdi >= 0.2 && e.hdi <= 0.4);
         assert_true(h.hdi >= 0.5 && h.hdi <= 0.9);
         assert_true(h.hdi > e.hdi);

@@ -22,6 +22,9 @@ static const double DIG_TIMEOUT = 60.0;             /* give up a stalled dig [s]
 static const double STALL_TIME = 1.0;               /* end the pass after a 1 s hoist stall [s] */
 static const double STOP_TIME = 1.0;                /* dig speed ramp-down before the exit [s] */
 static const double DUMP_WAIT = 3.0;                /* §10: dump 3 s */
+static const double TH3_V = 0.2, TH3_A = 0.15; /* saddle moves in the swings [rad/s, rad/s²] */
+static const double D4_V = 0.6, D4_A = 0.4;    /* crowd moves in the swings [m/s, m/s²] */
+static const double CLEAR = 0.5;               /* exit ends this far above the face [m] */
 
 void fs_sh_autopilot_poses(const fs_shovel_params *p, double start6[3], double dir6[3],
                            double exit6[3], double *dump_swing)
@@ -31,6 +34,21 @@ void fs_sh_autopilot_poses(const fs_shovel_params *p, double start6[3], double d
     dir6[0] = cos(DIG_ANGLE), dir6[1] = -sin(DIG_ANGLE), dir6[2] = 0.0; /* y6 is down */
     exit6[0] = 4.0, exit6[1] = -5.5, exit6[2] = 0.0;                    /* above the face */
     *dump_swing = M_PI / 2;
+}
+
+/* Where the swing back to the face leaves the bucket: in front of the toe,
+ * 2.5 m above the floor, so the approach is short and clear of the pile. */
+static const double HOVER6[3] = {-1.5, -2.5, 0.0};
+
+/* Joint pose with the bucket at p6 (a point of the θ1 = 0 plane) swung to th1. */
+static int pose_at(const fs_shovel_params *p, const double p6[3], double th1, double q[3])
+{
+    double p0[3];
+    fs_sh_from_site(p, p6, p0);
+    if (fs_sh_ik(p, p0, q) != 0)
+        return -1;
+    q[0] = th1;
+    return 0;
 }
 
 /* Fraction of the rated speed a drive reaches at no load within 80 % of its
@@ -141,21 +159,51 @@ void fs_sh_autopilot(const fs_shovel_params *p, fs_shovel_state *s, double dt, d
     switch (s->ap_phase) {
     case FS_SH_AP_SWING_EMPTY:
     case FS_SH_AP_SWING_LOADED: {
-        double goal = s->ap_phase == FS_SH_AP_SWING_EMPTY ? 0.0 : dump_swing;
-        double L = goal - s->ap_from[0], dir = L >= 0 ? 1.0 : -1.0;
+        /* All three joints on one synchronized trapezoid (that of the slowest
+         * joint): the hoist and crowd lower (raise) the bucket during the
+         * swing, as an operator does. */
+        double goal[3];
+        if (pose_at(p, s->ap_phase == FS_SH_AP_SWING_EMPTY ? HOVER6 : exit6,
+                    s->ap_phase == FS_SH_AP_SWING_EMPTY ? 0.0 : dump_swing, goal) != 0) {
+            for (int k = 0; k < 3; k++)
+                goal[k] = s->ap_from[k];
+            goal[0] = s->ap_phase == FS_SH_AP_SWING_EMPTY ? 0.0 : dump_swing;
+        }
         double ks = speed_scale(&p->motor[FS_SH_SWING]);
-        double sv = SWING_V * ks, sa = SWING_A * ks;
-        double x = fabs(L) > 1e-9 ? trapezoid(fabs(L), sv, sa, s->ap_t, &done) : 0.0;
-        int d2;
-        double x2 = fabs(L) > 1e-9 ? trapezoid(fabs(L), sv, sa, s->ap_t + 1e-3, &d2) : 0;
-        if (fabs(L) <= 1e-9)
+        double kl = fmin(speed_scale(&p->motor[FS_SH_HOIST]), speed_scale(&p->motor[FS_SH_CROWD]));
+        const double vmax[3] = {SWING_V * ks, TH3_V * kl, D4_V * kl};
+        const double amax[3] = {SWING_A * ks, TH3_A * kl, D4_A * kl};
+        int slow = -1;
+        double Tmax = 0.0, L[3];
+        for (int k = 0; k < 3; k++) {
+            L[k] = goal[k] - s->ap_from[k];
+            double a = fabs(L[k]);
+            if (a < 1e-9)
+                continue;
+            double ta = vmax[k] / amax[k], T;
+            if (amax[k] * ta * ta > a)
+                T = 2.0 * sqrt(a / amax[k]);
+            else
+                T = a / vmax[k] + ta;
+            if (T > Tmax)
+                Tmax = T, slow = k;
+        }
+        double sig = 1.0, sigd = 0.0;
+        if (slow >= 0) {
+            double a = fabs(L[slow]);
+            int d2;
+            double x = trapezoid(a, vmax[slow], amax[slow], s->ap_t, &done);
+            double x2 = trapezoid(a, vmax[slow], amax[slow], s->ap_t + 1e-3, &d2);
+            sig = x / a, sigd = (x2 - x) / a / 1e-3;
+        } else {
             done = 1;
-        q_des[0] = s->ap_from[0] + dir * x;
-        q_des[1] = s->ap_from[1];
-        q_des[2] = s->ap_from[2];
-        qd_des[0] = dir * (x2 - x) / 1e-3;
-        qd_des[1] = qd_des[2] = 0.0;
-        if (done && fabs(s->q[0] - goal) < 0.01 && fabs(s->qd[0]) < 0.02)
+        }
+        for (int k = 0; k < 3; k++) {
+            q_des[k] = s->ap_from[k] + L[k] * sig;
+            qd_des[k] = L[k] * sigd;
+        }
+        if (done && fabs(s->q[0] - goal[0]) < 0.01 && fabs(s->qd[0]) < 0.02 &&
+            fabs(s->q[1] - goal[1]) < 0.02 && fabs(s->q[2] - goal[2]) < 0.05)
             next_phase(p, s,
                        s->ap_phase == FS_SH_AP_SWING_EMPTY ? FS_SH_AP_APPROACH : FS_SH_AP_DUMP);
         break;
@@ -190,7 +238,12 @@ void fs_sh_autopilot(const fs_shovel_params *p, fs_shovel_state *s, double dt, d
         bucket6(p, s->q, now6);
         fs_v3_sub(d, goal, now6);
         d[2] = 0.0;
-        if (done && fs_v3_norm(d) < 0.1)
+        /* The exit hands over to the swing once the bucket is clear of the
+         * face; the swing carries on to the exit pose while turning. */
+        double surf = fmin(now6[0] * tan(p->soil.beta), p->soil.Hb);
+        int clear = s->ap_phase == FS_SH_AP_EXIT && !s->in_pile &&
+                    (now6[0] < 0.0 || -now6[1] > surf + CLEAR);
+        if ((done && fs_v3_norm(d) < 0.1) || clear)
             next_phase(p, s,
                        s->ap_phase == FS_SH_AP_APPROACH ? FS_SH_AP_DIG : FS_SH_AP_SWING_LOADED);
         break;
