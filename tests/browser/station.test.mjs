@@ -103,6 +103,22 @@ test('station: create, take control, stick moves the machine', async () => {
     await moves('gamepad',
       () => page.evaluate(() => { window.__pad = { id: 'test pad', axes: [0.9, -0.9, 0, 0], buttons: [] }; }),
       () => page.evaluate(() => { window.__pad = null; }));
+    // Set-point mode (forwarder): the sticks move the joint targets, which the
+    // state echoes in `setpoint`, and the crane follows them.
+    if (model === 'forwarder') {
+      await page.check('#setpoint');
+      await page.click('#create');
+      await page.waitForFunction(() => window.fieldsim.last && window.fieldsim.last.fields.control === 0);
+      await page.click('#take');
+      await page.waitForFunction(() => /operator/.test(document.getElementById('attached').textContent));
+      const sp0 = await page.evaluate(() => window.fieldsim.last.fields.setpoint.slice());
+      await page.keyboard.down('d'); // swing target up
+      await page.waitForFunction((s0) => window.fieldsim.last.fields.setpoint[0] > s0[0] + 0.05, sp0,
+        { timeout: 15000 });
+      await page.keyboard.up('d');
+      const q0 = await page.evaluate(() => window.fieldsim.last.fields.q[0]);
+      await page.waitForFunction((q) => window.fieldsim.last.fields.q[0] > q + 0.02, q0, { timeout: 15000 });
+    }
     const dir = process.env.ARTIFACTS || '.';
     mkdirSync(dir, { recursive: true });
     await page.screenshot({ path: join(dir, 'station.png') });
