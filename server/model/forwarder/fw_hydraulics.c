@@ -18,7 +18,8 @@ void fs_fw_hyd_kinematics(const fs_fw_params *p, const double qa[3], const doubl
         k->xd[i] = k->dxdq[i] * qad[i];
 }
 
-void fs_fw_hyd_areas(const fs_fw_params *p, int k, double *area_a, double *area_b)
+/* Inlined where it is hot (every derivative evaluation). */
+static inline void areas(const fs_fw_params *p, int k, double *area_a, double *area_b)
 {
     if (k == 0) {
         *area_a = *area_b = p->motor_disp * p->gear_ratio / (2.0 * M_PI);
@@ -27,6 +28,11 @@ void fs_fw_hyd_areas(const fs_fw_params *p, int k, double *area_a, double *area_
     double bore = k == 1 ? p->bore_b : p->bore_s, rod = k == 1 ? p->rod_b : p->rod_s;
     *area_a = M_PI * bore * bore / 4.0;
     *area_b = *area_a - M_PI * rod * rod / 4.0;
+}
+
+void fs_fw_hyd_areas(const fs_fw_params *p, int k, double *area_a, double *area_b)
+{
+    areas(p, k, area_a, area_b);
 }
 
 /* Stroke limits of actuator k in its own displacement. */
@@ -58,7 +64,7 @@ void fs_fw_hyd_torques(const fs_fw_params *p, const fs_fw_hyd_kin *k, const doub
 {
     for (int i = 0; i < 3; i++) {
         double aa, ab, lo, hi;
-        fs_fw_hyd_areas(p, i, &aa, &ab);
+        areas(p, i, &aa, &ab);
         double f = pr[2 * i] * aa - pr[2 * i + 1] * ab;
         if (p->limits) {
             stroke(p, i, &lo, &hi);
@@ -91,10 +97,11 @@ static double edge_coefficient(const fs_fw_params *p)
     return ke;
 }
 
-void fs_fw_valve_flows(const fs_fw_params *p, double u, double pa, double pb, double *qa,
-                       double *qb)
+/* Valve flows for an edge coefficient ke0 (edge_coefficient(p)). */
+static inline void valve_flows(const fs_fw_params *p, double ke0, double u, double pa, double pb,
+                               double *qa, double *qb)
 {
-    double ke = edge_coefficient(p) * fabs(u);
+    double ke = ke0 * fabs(u);
     if (u >= 0.0) {
         *qa = orifice(ke, p->p_supply - pa); /* P -> A */
         *qb = -orifice(ke, pb - p->p_tank);  /* B -> T */
@@ -102,6 +109,12 @@ void fs_fw_valve_flows(const fs_fw_params *p, double u, double pa, double pb, do
         *qa = -orifice(ke, pa - p->p_tank);  /* A -> T */
         *qb = orifice(ke, p->p_supply - pb); /* P -> B */
     }
+}
+
+void fs_fw_valve_flows(const fs_fw_params *p, double u, double pa, double pb, double *qa,
+                       double *qb)
+{
+    valve_flows(p, edge_coefficient(p), u, pa, pb, qa, qb);
 }
 
 /* Relief to tank above p_supply, make-up from tank below p_tank. */
@@ -117,12 +130,13 @@ static double relief_and_makeup(const fs_fw_params *p, double pc)
 void fs_fw_hyd_pressure_rates(const fs_fw_params *p, const fs_fw_hyd_kin *k, const double pr[6],
                               const double u[3], double dpr[6])
 {
+    const double ke0 = edge_coefficient(p); /* once, not per valve */
     for (int i = 0; i < 3; i++) {
         double aa, ab, lo, hi, qa, qb;
-        fs_fw_hyd_areas(p, i, &aa, &ab);
+        areas(p, i, &aa, &ab);
         stroke(p, i, &lo, &hi);
         const double pa = pr[2 * i], pb = pr[2 * i + 1];
-        fs_fw_valve_flows(p, u[i], pa, pb, &qa, &qb);
+        valve_flows(p, ke0, u[i], pa, pb, &qa, &qb);
         double leak = p->leak * (pa - pb); /* across the piston, A -> B */
         qa += relief_and_makeup(p, pa) - leak;
         qb += relief_and_makeup(p, pb) + leak;

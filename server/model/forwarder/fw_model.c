@@ -189,7 +189,12 @@ void fs_fw_step(const fs_fw_params *p, fs_fw_state *s, const fs_fw_command *cmd,
     fs_fw_mech m;
     fs_fw_mech_build(p, load, &m);
 
-    step_ctx c = {.p = p, .m = &m, .s = s};
+    /* Field by field: a designated initializer would zero the whole cache
+     * (kinematics and factor), of which only `valid` needs a value. */
+    step_ctx c;
+    c.p = p, c.m = &m, c.s = s, c.fault = 0, c.cache.valid = 0;
+    for (int i = 0; i < 3; i++)
+        c.torque[i] = c.spool_cmd[i] = 0.0;
     switch (p->control) {
     case FS_FW_CTRL_SETPOINT:
         for (int i = 0; i < 3; i++) {
