@@ -80,7 +80,18 @@ static void run(double seconds)
     }
 }
 
-/* Wait (bounded) until the observer has a state newer than `after` commands. */
+/* Run (bounded) until the station's first axis output reaches `target`
+ * (the mapping's rate limiter ramps per tick, so under load this can take
+ * longer in wall time), then a little more so the server has applied it. */
+static void until_output(double target)
+{
+    for (int i = 0; i < 250 && fabs(g_st.out.value[0] - target) > 1e-12; i++)
+        run(0.02);
+    assert_close_abs(g_st.out.value[0], target, 1e-12);
+    run(0.2);
+}
+
+/* Wait (bounded) until the observer has two states newer than now. */
 static void fresh_state(void)
 {
     unsigned n0 = g_obs.n;
@@ -181,7 +192,7 @@ static void test_station_end_to_end(void **st)
     /* Full deflection: after the mapping's rate limit has ramped (0.25 s),
      * the swing set-point moves at rate_max[0]; boom and stick stay. */
     SDL_JoystickSetVirtualAxis(j, SDL_CONTROLLER_AXIS_LEFTX, 32767);
-    run(0.5);
+    until_output(1.0);
     fresh_state();
     obs a = g_obs;
     run(0.3);
@@ -198,6 +209,7 @@ static void test_station_end_to_end(void **st)
     unplug(j);
     run(0.1);
     assert_false(g_st.st.pad);
+    until_output(0.0);
     fresh_state();
     a = g_obs;
     run(0.3);
@@ -222,7 +234,7 @@ static void test_station_end_to_end(void **st)
     run(0.1);
     assert_true(g_st.st.armed);
     SDL_JoystickSetVirtualAxis(j, SDL_CONTROLLER_AXIS_LEFTX, -32768);
-    run(0.5);
+    until_output(-1.0);
     fresh_state();
     a = g_obs;
     run(0.3);
