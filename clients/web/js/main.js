@@ -76,7 +76,8 @@ function renderList() {
   ul.innerHTML = '';
   for (const i of st.instances) {
     const li = document.createElement('li');
-    li.textContent = `#${i.id} ${i.model} · ${i.status}${i.leased ? ' · leased' : ''}`;
+    const where = i.server && i.server !== 'local' ? ` @${i.server}` : '';
+    li.textContent = `#${i.id} ${i.model}${where} · ${i.status}${i.leased ? ' · leased' : ''}`;
     li.dataset.id = i.id;
     if (i.id === st.selected) li.className = 'sel';
     li.onclick = () => { st.pick = i.id; for (const x of ul.children) x.className = x === li ? 'sel' : ''; refreshButtons(); };
