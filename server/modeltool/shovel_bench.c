@@ -149,7 +149,7 @@ int sh_verb_bench(sh_cli *c, int argc, char **argv)
                    fs_mj_version(), mj);
     }
     printf("%-44s %8s %8s %12s %10s\n", "configuration", "wall ns", "CPU ns", "real-time x",
-           "MuJoCo/us");
+           "ours/MuJoCo");
     struct {
         const char *name;
         int mode, integrator, structural_noise, hertz;
@@ -180,9 +180,9 @@ int sh_verb_bench(sh_cli *c, int argc, char **argv)
             printf("%-44s %8.0f %8.0f %12.0f %10s\n", runs[k].name, ns, cpu, dt * 1e9 / ns, "-");
         else
             printf("%-44s %8.0f %8.0f %12.0f %10.2f\n", runs[k].name, ns, cpu, dt * 1e9 / ns,
-                   mj / ns);
+                   ns / mj);
     }
-    printf("ratio = MuJoCo wall ns per step / shovel wall ns per step (MuJoCo steps the rigid "
+    printf("ratio = shovel wall ns per step / MuJoCo wall ns per step (MuJoCo steps the rigid "
            "chain only: no drives, controllers or dig forces)\n");
     return 0;
 }

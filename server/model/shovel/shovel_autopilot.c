@@ -25,6 +25,7 @@ static const double DUMP_WAIT = 3.0;                /* §10: dump 3 s */
 static const double TH3_V = 0.2, TH3_A = 0.15; /* saddle moves in the swings [rad/s, rad/s²] */
 static const double D4_V = 0.6, D4_A = 0.4;    /* crowd moves in the swings [m/s, m/s²] */
 static const double CLEAR = 0.5;               /* exit ends this far above the face [m] */
+static const double BLEND = 0.5;               /* handover rate decay in the swings [s] */
 
 void fs_sh_autopilot_poses(const fs_shovel_params *p, double start6[3], double dir6[3],
                            double exit6[3], double *dump_swing)
@@ -140,8 +141,10 @@ static void next_phase(const fs_shovel_params *p, fs_shovel_state *s, uint32_t p
     s->ap_stall = 0.0;
     s->ap_v = 0.0;
     if (ph == FS_SH_AP_SWING_EMPTY || ph == FS_SH_AP_SWING_LOADED)
-        for (int k = 0; k < 3; k++)
+        for (int k = 0; k < 3; k++) {
             s->ap_from[k] = s->q[k];
+            s->ap_v0[k] = s->qd[k];
+        }
     else
         bucket6(p, s->q, s->ap_from);
 }
@@ -198,9 +201,14 @@ void fs_sh_autopilot(const fs_shovel_params *p, fs_shovel_state *s, double dt, d
         } else {
             done = 1;
         }
+        /* The rates the joints had at the handover decay over BLEND s
+         * instead of stopping at once; the profile absorbs the extra travel
+         * so the move still ends at the goal. */
+        double e = exp(-s->ap_t / BLEND);
         for (int k = 0; k < 3; k++) {
-            q_des[k] = s->ap_from[k] + L[k] * sig;
-            qd_des[k] = L[k] * sigd;
+            double drift = s->ap_v0[k] * BLEND;
+            q_des[k] = s->ap_from[k] + drift * (1.0 - e) + (L[k] - drift) * sig;
+            qd_des[k] = s->ap_v0[k] * e + (L[k] - drift) * sigd;
         }
         if (done && fabs(s->q[0] - goal[0]) < 0.01 && fabs(s->qd[0]) < 0.02 &&
             fabs(s->q[1] - goal[1]) < 0.02 && fabs(s->q[2] - goal[2]) < 0.05)

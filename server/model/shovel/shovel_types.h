@@ -207,6 +207,7 @@ typedef struct fs_shovel_state {
     double ap_stall;   /* time the hoist has been stalled in this dig [s] */
     double ap_stop;    /* time since the dig began to slow down [s] */
     double ap_v;       /* speed along the current line move [m/s] */
+    double ap_v0[3];   /* joint rates when a swing move began (blended out) */
     uint32_t ap_phase, ap_cycles;
     /* bookkeeping */
     uint64_t rng;
