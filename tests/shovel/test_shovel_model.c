@@ -551,6 +551,15 @@ static void test_direct_modes(void **st)
     c.direct[0] = 5000, c.direct[1] = 0, c.direct[2] = 0; /* clamped to 600 V */
     fs_shovel_step(&p, &s, &c, 1e-3);
     assert_close_abs(s.v[0], 600.0, 1e-9);
+    /* non-finite command values count as neutral in every mode */
+    for (uint32_t mode = 0; mode < 3; mode++) {
+        c.mode = mode;
+        c.axis[0] = NAN, c.axis[1] = INFINITY, c.axis[2] = -INFINITY;
+        c.direct[0] = NAN, c.direct[1] = INFINITY, c.direct[2] = NAN;
+        run(&p, &s, &c, 0.1);
+        for (int k = 0; k < 3; k++)
+            assert_true(isfinite(s.q[k]) && isfinite(s.wm[k]) && isfinite(s.ia[k]));
+    }
 }
 
 static void test_params_errors(void **st)

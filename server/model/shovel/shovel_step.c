@@ -124,7 +124,7 @@ void fs_sh_rhs(void *vctx, double t, const double *y, double *yd)
         const fs_sh_motor *m = &p->motor[j];
         double e = c->wref[j] - wm[j], v, zd = e;
         if (c->volt) {
-            v = clampd(c->volt[j], -m->v_max, m->v_max);
+            v = clampd(isfinite(c->volt[j]) ? c->volt[j] : 0.0, -m->v_max, m->v_max);
             zd = 0.0;
         } else {
             double vu = fs_sh_ctrl_law(m, c->wref[j], wm[j], ia[j], y[9 + j], k->tl[j]);
@@ -223,9 +223,16 @@ void fs_shovel_command_neutral(const fs_shovel_params *p, fs_shovel_command *c)
 
 /* ---- the step ---- */
 
+/* A command value a transport let through as NaN or ±inf counts as neutral,
+ * so one bad sample cannot poison the state. */
+static double finite_or_zero(double x)
+{
+    return isfinite(x) ? x : 0.0;
+}
+
 static double deadband(double u, double db)
 {
-    u = clampd(u, -1.0, 1.0);
+    u = clampd(finite_or_zero(u), -1.0, 1.0);
     double a = fabs(u);
     if (a <= db)
         return 0.0;
@@ -411,7 +418,8 @@ void fs_shovel_step(const fs_shovel_params *p, fs_shovel_state *s, const fs_shov
     switch (c->mode) {
     case FS_SH_CMD_SPEED:
         for (int j = 0; j < 3; j++)
-            target[j] = clampd(c->direct[j], -2.0 * p->motor[j].w_rated, 2.0 * p->motor[j].w_rated);
+            target[j] = clampd(finite_or_zero(c->direct[j]), -2.0 * p->motor[j].w_rated,
+                               2.0 * p->motor[j].w_rated);
         rate_limit = 0;
         break;
     case FS_SH_CMD_VOLTAGE:
