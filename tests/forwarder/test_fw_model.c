@@ -89,6 +89,48 @@ static void inverse_forward_identity(void **s)
     }
 }
 
+/* The eval cache of one step: the first configuration anchors the trig,
+ * later ones (RKN stages, within ~h q̇) take theirs by angle sums. Against a
+ * fresh cache (libm trig) at the same configuration the accelerations agree
+ * to round-off; far from the anchor (beyond 1/16 rad) libm is used. The
+ * cylinder geometry from the reused trig equals the libm one likewise. */
+static void anchored_trig_matches_libm(void **s)
+{
+    (void)s;
+    uint64_t seed = 11;
+    for (size_t v = 0; v < sizeof variants / sizeof variants[0]; v++) {
+        fs_fw_params p = make(variants[v].v, variants[v].b, FS_FW_CTRL_TORQUE);
+        fs_fw_mech m;
+        fs_fw_mech_build(&p, 545, &m);
+        for (int trial = 0; trial < 20; trial++) {
+            double q0[8], qd[8], T[8], q[8], a0[8], a1[8], a2[8];
+            random_state(&p, &seed, q0, qd, T);
+            const double step = trial % 2 ? 2e-3 : 0.2; /* a stage, or past the anchor */
+            for (int i = 0; i < p.n; i++)
+                q[i] = q0[i] + step * urand(&seed);
+            fs_fw_eval_cache c, fresh;
+            c.valid = 0, fresh.valid = 0;
+            assert_int_equal(fs_fw_forward_dynamics_cached(&m, &c, q0, qd, T, a0), 0);
+            assert_int_equal(fs_fw_forward_dynamics_cached(&m, &c, q, qd, T, a1), 0);
+            assert_int_equal(fs_fw_forward_dynamics_cached(&m, &fresh, q, qd, T, a2), 0);
+            double scale = 0;
+            for (int i = 0; i < p.n; i++)
+                scale = fmax(scale, fabs(a2[i]));
+            for (int i = 0; i < p.n; i++)
+                assert_close_abs(a1[i], a2[i], 1e-12 * scale);
+            const fs_fw_kin *k = fs_fw_eval_at(&m, &c, q);
+            assert_non_null(k);
+            fs_fw_hyd_kin hc, hl;
+            fs_fw_hyd_kinematics_cs(&p, q + p.nb, k->c, k->s, qd + p.nb, &hc);
+            fs_fw_hyd_kinematics(&p, q + p.nb, qd + p.nb, &hl);
+            for (int i = 0; i < 3; i++) {
+                assert_close_rel(hc.x[i], hl.x[i], 1e-14, 1e-14);
+                assert_close_abs(hc.dxdq[i], hl.dxdq[i], 1e-14);
+            }
+        }
+    }
+}
+
 static void mass_matrix_spd(void **s)
 {
     (void)s;
@@ -601,6 +643,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(inverse_forward_identity),
         cmocka_unit_test(mass_matrix_spd),
+        cmocka_unit_test(anchored_trig_matches_libm),
         cmocka_unit_test(hydraulic_holds_load),
         cmocka_unit_test(hydraulic_flow_limited_speed),
         cmocka_unit_test(hydraulic_relief_limits_pressure),

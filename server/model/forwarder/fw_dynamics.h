@@ -88,11 +88,21 @@ typedef struct fs_fw_kin {
 } fs_fw_kin;
 
 typedef struct fs_fw_eval_cache {
-    int valid;
+    int valid; /* 0: empty (set by the caller); 1: q, kin, L hold; -1: M failed */
     double q[FS_FW_NMAX];
     fs_fw_kin kin;
     double L[FS_FW_NMAX * FS_FW_NMAX], inv[FS_FW_NMAX]; /* Cholesky factor, 1/L_ii */
+    /* Trig anchor: angles (arm joints, then roll, pitch) of the first
+     * configuration after valid = 0, with their cos and sin from libm. Later
+     * configurations within 1/16 rad (the RKN/RK4 stages of one step) get
+     * theirs by the angle-sum formulas from it, to round-off. */
+    double ta[FS_CHAIN_MAX_LINKS + 2], ca[FS_CHAIN_MAX_LINKS + 2], sa[FS_CHAIN_MAX_LINKS + 2];
 } fs_fw_eval_cache;
+
+/* Make the cache hold configuration q (kinematics and the factor of M) and
+ * return its kinematics, or NULL if M is not positive definite there (the
+ * cache is then emptied). */
+const fs_fw_kin *fs_fw_eval_at(const fs_fw_mech *m, fs_fw_eval_cache *c, const double *q);
 
 int fs_fw_forward_dynamics_cached(const fs_fw_mech *m, fs_fw_eval_cache *c, const double *q,
                                   const double *qd, const double *T, double *qdd);

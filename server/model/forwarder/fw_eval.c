@@ -38,16 +38,58 @@ static inline void rot_t(int kind, double c, double s, const double v[3], double
     r[2] = w;
 }
 
-static void kin_fill(const fs_fw_mech *m, const double *q, fs_fw_kin *k)
+/* Largest angle step taken from an anchor; beyond it libm is called. */
+#define TRIG_STEP_MAX 0.0625
+
+/* cos and sin of angle t. With an anchor (t0, c0 = cos t0, s0 = sin t0) and
+ * d = t − t0 small, by the angle sums with 1 − cos d and sin d from their
+ * Taylor series (the truncation below 3e-19 for |d| <= 1/16):
+ *   cos t = c0 − (c0 (1 − cos d) + s0 sin d),  sin t = s0 − (s0 (1 − cos d) − c0 sin d),
+ * a few multiplications instead of a libm sincos (~150 instructions), equal
+ * to it within a few ulp. An RKN step's later stages move q by ~h q̇. */
+static inline void trig_near(double t, double t0, double c0, double s0, double *c, double *s)
+{
+    const double d = t - t0;
+    if (!(fabs(d) <= TRIG_STEP_MAX)) { /* far, or not finite */
+        *c = cos(t), *s = sin(t);
+        return;
+    }
+    const double d2 = d * d;
+    const double omc = d2 * (1.0 / 2 - d2 * (1.0 / 24 - d2 * (1.0 / 720 - d2 * (1.0 / 40320))));
+    const double sd =
+        d * (1.0 - d2 * (1.0 / 6 - d2 * (1.0 / 120 - d2 * (1.0 / 5040 - d2 * (1.0 / 362880)))));
+    *c = c0 - (c0 * omc + s0 * sd);
+    *s = s0 - (s0 * omc - c0 * sd);
+}
+
+/* cos, sin of angle t: from the anchor slot i when there is one (ca != NULL),
+ * else libm, setting the anchor when set_anchor. */
+static inline void trig(fs_fw_eval_cache *a, int set_anchor, int i, double t, double *c, double *s)
+{
+    if (a && !set_anchor) {
+        trig_near(t, a->ta[i], a->ca[i], a->sa[i], c, s);
+        return;
+    }
+    const double cc = cos(t), ss = sin(t); /* one sincos */
+    *c = cc, *s = ss;
+    if (a)
+        a->ta[i] = t, a->ca[i] = cc, a->sa[i] = ss;
+}
+
+/* Kinematics at q; anchor as in fs_fw_eval_cache (NULL: libm only). */
+static void kin_fill(const fs_fw_mech *m, const double *q, fs_fw_kin *k, fs_fw_eval_cache *anchor,
+                     int set_anchor)
 {
     const double *qa = q + m->nb;
-    for (int i = 0; i < m->n_arm; i++) {
-        const double c = cos(qa[i]), s = sin(qa[i]); /* one sincos */
-        k->c[i] = c, k->s[i] = s;
+    const int na = m->n_arm;
+    for (int i = 0; i < na; i++) {
+        trig(anchor, set_anchor, i, qa[i], &k->c[i], &k->s[i]);
         fs_v3_copy(k->P[i], m->p_link[i]);
     }
     if (m->nb) {
-        const double cx = cos(q[1]), sx = sin(q[1]), cy = cos(q[2]), sy = sin(q[2]);
+        double cx, sx, cy, sy;
+        trig(anchor, set_anchor, na, q[1], &cx, &sx);
+        trig(anchor, set_anchor, na + 1, q[2], &cy, &sy);
         /* Eq. 3.54: Ry(qy) Rx(qx) */
         double *r = k->rw0;
         r[0] = cy, r[1] = sy * sx, r[2] = sy * cx;
@@ -325,14 +367,14 @@ static void crba(const fs_fw_mech *m, const fs_fw_kin *k, int thesis_sym, double
 void fs_fw_mass_matrix_crba(const fs_fw_mech *m, const double *q, int thesis_sym, double *M)
 {
     fs_fw_kin k;
-    kin_fill(m, q, &k);
+    kin_fill(m, q, &k, NULL, 0);
     crba(m, &k, thesis_sym, M);
 }
 
 void fs_fw_bias_fast(const fs_fw_mech *m, const double *q, const double *qd, double *h)
 {
     fs_fw_kin k;
-    kin_fill(m, q, &k);
+    kin_fill(m, q, &k, NULL, 0);
     bias(m, &k, qd, h);
 }
 
@@ -424,23 +466,32 @@ static void chol_solve(int n, const double *L, const double *inv, const double *
     }
 }
 
-int fs_fw_forward_dynamics_cached(const fs_fw_mech *m, fs_fw_eval_cache *c, const double *q,
-                                  const double *qd, const double *T, double *qdd)
+const fs_fw_kin *fs_fw_eval_at(const fs_fw_mech *m, fs_fw_eval_cache *c, const double *q)
 {
     const int n = m->n;
     if (!c->valid || memcmp(c->q, q, sizeof(double) * (size_t)n) != 0) {
         /* New configuration: kinematics, M and its factor. RKN's stages 2
-         * and 3 share q, so they reuse all of this. */
+         * and 3 share q, so they reuse all of this; the first configuration
+         * since the cache was emptied anchors the trig of the others. */
         double M[FS_FW_NMAX * FS_FW_NMAX];
-        kin_fill(m, q, &c->kin);
+        kin_fill(m, q, &c->kin, c, !c->valid);
         crba(m, &c->kin, 1, M);
         memcpy(c->q, q, sizeof(double) * (size_t)n);
         c->valid = chol_factor(n, M, c->L, c->inv) == 0 ? 1 : -1;
     }
     if (c->valid < 0) {
         c->valid = 0;
-        return -1;
+        return NULL;
     }
+    return &c->kin;
+}
+
+int fs_fw_forward_dynamics_cached(const fs_fw_mech *m, fs_fw_eval_cache *c, const double *q,
+                                  const double *qd, const double *T, double *qdd)
+{
+    const int n = m->n;
+    if (!fs_fw_eval_at(m, c, q))
+        return -1;
     double h[FS_FW_NMAX], b[FS_FW_NMAX];
     bias(m, &c->kin, qd, h);
     for (int i = 0; i < n; i++)

@@ -18,6 +18,17 @@ void fs_fw_hyd_kinematics(const fs_fw_params *p, const double qa[3], const doubl
         k->xd[i] = k->dxdq[i] * qad[i];
 }
 
+void fs_fw_hyd_kinematics_cs(const fs_fw_params *p, const double qa[3], const double c[3],
+                             const double s[3], const double qad[3], fs_fw_hyd_kin *k)
+{
+    fs_fw_piston b = fs_fw_boom_piston_cs(p, c[1], s[1]), st = fs_fw_stick_piston_cs(p, c[2], s[2]);
+    k->x[0] = qa[0], k->dxdq[0] = 1.0;
+    k->x[1] = b.x, k->dxdq[1] = b.dxdq;
+    k->x[2] = st.x, k->dxdq[2] = st.dxdq;
+    for (int i = 0; i < 3; i++)
+        k->xd[i] = k->dxdq[i] * qad[i];
+}
+
 /* Inlined where it is hot (every derivative evaluation). */
 static inline void areas(const fs_fw_params *p, int k, double *area_a, double *area_b)
 {

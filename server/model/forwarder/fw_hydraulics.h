@@ -38,6 +38,11 @@ typedef struct fs_fw_hyd_kin {
 void fs_fw_hyd_kinematics(const fs_fw_params *p, const double qa[3], const double qad[3],
                           fs_fw_hyd_kin *k);
 
+/* The same with cos, sin of boom and stick given (c[i], s[i] of q_{i+1},
+ * i = 1, 2: the arm trig of the dynamics, fs_fw_kin). */
+void fs_fw_hyd_kinematics_cs(const fs_fw_params *p, const double qa[3], const double c[3],
+                             const double s[3], const double qad[3], fs_fw_hyd_kin *k);
+
 /* Chamber areas (A, B) of actuator k; the swing motor's "area" is its
  * displacement per swing radian D n / 2π [m³/rad]. */
 void fs_fw_hyd_areas(const fs_fw_params *p, int k, double *area_a, double *area_b);

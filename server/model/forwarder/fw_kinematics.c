@@ -83,12 +83,33 @@ void fs_fw_grapple_position(const fs_fw_params *p, const double q[5], double x[3
 
 /* ------------------------------------------------------------- cylinders */
 
-static fs_fw_piston triangle(double l1, double l2, double alpha)
+static fs_fw_piston triangle_cs(double l1, double l2, double ca, double sa)
 {
     fs_fw_piston r;
-    r.x = sqrt(l1 * l1 + l2 * l2 - 2.0 * l1 * l2 * cos(alpha));
-    r.dxdq = l1 * l2 * sin(alpha) / r.x; /* Eq. 5.73, 5.79 */
+    r.x = sqrt(l1 * l1 + l2 * l2 - 2.0 * l1 * l2 * ca);
+    r.dxdq = l1 * l2 * sa / r.x; /* Eq. 5.73, 5.79 */
     return r;
+}
+
+static fs_fw_piston triangle(double l1, double l2, double alpha)
+{
+    return triangle_cs(l1, l2, cos(alpha), sin(alpha));
+}
+
+/* cos, sin of q + offset by the angle-sum formulas. */
+static fs_fw_piston triangle_sum(double l1, double l2, double c, double s, const double off[2])
+{
+    return triangle_cs(l1, l2, c * off[0] - s * off[1], s * off[0] + c * off[1]);
+}
+
+fs_fw_piston fs_fw_stick_piston_cs(const fs_fw_params *p, double c3, double s3)
+{
+    return triangle_sum(p->l1s, p->l2s, c3, s3, p->cyl_cs[1]);
+}
+
+fs_fw_piston fs_fw_boom_piston_cs(const fs_fw_params *p, double c2, double s2)
+{
+    return triangle_sum(p->l1b, p->l2b, c2, s2, p->cyl_cs[0]);
 }
 
 fs_fw_piston fs_fw_stick_piston(const fs_fw_params *p, double q3)

@@ -45,6 +45,12 @@ typedef struct fs_fw_piston {
 fs_fw_piston fs_fw_stick_piston(const fs_fw_params *p, double q3);
 fs_fw_piston fs_fw_boom_piston(const fs_fw_params *p, double q2);
 
+/* The same from cos, sin of the joint angle (the dynamics' own, reused in
+ * the hydraulic step) and the offsets' cos, sin from fs_fw_params_finalize:
+ * equal to the two above to round-off. */
+fs_fw_piston fs_fw_stick_piston_cs(const fs_fw_params *p, double c3, double s3);
+fs_fw_piston fs_fw_boom_piston_cs(const fs_fw_params *p, double c2, double s2);
+
 /* Piston level -> joint level (Fig. 6.1): given x, ẋ, ẍ, the joint angle,
  * rate and acceleration. Returns 0, or -1 if x is outside the triangle. */
 int fs_fw_stick_from_piston(const fs_fw_params *p, double x, double xd, double xdd, double out[3]);

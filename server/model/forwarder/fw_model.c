@@ -128,8 +128,10 @@ static void accel(void *vctx, double t, const double *q, const double *qd, doubl
     }
 }
 
-/* Hydraulic mode: y = [q (n), q̇ (n), pressures (6), spools (3)]. */
-static void hyd_forces(const step_ctx *c, const double *y, fs_fw_hyd_kin *k, double *T)
+/* Hydraulic mode: y = [q (n), q̇ (n), pressures (6), spools (3)]. kin: the
+ * arm trig at y (the dynamics' own), or NULL for libm. */
+static void hyd_forces(const step_ctx *c, const double *y, const fs_fw_kin *kin, fs_fw_hyd_kin *k,
+                       double *T)
 {
     const fs_fw_params *p = c->p;
     const int n = p->n, nb = p->nb;
@@ -137,7 +139,10 @@ static void hyd_forces(const step_ctx *c, const double *y, fs_fw_hyd_kin *k, dou
         T[i] = 0.0;
     if (nb)
         fs_fw_tire_forces(p, y, y + n, T);
-    fs_fw_hyd_kinematics(p, y + nb, y + n + nb, k);
+    if (kin)
+        fs_fw_hyd_kinematics_cs(p, y + nb, kin->c, kin->s, y + n + nb, k);
+    else
+        fs_fw_hyd_kinematics(p, y + nb, y + n + nb, k);
     fs_fw_hyd_torques(p, k, y + 2 * n, T + nb);
 }
 
@@ -149,7 +154,9 @@ static void hyd_deriv(void *vctx, double t, const double *y, double *yd)
     const int n = p->n;
     double T[FS_FW_NMAX];
     fs_fw_hyd_kin k;
-    hyd_forces(c, y, &k, T);
+    /* Kinematics (and M's factor) first, so the cylinders reuse its trig. */
+    const fs_fw_kin *kin = fs_fw_eval_at(c->m, &c->cache, y);
+    hyd_forces(c, y, kin, &k, T);
     for (int i = 0; i < n; i++)
         yd[i] = y[n + i];
     if (fs_fw_forward_dynamics_cached(c->m, &c->cache, y, y + n, T, yd + n) != 0) {
@@ -248,7 +255,7 @@ void fs_fw_step(const fs_fw_params *p, fs_fw_state *s, const fs_fw_command *cmd,
         memcpy(s->pr, y + 2 * n, sizeof s->pr);
         memcpy(s->spool, y + 2 * n + 6, sizeof s->spool);
         fs_fw_hyd_kin k;
-        hyd_forces(&c, y, &k, s->tau);
+        hyd_forces(&c, y, NULL, &k, s->tau);
     } else {
         /* RKN4 (Eq. 6.1–6.7); the control law is re-evaluated at every stage. */
         fs_rkn4_step(accel, &c, n, s->t, dt, s->q, s->qd);

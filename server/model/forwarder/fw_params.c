@@ -368,6 +368,8 @@ int fs_fw_params_finalize(fs_fw_params *p, char *err, size_t errlen)
     if (p->p_tank >= p->p_supply)
         FAIL("p_tank must be below p_supply");
     fs_fw_joint_limits(p, p->q_lo, p->q_hi);
+    p->cyl_cs[0][0] = cos(p->delta + p->psi_b), p->cyl_cs[0][1] = sin(p->delta + p->psi_b);
+    p->cyl_cs[1][0] = cos(M_PI + p->psi_s), p->cyl_cs[1][1] = sin(M_PI + p->psi_s);
     if (p->q0_pin_hanging) {
         /* Eq. 6.24 / 6.25: the pin hangs plumb; on a fixed tilted base the
          * tilt pitch plays the role of the initial base pitch. */

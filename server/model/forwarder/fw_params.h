@@ -113,6 +113,8 @@ typedef struct fs_fw_params {
     int nb;                  /* base coordinates: 0 or 3 */
     int n;                   /* generalized coordinates nb + n_arm */
     double q_lo[3], q_hi[3]; /* joint ranges of swing, boom, stick from the limits [rad] */
+    double cyl_cs[2][2];     /* cos, sin of the cylinder-triangle offsets δ + ψb (boom)
+                                and π + ψs (stick): α = q + offset (fw_kinematics.h) */
     int finalized;
 } fs_fw_params;
 
