@@ -146,6 +146,16 @@ static int connect_tcp(const char *host, int port, double timeout_s, char *err, 
     return fd;
 }
 
+fs_wsc *fs_wsc_from_fd(int fd)
+{
+    fs_wsc *c = calloc(1, sizeof *c);
+    if (!c)
+        return NULL;
+    c->fd = fd;
+    c->rng = (uint32_t)fd * 2654435761u + 1;
+    return c;
+}
+
 fs_wsc *fs_wsc_open(const char *host, int port, const char *path, const char *subprotocol,
                     double timeout_s, char *err, size_t errlen)
 {

@@ -32,6 +32,10 @@ typedef struct fs_wsc fs_wsc;
 fs_wsc *fs_wsc_open(const char *host, int port, const char *path, const char *subprotocol,
                     double timeout_s, char *err, size_t errlen);
 
+/* Wrap an already connected, already upgraded socket (tests drive the
+ * framing over a socketpair). NULL when out of memory. */
+fs_wsc *fs_wsc_from_fd(int fd);
+
 /* Send one text message (masked, as a client must). 0, or -1 when the
  * connection failed (then only fs_wsc_close is useful). */
 int fs_wsc_send_text(fs_wsc *c, const char *text, size_t len);

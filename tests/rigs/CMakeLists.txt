@@ -41,3 +41,7 @@ if(TARGET fieldsim-soak AND TARGET fieldsimd)
                        PASS_REGULAR_EXPRESSION "FAIL: the server died"
                        TIMEOUT 120)
 endif()
+
+if(TARGET fs_wsc)
+  fs_unit_test(test_wsc test_wsc.c LIBS fs_wsc LABELS unit)
+endif()
