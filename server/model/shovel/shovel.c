@@ -11,6 +11,9 @@
 #include "shovel_step.h"
 #include "shovel_trans.h"
 
+/* An instance's state must stay small (issue 3: under 2 KiB). */
+_Static_assert(sizeof(fs_shovel_state) < 2048, "fs_shovel_state must stay under 2 KiB");
+
 void fs_shovel_observe(const fs_shovel_params *p, const fs_shovel_state *s, fs_shovel_obs *o)
 {
     memset(o, 0, sizeof *o);
