@@ -8,6 +8,7 @@
 #include "core/linalg.h"
 #include "shovel/shovel.h"
 #include "shovel/shovel_body.h"
+#include "shovel/shovel_ctrl.h"
 #include "shovel/shovel_dig.h"
 #include "shovel/shovel_kin.h"
 #include "shovel/shovel_step.h"
@@ -562,6 +563,32 @@ static void test_direct_modes(void **st)
     }
 }
 
+/* Gains from the parameter set: pole placement on set C puts every loop on
+ * the ITAE polynomial; the empirical set with the thesis's 1/Ia disturbance
+ * gain reproduces the printed feed-forward c_d (§7.3). */
+static void test_gains_from_params(void **st)
+{
+    (void)st;
+    fs_shovel_params p;
+    sh_params(&p);
+    for (int j = 0; j < 3; j++) {
+        double coef[5], c[3];
+        fs_sh_motor_coef(&p.motor[j], coef);
+        fs_sh_char_poly(coef, p.motor[j].k_w, p.motor[j].k_i, p.motor[j].k_I, c);
+        assert_close_rel(c[2], 87.5, 1e-12, 1);
+        assert_close_rel(c[1], 5374.5, 1e-12, 1);
+        assert_close_rel(c[0], 124969.0, 1e-12, 1);
+    }
+    char err[200];
+    fs_shovel_params_default(&p);
+    assert_int_equal(fs_shovel_params_set(&p, "motor_set", 0, "empirical", err, sizeof err), 0);
+    p.thesis_td_gain = 1;
+    sh_finalize(&p);
+    const double cd[3] = {0.0937, 0.0294, 0.039};
+    for (int j = 0; j < 3; j++)
+        assert_close_rel(p.motor[j].c_d, cd[j], j == 2 ? 1e-2 : 5e-3, 1e-9);
+}
+
 static void test_params_errors(void **st)
 {
     (void)st;
@@ -661,6 +688,7 @@ int main(void)
         cmocka_unit_test(test_direct_modes),
         cmocka_unit_test(test_joint_limits),
         cmocka_unit_test(test_pit_floor),
+        cmocka_unit_test(test_gains_from_params),
         cmocka_unit_test(test_params_errors),
         cmocka_unit_test(test_interface),
     };
