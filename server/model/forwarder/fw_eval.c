@@ -337,12 +337,19 @@ static void crba(const fs_fw_mech *m, const fs_fw_kin *k, int thesis_sym, double
         if (!nb)
             continue;
         force_to_parent(m->twist[0], k->c[0], k->s[0], k->P[0], nn, ff);
-        for (int lo = 0; lo < 3; lo++) {
-            M[hi * n + lo] = fs_v3_dot(aw[lo], nn) + fs_v3_dot(av[lo], ff);
+        /* a_loᵀ (nn, ff) with the zero and unit entries of a_lo left out
+         * (the same numbers as the full dot products). */
+        if (m->exact) {
+            M[hi * n + 0] = fs_v3_dot(av[0], ff);
+            M[hi * n + 1] = nn[0];
+            M[hi * n + 2] = k->cx * nn[1] - k->sx * nn[2];
+        } else {
+            M[hi * n + 0] = ff[2], M[hi * n + 1] = nn[0], M[hi * n + 2] = nn[1];
+        }
+        for (int lo = 0; lo < 3; lo++)
             /* The raw faithful matrix has its own base rows: r_loᵀ I_hi s_hi. */
             M[lo * n + hi] =
                 raw_rows ? fs_v3_dot(rw[lo], nn) + fs_v3_dot(rv[lo], ff) : M[hi * n + lo];
-        }
     }
     /* Base block: raw[i][j] = r_iᵀ I_all a_j; the thesis takes the lower-index
      * row (spec §3.4), which in exact mode is the same number. */
