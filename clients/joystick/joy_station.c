@@ -124,6 +124,7 @@ void joy_station_stop(joy_station *s)
     }
     s->tr->ops->detach(s->tr->impl);
     s->st.attached = 0;
+    s->st.stopped = 1;
 }
 
 void joy_status_line(const joy_station *s, char *buf, size_t cap)
@@ -132,9 +133,10 @@ void joy_status_line(const joy_station *s, char *buf, size_t cap)
     int n =
         snprintf(buf, cap, "%s %s | %s | %s | pad: %s | step %llu t %.2f s | ", s->cfg.map.machine,
                  t->instance[0] ? t->instance : "-", t->attached ? "lease" : "no lease",
-                 !t->attached ? (t->error[0] ? t->error : "connecting")
-                 : t->armed   ? "armed"
-                              : "centre the sticks",
+                 t->stopped     ? "stopped"
+                 : !t->attached ? (t->error[0] ? t->error : "connecting")
+                 : t->armed     ? "armed"
+                                : "centre the sticks",
                  t->pad ? joy_pad_name(s->pad) : "none", (unsigned long long)t->step, t->sim_time);
     if (n < 0 || (size_t)n >= cap)
         return;

@@ -31,6 +31,7 @@ typedef struct joy_status {
     int pad;      /* a controller is connected */
     int attached; /* connected, lease held */
     int armed;
+    int stopped; /* joy_station_stop was called */
     char instance[64];
     uint64_t sent, seq, applied_seq, step;
     double sim_time;
