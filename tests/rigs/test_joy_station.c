@@ -11,6 +11,8 @@
  *     stops;
  *   - a pad plugged back in with the stick held over does nothing until the
  *     stick is centred (arming); then it drives again;
+ *   - the reset button (an event counter) restarts the forwarder: the
+ *     set-point is back at its initial value;
  *   - killing the server: the station reports it lost; a server restarted on
  *     the same port is re-attached and commanded again.
  * No timing assertion: waits are bounded loops, checks are on values.
@@ -188,6 +190,7 @@ static void test_station_end_to_end(void **st)
     assert_true(g_st.st.attached && g_st.st.armed && g_st.st.pad);
     open_observer();
     fresh_state();
+    const double sp0 = g_obs.sp[0]; /* the initial set-point */
 
     /* Full deflection: after the mapping's rate limit has ramped (0.25 s),
      * the swing set-point moves at rate_max[0]; boom and stick stay. */
@@ -242,8 +245,21 @@ static void test_station_end_to_end(void **st)
     b = g_obs;
     assert_close_rel((b.sp[0] - a.sp[0]) / (b.t - a.t), -rate, 1e-4, 1e-9);
 
-    /* Server lost: the station says so and keeps trying. */
+    /* The reset button (an event counter in the command): the forwarder
+     * restarts from its initial state, so the swing set-point is back where
+     * it started. */
     SDL_JoystickSetVirtualAxis(j, SDL_CONTROLLER_AXIS_LEFTX, 0);
+    until_output(0.0);
+    fresh_state();
+    assert_true(fabs(g_obs.sp[0] - sp0) > 1e-3);
+    SDL_JoystickSetVirtualButton(j, SDL_CONTROLLER_BUTTON_BACK, 1);
+    run(0.1);
+    SDL_JoystickSetVirtualButton(j, SDL_CONTROLLER_BUTTON_BACK, 0);
+    run(0.2);
+    fresh_state();
+    assert_close_abs(g_obs.sp[0], sp0, 1e-9);
+
+    /* Server lost: the station says so and keeps trying. */
     fs_gwc_close(g_obs.g);
     g_obs.g = NULL;
     rig_server_stop(&g_srv, 5);
