@@ -92,6 +92,11 @@ typedef struct gw_backend_ops {
     /* Stats for /metrics: late steps summed over local instances. */
     uint64_t (*late_steps)(void *impl);
 
+    /* A session ended for good (grace period over or gateway stopping): end
+     * whatever the backend still attributes to that client (an engine applies
+     * the lock-step fallback of instances it controlled). May be NULL. */
+    void (*client_gone)(void *impl, uint64_t client);
+
     /* Called every 250 ms on the service thread (a backend without change
      * notifications polls its directory here). May be NULL. */
     void (*tick)(void *impl);

@@ -93,13 +93,16 @@ static json_t *info_json(const fs_instance_info *in)
 {
     char id[24];
     snprintf(id, sizeof id, "%u", in->id);
-    return json_pack("{s:s, s:s, s:s, s:s, s:I, s:f, s:f, s:f, s:f, s:b, s:b, s:I, s:f, s:I}", "id",
-                     id, "model", in->model->name, "server", "local", "status",
-                     fs_instance_status_name(in->status), "step", (json_int_t)in->step, "sim_time",
-                     in->sim_time, "dt", in->dt, "rtf", in->rtf, "publish_hz", in->publish_hz,
-                     "lock_step", in->lockstep, "leased", in->lease_holder != 0, "late_steps",
-                     (json_int_t)in->late_steps, "worst_lateness_s", in->worst_lateness_s,
-                     "cmd_seq", (json_int_t)in->cmd_seq);
+    json_t *o = json_pack(
+        "{s:s, s:s, s:s, s:s, s:I, s:f, s:f, s:f, s:f, s:b, s:b, s:I, s:f, s:I}", "id", id, "model",
+        in->model->name, "server", "local", "status", fs_instance_status_name(in->status), "step",
+        (json_int_t)in->step, "sim_time", in->sim_time, "dt", in->dt, "rtf", in->rtf, "publish_hz",
+        in->publish_hz, "lock_step", in->lockstep, "leased", in->lease_holder != 0, "late_steps",
+        (json_int_t)in->late_steps, "worst_lateness_s", in->worst_lateness_s, "cmd_seq",
+        (json_int_t)in->cmd_seq);
+    json_object_set_new(o, "lockstep_timeout_s", json_real(in->lockstep_timeout_s));
+    json_object_set_new(o, "lockstep_timeouts", json_integer((json_int_t)in->lockstep_timeouts));
+    return o;
 }
 
 static json_t *list_instances(void *impl)
@@ -372,6 +375,12 @@ static void snapshot(void *impl, const char *ids, void *cookie)
     free(obs);
 }
 
+static void client_gone(void *impl, uint64_t client)
+{
+    engine_be *b = impl;
+    fs_engine_client_gone(b->e, client_of(client));
+}
+
 static void destroy_backend(void *impl)
 {
     engine_be *b = impl;
@@ -397,6 +406,7 @@ static const gw_backend_ops ENGINE_OPS = {
     .want_rate = want_rate,
     .snapshot = snapshot,
     .late_steps = late_steps,
+    .client_gone = client_gone,
     .destroy_backend = destroy_backend,
 };
 

@@ -185,6 +185,15 @@ static uint64_t late_steps(void *impl)
     return b->local.ops->late_steps(b->local.impl); /* remote servers report their own */
 }
 
+static void client_gone(void *impl, uint64_t client)
+{
+    multi_be *b = impl;
+    if (b->local.ops->client_gone)
+        b->local.ops->client_gone(b->local.impl, client);
+    if (b->remote.ops->client_gone)
+        b->remote.ops->client_gone(b->remote.impl, client);
+}
+
 static void tick(void *impl)
 {
     multi_be *b = impl;
@@ -216,6 +225,7 @@ static const gw_backend_ops MULTI_OPS = {
     .want_rate = want_rate,
     .snapshot = snapshot,
     .late_steps = late_steps,
+    .client_gone = client_gone,
     .tick = tick,
     .destroy_backend = destroy_backend,
 };

@@ -123,6 +123,10 @@ void gw_session_free(fs_gateway *gw, gw_session *s)
     while (s->n_subs)
         gw_session_drop_sub(gw, s, s->subs[s->n_subs - 1]);
     free(s->subs);
+    /* Gone for good first (an engine then applies the lock-step fallback of
+     * what it controlled), then release what a backend without that keeps. */
+    if (gw->be.ops->client_gone)
+        gw->be.ops->client_gone(gw->be.impl, s->num);
     while (s->n_leases)
         gw_session_drop_lease(gw, s, &s->leases[s->n_leases - 1], 1);
     if (s->conn)

@@ -130,7 +130,7 @@ class Client:
     async def send_raw(self, text):
         await self.ws.send(text)
 
-    async def req(self, op, timeout=5, **fields):
+    async def req(self, op, _timeout=5, **fields):
         rid = self.next_id
         self.next_id += 1
         msg = {"op": op, "id": rid}
@@ -138,7 +138,7 @@ class Client:
         fut = asyncio.get_event_loop().create_future()
         self.pending[rid] = fut
         await self.ws.send(json.dumps(msg))
-        return await asyncio.wait_for(fut, timeout)
+        return await asyncio.wait_for(fut, _timeout)
 
     async def ok(self, op, **fields):
         r = await self.req(op, **fields)

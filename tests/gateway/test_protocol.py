@@ -384,6 +384,26 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
         self.assertEqual(r["type"], "reply", "lease not released after the grace period")
         await self.c.ok("destroy", instance=iid)
 
+    async def test_expired_session_releases_a_lock_step_instance(self):
+        # A lock-step controller that vanishes: once its grace period is over
+        # the instance falls back to running (long before its own 60 s
+        # lock-step timeout would have done it).
+        iid = await self.create()
+        c = await Client.connect(self.host)
+        await c.ok("take_control", instance=iid)
+        await self.c.ok("lock_step", instance=iid, on=True, timeout=60)
+        await c.ok("step", instance=iid, n=2)  # the lease holder may step
+        c.ws.transport.abort()
+        deadline = time.monotonic() + 12
+        while True:
+            info = next(i for i in (await self.c.ok("list_instances"))["instances"]
+                        if i["id"] == iid)
+            if info["status"] == "running" and not info["lock_step"]:
+                break
+            self.assertLess(time.monotonic(), deadline, "still in lock-step: %r" % info)
+            await asyncio.sleep(0.25)
+        await self.c.ok("destroy", instance=iid)
+
     async def test_http_endpoints(self):
         st, ctype, body = self.host.http("/healthz")
         self.assertEqual((st, body), (200, "ok\n"))
