@@ -81,11 +81,9 @@ static void on_state(void *user, fs_wire_machine machine, const void *sample)
     }
 }
 
-int lat_dds_init(const opts *o, ctl *ctls, int n, char *err, size_t errlen)
+int lat_dds_init(const opts *o, char *err, size_t errlen)
 {
     g_o = o;
-    (void)ctls;
-    (void)n;
     /* A new run: forget the previous run's controllers. */
     for (unsigned i = 0; i < SLOTS; i++) {
         atomic_store(&g_slot_ctl[i], NULL);

@@ -3,11 +3,9 @@
 
 #include "latency_rig.h"
 
-int lat_dds_init(const opts *o, ctl *ctls, int n, char *err, size_t errlen)
+int lat_dds_init(const opts *o, char *err, size_t errlen)
 {
     (void)o;
-    (void)ctls;
-    (void)n;
     snprintf(err, errlen, "this build has no DDS client");
     return -1;
 }

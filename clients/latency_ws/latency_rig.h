@@ -52,7 +52,7 @@ typedef struct ctl {
 } ctl;
 
 /* The DDS transport: one participant shared by every controller. */
-int lat_dds_init(const opts *o, ctl *ctls, int n, char *err, size_t errlen);
+int lat_dds_init(const opts *o, char *err, size_t errlen);
 void lat_dds_fini(void);
 int lat_dds_setup(ctl *c, char *err, size_t errlen); /* create + take control */
 int lat_dds_send(ctl *c, uint64_t seq);

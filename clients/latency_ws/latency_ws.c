@@ -294,7 +294,7 @@ int main(int argc, char **argv)
             cs[i].sh = &sh;
             cs[i].index = i;
         }
-        if (o.dds && lat_dds_init(&o, cs, n, err, sizeof err) != 0) {
+        if (o.dds && lat_dds_init(&o, err, sizeof err) != 0) {
             fprintf(stderr, "fieldsim-latency-ws: %s\n", err);
             status = 2;
             free(cs);
