@@ -333,6 +333,7 @@ static int observer(const soak_opts *o, int fd, unsigned seed, double life, cons
     snprintf(list, sizeof list, "%s", anchors);
     unsigned n_subs = 0;
     for (char *save = NULL, *id = strtok_r(list, ",", &save); id; id = strtok_r(NULL, ",", &save))
+        /* The first anchor always, the second for half of the observers. */
         if (((seed >> n_subs) & 1) || n_subs == 0) {
             /* Half subscribe to every field (big messages), half to none. */
             if (fs_gwc_subscribe(g, id, o->sub_hz, seed & 2 ? "[]" : NULL, 5, err, sizeof err) == 0)
