@@ -45,3 +45,15 @@ endif()
 if(TARGET fs_wsc)
   fs_unit_test(test_wsc test_wsc.c LIBS fs_wsc LABELS unit)
 endif()
+
+# The latency rig end to end on both transports, a few commands each: exit 0
+# means every command was seen applied (none lost). Figures are not judged.
+if(TARGET fieldsim-latency-ws AND TARGET fieldsimd)
+  add_test(NAME latency_rig_ws
+           COMMAND fieldsim-latency-ws --spawn $<TARGET_FILE:fieldsimd> --clients 1,3
+                   --commands 20 --csv latency_rig_ws.csv --samples latency_rig_ws_samples.csv)
+  add_test(NAME latency_rig_dds
+           COMMAND fieldsim-latency-ws --dds --spawn $<TARGET_FILE:fieldsimd> --clients 1,3
+                   --commands 20 --csv latency_rig_dds.csv)
+  set_tests_properties(latency_rig_ws latency_rig_dds PROPERTIES LABELS integration TIMEOUT 120)
+endif()
