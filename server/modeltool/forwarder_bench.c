@@ -196,10 +196,10 @@ int fw_verb_bench(fw_cli *c, int argc, char **argv)
                p.compliant ? (p.base_mode == FS_FW_BASE_EXACT ? "exact" : "faithful") : "fixed", ns,
                dt * 1e9 / ns, mj, ns / mj, fault ? "  (fault!)" : "");
     }
-    if (!isnan(aim_ns))
+    if (!isnan(aim_ns) && fabs(dt - 0.001) < 1e-12)
         printf("issue 2 aim: a complete 8-dof hydraulic step in <= 2 us at dt = 1 ms; "
-               "measured %.2f us at dt = %g s: %s\n",
-               aim_ns / 1e3, dt, aim_ns <= 2000 && dt == 0.001 ? "met" : "NOT met");
+               "measured %.2f us: %s\n",
+               aim_ns / 1e3, aim_ns <= 2000 ? "met" : "NOT met");
     printf("ratio = our ns per step / MuJoCo ns per step. MuJoCo steps the rigid chain with\n"
            "its passive joint springs as tires and as the set-point PD law (gravity\n"
            "feed-forward as a constant applied force); it has no hydraulics: for the\n"
