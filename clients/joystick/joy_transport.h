@@ -45,6 +45,9 @@ typedef struct joy_transport {
 
 /* ws: host, port, token (NULL ok). */
 int joy_transport_ws(joy_transport *t, const char *host, int port, const char *token);
+/* Tests: drop the WebSocket link without a close frame (a cable pulled),
+ * keeping the session id, so the next attach resumes the session. */
+void joy_transport_ws_drop(joy_transport *t);
 /* dds: domain id. -1 when this build has no DDS client. */
 int joy_transport_dds(joy_transport *t, int domain, char *err, size_t errlen);
 

@@ -199,3 +199,12 @@ int joy_transport_ws(joy_transport *t, const char *host, int port, const char *t
     t->impl = w;
     return 0;
 }
+
+void joy_transport_ws_drop(joy_transport *t)
+{
+    joy_ws *w = t->impl;
+    if (t->ops != &WS_OPS || !w->g)
+        return;
+    fs_gwc_abort(w->g);
+    w->g = NULL;
+}

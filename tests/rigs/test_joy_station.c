@@ -13,6 +13,8 @@
  *     stick is centred (arming); then it drives again;
  *   - the reset button (an event counter) restarts the forwarder: the
  *     set-point is back at its initial value;
+ *   - a dropped link: the station resumes its session (same instance, lease
+ *     back, commands applied again);
  *   - killing the server: the station reports it lost; a server restarted on
  *     the same port is re-attached and commanded again.
  * No timing assertion: waits are bounded loops, checks are on values.
@@ -258,6 +260,24 @@ static void test_station_end_to_end(void **st)
     run(0.2);
     fresh_state();
     assert_close_abs(g_obs.sp[0], sp0, 1e-9);
+
+    /* The link drops (no close frame) while the server stays: the station
+     * reconnects with its session id, so within the gateway's grace period
+     * it gets the same instance and its lease back at once (without the
+     * resume, the old session would hold the lease for the whole grace). */
+    char inst_before[64];
+    snprintf(inst_before, sizeof inst_before, "%s", g_st.st.instance);
+    unsigned att = g_st.st.attaches;
+    joy_transport_ws_drop(&g_tr);
+    for (int i = 0; i < 150 && !(g_st.st.attaches > att && g_st.st.attached); i++)
+        run(0.02);
+    assert_true(g_st.st.attached);
+    assert_true(g_st.st.attaches > att);
+    assert_string_equal(g_st.st.instance, inst_before);
+    uint64_t applied0 = g_st.st.applied_seq;
+    for (int i = 0; i < 100 && g_st.st.applied_seq == applied0; i++)
+        run(0.02);
+    assert_true(g_st.st.applied_seq > applied0);
 
     /* Server lost: the station says so and keeps trying. */
     fs_gwc_close(g_obs.g);
