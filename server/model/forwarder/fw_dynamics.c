@@ -74,6 +74,7 @@ static void build_arm(const fs_fw_params *p, int n_arm, double load, int complia
             fs_v3_copy(m->p_link[i], l->origin);
         else
             fs_v3_set(m->p_link[i], l->a, -sa[i] * l->d, ca[i] * l->d);
+        m->p_on_x[i] = m->p_link[i][1] == 0.0 && m->p_link[i][2] == 0.0;
         /* About the link origin: I_c + m (|c|² E − c cᵀ) (parallel axes). */
         const double *c = l->com, *in = l->inertia, mk = l->mass;
         fs_v3_scale(m->lh[i], c, mk);

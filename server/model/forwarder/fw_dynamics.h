@@ -36,6 +36,7 @@ typedef struct fs_fw_mech {
     double ca[5], sa[5]; /* cos, sin of each link's twist α_{i-1} (fast path) */
     int twist[5];        /* each twist as 0 (α = 0), 1 (+π/2), 2 (−π/2) */
     double p_link[5][3]; /* fixed origin of each link in its parent frame */
+    int p_on_x[5];       /* 1: p_link[i] = (a, 0, 0) (links 1–4; fast-path cross products) */
     /* Each link's spatial inertia about its own origin, in its own frame (the
      * fast path's CRBA): first moment m c and the inertia about the origin
      * (xx, yy, zz, xy, yz, xz). Derived by fs_fw_mech_build from chain.link;

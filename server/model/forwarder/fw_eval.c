@@ -77,6 +77,24 @@ static inline void trig(fs_fw_eval_cache *a, int set_anchor, int i, double t, do
 }
 
 /* Kinematics at q; anchor as in fs_fw_eval_cache (NULL: libm only). */
+/* a × P and P × a for a link origin P, with the zero terms left out when P
+ * lies on the x axis (px): the same numbers as the full cross products. */
+static inline void cross_aP(double r[3], const double a[3], const double P[3], int px)
+{
+    if (px)
+        r[0] = 0.0, r[1] = a[2] * P[0], r[2] = -(a[1] * P[0]);
+    else
+        fs_v3_cross(r, a, P);
+}
+
+static inline void cross_Pa(double r[3], const double P[3], const double a[3], int px)
+{
+    if (px)
+        r[0] = 0.0, r[1] = -(P[0] * a[2]), r[2] = P[0] * a[1];
+    else
+        fs_v3_cross(r, P, a);
+}
+
 static void kin_fill(const fs_fw_mech *m, const double *q, fs_fw_kin *k, fs_fw_eval_cache *anchor,
                      int set_anchor)
 {
@@ -134,8 +152,8 @@ static void bias(const fs_fw_mech *m, const fs_fw_kin *k, const double *qd, doub
         const int kind = m->twist[i];
         const fs_link *l = &m->chain.link[i];
         double t1[3], t2[3], acc[3], wn[3], wdn[3], vdn[3];
-        fs_v3_cross(t1, wd, P);
-        fs_v3_cross(t2, w, P);
+        cross_aP(t1, wd, P, m->p_on_x[i]);
+        cross_aP(t2, w, P, m->p_on_x[i]);
         fs_v3_cross(acc, w, t2);
         fs_v3_add(acc, acc, t1);
         fs_v3_add(acc, acc, vd);
@@ -168,7 +186,7 @@ static void bias(const fs_fw_mech *m, const fs_fw_kin *k, const double *qd, doub
         if (i < na - 1) {
             rot(m->twist[i + 1], k->c[i + 1], k->s[i + 1], f, fo);
             rot(m->twist[i + 1], k->c[i + 1], k->s[i + 1], n, no);
-            fs_v3_cross(t, k->P[i + 1], fo);
+            cross_Pa(t, k->P[i + 1], fo, m->p_on_x[i + 1]);
             fs_v3_add(no, no, t);
         }
         fs_v3_cross(t, l->com, F[i]);
@@ -247,13 +265,13 @@ static inline void sp_to_parent(int kind, double c, double s, const double P[3],
 }
 
 /* A spatial force (n about the child origin, f) in the parent frame. */
-static inline void force_to_parent(int kind, double c, double s, const double P[3], double n[3],
-                                   double f[3])
+static inline void force_to_parent(int kind, double c, double s, const double P[3], int px,
+                                   double n[3], double f[3])
 {
     double fo[3], no[3], t[3];
     rot(kind, c, s, f, fo);
     rot(kind, c, s, n, no);
-    fs_v3_cross(t, P, fo);
+    cross_Pa(t, P, fo, px);
     fs_v3_add(n, no, t);
     fs_v3_copy(f, fo);
 }
@@ -331,12 +349,13 @@ static void crba(const fs_fw_mech *m, const fs_fw_kin *k, int thesis_sym, double
         double nn[3] = {I->io[5], I->io[4], I->io[2]}, ff[3] = {-I->h[1], I->h[0], 0.0};
         M[hi * n + hi] = nn[2];
         for (int l = j - 1; l >= 0; l--) {
-            force_to_parent(m->twist[l + 1], k->c[l + 1], k->s[l + 1], k->P[l + 1], nn, ff);
+            force_to_parent(m->twist[l + 1], k->c[l + 1], k->s[l + 1], k->P[l + 1],
+                            m->p_on_x[l + 1], nn, ff);
             M[hi * n + nb + l] = M[(nb + l) * n + hi] = nn[2];
         }
         if (!nb)
             continue;
-        force_to_parent(m->twist[0], k->c[0], k->s[0], k->P[0], nn, ff);
+        force_to_parent(m->twist[0], k->c[0], k->s[0], k->P[0], m->p_on_x[0], nn, ff);
         /* a_loᵀ (nn, ff) with the zero and unit entries of a_lo left out
          * (the same numbers as the full dot products). */
         if (m->exact) {
