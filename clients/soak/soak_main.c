@@ -80,8 +80,8 @@ typedef struct rig {
     unsigned long lost;
     char lost_example[200];
     rig_samples lat_ws, lat_dds, int_ws, int_dds, rep_ws, rep_dds, ratio_ws, ratio_obs;
-    rig_samples rss; /* MB, one per second */
-    double rss_t0;   /* time of the first rss sample kept */
+    rig_samples rss;   /* MB, one per second after warm-up (never sorted: see rss_t) */
+    rig_samples rss_t; /* s, the time of each rss sample */
     rig_proc_sample prev_proc;
     int have_proc;
     double cpu_sum, cpu_n;
@@ -440,9 +440,8 @@ static void sample(rig *r)
         /* Skip warm-up (first 10 % or 10 s) before judging memory. */
         double warm = fmin(10.0, 0.1 * r->o.duration_s);
         if (t >= warm) {
-            if (r->rss.n == 0)
-                r->rss_t0 = t;
             rig_samples_add(&r->rss, (double)ps.rss / 1048576.0);
+            rig_samples_add(&r->rss_t, t);
         }
     }
     json_t *list = NULL;
@@ -547,6 +546,25 @@ static void report(rig *r, int final)
     printf("errors by kind:%s\n", r->n_kinds ? "" : " none");
     for (unsigned i = 0; i < r->n_kinds; i++)
         printf("  %-28s %6lu  e.g. %s\n", r->kinds[i].kind, r->kinds[i].n, r->kinds[i].example);
+}
+
+/* Least-squares slope of RSS over time after warm-up, MB per hour. */
+static double rss_slope_mb_h(const rig *r)
+{
+    size_t n = r->rss.n;
+    if (n < 3)
+        return NAN;
+    double mt = 0, mr = 0;
+    for (size_t i = 0; i < n; i++) {
+        mt += r->rss_t.v[i] / (double)n;
+        mr += r->rss.v[i] / (double)n;
+    }
+    double sxy = 0, sxx = 0;
+    for (size_t i = 0; i < n; i++) {
+        sxy += (r->rss_t.v[i] - mt) * (r->rss.v[i] - mr);
+        sxx += (r->rss_t.v[i] - mt) * (r->rss_t.v[i] - mt);
+    }
+    return sxx > 0 ? 3600.0 * sxy / sxx : NAN;
 }
 
 /* RSS after warm-up: median of the first quarter vs the last quarter. */
@@ -829,8 +847,8 @@ int main(int argc, char **argv)
     double first, last;
     int grew = memory_grew(&r, &first, &last);
     printf("server rss after warm-up: first quarter median %.1f MB, last quarter median %.1f MB "
-           "(limit %.2f x + %.0f MB)\n",
-           first, last, r.o.rss_growth_limit, r.o.rss_growth_slack_mb);
+           "(limit %.2f x + %.0f MB); trend %+.1f MB/h\n",
+           first, last, r.o.rss_growth_limit, r.o.rss_growth_slack_mb, rss_slope_mb_h(&r));
     int fail = 0;
     if (r.server_died) {
         printf("FAIL: the server died\n");
