@@ -16,15 +16,15 @@ void fs_fw_control_gains(const fs_fw_params *p, double load, const double qs[3],
     double qn[5] = {qs[0], qs[1], qs[2], 0.0, 0.0};
     if (m.n_arm == 5)
         qn[3] = -(M_PI / 2.0 + qs[1] + qs[2] - pitch); /* Eq. 6.24 / 6.25 */
-    double M[25], G[5];
-    const double zero[5] = {0, 0, 0, 0, 0};
-    /* Fast path (CRBA, one NE pass); bit-for-bit the same numbers as the
-     * reference path up to round-off (tests/forwarder/test_fw_model.c). */
-    fs_fw_mass_matrix_crba(&m, qn, 1, M);
-    fs_fw_bias_fast(&m, qn, zero, G);
+    double mdiag[5], G[5];
+    /* Fast path (composite inertias, one NE pass, one kinematics pass); the
+     * same numbers as the reference path up to round-off
+     * (tests/forwarder/test_fw_model.c). Joystick mode runs this every step
+     * the set-point moves. */
+    fs_fw_mass_diagonal_gravity(&m, qn, mdiag, G);
     for (int i = 0; i < 3; i++) {
         double w = 2.0 * M_PI * p->nu[i];
-        g->mii[i] = M[i * m.n + i];
+        g->mii[i] = mdiag[i];
         g->kp[i] = w * w * g->mii[i];
         g->kv[i] = 2.0 * p->zeta[i] * w * g->mii[i];
         g->tff[i] = G[i];

@@ -74,6 +74,11 @@ void fs_fw_mass_matrix_crba(const fs_fw_mech *m, const double *q, int thesis_sym
 /* V + G with friction by the fast path (fw_eval.c); equals fs_fw_bias. */
 void fs_fw_bias_fast(const fs_fw_mech *m, const double *q, const double *qd, double *h);
 
+/* What the controller's gains need, from one kinematics pass: the diagonal
+ * of M (n entries, the same numbers as fs_fw_mass_matrix_crba's diagonal)
+ * and G(q) (n entries, = fs_fw_bias_fast at q̇ = 0). */
+void fs_fw_mass_diagonal_gravity(const fs_fw_mech *m, const double *q, double *mdiag, double *G);
+
 /* Gravity G(q) and bias V + G (with joint friction b_i q̇_i), n entries. */
 void fs_fw_gravity(const fs_fw_mech *m, const double *q, double *G);
 void fs_fw_bias(const fs_fw_mech *m, const double *q, const double *qd, double *h);

@@ -292,6 +292,23 @@ static inline void sp_apply(const sp_inertia *I, const double w[3], const double
         f[k] = I->m * v[k] + t[k];
 }
 
+/* ic[j] = bodies j..na-1 about the origin of frame j, in frame j. */
+static inline void composites(const fs_fw_mech *m, const fs_fw_kin *k, sp_inertia *ic)
+{
+    for (int j = m->n_arm - 1; j >= 0; j--) {
+        sp_inertia *d = &ic[j];
+        if (j < m->n_arm - 1)
+            sp_to_parent(m->twist[j + 1], k->c[j + 1], k->s[j + 1], k->P[j + 1], &ic[j + 1], d);
+        else
+            memset(d, 0, sizeof *d);
+        d->m += m->chain.link[j].mass;
+        for (int e = 0; e < 3; e++)
+            d->h[e] += m->lh[j][e];
+        for (int e = 0; e < 6; e++)
+            d->io[e] += m->lio[j][e];
+    }
+}
+
 /* CRBA with the composite inertias in each link's own frame (Featherstone's
  * form): the link rotations stay sparse (rot()), a link's own inertia about
  * its origin is a constant of the mechanism (fs_fw_mech.lio), and the
@@ -302,20 +319,8 @@ static void crba(const fs_fw_mech *m, const fs_fw_kin *k, int thesis_sym, double
 {
     const int nb = m->nb, na = m->n_arm, n = m->n;
 
-    /* ic[j] = bodies j..na-1 about the origin of frame j. */
     sp_inertia ic[FS_CHAIN_MAX_LINKS];
-    for (int j = na - 1; j >= 0; j--) {
-        sp_inertia *d = &ic[j];
-        if (j < na - 1)
-            sp_to_parent(m->twist[j + 1], k->c[j + 1], k->s[j + 1], k->P[j + 1], &ic[j + 1], d);
-        else
-            memset(d, 0, sizeof *d);
-        d->m += m->chain.link[j].mass;
-        for (int e = 0; e < 3; e++)
-            d->h[e] += m->lh[j][e];
-        for (int e = 0; e < 6; e++)
-            d->io[e] += m->lio[j][e];
-    }
+    composites(m, k, ic);
 
     /* Base columns (compliant): motion directions a and, for the thesis's
      * faithful base equations, row covectors r (spec §3.3), in frame 0. */
@@ -402,6 +407,26 @@ void fs_fw_bias_fast(const fs_fw_mech *m, const double *q, const double *qd, dou
     fs_fw_kin k;
     kin_fill(m, q, &k, NULL, 0);
     bias(m, &k, qd, h);
+}
+
+void fs_fw_mass_diagonal_gravity(const fs_fw_mech *m, const double *q, double *mdiag, double *G)
+{
+    static const double zero[FS_FW_NMAX] = {0};
+    fs_fw_kin k;
+    kin_fill(m, q, &k, NULL, 0);
+    bias(m, &k, zero, G);
+    if (m->nb) { /* base rows need the base block: the whole matrix */
+        double M[FS_FW_NMAX * FS_FW_NMAX];
+        crba(m, &k, 1, M);
+        for (int i = 0; i < m->n; i++)
+            mdiag[i] = M[i * m->n + i];
+        return;
+    }
+    /* Fixed base: the diagonal is each composite's z-z inertia (crba's M_jj). */
+    sp_inertia ic[FS_CHAIN_MAX_LINKS];
+    composites(m, &k, ic);
+    for (int j = 0; j < m->n_arm; j++)
+        mdiag[j] = ic[j].io[2];
 }
 
 /* Cholesky factor with reciprocal pivots (no divisions in the solves).
