@@ -143,6 +143,8 @@ int fs_engine_start(fs_engine *e)
 {
     if (!e)
         return FS_EINVAL;
+    if (fs_on_worker_thread(e))
+        return FS_ESTATE;
     int rc = FS_OK;
     pthread_mutex_lock(&e->ctl_mu);
     if (!e->running) {
@@ -163,7 +165,7 @@ int fs_engine_start(fs_engine *e)
 
 void fs_engine_stop(fs_engine *e)
 {
-    if (!e)
+    if (!e || fs_on_worker_thread(e))
         return;
     pthread_mutex_lock(&e->ctl_mu);
     if (e->running) {
@@ -176,8 +178,8 @@ void fs_engine_stop(fs_engine *e)
 
 void fs_engine_destroy(fs_engine *e)
 {
-    if (!e)
-        return;
+    if (!e || fs_on_worker_thread(e))
+        return; /* from a listener: refusing beats freeing the running worker */
     if (e->workers)
         fs_engine_stop(e);
     for (unsigned s = 0; e->slots && s < e->cfg.max_instances; s++) {
@@ -358,6 +360,8 @@ int fs_engine_create_instance(fs_engine *e, const fs_model *model, const void *p
     if (!e || !model || !params || !model->step || !model->observe || !model->state_init ||
         !model->command_neutral)
         return FS_EINVAL;
+    if (fs_on_worker_thread(e))
+        return FS_ESTATE; /* from a listener: ctl_mu may be held by a thread waiting for us */
     fs_instance_options o;
     if (opt)
         o = *opt;
@@ -423,6 +427,8 @@ int fs_engine_destroy_instance(fs_engine *e, fs_instance_id id)
 {
     if (!e)
         return FS_EINVAL;
+    if (fs_on_worker_thread(e))
+        return FS_ESTATE; /* it would wait for the very worker calling it */
     pthread_mutex_lock(&e->ctl_mu);
     pthread_rwlock_wrlock(&e->reg_lock);
     fs_instance *in = lookup(e, id);

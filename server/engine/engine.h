@@ -19,7 +19,9 @@
  *   - Calls that change the set of instances or listeners (create, destroy,
  *     remove_listener, stop, destroy engine) may wait for a worker to pass a
  *     step boundary (bounded by one worker pass, typically < 1 ms). They must
- *     never be called from inside a listener callback.
+ *     never be called from inside a listener callback; on a worker thread
+ *     they refuse (FS_ESTATE, or nothing for the void ones) rather than
+ *     deadlock.
  *
  * Units: SI. Times are seconds (double) unless a name ends in _ns, in which
  * case it is nanoseconds of CLOCK_MONOTONIC. Rates are Hz.
@@ -41,6 +43,8 @@
  *          starts on its worker (behaviour; no API change).
  *          08:45 fs_state_record gained status, lockstep, lease_holder (at the
  *          end); fs_instance_status moved above it (same values).
+ *          09:10 create/destroy/start/add_listener return FS_ESTATE when called
+ *          on a worker thread (stop/remove_listener do nothing there).
  */
 #ifndef FS_ENGINE_H
 #define FS_ENGINE_H

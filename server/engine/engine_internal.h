@@ -158,6 +158,9 @@ void fs_worker_fini(fs_worker *w);
 int fs_worker_start(fs_worker *w); /* 0 or an errno value */
 void fs_worker_stop(fs_worker *w);
 void fs_worker_kick(fs_worker *w);
+/* Nonzero on a worker thread of e (inside a listener callback, say): calls
+ * that could wait for a worker refuse instead of deadlocking. */
+int fs_on_worker_thread(const struct fs_engine *e);
 /* Apply queued adds/removes; caller holds inbox_mu (worker: try-locked). */
 void fs_worker_apply_inbox(fs_worker *w, int64_t now);
 /* Pacing restarts from `now` (start, mode change). */

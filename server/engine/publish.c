@@ -96,6 +96,8 @@ int fs_engine_add_listener(fs_engine *e, const fs_listener *listener)
 {
     if (!e || !listener)
         return FS_EINVAL;
+    if (fs_on_worker_thread(e))
+        return FS_ESTATE;
     int handle = FS_EFULL;
     pthread_mutex_lock(&e->ctl_mu);
     pthread_rwlock_wrlock(&e->ls_lock);
@@ -115,7 +117,7 @@ int fs_engine_add_listener(fs_engine *e, const fs_listener *listener)
 
 void fs_engine_remove_listener(fs_engine *e, int handle)
 {
-    if (!e || handle < 0 || (unsigned)handle >= e->cfg.max_listeners)
+    if (!e || handle < 0 || (unsigned)handle >= e->cfg.max_listeners || fs_on_worker_thread(e))
         return;
     pthread_mutex_lock(&e->ctl_mu);
     pthread_rwlock_wrlock(&e->ls_lock);

@@ -432,9 +432,17 @@ static void worker_sleep(fs_worker *w, const pass_ctx *p, uint64_t kick_seen)
     }
 }
 
+static _Thread_local const struct fs_engine *tl_engine; /* set on worker threads */
+
+int fs_on_worker_thread(const struct fs_engine *e)
+{
+    return e && tl_engine == e;
+}
+
 static void *worker_main(void *arg)
 {
     fs_worker *w = arg;
+    tl_engine = w->e;
     int64_t now = fs_engine_now_ns();
     for (unsigned i = 0; i < w->n; i++)
         fs_instance_rebase(w->list[i], now);

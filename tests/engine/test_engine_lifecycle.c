@@ -224,6 +224,54 @@ static void test_publication_and_listener_removal(void **st)
     fs_engine_destroy(e);
 }
 
+/* A listener that misbehaves: calls that would wait for its own worker are
+ * refused instead of deadlocking, and the engine keeps stepping. */
+typedef struct rude_listener {
+    fs_engine *e;
+    fs_instance_id id;
+    atomic_int calls, refused;
+} rude_listener;
+
+static void rude_on_state(void *user, const fs_state_record *rec)
+{
+    rude_listener *r = user;
+    if (rec->id != r->id || atomic_fetch_add(&r->calls, 1) >= 3)
+        return;
+    toy_params p = toy_default_params();
+    fs_instance_id other;
+    int a = fs_engine_destroy_instance(r->e, rec->id);
+    int b = fs_engine_create_instance(r->e, &toy_model, &p, NULL, &other);
+    fs_listener again = {rude_on_state, NULL, r};
+    int c = fs_engine_add_listener(r->e, &again);
+    fs_engine_stop(r->e);    /* refused silently */
+    fs_engine_destroy(r->e); /* refused silently */
+    if (a == FS_ESTATE && b == FS_ESTATE && c == FS_ESTATE)
+        atomic_fetch_add(&r->refused, 1);
+}
+
+static void test_listener_cannot_deadlock_its_worker(void **st)
+{
+    (void)st;
+    fs_engine *e = engine_with_workers(2);
+    rude_listener r = {e, 0, 0, 0};
+    fs_instance_options o;
+    fs_instance_options_default(&o);
+    o.publish_hz = 0;
+    r.id = make(e, &o);
+    fs_listener l = {rude_on_state, NULL, &r};
+    assert_true(fs_engine_add_listener(e, &l) >= 0);
+    assert_int_equal(fs_engine_start(e), FS_OK);
+    int ok;
+    WAIT_UNTIL(atomic_load(&r.calls) >= 3, WAIT_S, ok);
+    assert_true(ok);
+    assert_int_equal(atomic_load(&r.refused), 3);
+    uint64_t s = info_of(e, r.id).step;
+    WAIT_UNTIL(info_of(e, r.id).step > s + 20, WAIT_S, ok); /* still stepping */
+    assert_true(ok);
+    assert_int_equal(fs_engine_list(e, NULL, 0), 1);
+    fs_engine_destroy(e);
+}
+
 static void test_stop_start_and_bad_config(void **st)
 {
     (void)st;
@@ -277,6 +325,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_create_destroy_while_running),
         cmocka_unit_test(test_publication_and_listener_removal),
+        cmocka_unit_test(test_listener_cannot_deadlock_its_worker),
         cmocka_unit_test(test_stop_start_and_bad_config),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
