@@ -134,7 +134,7 @@ void gw_inst_remove_sub(fs_gateway *gw, gw_inst *in, gw_sub *sub)
     gw_inst_release(gw, in);
 }
 
-static gw_msg *encode(fs_gateway *gw, gw_inst *in, const gw_mask *mask)
+static gw_msg *encode(gw_inst *in, const gw_mask *mask)
 {
     for (unsigned i = 0; i < in->n_cache; i++)
         if (gw_mask_equal(&in->cache[i].mask, mask))
@@ -146,7 +146,6 @@ static gw_msg *encode(fs_gateway *gw, gw_inst *in, const gw_mask *mask)
                   (json_int_t)in->step, "t", in->t, "seq", (json_int_t)in->seq, "fields", fields);
     gw_msg *msg = o ? gw_msg_from_json(o) : NULL;
     json_decref(o);
-    (void)gw;
     if (!msg)
         return NULL;
     if (in->n_cache == GW_ENC_CACHE) { /* many distinct field sets: evict the oldest */
@@ -178,7 +177,7 @@ static void deliver(fs_gateway *gw, gw_inst *in, double now)
         int echo = in->seq > sub->seq_sent && gw_session_lease(sub->s, in->id) != NULL;
         if (now < sub->next_due && !echo)
             continue;
-        gw_msg *msg = encode(gw, in, &sub->mask);
+        gw_msg *msg = encode(in, &sub->mask);
         if (!msg)
             continue;
         if (sub->pending) {
