@@ -142,12 +142,14 @@ class LocalAndDds(unittest.IsolatedAsyncioTestCase):
         while True:
             inst = (await c.ok("list_instances"))["instances"]
             remote = [i for i in inst if int(i["id"]) > (1 << 32)]
-            if len(remote) >= 2:
+            # Instances (InstanceInfo) and servers (ServerInfo, published once
+            # per directory period) are discovered independently: wait for both.
+            servers = (await c.ok("list_servers"))["servers"]
+            if len(remote) >= 2 and len(servers) >= 2:
                 break
-            self.assertLess(time.monotonic(), deadline, "remote instances not listed")
+            self.assertLess(time.monotonic(), deadline, "remote instances/server not listed")
             await asyncio.sleep(0.2)
         self.assertIn(local, [i["id"] for i in inst])
-        servers = (await c.ok("list_servers"))["servers"]
         self.assertEqual(len(servers), 2)  # this process (no DDS server) + the remote one
         fw = next(i for i in remote if i["model"] == "forwarder")
         await c.ok("subscribe", instance=fw["id"], rate=20, fields=["q"])
