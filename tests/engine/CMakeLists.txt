@@ -4,7 +4,6 @@ add_library(fs_toy_model STATIC toy_model.c)
 target_link_libraries(fs_toy_model PUBLIC fs_core)
 target_include_directories(fs_toy_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
-target_include_directories(fs_engine PRIVATE ${CMAKE_SOURCE_DIR}/server/engine)
 fs_unit_test(test_engine_mailbox test_engine_mailbox.c LIBS fs_engine LABELS unit)
 target_include_directories(test_engine_mailbox PRIVATE ${CMAKE_SOURCE_DIR}/server/engine)
 foreach(t time commands lifecycle overload)
