@@ -88,7 +88,6 @@ void fs_fw_bias(const fs_fw_mech *m, const double *q, const double *qd, double *
  * caller's stack; set valid = 0 before first use and whenever m changes. */
 typedef struct fs_fw_kin {
     double c[FS_CHAIN_MAX_LINKS], s[FS_CHAIN_MAX_LINKS]; /* cos, sin of q_i */
-    double P[FS_CHAIN_MAX_LINKS][3];                     /* link i origin in i-1 */
     double rw0[9];                                       /* base in the world */
     double cx, sx;                                       /* cos, sin of roll */
 } fs_fw_kin;

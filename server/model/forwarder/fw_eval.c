@@ -102,7 +102,6 @@ static void kin_fill(const fs_fw_mech *m, const double *q, fs_fw_kin *k, fs_fw_e
     const int na = m->n_arm;
     for (int i = 0; i < na; i++) {
         trig(anchor, set_anchor, i, qa[i], &k->c[i], &k->s[i]);
-        fs_v3_copy(k->P[i], m->p_link[i]);
     }
     if (m->nb) {
         double cx, sx, cy, sy;
@@ -148,7 +147,7 @@ static void bias(const fs_fw_mech *m, const fs_fw_kin *k, const double *qd, doub
 
     double F[FS_CHAIN_MAX_LINKS][3], N[FS_CHAIN_MAX_LINKS][3];
     for (int i = 0; i < na; i++) {
-        const double *P = k->P[i], c = k->c[i], sn = k->s[i];
+        const double *P = m->p_link[i], c = k->c[i], sn = k->s[i];
         const int kind = m->twist[i];
         const fs_link *l = &m->chain.link[i];
         double t1[3], t2[3], acc[3], wn[3], wdn[3], vdn[3];
@@ -186,7 +185,7 @@ static void bias(const fs_fw_mech *m, const fs_fw_kin *k, const double *qd, doub
         if (i < na - 1) {
             rot(m->twist[i + 1], k->c[i + 1], k->s[i + 1], f, fo);
             rot(m->twist[i + 1], k->c[i + 1], k->s[i + 1], n, no);
-            cross_Pa(t, k->P[i + 1], fo, m->p_on_x[i + 1]);
+            cross_Pa(t, m->p_link[i + 1], fo, m->p_on_x[i + 1]);
             fs_v3_add(no, no, t);
         }
         fs_v3_cross(t, l->com, F[i]);
@@ -201,7 +200,7 @@ static void bias(const fs_fw_mech *m, const fs_fw_kin *k, const double *qd, doub
     double f0[3], n0[3], t[3], iw[3], iwd[3];
     rot(m->twist[0], k->c[0], k->s[0], f, f0);
     rot(m->twist[0], k->c[0], k->s[0], n, n0);
-    fs_v3_cross(t, k->P[0], f0);
+    fs_v3_cross(t, m->p_link[0], f0);
     fs_v3_add(n0, n0, t);
     fs_m3_mulv(iwd, m->i0, wd0);
     fs_m3_mulv(iw, m->i0, w0);
@@ -298,7 +297,8 @@ static inline void composites(const fs_fw_mech *m, const fs_fw_kin *k, sp_inerti
     for (int j = m->n_arm - 1; j >= 0; j--) {
         sp_inertia *d = &ic[j];
         if (j < m->n_arm - 1)
-            sp_to_parent(m->twist[j + 1], k->c[j + 1], k->s[j + 1], k->P[j + 1], &ic[j + 1], d);
+            sp_to_parent(m->twist[j + 1], k->c[j + 1], k->s[j + 1], m->p_link[j + 1], &ic[j + 1],
+                         d);
         else
             memset(d, 0, sizeof *d);
         d->m += m->chain.link[j].mass;
@@ -354,13 +354,13 @@ static void crba(const fs_fw_mech *m, const fs_fw_kin *k, int thesis_sym, double
         double nn[3] = {I->io[5], I->io[4], I->io[2]}, ff[3] = {-I->h[1], I->h[0], 0.0};
         M[hi * n + hi] = nn[2];
         for (int l = j - 1; l >= 0; l--) {
-            force_to_parent(m->twist[l + 1], k->c[l + 1], k->s[l + 1], k->P[l + 1],
+            force_to_parent(m->twist[l + 1], k->c[l + 1], k->s[l + 1], m->p_link[l + 1],
                             m->p_on_x[l + 1], nn, ff);
             M[hi * n + nb + l] = M[(nb + l) * n + hi] = nn[2];
         }
         if (!nb)
             continue;
-        force_to_parent(m->twist[0], k->c[0], k->s[0], k->P[0], m->p_on_x[0], nn, ff);
+        force_to_parent(m->twist[0], k->c[0], k->s[0], m->p_link[0], m->p_on_x[0], nn, ff);
         /* a_loᵀ (nn, ff) with the zero and unit entries of a_lo left out
          * (the same numbers as the full dot products). */
         if (m->exact) {
@@ -379,7 +379,7 @@ static void crba(const fs_fw_mech *m, const fs_fw_kin *k, int thesis_sym, double
      * row (spec §3.4), which in exact mode is the same number. */
     if (nb) {
         sp_inertia all;
-        sp_to_parent(m->twist[0], k->c[0], k->s[0], k->P[0], &ic[0], &all);
+        sp_to_parent(m->twist[0], k->c[0], k->s[0], m->p_link[0], &ic[0], &all);
         all.m += m->m0;
         all.io[0] += m->i0[0], all.io[1] += m->i0[4], all.io[2] += m->i0[8];
         all.io[3] += m->i0[1], all.io[4] += m->i0[5], all.io[5] += m->i0[2];

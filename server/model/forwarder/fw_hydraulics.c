@@ -155,8 +155,10 @@ void fs_fw_hyd_pressure_rates(const fs_fw_params *p, const fs_fw_hyd_kin *k, con
          * the chamber stays physical. */
         double va = p->v_line, vb = p->v_line;
         if (i > 0) {
-            va += fmax(aa * (k->x[i] - lo), -0.5 * p->v_line);
-            vb += fmax(ab * (hi - k->x[i]), -0.5 * p->v_line);
+            /* max(x, floor) as fmax gives it (x NaN -> floor), inline */
+            const double fl = -0.5 * p->v_line, sa = aa * (k->x[i] - lo), sb = ab * (hi - k->x[i]);
+            va += sa > fl ? sa : fl;
+            vb += sb > fl ? sb : fl;
         }
         dpr[2 * i] = p->bulk_modulus / va * (qa - aa * k->xd[i]);
         dpr[2 * i + 1] = p->bulk_modulus / vb * (qb + ab * k->xd[i]);
