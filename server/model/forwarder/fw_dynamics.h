@@ -104,6 +104,11 @@ typedef struct fs_fw_eval_cache {
     double ta[FS_CHAIN_MAX_LINKS + 2], ca[FS_CHAIN_MAX_LINKS + 2], sa[FS_CHAIN_MAX_LINKS + 2];
 } fs_fw_eval_cache;
 
+/* cos and sin of arm joint i at angle qi from the trig anchor of a cache
+ * that has evaluated at least one configuration (libm when qi is far from
+ * it): for quantities at the end of a step, e.g. the cylinder geometry. */
+void fs_fw_eval_arm_trig(const fs_fw_eval_cache *c, int i, double qi, double *cs, double *sn);
+
 /* Make the cache hold configuration q (kinematics and the factor of M) and
  * return its kinematics, or NULL if M is not positive definite there (the
  * cache is then emptied). */

@@ -76,6 +76,11 @@ static inline void trig(fs_fw_eval_cache *a, int set_anchor, int i, double t, do
         a->ta[i] = t, a->ca[i] = cc, a->sa[i] = ss;
 }
 
+void fs_fw_eval_arm_trig(const fs_fw_eval_cache *c, int i, double qi, double *cs, double *sn)
+{
+    trig_near(qi, c->ta[i], c->ca[i], c->sa[i], cs, sn);
+}
+
 /* Kinematics at q; anchor as in fs_fw_eval_cache (NULL: libm only). */
 /* a × P and P × a for a link origin P, with the zero terms left out when P
  * lies on the x axis (px): the same numbers as the full cross products. */

@@ -254,8 +254,12 @@ void fs_fw_step(const fs_fw_params *p, fs_fw_state *s, const fs_fw_command *cmd,
         memcpy(s->qd, y + n, sizeof(double) * (size_t)n);
         memcpy(s->pr, y + 2 * n, sizeof s->pr);
         memcpy(s->spool, y + 2 * n + 6, sizeof s->spool);
+        /* τ at the new state; its cylinder trig from the step's anchor. */
+        fs_fw_kin kin = {.c = {1.0}}; /* only boom and stick are read */
+        for (int i = 1; i < 3; i++)
+            fs_fw_eval_arm_trig(&c.cache, i, y[p->nb + i], &kin.c[i], &kin.s[i]);
         fs_fw_hyd_kin k;
-        hyd_forces(&c, y, NULL, &k, s->tau);
+        hyd_forces(&c, y, &kin, &k, s->tau);
     } else {
         /* RKN4 (Eq. 6.1–6.7); the control law is re-evaluated at every stage. */
         fs_rkn4_step(accel, &c, n, s->t, dt, s->q, s->qd);
