@@ -296,6 +296,25 @@ static inline void sp_apply(const sp_inertia *I, const double w[3], const double
         f[k] = I->m * v[k] + t[k];
 }
 
+/* Exact-mode base block: a_iᵀ I_all a_j for the directions a_0 = (0, e)
+ * (bounce, e = world z in frame 0), a_1 = (x̂, 0) (roll), a_2 = (r, 0) with
+ * r = (0, cos qx, −sin qx) (pitch), written out without the zero and unit
+ * entries of the general sp_apply and dot products (the same numbers). */
+static inline void base_block_exact(const sp_inertia *I, const double e[3], const double r[3],
+                                    double *M, int n)
+{
+    const double *io = I->io, *h = I->h, a = r[1], b = r[2];
+    const double me[3] = {I->m * e[0], I->m * e[1], I->m * e[2]};
+    const double f2[3] = {a * h[2] - b * h[1], b * h[0], -(a * h[0])}; /* r × h */
+    const double n21 = io[1] * a + io[4] * b, n22 = io[4] * a + io[2] * b;
+    M[0] = fs_v3_dot(e, me);
+    M[1] = M[n] = e[1] * -h[2] + e[2] * h[1]; /* e · (x̂ × h) */
+    M[2] = M[2 * n] = fs_v3_dot(e, f2);
+    M[n + 1] = io[0];
+    M[n + 2] = M[2 * n + 1] = io[3] * a + io[5] * b;
+    M[2 * n + 2] = a * n21 + b * n22;
+}
+
 /* ic[j] = bodies j..na-1 about the origin of frame j, in frame j. */
 static inline void composites(const fs_fw_mech *m, const fs_fw_kin *k, sp_inertia *ic)
 {
@@ -388,6 +407,10 @@ static void crba(const fs_fw_mech *m, const fs_fw_kin *k, int thesis_sym, double
         all.m += m->m0;
         all.io[0] += m->i0[0], all.io[1] += m->i0[4], all.io[2] += m->i0[8];
         all.io[3] += m->i0[1], all.io[4] += m->i0[5], all.io[5] += m->i0[2];
+        if (m->exact) {
+            base_block_exact(&all, av[0], aw[2], M, n);
+            return;
+        }
         double an[3][3], af[3][3];
         for (int j = 0; j < 3; j++)
             sp_apply(&all, aw[j], av[j], an[j], af[j]);
