@@ -316,8 +316,10 @@ int fs_dds_simple(fs_dds_client *c, fieldsim_Op op, uint64_t instance, double ti
 #define LIST_MAX 8192
 
 /* Take what the directory says is gone (disposed, or its writer lost), so
- * the reader does not grow with every instance ever created. Into our own
- * buffers: taking not-alive samples on a loan crashes Cyclone 0.10.2. */
+ * the reader does not grow with every instance ever created. Directory reads
+ * use our own buffers, never loans: Cyclone 0.10.2 (Debian) crashed in
+ * dds_take_mask_wl, in a take on a read condition and in
+ * dds_read_instance_mask_wl on this reader once instances had been disposed. */
 static void purge_dead(dds_entity_t reader, const dds_topic_descriptor_t *desc)
 {
     enum { N = 16 };
@@ -335,28 +337,31 @@ static void purge_dead(dds_entity_t reader, const dds_topic_descriptor_t *desc)
         dds_sample_free(ptrs[i], desc, DDS_FREE_ALL);
 }
 
-/* Read every alive sample with a loan; calls fn for each valid one. */
+/* Read every alive sample into our own buffers (not a loan: see
+ * purge_dead); calls fn for each valid one. */
 static int read_alive(dds_entity_t reader, const dds_topic_descriptor_t *desc,
                       void (*fn)(const void *, int, void *, int), void *out, int cap)
 {
     purge_dead(reader, desc);
     void **ptrs = calloc(LIST_MAX, sizeof *ptrs);
     dds_sample_info_t *si = calloc(LIST_MAX, sizeof *si);
+    char *samples = calloc(LIST_MAX, desc->m_size);
     int count = 0;
-    if (ptrs && si) {
-        int n =
-            dds_read_mask_wl(reader, ptrs, si, LIST_MAX,
-                             DDS_ANY_SAMPLE_STATE | DDS_ANY_VIEW_STATE | DDS_ALIVE_INSTANCE_STATE);
+    if (ptrs && si && samples) {
+        for (int i = 0; i < LIST_MAX; i++)
+            ptrs[i] = samples + (size_t)i * desc->m_size;
+        int n = dds_read_mask(reader, ptrs, si, LIST_MAX, LIST_MAX,
+                              DDS_ANY_SAMPLE_STATE | DDS_ANY_VIEW_STATE | DDS_ALIVE_INSTANCE_STATE);
         for (int i = 0; i < n; i++) {
-            if (!si[i].valid_data)
-                continue;
-            if (count < cap)
-                fn(ptrs[i], count, out, cap);
-            count++;
+            if (si[i].valid_data) {
+                if (count < cap)
+                    fn(ptrs[i], count, out, cap);
+                count++;
+            }
+            dds_sample_free(ptrs[i], desc, DDS_FREE_CONTENTS);
         }
-        if (n > 0)
-            dds_return_loan(reader, ptrs, n);
     }
+    free(samples);
     free(ptrs);
     free(si);
     return count;
@@ -402,35 +407,42 @@ int fs_dds_wait_servers(fs_dds_client *c, int n, double timeout_s)
     (void)tmp;
 }
 
+/* The live InstanceInfo of one instance, by key (no full listing). */
+static int read_one_instance(fs_dds_client *c, uint64_t instance, fs_dds_instance_entry *out)
+{
+    fieldsim_InstanceInfo key;
+    memset(&key, 0, sizeof key);
+    key.instance = instance;
+    key.overrides = "";
+    dds_instance_handle_t ih = dds_lookup_instance(c->info_reader, &key);
+    if (ih == DDS_HANDLE_NIL)
+        return 0;
+    /* our own buffer, not a loan (see purge_dead) */
+    fieldsim_InstanceInfo sample;
+    memset(&sample, 0, sizeof sample);
+    void *ptrs[1] = {&sample};
+    dds_sample_info_t si[1];
+    int n = dds_read_instance_mask(c->info_reader, ptrs, si, 1, 1, ih,
+                                   DDS_ANY_SAMPLE_STATE | DDS_ANY_VIEW_STATE |
+                                       DDS_ALIVE_INSTANCE_STATE);
+    int found = n > 0 && si[0].valid_data;
+    if (found && out)
+        copy_instance(&sample, 0, out, 1);
+    dds_sample_free(&sample, &fieldsim_InstanceInfo_desc, DDS_FREE_CONTENTS);
+    return found;
+}
+
 int fs_dds_wait_instance(fs_dds_client *c, uint64_t instance, bool present, double timeout_s,
                          fs_dds_instance_entry *out)
 {
     const double deadline = now_s() + timeout_s;
-    fs_dds_instance_entry *all = malloc(LIST_MAX * sizeof *all);
-    if (!all)
-        return -1;
-    int rc = -1;
     for (;;) {
-        int n = fs_dds_list_instances(c, all, LIST_MAX);
-        bool found = false;
-        for (int i = 0; i < n && i < LIST_MAX; i++)
-            if (all[i].info.instance == instance) {
-                found = true;
-                if (out) {
-                    *out = all[i];
-                    out->info.overrides = out->overrides;
-                }
-            }
-        if (found == present) {
-            rc = 0;
-            break;
-        }
+        if ((read_one_instance(c, instance, out) != 0) == present)
+            return 0;
         if (now_s() >= deadline)
-            break;
+            return -1;
         sleep_s(0.02);
     }
-    free(all);
-    return rc;
 }
 
 /* ---- commands and state ---- */

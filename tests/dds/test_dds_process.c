@@ -13,6 +13,7 @@
 #include <inttypes.h>
 #include <signal.h>
 #include <string.h>
+#include <sys/prctl.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 
@@ -27,10 +28,16 @@ static fs_dds_client *g_c;
 static char g_domain_s[16], g_server_s[16];
 static char g_config[64];
 
+/* Start a child that dies with this test process (PR_SET_PDEATHSIG), so a
+ * test that crashes or times out leaves no server running behind it. */
 static pid_t spawn(const char *const argv[], int quiet)
 {
+    pid_t parent = getpid();
     pid_t pid = fork();
     if (pid == 0) {
+        prctl(PR_SET_PDEATHSIG, SIGKILL);
+        if (getppid() != parent)
+            _exit(127);
         if (quiet) {
             FILE *f = freopen("/dev/null", "w", stdout);
             (void)f;
