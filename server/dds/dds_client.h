@@ -100,7 +100,9 @@ int fs_dds_list_servers(fs_dds_client *c, fieldsim_ServerInfo *out, int cap);
 int fs_dds_list_instances(fs_dds_client *c, fs_dds_instance_entry *out, int cap);
 /* Wait until at least n servers are listed (0 on success, -1 on timeout). */
 int fs_dds_wait_servers(fs_dds_client *c, int n, double timeout_s);
-/* Wait until instance is listed (present=true) or gone (present=false). */
+/* Wait until instance is listed (present=true) or gone (present=false);
+ * out (may be NULL) gets its entry. A lookup by key, cheap: timeout_s 0 looks
+ * once (use it rather than a full listing to find one instance). */
 int fs_dds_wait_instance(fs_dds_client *c, uint64_t instance, bool present, double timeout_s,
                          fs_dds_instance_entry *out);
 
