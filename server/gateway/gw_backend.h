@@ -6,10 +6,13 @@
  * printed in decimal); a backend parses them back.
  *
  * Threading: every function of the ops table is called on the gateway's
- * service thread only and must not block for long (a local engine call or a
- * DDS request with a short timeout). The sink callbacks are called by the
- * backend from any thread (engine workers, DDS listeners); they copy and
- * return at once.
+ * service thread and must not block, except that for an instance (or a
+ * create) for which blocks() says 1, create, destroy, time_control,
+ * take_lease, release_lease and want_rate are called on the gateway's one
+ * request thread instead (gw_async.c), concurrently with the service
+ * thread's calls: such a backend guards its own state. The sink callbacks
+ * are called by the backend from any thread (engine workers, DDS listeners,
+ * the request thread); they copy and return at once.
  */
 #ifndef FS_GW_BACKEND_H
 #define FS_GW_BACKEND_H
@@ -100,6 +103,11 @@ typedef struct gw_backend_ops {
     /* Called every 250 ms on the service thread (a backend without change
      * notifications polls its directory here). May be NULL. */
     void (*tick)(void *impl);
+
+    /* Whether requests about instance id (id == NULL: a create with these
+     * options) may wait on the network, so the gateway makes them from its
+     * request thread. NULL = never (a local engine answers at once). */
+    int (*blocks)(void *impl, const char *id, const json_t *create_options);
 
     void (*destroy_backend)(void *impl);
 } gw_backend_ops;

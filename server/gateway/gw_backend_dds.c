@@ -8,13 +8,20 @@
  * other DDS clients are kept out by the servers as usual.
  *
  * Requests are blocking DDS request/replies with a short timeout
- * (GW_DDS_TIMEOUT_S) on the service thread: a dead server stalls the
- * gateway's service thread for at most that long per request.
+ * (GW_DDS_TIMEOUT_S). blocks() says so, and the gateway makes them from its
+ * request thread (gw_async.c), never from the service thread: a dead server
+ * delays the requests queued behind it (the DDS client serialises them), not
+ * the gateway's clients. The directory copy and the lease table are shared by
+ * the two threads under dir_mu, never held across a DDS call.
  *
  * The directory has no change notification: tick() polls it and reports a
  * change (instance set, pause, lock-step, lease, rate) to the sink.
  * States arrive on a Cyclone thread (fs_dds_client_on_state), are converted
- * to the model's observation struct with wire.h and handed to the sink. */
+ * to the model's observation struct with wire.h and handed to the sink. The
+ * latest raw sample of every instance is kept (state topics are volatile, so
+ * the servers replay nothing) so that a new subscriber of a paused instance
+ * gets it at once (snapshot). An instance that published nothing since this
+ * gateway joined has no snapshot until it next publishes. */
 #include "gw_backend.h"
 #include "gw_idmap.h"
 
@@ -36,17 +43,46 @@ typedef struct watch_t {
     unsigned char *obs; /* scratch, used under mu */
 } watch_t;
 
+/* The latest state sample of one instance, as it came off the wire. */
+typedef struct last_t {
+    fs_wire_machine machine;
+    int listed;             /* seen in the directory (a sample may come first) */
+    unsigned char sample[]; /* fs_wire_machines[machine].state_size bytes */
+} last_t;
+
 typedef struct dds_be {
     fs_dds_client *c;
     gw_sink sink;
     fs_wire_map maps[FS_WIRE_N_MACHINES];
     int have_map[FS_WIRE_N_MACHINES];
-    pthread_mutex_t mu;          /* guards watched */
+    pthread_mutex_t mu;          /* guards watched and last */
     gw_idmap watched;            /* instance -> watch_t* */
-    gw_idmap leases;             /* instance -> (void*)session number (service thread only) */
+    gw_idmap last;               /* instance -> last_t* */
+    pthread_mutex_t dir_mu;      /* guards leases and list */
+    gw_idmap leases;             /* instance -> (void*)session number */
     fs_dds_instance_entry *list; /* scratch for directory copies */
-    uint64_t dir_hash;
+    uint64_t dir_hash;           /* service thread only */
 } dds_be;
+
+static uintptr_t lease_holder(dds_be *b, uint64_t id)
+{
+    pthread_mutex_lock(&b->dir_mu);
+    uintptr_t h = (uintptr_t)gw_idmap_get(&b->leases, id);
+    pthread_mutex_unlock(&b->dir_mu);
+    return h;
+}
+
+static int lease_set(dds_be *b, uint64_t id, uintptr_t holder)
+{
+    pthread_mutex_lock(&b->dir_mu);
+    int rc = 0;
+    if (holder)
+        rc = gw_idmap_put(&b->leases, id, (void *)holder);
+    else
+        gw_idmap_del(&b->leases, id);
+    pthread_mutex_unlock(&b->dir_mu);
+    return rc;
+}
 
 static int parse_id(const char *s, uint64_t *out)
 {
@@ -92,14 +128,18 @@ static int reply_fail(gw_error *err, const fs_dds_reply *r, int rc)
 /* Look one instance up in the directory. 0 if listed. */
 static int lookup(dds_be *b, uint64_t id, fs_dds_instance_entry *out)
 {
+    int rc = -1;
+    pthread_mutex_lock(&b->dir_mu);
     int n = fs_dds_list_instances(b->c, b->list, MAX_LIST);
     for (int i = 0; i < n && i < MAX_LIST; i++)
         if (b->list[i].info.instance == id) {
             *out = b->list[i];
             out->info.overrides = out->overrides;
-            return 0;
+            rc = 0;
+            break;
         }
-    return -1;
+    pthread_mutex_unlock(&b->dir_mu);
+    return rc;
 }
 
 static void on_state(void *user, fs_wire_machine machine, const void *sample)
@@ -108,6 +148,22 @@ static void on_state(void *user, fs_wire_machine machine, const void *sample)
     const fs_wire_types *t = &fs_wire_machines[machine];
     uint64_t id = *fs_wire_state_instance(t, (void *)sample);
     pthread_mutex_lock(&b->mu);
+    last_t *l = gw_idmap_get(&b->last, id);
+    if (l && l->machine != machine) { /* cannot happen: ids are unique */
+        gw_idmap_del(&b->last, id);
+        free(l);
+        l = NULL;
+    }
+    if (!l && (l = malloc(sizeof *l + t->state_size)) != NULL) {
+        l->machine = machine;
+        l->listed = 0;
+        if (gw_idmap_put(&b->last, id, l) != 0) {
+            free(l); /* directory full: no snapshot for this one */
+            l = NULL;
+        }
+    }
+    if (l)
+        memcpy(l->sample, sample, t->state_size);
     watch_t *w = b->watched.used ? gw_idmap_get(&b->watched, id) : NULL;
     if (w && w->machine == machine && b->have_map[machine]) {
         const fieldsim_StateHeader *h = fs_wire_state_hdr(t, (void *)sample);
@@ -154,10 +210,12 @@ static json_t *entry_json(const fieldsim_InstanceInfo *in)
 static json_t *list_instances(void *impl)
 {
     dds_be *b = impl;
-    int n = fs_dds_list_instances(b->c, b->list, MAX_LIST);
     json_t *a = json_array();
+    pthread_mutex_lock(&b->dir_mu);
+    int n = fs_dds_list_instances(b->c, b->list, MAX_LIST);
     for (int i = 0; i < n && i < MAX_LIST; i++)
         json_array_append_new(a, entry_json(&b->list[i].info));
+    pthread_mutex_unlock(&b->dir_mu);
     return a;
 }
 
@@ -238,7 +296,7 @@ static int destroy(void *impl, const char *ids, gw_error *err)
     if (simple(b, fieldsim_OP_DESTROY, ids, err) != 0)
         return -1;
     if (parse_id(ids, &id) == 0)
-        gw_idmap_del(&b->leases, id);
+        lease_set(b, id, 0);
     return 0;
 }
 
@@ -287,12 +345,13 @@ static int take_lease(void *impl, const char *ids, uint64_t client, int force, g
     uint64_t id;
     if (parse_id(ids, &id))
         return gw_fail(err, GW_E_NOT_FOUND, "no instance \"%s\"", ids);
-    uintptr_t holder = (uintptr_t)gw_idmap_get(&b->leases, id);
+    /* Leases change on the request thread only, so holder stays valid. */
+    uintptr_t holder = lease_holder(b, id);
     if (holder && holder != client && !force)
         return gw_fail(err, GW_E_LEASE_HELD, "another client holds the lease of \"%s\"", ids);
     if (!holder && simple(b, fieldsim_OP_TAKE_CONTROL, ids, err) != 0)
         return -1;
-    if (gw_idmap_put(&b->leases, id, (void *)(uintptr_t)client) != 0)
+    if (lease_set(b, id, (uintptr_t)client) != 0)
         return gw_fail(err, GW_E_LIMIT, "too many leases");
     return 0;
 }
@@ -301,9 +360,9 @@ static int release_lease(void *impl, const char *ids, uint64_t client, gw_error 
 {
     dds_be *b = impl;
     uint64_t id;
-    if (parse_id(ids, &id) || (uintptr_t)gw_idmap_get(&b->leases, id) != client)
+    if (parse_id(ids, &id) || lease_holder(b, id) != client)
         return gw_fail(err, GW_E_NO_LEASE, "you do not hold the lease of \"%s\"", ids);
-    gw_idmap_del(&b->leases, id);
+    lease_set(b, id, 0);
     return simple(b, fieldsim_OP_RELEASE_CONTROL, ids, err);
 }
 
@@ -316,7 +375,7 @@ static int command(void *impl, const char *ids, uint64_t client, uint64_t seq, c
     fs_wire_machine m;
     if (parse_id(ids, &id))
         return gw_fail(err, GW_E_NOT_FOUND, "no instance \"%s\"", ids);
-    if ((uintptr_t)gw_idmap_get(&b->leases, id) != client)
+    if (lease_holder(b, id) != client)
         return gw_fail(err, GW_E_NO_LEASE, "you do not hold the lease of \"%s\"", ids);
     /* The machine is cached in the watch entry when there is one. */
     pthread_mutex_lock(&b->mu);
@@ -416,7 +475,53 @@ static void want_rate(void *impl, const char *ids, double hz)
 
 static void snapshot(void *impl, const char *ids, void *cookie)
 {
-    (void)impl, (void)ids, (void)cookie; /* the DDS API keeps no last state */
+    dds_be *b = impl;
+    uint64_t id;
+    if (parse_id(ids, &id))
+        return;
+    pthread_mutex_lock(&b->mu);
+    last_t *l = gw_idmap_get(&b->last, id);
+    watch_t *w = gw_idmap_get(&b->watched, id);
+    /* Converted into the watch's scratch (it has the model's size); under mu
+     * as on_state does, so the two never share it at once. */
+    if (l && w && w->machine == l->machine && b->have_map[l->machine]) {
+        const fs_wire_types *t = &fs_wire_machines[l->machine];
+        const fieldsim_StateHeader *h = fs_wire_state_hdr(t, l->sample);
+        fs_wire_state_to_obs(&b->maps[l->machine], l->sample, w->obs);
+        gw_state_in st = {h->step, h->sim_time, h->cmd_seq, w->obs};
+        b->sink.on_state(cookie, &st);
+    }
+    pthread_mutex_unlock(&b->mu);
+}
+
+/* Forget the last states of instances that were listed and are no longer
+ * (destroyed). One not yet listed is kept: its first state (published at
+ * create) can arrive before its InstanceInfo. Service thread. */
+static void forget_gone(dds_be *b, int n)
+{
+    pthread_mutex_lock(&b->mu);
+    for (unsigned i = 0; i < GW_IDMAP_CAP && b->last.used; i++) {
+        gw_idmap_slot *s = &b->last.slot[i];
+        if (!s->id || s->id == UINT64_MAX)
+            continue;
+        last_t *l = s->value;
+        int listed = 0;
+        for (int k = 0; k < n && k < MAX_LIST && !listed; k++)
+            listed = b->list[k].info.instance == s->id;
+        if (listed) {
+            l->listed = 1;
+        } else if (l->listed) {
+            free(l);
+            gw_idmap_del(&b->last, s->id);
+        }
+    }
+    pthread_mutex_unlock(&b->mu);
+}
+
+static int blocks(void *impl, const char *id, const json_t *options)
+{
+    (void)impl, (void)id, (void)options;
+    return 1; /* every request is a DDS round trip */
 }
 
 static uint64_t late_steps(void *impl)
@@ -442,6 +547,7 @@ static uint64_t fnv(uint64_t h, const void *p, size_t n)
 static void tick(void *impl)
 {
     dds_be *b = impl;
+    pthread_mutex_lock(&b->dir_mu);
     int n = fs_dds_list_instances(b->c, b->list, MAX_LIST);
     uint64_t h = 0xcbf29ce484222325ull;
     for (int i = 0; i < n && i < MAX_LIST; i++) {
@@ -456,7 +562,11 @@ static void tick(void *impl)
     int ns = fs_dds_list_servers(b->c, si, 256);
     for (int i = 0; i < ns && i < 256; i++)
         h = fnv(h, &si[i].server_id, sizeof si[i].server_id);
-    if (h != b->dir_hash) {
+    int changed = h != b->dir_hash;
+    if (changed)
+        forget_gone(b, n); /* b->list is still this listing (dir_mu held) */
+    pthread_mutex_unlock(&b->dir_mu);
+    if (changed) {
         b->dir_hash = h;
         b->sink.on_directory(b->sink.ctx);
     }
@@ -473,8 +583,12 @@ static void destroy_backend(void *impl)
             free(w->obs);
             free(w);
         }
+        s = &b->last.slot[i];
+        if (s->id && s->id != UINT64_MAX)
+            free(s->value);
     }
     pthread_mutex_destroy(&b->mu);
+    pthread_mutex_destroy(&b->dir_mu);
     free(b->list);
     free(b);
 }
@@ -496,6 +610,7 @@ static const gw_backend_ops DDS_OPS = {
     .snapshot = snapshot,
     .late_steps = late_steps,
     .tick = tick,
+    .blocks = blocks,
     .destroy_backend = destroy_backend,
 };
 
@@ -509,6 +624,7 @@ int gw_backend_dds_init(gw_backend *be, void *dds_client, const gw_sink *sink, g
     b->c = dds_client;
     b->sink = *sink;
     pthread_mutex_init(&b->mu, NULL);
+    pthread_mutex_init(&b->dir_mu, NULL);
     for (int i = 0; i < FS_WIRE_N_MACHINES; i++) {
         const fs_model *m = gw_model_named(fs_wire_machines[i].machine);
         char why[256];
@@ -517,6 +633,7 @@ int gw_backend_dds_init(gw_backend *be, void *dds_client, const gw_sink *sink, g
     }
     if (fs_dds_client_on_state(b->c, on_state, b) != 0) {
         pthread_mutex_destroy(&b->mu);
+        pthread_mutex_destroy(&b->dir_mu);
         free(b->list);
         free(b);
         return gw_fail(err, GW_E_BACKEND, "cannot follow DDS states");

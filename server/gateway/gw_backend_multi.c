@@ -6,7 +6,9 @@
  * instances are listed once, under their local ids.
  *
  * Creates go to the local engine unless options.server names another
- * server. Threading and blocking as in the two backends. */
+ * server. Threading and blocking as in the two backends: blocks() says 1
+ * for what goes to the DDS side, so only those calls move off the service
+ * thread. */
 #include "gw_backend.h"
 
 #include <stdlib.h>
@@ -88,6 +90,19 @@ static json_t *list_instances(void *impl)
 
 #define R(b, id) route((b), (id))
 
+/* Whether a create with these options goes to another server over DDS. */
+static int create_is_remote(multi_be *b, const json_t *options)
+{
+    const char *server = json_string_value(json_object_get(options, "server"));
+    if (!server || strcmp(server, "local") == 0)
+        return 0;
+    json_t *servers = b->remote.ops->list_servers(b->remote.impl);
+    char own[32];
+    own_server(b, servers, own, sizeof own);
+    json_decref(servers);
+    return !(own[0] && strcmp(own, server) == 0); /* "create on server N" where N is us */
+}
+
 static const fs_model *model_of(void *impl, const char *id)
 {
     gw_backend *x = R(impl, id);
@@ -105,15 +120,7 @@ static int create(void *impl, const char *model, const json_t *params, const jso
 {
     multi_be *b = impl;
     const char *server = json_string_value(json_object_get(options, "server"));
-    gw_backend *x = (server && strcmp(server, "local") != 0) ? &b->remote : &b->local;
-    if (x == &b->remote) {
-        json_t *servers = b->remote.ops->list_servers(b->remote.impl);
-        char own[32];
-        own_server(b, servers, own, sizeof own);
-        json_decref(servers);
-        if (own[0] && strcmp(own, server) == 0)
-            x = &b->local; /* "create on server N" where N is us */
-    }
+    gw_backend *x = create_is_remote(b, options) ? &b->remote : &b->local;
     if (x == &b->local && server) {
         json_t *opt = json_deep_copy(options);
         json_object_del(opt, "server");
@@ -201,6 +208,13 @@ static void tick(void *impl)
         b->remote.ops->tick(b->remote.impl);
 }
 
+static int blocks(void *impl, const char *id, const json_t *options)
+{
+    multi_be *b = impl;
+    gw_backend *x = id ? R(b, id) : create_is_remote(b, options) ? &b->remote : &b->local;
+    return x->ops->blocks && x->ops->blocks(x->impl, id, options);
+}
+
 static void destroy_backend(void *impl)
 {
     multi_be *b = impl;
@@ -227,6 +241,7 @@ static const gw_backend_ops MULTI_OPS = {
     .late_steps = late_steps,
     .client_gone = client_gone,
     .tick = tick,
+    .blocks = blocks,
     .destroy_backend = destroy_backend,
 };
 

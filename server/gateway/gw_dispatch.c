@@ -113,11 +113,35 @@ static int op_hello(gw_conn *c, const gw_request *r, gw_error *e)
     return 0;
 }
 
-static int op_create(gw_conn *c, const gw_request *r, gw_error *e)
+/* A request whose backend call may wait on the network: hand it (and the
+ * ownership of r's JSON) to the request thread, which answers it later
+ * (gw_async.c). Returns 1 when handed over, 0 to do it here, -1 on error. */
+static int go_async(gw_conn *c, gw_request *r, gw_job_kind kind, gw_time_op t, double arg,
+                    gw_error *e)
+{
+    fs_gateway *gw = c->gw;
+    const char *id = kind == GW_JOB_CREATE ? NULL : r->instance;
+    if (!gw_async_blocks(gw, id, kind == GW_JOB_CREATE ? r->options : NULL))
+        return 0;
+    gw_job *j = gw_job_new(kind, id, c->s->num);
+    if (!j)
+        return gw_fail(e, GW_E_INTERNAL, "out of memory");
+    j->req = *r;
+    r->root = NULL; /* the job frees it */
+    j->time_op = t;
+    j->arg = arg;
+    gw_async_submit(gw, c, j);
+    return 1;
+}
+
+static int op_create(gw_conn *c, gw_request *r, gw_error *e)
 {
     fs_gateway *gw = c->gw;
     if (!gw->be.ops->model_named(gw->be.impl, r->model))
         return gw_fail(e, GW_E_NOT_FOUND, "no model \"%.40s\"", r->model);
+    int a = go_async(c, r, GW_JOB_CREATE, GW_TIME_PAUSE, 0, e);
+    if (a != 0)
+        return a < 0 ? -1 : 0;
     char id[GW_ID_MAX];
     if (gw->be.ops->create(gw->be.impl, r->model, r->params, r->options, id, e) != 0)
         return -1;
@@ -125,7 +149,7 @@ static int op_create(gw_conn *c, const gw_request *r, gw_error *e)
     return 0;
 }
 
-static int op_time(gw_conn *c, const gw_request *r, gw_error *e)
+static int op_time(gw_conn *c, gw_request *r, gw_error *e)
 {
     fs_gateway *gw = c->gw;
     gw_time_op t;
@@ -156,13 +180,16 @@ static int op_time(gw_conn *c, const gw_request *r, gw_error *e)
         arg = r->on ? (r->timeout > 0 ? r->timeout : -1) : 0;
         break;
     }
+    int a = go_async(c, r, GW_JOB_TIME, t, arg, e);
+    if (a != 0)
+        return a < 0 ? -1 : 0;
     if (gw->be.ops->time_control(gw->be.impl, r->instance, t, arg, e) != 0)
         return -1;
     gw_conn_reply(c, r, json_pack("{s:s}", "instance", r->instance));
     return 0;
 }
 
-static int op_take(gw_conn *c, const gw_request *r, gw_error *e)
+static int op_take(gw_conn *c, gw_request *r, gw_error *e)
 {
     fs_gateway *gw = c->gw;
     gw_session *s = c->s;
@@ -170,30 +197,27 @@ static int op_take(gw_conn *c, const gw_request *r, gw_error *e)
     if (!l) {
         if (s->n_leases == GW_MAX_LEASES)
             return gw_fail(e, GW_E_LIMIT, "a session holds at most %d leases", GW_MAX_LEASES);
+        if (r->force && s->role < GW_ROLE_ADMIN)
+            return gw_fail(e, GW_E_FORBIDDEN, "force needs the admin role");
+        if (gw_async_blocks(gw, r->instance, NULL)) {
+            /* The lease is recorded when the backend has granted it. */
+            if (!gw->be.ops->model_of(gw->be.impl, r->instance))
+                return gw_fail(e, GW_E_NOT_FOUND, "no instance \"%s\"", r->instance);
+            int a = go_async(c, r, GW_JOB_TAKE, GW_TIME_PAUSE, 0, e);
+            return a < 0 ? -1 : 0;
+        }
         gw_inst *in = gw_inst_get(gw, r->instance, e);
         if (!in)
             return -1;
         unsigned char *cmd = calloc(1, in->model->command_size + 1);
         if (!cmd)
             return gw_fail(e, GW_E_INTERNAL, "out of memory");
-        if (r->force && s->role < GW_ROLE_ADMIN) {
-            free(cmd);
-            gw_inst_release(gw, in);
-            return gw_fail(e, GW_E_FORBIDDEN, "force needs the admin role");
-        }
         if (gw->be.ops->take_lease(gw->be.impl, r->instance, s->num, r->force, e) != 0) {
             free(cmd);
             gw_inst_release(gw, in);
             return -1;
         }
-        gw->be.ops->neutral_command(gw->be.impl, r->instance, cmd);
-        l = &s->leases[s->n_leases++];
-        l->inst = in;
-        l->cmd = cmd;
-        l->seq = 0;
-        gw_sub *sub = gw_session_sub(s, r->instance);
-        if (sub)
-            sub->seq_sent = 0; /* our seqs start afresh: echo from the first */
+        gw_session_add_lease(gw, s, in, cmd);
     }
     gw_conn_reply(c, r, json_pack("{s:s, s:b}", "instance", r->instance, "lease", 1));
     return 0;
@@ -284,7 +308,7 @@ static int op_subscribe(gw_conn *c, const gw_request *r, gw_error *e)
         sub->period = r->rate > 0 ? 1.0 / r->rate : 0;
         sub->mask = mask;
         sub->next_due = 0;
-        gw->be.ops->want_rate(gw->be.impl, in->id, r->rate);
+        gw_want_rate(gw, in, r->rate);
     }
     json_t *names = json_array();
     for (unsigned i = 0; i < in->model->n_obs_fields && i < GW_MAX_FIELDS; i++)
@@ -306,7 +330,7 @@ static int op_unsubscribe(gw_conn *c, const gw_request *r, gw_error *e)
     return 0;
 }
 
-static int run(gw_conn *c, const gw_request *r, gw_error *e)
+static int run(gw_conn *c, gw_request *r, gw_error *e)
 {
     fs_gateway *gw = c->gw;
     if (r->op != GW_OP_HELLO && !c->s)
@@ -338,11 +362,15 @@ static int run(gw_conn *c, const gw_request *r, gw_error *e)
         return 0;
     case GW_OP_CREATE:
         return op_create(c, r, e);
-    case GW_OP_DESTROY:
+    case GW_OP_DESTROY: {
+        int a = go_async(c, r, GW_JOB_DESTROY, GW_TIME_PAUSE, 0, e);
+        if (a != 0)
+            return a < 0 ? -1 : 0;
         if (gw->be.ops->destroy(gw->be.impl, r->instance, e) != 0)
             return -1;
         gw_conn_reply(c, r, json_pack("{s:s}", "instance", r->instance));
         return 0;
+    }
     case GW_OP_PAUSE:
     case GW_OP_RESUME:
     case GW_OP_STEP:

@@ -114,13 +114,24 @@ int gw_inst_add_sub(fs_gateway *gw, gw_inst *in, gw_sub *sub, gw_error *err)
     in->subs[in->n_subs++] = sub;
     if (sub->rate == 0 || sub->rate > in->max_rate_asked) {
         in->max_rate_asked = sub->rate == 0 ? 1e9 : sub->rate;
-        gw->be.ops->want_rate(gw->be.impl, in->id, sub->rate);
+        gw_want_rate(gw, in, sub->rate);
     }
     /* A paused instance publishes nothing new: hand over the latest now. */
     gw->be.ops->snapshot(gw->be.impl, in->id, in->pub);
     if (in->have_state)
         sub->next_due = 0;
     return 0;
+}
+
+void gw_want_rate(fs_gateway *gw, gw_inst *in, double hz)
+{
+    gw_job *j;
+    if (gw_async_blocks(gw, in->id, NULL) && (j = gw_job_new(GW_JOB_WANT_RATE, in->id, 0))) {
+        j->arg = hz; /* a remote server: nobody waits for its answer */
+        gw_async_submit(gw, NULL, j);
+        return;
+    }
+    gw->be.ops->want_rate(gw->be.impl, in->id, hz);
 }
 
 void gw_inst_remove_sub(fs_gateway *gw, gw_inst *in, gw_sub *sub)

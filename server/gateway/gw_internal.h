@@ -102,11 +102,47 @@ typedef struct gw_conn {
     size_t rx_len, rx_cap;
     int rx_binary;
     double tokens, last_refill;
-    unsigned strikes; /* rate-limit violations in a row */
-    int close_code;   /* nonzero: close at the next writeable */
+    unsigned strikes;       /* rate-limit violations in a row */
+    int close_code;         /* nonzero: close at the next writeable */
+    uint64_t serial;        /* unique per connection (async replies find it) */
+    unsigned async_pending; /* requests on the request thread; reading paused */
     char close_reason[64];
     struct gw_conn *next;
 } gw_conn;
+
+/* A backend call run on the request thread (gw_async.c). */
+typedef enum {
+    GW_JOB_CREATE,
+    GW_JOB_DESTROY,
+    GW_JOB_TIME,
+    GW_JOB_TAKE,
+    GW_JOB_RELEASE,  /* no answer: the local lease is already dropped */
+    GW_JOB_WANT_RATE /* no answer */
+} gw_job_kind;
+
+typedef struct gw_job {
+    gw_job_kind kind;
+    char id[GW_ID_MAX];   /* instance */
+    uint64_t session;     /* backend client number of the asking session */
+    uint64_t conn_serial; /* connection paused for it; 0 = nobody waits for an answer */
+    gw_request req;       /* the request (owned: freed with the job), or zeroed */
+    gw_time_op time_op;
+    double arg; /* time-control argument, or the publish rate (Hz) */
+    int rc;     /* result, filled by the request thread */
+    gw_error err;
+    char out_id[GW_ID_MAX]; /* create: the new instance */
+    struct gw_job *next;
+} gw_job;
+
+typedef struct gw_async {
+    pthread_t thread;
+    int running;
+    pthread_mutex_t mu; /* guards the two lists and stop */
+    pthread_cond_t cv;
+    gw_job *todo, *todo_tail; /* FIFO */
+    gw_job *done;             /* newest first */
+    int stop;
+} gw_async;
 
 struct fs_gateway {
     gw_config cfg;
@@ -120,6 +156,9 @@ struct fs_gateway {
     atomic_int wake_pending;
     atomic_int dir_dirty;
     atomic_int started;
+    atomic_int async_done;
+    gw_async async;
+    uint64_t next_conn_serial;
 
     pthread_mutex_t pub_mu;
     gw_inst *insts;
@@ -156,6 +195,8 @@ void gw_session_detach(gw_session *s); /* connection closed: start the grace per
 void gw_session_free(struct fs_gateway *gw, gw_session *s); /* releases leases, subs */
 void gw_session_sweep(struct fs_gateway *gw);               /* free expired detached sessions */
 gw_lease *gw_session_lease(gw_session *s, const char *id);
+/* Record a lease the backend granted (cmd: command_size bytes, taken). */
+void gw_session_add_lease(struct fs_gateway *gw, gw_session *s, gw_inst *in, unsigned char *cmd);
 void gw_session_drop_lease(struct fs_gateway *gw, gw_session *s, gw_lease *l, int tell_backend);
 gw_sub *gw_session_sub(gw_session *s, const char *id);
 void gw_session_drop_sub(struct fs_gateway *gw, gw_session *s, gw_sub *sub);
@@ -165,10 +206,24 @@ gw_inst *gw_inst_get(struct fs_gateway *gw, const char *id, gw_error *err); /* f
 int gw_inst_add_sub(struct fs_gateway *gw, gw_inst *in, gw_sub *sub, gw_error *err);
 void gw_inst_release(struct fs_gateway *gw, gw_inst *in); /* free if unused */
 void gw_inst_remove_sub(struct fs_gateway *gw, gw_inst *in, gw_sub *sub);
+/* Ask the backend to publish in at least hz (off the service thread when
+ * that may block). */
+void gw_want_rate(struct fs_gateway *gw, gw_inst *in, double hz);
 void gw_fanout(struct fs_gateway *gw);            /* move fresh states to subscribers */
 void gw_directory_refresh(struct fs_gateway *gw); /* re-list, notify watchers */
 void gw_sink_on_state(void *cookie, const gw_state_in *st);
 void gw_sink_on_directory(void *ctx);
+
+/* gw_async.c: blocking backend calls off the service thread. */
+int gw_async_start(struct fs_gateway *gw);
+void gw_async_stop(struct fs_gateway *gw); /* runs what is queued, then joins */
+/* Whether a call about instance id (id == NULL: a create with options) may
+ * block, and so must go through the request thread. */
+int gw_async_blocks(struct fs_gateway *gw, const char *id, const json_t *options);
+gw_job *gw_job_new(gw_job_kind kind, const char *id, uint64_t session);
+/* Queue j; with c, pause reading from c until j is answered. */
+void gw_async_submit(struct fs_gateway *gw, gw_conn *c, gw_job *j);
+void gw_async_complete(struct fs_gateway *gw); /* service thread: answer finished jobs */
 
 /* gw_http.c */
 int gw_http(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in, size_t len);

@@ -105,6 +105,7 @@ static int on_receive(gw_conn *c, struct lws *wsi, const void *in, size_t len)
 static void service_wakeup(fs_gateway *gw)
 {
     atomic_store(&gw->wake_pending, 0);
+    gw_async_complete(gw);
     if (atomic_exchange(&gw->dir_dirty, 0))
         gw_directory_refresh(gw);
     gw_fanout(gw);
@@ -126,6 +127,7 @@ static int gw_ws(struct lws *wsi, enum lws_callback_reasons reason, void *user, 
             return -1;
         c->wsi = wsi;
         c->gw = gw;
+        c->serial = ++gw->next_conn_serial;
         gw_sendq_init(&c->q, gw->cfg.send_queue_bytes);
         c->tokens = gw->cfg.burst;
         c->last_refill = gw_now();
@@ -215,6 +217,8 @@ fs_gateway *fs_gateway_create(struct fs_engine *engine, void *dds_client, const 
         return NULL;
     }
     pthread_mutex_init(&gw->pub_mu, NULL);
+    pthread_mutex_init(&gw->async.mu, NULL);
+    pthread_cond_init(&gw->async.cv, NULL);
     gw_sink sink = {gw, gw_sink_on_state, gw_sink_on_directory};
     gw_error e = {0};
     int rc = -1;
@@ -237,6 +241,8 @@ fs_gateway *fs_gateway_create(struct fs_engine *engine, void *dds_client, const 
     if (rc != 0) {
         snprintf(err, errlen, "gateway: %s", e.message);
         pthread_mutex_destroy(&gw->pub_mu);
+        pthread_mutex_destroy(&gw->async.mu);
+        pthread_cond_destroy(&gw->async.cv);
         free(gw);
         return NULL;
     }
@@ -284,7 +290,8 @@ int fs_gateway_start(fs_gateway *gw, char *err, size_t errlen)
     snprintf(gw->origin_defaults[1], 96, "%s://localhost:%d", sch, gw->port);
     snprintf(gw->origin_defaults[2], 96, "%s://[::1]:%d", sch, gw->port);
     snprintf(gw->origin_defaults[3], 96, "%s://%s:%d", sch, gw->cfg.bind, gw->port);
-    if (pthread_create(&gw->thread, NULL, service_main, gw) != 0) {
+    if (gw_async_start(gw) != 0 || pthread_create(&gw->thread, NULL, service_main, gw) != 0) {
+        gw_async_stop(gw);
         lws_context_destroy(gw->ctx);
         gw->ctx = NULL;
         snprintf(err, errlen, "gateway: cannot start the service thread");
@@ -314,6 +321,9 @@ void fs_gateway_stop(fs_gateway *gw)
     lws_cancel_service(gw->ctx);
     pthread_join(gw->thread, NULL);
     gw->thread_started = 0;
+    /* Finish queued backend requests (lease hand-backs) before the states
+     * stop and the sessions go; their answers have nobody left to go to. */
+    gw_async_stop(gw);
     /* Stop states from arriving before tearing down what they point at. */
     for (gw_inst *in = gw->insts; in; in = in->next) {
         gw_error e;
@@ -349,5 +359,7 @@ void fs_gateway_destroy(fs_gateway *gw)
     if (gw->be.ops)
         gw->be.ops->destroy_backend(gw->be.impl);
     pthread_mutex_destroy(&gw->pub_mu);
+    pthread_mutex_destroy(&gw->async.mu);
+    pthread_cond_destroy(&gw->async.cv);
     free(gw);
 }

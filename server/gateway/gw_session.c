@@ -83,9 +83,25 @@ gw_lease *gw_session_lease(gw_session *s, const char *id)
     return NULL;
 }
 
+void gw_session_add_lease(fs_gateway *gw, gw_session *s, gw_inst *in, unsigned char *cmd)
+{
+    gw->be.ops->neutral_command(gw->be.impl, in->id, cmd);
+    gw_lease *l = &s->leases[s->n_leases++];
+    l->inst = in;
+    l->cmd = cmd;
+    l->seq = 0;
+    gw_sub *sub = gw_session_sub(s, in->id);
+    if (sub)
+        sub->seq_sent = 0; /* our seqs start afresh: echo from the first */
+}
+
 void gw_session_drop_lease(fs_gateway *gw, gw_session *s, gw_lease *l, int tell_backend)
 {
-    if (tell_backend) {
+    gw_job *j;
+    if (tell_backend && gw_async_blocks(gw, l->inst->id, NULL) &&
+        (j = gw_job_new(GW_JOB_RELEASE, l->inst->id, s->num)) != NULL) {
+        gw_async_submit(gw, NULL, j); /* in order with any later take of it */
+    } else if (tell_backend) {
         gw_error e;
         gw->be.ops->release_lease(gw->be.impl, l->inst->id, s->num, &e);
     }

@@ -13,6 +13,7 @@ import subprocess
 import sys
 import time
 import unittest
+import urllib.request
 
 from gwclient import Client, Host
 
@@ -112,6 +113,74 @@ class GatewayOnly(unittest.IsolatedAsyncioTestCase):
         await c.ok("destroy", instance=iid)
         await c.wait_for(lambda: any(e["event"] == "instance_gone" for e in c.events), timeout=10,
                          what="instance_gone")
+        await c.close()
+
+    async def messages_in(self):
+        """The gateway's count of messages read (HTTP on the service thread)."""
+        def get():
+            with urllib.request.urlopen("http://127.0.0.1:%d/metrics" % self.port,
+                                        timeout=30) as r:
+                for line in r.read().decode().splitlines():
+                    if line.startswith("fieldsim_gateway_messages_in_total "):
+                        return float(line.split()[1])
+            return 0.0
+        return await asyncio.to_thread(get)
+
+    async def test_unanswered_request_does_not_stall_other_clients(self):
+        """A request to a server nobody runs waits for its DDS timeout; the
+        gateway keeps serving everyone else meanwhile, and still answers it."""
+        a = await Client.connect(self.host)
+        b = await Client.connect(self.host)
+        ghost = str((0x7ffffff0 << 32) | 1)  # a server id no fieldsimd has
+        before = await self.messages_in()
+        slow = asyncio.ensure_future(a.req("pause", _timeout=60, instance=ghost))
+        # Wait until the gateway has read the request (so it is being worked
+        # on); /metrics is served by the same service thread, so with a
+        # blocked thread this would only return after the DDS timeout.
+        deadline = time.monotonic() + 30
+        while await self.messages_in() < before + 1:
+            self.assertLess(time.monotonic(), deadline, "the gateway did not read the request")
+            await asyncio.sleep(0.02)
+        a_after = asyncio.ensure_future(a.req("ping", _timeout=60, t=2.0))
+        r = await b.req("ping", _timeout=60, t=1.0)
+        self.assertEqual(r["type"], "reply")
+        self.assertFalse(slow.done(), "the unanswered request finished before another "
+                         "client's ping was answered (service thread blocked?)")
+        err = await slow
+        self.assertEqual(err["type"], "error")  # never dropped
+        self.assertEqual(err["code"], "backend")
+        # The asking client's own next request is answered after it, in order.
+        self.assertEqual((await a_after)["type"], "reply")
+        await a.close()
+        await b.close()
+
+    async def test_new_subscriber_of_paused_remote_instance_gets_a_state(self):
+        c = await Client.connect(self.host)
+        iid = (await c.ok("create", model="forwarder", params={"control": "joystick"}))["instance"]
+        await self.poll(c, "list_instances", lambda r: any(i["id"] == iid for i in r["instances"]),
+                        "the new instance")
+        await c.ok("subscribe", instance=iid, rate=50, fields=["q"])
+        await c.wait_state(lambda s: s["instance"] == iid, timeout=20, what="a state")
+        await c.ok("pause", instance=iid)
+        await self.poll(c, "list_instances", lambda r: any(
+            i["id"] == iid and i["status"] == "paused" for i in r["instances"]), "paused")
+        step = (await self.poll(c, "list_instances", lambda r: True, "listing"))
+        step = next(i["step"] for i in step["instances"] if i["id"] == iid)
+        # A paused instance publishes nothing new: the late subscriber's
+        # state can only be the one the gateway kept.
+        late = await Client.connect(self.host)
+        await late.ok("subscribe", instance=iid, rate=10, fields=["q"])
+        s = await late.wait_state(lambda s: s["instance"] == iid, timeout=20,
+                                  what="a state for a new subscriber of a paused instance")
+        # The latest published state: no older than what the first subscriber
+        # saw, no newer than the step the server reports (it may have stepped
+        # past its last publication before pausing).
+        seen = max(x["step"] for x in c.states if x["instance"] == iid)
+        self.assertGreaterEqual(s["step"], seen)
+        self.assertLessEqual(s["step"], step)
+        self.assertEqual(len(s["fields"]["q"]), 5)
+        await late.close()
+        await c.ok("destroy", instance=iid)
         await c.close()
 
 
