@@ -17,7 +17,11 @@
  * backend's publication callbacks (engine worker threads) copy the state
  * record into a per-instance slot under a short mutex and wake the service
  * thread with lws_cancel_service(); JSON encoding happens on the service
- * thread, never on a simulation thread. The functions below are called from
+ * thread, never on a simulation thread. Backend requests that wait on the
+ * network (the DDS backend's request/replies) run on a second, gateway-owned
+ * request thread; the asking client's reading is paused until its answer is
+ * queued, so its requests stay in order while every other client is served
+ * (gw_async.c). The functions below are called from
  * one control thread (main), in the order create, start, stop, destroy.
  *
  * Configuration (the "gateway" object of config/fieldsimd.json; every key is
