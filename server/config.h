@@ -10,7 +10,8 @@
  *   "server":   {"id": 0            server id on the DDS domain, 1..2^32-1;
  *                                   0 derives one from host name and pid,
  *                "workers": 0        worker threads; 0 = one per core,
- *                "max_instances": 4096}
+ *                "max_instances": 4096,
+ *                "rt_priority": 0}   1..99: workers SCHED_FIFO (needs CAP_SYS_NICE)
  *   "defaults": {"dt": 0.001        s, step of a new instance,
  *                "rate": 1.0        real-time factor (0 = as fast as possible),
  *                "publish_hz": 50}  state publication rate
@@ -51,6 +52,7 @@ typedef struct fs_config {
     uint32_t server_id;
     unsigned workers;
     unsigned max_instances;
+    int rt_priority;
 
     double dt, rate, publish_hz;
 

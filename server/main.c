@@ -46,6 +46,7 @@ static void usage(FILE *f)
                "  --domain N        DDS domain id (overrides dds.domain)\n"
                "  --server-id N     server id on the domain (overrides server.id)\n"
                "  --workers N       worker threads, 0 = one per core (overrides server.workers)\n"
+               "  --rt-priority N   workers SCHED_FIFO at N (1..99; overrides server.rt_priority)\n"
                "  --no-boot         do not create the configured instances\n"
                "  --no-dds          do not join a DDS domain\n"
                "  --no-gateway      do not start the WebSocket gateway\n"
@@ -57,7 +58,7 @@ static void usage(FILE *f)
 
 typedef struct opts {
     const char *config, *bind;
-    long domain, server_id, workers, port;
+    long domain, server_id, workers, port, rt_priority;
     int no_dds, no_gateway, no_boot, gateway_only;
 } opts;
 
@@ -76,7 +77,7 @@ static int parse_long(const char *flag, const char *s, long lo, long hi, long *o
 
 static int parse_args(int argc, char **argv, opts *o)
 {
-    o->domain = o->server_id = o->workers = o->port = -1;
+    o->domain = o->server_id = o->workers = o->port = o->rt_priority = -1;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -103,6 +104,10 @@ static int parse_args(int argc, char **argv, opts *o)
             i++;
         } else if (strcmp(a, "--workers") == 0) {
             if (parse_long(a, v, 0, 256, &o->workers))
+                return -1;
+            i++;
+        } else if (strcmp(a, "--rt-priority") == 0) {
+            if (parse_long(a, v, 0, 99, &o->rt_priority))
                 return -1;
             i++;
         } else if (strcmp(a, "--port") == 0) {
@@ -209,6 +214,8 @@ int main(int argc, char **argv)
         cfg.server_id = (uint32_t)o.server_id;
     if (o.workers >= 0)
         cfg.workers = (unsigned)o.workers;
+    if (o.rt_priority >= 0)
+        cfg.rt_priority = (int)o.rt_priority;
     if (o.no_dds)
         cfg.dds_enabled = false;
     json_t *gw_cfg = NULL;
@@ -258,6 +265,7 @@ int main(int argc, char **argv)
         fs_engine_config_default(&ec);
         ec.n_workers = cfg.workers;
         ec.max_instances = cfg.max_instances;
+        ec.rt_priority = cfg.rt_priority;
         engine = fs_engine_create(&ec, err, sizeof err);
         if (!engine) {
             fprintf(stderr, "fieldsimd: engine: %s\n", err);
@@ -297,8 +305,11 @@ int main(int argc, char **argv)
         status = 2;
         goto out;
     }
-    if (engine && fs_engine_start(engine) != FS_OK) {
-        fprintf(stderr, "fieldsimd: cannot start the engine's worker threads\n");
+    int started = engine ? fs_engine_start(engine) : FS_OK;
+    if (started != FS_OK) {
+        fprintf(stderr, "fieldsimd: cannot start the engine's worker threads: %s\n",
+                started == FS_EPERM ? "real-time priority not permitted (needs CAP_SYS_NICE)"
+                                    : fs_engine_strerror(started));
         status = 1;
         goto out;
     }
