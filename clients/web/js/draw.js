@@ -8,6 +8,17 @@ function view(canvas, xmin, xmax, zmin, zmax) {
   return { g, w, h, X: (x) => (x - xmin) * s, Z: (z) => h - (z - zmin) * s, s };
 }
 
+// A view that holds the fixed box and grows (never shrinks below it) to keep
+// every point on the canvas.
+function fitView(canvas, box, pts, margin = 0.5) {
+  let [xmin, xmax, zmin, zmax] = box;
+  for (const [x, z] of pts) {
+    xmin = Math.min(xmin, x - margin); xmax = Math.max(xmax, x + margin);
+    zmin = Math.min(zmin, z - margin); zmax = Math.max(zmax, z + margin);
+  }
+  return view(canvas, xmin, xmax, zmin, zmax);
+}
+
 function line(v, pts, color, width = 3) {
   const { g, X, Z } = v;
   g.strokeStyle = color; g.lineWidth = width;
@@ -20,33 +31,88 @@ function dot(v, x, z, r, color) {
   v.g.fillStyle = color; v.g.beginPath(); v.g.arc(v.X(x), v.Z(z), r, 0, 2 * Math.PI); v.g.fill();
 }
 
+// Ground below z0 (filled) and a 1 m scale bar in the lower left corner.
+function ground(v, z0, color = '#2a2520') {
+  v.g.fillStyle = color;
+  v.g.fillRect(0, v.Z(z0), v.w, v.h - v.Z(z0));
+  line(v, [[-1e3, z0], [1e3, z0]], '#6a5a48', 1);
+}
+
+function scaleBar(v) {
+  const g = v.g, x0 = 10, y0 = v.h - 12;
+  g.strokeStyle = '#aab'; g.lineWidth = 2;
+  g.beginPath(); g.moveTo(x0, y0 - 4); g.lineTo(x0, y0); g.lineTo(x0 + v.s, y0); g.lineTo(x0 + v.s, y0 - 4); g.stroke();
+  g.fillStyle = '#aab'; g.fillText('1 m', x0 + v.s + 6, y0 + 3);
+}
+
+function label(v, text, x, y, color = '#aab') {
+  v.g.fillStyle = color; v.g.fillText(text, x, y);
+}
+
+// Forwarder drawing sizes (not in the spec, drawing only): height of the base
+// COM (frame 0) above the ground with undeflected tires, tire radius, and the
+// chassis box around frame 0. Tire positions along x are the spec's
+// l_pitch = 3.048 m spacing (Sec 4.3).
+const FW = { comHeight: 1.0, tireR: 0.7, halfPitch: 3.048 / 2, box: [-3.2, 3.2, -0.3, 0.5] };
+const DEFLECTION_GAIN = 3; // tire squash drawn 3x so centimetres show
+
 export function drawForwarder(canvas, f) {
-  const v = view(canvas, -4, 12, -4, 8);
-  v.g.clearRect(0, 0, v.w, v.h);
   const [bz, roll, pitch] = f.base || [0, 0, 0];
-  // Chassis tilted by the base pitch, lifted by the bounce; the tires' drawn
-  // squash shows deflection (exaggerated x10 so millimetres are visible).
-  const c = Math.cos(pitch), s = Math.sin(pitch);
-  const P = (x, z) => [x * c - z * s, x * s + z * c + bz];
-  line(v, [P(-3, 0.2), P(3, 0.2), P(3, 1.0), P(-3, 1.0), P(-3, 0.2)], '#8a8', 2);
-  for (const xt of [-2.2, 2.2]) {
-    const [x, z] = P(xt, 0);
-    const squash = Math.max(0.2, 0.7 - 10 * Math.abs(bz + xt * s));
-    v.g.strokeStyle = '#777'; v.g.lineWidth = 2;
-    v.g.beginPath(); v.g.ellipse(v.X(x), v.Z(z - 0.0), 0.7 * v.s, squash * v.s, 0, 0, 2 * Math.PI); v.g.stroke();
-  }
-  line(v, [[-4, -0.7], [10, -0.7]], '#543', 1);
+  // The crane in its own vertical plane (radial distance from the swing
+  // axis, height): reach and height are true whatever the swing angle.
   const fr = f.frames || [];
   const pts = [];
   for (let i = 0; i + 2 < fr.length; i += 3) pts.push([Math.hypot(fr[i], fr[i + 1]) * Math.sign(fr[i] || 1), fr[i + 2]]);
+  const zg = -FW.comHeight; // the ground (world z; z = 0 is frame 0 at home)
+  const v = fitView(canvas, [-4.5, 11, zg - 0.6, 7], pts);
+  v.g.clearRect(0, 0, v.w, v.h);
+  ground(v, zg);
+  // Chassis: frame 0 lifted by the bounce and pitched (Rw0 = Ry(qy) Rx(qx),
+  // side view: x' = x cos + z sin, z' = -x sin + z cos).
+  const c = Math.cos(pitch), s = Math.sin(pitch);
+  const P = (x, z) => [x * c + z * s, -x * s + z * c + bz];
+  const [x0, x1, z0, z1] = FW.box;
+  line(v, [P(x0, z0), P(x1, z0), P(x1, z1), P(x0, z1), P(x0, z0)], '#8a8', 2);
+  // Tires: hub fixed to the chassis; the part below the ground is cut off, so
+  // the flat contact patch is the deflection (drawn DEFLECTION_GAIN times).
+  const defl = [];
+  for (const xt of [FW.halfPitch, -FW.halfPitch]) {
+    const hubRest = zg + FW.tireR;
+    const [hx, hz] = P(xt, hubRest);
+    const d = hubRest - hz; // m, positive = compressed
+    defl.push(d);
+    const hzDrawn = hubRest - DEFLECTION_GAIN * d;
+    v.g.save();
+    v.g.beginPath(); v.g.rect(0, 0, v.w, v.Z(zg)); v.g.clip();
+    v.g.fillStyle = '#30343a'; v.g.strokeStyle = '#999'; v.g.lineWidth = 2;
+    v.g.beginPath(); v.g.arc(v.X(hx), v.Z(hzDrawn), FW.tireR * v.s, 0, 2 * Math.PI); v.g.fill(); v.g.stroke();
+    v.g.restore();
+    dot(v, hx, hzDrawn, 2, '#999');
+  }
   if (pts.length) {
     line(v, pts, '#fc6', 4);
     pts.forEach(([x, z]) => dot(v, x, z, 3, '#fff'));
     const [hx, hz] = pts[pts.length - 1];
-    dot(v, hx, hz, 7, '#f84'); // the head
+    dot(v, hx, hz, 7, '#f84'); // the grapple
   }
-  v.g.fillStyle = '#aab';
-  v.g.fillText(`roll ${(roll * 57.3).toFixed(2)}°  pitch ${(pitch * 57.3).toFixed(2)}°  bounce ${(bz * 1000).toFixed(1)} mm`, 8, 14);
+  // Top view inset: the swing angle of the crane over the chassis.
+  const q = f.q || [];
+  if (q.length) {
+    const cx = v.w - 70, cy = 40, k = 5;
+    v.g.strokeStyle = '#8a8'; v.g.lineWidth = 1;
+    v.g.strokeRect(cx + x0 * k, cy - 1.4 * k, (x1 - x0) * k, 2.8 * k);
+    v.g.strokeStyle = '#fc6'; v.g.lineWidth = 2;
+    v.g.beginPath(); v.g.moveTo(cx, cy); v.g.lineTo(cx + 28 * Math.cos(q[0]), cy - 28 * Math.sin(q[0])); v.g.stroke();
+    v.g.textAlign = 'center';
+    label(v, `top view · swing ${(q[0] * 180 / Math.PI).toFixed(1)}°`, cx, cy + 40);
+    v.g.textAlign = 'left';
+  }
+  label(v, 'side view in the crane plane', 8, 14);
+  label(v, `base: roll ${(roll * 180 / Math.PI).toFixed(2)}°  pitch ${(pitch * 180 / Math.PI).toFixed(2)}°  ` +
+    `bounce ${(bz * 1000).toFixed(1)} mm`, 8, 30);
+  label(v, `tire deflection: front ${(defl[0] * 1000).toFixed(0)} mm, rear ${(defl[1] * 1000).toFixed(0)} mm ` +
+    `(drawn ×${DEFLECTION_GAIN})`, 8, 46);
+  scaleBar(v);
 }
 
 export function drawShovel(canvas, f) {
@@ -101,11 +167,12 @@ export function drawMachine(canvas, model, fields) {
   else drawGeneric(canvas, fields);
 }
 
-// Which series the two plots show, per machine: [title, field, scale, labels].
+// Which series the two plots show, per machine:
+// [title, field, scale, series labels, unit of each series after scaling].
 export const PLOTS = {
-  forwarder: [['pressure difference dp [MPa]', 'dp', 1e-6, ['swing', 'boom', 'stick']],
-              ['actuator force [kN m, kN]', 'actuator_force', 1e-3, ['swing', 'boom', 'stick']]],
-  shovel: [['armature current [kA]', 'current', 1e-3, ['swing', 'hoist', 'crowd']],
-           ['bucket force [kN]', 'bucket_force', 1e-3, ['Fx5', 'Fz5']]],
-  default: [['position x [m]', 'x', 1, ['x']], ['velocity v [m/s]', 'v', 1, ['v']]],
+  forwarder: [['actuator pressure difference dp', 'dp', 1e-6, ['swing', 'boom', 'stick'], ['MPa', 'MPa', 'MPa']],
+              ['actuator force', 'actuator_force', 1e-3, ['swing', 'boom', 'stick'], ['kN·m', 'kN', 'kN']]],
+  shovel: [['armature current', 'current', 1e-3, ['swing', 'hoist', 'crowd'], ['kA', 'kA', 'kA']],
+           ['bucket force', 'bucket_force', 1e-3, ['Fx5 cutting', 'Fz5 handle'], ['kN', 'kN']]],
+  default: [['position x', 'x', 1, ['x'], ['m']], ['velocity v', 'v', 1, ['v'], ['m/s']]],
 };

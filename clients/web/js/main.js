@@ -17,7 +17,7 @@ const plots = [new Strip($('plot1')), new Strip($('plot2'))];
 const st = {
   instances: [], selected: null, model: null, controlling: false,
   seq: 0, sent: new Map(), latencies: [], last: null, setpoint: null,
-  events: { trip: 0, reset: 0 }, prevButtons: {},
+  events: { trip: 0, reset: 0 }, prevButtons: {}, units: {},
 };
 window.fieldsim = st; // for the browser test and for curious operators
 window.fieldsimConn = conn;
@@ -32,6 +32,8 @@ conn.on('status', (s) => {
 conn.on('hello', async (h) => {
   $('role').textContent = h.role + (h.local_mode ? ' (local mode)' : '');
   const models = (await conn.request('list_models')).models;
+  // Units of every state field, from the model's own table (readout).
+  for (const m of models) st.units[m.name] = Object.fromEntries(m.state_fields.map((f) => [f.name, f.unit]));
   const sel = $('model');
   if (!sel.options.length) {
     for (const m of models) sel.add(new Option(m.name, m.name));
@@ -108,7 +110,7 @@ async function attach(id, control) {
   const [p1, p2] = PLOTS[st.model] || PLOTS.default;
   $('plot1-title').textContent = p1[0];
   $('plot2-title').textContent = p2[0];
-  renderMapping($('mapping'), st.model);
+  renderMapping($('mapping'), st.model, setpointMode());
   if (control) {
     await conn.request('take_control', { instance: id });
     st.controlling = true;
@@ -136,6 +138,12 @@ $('release').onclick = guard(async () => {
   refreshButtons();
 });
 for (const op of ['pause', 'resume', 'reset']) $(op).onclick = guard(() => conn.request(op, { instance: st.selected }));
+
+// A forwarder created with control "setpoint" reports control = 0.
+function setpointMode() {
+  return st.model === 'forwarder' && st.last && st.last.fields.control === 0;
+}
+let shownSetpoint = null;
 
 // The command loop: 50 Hz while holding the lease.
 function commandFields(axes, dt) {
@@ -176,13 +184,26 @@ function frame() {
   if (st.last) {
     drawMachine($('machine'), st.model, st.last.fields);
     const [p1, p2] = PLOTS[st.model] || PLOTS.default;
-    plots[0].draw(p1[3]);
-    plots[1].draw(p2[3]);
+    plots[0].draw(p1[3], p1[4]);
+    plots[1].draw(p2[3], p2[4]);
+    if (setpointMode() !== shownSetpoint) { // the mode is known from the first state
+      shownSetpoint = setpointMode();
+      renderMapping($('mapping'), st.model, shownSetpoint);
+    }
     const f = st.last.fields;
-    const show = (k, scale = 1, d = 3) => (f[k] === undefined ? '' : `${k}: ${[].concat(f[k]).map((x) => (x * scale).toFixed(d)).join(' ')}\n`);
+    const units = st.units[st.model] || {};
+    // "name [unit]: values"; unit overrides the model's (after scaling).
+    const show = (k, scale = 1, d = 3, unit = null) => {
+      if (f[k] === undefined) return '';
+      const u = unit || (units[k] || '').replace(/^(.+)(\|\1)+$/, '$1').replace(/\|/g, ', ');
+      return `${k} [${u}]\n  ${[].concat(f[k]).map((x) => (x * scale).toFixed(d)).join('  ')}\n`;
+    };
     $('readout').textContent = st.model === 'forwarder'
-      ? show('q', 57.2958, 2) + show('tip') + show('tip_speed')
-      : st.model === 'shovel' ? show('q') + show('bucket') + show('payload', 1e-3, 2)
+      ? show('q', 180 / Math.PI, 1, '°] [swing boom stick pin head') + show('tip', 1, 2, 'm] [x y z') +
+        show('tip_speed', 1, 2) +
+        (shownSetpoint ? show('setpoint', 180 / Math.PI, 1, '°] [swing boom stick')
+          : f.control === 2 ? show('spool', 1, 2, '1] [swing boom stick') : '')
+      : st.model === 'shovel' ? show('q', 1, 2) + show('bucket', 1, 2) + show('payload', 1e-3, 2, 't')
         : show('x') + show('v');
   }
   requestAnimationFrame(frame);

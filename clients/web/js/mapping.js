@@ -4,9 +4,9 @@
 export const MAPPINGS = {
   forwarder: {
     axes: [
-      { input: 0, name: 'swing (slew) — spool 1', key: 'A / D', pad: 'left stick ←→' },
-      { input: 1, name: 'boom lift — spool 2', key: 'W / S', pad: 'left stick ↑↓' },
-      { input: 3, name: 'stick (jib) — spool 3', key: '↑ / ↓', pad: 'right stick ↑↓' },
+      { input: 0, name: 'swing (slew) — spool 1', target: 'swing', key: 'A / D', pad: 'left stick ←→' },
+      { input: 1, name: 'boom lift — spool 2', target: 'boom', key: 'W / S', pad: 'left stick ↑↓' },
+      { input: 3, name: 'stick (jib) — spool 3', target: 'stick', key: '↑ / ↓', pad: 'right stick ↑↓' },
     ],
     events: [{ name: 'reset', key: 'R', pad: 'start', what: 'restart the instance' }],
     // Set-point mode: sticks move the joint targets at this rate (rad/s).
@@ -28,10 +28,14 @@ export const MAPPINGS = {
 
 export function mappingFor(model) { return MAPPINGS[model] || MAPPINGS.default; }
 
-export function renderMapping(table, model) {
+// setpoint: the forwarder in set-point mode, where a stick moves a joint's
+// target angle instead of a valve spool.
+export function renderMapping(table, model, setpoint = false) {
   const m = mappingFor(model);
   const rows = [['function', 'keyboard', 'gamepad / screen']];
-  for (const a of m.axes) rows.push([a.name, a.key, a.pad]);
+  for (const a of m.axes) rows.push([setpoint && a.target ? `${a.target} target angle` : a.name, a.key, a.pad]);
   for (const e of m.events) rows.push([e.name + ': ' + e.what, e.key, e.pad]);
-  table.innerHTML = rows.map((r) => '<tr>' + r.map((c) => `<td>${c}</td>`).join('') + '</tr>').join('');
+  if (setpoint && m.setpointRate)
+    rows.push([`set-point mode: full stick moves a target by ${(m.setpointRate * 180 / Math.PI).toFixed(0)}°/s`]);
+  table.innerHTML = rows.map((r) => '<tr>' + r.map((c) => `<td${r.length === 1 ? ' colspan="3"' : ''}>${c}</td>`).join('') + '</tr>').join('');
 }
