@@ -28,7 +28,9 @@ static void help(void)
 static double now_ns(void)
 {
     struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
+    /* CPU time of this thread: on a shared machine the time it is descheduled
+     * would otherwise dominate the figures. */
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
     return ts.tv_sec * 1e9 + ts.tv_nsec;
 }
 
@@ -103,7 +105,7 @@ static double bench_mujoco(const fs_fw_params *p, double dt, long steps, int rep
     for (int i = 3; i < p->n_arm; i++)
         fs_mj_set_joint_spring(mj, nb + i, 0.0, p->bj[i], 0.0);
     fs_mj_use_rk4(mj, dt);
-    double ns = fs_mj_bench(mj, qj, NULL, tau, steps, repeats);
+    double ns = fs_mj_bench_clock(mj, qj, NULL, tau, steps, repeats, CLOCK_THREAD_CPUTIME_ID);
     fs_mj_free(mj);
     return ns;
 }
@@ -161,8 +163,9 @@ int fw_verb_bench(fw_cli *c, int argc, char **argv)
     }
     if (fw_finalize(c))
         return 2;
-    printf("forwarder model step cost: dt = %g s, %ld steps per run, best of %d runs\n", dt,
-           (long)steps, (int)repeats);
+    printf("forwarder model step cost (thread CPU time): dt = %g s, %ld steps per run, best of "
+           "%d runs\n",
+           dt, (long)steps, (int)repeats);
     printf("sizeof: state %zu B (limit 4096), params %zu B, command %zu B, observation %zu B\n",
            sizeof(fs_fw_state), sizeof(fs_fw_params), sizeof(fs_fw_command), sizeof(fs_fw_obs));
     if (mujoco)

@@ -101,25 +101,31 @@ void fs_mj_accel(fs_mj *mj, const double *q, const double *qd, const double *tau
         qdd[i] = mj->d->qacc[i];
 }
 
-static double now_ns(void)
+static double now_ns(clockid_t id)
 {
     struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
+    clock_gettime(id, &ts);
     return ts.tv_sec * 1e9 + ts.tv_nsec;
 }
 
 double fs_mj_bench(fs_mj *mj, const double *q, const double *qd, const double *tau, long steps,
                    int repeats)
 {
+    return fs_mj_bench_clock(mj, q, qd, tau, steps, repeats, CLOCK_MONOTONIC);
+}
+
+double fs_mj_bench_clock(fs_mj *mj, const double *q, const double *qd, const double *tau,
+                         long steps, int repeats, int clock_id)
+{
     double best = 1e300;
     for (int r = 0; r < repeats; r++) {
         set_state(mj, q, qd);
         for (int i = 0; i < mj->m->nv; i++)
             mj->d->qfrc_applied[i] = tau ? tau[i] : 0.0;
-        double t0 = now_ns();
+        double t0 = now_ns((clockid_t)clock_id);
         for (long k = 0; k < steps; k++)
             mj_step(mj->m, mj->d);
-        double dt = (now_ns() - t0) / (double)steps;
+        double dt = (now_ns((clockid_t)clock_id) - t0) / (double)steps;
         if (dt < best)
             best = dt;
     }

@@ -41,6 +41,12 @@ void fs_mj_accel(fs_mj *mj, const double *q, const double *qd, const double *tau
 double fs_mj_bench(fs_mj *mj, const double *q, const double *qd, const double *tau, long steps,
                    int repeats);
 
+/* The same, timed on a given clock (e.g. CLOCK_THREAD_CPUTIME_ID, which
+ * leaves out the time the thread is descheduled on a shared machine);
+ * fs_mj_bench uses CLOCK_MONOTONIC. */
+double fs_mj_bench_clock(fs_mj *mj, const double *q, const double *qd, const double *tau,
+                         long steps, int repeats, int clock_id);
+
 /* A linear spring −stiffness·(q − q_ref) (MuJoCo's jnt_stiffness about
  * qpos_spring) and a viscous damper −damping·q̇ on joint j (chain order). */
 void fs_mj_set_joint_spring(fs_mj *mj, int j, double stiffness, double damping, double q_ref);
