@@ -4,22 +4,27 @@
 # command-to-state latency at 1 kHz with N instances running, memory per
 # instance and idle CPU. Prints figures; takes about a minute.
 #   clients/latency/bench-dds.sh BUILD_DIR [N_INSTANCES]
+# BENCH_RT=P runs fieldsimd, the latency client and ddsperf SCHED_FIFO at
+# priority P (chrt; needs root/CAP_SYS_NICE), which keeps other load on a
+# shared host from delaying them.
 set -eu
 B=${1:?usage: bench-dds.sh BUILD_DIR [N]}
 N=${2:-100}
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 export CYCLONEDDS_URI="file://$ROOT/config/cyclonedds.xml"
 DOM=$((150 + $$ % 50))
-D=$B/server/fieldsimd
+RT=""
+[ -n "${BENCH_RT:-}" ] && RT="chrt -f $BENCH_RT"
+D="$RT $B/server/fieldsimd"
 CTL="$B/clients/ctl/fieldsim-ctl --domain $DOM"
-LAT="$B/clients/latency/fieldsim-latency --dds --domain $DOM"
+LAT="$RT $B/clients/latency/fieldsim-latency --dds --domain $DOM"
 
 echo "== machine"; nproc; grep -m1 'model name' /proc/cpuinfo || true; uptime
 echo "== ddsperf ping/pong (loopback config, 1 kHz pings, 10 s)"
-ddsperf -D 11 -i $DOM pong >/dev/null 2>&1 &
+$RT ddsperf -D 11 -i $DOM pong >/dev/null 2>&1 &
 PONG=$!
 sleep 1
-ddsperf -D 10 -i $DOM ping 1000Hz 2>&1 | grep 'size 12' | tail -1
+$RT ddsperf -D 10 -i $DOM ping 1000Hz 2>&1 | grep 'size 12' | tail -1
 wait $PONG || true
 
 cpu_ticks() { awk '{print $14 + $15}' /proc/$1/stat; }
