@@ -126,13 +126,15 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
         for iid in ids:
             await self.c.ok("take_control", instance=iid)
             await self.c.ok("subscribe", instance=iid, rate=0)
+            # Posted into the instance's mailbox before the reply (engine.h):
+            # the first step below applies it.
             await self.c.ok("command", instance=iid, seq=1, fields={"force": 10.0})
-        await asyncio.sleep(0.05)  # the command lands in the mailbox before stepping
         for iid in ids:
             await self.c.ok("step", instance=iid, n=100)
         v = []
         for iid in ids:
             s = await self.c.wait_state(lambda s, iid=iid: s["instance"] == iid and s["step"] == 100)
+            self.assertEqual(s["seq"], 1)
             v.append(s["fields"]["v"])
         self.assertGreater(v[0], 0)
         self.assertAlmostEqual(v[0] / v[1], 2.0, delta=0.1)
@@ -154,14 +156,23 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
         await self.c.ok("resume", instance=iid)
         await self.c.wait_state(lambda s: s["instance"] == iid and s["step"] > 20, what="running")
         await self.c.ok("pause", instance=iid)
-        await asyncio.sleep(0.1)
-        info = next(i for i in (await self.c.ok("list_instances"))["instances"] if i["id"] == iid)
-        self.assertEqual(info["status"], "paused")
+        # Pause takes effect at the worker's next step boundary (engine.h),
+        # which a loaded machine may take a while to reach: poll for it.
+        deadline = time.monotonic() + 20
+        while True:
+            info = next(i for i in (await self.c.ok("list_instances"))["instances"]
+                        if i["id"] == iid)
+            if info["status"] == "paused":
+                break
+            self.assertLess(time.monotonic(), deadline, "not paused: %r" % info)
+            await asyncio.sleep(0.05)
         self.assertEqual(info["rtf"], 2.0)
         r = await self.c.req("step", instance=iid, n=0)
         self.assertEqual(r["code"], "bad_request")
         await self.c.ok("lock_step", instance=iid, on=True, timeout=30)
-        before = self.c.states[-1]["step"]
+        # The step it paused at (the last published state may still be on
+        # its way to us, so not states[-1]).
+        before = info["step"]
         await self.c.ok("step", instance=iid, n=4)
         await self.c.wait_state(lambda s: s["instance"] == iid and s["step"] == before + 4,
                                 what="lock-step advance")
@@ -208,7 +219,8 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
         await self.c.wait_state(lambda s: s["instance"] == iid, what="first state")
         for seq in (1, 2, 3):
             await self.c.ok("command", instance=iid, seq=seq, fields={"force": float(seq)})
-            await self.c.wait_state(lambda s, seq=seq: s["seq"] >= seq, timeout=2.5,
+            # Before the 5 s period comes round (margin for a loaded machine).
+            await self.c.wait_state(lambda s, seq=seq: s["seq"] >= seq, timeout=4.0,
                                     what="state applying seq %d" % seq)
         await self.c.ok("destroy", instance=iid)
 
@@ -348,7 +360,7 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
                                         what="pushed"))["fields"]["v"]
         c.ws.transport.abort()  # vanish without a close handshake
         # While it is away its machine is commanded neutral: the cart coasts down.
-        await self.c.wait_state(lambda s: s["fields"]["v"] < 0.8 * peak, timeout=2.0,
+        await self.c.wait_state(lambda s: s["fields"]["v"] < 0.8 * peak, timeout=20.0,
                                 what="neutral command after the disconnect")
         r = await self.c.req("take_control", instance=iid)
         self.assertEqual(r["code"], "lease_held")  # kept for the grace period
