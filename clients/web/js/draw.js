@@ -115,24 +115,30 @@ export function drawForwarder(canvas, f) {
   scaleBar(v);
 }
 
+const SHOVEL_PHASES = ['empty', 'digging', 'loaded', 'dumping']; // obs "phase" (shovel.c)
+
 export function drawShovel(canvas, f) {
-  const v = view(canvas, -5, 30, -8, 22);
-  v.g.clearRect(0, 0, v.w, v.h);
   const xz = (p) => (p ? [p[0], p[2]] : [0, 0]);
-  // Pile: toe, face at the angle of repose up to the bench height.
+  const foot = xz(f.boom_foot), sheave = xz(f.sheave), saddle = xz(f.saddle);
+  const axis = xz(f.handle_axis), bucket = xz(f.bucket);
+  // The floor is the work-site origin (pile toe) when the state has one.
+  const floor = f.pile_toe ? f.pile_toe[2] : 0;
+  const v = fitView(canvas, [-8, 26, floor - 1, 17], [foot, sheave, saddle, axis, bucket], 2);
+  v.g.clearRect(0, 0, v.w, v.h);
+  ground(v, floor);
+  // Pile: from the toe, the face at the angle of repose up to the bench height.
   if (f.pile_toe) {
     const [tx, tz] = xz(f.pile_toe);
     const hgt = f.pile_height || 10, b = f.pile_beta || 0.7;
     const top = tx + hgt / Math.tan(b);
     v.g.fillStyle = '#5a4632';
     v.g.beginPath();
-    v.g.moveTo(v.X(tx), v.Z(tz)); v.g.lineTo(v.X(top), v.Z(tz + hgt)); v.g.lineTo(v.X(30), v.Z(tz + hgt));
-    v.g.lineTo(v.X(30), v.Z(tz)); v.g.closePath(); v.g.fill();
+    v.g.moveTo(v.X(tx), v.Z(tz)); v.g.lineTo(v.X(top), v.Z(tz + hgt)); v.g.lineTo(v.w, v.Z(tz + hgt));
+    v.g.lineTo(v.w, v.Z(tz)); v.g.closePath(); v.g.fill();
   }
-  line(v, [[-5, -0.5], [30, -0.5]], '#543', 1);
-  line(v, [[-4, 0], [4, 0], [4, 3], [-4, 3], [-4, 0]], '#8a8', 2); // house
-  const foot = xz(f.boom_foot), sheave = xz(f.sheave), saddle = xz(f.saddle);
-  const axis = xz(f.handle_axis), bucket = xz(f.bucket);
+  // House and crawlers: drawing sizes only (the spec gives none).
+  line(v, [[-6, floor], [4, floor], [4, floor + 1.5], [-6, floor + 1.5], [-6, floor]], '#777', 2);
+  line(v, [[-5, floor + 1.5], [3, floor + 1.5], [3, 5], [-5, 5], [-5, floor + 1.5]], '#8a8', 2);
   line(v, [foot, sheave], '#fc6', 5); // boom
   line(v, [sheave, bucket], '#ccc', 1); // hoist rope
   line(v, [axis, bucket], '#6cf', 4); // handle
@@ -149,8 +155,10 @@ export function drawShovel(canvas, f) {
     p.forEach(([x, z], i) => (i ? v.g.lineTo(v.X(x), v.Z(z)) : v.g.moveTo(v.X(x), v.Z(z))));
     v.g.fill();
   }
-  v.g.fillStyle = '#aab';
-  v.g.fillText(`payload ${((f.payload || 0) / 1000).toFixed(1)} t  fill ${(fill * 100).toFixed(0)} %  phase ${f.phase ?? '-'}`, 8, 14);
+  const phase = SHOVEL_PHASES[f.phase] ?? (f.phase ?? '–');
+  label(v, 'side view: boom (yellow), handle (blue), hoist rope, dipper', 8, 14);
+  label(v, `payload ${((f.payload || 0) / 1000).toFixed(1)} t · fill ${(fill * 100).toFixed(0)} % · ${phase}`, 8, 30);
+  scaleBar(v);
 }
 
 export function drawGeneric(canvas, f) {

@@ -203,7 +203,9 @@ function frame() {
         show('tip_speed', 1, 2) +
         (shownSetpoint ? show('setpoint', 180 / Math.PI, 1, '°] [swing boom stick')
           : f.control === 2 ? show('spool', 1, 2, '1] [swing boom stick') : '')
-      : st.model === 'shovel' ? show('q', 1, 2) + show('bucket', 1, 2) + show('payload', 1e-3, 2, 't')
+      : st.model === 'shovel'
+        ? show('q', 1, 2, 'rad rad m] [swing saddle crowd') + show('bucket', 1, 2, 'm] [x y z') +
+          show('payload', 1e-3, 2, 't')
         : show('x') + show('v');
   }
   requestAnimationFrame(frame);
