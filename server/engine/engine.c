@@ -242,13 +242,21 @@ void fs_instance_options_default(fs_instance_options *o)
     o->lockstep_fallback = FS_LOCKSTEP_FALLBACK_RUN;
 }
 
+/* 0 (as fast as possible) or a factor in [FS_RTF_MIN, FS_RTF_MAX]: outside
+ * that range the pacing period dt·1e9/rtf overflows int64 nanoseconds (a DDS
+ * peer once sent 1e-320) or rounds to zero. */
+static int rtf_valid(double rtf)
+{
+    return rtf == 0.0 || (isfinite(rtf) && rtf >= FS_RTF_MIN && rtf <= FS_RTF_MAX);
+}
+
 static int options_valid(fs_instance_options *o)
 {
     if (o->dt == 0)
         o->dt = 0.001;
     if (o->lockstep_timeout_s == 0)
         o->lockstep_timeout_s = 1.0;
-    return isfinite(o->dt) && o->dt > 0 && o->dt <= 1.0 && isfinite(o->rtf) && o->rtf >= 0 &&
+    return isfinite(o->dt) && o->dt > 0 && o->dt <= 1.0 && rtf_valid(o->rtf) &&
            !isnan(o->publish_hz) && isfinite(o->lockstep_timeout_s) && o->lockstep_timeout_s > 0 &&
            o->lockstep_timeout_s < 1e6 &&
            (o->lockstep_fallback == FS_LOCKSTEP_FALLBACK_RUN ||
@@ -555,7 +563,7 @@ int fs_engine_reset(fs_engine *e, fs_instance_id id)
 
 int fs_engine_set_rtf(fs_engine *e, fs_instance_id id, double rtf)
 {
-    if (!isfinite(rtf) || rtf < 0)
+    if (!rtf_valid(rtf))
         return FS_EINVAL;
     fs_instance *in = ctl_begin(e, id);
     if (!in)

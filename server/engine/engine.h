@@ -38,7 +38,9 @@
  *
  * Stability: this header is used by server/dds and server/gateway. Additions
  * are made at the end of structs/enums; any change is noted in CHANGES below.
- * CHANGES: 08:15 added fs_engine_config.rt_priority and FS_EPERM (additions only).
+ * CHANGES: 09:40 rtf must be 0 or in [FS_RTF_MIN, FS_RTF_MAX] (a tiny positive
+ *          factor overflowed the pacing clock).
+ *          08:15 added fs_engine_config.rt_priority and FS_EPERM (additions only).
  *          08:32 the initial state (step 0) is published once when an instance
  *          starts on its worker (behaviour; no API change).
  *          08:45 fs_state_record gained status, lockstep, lease_holder (at the
@@ -197,7 +199,10 @@ int fs_engine_step(fs_engine *e, fs_instance_id id, uint32_t n);
  * Keeps mode, rates, lease and the latest command. Publishes the reset state
  * once. Counters (late steps, commands, ...) are kept. */
 int fs_engine_reset(fs_engine *e, fs_instance_id id);
-/* rtf >= 0 and finite (0 = as fast as possible). */
+/* rtf = 0 (as fast as possible) or FS_RTF_MIN <= rtf <= FS_RTF_MAX;
+ * anything else is FS_EINVAL. Same rule for fs_instance_options.rtf. */
+#define FS_RTF_MIN 1e-3
+#define FS_RTF_MAX 1e6
 int fs_engine_set_rtf(fs_engine *e, fs_instance_id id, double rtf);
 /* Same meaning as fs_instance_options.publish_hz. */
 int fs_engine_set_publish_hz(fs_engine *e, fs_instance_id id, double hz);

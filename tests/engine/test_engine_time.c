@@ -137,6 +137,11 @@ static void test_rtf_zero_outruns_wall_clock(void **st)
     WAIT_UNTIL(info_of(e, a).step > 200000, 60.0, ok);
     assert_true(ok);
     assert_int_equal(fs_engine_set_rtf(e, a, -1), FS_EINVAL);
+    /* Factors whose pacing period would overflow or vanish are refused. */
+    assert_int_equal(fs_engine_set_rtf(e, a, 1e-320), FS_EINVAL);
+    assert_int_equal(fs_engine_set_rtf(e, a, FS_RTF_MIN / 2), FS_EINVAL);
+    assert_int_equal(fs_engine_set_rtf(e, a, FS_RTF_MAX * 2), FS_EINVAL);
+    assert_int_equal(fs_engine_set_rtf(e, a, NAN), FS_EINVAL);
     assert_int_equal(fs_engine_set_rtf(e, a, 2.5), FS_OK);
     assert_close_rel(info_of(e, a).rtf, 2.5, 0, 1e-300);
     fs_engine_destroy(e);
