@@ -258,6 +258,8 @@ int main(int argc, char **argv)
     fs_engine *engine = NULL;
     void *dds = NULL; /* fs_dds_server* or, gateway-only, fs_dds_client* */
     void *gateway = NULL;
+    void *gw_dds_client = NULL; /* the in-process gateway's own DDS client */
+    (void)gw_dds_client;
     int status = 0;
 
     if (!o.gateway_only) {
@@ -322,7 +324,25 @@ int main(int argc, char **argv)
 #endif
 #ifdef FS_HAVE_GATEWAY
     if (gw_cfg) {
-        gateway = fs_gateway_create(engine, o.gateway_only ? dds : NULL, gw_cfg, err, sizeof err);
+        /* The gateway is a DDS participant either way (issue 5): inside a
+         * server it drives the local engine directly and every other server
+         * of the domain through its own DDS client; the multi backend lists
+         * this process's own instances once, under their local ids. */
+        void *gw_dds = o.gateway_only ? dds : NULL;
+#ifdef FS_HAVE_DDS
+        if (!o.gateway_only && dds) {
+            char id[32];
+            snprintf(id, sizeof id, "gateway-%ld", (long)getpid());
+            gw_dds_client = fs_dds_client_create(cfg.dds_domain, id, true, err, sizeof err);
+            if (!gw_dds_client) {
+                fprintf(stderr, "fieldsimd: gateway dds: %s\n", err);
+                status = 1;
+                goto out;
+            }
+            gw_dds = gw_dds_client;
+        }
+#endif
+        gateway = fs_gateway_create(engine, gw_dds, gw_cfg, err, sizeof err);
         if (!gateway || fs_gateway_start(gateway, err, sizeof err)) {
             fprintf(stderr, "fieldsimd: gateway: %s\n", err);
             status = 1;
@@ -366,6 +386,8 @@ out:
     (void)gateway;
 #endif
 #ifdef FS_HAVE_DDS
+    if (gw_dds_client)
+        fs_dds_client_destroy(gw_dds_client);
     if (dds && o.gateway_only)
         fs_dds_client_destroy(dds);
     else if (dds)
