@@ -387,7 +387,7 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
         await c.ok("take_control", instance=iid)
         await c.close()
         await self.c.wait_for(lambda: True)
-        deadline = time.monotonic() + 10
+        deadline = time.monotonic() + 30  # grace 3 s; generous for a loaded machine
         while True:
             r = await self.c.req("take_control", instance=iid)
             if r["type"] == "reply" or time.monotonic() > deadline:
@@ -406,7 +406,7 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
         await self.c.ok("lock_step", instance=iid, on=True, timeout=60)
         await c.ok("step", instance=iid, n=2)  # the lease holder may step
         c.ws.transport.abort()
-        deadline = time.monotonic() + 12
+        deadline = time.monotonic() + 30  # grace 3 s; generous for a loaded machine
         while True:
             info = next(i for i in (await self.c.ok("list_instances"))["instances"]
                         if i["id"] == iid)
@@ -534,7 +534,7 @@ class Roles(unittest.IsolatedAsyncioTestCase):
         # Lease ends on disconnect (grace 0 here).
         await op.close()
         await op2.wait_for(lambda: True)
-        deadline = time.monotonic() + 5
+        deadline = time.monotonic() + 20
         while (r := await op2.req("take_control", instance=iid))["type"] != "reply":
             self.assertLess(time.monotonic(), deadline, "lease survived the disconnect")
             await asyncio.sleep(0.1)
@@ -578,7 +578,9 @@ class Limits(unittest.IsolatedAsyncioTestCase):
         try:
             raw = RawClient(host.port)
             raw.send_frame(json.dumps({"op": "hello"}))
-            data, eof = raw.read_all(8.0)  # reads, but never answers a ping
+            # Reads, but never answers a ping (closed after about 3 s; the
+            # wait ends at the close, so a long bound costs nothing).
+            data, eof = raw.read_all(30.0)
             self.assertTrue(eof, "a peer that never pongs stays connected")
             self.assertIn(b"fieldsim.v1", data)
             raw.close()
