@@ -20,7 +20,8 @@ services:
     networks: [dds]
   gateway:
     build: { context: .., dockerfile: docker/Dockerfile }
-    command: ["fieldsimd", "--gateway-only", "--server-id", "3", "--bind", "0.0.0.0"]
+    command: ["fieldsimd", "--config", "/etc/fieldsim/fieldsimd.json", "--gateway-only", "--server-id", "3"]
+    volumes: ["./fieldsimd.json:/etc/fieldsim/fieldsimd.json:ro"]  # replace its example tokens
     environment:
       CYCLONEDDS_URI: file:///opt/fieldsim/share/fieldsim/config/cyclonedds-lan.xml
     ports: ["8080:8080"]
