@@ -181,6 +181,28 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
         self.assertEqual(r["code"], "bad_request")
         await self.c.ok("destroy", instance=iid)
 
+    async def test_new_subscriber_of_paused_instance_gets_the_latest_state(self):
+        # A paused instance publishes nothing new; a subscriber that arrives
+        # later still gets its state at once (the engine's snapshot).
+        iid = await self.create(paused=True)
+        await self.c.ok("step", instance=iid, n=7)
+        deadline = time.monotonic() + 20
+        while True:
+            info = next(i for i in (await self.c.ok("list_instances"))["instances"]
+                        if i["id"] == iid)
+            if info["status"] == "paused" and info["step"] == 7:
+                break
+            self.assertLess(time.monotonic(), deadline, "step batch not done: %r" % info)
+            await asyncio.sleep(0.05)
+        late = await Client.connect(self.host)
+        await late.ok("subscribe", instance=iid, rate=1, fields=["x"])
+        s = await late.wait_state(lambda s: s["instance"] == iid, timeout=20,
+                                  what="a state for the new subscriber")
+        self.assertEqual(s["step"], 7)
+        self.assertAlmostEqual(s["t"], 7 * 0.001, places=9)
+        await late.close()
+        await self.c.ok("destroy", instance=iid)
+
     async def test_command_moves_the_cart(self):
         iid = await self.create()
         r = await self.c.req("command", instance=iid, seq=1, fields={"force": 1.0})
