@@ -235,7 +235,7 @@ typedef struct {
  * shift of the reference point: with g = R h and w = m P + 2 g,
  *   Io' = R Io Rᵀ + m(|P|² E − P Pᵀ) + 2(P·g) E − P gᵀ − g Pᵀ
  *       = R Io Rᵀ + (P·w) E − ½(P wᵀ + w Pᵀ),     h' = m P + g. */
-static inline void sp_to_parent(int kind, double c, double s, const double P[3],
+static inline void sp_to_parent(int kind, double c, double s, const double P[3], int px,
                                 const sp_inertia *a, sp_inertia *o)
 {
     const double xx = a->io[0], yy = a->io[1], zz = a->io[2];
@@ -254,10 +254,22 @@ static inline void sp_to_parent(int kind, double c, double s, const double P[3],
         t[0] = rxx, t[1] = ryy, t[2] = zz, t[3] = rxy, t[4] = ryz, t[5] = rxz;
     double g[3], w[3];
     rot(kind, c, s, a->h, g);
+    o->m = a->m;
+    if (px) { /* P = (P0, 0, 0): the zero terms of the general case left out */
+        w[0] = a->m * P[0] + 2.0 * g[0], w[1] = 2.0 * g[1], w[2] = 2.0 * g[2];
+        const double pw = P[0] * w[0];
+        o->h[0] = a->m * P[0] + g[0], o->h[1] = g[1], o->h[2] = g[2];
+        o->io[0] = t[0];
+        o->io[1] = t[1] + pw;
+        o->io[2] = t[2] + pw;
+        o->io[3] = t[3] - 0.5 * (P[0] * w[1]);
+        o->io[4] = t[4];
+        o->io[5] = t[5] - 0.5 * (P[0] * w[2]);
+        return;
+    }
     for (int k = 0; k < 3; k++)
         w[k] = a->m * P[k] + 2.0 * g[k];
     const double pw = fs_v3_dot(P, w);
-    o->m = a->m;
     for (int k = 0; k < 3; k++)
         o->h[k] = a->m * P[k] + g[k];
     o->io[0] = t[0] + (pw - P[0] * w[0]);
@@ -321,8 +333,8 @@ static inline void composites(const fs_fw_mech *m, const fs_fw_kin *k, sp_inerti
     for (int j = m->n_arm - 1; j >= 0; j--) {
         sp_inertia *d = &ic[j];
         if (j < m->n_arm - 1)
-            sp_to_parent(m->twist[j + 1], k->c[j + 1], k->s[j + 1], m->p_link[j + 1], &ic[j + 1],
-                         d);
+            sp_to_parent(m->twist[j + 1], k->c[j + 1], k->s[j + 1], m->p_link[j + 1],
+                         m->p_on_x[j + 1], &ic[j + 1], d);
         else
             memset(d, 0, sizeof *d);
         d->m += m->chain.link[j].mass;
@@ -403,7 +415,7 @@ static void crba(const fs_fw_mech *m, const fs_fw_kin *k, int thesis_sym, double
      * row (spec §3.4), which in exact mode is the same number. */
     if (nb) {
         sp_inertia all;
-        sp_to_parent(m->twist[0], k->c[0], k->s[0], m->p_link[0], &ic[0], &all);
+        sp_to_parent(m->twist[0], k->c[0], k->s[0], m->p_link[0], m->p_on_x[0], &ic[0], &all);
         all.m += m->m0;
         all.io[0] += m->i0[0], all.io[1] += m->i0[4], all.io[2] += m->i0[8];
         all.io[3] += m->i0[1], all.io[4] += m->i0[5], all.io[5] += m->i0[2];
