@@ -18,12 +18,14 @@
  * Prints p50/p90/p99/max/mean in ms and the number of commands whose echo
  * never came (within 1 s).
  */
+#include <errno.h>
 #include <inttypes.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "dds_client.h"
 
@@ -47,8 +49,40 @@ static void sleep_ms(double ms)
     nanosleep(&ts, NULL);
 }
 
+/* --ws (and N concurrent controllers on either transport) is
+ * fieldsim-latency-ws (clients/latency_ws, H7): run it with the same
+ * arguments minus --ws, from beside this binary in the build tree, else
+ * from PATH. */
+static int exec_latency_ws(int argc, char **argv, int ws_index)
+{
+    char **args = calloc((size_t)argc + 1, sizeof *args);
+    if (!args)
+        return 2;
+    int n = 0;
+    args[n++] = "fieldsim-latency-ws";
+    for (int i = 1; i < argc; i++)
+        if (i != ws_index)
+            args[n++] = argv[i];
+    args[n] = NULL;
+    const char *slash = strrchr(argv[0], '/');
+    if (slash) {
+        char path[4096];
+        snprintf(path, sizeof path, "%.*s/../latency_ws/fieldsim-latency-ws",
+                 (int)(slash - argv[0]), argv[0]);
+        execv(path, args);
+    }
+    execvp("fieldsim-latency-ws", args);
+    fprintf(stderr, "fieldsim-latency: --ws runs fieldsim-latency-ws, not found: %s\n",
+            strerror(errno));
+    free(args);
+    return 2;
+}
+
 int main(int argc, char **argv)
 {
+    for (int i = 1; i < argc; i++)
+        if (strcmp(argv[i], "--ws") == 0)
+            return exec_latency_ws(argc, argv, i);
     int domain = 0, count = 1000, load = 0, dds = 0;
     uint32_t server = 0;
     uint64_t instance = 0;
@@ -182,7 +216,7 @@ int main(int argc, char **argv)
 usage:
     fprintf(stderr, "usage: fieldsim-latency --dds [--domain N] [--server ID] [--instance ID] "
                     "[--machine forwarder|shovel] [--count N] [--interval MS] [--load K] [--dt S]\n"
-                    "(only the DDS mode is implemented here; WebSocket latency is measured by "
-                    "the gateway's tools)\n");
+                    "       fieldsim-latency --ws [options of fieldsim-latency-ws: WebSocket, "
+                    "1..N concurrent controllers, CSV]\n");
     return 2;
 }
