@@ -265,6 +265,15 @@ fs_dds_server *fs_dds_server_create(fs_engine *engine, const fs_dds_server_confi
 
     dds_qos_t *qs = fs_dds_qos_state(), *qc = fs_dds_qos_command(), *qr = fs_dds_qos_request(),
               *qd = fs_dds_qos_directory();
+    /* Readers of what clients write (commands, requests) purge the instances
+     * of writers that are gone: without it every departed client (and every
+     * destroyed instance it commanded) left an empty instance in the reader
+     * cache, and the server's memory grew with client churn (soak rig). */
+    dds_qos_t *qcr = dds_create_qos(), *qrr = dds_create_qos();
+    dds_copy_qos(qcr, qc);
+    dds_copy_qos(qrr, qr);
+    dds_qset_reader_data_lifecycle(qcr, DDS_SECS(2), DDS_SECS(2));
+    dds_qset_reader_data_lifecycle(qrr, DDS_SECS(2), DDS_SECS(2));
     for (int i = 0; i < FS_WIRE_N_MACHINES; i++) {
         if (!s->have_map[i])
             continue;
@@ -278,7 +287,7 @@ fs_dds_server *fs_dds_server_create(fs_engine *engine, const fs_dds_server_confi
         dds_entity_t tc =
             dds_create_topic(s->participant, t->command_desc, t->command_topic, NULL, NULL);
         s->state_writer[i] = ts < 0 ? ts : dds_create_writer(s->participant, ts, qs, NULL);
-        s->command_reader[i] = tc < 0 ? tc : dds_create_reader(s->participant, tc, qc, cl);
+        s->command_reader[i] = tc < 0 ? tc : dds_create_reader(s->participant, tc, qcr, cl);
         dds_delete_listener(cl);
     }
     dds_entity_t treq =
@@ -289,7 +298,7 @@ fs_dds_server *fs_dds_server_create(fs_engine *engine, const fs_dds_server_confi
                                         FS_DDS_TOPIC_INSTANCE_INFO, NULL, NULL);
     dds_entity_t tsi = dds_create_topic(s->participant, &fieldsim_ServerInfo_desc,
                                         FS_DDS_TOPIC_SERVER_INFO, NULL, NULL);
-    s->request_reader = treq < 0 ? treq : dds_create_reader(s->participant, treq, qr, NULL);
+    s->request_reader = treq < 0 ? treq : dds_create_reader(s->participant, treq, qrr, NULL);
     s->reply_writer = trep < 0 ? trep : dds_create_writer(s->participant, trep, qr, NULL);
     s->info_writer = tii < 0 ? tii : dds_create_writer(s->participant, tii, qd, NULL);
     s->server_writer = tsi < 0 ? tsi : dds_create_writer(s->participant, tsi, qd, NULL);
@@ -297,6 +306,8 @@ fs_dds_server *fs_dds_server_create(fs_engine *engine, const fs_dds_server_confi
     dds_delete_qos(qc);
     dds_delete_qos(qr);
     dds_delete_qos(qd);
+    dds_delete_qos(qcr);
+    dds_delete_qos(qrr);
     for (int i = 0; i < FS_WIRE_N_MACHINES; i++) {
         if (!s->have_map[i])
             continue;
