@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "cli_args.h"
 #include "json_util.h"
 #include "shovel_verbs.h"
 
@@ -24,44 +25,20 @@ int sh_fail(const sh_cli *c, const char *fmt, ...)
 
 int sh_opt(const sh_cli *c, int argc, char **argv, int *i, const char *name, const char **val)
 {
-    const char *a = argv[*i];
-    size_t n = strlen(name);
-    if (strncmp(a, name, n) != 0)
-        return 0;
-    if (a[n] == '=') {
-        *val = a + n + 1;
-        return 1;
-    }
-    if (a[n] != '\0')
-        return 0;
-    if (*i + 1 >= argc) {
+    int r = fs_cli_opt_value(argc, argv, i, name, val);
+    if (r < 0)
         sh_fail(c, "option %s needs a value", name);
-        return -1;
-    }
-    *val = argv[++*i];
-    return 1;
+    return r;
 }
 
 int sh_number(const sh_cli *c, const char *name, const char *text, double lo, double hi,
               double *out)
 {
-    char *end;
-    errno = 0;
-    double x = strtod(text, &end);
-    if (end == text || *end != '\0') {
-        sh_fail(c, "%s: \"%s\" is not a number", name, text);
-        return -1;
-    }
-    if (errno == ERANGE || !isfinite(x)) {
-        sh_fail(c, "%s: %s is not a finite number", name, text);
-        return -1;
-    }
-    if (x < lo || x > hi) {
-        sh_fail(c, "%s = %g is outside [%g, %g]", name, x, lo, hi);
-        return -1;
-    }
-    *out = x;
-    return 0;
+    char err[160];
+    if (fs_cli_parse_number(text, lo, hi, out, err, sizeof err) == 0)
+        return 0;
+    sh_fail(c, "%s: %s", name, err);
+    return -1;
 }
 
 static int set_param(void *p, const char *key, double number, const char *text, char *err,
