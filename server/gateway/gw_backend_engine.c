@@ -1,8 +1,9 @@
 /* gw_backend_engine.c — the gateway's backend over a local fs_engine.
  *
  * One engine listener serves every watched instance: its on_state (on worker
- * threads) looks the instance up in a small open-addressing table under a
- * short mutex and hands the record to the gateway's sink, which copies it.
+ * threads) looks the instance up in a small open-addressing table under the
+ * table's read lock and hands the record to the gateway's sink, which copies
+ * it into that instance's own slot.
  *
  * Gap in engine.h worked around here: there is no way to read an instance's
  * params, which command_neutral() takes; the neutral command is built from
@@ -24,8 +25,8 @@ typedef struct engine_be {
     fs_engine *e;
     gw_sink sink;
     int listener;
-    pthread_mutex_t mu; /* guards table */
-    gw_idmap table;     /* watched instance -> gateway cookie */
+    pthread_rwlock_t mu; /* guards table: workers read it, the service thread writes */
+    gw_idmap table;      /* watched instance -> gateway cookie */
 } engine_be;
 
 static fs_client_id client_of(uint64_t n)
@@ -70,13 +71,14 @@ static int engine_fail(gw_error *err, int rc, const char *id)
 static void on_state(void *user, const fs_state_record *rec)
 {
     engine_be *b = user;
-    pthread_mutex_lock(&b->mu);
+    /* A read lock: workers publishing at once never wait for each other. */
+    pthread_rwlock_rdlock(&b->mu);
     void *cookie = b->table.used ? gw_idmap_get(&b->table, rec->id) : NULL;
     if (cookie) {
         gw_state_in st = {rec->step, rec->sim_time, rec->cmd_seq, rec->obs};
         b->sink.on_state(cookie, &st);
     }
-    pthread_mutex_unlock(&b->mu);
+    pthread_rwlock_unlock(&b->mu);
 }
 
 static void on_event(void *user, fs_lifecycle_event ev, const fs_instance_info *info)
@@ -249,9 +251,9 @@ static int destroy(void *impl, const char *ids, gw_error *err)
     if (rc != FS_OK)
         return engine_fail(err, rc, ids);
     /* No state of it can arrive any more: forget its listener entry. */
-    pthread_mutex_lock(&b->mu);
+    pthread_rwlock_wrlock(&b->mu);
     gw_idmap_del(&b->table, id);
-    pthread_mutex_unlock(&b->mu);
+    pthread_rwlock_unlock(&b->mu);
     return 0;
 }
 
@@ -335,13 +337,13 @@ static int watch(void *impl, const char *ids, int on, void *cookie, gw_error *er
 {
     engine_be *b = impl;
     ID_OR_FAIL(ids, id);
-    pthread_mutex_lock(&b->mu);
+    pthread_rwlock_wrlock(&b->mu);
     int rc = 0;
     if (on)
         rc = gw_idmap_put(&b->table, id, cookie);
     else
         gw_idmap_del(&b->table, id);
-    pthread_mutex_unlock(&b->mu);
+    pthread_rwlock_unlock(&b->mu);
     /* Once the table entry is gone (under mu) no on_state can reach the cookie. */
     return rc ? gw_fail(err, GW_E_LIMIT, "too many watched instances") : 0;
 }
@@ -386,7 +388,7 @@ static void destroy_backend(void *impl)
     engine_be *b = impl;
     if (b->listener >= 0)
         fs_engine_remove_listener(b->e, b->listener);
-    pthread_mutex_destroy(&b->mu);
+    pthread_rwlock_destroy(&b->mu);
     free(b);
 }
 
@@ -418,12 +420,12 @@ int gw_backend_engine_init(gw_backend *be, struct fs_engine *engine, const gw_si
         return gw_fail(err, GW_E_INTERNAL, "out of memory");
     b->e = engine;
     b->sink = *sink;
-    pthread_mutex_init(&b->mu, NULL);
+    pthread_rwlock_init(&b->mu, NULL);
     fs_listener l = {on_state, on_event, b};
     b->listener = fs_engine_add_listener(engine, &l);
     if (b->listener < 0) {
         int rc = b->listener;
-        pthread_mutex_destroy(&b->mu);
+        pthread_rwlock_destroy(&b->mu);
         free(b);
         return gw_fail(err, GW_E_BACKEND, "engine listener: %s", fs_engine_strerror(rc));
     }

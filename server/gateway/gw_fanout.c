@@ -13,13 +13,13 @@ void gw_sink_on_state(void *cookie, const gw_state_in *st)
 {
     gw_pub *p = cookie;
     fs_gateway *gw = p->gw;
-    pthread_mutex_lock(&gw->pub_mu);
+    pthread_mutex_lock(&p->mu);
     memcpy(p->obs, st->obs, p->obs_size);
     p->step = st->step;
     p->seq = st->seq;
     p->t = st->sim_time;
     p->dirty = 1;
-    pthread_mutex_unlock(&gw->pub_mu);
+    pthread_mutex_unlock(&p->mu);
     /* One wake-up per service pass is enough, however many instances publish. */
     if (!atomic_exchange(&gw->wake_pending, 1))
         lws_cancel_service(gw->ctx);
@@ -54,6 +54,7 @@ gw_inst *gw_inst_get(fs_gateway *gw, const char *id, gw_error *err)
     snprintf(in->id, sizeof in->id, "%s", id);
     in->model = m;
     p->gw = gw;
+    pthread_mutex_init(&p->mu, NULL);
     p->obs = a;
     p->obs_size = m->obs_size;
     in->pub = p;
@@ -89,6 +90,7 @@ void gw_inst_release(fs_gateway *gw, gw_inst *in)
             break;
         }
     }
+    pthread_mutex_destroy(&in->pub->mu);
     free(in->pub->obs);
     free(in->pub);
     free(in->obs);
@@ -213,20 +215,20 @@ static void deliver(fs_gateway *gw, gw_inst *in, double now)
 void gw_fanout(fs_gateway *gw)
 {
     double now = gw_now();
-    pthread_mutex_lock(&gw->pub_mu);
     for (gw_inst *in = gw->insts; in; in = in->next) {
         gw_pub *p = in->pub;
+        pthread_mutex_lock(&p->mu);
         in->fresh = p->dirty;
-        if (!p->dirty)
-            continue;
-        memcpy(in->obs, p->obs, p->obs_size);
-        in->step = p->step;
-        in->seq = p->seq;
-        in->t = p->t;
-        in->have_state = 1;
-        p->dirty = 0;
+        if (p->dirty) {
+            memcpy(in->obs, p->obs, p->obs_size);
+            in->step = p->step;
+            in->seq = p->seq;
+            in->t = p->t;
+            in->have_state = 1;
+            p->dirty = 0;
+        }
+        pthread_mutex_unlock(&p->mu);
     }
-    pthread_mutex_unlock(&gw->pub_mu);
     for (gw_inst *in = gw->insts; in; in = in->next)
         if (in->fresh)
             deliver(gw, in, now);

@@ -17,11 +17,15 @@
 #include "gw_proto.h"
 #include "gw_sendq.h"
 
-/* Latest published state of one watched instance: written by backend threads,
- * read by the service thread, both under gateway.pub_mu (held for a memcpy). */
+/* Latest published state of one watched instance: written by backend threads
+ * (an engine worker, or the service thread for a snapshot), read by the
+ * service thread, both under this slot's own mu (held for one memcpy). One
+ * lock per slot: two workers publishing different instances never wait for
+ * each other, and a worker waits at most for one copy of its own slot. */
 typedef struct gw_pub {
     struct fs_gateway *gw; /* immutable */
-    unsigned char *obs;    /* model->obs_size bytes */
+    pthread_mutex_t mu;
+    unsigned char *obs; /* model->obs_size bytes */
     size_t obs_size;
     uint64_t step, seq;
     double t;
@@ -160,7 +164,6 @@ struct fs_gateway {
     gw_async async;
     uint64_t next_conn_serial;
 
-    pthread_mutex_t pub_mu;
     gw_inst *insts;
     gw_session *sessions;
     gw_conn *conns;

@@ -216,7 +216,6 @@ fs_gateway *fs_gateway_create(struct fs_engine *engine, void *dds_client, const 
         free(gw);
         return NULL;
     }
-    pthread_mutex_init(&gw->pub_mu, NULL);
     pthread_mutex_init(&gw->async.mu, NULL);
     pthread_cond_init(&gw->async.cv, NULL);
     gw_sink sink = {gw, gw_sink_on_state, gw_sink_on_directory};
@@ -240,7 +239,6 @@ fs_gateway *fs_gateway_create(struct fs_engine *engine, void *dds_client, const 
         gw_fail(&e, GW_E_BAD_REQUEST, "needs an engine or a DDS client");
     if (rc != 0) {
         snprintf(err, errlen, "gateway: %s", e.message);
-        pthread_mutex_destroy(&gw->pub_mu);
         pthread_mutex_destroy(&gw->async.mu);
         pthread_cond_destroy(&gw->async.cv);
         free(gw);
@@ -350,6 +348,7 @@ void fs_gateway_destroy(fs_gateway *gw)
         gw->insts = in->next;
         for (unsigned i = 0; i < in->n_cache; i++)
             gw_msg_unref(in->cache[i].msg);
+        pthread_mutex_destroy(&in->pub->mu);
         free(in->pub->obs);
         free(in->pub);
         free(in->obs);
@@ -358,7 +357,6 @@ void fs_gateway_destroy(fs_gateway *gw)
     }
     if (gw->be.ops)
         gw->be.ops->destroy_backend(gw->be.impl);
-    pthread_mutex_destroy(&gw->pub_mu);
     pthread_mutex_destroy(&gw->async.mu);
     pthread_cond_destroy(&gw->async.cv);
     free(gw);
