@@ -15,7 +15,8 @@
  * Threading: libwebsockets runs on one service thread owned by the gateway.
  * Every client, session and send queue is touched only by that thread. The
  * backend's publication callbacks (engine worker threads) copy the state
- * record into a per-instance slot under a short mutex and wake the service
+ * record into a per-instance slot under that slot's own short mutex (workers
+ * publishing different instances share no lock) and wake the service
  * thread with lws_cancel_service(); JSON encoding happens on the service
  * thread, never on a simulation thread. Backend requests that wait on the
  * network (the DDS backend's request/replies) run on a second, gateway-owned
