@@ -8,8 +8,23 @@
 find_package(CycloneDDS REQUIRED)
 find_package(Threads REQUIRED)
 
-idlc_generate(TARGET fs_idl_gen FILES ${CMAKE_SOURCE_DIR}/idl/fieldsim.idl)
-add_library(fs_idl STATIC wire.c wire_tables.c dds_uri.c)
+# The machine types are generated from the models' field tables (wire_gen.c):
+# fs_wiregen writes fieldsim.idl (idl/fieldsim.idl + the machine structs),
+# wire_machines.h and wire_tables.c into the build directory, then idlc
+# compiles that fieldsim.idl.
+add_executable(fs_wiregen wire_gen.c)
+target_link_libraries(fs_wiregen PRIVATE fs_model)
+set(FS_WIRE_GEN ${CMAKE_CURRENT_BINARY_DIR}/fieldsim.idl ${CMAKE_CURRENT_BINARY_DIR}/wire_machines.h
+                ${CMAKE_CURRENT_BINARY_DIR}/wire_tables.c)
+add_custom_command(
+  OUTPUT ${FS_WIRE_GEN}
+  COMMAND fs_wiregen ${CMAKE_SOURCE_DIR}/idl/fieldsim.idl ${CMAKE_CURRENT_BINARY_DIR}
+  DEPENDS fs_wiregen ${CMAKE_SOURCE_DIR}/idl/fieldsim.idl
+  COMMENT "Generating the DDS machine types from the models' field tables")
+add_custom_target(fs_wire_gen DEPENDS ${FS_WIRE_GEN})
+idlc_generate(TARGET fs_idl_gen FILES ${CMAKE_CURRENT_BINARY_DIR}/fieldsim.idl)
+add_dependencies(fs_idl_gen_generate fs_wire_gen)
+add_library(fs_idl STATIC wire.c ${CMAKE_CURRENT_BINARY_DIR}/wire_tables.c dds_uri.c)
 # The generated fieldsim.c is compiled once, here (fs_idl_gen carries it as
 # an INTERFACE source); it is not ours to make warning-clean.
 target_link_libraries(fs_idl PRIVATE fs_idl_gen)

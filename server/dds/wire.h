@@ -1,13 +1,16 @@
-/* wire.h — the correspondence between the IDL types (idl/fieldsim.idl,
- * generated into fieldsim.h) and the models' command and observation structs.
+/* wire.h — the correspondence between the DDS types and the models' command
+ * and observation structs.
  *
- * Each machine has two hand-written member tables (wire_tables.c) listing the
- * machine-specific members of its IDL state and command types by name,
- * offset, count and type. At start-up a fs_wire_map pairs them by name with
- * the model's field table (model.h), so converting a sample is a loop of
- * small memcpy's and adding a model field only needs the same member in the
- * IDL and a line in wire_tables.c. tests/dds/test_dds_fields checks that the
- * two sides agree exactly.
+ * The machine types of the IDL and their member tables (wire_tables.c, by
+ * name, offset, count, type, unit and doc) are generated at build time from
+ * the models' field tables by fs_wiregen (wire_gen.c), so they agree by
+ * construction. At start-up a fs_wire_map pairs the two tables by name, so
+ * converting a sample is a loop of small memcpy's; tests/dds/test_dds_fields
+ * checks the pairing and tests/dds (dds_wire_compat) that the generated types
+ * serialize exactly like the released ones.
+ *
+ * A DDS client needs only these tables to name the fields of a sample; it
+ * does not have to link the physics.
  *
  * Ownership: plain values; a map is built once and then only read. Threading:
  * the conversion functions are pure and reentrant.
@@ -20,10 +23,9 @@
 
 #include "model.h"
 #include "fieldsim.h"
+#include "wire_machines.h" /* generated: fs_wire_machine */
 
 #define FS_WIRE_MAX_FIELDS 96
-
-typedef enum { FS_WIRE_FORWARDER = 0, FS_WIRE_SHOVEL = 1, FS_WIRE_N_MACHINES = 2 } fs_wire_machine;
 
 /* The IDL side of one machine. */
 typedef struct fs_wire_types {

@@ -15,7 +15,9 @@
  * allocate, lock, log or touch globals. Commands apply at step boundaries.
  *
  * Transports serialize commands and observations generically through the
- * field tables below, so adding a field to a machine needs no transport code.
+ * field tables below (the WebSocket gateway reads them at run time; the DDS
+ * machine types are generated from them at build time, server/dds/wire_gen.c),
+ * so adding a field to a machine needs no transport code.
  * Nothing under server/model/ depends on the engine or on any transport.
  */
 #ifndef FS_MODEL_H

@@ -23,3 +23,35 @@ if(TARGET fieldsimd AND TARGET fieldsim-forwarder-track AND TARGET fieldsim-shov
   add_dependencies(test_dds_process fieldsimd fieldsim-forwarder-track fieldsim-shovel-cycle)
   set_tests_properties(test_dds_process PROPERTIES ENVIRONMENT "${FS_DDS_TEST_ENV}" TIMEOUT 180)
 endif()
+
+# The generated machine types are byte-compatible with the released ones:
+# wire_desc_dump prints each machine descriptor (size, keys, serializer
+# program, XTypes type information and mapping), built once against
+# idl/fieldsim.idl + wire_v1_machines.idl and once against the generated
+# types; the two outputs must be identical.
+find_package(CycloneDDS REQUIRED)
+set(_v1 ${CMAKE_CURRENT_BINARY_DIR}/wire_v1)
+add_custom_command(
+  OUTPUT ${_v1}/fieldsim.idl
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${_v1}
+  COMMAND sh -c [[cat "$0" "$1" > "$2"]] ${CMAKE_SOURCE_DIR}/idl/fieldsim.idl
+          ${CMAKE_CURRENT_SOURCE_DIR}/wire_v1_machines.idl ${_v1}/fieldsim.idl
+  DEPENDS ${CMAKE_SOURCE_DIR}/idl/fieldsim.idl ${CMAKE_CURRENT_SOURCE_DIR}/wire_v1_machines.idl
+  VERBATIM)
+add_custom_command(
+  OUTPUT ${_v1}/fieldsim.c ${_v1}/fieldsim.h
+  COMMAND idlc -o${_v1} ${_v1}/fieldsim.idl
+  DEPENDS ${_v1}/fieldsim.idl
+  VERBATIM)
+set_source_files_properties(${_v1}/fieldsim.c PROPERTIES COMPILE_OPTIONS "-Wno-error")
+add_executable(wire_desc_dump_v1 wire_desc_dump.c ${_v1}/fieldsim.c)
+target_include_directories(wire_desc_dump_v1 PRIVATE ${_v1})
+target_link_libraries(wire_desc_dump_v1 PRIVATE CycloneDDS::ddsc)
+add_executable(wire_desc_dump_gen wire_desc_dump.c)
+target_link_libraries(wire_desc_dump_gen PRIVATE fs_idl)
+# ddsi_cdrstream.h pulls in ddsrt's atomics, which use GNU asm.
+set_target_properties(wire_desc_dump_v1 wire_desc_dump_gen PROPERTIES C_EXTENSIONS ON)
+add_test(NAME dds_wire_compat
+         COMMAND sh -c "$<TARGET_FILE:wire_desc_dump_v1> > v1.txt && $<TARGET_FILE:wire_desc_dump_gen> > gen.txt && diff -u v1.txt gen.txt"
+         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(dds_wire_compat PROPERTIES LABELS "unit;dds")
