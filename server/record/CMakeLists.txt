@@ -1,0 +1,9 @@
+# fs_mcap: the hand-written MCAP writer and reader (no C MCAP library in
+# Debian); zlib for CRC32, libzstd for chunk compression.
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+find_package(ZLIB REQUIRED)
+add_library(fs_mcap STATIC ${CMAKE_CURRENT_SOURCE_DIR}/mcap_writer.c
+                           ${CMAKE_CURRENT_SOURCE_DIR}/mcap_reader.c)
+target_include_directories(fs_mcap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fs_mcap PUBLIC PkgConfig::ZSTD ZLIB::ZLIB)
+set_target_properties(fs_mcap PROPERTIES POSITION_INDEPENDENT_CODE ON)
