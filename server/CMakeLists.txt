@@ -1,5 +1,6 @@
 # Each part of the server is its own target; a part that does not exist yet
 # is skipped, so the tree builds at every commit.
+add_subdirectory(common)
 add_subdirectory(model)
 foreach(part engine record dds gateway)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)

@@ -33,5 +33,4 @@ if(TARGET fs_dds_client)
 endif()
 
 add_executable(fieldsim-joy main.c)
-target_link_libraries(fieldsim-joy PRIVATE fs_joy)
-target_compile_definitions(fieldsim-joy PRIVATE FS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_link_libraries(fieldsim-joy PRIVATE fs_joy fs_datapath)

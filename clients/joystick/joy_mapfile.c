@@ -63,9 +63,9 @@ static int get_string(const json_t *o, const char *key, int required, char *out,
 static int parse_axis(const json_t *o, joy_axis_binding *b, const char *where, char *err,
                       size_t errlen)
 {
-    static const char *const keys[] = {"field",      "index",   "source", "minus",
-                                       "deadband",   "expo",    "scale",  "invert",
-                                       "rate_limit", "neutral", "label",  "comment"};
+    static const char *const keys[] = {"field", "index",   "source", "minus",      "deadband",
+                                       "expo",  "scale",   "invert", "rate_limit", "neutral",
+                                       "label", "comment", "keys"};
     if (!json_is_object(o))
         return fail(err, errlen, "%s: must be an object", where);
     if (only_keys(o, keys, sizeof keys / sizeof keys[0], where, err, errlen))
@@ -94,6 +94,12 @@ static int parse_axis(const json_t *o, joy_axis_binding *b, const char *where, c
         return fail(err, errlen, "%s: unknown axis \"%s\"", where, src);
     if (minus[0] && (b->minus = joy_axis_from_name(minus)) == JOY_NONE)
         return fail(err, errlen, "%s: unknown axis \"%s\"", where, minus);
+    /* The browser station's keyboard keys: fieldsim-joy has no keyboard,
+     * but the one mapping file serves both, so the shape is checked here. */
+    const json_t *kk = json_object_get(o, "keys");
+    if (kk && (!json_is_array(kk) || json_array_size(kk) != 2 ||
+               !json_is_string(json_array_get(kk, 0)) || !json_is_string(json_array_get(kk, 1))))
+        return fail(err, errlen, "%s: \"keys\" must be [key for -1, key for +1]", where);
     const json_t *inv = json_object_get(o, "invert");
     if (inv && !json_is_boolean(inv))
         return fail(err, errlen, "%s: \"invert\" must be true or false", where);
@@ -106,7 +112,7 @@ static int parse_axis(const json_t *o, joy_axis_binding *b, const char *where, c
 static int parse_button(const json_t *o, joy_button_binding *b, const char *where, char *err,
                         size_t errlen)
 {
-    static const char *const keys[] = {"button", "field", "kind", "label", "comment"};
+    static const char *const keys[] = {"button", "field", "kind", "label", "comment", "key"};
     if (!json_is_object(o))
         return fail(err, errlen, "%s: must be an object", where);
     if (only_keys(o, keys, sizeof keys / sizeof keys[0], where, err, errlen))
@@ -118,6 +124,9 @@ static int parse_button(const json_t *o, joy_button_binding *b, const char *wher
         get_string(o, "kind", 0, kind, sizeof kind, where, err, errlen) ||
         get_string(o, "label", 0, b->label, sizeof b->label, where, err, errlen))
         return -1;
+    const json_t *key = json_object_get(o, "key"); /* the browser station's key */
+    if (key && (!json_is_string(key) || json_string_length(key) == 0))
+        return fail(err, errlen, "%s: \"key\" must be a key name", where);
     if ((b->button = joy_button_from_name(btn)) == JOY_NONE)
         return fail(err, errlen, "%s: unknown button \"%s\"", where, btn);
     if (strcmp(kind, "event") == 0)

@@ -7,7 +7,8 @@
  *
  * Attaches to an instance (or creates one of --machine), takes its control
  * lease, and drives it from the first game controller, with the machine's
- * mapping file (default config/joystick-<machine>.json). A one-line status
+ * mapping file (default config/joystick-<machine>.json beside the program,
+ * see server/common/datapath.h). A one-line status
  * (state, latency, lease, the mapped axes) is redrawn in place on stderr.
  * Pad unplugged or server lost: commands go to neutral, it reconnects. Stop
  * with Ctrl-C (it sends neutral and releases the lease).
@@ -21,12 +22,9 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "datapath.h"
 #include "joy_models.h"
 #include "joy_station.h"
-
-#ifndef FS_SOURCE_DIR
-#define FS_SOURCE_DIR "."
-#endif
 
 static volatile sig_atomic_t g_stop;
 static void on_signal(int sig)
@@ -120,9 +118,15 @@ int main(int argc, char **argv)
     }
     char path[512], err[256];
     if (!mapping) {
-        snprintf(path, sizeof path, "config/joystick-%s.json", machine);
-        if (access(path, R_OK) != 0)
-            snprintf(path, sizeof path, "%s/config/joystick-%s.json", FS_SOURCE_DIR, machine);
+        /* Beside the program, not in the current directory (datapath.h):
+         * the same file the gateway serves to the browser station. */
+        char rel[96];
+        snprintf(rel, sizeof rel, "config/joystick-%.40s.json", machine);
+        if (fs_data_path(rel, path, sizeof path) != 0) {
+            fprintf(stderr, "fieldsim-joy: no mapping file %s beside the program (%s)\n", rel,
+                    path);
+            return 2;
+        }
         mapping = path;
     }
     joy_config cfg;

@@ -2,6 +2,8 @@
  *
  * One TCP port serves:
  *   GET /            the browser joystick station (static files from web_root)
+ *   GET /mappings/<machine>.json  the operator mapping file of a machine
+ *                    (both stations use it; docs/rigs.md)
  *   GET /healthz     "ok\n" while the service thread runs
  *   GET /metrics     Prometheus text (instances, clients, messages in/out,
  *                    drops, late steps, command-to-state latency histogram)
@@ -46,6 +48,11 @@
  *   "tls"             {"cert": "server.pem", "key": "server.key"}: serve
  *                     https/wss only. [plain http/ws]
  *   "web_root"        directory of the station ["clients/web"].
+ *   "mappings_dir"    directory of the operator mapping files
+ *                     joystick-<machine>.json, served at
+ *                     GET /mappings/<machine>.json [config/ beside the
+ *                     program: <prefix>/share/fieldsim/config, or the
+ *                     source tree's config/ when run from a build tree].
  *   "session_grace_s" how long a disconnected session keeps its
  *                     subscriptions and lease for a resume [10].
  *   "ping_s"          idle time before a WebSocket ping [10]; a peer that

@@ -1,6 +1,8 @@
 /* gw_config.c — "gateway" config section -> gw_config. */
 #include "gw_config.h"
 
+#include "datapath.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -95,13 +97,17 @@ int gw_config_parse(const json_t *cfg, gw_config *c, char *err, size_t errlen)
     c->max_clients = 2048;
     c->max_subscriptions = 64;
     c->max_rate_hz = 1000;
+    /* The operator mapping files, found beside the program (datapath.h);
+     * empty when there are none, and GET /mappings/ then answers 404. */
+    if (fs_data_path("config", c->mappings_dir, sizeof c->mappings_dir) != 0)
+        c->mappings_dir[0] = '\0';
     if (!cfg)
         goto done;
     if (!json_is_object(cfg))
         return fail(err, errlen, "must be an object");
     static const char *const known[] = {"port",     "bind",     "tokens",          "origins",
                                         "tls",      "web_root", "session_grace_s", "ping_s",
-                                        "hangup_s", "limits"};
+                                        "hangup_s", "limits",   "mappings_dir"};
     const char *key;
     json_t *v;
     json_object_foreach((json_t *)cfg, key, v)
@@ -121,6 +127,7 @@ int gw_config_parse(const json_t *cfg, gw_config *c, char *err, size_t errlen)
     c->port = (int)d;
     if (get_string(cfg, "bind", c->bind, sizeof c->bind, err, errlen) ||
         get_string(cfg, "web_root", c->web_root, sizeof c->web_root, err, errlen) ||
+        get_string(cfg, "mappings_dir", c->mappings_dir, sizeof c->mappings_dir, err, errlen) ||
         get_number(cfg, "session_grace_s", 0, 3600, &c->session_grace_s, err, errlen))
         return -1;
     d = c->ping_s;

@@ -28,6 +28,7 @@ typedef struct gw_config {
     int any_origin;
     char tls_cert[256], tls_key[256];
     char web_root[256];
+    char mappings_dir[256]; /* joystick-<machine>.json, served at /mappings/ */
     double session_grace_s;
     unsigned ping_s, hangup_s;
     size_t max_message_bytes;

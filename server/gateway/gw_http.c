@@ -1,5 +1,6 @@
 /* gw_http.c — plain HTTP on the gateway's port: the station's static files
- * from web_root, /healthz and /metrics. */
+ * from web_root, the operator mapping files at /mappings/<machine>.json,
+ * /healthz and /metrics. */
 #include "gw_internal.h"
 
 #include <stdio.h>
@@ -84,6 +85,32 @@ static int serve_file(struct lws *wsi, fs_gateway *gw, const char *uri)
     return 0;
 }
 
+/* GET /mappings/<machine>.json -> mappings_dir/joystick-<machine>.json: the
+ * one mapping file both stations use (docs/rigs.md). The machine name is
+ * checked character by character, so no path can be smuggled in. */
+static int serve_mapping(struct lws *wsi, fs_gateway *gw, const char *uri)
+{
+    static const char prefix[] = "/mappings/", suffix[] = ".json";
+    const char *name = uri + sizeof prefix - 1;
+    size_t n = strlen(name);
+    if (n <= sizeof suffix - 1 || n - (sizeof suffix - 1) > 40 ||
+        strcmp(name + n - (sizeof suffix - 1), suffix) != 0 || !gw->cfg.mappings_dir[0])
+        return lws_return_http_status(wsi, HTTP_STATUS_NOT_FOUND, NULL), -1;
+    size_t len = n - (sizeof suffix - 1);
+    for (size_t i = 0; i < len; i++)
+        if (!((name[i] >= 'a' && name[i] <= 'z') || (name[i] >= '0' && name[i] <= '9') ||
+              name[i] == '_' || name[i] == '-'))
+            return lws_return_http_status(wsi, HTTP_STATUS_NOT_FOUND, NULL), -1;
+    char path[512];
+    if ((size_t)snprintf(path, sizeof path, "%s/joystick-%.*s.json", gw->cfg.mappings_dir, (int)len,
+                         name) >= sizeof path)
+        return lws_return_http_status(wsi, HTTP_STATUS_NOT_FOUND, NULL), -1;
+    int rc = lws_serve_http_file(wsi, path, "application/json", NULL, 0);
+    if (rc < 0 || (rc > 0 && lws_http_transaction_completed(wsi)))
+        return -1;
+    return 0;
+}
+
 int gw_http(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in, size_t len)
 {
     http_pss *pss = user;
@@ -96,6 +123,8 @@ int gw_http(struct lws *wsi, enum lws_callback_reasons reason, void *user, void 
             return respond(wsi, pss, HTTP_STATUS_OK, "text/plain", "ok\n", 3);
         if (strcmp(uri, "/metrics") == 0)
             return metrics(wsi, gw, pss);
+        if (strncmp(uri, "/mappings/", 10) == 0)
+            return serve_mapping(wsi, gw, uri);
         return serve_file(wsi, gw, uri);
     }
     case LWS_CALLBACK_HTTP_WRITEABLE:

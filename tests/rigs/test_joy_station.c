@@ -194,9 +194,10 @@ static void test_station_end_to_end(void **st)
     fresh_state();
     const double sp0 = g_obs.sp[0]; /* the initial set-point */
 
-    /* Full deflection: after the mapping's rate limit has ramped (0.25 s),
-     * the swing set-point moves at rate_max[0]; boom and stick stay. */
-    SDL_JoystickSetVirtualAxis(j, SDL_CONTROLLER_AXIS_LEFTX, 32767);
+    /* Full deflection to the left (swing left, + in the mapping's ISO
+     * layout): after the mapping's rate limit has ramped (0.25 s), the swing
+     * set-point moves at rate_max[0]; boom and stick stay. */
+    SDL_JoystickSetVirtualAxis(j, SDL_CONTROLLER_AXIS_LEFTX, -32768);
     until_output(1.0);
     fresh_state();
     obs a = g_obs;
@@ -234,11 +235,11 @@ static void test_station_end_to_end(void **st)
     fresh_state();
     b = g_obs;
     assert_close_abs(b.sp[0], a.sp[0], 1e-12);
-    /* Centre, then push left: armed, and the swing runs the other way. */
+    /* Centre, then push right: armed, and the swing runs the other way. */
     SDL_JoystickSetVirtualAxis(j, SDL_CONTROLLER_AXIS_LEFTX, 0);
     run(0.1);
     assert_true(g_st.st.armed);
-    SDL_JoystickSetVirtualAxis(j, SDL_CONTROLLER_AXIS_LEFTX, -32768);
+    SDL_JoystickSetVirtualAxis(j, SDL_CONTROLLER_AXIS_LEFTX, 32767);
     until_output(-1.0);
     fresh_state();
     a = g_obs;
