@@ -10,6 +10,7 @@ endif()
 if(FS_NODE AND FS_NPM AND EXISTS /usr/bin/chromium)
   add_test(NAME browser_station
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run.sh $<TARGET_FILE:gw_test_host>
-                   ${CMAKE_SOURCE_DIR}/clients/web ${CMAKE_CURRENT_BINARY_DIR})
+                   ${CMAKE_SOURCE_DIR}/clients/web ${CMAKE_CURRENT_BINARY_DIR}
+                   ${CMAKE_SOURCE_DIR}/config)
   set_tests_properties(browser_station PROPERTIES LABELS "browser" TIMEOUT 300)
 endif()

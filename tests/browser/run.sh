@@ -1,5 +1,5 @@
 #!/bin/sh
-# run.sh HOST_BIN WEB_ROOT WORKDIR — run the browser test from WORKDIR (under
+# run.sh HOST_BIN WEB_ROOT WORKDIR CONFIG_DIR — run the browser test from WORKDIR (under
 # build/), installing playwright-core there with `npm ci` from the committed
 # lock file when it is missing. The screenshot lands in WORKDIR/artifacts.
 set -eu
@@ -11,4 +11,4 @@ cd "$work"
 if [ ! -d node_modules/playwright-core ]; then
     npm ci --no-audit --no-fund --loglevel=error
 fi
-HOST_BIN=$1 WEB_ROOT=$2 ARTIFACTS="$work/artifacts" node --test station.test.mjs
+HOST_BIN=$1 WEB_ROOT=$2 CONFIG_DIR=$4 ARTIFACTS="$work/artifacts" node --test station.test.mjs
