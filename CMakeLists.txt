@@ -28,7 +28,10 @@ endif()
 
 find_package(PkgConfig REQUIRED)
 enable_testing()
+# Install layout and the build tree's staged data dir (before the targets).
+include(cmake/install.cmake)
 
 add_subdirectory(server)
 add_subdirectory(clients)
 add_subdirectory(tests)
+include(cmake/install_targets.cmake)

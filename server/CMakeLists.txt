@@ -1,7 +1,8 @@
 # Each part of the server is its own target; a part that does not exist yet
 # is skipped, so the tree builds at every commit.
-add_subdirectory(common)
 add_subdirectory(model)
+# Runtime file lookup (web root, configs, mappings), used by every part.
+add_subdirectory(paths)
 foreach(part engine record dds gateway)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})

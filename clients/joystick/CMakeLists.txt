@@ -33,4 +33,4 @@ if(TARGET fs_dds_client)
 endif()
 
 add_executable(fieldsim-joy main.c)
-target_link_libraries(fieldsim-joy PRIVATE fs_joy fs_datapath)
+target_link_libraries(fieldsim-joy PRIVATE fs_joy fs_paths)

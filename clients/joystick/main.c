@@ -8,7 +8,7 @@
  * Attaches to an instance (or creates one of --machine), takes its control
  * lease, and drives it from the first game controller, with the machine's
  * mapping file (default config/joystick-<machine>.json beside the program,
- * see server/common/datapath.h). A one-line status
+ * see server/paths/fs_paths.h). A one-line status
  * (state, latency, lease, the mapped axes) is redrawn in place on stderr.
  * Pad unplugged or server lost: commands go to neutral, it reconnects. Stop
  * with Ctrl-C (it sends neutral and releases the lease).
@@ -22,7 +22,7 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "datapath.h"
+#include "fs_paths.h"
 #include "joy_models.h"
 #include "joy_station.h"
 
@@ -118,13 +118,14 @@ int main(int argc, char **argv)
     }
     char path[512], err[256];
     if (!mapping) {
-        /* Beside the program, not in the current directory (datapath.h):
+        /* Beside the program, not in the current directory (fs_paths.h):
          * the same file the gateway serves to the browser station. */
         char rel[96];
         snprintf(rel, sizeof rel, "config/joystick-%.40s.json", machine);
-        if (fs_data_path(rel, path, sizeof path) != 0) {
-            fprintf(stderr, "fieldsim-joy: no mapping file %s beside the program (%s)\n", rel,
-                    path);
+        if (fs_paths_data(rel, path, sizeof path) != 0) {
+            fprintf(stderr,
+                    "fieldsim-joy: no mapping file %s in the data dir (give --mapping FILE)\n",
+                    rel);
             return 2;
         }
         mapping = path;

@@ -7,6 +7,7 @@
 # fieldsimd itself is defined in server/fieldsimd.cmake.
 find_package(CycloneDDS REQUIRED)
 find_package(Threads REQUIRED)
+include(GNUInstallDirs)
 
 # The machine types are generated from the models' field tables (wire_gen.c):
 # fs_wiregen writes fieldsim.idl (idl/fieldsim.idl + the machine structs),
@@ -24,16 +25,40 @@ add_custom_command(
 add_custom_target(fs_wire_gen DEPENDS ${FS_WIRE_GEN})
 idlc_generate(TARGET fs_idl_gen FILES ${CMAKE_CURRENT_BINARY_DIR}/fieldsim.idl)
 add_dependencies(fs_idl_gen_generate fs_wire_gen)
-add_library(fs_idl STATIC wire.c ${CMAKE_CURRENT_BINARY_DIR}/wire_tables.c dds_uri.c)
+
+# fs_dds_client is the one shared library fieldsim installs
+# (libfieldsim-client.so, exported as fieldsim::client, pkg-config
+# fieldsim-client): the client API, the idlc types and the wire tables. The
+# server and every program link the same library, so each type descriptor
+# and wire table exists once per process.
+add_library(fs_dds_client SHARED dds_client.c wire.c ${CMAKE_CURRENT_BINARY_DIR}/wire_tables.c
+                                 dds_uri.c)
 # The generated fieldsim.c is compiled once, here (fs_idl_gen carries it as
 # an INTERFACE source); it is not ours to make warning-clean.
-target_link_libraries(fs_idl PRIVATE fs_idl_gen)
+target_link_libraries(fs_dds_client PRIVATE fs_idl_gen fs_paths)
 set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/fieldsim.c PROPERTIES COMPILE_OPTIONS
                             "-Wno-error")
-target_include_directories(fs_idl PUBLIC ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fs_idl PUBLIC CycloneDDS::ddsc fs_core)
-target_compile_definitions(fs_idl PRIVATE FS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-add_dependencies(fs_idl fs_idl_gen_generate)
+target_include_directories(
+  fs_dds_client PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}>
+                       $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+                       $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/server/model>
+                       $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/fieldsim>)
+target_link_libraries(fs_dds_client PUBLIC CycloneDDS::ddsc Threads::Threads)
+set_target_properties(fs_dds_client PROPERTIES OUTPUT_NAME fieldsim-client EXPORT_NAME client
+                      VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+add_dependencies(fs_dds_client fs_idl_gen_generate)
+# The headers a controller built out of tree includes (dds_client.h and what
+# it includes); installed by cmake/install.cmake.
+set(FS_CLIENT_HEADERS
+    ${CMAKE_CURRENT_SOURCE_DIR}/dds_client.h ${CMAKE_CURRENT_SOURCE_DIR}/dds_qos.h
+    ${CMAKE_CURRENT_SOURCE_DIR}/wire.h ${CMAKE_CURRENT_BINARY_DIR}/fieldsim.h
+    ${CMAKE_CURRENT_BINARY_DIR}/wire_machines.h ${CMAKE_SOURCE_DIR}/server/model/model.h
+    CACHE INTERNAL "")
+# The complete IDL (with the generated machine types) is what installs.
+set(FS_GENERATED_IDL ${CMAKE_CURRENT_BINARY_DIR}/fieldsim.idl CACHE INTERNAL "")
+# fs_idl: the types and wire tables without the client API (same library).
+add_library(fs_idl INTERFACE)
+target_link_libraries(fs_idl INTERFACE fs_dds_client fs_core)
 
 # Which machines exist in the tree (a model lands when its descriptor does).
 set(FS_MACHINE_DEFS "")
@@ -61,6 +86,3 @@ if(TARGET fs_engine)
   add_library(fs_dds STATIC dds_server.c dds_requests.c dds_directory.c)
   target_link_libraries(fs_dds PUBLIC fs_idl fs_engine fs_machines Threads::Threads)
 endif()
-
-add_library(fs_dds_client STATIC dds_client.c)
-target_link_libraries(fs_dds_client PUBLIC fs_idl Threads::Threads)

@@ -67,9 +67,10 @@ static inline dds_qos_t *fs_dds_qos_directory(void)
     return q;
 }
 
-/* Point Cyclone at config/cyclonedds.xml when CYCLONEDDS_URI is unset and
- * the file is found (next to the source tree the binary was built from, or
- * in the working directory). Call before the first dds_create_participant. */
+/* Point Cyclone at cyclonedds.xml when CYCLONEDDS_URI is unset: the config
+ * dir's copy, else the shipped default in the data dir (fs_paths.h; found
+ * from the library's location, never the working directory). Call before
+ * the first dds_create_participant. */
 void fs_dds_default_uri(void);
 
 #endif

@@ -1,28 +1,22 @@
 /* dds_uri.c — default Cyclone configuration (dds_qos.h). */
 #include "dds_qos.h"
 
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
-#include <unistd.h>
 
-#ifndef FS_SOURCE_DIR
-#define FS_SOURCE_DIR "."
-#endif
+#include "fs_paths.h"
 
 void fs_dds_default_uri(void)
 {
     if (getenv("CYCLONEDDS_URI"))
         return;
-    static const char *const candidates[] = {"config/cyclonedds.xml",
-                                             FS_SOURCE_DIR "/config/cyclonedds.xml"};
-    for (size_t i = 0; i < sizeof candidates / sizeof candidates[0]; i++) {
-        if (access(candidates[i], R_OK) == 0) {
-            char uri[4096];
-            char *abs = realpath(candidates[i], NULL);
-            snprintf(uri, sizeof uri, "file://%s", abs ? abs : candidates[i]);
-            free(abs);
-            setenv("CYCLONEDDS_URI", uri, 0);
-            return;
-        }
+    /* /etc/fieldsim/cyclonedds.xml (the administrator's), else the shipped
+     * <prefix>/share/fieldsim/config/cyclonedds.xml; found from this
+     * library's own location, never the working directory. */
+    char path[PATH_MAX], uri[PATH_MAX + 8];
+    if (fs_paths_config("cyclonedds.xml", path, sizeof path) == 0) {
+        snprintf(uri, sizeof uri, "file://%s", path);
+        setenv("CYCLONEDDS_URI", uri, 0);
     }
 }

@@ -20,8 +20,9 @@ list(REMOVE_ITEM FS_GATEWAY_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/gw_backend_dds.c
      ${CMAKE_CURRENT_SOURCE_DIR}/gw_backend_multi.c)
 add_library(fs_gateway STATIC ${FS_GATEWAY_SOURCES})
 target_include_directories(fs_gateway PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fs_gateway PUBLIC fs_engine fs_model fs_datapath PkgConfig::LWS PkgConfig::JANSSON
+target_link_libraries(fs_gateway PUBLIC fs_engine fs_model PkgConfig::LWS PkgConfig::JANSSON
                       Threads::Threads m)
+target_link_libraries(fs_gateway PRIVATE fs_paths)
 set_target_properties(fs_gateway PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # The DDS backend (fieldsimd --gateway-only) when the DDS client library exists.

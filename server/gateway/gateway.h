@@ -47,12 +47,12 @@
  *                     header (a non-browser client) is allowed.
  *   "tls"             {"cert": "server.pem", "key": "server.key"}: serve
  *                     https/wss only. [plain http/ws]
- *   "web_root"        directory of the station ["clients/web"].
+ *   "web_root"        directory of the station [the data dir's "web"; a
+ *                     relative path is taken inside the data dir, fs_paths.h].
  *   "mappings_dir"    directory of the operator mapping files
  *                     joystick-<machine>.json, served at
- *                     GET /mappings/<machine>.json [config/ beside the
- *                     program: <prefix>/share/fieldsim/config, or the
- *                     source tree's config/ when run from a build tree].
+ *                     GET /mappings/<machine>.json [the data dir's config/:
+ *                     <prefix>/share/fieldsim/config, fs_paths.h].
  *   "session_grace_s" how long a disconnected session keeps its
  *                     subscriptions and lease for a resume [10].
  *   "ping_s"          idle time before a WebSocket ping [10]; a peer that

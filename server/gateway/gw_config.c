@@ -1,8 +1,9 @@
 /* gw_config.c — "gateway" config section -> gw_config. */
 #include "gw_config.h"
 
-#include "datapath.h"
+#include "fs_paths.h"
 
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -77,13 +78,30 @@ static int parse_tokens(const json_t *arr, gw_config *c, char *err, size_t errle
     return 0;
 }
 
+/* The station's directory: an absolute web_root as given; a relative one
+ * (or none: "web") inside fieldsim's data dir (fs_paths.h), never the
+ * working directory. Left empty when no data dir exists (every file then
+ * answers 404). */
+static int resolve_web_root(char *root, size_t cap)
+{
+    if (root[0] == '/')
+        return 0;
+    char rel[256], path[PATH_MAX];
+    snprintf(rel, sizeof rel, "%s", root[0] ? root : "web");
+    if (fs_paths_data(rel, path, sizeof path)) {
+        root[0] = 0;
+        return 0;
+    }
+    return snprintf(root, cap, "%s", path) >= (int)cap ? -1 : 0;
+}
+
 int gw_config_parse(const json_t *cfg, gw_config *c, char *err, size_t errlen)
 {
     memset(c, 0, sizeof *c);
     err[0] = 0;
     c->port = 8080;
     strcpy(c->bind, "127.0.0.1");
-    strcpy(c->web_root, "clients/web");
+    c->web_root[0] = 0; /* resolved below: the data dir's web/ */
     c->session_grace_s = 10;
     c->ping_s = 10;
     c->hangup_s = 30;
@@ -97,9 +115,9 @@ int gw_config_parse(const json_t *cfg, gw_config *c, char *err, size_t errlen)
     c->max_clients = 2048;
     c->max_subscriptions = 64;
     c->max_rate_hz = 1000;
-    /* The operator mapping files, found beside the program (datapath.h);
+    /* The operator mapping files, found beside the program (fs_paths.h);
      * empty when there are none, and GET /mappings/ then answers 404. */
-    if (fs_data_path("config", c->mappings_dir, sizeof c->mappings_dir) != 0)
+    if (fs_paths_data("config", c->mappings_dir, sizeof c->mappings_dir) != 0)
         c->mappings_dir[0] = '\0';
     if (!cfg)
         goto done;
@@ -185,6 +203,8 @@ int gw_config_parse(const json_t *cfg, gw_config *c, char *err, size_t errlen)
         c->socket_send_buffer = (int)sb;
     }
 done:
+    if (resolve_web_root(c->web_root, sizeof c->web_root))
+        return fail(err, errlen, "\"web_root\" too long");
     if (c->n_tokens == 0) {
         if (!gw_is_loopback(c->bind))
             return fail(err, errlen, "binding a non-loopback address needs \"tokens\"");

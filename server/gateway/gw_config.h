@@ -27,8 +27,8 @@ typedef struct gw_config {
     unsigned n_origins; /* 0 = only our own http://127.0.0.1|localhost:PORT */
     int any_origin;
     char tls_cert[256], tls_key[256];
-    char web_root[256];
-    char mappings_dir[256]; /* joystick-<machine>.json, served at /mappings/ */
+    char web_root[1024];     /* absolute after parsing (or empty: none found) */
+    char mappings_dir[1024]; /* joystick-<machine>.json, served at /mappings/ */
     double session_grace_s;
     unsigned ping_s, hangup_s;
     size_t max_message_bytes;

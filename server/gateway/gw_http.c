@@ -75,7 +75,9 @@ static int serve_file(struct lws *wsi, fs_gateway *gw, const char *uri)
 {
     if (strstr(uri, "..") || strchr(uri, '\\') || uri[0] != '/')
         return lws_return_http_status(wsi, HTTP_STATUS_FORBIDDEN, NULL), -1;
-    char path[512];
+    if (!gw->cfg.web_root[0]) /* no station installed: never serve from "/" */
+        return lws_return_http_status(wsi, HTTP_STATUS_NOT_FOUND, NULL), -1;
+    char path[1280];
     const char *rel = strcmp(uri, "/") == 0 ? "/index.html" : uri;
     if ((size_t)snprintf(path, sizeof path, "%s%s", gw->cfg.web_root, rel) >= sizeof path)
         return lws_return_http_status(wsi, HTTP_STATUS_NOT_FOUND, NULL), -1;
@@ -101,7 +103,7 @@ static int serve_mapping(struct lws *wsi, fs_gateway *gw, const char *uri)
         if (!((name[i] >= 'a' && name[i] <= 'z') || (name[i] >= '0' && name[i] <= '9') ||
               name[i] == '_' || name[i] == '-'))
             return lws_return_http_status(wsi, HTTP_STATUS_NOT_FOUND, NULL), -1;
-    char path[512];
+    char path[1280];
     if ((size_t)snprintf(path, sizeof path, "%s/joystick-%.*s.json", gw->cfg.mappings_dir, (int)len,
                          name) >= sizeof path)
         return lws_return_http_status(wsi, HTTP_STATUS_NOT_FOUND, NULL), -1;

@@ -1,0 +1,14 @@
+# fs_paths: runtime file lookup relative to the binary (fs_paths.h). Static
+# and position-independent: linked into the programs and into
+# libfieldsim-client.so, each copy finding the files from its own location.
+include(GNUInstallDirs)
+add_library(fs_paths STATIC fs_paths.c)
+target_include_directories(fs_paths PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
+target_link_libraries(fs_paths PRIVATE ${CMAKE_DL_LIBS})
+set_target_properties(fs_paths PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_compile_definitions(
+  fs_paths
+  PRIVATE FS_INSTALL_DATADIR_REL="${CMAKE_INSTALL_DATADIR}"
+          FS_INSTALL_FULL_DATADIR="${CMAKE_INSTALL_FULL_DATADIR}"
+          FS_INSTALL_SYSCONFDIR_REL="${CMAKE_INSTALL_SYSCONFDIR}"
+          FS_INSTALL_FULL_SYSCONFDIR="${CMAKE_INSTALL_FULL_SYSCONFDIR}")
