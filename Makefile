@@ -54,13 +54,13 @@ fuzz: deps
 	cmake --build $(BUILD)/fuzz --target fuzz_proto_bin
 	cd $(BUILD)/fuzz && ctest --output-on-failure -R gateway_fuzz_proto
 
-# fieldsim-soak for 30 minutes against its own fieldsimd (issue 6); the
+# fieldsim-soak for 30 minutes against its own fieldsimd; the
 # 2-minute version runs inside `make test` (ctest label "soak").
 soak: build
 	$(BUILD)/release/clients/soak/fieldsim-soak --spawn $(BUILD)/release/server/fieldsimd \
 		--duration 1800 --report 60 --csv $(BUILD)/soak.csv
 
-# The benchmark set of every issue; rewrites docs/benchmarks.md and docs/img/.
+# The benchmark set; rewrites docs/benchmarks.md and docs/img/.
 bench: build
 	sh scripts/bench.sh $(BUILD)/release
 

@@ -102,7 +102,7 @@ if want engine; then
 fi
 
 if want dds; then
-    # H5's script (ddsperf ping/pong, fieldsim-latency --dds under load, idle
+    # clients/latency/bench-dds.sh (ddsperf ping/pong, fieldsim-latency --dds under load, idle
     # CPU, memory per instance).
     if [ -x "$B/clients/latency/fieldsim-latency" ]; then
         run dds "Server capacity and DDS latency" 900 /bin/sh "$ROOT/clients/latency/bench-dds.sh" "$B" 100
@@ -112,7 +112,7 @@ if want dds; then
 fi
 
 if want ws-fanout; then
-    # H6's script: WebSocket latency with 1/10/100 clients beside a plain
+    # tests/gateway/bench_gateway.py: WebSocket latency with 1/10/100 clients beside a plain
     # libwebsockets echo, and fan-out with the gateway host's CPU.
     GWB=$B/tests/gateway
     if [ -f "$ROOT/tests/gateway/bench_gateway.py" ] && [ -x "$GWB/gw_bench" ]; then

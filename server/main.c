@@ -324,7 +324,7 @@ int main(int argc, char **argv)
 #endif
 #ifdef FS_HAVE_GATEWAY
     if (gw_cfg) {
-        /* The gateway is a DDS participant either way (issue 5): inside a
+        /* The gateway is a DDS participant either way: inside a
          * server it drives the local engine directly and every other server
          * of the domain through its own DDS client; the multi backend lists
          * this process's own instances once, under their local ids. */

@@ -1,17 +1,15 @@
 /* forwarder_track.c — a closed-loop DDS controller for the forwarder crane.
  *
  * Drives a forwarder instance in its set-point control mode ("control":
- * "setpoint", spec §6: the model's PD + gravity feed-forward follows the
- * commanded joint set-point) along a quintic joint trajectory (spec §5.3,
- * Eq. 5.33–5.48: zero velocity and acceleration at both ends) for swing,
- * boom and stick, and closes an outer loop around it: the set-point sent is
- *     setpoint = q_d(t) + k_i ∫ (q_d − q) dt
- * so the steady-state error the PD leaves under gravity and base coupling
- * (spec R7: 0.02–0.17° on the 8-dof model) is integrated away. Time is the
- * instance's sim time from the state samples, so the controller works at any
- * real-time factor. It reports the tracking error (RMS and max during the
- * motion, final after settling) and exits 0 when the final error of every
- * joint is below --goal degrees.
+ * "setpoint", thesis Sec. 6.3, Eq. 6.17–6.25, docs/models.md F6: the model's PD + gravity
+ * feed-forward follows the commanded joint set-point) along a quintic joint trajectory (thesis
+ * Eq. 5.33–5.48, docs/models.md F5, Eq. 5.33–5.48: zero velocity and acceleration at both ends) for
+ * swing, boom and stick, and closes an outer loop around it: the set-point sent is setpoint =
+ * q_d(t) + k_i ∫ (q_d − q) dt so the steady-state error the PD leaves under gravity and base
+ * coupling (case R7 (docs/models.md F7): 0.02–0.17° on the 8-dof model) is integrated away. Time is
+ * the instance's sim time from the state samples, so the controller works at any real-time factor.
+ * It reports the tracking error (RMS and max during the motion, final after settling) and exits 0
+ * when the final error of every joint is below --goal degrees.
  *
  *   fieldsim-forwarder-track [--domain N] [--server ID] [--instance ID]
  *       [--tf S] [--settle S] [--rate R] [--goal DEG] [--ki 1/S]
@@ -29,14 +27,14 @@
 #define R2D (180.0 / M_PI)
 
 /* Integral action on boom and stick only: gravity leaves them a steady-state
- * offset (spec R7: −0.10°, −0.17°), the swing has almost none (0.02°) and is
+ * offset (case R7 (docs/models.md F7): −0.10°, −0.17°), the swing has almost none (0.02°) and is
  * the slowest, lightly damped loop (R6: 6.2 s to settle), which an integrator
  * would only make oscillate. */
 static const double KI_SCALE[3] = {0.0, 1.0, 1.0};
 
 /* An instance of our own starts at rest at a pose inside the joint limits
  * (boom 0.2 rad, stick -1.5 rad; the model's default q0 = 0 puts the stick
- * outside its cylinder limits, spec §11), with the set-point on that pose
+ * outside its cylinder limits, docs/models.md F11), with the set-point on that pose
  * and the pin and head hanging at equilibrium. */
 #define OWN_OVERRIDES                                                                              \
     "{\"control\": \"setpoint\", \"q0[1]\": 0.2, \"q0[2]\": -1.5, \"qd[0]\": 0, "                  \

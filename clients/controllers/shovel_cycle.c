@@ -6,7 +6,7 @@
  * resulting state before asking for more (CARLA-style synchronous mode), so
  * the run is the same however slow or fast the controller and the network
  * are. The motion comes from the model's dig-cycle autopilot (command mode 3:
- * swing empty, approach, dig, exit, swing loaded, dump; spec §10); the
+ * swing empty, approach, dig, exit, swing loaded, dump; docs/models.md S10); the
  * controller sequences it, chooses the digging condition, and measures the
  * cycle in sim time: per-phase durations, cycle time (from one "swing empty"
  * start to the next) and payload dumped. It exits 0 when --cycles complete

@@ -1,4 +1,4 @@
-/* joy_dds.c — fieldsim-joy over DDS, through H5's client library
+/* joy_dds.c — fieldsim-joy over DDS, through the DDS client library
  * (server/dds/dds_client.h). Commands are the machine's IDL command sample,
  * built from a model command struct (neutral + the mapping) with the wire
  * map; the server is "lost" when no state of the instance arrives for

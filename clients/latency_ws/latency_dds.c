@@ -1,5 +1,5 @@
 /* latency_dds.c — the DDS transport of fieldsim-latency-ws: N controllers
- * share one participant (H5's fs_dds_client); each creates its own
+ * share one participant (fs_dds_client); each creates its own
  * instance, takes control, and writes commands; one state callback stamps,
  * per controller, when the first state showing its pending command applied
  * arrived — so the figure does not include the controller thread's wake-up. */

@@ -5,7 +5,7 @@
  * from a plain loop with an explicit timeout (poll on one fd), use in forked
  * children, stop reading on purpose, and abuse on purpose (raw bytes,
  * oversized and malformed frames). A blocking socket and ~300 lines do all
- * that with nothing hidden. The server side is libwebsockets (H6's gateway);
+ * that with nothing hidden. The server side is libwebsockets (the gateway);
  * its protocol tests use Python's websockets, a client that is not ours.
  *
  * Scope: ws:// only (no TLS), text and binary messages, fragmentation on

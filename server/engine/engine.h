@@ -37,16 +37,8 @@
  *     duration of the callback: copy what you keep.
  *
  * Stability: this header is used by server/dds and server/gateway. Additions
- * are made at the end of structs/enums; any change is noted in CHANGES below.
- * CHANGES: 09:40 rtf must be 0 or in [FS_RTF_MIN, FS_RTF_MAX] (a tiny positive
- *          factor overflowed the pacing clock).
- *          08:15 added fs_engine_config.rt_priority and FS_EPERM (additions only).
- *          08:32 the initial state (step 0) is published once when an instance
- *          starts on its worker (behaviour; no API change).
- *          08:45 fs_state_record gained status, lockstep, lease_holder (at the
- *          end); fs_instance_status moved above it (same values).
- *          09:10 create/destroy/start/add_listener return FS_ESTATE when called
- *          on a worker thread (stop/remove_listener do nothing there).
+ * are made at the end of structs/enums, so existing callers keep compiling;
+ * the history of changes is the git log of this file.
  */
 #ifndef FS_ENGINE_H
 #define FS_ENGINE_H

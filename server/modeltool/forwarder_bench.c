@@ -76,8 +76,8 @@ static double bench_mujoco(const fs_fw_params *p, double dt, long steps, int rep
     if (!mj)
         return NAN;
     /* The same scenario as the model's set-point run, with MuJoCo's own
-     * passive joint springs standing in for the tires and for the §6 law:
-     * τ = G(q_d) + K_p (q_d − q) − K_v q̇ with K from Eq. 6.21–6.22 on
+     * passive joint springs standing in for the tires and for thesis Sec. 6.3, Eq. 6.17–6.25,
+     * docs/models.md F6 law: τ = G(q_d) + K_p (q_d − q) − K_v q̇ with K from Eq. 6.21–6.22 on
      * MuJoCo's M(q_d); the pendulum friction as joint damping. */
     fs_fw_state s;
     fs_fw_state_init(p, &s);
@@ -200,7 +200,7 @@ int fw_verb_bench(fw_cli *c, int argc, char **argv)
                dt * 1e9 / ns, mj, ns / mj, fault ? "  (fault!)" : "");
     }
     if (!isnan(aim_ns) && fabs(dt - 0.001) < 1e-12)
-        printf("issue 2 aim: a complete 8-dof hydraulic step in <= 2 us at dt = 1 ms; "
+        printf("aim: a complete 8-dof hydraulic step in <= 2 us at dt = 1 ms; "
                "measured %.2f us: %s\n",
                aim_ns / 1e3, aim_ns <= 2000 ? "met" : "NOT met");
     printf("ratio = our ns per step / MuJoCo ns per step. MuJoCo steps the rigid chain with\n"

@@ -49,8 +49,9 @@ static int set_param(void *p, const char *key, double number, const char *text, 
 
 const char fw_common_help[] =
     "common options:\n"
-    "  --variant 3dof|5dof|6dof|8dof   model variant (spec §0)\n"
-    "  --base-mode faithful|exact      compliant-base kinematics (spec §3.3)\n"
+    "  --variant 3dof|5dof|6dof|8dof   model variant (thesis Sec. 2.2, 3, 6.1, docs/models.md F1)\n"
+    "  --base-mode faithful|exact      compliant-base kinematics (thesis Sec. 3.3, Eq. 3.53–3.72, "
+    "App. B, docs/models.md F3)\n"
     "  --control setpoint|joystick|hydraulic|torque\n"
     "  --set key=value                 any model parameter, SI units (repeatable)\n"
     "  --params FILE.json              {\"key\": value, ...} (arrays: key[i])\n";
@@ -156,7 +157,8 @@ static const struct {
     {"simulate", fw_verb_simulate, "run a scenario for T seconds, CSV out"},
     {"inverse-dynamics", fw_verb_inverse_dynamics,
      "JSON lines of q, qd, qdd (and load) in, generalized forces out"},
-    {"profile", fw_verb_profile, "inverse-dynamics profile of the §5.4 (or a given) trajectory"},
+    {"profile", fw_verb_profile,
+     "inverse-dynamics profile of thesis Sec. 5.2–5.3, docs/models.md F5 (or a given) trajectory"},
     {"size-valves", fw_verb_profile, "valve sizing verdict for a trajectory, load and supply"},
     {"export-urdf", fw_verb_export_urdf, "the crane as URDF (masses, COMs, inertias)"},
     {"bench", fw_verb_bench, "step cost per variant, side by side with MuJoCo"},

@@ -24,7 +24,7 @@ static void help(void)
         "  --dt SECONDS step (default 0.01, Table 6.4)\n"
         "  --no-hydraulic  skip part two (hydraulic mode: boom valve open, light vs heavy tree)\n"
         "Runs the set-point scenario of Table 6.2/6.4 without joint limits (the thesis's\n"
-        "own run starts outside the stick stroke, spec §11) and prints a summary.\n%s",
+        "own run starts outside the stick stroke, docs/models.md F11) and prints a summary.\n%s",
         fw_common_help);
 }
 
@@ -127,7 +127,8 @@ int fw_verb_demo(fw_cli *c, int argc, char **argv)
            p->compliant
                ? (p->base_mode == FS_FW_BASE_EXACT ? "exact compliant" : "faithful compliant")
                : "fixed",
-           p->control == FS_FW_CTRL_SETPOINT ? "set-point PD + gravity feed-forward (spec §6)"
+           p->control == FS_FW_CTRL_SETPOINT ? "set-point PD + gravity feed-forward (thesis Sec. "
+                                               "6.3, Eq. 6.17–6.25, docs/models.md F6)"
                                              : "other",
            dt, T);
     printf("  start  q = (%.2f, %.2f, %.2f", q0[0] / DEG, q0[1] / DEG, q0[2] / DEG);

@@ -21,7 +21,7 @@ static const char *const joint_names[5] = {"swing_joint", "boom_joint", "stick_j
                                            "head_joint"};
 
 static const char *what_is_missing =
-    "FERIC forwarder crane exported by fieldsim-model (spec forwarder.md, Set A).\n"
+    "FERIC forwarder crane exported by fieldsim-model (docs/models.md F2, Set A).\n"
     "Rigid arm on a fixed base; frame 0 = the thesis's fixed world frame (swing axis\n"
     "at the origin, swing frame d1 above). Joint angles are the thesis's q1..q5.\n"
     "Not expressible in URDF and therefore absent: the compliant base (tire springs\n"
@@ -59,7 +59,7 @@ static const char *moving_base_note =
     "FERIC forwarder crane on its moving base, exported by fieldsim-model (Set A).\n"
     "Frame 0 = the base COM (body of mass m0, inertia I0) on three joints\n"
     "world -> base_z (bounce, world z) -> base_pitch (y) -> base_roll (x): the exact,\n"
-    "energy-consistent base of spec 3.3 with the coordinates ordered (z, pitch, roll).\n"
+    "energy-consistent base of docs/models.md F3 with the coordinates ordered (z, pitch, roll).\n"
     "Not in this file: the tire springs and dampers (k_z, k_roll, k_pitch, b_z, ...;\n"
     "URDF has no springs: add them in the simulator), the thesis-faithful small-angle\n"
     "base mode, the cylinder linkages, hydraulics, controller and pin/head friction.";

@@ -34,9 +34,9 @@ char *fs_fw_urdf_string(const fs_fw_params *p, int n_arm, double load, double mi
 /* The arm on its moving base (6/8-dof rigid chain): frame 0 is the base COM
  * carrying the base body (m0, I0), on three joints world → z → pitch → roll
  * (urdf.h base_joints), so the coordinates are (z, qy, qx, q1 …) — the exact
- * base mode of spec §3.3 with the thesis's qx/qy swapped. The tires are NOT
- * in the URDF (no springs in URDF); a simulator adds k, b on those joints
- * (fs_mj_set_joint_spring). */
+ * base mode of thesis Sec. 3.3, Eq. 3.53–3.72, App. B, docs/models.md F3 with the thesis's qx/qy
+ * swapped. The tires are NOT in the URDF (no springs in URDF); a simulator adds k, b on those
+ * joints (fs_mj_set_joint_spring). */
 char *fs_fw_urdf_string_moving_base(const fs_fw_params *p, int n_arm, double load,
                                     double min_inertia);
 

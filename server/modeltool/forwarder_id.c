@@ -2,10 +2,10 @@
  * object per input line, {"q": [...], "qd": [...], "qdd": [...], "load": kg},
  * → one JSON object per output line, {"tau": [...]} (and "M" on request).
  *
- * tau are the raw generalized forces of spec §3.1–3.3 in the variant's
- * coordinate order ([z, qx, qy,] q1 …): gravity included, no tire forces
- * and, unless --friction, no joint friction — the quantity the R-values of
- * spec §7.2 call "NE". */
+ * tau are the raw generalized forces of thesis Sec. 3.1, Eq. 3.4–3.31; Sec. 3.3, Eq. 3.53–3.72,
+ * App. B, docs/models.md F3 in the variant's coordinate order ([z, qx, qy,] q1 …): gravity
+ * included, no tire forces and, unless --friction, no joint friction — the quantity the R-values of
+ * docs/models.md F7 call "NE". */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>

@@ -1,7 +1,8 @@
 /* forwarder_profile.c — `fieldsim-model forwarder profile` and `size-valves`:
- * the inverse-dynamics profile of the spec §5.4 test trajectory (or one given
- * as JSON) as CSV, and the valve-sizing verdict of spec §4.4 for a load, a
- * tilt and a supply pressure (all three thesis cases by default). */
+ * the inverse-dynamics profile of thesis Sec. 5.2–5.3, docs/models.md F5 test trajectory (or one
+ * given as JSON) as CSV, and the valve-sizing verdict of thesis Eq. 5.49–5.50, 5.80–5.88,
+ * docs/models.md F4 for a load, a tilt and a supply pressure (all three thesis cases by default).
+ */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -21,7 +22,8 @@ static void help(int sizing)
            "  --traj FILE.json   {\"kind\": \"quintic\"|\"cubic\"|\"trapezoid\", \"tf\": s,\n"
            "                      \"level\": \"piston\"|\"joint\", \"start\": [3], \"end\": [3]}\n"
            "                     (swing in rad; boom, stick in m (piston) or rad (joint));\n"
-           "                     default: spec §5.4 (quintic, 12 s, full strokes, swing 0→90°)\n"
+           "                     default: thesis Sec. 5.2–5.3, docs/models.md F5 (quintic, 12 s, "
+           "full strokes, swing 0→90°)\n"
            "  --samples N        samples over [0, tf] (default tf/0.01 + 1)\n"
            "  --p-op-bar P       supply pressure (default the parameter p_supply)\n"
            "  --check-valves 0|1 check valves on the actuator ports (default the parameter)\n"

@@ -24,7 +24,7 @@ static void help(void)
            "  --no-mujoco-hint   omit <mujoco><compiler boundinertia/></mujoco> (MuJoCo\n"
            "                     then refuses the pin's and head's zero Ixx)\n"
            "  --moving-base      6/8-dof: the arm on its base body with joints z, pitch,\n"
-           "                     roll (the exact base of spec 3.3; no tire springs)\n"
+           "                     roll (the exact base of docs/models.md F3; no tire springs)\n"
            "  --check            load the URDF in MuJoCo and compare M(q) and G(q) with\n"
            "                     the model at mid-range joint angles (report on stderr)\n"
            "  -o FILE            output file (default stdout)\n"

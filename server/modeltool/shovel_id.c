@@ -3,8 +3,8 @@
  * Fz5], "payload": kg} → one JSON object per output line, {"tau": [τ1, τ3,
  * f4], "motor": [T_s, T_h, T_c]} (and "M" on request).
  *
- * tau: the joint generalized forces of spec §4 (RNE with gravity, the bucket
- * force F5 acting ON the bucket in {5}, the payload as a point mass at {5});
+ * tau: the joint generalized forces of thesis Ch. 4, Eq. 4.1–4.62, docs/models.md S4 (RNE with
+ * gravity, the bucket force F5 acting ON the bucket in {5}, the payload as a point mass at {5});
  * motor: the motor-shaft load torques Gᵀτ through the transmission
  * (rope/pinion, or gear-only with --set transmission=gear). */
 #include <stdio.h>

@@ -1,5 +1,5 @@
 /* shovel_urdf.c — `fieldsim-model shovel export-urdf`: the shovel's rigid
- * chain (house, boom, saddle, handle + dipper; spec §4.2) as a URDF through
+ * chain (house, boom, saddle, handle + dipper; thesis Ch. 4, docs/models.md S4) as a URDF through
  * the generic writer (urdf.h), optionally checked in MuJoCo against the
  * model's mass matrix and bias forces. What a URDF cannot express: the DC
  * drives, the hoist rope and crowd pinion (the joints are the thesis's
@@ -15,7 +15,7 @@
 
 static const char COMMENT[] =
     "P&H 2300XPA electric mining shovel, rigid chain of fieldsim's shovel model "
-    "(Wu 1995, spec shovel.md s4.2): joints swing (theta1), hoist (theta3, saddle about the "
+    "(Wu 1995, Ch. 4; docs/models.md S4): joints swing (theta1), hoist (theta3, saddle about the "
     "shipper shaft), crowd (d4); the boom and the saddle-to-handle offset are fixed joints. "
     "Not expressed: DC drives, hoist rope and crowd pinion, bucket-pile forces, payload.";
 

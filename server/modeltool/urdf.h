@@ -31,7 +31,7 @@ typedef struct fs_urdf_opts {
                                        "<base>_z" (prismatic along world z) → "<base>_pitch"
                                        (revolute about y) → "<base>_roll" (revolute about x)
                                        → frame 0, i.e. wR0 = Ry(pitch) Rx(roll) with bounce
-                                       along world z (the forwarder's exact base, spec §3.3;
+                                       along world z (the forwarder's exact base, docs/models.md F3;
                                        URDF has no springs: add them in the simulator) */
     double base_mass;               /* body of frame 0 when > 0 [kg], COM at its origin */
     double base_inertia[9];         /* its inertia about the COM [kg m²] */

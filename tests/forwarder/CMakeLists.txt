@@ -1,5 +1,5 @@
-# Forwarder model validation: spec forwarder.md §7 (T and R cases) and the
-# model-level properties of issue 2. Fast enough for the default run and ASan.
+# Forwarder model validation: docs/models.md F7 (T and R cases) and the
+# model-level properties (inverse ∘ forward dynamics, symmetry, determinism). Fast enough for the default run and ASan.
 fs_unit_test(test_fw_dynamics test_fw_dynamics.c LIBS fs_forwarder)
 fs_unit_test(test_fw_kinematics test_fw_kinematics.c LIBS fs_forwarder)
 fs_unit_test(test_fw_sim test_fw_sim.c LIBS fs_forwarder)

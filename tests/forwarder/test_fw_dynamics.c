@@ -1,5 +1,6 @@
-/* test_fw_dynamics.c — the R-values of spec §7.2 that check the equations of
- * motion (R1–R4, R3b–d) against forwarder_reference.py's printed numbers
+/* test_fw_dynamics.c — the R-values of docs/models.md F7 that check the equations of
+ * motion (R1–R4, R3b–d) against the numbers printed by an independent numerical reference
+ * implementation of the same equations
  * (tests/forwarder/forwarder_reference.out), plus structural properties:
  * inverse ∘ forward dynamics is the identity, M is symmetric positive
  * definite, and the thesis symmetrisation rule. */
@@ -23,7 +24,7 @@ static fs_fw_params params_for(fs_fw_variant v, fs_fw_base_mode bm)
     return p;
 }
 
-/* The R3 state (spec §7.2). */
+/* The R3 state (docs/models.md F7). */
 static const double q8[8] = {-0.1, 0.01, 0.02, 0.3, 0.2, -1.2, -0.5, 0.4};
 static const double qd8[8] = {0.05, -0.02, 0.03, 0.3, -0.2, 0.4, 0.5, -0.6};
 static const double qdd8[8] = {0.5, 0.1, -0.2, 0.2, -0.3, 0.4, -1.0, 0.7};
@@ -69,7 +70,7 @@ static void r2_mass_matrix(void **s)
     const double diag[5] = {103642.8479229, 121060.6074986, 36660.2303263, 5895.304, 4933.728};
     for (int i = 0; i < 5; i++)
         assert_close_rel(M[6 * i], diag[i], 1e-9, 1);
-    /* Off-diagonal entries printed in spec R2. */
+    /* Off-diagonal entries printed in case R2 (docs/models.md F7). */
     assert_close_abs(M[0 * 5 + 1], 0.00995, 5e-6);
     assert_close_abs(M[0 * 5 + 2], 0.04287, 5e-6);
     assert_close_rel(M[0 * 5 + 4], 15315.81, 1e-6, 1);

@@ -1,6 +1,7 @@
 /* test_fw_kinematics.c — crane kinematics: cylinder geometry and joint limits
- * (spec §4.1–4.2), IK ∘ FK round trip (T22), singularity scan and Jacobian
- * (T23), grapple point (§1.4). */
+ * (thesis Fig. 5.11, Eq. 5.66–5.73; Fig. 5.12, Eq. 5.74–5.79, docs/models.md F4), IK ∘ FK round
+ * trip (T22), singularity scan and Jacobian (T23), grapple point (thesis Sec. 2.2.3–2.2.7,
+ * docs/models.md F1). */
 #include "fs_test.h"
 
 #include "forwarder/fw_kinematics.h"
@@ -23,11 +24,13 @@ static void cylinder_limits(void **s)
     fs_fw_params p = defaults();
     double lo[3], hi[3];
     fs_fw_joint_limits(&p, lo, hi);
-    /* §4.1: q3 ≈ −134.81° … −70.40°; §4.2 with δ = 50°: q2 ∈ [−13.13°, 82.91°]. */
+    /* thesis Fig. 5.11, Eq. 5.66–5.73, docs/models.md F4: q3 ≈ −134.81° … −70.40°; thesis
+     * Fig. 5.12, Eq. 5.74–5.79, docs/models.md F4 with δ = 50°: q2 ∈ [−13.13°, 82.91°]. */
     assert_close_abs(lo[2] / D2R, -134.81, 5e-3);
     assert_close_abs(hi[2] / D2R, -70.40, 5e-3);
     assert_close_abs(lo[1] / D2R, -13.13, 5e-3);
-    assert_close_abs(hi[1] / D2R, 82.917, 5e-4); /* spec §4.2 truncates to 82.91; R5: 82.917 */
+    assert_close_abs(hi[1] / D2R, 82.917, 5e-4); /* thesis Fig. 5.12, Eq. 5.74–5.79, docs/models.md
+                                                    F4 truncates to 82.91; R5: 82.917 */
     assert_close_abs(lo[0] / D2R, -131.21, 1e-12);
     /* Piston <-> joint round trip, and ∂x/∂q against a central difference. */
     for (double q = lo[2]; q <= hi[2]; q += 0.05) {
@@ -101,7 +104,7 @@ static void t23_singularities_and_jacobian(void **s)
             assert_true(fabs(fs_fw_tip_jacobian_det(&p, q)) > 0.0);
         }
     /* Spec T23: tip at least 0.58 m from the swing axis; stick never straight. */
-    if (!(min_axis >= 0.575 && min_axis < 0.60)) /* spec: "at least 0.58 m" (rounded) */
+    if (!(min_axis >= 0.575 && min_axis < 0.60)) /* documented: "at least 0.58 m" (rounded) */
         fail_msg("closest approach to the swing axis %g m", min_axis);
     assert_close_abs(min_s3, sin(134.81 * D2R), 1e-3); /* folded end: far from s3 = 0 */
     /* J against finite differences of FK, and det J against the 3x3 determinant. */

@@ -1,4 +1,4 @@
-/* test_fw_model.c — model-level properties of issue 2: inverse ∘ forward
+/* test_fw_model.c — model-level properties: inverse ∘ forward
  * dynamics is the identity for every variant; M is symmetric positive
  * definite; the hydraulic mode holds a load with the valve closed and reaches
  * the orifice-law speed with it open (slower with a heavy tree); runs are
@@ -65,7 +65,8 @@ static void inverse_forward_identity(void **s)
                 assert_int_equal(fs_fw_forward_dynamics(&m, q, qd, T, qdd), 0);
                 if (p.compliant && p.base_mode == FS_FW_BASE_FAITHFUL) {
                     /* The faithful model's equations are its symmetrised M
-                     * (spec §3.4), not the raw NE rows. */
+                     * (thesis Eq. 3.51–3.52, 3.72, App. B, docs/models.md F3), not the raw NE rows.
+                     */
                     fs_fw_mass_matrix(&m, q, 1, M);
                     fs_fw_bias(&m, q, qd, h);
                     for (int i = 0; i < p.n; i++) {
@@ -491,7 +492,8 @@ static void observation_matches_kinematics(void **s)
     assert_close_abs(o.piston[0], b.x, 1e-12);
     assert_close_abs(o.piston[1], k3.x, 1e-12);
     assert_close_abs(o.piston_rate[1], k3.dxdq * st.qd[2], 1e-12);
-    /* Spec §4.4: Δp = f/A, Q = A ẋ, P = τ q̇ for the boom. */
+    /* Spec thesis Eq. 5.49–5.50, 5.80–5.88, docs/models.md F4: Δp = f/A, Q = A ẋ, P = τ q̇ for the
+     * boom. */
     assert_close_rel(o.dp[1], o.tau[1] / b.dxdq / p.area_b, 1e-12, 1);
     assert_close_rel(o.flow[1], p.area_b * b.dxdq * st.qd[1], 1e-12, 1e-9);
     assert_close_rel(o.power[1], o.tau[1] * st.qd[1], 1e-12, 1e-9);

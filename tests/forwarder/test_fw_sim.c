@@ -1,7 +1,8 @@
-/* test_fw_sim.c — the simulation cases of spec §7: thesis tables T1–T10,
+/* test_fw_sim.c — the simulation cases of docs/models.md F7: thesis tables T1–T10,
  * set-point runs R6/R7 (T19/T20), base modes R8, energy R9, open-loop replay
- * R10 (T18). R-values are forwarder_reference.py's printed numbers
- * (tests/forwarder/forwarder_reference.out and spec §7.2). */
+ * R10 (T18). R-values are the numbers printed by an independent numerical reference
+ * implementation
+ * (tests/forwarder/forwarder_reference.out and docs/models.md F7). */
 #include "fs_test.h"
 
 #include <string.h>
@@ -179,7 +180,7 @@ static void r6_t19_setpoint_5dof(void **s)
 {
     (void)s;
     fs_fw_params p = make(FS_FW_5DOF, FS_FW_BASE_FAITHFUL, FS_FW_CTRL_SETPOINT, 0);
-    /* τ(0) = (16 068, 39 869, 26 232) (spec R6). */
+    /* τ(0) = (16 068, 39 869, 26 232) (case R6 (docs/models.md F7)). */
     fs_fw_gains g;
     fs_fw_control_gains(&p, 0, p.qd, &g);
     double tau0[3], zero[3] = {0, 0, 0};
@@ -194,7 +195,7 @@ static void r6_t19_setpoint_5dof(void **s)
     for (int i = 0; i < 4; i++)
         assert_close_rel(r.q[i] / D2R, want[i], 1e-7, 1);
     assert_close_abs(r.q[4] / D2R, want[4], 1e-12);
-    /* Overshoots and head excursion (spec R6). */
+    /* Overshoots and head excursion (case R6 (docs/models.md F7)). */
     assert_close_abs(r.min_boom, -10.105, 5e-4);
     assert_close_abs(r.min_stick, -10.489, 5e-4);
     assert_true(r.max_swing <= 10.0 + 1e-6); /* swing: no overshoot */
@@ -229,7 +230,7 @@ static void r7_t20_setpoint_8dof(void **s)
     for (int i = 1; i < 8; i++)
         assert_close_rel(r.q[i] / D2R, want[i], 1e-7, 1);
     /* T20: a small but non-zero steady-state error on the powered joints
-     * (spec: swing 0.022°, boom −0.096°, stick −0.174°). */
+     * (case R7: swing 0.022°, boom −0.096°, stick −0.174°). */
     double e[3];
     for (int i = 0; i < 3; i++)
         e[i] = (p.qd[i] - r.q[3 + i]) / D2R;

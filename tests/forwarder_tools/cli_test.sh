@@ -1,6 +1,6 @@
 #!/bin/sh
-# Black-box tests of `fieldsim-model forwarder`: results against the spec's
-# reference values (forwarder.md §7.2) and bad input against the CLI contract
+# Black-box tests of `fieldsim-model forwarder`: results against the documented
+# reference values (docs/models.md F7) and bad input against the CLI contract
 # (one line on stderr naming the problem, exit status 2).
 # usage: cli_test.sh /path/to/fieldsim-model
 set -u
@@ -81,7 +81,7 @@ expect_bad "non-finite number" "line 1" sh -c "echo '{\"q\": [1e999, 0, 0]}' | \
 expect_bad "string for a number" "not a number" sh -c "echo '{\"q\": [\"x\", 0, 0]}' | \"$BIN\" forwarder inverse-dynamics --variant 3dof"
 expect_bad "negative load" "load" sh -c "echo '{\"q\": [0, 0, 0], \"load\": -5}' | \"$BIN\" forwarder inverse-dynamics --variant 3dof"
 
-# --- profile: 1201 samples of §5.4, peak tip speed 2.315 m/s (R5) -------------
+# --- profile: 1201 samples of thesis Sec. 5.2–5.3, docs/models.md F5, peak tip speed 2.315 m/s (R5) -------------
 "$BIN" forwarder profile --case loaded >"$T/prof.csv" 2>"$T/prof.txt" || fail "profile"
 rows=$(($(wc -l <"$T/prof.csv") - 1))
 [ "$rows" -eq 1201 ] || fail "profile rows = $rows, expected 1201"

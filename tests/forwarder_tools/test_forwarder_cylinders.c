@@ -1,14 +1,15 @@
-/* Cylinder and swing-motor geometry (spec §4.1–4.3) against the spec's limit
- * angles, and against independent computations: finite differences for the
- * moment arm and the piston acceleration, the round trip piston ↔ joint, and
- * virtual work (f·ẋ = τ·q̇). */
+/* Cylinder and swing-motor geometry (thesis Fig. 5.11, Eq. 5.66–5.73; Eq. 5.51, 5.65, 5.82,
+ * docs/models.md F4) against the documented limit angles, and against independent computations:
+ * finite differences for the moment arm and the piston acceleration, the round trip piston ↔ joint,
+ * and virtual work (f·ẋ = τ·q̇). */
 #include "fs_test.h"
 #include "forwarder/cylinders.h"
 
 static const double DEG = M_PI / 180.0;
 
-/* Spec §4.1: x_s = 1.49 m → α_s = 47.69°, q3 = −134.81°; 2.41 m → 112.10°, −70.40°.
- * The spec prints two decimals, so the tolerance is half a unit of the last digit. */
+/* Spec thesis Fig. 5.11, Eq. 5.66–5.73, docs/models.md F4: x_s = 1.49 m → α_s = 47.69°, q3 =
+ * −134.81°; 2.41 m → 112.10°, −70.40°. The reference values have two decimals, so the tolerance is
+ * half a unit of the last digit. */
 static void test_stick_limits(void **st)
 {
     (void)st;
@@ -23,15 +24,16 @@ static void test_stick_limits(void **st)
     assert_close_abs(fs_cylinder_q_max(&s) / DEG, -70.403, 0.0005);
 }
 
-/* Spec §4.2: x_b = 1.38 → α_b = 37.18°, 2.21 → 133.22°; q2 ∈ [−13.13°, 82.91°]
- * for δ = 50° (R5: −13.134°, 82.917°; the §4.2 "82.91" is truncated). */
+/* Spec thesis Fig. 5.12, Eq. 5.74–5.79, docs/models.md F4: x_b = 1.38 → α_b = 37.18°, 2.21 →
+ * 133.22°; q2 ∈ [−13.13°, 82.91°] for δ = 50° (R5: −13.134°, 82.917°; thesis Fig. 5.12,
+ * Eq. 5.74–5.79, docs/models.md F4 "82.91" is truncated). */
 static void test_boom_limits(void **st)
 {
     (void)st;
     fs_cylinder b = fs_cylinder_boom_default(FS_BOOM_DELTA_DEG_DEFAULT * DEG);
     assert_int_equal(fs_cylinder_check(&b), 0);
-    /* §4.2 truncates rather than rounds (133.2268° is printed 133.22°), so
-     * these two get one unit of the last digit. */
+    /* thesis Fig. 5.12, Eq. 5.74–5.79, docs/models.md F4 truncates rather than rounds (133.2268° is
+     * printed 133.22°), so these two get one unit of the last digit. */
     assert_close_abs((fs_cylinder_q_min(&b) + b.offset) / DEG, 37.18, 0.01);
     assert_close_abs((fs_cylinder_q_max(&b) + b.offset) / DEG, 133.22, 0.01);
     assert_close_abs(fs_cylinder_q_min(&b) / DEG, -13.134, 0.0005);
@@ -41,7 +43,8 @@ static void test_boom_limits(void **st)
     assert_close_abs(fs_cylinder_q_min(&b40) - fs_cylinder_q_min(&b), 10.0 * DEG, 1e-12);
 }
 
-/* The spec's DEFAULT areas (§2.5): boom 0.01449 m², stick 0.00976 m². */
+/* The DEFAULT areas (thesis Sec. 5.2.1–5.3.1, Table 5.1, docs/models.md F2): boom 0.01449 m², stick
+ * 0.00976 m². */
 static void test_default_areas(void **st)
 {
     (void)st;

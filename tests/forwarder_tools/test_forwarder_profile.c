@@ -1,5 +1,5 @@
-/* Inverse-dynamics profiles and valve sizing of the §5.4 test trajectory:
- * R5 and R5b (reference values of spec §7.2 / forwarder_reference.out, which
+/* Inverse-dynamics profiles and valve sizing of thesis Sec. 5.2–5.3, docs/models.md F5 test
+ * trajectory: R5 and R5b (reference values of docs/models.md F7 / forwarder_reference.out, which
  * prints most of them rounded to integers: tolerance half a unit of the last
  * printed digit) and the thesis's qualitative statements T14–T17. */
 #include "fs_test.h"
@@ -65,7 +65,7 @@ static void test_r5_loaded(void **st)
     run_case(&r, FS_PROFILE_LOADED, 0, 250);
     const double w[12] = {-4870, 4334, 31381, 110341, -56893, 65762, 71273, 231582, -67049, 100049};
     check_r5(&r.sum, w, 2.315, 32964);
-    /* Spec §7.2: τ_s −56 893 at t = 0 and +65 762 at t_f; f_b,max at t ≈ 8.5 s. */
+    /* Spec docs/models.md F7: τ_s −56 893 at t = 0 and +65 762 at t_f; f_b,max at t ≈ 8.5 s. */
     ROUNDED(r.sum.first.tau[2], -56893);
     ROUNDED(r.sum.last.tau[2], 65762);
     assert_close_abs(r.sum.t_force_max[0], 8.5, 0.05 + 1e-9);
@@ -78,7 +78,7 @@ static void test_r5_tilted(void **st)
     run_case(&r, FS_PROFILE_TILTED, 0, 250);
     const double w[12] = {-1753, 29286, 29488, 100399, -53462, 63469, 66975, 191054, -63006, 86523};
     check_r5(&r.sum, w, 2.315, 37258);
-    /* Spec §7.2: τ_sw = 12 051 at t = 0 and 0 at t_f (arm points uphill at 90°). */
+    /* Spec docs/models.md F7: τ_sw = 12 051 at t = 0 and 0 at t_f (arm points uphill at 90°). */
     ROUNDED(r.sum.first.tau[0], 12051);
     assert_close_abs(r.sum.last.tau[0], 0.0, 0.5);
 }

@@ -1,4 +1,4 @@
-/* T18 / R10: the inverse-dynamics torques of the §5.4 trajectory, fed
+/* T18 / R10: the inverse-dynamics torques of thesis Sec. 5.2–5.3, docs/models.md F5 trajectory, fed
  * open-loop into the forward dynamics (RKN, h = 0.01 s), reproduce the
  * trajectory: < 1e-3° over 12 s (T18), and the reference's deviations
  * 7.3e-6°, 4.3e-6°, 1.3e-5° (R10, two significant digits printed). Halving

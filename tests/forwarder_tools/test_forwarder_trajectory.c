@@ -1,6 +1,6 @@
-/* Trajectory planning (spec §5.1–5.3) against the spec's worked examples
- * T11–T13, plus integration consistency (x is the integral of ẋ, ẋ of ẍ)
- * and the joint/piston-level equivalence through the cylinder geometry. */
+/* Trajectory planning (thesis Eq. 5.1–5.19; Eq. 5.33–5.48, docs/models.md F5) against worked
+ * examples (docs/models.md F5) T11–T13, plus integration consistency (x is the integral of ẋ, ẋ of
+ * ẍ) and the joint/piston-level equivalence through the cylinder geometry. */
 #include "fs_test.h"
 #include "forwarder/trajectory.h"
 
@@ -9,7 +9,7 @@
 static const double DEG = M_PI / 180.0;
 
 /* T11: stick piston 1.49 → 2.41 m, tf = 12 s: a = 0.034074 m/s²,
- * ẋ_max = 0.10222 m/s, x(3) = 1.64333 m, x(9) = 2.25667 m. The spec prints
+ * ẋ_max = 0.10222 m/s, x(3) = 1.64333 m, x(9) = 2.25667 m. The reference prints
  * 5 significant digits; the exact values are 16Δx/(3tf²), 4Δx/(3tf),
  * x0 + Δx/6 and x1 − Δx/6, checked to 1e-9 (T11's tolerance). */
 static void test_t11_trapezoid(void **st)
@@ -133,10 +133,9 @@ static void test_integrals(void **st)
     assert_int_equal(fs_traj_kind_parse("septic", &dummy), -1);
 }
 
-/* §5.4 standard trajectory: the joint angles at t = 0, 6, 12 s of R5:
- * (0°, −13.134°, −134.811°), (45°, 31.550°, −104.644°), (90°, 82.917°, −70.403°);
- * peak piston speeds 0.12969 (boom) and 0.14375 (stick) m/s and swing rate
- * 0.24544 rad/s at 6 s. */
+/* thesis Sec. 5.2–5.3, docs/models.md F5 standard trajectory: the joint angles at t = 0, 6, 12 s of
+ * R5: (0°, −13.134°, −134.811°), (45°, 31.550°, −104.644°), (90°, 82.917°, −70.403°); peak piston
+ * speeds 0.12969 (boom) and 0.14375 (stick) m/s and swing rate 0.24544 rad/s at 6 s. */
 static void test_standard_trajectory(void **st)
 {
     (void)st;

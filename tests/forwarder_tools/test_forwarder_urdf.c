@@ -117,7 +117,7 @@ static void test_3dof_tilted_loaded(void **st)
     compare_at_random_states(&p, 3, 1500.0);
 }
 
-/* R3b and R3c of spec §7.2 computed by MuJoCo from the URDF alone. */
+/* R3b and R3c of docs/models.md F7 computed by MuJoCo from the URDF alone. */
 static void test_reference_values_via_mujoco(void **st)
 {
     (void)st;
@@ -144,8 +144,8 @@ static void test_reference_values_via_mujoco(void **st)
 }
 
 /* 8-dof and 6-dof: the URDF with the base joints (z, pitch, roll) in MuJoCo
- * is the exact base mode of spec §3.3 with qx/qy swapped: M and the bias
- * forces must equal the model's exact mode (raw M, NE with q̈ = 0), and with
+ * is the exact base mode of thesis Sec. 3.3, Eq. 3.53–3.72, App. B, docs/models.md F3 with qx/qy
+ * swapped: M and the bias forces must equal the model's exact mode (raw M, NE with q̈ = 0), and with
  * MuJoCo's joint springs set to the tire stiffnesses, the accelerations
  * equal the model's forward dynamics under the tire forces. */
 static void test_moving_base_exact_mode(void **st)

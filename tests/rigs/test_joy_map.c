@@ -68,7 +68,7 @@ static void test_expo(void **st)
 static void test_rate_limit(void **st)
 {
     (void)st;
-    joy_mapping m = one_axis(0, 0, 2.0); /* full scale in 0.5 s (shovel §10) */
+    joy_mapping m = one_axis(0, 0, 2.0); /* full scale in 0.5 s (docs/models.md S10) */
     joy_map_state s;
     joy_map_reset(&s);
     joy_input in = {0};

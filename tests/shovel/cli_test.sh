@@ -1,6 +1,6 @@
 #!/bin/sh
-# Black-box tests of `fieldsim-model shovel`: results against the spec's
-# reference values (shovel.md §4.4 D4, §11 S1, F-cases through a dig) and bad
+# Black-box tests of `fieldsim-model shovel`: results against the documented
+# reference values (thesis Ch. 4, docs/models.md S4 D4, docs/models.md S11 S1, F-cases through a dig) and bad
 # input against the CLI contract (one line on stderr naming the problem, exit 2).
 # usage: cli_test.sh /path/to/fieldsim-model
 set -u
@@ -47,7 +47,7 @@ echo '{"commands": [{"t": 0, "axis": [1, 2]}]}' >"$T/scen.json"
 : >"$T/stdin"
 expect_bad "bad scenario command" "commands\[0\]" "$BIN" shovel simulate --scenario "$T/scen.json"
 
-# --- inverse dynamics: D4 with the thesis-literal body (§4.4) -----------------
+# --- inverse dynamics: D4 with the thesis-literal body (thesis Ch. 4, docs/models.md S4) -----------------
 echo '{"q": [0, -0.43633231299858238, 6], "F5": [-713775.16, 92089.9]}' |
     "$BIN" shovel inverse-dynamics --set handle_cm=moving --set thesis_inertia=1 \
         --set thesis_boom_cm=1 >"$T/id.json" || fail "inverse-dynamics D4"

@@ -16,7 +16,7 @@ static inline void sh_params(fs_shovel_params *p)
         fail_msg("finalize: %s", err);
 }
 
-/* The thesis-literal rigid-body parameter set of §4.2 (the D-cases). */
+/* The thesis-literal rigid-body parameter set of thesis Ch. 4, docs/models.md S4 (the D-cases). */
 static inline void sh_params_thesis_body(fs_shovel_params *p)
 {
     char err[200];

@@ -1,4 +1,4 @@
-/* Shovel drives: spec §11 P1, A1–A4, C1–C5 (motor constants, state
+/* Shovel drives: docs/models.md S11 P1, A1–A4, C1–C5 (motor constants, state
  * matrices, MLE back-calculation, open-loop steps, ARX poles, controller
  * design and closed-loop responses), plus the default-set choice. */
 #include "shovel_test_util.h"
@@ -13,7 +13,7 @@
 
 /* The printed coefficient tables (a22, a23, a32, a33, b3) and Td gains d:
  * analytical (9.13), (9.25), (9.33) and empirical (7.30)–(7.53); the
- * empirical d is 1/Ia (§5.3, erratum 12). */
+ * empirical d is 1/Ia (thesis Table 7.1, docs/models.md S5, erratum 12). */
 static const double COEF_A[3][5] = {{9.35, 0.098, 27.44, 41.67, 101.63},
                                     {1.49, 0.025, 341.27, 27.78, 99.2},
                                     {12.99, 0.22, 68.55, 32.26, 100.81}};
@@ -314,7 +314,7 @@ static void test_c4_step_response(void **st)
             closed_loop(coef, g, s ? D_E[j] : D_A[j], 1.0, 0.0, 1, &r);
             assert_close_rel(r.peak, peak[s][j], 2e-2, 1e-9);
             assert_true(r.peak > 1.37 && r.peak < 1.45); /* overshoot 37–45 % */
-            /* §7.4 per-case times, ±5 % */
+            /* docs/models.md S7 per-case times, ±5 % */
             assert_close_rel(r.t_peak, tp[s][j], 5e-2, 1e-9);
             assert_close_rel(r.t_r, tr[s][j], 5e-2, 1e-9);
             assert_close_rel(r.t_s, ts[s][j], 5e-2, 1e-9);
@@ -344,7 +344,8 @@ static void test_c5_disturbance(void **st)
         }
 }
 
-/* The default set is the one whose rated speeds fit in the supply (§5.3). */
+/* The default set is the one whose rated speeds fit in the supply (thesis Table 7.1, docs/models.md
+ * S5). */
 static void test_default_set_reaches_rated_speed(void **st)
 {
     (void)st;

@@ -1,4 +1,4 @@
-/* Shovel rigid body: spec §11 P2, D1–D5, inverse ∘ forward dynamics,
+/* Shovel rigid body: docs/models.md S11 P2, D1–D5, inverse ∘ forward dynamics,
  * energy conservation, mass matrix by two methods, payload point mass. */
 #include "shovel_test_util.h"
 
@@ -45,7 +45,7 @@ static void test_d1_static(void **st)
     assert_close_abs(tau[0], 0.0, 1e-6);
     assert_close_rel(tau[1], 737202, 1e-3, 1);
     assert_close_rel(tau[2], -547695, 1e-3, 1);
-    /* other poses of §4.4 */
+    /* other poses of thesis Ch. 4, docs/models.md S4 */
     double q2[3] = {0, -34.486 * DEG, 5.9569}, q3[3] = {0, 20 * DEG, 7}, M[9], h[3];
     fs_sh_inverse_dynamics(&p, q2, z, z, NULL, 0, tau);
     assert_close_rel(tau[1], 462372, 1e-3, 1);
@@ -170,7 +170,8 @@ static void test_d5_energy_fixed_cm(void **st)
     assert_true(drift < 1e-6);
 }
 
-/* Documents §4.2: the thesis-literal c4 = d4/2 does not conserve energy. */
+/* Documents thesis Ch. 4, docs/models.md S4: the thesis-literal c4 = d4/2 does not conserve energy.
+ */
 static void test_d5_moving_cm_drifts(void **st)
 {
     (void)st;

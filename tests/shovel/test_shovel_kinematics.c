@@ -1,4 +1,4 @@
-/* Shovel kinematics: spec §11 K1–K6 (FK, work-site frame, Jacobian against
+/* Shovel kinematics: docs/models.md S11 K1–K6 (FK, work-site frame, Jacobian against
  * the table and finite differences, IK round trip, thesis IK error). */
 #include "shovel_test_util.h"
 
@@ -40,7 +40,7 @@ static void test_k3(void **st)
     check_fk(q, NULL, w6);
 }
 
-/* The spec's other table rows of §2.6 as well. */
+/* The other table rows of docs/models.md S2 as well. */
 static void test_fk_table(void **st)
 {
     (void)st;

@@ -1,4 +1,4 @@
-/* The whole shovel model: spec §11 F1–F4 and S1, the autopilot dig cycle,
+/* The whole shovel model: docs/models.md S11 F1–F4 and S1, the autopilot dig cycle,
  * determinism, energy conservation of the coupled motor + body system,
  * transmission derivatives, both variants, commands and the interface. */
 #include "shovel_test_util.h"
@@ -95,8 +95,8 @@ static void test_engagement(void **st)
     assert_false(fs_sh_in_pile(&p.soil, e));
 }
 
-/* The bucket force the step applies while digging is the §6 resultant at the
- * current fill: recommended (φ = θ3 + 45°, friction and impacts opposing the
+/* The bucket force the step applies while digging is thesis Ch. 6, Eq. 6.1–6.46, docs/models.md S6
+ * resultant at the current fill: recommended (φ = θ3 + 45°, friction and impacts opposing the
  * motion, payload as a mass) and thesis-literal (φ = 20°, resistance along −x5,
  * payload force fp, impacts added). */
 static void test_dig_force_assembly(void **st)
@@ -126,7 +126,7 @@ static void test_dig_force_assembly(void **st)
         fs_shovel_step(&p, &s, &c, 1e-3);
         assert_int_equal(s.phase, FS_SH_PHASE_DIG);
         assert_close_abs(s.lambda, 0.5, 1e-12);
-        /* independent assembly from the spec's formulas */
+        /* independent assembly from the documented formulas (thesis Ch. 6) */
         double j[9], r[9], v0[3], v5[3];
         fs_sh_jacobian(&p, q, j);
         fs_sh_rot05(q, r);
@@ -151,7 +151,7 @@ static void test_dig_force_assembly(void **st)
     }
 }
 
-/* §4.7: the thesis's explicit coupling is unstable without the low-pass on
+/* docs/models.md S4: the thesis's explicit coupling is unstable without the low-pass on
  * q̈ (reflected inertias exceed the motor inertias), stable with 50 ms. */
 static void test_explicit_coupling_needs_filter(void **st)
 {
@@ -196,7 +196,7 @@ static void test_transmission(void **st)
     double lt, ld, l = fs_sh_rope_length(&p, q[1], q[2], &lt, &ld);
     assert_close_rel(lt * qd[1] + ld * qd[2], -p.R_h * p.motor[1].r * wm[1], 1e-12, 1e-9);
     assert_close_rel(qd[2], p.R_c * p.motor[2].r * wm[2], 1e-12, 1e-9);
-    /* spec §4.6 example: ℓ = 12.722 m at (0, −25°, 6) */
+    /* docs/models.md S4 example: ℓ = 12.722 m at (0, −25°, 6) */
     assert_close_rel(l, 12.722, 1e-3, 1);
     /* Ġω: the θ3 acceleration at constant motor speeds, by central differences */
     const double h = 1e-5;
@@ -417,7 +417,7 @@ static void test_thesis_variant_runs(void **st)
     fs_shovel_params_default(&p);
     assert_int_equal(fs_shovel_params_set(&p, "motor_set", 0, "analytical", err, sizeof err), 0);
     assert_int_equal(fs_shovel_params_set(&p, "variant", 0, "thesis", err, sizeof err), 0);
-    /* the gear-only hoist cannot hold the dipper within 3.5 kA (§4.5):
+    /* the gear-only hoist cannot hold the dipper within 3.5 kA (thesis Ch. 4, docs/models.md S4):
      * lift the limits to observe the thesis's own loop */
     for (int j = 0; j < 3; j++)
         p.motor[j].i_max = 1e5, p.motor[j].v_max = 1e5;
@@ -434,7 +434,8 @@ static void test_thesis_variant_runs(void **st)
         assert_close_abs(s.q[k], q0[k], 1e-3);
     /* and follows a hoist reference */
     c.axis[1] = 0.5;
-    run(&p, &s, &c, 0.6); /* θ̇3 = r2 ω_h ≈ 0.78 rad/s: the limit is near (§4.5) */
+    run(&p, &s, &c,
+        0.6); /* θ̇3 = r2 ω_h ≈ 0.78 rad/s: the limit is near (thesis Ch. 4, docs/models.md S4) */
     assert_true(s.qd[1] > 0);
     assert_close_rel(s.wm[1], (0.5 - 0.05) / 0.95 * 78.5, 5e-2, 1e-9);
 }
@@ -565,7 +566,7 @@ static void test_direct_modes(void **st)
 
 /* Gains from the parameter set: pole placement on set C puts every loop on
  * the ITAE polynomial; the empirical set with the thesis's 1/Ia disturbance
- * gain reproduces the printed feed-forward c_d (§7.3). */
+ * gain reproduces the printed feed-forward c_d (thesis Sec. 9.2, docs/models.md S7). */
 static void test_gains_from_params(void **st)
 {
     (void)st;

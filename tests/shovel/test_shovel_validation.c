@@ -1,4 +1,4 @@
-/* Shovel system-level validation: spec §11 S2 (crowd current range in a dig
+/* Shovel system-level validation: docs/models.md S11 S2 (crowd current range in a dig
  * cycle), S3 (spectra with the structural option), S4 (diggability indices),
  * each over autopilot dig cycles of the default model. */
 #include "shovel_test_util.h"
@@ -98,7 +98,8 @@ static void run_cycle(fs_shovel_params *p, int hard, double T, cycle_log *L)
 
 /* S2: crowd current during digging within the measured −400…+600 A ±30 %
  * (Fig. 9.9). Run with set C: the analytical set cannot drive a cycle at
- * realistic speed within its supply (§5.3 gap), see docs/models.md. */
+ * realistic speed within its supply (thesis Table 7.1, docs/models.md S5 gap), see docs/models.md.
+ */
 static void test_s2_crowd_current(void **st)
 {
     (void)st;

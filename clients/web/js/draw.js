@@ -49,9 +49,9 @@ function label(v, text, x, y, color = '#aab') {
   v.g.fillStyle = color; v.g.fillText(text, x, y);
 }
 
-// Forwarder drawing sizes (not in the spec, drawing only): height of the base
+// Forwarder drawing sizes (not model parameters, drawing only): height of the base
 // COM (frame 0) above the ground with undeflected tires, tire radius, and the
-// chassis box around frame 0. Tire positions along x are the spec's
+// chassis box around frame 0. Tire positions along x are the model's
 // l_pitch = 3.048 m spacing (Sec 4.3).
 const FW = { comHeight: 1.0, tireR: 0.7, halfPitch: 3.048 / 2, box: [-3.2, 3.2, -0.3, 0.5] };
 const DEFLECTION_GAIN = 3; // tire squash drawn 3x so centimetres show
@@ -136,7 +136,7 @@ export function drawShovel(canvas, f) {
     v.g.moveTo(v.X(tx), v.Z(tz)); v.g.lineTo(v.X(top), v.Z(tz + hgt)); v.g.lineTo(v.w, v.Z(tz + hgt));
     v.g.lineTo(v.w, v.Z(tz)); v.g.closePath(); v.g.fill();
   }
-  // House and crawlers: drawing sizes only (the spec gives none).
+  // House and crawlers: drawing sizes only (the model has none).
   line(v, [[-6, floor], [4, floor], [4, floor + 1.5], [-6, floor + 1.5], [-6, floor]], '#777', 2);
   line(v, [[-5, floor + 1.5], [3, floor + 1.5], [3, 5], [-5, 5], [-5, floor + 1.5]], '#8a8', 2);
   line(v, [foot, sheave], '#fc6', 5); // boom

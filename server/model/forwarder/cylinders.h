@@ -1,6 +1,6 @@
 /* cylinders.h — actuator geometry of the forwarder crane: the boom and stick
- * hydraulic cylinders (spec §4.1–4.2, thesis Eq. 5.66–5.79) and the swing
- * gear motor (spec §4.3, Eq. 5.51, 5.65, 5.82).
+ * hydraulic cylinders (docs/models.md F4, thesis Eq. 5.66–5.79) and the swing
+ * gear motor (docs/models.md F4, Eq. 5.51, 5.65, 5.82).
  *
  * A cylinder spans a triangle with two fixed sides l1, l2 about the joint
  * axis A; the included angle α between them is the joint angle plus a
@@ -33,14 +33,15 @@
 #define FS_BOOM_X_MIN    1.38  /* [m] */
 #define FS_BOOM_X_MAX    2.21  /* [m] */
 /* DEFAULT (not in the thesis): δ = ∠AEF of the boom cylinder; admissible
- * 37.2°–60.4° with Set A (spec §4.2). */
+ * 37.2°–60.4° with Set A (thesis Fig. 5.12, Eq. 5.74–5.79, docs/models.md F4). */
 #define FS_BOOM_DELTA_DEG_DEFAULT 50.0
 /* DEFAULT average piston areas (A_cap + A_annulus)/2: boom 150/90 mm bore/rod,
- * stick 125/80 mm (spec §2.5). */
+ * stick 125/80 mm (thesis Sec. 5.2.1–5.3.1, Table 5.1, docs/models.md F2). */
 #define FS_BOOM_AREA_DEFAULT  (0.5 * (M_PI * 0.150 * 0.150 / 2.0 - M_PI * 0.090 * 0.090 / 4.0))
 #define FS_STICK_AREA_DEFAULT (0.5 * (M_PI * 0.125 * 0.125 / 2.0 - M_PI * 0.080 * 0.080 / 4.0))
 /* Swing drive (Sec 5.2.1, 5.1.3). D's unit is garbled in the OCR; per rev is
- * the reading consistent with the valve rating (spec §2.5). */
+ * the reading consistent with the valve rating (thesis Sec. 5.2.1–5.3.1, Table 5.1, docs/models.md
+ * F2). */
 #define FS_SWING_D_DEFAULT 1.8e-4  /* [m³/rev] motor displacement */
 #define FS_SWING_N         221.778 /* gear ratio motor → swing */
 #define FS_SWING_Q_MIN_DEG -131.21
@@ -59,7 +60,8 @@ typedef struct fs_swing_motor {
     double q_min, q_max; /* swing joint limits [rad] */
 } fs_swing_motor;
 
-/* The thesis cylinders with the spec's defaults. delta_rad is δ (boom only). */
+/* The thesis cylinders with the documented defaults (docs/models.md F2). delta_rad is δ (boom
+ * only). */
 fs_cylinder fs_cylinder_stick_default(void);
 fs_cylinder fs_cylinder_boom_default(double delta_rad);
 fs_swing_motor fs_swing_motor_default(void);
@@ -85,7 +87,7 @@ double fs_cylinder_arm(const fs_cylinder *c, double q);
 double fs_cylinder_speed(const fs_cylinder *c, double q, double qd);
 double fs_cylinder_accel(const fs_cylinder *c, double q, double qd, double qdd);
 
-/* Piston → joint (spec §4.1, Fig. 6.1 block): from x, ẋ, ẍ give q, q̇, q̈.
+/* Piston → joint (docs/models.md F4, Fig. 6.1 block): from x, ẋ, ẍ give q, q̇, q̈.
  * Any output pointer may be NULL. Returns 0, or -1 if x is out of reach. */
 int fs_cylinder_to_joint(const fs_cylinder *c, double x, double xd, double xdd, double *q,
                          double *qd, double *qdd);

@@ -8,7 +8,7 @@
  *           the controller's cached gains; memcpy-able, < 4 KiB;
  *   command fs_fw_command: joystick axes, set-point, torques, tree mass,
  *           and a reset counter (discrete event, counted);
- *   obs     fs_fw_obs: everything spec §9 lists for a frame.
+ *   obs     fs_fw_obs: everything docs/models.md F9 lists for a frame.
  *
  * Ownership and threading as in model.h: params are shared read-only, a
  * state belongs to the one thread that steps it; step()/observe() are pure

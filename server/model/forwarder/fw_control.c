@@ -1,5 +1,5 @@
-/* fw_control.c — set-point PD + gravity feed-forward (spec §6), joystick
- * set-point integration (spec §9). */
+/* fw_control.c — set-point PD + gravity feed-forward (thesis Sec. 6.3, Eq. 6.17–6.25,
+ * docs/models.md F6), joystick set-point integration (docs/models.md F9). */
 #include "fw_control.h"
 
 #include <math.h>

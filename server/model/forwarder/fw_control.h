@@ -1,5 +1,5 @@
-/* fw_control.h — the thesis's set-point controller (spec §6) and the
- * operator's joystick set-point (spec §9).
+/* fw_control.h — the thesis's set-point controller (thesis Sec. 6.3, Eq. 6.17–6.25, docs/models.md
+ * F6) and the operator's joystick set-point (docs/models.md F9).
  *
  *   τ_a = τ_ff + K_p (q_d − q) + K_v (q̇_d − q̇)          (Eq. 6.23)
  *   k_p = (2πν)² m_ii,  k_v = 4πζν m_ii                   (Eq. 6.21–6.22)

@@ -1,5 +1,6 @@
 /* fw_dynamics.c — Newton–Euler generalized forces, mass matrix, forward
- * dynamics, base equilibrium and energy for every variant (spec §3). */
+ * dynamics, base equilibrium and energy for every variant (thesis Ch. 3, Sec. 6.1, docs/models.md
+ * F3). */
 #include "fw_dynamics.h"
 
 #include <string.h>
@@ -7,7 +8,7 @@
 #include "core/linalg.h"
 
 /* Body i of the mechanism gets `load` kg as a point mass at `at` (own frame):
- * general parallel-axis merge, spec §3.7. */
+ * general parallel-axis merge, thesis Sec. 5.2.2, Eq. 5.52–5.64, docs/models.md F3. */
 static void merge_point_mass(fs_link *l, double load, const double at[3])
 {
     if (!(load > 0.0))
@@ -143,7 +144,7 @@ void fs_fw_ne(const fs_fw_mech *m, const double *q, const double *qd, const doub
         fs_chain_rne(&m->chain, q, qd, qdd, &bm, NULL, Q, NULL);
         return;
     }
-    /* Compliant base, spec §3.3. */
+    /* Compliant base, thesis Sec. 3.3, Eq. 3.53–3.72, App. B, docs/models.md F3. */
     const double qx = q[1], qy = q[2];
     const double zdd = qdd[0], qxd = qd[1], qyd = qd[2], qxdd = qdd[1], qydd = qdd[2];
     double rw0[9];
@@ -186,7 +187,7 @@ void fs_fw_mass_matrix(const fs_fw_mech *m, const double *q, int thesis_sym, dou
     const int n = m->n;
     if (m->nb == 0) {
         /* Fixed base: body-Jacobian form, exactly symmetric (the thesis rule
-         * is moot here, spec §3.4). */
+         * is moot here, thesis Eq. 3.51–3.52, 3.72, App. B, docs/models.md F3). */
         fs_chain_mass_matrix(&m->chain, q, M);
         return;
     }

@@ -1,16 +1,19 @@
-/* fw_dynamics.h — equations of motion of every forwarder variant (spec §3).
+/* fw_dynamics.h — equations of motion of every forwarder variant (thesis Ch. 3, Sec. 6.1,
+ * docs/models.md F3).
  *
  * A mechanism (fs_fw_mech) is the rigid-body description of one variant with
  * one payload: the arm as a modified-DH chain (3 or 5 links) plus, on a
  * compliant base, the base body on its tires. Generalized coordinates are in
- * the thesis order: [z, qx, qy,] q1 … q_n_arm (spec §1.3).
+ * the thesis order: [z, qx, qy,] q1 … q_n_arm (thesis Sec. 3.3, Eq. 3.53–3.56, 3.67–3.71,
+ * docs/models.md F1).
  *
  *   M(q) q̈ + V(q, q̇) + G(q) = T        (Eq. 3.51–3.52, 3.72)
  *
  * fs_fw_ne() returns the raw generalized forces of the Newton–Euler recursion
- * (spec §3.1–3.3) — gravity included, no joint friction, no tire forces;
- * M comes from unit-acceleration passes with the thesis symmetrisation in
- * faithful mode (spec §3.4); forward dynamics solves by Cholesky (§3.6).
+ * (thesis Sec. 3.1, Eq. 3.4–3.31; Sec. 3.3, Eq. 3.53–3.72, App. B, docs/models.md F3) — gravity
+ * included, no joint friction, no tire forces; M comes from unit-acceleration passes with the
+ * thesis symmetrisation in faithful mode (thesis Eq. 3.51–3.52, 3.72, App. B, docs/models.md F3);
+ * forward dynamics solves by Cholesky (thesis Sec. 6.1–6.2, Eq. 6.1–6.16, docs/models.md F3).
  *
  * Ownership: plain values, built by the caller (on the stack is fine).
  * Threading: pure functions. Units: SI.
@@ -26,7 +29,8 @@
 typedef struct fs_fw_mech {
     fs_chain chain; /* arm; on a compliant base link 0 sits at p01 */
     int n_arm, nb, n;
-    int exact; /* exact base kinematics (spec §3.3, recommended option) */
+    int exact; /* exact base kinematics (thesis Sec. 3.3, Eq. 3.53–3.72, App. B, docs/models.md F3,
+                  recommended option) */
     double m0; /* base body (compliant only) */
     double i0[9];
     double rw0[9]; /* fixed base: orientation in the world (tilt) */
@@ -46,7 +50,7 @@ typedef struct fs_fw_mech {
 
 /* The mechanism of p's variant carrying `load` kg: lumped at the stick tip
  * (3-link arm, Sec 5.2.2, Eq. 5.52–5.64 in general parallel-axis form) or as a
- * tree at frame 6 merged into the head (5-link arm, spec §2.3). */
+ * tree at frame 6 merged into the head (5-link arm, docs/models.md F2). */
 void fs_fw_mech_build(const fs_fw_params *p, double load, fs_fw_mech *m);
 
 /* The same arm (p->n_arm links) on a fixed base with the given tilt
@@ -59,8 +63,8 @@ void fs_fw_ne(const fs_fw_mech *m, const double *q, const double *qd, const doub
               double *Q);
 
 /* Mass matrix (n x n row-major). thesis_sym: faithful-mode symmetrisation
- * rule of spec §3.4; otherwise the raw ∂Q/∂q̈ (exactly symmetric for a fixed
- * base and in exact mode, where the lower triangle is mirrored). */
+ * rule of thesis Eq. 3.51–3.52, 3.72, App. B, docs/models.md F3; otherwise the raw ∂Q/∂q̈ (exactly
+ * symmetric for a fixed base and in exact mode, where the lower triangle is mirrored). */
 void fs_fw_mass_matrix(const fs_fw_mech *m, const double *q, int thesis_sym, double *M);
 
 /* The same matrix by the composite-rigid-body method (all spatial vectors in
@@ -125,7 +129,7 @@ int fs_fw_forward_dynamics(const fs_fw_mech *m, const double *q, const double *q
 /* Tire generalized forces −K X − B Ẋ for the base rows (Eq. 3.67–3.71). */
 void fs_fw_tire_forces(const fs_fw_params *p, const double *q, const double *qd, double out[3]);
 
-/* Static base equilibrium (spec §3.10) for arm angles qa (n_arm): solves
+/* Static base equilibrium (thesis Sec. 6.3.2, docs/models.md F3) for arm angles qa (n_arm): solves
  * G_base(X, qa) + K X = 0 by Newton. Returns 0 or -1 (no convergence). */
 int fs_fw_base_equilibrium(const fs_fw_params *p, const fs_fw_mech *m, const double *qa,
                            double X[3]);
@@ -145,7 +149,7 @@ void fs_fw_body_poses(const fs_fw_mech *m, const double *q, double r[][9], doubl
 
 /* Total energy [J]: ½ q̇ᵀ M q̇ (raw M) + gravity potential + tire springs (k
  * from p; zero springs on a fixed base). Conserved in exact mode without
- * damping and control (spec R9). */
+ * damping and control (case R9 (docs/models.md F7)). */
 double fs_fw_energy(const fs_fw_params *p, const fs_fw_mech *m, const double *q, const double *qd);
 
 #endif

@@ -124,8 +124,8 @@ static void kin_fill(const fs_fw_mech *m, const double *q, fs_fw_kin *k, fs_fw_e
     }
 }
 
-/* V + G (+ friction) by one Newton–Euler pass with q̈ = 0 (spec §3.1–3.3);
- * the same recursion as fs_chain_rne and fs_fw_ne. */
+/* V + G (+ friction) by one Newton–Euler pass with q̈ = 0 (thesis Sec. 3.1, Eq. 3.4–3.31; Sec. 3.3,
+ * Eq. 3.53–3.72, App. B, docs/models.md F3); the same recursion as fs_chain_rne and fs_fw_ne. */
 static void bias(const fs_fw_mech *m, const fs_fw_kin *k, const double *qd, double *h)
 {
     const int nb = m->nb, na = m->n_arm;
@@ -359,7 +359,8 @@ static void crba(const fs_fw_mech *m, const fs_fw_kin *k, int thesis_sym, double
     composites(m, k, ic);
 
     /* Base columns (compliant): motion directions a and, for the thesis's
-     * faithful base equations, row covectors r (spec §3.3), in frame 0. */
+     * faithful base equations, row covectors r (thesis Sec. 3.3, Eq. 3.53–3.72, App. B,
+     * docs/models.md F3), in frame 0. */
     double aw[3][3] = {{0}}, av[3][3] = {{0}}, rw[3][3] = {{0}}, rv[3][3] = {{0}};
     const int raw_rows = nb && !thesis_sym && !m->exact;
     if (nb) {
@@ -412,7 +413,8 @@ static void crba(const fs_fw_mech *m, const fs_fw_kin *k, int thesis_sym, double
                 raw_rows ? fs_v3_dot(rw[lo], nn) + fs_v3_dot(rv[lo], ff) : M[hi * n + lo];
     }
     /* Base block: raw[i][j] = r_iᵀ I_all a_j; the thesis takes the lower-index
-     * row (spec §3.4), which in exact mode is the same number. */
+     * row (thesis Eq. 3.51–3.52, 3.72, App. B, docs/models.md F3), which in exact mode is the same
+     * number. */
     if (nb) {
         sp_inertia all;
         sp_to_parent(m->twist[0], k->c[0], k->s[0], m->p_link[0], m->p_on_x[0], &ic[0], &all);

@@ -2,15 +2,15 @@
  * oil compressibility, relief and check valves, end stops.
  *
  * The thesis models hydraulics only algebraically and names the hydraulic
- * subsystem as future work (spec §4, §10); this is that extension, built on
- * the spec's valve law. Actuator k: 0 swing motor (through the gear, per
- * swing radian), 1 boom cylinder, 2 stick cylinder. Each has chambers A
- * (extends / swings positive) and B.
+ * subsystem as future work (thesis Sec. 5.2.1–5.3.1, Eq. 5.49–5.88, docs/models.md F4, F10); this
+ * is that extension, built on the documented valve law. Actuator k: 0 swing motor (through the
+ * gear, per swing radian), 1 boom cylinder, 2 stick cylinder. Each has chambers A (extends / swings
+ * positive) and B.
  *
  *  valve   a critically centred 4-way spool u ∈ [-1, 1] (first-order lag
  *          spool_tau). Each metering edge passes Q = K u √Δp with
- *          K = √2 c_valve, so the two edges in series reproduce the spec's
- *          Q = c_valve u √Δp_v (Eq. 5.88 with the §4.4 proposal); below
+ *          K = √2 c_valve, so the two edges in series reproduce the documented
+ *          Q = c_valve u √Δp_v (Eq. 5.88 with docs/models.md F4 proposal); below
  *          2 bar the edge is laminar (linear) so the law is smooth at Δp = 0.
  *  checks  with check_valves, a check valve in series on each port drops
  *          (Q/k_check)² (Sec 5.3.1); with the spool centred no oil passes,

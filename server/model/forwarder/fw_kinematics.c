@@ -1,4 +1,5 @@
-/* fw_kinematics.c — FK, Jacobian, IK (spec §1.4) and cylinder geometry (§4). */
+/* fw_kinematics.c — FK, Jacobian, IK (thesis Sec. 2.2.3–2.2.7, docs/models.md F1) and cylinder
+ * geometry (thesis Sec. 5.2.1–5.3.1, Eq. 5.49–5.88, docs/models.md F4). */
 #include "fw_kinematics.h"
 
 #include <math.h>
@@ -53,7 +54,7 @@ int fs_fw_inverse_kinematics(const fs_fw_params *p, const double x[3], double q[
         return -1;
     double q3 = -acos(c3); /* Eq. 2.63: the cylinder keeps q3 negative */
     double k1 = p->l2 + p->l3 * cos(q3), k2 = p->l3 * sin(q3);
-    /* Eq. 2.68 in its robust atan2 form (spec §1.4 step 6). */
+    /* Eq. 2.68 in its robust atan2 form (docs/models.md F1 step 6). */
     q[0] = q1;
     q[1] = atan2(k1 * v - k2 * u, k1 * u + k2 * v);
     q[2] = q3;
@@ -62,10 +63,10 @@ int fs_fw_inverse_kinematics(const fs_fw_params *p, const double x[3], double q[
 
 void fs_fw_grapple_position(const fs_fw_params *p, const double q[5], double x[3])
 {
-    /* p6 = p4 + R04 (l4,0,0) + R05 (l5,0,0) (spec §1.4). In frame 0:
-     * x4 = (c1 ce, s1 ce, se) with elevation e = q2+q3+q4; the joint axes
-     * z2 = z3 = z4 = R01 Rx(π/2) ẑ = (s1, -c1, 0); column 0 of R45 is
-     * (c5, 0, -s5) in frame 4, so x5 = c5 x4 - s5 z4. */
+    /* p6 = p4 + R04 (l4,0,0) + R05 (l5,0,0) (thesis Sec. 2.2.3–2.2.7, docs/models.md F1). In frame
+     * 0: x4 = (c1 ce, s1 ce, se) with elevation e = q2+q3+q4; the joint axes z2 = z3 = z4 = R01
+     * Rx(π/2) ẑ = (s1, -c1, 0); column 0 of R45 is (c5, 0, -s5) in frame 4, so x5 = c5 x4 - s5 z4.
+     */
     double tip[3];
     fs_fw_tip_position(p, q, tip);
     double c1 = cos(q[0]), s1 = sin(q[0]);
@@ -122,7 +123,7 @@ fs_fw_piston fs_fw_boom_piston(const fs_fw_params *p, double q2)
     return triangle(p->l1b, p->l2b, q2 + p->delta + p->psi_b);
 }
 
-/* α, α̇, α̈ from x, ẋ, ẍ (spec §4.1). */
+/* α, α̇, α̈ from x, ẋ, ẍ (thesis Fig. 5.11, Eq. 5.66–5.73, docs/models.md F4). */
 static int alpha_from_piston(double l1, double l2, double x, double xd, double xdd, double a[3])
 {
     double c = (l1 * l1 + l2 * l2 - x * x) / (2.0 * l1 * l2);

@@ -1,5 +1,5 @@
-/* fw_kinematics.h — crane kinematics of spec §1.4 and the cylinder geometry of
- * spec §4.1–4.3.
+/* fw_kinematics.h — crane kinematics of thesis Sec. 2.2.3–2.2.7, docs/models.md F1 and the cylinder
+ * geometry of thesis Fig. 5.11, Eq. 5.66–5.73; Eq. 5.51, 5.65, 5.82, docs/models.md F4.
  *
  * Arm angles q1 (swing), q2 (boom), q3 (stick) in rad; positions in the
  * swing-base frame of the 3-dof model (origin on the swing axis at the height

@@ -36,7 +36,7 @@ void fs_fw_state_init(const fs_fw_params *p, fs_fw_state *s)
     for (int i = 0; i < 5; i++)
         qa[i] = p->q0[i];
     /* With limits on, the machine starts inside them; the thesis's own
-     * set-point runs start outside (spec §11) and need limits = 0, which
+     * set-point runs start outside (docs/models.md F11) and need limits = 0, which
      * keeps q0 as given (fs_fw_clamp_setpoint is then a no-op). */
     int rehang = p->q0_pin_hanging;
     if (fs_fw_clamp_setpoint(p, qa) && p->n_arm == 5) {
@@ -51,7 +51,7 @@ void fs_fw_state_init(const fs_fw_params *p, fs_fw_state *s)
         s->q[p->nb + i] = qa[i];
     if (p->compliant) {
         double X[3];
-        fs_fw_base_equilibrium(p, &m, qa, X); /* spec §3.10 */
+        fs_fw_base_equilibrium(p, &m, qa, X); /* thesis Sec. 6.3.2, docs/models.md F3 */
         s->q[0] = X[0], s->q[1] = X[1], s->q[2] = X[2];
     }
     /* Hanging pendulums: Eq. 6.24/6.25 is exact only on a level base; solve
@@ -228,7 +228,7 @@ void fs_fw_step(const fs_fw_params *p, fs_fw_state *s, const fs_fw_command *cmd,
     }
     if (uses_controller(p) &&
         (!s->gains_valid || s->gains_load != load || memcmp(s->gains_q, s->qs, sizeof s->qs))) {
-        /* "recomputing τ_ff = G(q_d) and the gains when q_d changes" (spec §9) */
+        /* "recomputing τ_ff = G(q_d) and the gains when q_d changes" (docs/models.md F9) */
         fs_fw_control_gains(p, load, s->qs, &s->gains);
         memcpy(s->gains_q, s->qs, sizeof s->qs);
         s->gains_load = load;

@@ -1,7 +1,7 @@
-/* fw_params.c — defaults ("Set A" of spec §2.3), set-by-name, validation.
+/* fw_params.c — defaults ("Set A" of docs/models.md F2), set-by-name, validation.
  *
  * Every number is from the thesis (cited by table/section) unless marked
- * [P] (a proposed default: the thesis gives no value) or FITTED (spec §2.3). */
+ * [P] (a proposed default: the thesis gives no value) or FITTED (docs/models.md F2). */
 #include "fw_params.h"
 
 #include "fw_kinematics.h"
@@ -76,12 +76,14 @@ void fs_fw_params_default(fs_fw_params *p)
     /* Cylinders, Table 5.1 and Sec 5.1.1–5.1.3. */
     p->l1s = 1.934, p->l2s = 0.884, p->psi_s = 2.5 * D2R;
     p->l1b = 0.563, p->l2b = 1.786, p->psi_b = 0.31 * D2R;
-    p->delta = 50.0 * D2R; /* [P] admissible 37.2°–60.4° (spec §4.2) */
+    p->delta =
+        50.0 *
+        D2R; /* [P] admissible 37.2°–60.4° (thesis Fig. 5.12, Eq. 5.74–5.79, docs/models.md F4) */
     p->xs_min = 1.49, p->xs_max = 2.41;
     p->xb_min = 1.38, p->xb_max = 2.21;
     p->q1_min = -131.21 * D2R, p->q1_max = 94.54 * D2R;
 
-    /* Hydraulics, spec §2.5. */
+    /* Hydraulics, thesis Sec. 5.2.1–5.3.1, Table 5.1, docs/models.md F2. */
     p->motor_disp = 1.8e-4; /* m³/rev (unit reading (?)) */
     p->gear_ratio = 221.778;
     p->c_valve = 16.41;
@@ -104,11 +106,12 @@ void fs_fw_params_default(fs_fw_params *p)
     p->stop_k = 5.0e7, p->stop_c = 2.0e6;
     p->stop_k_swing = 5.0e7, p->stop_c_swing = 2.0e6;
 
-    /* Controller, Table 6.2; joystick scaling [P] (spec §9: not specified). */
+    /* Controller, Table 6.2; joystick scaling [P] (docs/models.md F9: not specified). */
     for (int i = 0; i < 3; i++)
         p->zeta[i] = 1.0;
     p->nu[0] = 0.15, p->nu[1] = 0.34, p->nu[2] = 0.34;
-    p->rate_max[0] = 0.25; /* the §5.4 trajectory peaks at 0.245 rad/s */
+    p->rate_max[0] =
+        0.25; /* thesis Sec. 5.2–5.3, docs/models.md F5 trajectory peaks at 0.245 rad/s */
     p->rate_max[1] = 0.20, p->rate_max[2] = 0.25;
     p->tip_speed_max = 1.5;
 }

@@ -1,10 +1,10 @@
-/* fw_params.h — the parameters of the FERIC forwarder model (spec forwarder.md).
+/* fw_params.h — the parameters of the FERIC forwarder model (docs/models.md, Forwarder).
  *
  * One plain struct holds every number the model uses: the thesis's geometry,
- * mass properties ("Set A", spec §2.3), tire compliance, cylinder geometry,
+ * mass properties ("Set A", docs/models.md F2), tire compliance, cylinder geometry,
  * hydraulics, controller settings and the scenario (variant, modes, initial
  * and desired configuration). Values marked [P] in fw_params.c are proposed
- * defaults that the thesis does not give (spec §10); all stay configurable.
+ * defaults that the thesis does not give (docs/models.md F10); all stay configurable.
  *
  * Ownership: a plain value; fill it with fs_fw_params_default(), change fields
  * (directly or by name with fs_fw_params_set()), then fs_fw_params_finalize()
@@ -17,7 +17,8 @@
 
 #include <stddef.h>
 
-/* Model variants of spec §0: arm links 3 or 5, fixed or compliant base. */
+/* Model variants of thesis Sec. 2.2, 3, 6.1, docs/models.md F1: arm links 3 or 5, fixed or
+ * compliant base. */
 typedef enum {
     FS_FW_3DOF = 3, /* swing, boom, stick; fixed (tiltable) base; lumped tip load */
     FS_FW_5DOF = 5, /* + free gimbal pin and head */
@@ -25,7 +26,7 @@ typedef enum {
     FS_FW_8DOF = 8  /* 5-dof arm on tires: the thesis's complete model */
 } fs_fw_variant;
 
-/* Compliant-base kinematics (spec §3.3). */
+/* Compliant-base kinematics (thesis Sec. 3.3, Eq. 3.53–3.72, App. B, docs/models.md F3). */
 typedef enum {
     FS_FW_BASE_FAITHFUL = 0, /* thesis App. B: small-angle base, world-frame rows */
     FS_FW_BASE_EXACT = 1     /* exact Euler-angle base: symmetric M, energy-consistent */
@@ -33,8 +34,10 @@ typedef enum {
 
 /* How the powered joints are driven. */
 typedef enum {
-    FS_FW_CTRL_SETPOINT = 0,  /* spec §6: PD + gravity feed-forward to a set-point */
-    FS_FW_CTRL_JOYSTICK = 1,  /* spec §9: rate axes move the set-point of the §6 controller */
+    FS_FW_CTRL_SETPOINT = 0,  /* thesis Sec. 6.3, Eq. 6.17–6.25, docs/models.md F6: PD + gravity
+                                 feed-forward to a set-point */
+    FS_FW_CTRL_JOYSTICK = 1,  /* docs/models.md F9: rate axes move the set-point of thesis Sec. 6.3,
+                                 Eq. 6.17–6.25, docs/models.md F6 controller */
     FS_FW_CTRL_HYDRAULIC = 2, /* axes drive valve spools; cylinders build pressure */
     FS_FW_CTRL_TORQUE = 3     /* joint torques straight from the command (external controllers) */
 } fs_fw_control;
@@ -46,7 +49,7 @@ typedef struct fs_fw_params {
     fs_fw_control control;
     int limits;       /* 1: start inside the joint/cylinder limits, clamp set-points
                          to them and (hydraulic mode) stop pistons at their ends;
-                         0: the thesis's unlimited runs (spec §11) */
+                         0: the thesis's unlimited runs (docs/models.md F11) */
     double tilt_roll; /* fixed-base tilt, wR0 = Ry(pitch) Rx(roll) [rad] */
     double tilt_pitch;
     double tip_load;    /* 3/6-dof: point mass at the stick tip (Sec 5.2.2) [kg] */
@@ -61,7 +64,7 @@ typedef struct fs_fw_params {
     double p01[3]; /* swing frame origin in the base-COM frame (compliant base) [m] */
     double g;
 
-    /* --- mass properties, spec §2.3 Set A; index 0..4 = swing..head ------ */
+    /* --- mass properties, docs/models.md F2 Set A; index 0..4 = swing..head ------ */
     double m[5];
     double com[5][3];
     double inertia[5][6]; /* Ixx, Iyy, Izz, Ixy, Iyz, Ixz about the COM (Table 4.1) */
@@ -81,7 +84,9 @@ typedef struct fs_fw_params {
     double xb_min, xb_max;  /* boom cylinder pin-to-pin [m] */
     double q1_min, q1_max;  /* swing [rad] */
 
-    /* --- hydraulics, spec §2.5/§4 ----------------------------------------- */
+    /* --- hydraulics, thesis Sec. 5.2.1–5.3.1, Table 5.1, docs/models.md F2/thesis
+     * Sec. 5.2.1–5.3.1, Eq. 5.49–5.88, docs/models.md F4 -----------------------------------------
+     */
     double motor_disp;                   /* swing motor displacement D [m³/rev] */
     double gear_ratio;                   /* n */
     double c_valve;                      /* valve coefficient at full opening [(L/min)/√bar] */
@@ -102,7 +107,8 @@ typedef struct fs_fw_params {
     double stop_k, stop_c;               /* end stops at the piston [N/m], [N s/m] */
     double stop_k_swing, stop_c_swing;   /* swing end stops [N m/rad], [N m s/rad] */
 
-    /* --- controller, spec §6 and §9 --------------------------------------- */
+    /* --- controller, thesis Sec. 6.3, Eq. 6.17–6.25, docs/models.md F6 and docs/models.md F9
+     * --------------------------------------- */
     double zeta[3], nu[3]; /* damping ratio, bandwidth [Hz] */
     double rate_max[3];    /* joystick: joint rate at full deflection [rad/s] */
     double tip_speed_max;  /* joystick, Cartesian: tip speed at full deflection [m/s] */

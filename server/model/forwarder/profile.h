@@ -1,12 +1,11 @@
-/* profile.h — inverse-dynamics profiles of a crane trajectory (spec §5.4,
- * thesis Sec 5.2–5.3, Fig. 6.1 pipeline): trajectory → joint motion →
- * Newton–Euler torques of the 3-dof arm with the head and tree lumped at the
- * stick tip (Sec 5.2.2) on a fixed, optionally tilted base → piston forces,
- * actuator pressures (Δp = f/A), flows (Q = A ẋ, swing D n q̇1/2π), valve
- * pressure drops and margins (valves.h), joint powers and the tip speed.
+/* profile.h — inverse-dynamics profiles of a crane trajectory (thesis Sec. 5.2–5.3, docs/models.md
+ * F5, thesis Sec 5.2–5.3, Fig. 6.1 pipeline): trajectory → joint motion → Newton–Euler torques of
+ * the 3-dof arm with the head and tree lumped at the stick tip (Sec 5.2.2) on a fixed, optionally
+ * tilted base → piston forces, actuator pressures (Δp = f/A), flows (Q = A ẋ, swing D n q̇1/2π),
+ * valve pressure drops and margins (valves.h), joint powers and the tip speed.
  *
  * The three cases of the thesis: no load & no tilt; 1500 kg & no tilt;
- * 1500 kg & the base rolled +20° about x0 (spec §3.2: wR0 = Rx(+20°)).
+ * 1500 kg & the base rolled +20° about x0 (docs/models.md F3: wR0 = Rx(+20°)).
  *
  * Actuator arrays are indexed 0 = swing, 1 = boom, 2 = stick.
  * Ownership: plain values. Threading: pure functions. Units: SI
@@ -105,7 +104,7 @@ void fs_profile_summary_init(fs_profile_summary *sum);
 void fs_profile_summary_add(fs_profile_summary *sum, const fs_profile_setup *s,
                             const fs_profile_row *row);
 
-/* The test bed of Fig. 6.1 / spec T18, R10: feed the trajectory's inverse-
+/* The test bed of Fig. 6.1 / case T18 (docs/models.md F7), R10: feed the trajectory's inverse-
  * dynamics torques open-loop into the forward dynamics (thesis RKN, step h,
  * torques re-evaluated at every RKN stage) from the trajectory's initial
  * state, and return the largest joint deviation max_t,i |q_i − q_des,i|

@@ -1,5 +1,5 @@
-/* trajectory.h — point-to-point trajectories of spec §5 (thesis Sec 5.1,
- * Eq. 5.1–5.48): trapezoidal velocity, cubic and quintic polynomials, for one
+/* trajectory.h — point-to-point trajectories of thesis Sec. 5.1, Eq. 5.1–5.48, docs/models.md F5
+ * (thesis Sec 5.1, Eq. 5.1–5.48): trapezoidal velocity, cubic and quintic polynomials, for one
  * axis, and the crane's three powered axes planned together at joint level or
  * at piston level (boom and stick piston lengths, swing angle).
  *
@@ -48,8 +48,8 @@ const char *fs_traj_kind_name(fs_traj_kind kind);
 
 /* The three powered crane axes (swing q1, boom q2, stick q3) moving together.
  * At piston level the boom and stick start/end values are piston lengths [m]
- * and the joint motion follows through the cylinder geometry (spec §4.1);
- * at joint level they are joint angles [rad]. The swing is always an angle. */
+ * and the joint motion follows through the cylinder geometry (thesis Fig. 5.11, Eq. 5.66–5.73,
+ * docs/models.md F4); at joint level they are joint angles [rad]. The swing is always an angle. */
 typedef struct fs_arm_traj {
     fs_traj_kind kind;
     int piston_level; /* nonzero: axes 1, 2 are piston lengths */
@@ -64,9 +64,8 @@ typedef struct fs_arm_sample {
     double x[2], xd[2], xdd[2]; /* boom, stick piston [m, m/s, m/s²] */
 } fs_arm_sample;
 
-/* The standard test trajectory of spec §5.4: quintic, tf = 12 s, boom piston
- * 1.38 → 2.21 m, stick piston 1.49 → 2.41 m, swing 0 → 90°, with the given
- * cylinders. */
+/* The standard test trajectory of thesis Sec. 5.2–5.3, docs/models.md F5: quintic, tf = 12 s, boom
+ * piston 1.38 → 2.21 m, stick piston 1.49 → 2.41 m, swing 0 → 90°, with the given cylinders. */
 fs_arm_traj fs_arm_traj_standard(const fs_cylinder *boom, const fs_cylinder *stick);
 
 /* Returns 0 if the trajectory is usable: finite numbers, tf > 0, and every

@@ -1,6 +1,6 @@
-/* valves.h — proportional-valve sizing of spec §4.4/§5 (thesis Sec 5.3,
- * Eq. 5.83–5.88): does a valve pass the flow an actuator needs with the
- * pressure the load leaves for it?
+/* valves.h — proportional-valve sizing of thesis Eq. 5.49–5.50, 5.80–5.88, docs/models.md F4/thesis
+ * Sec. 5.1, Eq. 5.1–5.48, docs/models.md F5 (thesis Sec 5.3, Eq. 5.83–5.88): does a valve pass the
+ * flow an actuator needs with the pressure the load leaves for it?
  *
  *   valve pressure drop  Δp_v = (1 − derate)·(P_op − |Δp|) − 2 (Q/k_cv)²
  *                        (the check-valve term only with check valves; one
@@ -25,10 +25,11 @@
 #define FS_LPM 1.6666666666666667e-5 /* 1 L/min in m³/s */
 #define FS_BAR 1.0e5                 /* 1 bar in Pa */
 
-#define FS_VALVE_C_DEFAULT      16.41 /* (L/min)/√bar, Sec 5.3 (thesis) */
-#define FS_VALVE_K_CHECK        61.0  /* (L/min)/√bar, Sec 5.3.1 (thesis) */
-#define FS_VALVE_P_OP_DEFAULT   250e5 /* Pa, DEFAULT (spec §2.5) */
-#define FS_VALVE_LINE_LOSS_10PC 0.10  /* Sec 5.3 "decrease by 10%" */
+#define FS_VALVE_C_DEFAULT 16.41 /* (L/min)/√bar, Sec 5.3 (thesis) */
+#define FS_VALVE_K_CHECK   61.0  /* (L/min)/√bar, Sec 5.3.1 (thesis) */
+#define FS_VALVE_P_OP_DEFAULT                                                                      \
+    250e5 /* Pa, DEFAULT (thesis Sec. 5.2.1–5.3.1, Table 5.1, docs/models.md F2) */
+#define FS_VALVE_LINE_LOSS_10PC 0.10 /* Sec 5.3 "decrease by 10%" */
 
 typedef struct fs_valve_spec {
     double c;           /* valve coefficient at full opening [(L/min)/√bar] */

@@ -11,7 +11,8 @@
 #include "shovel_step.h"
 #include "shovel_trans.h"
 
-/* An instance's state must stay small (issue 3: under 2 KiB). */
+/* An instance's state must stay small (under 2 KiB, so 1000 instances fit in cache-friendly
+ * memory). */
 _Static_assert(sizeof(fs_shovel_state) < 2048, "fs_shovel_state must stay under 2 KiB");
 
 void fs_shovel_observe(const fs_shovel_params *p, const fs_shovel_state *s, fs_shovel_obs *o)
@@ -147,7 +148,8 @@ static const fs_field OBS_FIELDS[] = {
     OF("handle_axis", handle_axis0, 3, "m", "handle axis at the saddle (frame {4}) in {0}"),
     OF("sheave", sheave0, 3, "m", "boom-point sheave in {0}"),
     OF("bucket_force", F5, 2, "N", "force on the bucket Fx5 (cutting dir.), Fz5 (handle dir.)"),
-    OF("dig_forces", dig_forces, 8, "N", "f1 f2 f3 f4 teeth lip fpx fpz (§6.2)"),
+    OF("dig_forces", dig_forces, 8, "N",
+       "f1 f2 f3 f4 teeth lip fpx fpz (thesis Eq. 6.18–6.28, docs/models.md S6)"),
     OF("payload", payload, 1, "kg", "material in the bucket"),
     OF("fill", lambda, 1, "1", "fill fraction λ = s/D"),
     OF("phase", phase, 1, "1", "dig phase: 0 empty, 1 digging, 2 loaded, 3 dumping"),

@@ -1,10 +1,11 @@
-/* shovel_arx.c — ARX data (§5.4) and a cubic root finder. */
+/* shovel_arx.c — ARX data (thesis Sec. 7.2, Eq. 7.1–7.19, docs/models.md S5) and a cubic root
+ * finder. */
 #include "shovel_arx.h"
 
 #include <math.h>
 
-/* Reconstructions per §5.4: swing a0 = −0.8602 rebuilt; crowd b1 = −0.0019
- * (OCR 0.00019); hoist numerator power of z uncertain. */
+/* Reconstructions per thesis Sec. 7.2, Eq. 7.1–7.19, docs/models.md S5: swing a0 = −0.8602 rebuilt;
+ * crowd b1 = −0.0019 (OCR 0.00019); hoist numerator power of z uncertain. */
 const fs_sh_arx fs_sh_arx_models[3] = {
     {{0.0, -0.0011, -0.0024}, {1.0, -0.0694, -0.0699, -0.8602}},
     {{-0.0054, 0.0, 0.0}, {1.0, -0.064, -0.0639, -0.8718}},

@@ -1,8 +1,8 @@
 /* shovel_arx.h — the thesis's least-squares ARX models of the three drives
  * (7.14), (7.16), (7.18) (Ts = 0.01 s, input armature voltage, output swing
  * angle / rope position / arm extension) and a cubic root finder to analyse
- * them (§5.4). Kept as data: the simulator uses the MLE models, as the
- * thesis did; the ARX models document the 33 Hz resonance (erratum 13).
+ * them (thesis Sec. 7.2, Eq. 7.1–7.19, docs/models.md S5). Kept as data: the simulator uses the MLE
+ * models, as the thesis did; the ARX models document the 33 Hz resonance (erratum 13).
  */
 #ifndef FS_SHOVEL_ARX_H
 #define FS_SHOVEL_ARX_H

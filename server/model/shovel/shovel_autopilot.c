@@ -1,4 +1,4 @@
-/* shovel_autopilot.c — scripted dig cycle (§10) [P]: straight-line bucket
+/* shovel_autopilot.c — scripted dig cycle (docs/models.md S10) [P]: straight-line bucket
  * moves in {6} tracked through the corrected IK, and swing moves in θ1, each
  * with a trapezoidal speed profile; speed references ω* = G⁻¹(q̇_des + Kp e). */
 #include "shovel_autopilot.h"
@@ -21,7 +21,7 @@ static const double DIG_LEN = 6.0;                  /* path length (> D = 5 m) [
 static const double DIG_TIMEOUT = 60.0;             /* give up a stalled dig [s] */
 static const double STALL_TIME = 1.0;               /* end the pass after a 1 s hoist stall [s] */
 static const double STOP_TIME = 1.0;                /* dig speed ramp-down before the exit [s] */
-static const double DUMP_WAIT = 3.0;                /* §10: dump 3 s */
+static const double DUMP_WAIT = 3.0;                /* docs/models.md S10: dump 3 s */
 static const double TH3_V = 0.2, TH3_A = 0.15; /* saddle moves in the swings [rad/s, rad/s²] */
 static const double D4_V = 0.6, D4_A = 0.4;    /* crowd moves in the swings [m/s, m/s²] */
 static const double CLEAR = 0.5;               /* exit ends this far above the face [m] */
@@ -53,9 +53,9 @@ static int pose_at(const fs_shovel_params *p, const double p6[3], double th1, do
 }
 
 /* Fraction of the rated speed a drive reaches at no load within 80 % of its
- * supply (v = c_w ω at steady state, §7.3): 1 for set C; about 0.3 (hoist,
- * crowd) and 0.14 (swing) for the analytical set, whose rated speeds need
- * kilovolts (§5.3 gap). The cycle's speeds scale with it (§10). */
+ * supply (v = c_w ω at steady state, thesis Sec. 9.2, docs/models.md S7): 1 for set C; about 0.3
+ * (hoist, crowd) and 0.14 (swing) for the analytical set, whose rated speeds need kilovolts (thesis
+ * Table 7.1, docs/models.md S5 gap). The cycle's speeds scale with it (docs/models.md S10). */
 static double speed_scale(const fs_sh_motor *m)
 {
     double w = 0.8 * m->v_max / m->c_w;

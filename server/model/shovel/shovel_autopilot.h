@@ -1,4 +1,4 @@
-/* shovel_autopilot.h — the scripted dig cycle of §10: swing empty to the
+/* shovel_autopilot.h — the scripted dig cycle of docs/models.md S10: swing empty to the
  * face, approach the toe, dig along a straight path into the pile until the
  * bucket is full, exit upward, swing loaded to the truck, dump, repeat.
  *

@@ -1,4 +1,5 @@
-/* shovel_body.c — the shovel chain and its Newton–Euler dynamics (§4). */
+/* shovel_body.c — the shovel chain and its Newton–Euler dynamics (thesis Ch. 4, Eq. 4.1–4.62,
+ * docs/models.md S4). */
 #include "shovel_body.h"
 
 #include <string.h>
@@ -21,8 +22,8 @@ int fs_sh_build_chain(fs_shovel_params *p)
     c->link[2] = (fs_link){.type = FS_JOINT_REVOLUTE, .a = p->L2, .mass = p->m3};
     c->link[3] = (fs_link){.type = FS_JOINT_FIXED, .alpha = M_PI / 2, .a = p->L3};
     c->link[4] = (fs_link){.type = FS_JOINT_PRISMATIC, .mass = p->m4 + p->m5};
-    /* CMs (§4.2): boom along x2, saddle at L3/2 along x3, handle+dipper on
-     * the handle axis behind the bucket (moving case set per call). */
+    /* CMs (thesis Ch. 4, docs/models.md S4): boom along x2, saddle at L3/2 along x3, handle+dipper
+     * on the handle axis behind the bucket (moving case set per call). */
     c->link[1].com[0] = p->boom_cm;
     c->link[2].com[0] = p->L3 / 2.0;
     c->link[4].com[2] = -p->c4_fixed;

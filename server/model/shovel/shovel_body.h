@@ -1,12 +1,13 @@
-/* shovel_body.h — rigid-body dynamics of the shovel front (§4) on the core's
- * modified-DH Newton–Euler: the chain R θ1, fixed 45°, R θ3, fixed, P d4
- * (§4.2), the bucket load as an external wrench ON the last link (§4.3), and
- * the payload optionally as a point mass at the origin of {5}.
+/* shovel_body.h — rigid-body dynamics of the shovel front (thesis Ch. 4, Eq. 4.1–4.62,
+ * docs/models.md S4) on the core's modified-DH Newton–Euler: the chain R θ1, fixed 45°, R θ3,
+ * fixed, P d4 (thesis Ch. 4, docs/models.md S4), the bucket load as an external wrench ON the last
+ * link (thesis Ch. 4, docs/models.md S4), and the payload optionally as a point mass at the origin
+ * of {5}.
  *
  * Generalized forces τ = (τ1 [N·m], τ3 [N·m], f4 [N]) are what the actuators
  * must deliver: τ = M(q) q̈ + h(q, q̇), h including gravity and the bucket load.
  * Pure functions; the thesis-literal moving CM (c4 = d4/2) is evaluated on a
- * stack copy of the chain at each call (rigid at each instant, §4.2).
+ * stack copy of the chain at each call (rigid at each instant, thesis Ch. 4, docs/models.md S4).
  */
 #ifndef FS_SHOVEL_BODY_H
 #define FS_SHOVEL_BODY_H

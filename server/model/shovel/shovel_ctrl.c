@@ -1,4 +1,4 @@
-/* shovel_ctrl.c — pole placement and feed-forward of §7.1–7.3. */
+/* shovel_ctrl.c — pole placement and feed-forward of thesis Sec. 9.2, docs/models.md S7. */
 #include "shovel_ctrl.h"
 
 void fs_sh_char_poly(const double k[5], double k_w, double k_i, double k_I, double c[3])
@@ -41,7 +41,7 @@ void fs_sh_feedforward(const double k[5], double d, double *c_w, double *c_d)
 }
 
 /* (9.24), (9.32), (9.40), (9.57), (9.65), (9.74); empirical crowd c_d is
- * illegible in the thesis, 0.0389 is the spec's [D] value; empirical swing
+ * illegible in the thesis, 0.0389 is a derived [D] value (docs/models.md S7); empirical swing
  * k_I partly illegible (1577.04 [D]); hoist E k_w = 1416.9 (?) as printed. */
 static const double GAINS_A[3][5] = {
     {466.58, 0.3529, 12547.466, 39.4077, 0.1729},

@@ -1,9 +1,9 @@
-/* shovel_ctrl.h — the speed controllers of §7: pole placement on the
- * integral-augmented design model, the steady-state feed-forward with load
+/* shovel_ctrl.h — the speed controllers of thesis Sec. 9.2, Eq. 9.5–9.74, docs/models.md S7: pole
+ * placement on the integral-augmented design model, the steady-state feed-forward with load
  * compensation, and the control law
  *   v = c_w ω* + c_d T − k_i i + k_w (ω* − ω) + k_I ∫(ω* − ω) dt.
- * The design model is the per-motor (a22, a23, a32, a33, b3) of §5.1.
- * Pure functions; gains in V per (rad/s), V/A, V per rad.
+ * The design model is the per-motor (a22, a23, a32, a33, b3) of thesis Figs. 5.1–5.2, Eq. 5.1–5.12,
+ * docs/models.md S5. Pure functions; gains in V per (rad/s), V/A, V per rad.
  */
 #ifndef FS_SHOVEL_CTRL_H
 #define FS_SHOVEL_CTRL_H

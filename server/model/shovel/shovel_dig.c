@@ -1,4 +1,5 @@
-/* shovel_dig.c — friction, teeth, lip, payload and impact forces (§6). */
+/* shovel_dig.c — friction, teeth, lip, payload and impact forces (thesis Ch. 6, Eq. 6.1–6.46,
+ * docs/models.md S6). */
 #include "shovel_dig.h"
 
 #include <math.h>
@@ -13,7 +14,7 @@ void fs_sh_dig_terms_eval(const fs_sh_soil *s, double g, double lambda, double c
     o->f2 = mp * g * s->mu * cphi;
     o->f3 = 0.5 * s->gamma * s->kp * H * H * s->mu;
     o->f4 = o->f3;
-    /* T and L without μ: the thesis's numbers (6.39)–(6.40) omit it (§6.2). */
+    /* T and L without μ: the thesis's numbers (6.39)–(6.40) omit it (docs/models.md S6). */
     o->T = s->n_teeth * s->gamma * s->wT * s->kr * H * H;
     o->L = s->n_teeth * s->gamma * s->wL * s->kr * H * H;
     o->fpx = mp * g * sphi;

@@ -1,8 +1,8 @@
-/* shovel_dig.h — bucket–muck-pile interaction (§6): the thesis's friction,
- * teeth, lip and payload terms (6.18)–(6.28), the resultant on the bucket in
- * {5} (6.29)–(6.46), the constant and Hertz impact models (§6.4) and the
- * engagement geometry of the pile (§6.5).
- * Forces act ON the bucket; Fx5 < 0 resists hoisting. Pure functions, SI.
+/* shovel_dig.h — bucket–muck-pile interaction (thesis Ch. 6, Eq. 6.1–6.46, docs/models.md S6): the
+ * thesis's friction, teeth, lip and payload terms (6.18)–(6.28), the resultant on the bucket in {5}
+ * (6.29)–(6.46), the constant and Hertz impact models (docs/models.md S6) and the engagement
+ * geometry of the pile (docs/models.md S6). Forces act ON the bucket; Fx5 < 0 resists hoisting.
+ * Pure functions, SI.
  */
 #ifndef FS_SHOVEL_DIG_H
 #define FS_SHOVEL_DIG_H
@@ -32,7 +32,7 @@ typedef struct fs_sh_hertz {
 double fs_sh_hertz_K2(double E_star, double R); /* (4/3) E* √R */
 void fs_sh_hertz_eval(double M1, double M2, double K2, double V, fs_sh_hertz *o);
 
-/* Engagement (§6.5): 1 when the bucket point p6 (in {6}, y6 down) is inside
+/* Engagement (docs/models.md S6): 1 when the bucket point p6 (in {6}, y6 down) is inside
  * the pile: x6 ≥ 0 and height −y6 ≤ min(x6 tan β, Hb). */
 int fs_sh_in_pile(const fs_sh_soil *s, const double p6[3]);
 

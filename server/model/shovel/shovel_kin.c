@@ -1,4 +1,5 @@
-/* shovel_kin.c — closed-form shovel kinematics (§2.3–2.5). */
+/* shovel_kin.c — closed-form shovel kinematics (thesis Eq. 2.7–2.29; Ch. 3, Eq. 3.1–3.34,
+ * docs/models.md S2). */
 #include "shovel_kin.h"
 
 #include <math.h>

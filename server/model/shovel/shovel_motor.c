@@ -3,13 +3,12 @@
 
 #include <math.h>
 
-/* Limits §5.6 [P] (P&H stall data), rated speeds §3.4 (k2 operating point),
- * gear ratios (5.56)–(5.58) at full precision.
- * DEVIATION [P]: the hoist current limit is 3534 A, the thesis's 2250 HP peak
- * rating at 475 V (Sec. 9.9), not the 2000 A stall-test point of §5.6. With
- * 2000 A the spec's rope model cannot hold the thesis's end-of-dig load
- * (§4.6: 1.5× the 2000 A torque; 2500–3400 A needed anywhere in the pile),
- * so no dig could ever fill the bucket. Set hoist.i_max = 2000 for the spec
+/* Limits thesis Sec. 9.3–9.4, docs/models.md S5 [P] (P&H stall data), rated speeds thesis Sec. 5.2,
+ * docs/models.md S3 (k2 operating point), gear ratios (5.56)–(5.58) at full precision. DEVIATION
+ * [P]: the hoist current limit is 3534 A, the thesis's 2250 HP peak rating at 475 V (Sec. 9.9), not
+ * the 2000 A stall-test point of docs/models.md S5. With 2000 A the rope model cannot hold the
+ * thesis's end-of-dig load (docs/models.md S4: 1.5× the 2000 A torque; 2500–3400 A needed anywhere
+ * in the pile), so no dig could ever fill the bucket. Set hoist.i_max = 2000 for the stall-test
  * value. */
 static const double V_MAX[3] = {600.0, 550.0, 550.0};
 static const double I_MAX[3] = {1450.0, 2250.0 * 745.7 / 475.0, 1719.0};
@@ -33,7 +32,7 @@ const double fs_sh_mle_coef[3][5] = {
     {11.9917, 2.7145, 30.4554, 40.6672, 30.9475},
 };
 
-/* Set C [P] (§5.7): kt from the P&H torque points, k2 = kt, Ra from the
+/* Set C [P] (docs/models.md S5): kt from the P&H torque points, k2 = kt, Ra from the
  * operating point, b for ≈3 % friction loss at rated power, τ1 = 0.03 s. */
 static const double KT_PH[3] = {2.383, 6.103, 5.726};
 static const double OP_V[3] = {275.0, 550.0, 550.0};
@@ -101,7 +100,7 @@ void fs_sh_motor_deriv(const fs_sh_motor *m, double w, double i, double v, doubl
     *id = -m->a32 * w - m->a33 * i + m->b3 * v;
 }
 
-/* Raw P&H data (§3.4). */
+/* Raw P&H data (thesis Sec. 5.2, docs/models.md S3). */
 static const struct {
     double stall_v, stall_i;              /* Ra = V/I (5.14)–(5.17) */
     double ra_printed;                    /* the thesis's rounding, used downstream */

@@ -53,47 +53,52 @@ void fs_shovel_params_variant(fs_shovel_params *p, int thesis)
 void fs_shovel_params_default(fs_shovel_params *p)
 {
     memset(p, 0, sizeof *p);
-    /* §2.1, §2.3 */
+    /* thesis Sec. 5.3, thesis Eq. 2.7–2.29, docs/models.md S2 */
     p->L1 = 3.3528, p->L2 = 6.096, p->L3 = 0.254, p->L4 = 8.998, p->boom_len = 15.24;
     p->x0 = 9.0, p->y0 = 0.0, p->z0 = -1.5;
-    /* §3.1 */
+    /* thesis Sec. 5.3, docs/models.md S3 */
     p->m1 = 154814, p->m2 = 61290, p->m3 = 45.4, p->m4 = 19976, p->m5 = 39498;
-    /* §3.3: gantry Izz (5.71); its Ixx, Iyy never enter (ω1 ∥ z1) — 0.6 Izz
+    /* docs/models.md S3: gantry Izz (5.71); its Ixx, Iyy never enter (ω1 ∥ z1) — 0.6 Izz
      * [P] keeps the tensor physical for URDF export. Boom [D], saddle as the
      * thesis's reference set. I4 is set by finalize from thesis_inertia. */
     p->I1[0] = p->I1[1] = 0.6 * 1082021.0, p->I1[2] = 1082021.0;
     p->I2[0] = 10215, p->I2[1] = p->I2[2] = 1191363;
     p->I3[0] = 27.33, p->I3[1] = 21.75, p->I3[2] = 21.75;
     p->g = 9.8;
-    /* §4.6 [P] */
+    /* docs/models.md S4 [P] */
     p->R_h = 0.711, p->R_c = 0.5207;
-    /* §2.6 [P] limits; end stops [P]: stiff enough to hold the machine,
+    /* docs/models.md S2 [P] limits; end stops [P]: stiff enough to hold the machine,
      * soft enough for a 1 ms step with the reflected motor inertia. */
     p->th3_min = -60 * DEG, p->th3_max = 60 * DEG, p->d4_min = 1.0, p->d4_max = 8.5;
     p->k_stop_th3 = 5e8, p->c_stop_th3 = 2e7, p->k_stop_d4 = 5e7, p->c_stop_d4 = 2e6;
     p->motor_set = FS_SH_MOTORS_CONSISTENT;
     fs_shovel_params_variant(p, 0);
-    p->accel_filter_tau = 0.05; /* §4.7 [P] */
+    p->accel_filter_tau = 0.05; /* docs/models.md S4 [P] */
     /* (9.19) ITAE prototype, ω0 ≈ 50 rad/s */
     p->pole_p2 = 87.5, p->pole_p1 = 5374.5, p->pole_p0 = 124969.0;
-    p->deadband = 0.05, p->ref_rate = 2.0; /* §10 [P]: 5 % dead band, full scale in 0.5 s */
-    p->filter_hz = 5.0;                    /* §5.6 [P] */
-    /* §8 [P] */
+    p->deadband = 0.05,
+    p->ref_rate = 2.0;  /* docs/models.md S10 [P]: 5 % dead band, full scale in 0.5 s */
+    p->filter_hz = 5.0; /* thesis Sec. 9.3–9.4, docs/models.md S5 [P] */
+    /* thesis Ch. 8, docs/models.md S8 [P] */
     p->structural = 0;
     p->mode_hz = 33.0, p->mode_zeta = 0.03;
     p->noise = 0;
     p->noise_v = 2.0, p->noise_i = 10.0;       /* [P] */
     p->spike_rate = 0.05, p->spike_amp = 30.0; /* one per 20 s [P]; 60 V / 300 A */
     p->seed = 1;
-    /* §3.6, §6 */
+    /* thesis Sec. 6.3, Eq. 6.34, docs/models.md S3, thesis Ch. 6, Eq. 6.1–6.46, docs/models.md S6
+     */
     fs_sh_soil *s = &p->soil;
     s->Mp = 10000, s->Mb = 39498, s->Hf = 1.0, s->phi = 20 * DEG, s->mu = 0.58;
     s->gamma = 15500, s->kp = 4.5, s->kr = 4.5, s->n_teeth = 6, s->wT = 0.42, s->wL = 0.35;
     s->D = 5.0; /* [P] */
     s->FI = 9800, s->FII = 4900;
-    s->beta = 38 * DEG, s->Hb = 8.0, s->v_smooth = 0.01; /* §6.5, §6.3 [P] */
-    s->hard_factor = 1.3;                                /* [P] */
-    s->rate_easy = 0.1, s->rate_hard = 0.5;              /* §6.4 [P] */
+    s->beta = 38 * DEG, s->Hb = 8.0,
+    s->v_smooth =
+        0.01; /* docs/models.md S6, thesis Eq. 6.29–6.33, 6.43–6.46, docs/models.md S6 [P] */
+    s->hard_factor = 1.3; /* [P] */
+    s->rate_easy = 0.1,
+    s->rate_hard = 0.5; /* thesis Sec. 6.2, Eq. 6.9–6.17, docs/models.md S6 [P] */
     s->E_star = 2.79e10, s->R_frag = 0.5, s->M_frag = 1000;
     s->dump_time = 1.0; /* [P] */
     /* [P] pit floor at the toe level in front of the face: a penalty contact
@@ -101,8 +106,9 @@ void fs_shovel_params_default(fs_shovel_params *p)
      * against the reflected drive inertias, soft enough for a 1 ms step. */
     s->floor_k = 2e7, s->floor_c = 2e6;
     /* [P] soil heterogeneity: calibrated so the simulated HDI falls in the
-     * thesis's simulated ranges (easy 0.2–0.4, hard 0.5–0.9, §9.6/S4); hard
-     * digging is slower (longer correlation: more low-frequency content, Ch. 8) */
+     * thesis's simulated ranges (easy 0.2–0.4, hard 0.5–0.9, thesis Sec. 9.9, Eq. 9.75–9.76,
+     * docs/models.md S9/S4); hard digging is slower (longer correlation: more low-frequency
+     * content, Ch. 8) */
     s->noise_easy = 0.02, s->noise_hard = 0.065, s->noise_tau = 0.02, s->noise_tau_hard = 0.1;
     fs_sh_motor_load_set(p->motor, p->motor_set);
 }
@@ -392,7 +398,8 @@ int fs_shovel_params_finalize(fs_shovel_params *p, char *err, size_t errlen)
     fs_sh_handle_dipper_inertia(p->thesis_inertia, p->I4);
     p->boom_cm = p->thesis_boom_cm ? p->L2 / 2.0 : p->boom_len / 2.0;
     if (!(p->c4_fixed > 0))
-        p->c4_fixed = p->m4 * (p->L4 / 2.0) / (p->m4 + p->m5); /* §4.2 [P] ≈ 1.51 m */
+        p->c4_fixed = p->m4 * (p->L4 / 2.0) /
+                      (p->m4 + p->m5); /* thesis Ch. 4, docs/models.md S4 [P] ≈ 1.51 m */
     CHECK(fs_sh_build_chain(p) == 0, "the shovel chain is malformed (non-finite parameter?)");
     const double k = 0.70710678118654752440;
     p->sheave[0] = p->L1 + p->boom_len * k;

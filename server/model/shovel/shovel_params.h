@@ -26,7 +26,7 @@ int fs_shovel_params_finalize(fs_shovel_params *p, char *err, size_t errlen);
 
 /* Combined handle+dipper principal inertias about the combined CM from the
  * thesis's prism inertias (5.92)–(5.111): mode 1 = thesis (m d² subtracted,
- * erratum 8), 0 = spec recommended (added, same D1, D2). */
+ * erratum 8), 0 = recommended (added, same D1, D2). */
 void fs_sh_handle_dipper_inertia(int thesis, double I[3]);
 
 /* Rectangular-prism central inertias (5.68)–(5.70) for edges a (x), b (y), c (z). */

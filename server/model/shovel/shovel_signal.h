@@ -1,8 +1,9 @@
 /* shovel_signal.h — small signal blocks for the shovel: a seeded random
  * generator (reproducible noise), a 2nd-order Butterworth low-pass for the
- * reported voltages and currents (§5.6), the diggability index accumulator
- * (§9.6) and the discrete transition of a lightly damped structural mode (§8).
- * Pure functions over caller-owned state.
+ * reported voltages and currents (thesis Sec. 9.3–9.4, docs/models.md S5), the diggability index
+ * accumulator (thesis Sec. 9.9, Eq. 9.75–9.76, docs/models.md S9) and the discrete transition of a
+ * lightly damped structural mode (thesis Ch. 8, docs/models.md S8). Pure functions over
+ * caller-owned state.
  */
 #ifndef FS_SHOVEL_SIGNAL_H
 #define FS_SHOVEL_SIGNAL_H

@@ -1,4 +1,4 @@
-/* shovel_step.c — the shovel's fixed step (§9.7) and its continuous RHS. */
+/* shovel_step.c — the shovel's fixed step (docs/models.md S9) and its continuous RHS. */
 #include "shovel_step.h"
 
 #include <math.h>
@@ -68,7 +68,7 @@ void fs_sh_coupling_eval(const fs_sh_rhs_in *c, const double q[3], const double 
             k->Ainv[4 * j] = 1.0 / p->motor[j].J;
         return;
     }
-    /* §4.7 implicit: (J + s GᵀMG) ω̇ = kt i − b ω − s Gᵀ(h + M Ġω), s = J d
+    /* docs/models.md S4 implicit: (J + s GᵀMG) ω̇ = kt i − b ω − s Gᵀ(h + M Ġω), s = J d
      * (1 unless the thesis's 1/Ia disturbance gain is chosen). */
     for (int r = 0; r < 3; r++)
         for (int j = 0; j < 3; j++)
@@ -129,8 +129,8 @@ void fs_sh_rhs(void *vctx, double t, const double *y, double *yd)
         } else {
             double vu = fs_sh_ctrl_law(m, c->wref[j], wm[j], ia[j], y[9 + j], k->tl[j]);
             v = clampd(vu, -m->v_max, m->v_max);
-            /* Anti-windup (§5.6): freeze the integrator while saturated in
-             * the direction the error pushes. */
+            /* Anti-windup (thesis Sec. 9.3–9.4, docs/models.md S5): freeze the integrator while
+             * saturated in the direction the error pushes. */
             if ((vu > m->v_max && e > 0) || (vu < -m->v_max && e < 0))
                 zd = 0.0;
             if ((ia[j] >= m->i_max && e > 0) || (ia[j] <= -m->i_max && e < 0))
@@ -260,7 +260,8 @@ static void finish_dig(fs_shovel_state *s)
     s->n_digs++;
 }
 
-/* Engagement, fill and the force on the bucket, held over the step (§6). */
+/* Engagement, fill and the force on the bucket, held over the step (thesis Ch. 6, Eq. 6.1–6.46,
+ * docs/models.md S6). */
 static void dig_update(const fs_shovel_params *p, fs_shovel_state *s, double dt, int trip)
 {
     const fs_sh_soil *so = &p->soil;
@@ -521,7 +522,8 @@ void fs_shovel_step(const fs_shovel_params *p, fs_shovel_state *s, const fs_shov
         s->i_rep[j] = fs_sh_biquad(b, a, s->bw[3 + j], s->ia[j]) + s->n_i[j];
     }
 
-    /* 5. diggability samples at 100 Hz during the dig phase (§9.6) */
+    /* 5. diggability samples at 100 Hz during the dig phase (thesis Sec. 9.9, Eq. 9.75–9.76,
+     * docs/models.md S9) */
     if (s->phase == FS_SH_PHASE_DIG) {
         s->sample_t += dt;
         if (s->sample_t >= 0.01 - 1e-12) {

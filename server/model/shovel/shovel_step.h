@@ -1,4 +1,4 @@
-/* shovel_step.h — one fixed step of the whole shovel (§9.7): references,
+/* shovel_step.h — one fixed step of the whole shovel (docs/models.md S9): references,
  * engagement and dig forces (held over the step), controllers, DC motors and
  * the implicitly coupled rigid body integrated together by RK4, saturations,
  * reported signals, diggability sampling. Pure: same inputs, same bits out;
@@ -16,7 +16,7 @@ void fs_shovel_command_neutral(const fs_shovel_params *p, fs_shovel_command *c);
 void fs_shovel_step(const fs_shovel_params *p, fs_shovel_state *s, const fs_shovel_command *c,
                     double dt);
 
-/* The rigid-body coupling of §4.7 at one pose: G (q̇ = G ω_m), Ġω, h, M,
+/* The rigid-body coupling of docs/models.md S4 at one pose: G (q̇ = G ω_m), Ġω, h, M,
  * the inverse of the motor-side inertia J + s GᵀMG, the motor-side static
  * load Gᵀh (feed-forward) and the plant load s Gᵀ(h + M Ġω). */
 typedef struct fs_sh_couple {

@@ -1,4 +1,4 @@
-/* shovel_trans.c — gear / rope / pinion mapping (§4.6). */
+/* shovel_trans.c — gear / rope / pinion mapping (docs/models.md S4). */
 #include "shovel_trans.h"
 
 #include <math.h>

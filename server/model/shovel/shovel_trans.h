@@ -1,4 +1,5 @@
-/* shovel_trans.h — motor-to-joint transmission (§4.5, §4.6).
+/* shovel_trans.h — motor-to-joint transmission (thesis Ch. 4, docs/models.md S4, docs/models.md
+ * S4).
  *
  * Recommended: the hoist drum reels a rope over the boom-point sheave to the
  * bucket (rope length ℓ, ℓ̇ = −R_h r2 ω_h), the crowd pinion drives the handle

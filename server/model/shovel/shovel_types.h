@@ -1,7 +1,7 @@
 /* shovel_types.h — the plain structs of the P&H 2300XPA shovel model:
  * parameters, instance state, operator command and published observation.
  *
- * Spec: ../shared/spec/shovel.md (section numbers "§" below refer to it).
+ * Sections "S<n>" below are those of docs/models.md (Shovel).
  * Units: SI throughout (m, rad, kg, N, N·m, V, A, s). Motor quantities are on
  * the motor shaft (rad/s, N·m); joint quantities on the joints
  * q = (θ1 swing [rad], θ3 saddle/hoist [rad], d4 crowd [m]).
@@ -20,7 +20,8 @@
 
 enum { FS_SH_SWING = 0, FS_SH_HOIST = 1, FS_SH_CROWD = 2 };
 
-/* Motor parameter sets (§3.5, §5.3, §5.7). */
+/* Motor parameter sets (thesis Table 7.1, docs/models.md S3, thesis Table 7.1, docs/models.md S5,
+ * docs/models.md S5). */
 typedef enum {
     FS_SH_MOTORS_CONSISTENT = 0, /* set C [P]: kt = k2, Ra from the P&H operating point */
     FS_SH_MOTORS_ANALYTICAL = 1, /* Table 7.1 analytical (P&H data) */
@@ -28,22 +29,31 @@ typedef enum {
 } fs_sh_motor_set;
 
 /* Every thesis-literal / recommended choice: 0 = recommended (default). */
-typedef enum { FS_SH_ROPE = 0, FS_SH_GEAR_ONLY = 1 } fs_sh_transmission;  /* §4.5 / §4.6 */
-typedef enum { FS_SH_IMPLICIT = 0, FS_SH_EXPLICIT = 1 } fs_sh_coupling;   /* §4.7 */
-typedef enum { FS_SH_CM_FIXED = 0, FS_SH_CM_MOVING = 1 } fs_sh_handle_cm; /* §4.2 */
+typedef enum {
+    FS_SH_ROPE = 0,
+    FS_SH_GEAR_ONLY = 1
+} fs_sh_transmission; /* thesis Ch. 4, docs/models.md S4 / docs/models.md S4 */
+typedef enum { FS_SH_IMPLICIT = 0, FS_SH_EXPLICIT = 1 } fs_sh_coupling; /* docs/models.md S4 */
+typedef enum {
+    FS_SH_CM_FIXED = 0,
+    FS_SH_CM_MOVING = 1
+} fs_sh_handle_cm; /* thesis Ch. 4, docs/models.md S4 */
 typedef enum {
     FS_SH_IMPACT_OPPOSE = 0,
     FS_SH_IMPACT_ADD = 1,
     FS_SH_IMPACT_HERTZ = 2,
     FS_SH_IMPACT_OFF = 3
-} fs_sh_impact;                                                /* §6.4 */
-typedef enum { FS_SH_EASY = 0, FS_SH_HARD = 1 } fs_sh_digging; /* §9.5(d) */
+} fs_sh_impact; /* thesis Sec. 6.2, Eq. 6.9–6.17, docs/models.md S6 */
+typedef enum {
+    FS_SH_EASY = 0,
+    FS_SH_HARD = 1
+} fs_sh_digging; /* thesis Ch. 9, docs/models.md S9(d) */
 /* RK4 of the 12 states with the rigid-body coupling evaluated once per step
  * at the predicted mid-step pose (held, default, fast) or at every stage. */
 typedef enum { FS_SH_INTEGRATOR_HELD = 0, FS_SH_INTEGRATOR_FULL = 1 } fs_sh_integrator;
 
-/* One DC shunt drive (§5.1): physical constants, limits, derived linear
- * coefficients and speed-controller gains. */
+/* One DC shunt drive (thesis Figs. 5.1–5.2, Eq. 5.1–5.12, docs/models.md S5): physical constants,
+ * limits, derived linear coefficients and speed-controller gains. */
 typedef struct fs_sh_motor {
     double Ra, La;  /* armature resistance [Ω], inductance [H] */
     double kt, k2;  /* torque constant [N·m/A], back-emf constant [V·s/rad] */
@@ -54,13 +64,17 @@ typedef struct fs_sh_motor {
     double i_max;   /* armature current limit [A] */
     double w_rated; /* rated speed [rad/s] (joystick full scale) */
     double r;       /* gear ratio joint/motor (swing, hoist drum, crowd pinion) */
-    /* derived by finalize (§5.1): ω̇ = −a22 ω + a23 i − d·T, i̇ = −a32 ω − a33 i + b3 v */
+    /* derived by finalize (thesis Figs. 5.1–5.2, Eq. 5.1–5.12, docs/models.md S5): ω̇ = −a22 ω + a23
+     * i − d·T, i̇ = −a32 ω − a33 i + b3 v */
     double a22, a23, a32, a33, b3, d;
-    double k_w, k_i, k_I; /* state feedback on speed, current; integral gain (§7.1) */
-    double c_w, c_d;      /* feed-forward (§7.3): v* = c_w ω* + c_d T_load */
+    double k_w, k_i, k_I; /* state feedback on speed, current; integral gain (thesis Sec. 9.2,
+                             docs/models.md S7) */
+    double c_w,
+        c_d; /* feed-forward (thesis Sec. 9.2, docs/models.md S7): v* = c_w ω* + c_d T_load */
 } fs_sh_motor;
 
-/* Bucket–muck-pile interaction parameters (§3.6, §6). */
+/* Bucket–muck-pile interaction parameters (thesis Sec. 6.3, Eq. 6.34, docs/models.md S3, thesis Ch.
+ * 6, Eq. 6.1–6.46, docs/models.md S6). */
 typedef struct fs_sh_soil {
     double Mp, Mb, Hf, phi, mu, gamma, kp, kr; /* kg, kg, m, rad, 1, N/m³, 1, 1 */
     double n_teeth, wT, wL, D;                 /* 1, m, m, m */
@@ -78,17 +92,19 @@ typedef struct fs_sh_soil {
 } fs_sh_soil;
 
 typedef struct fs_shovel_params {
-    /* geometry §2.1, work site §2.3 */
+    /* geometry thesis Sec. 5.3, docs/models.md S2, work site thesis Eq. 2.7–2.29, docs/models.md S2
+     */
     double L1, L2, L3, L4, boom_len, x0, y0, z0;
-    /* masses, CMs, inertias §3.1–3.3 (link 4 = handle + dipper) */
+    /* masses, CMs, inertias thesis Sec. 5.3; Sec. 5.4, Eq. 4.3–4.4, docs/models.md S3 (link 4 =
+     * handle + dipper) */
     double m1, m2, m3, m4, m5;
     double I1[3], I2[3], I3[3], I4[3]; /* principal moments at the CM [kg·m²] */
     double boom_cm;                    /* along x2 [m] */
     double c4_fixed;                   /* handle+dipper CM behind frame {5} [m] */
     double g;                          /* [m/s²] */
-    /* transmission §4.6 */
+    /* transmission docs/models.md S4 */
     double R_h, R_c; /* hoist drum, crowd pinion radius [m] */
-    /* joint limits [P] §2.6 */
+    /* joint limits [P] docs/models.md S2 */
     double th3_min, th3_max, d4_min, d4_max, k_stop_th3, k_stop_d4, c_stop_th3, c_stop_d4;
     /* options */
     fs_sh_motor_set motor_set;
@@ -106,11 +122,11 @@ typedef struct fs_shovel_params {
     int thesis_gains;        /* 1: printed thesis gains (sets A/E); 0: pole placement */
     int variant_thesis;      /* set by "variant": later motor_set choices follow it */
     double accel_filter_tau; /* explicit coupling: q̈ low-pass [s] */
-    /* controller design (§7.1): desired s³ + p2 s² + p1 s + p0 */
+    /* controller design (thesis Sec. 9.2, docs/models.md S7): desired s³ + p2 s² + p1 s + p0 */
     double pole_p2, pole_p1, pole_p0;
     double deadband, ref_rate; /* joystick dead band [1], full-scale rate [1/s] */
     double filter_hz;          /* reported v, ia Butterworth cut-off [Hz] */
-    /* structural modes and measurement noise §8 [P] */
+    /* structural modes and measurement noise thesis Ch. 8, docs/models.md S8 [P] */
     int structural;               /* 0/1 */
     double mode_hz, mode_zeta;    /* lightly damped mode on the dig load (33 Hz) */
     int noise;                    /* 0/1 measurement noise */
@@ -131,9 +147,9 @@ typedef struct fs_shovel_params {
     int finalized;
 } fs_shovel_params;
 
-/* Dig phase as seen by the engagement logic (§6.5). */
+/* Dig phase as seen by the engagement logic (docs/models.md S6). */
 enum { FS_SH_PHASE_EMPTY = 0, FS_SH_PHASE_DIG = 1, FS_SH_PHASE_LOADED = 2, FS_SH_PHASE_DUMP = 3 };
-/* Autopilot cycle phases (§10). */
+/* Autopilot cycle phases (docs/models.md S10). */
 enum {
     FS_SH_AP_SWING_EMPTY = 0,
     FS_SH_AP_APPROACH = 1,
@@ -160,7 +176,7 @@ typedef struct fs_shovel_command {
     uint32_t pad;
 } fs_shovel_command;
 
-/* Diggability accumulator for one signal (§9.6). */
+/* Diggability accumulator for one signal (thesis Sec. 9.9, Eq. 9.75–9.76, docs/models.md S9). */
 typedef struct fs_sh_dig_acc {
     double sum_abs_diff, sum_abs, last;
     uint32_t n, pad;
@@ -195,7 +211,8 @@ typedef struct fs_shovel_state {
     double mode_x[2][2];       /* 33 Hz mode states on Fx5, Fz5 */
     double n_v[3], n_i[3];     /* this step's measurement noise on v, ia [V, A] */
     uint32_t phase, in_pile, digging, last_trip;
-    /* diggability (§9.6): current dig's accumulators and last finished values */
+    /* diggability (thesis Sec. 9.9, Eq. 9.75–9.76, docs/models.md S9): current dig's accumulators
+     * and last finished values */
     fs_sh_dig_acc acc[4]; /* hoist V, hoist I, crowd V, crowd I */
     double hdi, cdi, hvdi, hcdi, cvdi, ccdi;
     double sample_t; /* time since the last 100 Hz diggability sample [s] */
