@@ -31,20 +31,29 @@
  * optional, defaults in brackets):
  *   "port"            TCP port [8080]; 0 picks a free port (tests), read it
  *                     back with fs_gateway_port().
- *   "bind"            listen address ["127.0.0.1"]. A non-loopback address
- *                     requires "tokens" (the gateway refuses to start open).
- *   "tokens"          [{"token": "s3cret", "role": "observer"|"operator"|"admin",
+ *   "bind"            listen address ["127.0.0.1"]. Beyond loopback the
+ *                     gateway refuses to start without tokens, with a token
+ *                     shorter than "min_token_length" [16], with an example
+ *                     token from the documentation (gw_token_is_example), or
+ *                     with "origins": ["*"].
+ *   "tokens"          [{"token": "<secret>", "role": "observer"|"operator"|"admin",
  *                       "name": "station-1"}]. Roles: observer reads (list,
  *                     subscribe); operator also takes a control lease and
  *                     commands the instance it holds; admin also creates,
  *                     destroys and controls time. When absent and bound to
  *                     loopback the gateway runs in "local mode": any token
  *                     (or none) is admin, and the log says so.
+ *   "tokens_file"     the same array (or {"tokens": [...]}) in a file of its
+ *                     own, e.g. a mounted secret; not with "tokens".
+ *   "hello_timeout_s" a connection that has not said hello this long after
+ *                     the upgrade is closed 1008 [5].
  *   "origins"         allowed Origin headers for WebSocket upgrades, e.g.
- *                     ["https://station.example"]; "*" allows any. [the
- *                     gateway's own http://127.0.0.1:PORT and
- *                     http://localhost:PORT]. A request without an Origin
- *                     header (a non-browser client) is allowed.
+ *                     ["https://station.example"]; "*" allows any (refused
+ *                     in local mode and beyond loopback). [the gateway's own:
+ *                     http://127.0.0.1:PORT, localhost, [::1], and with
+ *                     tokens scheme://<Host header>]. A request without an
+ *                     Origin header (a non-browser client) is allowed; one
+ *                     with an Origin that cannot be read whole is refused.
  *   "tls"             {"cert": "server.pem", "key": "server.key"}: serve
  *                     https/wss only. [plain http/ws]
  *   "web_root"        directory of the station [the data dir's "web"; a
@@ -65,7 +74,17 @@
  *                      "send_queue_bytes": 1048576  replies/errors queued and
  *                                                    not yet read; beyond it
  *                                                    the client is closed 1008,
- *                      "max_clients": 2048,
+ *                      "send_queue_total_bytes": 67108864  the same over all
+ *                                                    clients; at it, the one
+ *                                                    holding most is closed,
+ *                      "max_clients": 2048          connections after hello,
+ *                      "max_unauthenticated": 64    connections before hello;
+ *                                                    beyond it the oldest is
+ *                                                    closed 1013,
+ *                      "max_bad_tokens": 3          unknown tokens before a
+ *                                                    connection is closed,
+ *                      "max_sessions_per_token": 32 sessions (attached or in
+ *                                                    grace) per token,
  *                      "max_subscriptions": 64      per session,
  *                      "max_rate_hz": 1000,         subscription rate cap,
  *                      "socket_send_buffer": 65536} SO_SNDBUF per client: keeps

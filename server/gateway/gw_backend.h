@@ -86,7 +86,11 @@ typedef struct gw_backend_ops {
      * or will start. Returns 0 or -1 (no such instance). */
     int (*watch)(void *impl, const char *id, int on, void *cookie, gw_error *err);
 
-    /* Ask that the instance publish at least hz (0 = every step). */
+    /* The publication rate the gateway's subscribers need now (Hz; 0 = none
+     * beyond the instance's own). The backend raises the instance's rate to
+     * hz when it publishes slower, remembers the rate it had, and goes back
+     * to it when a later call asks for less. An instance that publishes every
+     * step, or only on demand, is left alone. */
     void (*want_rate)(void *impl, const char *id, double hz);
     /* Deliver the latest published state once to on_state with cookie (for
      * a new subscriber of a paused instance). No-op if none yet. */

@@ -60,6 +60,7 @@ typedef struct dds_be {
     gw_idmap last;               /* instance -> last_t* */
     pthread_mutex_t dir_mu;      /* guards leases and list */
     gw_idmap leases;             /* instance -> (void*)session number */
+    gw_idmap raised;             /* instance whose rate want_rate raised -> its own (double*) */
     fs_dds_instance_entry *list; /* scratch for directory copies */
     uint64_t dir_hash;           /* service thread only */
 } dds_be;
@@ -464,11 +465,46 @@ static void want_rate(void *impl, const char *ids, double hz)
     dds_be *b = impl;
     uint64_t id;
     fs_dds_instance_entry e;
-    if (parse_id(ids, &id) || lookup(b, id, &e) || hz <= e.info.publish_hz)
+    if (parse_id(ids, &id))
         return;
+    pthread_mutex_lock(&b->dir_mu);
+    double *own = gw_idmap_get(&b->raised, id);
+    pthread_mutex_unlock(&b->dir_mu);
+    if (lookup(b, id, &e)) {
+        if (own) { /* gone */
+            pthread_mutex_lock(&b->dir_mu);
+            gw_idmap_del(&b->raised, id);
+            pthread_mutex_unlock(&b->dir_mu);
+            free(own);
+        }
+        return;
+    }
+    double base = own ? *own : e.info.publish_hz;
+    double ask;
+    if (hz > base) {
+        double *keep = own ? own : malloc(sizeof *keep);
+        pthread_mutex_lock(&b->dir_mu);
+        int ok = keep && (own || gw_idmap_put(&b->raised, id, keep) == 0);
+        pthread_mutex_unlock(&b->dir_mu);
+        if (!ok) {
+            free(keep);
+            return; /* cannot remember its own rate: do not raise it */
+        }
+        *keep = base;
+        ask = hz;
+    } else if (own) {
+        /* The subscribers that needed more have left: back to its own rate. */
+        pthread_mutex_lock(&b->dir_mu);
+        gw_idmap_del(&b->raised, id);
+        pthread_mutex_unlock(&b->dir_mu);
+        free(own);
+        ask = base;
+    } else {
+        return;
+    }
     fieldsim_Request q;
     fs_dds_request_init(&q, fieldsim_OP_SET_PUBLISH, id);
-    q.publish_hz = hz > 0 ? hz : 1000; /* "every step" as the DDS API has no 0 */
+    q.publish_hz = ask;
     fs_dds_reply r;
     fs_dds_request(b->c, &q, GW_DDS_TIMEOUT_S, &r);
 }
@@ -584,6 +620,9 @@ static void destroy_backend(void *impl)
             free(w);
         }
         s = &b->last.slot[i];
+        if (s->id && s->id != UINT64_MAX)
+            free(s->value);
+        s = &b->raised.slot[i];
         if (s->id && s->id != UINT64_MAX)
             free(s->value);
     }

@@ -27,6 +27,8 @@ typedef struct engine_be {
     int listener;
     pthread_rwlock_t mu; /* guards table: workers read it, the service thread writes */
     gw_idmap table;      /* watched instance -> gateway cookie */
+    gw_idmap raised;     /* instance whose rate want_rate raised -> its own rate
+                            (double*); service thread only */
 } engine_be;
 
 static fs_client_id client_of(uint64_t n)
@@ -353,12 +355,31 @@ static void want_rate(void *impl, const char *ids, double hz)
     engine_be *b = impl;
     fs_instance_id id;
     fs_instance_info info;
-    if (parse_id(ids, &id) != 0 || fs_engine_instance_info(b->e, id, &info) != FS_OK)
+    if (parse_id(ids, &id) != 0)
         return;
-    if (info.publish_hz == 0 || info.publish_hz < 0)
+    double *own = gw_idmap_get(&b->raised, id);
+    if (fs_engine_instance_info(b->e, id, &info) != FS_OK) {
+        gw_idmap_del(&b->raised, id); /* gone */
+        free(own);
+        return;
+    }
+    double base = own ? *own : info.publish_hz;
+    if (base == 0 || base < 0)
         return; /* every step already, or on-demand by choice of its creator */
-    if (hz == 0 || hz > info.publish_hz)
+    if (hz > base) {
+        double *keep = own ? own : malloc(sizeof *keep);
+        if (!keep || (!own && gw_idmap_put(&b->raised, id, keep) != 0)) {
+            free(keep);
+            return; /* cannot remember its own rate: do not raise it */
+        }
+        *keep = base;
         fs_engine_set_publish_hz(b->e, id, hz);
+    } else if (own) {
+        /* The subscribers that needed more have left: back to its own rate. */
+        fs_engine_set_publish_hz(b->e, id, base);
+        gw_idmap_del(&b->raised, id);
+        free(own);
+    }
 }
 
 static void snapshot(void *impl, const char *ids, void *cookie)
@@ -388,6 +409,9 @@ static void destroy_backend(void *impl)
     engine_be *b = impl;
     if (b->listener >= 0)
         fs_engine_remove_listener(b->e, b->listener);
+    for (unsigned i = 0; i < GW_IDMAP_CAP; i++)
+        if (b->raised.slot[i].id != 0 && b->raised.slot[i].id != UINT64_MAX)
+            free(b->raised.slot[i].value);
     pthread_rwlock_destroy(&b->mu);
     free(b);
 }

@@ -12,6 +12,10 @@ static void want_write(gw_conn *c)
         lws_callback_on_writable(c->wsi);
 }
 
+/* A socket whose peer reads nothing never becomes writeable, so the close
+ * frame may never go out: lws closes it by itself this long after. */
+#define GW_CLOSE_GRACE_S 2
+
 void gw_conn_close(gw_conn *c, int code, const char *reason)
 {
     if (c->close_code)
@@ -22,24 +26,64 @@ void gw_conn_close(gw_conn *c, int code, const char *reason)
         c->gw->m.closed_too_large++;
     else if (code == LWS_CLOSE_STATUS_POLICY_VIOLATION)
         c->gw->m.closed_policy++;
+    /* Nothing more will be sent: give its bytes back to the shared budget now. */
+    gw_sendq_clear(&c->q);
+    if (c->wsi)
+        lws_set_timeout(c->wsi, PENDING_TIMEOUT_USER_OK, GW_CLOSE_GRACE_S);
     want_write(c);
+}
+
+void gw_conn_close_after_replies(gw_conn *c, int code, const char *reason)
+{
+    if (c->close_code || c->linger_code)
+        return;
+    c->linger_code = code;
+    snprintf(c->close_reason, sizeof c->close_reason, "%s", reason);
+    if (c->wsi)
+        lws_set_timeout(c->wsi, PENDING_TIMEOUT_USER_OK, GW_CLOSE_GRACE_S);
+    want_write(c);
+}
+
+/* The client with the most bytes queued: when the shared budget runs out, it
+ * is the one that reads least, so it goes rather than the one asking now. */
+static gw_conn *largest_queue(fs_gateway *gw)
+{
+    gw_conn *big = NULL;
+    for (gw_conn *x = gw->conns; x; x = x->next)
+        if (!x->close_code && (!big || x->q.bytes > big->q.bytes))
+            big = x;
+    return big;
 }
 
 void gw_conn_send(gw_conn *c, json_t *j)
 {
     if (!j)
         return;
+    if (c->close_code) { /* closing: nothing more goes out */
+        json_decref(j);
+        return;
+    }
     gw_msg *m = gw_msg_from_json(j);
     json_decref(j);
     if (!m) {
         gw_conn_close(c, LWS_CLOSE_STATUS_UNEXPECTED_CONDITION, "out of memory");
         return;
     }
-    if (gw_sendq_push(&c->q, m) != 0) {
+    gw_sendq_rc rc;
+    while ((rc = gw_sendq_push(&c->q, m)) == GW_SENDQ_BUDGET) {
+        gw_conn *hog = largest_queue(c->gw);
+        if (!hog || hog == c || hog->q.bytes <= c->q.bytes)
+            break;
+        c->gw->m.closed_overflow++;
+        gw_conn_close(hog, LWS_CLOSE_STATUS_POLICY_VIOLATION, "server send budget exhausted");
+    }
+    if (rc != GW_SENDQ_OK) {
         /* Replies are never dropped: a client that does not read them is
          * closed instead, which bounds what it costs. */
         c->gw->m.closed_overflow++;
-        gw_conn_close(c, LWS_CLOSE_STATUS_POLICY_VIOLATION, "send queue overflow");
+        gw_conn_close(c, LWS_CLOSE_STATUS_POLICY_VIOLATION,
+                      rc == GW_SENDQ_BUDGET ? "server send budget exhausted"
+                                            : "send queue overflow");
     }
     gw_msg_unref(m);
     want_write(c);
@@ -64,6 +108,13 @@ void gw_conn_error(gw_conn *c, const gw_request *r, gw_op op, const gw_error *e)
 {
     json_t *o = json_pack("{s:s, s:s, s:s}", "type", "error", "code", gw_code_name(e->code),
                           "message", e->message);
+    if (!o) /* a message that does not encode must not cost the answer */
+        o = json_pack("{s:s, s:s, s:s}", "type", "error", "code", gw_code_name(e->code), "message",
+                      "(the reason could not be encoded)");
+    if (!o) {
+        gw_conn_close(c, LWS_CLOSE_STATUS_UNEXPECTED_CONDITION, "out of memory");
+        return;
+    }
     if (op < GW_OP_COUNT)
         json_object_set_new(o, "op", json_string(gw_op_name(op)));
     put_id(o, r);
@@ -99,6 +150,11 @@ static gw_sub *next_pending_state(gw_conn *c)
 
 int gw_conn_writeable(gw_conn *c)
 {
+    if (c->linger_code && !c->close_code && c->q.count == 0) {
+        c->close_code = c->linger_code;
+        if (c->close_code == LWS_CLOSE_STATUS_POLICY_VIOLATION)
+            c->gw->m.closed_policy++;
+    }
     if (c->close_code) {
         lws_close_reason(c->wsi, (enum lws_close_status)c->close_code,
                          (unsigned char *)c->close_reason, strlen(c->close_reason));
@@ -126,7 +182,7 @@ int gw_conn_writeable(gw_conn *c)
     }
     if (rc)
         return -1;
-    if (c->q.count || c->dir_pending || c->n_state_pending)
+    if (c->q.count || c->dir_pending || c->n_state_pending || c->linger_code)
         want_write(c);
     return 0;
 }

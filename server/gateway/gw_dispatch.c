@@ -62,10 +62,20 @@ static int op_hello(gw_conn *c, const gw_request *r, gw_error *e)
     unsigned ti = 0;
     if (!gw->cfg.local_mode) {
         const gw_token *t = token_lookup(&gw->cfg, r->token, &ti);
-        if (!t)
+        if (!t) {
+            /* Guessing costs a connection every few tries (and the error
+             * still goes out first, so the client learns why). */
+            if (++c->bad_tokens >= gw->cfg.max_bad_tokens)
+                gw_conn_close_after_replies(c, LWS_CLOSE_STATUS_POLICY_VIOLATION,
+                                            "too many unknown tokens");
             return gw_fail(e, GW_E_UNAUTHENTICATED, "unknown token");
+        }
         role = t->role;
         name = t->name;
+    }
+    if (gw->n_authed >= gw->cfg.max_clients) {
+        gw_conn_close_after_replies(c, 1013 /* try again later */, "too many clients");
+        return gw_fail(e, GW_E_LIMIT, "too many clients (%u)", gw->cfg.max_clients);
     }
     gw_session *s = NULL;
     int resumed = 0;
@@ -83,12 +93,17 @@ static int op_hello(gw_conn *c, const gw_request *r, gw_error *e)
         resumed = s != NULL;
     }
     if (!s) {
+        if (!gw_session_room_for_token(gw, ti))
+            return gw_fail(e, GW_E_LIMIT, "token \"%s\" has %u sessions open", name,
+                           gw->cfg.max_sessions_per_token);
         if (gw->n_sessions >= gw->cfg.max_clients * 2u)
             return gw_fail(e, GW_E_LIMIT, "too many sessions");
         s = gw_session_new(gw, role, name, ti);
         if (!s)
             return gw_fail(e, GW_E_INTERNAL, "out of memory");
     }
+    c->authed = 1;
+    gw->n_authed++;
     gw_session_attach(s, c);
     if (resumed) {
         gw->m.sessions_resumed++;
@@ -266,6 +281,10 @@ static int op_subscribe(gw_conn *c, const gw_request *r, gw_error *e)
     gw_session *s = c->s;
     if (r->rate > gw->cfg.max_rate_hz)
         return gw_fail(e, GW_E_LIMIT, "rate above %g Hz", gw->cfg.max_rate_hz);
+    /* Every publication, with the instance asked for max_rate_hz: a load
+     * lever on a shared simulation, so not for a mere observer. */
+    if (r->rate == 0 && s->role < GW_ROLE_OPERATOR)
+        return gw_fail(e, GW_E_FORBIDDEN, "rate 0 (every publication) needs the operator role");
     gw_sub *sub = gw_session_sub(s, r->instance);
     gw_inst *in = sub ? sub->inst : gw_inst_get(gw, r->instance, e);
     if (!in)
@@ -308,7 +327,7 @@ static int op_subscribe(gw_conn *c, const gw_request *r, gw_error *e)
         sub->period = r->rate > 0 ? 1.0 / r->rate : 0;
         sub->mask = mask;
         sub->next_due = 0;
-        gw_want_rate(gw, in, r->rate);
+        gw_inst_rates_changed(gw, in);
     }
     json_t *names = json_array();
     for (unsigned i = 0; i < in->model->n_obs_fields && i < GW_MAX_FIELDS; i++)
@@ -393,6 +412,16 @@ static int run(gw_conn *c, gw_request *r, gw_error *e)
     }
 }
 
+/* The op a message names, also when it failed to parse (for the error). */
+static gw_op named_op(const gw_request *r)
+{
+    const json_t *op = r->root ? json_object_get(r->root, "op") : NULL;
+    for (int i = 0; op && json_is_string(op) && i < GW_OP_COUNT; i++)
+        if (strcmp(json_string_value(op), gw_op_name((gw_op)i)) == 0)
+            return (gw_op)i;
+    return GW_OP_COUNT;
+}
+
 void gw_dispatch(gw_conn *c, const char *text, size_t len)
 {
     fs_gateway *gw = c->gw;
@@ -406,18 +435,19 @@ void gw_dispatch(gw_conn *c, const char *text, size_t len)
             gw_conn_close(c, LWS_CLOSE_STATUS_POLICY_VIOLATION, "rate limit");
             return;
         }
+        /* Still parsed, for the id: a request with an id gets its answer.
+         * Bounded work: the flood is cut off after `burst` of these. */
+        gw_request r;
+        gw_error pe;
+        gw_request_parse(text, len, &r, &pe);
         gw_fail(&e, GW_E_RATE_LIMITED, "more than %g messages/s", gw->cfg.rate_per_s);
-        gw_conn_error(c, NULL, GW_OP_COUNT, &e);
+        gw_conn_error(c, &r, named_op(&r), &e);
+        gw_request_free(&r);
         return;
     }
     gw_request r;
     if (gw_request_parse(text, len, &r, &e) != 0) {
-        const json_t *op = r.root ? json_object_get(r.root, "op") : NULL;
-        gw_op known = GW_OP_COUNT;
-        for (int i = 0; op && json_is_string(op) && i < GW_OP_COUNT; i++)
-            if (strcmp(json_string_value(op), gw_op_name((gw_op)i)) == 0)
-                known = (gw_op)i;
-        gw_conn_error(c, &r, known, &e);
+        gw_conn_error(c, &r, named_op(&r), &e);
     } else if (run(c, &r, &e) != 0) {
         gw_conn_error(c, &r, r.op, &e);
     }

@@ -31,7 +31,13 @@ typedef struct gw_error {
 /* The wire name of a code ("bad_json", ...). */
 const char *gw_code_name(gw_code code);
 
-/* Fill err (may be NULL) and return -1, so callers can `return gw_fail(...)`. */
+/* Replace in place every byte of text (NUL-terminated) that does not start
+ * or belong to a well-formed UTF-8 sequence with '?', so a message cut at
+ * any byte still encodes as JSON. Returns how many bytes it replaced. */
+size_t gw_utf8_repair(char *text);
+
+/* Fill err (may be NULL) and return -1, so callers can `return gw_fail(...)`.
+ * The message is always well-formed UTF-8 (gw_utf8_repair). */
 int gw_fail(gw_error *err, gw_code code, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
 

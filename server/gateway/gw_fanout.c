@@ -114,10 +114,7 @@ int gw_inst_add_sub(fs_gateway *gw, gw_inst *in, gw_sub *sub, gw_error *err)
         in->watched = 1;
     }
     in->subs[in->n_subs++] = sub;
-    if (sub->rate == 0 || sub->rate > in->max_rate_asked) {
-        in->max_rate_asked = sub->rate == 0 ? 1e9 : sub->rate;
-        gw_want_rate(gw, in, sub->rate);
-    }
+    gw_inst_rates_changed(gw, in);
     /* A paused instance publishes nothing new: hand over the latest now. */
     gw->be.ops->snapshot(gw->be.impl, in->id, in->pub);
     if (in->have_state)
@@ -136,6 +133,30 @@ void gw_want_rate(fs_gateway *gw, gw_inst *in, double hz)
     gw->be.ops->want_rate(gw->be.impl, in->id, hz);
 }
 
+/* The publication rate the subscribers of in need: the highest asked, rate 0
+ * (every publication) counting as max_rate_hz; 0 when nobody subscribes. */
+static double rate_needed(const fs_gateway *gw, const gw_inst *in)
+{
+    double hz = 0;
+    for (unsigned i = 0; i < in->n_subs; i++) {
+        double r = in->subs[i]->rate > 0 ? in->subs[i]->rate : gw->cfg.max_rate_hz;
+        if (r > hz)
+            hz = r;
+    }
+    return hz;
+}
+
+void gw_inst_rates_changed(fs_gateway *gw, gw_inst *in)
+{
+    double hz = rate_needed(gw, in);
+    if (hz == in->max_rate_asked)
+        return;
+    /* Up at once when someone needs more; down again (to the instance's own
+     * rate when hz is 0) when the subscriber that raised it leaves. */
+    in->max_rate_asked = hz;
+    gw_want_rate(gw, in, hz);
+}
+
 void gw_inst_remove_sub(fs_gateway *gw, gw_inst *in, gw_sub *sub)
 {
     for (unsigned i = 0; i < in->n_subs; i++) {
@@ -144,6 +165,7 @@ void gw_inst_remove_sub(fs_gateway *gw, gw_inst *in, gw_sub *sub)
             break;
         }
     }
+    gw_inst_rates_changed(gw, in);
     gw_inst_release(gw, in);
 }
 

@@ -56,7 +56,7 @@ typedef struct gw_inst {
     /* Command-to-state latency: the newest forwarded command not yet seen. */
     uint64_t lat_seq;
     double lat_t0;
-    double max_rate_asked; /* highest publish rate asked of the backend */
+    double max_rate_asked; /* publish rate last asked of the backend (Hz; 0 = none) */
     struct gw_inst *next;
 } gw_inst;
 
@@ -108,6 +108,10 @@ typedef struct gw_conn {
     double tokens, last_refill;
     unsigned strikes;       /* rate-limit violations in a row */
     int close_code;         /* nonzero: close at the next writeable */
+    int linger_code;        /* nonzero: close once the send queue is drained */
+    int authed;             /* has said hello (counts toward max_clients) */
+    double opened_at;       /* gw_now() at the upgrade (hello deadline) */
+    unsigned bad_tokens;    /* unknown tokens tried on this connection */
     uint64_t serial;        /* unique per connection (async replies find it) */
     unsigned async_pending; /* requests on the request thread; reading paused */
     char close_reason[64];
@@ -168,6 +172,8 @@ struct fs_gateway {
     gw_session *sessions;
     gw_conn *conns;
     unsigned n_conns, n_sessions;
+    unsigned n_authed;      /* connections that have said hello */
+    gw_sendq_budget queued; /* bytes in every client's send queue */
     uint64_t next_session_num;
     json_t *directory; /* last instance list */
     lws_sorted_usec_list_t sweep_sul;
@@ -183,7 +189,9 @@ double gw_now(void); /* CLOCK_MONOTONIC, s */
 void gw_conn_send(gw_conn *c, json_t *j);                          /* steals j */
 void gw_conn_reply(gw_conn *c, const gw_request *r, json_t *body); /* steals body (may be NULL) */
 void gw_conn_error(gw_conn *c, const gw_request *r, gw_op op, const gw_error *e);
-void gw_conn_close(gw_conn *c, int code, const char *reason);
+void gw_conn_close(gw_conn *c, int code, const char *reason); /* now; unsent replies dropped */
+/* Close after what is queued (e.g. the error that says why) has been sent. */
+void gw_conn_close_after_replies(gw_conn *c, int code, const char *reason);
 int gw_conn_writeable(gw_conn *c); /* -1: close now */
 
 /* gw_dispatch.c */
@@ -197,6 +205,10 @@ void gw_session_attach(gw_session *s, gw_conn *c);
 void gw_session_detach(gw_session *s); /* connection closed: start the grace period */
 void gw_session_free(struct fs_gateway *gw, gw_session *s); /* releases leases, subs */
 void gw_session_sweep(struct fs_gateway *gw);               /* free expired detached sessions */
+/* Whether one more session may open with token token_index (at most
+ * max_sessions_per_token); makes room by freeing that token's oldest
+ * detached session. 0 when all of them are attached. */
+int gw_session_room_for_token(struct fs_gateway *gw, unsigned token_index);
 gw_lease *gw_session_lease(gw_session *s, const char *id);
 /* Record a lease the backend granted (cmd: command_size bytes, taken). */
 void gw_session_add_lease(struct fs_gateway *gw, gw_session *s, gw_inst *in, unsigned char *cmd);
@@ -209,9 +221,12 @@ gw_inst *gw_inst_get(struct fs_gateway *gw, const char *id, gw_error *err); /* f
 int gw_inst_add_sub(struct fs_gateway *gw, gw_inst *in, gw_sub *sub, gw_error *err);
 void gw_inst_release(struct fs_gateway *gw, gw_inst *in); /* free if unused */
 void gw_inst_remove_sub(struct fs_gateway *gw, gw_inst *in, gw_sub *sub);
-/* Ask the backend to publish in at least hz (off the service thread when
- * that may block). */
+/* Tell the backend the publication rate in's subscribers need now (off the
+ * service thread when that may block); see want_rate in gw_backend.h. */
 void gw_want_rate(struct fs_gateway *gw, gw_inst *in, double hz);
+/* A subscription of in came, went or changed its rate: ask for what the
+ * remaining ones need, if that differs from what was asked. */
+void gw_inst_rates_changed(struct fs_gateway *gw, gw_inst *in);
 void gw_fanout(struct fs_gateway *gw);            /* move fresh states to subscribers */
 void gw_directory_refresh(struct fs_gateway *gw); /* re-list, notify watchers */
 void gw_sink_on_state(void *cookie, const gw_state_in *st);

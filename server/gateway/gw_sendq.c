@@ -1,24 +1,25 @@
-/* gw_sendq.c — bounded FIFO of shared messages. */
+/* gw_sendq.c — bounded FIFO of shared messages, drawing on a shared budget. */
 #include "gw_sendq.h"
 
 #include <stdlib.h>
 
-void gw_sendq_init(gw_sendq *q, size_t limit_bytes)
+void gw_sendq_init(gw_sendq *q, size_t limit_bytes, gw_sendq_budget *budget)
 {
     q->head = q->tail = NULL;
     q->bytes = q->count = 0;
     q->limit_bytes = limit_bytes;
+    q->budget = budget;
 }
 
-int gw_sendq_push(gw_sendq *q, gw_msg *m)
+gw_sendq_rc gw_sendq_push(gw_sendq *q, gw_msg *m)
 {
-    /* One message always fits (a large directory listing must get through);
-     * it is a backlog beyond the bound that marks a client that does not read. */
     if (q->count && q->bytes + m->len > q->limit_bytes)
-        return -1;
+        return GW_SENDQ_FULL;
+    if (q->budget && q->budget->used + m->len > q->budget->limit)
+        return GW_SENDQ_BUDGET;
     gw_qnode *n = malloc(sizeof *n);
     if (!n)
-        return -1;
+        return GW_SENDQ_FULL;
     n->msg = gw_msg_ref(m);
     n->next = NULL;
     if (q->tail)
@@ -28,7 +29,9 @@ int gw_sendq_push(gw_sendq *q, gw_msg *m)
     q->tail = n;
     q->bytes += m->len;
     q->count++;
-    return 0;
+    if (q->budget)
+        q->budget->used += m->len;
+    return GW_SENDQ_OK;
 }
 
 gw_msg *gw_sendq_pop(gw_sendq *q)
@@ -42,6 +45,8 @@ gw_msg *gw_sendq_pop(gw_sendq *q)
     gw_msg *m = n->msg;
     q->bytes -= m->len;
     q->count--;
+    if (q->budget)
+        q->budget->used -= m->len;
     free(n);
     return m;
 }

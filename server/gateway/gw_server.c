@@ -11,6 +11,9 @@
 #include <sys/socket.h>
 #include <time.h>
 
+/* The longest Origin (or Host) compared; a longer one is refused. */
+#define GW_ORIGIN_MAX 1024
+
 double gw_now(void)
 {
     struct timespec ts;
@@ -18,20 +21,54 @@ double gw_now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* "scheme://host[:port]" of the page that opened this WebSocket, against the
+ * allow list. An Origin that is present but cannot be read whole (too long,
+ * out of memory) is refused: only a request without one (not a browser,
+ * so no cross-site risk) goes through unchecked. */
 static int origin_allowed(fs_gateway *gw, struct lws *wsi)
 {
-    char origin[160];
-    int n = lws_hdr_copy(wsi, origin, sizeof origin, WSI_TOKEN_ORIGIN);
-    if (n <= 0 || gw->cfg.any_origin)
-        return 1; /* no Origin: not a browser, so no cross-site risk */
+    int n = lws_hdr_total_length(wsi, WSI_TOKEN_ORIGIN);
+    if (n <= 0)
+        return 1;
+    if (gw->cfg.any_origin)
+        return 1;
+    if (n > GW_ORIGIN_MAX) {
+        lwsl_user("gateway: refused WebSocket with a %d-byte Origin\n", n);
+        return 0;
+    }
+    char origin[GW_ORIGIN_MAX + 1];
+    if (lws_hdr_copy(wsi, origin, (int)sizeof origin, WSI_TOKEN_ORIGIN) != n) {
+        lwsl_user("gateway: refused WebSocket with an unreadable Origin\n");
+        return 0;
+    }
     for (unsigned i = 0; i < gw->cfg.n_origins; i++)
         if (strcmp(origin, gw->cfg.origins[i]) == 0)
             return 1;
-    if (gw->cfg.n_origins == 0)
+    if (gw->cfg.n_origins == 0) {
         for (unsigned i = 0; i < 4; i++)
             if (strcmp(origin, gw->origin_defaults[i]) == 0)
                 return 1;
-    lwsl_user("gateway: refused WebSocket from origin %s\n", origin);
+        /* The gateway's own origin is whatever host name the browser used to
+         * load the station: Origin == scheme://Host. Not in local mode, where
+         * a DNS-rebinding page (its own name, our address) would pass this
+         * and be admin; with tokens such a page still has none. */
+        char host[GW_ORIGIN_MAX + 1], own[GW_ORIGIN_MAX + 16];
+        int hn = lws_hdr_total_length(wsi, WSI_TOKEN_HOST);
+        if (!gw->cfg.local_mode && hn > 0 && hn <= GW_ORIGIN_MAX &&
+            lws_hdr_copy(wsi, host, (int)sizeof host, WSI_TOKEN_HOST) == hn) {
+            snprintf(own, sizeof own, "%s://%s", gw->cfg.tls_cert[0] ? "https" : "http", host);
+            if (strcmp(origin, own) == 0)
+                return 1;
+        }
+    }
+    /* Logged cut short and with non-printable bytes replaced: it is the
+     * peer's text. */
+    char shown[81];
+    size_t k = 0;
+    for (; origin[k] && k < sizeof shown - 1; k++)
+        shown[k] = origin[k] >= 0x20 && origin[k] < 0x7f ? origin[k] : '?';
+    shown[k] = 0;
+    lwsl_user("gateway: refused WebSocket from origin %s%s\n", shown, origin[k] ? "..." : "");
     return 0;
 }
 
@@ -44,6 +81,33 @@ static void conn_unlink(fs_gateway *gw, gw_conn *c)
         }
     }
     gw->n_conns--;
+    if (c->authed)
+        gw->n_authed--;
+}
+
+/* Too many connections that have not said hello: the oldest goes, so idle
+ * sockets cannot keep a real client (who says hello at once) out. */
+static void evict_oldest_unauthenticated(fs_gateway *gw)
+{
+    unsigned pending = 0;
+    gw_conn *oldest = NULL;
+    for (gw_conn *x = gw->conns; x; x = x->next) {
+        if (x->authed || x->close_code)
+            continue;
+        pending++;
+        if (!oldest || x->opened_at <= oldest->opened_at)
+            oldest = x;
+    }
+    if (pending > gw->cfg.max_unauthenticated && oldest)
+        gw_conn_close(oldest, 1013 /* try again later */, "too many connections without hello");
+}
+
+/* Connections that have not said hello within the deadline are closed. */
+static void close_silent(fs_gateway *gw, double now)
+{
+    for (gw_conn *x = gw->conns; x; x = x->next)
+        if (!x->authed && !x->close_code && now - x->opened_at > gw->cfg.hello_timeout_s)
+            gw_conn_close(x, LWS_CLOSE_STATUS_POLICY_VIOLATION, "no hello in time");
 }
 
 static void conn_closed(fs_gateway *gw, gw_conn *c)
@@ -128,7 +192,8 @@ static int gw_ws(struct lws *wsi, enum lws_callback_reasons reason, void *user, 
         c->wsi = wsi;
         c->gw = gw;
         c->serial = ++gw->next_conn_serial;
-        gw_sendq_init(&c->q, gw->cfg.send_queue_bytes);
+        c->opened_at = gw_now();
+        gw_sendq_init(&c->q, gw->cfg.send_queue_bytes, &gw->queued);
         c->tokens = gw->cfg.burst;
         c->last_refill = gw_now();
         *pc = c;
@@ -140,8 +205,7 @@ static int gw_ws(struct lws *wsi, enum lws_callback_reasons reason, void *user, 
         setsockopt(lws_get_socket_fd(wsi), IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
         setsockopt(lws_get_socket_fd(wsi), SOL_SOCKET, SO_SNDBUF, &gw->cfg.socket_send_buffer,
                    sizeof gw->cfg.socket_send_buffer);
-        if (gw->n_conns > gw->cfg.max_clients)
-            gw_conn_close(c, (int)1013 /* try again later */, "too many clients");
+        evict_oldest_unauthenticated(gw);
         return 0;
     }
     case LWS_CALLBACK_RECEIVE:
@@ -178,6 +242,7 @@ static void sweep(lws_sorted_usec_list_t *sul)
 {
     fs_gateway *gw = lws_container_of(sul, fs_gateway, sweep_sul);
     gw_session_sweep(gw);
+    close_silent(gw, gw_now());
     if (gw->be.ops->tick)
         gw->be.ops->tick(gw->be.impl);
     lws_sul_schedule(gw->ctx, 0, &gw->sweep_sul, sweep, 250 * LWS_US_PER_MS);
@@ -244,6 +309,7 @@ fs_gateway *fs_gateway_create(struct fs_engine *engine, void *dds_client, const 
         free(gw);
         return NULL;
     }
+    gw->queued.limit = gw->cfg.send_queue_total_bytes;
     gw->port = -1;
     return gw;
 }

@@ -170,3 +170,28 @@ void gw_session_sweep(fs_gateway *gw)
         s = next;
     }
 }
+
+int gw_session_room_for_token(fs_gateway *gw, unsigned token_index)
+{
+    if (gw->cfg.local_mode)
+        return 1; /* one "token" for everyone on this machine: the global bound holds */
+    unsigned n = 0;
+    gw_session *oldest = NULL;
+    for (gw_session *s = gw->sessions; s; s = s->next) {
+        if (s->token_index != token_index)
+            continue;
+        n++;
+        if (!s->conn && (!oldest || s->detached_at < oldest->detached_at))
+            oldest = s;
+    }
+    if (n < gw->cfg.max_sessions_per_token)
+        return 1;
+    if (!oldest)
+        return 0; /* every one of them is in use */
+    /* A connect/hello/close loop must not fill the table for the grace
+     * period: its oldest detached session gives way (its machines hold
+     * still, as when the grace period ends). */
+    gw->m.sessions_expired++;
+    gw_session_free(gw, oldest);
+    return 1;
+}

@@ -39,6 +39,12 @@ add_test(NAME gateway_protocol
 # "unit": also run against the ASan+UBSan build of the host by `make test`;
 # "threaded": against the TSan build by `make test-tsan`.
 set_tests_properties(gateway_protocol PROPERTIES LABELS "unit;threaded;gateway" TIMEOUT 300)
+# Hostile clients: odd Origins, idle and guessing sockets, non-readers,
+# malformed text; every request with an id answered once.
+add_test(NAME gateway_abuse
+         COMMAND ${FS_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_abuse.py
+                 --host $<TARGET_FILE:gw_test_host>)
+set_tests_properties(gateway_abuse PROPERTIES LABELS "unit;threaded;gateway" TIMEOUT 300)
 
 # libFuzzer on the message parser. Built with clang whatever the main
 # compiler is; a bounded 30 s run is part of `make test` (label "fuzz"),

@@ -19,7 +19,8 @@ SUBPROTOCOL = "fieldsim.v1"
 class Host:
     """gw_test_host on a free loopback port; stops by itself after timeout."""
 
-    def __init__(self, binary, config=None, timeout=120, workers=1, extra_args=(), env=None):
+    def __init__(self, binary, config=None, timeout=120, workers=1, extra_args=(), env=None,
+                 stderr=None):
         cfg = {"port": 0}
         cfg.update(config or {})
         # Under AddressSanitizer freed memory sits in a quarantine, which
@@ -29,7 +30,7 @@ class Host:
         self.proc = subprocess.Popen(
             [binary, "--config", json.dumps(cfg), "--timeout", str(timeout),
              "--workers", str(workers)] + list(extra_args),
-            stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env)
+            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=stderr, env=env)
         line = self.proc.stdout.readline().decode()
         if not line.startswith("PORT "):
             self.proc.kill()

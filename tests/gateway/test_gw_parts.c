@@ -8,9 +8,11 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #include <cmocka.h>
 
 #include "gw_config.h"
+#include "gw_error.h"
 #include "gw_fields.h"
 #include "gw_idmap.h"
 #include "gw_msg.h"
@@ -71,7 +73,7 @@ static void test_sendq_is_bounded_fifo(void **state)
 {
     (void)state;
     gw_sendq q;
-    gw_sendq_init(&q, 1000);
+    gw_sendq_init(&q, 1000, NULL);
     gw_msg *m[20];
     size_t total = 0;
     unsigned pushed = 0;
@@ -98,13 +100,78 @@ static void test_sendq_is_bounded_fifo(void **state)
     assert_int_equal(q.bytes, 0);
     /* An empty queue takes one message even above the bound. */
     gw_msg *big = msg_of_len(250);
-    gw_sendq_init(&q, 100);
+    gw_sendq_init(&q, 100, NULL);
     assert_int_equal(gw_sendq_push(&q, big), 0);
     assert_int_equal(gw_sendq_push(&q, m[0]), -1);
     gw_sendq_clear(&q);
     gw_msg_unref(big);
     for (unsigned i = 0; i < 20; i++)
         gw_msg_unref(m[i]);
+}
+
+/* Two queues on one shared budget: the budget holds across both, a queue
+ * over it is refused even when empty, and popping gives the bytes back. */
+static void test_sendq_shared_budget(void **state)
+{
+    (void)state;
+    gw_sendq_budget b = {0, 300};
+    gw_sendq q1, q2;
+    gw_sendq_init(&q1, 1000, &b);
+    gw_sendq_init(&q2, 1000, &b);
+    gw_msg *m = msg_of_len(100);
+    assert_int_equal(gw_sendq_push(&q1, m), GW_SENDQ_OK);
+    assert_int_equal(gw_sendq_push(&q2, m), GW_SENDQ_OK);
+    assert_int_equal(gw_sendq_push(&q1, m), GW_SENDQ_OK);
+    assert_int_equal(b.used, 300);
+    gw_sendq q3;
+    gw_sendq_init(&q3, 1000, &b);
+    assert_int_equal(gw_sendq_push(&q3, m), GW_SENDQ_BUDGET); /* empty, but over budget */
+    assert_int_equal(gw_sendq_push(&q2, m), GW_SENDQ_BUDGET);
+    gw_msg_unref(gw_sendq_pop(&q1));
+    assert_int_equal(b.used, 200);
+    assert_int_equal(gw_sendq_push(&q3, m), GW_SENDQ_OK);
+    gw_sendq_clear(&q1);
+    gw_sendq_clear(&q2);
+    gw_sendq_clear(&q3);
+    assert_int_equal(b.used, 0);
+    gw_msg_unref(m);
+}
+
+/* Every cut of a text with 1-4 byte characters, after repair, is valid UTF-8
+ * by jansson's own check (a second implementation), and what was whole is
+ * kept byte for byte. */
+static void test_utf8_repair_makes_any_cut_encodable(void **state)
+{
+    (void)state;
+    const char *text = "a\xc3\xa9"
+                       "b\xe2\x82\xac"
+                       "c\xf0\x9f\x98\x80"
+                       "d";
+    size_t n = strlen(text);
+    for (size_t cut = 0; cut <= n; cut++) {
+        char buf[64];
+        memcpy(buf, text, cut);
+        buf[cut] = 0;
+        gw_utf8_repair(buf);
+        json_t *j = json_string(buf);
+        assert_non_null(j);
+        json_decref(j);
+        assert_int_equal(strlen(buf), cut); /* replaced, not removed */
+    }
+    char whole[] = "caf\xc3\xa9 \xe2\x82\xac";
+    assert_int_equal(gw_utf8_repair(whole), 0);
+    assert_string_equal(whole, "caf\xc3\xa9 \xe2\x82\xac");
+    /* overlong, surrogate, above U+10FFFF, stray continuation: each replaced */
+    char bad[] = "\xc0\xaf|\xed\xa0\x80|\xf4\x90\x80\x80|\x80";
+    assert_int_equal(gw_utf8_repair(bad), 2 + 3 + 4 + 1);
+    assert_string_equal(bad, "??|???|????|?");
+    /* the error filler repairs what it formats: 39 a + a cut e-acute */
+    gw_error e;
+    gw_fail(&e, GW_E_UNKNOWN_OP, "unknown op \"%.40s\"",
+            "aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa\xc3\xa9");
+    json_t *j = json_string(e.message);
+    assert_non_null(j);
+    json_decref(j);
 }
 
 static void test_command_decode_roundtrip(void **state)
@@ -151,8 +218,8 @@ static void test_config_rules(void **state)
     assert_true(c.local_mode && c.port == 8080 && strcmp(c.bind, "127.0.0.1") == 0);
     json_t *open_lan = json_pack("{s:s}", "bind", "0.0.0.0");
     assert_int_equal(gw_config_parse(open_lan, &c, err, sizeof err), -1);
-    json_t *lan = json_pack("{s:s, s:[{s:s, s:s}]}", "bind", "0.0.0.0", "tokens", "token", "t1",
-                            "role", "operator");
+    json_t *lan = json_pack("{s:s, s:[{s:s, s:s}]}", "bind", "0.0.0.0", "tokens", "token",
+                            "k7Qp2vXe9LmZr4Tw", "role", "operator");
     assert_int_equal(gw_config_parse(lan, &c, err, sizeof err), 0);
     assert_false(c.local_mode);
     assert_int_equal(c.n_tokens, 1);
@@ -165,6 +232,45 @@ static void test_config_rules(void **state)
     json_decref(lan);
     json_decref(typo);
     json_decref(badrole);
+
+    /* Beyond loopback: no short tokens, no example tokens, no "*" origin;
+     * on loopback the same tokens are fine (tests, a single machine). */
+    const char *refused[] = {"short-token", "example-admin-token", "change-me-1-and-more"};
+    for (size_t i = 0; i < 3; i++) {
+        json_t *x = json_pack("{s:s, s:[{s:s, s:s, s:s}]}", "bind", "::", "tokens", "token",
+                              refused[i], "role", "admin", "name", "the-name");
+        assert_int_equal(gw_config_parse(x, &c, err, sizeof err), -1);
+        assert_null(strstr(err, refused[i])); /* named, never shown */
+        assert_non_null(strstr(err, "the-name"));
+        json_object_set_new(x, "bind", json_string("127.0.0.1"));
+        assert_int_equal(gw_config_parse(x, &c, err, sizeof err), 0);
+        json_decref(x);
+    }
+    json_t *star = json_pack("{s:[s]}", "origins", "*");
+    assert_int_equal(gw_config_parse(star, &c, err, sizeof err), -1); /* local mode: admin */
+    json_decref(star);
+    json_t *dup = json_pack("{s:[{s:s, s:s}, {s:s, s:s}]}", "tokens", "token", "same-one", "role",
+                            "admin", "token", "same-one", "role", "observer");
+    assert_int_equal(gw_config_parse(dup, &c, err, sizeof err), -1);
+    json_decref(dup);
+
+    /* tokens_file: an array or {"tokens": [...]}; not both with "tokens". */
+    char path[] = "/tmp/gw_tokens_XXXXXX";
+    int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    const char *body = "{\"tokens\": [{\"token\": \"k7Qp2vXe9LmZr4Tw-file\", "
+                       "\"role\": \"observer\", \"name\": \"from-file\"}]}";
+    assert_int_equal(write(fd, body, strlen(body)), (ssize_t)strlen(body));
+    close(fd);
+    json_t *tf = json_pack("{s:s, s:s}", "bind", "0.0.0.0", "tokens_file", path);
+    assert_int_equal(gw_config_parse(tf, &c, err, sizeof err), 0);
+    assert_int_equal(c.n_tokens, 1);
+    assert_string_equal(c.tokens[0].name, "from-file");
+    assert_int_equal(c.tokens[0].role, GW_ROLE_OBSERVER);
+    json_object_set_new(tf, "tokens", json_array());
+    assert_int_equal(gw_config_parse(tf, &c, err, sizeof err), -1);
+    json_decref(tf);
+    unlink(path);
 }
 
 int main(void)
@@ -172,6 +278,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_idmap_matches_reference),
         cmocka_unit_test(test_sendq_is_bounded_fifo),
+        cmocka_unit_test(test_sendq_shared_budget),
+        cmocka_unit_test(test_utf8_repair_makes_any_cut_encodable),
         cmocka_unit_test(test_command_decode_roundtrip),
         cmocka_unit_test(test_config_rules),
     };
