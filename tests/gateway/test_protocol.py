@@ -232,6 +232,23 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
         self.assertEqual(r["code"], "no_lease")
         await self.c.ok("destroy", instance=iid)
 
+    async def test_param_override_survives_the_first_command(self):
+        # The forwarder command carries tree_mass. An instance created with a
+        # tree_mass override must still carry it after an operator's first
+        # command that does not mention it (the command starts from the
+        # instance's own hold, not from default parameters).
+        r = await self.c.ok("create", model="forwarder", params={"tree_mass": 500.0},
+                            options={"publish_hz": 0, "rtf": 0})
+        iid = r["instance"]
+        await self.c.ok("take_control", instance=iid)
+        await self.c.ok("subscribe", instance=iid, rate=0, fields=["tree_mass"])
+        s = await self.c.wait_state(lambda s: True, what="a first state")
+        self.assertEqual(s["fields"]["tree_mass"], 500.0)
+        await self.c.ok("command", instance=iid, seq=1, fields={"axis": [0.2, 0.0, 0.0]})
+        s = await self.c.wait_state(lambda s: s["seq"] >= 1, what="the command applied")
+        self.assertEqual(s["fields"]["tree_mass"], 500.0)
+        await self.c.ok("destroy", instance=iid)
+
     async def test_own_commands_are_echoed_off_schedule(self):
         # A 0.2 Hz subscription would deliver one state per 5 s; the lease
         # holder still sees each of its commands applied, one state each.
