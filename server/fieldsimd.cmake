@@ -1,7 +1,7 @@
 # fieldsimd: the server executable (server/main.c), included from
 # server/CMakeLists.txt after engine, dds and gateway so it can see which of
 # them exist. The default configuration config/fieldsimd.json is embedded.
-if(NOT TARGET fs_engine OR NOT TARGET fs_machines)
+if(NOT TARGET fs_engine OR NOT TARGET fs_dds)
   message(STATUS "fieldsimd: not built yet (needs fs_engine and server/dds)")
   return()
 endif()
@@ -24,7 +24,7 @@ target_include_directories(fs_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fs_config PUBLIC PkgConfig::JANSSON m)
 
 add_executable(fieldsimd ${CMAKE_CURRENT_SOURCE_DIR}/main.c)
-target_link_libraries(fieldsimd PRIVATE fs_config fs_engine fs_machines Threads::Threads)
+target_link_libraries(fieldsimd PRIVATE fs_config fs_engine fs_catalog Threads::Threads)
 if(TARGET fs_dds)
   target_link_libraries(fieldsimd PRIVATE fs_dds fs_dds_client)
   target_compile_definitions(fieldsimd PRIVATE FS_HAVE_DDS)

@@ -21,7 +21,7 @@
 
 #include "config.h"
 #include "engine.h"
-#include "machines.h"
+#include "catalog.h"
 #ifdef FS_HAVE_DDS
 #include "dds_client.h"
 #include "dds_server.h"
@@ -142,7 +142,7 @@ static int boot_instances(const fs_config *cfg, fs_engine *e, void *dds, int emb
 {
     for (unsigned b = 0; b < cfg->n_boot; b++) {
         const fs_config_boot *bi = &cfg->boot[b];
-        const fs_model *model = fs_machines_find(bi->machine);
+        const fs_model *model = fs_catalog_find(bi->machine);
         if (!model && embedded) {
             /* a build without that model still runs its default config */
             fprintf(stderr, "fieldsimd: note: machine \"%s\" not in this build; skipped\n",
@@ -151,11 +151,11 @@ static int boot_instances(const fs_config *cfg, fs_engine *e, void *dds, int emb
         }
         if (!model) {
             fprintf(stderr, "fieldsimd: instances[%u]: unknown machine \"%s\" (built: %s)\n", b,
-                    bi->machine, fs_machines_names());
+                    bi->machine, fs_catalog_names());
             return -1;
         }
         char err[256];
-        void *params = fs_machines_params(model, bi->overrides, err, sizeof err);
+        void *params = fs_catalog_params(model, bi->overrides, err, sizeof err);
         if (!params) {
             fprintf(stderr, "fieldsimd: instances[%u] (%s): %s\n", b, bi->machine, err);
             return -1;
@@ -357,7 +357,7 @@ int main(int argc, char **argv)
         size_t n = engine ? fs_engine_list(engine, NULL, 0) : 0;
         if (engine)
             snprintf(what, sizeof what, "%zu instance(s) on %u worker(s) [machines: %s]", n,
-                     fs_engine_n_workers(engine), fs_machines_names());
+                     fs_engine_n_workers(engine), fs_catalog_names());
         else
             snprintf(what, sizeof what, "no local engine (gateway only)");
         fprintf(stderr, "fieldsimd: %s config; serving %s", o.config ? o.config : "embedded", what);

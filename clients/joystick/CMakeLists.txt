@@ -4,20 +4,10 @@
 #   fs_joy      the station (pad, transports, status line), shared with the tests
 pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
 
-add_library(fs_joy_map STATIC joy_map.c joy_mapfile.c joy_models.c)
+add_library(fs_joy_map STATIC joy_map.c joy_mapfile.c)
 target_include_directories(fs_joy_map PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                            ${CMAKE_SOURCE_DIR}/server/model)
-target_link_libraries(fs_joy_map PUBLIC fs_model PkgConfig::JANSSON m)
-foreach(machine forwarder shovel)
-  file(GLOB _srcs ${CMAKE_SOURCE_DIR}/server/model/${machine}/*.c)
-  foreach(_f ${_srcs})
-    file(STRINGS ${_f} _hit REGEX "^const fs_model fs_${machine}_model")
-    if(_hit)
-      string(TOUPPER ${machine} _M)
-      target_compile_definitions(fs_joy_map PRIVATE FS_JOY_HAVE_${_M})
-    endif()
-  endforeach()
-endforeach()
+target_link_libraries(fs_joy_map PUBLIC fs_catalog PkgConfig::JANSSON m)
 
 pkg_check_modules(SDL2 REQUIRED IMPORTED_TARGET sdl2)
 set(FS_JOY_SOURCES joy_pad.c joy_station.c joy_ws.c)

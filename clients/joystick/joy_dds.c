@@ -10,7 +10,7 @@
 
 #include "dds_client.h"
 #include "joy_mapfile.h"
-#include "joy_models.h"
+#include "catalog.h"
 #include "joy_transport.h"
 #include "wire.h"
 
@@ -56,7 +56,7 @@ static int dds_attach(void *impl, const char *machine, const char *create_params
         if (!d->c)
             return -1;
     }
-    d->model = joy_model_named(machine);
+    d->model = fs_catalog_find(machine);
     d->types = fs_wire_find(machine);
     if (!d->model || !d->types || d->model->command_size > sizeof d->cmd) {
         snprintf(err, errlen, "machine \"%s\" is not in this build", machine);
@@ -84,15 +84,15 @@ static int dds_attach(void *impl, const char *machine, const char *create_params
         snprintf(err, errlen, "take control: %s", rep.reason[0] ? rep.reason : "no reply");
         return -1;
     }
-    /* Start from the model's neutral command; the mapping overwrites what
-     * it binds, events accumulate in this copy. */
-    unsigned char *params = malloc(d->model->params_size);
-    if (!params)
+    /* Start from the instance's own starting command (its params, from the
+     * overrides in its directory entry); the mapping overwrites what it
+     * binds, events accumulate in this copy. */
+    fs_dds_instance_entry entry;
+    if (fs_dds_wait_instance(d->c, id, true, 2.0, &entry) != 0 ||
+        fs_catalog_start_command(d->model, entry.overrides, d->cmd, e2, sizeof e2) != 0) {
+        snprintf(err, errlen, "instance %" PRIu64 ": %s", id, e2);
         return -1;
-    d->model->params_default(params);
-    d->model->params_finalize(params, e2, sizeof e2);
-    d->model->command_neutral(params, d->cmd);
-    free(params);
+    }
     d->instance = id;
     d->attached = 1;
     d->last_state = now_s();

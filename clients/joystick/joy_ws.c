@@ -6,7 +6,7 @@
 #include <string.h>
 
 #include "gwc.h"
-#include "joy_models.h"
+#include "catalog.h"
 #include "joy_transport.h"
 
 typedef struct joy_ws {
@@ -101,7 +101,7 @@ bad:
  * build has the model, else at least `fallback`. */
 static unsigned field_count(const char *machine, const char *field, unsigned fallback)
 {
-    const fs_model *mdl = joy_model_named(machine);
+    const fs_model *mdl = fs_catalog_find(machine);
     for (unsigned i = 0; mdl && i < mdl->n_command_fields; i++)
         if (strcmp(mdl->command_fields[i].name, field) == 0)
             return mdl->command_fields[i].count > fallback ? mdl->command_fields[i].count

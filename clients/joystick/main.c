@@ -22,8 +22,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "catalog.h"
 #include "fs_paths.h"
-#include "joy_models.h"
 #include "joy_station.h"
 
 static volatile sig_atomic_t g_stop;
@@ -135,7 +135,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "fieldsim-joy: %s\n", err);
         return 2;
     }
-    const fs_model *mdl = joy_model_named(cfg.map.machine);
+    const fs_model *mdl = fs_catalog_find(cfg.map.machine);
     if (mdl && joy_mapping_check(&cfg.map, mdl->command_fields, mdl->n_command_fields, err,
                                  sizeof err) != 0) {
         fprintf(stderr, "fieldsim-joy: %s: %s\n", mapping, err);

@@ -10,7 +10,7 @@
 #include <string.h>
 
 #include "dds_client.h"
-#include "joy_models.h"
+#include "catalog.h"
 #include "latency_rig.h"
 #include "wire.h"
 
@@ -95,18 +95,14 @@ int lat_dds_init(const opts *o, char *err, size_t errlen)
             return -1;
         for (int m = 0; m < FS_WIRE_N_MACHINES; m++) {
             const fs_wire_types *t = &fs_wire_machines[m];
-            const fs_model *mdl = joy_model_named(t->machine);
+            const fs_model *mdl = fs_catalog_find(t->machine);
             if (!mdl || mdl->command_size > sizeof g_neutral[m])
                 continue;
             char e2[256];
             fs_wire_map_build(&g_map[m], mdl, t, e2, sizeof e2);
-            unsigned char *p = malloc(mdl->params_size);
-            if (!p)
+            /* The rig creates its instances without overrides. */
+            if (fs_catalog_start_command(mdl, NULL, g_neutral[m], e2, sizeof e2) != 0)
                 return -1;
-            mdl->params_default(p);
-            mdl->params_finalize(p, e2, sizeof e2);
-            mdl->command_neutral(p, g_neutral[m]);
-            free(p);
         }
         if (fs_dds_wait_servers(g_client, 1, 10) != 0) {
             snprintf(err, errlen, "no fieldsimd on DDS domain %d", o->domain);

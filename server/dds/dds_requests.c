@@ -8,7 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "machines.h"
+#include "catalog.h"
 
 #define MAX_STEPS 1000000u
 #define DT_MIN    1e-5
@@ -124,11 +124,11 @@ static void op_create(fs_dds_server *s, const fieldsim_Request *q, reply_ctx *c)
 {
     char machine[sizeof q->machine];
     snprintf(machine, sizeof machine, "%s", q->machine);
-    const fs_model *model = fs_machines_find(machine);
+    const fs_model *model = fs_catalog_find(machine);
     if (!model) {
         char why[200];
         snprintf(why, sizeof why, "unknown machine \"%s\" (this server has: %s)", machine,
-                 fs_machines_names());
+                 fs_catalog_names());
         fail(c, fieldsim_STATUS_UNKNOWN_MACHINE, "%s", why);
         return;
     }
@@ -165,7 +165,7 @@ static void op_create(fs_dds_server *s, const fieldsim_Request *q, reply_ctx *c)
                                     : FS_LOCKSTEP_FALLBACK_RUN;
     }
     char why[200] = "";
-    void *params = fs_machines_params_text(model, q->overrides, why, sizeof why);
+    void *params = fs_catalog_params_text(model, q->overrides, why, sizeof why);
     if (!params) {
         fail(c, fieldsim_STATUS_BAD_OVERRIDES, "%s", why);
         return;

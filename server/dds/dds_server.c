@@ -9,7 +9,7 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "machines.h"
+#include "catalog.h"
 
 fs_client_id fs_dds_client_hash(const char *name)
 {
@@ -247,7 +247,7 @@ fs_dds_server *fs_dds_server_create(fs_engine *engine, const fs_dds_server_confi
     s->server_id = cfg->server_id ? cfg->server_id : derive_server_id(s->host);
 
     for (int i = 0; i < FS_WIRE_N_MACHINES; i++) {
-        const fs_model *model = fs_machines_find(fs_wire_machines[i].machine);
+        const fs_model *model = fs_catalog_find(fs_wire_machines[i].machine);
         if (!model)
             continue;
         char why[512];

@@ -264,7 +264,8 @@ static int options_valid(fs_instance_options *o)
 }
 
 /* One block per instance: the struct, then params, state, initial state,
- * observation, snapshot observation and the mailbox slots, 64-byte aligned. */
+ * observation, snapshot observation, snapshot state and command (for the
+ * hold) and the mailbox slots, 64-byte aligned. */
 static fs_instance *instance_alloc(const fs_model *m, const void *params,
                                    const fs_instance_options *o)
 {
@@ -273,7 +274,9 @@ static fs_instance *instance_alloc(const fs_model *m, const void *params,
     size_t off_state0 = off_state + ALIGN64(m->state_size);
     size_t off_obs = off_state0 + ALIGN64(m->state_size);
     size_t off_snap = off_obs + ALIGN64(m->obs_size);
-    size_t off_mbox = off_snap + ALIGN64(m->obs_size);
+    size_t off_snap_state = off_snap + ALIGN64(m->obs_size);
+    size_t off_snap_cmd = off_snap_state + ALIGN64(m->state_size);
+    size_t off_mbox = off_snap_cmd + ALIGN64(m->command_size);
     size_t total = off_mbox + ALIGN64(fs_mailbox_bytes(m->command_size));
     unsigned char *block = aligned_alloc(64, total);
     void *neutral = malloc(m->command_size ? m->command_size : 1);
@@ -293,10 +296,14 @@ static fs_instance *instance_alloc(const fs_model *m, const void *params,
     in->state0 = block + off_state0;
     in->obs = block + off_obs;
     in->snap_obs = block + off_snap;
+    in->snap_state = block + off_snap_state;
+    in->snap_cmd = block + off_snap_cmd;
     memcpy(in->params, params, m->params_size);
     m->state_init(in->params, in->state0);
     memcpy(in->state, in->state0, m->state_size);
+    memcpy(in->snap_state, in->state0, m->state_size);
     m->command_neutral(in->params, neutral);
+    memcpy(in->snap_cmd, neutral, m->command_size);
     fs_mailbox_init(&in->mbox, block + off_mbox, m->command_size, neutral);
     free(neutral);
     pthread_mutex_init(&in->mu, NULL);
@@ -366,7 +373,7 @@ int fs_engine_create_instance(fs_engine *e, const fs_model *model, const void *p
                               const fs_instance_options *opt, fs_instance_id *id_out)
 {
     if (!e || !model || !params || !model->step || !model->observe || !model->state_init ||
-        !model->command_neutral)
+        !model->command_neutral || !model->hold)
         return FS_EINVAL;
     if (fs_on_worker_thread(e))
         return FS_ESTATE; /* from a listener: ctl_mu may be held by a thread waiting for us */
@@ -715,6 +722,61 @@ int fs_engine_snapshot(fs_engine *e, fs_instance_id id, fs_state_record *rec, vo
             rec->obs = obs_out;
         }
         pthread_mutex_unlock(&in->snap_mu);
+    }
+    pthread_rwlock_unlock(&e->reg_lock);
+    return rc;
+}
+
+/* ---- Hold ---------------------------------------------------------------- */
+
+/* The hold of `in` from its snapshot state and command; caller holds the
+ * registry's read lock. The worker only try-locks snap_mu, so computing the
+ * hold here never makes it wait. */
+static void hold_of(fs_instance *in, void *cmd_out, uint64_t *seq, uint64_t *client)
+{
+    pthread_mutex_lock(&in->snap_mu);
+    in->model->hold(in->params, in->snap_state, in->snap_cmd, cmd_out);
+    *seq = in->snap_cmd_seq;
+    *client = in->snap_cmd_client;
+    pthread_mutex_unlock(&in->snap_mu);
+}
+
+int fs_engine_hold_command(fs_engine *e, fs_instance_id id, void *cmd_out, size_t size)
+{
+    if (!e || !cmd_out)
+        return FS_EINVAL;
+    pthread_rwlock_rdlock(&e->reg_lock);
+    fs_instance *in = lookup(e, id);
+    int rc = !in ? FS_ENOINST : size != in->model->command_size ? FS_EINVAL : FS_OK;
+    if (rc == FS_OK) {
+        uint64_t seq, client;
+        hold_of(in, cmd_out, &seq, &client);
+    }
+    pthread_rwlock_unlock(&e->reg_lock);
+    return rc;
+}
+
+int fs_engine_hold(fs_engine *e, fs_instance_id id)
+{
+    if (!e)
+        return FS_EINVAL;
+    pthread_rwlock_rdlock(&e->reg_lock);
+    fs_instance *in = lookup(e, id);
+    int rc = FS_ENOINST;
+    if (in) {
+        /* A command block on the stack would need the model's size at
+         * compile time; commands are small, so a bounded buffer is used. */
+        _Alignas(16) unsigned char buf[FS_HOLD_MAX_COMMAND];
+        rc = in->model->command_size > sizeof buf ? FS_EINVAL : FS_OK;
+        if (rc == FS_OK) {
+            uint64_t seq, client;
+            hold_of(in, buf, &seq, &client);
+            /* Posted as the command in effect, with its seq and client, so
+             * the echo in the state records does not go back. */
+            pthread_mutex_lock(&in->mu);
+            fs_mailbox_post(&in->mbox, seq, client, buf);
+            pthread_mutex_unlock(&in->mu);
+        }
     }
     pthread_rwlock_unlock(&e->reg_lock);
     return rc;

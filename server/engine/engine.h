@@ -162,6 +162,7 @@ void fs_instance_options_default(fs_instance_options *opt);
 
 /* Create an instance of `model` with a copy of `params` (already finalized by
  * the caller with model->params_finalize; the engine does not finalize).
+ * The model must have every entry, hold() included (FS_EINVAL otherwise).
  * Its state is model->state_init(params), remembered for fs_engine_reset; its
  * command starts as model->command_neutral. Placement: the worker with the
  * least measured load. opt NULL = defaults. Allowed before and after start.
@@ -227,6 +228,23 @@ int fs_engine_release_control(fs_engine *e, fs_instance_id id, fs_client_id clie
  * lease it holds ends; an instance in lock-step whose lease it held applies
  * its lock-step fallback at once. Returns the number of leases released. */
 unsigned fs_engine_client_gone(fs_engine *e, fs_client_id client);
+
+/* ---- Hold ------------------------------------------------------------------ */
+
+/* The hold command of an instance (model->hold, see model.h): computed from
+ * its own params, its state and the command in effect as of its last
+ * publication or last applied command, whichever is newer (a copy the
+ * worker refreshes without waiting; at most one worker pass old, plus a
+ * command posted but not applied yet). cmd_out: model->command_size bytes.
+ * For a transport that patches commands field by field, this is where a new
+ * lease starts. FS_OK, FS_ENOINST or FS_EINVAL (size). Any thread. */
+int fs_engine_hold_command(fs_engine *e, fs_instance_id id, void *cmd_out, size_t size);
+/* Make the hold command the command in effect (posted like a command, with
+ * the seq and client of the command it replaces, whoever holds the lease):
+ * what a transport does when an instance's controller goes away. FS_OK,
+ * FS_ENOINST, FS_EINVAL (a command larger than FS_HOLD_MAX_COMMAND). */
+#define FS_HOLD_MAX_COMMAND 4096
+int fs_engine_hold(fs_engine *e, fs_instance_id id);
 
 /* ---- Publication -------------------------------------------------------- */
 

@@ -57,6 +57,7 @@ typedef struct fs_instance_run {
     uint64_t step;
     double cost_ns;           /* EWMA of one step's wall cost */
     int snap_pending;         /* the last publication is not in the snapshot yet */
+    int hold_pending;         /* a new command was applied: state + command not in it yet */
     int fresh;                /* not published yet: publish the initial state once */
     fs_state_record last_rec; /* the last publication (its obs is fs_instance.obs) */
 } fs_instance_run;
@@ -88,6 +89,11 @@ typedef struct fs_instance {
     pthread_mutex_t snap_mu; /* the worker only try-locks it */
     fs_state_record snap;
     int snap_valid;
+    /* What the hold is computed from (fs_engine_hold_command): the state and
+     * the command in effect as of the last publication or applied command,
+     * under snap_mu. Valid from create (the initial state and command). */
+    void *snap_state, *snap_cmd;
+    uint64_t snap_cmd_seq, snap_cmd_client;
 
     atomic_int unlinked;              /* set by the worker once it will never touch it again */
     struct fs_model_cost *cost_entry; /* this model's shared step-cost estimate */

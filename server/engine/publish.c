@@ -50,16 +50,24 @@ void fs_publish_state(struct fs_engine *e, fs_instance *in, int64_t now)
  * the observation until the next publication). */
 int fs_snapshot_update(fs_instance *in)
 {
-    if (!in->run.snap_pending)
+    fs_instance_run *r = &in->run;
+    if (!r->snap_pending && !r->hold_pending)
         return 0;
     if (pthread_mutex_trylock(&in->snap_mu) != 0)
         return 1;
-    memcpy(in->snap_obs, in->obs, in->model->obs_size);
-    in->snap = in->run.last_rec;
-    in->snap.obs = NULL;
-    in->snap_valid = 1;
+    const fs_model *m = in->model;
+    if (r->snap_pending) {
+        memcpy(in->snap_obs, in->obs, m->obs_size);
+        in->snap = r->last_rec;
+        in->snap.obs = NULL;
+        in->snap_valid = 1;
+    }
+    /* The hold's inputs: the state now and the command in effect. */
+    memcpy(in->snap_state, in->state, m->state_size);
+    memcpy(in->snap_cmd, fs_mailbox_front(&in->mbox, &in->snap_cmd_seq, &in->snap_cmd_client),
+           m->command_size);
     pthread_mutex_unlock(&in->snap_mu);
-    in->run.snap_pending = 0;
+    r->snap_pending = r->hold_pending = 0;
     return 0;
 }
 

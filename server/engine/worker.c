@@ -164,6 +164,7 @@ static void step_once(fs_worker *w, fs_instance *in)
         relaxed_inc(&in->st.applied);
         atomic_store_explicit(&in->st.cmd_seq, seq, memory_order_relaxed);
         atomic_store_explicit(&in->st.cmd_client, client, memory_order_relaxed);
+        in->run.hold_pending = 1; /* the hold's snapshot follows the new command */
     }
     const void *cmd = fs_mailbox_front(&in->mbox, NULL, NULL);
     in->model->step(in->params, in->state, cmd, in->dt);
@@ -307,7 +308,7 @@ static void serve(fs_worker *w, fs_instance *in, int64_t *now, pass_ctx *p)
 {
     (void)fs_snapshot_update(in);
     serve_mode(w, in, now, p);
-    if (in->run.snap_pending)
+    if (in->run.snap_pending || in->run.hold_pending)
         p->wake = min64(p->wake, *now + 100000); /* retry the snapshot copy soon */
 }
 

@@ -20,7 +20,7 @@ list(REMOVE_ITEM FS_GATEWAY_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/gw_backend_dds.c
      ${CMAKE_CURRENT_SOURCE_DIR}/gw_backend_multi.c)
 add_library(fs_gateway STATIC ${FS_GATEWAY_SOURCES})
 target_include_directories(fs_gateway PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fs_gateway PUBLIC fs_engine fs_model PkgConfig::LWS PkgConfig::JANSSON
+target_link_libraries(fs_gateway PUBLIC fs_engine fs_catalog PkgConfig::LWS PkgConfig::JANSSON
                       Threads::Threads m)
 target_link_libraries(fs_gateway PRIVATE fs_paths)
 set_target_properties(fs_gateway PROPERTIES POSITION_INDEPENDENT_CODE ON)
@@ -32,15 +32,3 @@ if(TARGET fs_dds_client)
   target_link_libraries(fs_gateway PUBLIC fs_dds_client)
   target_compile_definitions(fs_gateway PRIVATE FS_GW_HAVE_DDS)
 endif()
-
-# Built-in machines: creatable by name once their descriptor is defined.
-foreach(machine forwarder shovel)
-  file(GLOB _srcs ${CMAKE_SOURCE_DIR}/server/model/${machine}/*.c)
-  foreach(_f ${_srcs})
-    file(STRINGS ${_f} _hit REGEX "^const fs_model fs_${machine}_model")
-    if(_hit)
-      string(TOUPPER ${machine} _M)
-      target_compile_definitions(fs_gateway PRIVATE FS_GW_HAVE_${_M})
-    endif()
-  endforeach()
-endforeach()

@@ -124,12 +124,6 @@ int fs_gateway_port(const fs_gateway *gw);
  * holds, and join the service thread. Safe to call twice. */
 void fs_gateway_stop(fs_gateway *gw);
 
-/* Make one more machine creatable by name (besides the built-in forwarder
- * and shovel). The descriptor must outlive every gateway. Call before any
- * fs_gateway_start(). Returns 0, or -1 when the registry (16) is full. */
-struct fs_model;
-int fs_gateway_add_model(const struct fs_model *model);
-
 /* Free everything. Calls fs_gateway_stop() if needed. NULL is a no-op. */
 void fs_gateway_destroy(fs_gateway *gw);
 

@@ -23,6 +23,7 @@
  * gets it at once (snapshot). An instance that published nothing since this
  * gateway joined has no snapshot until it next publishes. */
 #include "gw_backend.h"
+#include "catalog.h"
 #include "gw_idmap.h"
 
 #include <pthread.h>
@@ -31,8 +32,6 @@
 #include <string.h>
 
 #include "dds_client.h"
-
-const fs_model *gw_model_named(const char *name);
 
 #define GW_DDS_TIMEOUT_S 1.0 /* DEFAULT [P] */
 #define MAX_LIST         4096
@@ -227,7 +226,7 @@ static const fs_model *model_of(void *impl, const char *ids)
     fs_dds_instance_entry e;
     if (parse_id(ids, &id) || lookup(b, id, &e))
         return NULL;
-    return gw_model_named(e.info.machine);
+    return fs_catalog_find(e.info.machine);
 }
 
 static const fs_model *model_named(void *impl, const char *name)
@@ -235,7 +234,7 @@ static const fs_model *model_named(void *impl, const char *name)
     (void)impl;
     fs_wire_machine m;
     /* Only machines the DDS API carries can be created over DDS. */
-    return find_machine(name, &m) == 0 ? gw_model_named(name) : NULL;
+    return find_machine(name, &m) == 0 ? fs_catalog_find(name) : NULL;
 }
 
 static int create(void *impl, const char *model, const json_t *params, const json_t *options,
@@ -401,19 +400,21 @@ static int command(void *impl, const char *ids, uint64_t client, uint64_t seq, c
     return rc == 0 ? 0 : gw_fail(err, GW_E_BACKEND, "DDS write failed");
 }
 
+/* The hold a remote instance starts under, from ITS params (the overrides it
+ * was created with, as its directory entry carries them): a DDS client has
+ * neither the instance's state nor its last applied command, so this is the
+ * hold of the instance's initial state (model->command_neutral). */
 static void neutral_command(void *impl, const char *ids, void *cmd)
 {
-    const fs_model *m = model_of(impl, ids);
-    if (!m)
+    dds_be *b = impl;
+    uint64_t id;
+    fs_dds_instance_entry e;
+    const fs_model *m;
+    if (parse_id(ids, &id) || lookup(b, id, &e) || !(m = fs_catalog_find(e.info.machine)))
         return;
-    void *p = calloc(1, m->params_size + 1);
-    if (!p)
-        return;
-    char why[80];
-    m->params_default(p);
-    m->params_finalize(p, why, sizeof why);
-    m->command_neutral(p, cmd);
-    free(p);
+    char why[200];
+    if (fs_catalog_start_command(m, e.info.overrides, cmd, why, sizeof why) != 0)
+        (void)fs_catalog_start_command(m, NULL, cmd, why, sizeof why);
 }
 
 static int watch(void *impl, const char *ids, int on, void *cookie, gw_error *err)
@@ -436,7 +437,7 @@ static int watch(void *impl, const char *ids, int on, void *cookie, gw_error *er
     }
     if (lookup(b, id, &e) || find_machine(e.info.machine, &m))
         return gw_fail(err, GW_E_NOT_FOUND, "no instance \"%s\"", ids);
-    const fs_model *model = gw_model_named(e.info.machine);
+    const fs_model *model = fs_catalog_find(e.info.machine);
     watch_t *w = calloc(1, sizeof *w);
     if (!w || !model || !(w->obs = calloc(1, model->obs_size + 1))) {
         free(w);
@@ -665,7 +666,7 @@ int gw_backend_dds_init(gw_backend *be, void *dds_client, const gw_sink *sink, g
     pthread_mutex_init(&b->mu, NULL);
     pthread_mutex_init(&b->dir_mu, NULL);
     for (int i = 0; i < FS_WIRE_N_MACHINES; i++) {
-        const fs_model *m = gw_model_named(fs_wire_machines[i].machine);
+        const fs_model *m = fs_catalog_find(fs_wire_machines[i].machine);
         char why[256];
         if (m && fs_wire_map_build(&b->maps[i], m, &fs_wire_machines[i], why, sizeof why) >= 0)
             b->have_map[i] = 1;

@@ -5,10 +5,11 @@
  * table's read lock and hands the record to the gateway's sink, which copies
  * it into that instance's own slot.
  *
- * Gap in engine.h worked around here: there is no way to read an instance's
- * params, which command_neutral() takes; the neutral command is built from
- * the model's default params instead (see neutral_command()). */
+ * Machines come from the catalog (catalog.h), create's params through its
+ * override rules; the neutral command of an instance is the engine's hold of
+ * that instance (its own params and current state, fs_engine_hold_command). */
 #include "gw_backend.h"
+#include "catalog.h"
 #include "engine.h"
 #include "gw_idmap.h"
 
@@ -18,8 +19,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
-
-const fs_model *gw_model_named(const char *name);
 
 typedef struct engine_be {
     fs_engine *e;
@@ -166,44 +165,16 @@ static const fs_model *model_of(void *impl, const char *ids)
 static const fs_model *model_named(void *impl, const char *name)
 {
     (void)impl;
-    return gw_model_named(name);
+    return fs_catalog_find(name);
 }
 
-/* Defaults plus overrides, finalized. Caller frees. */
+/* Defaults plus overrides (catalog rules), finalized. Caller frees. */
 static void *build_params(const fs_model *m, const json_t *over, gw_error *err)
 {
-    void *p = calloc(1, m->params_size + 1);
-    if (!p) {
-        gw_fail(err, GW_E_INTERNAL, "out of memory");
-        return NULL;
-    }
-    m->params_default(p);
-    const char *key;
-    json_t *v;
-    char why[160];
-    json_object_foreach((json_t *)over, key, v)
-    {
-        const char *text = json_is_string(v) ? json_string_value(v) : NULL;
-        double num = json_is_number(v) ? json_number_value(v) : json_is_true(v) ? 1.0 : 0.0;
-        if (!text && !json_is_number(v) && !json_is_boolean(v)) {
-            gw_fail(err, GW_E_BAD_REQUEST, "param \"%.40s\" must be a number, string or boolean",
-                    key);
-            free(p);
-            return NULL;
-        }
-        why[0] = 0;
-        if (m->params_set(p, key, num, text, why, sizeof why) != 0) {
-            gw_fail(err, GW_E_BAD_REQUEST, "param \"%.40s\": %s", key, why[0] ? why : "rejected");
-            free(p);
-            return NULL;
-        }
-    }
-    why[0] = 0;
-    if (m->params_finalize(p, why, sizeof why) != 0) {
-        gw_fail(err, GW_E_BAD_REQUEST, "params rejected: %s", why[0] ? why : "?");
-        free(p);
-        return NULL;
-    }
+    char why[sizeof err->message];
+    void *p = fs_catalog_params(m, over, why, sizeof why);
+    if (!p)
+        gw_fail(err, GW_E_BAD_REQUEST, "%s", why);
     return p;
 }
 
@@ -217,7 +188,7 @@ static int create(void *impl, const char *model, const json_t *params, const jso
                   char id_out[GW_ID_MAX], gw_error *err)
 {
     engine_be *b = impl;
-    const fs_model *m = gw_model_named(model);
+    const fs_model *m = fs_catalog_find(model);
     if (!m)
         return gw_fail(err, GW_E_NOT_FOUND, "no model \"%.40s\"", model);
     const char *server = json_string_value(json_object_get(options, "server"));
@@ -322,17 +293,11 @@ static int command(void *impl, const char *ids, uint64_t client, uint64_t seq, c
 
 static void neutral_command(void *impl, const char *ids, void *cmd)
 {
+    engine_be *b = impl;
+    fs_instance_id id;
     const fs_model *m = model_of(impl, ids);
-    if (!m)
-        return;
-    void *p = calloc(1, m->params_size + 1);
-    if (!p)
-        return;
-    char why[80];
-    m->params_default(p);
-    m->params_finalize(p, why, sizeof why);
-    m->command_neutral(p, cmd);
-    free(p);
+    if (m && parse_id(ids, &id) == 0)
+        (void)fs_engine_hold_command(b->e, id, cmd, m->command_size);
 }
 
 static int watch(void *impl, const char *ids, int on, void *cookie, gw_error *err)

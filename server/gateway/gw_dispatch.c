@@ -2,6 +2,7 @@
  * backend -> one reply or one error. Nothing reaches the backend before the
  * message has been fully validated (gw_proto.c, gw_fields.c). */
 #include "gw_internal.h"
+#include "catalog.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -349,6 +350,20 @@ static int op_unsubscribe(gw_conn *c, const gw_request *r, gw_error *e)
     return 0;
 }
 
+/* list_models: every machine of the catalog with its field tables. */
+static json_t *describe_models(void)
+{
+    json_t *a = json_array();
+    for (unsigned i = 0; i < fs_catalog_count(); i++) {
+        const fs_model *m = fs_catalog_at(i);
+        json_array_append_new(
+            a, json_pack("{s:s, s:o, s:o}", "name", m->name, "command_fields",
+                         gw_describe_fields(m->command_fields, m->n_command_fields), "state_fields",
+                         gw_describe_fields(m->obs_fields, m->n_obs_fields)));
+    }
+    return a;
+}
+
 static int run(gw_conn *c, gw_request *r, gw_error *e)
 {
     fs_gateway *gw = c->gw;
@@ -371,7 +386,7 @@ static int run(gw_conn *c, gw_request *r, gw_error *e)
                       json_pack("{s:o}", "instances", gw->be.ops->list_instances(gw->be.impl)));
         return 0;
     case GW_OP_LIST_MODELS:
-        gw_conn_reply(c, r, json_pack("{s:o}", "models", gw_models_describe()));
+        gw_conn_reply(c, r, json_pack("{s:o}", "models", describe_models()));
         return 0;
     case GW_OP_WATCH:
         c->s->watching = r->on;

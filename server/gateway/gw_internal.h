@@ -246,8 +246,5 @@ void gw_async_complete(struct fs_gateway *gw); /* service thread: answer finishe
 /* gw_http.c */
 int gw_http(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in, size_t len);
 
-/* gw_models.c: the machines this build knows. */
-const fs_model *gw_model_named(const char *name);
-json_t *gw_models_describe(void);
 
 #endif

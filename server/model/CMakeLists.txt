@@ -21,3 +21,12 @@ endif()
 if(TARGET fs_shovel)
   target_link_libraries(fs_model INTERFACE fs_shovel)
 endif()
+
+# fs_catalog: the machine list and the JSON override rules (catalog.h), for
+# every program that creates instances by machine name. Needs jansson, so it
+# is its own library beside the pure model ones.
+pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
+add_library(fs_catalog STATIC catalog.c)
+target_include_directories(fs_catalog PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fs_catalog PUBLIC fs_forwarder fs_shovel PkgConfig::JANSSON m)
+set_target_properties(fs_catalog PROPERTIES POSITION_INDEPENDENT_CODE ON)

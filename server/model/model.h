@@ -31,12 +31,12 @@ typedef enum { FS_FIELD_F64 = 0, FS_FIELD_U32 = 1 } fs_field_type;
 /* One named field of a command or observation struct: `count` consecutive
  * values of `type` at `offset`. */
 typedef struct fs_field {
-    const char *name;  /* snake_case, stable on the wire */
+    const char *name; /* snake_case, stable on the wire */
     fs_field_type type;
     size_t offset;
     unsigned count;
-    const char *unit;  /* SI unit, "1" for dimensionless, "" for counters */
-    const char *doc;   /* one line for docs/protocol.md and --help */
+    const char *unit; /* SI unit, "1" for dimensionless, "" for counters */
+    const char *doc;  /* one line for docs/protocol.md and --help */
 } fs_field;
 
 typedef struct fs_model {
@@ -55,8 +55,25 @@ typedef struct fs_model {
 
     /* Initial state (at rest, equilibrium where the model has one). */
     void (*state_init)(const void *params, void *state);
-    /* A command that holds the machine still (all axes neutral). */
+    /* The command a new instance starts under: the hold of its initial
+     * state (hold(params, state_init(params), NULL)), so a machine nobody
+     * commands yet stays where it starts. */
     void (*command_neutral)(const void *params, void *command);
+    /* The command that holds the machine still from where it is NOW, for
+     * when its controller goes away or control changes hands. Computed from
+     * the instance's own params, its current state and last_command (the
+     * command in effect; NULL = none yet). Rules every model follows:
+     *   - rate-like inputs (joystick axes, spools, drive speeds) are zero;
+     *     position-like inputs (set-points) stay where the state has them;
+     *     force-like inputs hold the load (gravity torques at the current
+     *     pose) — the model says which in its own hold;
+     *   - every event counter equals the one the state last acted on, so
+     *     stepping under the hold never fires an event;
+     *   - per-instance values carried by the command (e.g. a load mass that
+     *     started as a parameter override) keep their current value.
+     * Pure, like step(); any thread, as long as state is not being stepped
+     * at the same time. */
+    void (*hold)(const void *params, const void *state, const void *last_command, void *command);
     /* Advance one fixed step of dt seconds under command. */
     void (*step)(const void *params, void *state, const void *command, double dt);
     /* Fill the observation record from the state. */

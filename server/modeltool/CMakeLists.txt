@@ -26,7 +26,7 @@ foreach(f ${FS_MODELTOOL_HELPERS})
 endforeach()
 add_library(fs_modeltool_util STATIC ${FS_MODELTOOL_HELPERS_PRESENT})
 target_include_directories(fs_modeltool_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fs_modeltool_util PUBLIC fs_model PkgConfig::JANSSON mujoco::mujoco m)
+target_link_libraries(fs_modeltool_util PUBLIC fs_model fs_catalog PkgConfig::JANSSON mujoco::mujoco m)
 
 file(GLOB FS_MODELTOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
 list(REMOVE_ITEM FS_MODELTOOL_SOURCES ${FS_MODELTOOL_HELPERS})

@@ -95,7 +95,7 @@ int fw_common_option(fw_cli *c, int argc, char **argv, int *i)
             fw_fail(c, "%s", err);
             return -1;
         }
-        int rc = fs_json_apply_params(j, set_param, &c->p, err, sizeof err);
+        int rc = fs_catalog_apply(set_param, &c->p, j, err, sizeof err);
         json_decref(j);
         if (rc) {
             fw_fail(c, "%s: %s", v, err);

@@ -69,7 +69,7 @@ int fw_verb_simulate(fw_cli *c, int argc, char **argv)
             return fw_fail(c, "%s: the scenario must be a JSON object", scen_path);
         }
         const json_t *jp = json_object_get(scen, "params");
-        if ((jp && fs_json_apply_params(jp, set_param, &c->p, err, sizeof err)) ||
+        if ((jp && fs_catalog_apply(set_param, &c->p, jp, err, sizeof err)) ||
             fs_json_opt_number(scen, "duration", &T, err, sizeof err) ||
             fs_json_opt_number(scen, "dt", &dt, err, sizeof err) ||
             fs_json_opt_number(scen, "rate", &rate, err, sizeof err)) {

@@ -60,38 +60,6 @@ json_t *fs_json_load(const char *path, char *err, size_t errlen)
     return v;
 }
 
-int fs_json_apply_params(const json_t *obj, fs_json_param_set set, void *params, char *err,
-                         size_t errlen)
-{
-    if (!json_is_object(obj)) {
-        snprintf(err, errlen, "parameters must be a JSON object");
-        return -1;
-    }
-    const char *key;
-    json_t *v;
-    json_object_foreach((json_t *)obj, key, v)
-    {
-        if (json_is_string(v)) {
-            if (set(params, key, 0.0, json_string_value(v), err, errlen))
-                return -1;
-        } else if (json_is_array(v)) {
-            for (size_t i = 0; i < json_array_size(v); i++) {
-                char name[128];
-                double x;
-                snprintf(name, sizeof name, "%s[%zu]", key, i);
-                if (fs_json_number(json_array_get(v, i), name, &x, err, errlen) ||
-                    set(params, name, x, NULL, err, errlen))
-                    return -1;
-            }
-        } else {
-            double x;
-            if (fs_json_number(v, key, &x, err, errlen) || set(params, key, x, NULL, err, errlen))
-                return -1;
-        }
-    }
-    return 0;
-}
-
 int fs_json_apply_assignment(const char *assignment, fs_json_param_set set, void *params, char *err,
                              size_t errlen)
 {

@@ -10,6 +10,8 @@
 #define FS_JSON_UTIL_H
 
 #include <jansson.h>
+
+#include "catalog.h"
 #include <stddef.h>
 
 /* One finite number (integer, real or boolean as 0/1). Returns 0 or -1. */
@@ -25,14 +27,10 @@ int fs_json_opt_number(const json_t *obj, const char *key, double *out, char *er
 /* Parse a file ("-" = stdin) holding one JSON value. NULL with a reason. */
 json_t *fs_json_load(const char *path, char *err, size_t errlen);
 
-/* The signature of fs_model.params_set (model.h). */
-typedef int (*fs_json_param_set)(void *params, const char *key, double number, const char *text,
-                                 char *err, size_t errlen);
-
-/* Apply every member of obj: numbers and booleans as numbers, strings as
- * text (enumerations), arrays as name[0], name[1], … Returns 0 or -1. */
-int fs_json_apply_params(const json_t *obj, fs_json_param_set set, void *params, char *err,
-                         size_t errlen);
+/* The signature of fs_model.params_set (model.h). A --params file or a
+ * scenario's "params" object goes through the catalog's override rules
+ * (catalog.h, fs_catalog_apply), like every other set of overrides. */
+typedef fs_params_set_fn fs_json_param_set;
 
 /* "key=value" from the command line: value parsed as a finite number when it
  * is one, else passed as text. Returns 0 or -1. */

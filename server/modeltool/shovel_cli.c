@@ -92,7 +92,7 @@ int sh_common_option(sh_cli *c, int argc, char **argv, int *i)
             sh_fail(c, "%s", err);
             return -1;
         }
-        int rc = fs_json_apply_params(j, set_param, &c->p, err, sizeof err);
+        int rc = fs_catalog_apply(set_param, &c->p, j, err, sizeof err);
         json_decref(j);
         if (rc) {
             sh_fail(c, "%s: %s", v, err);

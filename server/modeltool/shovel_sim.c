@@ -71,7 +71,7 @@ int sh_verb_simulate(sh_cli *c, int argc, char **argv)
             return sh_fail(c, "%s: the scenario must be a JSON object", scen_path);
         }
         const json_t *jp = json_object_get(scen, "params");
-        if ((jp && fs_json_apply_params(jp, set_param, &c->p, err, sizeof err)) ||
+        if ((jp && fs_catalog_apply(set_param, &c->p, jp, err, sizeof err)) ||
             fs_json_opt_number(scen, "duration", &T, err, sizeof err) ||
             fs_json_opt_number(scen, "dt", &dt, err, sizeof err) ||
             fs_json_opt_number(scen, "rate", &rate, err, sizeof err)) {

@@ -12,7 +12,7 @@
 #include "dds_server.h"
 #include "dds_test.h"
 #include "engine.h"
-#include "machines.h"
+#include "catalog.h"
 
 #define SERVER_ID 7u
 #define TIMEOUT   5.0
@@ -61,7 +61,7 @@ static int teardown(void **st)
 
 static const char *first_machine(void)
 {
-    return fs_machines[0] ? fs_machines[0]->name : "none";
+    return fs_catalog_count() ? fs_catalog_at(0)->name : "none";
 }
 
 static fs_wire_machine wire_of(const char *machine)
@@ -316,12 +316,12 @@ static void test_lockstep(void **st)
 
 static void send_neutral(fs_dds_client *c, const char *machine, uint64_t inst, uint64_t seq)
 {
-    const fs_model *model = fs_machines_find(machine);
+    const fs_model *model = fs_catalog_find(machine);
     fs_wire_machine wm = wire_of(machine);
     fs_wire_map map;
     char err[512];
     fs_wire_map_build(&map, model, &fs_wire_machines[wm], err, sizeof err);
-    void *params = fs_machines_params(model, NULL, err, sizeof err);
+    void *params = fs_catalog_params(model, NULL, err, sizeof err);
     void *cmd = calloc(1, model->command_size);
     model->command_neutral(params, cmd);
     union {
@@ -501,7 +501,7 @@ static void test_bad_commands_dropped(void **st)
 
 int main(void)
 {
-    if (!fs_machines[0]) {
+    if (!fs_catalog_count()) {
         fprintf(stderr, "no machine built: skipping\n");
         return 0;
     }

@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "machines.h"
+#include "catalog.h"
 #include "wire.h"
 
 static void test_tables_agree(void **st)
@@ -15,7 +15,7 @@ static void test_tables_agree(void **st)
     (void)st;
     int checked = 0;
     for (int i = 0; i < FS_WIRE_N_MACHINES; i++) {
-        const fs_model *m = fs_machines_find(fs_wire_machines[i].machine);
+        const fs_model *m = fs_catalog_find(fs_wire_machines[i].machine);
         if (!m) {
             fprintf(stderr, "note: %s not built; its IDL types are unchecked\n",
                     fs_wire_machines[i].machine);
@@ -39,7 +39,7 @@ static void test_round_trip(void **st)
 {
     (void)st;
     for (int i = 0; i < FS_WIRE_N_MACHINES; i++) {
-        const fs_model *m = fs_machines_find(fs_wire_machines[i].machine);
+        const fs_model *m = fs_catalog_find(fs_wire_machines[i].machine);
         if (!m)
             continue;
         fs_wire_map map;

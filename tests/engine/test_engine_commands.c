@@ -113,6 +113,53 @@ static void test_lease_only_holder_applies(void **st)
     fs_engine_destroy(e);
 }
 
+/* The hold: computed from the instance's state and the command in effect
+ * (the toy's hold is "no force, the kick counter last acted on"), posted
+ * whoever holds the lease, with the seq of the command it replaces; the
+ * kicks already counted never fire again. */
+static void test_hold_carries_the_counter_and_seq(void **st)
+{
+    (void)st;
+    fs_engine *e = engine_with_workers(1);
+    fs_instance_options o;
+    fs_instance_options_default(&o);
+    o.start_paused = 1;
+    o.publish_hz = 0;
+    fs_instance_id id = make(e, &o);
+    assert_int_equal(fs_engine_start(e), FS_OK);
+    fs_client_id a = FS_CLIENT_ID(FS_TRANSPORT_LOCAL, 1);
+    toy_command h;
+    /* Before anything was applied: the hold of the initial state. */
+    assert_int_equal(fs_engine_hold_command(e, id, &h, sizeof h), FS_OK);
+    assert_int_equal(h.kick, 0);
+    assert_true(h.u == 0.0 && h.u_check == 0.0);
+    assert_int_equal(fs_engine_hold_command(e, id, &h, sizeof h - 1), FS_EINVAL);
+    assert_int_equal(fs_engine_hold_command(e, 999, &h, sizeof h), FS_ENOINST);
+
+    assert_int_equal(fs_engine_take_control(e, id, a, 0), FS_OK);
+    toy_command c = cmd(3.0, 4); /* four kicks at once */
+    assert_int_equal(fs_engine_command(e, id, a, 11, &c, sizeof c), FS_OK);
+    step1(e, id);
+    fs_state_record rec;
+    assert_int_equal(obs_of(e, id, &rec).kicks, 4);
+    assert_int_equal(fs_engine_hold_command(e, id, &h, sizeof h), FS_OK);
+    assert_int_equal(h.kick, 4);
+    assert_true(h.u == 0.0);
+
+    /* Posted while a lease is held by someone else (the controller that went
+     * away): it applies, the echo keeps seq 11, no kick fires. */
+    assert_int_equal(fs_engine_hold(e, id), FS_OK);
+    step1(e, id);
+    step1(e, id);
+    toy_obs ob = obs_of(e, id, &rec);
+    assert_int_equal(ob.kicks, 4);
+    assert_int_equal(ob.torn, 0);
+    assert_int_equal(rec.cmd_seq, 11);
+    assert_int_equal(info_of(e, id).cmd_client, a);
+    assert_int_equal(fs_engine_hold(e, 999), FS_ENOINST);
+    fs_engine_destroy(e);
+}
+
 typedef struct producer_arg {
     fs_engine *e;
     fs_instance_id id;
@@ -264,6 +311,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_lease_only_holder_applies),
+        cmocka_unit_test(test_hold_carries_the_counter_and_seq),
         cmocka_unit_test(test_events_not_lost_under_latest_wins),
         cmocka_unit_test(test_many_producers_hammer_one_mailbox),
     };

@@ -50,6 +50,16 @@ static void command_neutral(const void *p, void *c)
     memset(c, 0, sizeof(toy_command));
 }
 
+/* Hold: no force, the kick counter the state last acted on. */
+static void hold(const void *p, const void *s, const void *last, void *c)
+{
+    (void)p;
+    (void)last;
+    toy_command *tc = c;
+    memset(tc, 0, sizeof *tc);
+    tc->kick = ((const toy_state *)s)->kick_seen;
+}
+
 static void step(const void *p, void *s, const void *c, double dt)
 {
     const toy_params *tp = p;
@@ -111,6 +121,7 @@ const fs_model toy_model = {
     .params_finalize = params_finalize,
     .state_init = state_init,
     .command_neutral = command_neutral,
+    .hold = hold,
     .step = step,
     .observe = observe,
     .command_fields = command_fields,

@@ -31,7 +31,7 @@ static void test_apply_params(void **st)
                            "\"check_valves\": false}",
                            0, NULL);
     assert_non_null(j);
-    assert_int_equal(fs_json_apply_params(j, set_fw, &p, err, sizeof err), 0);
+    assert_int_equal(fs_catalog_apply(set_fw, &p, j, err, sizeof err), 0);
     json_decref(j);
     assert_int_equal(p.variant, FS_FW_5DOF);
     for (int i = 0; i < 5; i++)
@@ -46,7 +46,7 @@ static void test_apply_params(void **st)
         j = json_loads(bad[k], 0, NULL);
         assert_non_null(j);
         err[0] = 0;
-        assert_int_equal(fs_json_apply_params(j, set_fw, &p, err, sizeof err), -1);
+        assert_int_equal(fs_catalog_apply(set_fw, &p, j, err, sizeof err), -1);
         if (!strstr(err, why[k]))
             fail_msg("'%s' -> '%s' does not name '%s'", bad[k], err, why[k]);
         json_decref(j);

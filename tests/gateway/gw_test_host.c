@@ -17,6 +17,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "catalog.h"
 #include "engine.h"
 #include "gateway.h"
 #include "test_cart.h"
@@ -62,7 +63,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "gw_test_host: engine: %s\n", err);
         return 1;
     }
-    fs_gateway_add_model(&test_cart_model);
+    fs_catalog_add(&test_cart_model);
     void *dds = NULL;
     if (domain >= 0) {
 #ifdef GW_TEST_HAVE_DDS

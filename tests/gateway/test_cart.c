@@ -53,6 +53,18 @@ static void command_neutral(const void *p, void *cmd)
     memset(cmd, 0, sizeof(test_cart_command));
 }
 
+/* Hold: no push, the set-point echo kept, the brake counter the state last
+ * acted on (so no brake fires). */
+static void hold(const void *p, const void *ss, const void *last, void *cmd)
+{
+    (void)p;
+    test_cart_command *c = cmd;
+    memset(c, 0, sizeof *c);
+    if (last)
+        memcpy(c->target, ((const test_cart_command *)last)->target, sizeof c->target);
+    c->brake = ((const test_cart_state *)ss)->brakes_seen;
+}
+
 static void step(const void *pp, void *ss, const void *cc, double dt)
 {
     const test_cart_params *p = pp;
@@ -104,6 +116,7 @@ const fs_model test_cart_model = {
     .params_finalize = params_finalize,
     .state_init = state_init,
     .command_neutral = command_neutral,
+    .hold = hold,
     .step = step,
     .observe = observe,
     .command_fields = cmd_fields,

@@ -8,7 +8,7 @@
 
 #include "joy_map.h"
 #include "joy_mapfile.h"
-#include "joy_models.h"
+#include "catalog.h"
 
 static joy_mapping one_axis(double deadband, double expo, double rate_limit)
 {
@@ -182,7 +182,7 @@ static void check_file(const char *name, const char *machine)
         fail_msg("%s", err);
     assert_string_equal(cfg.map.machine, machine);
     assert_true(cfg.map.n_axes >= 3);
-    const fs_model *mdl = joy_model_named(machine);
+    const fs_model *mdl = fs_catalog_find(machine);
     if (!mdl) {
         print_message("(%s model not in this build: field check skipped)\n", machine);
         return;

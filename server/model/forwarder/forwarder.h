@@ -83,6 +83,9 @@ typedef struct fs_fw_obs {
 /* Convenience for tools and tests: the model's functions with their types. */
 void fs_fw_state_init(const fs_fw_params *p, fs_fw_state *s);
 void fs_fw_command_neutral(const fs_fw_params *p, fs_fw_command *c);
+/* last may be NULL (no command applied yet). */
+void fs_fw_hold(const fs_fw_params *p, const fs_fw_state *s, const fs_fw_command *last,
+                fs_fw_command *c);
 void fs_fw_step(const fs_fw_params *p, fs_fw_state *s, const fs_fw_command *c, double dt);
 void fs_fw_observe(const fs_fw_params *p, const fs_fw_state *s, fs_fw_obs *o);
 

@@ -70,21 +70,42 @@ void fs_fw_state_init(const fs_fw_params *p, fs_fw_state *s)
     }
 }
 
-void fs_fw_command_neutral(const fs_fw_params *p, fs_fw_command *c)
+/* Hold from where the machine is now (model.h, hold):
+ *   joystick / Cartesian: axes 0, so the set-point stops where it is (its
+ *     rate is the axes');
+ *   set-point: the CURRENT set-point, not the pose reached so far. It is a
+ *     target the operator chose, inside the limits, and the controller's
+ *     gains and gravity feed-forward are already computed for it; taking the
+ *     reached pose instead would ask a moving arm to stop at a point the
+ *     controller was never tuned for, and a fresh instance would stop short
+ *     of the pose its parameters ask for. Once the set-point is reached
+ *     (the usual case when an operator leaves) both are the same pose;
+ *   hydraulic: spools to centre (axes 0); the check valves hold the load;
+ *   torque: the gravity torques G(q) at the current pose and load.
+ * The reset counter is the one the state last acted on, so no reset fires;
+ * tree_mass is the one in effect (a parameter override stays in effect). */
+void fs_fw_hold(const fs_fw_params *p, const fs_fw_state *s, const fs_fw_command *last,
+                fs_fw_command *c)
 {
     memset(c, 0, sizeof *c);
+    c->cartesian = last ? last->cartesian : 0;
+    c->reset = s->last_reset;
+    c->tree_mass = s->tree_mass;
     for (int i = 0; i < 3; i++)
-        c->setpoint[i] = p->qd[i];
-    c->tree_mass = p->tree_mass;
-    /* Torque mode: hold the initial pose against gravity. */
-    fs_fw_state s;
-    fs_fw_state_init(p, &s);
+        c->setpoint[i] = s->qs[i];
     fs_fw_mech m;
     double G[FS_FW_NMAX];
-    fs_fw_mech_build(p, load_of(p, s.tree_mass), &m);
-    fs_fw_gravity(&m, s.q, G);
+    fs_fw_mech_build(p, load_of(p, s->tree_mass), &m);
+    fs_fw_gravity(&m, s->q, G);
     for (int i = 0; i < 3; i++)
         c->torque[i] = G[p->nb + i];
+}
+
+void fs_fw_command_neutral(const fs_fw_params *p, fs_fw_command *c)
+{
+    fs_fw_state s;
+    fs_fw_state_init(p, &s);
+    fs_fw_hold(p, &s, NULL, c);
 }
 
 /* ------------------------------------------------------------------ step */
@@ -379,6 +400,10 @@ static void v_command_neutral(const void *p, void *c)
 {
     fs_fw_command_neutral(p, c);
 }
+static void v_hold(const void *p, const void *s, const void *last, void *c)
+{
+    fs_fw_hold(p, s, last, c);
+}
 static void v_step(const void *p, void *s, const void *c, double dt)
 {
     fs_fw_step(p, s, c, dt);
@@ -454,6 +479,7 @@ const fs_model fs_forwarder_model = {
     .params_finalize = v_params_finalize,
     .state_init = v_state_init,
     .command_neutral = v_command_neutral,
+    .hold = v_hold,
     .step = v_step,
     .observe = v_observe,
     .command_fields = command_fields,

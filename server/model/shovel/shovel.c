@@ -96,6 +96,10 @@ static void m_command_neutral(const void *p, void *c)
 {
     fs_shovel_command_neutral(p, c);
 }
+static void m_hold(const void *p, const void *s, const void *last, void *c)
+{
+    fs_shovel_hold(p, s, last, c);
+}
 static void m_step(const void *p, void *s, const void *c, double dt)
 {
     fs_shovel_step(p, s, c, dt);
@@ -186,6 +190,7 @@ const fs_model fs_shovel_model = {
     .params_finalize = m_params_finalize,
     .state_init = m_state_init,
     .command_neutral = m_command_neutral,
+    .hold = m_hold,
     .step = m_step,
     .observe = m_observe,
     .command_fields = CMD_FIELDS,

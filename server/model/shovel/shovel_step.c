@@ -215,10 +215,31 @@ void fs_shovel_state_init(const fs_shovel_params *p, fs_shovel_state *s)
     fs_shovel_state_at_rest(p, s, q0);
 }
 
-void fs_shovel_command_neutral(const fs_shovel_params *p, fs_shovel_command *c)
+/* Hold from where the machine is now (model.h, hold): joystick mode with
+ * every axis centred, so the speed references ramp to zero at the drives'
+ * own rate limit and the speed loops then hold the joints (the model has
+ * no separate brakes; holding is the loops' integrators against the load).
+ * A machine left in speed, voltage or autopilot mode drops back to that
+ * joystick hold, since the controller that chose those references is gone.
+ * The trip counter is the one the state last acted on, so the dipper does
+ * not trip; the digging condition stays as it is. */
+void fs_shovel_hold(const fs_shovel_params *p, const fs_shovel_state *s,
+                    const fs_shovel_command *last, fs_shovel_command *c)
 {
     (void)p;
+    (void)last;
     memset(c, 0, sizeof *c);
+    c->mode = FS_SH_CMD_JOYSTICK;
+    c->trip = s->last_trip;
+    c->digging = s->digging == FS_SH_HARD ? FS_SH_HARD : FS_SH_EASY;
+}
+
+void fs_shovel_command_neutral(const fs_shovel_params *p, fs_shovel_command *c)
+{
+    fs_shovel_state s;
+    memset(&s, 0, sizeof s);
+    fs_shovel_state_init(p, &s);
+    fs_shovel_hold(p, &s, NULL, c);
 }
 
 /* ---- the step ---- */

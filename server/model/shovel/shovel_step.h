@@ -13,6 +13,9 @@ void fs_shovel_state_init(const fs_shovel_params *p, fs_shovel_state *s);
 /* Set the state at rest at pose q with holding currents and integrators. */
 void fs_shovel_state_at_rest(const fs_shovel_params *p, fs_shovel_state *s, const double q[3]);
 void fs_shovel_command_neutral(const fs_shovel_params *p, fs_shovel_command *c);
+/* last may be NULL (no command applied yet). */
+void fs_shovel_hold(const fs_shovel_params *p, const fs_shovel_state *s,
+                    const fs_shovel_command *last, fs_shovel_command *c);
 void fs_shovel_step(const fs_shovel_params *p, fs_shovel_state *s, const fs_shovel_command *c,
                     double dt);
 

@@ -1,0 +1,298 @@
+/* test_hold.c — each machine's hold() (model.h) in each control mode.
+ *
+ * The reference is the machine's own coast-down: the same state stepped
+ * under an explicit "stop" command written here by hand (the last command
+ * with its rate inputs zeroed and every other value as the operator left
+ * it). Stepping the held copy, the actuated joints may move no more than
+ * under that explicit stop; event counters never change (no reset restarts
+ * the forwarder, no trip dumps the dipper); a tree_mass override stays in
+ * effect. A hold built the old way (from default params, counters zeroed)
+ * fails these checks: the reset fires, the dipper dumps, tree_mass drops.
+ */
+#include <stdlib.h>
+#include <string.h>
+
+#include "catalog.h"
+#include "forwarder/forwarder.h"
+#include "fs_test.h"
+#include "shovel/shovel.h"
+#include "shovel/shovel_params.h"
+#include "shovel/shovel_step.h"
+
+#define DT     0.001
+#define TREE   300.0 /* kg: a parameter override each forwarder case carries */
+#define HOLD_S 2.0
+
+typedef struct fw_case {
+    const char *control;
+    fs_fw_params *p;
+} fw_case;
+
+static fs_fw_params *fw_params(const char *control)
+{
+    char json[128], err[256];
+    snprintf(json, sizeof json, "{\"control\": \"%s\", \"tree_mass\": %g}", control, TREE);
+    fs_fw_params *p = fs_catalog_params_text(&fs_forwarder_model, json, err, sizeof err);
+    if (!p)
+        fail_msg("params: %s", err);
+    return p;
+}
+
+static void fw_run(const fs_fw_params *p, fs_fw_state *s, const fs_fw_command *c, double secs)
+{
+    for (int k = 0; k < (int)(secs / DT + 0.5); k++)
+        fs_fw_step(p, s, c, DT);
+}
+
+/* Largest |q_i(t) - q_i(0)| of the three actuated joints while stepping
+ * HOLD_S seconds under c; checks on the way that no reset restarted the
+ * state (time runs on) and the counter and tree mass stay. */
+static double fw_excursion(const fs_fw_params *p, fs_fw_state s, const fs_fw_command *c)
+{
+    const double q0[3] = {s.q[p->nb], s.q[p->nb + 1], s.q[p->nb + 2]};
+    const uint32_t reset0 = s.last_reset;
+    const double t0 = s.t;
+    double worst = 0.0;
+    for (int k = 0; k < (int)(HOLD_S / DT + 0.5); k++) {
+        fs_fw_step(p, &s, c, DT);
+        for (int i = 0; i < 3; i++)
+            worst = fmax(worst, fabs(s.q[p->nb + i] - q0[i]));
+        if (s.last_reset != reset0 || !(s.t > t0))
+            fail_msg("a reset fired under the command (counter %u -> %u)", reset0, s.last_reset);
+    }
+    assert_close_abs(s.tree_mass, TREE, 0);
+    assert_int_equal(s.fault, 0);
+    return worst;
+}
+
+/* Operate the forwarder the way an operator would: two resets (events
+ * used), then 1 s of `drive`. Leaves the last command in *last. */
+static void fw_operate(const fs_fw_params *p, fs_fw_state *s, const fs_fw_command *drive,
+                       fs_fw_command *last)
+{
+    fs_fw_state_init(p, s);
+    fs_fw_command c;
+    fs_fw_command_neutral(p, &c);
+    for (uint32_t r = 1; r <= 2; r++) {
+        c.reset = r;
+        fw_run(p, s, &c, 0.05);
+    }
+    *last = *drive;
+    last->reset = 2;
+    last->tree_mass = TREE;
+    fw_run(p, s, last, 1.0);
+    assert_int_equal(s->last_reset, 2);
+}
+
+/* Rate-like modes: the hold may move the joints no more than the explicit
+ * stop (axes 0, the rest as left). */
+static void fw_rate_mode(const char *control, uint32_t cartesian)
+{
+    fs_fw_params *p = fw_params(control);
+    fs_fw_command drive = {.axis = {0.6, 0.4, -0.4}, .cartesian = cartesian};
+    fs_fw_state s;
+    fs_fw_command last, hold, stop;
+    fw_operate(p, &s, &drive, &last);
+    fs_fw_hold(p, &s, &last, &hold);
+    stop = last;
+    stop.axis[0] = stop.axis[1] = stop.axis[2] = 0.0;
+    double moved_hold = fw_excursion(p, s, &hold);
+    double moved_stop = fw_excursion(p, s, &stop);
+    if (!(moved_hold <= moved_stop + 1e-9))
+        fail_msg("%s: held joints moved %.6g rad, the explicit stop %.6g rad", control, moved_hold,
+                 moved_stop);
+    /* The machine was moving: the coast-down is real, not zero. */
+    assert_true(moved_stop > 0.0);
+    free(p);
+}
+
+static void test_forwarder_joystick(void **st)
+{
+    (void)st;
+    fw_rate_mode("joystick", 0);
+}
+
+static void test_forwarder_cartesian(void **st)
+{
+    (void)st;
+    fw_rate_mode("joystick", 1);
+}
+
+static void test_forwarder_hydraulic(void **st)
+{
+    (void)st;
+    fw_rate_mode("hydraulic", 0);
+}
+
+/* Set-point mode: the hold keeps the current set-point (not the default
+ * pose of the parameters): the arm goes on to where the operator sent it,
+ * exactly as if the last command had stayed. */
+static void test_forwarder_setpoint(void **st)
+{
+    (void)st;
+    fs_fw_params *p = fw_params("setpoint");
+    fs_fw_command drive = {.setpoint = {0.3, -0.05, -1.4}};
+    fs_fw_state s;
+    fs_fw_command last, hold;
+    fw_operate(p, &s, &drive, &last);
+    fs_fw_hold(p, &s, &last, &hold);
+    for (int i = 0; i < 3; i++)
+        assert_close_abs(hold.setpoint[i], s.qs[i], 0);
+    double moved_hold = fw_excursion(p, s, &hold);
+    double moved_stop = fw_excursion(p, s, &last);
+    assert_close_abs(moved_hold, moved_stop, 1e-12);
+    /* And it settles at the operator's set-point, not at the default qd. */
+    fs_fw_state h = s;
+    fw_run(p, &h, &hold, 6.0);
+    for (int i = 0; i < 3; i++) {
+        assert_close_abs(h.qs[i], drive.setpoint[i], 0); /* inside the limits: not clamped */
+        assert_close_abs(h.q[p->nb + i], drive.setpoint[i], 0.02);
+        assert_true(fabs(drive.setpoint[i] - p->qd[i]) > 0.1);
+    }
+    free(p);
+}
+
+/* Torque mode: the hold is the gravity torque at the current pose, so an
+ * arm at rest stays at rest; with no torque at all the same arm falls. */
+static void test_forwarder_torque(void **st)
+{
+    (void)st;
+    fs_fw_params *p = fw_params("torque");
+    fs_fw_state s;
+    fs_fw_state_init(p, &s);
+    fs_fw_command start, hold, limp;
+    fs_fw_command_neutral(p, &start);
+    fw_run(p, &s, &start, 0.5); /* settle on the tires */
+    fs_fw_hold(p, &s, &start, &hold);
+    assert_close_abs(hold.tree_mass, TREE, 0);
+    limp = hold;
+    limp.torque[0] = limp.torque[1] = limp.torque[2] = 0.0;
+    double moved_hold = fw_excursion(p, s, &hold);
+    double moved_limp = fw_excursion(p, s, &limp);
+    if (!(moved_hold < 1e-3 && moved_hold < 0.01 * moved_limp))
+        fail_msg("held arm moved %.6g rad; a limp one %.6g rad", moved_hold, moved_limp);
+    free(p);
+}
+
+/* ---- shovel ---- */
+
+static double sh_excursion(const fs_shovel_params *p, fs_shovel_state s, const fs_shovel_command *c,
+                           double *speed_end)
+{
+    const double q0[3] = {s.q[0], s.q[1], s.q[2]};
+    const uint32_t trip0 = s.last_trip, phase0 = s.phase;
+    const double payload0 = s.payload;
+    double worst = 0.0;
+    for (int k = 0; k < (int)(HOLD_S / DT + 0.5); k++) {
+        fs_shovel_step(p, &s, c, DT);
+        for (int i = 0; i < 3; i++)
+            worst = fmax(worst, fabs(s.q[i] - q0[i]));
+    }
+    assert_int_equal(s.last_trip, trip0);
+    if (phase0 == FS_SH_PHASE_LOADED) { /* the dipper did not trip */
+        assert_int_equal(s.phase, FS_SH_PHASE_LOADED);
+        assert_close_abs(s.payload, payload0, 0);
+    }
+    double w = 0.0;
+    for (int j = 0; j < 3; j++)
+        w = fmax(w, fabs(s.wm[j]) / p->motor[j].w_rated);
+    *speed_end = w;
+    return worst;
+}
+
+/* Drive the shovel under `drive` for 1 s after three trips (events used),
+ * then load the dipper so that a trip would dump it. */
+static void sh_operate(const fs_shovel_params *p, fs_shovel_state *s,
+                       const fs_shovel_command *drive, fs_shovel_command *last)
+{
+    memset(s, 0, sizeof *s);
+    fs_shovel_state_init(p, s);
+    *last = *drive;
+    last->trip = 3;
+    for (int k = 0; k < 1000; k++)
+        fs_shovel_step(p, s, last, DT);
+    assert_int_equal(s->last_trip, 3);
+    s->phase = FS_SH_PHASE_LOADED;
+    s->payload = 0.5 * p->soil.Mp;
+}
+
+static void sh_case(uint32_t mode, const double axis[3], const double direct[3])
+{
+    fs_shovel_params p;
+    char err[256];
+    fs_shovel_params_default(&p);
+    assert_int_equal(fs_shovel_params_finalize(&p, err, sizeof err), 0);
+    fs_shovel_command drive = {.mode = mode}, last, hold, stop;
+    for (int j = 0; j < 3; j++)
+        drive.axis[j] = axis[j], drive.direct[j] = direct[j] * p.motor[j].w_rated;
+    fs_shovel_state s;
+    sh_operate(&p, &s, &drive, &last);
+    fs_shovel_hold(&p, &s, &last, &hold);
+    assert_int_equal(hold.mode, FS_SH_CMD_JOYSTICK);
+    /* The explicit stop: joystick, sticks centred, counter as left. */
+    memset(&stop, 0, sizeof stop);
+    stop.mode = FS_SH_CMD_JOYSTICK;
+    stop.trip = last.trip;
+    stop.digging = last.digging;
+    double w_hold, w_stop;
+    double moved_hold = sh_excursion(&p, s, &hold, &w_hold);
+    double moved_stop = sh_excursion(&p, s, &stop, &w_stop);
+    if (!(moved_hold <= moved_stop + 1e-9))
+        fail_msg("mode %u: held joints moved %.6g, the explicit stop %.6g", mode, moved_hold,
+                 moved_stop);
+    /* Drives at (near) zero speed by the end: the ramp is 0.5 s full scale. */
+    assert_true(w_hold < 0.05);
+}
+
+static void test_shovel_joystick(void **st)
+{
+    (void)st;
+    const double axis[3] = {0.7, 0.6, 0.6}, none[3] = {0};
+    sh_case(FS_SH_CMD_JOYSTICK, axis, none);
+}
+
+static void test_shovel_speed(void **st)
+{
+    (void)st;
+    const double none[3] = {0}, direct[3] = {0.5, 0.4, 0.4};
+    sh_case(FS_SH_CMD_SPEED, none, direct);
+}
+
+static void test_shovel_autopilot(void **st)
+{
+    (void)st;
+    const double none[3] = {0};
+    sh_case(FS_SH_CMD_AUTOPILOT, none, none);
+}
+
+/* The start command of a fresh instance is the hold of its initial state:
+ * with it, nothing moves and nothing fires. */
+static void test_neutral_is_the_initial_hold(void **st)
+{
+    (void)st;
+    fs_fw_params *p = fw_params("joystick");
+    fs_fw_state s;
+    fs_fw_state_init(p, &s);
+    fs_fw_command n, h;
+    fs_fw_command_neutral(p, &n);
+    fs_fw_hold(p, &s, NULL, &h);
+    assert_memory_equal(&n, &h, sizeof n);
+    assert_close_abs(n.tree_mass, TREE, 0);
+    free(p);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_forwarder_joystick),
+        cmocka_unit_test(test_forwarder_cartesian),
+        cmocka_unit_test(test_forwarder_hydraulic),
+        cmocka_unit_test(test_forwarder_setpoint),
+        cmocka_unit_test(test_forwarder_torque),
+        cmocka_unit_test(test_shovel_joystick),
+        cmocka_unit_test(test_shovel_speed),
+        cmocka_unit_test(test_shovel_autopilot),
+        cmocka_unit_test(test_neutral_is_the_initial_hold),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
