@@ -366,6 +366,56 @@ typedef struct fs_worker_info {
 /* FS_OK or FS_EINVAL (index out of range). */
 int fs_engine_worker_info(fs_engine *e, unsigned index, fs_worker_info *out);
 
+/* ---- Recording tap ------------------------------------------------------ */
+/* What a recorder needs to reproduce an instance bit for bit, reported by the
+ * instance's worker at its step boundaries, in order. Added for
+ * server/record; nothing else should need it. */
+
+typedef enum {
+    FS_TAP_BEGIN = 0,   /* the tap is live from here; state = the state now,
+                           command = the command in force, client = lease holder */
+    FS_TAP_COMMAND = 1, /* a new command is applied from step `step` + 1 on */
+    FS_TAP_STEPPED = 2, /* step `step` is done; state = the state after it */
+    FS_TAP_RESET = 3,   /* back to the initial state (step 0); state = it */
+    FS_TAP_MODE = 4,    /* paused / lockstep / rtf as the worker applied them */
+    FS_TAP_BATCH = 5,   /* n more steps requested (step N, lock-step advance) */
+    FS_TAP_LEASE = 6    /* the lease holder seen at this boundary changed */
+} fs_tap_kind;
+
+typedef struct fs_tap_event {
+    fs_tap_kind kind;
+    fs_instance_id id;
+    uint64_t step;        /* steps since create/reset when the event happened */
+    int64_t wall_ns;      /* CLOCK_MONOTONIC */
+    const void *state;    /* BEGIN, STEPPED, RESET: model->state_size bytes */
+    const void *command;  /* COMMAND, BEGIN: model->command_size bytes */
+    uint64_t seq;         /* COMMAND: the client's sequence number */
+    fs_client_id client;  /* COMMAND: its sender; LEASE: the new holder (0: none) */
+    int paused, lockstep; /* MODE */
+    double rtf;           /* MODE */
+    uint64_t n;           /* BATCH: steps requested; RESET: steps taken before it */
+} fs_tap_event;
+
+typedef struct fs_tap {
+    /* On the instance's worker thread. MUST NOT BLOCK and must not call the
+     * engine: copy what you need (pointers are valid during the call). */
+    void (*on_event)(void *user, const fs_tap_event *ev);
+    void *user;
+} fs_tap;
+
+/* Attach a tap to an instance (NULL detaches). The tap struct is not copied:
+ * it must stay valid until a later fs_engine_set_tap on the same instance
+ * returns or the instance is destroyed; when either returns the worker no
+ * longer calls it. One tap per instance (a second replaces the first).
+ * FS_OK, FS_ENOINST, FS_ESTATE (from a worker thread). Control threads. */
+int fs_engine_set_tap(fs_engine *e, fs_instance_id id, const fs_tap *tap);
+
+/* Copy an instance's params block and initial state (both immutable after
+ * create); either out pointer may be NULL. FS_OK, FS_ENOINST, FS_EINVAL (a
+ * size that is not model->params_size / state_size). */
+int fs_engine_instance_setup(fs_engine *e, fs_instance_id id, void *params_out, size_t params_size,
+                             void *state0_out, size_t state_size);
+
 #ifdef __cplusplus
 }
 #endif

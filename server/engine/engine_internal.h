@@ -60,6 +60,9 @@ typedef struct fs_instance_run {
     int hold_pending;         /* a new command was applied: state + command not in it yet */
     int fresh;                /* not published yet: publish the initial state once */
     fs_state_record last_rec; /* the last publication (its obs is fs_instance.obs) */
+    const fs_tap *tap;        /* the tap this worker has reported BEGIN to */
+    uint64_t tap_step_req;    /* step requests already reported to it */
+    fs_client_id tap_lease;   /* lease holder already reported to it */
 } fs_instance_run;
 
 typedef struct fs_instance_stats {
@@ -95,6 +98,7 @@ typedef struct fs_instance {
     void *snap_state, *snap_cmd;
     uint64_t snap_cmd_seq, snap_cmd_client;
 
+    _Atomic(const fs_tap *) tap;      /* set by control threads (fs_engine_set_tap) */
     atomic_int unlinked;              /* set by the worker once it will never touch it again */
     struct fs_model_cost *cost_entry; /* this model's shared step-cost estimate */
     int64_t placement_cost;           /* ns of CPU per s of wall, added to the worker's estimate */
@@ -173,6 +177,12 @@ void fs_worker_apply_inbox(fs_worker *w, int64_t now);
 void fs_instance_rebase(fs_instance *in, int64_t now);
 /* Copy the control requests into the worker's view (at a boundary). */
 void fs_instance_read_ctl(fs_instance *in, int64_t now);
+
+/* tap.c */
+/* Worker: notice an attached / replaced / detached tap (BEGIN) and lease
+ * changes; then report to run.tap. Cheap when no tap is attached. */
+void fs_tap_poll(fs_instance *in);
+void fs_tap_emit(fs_instance *in, fs_tap_event *ev);
 
 /* publish.c */
 void fs_publish_state(struct fs_engine *e, fs_instance *in, int64_t now);

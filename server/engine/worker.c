@@ -129,8 +129,19 @@ static unsigned read_ctl(fs_instance *in, int64_t now)
     r->pub_period_ns = pub_period(r->pub_hz, r->period_ns);
     if (mode_changed) {
         fs_instance_rebase(in, now);
-        if (!paused && !lockstep) /* running: pending step requests lapse */
+        if (!paused && !lockstep) { /* running: pending step requests lapse */
             r->step_done = atomic_load_explicit(&in->ctl.step_req, memory_order_acquire);
+            r->tap_step_req = r->step_done;
+        }
+        if (r->tap) {
+            fs_tap_event ev = {.kind = FS_TAP_MODE,
+                               .step = r->step,
+                               .wall_ns = now,
+                               .paused = paused,
+                               .lockstep = lockstep,
+                               .rtf = rtf};
+            fs_tap_emit(in, &ev);
+        }
     }
     unsigned flags = 0;
     uint64_t reset = atomic_load_explicit(&in->ctl.reset_req, memory_order_relaxed);
@@ -160,17 +171,29 @@ static void step_once(fs_worker *w, fs_instance *in)
 {
     if (fs_mailbox_take(&in->mbox)) {
         uint64_t seq, client;
-        (void)fs_mailbox_front(&in->mbox, &seq, &client);
+        const void *applied = fs_mailbox_front(&in->mbox, &seq, &client);
         relaxed_inc(&in->st.applied);
         atomic_store_explicit(&in->st.cmd_seq, seq, memory_order_relaxed);
         atomic_store_explicit(&in->st.cmd_client, client, memory_order_relaxed);
         in->run.hold_pending = 1; /* the hold's snapshot follows the new command */
+        if (in->run.tap) {
+            fs_tap_event ev = {.kind = FS_TAP_COMMAND,
+                               .step = in->run.step,
+                               .command = applied,
+                               .seq = seq,
+                               .client = client};
+            fs_tap_emit(in, &ev);
+        }
     }
     const void *cmd = fs_mailbox_front(&in->mbox, NULL, NULL);
     in->model->step(in->params, in->state, cmd, in->dt);
     in->run.step++;
     atomic_store_explicit(&in->st.step, in->run.step, memory_order_relaxed);
     relaxed_inc(&w->steps);
+    if (in->run.tap) {
+        fs_tap_event ev = {.kind = FS_TAP_STEPPED, .step = in->run.step, .state = in->state};
+        fs_tap_emit(in, &ev);
+    }
 }
 
 static void note_cost(fs_instance *in, int64_t cost)
@@ -183,9 +206,15 @@ static void note_cost(fs_instance *in, int64_t cost)
 
 static void do_reset(fs_worker *w, fs_instance *in, int64_t now)
 {
+    uint64_t steps_before = in->run.step;
     memcpy(in->state, in->state0, in->model->state_size);
     in->run.step = 0;
     atomic_store_explicit(&in->st.step, 0, memory_order_relaxed);
+    if (in->run.tap) {
+        fs_tap_event ev = {
+            .kind = FS_TAP_RESET, .step = 0, .wall_ns = now, .state = in->state, .n = steps_before};
+        fs_tap_emit(in, &ev);
+    }
     fs_publish_state(w->e, in, now);
 }
 
@@ -277,6 +306,11 @@ static void serve_mode(fs_worker *w, fs_instance *in, int64_t *now, pass_ctx *p)
 
     if (r->paused || r->lockstep) {
         uint64_t req = atomic_load_explicit(&in->ctl.step_req, memory_order_acquire);
+        if (r->tap && req != r->tap_step_req) {
+            fs_tap_event ev = {.kind = FS_TAP_BATCH, .step = r->step, .n = req - r->tap_step_req};
+            r->tap_step_req = req;
+            fs_tap_emit(in, &ev);
+        }
         if (req != r->step_done) {
             set_status(in, FS_STATUS_STEPPING);
             w->greedy[p->n_greedy++] = in;
@@ -306,6 +340,8 @@ static void serve_mode(fs_worker *w, fs_instance *in, int64_t *now, pass_ctx *p)
 
 static void serve(fs_worker *w, fs_instance *in, int64_t *now, pass_ctx *p)
 {
+    if (in->run.tap || atomic_load_explicit(&in->tap, memory_order_relaxed))
+        fs_tap_poll(in);
     (void)fs_snapshot_update(in);
     serve_mode(w, in, now, p);
     if (in->run.snap_pending || in->run.hold_pending)

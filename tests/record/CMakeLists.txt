@@ -13,12 +13,30 @@ add_executable(mcap-samples mcap_samples.c)
 target_link_libraries(mcap-samples PRIVATE fs_mcap PkgConfig::JANSSON)
 target_compile_definitions(mcap-samples PRIVATE _GNU_SOURCE)
 
+
+if(TARGET fs_record AND TARGET fs_forwarder AND TARGET fs_shovel)
+  add_library(fs_record_session STATIC record_session.c)
+  target_link_libraries(fs_record_session PUBLIC fs_record fs_model)
+  target_include_directories(fs_record_session PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  fs_unit_test(test_record_replay test_record_replay.c LIBS fs_record_session
+               LABELS unit threaded)
+  set_tests_properties(test_record_replay PROPERTIES WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  add_executable(record-sample record_sample.c)
+  target_link_libraries(record-sample PRIVATE fs_record_session PkgConfig::JANSSON)
+endif()
+
+# The independent reader: @mcap/core reads the writer's samples and a real
+# recording (record-sample), message for message.
 find_program(FS_NODE node)
 find_program(FS_NPM npm)
 if(FS_NODE AND FS_NPM)
+  set(_recorded "")
+  if(TARGET record-sample)
+    set(_recorded $<TARGET_FILE:record-sample>)
+  endif()
   add_test(NAME record_mcap_node_reader
-           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run.sh $<TARGET_FILE:mcap-samples>
-                   ${CMAKE_CURRENT_BINARY_DIR}/node)
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run.sh ${CMAKE_CURRENT_BINARY_DIR}/node
+                   $<TARGET_FILE:mcap-samples> ${_recorded})
   set_tests_properties(record_mcap_node_reader PROPERTIES LABELS "node" TIMEOUT 300)
 else()
   message(STATUS "record_mcap_node_reader skipped: needs node and npm")

@@ -59,6 +59,48 @@ function checkMessages(got, want, n) {
   }
 }
 
+// A small JSON Schema check (the subset fieldsim's schemas use: object
+// properties, required, number / integer / string / null types, arrays with
+// fixed lengths): every message must match its channel's schema, so a tool
+// that plots by schema (Foxglove) finds every field by name.
+function validate(schema, value, path) {
+  const types = Array.isArray(schema.type) ? schema.type : [schema.type];
+  const is = {
+    object: (v) => v !== null && typeof v === "object" && !Array.isArray(v),
+    array: (v) => Array.isArray(v),
+    number: (v) => typeof v === "number",
+    integer: (v) => Number.isInteger(v),
+    string: (v) => typeof v === "string",
+    null: (v) => v === null,
+  };
+  assert.ok(types.some((t) => is[t](value)), `${path}: ${JSON.stringify(value)} is not ${types}`);
+  if (is.object(value) && schema.properties) {
+    for (const k of schema.required ?? []) assert.ok(k in value, `${path}.${k} missing`);
+    for (const [k, v] of Object.entries(value)) {
+      assert.ok(schema.properties[k], `${path}.${k} is not in the schema`);
+      validate(schema.properties[k], v, `${path}.${k}`);
+    }
+  }
+  if (is.array(value)) {
+    if (schema.minItems !== undefined) assert.ok(value.length >= schema.minItems, `${path} too short`);
+    if (schema.maxItems !== undefined) assert.ok(value.length <= schema.maxItems, `${path} too long`);
+    value.forEach((v, i) => validate(schema.items, v, `${path}[${i}]`));
+  }
+}
+
+function checkAgainstSchemas(messages, channelsById, schemasById) {
+  const parsed = new Map();
+  for (const msg of messages) {
+    const ch = channelsById.get(msg.channelId);
+    let schema = parsed.get(ch.schemaId);
+    if (!schema) {
+      schema = JSON.parse(text.decode(schemasById.get(ch.schemaId).data));
+      parsed.set(ch.schemaId, schema);
+    }
+    validate(schema, JSON.parse(text.decode(msg.data)), ch.topic);
+  }
+}
+
 // Every record a streaming reader sees, in file order.
 function streamRead(bytes) {
   const reader = new McapStreamReader({ decompressHandlers, validateCrcs: true });
@@ -94,6 +136,14 @@ for (const m of manifests) {
           .map((w, i) => ({ ...w, i }))
           .sort((a, b) => order({ logTime: BigInt(a.log_time) }, { logTime: BigInt(b.log_time) }) || a.i - b.i);
         checkMessages(got, wantSorted, want.messages.length);
+        if (want.fieldsim) {
+          checkAgainstSchemas(got, reader.channelsById, reader.schemasById);
+          const topics = [...reader.channelsById.values()].map((c) => c.topic);
+          for (const kind of ["setup", "command", "state", "event"])
+            assert.equal(topics.filter((t) => t.endsWith(`/${kind}`)).length, 2, kind);
+          const states = got.filter((m) => reader.channelsById.get(m.channelId).topic.endsWith("/state"));
+          assert.ok(states.length > 20, "states recorded");
+        }
         assert.equal(reader.statistics.messageCount, BigInt(want.messages.length));
         assert.equal(reader.statistics.channelCount, want.channels.length);
         assert.equal(reader.chunkIndexes.length, reader.statistics.chunkCount);

@@ -1,10 +1,12 @@
 #!/bin/sh
-# run.sh SAMPLES_BIN WORKDIR — write the sample MCAP files with the C writer,
-# then read them with @mcap/core (installed into WORKDIR with `npm ci` from
-# the committed lock file when missing).
+# run.sh WORKDIR WRITER... — run each WRITER program with WORKDIR/samples as
+# its argument (each writes MCAP files and a manifest of what they hold),
+# then read them all with @mcap/core (installed into WORKDIR with `npm ci`
+# from the committed lock file when missing).
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
-work=$2
+work=$1
+shift
 mkdir -p "$work/samples"
 cp "$here/package.json" "$here/package-lock.json" "$here/read_samples.test.mjs" "$work/"
 cd "$work"
@@ -12,5 +14,7 @@ if [ ! -d node_modules/@mcap/core ] || [ ! -d node_modules/@foxglove/wasm-zstd ]
     npm ci --no-audit --no-fund --loglevel=error
 fi
 rm -f samples/*
-"$1" "$work/samples"
+for writer in "$@"; do
+    "$writer" "$work/samples"
+done
 SAMPLES="$work/samples" node --test read_samples.test.mjs
