@@ -106,6 +106,10 @@ int fs_record_session(const char *path, double state_hz, fs_session_result *out,
     }
     fs_recorder_config rc_cfg;
     fs_recorder_config_default(&rc_cfg);
+    /* Every step at 3x real time is ~12 MB/s of raw forwarder states: a
+     * queue of seconds, so a writer thread starved on a loaded test machine
+     * does not end the recording (that path has its own test). */
+    rc_cfg.queue_bytes = (size_t)64 << 20;
     r = fs_recorder_create(e, &rc_cfg, err, errlen);
     if (!r || fs_engine_start(e) != FS_OK)
         goto out;
