@@ -33,4 +33,5 @@ list(REMOVE_ITEM FS_MODELTOOL_SOURCES ${FS_MODELTOOL_HELPERS})
 if(FS_MODELTOOL_SOURCES)
   add_executable(fieldsim-model ${FS_MODELTOOL_SOURCES})
   target_link_libraries(fieldsim-model PRIVATE fs_modeltool_util fs_model PkgConfig::JANSSON)
+  target_link_libraries(fieldsim-model PRIVATE fs_record) # the replay verb
 endif()

@@ -6,5 +6,7 @@
 
 int forwarder_cli(int argc, char **argv); /* argv[0] = "forwarder" */
 int shovel_cli(int argc, char **argv);    /* argv[0] = "shovel" */
+/* fieldsim-model replay FILE.mcap ... (argv[0] = "replay"; replay_cli.c) */
+int replay_cli(int argc, char **argv);
 
 #endif

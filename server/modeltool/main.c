@@ -8,7 +8,8 @@
 static void usage(FILE *f)
 {
     fprintf(f, "usage: fieldsim-model <forwarder|shovel> <verb> [options]\n"
-               "       fieldsim-model <machine> --help   lists the verbs of a machine\n");
+               "       fieldsim-model <machine> --help   lists the verbs of a machine\n"
+               "       fieldsim-model replay FILE.mcap [--instance ID] [--check]\n");
 }
 
 int main(int argc, char **argv)
@@ -21,6 +22,8 @@ int main(int argc, char **argv)
         return forwarder_cli(argc - 1, argv + 1);
     if (!strcmp(argv[1], "shovel"))
         return shovel_cli(argc - 1, argv + 1);
+    if (!strcmp(argv[1], "replay"))
+        return replay_cli(argc - 1, argv + 1);
     fprintf(stderr, "fieldsim-model: unknown machine '%s' (expected forwarder or shovel)\n",
             argv[1]);
     return 2;

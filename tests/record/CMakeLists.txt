@@ -23,6 +23,12 @@ if(TARGET fs_record AND TARGET fs_forwarder AND TARGET fs_shovel)
   set_tests_properties(test_record_replay PROPERTIES WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   add_executable(record-sample record_sample.c)
   target_link_libraries(record-sample PRIVATE fs_record_session PkgConfig::JANSSON)
+  if(TARGET fieldsim-model)
+    add_test(NAME record_replay_cli
+             COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/replay_cli.sh $<TARGET_FILE:record-sample>
+                     $<TARGET_FILE:fieldsim-model> ${CMAKE_CURRENT_BINARY_DIR}/cli)
+    set_tests_properties(record_replay_cli PROPERTIES LABELS "record" TIMEOUT 120)
+  endif()
 endif()
 
 # The independent reader: @mcap/core reads the writer's samples and a real
