@@ -1,5 +1,6 @@
 /* config.c — parse and validate config/fieldsimd.json (schema in config.h). */
 #include "config.h"
+#include "engine.h"
 
 #include <stdio.h>
 #include <string.h>
@@ -104,23 +105,27 @@ static int parse_server(fs_config *c, const json_t *o, char *err, size_t errlen)
     return 0;
 }
 
-/* Limits shared by defaults, boot instances and DDS requests: a step of
- * 10 µs .. 1 s, a real-time factor up to 1000, publication up to 10 kHz. */
-#define DT_MIN   1e-5
-#define DT_MAX   1.0
-#define RATE_MAX 1000.0
-#define PUB_MAX  10000.0
-
+/* dt, rate (the real-time factor) and publish_hz of the defaults or of a boot
+ * entry, checked by the rule every create path shares
+ * (fs_instance_options_check); absent keys keep *dt, *rate, *pub. */
 static int parse_timing(const json_t *o, const char *where, double *dt, double *rate, double *pub,
                         char *err, size_t errlen)
 {
-    if (get_num(o, where, "dt", DT_MIN, DT_MAX, dt, err, errlen) ||
-        get_num(o, where, "rate", 0.0, RATE_MAX, rate, err, errlen) ||
-        get_num(o, where, "publish_hz", 0.01, PUB_MAX, pub, err, errlen))
+    if (get_num(o, where, "dt", -HUGE_VAL, HUGE_VAL, dt, err, errlen) ||
+        get_num(o, where, "rate", -HUGE_VAL, HUGE_VAL, rate, err, errlen) ||
+        get_num(o, where, "publish_hz", -HUGE_VAL, HUGE_VAL, pub, err, errlen))
         return -1;
-    /* a positive rate that small would overflow the engine's pacing clock */
-    if (*rate > 0 && *rate < 1e-3) {
-        snprintf(err, errlen, "%s.rate: must be 0 or at least 0.001", where);
+    fs_instance_options opt;
+    fs_instance_options_default(&opt);
+    if (json_object_get(o, "dt"))
+        opt.dt = *dt;
+    if (json_object_get(o, "rate"))
+        opt.rtf = *rate;
+    if (json_object_get(o, "publish_hz"))
+        opt.publish_hz = *pub;
+    char why[120];
+    if (fs_instance_options_check(&opt, why, sizeof why) != FS_OK) {
+        snprintf(err, errlen, "%s: %s", where, why);
         return -1;
     }
     return 0;

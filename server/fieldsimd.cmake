@@ -21,7 +21,7 @@ endif()
 add_library(fs_config STATIC ${CMAKE_CURRENT_SOURCE_DIR}/config.c
                              ${CMAKE_CURRENT_BINARY_DIR}/config_default.c)
 target_include_directories(fs_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fs_config PUBLIC PkgConfig::JANSSON m)
+target_link_libraries(fs_config PUBLIC fs_instance_options PkgConfig::JANSSON m)
 
 add_executable(fieldsimd ${CMAKE_CURRENT_SOURCE_DIR}/main.c)
 target_link_libraries(fieldsimd PRIVATE fs_config fs_engine fs_catalog Threads::Threads)

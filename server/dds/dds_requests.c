@@ -137,32 +137,20 @@ static void op_create(fs_dds_server *s, const fieldsim_Request *q, reply_ctx *c)
     opt.dt = q->dt == 0.0 ? s->cfg.default_dt : q->dt;
     opt.rtf = q->rate < 0.0 ? s->cfg.default_rate : q->rate;
     opt.publish_hz = q->publish_hz == 0.0 ? s->cfg.default_publish_hz : q->publish_hz;
-    if (!finite_in(opt.dt, DT_MIN, DT_MAX)) {
-        fail(c, fieldsim_STATUS_BAD_REQUEST, "dt must be in [1e-5, 1] s%s", NULL);
-        return;
-    }
-    if (!valid_rate(opt.rtf)) {
-        fail(c, fieldsim_STATUS_BAD_REQUEST, "rate must be 0 or in [0.001, 1000]%s", NULL);
-        return;
-    }
-    if (!finite_in(opt.publish_hz, 0.01, PUBLISH_MAX)) {
-        fail(c, fieldsim_STATUS_BAD_REQUEST, "publish_hz must be in [0.01, 10000]%s", NULL);
-        return;
-    }
     if (q->lockstep_on) {
-        if (!finite_in(q->lockstep_timeout, 1e-3, LOCKSTEP_TIMEOUT) ||
-            (q->lockstep_fallback != fieldsim_FALLBACK_PAUSE &&
-             q->lockstep_fallback != fieldsim_FALLBACK_RUN)) {
-            fail(c, fieldsim_STATUS_BAD_REQUEST,
-                 "lock-step needs lockstep_timeout in [0.001, 3600] s and a valid fallback%s",
-                 NULL);
-            return;
-        }
         opt.lockstep = 1;
         opt.lockstep_timeout_s = q->lockstep_timeout;
         opt.lockstep_fallback = q->lockstep_fallback == fieldsim_FALLBACK_PAUSE
                                     ? FS_LOCKSTEP_FALLBACK_PAUSE
-                                    : FS_LOCKSTEP_FALLBACK_RUN;
+                                : q->lockstep_fallback == fieldsim_FALLBACK_RUN
+                                    ? FS_LOCKSTEP_FALLBACK_RUN
+                                    : (fs_lockstep_fallback)-1; /* refused below */
+    }
+    /* The rule the config file and the gateway apply too. */
+    char bad[120];
+    if (fs_instance_options_check(&opt, bad, sizeof bad) != FS_OK) {
+        fail(c, fieldsim_STATUS_BAD_REQUEST, "%s", bad);
+        return;
     }
     char why[200] = "";
     void *params = fs_catalog_params_text(model, q->overrides, why, sizeof why);

@@ -232,16 +232,6 @@ static fs_instance_id make_id(fs_engine *e, unsigned slot)
     return (fs_instance_id)id;
 }
 
-void fs_instance_options_default(fs_instance_options *o)
-{
-    memset(o, 0, sizeof *o);
-    o->dt = 0.001;
-    o->rtf = 1.0;
-    o->publish_hz = 50.0;
-    o->lockstep_timeout_s = 1.0;
-    o->lockstep_fallback = FS_LOCKSTEP_FALLBACK_RUN;
-}
-
 /* 0 (as fast as possible) or a factor in [FS_RTF_MIN, FS_RTF_MAX]: outside
  * that range the pacing period dt·1e9/rtf overflows int64 nanoseconds (a DDS
  * peer once sent 1e-320) or rounds to zero. */
@@ -256,7 +246,8 @@ static int options_valid(fs_instance_options *o)
         o->dt = 0.001;
     if (o->lockstep_timeout_s == 0)
         o->lockstep_timeout_s = 1.0;
-    return isfinite(o->dt) && o->dt > 0 && o->dt <= 1.0 && rtf_valid(o->rtf) &&
+    /* dt below FS_OPT_DT_MIN makes the placement cost (cost / dt) overflow. */
+    return isfinite(o->dt) && o->dt >= FS_OPT_DT_MIN && o->dt <= 1.0 && rtf_valid(o->rtf) &&
            !isnan(o->publish_hz) && isfinite(o->lockstep_timeout_s) && o->lockstep_timeout_s > 0 &&
            o->lockstep_timeout_s < 1e6 &&
            (o->lockstep_fallback == FS_LOCKSTEP_FALLBACK_RUN ||

@@ -160,6 +160,23 @@ typedef struct fs_instance_options {
 /* dt 0.001, rtf 1, publish 50 Hz, running, not lock-step, timeout 1 s, fallback run. */
 void fs_instance_options_default(fs_instance_options *opt);
 
+/* The one rule for options that come from outside the process — config-file
+ * defaults and boot instances, DDS create requests, gateway creates — after
+ * each transport has filled in its own defaults: dt in [1e-5, 1] s; rtf 0
+ * or in [FS_RTF_MIN, 1000]; publish_hz 0 (every step) or in [0.01, 10000]
+ * Hz; lockstep_timeout_s 0 (default) or in [0.001, 3600] s; a known
+ * fallback. Stricter than fs_engine_create_instance, which code in this
+ * process may call with more (on-demand publication, faster rates).
+ * Returns FS_OK, or FS_EINVAL with one sentence in why. Pure. */
+#define FS_OPT_DT_MIN               1e-5
+#define FS_OPT_DT_MAX               1.0
+#define FS_OPT_RTF_MAX              1000.0
+#define FS_OPT_PUBLISH_HZ_MIN       0.01
+#define FS_OPT_PUBLISH_HZ_MAX       10000.0
+#define FS_OPT_LOCKSTEP_TIMEOUT_MIN 1e-3
+#define FS_OPT_LOCKSTEP_TIMEOUT_MAX 3600.0
+int fs_instance_options_check(const fs_instance_options *opt, char *why, size_t whylen);
+
 /* Create an instance of `model` with a copy of `params` (already finalized by
  * the caller with model->params_finalize; the engine does not finalize).
  * The model must have every entry, hold() included (FS_EINVAL otherwise).

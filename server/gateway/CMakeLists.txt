@@ -9,7 +9,7 @@ find_package(Threads REQUIRED)
 add_library(fs_gateway_proto STATIC gw_proto.c gw_fields.c gw_error.c)
 target_include_directories(fs_gateway_proto PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                            ${CMAKE_SOURCE_DIR}/server/model)
-target_link_libraries(fs_gateway_proto PUBLIC PkgConfig::JANSSON m)
+target_link_libraries(fs_gateway_proto PUBLIC fs_instance_options PkgConfig::JANSSON m)
 
 if(NOT TARGET fs_engine) # the local backend needs the engine
   return()

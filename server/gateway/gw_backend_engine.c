@@ -12,6 +12,7 @@
 #include "catalog.h"
 #include "engine.h"
 #include "gw_idmap.h"
+#include "gw_proto.h"
 
 #include <errno.h>
 #include <pthread.h>
@@ -178,12 +179,6 @@ static void *build_params(const fs_model *m, const json_t *over, gw_error *err)
     return p;
 }
 
-static double opt_num(const json_t *o, const char *k, double dflt)
-{
-    const json_t *v = json_object_get(o, k);
-    return json_is_number(v) ? json_number_value(v) : dflt;
-}
-
 static int create(void *impl, const char *model, const json_t *params, const json_t *options,
                   char id_out[GW_ID_MAX], gw_error *err)
 {
@@ -194,17 +189,12 @@ static int create(void *impl, const char *model, const json_t *params, const jso
     const char *server = json_string_value(json_object_get(options, "server"));
     if (server && strcmp(server, "local") != 0)
         return gw_fail(err, GW_E_NOT_FOUND, "no server \"%.40s\" here", server);
+    fs_instance_options opt;
+    if (gw_create_options(options, &opt, err) != 0)
+        return -1;
     void *p = build_params(m, params, err);
     if (!p)
         return -1;
-    fs_instance_options opt;
-    fs_instance_options_default(&opt);
-    opt.dt = opt_num(options, "dt", opt.dt);
-    opt.rtf = opt_num(options, "rtf", opt.rtf);
-    opt.publish_hz = opt_num(options, "publish_hz", opt.publish_hz);
-    opt.lockstep_timeout_s = opt_num(options, "lockstep_timeout_s", opt.lockstep_timeout_s);
-    opt.start_paused = json_is_true(json_object_get(options, "paused"));
-    opt.lockstep = json_is_true(json_object_get(options, "lockstep"));
     /* Over the gateway, only the lease holder drives a machine. */
     opt.require_lease = 1;
     fs_instance_id id;

@@ -166,6 +166,28 @@ static int check_options(const json_t *opt, gw_error *err)
             return gw_fail(err, GW_E_BAD_REQUEST, "create option \"%s\" must be a %s", key,
                            is_bool ? "boolean" : "number");
     }
+    fs_instance_options o;
+    return gw_create_options(opt, &o, err);
+}
+
+static double opt_num(const json_t *o, const char *k, double dflt)
+{
+    const json_t *v = json_object_get(o, k);
+    return json_is_number(v) ? json_number_value(v) : dflt;
+}
+
+int gw_create_options(const json_t *options, fs_instance_options *o, gw_error *err)
+{
+    fs_instance_options_default(o);
+    o->dt = opt_num(options, "dt", o->dt);
+    o->rtf = opt_num(options, "rtf", o->rtf);
+    o->publish_hz = opt_num(options, "publish_hz", o->publish_hz);
+    o->lockstep_timeout_s = opt_num(options, "lockstep_timeout_s", o->lockstep_timeout_s);
+    o->start_paused = json_is_true(json_object_get(options, "paused"));
+    o->lockstep = json_is_true(json_object_get(options, "lockstep"));
+    char why[120];
+    if (fs_instance_options_check(o, why, sizeof why) != FS_OK)
+        return gw_fail(err, GW_E_BAD_REQUEST, "create options: %s", why);
     return 0;
 }
 

@@ -13,6 +13,7 @@
 
 #include "gw_error.h"
 #include "gw_backend.h"
+#include "engine.h"
 
 #define GW_SUBPROTOCOL "fieldsim.v1"
 
@@ -73,6 +74,12 @@ typedef struct gw_request {
  * filled, or -1 with err; in both cases req->id is set when the message had a
  * usable id, and gw_request_free() must be called. */
 int gw_request_parse(const char *text, size_t len, gw_request *req, gw_error *err);
+
+/* A create's "options" object (NULL = none; keys and types already checked
+ * by gw_request_parse) -> engine options over the defaults, checked by the
+ * rule every path shares (fs_instance_options_check). Returns 0, or -1 with
+ * a bad_request error. Pure. */
+int gw_create_options(const json_t *options, fs_instance_options *out, gw_error *err);
 void gw_request_free(gw_request *req);
 
 #endif

@@ -10,6 +10,10 @@ target_link_libraries(fs_test_cart PUBLIC fs_core)
 target_include_directories(fs_test_cart PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 fs_unit_test(test_gw_parts test_gw_parts.c LIBS fs_gateway fs_test_cart LABELS unit gateway)
+if(TARGET fs_config)
+  fs_unit_test(test_create_rule test_create_rule.c LIBS fs_gateway_proto fs_config
+               LABELS unit gateway)
+endif()
 
 add_executable(gw_test_host gw_test_host.c)
 target_link_libraries(gw_test_host PRIVATE fs_gateway fs_test_cart)
@@ -53,11 +57,13 @@ find_program(FS_CLANG NAMES clang clang-14)
 if(FS_CLANG)
   set(_gw ${CMAKE_SOURCE_DIR}/server/gateway)
   set(_fuzz_src ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_proto.c ${_gw}/gw_proto.c ${_gw}/gw_fields.c
-                ${_gw}/gw_error.c ${CMAKE_CURRENT_SOURCE_DIR}/test_cart.c)
+                ${_gw}/gw_error.c ${CMAKE_SOURCE_DIR}/server/engine/options.c
+                ${CMAKE_CURRENT_SOURCE_DIR}/test_cart.c)
   add_custom_command(
     OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/fuzz_proto
     COMMAND ${FS_CLANG} -std=c17 -g -O1 -D_XOPEN_SOURCE=700 -fsanitize=fuzzer,address,undefined
-            -I${_gw} -I${CMAKE_SOURCE_DIR}/server/model -I${CMAKE_CURRENT_SOURCE_DIR}
+            -I${_gw} -I${CMAKE_SOURCE_DIR}/server/model -I${CMAKE_SOURCE_DIR}/server/engine
+            -I${CMAKE_CURRENT_SOURCE_DIR}
             ${_fuzz_src} -ljansson -lm -o ${CMAKE_CURRENT_BINARY_DIR}/fuzz_proto
     DEPENDS ${_fuzz_src}
     COMMENT "Building the gateway parser fuzzer with clang")

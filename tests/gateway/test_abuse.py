@@ -382,6 +382,35 @@ class Answers(unittest.IsolatedAsyncioTestCase):
             self.assertEqual(host.close(), 0)
 
 
+class CreateOptions(unittest.IsolatedAsyncioTestCase):
+    """create options meet the rule the config file and DDS apply
+    (fs_instance_options_check): the bounds are written out here."""
+
+    async def test_out_of_range_options_refused(self):
+        host = Host(HOST_BIN, {})
+        try:
+            c = await Client.connect(host)
+            bad = [{"dt": 1e-300}, {"dt": 0.9e-5}, {"dt": 1.5}, {"dt": -0.001},
+                   {"rtf": 1e-320}, {"rtf": 0.0009}, {"rtf": 1001}, {"rtf": -1},
+                   {"publish_hz": -3}, {"publish_hz": 1e-300}, {"publish_hz": 10001},
+                   {"lockstep_timeout_s": 1e9}, {"lockstep_timeout_s": 1e-9},
+                   {"lockstep_timeout_s": -1}]
+            for opt in bad:
+                r = await c.req("create", model="testcart", options=opt)
+                self.assertEqual((r["type"], r.get("code")), ("error", "bad_request"), opt)
+            good = [{"dt": 1e-5}, {"dt": 1}, {"rtf": 0}, {"rtf": 0.001}, {"rtf": 1000},
+                    {"publish_hz": 0}, {"publish_hz": 0.01}, {"publish_hz": 10000},
+                    {"lockstep_timeout_s": 0.001, "lockstep": True, "paused": True}]
+            for opt in good:
+                iid = (await c.ok("create", model="testcart", options=opt))["instance"]
+                await c.ok("destroy", instance=iid)
+            self.assertEqual(
+                [i for i in (await c.ok("list_instances"))["instances"]], [])
+            await c.close()
+        finally:
+            self.assertEqual(host.close(), 0)
+
+
 class Subscriptions(unittest.IsolatedAsyncioTestCase):
     async def test_rate_zero_refused_for_observers(self):
         host = Host(HOST_BIN, {"tokens": TOKENS})
