@@ -79,11 +79,17 @@ const char *fs_dds_op_name(fieldsim_Op op)
     return (unsigned)op < sizeof names / sizeof names[0] ? names[op] : "?";
 }
 
-void fs_dds_random_client_id(const char *prefix, char *out, size_t len)
+static uint64_t random_u64(void)
 {
     uint64_t r = 0;
     if (getrandom(&r, sizeof r, 0) != (ssize_t)sizeof r)
         r = (uint64_t)fs_dds_now_ns() * 0x9E3779B97F4A7C15ull ^ (uint64_t)getpid();
+    return r;
+}
+
+void fs_dds_random_client_id(const char *prefix, char *out, size_t len)
+{
+    uint64_t r = random_u64();
     snprintf(out, len, "%.14s-%016llx", prefix && prefix[0] ? prefix : "client",
              (unsigned long long)r);
 }
@@ -141,9 +147,11 @@ fs_dds_client *fs_dds_client_create(int domain, const char *client_id, bool subs
         snprintf(c->id, sizeof c->id, "%s", client_id);
     } else
         fs_dds_random_client_id("client", c->id, sizeof c->id);
-    /* Request ids start from the clock so a restarted client with the same
-     * id is never mistaken for a retry of its previous life. */
-    c->next_request = (uint64_t)time(NULL) << 20;
+    /* Request ids start at random (62 bits: no wrap in any lifetime): the
+     * server keeps them per participant, so a restarted client starts
+     * afresh anyway, and two clients that share a name (replies are keyed by
+     * name) never take each other's replies for their own. */
+    c->next_request = random_u64() >> 2;
     atomic_store(&c->seq, (uint64_t)fs_dds_now_ns());
 
     fs_dds_default_uri();
