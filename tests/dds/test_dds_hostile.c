@@ -523,6 +523,9 @@ static void test_client_table_exhaustion(void **st)
 int main(void)
 {
     signal(SIGPIPE, SIG_IGN);
+    /* one attack at a time (e.g. to see each fail against an older server) */
+    if (getenv("FS_TEST_FILTER"))
+        cmocka_set_test_filter(getenv("FS_TEST_FILTER"));
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_default_client_ids_unguessable),
         cmocka_unit_test(test_spoofed_client_id_holds_nothing),
