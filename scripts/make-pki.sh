@@ -24,7 +24,8 @@
 #             and step an instance it holds)
 #   admin     also writes requests in the admin partition (every request)
 #   server    a fieldsimd: writes state, replies and the directory, reads
-#             commands and requests in every partition
+#             commands and requests in every partition; and an admin client
+#             (the gateway inside fieldsimd drives the domain's other servers)
 #
 # Identities are valid for 10 years; the documents from yesterday for 10
 # years. Keys are ECDSA P-256 (prime256v1), which Cyclone's plugins accept.
@@ -136,29 +137,26 @@ grant() { # name role
     printf '      <validity><not_before>%s</not_before><not_after>%s</not_after></validity>\n' \
         "$not_before" "$not_after"
     printf '      <allow_rule>\n        %s\n' "$domains_xml"
-    case $role in
-    server)
+    if [ "$role" = server ]; then
         # shellcheck disable=SC2086
         rule publish "$any_partition" $state_topics fieldsim_Reply $directory_topics
         # shellcheck disable=SC2086
-        rule subscribe "$any_partition" $command_topics fieldsim_Request $state_topics \
-            fieldsim_Reply $directory_topics
-        ;;
-    admin | operator | observer)
+        rule subscribe "$any_partition" $command_topics fieldsim_Request
+    fi
+    # every role reads; a server is also an admin client (the gateway inside
+    # fieldsimd drives the domain's other servers)
+    # shellcheck disable=SC2086
+    rule subscribe "$any_partition" $state_topics fieldsim_Reply $directory_topics
+    if [ "$role" != observer ]; then
         # shellcheck disable=SC2086
-        rule subscribe "$any_partition" $state_topics fieldsim_Reply $directory_topics
-        if [ "$role" != observer ]; then
-            # shellcheck disable=SC2086
-            rule publish "$any_partition" $command_topics
-            rule publish "<partitions><partition>fieldsim.operator</partition></partitions>" \
-                fieldsim_Request
-        fi
-        if [ "$role" = admin ]; then
-            rule publish "<partitions><partition>fieldsim.admin</partition></partitions>" \
-                fieldsim_Request
-        fi
-        ;;
-    esac
+        rule publish "$any_partition" $command_topics
+        rule publish "<partitions><partition>fieldsim.operator</partition></partitions>" \
+            fieldsim_Request
+    fi
+    if [ "$role" = admin ] || [ "$role" = server ]; then
+        rule publish "<partitions><partition>fieldsim.admin</partition></partitions>" \
+            fieldsim_Request
+    fi
     printf '      </allow_rule>\n      <default>DENY</default>\n    </grant>\n'
 }
 
