@@ -126,6 +126,8 @@ static int op_hello(gw_conn *c, const gw_request *r, gw_error *e)
                                   (json_int_t)gw->cfg.max_subscriptions, "max_rate_hz",
                                   gw->cfg.max_rate_hz));
     gw_conn_reply(c, r, b);
+    if (resumed)
+        gw_session_deliver_parked(s);
     return 0;
 }
 

@@ -75,6 +75,17 @@ void gw_session_detach(gw_session *s)
     }
 }
 
+void gw_session_deliver_parked(gw_session *s)
+{
+    if (!s->conn || !s->parked)
+        return;
+    size_t i;
+    json_t *a;
+    json_array_foreach(s->parked, i, a) gw_conn_send(s->conn, json_incref(a));
+    json_decref(s->parked);
+    s->parked = NULL;
+}
+
 gw_lease *gw_session_lease(gw_session *s, const char *id)
 {
     for (unsigned i = 0; i < s->n_leases; i++)
@@ -145,6 +156,18 @@ void gw_session_free(fs_gateway *gw, gw_session *s)
         gw->be.ops->client_gone(gw->be.impl, s->num);
     while (s->n_leases)
         gw_session_drop_lease(gw, s, &s->leases[s->n_leases - 1], 1);
+    /* Instances created for this session whose answer never reached it. */
+    size_t i;
+    json_t *a;
+    json_array_foreach(s->parked, i, a)
+    {
+        const char *op = json_string_value(json_object_get(a, "op"));
+        const char *type = json_string_value(json_object_get(a, "type"));
+        const char *id = json_string_value(json_object_get(a, "instance"));
+        if (op && type && id && strcmp(op, "create") == 0 && strcmp(type, "reply") == 0)
+            gw_destroy_orphan(gw, id);
+    }
+    json_decref(s->parked);
     if (s->conn)
         s->conn->s = NULL;
     for (gw_session **p = &gw->sessions; *p; p = &(*p)->next) {
