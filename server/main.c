@@ -162,7 +162,6 @@ static int boot_instances(const fs_config *cfg, fs_engine *e, void *dds, int emb
         }
         fs_instance_options opt;
         fs_instance_options_default(&opt);
-        opt.require_lease = 1; /* boot instances too: commands only from a lease holder */
         opt.dt = bi->dt > 0 ? bi->dt : cfg->dt;
         opt.rtf = bi->rate >= 0 ? bi->rate : cfg->rate;
         opt.publish_hz = bi->publish_hz > 0 ? bi->publish_hz : cfg->publish_hz;
@@ -294,7 +293,7 @@ int main(int argc, char **argv)
             goto out;
         }
         char id[32];
-        fs_dds_random_client_id("gateway", id, sizeof id);
+        snprintf(id, sizeof id, "gateway-%ld", (long)getpid());
         dds = fs_dds_client_create(cfg.dds_domain, id, true, err, sizeof err);
         if (!dds) {
             fprintf(stderr, "fieldsimd: dds: %s\n", err);
@@ -333,7 +332,7 @@ int main(int argc, char **argv)
 #ifdef FS_HAVE_DDS
         if (!o.gateway_only && dds) {
             char id[32];
-            fs_dds_random_client_id("gateway", id, sizeof id);
+            snprintf(id, sizeof id, "gateway-%ld", (long)getpid());
             gw_dds_client = fs_dds_client_create(cfg.dds_domain, id, true, err, sizeof err);
             if (!gw_dds_client) {
                 fprintf(stderr, "fieldsimd: gateway dds: %s\n", err);

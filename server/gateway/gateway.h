@@ -98,20 +98,20 @@
 #include <jansson.h>
 
 struct fs_engine;
+struct fs_dds_client;
 
 typedef struct fs_gateway fs_gateway;
 
 /* Build a gateway over a local engine (engine != NULL), over a DDS client
- * (engine == NULL, dds_client != NULL; the type is fs_dds_client from
- * server/dds/dds_client.h), or over both (local instances through the
+ * (engine == NULL, dds_client != NULL; server/dds/dds_client.h), or over both (local instances through the
  * engine, every other server's through DDS; this process's own DDS server,
  * if any, is recognised by host and pid and not listed twice). The gateway
  * borrows both: they must outlive it.
  * gateway_cfg may be NULL (all defaults). Validates the configuration and
  * loads the TLS files but does not listen yet. Returns NULL with a one-line
  * reason in err on failure. */
-fs_gateway *fs_gateway_create(struct fs_engine *engine, void *dds_client, const json_t *gateway_cfg,
-                              char *err, size_t errlen);
+fs_gateway *fs_gateway_create(struct fs_engine *engine, struct fs_dds_client *dds_client,
+                              const json_t *gateway_cfg, char *err, size_t errlen);
 
 /* Listen and start the service thread. Returns 0, or -1 with a reason
  * (port in use, TLS failure). Logs the URL and the auth mode to stderr. */

@@ -20,6 +20,7 @@
  * functions a job calls are the ones gw_backend.h marks callable off the
  * service thread for a backend whose blocks() says so. */
 #include "gw_internal.h"
+#include "catalog.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -44,23 +45,23 @@ static void *request_main(void *arg)
         const gw_backend_ops *ops = gw->be.ops;
         switch (j->kind) {
         case GW_JOB_CREATE:
-            j->rc =
-                ops->create(impl, j->req.model, j->req.params, j->req.options, j->out_id, &j->err);
+            j->rc = ops->create(impl, fs_catalog_find(j->req.model), j->req.params, &j->req.copts,
+                                &j->out_id, &j->err);
             break;
         case GW_JOB_DESTROY:
-            j->rc = ops->destroy(impl, j->id, &j->err);
+            j->rc = ops->destroy(impl, j->iid, &j->err);
             break;
         case GW_JOB_TIME:
-            j->rc = ops->time_control(impl, j->id, j->time_op, j->arg, &j->err);
+            j->rc = ops->time_control(impl, j->iid, j->time_op, j->arg, &j->err);
             break;
         case GW_JOB_TAKE:
-            j->rc = ops->take_lease(impl, j->id, j->session, j->req.force, &j->err);
+            j->rc = ops->take_lease(impl, j->iid, j->session, j->req.force, &j->err);
             break;
         case GW_JOB_RELEASE:
-            j->rc = ops->release_lease(impl, j->id, j->session, &j->err);
+            j->rc = ops->release_lease(impl, j->iid, j->session, &j->err);
             break;
         case GW_JOB_WANT_RATE:
-            ops->want_rate(impl, j->id, j->arg);
+            ops->want_rate(impl, j->iid, j->arg);
             j->rc = 0;
             break;
         }
@@ -112,13 +113,15 @@ void gw_async_stop(fs_gateway *gw)
     }
 }
 
-gw_job *gw_job_new(gw_job_kind kind, const char *id, uint64_t session)
+gw_job *gw_job_new(gw_job_kind kind, gw_iid id, uint64_t session)
 {
     gw_job *j = calloc(1, sizeof *j);
     if (!j)
         return NULL;
     j->kind = kind;
-    snprintf(j->id, sizeof j->id, "%s", id ? id : "");
+    j->iid = id;
+    if (id)
+        snprintf(j->id, sizeof j->id, "%llu", (unsigned long long)id);
     j->session = session;
     return j;
 }
@@ -143,7 +146,7 @@ void gw_async_submit(fs_gateway *gw, gw_conn *c, gw_job *j)
     pthread_mutex_unlock(&a->mu);
 }
 
-int gw_async_blocks(fs_gateway *gw, const char *id, const json_t *options)
+int gw_async_blocks(fs_gateway *gw, gw_iid id, const gw_create_opts *options)
 {
     return gw->async.running && gw->be.ops->blocks && gw->be.ops->blocks(gw->be.impl, id, options);
 }
@@ -156,19 +159,8 @@ static gw_session *session_by_num(fs_gateway *gw, uint64_t num)
     return NULL;
 }
 
-void gw_destroy_orphan(fs_gateway *gw, const char *id)
-{
-    gw_job *j;
-    if (gw_async_blocks(gw, id, NULL) && (j = gw_job_new(GW_JOB_DESTROY, id, 0)) != NULL) {
-        gw_async_submit(gw, NULL, j);
-        return;
-    }
-    gw_error e;
-    gw->be.ops->destroy(gw->be.impl, id, &e);
-}
-
 /* A lease the backend granted that nobody will hold: give it back. */
-static void hand_back(fs_gateway *gw, const char *id, uint64_t session)
+static void hand_back(fs_gateway *gw, gw_iid id, uint64_t session)
 {
     gw_job *r = gw_job_new(GW_JOB_RELEASE, id, session);
     if (r)
@@ -178,11 +170,11 @@ static void hand_back(fs_gateway *gw, const char *id, uint64_t session)
 /* The service-thread half of take_control (the backend granted the lease). */
 static int finish_take(fs_gateway *gw, gw_session *s, gw_job *j, gw_error *e)
 {
-    if (gw_session_lease(s, j->id))
+    if (gw_session_lease(s, j->iid))
         return 0; /* a resumed connection asked twice: one lease */
     if (s->n_leases == GW_MAX_LEASES)
         return gw_fail(e, GW_E_LIMIT, "a session holds at most %d leases", GW_MAX_LEASES);
-    gw_inst *in = gw_inst_get(gw, j->id, e);
+    gw_inst *in = gw_inst_get(gw, j->iid, e);
     if (!in)
         return -1;
     unsigned char *cmd = calloc(1, in->model->command_size + 1);
@@ -204,40 +196,22 @@ static void complete(fs_gateway *gw, gw_job *j)
     gw_conn *to = s ? s->conn : NULL;
     if (j->kind == GW_JOB_TAKE && j->rc == 0) {
         if (!s)
-            hand_back(gw, j->id, j->session);
+            hand_back(gw, j->iid, j->session);
         else if (finish_take(gw, s, j, &j->err) != 0) {
-            hand_back(gw, j->id, j->session);
+            hand_back(gw, j->iid, j->session);
             j->rc = -1;
         }
     }
-    json_t *answer = NULL;
-    if (j->conn_serial) { /* a request that expects an answer */
+    if (to && j->conn_serial) { /* a request that expects an answer */
         if (j->rc != 0)
-            answer = gw_answer_error(&j->req, j->req.op, &j->err);
+            gw_conn_error(to, &j->req, j->req.op, &j->err);
         else if (j->kind == GW_JOB_CREATE)
-            answer = gw_answer_reply(
-                &j->req, json_pack("{s:s, s:s}", "instance", j->out_id, "model", j->req.model));
+            gw_conn_reply(to, &j->req, gw_created_reply(j->out_id, j->req.model));
         else if (j->kind == GW_JOB_TAKE)
-            answer =
-                gw_answer_reply(&j->req, json_pack("{s:s, s:b}", "instance", j->id, "lease", 1));
+            gw_conn_reply(to, &j->req, json_pack("{s:s, s:b}", "instance", j->id, "lease", 1));
         else
-            answer = gw_answer_reply(&j->req, json_pack("{s:s}", "instance", j->id));
-        if (j->rc != 0)
-            gw->m.errors_out++;
+            gw_conn_reply(to, &j->req, json_pack("{s:s}", "instance", j->id));
     }
-    if (answer && to && !to->close_code) {
-        gw_conn_send(to, answer);
-    } else if (answer && s) {
-        /* Detached: the answer waits for the resume (or the session's end). */
-        if (!s->parked)
-            s->parked = json_array();
-        if (!s->parked || json_array_append_new(s->parked, answer) != 0)
-            json_decref(answer);
-    } else {
-        json_decref(answer);
-    }
-    if (!s && j->kind == GW_JOB_CREATE && j->rc == 0)
-        gw_destroy_orphan(gw, j->out_id); /* its session ended meanwhile */
     if (asker && asker->async_pending && --asker->async_pending == 0)
         lws_rx_flow_control(asker->wsi, 1);
 }

@@ -1,9 +1,15 @@
 /* gw_backend.h — what the gateway needs from "the simulations", and nothing
- * more. Two implementations: gw_backend_engine.c (a local fs_engine, the
- * default inside fieldsimd) and, where built, a DDS one (--gateway-only).
+ * more, in plain C structs. Two implementations: gw_backend_engine.c (a local
+ * fs_engine, the default inside fieldsimd) and, where built, a DDS one
+ * (gw_backend_dds.c, --gateway-only); gw_backend_multi.c puts both behind
+ * one table, merging their rows by server id.
  *
- * Instance ids are strings on the wire and here (a local engine's numeric id
- * printed in decimal); a backend parses them back.
+ * Instance ids are 64-bit numbers (gw_iid), parsed once from the wire at the
+ * protocol edge (gw_proto.c): a local engine's ids are < 2^32, DDS ids are
+ * (server_id << 32) | local id. Rows carry the id as a number and the model
+ * as its descriptor; the gateway's one encoder (gw_directory.c) writes them
+ * as JSON. 0 is never an instance (a malformed id on the wire reads as 0 and
+ * is "not found").
  *
  * Threading: every function of the ops table is called on the gateway's
  * service thread and must not block, except that for an instance (or a
@@ -21,10 +27,14 @@
 #include <stdint.h>
 #include <jansson.h>
 
+#include "engine.h"
 #include "model.h"
 #include "gw_error.h"
 
+/* Room for an instance id in decimal (20 digits) as the wire shows it. */
 #define GW_ID_MAX 48
+
+typedef uint64_t gw_iid;
 
 typedef enum {
     GW_TIME_PAUSE,
@@ -32,8 +42,57 @@ typedef enum {
     GW_TIME_STEP,      /* arg = number of steps (>= 1) */
     GW_TIME_RESET,     /* back to the initial state, step 0 */
     GW_TIME_RATE,      /* arg = real-time factor (0 = as fast as possible) */
-    GW_TIME_LOCK_STEP, /* arg = 1 on, 0 off */
+    GW_TIME_LOCK_STEP, /* arg = timeout s (> 0), -1 = on with the default, 0 = off */
 } gw_time_op;
+
+/* One instance as the directory lists it. */
+typedef struct gw_instance_row {
+    gw_iid id;
+    const fs_model *model;
+    uint32_t server_id; /* 0: this gateway's own engine, not on DDS ("local") */
+    const char *status; /* static: "running", "paused", "stepping", "lockstep" */
+    uint64_t step;
+    double sim_time, dt; /* s */
+    double rtf;          /* real-time factor */
+    double publish_hz;   /* Hz, as set (0 every step, < 0 on demand) */
+    int lock_step, leased;
+    uint64_t late_steps;
+    double worst_lateness_s;
+    /* Known only for a local engine (a DDS directory entry has none of it):
+     * written as null otherwise. */
+    int have_engine_detail;
+    uint64_t cmd_seq;
+    double lockstep_timeout_s;
+    uint64_t lockstep_timeouts;
+} gw_instance_row;
+
+#define GW_MAX_WORKER_LOADS 64
+
+/* One simulation server. */
+typedef struct gw_server_row {
+    uint32_t server_id; /* 0: this gateway's own engine, not on DDS ("local") */
+    char host[64];
+    int pid;
+    char version[16]; /* "" unknown */
+    unsigned workers, instances;
+    double load; /* mean worker load, 0..1+ */
+    uint64_t late_steps, slips;
+    double uptime_s; /* < 0 unknown */
+    unsigned n_worker_load;
+    double worker_load[GW_MAX_WORKER_LOADS]; /* per worker (a local engine) */
+} gw_server_row;
+
+/* create's "options", checked and typed at the protocol edge. */
+typedef struct gw_create_opts {
+    /* Over the engine's defaults, checked by the rule every path shares
+     * (fs_instance_options_check): what a local engine creates with. */
+    fs_instance_options engine;
+    /* Which of them the client gave (a remote server fills the others with
+     * its own configured defaults). */
+    int has_dt, has_rtf, has_publish_hz, has_lockstep_timeout;
+    int has_server;
+    uint32_t server_id; /* with has_server: 0 = "local" (this gateway's engine) */
+} gw_create_opts;
 
 /* One state record as handed over by the backend: obs points to
  * model->obs_size bytes valid only during the call. */
@@ -55,46 +114,42 @@ typedef struct gw_sink {
 } gw_sink;
 
 typedef struct gw_backend_ops {
-    /* JSON array of server objects {"name", "instances", "late_steps", ...}. */
-    json_t *(*list_servers)(void *impl);
-    /* JSON array of instance objects {"id", "model", "server", "step",
-     * "sim_time", "paused", "rate", "lock_step", "leased", "late_steps"}. */
-    json_t *(*list_instances)(void *impl);
+    /* Fill up to cap rows; return how many there are (may exceed cap). */
+    size_t (*list_servers)(void *impl, gw_server_row *out, size_t cap);
+    size_t (*list_instances)(void *impl, gw_instance_row *out, size_t cap);
     /* The model of an instance, or NULL if there is no such instance. */
-    const fs_model *(*model_of)(void *impl, const char *id);
-    /* The model of a given name (for create), or NULL. */
-    const fs_model *(*model_named)(void *impl, const char *name);
+    const fs_model *(*model_of)(void *impl, gw_iid id);
+    /* Whether this backend can create machines of model (a catalog entry). */
+    int (*can_create)(void *impl, const fs_model *model);
 
-    int (*create)(void *impl, const char *model, const json_t *params, const json_t *options,
-                  char id_out[GW_ID_MAX], gw_error *err);
-    int (*destroy)(void *impl, const char *id, gw_error *err);
-    int (*time_control)(void *impl, const char *id, gw_time_op op, double arg, gw_error *err);
+    int (*create)(void *impl, const fs_model *model, const json_t *params,
+                  const gw_create_opts *opt, gw_iid *id_out, gw_error *err);
+    int (*destroy)(void *impl, gw_iid id, gw_error *err);
+    int (*time_control)(void *impl, gw_iid id, gw_time_op op, double arg, gw_error *err);
 
     /* Control lease on behalf of client (a gateway session number). */
-    int (*take_lease)(void *impl, const char *id, uint64_t client, int force, gw_error *err);
-    int (*release_lease)(void *impl, const char *id, uint64_t client, gw_error *err);
-    /* A full command struct (model->command_size bytes). */
-    int (*command)(void *impl, const char *id, uint64_t client, uint64_t seq, const void *cmd,
-                   gw_error *err);
+    int (*take_lease)(void *impl, gw_iid id, uint64_t client, int force, gw_error *err);
+    int (*release_lease)(void *impl, gw_iid id, uint64_t client, gw_error *err);
+    /* A full command struct of model (the instance's, which the caller
+     * already knows: model->command_size bytes). */
+    int (*command)(void *impl, gw_iid id, const fs_model *model, uint64_t client, uint64_t seq,
+                   const void *cmd, gw_error *err);
 
-    /* Fill cmd (model->command_size bytes) with the instance's neutral
-     * command (all axes still). */
-    void (*neutral_command)(void *impl, const char *id, void *cmd);
+    /* Fill cmd (model->command_size bytes) with the instance's hold command
+     * (model.h, hold: its own params and, where the backend has it, its
+     * current state). */
+    void (*neutral_command)(void *impl, gw_iid id, const fs_model *model, void *cmd);
 
     /* Start (on = 1) or stop delivering states of id to sink.on_state with
      * cookie. After watch(off) returns no call with that cookie is running
      * or will start. Returns 0 or -1 (no such instance). */
-    int (*watch)(void *impl, const char *id, int on, void *cookie, gw_error *err);
+    int (*watch)(void *impl, gw_iid id, int on, void *cookie, gw_error *err);
 
-    /* The publication rate the gateway's subscribers need now (Hz; 0 = none
-     * beyond the instance's own). The backend raises the instance's rate to
-     * hz when it publishes slower, remembers the rate it had, and goes back
-     * to it when a later call asks for less. An instance that publishes every
-     * step, or only on demand, is left alone. */
-    void (*want_rate)(void *impl, const char *id, double hz);
+    /* Ask that the instance publish at least hz (0 = every step). */
+    void (*want_rate)(void *impl, gw_iid id, double hz);
     /* Deliver the latest published state once to on_state with cookie (for
      * a new subscriber of a paused instance). No-op if none yet. */
-    void (*snapshot)(void *impl, const char *id, void *cookie);
+    void (*snapshot)(void *impl, gw_iid id, void *cookie);
 
     /* Stats for /metrics: late steps summed over local instances. */
     uint64_t (*late_steps)(void *impl);
@@ -108,10 +163,10 @@ typedef struct gw_backend_ops {
      * notifications polls its directory here). May be NULL. */
     void (*tick)(void *impl);
 
-    /* Whether requests about instance id (id == NULL: a create with these
-     * options) may wait on the network, so the gateway makes them from its
-     * request thread. NULL = never (a local engine answers at once). */
-    int (*blocks)(void *impl, const char *id, const json_t *create_options);
+    /* Whether requests about instance id (opt != NULL: a create with these
+     * options instead) may wait on the network, so the gateway makes them
+     * from its request thread. NULL = never (a local engine answers at once). */
+    int (*blocks)(void *impl, gw_iid id, const gw_create_opts *opt);
 
     void (*destroy_backend)(void *impl);
 } gw_backend_ops;
@@ -126,12 +181,14 @@ struct fs_engine;
 int gw_backend_engine_init(gw_backend *be, struct fs_engine *engine, const gw_sink *sink,
                            gw_error *err);
 
+struct fs_dds_client;
 /* The DDS backend over fs_dds_client (server/dds/dds_client.h); only in
  * builds with DDS (FS_GW_HAVE_DDS). Returns 0 or -1 with err. */
-int gw_backend_dds_init(gw_backend *be, void *dds_client, const gw_sink *sink, gw_error *err);
+int gw_backend_dds_init(gw_backend *be, struct fs_dds_client *dds_client, const gw_sink *sink,
+                        gw_error *err);
 /* Both: local instances through the engine, other servers' through DDS
  * (gw_backend_multi.c; DDS builds only). */
-int gw_backend_multi_init(gw_backend *be, struct fs_engine *engine, void *dds_client,
-                          const gw_sink *sink, gw_error *err);
+int gw_backend_multi_init(gw_backend *be, struct fs_engine *engine,
+                          struct fs_dds_client *dds_client, const gw_sink *sink, gw_error *err);
 
 #endif

@@ -54,11 +54,12 @@ typedef struct dds_be {
     gw_sink sink;
     fs_wire_map maps[FS_WIRE_N_MACHINES];
     int have_map[FS_WIRE_N_MACHINES];
-    pthread_mutex_t mu;          /* guards watched and last */
-    gw_idmap watched;            /* instance -> watch_t* */
-    gw_idmap last;               /* instance -> last_t* */
-    pthread_mutex_t dir_mu;      /* guards leases and list */
-    gw_idmap leases;             /* instance -> (void*)session number */
+    const fs_model *models[FS_WIRE_N_MACHINES]; /* the catalog's, by wire machine */
+    pthread_mutex_t mu;                         /* guards watched and last */
+    gw_idmap watched;                           /* instance -> watch_t* */
+    gw_idmap last;                              /* instance -> last_t* */
+    pthread_mutex_t dir_mu;                     /* guards leases and list */
+    gw_idmap leases;                            /* instance -> (void*)session number */
     gw_idmap raised;             /* instance whose rate want_rate raised -> its own (double*) */
     fs_dds_instance_entry *list; /* scratch for directory copies */
     uint64_t dir_hash;           /* service thread only */
@@ -82,16 +83,6 @@ static int lease_set(dds_be *b, uint64_t id, uintptr_t holder)
         gw_idmap_del(&b->leases, id);
     pthread_mutex_unlock(&b->dir_mu);
     return rc;
-}
-
-static int parse_id(const char *s, uint64_t *out)
-{
-    char *end;
-    unsigned long long v = strtoull(s, &end, 10);
-    if (!*s || *end || v == 0 || s[0] == '-')
-        return -1;
-    *out = v;
-    return 0;
 }
 
 static int find_machine(const char *name, fs_wire_machine *out)
@@ -174,99 +165,114 @@ static void on_state(void *user, fs_wire_machine machine, const void *sample)
     pthread_mutex_unlock(&b->mu);
 }
 
-static json_t *list_servers(void *impl)
+static size_t list_servers(void *impl, gw_server_row *out, size_t cap)
 {
     dds_be *b = impl;
     fieldsim_ServerInfo si[256];
     int n = fs_dds_list_servers(b->c, si, 256);
-    json_t *a = json_array();
-    for (int i = 0; i < n && i < 256; i++) {
-        char name[16];
-        snprintf(name, sizeof name, "%u", si[i].server_id);
-        json_array_append_new(a, json_pack("{s:s, s:s, s:i, s:s, s:i, s:i, s:f, s:I, s:I, s:f}",
-                                           "name", name, "host", si[i].host, "pid", (int)si[i].pid,
-                                           "version", si[i].version, "workers", (int)si[i].workers,
-                                           "instances", (int)si[i].instances, "load", si[i].load,
-                                           "late_steps", (json_int_t)si[i].late_steps, "slips",
-                                           (json_int_t)si[i].slips, "uptime_s", si[i].uptime));
+    for (int i = 0; i < n && i < 256 && (size_t)i < cap; i++) {
+        gw_server_row *r = &out[i];
+        memset(r, 0, sizeof *r);
+        r->server_id = si[i].server_id;
+        snprintf(r->host, sizeof r->host, "%s", si[i].host);
+        r->pid = (int)si[i].pid;
+        snprintf(r->version, sizeof r->version, "%s", si[i].version);
+        r->workers = si[i].workers;
+        r->instances = si[i].instances;
+        r->load = si[i].load;
+        r->late_steps = si[i].late_steps;
+        r->slips = si[i].slips;
+        r->uptime_s = si[i].uptime;
     }
-    return a;
+    return n > 0 ? (size_t)n : 0;
 }
 
-static json_t *entry_json(const fieldsim_InstanceInfo *in)
+static void row_of(const fieldsim_InstanceInfo *in, gw_instance_row *r)
 {
-    char id[24], server[16];
-    snprintf(id, sizeof id, "%llu", (unsigned long long)in->instance);
-    snprintf(server, sizeof server, "%u", in->server_id);
-    const char *status = in->lockstep ? "lockstep" : in->paused ? "paused" : "running";
-    return json_pack("{s:s, s:s, s:s, s:s, s:I, s:f, s:f, s:f, s:f, s:b, s:b, s:I, s:f}", "id", id,
-                     "model", in->machine, "server", server, "status", status, "step",
-                     (json_int_t)in->step, "sim_time", in->sim_time, "dt", in->dt, "rtf", in->rate,
-                     "publish_hz", in->publish_hz, "lock_step", in->lockstep, "leased",
-                     in->controller[0] != 0, "late_steps", (json_int_t)in->late_steps,
-                     "worst_lateness_s", in->worst_late);
+    *r = (gw_instance_row){
+        .id = in->instance,
+        .model = fs_catalog_find(in->machine),
+        .server_id = in->server_id,
+        .status = in->lockstep ? "lockstep"
+                  : in->paused ? "paused"
+                               : "running",
+        .step = in->step,
+        .sim_time = in->sim_time,
+        .dt = in->dt,
+        .rtf = in->rate,
+        .publish_hz = in->publish_hz,
+        .lock_step = in->lockstep,
+        .leased = in->controller[0] != 0,
+        .late_steps = in->late_steps,
+        .worst_lateness_s = in->worst_late,
+    };
 }
 
-static json_t *list_instances(void *impl)
+static size_t list_instances(void *impl, gw_instance_row *out, size_t cap)
 {
     dds_be *b = impl;
-    json_t *a = json_array();
     pthread_mutex_lock(&b->dir_mu);
     int n = fs_dds_list_instances(b->c, b->list, MAX_LIST);
-    for (int i = 0; i < n && i < MAX_LIST; i++)
-        json_array_append_new(a, entry_json(&b->list[i].info));
+    size_t k = 0;
+    for (int i = 0; i < n && i < MAX_LIST; i++) {
+        if (!fs_catalog_find(b->list[i].info.machine))
+            continue; /* a machine this build does not know */
+        if (k < cap)
+            row_of(&b->list[i].info, &out[k]);
+        k++;
+    }
     pthread_mutex_unlock(&b->dir_mu);
-    return a;
+    return k;
 }
 
-static const fs_model *model_of(void *impl, const char *ids)
+static const fs_model *model_of(void *impl, gw_iid id)
 {
     dds_be *b = impl;
-    uint64_t id;
     fs_dds_instance_entry e;
-    if (parse_id(ids, &id) || lookup(b, id, &e))
+    if (lookup(b, id, &e))
         return NULL;
     return fs_catalog_find(e.info.machine);
 }
 
-static const fs_model *model_named(void *impl, const char *name)
+/* The wire machine of a catalog model, or -1 (not carried over DDS). */
+static int wire_of(const dds_be *b, const fs_model *model)
 {
-    (void)impl;
-    fs_wire_machine m;
-    /* Only machines the DDS API carries can be created over DDS. */
-    return find_machine(name, &m) == 0 ? fs_catalog_find(name) : NULL;
+    for (int i = 0; i < FS_WIRE_N_MACHINES; i++)
+        if (b->have_map[i] && b->models[i] == model)
+            return i;
+    return -1;
 }
 
-static int create(void *impl, const char *model, const json_t *params, const json_t *options,
-                  char id_out[GW_ID_MAX], gw_error *err)
+static int can_create(void *impl, const fs_model *model)
+{
+    return wire_of(impl, model) >= 0;
+}
+
+static int create(void *impl, const fs_model *model, const json_t *params, const gw_create_opts *o,
+                  gw_iid *id_out, gw_error *err)
 {
     dds_be *b = impl;
     char *over = params ? json_dumps(params, JSON_COMPACT) : NULL;
-    const json_t *v;
-    double dt = json_is_number(v = json_object_get(options, "dt")) ? json_number_value(v) : 0;
-    double rate = json_is_number(v = json_object_get(options, "rtf")) ? json_number_value(v) : -1;
-    double pub =
-        json_is_number(v = json_object_get(options, "publish_hz")) ? json_number_value(v) : 0;
     uint64_t id = 0;
     fs_dds_reply r;
     memset(&r, 0, sizeof r);
-    const char *server = json_string_value(json_object_get(options, "server"));
-    uint32_t server_id = server ? (uint32_t)strtoul(server, NULL, 10) : 0; /* 0: least loaded */
+    /* No server named: the least loaded (server_id 0 in the request). */
+    uint32_t server_id = o->has_server ? o->server_id : 0;
     int rc =
-        fs_dds_create(b->c, server_id, model, over, dt, rate, pub, GW_DDS_TIMEOUT_S * 2, &id, &r);
+        fs_dds_create(b->c, server_id, model->name, over, o->has_dt ? o->engine.dt : 0,
+                      o->has_rtf ? o->engine.rtf : -1, o->has_publish_hz ? o->engine.publish_hz : 0,
+                      GW_DDS_TIMEOUT_S * 2, &id, &r);
     free(over);
     if (rc != 0 || r.status != fieldsim_STATUS_OK)
         return reply_fail(err, &r, rc != 0 ? -1 : 0) ? -1 : gw_fail(err, GW_E_BACKEND, "create");
-    snprintf(id_out, GW_ID_MAX, "%llu", (unsigned long long)id);
-    if (json_is_true(json_object_get(options, "paused")))
+    *id_out = id;
+    if (o->engine.start_paused)
         fs_dds_simple(b->c, fieldsim_OP_PAUSE, id, GW_DDS_TIMEOUT_S, &r);
-    if (json_is_true(json_object_get(options, "lockstep"))) {
+    if (o->engine.lockstep) {
         fieldsim_Request q;
         fs_dds_request_init(&q, fieldsim_OP_LOCKSTEP, id);
         q.lockstep_on = true;
-        q.lockstep_timeout = json_is_number(v = json_object_get(options, "lockstep_timeout_s"))
-                                 ? json_number_value(v)
-                                 : 1.0;
+        q.lockstep_timeout = o->has_lockstep_timeout ? o->engine.lockstep_timeout_s : 1.0;
         q.lockstep_fallback = fieldsim_FALLBACK_RUN;
         fs_dds_request(b->c, &q, GW_DDS_TIMEOUT_S, &r);
     }
@@ -274,11 +280,8 @@ static int create(void *impl, const char *model, const json_t *params, const jso
     return 0;
 }
 
-static int simple(dds_be *b, fieldsim_Op op, const char *ids, gw_error *err)
+static int simple(dds_be *b, fieldsim_Op op, gw_iid id, gw_error *err)
 {
-    uint64_t id;
-    if (parse_id(ids, &id))
-        return gw_fail(err, GW_E_NOT_FOUND, "no instance \"%s\"", ids);
     fs_dds_reply r;
     memset(&r, 0, sizeof r);
     int rc = fs_dds_simple(b->c, op, id, GW_DDS_TIMEOUT_S, &r);
@@ -289,31 +292,26 @@ static int simple(dds_be *b, fieldsim_Op op, const char *ids, gw_error *err)
     return reply_fail(err, &r, rc);
 }
 
-static int destroy(void *impl, const char *ids, gw_error *err)
+static int destroy(void *impl, gw_iid id, gw_error *err)
 {
     dds_be *b = impl;
-    uint64_t id;
-    if (simple(b, fieldsim_OP_DESTROY, ids, err) != 0)
+    if (simple(b, fieldsim_OP_DESTROY, id, err) != 0)
         return -1;
-    if (parse_id(ids, &id) == 0)
-        lease_set(b, id, 0);
+    lease_set(b, id, 0);
     return 0;
 }
 
-static int time_control(void *impl, const char *ids, gw_time_op op, double arg, gw_error *err)
+static int time_control(void *impl, gw_iid id, gw_time_op op, double arg, gw_error *err)
 {
     dds_be *b = impl;
-    uint64_t id;
-    if (parse_id(ids, &id))
-        return gw_fail(err, GW_E_NOT_FOUND, "no instance \"%s\"", ids);
     fieldsim_Request q;
     switch (op) {
     case GW_TIME_PAUSE:
-        return simple(b, fieldsim_OP_PAUSE, ids, err);
+        return simple(b, fieldsim_OP_PAUSE, id, err);
     case GW_TIME_RESUME:
-        return simple(b, fieldsim_OP_RESUME, ids, err);
+        return simple(b, fieldsim_OP_RESUME, id, err);
     case GW_TIME_RESET:
-        return simple(b, fieldsim_OP_RESET, ids, err);
+        return simple(b, fieldsim_OP_RESET, id, err);
     case GW_TIME_STEP:
         fs_dds_request_init(&q, fieldsim_OP_STEP, id);
         q.steps = (uint32_t)arg;
@@ -339,55 +337,41 @@ static int time_control(void *impl, const char *ids, gw_time_op op, double arg, 
     return reply_fail(err, &r, rc);
 }
 
-static int take_lease(void *impl, const char *ids, uint64_t client, int force, gw_error *err)
+static int take_lease(void *impl, gw_iid id, uint64_t client, int force, gw_error *err)
 {
     dds_be *b = impl;
-    uint64_t id;
-    if (parse_id(ids, &id))
-        return gw_fail(err, GW_E_NOT_FOUND, "no instance \"%s\"", ids);
     /* Leases change on the request thread only, so holder stays valid. */
     uintptr_t holder = lease_holder(b, id);
     if (holder && holder != client && !force)
-        return gw_fail(err, GW_E_LEASE_HELD, "another client holds the lease of \"%s\"", ids);
-    if (!holder && simple(b, fieldsim_OP_TAKE_CONTROL, ids, err) != 0)
+        return gw_fail(err, GW_E_LEASE_HELD, "another client holds the lease of \"%llu\"",
+                       (unsigned long long)id);
+    if (!holder && simple(b, fieldsim_OP_TAKE_CONTROL, id, err) != 0)
         return -1;
     if (lease_set(b, id, (uintptr_t)client) != 0)
         return gw_fail(err, GW_E_LIMIT, "too many leases");
     return 0;
 }
 
-static int release_lease(void *impl, const char *ids, uint64_t client, gw_error *err)
+static int release_lease(void *impl, gw_iid id, uint64_t client, gw_error *err)
 {
     dds_be *b = impl;
-    uint64_t id;
-    if (parse_id(ids, &id) || lease_holder(b, id) != client)
-        return gw_fail(err, GW_E_NO_LEASE, "you do not hold the lease of \"%s\"", ids);
+    if (lease_holder(b, id) != client)
+        return gw_fail(err, GW_E_NO_LEASE, "you do not hold the lease of \"%llu\"",
+                       (unsigned long long)id);
     lease_set(b, id, 0);
-    return simple(b, fieldsim_OP_RELEASE_CONTROL, ids, err);
+    return simple(b, fieldsim_OP_RELEASE_CONTROL, id, err);
 }
 
-static int command(void *impl, const char *ids, uint64_t client, uint64_t seq, const void *cmd,
-                   gw_error *err)
+static int command(void *impl, gw_iid id, const fs_model *model, uint64_t client, uint64_t seq,
+                   const void *cmd, gw_error *err)
 {
     dds_be *b = impl;
-    uint64_t id;
-    fs_dds_instance_entry e;
-    fs_wire_machine m;
-    if (parse_id(ids, &id))
-        return gw_fail(err, GW_E_NOT_FOUND, "no instance \"%s\"", ids);
     if (lease_holder(b, id) != client)
-        return gw_fail(err, GW_E_NO_LEASE, "you do not hold the lease of \"%s\"", ids);
-    /* The machine is cached in the watch entry when there is one. */
-    pthread_mutex_lock(&b->mu);
-    watch_t *w = gw_idmap_get(&b->watched, id);
-    int known = w != NULL;
-    if (w)
-        m = w->machine;
-    pthread_mutex_unlock(&b->mu);
-    if (!known && (lookup(b, id, &e) || find_machine(e.info.machine, &m)))
-        return gw_fail(err, GW_E_NOT_FOUND, "no instance \"%s\"", ids);
-    if (!b->have_map[m])
-        return gw_fail(err, GW_E_BACKEND, "no wire map for %s", fs_wire_machines[m].machine);
+        return gw_fail(err, GW_E_NO_LEASE, "you do not hold the lease of \"%llu\"",
+                       (unsigned long long)id);
+    int m = wire_of(b, model);
+    if (m < 0)
+        return gw_fail(err, GW_E_BACKEND, "%s is not carried over DDS", model->name);
     const fs_wire_types *t = &fs_wire_machines[m];
     unsigned char *sample = calloc(1, t->command_size);
     if (!sample)
@@ -395,7 +379,7 @@ static int command(void *impl, const char *ids, uint64_t client, uint64_t seq, c
     *fs_wire_command_instance(t, sample) = id;
     fs_wire_command_hdr(t, sample)->seq = seq;
     fs_wire_command_to_wire(&b->maps[m], cmd, sample);
-    int rc = fs_dds_send_command(b->c, m, sample);
+    int rc = fs_dds_send_command(b->c, (fs_wire_machine)m, sample);
     free(sample);
     return rc == 0 ? 0 : gw_fail(err, GW_E_BACKEND, "DDS write failed");
 }
@@ -404,27 +388,20 @@ static int command(void *impl, const char *ids, uint64_t client, uint64_t seq, c
  * was created with, as its directory entry carries them): a DDS client has
  * neither the instance's state nor its last applied command, so this is the
  * hold of the instance's initial state (model->command_neutral). */
-static void neutral_command(void *impl, const char *ids, void *cmd)
+static void neutral_command(void *impl, gw_iid id, const fs_model *m, void *cmd)
 {
     dds_be *b = impl;
-    uint64_t id;
     fs_dds_instance_entry e;
-    const fs_model *m;
-    if (parse_id(ids, &id) || lookup(b, id, &e) || !(m = fs_catalog_find(e.info.machine)))
-        return;
     char why[200];
-    if (fs_catalog_start_command(m, e.info.overrides, cmd, why, sizeof why) != 0)
+    if (lookup(b, id, &e) || fs_catalog_start_command(m, e.info.overrides, cmd, why, sizeof why))
         (void)fs_catalog_start_command(m, NULL, cmd, why, sizeof why);
 }
 
-static int watch(void *impl, const char *ids, int on, void *cookie, gw_error *err)
+static int watch(void *impl, gw_iid id, int on, void *cookie, gw_error *err)
 {
     dds_be *b = impl;
-    uint64_t id;
     fs_dds_instance_entry e;
     fs_wire_machine m;
-    if (parse_id(ids, &id))
-        return gw_fail(err, GW_E_NOT_FOUND, "no instance \"%s\"", ids);
     if (!on) {
         pthread_mutex_lock(&b->mu);
         watch_t *w = gw_idmap_get(&b->watched, id);
@@ -436,7 +413,7 @@ static int watch(void *impl, const char *ids, int on, void *cookie, gw_error *er
         return 0;
     }
     if (lookup(b, id, &e) || find_machine(e.info.machine, &m))
-        return gw_fail(err, GW_E_NOT_FOUND, "no instance \"%s\"", ids);
+        return gw_fail(err, GW_E_NOT_FOUND, "no instance \"%llu\"", (unsigned long long)id);
     const fs_model *model = fs_catalog_find(e.info.machine);
     watch_t *w = calloc(1, sizeof *w);
     if (!w || !model || !(w->obs = calloc(1, model->obs_size + 1))) {
@@ -461,13 +438,10 @@ static int watch(void *impl, const char *ids, int on, void *cookie, gw_error *er
     return 0;
 }
 
-static void want_rate(void *impl, const char *ids, double hz)
+static void want_rate(void *impl, gw_iid id, double hz)
 {
     dds_be *b = impl;
-    uint64_t id;
     fs_dds_instance_entry e;
-    if (parse_id(ids, &id))
-        return;
     pthread_mutex_lock(&b->dir_mu);
     double *own = gw_idmap_get(&b->raised, id);
     pthread_mutex_unlock(&b->dir_mu);
@@ -510,12 +484,9 @@ static void want_rate(void *impl, const char *ids, double hz)
     fs_dds_request(b->c, &q, GW_DDS_TIMEOUT_S, &r);
 }
 
-static void snapshot(void *impl, const char *ids, void *cookie)
+static void snapshot(void *impl, gw_iid id, void *cookie)
 {
     dds_be *b = impl;
-    uint64_t id;
-    if (parse_id(ids, &id))
-        return;
     pthread_mutex_lock(&b->mu);
     last_t *l = gw_idmap_get(&b->last, id);
     watch_t *w = gw_idmap_get(&b->watched, id);
@@ -555,7 +526,7 @@ static void forget_gone(dds_be *b, int n)
     pthread_mutex_unlock(&b->mu);
 }
 
-static int blocks(void *impl, const char *id, const json_t *options)
+static int blocks(void *impl, gw_iid id, const gw_create_opts *options)
 {
     (void)impl, (void)id, (void)options;
     return 1; /* every request is a DDS round trip */
@@ -637,7 +608,7 @@ static const gw_backend_ops DDS_OPS = {
     .list_servers = list_servers,
     .list_instances = list_instances,
     .model_of = model_of,
-    .model_named = model_named,
+    .can_create = can_create,
     .create = create,
     .destroy = destroy,
     .time_control = time_control,
@@ -654,7 +625,8 @@ static const gw_backend_ops DDS_OPS = {
     .destroy_backend = destroy_backend,
 };
 
-int gw_backend_dds_init(gw_backend *be, void *dds_client, const gw_sink *sink, gw_error *err)
+int gw_backend_dds_init(gw_backend *be, fs_dds_client *dds_client, const gw_sink *sink,
+                        gw_error *err)
 {
     dds_be *b = calloc(1, sizeof *b);
     if (!b || !(b->list = calloc(MAX_LIST, sizeof *b->list))) {
@@ -668,6 +640,7 @@ int gw_backend_dds_init(gw_backend *be, void *dds_client, const gw_sink *sink, g
     for (int i = 0; i < FS_WIRE_N_MACHINES; i++) {
         const fs_model *m = fs_catalog_find(fs_wire_machines[i].machine);
         char why[256];
+        b->models[i] = m;
         if (m && fs_wire_map_build(&b->maps[i], m, &fs_wire_machines[i], why, sizeof why) >= 0)
             b->have_map[i] = 1;
     }

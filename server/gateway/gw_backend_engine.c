@@ -36,28 +36,25 @@ static fs_client_id client_of(uint64_t n)
     return FS_CLIENT_ID(FS_TRANSPORT_GATEWAY, n);
 }
 
-static int parse_id(const char *s, fs_instance_id *out)
+/* A gateway id names a local instance when it fits the engine's 32 bits. */
+static int local_id(gw_iid id, fs_instance_id *out)
 {
-    if (!s || !*s)
+    if (id == 0 || id > UINT32_MAX)
         return -1;
-    char *end;
-    errno = 0;
-    unsigned long v = strtoul(s, &end, 10);
-    if (*end || errno || v == 0 || v > UINT32_MAX || s[0] == '-' || s[0] == '+')
-        return -1;
-    *out = (fs_instance_id)v;
+    *out = (fs_instance_id)id;
     return 0;
 }
 
-static int engine_fail(gw_error *err, int rc, const char *id)
+static int engine_fail(gw_error *err, int rc, gw_iid id)
 {
+    unsigned long long n = (unsigned long long)id;
     switch (rc) {
     case FS_ENOINST:
-        return gw_fail(err, GW_E_NOT_FOUND, "no instance \"%s\"", id);
+        return gw_fail(err, GW_E_NOT_FOUND, "no instance \"%llu\"", n);
     case FS_ELEASE:
-        return gw_fail(err, GW_E_LEASE_HELD, "another client holds the lease of \"%s\"", id);
+        return gw_fail(err, GW_E_LEASE_HELD, "another client holds the lease of \"%llu\"", n);
     case FS_ENOTHOLDER:
-        return gw_fail(err, GW_E_NO_LEASE, "you do not hold the lease of \"%s\"", id);
+        return gw_fail(err, GW_E_NO_LEASE, "you do not hold the lease of \"%llu\"", n);
     case FS_EINVAL:
         return gw_fail(err, GW_E_BAD_REQUEST, "%s", fs_engine_strerror(rc));
     default:
@@ -65,10 +62,10 @@ static int engine_fail(gw_error *err, int rc, const char *id)
     }
 }
 
-#define ID_OR_FAIL(idstr, var)                                                                     \
+#define ID_OR_FAIL(gid, var)                                                                       \
     fs_instance_id var;                                                                            \
-    if (parse_id(idstr, &var) != 0)                                                                \
-    return gw_fail(err, GW_E_NOT_FOUND, "no instance \"%s\"", idstr)
+    if (local_id(gid, &var) != 0)                                                                  \
+    return gw_fail(err, GW_E_NOT_FOUND, "no instance \"%llu\"", (unsigned long long)gid)
 
 static void on_state(void *user, const fs_state_record *rec)
 {
@@ -93,36 +90,42 @@ static void on_event(void *user, fs_lifecycle_event ev, const fs_instance_info *
 
 /* ---- ops ----------------------------------------------------------------- */
 
-static json_t *info_json(const fs_instance_info *in)
+static void row_of(const fs_instance_info *in, gw_instance_row *r)
 {
-    char id[24];
-    snprintf(id, sizeof id, "%u", in->id);
-    json_t *o = json_pack(
-        "{s:s, s:s, s:s, s:s, s:I, s:f, s:f, s:f, s:f, s:b, s:b, s:I, s:f, s:I}", "id", id, "model",
-        in->model->name, "server", "local", "status", fs_instance_status_name(in->status), "step",
-        (json_int_t)in->step, "sim_time", in->sim_time, "dt", in->dt, "rtf", in->rtf, "publish_hz",
-        in->publish_hz, "lock_step", in->lockstep, "leased", in->lease_holder != 0, "late_steps",
-        (json_int_t)in->late_steps, "worst_lateness_s", in->worst_lateness_s, "cmd_seq",
-        (json_int_t)in->cmd_seq);
-    json_object_set_new(o, "lockstep_timeout_s", json_real(in->lockstep_timeout_s));
-    json_object_set_new(o, "lockstep_timeouts", json_integer((json_int_t)in->lockstep_timeouts));
-    return o;
+    *r = (gw_instance_row){
+        .id = in->id,
+        .model = in->model,
+        .server_id = 0,
+        .status = fs_instance_status_name(in->status),
+        .step = in->step,
+        .sim_time = in->sim_time,
+        .dt = in->dt,
+        .rtf = in->rtf,
+        .publish_hz = in->publish_hz,
+        .lock_step = in->lockstep,
+        .leased = in->lease_holder != 0,
+        .late_steps = in->late_steps,
+        .worst_lateness_s = in->worst_lateness_s,
+        .have_engine_detail = 1,
+        .cmd_seq = in->cmd_seq,
+        .lockstep_timeout_s = in->lockstep_timeout_s,
+        .lockstep_timeouts = in->lockstep_timeouts,
+    };
 }
 
-static json_t *list_instances(void *impl)
+static size_t list_instances(void *impl, gw_instance_row *out, size_t cap)
 {
     engine_be *b = impl;
-    size_t n = fs_engine_list(b->e, NULL, 0);
-    fs_instance_info *infos = calloc(n + 16, sizeof *infos);
-    json_t *a = json_array();
+    if (!out || !cap)
+        return fs_engine_list(b->e, NULL, 0);
+    fs_instance_info *infos = calloc(cap, sizeof *infos);
     if (!infos)
-        return a;
-    size_t cap = n + 16;
-    n = fs_engine_list(b->e, infos, cap);
+        return 0;
+    size_t n = fs_engine_list(b->e, infos, cap);
     for (size_t i = 0; i < n && i < cap; i++)
-        json_array_append_new(a, info_json(&infos[i]));
+        row_of(&infos[i], &out[i]);
     free(infos);
-    return a;
+    return n;
 }
 
 static uint64_t late_steps(void *impl)
@@ -137,36 +140,48 @@ static uint64_t late_steps(void *impl)
     return sum;
 }
 
-static json_t *list_servers(void *impl)
+static size_t list_servers(void *impl, gw_server_row *out, size_t cap)
 {
     engine_be *b = impl;
-    char host[64] = "localhost";
-    gethostname(host, sizeof host - 1);
-    json_t *load = json_array();
-    for (unsigned w = 0; w < fs_engine_n_workers(b->e); w++) {
+    if (!out || !cap)
+        return 1;
+    gw_server_row *r = out;
+    memset(r, 0, sizeof *r);
+    snprintf(r->host, sizeof r->host, "localhost");
+    gethostname(r->host, sizeof r->host - 1);
+    r->pid = (int)getpid();
+    r->workers = fs_engine_n_workers(b->e);
+    r->instances = (unsigned)fs_engine_list(b->e, NULL, 0);
+    r->uptime_s = -1;
+    double load = 0;
+    for (unsigned w = 0; w < r->workers; w++) {
         fs_worker_info wi;
-        if (fs_engine_worker_info(b->e, w, &wi) == FS_OK)
-            json_array_append_new(load, json_real(wi.load));
+        if (fs_engine_worker_info(b->e, w, &wi) != FS_OK)
+            continue;
+        r->late_steps += wi.late_steps;
+        r->slips += wi.slips;
+        load += wi.load;
+        if (r->n_worker_load < GW_MAX_WORKER_LOADS)
+            r->worker_load[r->n_worker_load++] = wi.load;
     }
-    return json_pack("[{s:s, s:s, s:i, s:I, s:I, s:o}]", "name", "local", "host", host, "pid",
-                     (int)getpid(), "instances", (json_int_t)fs_engine_list(b->e, NULL, 0),
-                     "late_steps", (json_int_t)late_steps(b), "worker_load", load);
+    r->load = r->workers ? load / r->workers : 0;
+    return 1;
 }
 
-static const fs_model *model_of(void *impl, const char *ids)
+static const fs_model *model_of(void *impl, gw_iid gid)
 {
     engine_be *b = impl;
     fs_instance_id id;
     fs_instance_info info;
-    if (parse_id(ids, &id) != 0 || fs_engine_instance_info(b->e, id, &info) != FS_OK)
+    if (local_id(gid, &id) != 0 || fs_engine_instance_info(b->e, id, &info) != FS_OK)
         return NULL;
     return info.model;
 }
 
-static const fs_model *model_named(void *impl, const char *name)
+static int can_create(void *impl, const fs_model *model)
 {
     (void)impl;
-    return fs_catalog_find(name);
+    return model != NULL; /* every machine of the catalog */
 }
 
 /* Defaults plus overrides (catalog rules), finalized. Caller frees. */
@@ -179,34 +194,29 @@ static void *build_params(const fs_model *m, const json_t *over, gw_error *err)
     return p;
 }
 
-static int create(void *impl, const char *model, const json_t *params, const json_t *options,
-                  char id_out[GW_ID_MAX], gw_error *err)
+static int create(void *impl, const fs_model *m, const json_t *params, const gw_create_opts *o,
+                  gw_iid *id_out, gw_error *err)
 {
     engine_be *b = impl;
-    const fs_model *m = fs_catalog_find(model);
-    if (!m)
-        return gw_fail(err, GW_E_NOT_FOUND, "no model \"%.40s\"", model);
-    const char *server = json_string_value(json_object_get(options, "server"));
-    if (server && strcmp(server, "local") != 0)
-        return gw_fail(err, GW_E_NOT_FOUND, "no server \"%.40s\" here", server);
-    fs_instance_options opt;
-    if (gw_create_options(options, &opt, err) != 0)
-        return -1;
+    if (o->has_server && o->server_id != 0)
+        return gw_fail(err, GW_E_NOT_FOUND, "no server \"%u\" here", o->server_id);
     void *p = build_params(m, params, err);
     if (!p)
         return -1;
+    fs_instance_options opt = o->engine; /* checked at the protocol edge */
     /* Over the gateway, only the lease holder drives a machine. */
     opt.require_lease = 1;
     fs_instance_id id;
     int rc = fs_engine_create_instance(b->e, m, p, &opt, &id);
     free(p);
     if (rc != FS_OK)
-        return engine_fail(err, rc, model);
-    snprintf(id_out, GW_ID_MAX, "%u", id);
+        return rc == FS_EINVAL ? gw_fail(err, GW_E_BAD_REQUEST, "%s", fs_engine_strerror(rc))
+                               : gw_fail(err, GW_E_BACKEND, "%s", fs_engine_strerror(rc));
+    *id_out = id;
     return 0;
 }
 
-static int destroy(void *impl, const char *ids, gw_error *err)
+static int destroy(void *impl, gw_iid ids, gw_error *err)
 {
     engine_be *b = impl;
     ID_OR_FAIL(ids, id);
@@ -220,7 +230,7 @@ static int destroy(void *impl, const char *ids, gw_error *err)
     return 0;
 }
 
-static int time_control(void *impl, const char *ids, gw_time_op op, double arg, gw_error *err)
+static int time_control(void *impl, gw_iid ids, gw_time_op op, double arg, gw_error *err)
 {
     engine_be *b = impl;
     ID_OR_FAIL(ids, id);
@@ -253,7 +263,7 @@ static int time_control(void *impl, const char *ids, gw_time_op op, double arg, 
     return rc == FS_OK ? 0 : engine_fail(err, rc, ids);
 }
 
-static int take_lease(void *impl, const char *ids, uint64_t client, int force, gw_error *err)
+static int take_lease(void *impl, gw_iid ids, uint64_t client, int force, gw_error *err)
 {
     engine_be *b = impl;
     ID_OR_FAIL(ids, id);
@@ -261,7 +271,7 @@ static int take_lease(void *impl, const char *ids, uint64_t client, int force, g
     return rc == FS_OK ? 0 : engine_fail(err, rc, ids);
 }
 
-static int release_lease(void *impl, const char *ids, uint64_t client, gw_error *err)
+static int release_lease(void *impl, gw_iid ids, uint64_t client, gw_error *err)
 {
     engine_be *b = impl;
     ID_OR_FAIL(ids, id);
@@ -269,28 +279,24 @@ static int release_lease(void *impl, const char *ids, uint64_t client, gw_error 
     return rc == FS_OK ? 0 : engine_fail(err, rc, ids);
 }
 
-static int command(void *impl, const char *ids, uint64_t client, uint64_t seq, const void *cmd,
-                   gw_error *err)
+static int command(void *impl, gw_iid ids, const fs_model *m, uint64_t client, uint64_t seq,
+                   const void *cmd, gw_error *err)
 {
     engine_be *b = impl;
     ID_OR_FAIL(ids, id);
-    const fs_model *m = model_of(impl, ids);
-    if (!m)
-        return gw_fail(err, GW_E_NOT_FOUND, "no instance \"%s\"", ids);
     int rc = fs_engine_command(b->e, id, client_of(client), seq, cmd, m->command_size);
     return rc == FS_OK ? 0 : engine_fail(err, rc, ids);
 }
 
-static void neutral_command(void *impl, const char *ids, void *cmd)
+static void neutral_command(void *impl, gw_iid ids, const fs_model *m, void *cmd)
 {
     engine_be *b = impl;
     fs_instance_id id;
-    const fs_model *m = model_of(impl, ids);
-    if (m && parse_id(ids, &id) == 0)
+    if (local_id(ids, &id) == 0)
         (void)fs_engine_hold_command(b->e, id, cmd, m->command_size);
 }
 
-static int watch(void *impl, const char *ids, int on, void *cookie, gw_error *err)
+static int watch(void *impl, gw_iid ids, int on, void *cookie, gw_error *err)
 {
     engine_be *b = impl;
     ID_OR_FAIL(ids, id);
@@ -305,12 +311,12 @@ static int watch(void *impl, const char *ids, int on, void *cookie, gw_error *er
     return rc ? gw_fail(err, GW_E_LIMIT, "too many watched instances") : 0;
 }
 
-static void want_rate(void *impl, const char *ids, double hz)
+static void want_rate(void *impl, gw_iid ids, double hz)
 {
     engine_be *b = impl;
     fs_instance_id id;
     fs_instance_info info;
-    if (parse_id(ids, &id) != 0)
+    if (local_id(ids, &id) != 0)
         return;
     double *own = gw_idmap_get(&b->raised, id);
     if (fs_engine_instance_info(b->e, id, &info) != FS_OK) {
@@ -337,12 +343,12 @@ static void want_rate(void *impl, const char *ids, double hz)
     }
 }
 
-static void snapshot(void *impl, const char *ids, void *cookie)
+static void snapshot(void *impl, gw_iid ids, void *cookie)
 {
     engine_be *b = impl;
     fs_instance_id id;
     const fs_model *m = model_of(impl, ids);
-    if (!m || parse_id(ids, &id) != 0)
+    if (!m || local_id(ids, &id) != 0)
         return;
     void *obs = malloc(m->obs_size + 1);
     fs_state_record rec;
@@ -375,7 +381,7 @@ static const gw_backend_ops ENGINE_OPS = {
     .list_servers = list_servers,
     .list_instances = list_instances,
     .model_of = model_of,
-    .model_named = model_named,
+    .can_create = can_create,
     .create = create,
     .destroy = destroy,
     .time_control = time_control,

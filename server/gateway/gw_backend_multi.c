@@ -5,11 +5,14 @@
  * on DDS) is recognised in the DDS directory by host and pid, and its
  * instances are listed once, under their local ids.
  *
+ * Rows are merged by server id: the local engine's rows carry this
+ * process's DDS server id, and the DDS rows of that same server are dropped.
  * Creates go to the local engine unless options.server names another
  * server. Threading and blocking as in the two backends: blocks() says 1
  * for what goes to the DDS side, so only those calls move off the service
  * thread. */
 #include "gw_backend.h"
+#include "gw_directory.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -19,170 +22,146 @@ typedef struct multi_be {
     gw_backend local, remote;
 } multi_be;
 
-static gw_backend *route(multi_be *b, const char *id)
+static gw_backend *route(multi_be *b, gw_iid id)
 {
-    char *end;
-    unsigned long long v = strtoull(id, &end, 10);
-    return (*end == 0 && v > 0xffffffffull) ? &b->remote : &b->local;
+    return id > 0xffffffffull ? &b->remote : &b->local;
 }
 
-/* The DDS server name of this very process, or "" if it is not on DDS. */
-static void own_server(multi_be *b, json_t *servers, char *out, size_t cap)
+/* The DDS server id of this very process, or 0 if it is not on DDS: the
+ * server row with our host and pid. */
+static uint32_t own_server(multi_be *b)
 {
     char host[64] = "";
     gethostname(host, sizeof host - 1);
-    out[0] = 0;
-    (void)b;
-    size_t i;
-    json_t *s;
-    json_array_foreach(servers, i, s)
-    {
-        const char *h = json_string_value(json_object_get(s, "host"));
-        const char *name = json_string_value(json_object_get(s, "name"));
-        if (json_integer_value(json_object_get(s, "pid")) == (json_int_t)getpid() && h && name &&
-            strcmp(h, host) == 0)
-            snprintf(out, cap, "%s", name);
-    }
+    size_t n;
+    gw_server_row *rows = gw_list_servers(&b->remote, &n);
+    uint32_t own = 0;
+    for (size_t i = 0; rows && i < n; i++)
+        if (rows[i].pid == (int)getpid() && strcmp(rows[i].host, host) == 0)
+            own = rows[i].server_id;
+    free(rows);
+    return own;
 }
 
-static json_t *list_servers(void *impl)
+/* Our own server is listed once: by DDS when we are on it (with our DDS
+ * server id), else as the local engine's row. */
+static size_t list_servers(void *impl, gw_server_row *out, size_t cap)
 {
     multi_be *b = impl;
-    json_t *remote = b->remote.ops->list_servers(b->remote.impl);
-    char own[32];
-    own_server(b, remote, own, sizeof own);
-    if (own[0])
-        return remote; /* we are in it, with our DDS server id */
-    json_t *all = b->local.ops->list_servers(b->local.impl);
-    json_array_extend(all, remote);
-    json_decref(remote);
-    return all;
+    size_t n_local = own_server(b) ? 0 : b->local.ops->list_servers(b->local.impl, out, cap);
+    size_t used = n_local < cap ? n_local : cap;
+    return n_local +
+           b->remote.ops->list_servers(b->remote.impl, out ? out + used : NULL, cap - used);
 }
 
-static json_t *list_instances(void *impl)
+/* Merged by server id: the local engine's rows, under our DDS server id
+ * when we have one, and the other servers' rows from DDS. */
+static size_t list_instances(void *impl, gw_instance_row *out, size_t cap)
 {
     multi_be *b = impl;
-    json_t *all = b->local.ops->list_instances(b->local.impl);
-    json_t *servers = b->remote.ops->list_servers(b->remote.impl);
-    char own[32];
-    own_server(b, servers, own, sizeof own);
-    json_decref(servers);
-    json_t *remote = b->remote.ops->list_instances(b->remote.impl);
-    size_t i;
-    json_t *o;
-    json_array_foreach(remote, i, o)
-    {
-        const char *srv = json_string_value(json_object_get(o, "server"));
-        if (!own[0] || !srv || strcmp(srv, own) != 0)
-            json_array_append(all, o);
+    uint32_t own = own_server(b);
+    size_t n_local = b->local.ops->list_instances(b->local.impl, out, cap);
+    size_t k = n_local < cap ? n_local : cap;
+    for (size_t i = 0; i < k; i++)
+        out[i].server_id = own;
+    size_t n;
+    gw_instance_row *remote = gw_list_instances(&b->remote, &n);
+    size_t total = n_local;
+    for (size_t i = 0; remote && i < n; i++) {
+        if (own && remote[i].server_id == own)
+            continue; /* ourselves, already listed under local ids */
+        if (k < cap)
+            out[k++] = remote[i];
+        total++;
     }
-    json_decref(remote);
-    if (own[0]) { /* our own instances: name the server as DDS knows it */
-        json_array_foreach(all, i, o)
-        {
-            const char *srv = json_string_value(json_object_get(o, "server"));
-            if (srv && strcmp(srv, "local") == 0)
-                json_object_set_new(o, "server", json_string(own));
-        }
-    }
-    return all;
+    free(remote);
+    return total;
 }
-
-#define R(b, id) route((b), (id))
 
 /* Whether a create with these options goes to another server over DDS. */
-static int create_is_remote(multi_be *b, const json_t *options)
+static int create_is_remote(multi_be *b, const gw_create_opts *o)
 {
-    const char *server = json_string_value(json_object_get(options, "server"));
-    if (!server || strcmp(server, "local") == 0)
+    if (!o->has_server || o->server_id == 0)
         return 0;
-    json_t *servers = b->remote.ops->list_servers(b->remote.impl);
-    char own[32];
-    own_server(b, servers, own, sizeof own);
-    json_decref(servers);
-    return !(own[0] && strcmp(own, server) == 0); /* "create on server N" where N is us */
+    return o->server_id != own_server(b); /* "create on server N" where N is us: local */
 }
 
-static const fs_model *model_of(void *impl, const char *id)
+static const fs_model *model_of(void *impl, gw_iid id)
 {
-    gw_backend *x = R(impl, id);
+    gw_backend *x = route(impl, id);
     return x->ops->model_of(x->impl, id);
 }
 
-static const fs_model *model_named(void *impl, const char *name)
+static int can_create(void *impl, const fs_model *model)
 {
     multi_be *b = impl;
-    return b->local.ops->model_named(b->local.impl, name);
+    return b->local.ops->can_create(b->local.impl, model) ||
+           b->remote.ops->can_create(b->remote.impl, model);
 }
 
-static int create(void *impl, const char *model, const json_t *params, const json_t *options,
-                  char id_out[GW_ID_MAX], gw_error *err)
+static int create(void *impl, const fs_model *model, const json_t *params, const gw_create_opts *o,
+                  gw_iid *id_out, gw_error *err)
 {
     multi_be *b = impl;
-    const char *server = json_string_value(json_object_get(options, "server"));
-    gw_backend *x = create_is_remote(b, options) ? &b->remote : &b->local;
-    if (x == &b->local && server) {
-        json_t *opt = json_deep_copy(options);
-        json_object_del(opt, "server");
-        int rc = x->ops->create(x->impl, model, params, opt, id_out, err);
-        json_decref(opt);
-        return rc;
-    }
-    return x->ops->create(x->impl, model, params, options, id_out, err);
+    if (create_is_remote(b, o))
+        return b->remote.ops->create(b->remote.impl, model, params, o, id_out, err);
+    gw_create_opts here = *o;
+    here.has_server = 0; /* ours, whatever name it was given */
+    return b->local.ops->create(b->local.impl, model, params, &here, id_out, err);
 }
 
-static int destroy(void *impl, const char *id, gw_error *err)
+static int destroy(void *impl, gw_iid id, gw_error *err)
 {
-    gw_backend *x = R(impl, id);
+    gw_backend *x = route(impl, id);
     return x->ops->destroy(x->impl, id, err);
 }
 
-static int time_control(void *impl, const char *id, gw_time_op op, double arg, gw_error *err)
+static int time_control(void *impl, gw_iid id, gw_time_op op, double arg, gw_error *err)
 {
-    gw_backend *x = R(impl, id);
+    gw_backend *x = route(impl, id);
     return x->ops->time_control(x->impl, id, op, arg, err);
 }
 
-static int take_lease(void *impl, const char *id, uint64_t client, int force, gw_error *err)
+static int take_lease(void *impl, gw_iid id, uint64_t client, int force, gw_error *err)
 {
-    gw_backend *x = R(impl, id);
+    gw_backend *x = route(impl, id);
     return x->ops->take_lease(x->impl, id, client, force, err);
 }
 
-static int release_lease(void *impl, const char *id, uint64_t client, gw_error *err)
+static int release_lease(void *impl, gw_iid id, uint64_t client, gw_error *err)
 {
-    gw_backend *x = R(impl, id);
+    gw_backend *x = route(impl, id);
     return x->ops->release_lease(x->impl, id, client, err);
 }
 
-static int command(void *impl, const char *id, uint64_t client, uint64_t seq, const void *cmd,
-                   gw_error *err)
+static int command(void *impl, gw_iid id, const fs_model *model, uint64_t client, uint64_t seq,
+                   const void *cmd, gw_error *err)
 {
-    gw_backend *x = R(impl, id);
-    return x->ops->command(x->impl, id, client, seq, cmd, err);
+    gw_backend *x = route(impl, id);
+    return x->ops->command(x->impl, id, model, client, seq, cmd, err);
 }
 
-static void neutral_command(void *impl, const char *id, void *cmd)
+static void neutral_command(void *impl, gw_iid id, const fs_model *model, void *cmd)
 {
-    gw_backend *x = R(impl, id);
-    x->ops->neutral_command(x->impl, id, cmd);
+    gw_backend *x = route(impl, id);
+    x->ops->neutral_command(x->impl, id, model, cmd);
 }
 
-static int watch(void *impl, const char *id, int on, void *cookie, gw_error *err)
+static int watch(void *impl, gw_iid id, int on, void *cookie, gw_error *err)
 {
-    gw_backend *x = R(impl, id);
+    gw_backend *x = route(impl, id);
     return x->ops->watch(x->impl, id, on, cookie, err);
 }
 
-static void want_rate(void *impl, const char *id, double hz)
+static void want_rate(void *impl, gw_iid id, double hz)
 {
-    gw_backend *x = R(impl, id);
+    gw_backend *x = route(impl, id);
     x->ops->want_rate(x->impl, id, hz);
 }
 
-static void snapshot(void *impl, const char *id, void *cookie)
+static void snapshot(void *impl, gw_iid id, void *cookie)
 {
-    gw_backend *x = R(impl, id);
+    gw_backend *x = route(impl, id);
     x->ops->snapshot(x->impl, id, cookie);
 }
 
@@ -208,11 +187,11 @@ static void tick(void *impl)
         b->remote.ops->tick(b->remote.impl);
 }
 
-static int blocks(void *impl, const char *id, const json_t *options)
+static int blocks(void *impl, gw_iid id, const gw_create_opts *opt)
 {
     multi_be *b = impl;
-    gw_backend *x = id ? R(b, id) : create_is_remote(b, options) ? &b->remote : &b->local;
-    return x->ops->blocks && x->ops->blocks(x->impl, id, options);
+    gw_backend *x = opt ? (create_is_remote(b, opt) ? &b->remote : &b->local) : route(b, id);
+    return x->ops->blocks && x->ops->blocks(x->impl, id, opt);
 }
 
 static void destroy_backend(void *impl)
@@ -227,7 +206,7 @@ static const gw_backend_ops MULTI_OPS = {
     .list_servers = list_servers,
     .list_instances = list_instances,
     .model_of = model_of,
-    .model_named = model_named,
+    .can_create = can_create,
     .create = create,
     .destroy = destroy,
     .time_control = time_control,
@@ -245,8 +224,8 @@ static const gw_backend_ops MULTI_OPS = {
     .destroy_backend = destroy_backend,
 };
 
-int gw_backend_multi_init(gw_backend *be, struct fs_engine *engine, void *dds_client,
-                          const gw_sink *sink, gw_error *err)
+int gw_backend_multi_init(gw_backend *be, struct fs_engine *engine,
+                          struct fs_dds_client *dds_client, const gw_sink *sink, gw_error *err)
 {
     multi_be *b = calloc(1, sizeof *b);
     if (!b)

@@ -3,6 +3,7 @@
  * message has been fully validated (gw_proto.c, gw_fields.c). */
 #include "gw_internal.h"
 #include "catalog.h"
+#include "gw_directory.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -126,8 +127,6 @@ static int op_hello(gw_conn *c, const gw_request *r, gw_error *e)
                                   (json_int_t)gw->cfg.max_subscriptions, "max_rate_hz",
                                   gw->cfg.max_rate_hz));
     gw_conn_reply(c, r, b);
-    if (resumed)
-        gw_session_deliver_parked(s);
     return 0;
 }
 
@@ -138,8 +137,8 @@ static int go_async(gw_conn *c, gw_request *r, gw_job_kind kind, gw_time_op t, d
                     gw_error *e)
 {
     fs_gateway *gw = c->gw;
-    const char *id = kind == GW_JOB_CREATE ? NULL : r->instance;
-    if (!gw_async_blocks(gw, id, kind == GW_JOB_CREATE ? r->options : NULL))
+    gw_iid id = kind == GW_JOB_CREATE ? 0 : r->iid;
+    if (!gw_async_blocks(gw, id, kind == GW_JOB_CREATE ? &r->copts : NULL))
         return 0;
     gw_job *j = gw_job_new(kind, id, c->s->num);
     if (!j)
@@ -152,18 +151,26 @@ static int go_async(gw_conn *c, gw_request *r, gw_job_kind kind, gw_time_op t, d
     return 1;
 }
 
+json_t *gw_created_reply(gw_iid id, const char *model)
+{
+    char ids[24];
+    snprintf(ids, sizeof ids, "%llu", (unsigned long long)id);
+    return json_pack("{s:s, s:s}", "instance", ids, "model", model);
+}
+
 static int op_create(gw_conn *c, gw_request *r, gw_error *e)
 {
     fs_gateway *gw = c->gw;
-    if (!gw->be.ops->model_named(gw->be.impl, r->model))
+    const fs_model *m = fs_catalog_find(r->model);
+    if (!m || !gw->be.ops->can_create(gw->be.impl, m))
         return gw_fail(e, GW_E_NOT_FOUND, "no model \"%.40s\"", r->model);
     int a = go_async(c, r, GW_JOB_CREATE, GW_TIME_PAUSE, 0, e);
     if (a != 0)
         return a < 0 ? -1 : 0;
-    char id[GW_ID_MAX];
-    if (gw->be.ops->create(gw->be.impl, r->model, r->params, r->options, id, e) != 0)
+    gw_iid id;
+    if (gw->be.ops->create(gw->be.impl, m, r->params, &r->copts, &id, e) != 0)
         return -1;
-    gw_conn_reply(c, r, json_pack("{s:s, s:s}", "instance", id, "model", r->model));
+    gw_conn_reply(c, r, gw_created_reply(id, r->model));
     return 0;
 }
 
@@ -183,7 +190,7 @@ static int op_time(gw_conn *c, gw_request *r, gw_error *e)
         t = GW_TIME_STEP;
         arg = r->n;
         /* The lock-step controller (lease holder) may step; others need admin. */
-        if (c->s->role < GW_ROLE_ADMIN && !gw_session_lease(c->s, r->instance))
+        if (c->s->role < GW_ROLE_ADMIN && !gw_session_lease(c->s, r->iid))
             return gw_fail(e, GW_E_FORBIDDEN, "step needs the admin role or the lease");
         break;
     case GW_OP_RESET:
@@ -201,7 +208,7 @@ static int op_time(gw_conn *c, gw_request *r, gw_error *e)
     int a = go_async(c, r, GW_JOB_TIME, t, arg, e);
     if (a != 0)
         return a < 0 ? -1 : 0;
-    if (gw->be.ops->time_control(gw->be.impl, r->instance, t, arg, e) != 0)
+    if (gw->be.ops->time_control(gw->be.impl, r->iid, t, arg, e) != 0)
         return -1;
     gw_conn_reply(c, r, json_pack("{s:s}", "instance", r->instance));
     return 0;
@@ -211,26 +218,26 @@ static int op_take(gw_conn *c, gw_request *r, gw_error *e)
 {
     fs_gateway *gw = c->gw;
     gw_session *s = c->s;
-    gw_lease *l = gw_session_lease(s, r->instance);
+    gw_lease *l = gw_session_lease(s, r->iid);
     if (!l) {
         if (s->n_leases == GW_MAX_LEASES)
             return gw_fail(e, GW_E_LIMIT, "a session holds at most %d leases", GW_MAX_LEASES);
         if (r->force && s->role < GW_ROLE_ADMIN)
             return gw_fail(e, GW_E_FORBIDDEN, "force needs the admin role");
-        if (gw_async_blocks(gw, r->instance, NULL)) {
+        if (gw_async_blocks(gw, r->iid, NULL)) {
             /* The lease is recorded when the backend has granted it. */
-            if (!gw->be.ops->model_of(gw->be.impl, r->instance))
+            if (!gw->be.ops->model_of(gw->be.impl, r->iid))
                 return gw_fail(e, GW_E_NOT_FOUND, "no instance \"%s\"", r->instance);
             int a = go_async(c, r, GW_JOB_TAKE, GW_TIME_PAUSE, 0, e);
             return a < 0 ? -1 : 0;
         }
-        gw_inst *in = gw_inst_get(gw, r->instance, e);
+        gw_inst *in = gw_inst_get(gw, r->iid, e);
         if (!in)
             return -1;
         unsigned char *cmd = calloc(1, in->model->command_size + 1);
         if (!cmd)
             return gw_fail(e, GW_E_INTERNAL, "out of memory");
-        if (gw->be.ops->take_lease(gw->be.impl, r->instance, s->num, r->force, e) != 0) {
+        if (gw->be.ops->take_lease(gw->be.impl, r->iid, s->num, r->force, e) != 0) {
             free(cmd);
             gw_inst_release(gw, in);
             return -1;
@@ -243,7 +250,7 @@ static int op_take(gw_conn *c, gw_request *r, gw_error *e)
 
 static int op_release(gw_conn *c, const gw_request *r, gw_error *e)
 {
-    gw_lease *l = gw_session_lease(c->s, r->instance);
+    gw_lease *l = gw_session_lease(c->s, r->iid);
     if (!l)
         return gw_fail(e, GW_E_NO_LEASE, "you do not hold the lease of \"%s\"", r->instance);
     gw_session_drop_lease(c->gw, c->s, l, 1);
@@ -254,7 +261,7 @@ static int op_release(gw_conn *c, const gw_request *r, gw_error *e)
 static int op_command(gw_conn *c, const gw_request *r, gw_error *e)
 {
     fs_gateway *gw = c->gw;
-    gw_lease *l = gw_session_lease(c->s, r->instance);
+    gw_lease *l = gw_session_lease(c->s, r->iid);
     if (!l)
         return gw_fail(e, GW_E_NO_LEASE, "take_control of \"%s\" before commanding it",
                        r->instance);
@@ -265,7 +272,7 @@ static int op_command(gw_conn *c, const gw_request *r, gw_error *e)
     if (gw_decode_command(m->command_fields, m->n_command_fields, m->command_size, r->fields,
                           r->events, l->cmd, e) != 0)
         return -1;
-    if (gw->be.ops->command(gw->be.impl, r->instance, c->s->num, r->seq, l->cmd, e) != 0)
+    if (gw->be.ops->command(gw->be.impl, r->iid, m, c->s->num, r->seq, l->cmd, e) != 0)
         return -1;
     l->seq = r->seq;
     l->inst->lat_seq = r->seq;
@@ -288,8 +295,8 @@ static int op_subscribe(gw_conn *c, const gw_request *r, gw_error *e)
      * lever on a shared simulation, so not for a mere observer. */
     if (r->rate == 0 && s->role < GW_ROLE_OPERATOR)
         return gw_fail(e, GW_E_FORBIDDEN, "rate 0 (every publication) needs the operator role");
-    gw_sub *sub = gw_session_sub(s, r->instance);
-    gw_inst *in = sub ? sub->inst : gw_inst_get(gw, r->instance, e);
+    gw_sub *sub = gw_session_sub(s, r->iid);
+    gw_inst *in = sub ? sub->inst : gw_inst_get(gw, r->iid, e);
     if (!in)
         return -1;
     gw_mask mask;
@@ -344,7 +351,7 @@ static int op_subscribe(gw_conn *c, const gw_request *r, gw_error *e)
 
 static int op_unsubscribe(gw_conn *c, const gw_request *r, gw_error *e)
 {
-    gw_sub *sub = gw_session_sub(c->s, r->instance);
+    gw_sub *sub = gw_session_sub(c->s, r->iid);
     if (!sub)
         return gw_fail(e, GW_E_NOT_FOUND, "not subscribed to \"%s\"", r->instance);
     gw_session_drop_sub(c->gw, c->s, sub);
@@ -381,11 +388,11 @@ static int run(gw_conn *c, gw_request *r, gw_error *e)
         gw_conn_reply(c, r, json_pack("{s:f, s:f}", "t", r->t, "server_time", gw_now()));
         return 0;
     case GW_OP_LIST_SERVERS:
-        gw_conn_reply(c, r, json_pack("{s:o}", "servers", gw->be.ops->list_servers(gw->be.impl)));
+        gw_conn_reply(c, r, json_pack("{s:o}", "servers", gw_directory_servers(&gw->be)));
         return 0;
     case GW_OP_LIST_INSTANCES:
         gw_conn_reply(c, r,
-                      json_pack("{s:o}", "instances", gw->be.ops->list_instances(gw->be.impl)));
+                      json_pack("{s:o}", "instances", gw_directory_instances(&gw->be)));
         return 0;
     case GW_OP_LIST_MODELS:
         gw_conn_reply(c, r, json_pack("{s:o}", "models", describe_models()));
@@ -402,7 +409,7 @@ static int run(gw_conn *c, gw_request *r, gw_error *e)
         int a = go_async(c, r, GW_JOB_DESTROY, GW_TIME_PAUSE, 0, e);
         if (a != 0)
             return a < 0 ? -1 : 0;
-        if (gw->be.ops->destroy(gw->be.impl, r->instance, e) != 0)
+        if (gw->be.ops->destroy(gw->be.impl, r->iid, e) != 0)
             return -1;
         gw_conn_reply(c, r, json_pack("{s:s}", "instance", r->instance));
         return 0;

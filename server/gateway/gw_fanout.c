@@ -5,6 +5,7 @@
  * still unsent gets it replaced (latest wins), which is what bounds a slow
  * client's memory to one message per subscription. */
 #include "gw_internal.h"
+#include "gw_directory.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -33,14 +34,14 @@ void gw_sink_on_directory(void *ctx)
         lws_cancel_service(gw->ctx);
 }
 
-gw_inst *gw_inst_get(fs_gateway *gw, const char *id, gw_error *err)
+gw_inst *gw_inst_get(fs_gateway *gw, gw_iid id, gw_error *err)
 {
     for (gw_inst *in = gw->insts; in; in = in->next)
-        if (strcmp(in->id, id) == 0)
+        if (in->iid == id)
             return in;
-    const fs_model *m = gw->be.ops->model_of(gw->be.impl, id);
+    const fs_model *m = id ? gw->be.ops->model_of(gw->be.impl, id) : NULL;
     if (!m) {
-        gw_fail(err, GW_E_NOT_FOUND, "no instance \"%s\"", id);
+        gw_fail(err, GW_E_NOT_FOUND, "no instance \"%llu\"", (unsigned long long)id);
         return NULL;
     }
     gw_inst *in = calloc(1, sizeof *in);
@@ -51,7 +52,8 @@ gw_inst *gw_inst_get(fs_gateway *gw, const char *id, gw_error *err)
         gw_fail(err, GW_E_INTERNAL, "out of memory");
         return NULL;
     }
-    snprintf(in->id, sizeof in->id, "%s", id);
+    in->iid = id;
+    snprintf(in->id, sizeof in->id, "%llu", (unsigned long long)id);
     in->model = m;
     p->gw = gw;
     pthread_mutex_init(&p->mu, NULL);
@@ -77,11 +79,11 @@ void gw_inst_release(fs_gateway *gw, gw_inst *in)
     if (in->n_subs)
         return;
     for (gw_session *s = gw->sessions; s; s = s->next)
-        if (gw_session_lease(s, in->id))
+        if (gw_session_lease(s, in->iid))
             return;
     gw_error e;
     if (in->watched)
-        gw->be.ops->watch(gw->be.impl, in->id, 0, in->pub, &e);
+        gw->be.ops->watch(gw->be.impl, in->iid, 0, in->pub, &e);
     /* After watch(off) no backend thread holds in->pub. */
     cache_clear(in);
     for (gw_inst **p = &gw->insts; *p; p = &(*p)->next) {
@@ -109,14 +111,14 @@ int gw_inst_add_sub(fs_gateway *gw, gw_inst *in, gw_sub *sub, gw_error *err)
         in->cap_subs = cap;
     }
     if (!in->watched) {
-        if (gw->be.ops->watch(gw->be.impl, in->id, 1, in->pub, err) != 0)
+        if (gw->be.ops->watch(gw->be.impl, in->iid, 1, in->pub, err) != 0)
             return -1;
         in->watched = 1;
     }
     in->subs[in->n_subs++] = sub;
     gw_inst_rates_changed(gw, in);
     /* A paused instance publishes nothing new: hand over the latest now. */
-    gw->be.ops->snapshot(gw->be.impl, in->id, in->pub);
+    gw->be.ops->snapshot(gw->be.impl, in->iid, in->pub);
     if (in->have_state)
         sub->next_due = 0;
     return 0;
@@ -125,12 +127,12 @@ int gw_inst_add_sub(fs_gateway *gw, gw_inst *in, gw_sub *sub, gw_error *err)
 void gw_want_rate(fs_gateway *gw, gw_inst *in, double hz)
 {
     gw_job *j;
-    if (gw_async_blocks(gw, in->id, NULL) && (j = gw_job_new(GW_JOB_WANT_RATE, in->id, 0))) {
+    if (gw_async_blocks(gw, in->iid, NULL) && (j = gw_job_new(GW_JOB_WANT_RATE, in->iid, 0))) {
         j->arg = hz; /* a remote server: nobody waits for its answer */
         gw_async_submit(gw, NULL, j);
         return;
     }
-    gw->be.ops->want_rate(gw->be.impl, in->id, hz);
+    gw->be.ops->want_rate(gw->be.impl, in->iid, hz);
 }
 
 /* The publication rate the subscribers of in need: the highest asked, rate 0
@@ -209,7 +211,7 @@ static void deliver(fs_gateway *gw, gw_inst *in, double now)
         /* The operator's own view: the first state that applied a new
          * command of its session goes out at once, off the rate schedule, so
          * command-to-state latency is not padded by the subscription period. */
-        int echo = in->seq > sub->seq_sent && gw_session_lease(sub->s, in->id) != NULL;
+        int echo = in->seq > sub->seq_sent && gw_session_lease(sub->s, in->iid) != NULL;
         if (now < sub->next_due && !echo)
             continue;
         gw_msg *msg = encode(in, &sub->mask);
@@ -256,36 +258,34 @@ void gw_fanout(fs_gateway *gw)
             deliver(gw, in, now);
 }
 
-static int listed(const json_t *list, const char *id)
+static int listed(const gw_instance_row *rows, size_t n, gw_iid id)
 {
-    size_t i;
-    json_t *o;
-    json_array_foreach(list, i, o)
-    {
-        const char *x = json_string_value(json_object_get(o, "id"));
-        if (x && strcmp(x, id) == 0)
+    for (size_t i = 0; i < n; i++)
+        if (rows[i].id == id)
             return 1;
-    }
     return 0;
 }
 
 void gw_directory_refresh(fs_gateway *gw)
 {
-    json_t *list = gw->be.ops->list_instances(gw->be.impl);
-    if (!list)
+    size_t n;
+    gw_instance_row *rows = gw_list_instances(&gw->be, &n);
+    if (!rows)
         return;
+    json_t *list = gw_encode_instances(rows, n);
     json_decref(gw->directory);
     gw->directory = list;
     /* Instances that went away: tell their users, drop subscriptions/leases. */
     gw_inst *in = gw->insts;
     while (in) {
         gw_inst *next = in->next;
-        if (!listed(list, in->id)) {
+        if (!listed(rows, n, in->iid)) {
+            gw_iid iid = in->iid;
             char id[GW_ID_MAX];
             snprintf(id, sizeof id, "%s", in->id);
             for (gw_session *s = gw->sessions; s; s = s->next) {
-                gw_sub *sub = gw_session_sub(s, id);
-                gw_lease *l = gw_session_lease(s, id);
+                gw_sub *sub = gw_session_sub(s, iid);
+                gw_lease *l = gw_session_lease(s, iid);
                 if ((sub || l) && s->conn)
                     gw_conn_send(s->conn, json_pack("{s:s, s:s, s:s}", "type", "event", "event",
                                                     "instance_gone", "instance", id));
@@ -295,7 +295,7 @@ void gw_directory_refresh(fs_gateway *gw)
                     gw_session_drop_sub(gw, s, sub); /* may free in */
             }
             for (gw_inst *x = gw->insts; x; x = x->next) {
-                if (strcmp(x->id, id) == 0) {
+                if (x->iid == iid) {
                     gw_inst_release(gw, x);
                     break;
                 }
@@ -303,8 +303,9 @@ void gw_directory_refresh(fs_gateway *gw)
         }
         in = next;
     }
+    free(rows);
     json_t *msg = json_pack("{s:s, s:O, s:o}", "type", "directory", "instances", list, "servers",
-                            gw->be.ops->list_servers(gw->be.impl));
+                            gw_directory_servers(&gw->be));
     gw_msg *m = msg ? gw_msg_from_json(msg) : NULL;
     json_decref(msg);
     if (!m)

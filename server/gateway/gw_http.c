@@ -57,9 +57,7 @@ static int metrics(struct lws *wsi, fs_gateway *gw, http_pss *pss)
         subs += s->n_subs;
     for (gw_conn *c = gw->conns; c; c = c->next)
         queued += c->q.bytes;
-    json_t *list = gw->be.ops->list_instances(gw->be.impl);
-    size_t n_inst = json_array_size(list);
-    json_decref(list);
+    size_t n_inst = gw->be.ops->list_instances(gw->be.impl, NULL, 0);
     uint64_t late = gw->be.ops->late_steps(gw->be.impl);
     char *buf = malloc(16384);
     if (!buf)

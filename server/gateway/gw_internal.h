@@ -36,7 +36,8 @@ typedef struct gw_pub {
 
 /* An instance someone subscribed to or commands. */
 typedef struct gw_inst {
-    char id[GW_ID_MAX];
+    gw_iid iid;
+    char id[GW_ID_MAX]; /* iid in decimal, for the JSON it appears in */
     const fs_model *model;
     gw_pub *pub;
     int watched;
@@ -91,11 +92,6 @@ typedef struct gw_session {
     gw_lease leases[GW_MAX_LEASES];
     unsigned n_leases;
     int watching;
-    /* Answers to requests whose backend call completed while the session
-     * was detached (a JSON array, or NULL): sent after the hello that
-     * resumes it; a create among them whose session expires instead is an
-     * orphan and is destroyed (gw_session_free). */
-    json_t *parked;
     struct gw_session *next;
 } gw_session;
 
@@ -135,7 +131,8 @@ typedef enum {
 
 typedef struct gw_job {
     gw_job_kind kind;
-    char id[GW_ID_MAX];   /* instance */
+    gw_iid iid;           /* instance */
+    char id[GW_ID_MAX];   /* iid in decimal (replies) */
     uint64_t session;     /* backend client number of the asking session */
     uint64_t conn_serial; /* connection paused for it; 0 = nobody waits for an answer */
     gw_request req;       /* the request (owned: freed with the job), or zeroed */
@@ -143,7 +140,7 @@ typedef struct gw_job {
     double arg; /* time-control argument, or the publish rate (Hz) */
     int rc;     /* result, filled by the request thread */
     gw_error err;
-    char out_id[GW_ID_MAX]; /* create: the new instance */
+    gw_iid out_id; /* create: the new instance */
     struct gw_job *next;
 } gw_job;
 
@@ -193,10 +190,6 @@ double gw_now(void); /* CLOCK_MONOTONIC, s */
 /* gw_conn.c: queueing to one client (never drops replies/errors). */
 void gw_conn_send(gw_conn *c, json_t *j);                          /* steals j */
 void gw_conn_reply(gw_conn *c, const gw_request *r, json_t *body); /* steals body (may be NULL) */
-/* The same answers as JSON, for one that waits for its session's resume
- * (NULL only when memory is out). */
-json_t *gw_answer_reply(const gw_request *r, json_t *body); /* steals body */
-json_t *gw_answer_error(const gw_request *r, gw_op op, const gw_error *e);
 void gw_conn_error(gw_conn *c, const gw_request *r, gw_op op, const gw_error *e);
 void gw_conn_close(gw_conn *c, int code, const char *reason); /* now; unsent replies dropped */
 /* Close after what is queued (e.g. the error that says why) has been sent. */
@@ -205,6 +198,8 @@ int gw_conn_writeable(gw_conn *c); /* -1: close now */
 
 /* gw_dispatch.c */
 void gw_dispatch(gw_conn *c, const char *text, size_t len);
+/* The reply body of a successful create. */
+json_t *gw_created_reply(gw_iid id, const char *model);
 
 /* gw_session.c */
 gw_session *gw_session_new(struct fs_gateway *gw, gw_role role, const char *name,
@@ -212,23 +207,21 @@ gw_session *gw_session_new(struct fs_gateway *gw, gw_role role, const char *name
 gw_session *gw_session_find(struct fs_gateway *gw, const char *sid);
 void gw_session_attach(gw_session *s, gw_conn *c);
 void gw_session_detach(gw_session *s); /* connection closed: start the grace period */
-/* After the hello that resumed s: send what was parked for it, in order. */
-void gw_session_deliver_parked(gw_session *s);
 void gw_session_free(struct fs_gateway *gw, gw_session *s); /* releases leases, subs */
 void gw_session_sweep(struct fs_gateway *gw);               /* free expired detached sessions */
 /* Whether one more session may open with token token_index (at most
  * max_sessions_per_token); makes room by freeing that token's oldest
  * detached session. 0 when all of them are attached. */
 int gw_session_room_for_token(struct fs_gateway *gw, unsigned token_index);
-gw_lease *gw_session_lease(gw_session *s, const char *id);
+gw_lease *gw_session_lease(gw_session *s, gw_iid id);
 /* Record a lease the backend granted (cmd: command_size bytes, taken). */
 void gw_session_add_lease(struct fs_gateway *gw, gw_session *s, gw_inst *in, unsigned char *cmd);
 void gw_session_drop_lease(struct fs_gateway *gw, gw_session *s, gw_lease *l, int tell_backend);
-gw_sub *gw_session_sub(gw_session *s, const char *id);
+gw_sub *gw_session_sub(gw_session *s, gw_iid id);
 void gw_session_drop_sub(struct fs_gateway *gw, gw_session *s, gw_sub *sub);
 
 /* gw_fanout.c */
-gw_inst *gw_inst_get(struct fs_gateway *gw, const char *id, gw_error *err); /* find or create */
+gw_inst *gw_inst_get(struct fs_gateway *gw, gw_iid id, gw_error *err); /* find or create */
 int gw_inst_add_sub(struct fs_gateway *gw, gw_inst *in, gw_sub *sub, gw_error *err);
 void gw_inst_release(struct fs_gateway *gw, gw_inst *in); /* free if unused */
 void gw_inst_remove_sub(struct fs_gateway *gw, gw_inst *in, gw_sub *sub);
@@ -246,16 +239,13 @@ void gw_sink_on_directory(void *ctx);
 /* gw_async.c: blocking backend calls off the service thread. */
 int gw_async_start(struct fs_gateway *gw);
 void gw_async_stop(struct fs_gateway *gw); /* runs what is queued, then joins */
-/* Whether a call about instance id (id == NULL: a create with options) may
- * block, and so must go through the request thread. */
-int gw_async_blocks(struct fs_gateway *gw, const char *id, const json_t *options);
-gw_job *gw_job_new(gw_job_kind kind, const char *id, uint64_t session);
+/* Whether a call about instance id (options != NULL: a create with these
+ * options instead) may block, and so must go through the request thread. */
+int gw_async_blocks(struct fs_gateway *gw, gw_iid id, const gw_create_opts *options);
+gw_job *gw_job_new(gw_job_kind kind, gw_iid id, uint64_t session);
 /* Queue j; with c, pause reading from c until j is answered. */
 void gw_async_submit(struct fs_gateway *gw, gw_conn *c, gw_job *j);
 void gw_async_complete(struct fs_gateway *gw); /* service thread: answer finished jobs */
-/* Destroy an instance created for a session that no longer exists (on the
- * request thread when the backend blocks); nobody is answered. */
-void gw_destroy_orphan(struct fs_gateway *gw, const char *id);
 
 /* gw_http.c */
 int gw_http(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in, size_t len);

@@ -122,7 +122,25 @@ static int opt_kind(const json_t *o, const char *key, json_type type, const json
     return 0;
 }
 
-static int parse_instance(const json_t *o, char out[GW_ID_MAX], gw_error *err)
+/* A canonical decimal id 1..2^64-1, or 0: a string that names no instance
+ * (it is then "not found", as an unknown number is). */
+static gw_iid id_number(const char *s)
+{
+    if (!*s || *s == '0' || strlen(s) > 20)
+        return 0;
+    gw_iid v = 0;
+    for (const char *p = s; *p; p++) {
+        if (*p < '0' || *p > '9')
+            return 0;
+        unsigned d = (unsigned)(*p - '0');
+        if (v > (UINT64_MAX - d) / 10)
+            return 0;
+        v = v * 10 + d;
+    }
+    return v;
+}
+
+static int parse_instance(const json_t *o, char out[GW_ID_MAX], gw_iid *iid, gw_error *err)
 {
     const json_t *v = json_object_get(o, "instance");
     if (!v)
@@ -133,20 +151,24 @@ static int parse_instance(const json_t *o, char out[GW_ID_MAX], gw_error *err)
             return gw_fail(err, GW_E_BAD_REQUEST, "\"instance\" must be 1..%d characters",
                            GW_ID_MAX - 1);
         memcpy(out, json_string_value(v), n + 1);
+        *iid = id_number(out);
         return 0;
     }
     if (json_is_integer(v) && json_integer_value(v) > 0) {
         snprintf(out, GW_ID_MAX, "%lld", (long long)json_integer_value(v));
+        *iid = (gw_iid)json_integer_value(v);
         return 0;
     }
     return gw_fail(err, GW_E_BAD_REQUEST, "\"instance\" must be a string (or a positive integer)");
 }
 
-/* The create options the engine understands; anything else is a typo. */
-static int check_options(const json_t *opt, gw_error *err)
+/* The create options; anything else is a typo. Checked and typed here, so
+ * no backend reads JSON options. */
+static int parse_options(const json_t *opt, gw_create_opts *o, gw_error *err)
 {
     static const char *const known[] = {"dt",       "rtf",    "publish_hz",        "paused",
                                         "lockstep", "server", "lockstep_timeout_s"};
+    memset(o, 0, sizeof *o);
     const char *key;
     json_t *v;
     json_object_foreach((json_t *)opt, key, v)
@@ -159,15 +181,25 @@ static int check_options(const json_t *opt, gw_error *err)
         if (strcmp(key, "server") == 0) {
             if (!json_is_string(v))
                 return gw_fail(err, GW_E_BAD_REQUEST, "create option \"server\" must be a string");
+            /* "local" (this gateway's engine) or a DDS server id. */
+            const char *name = json_string_value(v);
+            gw_iid sid = strcmp(name, "local") == 0 ? 0 : id_number(name);
+            if (strcmp(name, "local") != 0 && (sid == 0 || sid > UINT32_MAX))
+                return gw_fail(err, GW_E_NOT_FOUND, "no server \"%.40s\"", name);
+            o->has_server = 1;
+            o->server_id = (uint32_t)sid;
             continue;
         }
         int is_bool = strcmp(key, "paused") == 0 || strcmp(key, "lockstep") == 0;
         if (is_bool ? !json_is_boolean(v) : !json_is_number(v))
             return gw_fail(err, GW_E_BAD_REQUEST, "create option \"%s\" must be a %s", key,
                            is_bool ? "boolean" : "number");
+        o->has_dt |= strcmp(key, "dt") == 0;
+        o->has_rtf |= strcmp(key, "rtf") == 0;
+        o->has_publish_hz |= strcmp(key, "publish_hz") == 0;
+        o->has_lockstep_timeout |= strcmp(key, "lockstep_timeout_s") == 0;
     }
-    fs_instance_options o;
-    return gw_create_options(opt, &o, err);
+    return gw_create_options(opt, &o->engine, err);
 }
 
 static double opt_num(const json_t *o, const char *k, double dflt)
@@ -211,7 +243,7 @@ static int parse_body(const json_t *o, gw_request *r, gw_error *err)
         if (opt_kind(o, "params", JSON_OBJECT, &r->params, err) ||
             opt_kind(o, "options", JSON_OBJECT, &r->options, err))
             return -1;
-        return r->options ? check_options(r->options, err) : 0;
+        return parse_options(r->options, &r->copts, err);
     case GW_OP_STEP: {
         double n = 1;
         if (opt_number(o, "n", 1, 1e9, &n, err))
@@ -279,7 +311,7 @@ int gw_request_parse(const char *text, size_t len, gw_request *r, gw_error *err)
     if (found < 0)
         return gw_fail(err, GW_E_UNKNOWN_OP, "unknown op \"%.40s\"", json_string_value(op));
     r->op = (gw_op)found;
-    if (OPS[found].needs_instance && parse_instance(r->root, r->instance, err))
+    if (OPS[found].needs_instance && parse_instance(r->root, r->instance, &r->iid, err))
         return -1;
     return parse_body(r->root, r, err);
 }

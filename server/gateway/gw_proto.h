@@ -53,12 +53,14 @@ typedef struct gw_request {
     json_t *root; /* owned; borrowed pointers below point into it */
     gw_op op;
     const json_t *id;         /* string or integer, echoed; NULL if absent */
-    char instance[GW_ID_MAX]; /* "" if the op takes none */
+    char instance[GW_ID_MAX]; /* as given, for replies; "" if the op takes none */
+    gw_iid iid;               /* the same as a number, parsed here once; 0 = names none */
 
     const char *token, *session; /* hello (either may be NULL) */
     const char *model;           /* create */
     const json_t *params;        /* create: object or NULL */
     const json_t *options;       /* create: object or NULL (already checked) */
+    gw_create_opts copts;        /* create: the options, typed */
     uint32_t n;                  /* step */
     double rate;                 /* set_rate: rtf; subscribe: Hz (0 = every publication) */
     int on;                      /* watch, lock_step */

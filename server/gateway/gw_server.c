@@ -269,7 +269,8 @@ static void *service_main(void *arg)
 
 /* ---- public API -------------------------------------------------------- */
 
-fs_gateway *fs_gateway_create(struct fs_engine *engine, void *dds_client, const json_t *cfg,
+fs_gateway *fs_gateway_create(struct fs_engine *engine, struct fs_dds_client *dds_client,
+                              const json_t *cfg,
                               char *err, size_t errlen)
 {
     fs_gateway *gw = calloc(1, sizeof *gw);
@@ -392,7 +393,7 @@ void fs_gateway_stop(fs_gateway *gw)
     for (gw_inst *in = gw->insts; in; in = in->next) {
         gw_error e;
         if (in->watched)
-            gw->be.ops->watch(gw->be.impl, in->id, 0, in->pub, &e);
+            gw->be.ops->watch(gw->be.impl, in->iid, 0, in->pub, &e);
         in->watched = 0;
     }
     lws_sul_cancel(&gw->sweep_sul);

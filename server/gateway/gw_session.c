@@ -69,39 +69,29 @@ void gw_session_detach(gw_session *s)
     for (unsigned i = 0; i < s->n_leases; i++) {
         gw_lease *l = &s->leases[i];
         gw_error e;
-        gw->be.ops->neutral_command(gw->be.impl, l->inst->id, l->cmd);
+        gw->be.ops->neutral_command(gw->be.impl, l->inst->iid, l->inst->model, l->cmd);
         /* Same seq as the last command: the client's sequence space is its own. */
-        gw->be.ops->command(gw->be.impl, l->inst->id, s->num, l->seq, l->cmd, &e);
+        gw->be.ops->command(gw->be.impl, l->inst->iid, l->inst->model, s->num, l->seq, l->cmd,
+                            &e);
     }
 }
 
-void gw_session_deliver_parked(gw_session *s)
-{
-    if (!s->conn || !s->parked)
-        return;
-    size_t i;
-    json_t *a;
-    json_array_foreach(s->parked, i, a) gw_conn_send(s->conn, json_incref(a));
-    json_decref(s->parked);
-    s->parked = NULL;
-}
-
-gw_lease *gw_session_lease(gw_session *s, const char *id)
+gw_lease *gw_session_lease(gw_session *s, gw_iid id)
 {
     for (unsigned i = 0; i < s->n_leases; i++)
-        if (strcmp(s->leases[i].inst->id, id) == 0)
+        if (s->leases[i].inst->iid == id)
             return &s->leases[i];
     return NULL;
 }
 
 void gw_session_add_lease(fs_gateway *gw, gw_session *s, gw_inst *in, unsigned char *cmd)
 {
-    gw->be.ops->neutral_command(gw->be.impl, in->id, cmd);
+    gw->be.ops->neutral_command(gw->be.impl, in->iid, in->model, cmd);
     gw_lease *l = &s->leases[s->n_leases++];
     l->inst = in;
     l->cmd = cmd;
     l->seq = 0;
-    gw_sub *sub = gw_session_sub(s, in->id);
+    gw_sub *sub = gw_session_sub(s, in->iid);
     if (sub)
         sub->seq_sent = 0; /* our seqs start afresh: echo from the first */
 }
@@ -109,12 +99,12 @@ void gw_session_add_lease(fs_gateway *gw, gw_session *s, gw_inst *in, unsigned c
 void gw_session_drop_lease(fs_gateway *gw, gw_session *s, gw_lease *l, int tell_backend)
 {
     gw_job *j;
-    if (tell_backend && gw_async_blocks(gw, l->inst->id, NULL) &&
-        (j = gw_job_new(GW_JOB_RELEASE, l->inst->id, s->num)) != NULL) {
+    if (tell_backend && gw_async_blocks(gw, l->inst->iid, NULL) &&
+        (j = gw_job_new(GW_JOB_RELEASE, l->inst->iid, s->num)) != NULL) {
         gw_async_submit(gw, NULL, j); /* in order with any later take of it */
     } else if (tell_backend) {
         gw_error e;
-        gw->be.ops->release_lease(gw->be.impl, l->inst->id, s->num, &e);
+        gw->be.ops->release_lease(gw->be.impl, l->inst->iid, s->num, &e);
     }
     gw_inst *in = l->inst;
     free(l->cmd);
@@ -122,10 +112,10 @@ void gw_session_drop_lease(fs_gateway *gw, gw_session *s, gw_lease *l, int tell_
     gw_inst_release(gw, in);
 }
 
-gw_sub *gw_session_sub(gw_session *s, const char *id)
+gw_sub *gw_session_sub(gw_session *s, gw_iid id)
 {
     for (unsigned i = 0; i < s->n_subs; i++)
-        if (strcmp(s->subs[i]->inst->id, id) == 0)
+        if (s->subs[i]->inst->iid == id)
             return s->subs[i];
     return NULL;
 }
@@ -156,18 +146,6 @@ void gw_session_free(fs_gateway *gw, gw_session *s)
         gw->be.ops->client_gone(gw->be.impl, s->num);
     while (s->n_leases)
         gw_session_drop_lease(gw, s, &s->leases[s->n_leases - 1], 1);
-    /* Instances created for this session whose answer never reached it. */
-    size_t i;
-    json_t *a;
-    json_array_foreach(s->parked, i, a)
-    {
-        const char *op = json_string_value(json_object_get(a, "op"));
-        const char *type = json_string_value(json_object_get(a, "type"));
-        const char *id = json_string_value(json_object_get(a, "instance"));
-        if (op && type && id && strcmp(op, "create") == 0 && strcmp(type, "reply") == 0)
-            gw_destroy_orphan(gw, id);
-    }
-    json_decref(s->parked);
     if (s->conn)
         s->conn->s = NULL;
     for (gw_session **p = &gw->sessions; *p; p = &(*p)->next) {
