@@ -10,6 +10,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(FS_WERROR "Treat warnings as errors" ON)
+option(FS_TESTS "Build the tests (off for a package build)" ON)
 set(FS_SANITIZE "" CACHE STRING "Sanitizers: '', 'address,undefined' or 'thread'")
 
 add_compile_options(-Wall -Wextra -Wshadow -Wno-missing-field-initializers)
@@ -33,5 +34,8 @@ include(cmake/install.cmake)
 
 add_subdirectory(server)
 add_subdirectory(clients)
-add_subdirectory(tests)
+if(FS_TESTS)
+  add_subdirectory(tests)
+endif()
 include(cmake/install_targets.cmake)
+include(packaging/package.cmake)

@@ -46,19 +46,31 @@ if(NOT CMAKE_INSTALL_PREFIX STREQUAL "/usr")
 endif()
 
 # The administrator's config (kept on upgrade by the package: a conffile).
-install(FILES ${CMAKE_SOURCE_DIR}/config/fieldsimd.json
-        DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/fieldsim COMPONENT runtime)
+# A /usr install puts it in /etc (GNUInstallDirs' FULL_SYSCONFDIR); any other
+# prefix in <prefix>/etc, relative, so `cmake --install --prefix` moves it.
+if(CMAKE_INSTALL_PREFIX STREQUAL "/usr")
+  set(FS_INSTALL_CONFDIR ${CMAKE_INSTALL_FULL_SYSCONFDIR}/fieldsim)
+else()
+  set(FS_INSTALL_CONFDIR ${CMAKE_INSTALL_SYSCONFDIR}/fieldsim)
+endif()
+install(FILES ${CMAKE_SOURCE_DIR}/config/fieldsimd.json DESTINATION ${FS_INSTALL_CONFDIR}
+        COMPONENT runtime)
 
 install(FILES ${CMAKE_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT runtime)
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs
         COMPONENT runtime)
 
-# fs_install_programs(target...): the programs that exist in this build.
+# fs_install_programs(COMPONENT c target...): the programs that exist in
+# this build. Components (one Debian package each, packaging/package.cmake):
+#   runtime  the server, the DDS tools and rigs, the library, station, configs
+#   tools    the programs with heavy desktop dependencies (SDL2, MuJoCo)
+#   dev      headers, pkg-config, CMake package, the examples' sources
 function(fs_install_programs)
-  foreach(t ${ARGN})
+  cmake_parse_arguments(P "" "COMPONENT" "" ${ARGN})
+  foreach(t ${P_UNPARSED_ARGUMENTS})
     if(TARGET ${t})
       set_target_properties(${t} PROPERTIES INSTALL_RPATH "${CMAKE_INSTALL_RPATH}")
-      install(TARGETS ${t} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
+      install(TARGETS ${t} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT ${P_COMPONENT})
     endif()
   endforeach()
 endfunction()

@@ -1,8 +1,9 @@
 # install_targets.cmake — the install rules that need the targets (included
 # at the end of the top-level CMakeLists.txt; layout in cmake/install.cmake).
 fs_install_programs(
-  fieldsimd fieldsim-ctl fieldsim-joy fieldsim-model fieldsim-latency fieldsim-latency-ws
-  fieldsim-soak fieldsim-forwarder-track fieldsim-shovel-cycle)
+  COMPONENT runtime fieldsimd fieldsim-ctl fieldsim-latency fieldsim-latency-ws fieldsim-soak
+  fieldsim-forwarder-track fieldsim-shovel-cycle)
+fs_install_programs(COMPONENT tools fieldsim-joy fieldsim-model)
 
 if(TARGET fs_dds_client)
   # libfieldsim-client.so, its headers and the two ways to find it.

@@ -8,3 +8,10 @@ endif()
 fs_unit_test(test_paths test_paths.c LIBS fs_paths)
 target_compile_definitions(test_paths
                            PRIVATE FS_TEST_STAGED_DATADIR="${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_DATADIR}/fieldsim")
+
+# The Debian packages: built, the unit verified, installed with apt into a
+# clean Debian 12 root and run there (root only; skipped otherwise).
+add_test(NAME deploy_package COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_package.sh
+                                     ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/package)
+set_tests_properties(deploy_package PROPERTIES LABELS "deploy" TIMEOUT 900 SKIP_RETURN_CODE 77
+                     RUN_SERIAL TRUE)
