@@ -22,6 +22,12 @@ struct fs_dds_client {
     atomic_uint_fast64_t seq;
     fs_dds_state_cb cb;
     void *cb_user;
+    /* State filter (fs_dds_client_create_skipping): the argument of each
+     * state topic's filter. */
+    struct state_filter {
+        const fs_wire_types *types;
+        uint32_t skip_server_id; /* 0: none */
+    } filter[FS_WIRE_N_MACHINES];
 };
 
 int64_t fs_dds_now_ns(void)
@@ -71,8 +77,17 @@ const char *fs_dds_op_name(fieldsim_Op op)
         }                                                                                          \
     } while (0)
 
-fs_dds_client *fs_dds_client_create(int domain, const char *client_id, bool subscribe_state,
-                                    char *err, size_t errlen)
+/* Runs in Cyclone's delivery path (for a local writer, on the writing
+ * thread): one comparison, no lock, no allocation. */
+static bool state_wanted(const void *sample, void *arg)
+{
+    const struct state_filter *f = arg;
+    uint64_t instance = *fs_wire_state_instance(f->types, (void *)sample);
+    return (uint32_t)(instance >> 32) != f->skip_server_id;
+}
+
+static fs_dds_client *create_client(int domain, const char *client_id, bool subscribe_state,
+                                    uint32_t skip_server_id, char *err, size_t errlen)
 {
     fs_dds_client *c = calloc(1, sizeof *c);
     if (!c) {
@@ -125,6 +140,15 @@ fs_dds_client *fs_dds_client_create(int domain, const char *client_id, bool subs
         if (subscribe_state) {
             dds_entity_t ts =
                 dds_create_topic(c->participant, t->state_desc, t->state_topic, NULL, NULL);
+            if (ts >= 0 && skip_server_id) {
+                /* Set before the reader exists, as Cyclone requires; this
+                 * topic entity is this client's own. */
+                c->filter[i] = (struct state_filter){t, skip_server_id};
+                struct dds_topic_filter f = {
+                    DDS_TOPIC_FILTER_SAMPLE_ARG, {.sample_arg = state_wanted}, &c->filter[i]};
+                if (dds_set_topic_filter_extended(ts, &f) != DDS_RETCODE_OK)
+                    ts = DDS_RETCODE_ERROR;
+            }
             c->state_reader[i] = ts < 0 ? ts : dds_create_reader(c->participant, ts, qs, NULL);
         }
     }
@@ -156,6 +180,18 @@ fs_dds_client *fs_dds_client_create(int domain, const char *client_id, bool subs
 fail:
     fs_dds_client_destroy(c);
     return NULL;
+}
+
+fs_dds_client *fs_dds_client_create(int domain, const char *client_id, bool subscribe_state,
+                                    char *err, size_t errlen)
+{
+    return create_client(domain, client_id, subscribe_state, 0, err, errlen);
+}
+
+fs_dds_client *fs_dds_client_create_skipping(int domain, const char *client_id,
+                                             uint32_t skip_server_id, char *err, size_t errlen)
+{
+    return create_client(domain, client_id, true, skip_server_id, err, errlen);
 }
 
 void fs_dds_client_destroy(fs_dds_client *c)

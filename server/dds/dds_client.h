@@ -46,6 +46,13 @@ typedef struct fs_dds_client fs_dds_client;
  * them). Returns NULL with a reason in err. */
 fs_dds_client *fs_dds_client_create(int domain, const char *client_id, bool subscribe_state,
                                     char *err, size_t errlen);
+/* As fs_dds_client_create with state readers, except that the states of
+ * server skip_server_id's instances (instance >> 32 == skip_server_id) never
+ * reach this client: for a client inside that server's own process (the
+ * gateway of a fieldsimd), which has those states from its engine already.
+ * They are dropped in Cyclone's delivery path, before any copy. */
+fs_dds_client *fs_dds_client_create_skipping(int domain, const char *client_id,
+                                             uint32_t skip_server_id, char *err, size_t errlen);
 void fs_dds_client_destroy(fs_dds_client *c);
 
 const char *fs_dds_client_id(const fs_dds_client *c);

@@ -162,6 +162,38 @@ static void test_late_joiner_sees_directory(void **st)
 
 /* ---- time control ------------------------------------------------------- */
 
+/* A client inside a server's own process skips that server's states (they
+ * are dropped by the reader's filter): it receives none of them while an
+ * ordinary client and one skipping another server receive them. */
+static void test_client_skipping_its_own_server(void **st)
+{
+    (void)st;
+    const char *m = first_machine();
+    uint64_t inst = create(g_a, m, 100.0);
+    char err[256];
+    fs_dds_client *own =
+        fs_dds_client_create_skipping(g_domain, "skip-own", SERVER_ID, err, sizeof err);
+    fs_dds_client *other =
+        fs_dds_client_create_skipping(g_domain, "skip-other", SERVER_ID + 1, err, sizeof err);
+    assert_non_null(own);
+    assert_non_null(other);
+    any_state s;
+    fs_wire_machine w = wire_of(m);
+    assert_int_equal(fs_dds_wait_state(other, w, inst, TIMEOUT, &s), 0);
+    /* The window: g_a sees several new states of it meanwhile. */
+    uint64_t first = next_state(g_a, inst, m).step, last = first;
+    int got_own = 0;
+    for (int k = 0; k < 5; k++) {
+        got_own |= fs_dds_wait_state(own, w, inst, 0.1, &s) == 0;
+        last = next_state(g_a, inst, m).step;
+    }
+    assert_true(last > first);
+    assert_false(got_own);
+    fs_dds_client_destroy(own);
+    fs_dds_client_destroy(other);
+    destroy(inst);
+}
+
 static void test_pause_resume(void **st)
 {
     (void)st;
@@ -507,6 +539,7 @@ int main(void)
     }
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_late_joiner_sees_directory),
+        cmocka_unit_test(test_client_skipping_its_own_server),
         cmocka_unit_test(test_pause_resume),
         cmocka_unit_test(test_step_n_while_paused),
         cmocka_unit_test(test_reset),
