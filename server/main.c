@@ -138,7 +138,11 @@ static int parse_args(int argc, char **argv, opts *o)
 }
 
 /* Create the configured instances. Returns 0 or -1 (reason printed). */
-static int boot_instances(const fs_config *cfg, fs_engine *e, void *dds, int embedded)
+#ifndef FS_HAVE_DDS
+typedef struct fs_dds_server fs_dds_server; /* never created in this build */
+#endif
+
+static int boot_instances(const fs_config *cfg, fs_engine *e, fs_dds_server *dds, int embedded)
 {
     for (unsigned b = 0; b < cfg->n_boot; b++) {
         const fs_config_boot *bi = &cfg->boot[b];
@@ -187,6 +191,167 @@ static int boot_instances(const fs_config *cfg, fs_engine *e, void *dds, int emb
         free(params);
     }
     return 0;
+}
+
+/* What one fieldsimd process is made of. Each part may be absent: no
+ * engine with --gateway-only; no DDS server with --no-dds (or in a build
+ * without DDS); the gateway's DDS client only where the gateway reaches the
+ * domain; no gateway unless configured. Built in this order, torn down in
+ * reverse (fieldsimd_teardown), all on the main thread. */
+typedef struct fieldsimd {
+    fs_engine *engine; /* the local simulations */
+#ifdef FS_HAVE_DDS
+    fs_dds_server *dds_server; /* the engine on the DDS domain */
+    fs_dds_client *dds_client; /* the gateway's own client of the domain */
+#endif
+#ifdef FS_HAVE_GATEWAY
+    fs_gateway *gateway;
+#endif
+} fieldsimd;
+
+static int make_engine(fieldsimd *f, const fs_config *cfg, char *err, size_t errlen)
+{
+    fs_engine_config ec;
+    fs_engine_config_default(&ec);
+    ec.n_workers = cfg->workers;
+    ec.max_instances = cfg->max_instances;
+    ec.rt_priority = cfg->rt_priority;
+    f->engine = fs_engine_create(&ec, err, errlen);
+    if (!f->engine)
+        fprintf(stderr, "fieldsimd: engine: %s\n", err);
+    return f->engine ? 0 : 2;
+}
+
+#ifdef FS_HAVE_DDS
+static int make_dds_server(fieldsimd *f, const fs_config *cfg, char *err, size_t errlen)
+{
+    fs_dds_server_config dc = {cfg->dds_domain,         cfg->server_id, cfg->accept_any_create,
+                               cfg->directory_period_s, cfg->dt,        cfg->rate,
+                               cfg->publish_hz};
+    f->dds_server = fs_dds_server_create(f->engine, &dc, err, errlen);
+    if (!f->dds_server)
+        fprintf(stderr, "fieldsimd: dds: %s\n", err);
+    return f->dds_server ? 0 : 1;
+}
+
+/* The gateway's DDS client. Beside a DDS server it skips that server's
+ * states: the gateway has them from the engine already. */
+static int make_dds_client(fieldsimd *f, const fs_config *cfg, char *err, size_t errlen)
+{
+    char id[32];
+    snprintf(id, sizeof id, "gateway-%ld", (long)getpid());
+    f->dds_client =
+        f->dds_server ? fs_dds_client_create_skipping(cfg->dds_domain, id,
+                                                      fs_dds_server_id(f->dds_server), err, errlen)
+                      : fs_dds_client_create(cfg->dds_domain, id, true, err, errlen);
+    if (!f->dds_client)
+        fprintf(stderr, "fieldsimd: gateway dds: %s\n", err);
+    return f->dds_client ? 0 : 1;
+}
+#endif
+
+/* Build and start every part. Returns 0, or the exit status (parts built so
+ * far are left for fieldsimd_teardown). */
+static int fieldsimd_assemble(fieldsimd *f, const fs_config *cfg, const opts *o, json_t *gw_cfg)
+{
+    char err[512];
+    int rc;
+    if (!o->gateway_only && (rc = make_engine(f, cfg, err, sizeof err)) != 0)
+        return rc;
+#ifdef FS_HAVE_DDS
+    if (o->gateway_only && !cfg->dds_enabled) {
+        fprintf(stderr, "fieldsimd: --gateway-only needs DDS (remove --no-dds)\n");
+        return 2;
+    }
+    if (cfg->dds_enabled && f->engine && (rc = make_dds_server(f, cfg, err, sizeof err)) != 0)
+        return rc;
+    fs_dds_server *dds_server = f->dds_server;
+#else
+    fs_dds_server *dds_server = NULL;
+#endif
+    if (f->engine && !o->no_boot && boot_instances(cfg, f->engine, dds_server, !o->config))
+        return 2;
+    int started = f->engine ? fs_engine_start(f->engine) : FS_OK;
+    if (started != FS_OK) {
+        fprintf(stderr, "fieldsimd: cannot start the engine's worker threads: %s\n",
+                started == FS_EPERM ? "real-time priority not permitted (needs CAP_SYS_NICE)"
+                                    : fs_engine_strerror(started));
+        return 1;
+    }
+#ifdef FS_HAVE_DDS
+    if (f->dds_server && fs_dds_server_start(f->dds_server, err, sizeof err)) {
+        fprintf(stderr, "fieldsimd: dds: %s\n", err);
+        return 1;
+    }
+#endif
+#ifdef FS_HAVE_GATEWAY
+    if (gw_cfg) {
+        /* The gateway is a DDS participant either way: inside a server it
+         * drives the local engine directly and every other server of the
+         * domain through its own DDS client; the multi backend lists this
+         * process's own instances once, under their local ids. */
+#ifdef FS_HAVE_DDS
+        if ((f->dds_server || o->gateway_only) && (rc = make_dds_client(f, cfg, err, sizeof err)))
+            return rc;
+        fs_dds_client *gw_dds = f->dds_client;
+#else
+        struct fs_dds_client *gw_dds = NULL;
+#endif
+        f->gateway = fs_gateway_create(f->engine, gw_dds, gw_cfg, err, sizeof err);
+        if (!f->gateway || fs_gateway_start(f->gateway, err, sizeof err)) {
+            fprintf(stderr, "fieldsimd: gateway: %s\n", err);
+            return 1;
+        }
+    }
+#else
+    (void)gw_cfg;
+#endif
+    return 0;
+}
+
+/* What this process serves, in one line. */
+static void fieldsimd_describe(const fieldsimd *f, const fs_config *cfg, const opts *o)
+{
+    char what[256] = "";
+    if (f->engine)
+        snprintf(what, sizeof what, "%zu instance(s) on %u worker(s) [machines: %s]",
+                 fs_engine_list(f->engine, NULL, 0), fs_engine_n_workers(f->engine),
+                 fs_catalog_names());
+    else
+        snprintf(what, sizeof what, "no local engine (gateway only)");
+    fprintf(stderr, "fieldsimd: %s config; serving %s", o->config ? o->config : "embedded", what);
+#ifdef FS_HAVE_DDS
+    if (f->dds_server)
+        fprintf(stderr, "; DDS domain %d as server %u", cfg->dds_domain,
+                fs_dds_server_id(f->dds_server));
+    else if (f->dds_client)
+        fprintf(stderr, "; DDS domain %d as client %s", cfg->dds_domain,
+                fs_dds_client_id(f->dds_client));
+#else
+    (void)cfg;
+#endif
+#ifdef FS_HAVE_GATEWAY
+    if (f->gateway)
+        fprintf(stderr, "; gateway http://127.0.0.1:%d/", fs_gateway_port(f->gateway));
+#endif
+    fprintf(stderr, "\nfieldsimd: stop with Ctrl-C (SIGINT) or SIGTERM\n");
+}
+
+static void fieldsimd_teardown(fieldsimd *f)
+{
+#ifdef FS_HAVE_GATEWAY
+    fs_gateway_destroy(f->gateway);
+#endif
+#ifdef FS_HAVE_DDS
+    if (f->dds_client)
+        fs_dds_client_destroy(f->dds_client);
+    if (f->dds_server)
+        fs_dds_server_destroy(f->dds_server);
+#endif
+    if (f->engine) {
+        fs_engine_stop(f->engine);
+        fs_engine_destroy(f->engine);
+    }
 }
 
 int main(int argc, char **argv)
@@ -255,148 +420,15 @@ int main(int argc, char **argv)
     sigaddset(&stop_set, SIGTERM);
     pthread_sigmask(SIG_BLOCK, &stop_set, &old_set);
 
-    fs_engine *engine = NULL;
-    void *dds = NULL; /* fs_dds_server* or, gateway-only, fs_dds_client* */
-    void *gateway = NULL;
-    void *gw_dds_client = NULL; /* the in-process gateway's own DDS client */
-    (void)gw_dds_client;
-    int status = 0;
-
-    if (!o.gateway_only) {
-        fs_engine_config ec;
-        fs_engine_config_default(&ec);
-        ec.n_workers = cfg.workers;
-        ec.max_instances = cfg.max_instances;
-        ec.rt_priority = cfg.rt_priority;
-        engine = fs_engine_create(&ec, err, sizeof err);
-        if (!engine) {
-            fprintf(stderr, "fieldsimd: engine: %s\n", err);
-            status = 2;
-            goto out;
-        }
+    fieldsimd f = {0};
+    int status = fieldsimd_assemble(&f, &cfg, &o, gw_cfg);
+    if (status == 0) {
+        fieldsimd_describe(&f, &cfg, &o);
+        while (!g_stop)
+            sigsuspend(&old_set);
+        fprintf(stderr, "fieldsimd: shutting down\n");
     }
-#ifdef FS_HAVE_DDS
-    if (cfg.dds_enabled && engine) {
-        fs_dds_server_config dc = {cfg.dds_domain,         cfg.server_id, cfg.accept_any_create,
-                                   cfg.directory_period_s, cfg.dt,        cfg.rate,
-                                   cfg.publish_hz};
-        dds = fs_dds_server_create(engine, &dc, err, sizeof err);
-        if (!dds) {
-            fprintf(stderr, "fieldsimd: dds: %s\n", err);
-            status = 1;
-            goto out;
-        }
-    } else if (o.gateway_only) {
-        if (!cfg.dds_enabled) {
-            fprintf(stderr, "fieldsimd: --gateway-only needs DDS (remove --no-dds)\n");
-            status = 2;
-            goto out;
-        }
-        char id[32];
-        snprintf(id, sizeof id, "gateway-%ld", (long)getpid());
-        dds = fs_dds_client_create(cfg.dds_domain, id, true, err, sizeof err);
-        if (!dds) {
-            fprintf(stderr, "fieldsimd: dds: %s\n", err);
-            status = 1;
-            goto out;
-        }
-    }
-#endif
-    if (engine && !o.no_boot &&
-        boot_instances(&cfg, engine, o.gateway_only ? NULL : dds, !o.config)) {
-        status = 2;
-        goto out;
-    }
-    int started = engine ? fs_engine_start(engine) : FS_OK;
-    if (started != FS_OK) {
-        fprintf(stderr, "fieldsimd: cannot start the engine's worker threads: %s\n",
-                started == FS_EPERM ? "real-time priority not permitted (needs CAP_SYS_NICE)"
-                                    : fs_engine_strerror(started));
-        status = 1;
-        goto out;
-    }
-#ifdef FS_HAVE_DDS
-    if (dds && !o.gateway_only && fs_dds_server_start(dds, err, sizeof err)) {
-        fprintf(stderr, "fieldsimd: dds: %s\n", err);
-        status = 1;
-        goto out;
-    }
-#endif
-#ifdef FS_HAVE_GATEWAY
-    if (gw_cfg) {
-        /* The gateway is a DDS participant either way: inside a
-         * server it drives the local engine directly and every other server
-         * of the domain through its own DDS client; the multi backend lists
-         * this process's own instances once, under their local ids. */
-        void *gw_dds = o.gateway_only ? dds : NULL;
-#ifdef FS_HAVE_DDS
-        if (!o.gateway_only && dds) {
-            char id[32];
-            snprintf(id, sizeof id, "gateway-%ld", (long)getpid());
-            gw_dds_client = fs_dds_client_create(cfg.dds_domain, id, true, err, sizeof err);
-            if (!gw_dds_client) {
-                fprintf(stderr, "fieldsimd: gateway dds: %s\n", err);
-                status = 1;
-                goto out;
-            }
-            gw_dds = gw_dds_client;
-        }
-#endif
-        gateway = fs_gateway_create(engine, gw_dds, gw_cfg, err, sizeof err);
-        if (!gateway || fs_gateway_start(gateway, err, sizeof err)) {
-            fprintf(stderr, "fieldsimd: gateway: %s\n", err);
-            status = 1;
-            goto out;
-        }
-    }
-#endif
-
-    /* What this process serves, in one line. */
-    {
-        char what[256] = "";
-        size_t n = engine ? fs_engine_list(engine, NULL, 0) : 0;
-        if (engine)
-            snprintf(what, sizeof what, "%zu instance(s) on %u worker(s) [machines: %s]", n,
-                     fs_engine_n_workers(engine), fs_catalog_names());
-        else
-            snprintf(what, sizeof what, "no local engine (gateway only)");
-        fprintf(stderr, "fieldsimd: %s config; serving %s", o.config ? o.config : "embedded", what);
-#ifdef FS_HAVE_DDS
-        if (dds && !o.gateway_only)
-            fprintf(stderr, "; DDS domain %d as server %u", cfg.dds_domain, fs_dds_server_id(dds));
-        else if (dds)
-            fprintf(stderr, "; DDS domain %d as client %s", cfg.dds_domain, fs_dds_client_id(dds));
-#endif
-#ifdef FS_HAVE_GATEWAY
-        if (gateway)
-            fprintf(stderr, "; gateway http://127.0.0.1:%d/", fs_gateway_port(gateway));
-#endif
-        fprintf(stderr, "\nfieldsimd: stop with Ctrl-C (SIGINT) or SIGTERM\n");
-    }
-
-    while (!g_stop)
-        sigsuspend(&old_set);
-    fprintf(stderr, "fieldsimd: shutting down\n");
-
-out:
-#ifdef FS_HAVE_GATEWAY
-    if (gateway)
-        fs_gateway_destroy(gateway);
-#else
-    (void)gateway;
-#endif
-#ifdef FS_HAVE_DDS
-    if (gw_dds_client)
-        fs_dds_client_destroy(gw_dds_client);
-    if (dds && o.gateway_only)
-        fs_dds_client_destroy(dds);
-    else if (dds)
-        fs_dds_server_destroy(dds);
-#endif
-    if (engine) {
-        fs_engine_stop(engine);
-        fs_engine_destroy(engine);
-    }
+    fieldsimd_teardown(&f);
     if (gw_cfg)
         json_decref(gw_cfg);
     fs_config_free(&cfg);
