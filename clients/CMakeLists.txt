@@ -1,7 +1,10 @@
-# Every client directory owns its CMakeLists.txt.
-file(GLOB FS_CLIENT_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
-foreach(dir ${FS_CLIENT_DIRS})
-  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
-endforeach()
+# Every client directory owns its CMakeLists.txt. Order: the shared client
+# libraries first (wsc, rigkit), then the programs that link them.
+add_subdirectory(wsc)
+add_subdirectory(rigkit)
+add_subdirectory(ctl)
+add_subdirectory(controllers)
+add_subdirectory(joystick)
+add_subdirectory(latency)
+add_subdirectory(latency_ws)
+add_subdirectory(soak)

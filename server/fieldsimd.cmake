@@ -1,10 +1,6 @@
 # fieldsimd: the server executable (server/main.c), included from
-# server/CMakeLists.txt after engine, dds and gateway so it can see which of
-# them exist. The default configuration config/fieldsimd.json is embedded.
-if(NOT TARGET fs_engine OR NOT TARGET fs_dds)
-  message(STATUS "fieldsimd: not built yet (needs fs_engine and server/dds)")
-  return()
-endif()
+# server/CMakeLists.txt after engine, dds and gateway, which it links. The
+# default configuration config/fieldsimd.json is embedded.
 
 # Embed config/fieldsimd.json as a C string (re-run cmake when it changes).
 set(_json ${CMAKE_SOURCE_DIR}/config/fieldsimd.json)
@@ -24,12 +20,6 @@ target_include_directories(fs_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fs_config PUBLIC fs_instance_options PkgConfig::JANSSON m)
 
 add_executable(fieldsimd ${CMAKE_CURRENT_SOURCE_DIR}/main.c)
-target_link_libraries(fieldsimd PRIVATE fs_config fs_engine fs_catalog Threads::Threads)
-if(TARGET fs_dds)
-  target_link_libraries(fieldsimd PRIVATE fs_dds fs_dds_client)
-  target_compile_definitions(fieldsimd PRIVATE FS_HAVE_DDS)
-endif()
-if(TARGET fs_gateway)
-  target_link_libraries(fieldsimd PRIVATE fs_gateway)
-  target_compile_definitions(fieldsimd PRIVATE FS_HAVE_GATEWAY)
-endif()
+target_link_libraries(fieldsimd PRIVATE fs_config fs_engine fs_catalog fs_dds fs_dds_client
+                                        fs_gateway Threads::Threads)
+target_compile_definitions(fieldsimd PRIVATE FS_HAVE_DDS FS_HAVE_GATEWAY)

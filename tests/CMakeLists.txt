@@ -16,9 +16,6 @@ function(fs_unit_test name)
 endfunction()
 
 # Every test directory owns its CMakeLists.txt.
-file(GLOB FS_TEST_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
-foreach(dir ${FS_TEST_DIRS})
-  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+foreach(dir unit engine forwarder forwarder_tools shovel dds gateway browser rigs record deploy)
+  add_subdirectory(${dir})
 endforeach()

@@ -1,5 +1,3 @@
 # fieldsim-ctl: list, create, control and watch instances over DDS.
-if(TARGET fs_dds_client)
-  add_executable(fieldsim-ctl ctl.c)
-  target_link_libraries(fieldsim-ctl PRIVATE fs_dds_client)
-endif()
+add_executable(fieldsim-ctl ctl.c)
+target_link_libraries(fieldsim-ctl PRIVATE fs_dds_client)

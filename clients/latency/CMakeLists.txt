@@ -1,6 +1,4 @@
 # fieldsim-latency: command-to-state latency distributions (prints figures;
 # not a pass/fail timer).
-if(TARGET fs_dds_client)
-  add_executable(fieldsim-latency latency.c)
-  target_link_libraries(fieldsim-latency PRIVATE fs_dds_client m)
-endif()
+add_executable(fieldsim-latency latency.c)
+target_link_libraries(fieldsim-latency PRIVATE fs_dds_client m)

@@ -4,8 +4,7 @@
 #   fs_forwarder  the FERIC forwarder (links fs_core)
 #   fs_shovel     the P&H 2300XPA shovel (links fs_core)
 #   fs_model      everything (what the engine and the tools link)
-file(GLOB FS_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*.c)
-add_library(fs_core STATIC ${FS_CORE_SOURCES})
+add_library(fs_core STATIC core/chain.c core/integrate.c core/linalg.c)
 target_include_directories(fs_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fs_core PUBLIC m)
 set_target_properties(fs_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
@@ -14,13 +13,7 @@ add_subdirectory(forwarder)
 add_subdirectory(shovel)
 
 add_library(fs_model INTERFACE)
-target_link_libraries(fs_model INTERFACE fs_core)
-if(TARGET fs_forwarder)
-  target_link_libraries(fs_model INTERFACE fs_forwarder)
-endif()
-if(TARGET fs_shovel)
-  target_link_libraries(fs_model INTERFACE fs_shovel)
-endif()
+target_link_libraries(fs_model INTERFACE fs_core fs_forwarder fs_shovel)
 
 # fs_catalog: the machine list and the JSON override rules (catalog.h), for
 # every program that creates instances by machine name. Needs jansson, so it

@@ -16,22 +16,25 @@ endif()
 
 # Shared helpers of the machine verbs (URDF writer, MuJoCo harness, JSON
 # helpers) as a library, so tests can link them without the CLI's main().
-set(FS_MODELTOOL_HELPERS urdf.c mujoco_bench.c json_util.c sim_util.c forwarder_export.c)
-list(TRANSFORM FS_MODELTOOL_HELPERS PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
-set(FS_MODELTOOL_HELPERS_PRESENT "")
-foreach(f ${FS_MODELTOOL_HELPERS})
-  if(EXISTS ${f})
-    list(APPEND FS_MODELTOOL_HELPERS_PRESENT ${f})
-  endif()
-endforeach()
-add_library(fs_modeltool_util STATIC ${FS_MODELTOOL_HELPERS_PRESENT})
+add_library(fs_modeltool_util STATIC urdf.c mujoco_bench.c json_util.c sim_util.c
+                                     forwarder_export.c)
 target_include_directories(fs_modeltool_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fs_modeltool_util PUBLIC fs_model fs_catalog PkgConfig::JANSSON mujoco::mujoco m)
 
-file(GLOB FS_MODELTOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
-list(REMOVE_ITEM FS_MODELTOOL_SOURCES ${FS_MODELTOOL_HELPERS})
-if(FS_MODELTOOL_SOURCES)
-  add_executable(fieldsim-model ${FS_MODELTOOL_SOURCES})
-  target_link_libraries(fieldsim-model PRIVATE fs_modeltool_util fs_model PkgConfig::JANSSON)
-  target_link_libraries(fieldsim-model PRIVATE fs_record) # the replay verb
-endif()
+add_executable(fieldsim-model
+  main.c
+  cli_args.c
+  forwarder_bench.c
+  forwarder_cli.c
+  forwarder_demo.c
+  forwarder_id.c
+  forwarder_profile.c
+  forwarder_sim.c
+  forwarder_urdf.c
+  shovel_bench.c
+  shovel_cli.c
+  shovel_id.c
+  shovel_sim.c
+  shovel_urdf.c
+  replay_cli.c)
+target_link_libraries(fieldsim-model PRIVATE fs_modeltool_util fs_model fs_record PkgConfig::JANSSON)

@@ -1,7 +1,5 @@
 # The web station in headless Chromium (tests/browser/station.test.mjs).
-if(NOT TARGET fs_gateway) # gw_test_host comes from tests/gateway
-  return()
-endif()
+# gw_test_host comes from tests/gateway.
 find_program(FS_NODE node)
 find_program(FS_NPM npm)
 if(NOT FS_NODE OR NOT FS_NPM OR NOT EXISTS /usr/bin/chromium)

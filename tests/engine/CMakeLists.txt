@@ -11,13 +11,7 @@ foreach(t time commands lifecycle overload)
 endforeach()
 
 # fieldsim-bench-engine: capacity at 1 kHz, memory per instance, idle CPU.
-# A benchmark, not a test (not registered with ctest). Mixed machines when the
-# forwarder / shovel models exist in the tree, the toy model always.
+# A benchmark, not a test (not registered with ctest): the toy model, the
+# forwarder, the shovel or a mix.
 add_executable(fieldsim-bench-engine bench_capacity.c)
 target_link_libraries(fieldsim-bench-engine PRIVATE fs_engine fs_toy_model fs_model)
-foreach(m forwarder shovel)
-  if(TARGET fs_${m})
-    string(TOUPPER ${m} M)
-    target_compile_definitions(fieldsim-bench-engine PRIVATE FS_HAVE_${M})
-  endif()
-endforeach()

@@ -32,12 +32,8 @@
 #include "engine.h"
 #include "toy_model.h"
 
-#ifdef FS_HAVE_FORWARDER
 extern const fs_model fs_forwarder_model;
-#endif
-#ifdef FS_HAVE_SHOVEL
 extern const fs_model fs_shovel_model;
-#endif
 
 typedef struct bench_opts {
     const char *machines;
@@ -117,16 +113,12 @@ static int pick_machines(const char *which)
     int any = !strcmp(which, "mixed");
     if (!strcmp(which, "toy"))
         return add_machine(&toy_model);
-#ifdef FS_HAVE_FORWARDER
     if (any || !strcmp(which, "forwarder"))
         if (add_machine(&fs_forwarder_model) != 0)
             return -1;
-#endif
-#ifdef FS_HAVE_SHOVEL
     if (any || !strcmp(which, "shovel"))
         if (add_machine(&fs_shovel_model) != 0)
             return -1;
-#endif
     if (n_machines == 0) {
         fprintf(stderr, "bench: machine set '%s' not available in this build\n", which);
         return -1;

@@ -6,9 +6,8 @@ fs_unit_test(test_forwarder_profile test_forwarder_profile.c LIBS fs_forwarder)
 fs_unit_test(test_forwarder_urdf test_forwarder_urdf.c LIBS fs_modeltool_util fs_forwarder)
 fs_unit_test(test_modeltool_helpers test_modeltool_helpers.c LIBS fs_modeltool_util fs_forwarder)
 fs_unit_test(test_forwarder_replay test_forwarder_replay.c LIBS fs_forwarder)
-# The CLI, black box: results against the documented values (docs/models.md F7), bad input against the contract.
-if(TARGET fieldsim-model)
-  add_test(NAME forwarder_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh
-                                      $<TARGET_FILE:fieldsim-model>)
-  set_tests_properties(forwarder_cli PROPERTIES LABELS cli TIMEOUT 300)
-endif()
+# The CLI, black box: results against the documented values (docs/models.md F7),
+# bad input against the contract.
+add_test(NAME forwarder_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh
+                                    $<TARGET_FILE:fieldsim-model>)
+set_tests_properties(forwarder_cli PROPERTIES LABELS cli TIMEOUT 300)

@@ -1,9 +1,6 @@
 # Gateway tests: a test-only host (engine + gateway on a free loopback port)
 # driven by Python's websockets (a WebSocket client that is not ours), and a
 # libFuzzer run of the message parser.
-if(NOT TARGET fs_gateway)
-  return()
-endif()
 
 add_library(fs_test_cart STATIC test_cart.c)
 target_link_libraries(fs_test_cart PUBLIC fs_core)
@@ -17,11 +14,7 @@ if(TARGET fs_config)
 endif()
 
 add_executable(gw_test_host gw_test_host.c)
-target_link_libraries(gw_test_host PRIVATE fs_gateway fs_test_cart)
-if(TARGET fs_dds_client)
-  target_link_libraries(gw_test_host PRIVATE fs_dds_client)
-  target_compile_definitions(gw_test_host PRIVATE GW_TEST_HAVE_DDS)
-endif()
+target_link_libraries(gw_test_host PRIVATE fs_gateway fs_test_cart fs_dds_client)
 
 # Debian's python3 (where python3-websockets is installed), not whatever
 # python3 comes first on PATH.
@@ -78,9 +71,7 @@ endif()
 
 # The DDS backend: fieldsimd --gateway-only driving a separate fieldsimd,
 # and the gateway over a local engine and DDS at once (gw_test_host).
-if(TARGET fieldsimd AND TARGET fs_dds_client)
-  add_test(NAME gateway_dds
-           COMMAND ${FS_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_dds_gateway.py
-                   --fieldsimd $<TARGET_FILE:fieldsimd> --host $<TARGET_FILE:gw_test_host>)
-  set_tests_properties(gateway_dds PROPERTIES LABELS "gateway;dds" TIMEOUT 120)
-endif()
+add_test(NAME gateway_dds
+         COMMAND ${FS_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_dds_gateway.py
+                 --fieldsimd $<TARGET_FILE:fieldsimd> --host $<TARGET_FILE:gw_test_host>)
+set_tests_properties(gateway_dds PROPERTIES LABELS "gateway;dds" TIMEOUT 120)

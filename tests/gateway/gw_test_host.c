@@ -21,9 +21,7 @@
 #include "engine.h"
 #include "gateway.h"
 #include "test_cart.h"
-#ifdef GW_TEST_HAVE_DDS
 #include "dds_client.h"
-#endif
 
 static volatile sig_atomic_t stop_flag;
 static void on_signal(int sig)
@@ -66,16 +64,11 @@ int main(int argc, char **argv)
     fs_catalog_add(&test_cart_model);
     void *dds = NULL;
     if (domain >= 0) {
-#ifdef GW_TEST_HAVE_DDS
         dds = fs_dds_client_create(domain, NULL, true, err, sizeof err);
         if (!dds) {
             fprintf(stderr, "gw_test_host: dds: %s\n", err);
             return 1;
         }
-#else
-        fprintf(stderr, "gw_test_host: built without DDS\n");
-        return 2;
-#endif
     }
     fs_gateway *gw = fs_gateway_create(e, dds, cfg, err, sizeof err);
     json_decref(cfg);
@@ -106,9 +99,7 @@ int main(int argc, char **argv)
     }
     fs_gateway_destroy(gw);
     fs_engine_destroy(e);
-#ifdef GW_TEST_HAVE_DDS
     if (dds)
         fs_dds_client_destroy(dds);
-#endif
     return 0;
 }

@@ -1,8 +1,5 @@
 # Recording: the MCAP writer/reader against each other and against the
 # independent reader @mcap/core (node), the recorder and replay.
-if(NOT TARGET fs_mcap)
-  return()
-endif()
 fs_unit_test(test_mcap_roundtrip test_mcap_roundtrip.c LIBS fs_mcap LABELS unit)
 target_compile_definitions(test_mcap_roundtrip PRIVATE _GNU_SOURCE)
 

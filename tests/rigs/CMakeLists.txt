@@ -1,59 +1,45 @@
 # Tests of the operator stations and rigs (clients/joystick, clients/wsc,
 # clients/soak, clients/latency_ws).
-if(TARGET fs_joy_map)
-  fs_unit_test(test_joy_map test_joy_map.c LIBS fs_joy_map LABELS unit)
-  target_compile_definitions(test_joy_map PRIVATE FS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-endif()
-if(TARGET fs_rigkit)
-  fs_unit_test(test_rig_stats test_rig_stats.c LIBS fs_rigkit LABELS unit)
-endif()
+fs_unit_test(test_joy_map test_joy_map.c LIBS fs_joy_map LABELS unit)
+target_compile_definitions(test_joy_map PRIVATE FS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+fs_unit_test(test_rig_stats test_rig_stats.c LIBS fs_rigkit LABELS unit)
 # End to end: fieldsimd on loopback + the station over WebSocket + an SDL
 # virtual pad + an independent observer.
-if(TARGET fs_joy AND TARGET fieldsimd AND TARGET fs_forwarder)
-  fs_unit_test(test_joy_station test_joy_station.c LIBS fs_joy fs_rigkit fs_forwarder
-               LABELS integration)
-  target_compile_definitions(test_joy_station PRIVATE FS_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-                             FIELDSIMD="$<TARGET_FILE:fieldsimd>")
-  target_include_directories(test_joy_station PRIVATE ${CMAKE_SOURCE_DIR}/server/model/forwarder)
-  add_dependencies(test_joy_station fieldsimd)
-  set_tests_properties(test_joy_station PROPERTIES ENVIRONMENT "SDL_VIDEODRIVER=dummy"
-                       TIMEOUT 120)
-endif()
+fs_unit_test(test_joy_station test_joy_station.c LIBS fs_joy fs_rigkit fs_forwarder
+             LABELS integration)
+target_compile_definitions(test_joy_station PRIVATE FS_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                           FIELDSIMD="$<TARGET_FILE:fieldsimd>")
+target_include_directories(test_joy_station PRIVATE ${CMAKE_SOURCE_DIR}/server/model/forwarder)
+add_dependencies(test_joy_station fieldsimd)
+set_tests_properties(test_joy_station PROPERTIES ENVIRONMENT "SDL_VIDEODRIVER=dummy"
+                     TIMEOUT 120)
 
 # The 2-minute soak (label "soak"; `make soak` runs the 30-minute one). A
 # private fieldsimd on a free port and domain; exits non-zero on loss, a dead
 # server, unbounded memory, an accepted malformed message or a stuck
 # lock-step instance.
-if(TARGET fieldsim-soak AND TARGET fieldsimd)
-  add_test(NAME soak_2min
-           COMMAND fieldsim-soak --spawn $<TARGET_FILE:fieldsimd> --duration 120 --report 30
-                   --fault 4 --life 4,12 --csv soak_2min.csv)
-  set_tests_properties(soak_2min PROPERTIES LABELS soak TIMEOUT 300)
-endif()
+add_test(NAME soak_2min
+         COMMAND fieldsim-soak --spawn $<TARGET_FILE:fieldsimd> --duration 120 --report 30
+                 --fault 4 --life 4,12 --csv soak_2min.csv)
+set_tests_properties(soak_2min PROPERTIES LABELS soak TIMEOUT 300)
 
 # The soak's verdict is not vacuous: with its server SIGKILLed 6 s into the
 # run, fieldsim-soak must say so (and exit 1).
-if(TARGET fieldsim-soak AND TARGET fieldsimd)
-  add_test(NAME soak_detects_server_death
-           COMMAND fieldsim-soak --spawn $<TARGET_FILE:fieldsimd> --duration 20 --report 5
-                   --fault 2 --life 3,5 --selftest-kill-server 6)
-  set_tests_properties(soak_detects_server_death PROPERTIES LABELS integration
-                       PASS_REGULAR_EXPRESSION "FAIL: the server died"
-                       TIMEOUT 120)
-endif()
+add_test(NAME soak_detects_server_death
+         COMMAND fieldsim-soak --spawn $<TARGET_FILE:fieldsimd> --duration 20 --report 5
+                 --fault 2 --life 3,5 --selftest-kill-server 6)
+set_tests_properties(soak_detects_server_death PROPERTIES LABELS integration
+                     PASS_REGULAR_EXPRESSION "FAIL: the server died"
+                     TIMEOUT 120)
 
-if(TARGET fs_wsc)
-  fs_unit_test(test_wsc test_wsc.c LIBS fs_wsc LABELS unit)
-endif()
+fs_unit_test(test_wsc test_wsc.c LIBS fs_wsc LABELS unit)
 
 # The latency rig end to end on both transports, a few commands each: exit 0
 # means every command was seen applied (none lost). Figures are not judged.
-if(TARGET fieldsim-latency-ws AND TARGET fieldsimd)
-  add_test(NAME latency_rig_ws
-           COMMAND fieldsim-latency-ws --spawn $<TARGET_FILE:fieldsimd> --clients 1,3
-                   --commands 20 --csv latency_rig_ws.csv --samples latency_rig_ws_samples.csv)
-  add_test(NAME latency_rig_dds
-           COMMAND fieldsim-latency-ws --dds --spawn $<TARGET_FILE:fieldsimd> --clients 1,3
-                   --commands 20 --csv latency_rig_dds.csv)
-  set_tests_properties(latency_rig_ws latency_rig_dds PROPERTIES LABELS integration TIMEOUT 120)
-endif()
+add_test(NAME latency_rig_ws
+         COMMAND fieldsim-latency-ws --spawn $<TARGET_FILE:fieldsimd> --clients 1,3
+                 --commands 20 --csv latency_rig_ws.csv --samples latency_rig_ws_samples.csv)
+add_test(NAME latency_rig_dds
+         COMMAND fieldsim-latency-ws --dds --spawn $<TARGET_FILE:fieldsimd> --clients 1,3
+                 --commands 20 --csv latency_rig_dds.csv)
+set_tests_properties(latency_rig_ws latency_rig_dds PROPERTIES LABELS integration TIMEOUT 120)

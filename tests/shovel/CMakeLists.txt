@@ -1,20 +1,11 @@
 # The shovel model against the validation table (docs/models.md S11) and conservation laws.
-if(TARGET fs_shovel)
-  fs_unit_test(test_shovel_kinematics test_shovel_kinematics.c LIBS fs_shovel)
-  fs_unit_test(test_shovel_dynamics test_shovel_dynamics.c LIBS fs_shovel)
-endif()
-if(TARGET fs_shovel)
-  fs_unit_test(test_shovel_drives test_shovel_drives.c LIBS fs_shovel)
-endif()
-if(TARGET fs_shovel)
-  fs_unit_test(test_shovel_model test_shovel_model.c LIBS fs_shovel)
-endif()
-if(TARGET fs_shovel)
-  fs_unit_test(test_shovel_validation test_shovel_validation.c LIBS fs_shovel)
-endif()
-# The CLI, black box: results against the documented values (docs/models.md S11), bad input against the contract.
-if(TARGET fieldsim-model)
-  add_test(NAME shovel_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh
-                                    $<TARGET_FILE:fieldsim-model>)
-  set_tests_properties(shovel_cli PROPERTIES LABELS cli TIMEOUT 300)
-endif()
+fs_unit_test(test_shovel_kinematics test_shovel_kinematics.c LIBS fs_shovel)
+fs_unit_test(test_shovel_dynamics test_shovel_dynamics.c LIBS fs_shovel)
+fs_unit_test(test_shovel_drives test_shovel_drives.c LIBS fs_shovel)
+fs_unit_test(test_shovel_model test_shovel_model.c LIBS fs_shovel)
+fs_unit_test(test_shovel_validation test_shovel_validation.c LIBS fs_shovel)
+# The CLI, black box: results against the documented values (docs/models.md S11),
+# bad input against the contract.
+add_test(NAME shovel_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh
+                                  $<TARGET_FILE:fieldsim-model>)
+set_tests_properties(shovel_cli PROPERTIES LABELS cli TIMEOUT 300)

@@ -1,10 +1,19 @@
-file(GLOB FS_FORWARDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
-if(FS_FORWARDER_SOURCES)
-  add_library(fs_forwarder STATIC ${FS_FORWARDER_SOURCES})
-  target_link_libraries(fs_forwarder PUBLIC fs_core)
-  set_target_properties(fs_forwarder PROPERTIES POSITION_INDEPENDENT_CODE ON)
-  # The step is hot (<= 2 us per step at 1 ms, docs/benchmarks.md): -O3 peels the short fixed-size loops;
-  # -fno-math-errno lets sqrt be one instruction. Neither changes a result bit
-  # (no reassociation, no FMA contraction in ISO C mode).
-  target_compile_options(fs_forwarder PRIVATE $<$<CONFIG:Release,RelWithDebInfo>:-O3> -fno-math-errno)
-endif()
+# fs_forwarder: the FERIC forwarder model (docs/models.md, Forwarder).
+add_library(fs_forwarder STATIC
+  cylinders.c
+  fw_control.c
+  fw_dynamics.c
+  fw_eval.c
+  fw_hydraulics.c
+  fw_kinematics.c
+  fw_model.c
+  fw_params.c
+  profile.c
+  trajectory.c
+  valves.c)
+target_link_libraries(fs_forwarder PUBLIC fs_core)
+set_target_properties(fs_forwarder PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The step is hot (<= 2 us per step at 1 ms, docs/benchmarks.md): -O3 peels the
+# short fixed-size loops; -fno-math-errno lets sqrt be one instruction. Neither
+# changes a result bit (no reassociation, no FMA contraction in ISO C mode).
+target_compile_options(fs_forwarder PRIVATE $<$<CONFIG:Release,RelWithDebInfo>:-O3> -fno-math-errno)

@@ -1,6 +1,16 @@
-file(GLOB FS_SHOVEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
-if(FS_SHOVEL_SOURCES)
-  add_library(fs_shovel STATIC ${FS_SHOVEL_SOURCES})
-  target_link_libraries(fs_shovel PUBLIC fs_core)
-  set_target_properties(fs_shovel PROPERTIES POSITION_INDEPENDENT_CODE ON)
-endif()
+# fs_shovel: the P&H 2300XPA electric shovel model (docs/models.md, Shovel).
+add_library(fs_shovel STATIC
+  shovel.c
+  shovel_arx.c
+  shovel_autopilot.c
+  shovel_body.c
+  shovel_ctrl.c
+  shovel_dig.c
+  shovel_kin.c
+  shovel_motor.c
+  shovel_params.c
+  shovel_signal.c
+  shovel_step.c
+  shovel_trans.c)
+target_link_libraries(fs_shovel PUBLIC fs_core)
+set_target_properties(fs_shovel PROPERTIES POSITION_INDEPENDENT_CODE ON)
