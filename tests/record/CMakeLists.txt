@@ -11,35 +11,27 @@ target_link_libraries(mcap-samples PRIVATE fs_mcap PkgConfig::JANSSON)
 target_compile_definitions(mcap-samples PRIVATE _GNU_SOURCE)
 
 
-if(TARGET fs_record AND TARGET fs_forwarder AND TARGET fs_shovel)
-  add_library(fs_record_session STATIC record_session.c)
-  target_link_libraries(fs_record_session PUBLIC fs_record fs_model)
-  target_include_directories(fs_record_session PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-  fs_unit_test(test_record_replay test_record_replay.c LIBS fs_record_session
-               LABELS unit threaded)
-  set_tests_properties(test_record_replay PROPERTIES WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-  add_executable(record-sample record_sample.c)
-  target_link_libraries(record-sample PRIVATE fs_record_session PkgConfig::JANSSON)
-  if(TARGET fieldsim-model)
-    add_test(NAME record_replay_cli
-             COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/replay_cli.sh $<TARGET_FILE:record-sample>
-                     $<TARGET_FILE:fieldsim-model> ${CMAKE_CURRENT_BINARY_DIR}/cli)
-    set_tests_properties(record_replay_cli PROPERTIES LABELS "record" TIMEOUT 120)
-  endif()
-endif()
+add_library(fs_record_session STATIC record_session.c)
+target_link_libraries(fs_record_session PUBLIC fs_record fs_model)
+target_include_directories(fs_record_session PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+fs_unit_test(test_record_replay test_record_replay.c LIBS fs_record_session
+             LABELS unit threaded)
+set_tests_properties(test_record_replay PROPERTIES WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+add_executable(record-sample record_sample.c)
+target_link_libraries(record-sample PRIVATE fs_record_session PkgConfig::JANSSON)
+add_test(NAME record_replay_cli
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/replay_cli.sh $<TARGET_FILE:record-sample>
+                 $<TARGET_FILE:fieldsim-model> ${CMAKE_CURRENT_BINARY_DIR}/cli)
+set_tests_properties(record_replay_cli PROPERTIES LABELS "record" TIMEOUT 120)
 
 # The independent reader: @mcap/core reads the writer's samples and a real
 # recording (record-sample), message for message.
 find_program(FS_NODE node)
 find_program(FS_NPM npm)
 if(FS_NODE AND FS_NPM)
-  set(_recorded "")
-  if(TARGET record-sample)
-    set(_recorded $<TARGET_FILE:record-sample>)
-  endif()
   add_test(NAME record_mcap_node_reader
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run.sh ${CMAKE_CURRENT_BINARY_DIR}/node
-                   $<TARGET_FILE:mcap-samples> ${_recorded})
+                   $<TARGET_FILE:mcap-samples> $<TARGET_FILE:record-sample>)
   set_tests_properties(record_mcap_node_reader PROPERTIES LABELS "node" TIMEOUT 300)
 else()
   message(STATUS "record_mcap_node_reader skipped: needs node and npm")
