@@ -8,10 +8,8 @@ target_include_directories(fs_test_cart PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 fs_unit_test(test_gw_parts test_gw_parts.c LIBS fs_gateway fs_test_cart LABELS unit gateway)
 fs_unit_test(test_gw_backend test_gw_backend.c LIBS fs_gateway fs_test_cart LABELS unit gateway)
-if(TARGET fs_config)
-  fs_unit_test(test_create_rule test_create_rule.c LIBS fs_gateway_proto fs_config
-               LABELS unit gateway)
-endif()
+fs_unit_test(test_create_rule test_create_rule.c LIBS fs_gateway_proto fs_config
+             LABELS unit gateway)
 
 add_executable(gw_test_host gw_test_host.c)
 target_link_libraries(gw_test_host PRIVATE fs_gateway fs_test_cart fs_dds_client)
