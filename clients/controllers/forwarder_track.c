@@ -33,12 +33,12 @@
 static const double KI_SCALE[3] = {0.0, 1.0, 1.0};
 
 /* An instance of our own starts at rest at a pose inside the joint limits
- * (boom 0.2 rad, stick -1.5 rad; the model's default q0 = 0 puts the stick
- * outside its cylinder limits, docs/models.md F11), with the set-point on that pose
- * and the pin and head hanging at equilibrium. */
+ * and with the hanging head clear of the ground (boom 1.0 rad, stick
+ * -1.9 rad), with the set-point on that pose and the pin and head hanging
+ * at equilibrium. */
 #define OWN_OVERRIDES                                                                              \
-    "{\"control\": \"setpoint\", \"q0[1]\": 0.2, \"q0[2]\": -1.5, \"qd[0]\": 0, "                  \
-    "\"qd[1]\": 0.2, \"qd[2]\": -1.5, \"q0_pin_hanging\": 1}"
+    "{\"control\": \"setpoint\", \"q0[1]\": 1.0, \"q0[2]\": -1.9, \"qd[0]\": 0, "                  \
+    "\"qd[1]\": 1.0, \"qd[2]\": -1.9, \"q0_pin_hanging\": 1}"
 
 /* Quintic with zero end velocity/acceleration: s(τ) = 10τ³ − 15τ⁴ + 6τ⁵. */
 static double quintic(double q0, double qf, double t, double tf)

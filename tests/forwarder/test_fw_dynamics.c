@@ -6,6 +6,8 @@
  * definite, and the thesis symmetrisation rule. */
 #include "fs_test.h"
 
+#include "fw_thesis_ground.h"
+
 #include <string.h>
 
 #include "core/linalg.h"
@@ -18,6 +20,7 @@ static fs_fw_params params_for(fs_fw_variant v, fs_fw_base_mode bm)
     fs_fw_params p;
     char err[128];
     fs_fw_params_default(&p);
+    thesis_ground(&p);
     p.variant = v;
     p.base_mode = bm;
     assert_int_equal(fs_fw_params_finalize(&p, err, sizeof err), 0);

@@ -4,6 +4,8 @@
  * docs/models.md F1). */
 #include "fs_test.h"
 
+#include "fw_thesis_ground.h"
+
 #include "forwarder/fw_kinematics.h"
 
 #define D2R (M_PI / 180.0)
@@ -13,6 +15,7 @@ static fs_fw_params defaults(void)
     fs_fw_params p;
     char err[128];
     fs_fw_params_default(&p);
+    thesis_ground(&p);
     p.variant = FS_FW_3DOF;
     assert_int_equal(fs_fw_params_finalize(&p, err, sizeof err), 0);
     return p;

@@ -6,6 +6,8 @@
  * parameters are refused; the field tables describe the structs. */
 #include "fs_test.h"
 
+#include "fw_thesis_ground.h"
+
 #include <string.h>
 
 #include "core/linalg.h"
@@ -20,6 +22,7 @@ static fs_fw_params make(fs_fw_variant v, fs_fw_base_mode bm, fs_fw_control c)
     fs_fw_params p;
     char err[128];
     fs_fw_params_default(&p);
+    thesis_ground(&p);
     p.variant = v, p.base_mode = bm, p.control = c;
     assert_int_equal(fs_fw_params_finalize(&p, err, sizeof err), 0);
     return p;
@@ -198,6 +201,7 @@ static fs_fw_params hydraulic(fs_fw_variant v, double tree)
     fs_fw_params p;
     char err[128];
     fs_fw_params_default(&p);
+    thesis_ground(&p);
     p.variant = v, p.control = FS_FW_CTRL_HYDRAULIC, p.limits = 1;
     /* A working pose well inside the limits, pendulums hanging. */
     p.q0[0] = 0.0, p.q0[1] = 20 * D2R, p.q0[2] = -100 * D2R, p.q0_pin_hanging = 1;
@@ -505,6 +509,7 @@ static void six_dof_setpoint_settles(void **s)
     fs_fw_params p;
     char err[128];
     fs_fw_params_default(&p);
+    thesis_ground(&p);
     p.variant = FS_FW_6DOF, p.control = FS_FW_CTRL_SETPOINT, p.limits = 0;
     p.tip_load = 1290; /* pin + head lumped at the stick tip */
     assert_int_equal(fs_fw_params_finalize(&p, err, sizeof err), 0);
@@ -572,6 +577,7 @@ static void params_validation(void **s)
     fs_fw_params p;
     char err[160];
     fs_fw_params_default(&p);
+    thesis_ground(&p);
     assert_int_equal(fs_fw_params_set(&p, "variant", 0, "5dof", err, sizeof err), 0);
     assert_int_equal(p.variant, FS_FW_5DOF);
     assert_int_equal(fs_fw_params_set(&p, "variant", 0, "7dof", err, sizeof err), -1);
@@ -593,6 +599,7 @@ static void params_validation(void **s)
     p.xs_min = 3.0;
     assert_int_equal(fs_fw_params_finalize(&p, err, sizeof err), -1);
     fs_fw_params_default(&p);
+    thesis_ground(&p);
     p.g = INFINITY;
     assert_int_equal(fs_fw_params_finalize(&p, err, sizeof err), -1);
     assert_non_null(strstr(err, "\"g\""));

@@ -5,6 +5,8 @@
  * (tests/forwarder/forwarder_reference.out and docs/models.md F7). */
 #include "fs_test.h"
 
+#include "fw_thesis_ground.h"
+
 #include <string.h>
 
 #include "core/integrate.h"
@@ -19,6 +21,7 @@ static fs_fw_params make(fs_fw_variant v, fs_fw_base_mode bm, fs_fw_control c, i
     fs_fw_params p;
     char err[128];
     fs_fw_params_default(&p);
+    thesis_ground(&p);
     p.variant = v, p.base_mode = bm, p.control = c, p.limits = limits;
     assert_int_equal(fs_fw_params_finalize(&p, err, sizeof err), 0);
     return p;
@@ -290,6 +293,7 @@ static double energy_drift(fs_fw_base_mode mode, double h)
     fs_fw_params p;
     char err[128];
     fs_fw_params_default(&p);
+    thesis_ground(&p);
     p.variant = FS_FW_8DOF, p.base_mode = mode, p.control = FS_FW_CTRL_TORQUE;
     p.limits = 0;
     p.b_z = p.b_roll = p.b_pitch = 0.0;

@@ -131,7 +131,7 @@ static void test_forwarder_setpoint(void **st)
 {
     (void)st;
     fs_fw_params *p = fw_params("setpoint");
-    fs_fw_command drive = {.setpoint = {0.3, -0.05, -1.4}};
+    fs_fw_command drive = {.setpoint = {0.3, 1.0, -1.8}}; /* the head stays clear of the ground */
     fs_fw_state s;
     fs_fw_command last, hold;
     fw_operate(p, &s, &drive, &last);

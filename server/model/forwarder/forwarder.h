@@ -20,6 +20,7 @@
 
 #include <stdint.h>
 
+#include "fw_contact.h"
 #include "fw_control.h"
 #include "fw_dynamics.h"
 #include "fw_params.h"
@@ -53,6 +54,18 @@ typedef struct fs_fw_state {
     uint32_t limit_flags; /* bit i: set-point of joint i held at a limit */
     int fault;            /* 1: a step failed (M not positive definite or non-finite
                              numbers) and was undone; frozen until a reset */
+    /* Ground contact and tip-over (fw_contact.h, fw_stability.h), at the
+     * end of the last step. */
+    double wheel_load[FS_FW_NWHEELS]; /* [N] */
+    double tool_force[3];             /* [N], world */
+    double tool_pen;                  /* deepest tool penetration [m] (< 0: above ground) */
+    double tool_speed;                /* fastest tool point [m/s] */
+    double stability, stability_beta; /* force-angle θ_min [rad], β_min [N m] */
+    double vc_prev[3], L_prev[3];     /* mass state of the previous step (inertial terms) */
+    int mom_valid;                    /* vc_prev / L_prev hold */
+    int below_warn;                   /* stability under stability_warn now */
+    uint32_t stability_warnings;      /* event counter: entries below the warning margin */
+    uint32_t overturned;              /* 1: past the tip-over point; frozen until a reset */
 } fs_fw_state;
 
 #define FS_FW_NFRAMES 7 /* base, links 1..5 (unused repeat the last), end point */
@@ -77,7 +90,14 @@ typedef struct fs_fw_obs {
     double frames[3 * FS_FW_NFRAMES]; /* frame origins, world [m] */
     double energy;                    /* total mechanical energy [J] */
     double tree_mass;
+    double wheel_load[FS_FW_NWHEELS]; /* FL, RL, RR, FR [N] (lumped: from the base rows) */
+    double tool_force[3];             /* head + grapple ground contact force [N] */
+    double stability, stability_beta; /* force-angle margin θ_min [rad], β_min [N m] */
+    double com[3];                    /* centre of mass of machine plus load [m] */
     uint32_t variant, control, limit_flags, fault;
+    uint32_t wheel_contact;      /* bit i: wheel i carries load */
+    uint32_t stability_warnings; /* event counter (fw_stability.h) */
+    uint32_t overturned;         /* 1: the machine tipped over; frozen until a reset */
 } fs_fw_obs;
 
 /* Convenience for tools and tests: the model's functions with their types. */

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "core/linalg.h"
+#include "fw_contact.h"
 
 /* Body i of the mechanism gets `load` kg as a point mass at `at` (own frame):
  * general parallel-axis merge, thesis Sec. 5.2.2, Eq. 5.52–5.64, docs/models.md F3. */
@@ -232,43 +233,85 @@ void fs_fw_tire_forces(const fs_fw_params *p, const double *q, const double *qd,
     out[2] = -p->k_pitch * q[2] - p->b_pitch * qd[2];
 }
 
-/* Residual of the base equilibrium: G_base + K X. */
-static void eq_residual(const fs_fw_params *p, const fs_fw_mech *m, const double *qa,
+/* Residual of the base equilibrium: G_base − T_ground (= G + K X with the
+ * lumped tires). */
+static void eq_residual(const fs_fw_params *p, const fs_fw_mech *m, const double *qa, int tools,
                         const double X[3], double r[3])
 {
-    double q[FS_FW_NMAX], G[FS_FW_NMAX];
+    double q[FS_FW_NMAX], G[FS_FW_NMAX], T[FS_FW_NMAX];
     q[0] = X[0], q[1] = X[1], q[2] = X[2];
     for (int i = 0; i < m->n_arm; i++)
         q[3 + i] = qa[i];
     fs_fw_gravity(m, q, G);
-    r[0] = G[0] + p->k_z * X[0];
-    r[1] = G[1] + p->k_roll * X[1];
-    r[2] = G[2] + p->k_pitch * X[2];
+    fs_fw_ground_generalized_tools(p, m, q, NULL, tools, T, NULL);
+    for (int i = 0; i < 3; i++)
+        r[i] = G[i] - T[i];
 }
 
+/* Where the base Newton starts: undeflected and level (the lumped model's
+ * linear equations converge from anywhere); on wheels, aligned with the
+ * ground under the machine and sunk by the static deflection of the weight,
+ * so every wheel starts in contact. */
+static void eq_start(const fs_fw_params *p, const fs_fw_mech *m, double x[3])
+{
+    x[0] = x[1] = x[2] = 0.0;
+    if (p->contact != FS_FW_CONTACT_WHEELS)
+        return;
+    double h, gx, gy, mass = m->m0;
+    fs_fw_terrain_height(&p->terrain, 0.0, 0.0, &h, &gx, &gy);
+    for (int i = 0; i < m->n_arm; i++)
+        mass += m->chain.link[i].mass;
+    const double nz = 1.0 / sqrt(1.0 + gx * gx + gy * gy);
+    x[1] = asin(gy * nz), x[2] = atan(-gx);
+    /* The base COM sits wheel_depth above the ground along the normal, so
+     * wheel_depth / n_z above it vertically; the tires sink by the weight. */
+    x[0] = p->wheel_depth * (1.0 / nz - 1.0) - mass * p->g / (4.0 * p->wheel_k);
+}
+
+/* Newton with a backtracking line search on |r|: the wheel contacts are
+ * piecewise linear (a wheel that lifts stops pushing), and a full step can
+ * lift one near the tipping point; halving until |r| falls keeps the
+ * iteration on the supported branch. The lumped tires are linear and take
+ * full steps, as before. */
 int fs_fw_base_equilibrium(const fs_fw_params *p, const fs_fw_mech *m, const double *qa,
                            double X[3])
 {
-    double x[3] = {0, 0, 0};
-    for (int it = 0; it < 30; it++) {
-        double r0[3], J[9], dx[3], nr[3];
-        eq_residual(p, m, qa, x, r0);
+    return fs_fw_base_equilibrium_ex(p, m, qa, 1, X);
+}
+
+int fs_fw_base_equilibrium_ex(const fs_fw_params *p, const fs_fw_mech *m, const double *qa,
+                              int tools, double X[3])
+{
+    double x[3], r0[3];
+    eq_start(p, m, x);
+    eq_residual(p, m, qa, tools, x, r0);
+    for (int it = 0; it < 80; it++) {
+        double J[9], dx[3], nr[3];
         /* Forward-difference Jacobian: the residual is smooth and nearly
          * linear (stiffness dominates), so 1e-7 steps are ample. */
         for (int j = 0; j < 3; j++) {
             double xp[3] = {x[0], x[1], x[2]}, r1[3];
             xp[j] += 1e-7;
-            eq_residual(p, m, qa, xp, r1);
+            eq_residual(p, m, qa, tools, xp, r1);
             for (int i = 0; i < 3; i++)
                 J[3 * i + j] = (r1[i] - r0[i]) / 1e-7;
         }
         for (int i = 0; i < 3; i++)
             nr[i] = -r0[i];
         if (fs_lu_solve(3, J, nr, dx) != 0)
-            return -1;
-        for (int i = 0; i < 3; i++)
-            x[i] += dx[i];
-        if (fabs(dx[0]) < 1e-13 && fabs(dx[1]) < 1e-13 && fabs(dx[2]) < 1e-13) {
+            break;
+        const double n0 = fs_v3_dot(r0, r0);
+        double a = 1.0, xt[3], rt[3];
+        for (int ls = 0; ls < 30; ls++, a *= 0.5) {
+            for (int i = 0; i < 3; i++)
+                xt[i] = x[i] + a * dx[i];
+            eq_residual(p, m, qa, tools, xt, rt);
+            if (fs_v3_dot(rt, rt) <= n0)
+                break;
+        }
+        fs_v3_copy(x, xt);
+        fs_v3_copy(r0, rt);
+        if (fabs(a * dx[0]) < 1e-13 && fabs(a * dx[1]) < 1e-13 && fabs(a * dx[2]) < 1e-13) {
             fs_v3_copy(X, x);
             return 0;
         }
@@ -280,16 +323,22 @@ int fs_fw_base_equilibrium(const fs_fw_params *p, const fs_fw_mech *m, const dou
 /* Residual of the passive rows listed in idx: G + K X on base rows, G on
  * pendulum rows. */
 static void static_residual(const fs_fw_params *p, const fs_fw_mech *m, const double *q,
-                            const int *idx, int k, double *r)
+                            const int *idx, int k, int tools, double *r)
 {
-    double G[FS_FW_NMAX];
+    double G[FS_FW_NMAX], T[FS_FW_NMAX];
     fs_fw_gravity(m, q, G);
-    const double kb[3] = {p->k_z, p->k_roll, p->k_pitch};
+    fs_fw_ground_generalized_tools(p, m, q, NULL, tools, T, NULL);
     for (int i = 0; i < k; i++)
-        r[i] = G[idx[i]] + (idx[i] < m->nb ? kb[idx[i]] * q[idx[i]] : 0.0);
+        r[i] = G[idx[i]] - T[idx[i]];
 }
 
 int fs_fw_static_equilibrium(const fs_fw_params *p, const fs_fw_mech *m, int pendulum, double *q)
+{
+    return fs_fw_static_equilibrium_ex(p, m, pendulum, 1, q);
+}
+
+int fs_fw_static_equilibrium_ex(const fs_fw_params *p, const fs_fw_mech *m, int pendulum, int tools,
+                                double *q)
 {
     int idx[5], k = 0;
     for (int i = 0; i < m->nb; i++)
@@ -300,12 +349,12 @@ int fs_fw_static_equilibrium(const fs_fw_params *p, const fs_fw_mech *m, int pen
         return 0;
     for (int it = 0; it < 40; it++) {
         double r0[5], J[25], dx[5], nr[5], step = 0.0;
-        static_residual(p, m, q, idx, k, r0);
+        static_residual(p, m, q, idx, k, tools, r0);
         for (int j = 0; j < k; j++) {
             double qq[FS_FW_NMAX], r1[5];
             memcpy(qq, q, sizeof(double) * (size_t)m->n);
             qq[idx[j]] += 1e-7;
-            static_residual(p, m, qq, idx, k, r1);
+            static_residual(p, m, qq, idx, k, tools, r1);
             for (int i = 0; i < k; i++)
                 J[k * i + j] = (r1[i] - r0[i]) / 1e-7;
         }
@@ -373,7 +422,12 @@ double fs_fw_energy(const fs_fw_params *p, const fs_fw_mech *m, const double *q,
         fs_m3_mulv(c, r[i + 1], l->com);
         pe += l->mass * m->g * (pos[i + 1][2] + c[2]);
     }
-    if (m->nb)
+    if (m->nb && p->contact == FS_FW_CONTACT_LUMPED)
         pe += 0.5 * (p->k_z * q[0] * q[0] + p->k_roll * q[1] * q[1] + p->k_pitch * q[2] * q[2]);
+    if ((m->nb && p->contact == FS_FW_CONTACT_WHEELS) || p->tool_contact) {
+        fs_fw_frames f;
+        fs_fw_frames_libm(m, q, NULL, FS_FW_FRAMES_POSES, &f);
+        pe += fs_fw_contact_energy(p, m, &f);
+    }
     return ke + pe;
 }

@@ -134,6 +134,13 @@ void fs_fw_tire_forces(const fs_fw_params *p, const double *q, const double *qd,
 int fs_fw_base_equilibrium(const fs_fw_params *p, const fs_fw_mech *m, const double *qa,
                            double X[3]);
 
+/* The same with the tool contacts left out when tools = 0 (a start pose
+ * with the head in the ground). */
+int fs_fw_base_equilibrium_ex(const fs_fw_params *p, const fs_fw_mech *m, const double *qa,
+                              int tools, double X[3]);
+int fs_fw_static_equilibrium_ex(const fs_fw_params *p, const fs_fw_mech *m, int pendulum, int tools,
+                                double *q);
+
 /* Static equilibrium of the passive coordinates at q (n entries, updated in
  * place): the base (when compliant) and, with pendulum = 1 on a 5-link arm,
  * the pin and head hanging (G4 = G5 = 0), the powered joints held. Newton

@@ -9,6 +9,7 @@
 #include "forwarder.h"
 #include "fw_hydraulics.h"
 #include "fw_kinematics.h"
+#include "fw_stability.h"
 
 #define HOLD_PRESSURE 20.0e5 /* [P] lower-chamber pressure of a held load */
 #define TREE_MAX      1.0e4  /* [P] heaviest tree the head takes [kg] */
@@ -26,6 +27,26 @@ static double load_of(const fs_fw_params *p, double tree)
 static int uses_controller(const fs_fw_params *p)
 {
     return p->control == FS_FW_CTRL_SETPOINT || p->control == FS_FW_CTRL_JOYSTICK;
+}
+
+/* The start configuration q from arm angles qa: the base in static
+ * equilibrium on the ground (thesis Sec. 6.3.2, docs/models.md F3) and, with rehang, the pendulums
+ * hanging — Eq. 6.24/6.25 is exact only on a level base, so G4 = G5 = 0 is
+ * solved together with the base. Returns 0, or -1 if a Newton failed. */
+static int settle(const fs_fw_params *p, const fs_fw_mech *m, const double qa[5], int rehang,
+                  int tools, double *q)
+{
+    int rc = 0;
+    for (int i = 0; i < p->n_arm; i++)
+        q[p->nb + i] = qa[i];
+    if (p->compliant) {
+        double X[3];
+        rc |= fs_fw_base_equilibrium_ex(p, m, qa, tools, X);
+        q[0] = X[0], q[1] = X[1], q[2] = X[2];
+    }
+    if (rehang && p->n_arm == 5)
+        rc |= fs_fw_static_equilibrium_ex(p, m, 1, tools, q);
+    return rc;
 }
 
 void fs_fw_state_init(const fs_fw_params *p, fs_fw_state *s)
@@ -47,20 +68,43 @@ void fs_fw_state_init(const fs_fw_params *p, fs_fw_state *s)
     }
     fs_fw_mech m;
     fs_fw_mech_build(p, load_of(p, s->tree_mass), &m);
-    for (int i = 0; i < p->n_arm; i++)
-        s->q[p->nb + i] = qa[i];
-    if (p->compliant) {
-        double X[3];
-        fs_fw_base_equilibrium(p, &m, qa, X); /* thesis Sec. 6.3.2, docs/models.md F3 */
-        s->q[0] = X[0], s->q[1] = X[1], s->q[2] = X[2];
+    if (settle(p, &m, qa, rehang, 1, s->q) != 0 && p->tool_contact) {
+        /* A start pose with the head in the ground has no equilibrium the
+         * Newton finds: settle without the tool contact, which then pushes
+         * the head out in the first steps. */
+        settle(p, &m, qa, rehang, 0, s->q);
     }
-    /* Hanging pendulums: Eq. 6.24/6.25 is exact only on a level base; solve
-     * G4 = G5 = 0 together with the base so the machine starts at rest. */
-    if (rehang && p->n_arm == 5)
-        fs_fw_static_equilibrium(p, &m, 1, s->q);
     for (int i = 0; i < 3; i++)
         s->qs[i] = (p->control == FS_FW_CTRL_SETPOINT) ? p->qd[i] : qa[i];
     s->limit_flags = fs_fw_clamp_setpoint(p, s->qs);
+    {
+        /* Loads and the static force-angle measure at the start. */
+        fs_fw_frames f;
+        fs_fw_contact ct;
+        fs_fw_mass_state ms;
+        double T[FS_FW_NMAX], pts[4][3];
+        fs_fw_frames_libm(&m, s->q, NULL, FS_FW_FRAMES_VELOCITIES, &f);
+        fs_fw_ground_generalized(p, &m, s->q, NULL, T, &ct);
+        for (int i = 0; i < p->nb; i++)
+            s->tau[i] = T[i];
+        memcpy(s->wheel_load, ct.wheel_load, sizeof s->wheel_load);
+        memcpy(s->tool_force, ct.tool_force, sizeof s->tool_force);
+        fs_fw_mass_state_at(p, &m, &f, &ms);
+        double fr[3] = {ct.tool_force[0], ct.tool_force[1], ct.tool_force[2] - ms.mass * p->g};
+        double nr[3] = {0, 0, 0};
+        for (int t = 0; t < FS_FW_NTOOL; t++) {
+            double r[3], mo[3];
+            fs_v3_sub(r, ct.tool_point[t], ms.c);
+            fs_v3_cross(mo, r, ct.tool_f[t]);
+            fs_v3_add(nr, nr, mo);
+        }
+        const int np = fs_fw_support_polygon(p, &m, &f, &ct, pts);
+        fs_fw_force_angle((const double(*)[3])pts, np, ms.c, fr, nr, &s->stability,
+                          &s->stability_beta);
+        /* below_warn stays 0: a start under the margin is reported by the
+         * first step, as an event. */
+        s->overturned = p->compliant && fs_fw_past_tipping(p, &m, &f, ms.c);
+    }
     if (p->control == FS_FW_CTRL_HYDRAULIC) {
         double G[FS_FW_NMAX];
         fs_fw_hyd_kin k;
@@ -117,23 +161,49 @@ typedef struct step_ctx {
     double torque[3]; /* torque mode, sanitized */
     double spool_cmd[3];
     int fault;
+    int tools; /* evaluate the tool contacts in this step's stages */
     fs_fw_eval_cache cache;
 } step_ctx;
 
+/* Ground generalized forces at (q, q̇) into T (n rows, overwritten): lumped
+ * tires or wheels, and the tool contacts, with the trigonometry of kin. */
+static void ground_forces(const step_ctx *c, const double *q, const double *qd,
+                          const fs_fw_kin *kin, double *T, fs_fw_contact *out)
+{
+    const fs_fw_params *p = c->p;
+    for (int i = 0; i < p->n; i++)
+        T[i] = 0.0;
+    if (p->nb && p->contact == FS_FW_CONTACT_LUMPED)
+        fs_fw_tire_forces(p, q, qd, T);
+    if (!(p->compliant && p->contact == FS_FW_CONTACT_WHEELS) && !c->tools) {
+        if (out)
+            memset(out, 0, sizeof *out);
+        return;
+    }
+    fs_fw_frames f;
+    const int level = c->tools ? FS_FW_FRAMES_POSES : FS_FW_FRAMES_BASE;
+    if (kin)
+        fs_fw_frames_at(c->m, kin->c, kin->s, kin->rw0, q, qd, level, &f);
+    else
+        fs_fw_frames_libm(c->m, q, qd, level, &f);
+    fs_fw_contact_forces(p, c->m, &f, qd, c->tools, T, out);
+}
+
 /* Generalized forces T at (q, q̇) except in hydraulic mode. */
-static void applied_forces(const step_ctx *c, const double *q, const double *qd, double *T)
+static void applied_forces(const step_ctx *c, const double *q, const double *qd,
+                           const fs_fw_kin *kin, double *T)
 {
     const fs_fw_params *p = c->p;
     const int nb = p->nb;
-    for (int i = 0; i < p->n; i++)
-        T[i] = 0.0;
-    if (nb)
-        fs_fw_tire_forces(p, q, qd, T);
+    ground_forces(c, q, qd, kin, T, NULL);
+    double u[3] = {0, 0, 0};
     if (uses_controller(p))
-        fs_fw_control_torque(&c->s->gains, c->s->qs, c->s->qs_rate, q + nb, qd + nb, T + nb);
+        fs_fw_control_torque(&c->s->gains, c->s->qs, c->s->qs_rate, q + nb, qd + nb, u);
     else if (p->control == FS_FW_CTRL_TORQUE)
         for (int i = 0; i < 3; i++)
-            T[nb + i] = c->torque[i];
+            u[i] = c->torque[i];
+    for (int i = 0; i < 3; i++)
+        T[nb + i] += u[i];
 }
 
 static void accel(void *vctx, double t, const double *q, const double *qd, double *qdd)
@@ -141,8 +211,11 @@ static void accel(void *vctx, double t, const double *q, const double *qd, doubl
     (void)t;
     step_ctx *c = vctx;
     double T[FS_FW_NMAX];
-    applied_forces(c, q, qd, T);
-    if (fs_fw_forward_dynamics_cached(c->m, &c->cache, q, qd, T, qdd) != 0) {
+    /* Kinematics (and M's factor) first, so the contacts reuse its trig. */
+    const fs_fw_kin *kin = fs_fw_eval_at(c->m, &c->cache, q);
+    if (kin)
+        applied_forces(c, q, qd, kin, T);
+    if (!kin || fs_fw_forward_dynamics_cached(c->m, &c->cache, q, qd, T, qdd) != 0) {
         c->fault = 1;
         for (int i = 0; i < c->p->n; i++)
             qdd[i] = 0.0;
@@ -156,15 +229,15 @@ static void hyd_forces(const step_ctx *c, const double *y, const fs_fw_kin *kin,
 {
     const fs_fw_params *p = c->p;
     const int n = p->n, nb = p->nb;
-    for (int i = 0; i < n; i++)
-        T[i] = 0.0;
-    if (nb)
-        fs_fw_tire_forces(p, y, y + n, T);
+    ground_forces(c, y, y + n, kin, T, NULL);
     if (kin)
         fs_fw_hyd_kinematics_cs(p, y + nb, kin->c, kin->s, y + n + nb, k);
     else
         fs_fw_hyd_kinematics(p, y + nb, y + n + nb, k);
-    fs_fw_hyd_torques(p, k, y + 2 * n, T + nb);
+    double u[3];
+    fs_fw_hyd_torques(p, k, y + 2 * n, u);
+    for (int i = 0; i < 3; i++)
+        T[nb + i] += u[i]; /* on top of the tool contact's share */
 }
 
 static void hyd_deriv(void *vctx, double t, const double *y, double *yd)
@@ -177,10 +250,10 @@ static void hyd_deriv(void *vctx, double t, const double *y, double *yd)
     fs_fw_hyd_kin k;
     /* Kinematics (and M's factor) first, so the cylinders reuse its trig. */
     const fs_fw_kin *kin = fs_fw_eval_at(c->m, &c->cache, y);
-    hyd_forces(c, y, kin, &k, T);
     for (int i = 0; i < n; i++)
         yd[i] = y[n + i];
-    if (fs_fw_forward_dynamics_cached(c->m, &c->cache, y, y + n, T, yd + n) != 0) {
+    hyd_forces(c, y, kin, &k, T);
+    if (!kin || fs_fw_forward_dynamics_cached(c->m, &c->cache, y, y + n, T, yd + n) != 0) {
         c->fault = 1;
         for (int i = 0; i < n; i++)
             yd[n + i] = 0.0;
@@ -188,6 +261,112 @@ static void hyd_deriv(void *vctx, double t, const double *y, double *yd)
     fs_fw_hyd_pressure_rates(p, &k, y + 2 * n, y + 2 * n + 6, yd + 2 * n);
     for (int i = 0; i < 3; i++)
         yd[2 * n + 6 + i] = (c->spool_cmd[i] - y[2 * n + 6 + i]) / p->spool_tau;
+}
+
+/* The new state's kinematics from the step's trig anchor (a few
+ * multiplications, no libm), as fs_fw_eval_at would build it. */
+static void end_kin(const step_ctx *c, const double *q, fs_fw_kin *k)
+{
+    const fs_fw_params *p = c->p;
+    const int na = p->n_arm;
+    for (int i = 0; i < na; i++)
+        fs_fw_eval_arm_trig(&c->cache, i, q[p->nb + i], &k->c[i], &k->s[i]);
+    if (p->nb) {
+        double cx, sx, cy, sy;
+        fs_fw_eval_arm_trig(&c->cache, na, q[1], &cx, &sx);
+        fs_fw_eval_arm_trig(&c->cache, na + 1, q[2], &cy, &sy);
+        double *r = k->rw0;
+        r[0] = cy, r[1] = sy * sx, r[2] = sy * cx;
+        r[3] = 0.0, r[4] = cx, r[5] = -sx;
+        r[6] = -sy, r[7] = cy * sx, r[8] = cy * cx;
+        k->cx = cx, k->sx = sx;
+    } else {
+        memcpy(k->rw0, c->m->rw0, sizeof k->rw0);
+        k->cx = 1.0, k->sx = 0.0;
+    }
+}
+
+/* After a good step: the forces applied at the new state (τ), the contact
+ * loads, the force-angle measure and its events, and the tip-over check. */
+static void end_of_step(step_ctx *c, fs_fw_state *s, double dt)
+{
+    const fs_fw_params *p = c->p;
+    const int n = p->n, nb = p->nb;
+    fs_fw_kin kin;
+    end_kin(c, s->q, &kin);
+    fs_fw_frames f;
+    fs_fw_frames_at(c->m, kin.c, kin.s, kin.rw0, s->q, s->qd, FS_FW_FRAMES_VELOCITIES, &f);
+    /* τ: the base rows carry the ground forces, the arm rows the actuators
+     * (the tool contact's share of the arm rows is in tool_force). */
+    double Tg[FS_FW_NMAX];
+    fs_fw_contact ct;
+    for (int i = 0; i < n; i++)
+        Tg[i] = 0.0;
+    if (nb && p->contact == FS_FW_CONTACT_LUMPED)
+        fs_fw_tire_forces(p, s->q, s->qd, Tg);
+    fs_fw_contact_forces(p, c->m, &f, s->qd, p->tool_contact, Tg, &ct);
+    if (p->control == FS_FW_CTRL_HYDRAULIC) {
+        fs_fw_hyd_kin k;
+        double T[FS_FW_NMAX];
+        fs_fw_hyd_kinematics_cs(p, s->q + nb, kin.c, kin.s, s->qd + nb, &k);
+        for (int i = 0; i < n; i++)
+            T[i] = 0.0;
+        fs_fw_hyd_torques(p, &k, s->pr, T + nb);
+        for (int i = 0; i < p->n_arm; i++)
+            s->tau[nb + i] = T[nb + i];
+    } else {
+        double u[3] = {0, 0, 0};
+        if (uses_controller(p))
+            fs_fw_control_torque(&s->gains, s->qs, s->qs_rate, s->q + nb, s->qd + nb, u);
+        else if (p->control == FS_FW_CTRL_TORQUE)
+            for (int i = 0; i < 3; i++)
+                u[i] = c->torque[i];
+        for (int i = 0; i < p->n_arm; i++)
+            s->tau[nb + i] = i < 3 ? u[i] : 0.0;
+    }
+    for (int i = 0; i < nb; i++)
+        s->tau[i] = Tg[i];
+    memcpy(s->wheel_load, ct.wheel_load, sizeof s->wheel_load);
+    memcpy(s->tool_force, ct.tool_force, sizeof s->tool_force);
+    s->tool_pen = fmax(ct.tool_pen[0], p->n_arm == 5 ? ct.tool_pen[1] : -1e300);
+    /* How fast a tool point can close on the ground (the next step skips
+     * the tool contacts while they cannot reach it: fs_fw_step). */
+    s->tool_speed = 0.0;
+    if (p->tool_contact)
+        for (int k = 0; k < (p->n_arm == 5 ? 2 : 1); k++)
+            s->tool_speed =
+                fmax(s->tool_speed, fs_v3_norm(f.v[p->n_arm == 5 && k == 0 ? 5 : p->n_arm + 1]));
+
+    /* Force-angle measure: f_r = gravity − M a_c + tool contact, n_r about
+     * the COM = −dL/dt + moments of the tool contact (fw_stability.h). */
+    fs_fw_mass_state ms;
+    fs_fw_mass_state_at(p, c->m, &f, &ms);
+    double fr[3] = {0.0, 0.0, -ms.mass * p->g}, nr[3] = {0, 0, 0};
+    if (s->mom_valid)
+        for (int k = 0; k < 3; k++) {
+            fr[k] -= ms.mass * (ms.vc[k] - s->vc_prev[k]) / dt;
+            nr[k] -= (ms.L[k] - s->L_prev[k]) / dt;
+        }
+    for (int t = 0; t < FS_FW_NTOOL; t++) {
+        double r[3], mo[3];
+        fs_v3_add(fr, fr, ct.tool_f[t]);
+        fs_v3_sub(r, ct.tool_point[t], ms.c);
+        fs_v3_cross(mo, r, ct.tool_f[t]);
+        fs_v3_add(nr, nr, mo);
+    }
+    memcpy(s->vc_prev, ms.vc, sizeof s->vc_prev);
+    memcpy(s->L_prev, ms.L, sizeof s->L_prev);
+    s->mom_valid = 1;
+    double pts[4][3];
+    const int np = fs_fw_support_polygon(p, c->m, &f, &ct, pts);
+    fs_fw_force_angle((const double(*)[3])pts, np, ms.c, fr, nr, &s->stability, &s->stability_beta);
+    const int below = s->stability < p->stability_warn;
+    if (below && !s->below_warn)
+        s->stability_warnings++;
+    s->below_warn = below;
+    if (nb && (fs_fw_past_tipping(p, c->m, &f, ms.c) || fabs(s->q[1]) > p->overturn_angle ||
+               fabs(s->q[2]) > p->overturn_angle))
+        s->overturned = 1;
 }
 
 static double clamp_unit(double a)
@@ -206,8 +385,9 @@ void fs_fw_step(const fs_fw_params *p, fs_fw_state *s, const fs_fw_command *cmd,
     }
     if (!(dt > 0.0) || !isfinite(dt))
         return;
-    if (s->fault) {
-        /* Frozen: a fault is visible in the observation, time still runs. */
+    if (s->fault || s->overturned) {
+        /* Frozen: a fault or a tip-over is visible in the observation, time
+         * still runs; only a reset brings the machine back. */
         s->t += dt, s->steps++;
         return;
     }
@@ -221,6 +401,11 @@ void fs_fw_step(const fs_fw_params *p, fs_fw_state *s, const fs_fw_command *cmd,
      * (kinematics and factor), of which only `valid` needs a value. */
     step_ctx c;
     c.p = p, c.m = &m, c.s = s, c.fault = 0, c.cache.valid = 0;
+    /* The tool contacts are exactly zero while no tool point is in the
+     * ground; skip them when none can get there within this step: from
+     * its clearance at the step's start, at its speed then plus a bound of
+     * 100 m/s² on its acceleration, with 5 cm to spare. */
+    c.tools = p->tool_contact && !(-s->tool_pen > 0.05 + 2.0 * s->tool_speed * dt + 50.0 * dt * dt);
     for (int i = 0; i < 3; i++)
         c.torque[i] = c.spool_cmd[i] = 0.0;
     switch (p->control) {
@@ -275,16 +460,9 @@ void fs_fw_step(const fs_fw_params *p, fs_fw_state *s, const fs_fw_command *cmd,
         memcpy(s->qd, y + n, sizeof(double) * (size_t)n);
         memcpy(s->pr, y + 2 * n, sizeof s->pr);
         memcpy(s->spool, y + 2 * n + 6, sizeof s->spool);
-        /* τ at the new state; its cylinder trig from the step's anchor. */
-        fs_fw_kin kin = {.c = {1.0}}; /* only boom and stick are read */
-        for (int i = 1; i < 3; i++)
-            fs_fw_eval_arm_trig(&c.cache, i, y[p->nb + i], &kin.c[i], &kin.s[i]);
-        fs_fw_hyd_kin k;
-        hyd_forces(&c, y, &kin, &k, s->tau);
     } else {
         /* RKN4 (Eq. 6.1–6.7); the control law is re-evaluated at every stage. */
         fs_rkn4_step(accel, &c, n, s->t, dt, s->q, s->qd);
-        applied_forces(&c, s->q, s->qd, s->tau);
     }
     /* A step that fails (M not positive definite) or leaves the numbers
      * finite no more is undone: the state keeps its last good values and
@@ -297,6 +475,8 @@ void fs_fw_step(const fs_fw_params *p, fs_fw_state *s, const fs_fw_command *cmd,
     if (c.fault || !finite) {
         memcpy(s, &before, sizeof *s);
         s->fault = 1;
+    } else {
+        end_of_step(&c, s, dt);
     }
     s->t += dt;
     s->steps++;
@@ -371,6 +551,30 @@ void fs_fw_observe(const fs_fw_params *p, const fs_fw_state *s, fs_fw_obs *o)
     }
     o->energy = fs_fw_energy(p, &m, s->q, s->qd);
     o->tree_mass = s->tree_mass;
+    if (p->nb && p->contact == FS_FW_CONTACT_LUMPED) {
+        /* The lumped rows as four corner loads (statics of the rectangle). */
+        for (int i = 0; i < FS_FW_NWHEELS; i++) {
+            const double x = p->wheel_xy[i][0], y = p->wheel_xy[i][1];
+            o->wheel_load[i] =
+                s->tau[0] / 4.0 + s->tau[1] * y / (4.0 * y * y) - s->tau[2] * x / (4.0 * x * x);
+        }
+    } else {
+        memcpy(o->wheel_load, s->wheel_load, sizeof o->wheel_load);
+    }
+    for (int i = 0; i < FS_FW_NWHEELS; i++)
+        o->wheel_contact |= (o->wheel_load[i] > 0.0 ? 1u : 0u) << i;
+    memcpy(o->tool_force, s->tool_force, sizeof o->tool_force);
+    o->stability = s->stability;
+    o->stability_beta = s->stability_beta;
+    {
+        fs_fw_frames f;
+        fs_fw_mass_state ms;
+        fs_fw_frames_libm(&m, s->q, NULL, FS_FW_FRAMES_VELOCITIES, &f);
+        fs_fw_mass_state_at(p, &m, &f, &ms);
+        memcpy(o->com, ms.c, sizeof o->com);
+    }
+    o->stability_warnings = s->stability_warnings;
+    o->overturned = s->overturned;
     o->variant = (uint32_t)p->variant;
     o->control = (uint32_t)p->control;
     o->limit_flags = s->limit_flags;
@@ -460,12 +664,22 @@ static const fs_field obs_fields[] = {
     OF(power, 3, "W", "actuator power tau*qd: swing, boom, stick"),
     OF(spool, 3, "1", "valve spool positions (hydraulic mode)"),
     OF(frames, 3 * FS_FW_NFRAMES, "m", "frame origins: base, links 1-5, grapple"),
-    OF(energy, 1, "J", "kinetic + gravity + tire spring energy"),
+    OF(energy, 1, "J", "kinetic + gravity + tire and contact spring energy"),
     OF(tree_mass, 1, "kg", "tree held by the head"),
+    OF(wheel_load, FS_FW_NWHEELS, "N",
+       "wheel loads: front left, rear left, rear right, front right"),
+    OF(tool_force, 3, "N", "head and grapple ground contact force, world frame"),
+    OF(stability, 1, "rad", "force-angle tip-over margin (smallest angle over the support edges)"),
+    OF(stability_beta, 1, "N m",
+       "force-angle measure beta = theta |d| |f_r| of the edge with the smallest theta"),
+    OF(com, 3, "m", "centre of mass of machine plus load, world frame"),
     OU(variant, "", "model variant: 3, 5, 6 or 8 (dof)"),
     OU(control, "", "0 setpoint, 1 joystick, 2 hydraulic, 3 torque"),
     OU(limit_flags, "", "bit i: joint i's set-point held at a limit"),
     OU(fault, "", "1: a step failed and was undone; the state is frozen until a reset"),
+    OU(wheel_contact, "", "bit i: wheel i (FL, RL, RR, FR) carries load"),
+    OU(stability_warnings, "", "event counter: the stability margin fell below stability_warn"),
+    OU(overturned, "", "1: the machine tipped over; frozen until a reset"),
 };
 
 const fs_model fs_forwarder_model = {

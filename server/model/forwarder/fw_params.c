@@ -30,9 +30,15 @@ void fs_fw_params_default(fs_fw_params *p)
     p->limits = 1;
     p->tip_load = 0.0;
     p->tree_mass = 0.0;
-    /* Table 6.2 initial and desired configuration. */
-    p->q0[0] = 0.0, p->q0[1] = 0.0, p->q0[2] = 0.0, p->q0[3] = -90.0 * D2R, p->q0[4] = 0.0;
-    p->q0_pin_hanging = 0;
+    /* Start: a ready pose clear of the ground [P] — boom up 60°, stick
+     * folded to −110°, pin and head hanging, grapple ~0.4 m above level
+     * ground. (Table 6.2's q0 = (0, 0, 0, −90°, 0) puts the hanging head
+     * 1.2 m below the ground once the stick is held inside its cylinder's
+     * range; the validation cases set it explicitly.) Desired
+     * configuration: Table 6.2. */
+    p->q0[0] = 0.0, p->q0[1] = 60.0 * D2R, p->q0[2] = -110.0 * D2R, p->q0[3] = -40.0 * D2R;
+    p->q0[4] = 0.0;
+    p->q0_pin_hanging = 1;
     p->qd[0] = 10.0 * D2R, p->qd[1] = -10.0 * D2R, p->qd[2] = -10.0 * D2R;
 
     /* Geometry, Tables 2.1 and 3.1 (long stick). */
@@ -72,6 +78,24 @@ void fs_fw_params_default(fs_fw_params *p)
     /* Tires, Tables 4.3 and 4.4. */
     p->k_z = 1931785.0, p->k_roll = 4713255.0, p->k_pitch = 4486718.0;
     p->b_z = 5360.0, p->b_roll = 13080.0, p->b_pitch = 12450.0;
+
+    /* Ground and contacts: not in the thesis (its base stands on a lumped
+     * two-way spring, Sec 3.3); all [P] except what the wheels inherit from
+     * Tables 4.3/4.4 (fw_contact.h). */
+    p->contact = FS_FW_CONTACT_WHEELS;
+    p->tool_contact = 1;
+    p->wheel_depth = 1.2; /* [P] base COM 1.2 m above the ground (6 x 3.1 x 1.5 m box on
+                             ~0.6 m wheel radius) */
+    p->terrain.kind = FS_FW_GROUND_LEVEL;
+    p->terrain.cell = 1.0;    /* [P] */
+    p->terrain.scale = 0.05;  /* [P] PGM: 5 cm per grey level */
+    p->tool_k = 2.0e6;        /* [P] the crane pressing its head down with ~30 kN sinks 1.5 cm */
+    p->tool_b = 2.0e4;        /* [P] ζ ≈ 0.2 against the ~1 t head; RK4-stable at h = 10 ms
+                                 (ω h ≈ 0.8, b h / m ≈ 0.7 for ~300 kg at the grapple) */
+    p->tool_mu = 0.6;         /* [P] steel on soil */
+    p->tool_v_slip = 0.01;    /* [P] */
+    p->stability_warn = 0.15; /* [P] ~9° of force angle left */
+    p->overturn_angle = 1.2;  /* [P] ~69°: far past any tipping point of this machine */
 
     /* Cylinders, Table 5.1 and Sec 5.1.1–5.1.3. */
     p->l1s = 1.934, p->l2s = 0.884, p->psi_s = 2.5 * D2R;
@@ -138,6 +162,14 @@ typedef struct {
     {                                                                                              \
 #name, offsetof(fs_fw_params, name), 1, 1, lo, hi                                          \
     }
+#define N(key, member, lo, hi)                                                                     \
+    {                                                                                              \
+        key, offsetof(fs_fw_params, member), 1, 0, lo, hi                                          \
+    }
+#define NI(key, member, lo, hi)                                                                    \
+    {                                                                                              \
+        key, offsetof(fs_fw_params, member), 1, 1, lo, hi                                          \
+    }
 #define BIG 1e12
 
 static const param_entry entries[] = {
@@ -172,6 +204,23 @@ static const param_entry entries[] = {
     F(b_z, 0, BIG),
     F(b_roll, 0, BIG),
     F(b_pitch, 0, BIG),
+    NI("contact", contact, 0, 1),
+    I(tool_contact, 0, 1),
+    F(wheel_depth, 0, 10),
+    NI("ground", terrain.kind, 0, 2),
+    N("terrain_slope", terrain.slope, 0, 1.4),
+    N("terrain_heading", terrain.heading, -2 * M_PI, 2 * M_PI),
+    N("terrain_cell", terrain.cell, 1e-2, 1e3),
+    N("terrain_scale", terrain.scale, 0, 1e2),
+    N("place_x", terrain.place_x, -1e5, 1e5),
+    N("place_y", terrain.place_y, -1e5, 1e5),
+    N("place_yaw", terrain.place_yaw, -2 * M_PI, 2 * M_PI),
+    F(tool_k, 0, BIG),
+    F(tool_b, 0, BIG),
+    F(tool_mu, 0, 10),
+    F(tool_v_slip, 1e-6, 10),
+    F(stability_warn, 0, 1.6),
+    F(overturn_angle, 0.1, 1.5),
     F(l1s, 1e-3, 100),
     F(l2s, 1e-3, 100),
     F(psi_s, -1, 1),
@@ -258,7 +307,8 @@ static int enum_from_text(const char *key, const char *text, int *out)
         {"variant", "3dof", 3},     {"variant", "5dof", 5},       {"variant", "6dof", 6},
         {"variant", "8dof", 8},     {"base_mode", "faithful", 0}, {"base_mode", "exact", 1},
         {"control", "setpoint", 0}, {"control", "joystick", 1},   {"control", "hydraulic", 2},
-        {"control", "torque", 3},
+        {"control", "torque", 3},   {"contact", "lumped", 0},     {"contact", "wheels", 1},
+        {"ground", "level", 0},     {"ground", "plane", 1},       {"ground", "grid", 2},
     };
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
         if (strcmp(key, names[i].key) == 0 && strcmp(text, names[i].text) == 0) {
@@ -271,6 +321,18 @@ static int enum_from_text(const char *key, const char *text, int *out)
 int fs_fw_params_set(fs_fw_params *p, const char *key, double number, const char *text, char *err,
                      size_t errlen)
 {
+    if (strcmp(key, "terrain_grid") == 0) {
+        /* Heights as CSV text (fw_terrain.h); sets ground = grid. */
+        p->finalized = 0;
+        if (!text) {
+            snprintf(err, errlen, "parameter \"terrain_grid\" takes CSV text");
+            return -1;
+        }
+        if (fs_fw_terrain_parse_csv(&p->terrain, text, err, errlen) != 0)
+            return -1;
+        p->terrain.kind = FS_FW_GROUND_GRID;
+        return 0;
+    }
     int index;
     const param_entry *e = lookup(key, &index);
     if (!e) {
@@ -370,6 +432,35 @@ int fs_fw_params_finalize(fs_fw_params *p, char *err, size_t errlen)
         FAIL("a cylinder rod must be thinner than its bore");
     if (p->p_tank >= p->p_supply)
         FAIL("p_tank must be below p_supply");
+    if (fs_fw_terrain_finalize(&p->terrain, err, errlen) != 0)
+        return -1;
+    /* Wheels (fw_contact.h): the single-tire values and the spacings that
+     * give back k_roll = k l_roll², k_pitch = k l_pitch² (Eq. 4.4–4.9). */
+    p->wheel_k = p->k_z / 4.0, p->wheel_b = p->b_z / 4.0;
+    {
+        const double hx = sqrt(p->k_pitch / p->k_z), hy = sqrt(p->k_roll / p->k_z);
+        const double sx[4] = {1, -1, -1, 1}, sy[4] = {1, 1, -1, -1};
+        for (int i = 0; i < 4; i++)
+            p->wheel_xy[i][0] = sx[i] * hx, p->wheel_xy[i][1] = sy[i] * hy;
+    }
+    {
+        double h, gx, gy;
+        fs_fw_terrain_height(&p->terrain, 0.0, 0.0, &h, &gx, &gy);
+        const double nz = 1.0 / sqrt(1.0 + gx * gx + gy * gy);
+        if (p->compliant) {
+            p->ground_depth = p->wheel_depth;
+        } else {
+            /* Fixed base: frame 0 sits p01_z − d1 above the base COM (the
+             * swing frame is at p01 on a compliant base, d1 above frame 0 on
+             * a fixed one). Off level ground the base lies on the ground:
+             * its tilt is the ground normal's, wR0 e_z = n (Eq. 3.54). */
+            p->ground_depth = (p->wheel_depth + p->p01[2] - p->d1) / nz;
+            if (p->terrain.kind != FS_FW_GROUND_LEVEL) {
+                p->tilt_roll = asin(gy * nz);
+                p->tilt_pitch = atan(-gx);
+            }
+        }
+    }
     fs_fw_joint_limits(p, p->q_lo, p->q_hi);
     p->cyl_cs[0][0] = cos(p->delta + p->psi_b), p->cyl_cs[0][1] = sin(p->delta + p->psi_b);
     p->cyl_cs[1][0] = cos(M_PI + p->psi_s), p->cyl_cs[1][1] = sin(M_PI + p->psi_s);

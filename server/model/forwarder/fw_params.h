@@ -17,6 +17,8 @@
 
 #include <stddef.h>
 
+#include "fw_terrain.h"
+
 /* Model variants of thesis Sec. 2.2, 3, 6.1, docs/models.md F1: arm links 3 or 5, fixed or
  * compliant base. */
 typedef enum {
@@ -31,6 +33,12 @@ typedef enum {
     FS_FW_BASE_FAITHFUL = 0, /* thesis App. B: small-angle base, world-frame rows */
     FS_FW_BASE_EXACT = 1     /* exact Euler-angle base: symmetric M, energy-consistent */
 } fs_fw_base_mode;
+
+/* How the base meets the ground (6/8-dof). */
+typedef enum {
+    FS_FW_CONTACT_LUMPED = 0, /* thesis Eq. 3.67–3.71: two-way spring-damper on z, roll, pitch */
+    FS_FW_CONTACT_WHEELS = 1  /* four unilateral wheel contacts on the terrain (fw_contact.h) */
+} fs_fw_contact_mode;
 
 /* How the powered joints are driven. */
 typedef enum {
@@ -75,6 +83,18 @@ typedef struct fs_fw_params {
     /* --- tires, Tables 4.3/4.4 ------------------------------------------ */
     double k_z, k_roll, k_pitch; /* [N/m], [N m/rad] */
     double b_z, b_roll, b_pitch; /* [N s/m], [N m s/rad] */
+
+    /* --- ground and contacts (fw_terrain.h, fw_contact.h) ---------------- */
+    int contact;           /* fs_fw_contact_mode (6/8-dof) */
+    int tool_contact;      /* 1: head pivot and grapple meet the ground (every variant) */
+    double wheel_depth;    /* base COM height above the wheels' ground points,
+                              undeflected tires [m] */
+    fs_fw_terrain terrain; /* level, plane or height field; the placement */
+    double tool_k, tool_b; /* tool contact stiffness [N/m], damping [N s/m] */
+    double tool_mu;        /* tool–ground friction coefficient */
+    double tool_v_slip;    /* friction regularisation speed [m/s] */
+    double stability_warn; /* force-angle margin below which a warning is counted [rad] */
+    double overturn_angle; /* roll or pitch beyond which the model no longer holds [rad] */
 
     /* --- cylinders and swing limits, Table 5.1 / Sec 5.1 ----------------- */
     double l1s, l2s, psi_s; /* stick cylinder triangle */
@@ -121,6 +141,9 @@ typedef struct fs_fw_params {
     double q_lo[3], q_hi[3]; /* joint ranges of swing, boom, stick from the limits [rad] */
     double cyl_cs[2][2];     /* cos, sin of the cylinder-triangle offsets δ + ψb (boom)
                                 and π + ψs (stick): α = q + offset (fw_kinematics.h) */
+    double wheel_k, wheel_b; /* per wheel: k_z / 4, b_z / 4 */
+    double wheel_xy[4][2];   /* wheel points in the base frame, fw_contact.h order [m] */
+    double ground_depth;     /* ground below the model frame's origin at the placement [m] */
     int finalized;
 } fs_fw_params;
 
@@ -128,7 +151,9 @@ void fs_fw_params_default(fs_fw_params *p);
 
 /* Set one parameter by name: a number, or text for the enumerations
  * ("variant": 3dof|5dof|6dof|8dof, "base_mode": faithful|exact,
- * "control": setpoint|joystick|hydraulic|torque). Array entries are named
+ * "control": setpoint|joystick|hydraulic|torque, "contact": lumped|wheels,
+ * "ground": level|plane|grid), or "terrain_grid" with CSV heights
+ * (fw_terrain.h). Array entries are named
  * name[i], e.g. "q0[1]", "m[2]"; two-dimensional arrays are flattened row by
  * row ("com[4]" is the boom COM y). Angles are in rad, like every field.
  * Returns 0, or -1 with a one-line reason in err. */
