@@ -13,3 +13,13 @@ add_test(NAME deploy_package COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_package
                                      ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/package)
 set_tests_properties(deploy_package PROPERTIES LABELS "deploy" TIMEOUT 900 SKIP_RETURN_CODE 77
                      RUN_SERIAL TRUE)
+
+# Several hosts in network namespaces (root only; skipped otherwise).
+if(TARGET fieldsimd AND TARGET fieldsim-shovel-cycle)
+  find_program(FS_DEPLOY_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+  add_test(NAME deploy_multihost
+           COMMAND ${FS_DEPLOY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_multihost.py
+                   --fieldsimd $<TARGET_FILE:fieldsimd>
+                   --controller $<TARGET_FILE:fieldsim-shovel-cycle> --src ${CMAKE_SOURCE_DIR})
+  set_tests_properties(deploy_multihost PROPERTIES LABELS "deploy" TIMEOUT 480 SKIP_RETURN_CODE 77)
+endif()
