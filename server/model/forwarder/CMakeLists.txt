@@ -1,6 +1,7 @@
 # fs_forwarder: the FERIC forwarder model (docs/models.md, Forwarder).
 add_library(fs_forwarder STATIC
   cylinders.c
+  fw_contact.c
   fw_control.c
   fw_dynamics.c
   fw_eval.c
@@ -8,6 +9,8 @@ add_library(fs_forwarder STATIC
   fw_kinematics.c
   fw_model.c
   fw_params.c
+  fw_stability.c
+  fw_terrain.c
   profile.c
   trajectory.c
   valves.c)
