@@ -11,10 +11,25 @@ target_include_directories(fs_gateway_proto PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                            ${CMAKE_SOURCE_DIR}/server/model)
 target_link_libraries(fs_gateway_proto PUBLIC fs_instance_options PkgConfig::JANSSON m)
 
-file(GLOB FS_GATEWAY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
-add_library(fs_gateway STATIC ${FS_GATEWAY_SOURCES})
+add_library(fs_gateway STATIC
+  gw_async.c
+  gw_backend_dds.c
+  gw_backend_engine.c
+  gw_backend_multi.c
+  gw_config.c
+  gw_conn.c
+  gw_directory.c
+  gw_dispatch.c
+  gw_fanout.c
+  gw_http.c
+  gw_idmap.c
+  gw_metrics.c
+  gw_msg.c
+  gw_sendq.c
+  gw_server.c
+  gw_session.c)
 target_include_directories(fs_gateway PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fs_gateway PUBLIC fs_engine fs_catalog fs_dds_client PkgConfig::LWS
+target_link_libraries(fs_gateway PUBLIC fs_gateway_proto fs_engine fs_catalog fs_dds_client PkgConfig::LWS
                                         PkgConfig::JANSSON Threads::Threads m)
 target_link_libraries(fs_gateway PRIVATE fs_paths)
 set_target_properties(fs_gateway PROPERTIES POSITION_INDEPENDENT_CODE ON)
