@@ -131,6 +131,29 @@ static int parse_timing(const json_t *o, const char *where, double *dt, double *
     return 0;
 }
 
+static int parse_record(fs_config *c, const json_t *o, char *err, size_t errlen)
+{
+    static const char *const keys[] = {"enabled",     "dir",      "all", "state_hz",
+                                       "queue_bytes", "compress", NULL};
+    unsigned long long queue = c->record_queue_bytes;
+    if (only_keys(o, "record", keys, err, errlen) ||
+        get_bool(o, "record", "enabled", &c->record_enabled, err, errlen) ||
+        get_bool(o, "record", "all", &c->record_all, err, errlen) ||
+        get_num(o, "record", "state_hz", 0.0, 1e6, &c->record_state_hz, err, errlen) ||
+        get_uint(o, "record", "queue_bytes", 1073741824.0, &queue, err, errlen) ||
+        get_bool(o, "record", "compress", &c->record_compress, err, errlen))
+        return -1;
+    c->record_queue_bytes = (size_t)queue;
+    const json_t *dir = json_object_get(o, "dir");
+    if (dir &&
+        (!json_is_string(dir) || json_string_length(dir) == 0 || json_string_length(dir) > 300)) {
+        snprintf(err, errlen, "record.dir: expected a directory name (1..300 characters)");
+        return -1;
+    }
+    c->record_dir = dir ? json_string_value(dir) : ".";
+    return 0;
+}
+
 static int parse_dds(fs_config *c, const json_t *o, char *err, size_t errlen)
 {
     static const char *const keys[] = {"enabled", "domain", "accept_any_create",
@@ -194,8 +217,8 @@ static int parse_boot(fs_config *c, const json_t *arr, char *err, size_t errlen)
 
 int fs_config_parse(fs_config *cfg, const char *text, const char *source, char *err, size_t errlen)
 {
-    static const char *const keys[] = {"server",  "defaults", "dds", "instances",
-                                       "gateway", "comment",  NULL};
+    static const char *const keys[] = {"server",  "defaults", "dds",     "instances",
+                                       "gateway", "record",   "comment", NULL};
     memset(cfg, 0, sizeof *cfg);
     cfg->max_instances = 4096;
     cfg->dt = 0.001;
@@ -204,6 +227,10 @@ int fs_config_parse(fs_config *cfg, const char *text, const char *source, char *
     cfg->dds_enabled = true;
     cfg->accept_any_create = true;
     cfg->directory_period_s = 1.0;
+    cfg->record_enabled = true;
+    cfg->record_dir = ".";
+    cfg->record_state_hz = 50.0;
+    cfg->record_compress = true;
 
     json_error_t je;
     json_t *root = json_loads(text, JSON_REJECT_DUPLICATES, &je);
@@ -213,7 +240,7 @@ int fs_config_parse(fs_config *cfg, const char *text, const char *source, char *
     }
     cfg->root = root;
     char sub[200] = "";
-    const json_t *server, *defaults, *dds;
+    const json_t *server, *defaults, *dds, *record;
     if (!json_is_object(root)) {
         snprintf(sub, sizeof sub, "top level: expected an object");
         goto fail;
@@ -222,7 +249,10 @@ int fs_config_parse(fs_config *cfg, const char *text, const char *source, char *
         get_obj(root, "server", &server, sub, sizeof sub) ||
         get_obj(root, "defaults", &defaults, sub, sizeof sub) ||
         get_obj(root, "dds", &dds, sub, sizeof sub) ||
-        get_obj(root, "gateway", &cfg->gateway, sub, sizeof sub))
+        get_obj(root, "gateway", &cfg->gateway, sub, sizeof sub) ||
+        get_obj(root, "record", &record, sub, sizeof sub))
+        goto fail;
+    if (record && parse_record(cfg, record, sub, sizeof sub))
         goto fail;
     if (server && parse_server(cfg, server, sub, sizeof sub))
         goto fail;

@@ -24,6 +24,12 @@
  *                  "publish_hz"}]   created at start-up
  *   "gateway":  {...}               handed to the gateway as is (gateway.h);
  *                                   absent = no gateway.
+ *   "record":   {"enabled": true    admins may record instances (the record op),
+ *                "dir": "."         where recordings go (docs/recording.md),
+ *                "all": false       record every instance from its creation,
+ *                "state_hz": 50     state sample rate, sim-time Hz (0 = every step),
+ *                "queue_bytes": 0   per-instance queue; 0 = the recorder's default,
+ *                "compress": true}  zstd chunks
  * Unknown keys are errors (a typo must not silently fall back to a default).
  *
  * Ownership: fs_config owns `root` (a jansson reference); gateway and the
@@ -65,6 +71,11 @@ typedef struct fs_config {
     unsigned n_boot;
 
     const json_t *gateway; /* borrowed from root; NULL = no gateway */
+
+    bool record_enabled, record_all, record_compress;
+    const char *record_dir; /* points into root, or "." */
+    double record_state_hz;
+    size_t record_queue_bytes;
 } fs_config;
 
 /* The embedded default (config/fieldsimd.json at build time). */

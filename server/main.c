@@ -21,6 +21,7 @@
 
 #include "config.h"
 #include "engine.h"
+#include "recorder.h"
 #include "catalog.h"
 #ifdef FS_HAVE_DDS
 #include "dds_client.h"
@@ -199,7 +200,8 @@ static int boot_instances(const fs_config *cfg, fs_engine *e, fs_dds_server *dds
  * domain; no gateway unless configured. Built in this order, torn down in
  * reverse (fieldsimd_teardown), all on the main thread. */
 typedef struct fieldsimd {
-    fs_engine *engine; /* the local simulations */
+    fs_engine *engine;     /* the local simulations */
+    fs_recorder *recorder; /* MCAP recordings of them (server/record) */
 #ifdef FS_HAVE_DDS
     fs_dds_server *dds_server; /* the engine on the DDS domain */
     fs_dds_client *dds_client; /* the gateway's own client of the domain */
@@ -220,6 +222,24 @@ static int make_engine(fieldsimd *f, const fs_config *cfg, char *err, size_t err
     if (!f->engine)
         fprintf(stderr, "fieldsimd: engine: %s\n", err);
     return f->engine ? 0 : 2;
+}
+
+/* Before the boot instances, so "record.all" records them too. */
+static int make_recorder(fieldsimd *f, const fs_config *cfg, char *err, size_t errlen)
+{
+    if (!cfg->record_enabled)
+        return 0;
+    fs_recorder_config rc;
+    fs_recorder_config_default(&rc);
+    rc.dir = cfg->record_dir;
+    rc.state_hz = cfg->record_state_hz;
+    rc.record_all = cfg->record_all;
+    rc.queue_bytes = cfg->record_queue_bytes;
+    rc.compress = cfg->record_compress;
+    f->recorder = fs_recorder_create(f->engine, &rc, err, errlen);
+    if (!f->recorder)
+        fprintf(stderr, "fieldsimd: %s\n", err);
+    return f->recorder ? 0 : 1;
 }
 
 #ifdef FS_HAVE_DDS
@@ -257,6 +277,8 @@ static int fieldsimd_assemble(fieldsimd *f, const fs_config *cfg, const opts *o,
     char err[512];
     int rc;
     if (!o->gateway_only && (rc = make_engine(f, cfg, err, sizeof err)) != 0)
+        return rc;
+    if (f->engine && (rc = make_recorder(f, cfg, err, sizeof err)) != 0)
         return rc;
 #ifdef FS_HAVE_DDS
     if (o->gateway_only && !cfg->dds_enabled) {
@@ -298,6 +320,8 @@ static int fieldsimd_assemble(fieldsimd *f, const fs_config *cfg, const opts *o,
         struct fs_dds_client *gw_dds = NULL;
 #endif
         f->gateway = fs_gateway_create(f->engine, gw_dds, gw_cfg, err, sizeof err);
+        if (f->gateway)
+            fs_gateway_set_recorder(f->gateway, f->recorder);
         if (!f->gateway || fs_gateway_start(f->gateway, err, sizeof err)) {
             fprintf(stderr, "fieldsimd: gateway: %s\n", err);
             return 1;
@@ -348,6 +372,7 @@ static void fieldsimd_teardown(fieldsimd *f)
     if (f->dds_server)
         fs_dds_server_destroy(f->dds_server);
 #endif
+    fs_recorder_destroy(f->recorder); /* completes every open recording */
     if (f->engine) {
         fs_engine_stop(f->engine);
         fs_engine_destroy(f->engine);

@@ -31,7 +31,7 @@ add_library(fs_gateway STATIC
 target_include_directories(fs_gateway PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fs_gateway PUBLIC fs_gateway_proto fs_engine fs_catalog fs_dds_client PkgConfig::LWS
                                         PkgConfig::JANSSON Threads::Threads m)
-target_link_libraries(fs_gateway PRIVATE fs_paths)
+target_link_libraries(fs_gateway PRIVATE fs_paths fs_record) # fs_record: the record op
 set_target_properties(fs_gateway PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # The DDS backend (fieldsimd --gateway-only) is always built.

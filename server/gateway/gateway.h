@@ -113,6 +113,13 @@ typedef struct fs_gateway fs_gateway;
 fs_gateway *fs_gateway_create(struct fs_engine *engine, struct fs_dds_client *dds_client,
                               const json_t *gateway_cfg, char *err, size_t errlen);
 
+/* Let admins record this process's engine instances with the record op
+ * (docs/protocol.md) through `recorder` (server/record/recorder.h), which
+ * must outlive the gateway. Call before fs_gateway_start. Without it the
+ * op answers that recording is not available here. */
+struct fs_recorder;
+void fs_gateway_set_recorder(fs_gateway *gw, struct fs_recorder *recorder);
+
 /* Listen and start the service thread. Returns 0, or -1 with a reason
  * (port in use, TLS failure). Logs the URL and the auth mode to stderr. */
 int fs_gateway_start(fs_gateway *gw, char *err, size_t errlen);

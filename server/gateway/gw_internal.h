@@ -183,9 +183,13 @@ struct fs_gateway {
     struct lws_protocols protocols[3];
     char origin_defaults[4][96];
     gw_metrics m;
+    struct fs_recorder *recorder; /* the record op's recorder, or NULL (gw_record.c) */
 };
 
 double gw_now(void); /* CLOCK_MONOTONIC, s */
+
+/* gw_record.c: the record op (admin; this process's engine instances). */
+int gw_op_record(gw_conn *c, const gw_request *r, gw_error *e);
 
 /* gw_conn.c: queueing to one client (never drops replies/errors). */
 void gw_conn_send(gw_conn *c, json_t *j);                          /* steals j */

@@ -31,6 +31,7 @@ static const struct {
     [GW_OP_COMMAND] = {"command", GW_ROLE_OPERATOR, 1},
     [GW_OP_SUBSCRIBE] = {"subscribe", GW_ROLE_OBSERVER, 1},
     [GW_OP_UNSUBSCRIBE] = {"unsubscribe", GW_ROLE_OBSERVER, 1},
+    [GW_OP_RECORD] = {"record", GW_ROLE_ADMIN, 1},
 };
 
 const char *gw_op_name(gw_op op)
@@ -223,6 +224,21 @@ int gw_create_options(const json_t *options, fs_instance_options *o, gw_error *e
     return 0;
 }
 
+/* A recording's file name from the network: a plain name ending in .mcap,
+ * never a path (the server writes only into its recording directory). */
+static int check_file_name(const char *name, gw_error *err)
+{
+    size_t n = strlen(name);
+    if (n < 6 || n > 100 || strcmp(name + n - 5, ".mcap") != 0 || name[0] == '.')
+        return gw_fail(err, GW_E_BAD_REQUEST, "\"name\" must be a file name ending in .mcap");
+    for (const char *p = name; *p; p++)
+        if (!((*p >= 'a' && *p <= 'z') || (*p >= 'A' && *p <= 'Z') || (*p >= '0' && *p <= '9') ||
+              *p == '-' || *p == '_' || *p == '.'))
+            return gw_fail(err, GW_E_BAD_REQUEST,
+                           "\"name\" may hold only letters, digits, '-', '_' and '.'");
+    return 0;
+}
+
 static int parse_body(const json_t *o, gw_request *r, gw_error *err)
 {
     switch (r->op) {
@@ -274,6 +290,14 @@ static int parse_body(const json_t *o, gw_request *r, gw_error *err)
         return opt_kind(o, "fields", JSON_OBJECT, &r->fields, err) ||
                opt_kind(o, "events", JSON_ARRAY, &r->events, err);
     }
+    case GW_OP_RECORD:
+        r->state_hz = -1;
+        if (opt_string(o, "action", &r->action, err) || opt_string(o, "name", &r->name, err) ||
+            opt_number(o, "state_hz", 0, 1e6, &r->state_hz, err))
+            return -1;
+        if (!r->action || (strcmp(r->action, "start") != 0 && strcmp(r->action, "stop") != 0))
+            return gw_fail(err, GW_E_BAD_REQUEST, "\"action\" must be \"start\" or \"stop\"");
+        return r->name ? check_file_name(r->name, err) : 0;
     case GW_OP_SUBSCRIBE:
         r->rate = 30; /* DEFAULT [P]: enough for a smooth drawing */
         return opt_number(o, "rate", 0, 1e6, &r->rate, err) ||

@@ -42,6 +42,7 @@ typedef enum {
     GW_OP_COMMAND,
     GW_OP_SUBSCRIBE,
     GW_OP_UNSUBSCRIBE,
+    GW_OP_RECORD,
     GW_OP_COUNT
 } gw_op;
 
@@ -70,6 +71,9 @@ typedef struct gw_request {
     const json_t *fields;        /* command: object; subscribe: array; or NULL */
     const json_t *events;        /* command: array or NULL */
     double t;                    /* ping: echoed client time, or 0 */
+    const char *action;          /* record: "start" or "stop" */
+    const char *name;            /* record: file name in the recording directory, or NULL */
+    double state_hz;             /* record: state sample rate, -1 = the server's */
 } gw_request;
 
 /* Parse len bytes of text (need not be NUL-terminated). Returns 0 with req

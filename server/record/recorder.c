@@ -830,6 +830,11 @@ size_t fs_recorder_list(fs_recorder *r, fs_recording_info *out, size_t cap)
     return n;
 }
 
+const char *fs_recorder_dir(const fs_recorder *r)
+{
+    return r ? r->dir : ".";
+}
+
 void fs_recorder_get_stats(fs_recorder *r, fs_recorder_stats *out)
 {
     memset(out, 0, sizeof *out);

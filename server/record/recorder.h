@@ -84,6 +84,9 @@ uint32_t fs_recorder_find(fs_recorder *r, fs_instance_id id);
  * returns how many there are. */
 size_t fs_recorder_list(fs_recorder *r, fs_recording_info *out, size_t cap);
 
+/* The directory recordings go to (config dir, "." by default). */
+const char *fs_recorder_dir(const fs_recorder *r);
+
 typedef struct fs_recorder_stats {
     uint64_t started, active, failed; /* recordings */
     uint64_t dropped;                 /* records lost to full queues */

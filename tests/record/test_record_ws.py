@@ -1,0 +1,198 @@
+"""Recording in fieldsimd, end to end: the record op over the WebSocket
+gateway (admin only), a session of joystick commands, pause, step, reset and
+lease changes on both machines, then `fieldsim-model replay --check` must
+reproduce every recorded state bit for bit; and the "record.all" option
+records an instance from its creation to its destruction.
+
+Runs a real fieldsimd (no DDS) on a free loopback port; Python's websockets
+is the client. Usage: test_record_ws.py --fieldsimd BIN --model BIN
+"""
+import argparse
+import asyncio
+import json
+import math
+import os
+import re
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "gateway"))
+from gwclient import Client  # noqa: E402
+
+ADMIN = "record-test-admin-token-0123456789abcdef"
+OBSERVER = "record-test-observer-token-0123456789abcdef"
+
+
+class Server:
+    """fieldsimd with a config of its own; the gateway port from its log."""
+
+    def __init__(self, cfg, workdir):
+        self.path = os.path.join(workdir, "fieldsimd.json")
+        with open(self.path, "w") as f:
+            json.dump(cfg, f)
+        self.proc = subprocess.Popen([FIELDSIMD, "--config", self.path, "--no-dds",
+                                      "--workers", "1"],
+                                     stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        self.port = None
+        deadline = time.monotonic() + 20
+        while self.port is None and time.monotonic() < deadline:
+            line = self.proc.stderr.readline().decode()
+            if not line:
+                break
+            m = re.search(r"gateway http://127\.0\.0\.1:(\d+)/", line)
+            if m:
+                self.port = int(m.group(1))
+        if self.port is None:
+            self.proc.kill()
+            raise RuntimeError("fieldsimd did not start")
+        self.scheme = "ws"
+        self.url = "ws://127.0.0.1:%d/" % self.port
+
+    def stop(self):
+        self.proc.send_signal(signal.SIGTERM)
+        try:
+            self.proc.wait(20)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            raise
+
+
+def config(workdir, record):
+    return {
+        "dds": {"enabled": False},
+        "instances": [{"machine": "forwarder", "overrides": {"control": "joystick"}},
+                      {"machine": "shovel"}],
+        "gateway": {"port": 0, "tokens": [{"name": "admin", "token": ADMIN, "role": "admin"},
+                                          {"name": "obs", "token": OBSERVER,
+                                           "role": "observer"}]},
+        "record": dict({"dir": workdir}, **record),
+    }
+
+
+def replay_check(path):
+    out = subprocess.run([MODEL, "replay", path, "--check"], capture_output=True, text=True,
+                         timeout=300)
+    return out.returncode, out.stdout + out.stderr
+
+
+class RecordOp(unittest.TestCase):
+    def test_record_op_session_replays_bit_identically(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            srv = Server(config(tmp, {"state_hz": 50}), tmp)
+            try:
+                asyncio.run(self.session(srv, tmp))
+            finally:
+                srv.stop()
+            for name in ("ws-forwarder.mcap", "ws-shovel.mcap"):
+                rc, text = replay_check(os.path.join(tmp, name))
+                print(text, end="")
+                self.assertEqual(rc, 0, text)
+                self.assertIn("bit-identical", text)
+                m = re.search(r"(\d+) states, (\d+) bit-identical", text)
+                self.assertTrue(m and m.group(1) == m.group(2) and int(m.group(1)) > 10, text)
+                self.assertRegex(text, r"[1-9]\d* commands, 1 resets")
+
+    async def session(self, srv, tmp):
+        obs = await Client.connect(srv, token=OBSERVER)
+        adm = await Client.connect(srv, token=ADMIN)
+        insts = (await adm.ok("list_instances"))["instances"]
+        ids = {i["model"]: i["id"] for i in insts}
+        self.assertEqual(set(ids), {"forwarder", "shovel"})
+        # Only admins record.
+        r = await obs.req("record", instance=ids["shovel"], action="start")
+        self.assertEqual(r["type"], "error")
+        self.assertEqual(r["code"], "forbidden")
+        # The network names a file, never a path.
+        for bad in ("../evil.mcap", "/tmp/x.mcap", "x.txt", ".hidden.mcap"):
+            r = await adm.req("record", instance=ids["shovel"], action="start", name=bad)
+            self.assertEqual(r["code"], "bad_request", bad)
+        r = await adm.req("record", instance=ids["shovel"], action="stop")
+        self.assertEqual(r["code"], "not_found")
+        for m in ("forwarder", "shovel"):
+            r = await adm.ok("record", instance=ids[m], action="start", name="ws-%s.mcap" % m)
+            self.assertEqual(r["path"], os.path.join(tmp, "ws-%s.mcap" % m))
+        r = await adm.req("record", instance=ids["shovel"], action="start")
+        self.assertEqual(r["type"], "error")  # already recorded
+
+        seq = 0
+
+        async def joystick(n, t0):
+            nonlocal seq
+            for k in range(n):
+                t = t0 + 0.05 * k
+                for m in ("forwarder", "shovel"):
+                    seq += 1
+                    await adm.ok("command", instance=ids[m], seq=seq,
+                                 fields={"axis": [0.5 * math.sin(t + j) for j in range(3)]})
+                await asyncio.sleep(0.01)
+
+        for m in ids:
+            await adm.ok("take_control", instance=ids[m])
+        await joystick(20, 0.0)
+        for m in ids:
+            await adm.ok("pause", instance=ids[m])
+            await adm.ok("step", instance=ids[m], n=20)
+        await asyncio.sleep(0.2)
+        await joystick(3, 1.0)  # commands while paused apply at the next step
+        for m in ids:
+            await adm.ok("step", instance=ids[m], n=5)
+            await adm.ok("release_control", instance=ids[m])  # a lease change
+            await adm.ok("take_control", instance=ids[m])
+            await adm.ok("resume", instance=ids[m])
+            await adm.ok("set_rate", instance=ids[m], rate=2.0)
+        await joystick(15, 2.0)
+        for m in ids:
+            await adm.ok("reset", instance=ids[m])
+        await joystick(15, 3.0)
+        for m in ("forwarder", "shovel"):
+            r = await adm.ok("record", instance=ids[m], action="stop")
+            self.assertEqual(r["error"], "")
+            self.assertEqual(r["dropped"], 0)
+            self.assertGreater(r["messages"], 20)
+        await obs.close()
+        await adm.close()
+
+    def test_record_all_from_creation_to_destruction(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            cfg = config(tmp, {"all": True, "state_hz": 0})
+            cfg["instances"] = []
+            srv = Server(cfg, tmp)
+            try:
+                asyncio.run(self.create_destroy(srv))
+                deadline = time.monotonic() + 10
+                files = []
+                while time.monotonic() < deadline and not files:
+                    files = [f for f in os.listdir(tmp) if f.endswith(".mcap")]
+                    time.sleep(0.1)
+            finally:
+                srv.stop()
+            self.assertEqual(len(files), 1, files)
+            self.assertTrue(files[0].startswith("fieldsim-shovel-"), files[0])
+            rc, text = replay_check(os.path.join(tmp, files[0]))
+            print(text, end="")
+            self.assertEqual(rc, 0, text)
+            # every step recorded: states = steps + 1 (the first), from step 0
+            m = re.search(r"(\d+) steps .*? (\d+) states, (\d+) bit-identical", text)
+            self.assertTrue(m, text)
+            self.assertEqual(m.group(2), m.group(3))
+
+    async def create_destroy(self, srv):
+        adm = await Client.connect(srv, token=ADMIN)
+        r = await adm.ok("create", model="shovel")
+        iid = r["instance"]
+        await asyncio.sleep(0.3)
+        await adm.ok("destroy", instance=iid)
+        await adm.close()
+
+
+if __name__ == "__main__":
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--fieldsimd", required=True)
+    ap.add_argument("--model", required=True)
+    args, rest = ap.parse_known_args()
+    FIELDSIMD, MODEL = args.fieldsimd, args.model
+    unittest.main(argv=[sys.argv[0]] + rest, verbosity=2)
