@@ -20,16 +20,6 @@ void fs_gateway_set_recorder(fs_gateway *gw, struct fs_recorder *recorder)
         gw->recorder = recorder;
 }
 
-/* This process's engine id from a gateway instance id, or 0. */
-static fs_instance_id local_id(const char *text)
-{
-    char *end;
-    unsigned long v = strtoul(text, &end, 10);
-    if (end == text || *end || v == 0 || v > UINT32_MAX || text[0] == '-' || text[0] == '+')
-        return 0;
-    return (fs_instance_id)v;
-}
-
 static int recorder_error(gw_error *e, int rc, const char *why)
 {
     switch (rc) {
@@ -48,8 +38,9 @@ int gw_op_record(gw_conn *c, const gw_request *r, gw_error *e)
     fs_gateway *gw = c->gw;
     if (!gw->recorder)
         return gw_fail(e, GW_E_UNSUPPORTED, "recording is not available on this gateway");
-    fs_instance_id id = local_id(r->instance);
-    if (!id || !gw->be.ops->model_of(gw->be.impl, r->instance))
+    /* This process's engine instances have ids below 2^32 (gw_backend.h). */
+    fs_instance_id id = r->iid <= UINT32_MAX ? (fs_instance_id)r->iid : 0;
+    if (!id || !gw->be.ops->model_of(gw->be.impl, r->iid))
         return gw_fail(e, GW_E_NOT_FOUND,
                        "no instance \"%.40s\" of this server (recording is per server)",
                        r->instance);
