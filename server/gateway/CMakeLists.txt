@@ -25,6 +25,7 @@ add_library(fs_gateway STATIC
   gw_idmap.c
   gw_metrics.c
   gw_msg.c
+  gw_record.c
   gw_sendq.c
   gw_server.c
   gw_session.c)
