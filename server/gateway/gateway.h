@@ -103,10 +103,9 @@ struct fs_dds_client;
 typedef struct fs_gateway fs_gateway;
 
 /* Build a gateway over a local engine (engine != NULL), over a DDS client
- * (engine == NULL, dds_client != NULL; server/dds/dds_client.h), or over both (local instances through the
- * engine, every other server's through DDS; this process's own DDS server,
- * if any, is recognised by host and pid and not listed twice). The gateway
- * borrows both: they must outlive it.
+ * (engine == NULL, dds_client != NULL; server/dds/dds_client.h), or over both (local instances
+ * through the engine, every other server's through DDS; this process's own DDS server, if any, is
+ * recognised by host and pid and not listed twice). The gateway borrows both: they must outlive it.
  * gateway_cfg may be NULL (all defaults). Validates the configuration and
  * loads the TLS files but does not listen yet. Returns NULL with a one-line
  * reason in err on failure. */

@@ -159,6 +159,17 @@ static gw_session *session_by_num(fs_gateway *gw, uint64_t num)
     return NULL;
 }
 
+void gw_destroy_orphan(fs_gateway *gw, gw_iid id)
+{
+    gw_job *j;
+    if (gw_async_blocks(gw, id, NULL) && (j = gw_job_new(GW_JOB_DESTROY, id, 0)) != NULL) {
+        gw_async_submit(gw, NULL, j);
+        return;
+    }
+    gw_error e;
+    gw->be.ops->destroy(gw->be.impl, id, &e);
+}
+
 /* A lease the backend granted that nobody will hold: give it back. */
 static void hand_back(fs_gateway *gw, gw_iid id, uint64_t session)
 {
@@ -202,16 +213,33 @@ static void complete(fs_gateway *gw, gw_job *j)
             j->rc = -1;
         }
     }
-    if (to && j->conn_serial) { /* a request that expects an answer */
+    json_t *answer = NULL;
+    if (j->conn_serial) { /* a request that expects an answer */
         if (j->rc != 0)
-            gw_conn_error(to, &j->req, j->req.op, &j->err);
+            answer = gw_answer_error(&j->req, j->req.op, &j->err);
         else if (j->kind == GW_JOB_CREATE)
-            gw_conn_reply(to, &j->req, gw_created_reply(j->out_id, j->req.model));
+            answer = gw_answer_reply(&j->req, gw_created_reply(j->out_id, j->req.model));
         else if (j->kind == GW_JOB_TAKE)
-            gw_conn_reply(to, &j->req, json_pack("{s:s, s:b}", "instance", j->id, "lease", 1));
+            answer =
+                gw_answer_reply(&j->req, json_pack("{s:s, s:b}", "instance", j->id, "lease", 1));
         else
-            gw_conn_reply(to, &j->req, json_pack("{s:s}", "instance", j->id));
+            answer = gw_answer_reply(&j->req, json_pack("{s:s}", "instance", j->id));
+        if (j->rc != 0)
+            gw->m.errors_out++;
     }
+    if (answer && to && !to->close_code) {
+        gw_conn_send(to, answer);
+    } else if (answer && s) {
+        /* Detached: the answer waits for the resume (or the session's end). */
+        if (!s->parked)
+            s->parked = json_array();
+        if (!s->parked || json_array_append_new(s->parked, answer) != 0)
+            json_decref(answer);
+    } else {
+        json_decref(answer);
+    }
+    if (!s && j->kind == GW_JOB_CREATE && j->rc == 0)
+        gw_destroy_orphan(gw, j->out_id); /* its session ended meanwhile */
     if (asker && asker->async_pending && --asker->async_pending == 0)
         lws_rx_flow_control(asker->wsi, 1);
 }

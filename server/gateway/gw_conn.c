@@ -95,29 +95,42 @@ static void put_id(json_t *o, const gw_request *r)
         json_object_set(o, "id", (json_t *)r->id);
 }
 
-void gw_conn_reply(gw_conn *c, const gw_request *r, json_t *body)
+json_t *gw_answer_reply(const gw_request *r, json_t *body)
 {
     json_t *o = body ? body : json_object();
     json_object_set_new(o, "type", json_string("reply"));
     json_object_set_new(o, "op", json_string(gw_op_name(r->op)));
     put_id(o, r);
-    gw_conn_send(c, o);
+    return o;
 }
 
-void gw_conn_error(gw_conn *c, const gw_request *r, gw_op op, const gw_error *e)
+json_t *gw_answer_error(const gw_request *r, gw_op op, const gw_error *e)
 {
     json_t *o = json_pack("{s:s, s:s, s:s}", "type", "error", "code", gw_code_name(e->code),
                           "message", e->message);
     if (!o) /* a message that does not encode must not cost the answer */
         o = json_pack("{s:s, s:s, s:s}", "type", "error", "code", gw_code_name(e->code), "message",
                       "(the reason could not be encoded)");
+    if (!o)
+        return NULL;
+    if (op < GW_OP_COUNT)
+        json_object_set_new(o, "op", json_string(gw_op_name(op)));
+    put_id(o, r);
+    return o;
+}
+
+void gw_conn_reply(gw_conn *c, const gw_request *r, json_t *body)
+{
+    gw_conn_send(c, gw_answer_reply(r, body));
+}
+
+void gw_conn_error(gw_conn *c, const gw_request *r, gw_op op, const gw_error *e)
+{
+    json_t *o = gw_answer_error(r, op, e);
     if (!o) {
         gw_conn_close(c, LWS_CLOSE_STATUS_UNEXPECTED_CONDITION, "out of memory");
         return;
     }
-    if (op < GW_OP_COUNT)
-        json_object_set_new(o, "op", json_string(gw_op_name(op)));
-    put_id(o, r);
     c->gw->m.errors_out++;
     gw_conn_send(c, o);
 }

@@ -127,6 +127,8 @@ static int op_hello(gw_conn *c, const gw_request *r, gw_error *e)
                                   (json_int_t)gw->cfg.max_subscriptions, "max_rate_hz",
                                   gw->cfg.max_rate_hz));
     gw_conn_reply(c, r, b);
+    if (resumed)
+        gw_session_deliver_parked(s);
     return 0;
 }
 
@@ -391,8 +393,7 @@ static int run(gw_conn *c, gw_request *r, gw_error *e)
         gw_conn_reply(c, r, json_pack("{s:o}", "servers", gw_directory_servers(&gw->be)));
         return 0;
     case GW_OP_LIST_INSTANCES:
-        gw_conn_reply(c, r,
-                      json_pack("{s:o}", "instances", gw_directory_instances(&gw->be)));
+        gw_conn_reply(c, r, json_pack("{s:o}", "instances", gw_directory_instances(&gw->be)));
         return 0;
     case GW_OP_LIST_MODELS:
         gw_conn_reply(c, r, json_pack("{s:o}", "models", describe_models()));

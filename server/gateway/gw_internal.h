@@ -92,6 +92,11 @@ typedef struct gw_session {
     gw_lease leases[GW_MAX_LEASES];
     unsigned n_leases;
     int watching;
+    /* Answers to requests whose backend call completed while the session
+     * was detached (a JSON array, or NULL): sent after the hello that
+     * resumes it; a create among them whose session expires instead is an
+     * orphan and is destroyed (gw_session_free). */
+    json_t *parked;
     struct gw_session *next;
 } gw_session;
 
@@ -194,6 +199,10 @@ int gw_op_record(gw_conn *c, const gw_request *r, gw_error *e);
 /* gw_conn.c: queueing to one client (never drops replies/errors). */
 void gw_conn_send(gw_conn *c, json_t *j);                          /* steals j */
 void gw_conn_reply(gw_conn *c, const gw_request *r, json_t *body); /* steals body (may be NULL) */
+/* The same answers as JSON, for one that waits for its session's resume
+ * (NULL only when memory is out). */
+json_t *gw_answer_reply(const gw_request *r, json_t *body); /* steals body */
+json_t *gw_answer_error(const gw_request *r, gw_op op, const gw_error *e);
 void gw_conn_error(gw_conn *c, const gw_request *r, gw_op op, const gw_error *e);
 void gw_conn_close(gw_conn *c, int code, const char *reason); /* now; unsent replies dropped */
 /* Close after what is queued (e.g. the error that says why) has been sent. */
@@ -211,6 +220,8 @@ gw_session *gw_session_new(struct fs_gateway *gw, gw_role role, const char *name
 gw_session *gw_session_find(struct fs_gateway *gw, const char *sid);
 void gw_session_attach(gw_session *s, gw_conn *c);
 void gw_session_detach(gw_session *s); /* connection closed: start the grace period */
+/* After the hello that resumed s: send what was parked for it, in order. */
+void gw_session_deliver_parked(gw_session *s);
 void gw_session_free(struct fs_gateway *gw, gw_session *s); /* releases leases, subs */
 void gw_session_sweep(struct fs_gateway *gw);               /* free expired detached sessions */
 /* Whether one more session may open with token token_index (at most
@@ -250,6 +261,9 @@ gw_job *gw_job_new(gw_job_kind kind, gw_iid id, uint64_t session);
 /* Queue j; with c, pause reading from c until j is answered. */
 void gw_async_submit(struct fs_gateway *gw, gw_conn *c, gw_job *j);
 void gw_async_complete(struct fs_gateway *gw); /* service thread: answer finished jobs */
+/* Destroy an instance created for a session that no longer exists (on the
+ * request thread when the backend blocks); nobody is answered. */
+void gw_destroy_orphan(struct fs_gateway *gw, gw_iid id);
 
 /* gw_http.c */
 int gw_http(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in, size_t len);

@@ -270,8 +270,7 @@ static void *service_main(void *arg)
 /* ---- public API -------------------------------------------------------- */
 
 fs_gateway *fs_gateway_create(struct fs_engine *engine, struct fs_dds_client *dds_client,
-                              const json_t *cfg,
-                              char *err, size_t errlen)
+                              const json_t *cfg, char *err, size_t errlen)
 {
     fs_gateway *gw = calloc(1, sizeof *gw);
     if (!gw) {

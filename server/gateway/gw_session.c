@@ -71,9 +71,19 @@ void gw_session_detach(gw_session *s)
         gw_error e;
         gw->be.ops->neutral_command(gw->be.impl, l->inst->iid, l->inst->model, l->cmd);
         /* Same seq as the last command: the client's sequence space is its own. */
-        gw->be.ops->command(gw->be.impl, l->inst->iid, l->inst->model, s->num, l->seq, l->cmd,
-                            &e);
+        gw->be.ops->command(gw->be.impl, l->inst->iid, l->inst->model, s->num, l->seq, l->cmd, &e);
     }
+}
+
+void gw_session_deliver_parked(gw_session *s)
+{
+    if (!s->conn || !s->parked)
+        return;
+    size_t i;
+    json_t *a;
+    json_array_foreach(s->parked, i, a) gw_conn_send(s->conn, json_incref(a));
+    json_decref(s->parked);
+    s->parked = NULL;
 }
 
 gw_lease *gw_session_lease(gw_session *s, gw_iid id)
@@ -146,6 +156,18 @@ void gw_session_free(fs_gateway *gw, gw_session *s)
         gw->be.ops->client_gone(gw->be.impl, s->num);
     while (s->n_leases)
         gw_session_drop_lease(gw, s, &s->leases[s->n_leases - 1], 1);
+    /* Instances created for this session whose answer never reached it. */
+    size_t i;
+    json_t *a;
+    json_array_foreach(s->parked, i, a)
+    {
+        const char *op = json_string_value(json_object_get(a, "op"));
+        const char *type = json_string_value(json_object_get(a, "type"));
+        const char *id = json_string_value(json_object_get(a, "instance"));
+        if (op && type && id && strcmp(op, "create") == 0 && strcmp(type, "reply") == 0)
+            gw_destroy_orphan(gw, strtoull(id, NULL, 10)); /* we printed it from a gw_iid */
+    }
+    json_decref(s->parked);
     if (s->conn)
         s->conn->s = NULL;
     for (gw_session **p = &gw->sessions; *p; p = &(*p)->next) {

@@ -15,7 +15,11 @@ import time
 import unittest
 import urllib.request
 
-from gwclient import Client, Host
+import json
+import socket
+import struct
+
+from gwclient import Client, Host, RawClient
 
 FIELDSIMD = None
 HOST_BIN = None
@@ -235,6 +239,127 @@ class LocalAndDds(unittest.IsolatedAsyncioTestCase):
                            what="remote command applied")
         await c.ok("release_control", instance=fw["id"])
         await c.ok("destroy", instance=local)
+        await c.close()
+
+
+def read_frame(raw, timeout=10.0):
+    """One unmasked server text frame from a RawClient's socket, as JSON."""
+    raw.s.settimeout(timeout)
+    buf = b""
+
+    def need(n):
+        nonlocal buf
+        while len(buf) < n:
+            chunk = raw.s.recv(65536)
+            if not chunk:
+                raise EOFError
+            buf += chunk
+    need(2)
+    n, i = buf[1] & 0x7F, 2
+    if n == 126:
+        need(4)
+        n, i = int.from_bytes(buf[2:4], "big"), 4
+    need(i + n)
+    return json.loads(buf[i:i + n])
+
+
+def reset(raw):
+    """Drop the connection with a TCP reset: the gateway notices it even
+    while it is not reading from the socket (a request is pending)."""
+    raw.s.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack("ii", 1, 0))
+    raw.s.close()
+
+
+class AnswersWhileDetached(unittest.IsolatedAsyncioTestCase):
+    """An answer from another server that arrives after the asking client's
+    connection dropped is delivered after its session resumes; a created
+    instance whose session ends instead is destroyed, not left behind."""
+
+    @classmethod
+    def setUpClass(cls):
+        env = dict(os.environ)
+        env["CYCLONEDDS_URI"] = "file://" + os.path.abspath(os.path.join(SRC, "config", "cyclonedds.xml"))
+        dom = str(100 + (os.getpid() + 25) % 100)
+        cls.server = subprocess.Popen([FIELDSIMD, "--domain", dom, "--no-gateway", "--workers", "1"],
+                                      env=env, stdin=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        cls.host = Host(HOST_BIN, {"session_grace_s": 2}, timeout=100,
+                        extra_args=["--dds-domain", dom], env=env)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.host.close()
+        cls.server.send_signal(signal.SIGCONT)
+        cls.server.send_signal(signal.SIGTERM)
+        cls.server.wait(timeout=30)
+
+    async def remote_server(self, c):
+        deadline = time.monotonic() + 20
+        while True:
+            servers = [s for s in (await c.ok("list_servers"))["servers"] if s["name"] != "local"]
+            if servers:
+                return servers[0]["name"]
+            self.assertLess(time.monotonic(), deadline, "remote server not listed")
+            await asyncio.sleep(0.2)
+
+    async def remote_count(self, c):
+        return len([i for i in (await c.ok("list_instances"))["instances"]
+                    if int(i["id"]) > (1 << 32)])
+
+    def ask_then_drop(self, msg):
+        """hello, send msg, wait until the gateway has read it, reset."""
+        raw = RawClient(self.host.port)
+        raw.send_frame(json.dumps({"op": "hello", "id": 1}))
+        sid = read_frame(raw)["session"]
+        before = self.host.metrics()["fieldsim_gateway_messages_in_total"]
+        raw.send_frame(json.dumps(msg))
+        deadline = time.monotonic() + 10
+        while self.host.metrics()["fieldsim_gateway_messages_in_total"] < before + 1:
+            self.assertLess(time.monotonic(), deadline, "the gateway did not read it")
+            time.sleep(0.01)
+        reset(raw)
+        return sid
+
+    async def test_answer_delivered_after_resume(self):
+        ghost = str((0x7ffffff0 << 32) | 1)  # no server answers: error after the DDS timeout
+        sid = self.ask_then_drop({"op": "pause", "instance": ghost, "id": 42})
+        # The answer (error backend, after about 1 s) arrives while detached;
+        # resuming later must still bring it. (Resuming earlier would get it
+        # on the new connection directly: this wait only makes the test
+        # meaningful, it cannot make it fail.)
+        await asyncio.sleep(1.5)
+        c = await Client.connect(self.host, session=sid)
+        self.assertTrue(c.hello["resumed"])
+        await c.wait_for(lambda: [m for m in c.others if m.get("id") == 42], timeout=10,
+                         what="the answer to the request made before the drop")
+        await asyncio.sleep(0.5)
+        got = [m for m in c.others if m.get("id") == 42]
+        self.assertEqual(len(got), 1)
+        self.assertEqual((got[0]["type"], got[0]["code"]), ("error", "backend"))
+        await c.close()
+
+    async def test_orphan_instance_destroyed(self):
+        c = await Client.connect(self.host)
+        name = await self.remote_server(c)
+        n0 = await self.remote_count(c)
+        # Hold the remote server still so its reply comes after the drop.
+        self.server.send_signal(signal.SIGSTOP)
+        try:
+            self.ask_then_drop({"op": "create", "model": "forwarder", "id": 7,
+                                "options": {"server": name}})
+            await asyncio.sleep(0.3)
+        finally:
+            self.server.send_signal(signal.SIGCONT)
+        # Created for a session that is not coming back (grace 2 s): gone again.
+        deadline = time.monotonic() + 30
+        seen_more = False
+        while True:
+            n = await self.remote_count(c)
+            seen_more |= n > n0
+            if seen_more and n == n0:
+                break
+            self.assertLess(time.monotonic(), deadline,
+                            "the orphan instance was left behind (%d -> %d)" % (n0, n))
+            await asyncio.sleep(0.2)
         await c.close()
 
 
