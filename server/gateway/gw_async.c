@@ -72,7 +72,7 @@ static void *request_main(void *arg)
         pthread_mutex_unlock(&a->mu);
         atomic_store(&gw->async_done, 1);
         if (!atomic_exchange(&gw->wake_pending, 1))
-            lws_cancel_service(gw->ctx);
+            gw_wake(gw);
         pthread_mutex_lock(&a->mu);
     }
     pthread_mutex_unlock(&a->mu);
@@ -133,7 +133,8 @@ void gw_async_submit(fs_gateway *gw, gw_conn *c, gw_job *j)
         /* Hold this client's next messages until the reply is queued. */
         j->conn_serial = c->serial;
         c->async_pending++;
-        lws_rx_flow_control(c->wsi, 0);
+        if (c->wsi)
+            lws_rx_flow_control(c->wsi, 0);
     }
     j->next = NULL;
     pthread_mutex_lock(&a->mu);
@@ -240,7 +241,7 @@ static void complete(fs_gateway *gw, gw_job *j)
     }
     if (!s && j->kind == GW_JOB_CREATE && j->rc == 0)
         gw_destroy_orphan(gw, j->out_id); /* its session ended meanwhile */
-    if (asker && asker->async_pending && --asker->async_pending == 0)
+    if (asker && asker->async_pending && --asker->async_pending == 0 && asker->wsi)
         lws_rx_flow_control(asker->wsi, 1);
 }
 

@@ -402,7 +402,7 @@ static int run(gw_conn *c, gw_request *r, gw_error *e)
         c->s->watching = r->on;
         gw_conn_reply(c, r, json_pack("{s:b}", "on", r->on));
         if (r->on)
-            atomic_store(&gw->dir_dirty, 1), lws_cancel_service(gw->ctx);
+            atomic_store(&gw->dir_dirty, 1), gw_wake(gw);
         return 0;
     case GW_OP_CREATE:
         return op_create(c, r, e);

@@ -23,15 +23,15 @@ void gw_sink_on_state(void *cookie, const gw_state_in *st)
     pthread_mutex_unlock(&p->mu);
     /* One wake-up per service pass is enough, however many instances publish. */
     if (!atomic_exchange(&gw->wake_pending, 1))
-        lws_cancel_service(gw->ctx);
+        gw_wake(gw);
 }
 
 void gw_sink_on_directory(void *ctx)
 {
     fs_gateway *gw = ctx;
     atomic_store(&gw->dir_dirty, 1);
-    if (!atomic_exchange(&gw->wake_pending, 1) && gw->ctx)
-        lws_cancel_service(gw->ctx);
+    if (!atomic_exchange(&gw->wake_pending, 1))
+        gw_wake(gw);
 }
 
 gw_inst *gw_inst_get(fs_gateway *gw, gw_iid id, gw_error *err)
@@ -232,7 +232,8 @@ static void deliver(fs_gateway *gw, gw_inst *in, double now)
             if (sub->next_due < now - sub->period)
                 sub->next_due = now;
         }
-        lws_callback_on_writable(c->wsi);
+        if (c->wsi)
+            lws_callback_on_writable(c->wsi);
     }
 }
 
@@ -315,7 +316,8 @@ void gw_directory_refresh(fs_gateway *gw)
             continue;
         gw_msg_unref(c->dir_pending);
         c->dir_pending = gw_msg_ref(m);
-        lws_callback_on_writable(c->wsi);
+        if (c->wsi)
+            lws_callback_on_writable(c->wsi);
     }
     gw_msg_unref(m);
 }

@@ -49,21 +49,27 @@ static int respond(struct lws *wsi, http_pss *pss, int status, const char *ctype
     return 0;
 }
 
-static int metrics(struct lws *wsi, fs_gateway *gw, http_pss *pss)
+size_t gw_metrics_text(fs_gateway *gw, char *buf, size_t cap)
 {
+    /* Cheap on purpose: anyone who reaches the port may ask, as often as
+     * they like. The instance count is that of the directory the service
+     * thread keeps current (refreshed on every change), not a new listing;
+     * the rest is counters and one pass over the bounded session list. */
     unsigned subs = 0;
-    size_t queued = 0;
     for (gw_session *s = gw->sessions; s; s = s->next)
         subs += s->n_subs;
-    for (gw_conn *c = gw->conns; c; c = c->next)
-        queued += c->q.bytes;
-    size_t n_inst = gw->be.ops->list_instances(gw->be.impl, NULL, 0);
+    size_t n_inst = json_array_size(gw->directory);
     uint64_t late = gw->be.ops->late_steps(gw->be.impl);
+    return gw_metrics_render(&gw->m, buf, cap, gw->n_conns, gw->n_sessions, subs, gw->queued.used,
+                             n_inst, late);
+}
+
+static int metrics(struct lws *wsi, fs_gateway *gw, http_pss *pss)
+{
     char *buf = malloc(16384);
     if (!buf)
         return -1;
-    size_t len = gw_metrics_render(&gw->m, buf, 16384, gw->n_conns, gw->n_sessions, subs, queued,
-                                   n_inst, late);
+    size_t len = gw_metrics_text(gw, buf, 16384);
     int rc = respond(wsi, pss, HTTP_STATUS_OK, "text/plain; version=0.0.4", buf, len);
     free(buf);
     return rc;

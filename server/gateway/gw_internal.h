@@ -163,6 +163,12 @@ struct fs_gateway {
     gw_config cfg;
     gw_backend be;
     struct lws_context *ctx;
+    /* The context other threads may wake (NULL before start and from the
+     * moment stop begins tearing it down), under wake_mu: a read lock for
+     * each waker, so wakers never wait for each other, the write lock for
+     * stop. */
+    pthread_rwlock_t wake_mu;
+    struct lws_context *wake_ctx;
     struct lws_vhost *vhost;
     int port;
     pthread_t thread;
@@ -192,6 +198,8 @@ struct fs_gateway {
 };
 
 double gw_now(void); /* CLOCK_MONOTONIC, s */
+/* Wake the service thread; any thread, any time (a no-op once stopping). */
+void gw_wake(struct fs_gateway *gw);
 
 /* gw_record.c: the record op (admin; this process's engine instances). */
 int gw_op_record(gw_conn *c, const gw_request *r, gw_error *e);
@@ -266,6 +274,8 @@ void gw_async_complete(struct fs_gateway *gw); /* service thread: answer finishe
 void gw_destroy_orphan(struct fs_gateway *gw, gw_iid id);
 
 /* gw_http.c */
+/* The /metrics text (service thread; never lists instances: see gw_http.c). */
+size_t gw_metrics_text(struct fs_gateway *gw, char *buf, size_t cap);
 int gw_http(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in, size_t len);
 
 #endif

@@ -72,6 +72,14 @@ static int origin_allowed(fs_gateway *gw, struct lws *wsi)
     return 0;
 }
 
+void gw_wake(fs_gateway *gw)
+{
+    pthread_rwlock_rdlock(&gw->wake_mu);
+    if (gw->wake_ctx)
+        lws_cancel_service(gw->wake_ctx);
+    pthread_rwlock_unlock(&gw->wake_mu);
+}
+
 static void conn_unlink(fs_gateway *gw, gw_conn *c)
 {
     for (gw_conn **p = &gw->conns; *p; p = &(*p)->next) {
@@ -283,6 +291,7 @@ fs_gateway *fs_gateway_create(struct fs_engine *engine, struct fs_dds_client *dd
     }
     pthread_mutex_init(&gw->async.mu, NULL);
     pthread_cond_init(&gw->async.cv, NULL);
+    pthread_rwlock_init(&gw->wake_mu, NULL);
     gw_sink sink = {gw, gw_sink_on_state, gw_sink_on_directory};
     gw_error e = {0};
     int rc = -1;
@@ -306,6 +315,7 @@ fs_gateway *fs_gateway_create(struct fs_engine *engine, struct fs_dds_client *dd
         snprintf(err, errlen, "gateway: %s", e.message);
         pthread_mutex_destroy(&gw->async.mu);
         pthread_cond_destroy(&gw->async.cv);
+        pthread_rwlock_destroy(&gw->wake_mu);
         free(gw);
         return NULL;
     }
@@ -347,6 +357,9 @@ int fs_gateway_start(fs_gateway *gw, char *err, size_t errlen)
                  gw->cfg.tls_cert[0] ? " (or TLS files unusable)" : "");
         return -1;
     }
+    pthread_rwlock_wrlock(&gw->wake_mu);
+    gw->wake_ctx = gw->ctx;
+    pthread_rwlock_unlock(&gw->wake_mu);
     gw->vhost = lws_get_vhost_by_name(gw->ctx, "default");
     gw->port = gw->vhost ? lws_get_vhost_listen_port(gw->vhost) : gw->cfg.port;
     const char *sch = gw->cfg.tls_cert[0] ? "https" : "http";
@@ -356,6 +369,9 @@ int fs_gateway_start(fs_gateway *gw, char *err, size_t errlen)
     snprintf(gw->origin_defaults[3], 96, "%s://%s:%d", sch, gw->cfg.bind, gw->port);
     if (gw_async_start(gw) != 0 || pthread_create(&gw->thread, NULL, service_main, gw) != 0) {
         gw_async_stop(gw);
+        pthread_rwlock_wrlock(&gw->wake_mu);
+        gw->wake_ctx = NULL;
+        pthread_rwlock_unlock(&gw->wake_mu);
         lws_context_destroy(gw->ctx);
         gw->ctx = NULL;
         snprintf(err, errlen, "gateway: cannot start the service thread");
@@ -396,6 +412,11 @@ void fs_gateway_stop(fs_gateway *gw)
         in->watched = 0;
     }
     lws_sul_cancel(&gw->sweep_sul);
+    /* Engine events (a create or destroy by DDS, a worker's last state) keep
+     * coming from other threads: none may reach the context from here on. */
+    pthread_rwlock_wrlock(&gw->wake_mu);
+    gw->wake_ctx = NULL;
+    pthread_rwlock_unlock(&gw->wake_mu);
     lws_context_destroy(gw->ctx); /* closes every connection (CLOSED callbacks) */
     gw->ctx = NULL;
     while (gw->sessions)
@@ -425,5 +446,6 @@ void fs_gateway_destroy(fs_gateway *gw)
         gw->be.ops->destroy_backend(gw->be.impl);
     pthread_mutex_destroy(&gw->async.mu);
     pthread_cond_destroy(&gw->async.cv);
+    pthread_rwlock_destroy(&gw->wake_mu);
     free(gw);
 }

@@ -6,9 +6,10 @@ set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 work=$3
 mkdir -p "$work"
-cp "$here/package.json" "$here/package-lock.json" "$here/station.test.mjs" "$work/"
+cp "$here/package.json" "$here/package-lock.json" "$here/station.test.mjs" \
+    "$here/login.test.mjs" "$work/"
 cd "$work"
 if [ ! -d node_modules/playwright-core ]; then
     npm ci --no-audit --no-fund --loglevel=error
 fi
-HOST_BIN=$1 WEB_ROOT=$2 CONFIG_DIR=$4 ARTIFACTS="$work/artifacts" node --test station.test.mjs
+HOST_BIN=$1 WEB_ROOT=$2 CONFIG_DIR=$4 ARTIFACTS="$work/artifacts" node --test station.test.mjs login.test.mjs

@@ -8,6 +8,9 @@ target_include_directories(fs_test_cart PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 fs_unit_test(test_gw_parts test_gw_parts.c LIBS fs_gateway fs_test_cart LABELS unit gateway)
 fs_unit_test(test_gw_backend test_gw_backend.c LIBS fs_gateway fs_test_cart LABELS unit gateway)
+# "threaded" too: stopping the gateway while engine events arrive, under TSan.
+fs_unit_test(test_gw_server test_gw_server.c LIBS fs_gateway fs_test_cart
+             LABELS unit threaded gateway)
 fs_unit_test(test_create_rule test_create_rule.c LIBS fs_gateway_proto fs_config
              LABELS unit gateway)
 
