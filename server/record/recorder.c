@@ -385,10 +385,15 @@ static void detach_all(fs_recorder *r, rec_file *f)
     }
 }
 
+/* Write what the queue holds now, not what arrives meanwhile: a producer
+ * faster than the writer must not keep it here forever (then the queue
+ * fills and the overflow path stops the recording, as it should). */
 static void drain(fs_recorder *r, rec_file *f, rec_inst *ri)
 {
+    uint64_t until = atomic_load_explicit(&ri->ring.head, memory_order_acquire);
     const unsigned char *p;
-    while ((p = fs_rec_ring_peek(&ri->ring)) != NULL) {
+    while (atomic_load_explicit(&ri->ring.tail, memory_order_relaxed) < until &&
+           (p = fs_rec_ring_peek(&ri->ring)) != NULL) {
         rec_item it;
         memcpy(&it, p, sizeof it);
         if (!f->error[0])

@@ -94,7 +94,10 @@ int fs_record_session(const char *path, double state_hz, fs_session_result *out,
             goto out;
         fs_instance_options o;
         fs_instance_options_default(&o);
-        o.rtf = 2.0; /* twice real time: a longer recording in less wall time */
+        /* Faster than real time: a longer recording in less wall time; every
+         * step recorded, at most real time so that the writer keeps up even
+         * under ThreadSanitizer. */
+        o.rtf = state_hz == 0 ? 1.0 : 2.0;
         int c = fs_engine_create_instance(e, models[i], p, &o, &out->ids[i]);
         cmds[i] = calloc(1, models[i]->command_size);
         models[i]->command_neutral(p, cmds[i]);
@@ -141,7 +144,7 @@ int fs_record_session(const char *path, double state_hz, fs_session_result *out,
     }
     for (int i = 0; i < 2; i++) { /* lease take-over while paused, then on */
         fs_engine_take_control(e, out->ids[i], bob, 1);
-        fs_engine_set_rtf(e, out->ids[i], 3.0);
+        fs_engine_set_rtf(e, out->ids[i], state_hz == 0 ? 0.5 : 3.0);
         fs_engine_resume(e, out->ids[i]);
     }
     drive(e, models, out->ids, cmds, bob, &t, 20, &out->commands_sent);
