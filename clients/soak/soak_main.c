@@ -338,7 +338,7 @@ static void check_lockstep(rig *r, actor *a)
         count_kind(r, "lockstep_gone", a->inst[0]);
     else {
         const char *status = json_string_value(json_object_get(e, "status"));
-        if (json_is_true(json_object_get(e, "lock_step")) &&
+        if (json_is_true(json_object_get(e, "lockstep")) &&
             !(status && strcmp(status, "running") == 0))
             count_kind(r, "lockstep_stuck", a->inst[0]);
     }

@@ -210,7 +210,7 @@ int fs_gwc_subscribe(fs_gwc *g, const char *instance, double rate_hz, const char
                      double timeout_s, char *err, size_t errlen)
 {
     json_t *req =
-        json_pack("{s:s, s:s, s:f}", "op", "subscribe", "instance", instance, "rate", rate_hz);
+        json_pack("{s:s, s:s, s:f}", "op", "subscribe", "instance", instance, "rate_hz", rate_hz);
     json_t *f = parse_obj(fields_json);
     if (f)
         json_object_set_new(req, "fields", f);

@@ -55,7 +55,7 @@ typedef struct gw_instance_row {
     double sim_time, dt; /* s */
     double rtf;          /* real-time factor */
     double publish_hz;   /* Hz, as set (0 every step, < 0 on demand) */
-    int lock_step, leased;
+    int lockstep, leased;
     uint64_t late_steps;
     double worst_lateness_s;
     /* Known only for a local engine (a DDS directory entry has none of it):

@@ -201,7 +201,7 @@ static void row_of(const fieldsim_InstanceInfo *in, gw_instance_row *r)
         .dt = in->dt,
         .rtf = in->rate,
         .publish_hz = in->publish_hz,
-        .lock_step = in->lockstep,
+        .lockstep = in->lockstep,
         .leased = in->controller[0] != 0,
         .late_steps = in->late_steps,
         .worst_lateness_s = in->worst_late,

@@ -102,7 +102,7 @@ static void row_of(const fs_instance_info *in, gw_instance_row *r)
         .dt = in->dt,
         .rtf = in->rtf,
         .publish_hz = in->publish_hz,
-        .lock_step = in->lockstep,
+        .lockstep = in->lockstep,
         .leased = in->lease_holder != 0,
         .late_steps = in->late_steps,
         .worst_lateness_s = in->worst_lateness_s,

@@ -24,10 +24,12 @@ json_t *gw_encode_instance(const gw_instance_row *r)
                           id, "model", r->model ? r->model->name : "", "server", server, "status",
                           r->status ? r->status : "", "step", (json_int_t)r->step, "sim_time",
                           r->sim_time, "dt", r->dt, "rtf", r->rtf, "publish_hz", r->publish_hz,
-                          "lock_step", r->lock_step, "leased", r->leased, "late_steps",
+                          "lockstep", r->lockstep, "leased", r->leased, "late_steps",
                           (json_int_t)r->late_steps, "worst_lateness_s", r->worst_lateness_s);
     if (!o)
         return NULL;
+    /* The fieldsim.v1 spelling of "lockstep", until the next version. */
+    json_object_set_new(o, "lock_step", json_boolean(r->lockstep));
     int d = r->have_engine_detail;
     json_object_set_new(o, "cmd_seq", d ? json_integer((json_int_t)r->cmd_seq) : json_null());
     json_object_set_new(o, "lockstep_timeout_s",

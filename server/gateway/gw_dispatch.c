@@ -200,7 +200,7 @@ static int op_time(gw_conn *c, gw_request *r, gw_error *e)
         break;
     case GW_OP_SET_RATE:
         t = GW_TIME_RATE;
-        arg = r->rate;
+        arg = r->rtf;
         break;
     default:
         t = GW_TIME_LOCK_STEP;
@@ -291,11 +291,11 @@ static int op_subscribe(gw_conn *c, const gw_request *r, gw_error *e)
 {
     fs_gateway *gw = c->gw;
     gw_session *s = c->s;
-    if (r->rate > gw->cfg.max_rate_hz)
+    if (r->rate_hz > gw->cfg.max_rate_hz)
         return gw_fail(e, GW_E_LIMIT, "rate above %g Hz", gw->cfg.max_rate_hz);
     /* Every publication, with the instance asked for max_rate_hz: a load
      * lever on a shared simulation, so not for a mere observer. */
-    if (r->rate == 0 && s->role < GW_ROLE_OPERATOR)
+    if (r->rate_hz == 0 && s->role < GW_ROLE_OPERATOR)
         return gw_fail(e, GW_E_FORBIDDEN, "rate 0 (every publication) needs the operator role");
     gw_sub *sub = gw_session_sub(s, r->iid);
     gw_inst *in = sub ? sub->inst : gw_inst_get(gw, r->iid, e);
@@ -325,8 +325,8 @@ static int op_subscribe(gw_conn *c, const gw_request *r, gw_error *e)
             return gw_fail(e, GW_E_INTERNAL, "out of memory");
         sub->inst = in;
         sub->s = s;
-        sub->rate = r->rate;
-        sub->period = r->rate > 0 ? 1.0 / r->rate : 0;
+        sub->rate = r->rate_hz;
+        sub->period = r->rate_hz > 0 ? 1.0 / r->rate_hz : 0;
         sub->mask = mask;
         if (gw_inst_add_sub(gw, in, sub, e) != 0) {
             free(sub);
@@ -335,8 +335,8 @@ static int op_subscribe(gw_conn *c, const gw_request *r, gw_error *e)
         }
         s->subs[s->n_subs++] = sub;
     } else {
-        sub->rate = r->rate;
-        sub->period = r->rate > 0 ? 1.0 / r->rate : 0;
+        sub->rate = r->rate_hz;
+        sub->period = r->rate_hz > 0 ? 1.0 / r->rate_hz : 0;
         sub->mask = mask;
         sub->next_due = 0;
         gw_inst_rates_changed(gw, in);
@@ -346,8 +346,10 @@ static int op_subscribe(gw_conn *c, const gw_request *r, gw_error *e)
         if (gw_mask_has(&mask, i))
             json_array_append_new(names, json_string(in->model->obs_fields[i].name));
     gw_conn_reply(c, r,
-                  json_pack("{s:s, s:s, s:f, s:o}", "instance", in->id, "model", in->model->name,
-                            "rate", r->rate, "fields", names));
+                  json_pack("{s:s, s:s, s:f, s:f, s:o}", "instance", in->id, "model",
+                            in->model->name, "rate_hz", r->rate_hz,
+                            /* the fieldsim.v1 spelling, until the next version */
+                            "rate", r->rate_hz, "fields", names));
     return 0;
 }
 
@@ -443,10 +445,7 @@ static int run(gw_conn *c, gw_request *r, gw_error *e)
 static gw_op named_op(const gw_request *r)
 {
     const json_t *op = r->root ? json_object_get(r->root, "op") : NULL;
-    for (int i = 0; op && json_is_string(op) && i < GW_OP_COUNT; i++)
-        if (strcmp(json_string_value(op), gw_op_name((gw_op)i)) == 0)
-            return (gw_op)i;
-    return GW_OP_COUNT;
+    return gw_op_parse(json_string_value(op));
 }
 
 void gw_dispatch(gw_conn *c, const char *text, size_t len)

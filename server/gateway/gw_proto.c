@@ -24,8 +24,8 @@ static const struct {
      * the dispatcher checks the lease case. */
     [GW_OP_STEP] = {"step", GW_ROLE_OPERATOR, 1},
     [GW_OP_RESET] = {"reset", GW_ROLE_ADMIN, 1},
-    [GW_OP_SET_RATE] = {"set_rate", GW_ROLE_ADMIN, 1},
-    [GW_OP_LOCK_STEP] = {"lock_step", GW_ROLE_ADMIN, 1},
+    [GW_OP_SET_RATE] = {"set_rtf", GW_ROLE_ADMIN, 1},
+    [GW_OP_LOCK_STEP] = {"lockstep", GW_ROLE_ADMIN, 1},
     [GW_OP_TAKE_CONTROL] = {"take_control", GW_ROLE_OPERATOR, 1},
     [GW_OP_RELEASE_CONTROL] = {"release_control", GW_ROLE_OPERATOR, 1},
     [GW_OP_COMMAND] = {"command", GW_ROLE_OPERATOR, 1},
@@ -33,6 +33,27 @@ static const struct {
     [GW_OP_UNSUBSCRIBE] = {"unsubscribe", GW_ROLE_OBSERVER, 1},
     [GW_OP_RECORD] = {"record", GW_ROLE_ADMIN, 1},
 };
+
+/* Spellings of protocol fieldsim.v1 that are still accepted and go in the
+ * next protocol version (docs/protocol.md, "Deprecated spellings"). */
+static const struct {
+    const char *name;
+    gw_op op;
+} OLD_OPS[] = {
+    {"set_rate", GW_OP_SET_RATE},
+    {"lock_step", GW_OP_LOCK_STEP},
+};
+
+gw_op gw_op_parse(const char *name)
+{
+    for (int i = 0; name && i < GW_OP_COUNT; i++)
+        if (strcmp(name, OPS[i].name) == 0)
+            return (gw_op)i;
+    for (size_t i = 0; name && i < sizeof OLD_OPS / sizeof OLD_OPS[0]; i++)
+        if (strcmp(name, OLD_OPS[i].name) == 0)
+            return OLD_OPS[i].op;
+    return GW_OP_COUNT;
+}
 
 const char *gw_op_name(gw_op op)
 {
@@ -96,6 +117,18 @@ static int opt_number(const json_t *o, const char *key, double lo, double hi, do
         return gw_fail(err, GW_E_BAD_REQUEST, "\"%s\" must be in [%g, %g]", key, lo, hi);
     *out = d;
     return 0;
+}
+
+/* A number under its name, or (deprecated) under its old name; both at once
+ * is a mistake. */
+static int new_or_old_number(const json_t *o, const char *key, const char *old, double lo,
+                             double hi, double *out, gw_error *err)
+{
+    if (json_object_get(o, key) && json_object_get(o, old))
+        return gw_fail(err, GW_E_BAD_REQUEST, "give \"%s\" only (\"%s\" is its old name)", key,
+                       old);
+    return json_object_get(o, key) ? opt_number(o, key, lo, hi, out, err)
+                                   : opt_number(o, old, lo, hi, out, err);
 }
 
 static int opt_bool(const json_t *o, const char *key, int *out, gw_error *err)
@@ -270,9 +303,9 @@ static int parse_body(const json_t *o, gw_request *r, gw_error *err)
         return 0;
     }
     case GW_OP_SET_RATE:
-        if (!json_object_get(o, "rate"))
-            return gw_fail(err, GW_E_BAD_REQUEST, "\"rate\" is missing");
-        return opt_number(o, "rate", 0, 1e6, &r->rate, err);
+        if (!json_object_get(o, "rtf") && !json_object_get(o, "rate"))
+            return gw_fail(err, GW_E_BAD_REQUEST, "\"rtf\" is missing");
+        return new_or_old_number(o, "rtf", "rate", 0, 1e6, &r->rtf, err);
     case GW_OP_LOCK_STEP:
         if (!json_object_get(o, "on"))
             return gw_fail(err, GW_E_BAD_REQUEST, "\"on\" is missing");
@@ -299,8 +332,8 @@ static int parse_body(const json_t *o, gw_request *r, gw_error *err)
             return gw_fail(err, GW_E_BAD_REQUEST, "\"action\" must be \"start\" or \"stop\"");
         return r->name ? check_file_name(r->name, err) : 0;
     case GW_OP_SUBSCRIBE:
-        r->rate = 30; /* DEFAULT [P]: enough for a smooth drawing */
-        return opt_number(o, "rate", 0, 1e6, &r->rate, err) ||
+        r->rate_hz = 30; /* DEFAULT [P]: enough for a smooth drawing */
+        return new_or_old_number(o, "rate_hz", "rate", 0, 1e6, &r->rate_hz, err) ||
                opt_kind(o, "fields", JSON_ARRAY, &r->fields, err);
     default:
         return 0;
@@ -328,11 +361,8 @@ int gw_request_parse(const char *text, size_t len, gw_request *r, gw_error *err)
         return gw_fail(err, GW_E_BAD_REQUEST, "\"op\" is missing");
     if (!json_is_string(op))
         return gw_fail(err, GW_E_BAD_REQUEST, "\"op\" must be a string");
-    int found = -1;
-    for (int i = 0; i < GW_OP_COUNT; i++)
-        if (strcmp(json_string_value(op), OPS[i].name) == 0)
-            found = i;
-    if (found < 0)
+    int found = (int)gw_op_parse(json_string_value(op));
+    if (found == GW_OP_COUNT)
         return gw_fail(err, GW_E_UNKNOWN_OP, "unknown op \"%.40s\"", json_string_value(op));
     r->op = (gw_op)found;
     if (OPS[found].needs_instance && parse_instance(r->root, r->instance, &r->iid, err))

@@ -48,6 +48,9 @@ typedef enum {
 
 /* The wire name of an op and the least role it needs (GW_ROLE_NONE for hello). */
 const char *gw_op_name(gw_op op);
+/* The op a wire name (or a deprecated spelling of it) names; GW_OP_COUNT if
+ * none. */
+gw_op gw_op_parse(const char *name);
 gw_role gw_op_role(gw_op op);
 
 typedef struct gw_request {
@@ -63,9 +66,10 @@ typedef struct gw_request {
     const json_t *options;       /* create: object or NULL (already checked) */
     gw_create_opts copts;        /* create: the options, typed */
     uint32_t n;                  /* step */
-    double rate;                 /* set_rate: rtf; subscribe: Hz (0 = every publication) */
-    int on;                      /* watch, lock_step */
-    double timeout;              /* lock_step: s, 0 = keep */
+    double rtf;                  /* set_rtf: real-time factor (0 = as fast as possible) */
+    double rate_hz;              /* subscribe: Hz (0 = every publication) */
+    int on;                      /* watch, lockstep */
+    double timeout;              /* lockstep: s, 0 = keep */
     int force;                   /* take_control */
     uint64_t seq;                /* command */
     const json_t *fields;        /* command: object; subscribe: array; or NULL */

@@ -88,7 +88,7 @@ class GatewayOnly(unittest.IsolatedAsyncioTestCase):
         await c.wait_for(lambda: c.directories and any(
             i["id"] == iid for i in c.directories[-1]["instances"]), timeout=10,
             what="the new instance in the directory")
-        await c.ok("subscribe", instance=iid, rate=50, fields=["q"])
+        await c.ok("subscribe", instance=iid, rate_hz=50, fields=["q"])
         first = await c.wait_state(lambda s: s["instance"] == iid, timeout=10, what="a state")
         q0 = first["fields"]["q"][0]
         await c.ok("take_control", instance=iid)
@@ -163,7 +163,7 @@ class GatewayOnly(unittest.IsolatedAsyncioTestCase):
         iid = (await c.ok("create", model="forwarder", params={"control": "joystick"}))["instance"]
         await self.poll(c, "list_instances", lambda r: any(i["id"] == iid for i in r["instances"]),
                         "the new instance")
-        await c.ok("subscribe", instance=iid, rate=50, fields=["q"])
+        await c.ok("subscribe", instance=iid, rate_hz=50, fields=["q"])
         await c.wait_state(lambda s: s["instance"] == iid, timeout=20, what="a state")
         await c.ok("pause", instance=iid)
         await self.poll(c, "list_instances", lambda r: any(
@@ -173,7 +173,7 @@ class GatewayOnly(unittest.IsolatedAsyncioTestCase):
         # A paused instance publishes nothing new: the late subscriber's
         # state can only be the one the gateway kept.
         late = await Client.connect(self.host)
-        await late.ok("subscribe", instance=iid, rate=10, fields=["q"])
+        await late.ok("subscribe", instance=iid, rate_hz=10, fields=["q"])
         s = await late.wait_state(lambda s: s["instance"] == iid, timeout=20,
                                   what="a state for a new subscriber of a paused instance")
         # The latest published state: no older than what the first subscriber
@@ -225,8 +225,8 @@ class LocalAndDds(unittest.IsolatedAsyncioTestCase):
         self.assertIn(local, [i["id"] for i in inst])
         self.assertEqual(len(servers), 2)  # this process (no DDS server) + the remote one
         fw = next(i for i in remote if i["model"] == "forwarder")
-        await c.ok("subscribe", instance=fw["id"], rate=20, fields=["q"])
-        await c.ok("subscribe", instance=local, rate=20, fields=["x"])
+        await c.ok("subscribe", instance=fw["id"], rate_hz=20, fields=["q"])
+        await c.ok("subscribe", instance=local, rate_hz=20, fields=["x"])
         await c.wait_state(lambda s: s["instance"] == fw["id"], timeout=10, what="remote state")
         await c.wait_state(lambda s: s["instance"] == local, timeout=10, what="local state")
         await c.ok("take_control", instance=local)

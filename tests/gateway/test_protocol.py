@@ -125,7 +125,7 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
         ids.append(r["instance"])
         for iid in ids:
             await self.c.ok("take_control", instance=iid)
-            await self.c.ok("subscribe", instance=iid, rate=0)
+            await self.c.ok("subscribe", instance=iid, rate_hz=0)
             # Posted into the instance's mailbox before the reply (engine.h):
             # the first step below applies it.
             await self.c.ok("command", instance=iid, seq=1, fields={"force": 10.0})
@@ -143,7 +143,7 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
 
     async def test_time_control(self):
         iid = await self.create(paused=True)
-        await self.c.ok("subscribe", instance=iid, rate=0)
+        await self.c.ok("subscribe", instance=iid, rate_hz=0)
         await self.c.ok("step", instance=iid, n=5)
         await self.c.wait_state(lambda s: s["instance"] == iid and s["step"] == 5, what="step 5")
         await self.c.ok("step", instance=iid, n=3)
@@ -152,7 +152,7 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
         await self.c.ok("reset", instance=iid)
         await self.c.wait_state(lambda s: s["instance"] == iid and s["step"] == 0 and
                                 self.c.states[-1] is s, what="reset state")
-        await self.c.ok("set_rate", instance=iid, rate=2.0)
+        await self.c.ok("set_rtf", instance=iid, rtf=2.0)
         await self.c.ok("resume", instance=iid)
         await self.c.wait_state(lambda s: s["instance"] == iid and s["step"] > 20, what="running")
         await self.c.ok("pause", instance=iid)
@@ -169,16 +169,46 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
         self.assertEqual(info["rtf"], 2.0)
         r = await self.c.req("step", instance=iid, n=0)
         self.assertEqual(r["code"], "bad_request")
-        await self.c.ok("lock_step", instance=iid, on=True, timeout=30)
+        await self.c.ok("lockstep", instance=iid, on=True, timeout=30)
         # The step it paused at (the last published state may still be on
         # its way to us, so not states[-1]).
         before = info["step"]
         await self.c.ok("step", instance=iid, n=4)
         await self.c.wait_state(lambda s: s["instance"] == iid and s["step"] == before + 4,
                                 what="lock-step advance")
-        await self.c.ok("lock_step", instance=iid, on=False)
-        r = await self.c.req("lock_step", instance=iid)
+        await self.c.ok("lockstep", instance=iid, on=False)
+        r = await self.c.req("lockstep", instance=iid)
         self.assertEqual(r["code"], "bad_request")
+        await self.c.ok("destroy", instance=iid)
+
+    async def test_one_spelling_each_and_the_old_ones_still_accepted(self):
+        # rtf is the real-time factor, rate_hz a rate in Hz, lockstep one
+        # word. The fieldsim.v1 spellings (set_rate/rate, lock_step,
+        # subscribe rate) are still accepted and do the same.
+        iid = await self.create(paused=True)
+        r = await self.c.ok("subscribe", instance=iid, rate_hz=20, fields=["x"])
+        self.assertEqual((r["rate_hz"], r["rate"]), (20, 20))
+        r = await self.c.ok("subscribe", instance=iid, rate=10, fields=["x"])
+        self.assertEqual(r["rate_hz"], 10)
+
+        async def info():
+            return next(i for i in (await self.c.ok("list_instances"))["instances"]
+                        if i["id"] == iid)
+        await self.c.ok("set_rtf", instance=iid, rtf=0.5)
+        self.assertEqual((await info())["rtf"], 0.5)
+        r = await self.c.ok("set_rate", instance=iid, rate=0.25)
+        self.assertEqual(r["op"], "set_rtf")  # replies name the op one way
+        self.assertEqual((await info())["rtf"], 0.25)
+        r = await self.c.req("set_rtf", instance=iid, rtf=1, rate=1)
+        self.assertEqual(r["code"], "bad_request")
+        r = await self.c.req("set_rtf", instance=iid)
+        self.assertEqual(r["code"], "bad_request")
+        await self.c.ok("lockstep", instance=iid, on=True, timeout=30)
+        i = await info()
+        self.assertTrue(i["lockstep"])
+        self.assertTrue(i["lock_step"])  # the old key, until the next version
+        await self.c.ok("lock_step", instance=iid, on=False)
+        self.assertFalse((await info())["lockstep"])
         await self.c.ok("destroy", instance=iid)
 
     async def test_new_subscriber_of_paused_instance_gets_the_latest_state(self):
@@ -195,7 +225,7 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
             self.assertLess(time.monotonic(), deadline, "step batch not done: %r" % info)
             await asyncio.sleep(0.05)
         late = await Client.connect(self.host)
-        await late.ok("subscribe", instance=iid, rate=1, fields=["x"])
+        await late.ok("subscribe", instance=iid, rate_hz=1, fields=["x"])
         s = await late.wait_state(lambda s: s["instance"] == iid, timeout=20,
                                   what="a state for the new subscriber")
         self.assertEqual(s["step"], 7)
@@ -208,7 +238,7 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
         r = await self.c.req("command", instance=iid, seq=1, fields={"force": 1.0})
         self.assertEqual(r["code"], "no_lease")
         await self.c.ok("take_control", instance=iid)
-        await self.c.ok("subscribe", instance=iid, rate=100, fields=["v", "brakes"])
+        await self.c.ok("subscribe", instance=iid, rate_hz=100, fields=["v", "brakes"])
         r = await self.c.ok("command", instance=iid, seq=1, fields={"force": 50.0})
         self.assertEqual(r["seq"], 1)
         s = await self.c.wait_state(lambda s: s["seq"] >= 1 and s["fields"]["v"] > 0.05,
@@ -241,7 +271,7 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
                             options={"publish_hz": 0, "rtf": 0})
         iid = r["instance"]
         await self.c.ok("take_control", instance=iid)
-        await self.c.ok("subscribe", instance=iid, rate=0, fields=["tree_mass"])
+        await self.c.ok("subscribe", instance=iid, rate_hz=0, fields=["tree_mass"])
         s = await self.c.wait_state(lambda s: True, what="a first state")
         self.assertEqual(s["fields"]["tree_mass"], 500.0)
         await self.c.ok("command", instance=iid, seq=1, fields={"axis": [0.2, 0.0, 0.0]})
@@ -254,7 +284,7 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
         # holder still sees each of its commands applied, one state each.
         iid = await self.create()
         await self.c.ok("take_control", instance=iid)
-        await self.c.ok("subscribe", instance=iid, rate=0.2, fields=["x"])
+        await self.c.ok("subscribe", instance=iid, rate_hz=0.2, fields=["x"])
         await self.c.wait_state(lambda s: s["instance"] == iid, what="first state")
         for seq in (1, 2, 3):
             await self.c.ok("command", instance=iid, seq=seq, fields={"force": float(seq)})
@@ -267,13 +297,13 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
         iid = await self.create()
         r = await self.c.req("subscribe", instance=iid, fields=["x", "nope"])
         self.assertEqual(r["code"], "bad_field")
-        r = await self.c.ok("subscribe", instance=iid, rate=50, fields=["x"])
+        r = await self.c.ok("subscribe", instance=iid, rate_hz=50, fields=["x"])
         self.assertEqual(r["fields"], ["x"])
         s = await self.c.wait_state(lambda s: s["instance"] == iid)
         self.assertEqual(list(s["fields"]), ["x"])
         for k in ("step", "t", "seq"):
             self.assertIn(k, s)
-        await self.c.ok("subscribe", instance=iid, rate=50)  # update: every field
+        await self.c.ok("subscribe", instance=iid, rate_hz=50)  # update: every field
         s = await self.c.wait_state(lambda s: s["instance"] == iid and len(s["fields"]) == 5)
         self.assertEqual(s["fields"]["target"], [0.0, 0.0])
         await self.c.ok("unsubscribe", instance=iid)
@@ -290,7 +320,7 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
         # Publication at 1 kHz (every step), subscription at 20 Hz: the
         # sim-time spacing of delivered states reflects the asked rate.
         iid = await self.create(publish_hz=0)
-        await self.c.ok("subscribe", instance=iid, rate=20, fields=["x"])
+        await self.c.ok("subscribe", instance=iid, rate_hz=20, fields=["x"])
         await self.c.wait_for(lambda: len([s for s in self.c.states if s["instance"] == iid]) >= 8,
                               what="8 states")
         ts = [s["t"] for s in self.c.states if s["instance"] == iid]
@@ -308,7 +338,7 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
     async def test_malformed_and_wrong_types(self):
         iid = await self.create(paused=True)
         await self.c.ok("take_control", instance=iid)
-        await self.c.ok("subscribe", instance=iid, rate=0)
+        await self.c.ok("subscribe", instance=iid, rate_hz=0)
         await self.c.ok("command", instance=iid, seq=5, fields={"force": 1.0})
         cases = [
             ("{not json", "bad_json"),
@@ -320,8 +350,10 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
             ('{"op": "ping", "id": [1]}', "bad_request"),
             ('{"op": "subscribe"}', "bad_request"),
             ('{"op": "subscribe", "instance": []}', "bad_request"),
-            ('{"op": "subscribe", "instance": "%s", "rate": "fast"}' % iid, "bad_request"),
-            ('{"op": "subscribe", "instance": "%s", "rate": -1}' % iid, "bad_request"),
+            ('{"op": "subscribe", "instance": "%s", "rate_hz": "fast"}' % iid, "bad_request"),
+            ('{"op": "subscribe", "instance": "%s", "rate_hz": -1}' % iid, "bad_request"),
+            ('{"op": "subscribe", "instance": "%s", "rate_hz": 5, "rate": 5}' % iid,
+             "bad_request"),
             ('{"op": "step", "instance": "%s", "n": 1.5}' % iid, "bad_request"),
             ('{"op": "command", "instance": "%s", "seq": "x"}' % iid, "bad_request"),
             ('{"op": "command", "instance": "%s", "seq": 6, "fields": {"force": "big"}}' % iid,
@@ -391,10 +423,10 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
         iid = await self.create()
         c = await Client.connect(self.host)
         await c.ok("take_control", instance=iid)
-        await c.ok("subscribe", instance=iid, rate=50, fields=["v"])
+        await c.ok("subscribe", instance=iid, rate_hz=50, fields=["v"])
         await c.ok("command", instance=iid, seq=1, fields={"force": 30.0})
         sid = c.session
-        await self.c.ok("subscribe", instance=iid, rate=100, fields=["v"])
+        await self.c.ok("subscribe", instance=iid, rate_hz=100, fields=["v"])
         peak = (await self.c.wait_state(lambda s: s["seq"] >= 1 and s["fields"]["v"] > 0.2,
                                         what="pushed"))["fields"]["v"]
         c.ws.transport.abort()  # vanish without a close handshake
@@ -442,14 +474,14 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
         iid = await self.create()
         c = await Client.connect(self.host)
         await c.ok("take_control", instance=iid)
-        await self.c.ok("lock_step", instance=iid, on=True, timeout=60)
+        await self.c.ok("lockstep", instance=iid, on=True, timeout=60)
         await c.ok("step", instance=iid, n=2)  # the lease holder may step
         c.ws.transport.abort()
         deadline = time.monotonic() + 30  # grace 3 s; generous for a loaded machine
         while True:
             info = next(i for i in (await self.c.ok("list_instances"))["instances"]
                         if i["id"] == iid)
-            if info["status"] == "running" and not info["lock_step"]:
+            if info["status"] == "running" and not info["lockstep"]:
                 break
             self.assertLess(time.monotonic(), deadline, "still in lock-step: %r" % info)
             await asyncio.sleep(0.25)
@@ -492,13 +524,13 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
         # fill (about 2 MB on loopback) and the gateway must coalesce.
         ids = [await self.create(publish_hz=0) for _ in range(8)]
         fast = await Client.connect(self.host)
-        await fast.ok("subscribe", instance=ids[0], rate=50, fields=["x"])
+        await fast.ok("subscribe", instance=ids[0], rate_hz=50, fields=["x"])
         await asyncio.sleep(1.0)
         baseline = len(fast.states)
         slow = RawClient(self.host.port, rcvbuf=4096)
         slow.send_frame(json.dumps({"op": "hello"}))
         for iid in ids:
-            slow.send_frame(json.dumps({"op": "subscribe", "instance": iid, "rate": 1000}))
+            slow.send_frame(json.dumps({"op": "subscribe", "instance": iid, "rate_hz": 1000}))
         drops0 = self.host.metrics()["fieldsim_gateway_state_drops_total"]
         await fast.wait_for(
             lambda: self.host.metrics()["fieldsim_gateway_state_drops_total"] > drops0 + 1000,
@@ -555,7 +587,7 @@ class Roles(unittest.IsolatedAsyncioTestCase):
                                  (obs, "command", {"instance": iid, "seq": 1}),
                                  (op, "pause", {"instance": iid}),
                                  (op, "destroy", {"instance": iid}),
-                                 (op, "set_rate", {"instance": iid, "rate": 2}),
+                                 (op, "set_rtf", {"instance": iid, "rtf": 2}),
                                  (op, "step", {"instance": iid, "n": 1}),
                                  (op, "take_control", {"instance": iid, "force": True})]:
             r = await c.req(op_name, **args)

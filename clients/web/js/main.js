@@ -196,7 +196,7 @@ async function attach(id, control) {
   st.controlling = false;
   disarm(`attaching #${id}`);
   const info = st.instances.find((i) => i.id === id);
-  const sub = await conn.request('subscribe', { instance: id, rate: 50 });
+  const sub = await conn.request('subscribe', { instance: id, rate_hz: 50 });
   st.selected = id;
   st.model = sub.model || (info && info.model);
   st.setpoint = null;
