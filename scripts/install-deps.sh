@@ -9,6 +9,7 @@ cmake gcc make pkg-config
 cyclonedds-dev cyclonedds-tools
 libwebsockets-dev libjansson-dev libcmocka-dev
 libzstd-dev zlib1g-dev
+libgsl-dev libfftw3-dev
 libmujoco-dev libsdl2-dev
 python3 python3-numpy python3-websockets
 clang libclang-rt-14-dev

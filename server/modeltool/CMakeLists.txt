@@ -25,6 +25,7 @@ add_executable(fieldsim-model
   main.c
   cli_args.c
   forwarder_bench.c
+  forwarder_bogie.c
   forwarder_cli.c
   forwarder_demo.c
   forwarder_id.c

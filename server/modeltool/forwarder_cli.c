@@ -163,6 +163,7 @@ static const struct {
     {"export-urdf", fw_verb_export_urdf, "the crane as URDF (masses, COMs, inertias)"},
     {"bench", fw_verb_bench, "step cost per variant, side by side with MuJoCo"},
     {"demo", fw_verb_demo, "a set-point run with a readable summary (make run)"},
+    {"bogie", fw_verb_bogie, "gauge readings to link shift/turn and bogie angles (Sec. 2.2.1)"},
 };
 #define N_VERBS (sizeof verbs / sizeof verbs[0])
 

@@ -55,5 +55,6 @@ int fw_verb_export_urdf(fw_cli *c, int argc, char **argv);
 int fw_verb_simulate(fw_cli *c, int argc, char **argv);
 int fw_verb_bench(fw_cli *c, int argc, char **argv);
 int fw_verb_demo(fw_cli *c, int argc, char **argv);
+int fw_verb_bogie(fw_cli *c, int argc, char **argv);
 
 #endif

@@ -159,5 +159,13 @@ st=$(awk '$1 == "sizeof:" { print $3 }' "$T/bench.txt")
 [ "$(grep -c '^[358]dof\|^6dof' "$T/bench.txt")" -eq 6 ] || fail "bench: expected 6 rows"
 ok "demo and bench (state $st B)"
 
+# --- bogie: equal gauge readings are the home pose (Eq. 2.15-2.17) ----------------
+out=$("$BIN" forwarder bogie --d1 0.25 --d2 0.25) || fail "bogie"
+echo "$out" | grep -q '"d": 0.25,' && echo "$out" | grep -q '"theta": 0,' &&
+    echo "$out" | grep -q '"phi1": 0,' || fail "bogie home pose: $out"
+expect_bad "bogie without readings" "required" "$BIN" forwarder bogie --d1 0.3
+expect_bad "bogie impossible readings" "no consistent" "$BIN" forwarder bogie --d1 3 --d2 0.01
+ok "bogie verb"
+
 [ "$fails" -eq 0 ] && echo "all CLI checks passed" || echo "$fails CLI check(s) failed"
 exit $((fails > 0))

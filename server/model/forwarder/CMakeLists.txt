@@ -1,6 +1,7 @@
 # fs_forwarder: the FERIC forwarder model (docs/models.md, Forwarder).
 add_library(fs_forwarder STATIC
   cylinders.c
+  fw_bogie.c
   fw_contact.c
   fw_control.c
   fw_dynamics.c
@@ -14,7 +15,8 @@ add_library(fs_forwarder STATIC
   profile.c
   trajectory.c
   valves.c)
-target_link_libraries(fs_forwarder PUBLIC fs_core)
+find_package(GSL REQUIRED) # Debian libgsl-dev: the bogie cubic (fw_bogie.c)
+target_link_libraries(fs_forwarder PUBLIC fs_core PRIVATE GSL::gsl)
 set_target_properties(fs_forwarder PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # The step is hot (<= 2 us per step at 1 ms, docs/benchmarks.md): -O3 peels the
 # short fixed-size loops; -fno-math-errno lets sqrt be one instruction. Neither

@@ -82,6 +82,9 @@ void fs_fw_params_default(fs_fw_params *p)
     /* Ground and contacts: not in the thesis (its base stands on a lumped
      * two-way spring, Sec 3.3); all [P] except what the wheels inherit from
      * Tables 4.3/4.4 (fw_contact.h). */
+    p->bogie_b = 0.946;     /* Sec. 2.2.1 */
+    p->bogie_link = 0.40;   /* [P] side link, not given (Sec. 2.2.1) */
+    p->bogie_radius = 0.25; /* [P] bogie pivot to side-link hinge, not given */
     p->contact = FS_FW_CONTACT_WHEELS;
     p->tool_contact = 1;
     p->wheel_depth = 1.2; /* [P] base COM 1.2 m above the ground (6 x 3.1 x 1.5 m box on
@@ -204,6 +207,9 @@ static const param_entry entries[] = {
     F(b_z, 0, BIG),
     F(b_roll, 0, BIG),
     F(b_pitch, 0, BIG),
+    F(bogie_b, 1e-3, 10),
+    F(bogie_link, 1e-3, 10),
+    F(bogie_radius, 1e-3, 10),
     NI("contact", contact, 0, 1),
     I(tool_contact, 0, 1),
     F(wheel_depth, 0, 10),

@@ -84,6 +84,11 @@ typedef struct fs_fw_params {
     double k_z, k_roll, k_pitch; /* [N/m], [N m/rad] */
     double b_z, b_roll, b_pitch; /* [N s/m], [N m s/rad] */
 
+    /* --- bogies, Sec. 2.2.1 (fw_bogie.h; base kinematics only) ------------ */
+    double bogie_b;      /* connecting link AB [m] */
+    double bogie_link;   /* side link l [m] */
+    double bogie_radius; /* bogie radius r [m] */
+
     /* --- ground and contacts (fw_terrain.h, fw_contact.h) ---------------- */
     int contact;           /* fs_fw_contact_mode (6/8-dof) */
     int tool_contact;      /* 1: head pivot and grapple meet the ground (every variant) */
