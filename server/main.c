@@ -167,6 +167,7 @@ static int boot_instances(const fs_config *cfg, fs_engine *e, fs_dds_server *dds
         }
         fs_instance_options opt;
         fs_instance_options_default(&opt);
+        opt.require_lease = 1; /* boot instances too: commands only from a lease holder */
         opt.dt = bi->dt > 0 ? bi->dt : cfg->dt;
         opt.rtf = bi->rate >= 0 ? bi->rate : cfg->rate;
         opt.publish_hz = bi->publish_hz > 0 ? bi->publish_hz : cfg->publish_hz;
@@ -259,7 +260,7 @@ static int make_dds_server(fieldsimd *f, const fs_config *cfg, char *err, size_t
 static int make_dds_client(fieldsimd *f, const fs_config *cfg, char *err, size_t errlen)
 {
     char id[32];
-    snprintf(id, sizeof id, "gateway-%ld", (long)getpid());
+    fs_dds_random_client_id("gateway", id, sizeof id); /* nobody can guess it */
     f->dds_client =
         f->dds_server ? fs_dds_client_create_skipping(cfg->dds_domain, id,
                                                       fs_dds_server_id(f->dds_server), err, errlen)

@@ -151,6 +151,11 @@ int main(int argc, char **argv)
         fprintf(stderr, "fieldsim-latency: create: %s\n", r.reason);
         return 3;
     }
+    /* commands apply only from the lease holder */
+    if (fs_dds_simple(c, fieldsim_OP_TAKE_CONTROL, instance, 5.0, &r) != 0) {
+        fprintf(stderr, "fieldsim-latency: take control: %s\n", r.reason);
+        return 3;
+    }
     fs_wire_machine m = (fs_wire_machine)(fs_wire_find(machine) - fs_wire_machines);
     const fs_wire_types *t = &fs_wire_machines[m];
     union {

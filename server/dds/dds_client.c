@@ -1,13 +1,26 @@
 /* dds_client.c — the fieldsim DDS client library (dds_client.h). */
 #include "dds_client.h"
 
+#include <math.h>
 #include <pthread.h>
 #include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/random.h>
 #include <time.h>
 #include <unistd.h>
+
+#include "dds_peers.h"
+
+/* Which participant announced a server id first (reply_from_server). */
+typedef struct server_binding {
+    uint32_t server_id;
+    dds_guid_t participant;
+    dds_instance_handle_t writer; /* its ServerInfo writer */
+} server_binding;
+
+#define MAX_BINDINGS 64
 
 struct fs_dds_client {
     char id[fieldsim_CLIENT_ID_LEN + 1];
@@ -19,6 +32,8 @@ struct fs_dds_client {
     dds_entity_t state_ws[FS_WIRE_N_MACHINES], state_cond[FS_WIRE_N_MACHINES];
     pthread_mutex_t request_lock;
     uint64_t next_request;
+    fs_dds_role role;                   /* what the request writer's partition allows */
+    server_binding bound[MAX_BINDINGS]; /* under request_lock */
     atomic_uint_fast64_t seq;
     fs_dds_state_cb cb;
     void *cb_user;
@@ -57,7 +72,8 @@ const char *fs_dds_status_name(fieldsim_Status st)
                                         "bad overrides",
                                         "not the holder",
                                         "server full",
-                                        "internal error"};
+                                        "internal error",
+                                        "not permitted"};
     return (unsigned)st < sizeof names / sizeof names[0] ? names[st] : "?";
 }
 
@@ -67,6 +83,49 @@ const char *fs_dds_op_name(fieldsim_Op op)
                                         "step",   "reset",   "rate",     "publish",
                                         "take",   "release", "lockstep", "ping"};
     return (unsigned)op < sizeof names / sizeof names[0] ? names[op] : "?";
+}
+
+static uint64_t random_u64(void)
+{
+    uint64_t r = 0;
+    if (getrandom(&r, sizeof r, 0) != (ssize_t)sizeof r)
+        r = (uint64_t)fs_dds_now_ns() * 0x9E3779B97F4A7C15ull ^ (uint64_t)getpid();
+    return r;
+}
+
+void fs_dds_random_client_id(const char *prefix, char *out, size_t len)
+{
+    uint64_t r = random_u64();
+    snprintf(out, len, "%.14s-%016llx", prefix && prefix[0] ? prefix : "client",
+             (unsigned long long)r);
+}
+
+/* The Request writer in the partition of the strongest role this
+ * participant may take: admin, else operator (dds_peers.h). Without DDS
+ * Security the first always succeeds; with it, the access-control plugin
+ * refuses a partition the identity's permissions do not grant. */
+static dds_entity_t create_request_writer(fs_dds_client *c, dds_entity_t topic, const dds_qos_t *qr)
+{
+    static const struct {
+        const char *partition;
+        fs_dds_role role;
+    } tries[] = {{FS_DDS_PARTITION_ADMIN, FS_DDS_ROLE_ADMIN},
+                 {FS_DDS_PARTITION_OPERATOR, FS_DDS_ROLE_OPERATOR}};
+    dds_entity_t w = DDS_RETCODE_NOT_ALLOWED_BY_SECURITY;
+    for (size_t i = 0; i < sizeof tries / sizeof tries[0]; i++) {
+        dds_qos_t *q = dds_create_qos();
+        dds_copy_qos(q, qr);
+        const char *p = tries[i].partition;
+        dds_qset_partition(q, 1, &p);
+        w = dds_create_writer(c->participant, topic, q, NULL);
+        dds_delete_qos(q);
+        if (w != DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) {
+            c->role = tries[i].role;
+            return w;
+        }
+    }
+    c->role = FS_DDS_ROLE_OBSERVER;
+    return w;
 }
 
 #define CHECK(e, what)                                                                             \
@@ -101,15 +160,13 @@ static fs_dds_client *create_client(int domain, const char *client_id, bool subs
             goto fail;
         }
         snprintf(c->id, sizeof c->id, "%s", client_id);
-    } else {
-        char host[64] = "host";
-        gethostname(host, sizeof host - 1);
-        /* 7 + 12 + 1 + up to 10 digits + NUL fits the 32 bytes */
-        snprintf(c->id, sizeof c->id, "client-%.12s-%ld", host, (long)getpid() % 10000000000L);
-    }
-    /* Request ids start from the clock so a restarted client with the same
-     * id is never mistaken for a retry of its previous life. */
-    c->next_request = (uint64_t)time(NULL) << 20;
+    } else
+        fs_dds_random_client_id("client", c->id, sizeof c->id);
+    /* Request ids start at random (62 bits: no wrap in any lifetime): the
+     * server keeps them per participant, so a restarted client starts
+     * afresh anyway, and two clients that share a name (replies are keyed by
+     * name) never take each other's replies for their own. */
+    c->next_request = random_u64() >> 2;
     atomic_store(&c->seq, (uint64_t)fs_dds_now_ns());
 
     fs_dds_default_uri();
@@ -128,7 +185,7 @@ static fs_dds_client *create_client(int domain, const char *client_id, bool subs
     /* Every client receives every Reply and keeps its own (await_reply);
      * replies are few, and a reader-side content filter would run client code
      * on whichever thread writes the reply. */
-    c->request_writer = treq < 0 ? treq : dds_create_writer(c->participant, treq, qr, NULL);
+    c->request_writer = treq < 0 ? treq : create_request_writer(c, treq, qr);
     c->reply_reader = trep < 0 ? trep : dds_create_reader(c->participant, trep, qr, NULL);
     c->info_reader = tii < 0 ? tii : dds_create_reader(c->participant, tii, qd, NULL);
     c->server_reader = tsi < 0 ? tsi : dds_create_reader(c->participant, tsi, qd, NULL);
@@ -136,7 +193,10 @@ static fs_dds_client *create_client(int domain, const char *client_id, bool subs
         const fs_wire_types *t = &fs_wire_machines[i];
         dds_entity_t tc =
             dds_create_topic(c->participant, t->command_desc, t->command_topic, NULL, NULL);
+        /* under DDS Security an observer may not write commands: no writer */
         c->command_writer[i] = tc < 0 ? tc : dds_create_writer(c->participant, tc, qc, NULL);
+        if (c->command_writer[i] == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY)
+            c->command_writer[i] = 0;
         if (subscribe_state) {
             dds_entity_t ts =
                 dds_create_topic(c->participant, t->state_desc, t->state_topic, NULL, NULL);
@@ -156,6 +216,8 @@ static fs_dds_client *create_client(int domain, const char *client_id, bool subs
     dds_delete_qos(qd);
     dds_delete_qos(qc);
     dds_delete_qos(qs);
+    if (c->request_writer == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY)
+        c->request_writer = 0; /* an observer: requests answer "not permitted" locally */
     CHECK(c->request_writer, "request writer");
     CHECK(c->reply_reader, "reply reader");
     CHECK(c->info_reader, "InstanceInfo reader");
@@ -225,8 +287,84 @@ void fs_dds_request_init(fieldsim_Request *req, fieldsim_Op op, uint64_t instanc
     req->overrides = "";
 }
 
+static bool same_guid(const dds_guid_t *a, const dds_guid_t *b)
+{
+    return memcmp(a->v, b->v, sizeof a->v) == 0;
+}
+
+/* The participant that announces server_id in the directory. The first
+ * participant seen announcing an id keeps it while its ServerInfo writer is
+ * matched: a peer that later writes a ServerInfo with the same id does not
+ * take it over. Under request_lock. */
+static bool server_participant(fs_dds_client *c, uint32_t server_id, dds_guid_t *out)
+{
+    server_binding *b = NULL, *free_slot = NULL;
+    for (int i = 0; i < MAX_BINDINGS; i++) {
+        if (c->bound[i].server_id == server_id && server_id != 0)
+            b = &c->bound[i];
+        else if (!free_slot && c->bound[i].server_id == 0)
+            free_slot = &c->bound[i];
+    }
+    if (b) {
+        dds_builtintopic_endpoint_t *ep =
+            dds_get_matched_publication_data(c->server_reader, b->writer);
+        if (ep) {
+            dds_builtintopic_free_endpoint(ep);
+            *out = b->participant;
+            return true;
+        }
+        b->server_id = 0; /* that server's writer is gone: learn the id anew */
+        free_slot = b;
+    }
+    /* the latest ServerInfo of that id, in our own buffer (see purge_dead) */
+    fieldsim_ServerInfo key;
+    memset(&key, 0, sizeof key);
+    key.server_id = server_id;
+    dds_instance_handle_t ih = dds_lookup_instance(c->server_reader, &key);
+    if (ih == DDS_HANDLE_NIL)
+        return false;
+    fieldsim_ServerInfo sample;
+    memset(&sample, 0, sizeof sample);
+    void *ptrs[1] = {&sample};
+    dds_sample_info_t si[1];
+    int n = dds_read_instance_mask(c->server_reader, ptrs, si, 1, 1, ih,
+                                   DDS_ANY_SAMPLE_STATE | DDS_ANY_VIEW_STATE |
+                                       DDS_ALIVE_INSTANCE_STATE);
+    dds_sample_free(&sample, &fieldsim_ServerInfo_desc, DDS_FREE_CONTENTS);
+    if (n <= 0 || !si[0].valid_data)
+        return false;
+    dds_builtintopic_endpoint_t *ep =
+        dds_get_matched_publication_data(c->server_reader, si[0].publication_handle);
+    if (!ep)
+        return false;
+    *out = ep->participant_key;
+    dds_builtintopic_free_endpoint(ep);
+    if (!free_slot) /* every slot taken: reuse the first */
+        free_slot = &c->bound[0];
+    *free_slot = (server_binding){server_id, *out, si[0].publication_handle};
+    return true;
+}
+
+/* Is this reply from the server it names, and the one we asked? Without
+ * this, any writer on the domain could answer for any server (a forged OK
+ * with a made-up instance id). expect_server 0 = any server. */
+static bool reply_from_server(fs_dds_client *c, const fieldsim_Reply *r,
+                              const dds_sample_info_t *si, uint32_t expect_server)
+{
+    if (expect_server != 0 && r->server_id != expect_server)
+        return false;
+    dds_builtintopic_endpoint_t *ep =
+        dds_get_matched_publication_data(c->reply_reader, si->publication_handle);
+    if (!ep)
+        return false;
+    dds_guid_t writer_pp = ep->participant_key, server_pp;
+    dds_builtintopic_free_endpoint(ep);
+    return server_participant(c, r->server_id, &server_pp) && same_guid(&writer_pp, &server_pp);
+}
+
 /* Take replies until the one for request_id shows up or the deadline. */
-static int await_reply(fs_dds_client *c, uint64_t request_id, double deadline, fs_dds_reply *out)
+static int await_reply(fs_dds_client *c, uint64_t request_id, uint32_t expect_server,
+                       double deadline, fs_dds_reply *out)
 {
     for (;;) {
         void *ptrs[8] = {0};
@@ -237,7 +375,8 @@ static int await_reply(fs_dds_client *c, uint64_t request_id, double deadline, f
             for (int i = 0; i < n; i++) {
                 const fieldsim_Reply *r = ptrs[i];
                 if (!si[i].valid_data || found || r->request_id != request_id ||
-                    strcmp(r->client_id, c->id) != 0)
+                    strcmp(r->client_id, c->id) != 0 ||
+                    !reply_from_server(c, r, &si[i], expect_server))
                     continue;
                 out->status = r->status;
                 out->server_id = r->server_id;
@@ -258,9 +397,26 @@ static int await_reply(fs_dds_client *c, uint64_t request_id, double deadline, f
     }
 }
 
+/* The server a request is for: the one it names, or its instance's owner
+ * (0 = any, an unaddressed create or ping). */
+static uint32_t addressed_server(const fieldsim_Request *req)
+{
+    if (req->server_id != 0)
+        return req->server_id;
+    return req->op == fieldsim_OP_CREATE || req->op == fieldsim_OP_PING
+               ? 0
+               : FS_DDS_GID_SERVER(req->instance);
+}
+
 int fs_dds_request(fs_dds_client *c, fieldsim_Request *req, double timeout_s, fs_dds_reply *out)
 {
     memset(out, 0, sizeof *out);
+    if (c->request_writer <= 0) {
+        out->status = fieldsim_STATUS_NOT_PERMITTED;
+        snprintf(out->reason, sizeof out->reason,
+                 "this DDS identity may not send requests (observer permissions)");
+        return -1;
+    }
     const double deadline = now_s() + timeout_s;
     /* Until the request writer has matched a server's reader, a request
      * would go nowhere: wait for discovery (bounded by the timeout). */
@@ -286,7 +442,7 @@ int fs_dds_request(fs_dds_client *c, fieldsim_Request *req, double timeout_s, fs
         double until = now_s() + resend;
         if (until > deadline)
             until = deadline;
-        if (await_reply(c, req->request_id, until, out) == 0) {
+        if (await_reply(c, req->request_id, addressed_server(req), until, out) == 0) {
             rc = 0;
             break;
         }
@@ -376,7 +532,8 @@ static void purge_dead(dds_entity_t reader, const dds_topic_descriptor_t *desc)
 /* Read every alive sample into our own buffers (not a loan: see
  * purge_dead); calls fn for each valid one. */
 static int read_alive(dds_entity_t reader, const dds_topic_descriptor_t *desc,
-                      void (*fn)(const void *, int, void *, int), void *out, int cap)
+                      bool (*valid)(const void *), void (*fn)(const void *, int, void *, int),
+                      void *out, int cap)
 {
     purge_dead(reader, desc);
     void **ptrs = calloc(LIST_MAX, sizeof *ptrs);
@@ -389,7 +546,7 @@ static int read_alive(dds_entity_t reader, const dds_topic_descriptor_t *desc,
         int n = dds_read_mask(reader, ptrs, si, LIST_MAX, LIST_MAX,
                               DDS_ANY_SAMPLE_STATE | DDS_ANY_VIEW_STATE | DDS_ALIVE_INSTANCE_STATE);
         for (int i = 0; i < n; i++) {
-            if (si[i].valid_data) {
+            if (si[i].valid_data && (!valid || valid(ptrs[i]))) {
                 if (count < cap)
                     fn(ptrs[i], count, out, cap);
                 count++;
@@ -401,6 +558,16 @@ static int read_alive(dds_entity_t reader, const dds_topic_descriptor_t *desc,
     free(ptrs);
     free(si);
     return count;
+}
+
+/* A ServerInfo a real fieldsimd could have written (dds_directory.c): a
+ * peer's fake with a negative or non-finite load would otherwise win every
+ * "least loaded" choice and swallow the creates. */
+static bool server_info_plausible(const fieldsim_ServerInfo *si)
+{
+    return si->server_id != 0 && si->workers >= 1 && si->workers <= 4096 && isfinite(si->load) &&
+           si->load >= 0.0 && si->load <= 1e3 && isfinite(si->uptime) && si->uptime >= 0.0 &&
+           isfinite(si->worst_late) && si->worst_late >= 0.0;
 }
 
 static void copy_server(const void *s, int i, void *out, int cap)
@@ -419,14 +586,20 @@ static void copy_instance(const void *s, int i, void *out, int cap)
     e->info.overrides = e->overrides;
 }
 
+static bool server_valid(const void *sample)
+{
+    return server_info_plausible(sample);
+}
+
 int fs_dds_list_servers(fs_dds_client *c, fieldsim_ServerInfo *out, int cap)
 {
-    return read_alive(c->server_reader, &fieldsim_ServerInfo_desc, copy_server, out, cap);
+    return read_alive(c->server_reader, &fieldsim_ServerInfo_desc, server_valid, copy_server, out,
+                      cap);
 }
 
 int fs_dds_list_instances(fs_dds_client *c, fs_dds_instance_entry *out, int cap)
 {
-    return read_alive(c->info_reader, &fieldsim_InstanceInfo_desc, copy_instance, out, cap);
+    return read_alive(c->info_reader, &fieldsim_InstanceInfo_desc, NULL, copy_instance, out, cap);
 }
 
 int fs_dds_wait_servers(fs_dds_client *c, int n, double timeout_s)
@@ -490,8 +663,8 @@ uint64_t fs_dds_next_seq(fs_dds_client *c)
 
 int fs_dds_send_command(fs_dds_client *c, fs_wire_machine machine, void *sample)
 {
-    if ((unsigned)machine >= FS_WIRE_N_MACHINES)
-        return -1;
+    if ((unsigned)machine >= FS_WIRE_N_MACHINES || c->command_writer[machine] <= 0)
+        return -1; /* no such machine, or an observer identity */
     const fs_wire_types *t = &fs_wire_machines[machine];
     fieldsim_CommandHeader *h = fs_wire_command_hdr(t, sample);
     snprintf(h->client_id, sizeof h->client_id, "%s", c->id);

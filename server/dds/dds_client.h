@@ -41,9 +41,13 @@ typedef struct fs_dds_client fs_dds_client;
 
 /* Join `domain` (CYCLONEDDS_URI or config/cyclonedds.xml, see
  * fs_dds_default_uri). client_id: up to 31 characters, unique in the domain;
- * NULL = "<prefix>-<host>-<pid>" with prefix "client". subscribe_state:
- * create the state readers (a client that only sends requests can skip
- * them). Returns NULL with a reason in err. */
+ * NULL = fs_dds_random_client_id("client"). subscribe_state: create the
+ * state readers (a client that only sends requests can skip them).
+ * Under DDS Security (a secure CYCLONEDDS_URI, docs/dds.md) the client takes
+ * the strongest role its permissions grant: requests in the admin partition,
+ * else the operator one, else none (an observer: fs_dds_request answers
+ * STATUS_NOT_PERMITTED, fs_dds_send_command fails). Returns NULL with a
+ * reason in err. */
 fs_dds_client *fs_dds_client_create(int domain, const char *client_id, bool subscribe_state,
                                     char *err, size_t errlen);
 /* As fs_dds_client_create with state readers, except that the states of
@@ -54,6 +58,12 @@ fs_dds_client *fs_dds_client_create(int domain, const char *client_id, bool subs
 fs_dds_client *fs_dds_client_create_skipping(int domain, const char *client_id,
                                              uint32_t skip_server_id, char *err, size_t errlen);
 void fs_dds_client_destroy(fs_dds_client *c);
+
+/* "<prefix>-<16 hex digits from getrandom>" (prefix cut to 14 characters):
+ * a client id nobody can guess (who reads the domain's traffic can still
+ * learn it: without DDS Security ids are names, not credentials; the server
+ * binds them to the sending participant, dds_peers.h). len >= 32. */
+void fs_dds_random_client_id(const char *prefix, char *out, size_t len);
 
 const char *fs_dds_client_id(const fs_dds_client *c);
 dds_entity_t fs_dds_client_participant(const fs_dds_client *c);
@@ -69,6 +79,9 @@ typedef struct fs_dds_reply {
 
 /* Send req (op and its members filled by the caller; client_id and
  * request_id are set here) and wait up to timeout_s for the reply.
+ * Only a reply written by the participant that announces the answering
+ * server's ServerInfo (the first to announce that id), and for an addressed
+ * request only one from the addressed server, is taken.
  * Returns 0 with *out filled (check out->status), or -1 on timeout / DDS
  * error (out->reason says which). */
 int fs_dds_request(fs_dds_client *c, fieldsim_Request *req, double timeout_s, fs_dds_reply *out);
@@ -102,7 +115,9 @@ typedef struct fs_dds_instance_entry {
     char overrides[FS_DDS_OVERRIDES_MAX];
 } fs_dds_instance_entry;
 
-/* Copy up to cap live entries; return how many there are (may exceed cap). */
+/* Copy up to cap live entries; return how many there are (may exceed cap).
+ * Servers whose ServerInfo is implausible (load negative or not finite, no
+ * workers, id 0) are left out. */
 int fs_dds_list_servers(fs_dds_client *c, fieldsim_ServerInfo *out, int cap);
 int fs_dds_list_instances(fs_dds_client *c, fs_dds_instance_entry *out, int cap);
 /* Wait until at least n servers are listed (0 on success, -1 on timeout). */

@@ -61,16 +61,24 @@ static bool engine_result(reply_ctx *c, int rc)
     return false;
 }
 
-static fs_dds_client_rec *client_find(fs_dds_server *s, const char *name)
+static bool same_guid(const dds_guid_t *a, const dds_guid_t *b)
+{
+    return memcmp(a->v, b->v, sizeof a->v) == 0;
+}
+
+/* The record of (participant, name), made if new. A new client takes a free
+ * slot or the least recently seen one that holds no lease; NULL when every
+ * slot holds a lease (the caller answers STATUS_FULL). */
+static fs_dds_client_rec *client_find(fs_dds_server *s, const char *name,
+                                      const dds_guid_t *participant)
 {
     fs_dds_client_rec *free_slot = NULL, *oldest = NULL;
     for (int i = 0; i < FS_DDS_MAX_CLIENTS; i++) {
         fs_dds_client_rec *c = &s->clients[i];
-        if (c->used && strcmp(c->name, name) == 0)
+        if (c->used && strcmp(c->name, name) == 0 && same_guid(&c->participant, participant))
             return c;
         if (!c->used && !free_slot)
             free_slot = c;
-        /* else reuse the least recently seen slot that holds no lease */
         if (c->used && !c->holds_lease && (!oldest || c->last_seen_ns < oldest->last_seen_ns))
             oldest = c;
     }
@@ -88,8 +96,21 @@ static fs_dds_client_rec *client_find(fs_dds_server *s, const char *name)
     memset(c, 0, sizeof *c);
     c->used = true;
     snprintf(c->name, sizeof c->name, "%s", name);
-    c->id = fs_dds_client_hash(name);
+    c->participant = *participant;
+    c->id = fs_dds_client_hash(name, participant);
     return c;
+}
+
+/* Does `client` still hold a control lease on any instance? */
+static bool client_holds_any_lease(fs_dds_server *s, fs_client_id client)
+{
+    size_t n = fs_engine_list(s->engine, s->list, s->cap_list);
+    if (n > s->cap_list)
+        return true; /* the snapshot is short: assume it does (liveness re-checks) */
+    for (size_t i = 0; i < n; i++)
+        if (s->list[i].lease_holder == client)
+            return true;
+    return false;
 }
 
 const char *fs_dds_client_name(fs_dds_server *s, fs_client_id id, char *buf, size_t len)
@@ -134,6 +155,7 @@ static void op_create(fs_dds_server *s, const fieldsim_Request *q, reply_ctx *c)
     }
     fs_instance_options opt;
     fs_instance_options_default(&opt);
+    opt.require_lease = 1; /* commands only from a lease holder, as on every path */
     opt.dt = q->dt == 0.0 ? s->cfg.default_dt : q->dt;
     opt.rtf = q->rate < 0.0 ? s->cfg.default_rate : q->rate;
     opt.publish_hz = q->publish_hz == 0.0 ? s->cfg.default_publish_hz : q->publish_hz;
@@ -223,9 +245,11 @@ static void op_instance(fs_dds_server *s, const fieldsim_Request *q, fs_dds_clie
         break;
     }
     case fieldsim_OP_RELEASE_CONTROL:
-        if (engine_result(c, fs_engine_release_control(e, id, cl->id))) {
-            /* other leases of this client may remain; liveness only needs a hint */
-        }
+        /* A client with no lease left frees its slot for eviction: without
+         * this, 256 names that each took and released a lease filled the
+         * table for good. */
+        if (engine_result(c, fs_engine_release_control(e, id, cl->id)))
+            cl->holds_lease = client_holds_any_lease(s, cl->id);
         break;
     case fieldsim_OP_LOCKSTEP:
         if (q->lockstep_on && (!finite_in(q->lockstep_timeout, 1e-3, LOCKSTEP_TIMEOUT) ||
@@ -262,16 +286,66 @@ static bool addressed_to_us(const fs_dds_server *s, const fieldsim_Request *q)
            (q->server_id == s->server_id || (q->server_id == 0 && s->cfg.accept_any_create));
 }
 
+/* What a role may ask for (the WebSocket gateway's table, docs/dds.md):
+ * observers nothing, operators ping and the lease (and stepping an instance
+ * whose lease they hold: a lock-step controller), admins everything. */
+static bool role_allows(fs_dds_server *s, fs_dds_role role, const fieldsim_Request *q,
+                        const fs_dds_client_rec *cl)
+{
+    if (role == FS_DDS_ROLE_ADMIN)
+        return true;
+    if (role != FS_DDS_ROLE_OPERATOR)
+        return false;
+    switch (q->op) {
+    case fieldsim_OP_PING:
+    case fieldsim_OP_TAKE_CONTROL:
+    case fieldsim_OP_RELEASE_CONTROL:
+        return true;
+    case fieldsim_OP_STEP: {
+        fs_instance_info ii;
+        return fs_engine_instance_info(s->engine, FS_DDS_GID_LOCAL(q->instance), &ii) == FS_OK &&
+               ii.lease_holder == cl->id;
+    }
+    default:
+        return false;
+    }
+}
+
+/* An answer from no client record (the table is full): not cached, so a
+ * retry is answered again, as it should be while the table stays full. */
+static void reply_without_record(fs_dds_server *s, const fieldsim_Request *q, fieldsim_Status st,
+                                 const char *reason)
+{
+    fieldsim_Reply r;
+    memset(&r, 0, sizeof r);
+    snprintf(r.client_id, sizeof r.client_id, "%s", q->client_id);
+    r.request_id = q->request_id;
+    r.server_id = s->server_id;
+    r.status = st;
+    r.instance = q->instance;
+    r.reason = (char *)reason;
+    atomic_fetch_add_explicit(&s->n_replies_error, 1, memory_order_relaxed);
+    dds_write(s->reply_writer, &r);
+}
+
 static void handle_one(fs_dds_server *s, fieldsim_Request *q, dds_instance_handle_t pub)
 {
     if (!addressed_to_us(s, q))
         return;
+    fs_dds_peer peer;
+    if (!fs_dds_peer_lookup(&s->req_peers, s->request_reader, pub, &peer))
+        return; /* its writer is gone: nobody is left to read an answer */
     atomic_fetch_add_explicit(&s->n_requests, 1, memory_order_relaxed);
     q->client_id[sizeof q->client_id - 1] = '\0';
     q->machine[sizeof q->machine - 1] = '\0';
-    fs_dds_client_rec *cl = client_find(s, q->client_id);
-    if (!cl)
-        return; /* every slot holds a lease: nothing sane to answer with */
+    fs_dds_client_rec *cl = client_find(s, q->client_id, &peer.participant);
+    if (!cl) {
+        char why[96];
+        snprintf(why, sizeof why, "server busy: all %d DDS client slots hold control leases",
+                 FS_DDS_MAX_CLIENTS);
+        reply_without_record(s, q, fieldsim_STATUS_FULL, why);
+        return;
+    }
     cl->last_seen_ns = fs_engine_now_ns();
     cl->pub = pub;
     if (cl->have_reply && q->request_id <= cl->last_request) {
@@ -290,12 +364,16 @@ static void handle_one(fs_dds_server *s, fieldsim_Request *q, dds_instance_handl
     r->reason = cl->last_reason;
     reply_ctx c = {r, cl->last_reason, sizeof cl->last_reason};
 
-    if (q->op == fieldsim_OP_CREATE)
+    if ((unsigned)q->op > (unsigned)fieldsim_OP_PING)
+        fail(&c, fieldsim_STATUS_BAD_REQUEST, "unknown op%s", NULL);
+    else if (!role_allows(s, peer.role, q, cl)) {
+        r->instance = q->instance;
+        fail(&c, fieldsim_STATUS_NOT_PERMITTED, "not permitted for the %s role",
+             fs_dds_role_name(peer.role));
+    } else if (q->op == fieldsim_OP_CREATE)
         op_create(s, q, &c);
     else if (q->op == fieldsim_OP_PING)
         ;
-    else if ((unsigned)q->op > (unsigned)fieldsim_OP_PING)
-        fail(&c, fieldsim_STATUS_BAD_REQUEST, "unknown op%s", NULL);
     else if (FS_DDS_GID_SERVER(q->instance) != s->server_id) {
         r->instance = q->instance;
         fail(&c, fieldsim_STATUS_UNKNOWN_INSTANCE, "no such instance (bad id)%s", NULL);
@@ -335,23 +413,38 @@ void fs_dds_handle_requests(fs_dds_server *s)
     }
 }
 
+/* The Request writers matched now, in a buffer grown to fit (a peer with
+ * many writers must not make the check give up). Returns the count, or -1. */
+static int matched_request_writers(fs_dds_server *s, dds_instance_handle_t **buf, size_t *cap)
+{
+    for (;;) {
+        int n = dds_get_matched_publications(s->request_reader, *buf, *cap);
+        if (n < 0 || (size_t)n <= *cap)
+            return n;
+        dds_instance_handle_t *b = realloc(*buf, (size_t)n * 2 * sizeof *b);
+        if (!b)
+            return -1;
+        *buf = b;
+        *cap = (size_t)n * 2;
+    }
+}
+
 /* A client whose Request writer is no longer matched has gone (process
  * exited or was killed): end its leases so lock-step falls back at once. */
 void fs_dds_check_liveness(fs_dds_server *s)
 {
-    dds_instance_handle_t alive[512];
     int n = -1;
     for (int i = 0; i < FS_DDS_MAX_CLIENTS; i++) {
         fs_dds_client_rec *c = &s->clients[i];
         if (!c->used || !c->holds_lease)
             continue;
         if (n < 0)
-            n = dds_get_matched_publications(s->request_reader, alive, 512);
-        if (n < 0 || n > 512)
+            n = matched_request_writers(s, &s->alive, &s->cap_alive);
+        if (n < 0)
             return; /* cannot tell: keep the leases */
         bool found = false;
         for (int k = 0; k < n; k++)
-            if (alive[k] == c->pub)
+            if (s->alive[k] == c->pub)
                 found = true;
         if (!found) {
             unsigned released = fs_engine_client_gone(s->engine, c->id);

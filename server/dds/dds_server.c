@@ -11,11 +11,17 @@
 
 #include "catalog.h"
 
-fs_client_id fs_dds_client_hash(const char *name)
+fs_client_id fs_dds_client_hash(const char *name, const dds_guid_t *participant)
 {
     uint64_t h = 1469598103934665603ull;
     for (const unsigned char *p = (const unsigned char *)name; *p; p++) {
         h ^= *p;
+        h *= 1099511628211ull;
+    }
+    h ^= 0xff; /* separator: no name is a prefix of name + GUID */
+    h *= 1099511628211ull;
+    for (size_t i = 0; i < sizeof participant->v; i++) {
+        h ^= participant->v[i];
         h *= 1099511628211ull;
     }
     h &= 0x00FFFFFFFFFFFFFFull;
@@ -103,6 +109,26 @@ static bool all_finite(const fs_wire_map *m, const void *sample)
     return true;
 }
 
+/* The engine client id of a command's sender: its client_id string bound to
+ * the participant of the writer it came from (dds_peers.h). A sender
+ * without a name is identified by its writer. false when the writer is no
+ * longer known (the sample is dropped). */
+static bool command_sender(fs_dds_server *s, int mi, dds_entity_t reader,
+                           const dds_sample_info_t *info, const char *client_id, fs_client_id *out)
+{
+    fs_dds_peer peer;
+    if (!fs_dds_peer_lookup(&s->cmd_peers[mi], reader, info->publication_handle, &peer))
+        return false;
+    char anon[40];
+    const char *name = client_id;
+    if (!name[0]) {
+        snprintf(anon, sizeof anon, "writer-%llx", (unsigned long long)info->publication_handle);
+        name = anon;
+    }
+    *out = fs_dds_client_hash(name, &peer.participant);
+    return true;
+}
+
 static void take_commands(fs_dds_server *s, int mi, dds_entity_t reader)
 {
     const fs_wire_map *m = &s->maps[mi];
@@ -133,18 +159,15 @@ static void take_commands(fs_dds_server *s, int mi, dds_entity_t reader)
                 atomic_fetch_add_explicit(&s->n_commands_dropped, 1, memory_order_relaxed);
                 continue;
             }
-            /* A sender without a name is identified by its writer. */
-            char anon[40];
-            const char *name = h->client_id;
-            if (!name[0]) {
-                snprintf(anon, sizeof anon, "writer-%llx",
-                         (unsigned long long)infos[i].publication_handle);
-                name = anon;
+            fs_client_id sender;
+            if (!command_sender(s, mi, reader, &infos[i], h->client_id, &sender)) {
+                atomic_fetch_add_explicit(&s->n_commands_dropped, 1, memory_order_relaxed);
+                continue;
             }
             memset(cmd, 0, m->model->command_size);
             fs_wire_command_from_wire(m, &buf[i], cmd);
-            if (fs_engine_command(s->engine, id, fs_dds_client_hash(name), h->seq, cmd,
-                                  m->model->command_size) != FS_OK)
+            if (fs_engine_command(s->engine, id, sender, h->seq, cmd, m->model->command_size) !=
+                FS_OK)
                 atomic_fetch_add_explicit(&s->n_commands_dropped, 1, memory_order_relaxed);
         }
     }
@@ -242,6 +265,9 @@ fs_dds_server *fs_dds_server_create(fs_engine *engine, const fs_dds_server_confi
     s->listener_handle = -1;
     s->start_ns = fs_engine_now_ns();
     pthread_mutex_init(&s->overrides_lock, NULL);
+    for (int i = 0; i < FS_WIRE_N_MACHINES; i++)
+        fs_dds_peer_cache_init(&s->cmd_peers[i]);
+    fs_dds_peer_cache_init(&s->req_peers);
     if (gethostname(s->host, sizeof s->host - 1) != 0)
         snprintf(s->host, sizeof s->host, "unknown");
     s->server_id = cfg->server_id ? cfg->server_id : derive_server_id(s->host);
@@ -274,6 +300,11 @@ fs_dds_server *fs_dds_server_create(fs_engine *engine, const fs_dds_server_confi
     dds_copy_qos(qrr, qr);
     dds_qset_reader_data_lifecycle(qcr, DDS_SECS(2), DDS_SECS(2));
     dds_qset_reader_data_lifecycle(qrr, DDS_SECS(2), DDS_SECS(2));
+    /* Requests come in the default partition (a domain without security) or
+     * in the partition of the sender's role (dds_peers.h). */
+    static const char *const request_partitions[] = {"", FS_DDS_PARTITION_ADMIN,
+                                                     FS_DDS_PARTITION_OPERATOR};
+    dds_qset_partition(qrr, 3, (const char **)request_partitions);
     for (int i = 0; i < FS_WIRE_N_MACHINES; i++) {
         if (!s->have_map[i])
             continue;
@@ -437,6 +468,10 @@ void fs_dds_server_destroy(fs_dds_server *s)
     free(s->overrides);
     free(s->published);
     free(s->list);
+    free(s->alive);
     pthread_mutex_destroy(&s->overrides_lock);
+    for (int i = 0; i < FS_WIRE_N_MACHINES; i++)
+        fs_dds_peer_cache_destroy(&s->cmd_peers[i]);
+    fs_dds_peer_cache_destroy(&s->req_peers);
     free(s);
 }

@@ -32,6 +32,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include <dds/dds.h>
+
 #include "engine.h"
 
 typedef struct fs_dds_server_config {
@@ -64,10 +66,12 @@ uint32_t fs_dds_server_id(const fs_dds_server *s);
  * InstanceInfo). Any thread. */
 void fs_dds_server_note_overrides(fs_dds_server *s, fs_instance_id id, const char *json);
 void fs_dds_server_stats_get(fs_dds_server *s, fs_dds_server_stats *out);
-/* The engine client id that a DDS client id string maps to (FNV-1a, 56 bits,
- * transport FS_TRANSPORT_DDS): what fs_engine_instance_info().lease_holder
- * shows for a DDS client. */
-fs_client_id fs_dds_client_hash(const char *name);
+/* The engine client id of a DDS client: the client_id string its samples
+ * carry together with the GUID of the participant that wrote them (FNV-1a
+ * over both, 56 bits, transport FS_TRANSPORT_DDS). What
+ * fs_engine_instance_info().lease_holder shows for a DDS client; a peer
+ * that copies the string from another participant gets another id. */
+fs_client_id fs_dds_client_hash(const char *name, const dds_guid_t *participant);
 /* Stop the thread, dispose the directory entries, leave the domain. NULL ok. */
 void fs_dds_server_destroy(fs_dds_server *s);
 

@@ -11,23 +11,27 @@
 #include <dds/dds.h>
 
 #include "dds_server.h"
+#include "dds_peers.h"
 #include "dds_qos.h"
 #include "fieldsim.h"
 #include "wire.h"
 
 #define FS_DDS_MAX_CLIENTS 256
 
-/* A client known from its requests (service thread only). */
+/* A client known from its requests (service thread only): the pair of the
+ * participant that wrote them and the client_id they carry, so a peer that
+ * copies another client's id is a different client (dds_peers.h). */
 typedef struct fs_dds_client_rec {
     bool used;
     char name[fieldsim_CLIENT_ID_LEN + 1];
-    fs_client_id id;
+    dds_guid_t participant;
+    fs_client_id id; /* fs_dds_client_hash(name, participant) */
     uint64_t last_request;
     bool have_reply;
     fieldsim_Reply last_reply; /* reason points to last_reason */
     char last_reason[256];
     dds_instance_handle_t pub; /* its Request writer, for liveness */
-    bool holds_lease;          /* took control and did not release yet */
+    bool holds_lease;          /* holds at least one control lease */
     int64_t last_seen_ns;
 } fs_dds_client_rec;
 
@@ -69,6 +73,8 @@ struct fs_dds_server {
     dds_entity_t state_writer[FS_WIRE_N_MACHINES];
     dds_entity_t command_reader[FS_WIRE_N_MACHINES];
     fs_dds_cmd_ctx cmd_ctx[FS_WIRE_N_MACHINES];
+    fs_dds_peer_cache cmd_peers[FS_WIRE_N_MACHINES]; /* command writers, receive threads */
+    fs_dds_peer_cache req_peers;                     /* request writers, service thread */
     dds_entity_t request_reader, reply_writer;
     dds_entity_t info_writer, server_writer;
     dds_entity_t waitset, wake, request_cond;
@@ -85,6 +91,8 @@ struct fs_dds_server {
     size_t n_published, cap_published;
     fs_instance_info *list;
     size_t cap_list;
+    dds_instance_handle_t *alive; /* matched Request writers (liveness) */
+    size_t cap_alive;
 
     pthread_mutex_t overrides_lock;
     fs_dds_overrides *overrides;

@@ -50,3 +50,21 @@ add_test(NAME dds_wire_compat
          COMMAND sh -c "$<TARGET_FILE:wire_desc_dump_v1> > v1.txt && $<TARGET_FILE:wire_desc_dump_gen> > gen.txt && diff -u v1.txt gen.txt"
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(dds_wire_compat PROPERTIES LABELS "unit;dds")
+
+# A hostile peer on a domain without DDS Security (fieldsimd as a process).
+fs_unit_test(test_dds_hostile test_dds_hostile.c LIBS fs_dds_client LABELS unit dds integration)
+target_compile_definitions(test_dds_hostile PRIVATE FS_FIELDSIMD="$<TARGET_FILE:fieldsimd>")
+add_dependencies(test_dds_hostile fieldsimd)
+set_tests_properties(test_dds_hostile PROPERTIES ENVIRONMENT "${FS_DDS_TEST_ENV}" TIMEOUT 180)
+
+# DDS Security on (PKI from scripts/make-pki.sh in a temporary directory):
+# roles enforced, foreign and unsecured peers shut out.
+fs_unit_test(test_dds_secure test_dds_secure.c LIBS fs_dds_client LABELS dds integration)
+target_compile_definitions(test_dds_secure PRIVATE
+  FS_FIELDSIMD="$<TARGET_FILE:fieldsimd>"
+  FS_TRACK="$<TARGET_FILE:fieldsim-forwarder-track>"
+  FS_SELF="$<TARGET_FILE:test_dds_secure>"
+  FS_MAKE_PKI="${CMAKE_SOURCE_DIR}/scripts/make-pki.sh"
+  FS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_dependencies(test_dds_secure fieldsimd fieldsim-forwarder-track)
+set_tests_properties(test_dds_secure PROPERTIES ENVIRONMENT "${FS_DDS_TEST_ENV}" TIMEOUT 300)

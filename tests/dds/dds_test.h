@@ -1,9 +1,14 @@
 /* dds_test.h — helpers for the DDS tests: a private domain id per test
- * process, monotonic time, sleeping. */
+ * process, monotonic time, sleeping, child processes. */
 #ifndef FS_DDS_TEST_H
 #define FS_DDS_TEST_H
 
+#include <signal.h>
+#include <stdio.h>
 #include <stdlib.h>
+#include <sys/prctl.h>
+#include <sys/types.h>
+#include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -29,6 +34,41 @@ static inline void fs_test_sleep(double s)
 {
     struct timespec ts = {(time_t)s, (long)((s - (double)(time_t)s) * 1e9)};
     nanosleep(&ts, NULL);
+}
+
+/* Start a child that dies with this test process (PR_SET_PDEATHSIG), so a
+ * test that crashes or times out leaves no server running behind it. */
+static inline pid_t fs_test_spawn(const char *const argv[], int quiet)
+{
+    pid_t parent = getpid();
+    pid_t pid = fork();
+    if (pid == 0) {
+        prctl(PR_SET_PDEATHSIG, SIGKILL);
+        if (getppid() != parent)
+            _exit(127);
+        if (quiet) {
+            FILE *f = freopen("/dev/null", "w", stdout);
+            (void)f;
+        }
+        execv(argv[0], (char *const *)argv);
+        _exit(127);
+    }
+    return pid;
+}
+
+static inline int fs_test_wait_exit(pid_t pid, double timeout)
+{
+    double end = fs_test_now() + timeout;
+    int st;
+    while (fs_test_now() < end) {
+        pid_t r = waitpid(pid, &st, WNOHANG);
+        if (r == pid)
+            return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+        fs_test_sleep(0.02);
+    }
+    kill(pid, SIGKILL);
+    waitpid(pid, &st, 0);
+    return -1;
 }
 
 #endif

@@ -387,12 +387,20 @@ static void test_lease_and_commands(void **st)
     (void)st;
     const char *m = first_machine();
     uint64_t inst = create(g_a, m, 500);
-    /* without a lease anyone's command is applied and its seq echoed */
+    /* without a lease nobody's command is applied (every instance requires
+     * one): it is counted as rejected and its seq never echoed */
+    uint64_t rejected_free = engine_info(inst).commands_rejected;
     send_neutral(g_b, m, inst, 5);
-    state_with_seq(g_a, inst, m, 5);
+    for (int i = 0; i < 200 && engine_info(inst).commands_rejected == rejected_free; i++)
+        fs_test_sleep(0.01);
+    assert_true(engine_info(inst).commands_rejected > rejected_free);
+    assert_int_not_equal(engine_info(inst).cmd_seq, 5);
     fs_dds_reply r;
     assert_int_equal(fs_dds_simple(g_a, fieldsim_OP_TAKE_CONTROL, inst, TIMEOUT, &r), 0);
-    assert_int_equal(engine_info(inst).lease_holder, fs_dds_client_hash("ctl-a"));
+    /* the lease holder is the client's name bound to its participant */
+    dds_guid_t a_guid;
+    assert_int_equal(dds_get_guid(fs_dds_client_participant(g_a), &a_guid), DDS_RETCODE_OK);
+    assert_int_equal(engine_info(inst).lease_holder, fs_dds_client_hash("ctl-a", &a_guid));
     /* B cannot take it, and is told who holds it */
     assert_int_equal(fs_dds_simple(g_b, fieldsim_OP_TAKE_CONTROL, inst, TIMEOUT, &r), -1);
     assert_int_equal(r.status, fieldsim_STATUS_NOT_HOLDER);

@@ -13,9 +13,6 @@
 #include <inttypes.h>
 #include <signal.h>
 #include <string.h>
-#include <sys/prctl.h>
-#include <sys/types.h>
-#include <sys/wait.h>
 
 #include "dds_client.h"
 #include "dds_test.h"
@@ -27,41 +24,6 @@ static pid_t g_server = -1;
 static fs_dds_client *g_c;
 static char g_domain_s[16], g_server_s[16];
 static char g_config[64];
-
-/* Start a child that dies with this test process (PR_SET_PDEATHSIG), so a
- * test that crashes or times out leaves no server running behind it. */
-static pid_t spawn(const char *const argv[], int quiet)
-{
-    pid_t parent = getpid();
-    pid_t pid = fork();
-    if (pid == 0) {
-        prctl(PR_SET_PDEATHSIG, SIGKILL);
-        if (getppid() != parent)
-            _exit(127);
-        if (quiet) {
-            FILE *f = freopen("/dev/null", "w", stdout);
-            (void)f;
-        }
-        execv(argv[0], (char *const *)argv);
-        _exit(127);
-    }
-    return pid;
-}
-
-static int wait_exit(pid_t pid, double timeout)
-{
-    double end = fs_test_now() + timeout;
-    int st;
-    while (fs_test_now() < end) {
-        pid_t r = waitpid(pid, &st, WNOHANG);
-        if (r == pid)
-            return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-        fs_test_sleep(0.02);
-    }
-    kill(pid, SIGKILL);
-    waitpid(pid, &st, 0);
-    return -1;
-}
 
 static int setup(void **st)
 {
@@ -81,7 +43,7 @@ static int setup(void **st)
             SERVER_ID, g_domain);
     fclose(f);
     const char *argv[] = {FS_FIELDSIMD, "--config", g_config, NULL};
-    g_server = spawn(argv, 0);
+    g_server = fs_test_spawn(argv, 0);
     char err[256];
     g_c = fs_dds_client_create(g_domain, "process-test", true, err, sizeof err);
     if (!g_c || fs_dds_wait_servers(g_c, 1, 10.0) != 0)
@@ -135,9 +97,9 @@ static void test_controllers_reach_goals(void **st)
                            g_server_s, "--rate",   "4",        NULL};
     const char *cycle[] = {FS_CYCLE,   "--domain", g_domain_s, "--server",
                            g_server_s, "--cycles", "1",        NULL};
-    pid_t a = spawn(track, 0), b = spawn(cycle, 0);
-    assert_int_equal(wait_exit(a, 60.0), 0);
-    assert_int_equal(wait_exit(b, 60.0), 0);
+    pid_t a = fs_test_spawn(track, 0), b = fs_test_spawn(cycle, 0);
+    assert_int_equal(fs_test_wait_exit(a, 60.0), 0);
+    assert_int_equal(fs_test_wait_exit(b, 60.0), 0);
 }
 
 static void test_killed_controller_disturbs_nobody(void **st)
@@ -146,7 +108,7 @@ static void test_killed_controller_disturbs_nobody(void **st)
     uint64_t other = find_instance("forwarder");
     const char *cycle[] = {FS_CYCLE,   "--domain", g_domain_s, "--server",
                            g_server_s, "--cycles", "1000",     NULL};
-    pid_t ctl = spawn(cycle, 1);
+    pid_t ctl = fs_test_spawn(cycle, 1);
     /* wait for its lock-step instance to show up */
     fs_dds_instance_entry e[64];
     uint64_t victim = 0;
@@ -302,7 +264,7 @@ static void test_two_servers_one_domain(void **st)
     snprintf(other_s, sizeof other_s, "%u", other_id);
     const char *argv[] = {FS_FIELDSIMD, "--config",  g_config,       "--server-id",
                           other_s,      "--no-boot", "--no-gateway", NULL};
-    pid_t other = spawn(argv, 1);
+    pid_t other = fs_test_spawn(argv, 1);
     assert_int_equal(fs_dds_wait_servers(g_c, 2, 10.0), 0);
     fs_dds_reply r;
     uint64_t a, b;
@@ -331,7 +293,7 @@ static void test_two_servers_one_domain(void **st)
     assert_int_equal(fs_dds_simple(g_c, fieldsim_OP_DESTROY, a, 5.0, &r), 0);
     /* the other server's clean stop disposes its ServerInfo and instances */
     kill(other, SIGTERM);
-    assert_int_equal(wait_exit(other, 10.0), 0);
+    assert_int_equal(fs_test_wait_exit(other, 10.0), 0);
     assert_int_equal(fs_dds_wait_instance(g_c, b, false, 5.0, NULL), 0);
 }
 
@@ -339,7 +301,7 @@ static void test_clean_stop_and_bad_config(void **st)
 {
     (void)st;
     kill(g_server, SIGTERM);
-    assert_int_equal(wait_exit(g_server, 10.0), 0);
+    assert_int_equal(fs_test_wait_exit(g_server, 10.0), 0);
     g_server = -1;
     /* a config with a typo is refused with a non-zero status */
     FILE *f = fopen(g_config, "w");
@@ -347,13 +309,13 @@ static void test_clean_stop_and_bad_config(void **st)
     fprintf(f, "{\"dds\": {\"domian\": 3}}\n");
     fclose(f);
     const char *argv[] = {FS_FIELDSIMD, "--config", g_config, NULL};
-    assert_int_equal(wait_exit(spawn(argv, 1), 10.0), 2);
+    assert_int_equal(fs_test_wait_exit(fs_test_spawn(argv, 1), 10.0), 2);
     f = fopen(g_config, "w");
     fprintf(f, "{\"instances\": [{\"machine\": \"digger\"}]}\n");
     fclose(f);
-    assert_int_equal(wait_exit(spawn(argv, 1), 10.0), 2);
+    assert_int_equal(fs_test_wait_exit(fs_test_spawn(argv, 1), 10.0), 2);
     const char *missing[] = {FS_FIELDSIMD, "--config", "/nonexistent/fieldsimd.json", NULL};
-    assert_int_equal(wait_exit(spawn(missing, 1), 10.0), 2);
+    assert_int_equal(fs_test_wait_exit(fs_test_spawn(missing, 1), 10.0), 2);
 }
 
 int main(void)
