@@ -75,6 +75,28 @@ class GatewayOnly(unittest.IsolatedAsyncioTestCase):
             self.assertLess(time.monotonic(), deadline, "timed out waiting for " + what)
             await asyncio.sleep(0.2)
 
+    async def test_remote_override_survives_the_first_command(self):
+        # Over DDS a command is a whole struct: the gateway starts a lease from
+        # the instance's own starting command (its overrides, from the
+        # directory), so a tree_mass override is not lost at the first command.
+        c = await Client.connect(self.host)
+        await self.poll(c, "list_servers", lambda r: len(r["servers"]) == 1, "the server")
+        r = await c.ok("create", model="forwarder", params={"tree_mass": 400.0},
+                       options={"publish_hz": 100})
+        iid = r["instance"]
+        await self.poll(c, "list_instances",
+                        lambda r: any(i["id"] == iid for i in r["instances"]), "the instance")
+        await c.ok("subscribe", instance=iid, rate_hz=50, fields=["tree_mass"])
+        s = await c.wait_state(lambda s: s["instance"] == iid, timeout=10, what="a state")
+        self.assertEqual(s["fields"]["tree_mass"], 400.0)
+        await c.ok("take_control", instance=iid)
+        await c.ok("command", instance=iid, seq=1, fields={"axis": [0.2, 0, 0]})
+        s = await c.wait_state(lambda s: s["instance"] == iid and s["seq"] >= 1, timeout=10,
+                               what="the command applied")
+        self.assertEqual(s["fields"]["tree_mass"], 400.0)
+        await c.ok("destroy", instance=iid)
+        await c.close()
+
     async def test_drive_a_remote_forwarder(self):
         c = await Client.connect(self.host)
         self.assertEqual(c.hello["role"], "admin")
