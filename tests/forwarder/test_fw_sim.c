@@ -50,19 +50,69 @@ static void t1_t3_tires(void **s)
     assert_close_rel(p.b_z, 4 * b, 1e-3, 1);
     assert_close_rel(p.b_roll, b * 3.124 * 3.124, 1e-3, 1);
     assert_close_rel(p.b_pitch, b * 3.048 * 3.048, 1e-3, 1);
-    /* T3 */
-    assert_close_rel(sqrt(k / 759.0), 25.22, 5e-3, 1);
-    assert_close_rel(sqrt(k / 759.0), 2 * M_PI / 0.25, 5e-3, 1);
+    /* T3: the MODEL's single-tire stiffness (the wheel contact's k_z/4 from
+     * its Table 4.3 k_z, not the k computed above) with the thesis's tire
+     * mass 759 kg gives Sec. 4.4's natural frequency 25.22 rad/s, and agrees
+     * with the drop test's measured 2π/0.25 s within the thesis's 0.4 %. */
+    fs_fw_params pw;
+    fs_fw_params_default(&pw);
+    char err[128];
+    assert_int_equal(fs_fw_params_finalize(&pw, err, sizeof err), 0);
+    assert_close_rel(sqrt(pw.wheel_k / 759.0), 25.22, 5e-4, 1);
+    assert_close_rel(sqrt(pw.wheel_k / 759.0), 2 * M_PI / 0.25, 5e-3, 1);
 }
 
+/* T4: the thesis's pendulum relation (Eq. 4.1–4.3, ω = 2π/T = √(m g l / I_o))
+ * applied to the model: the boom of a 3-dof crane, stick and load made
+ * negligible (1 g), swings freely in torque mode about its hanging
+ * equilibrium; its simulated period must be 2π √(I_o / (m g l)) with
+ * I_o = Izz (Table 4.1, 929 kg m²) + m l², m = 635 kg, l = 1.994 m
+ * (Table 5.1), to 1e-4 (amplitude 0.02 rad: the finite-amplitude correction
+ * θ0²/16 is 2.5e-5). The thesis's own pendulum inertias (833.8, 755.9) were
+ * not used in its model (Sec. 4.1), nor here. */
 static void t4_pendulum(void **s)
 {
     (void)s;
-    /* Eq. 4.2–4.3: I_c = m g l T² / 4π² − m l². */
-    double izz = 635 * 9.81 * 1.952 * 3.25 * 3.25 / (4 * M_PI * M_PI) - 635 * 1.952 * 1.952;
-    double iyy = 635 * 9.81 * 2.219 * 3.33 * 3.33 / (4 * M_PI * M_PI) - 635 * 2.219 * 2.219;
-    assert_close_rel(izz, 833.8, 1e-3, 1);
-    assert_close_rel(iyy, 755.9, 1e-3, 1);
+    fs_fw_params p;
+    char err[128];
+    fs_fw_params_default(&p);
+    thesis_ground(&p);
+    p.variant = FS_FW_3DOF, p.control = FS_FW_CTRL_TORQUE, p.limits = 0;
+    p.m[2] = 1e-3;
+    const double stick_in[6] = {1e-6, 1e-3, 1e-3, 0, 0, 0};
+    memcpy(p.inertia[2], stick_in, sizeof stick_in);
+    p.tip_load = 0.0;
+    for (int i = 0; i < 5; i++)
+        p.bj[i] = 0.0;
+    const double phi = atan2(p.com[1][1], p.com[1][0]); /* 4.1° */
+    p.q0[1] = -M_PI / 2 - phi + 0.02;
+    p.q0[2] = 0.0;
+    assert_int_equal(fs_fw_params_finalize(&p, err, sizeof err), 0);
+    fs_fw_state st;
+    fs_fw_state_init(&p, &st);
+    fs_fw_command c;
+    memset(&c, 0, sizeof c);
+    const double h = 1e-3, q_eq = -M_PI / 2 - phi;
+    double prev = st.q[1] - q_eq, first = -1, last = -1;
+    int crossings = 0;
+    for (int k = 0; k < 20000; k++) {
+        fs_fw_step(&p, &st, &c, h);
+        const double e = st.q[1] - q_eq;
+        if (prev > 0 && e <= 0) { /* downward crossing, interpolated */
+            const double t = st.t - h * e / (e - prev);
+            if (first < 0)
+                first = t;
+            last = t;
+            crossings++;
+        }
+        prev = e;
+    }
+    assert_true(crossings >= 5);
+    const double T = (last - first) / (crossings - 1);
+    const double m = 635.0, l = 1.994, Io = 929.0 + m * l * l;
+    assert_close_rel(T, 2 * M_PI * sqrt(Io / (m * 9.81 * l)), 1e-4, 1);
+    /* about the thesis's measured boom periods, 3.25 / 3.33 s (Sec. 4.1) */
+    assert_true(T > 3.2 && T < 3.4);
 }
 
 /* --- T5–T9: Table 6.3 / 6.5 ------------------------------------------ */

@@ -104,18 +104,44 @@ static void test_accel_and_inverse(void **st)
     }
 }
 
-/* Virtual work: the piston power f·ẋ equals the joint power τ·q̇. */
+/* The cylinder triangle written here from the thesis's dimensions (Table 5.1,
+ * Fig. 5.11/5.12): x(q) = √(l1² + l2² − 2 l1 l2 cos α), α = q + offset, with
+ * offset = δ + ψ_b (boom) or π + ψ_s (stick). The model's length, lever arm,
+ * piston speed and force are checked against this geometry and its central
+ * finite differences (h = 1e-6 rad: truncation ~1e-12, round-off ~1e-10),
+ * not against each other. */
+static double x_by_hand(double l1, double l2, double offset, double q)
+{
+    return sqrt(l1 * l1 + l2 * l2 - 2 * l1 * l2 * cos(q + offset));
+}
+
 static void test_force_torque_power(void **st)
 {
     (void)st;
-    fs_cylinder c = fs_cylinder_boom_default(50 * DEG);
-    double q = 0.4, qd = 0.13, tau = 110341.0;
-    double f = fs_cylinder_force(&c, q, tau);
-    assert_close_rel(f * fs_cylinder_speed(&c, q, qd), tau * qd, 1e-14, 1);
-    assert_close_rel(fs_cylinder_torque(&c, q, f), tau, 1e-14, 1);
-    assert_close_rel(fs_cylinder_pressure(&c, f) *
-                         fs_cylinder_flow(&c, fs_cylinder_speed(&c, q, qd)),
-                     tau * qd, 1e-14, 1);
+    const struct {
+        fs_cylinder c;
+        double l1, l2, offset, q;
+    } cases[] = {
+        {fs_cylinder_boom_default(50 * DEG), 0.563, 1.786, (50 + 0.31) * DEG, 0.4},
+        {fs_cylinder_stick_default(), 1.934, 0.884, M_PI + 2.5 * DEG, -1.6},
+    };
+    for (int k = 0; k < 2; k++) {
+        const fs_cylinder *c = &cases[k].c;
+        const double l1 = cases[k].l1, l2 = cases[k].l2, off = cases[k].offset, q = cases[k].q;
+        const double h = 1e-6, qd = 0.13, tau = 110341.0;
+        const double x = x_by_hand(l1, l2, off, q);
+        const double dxdq =
+            (x_by_hand(l1, l2, off, q + h) - x_by_hand(l1, l2, off, q - h)) / (2 * h);
+        assert_close_rel(fs_cylinder_length(c, q), x, 1e-12, 1);
+        assert_close_rel(fs_cylinder_speed(c, q, qd), dxdq * qd, 1e-8, 1e-12);
+        /* virtual work: τ q̇ = f ẋ = f (dx/dq) q̇ */
+        assert_close_rel(fs_cylinder_force(c, q, tau), tau / dxdq, 1e-8, 1e-12);
+        assert_close_rel(fs_cylinder_torque(c, q, tau / dxdq), tau, 1e-8, 1e-12);
+        /* hydraulic power p·Q is the mechanical power f·ẋ */
+        const double f = tau / dxdq;
+        assert_close_rel(fs_cylinder_pressure(c, f) * fs_cylinder_flow(c, dxdq * qd), tau * qd,
+                         1e-8, 1e-12);
+    }
 }
 
 /* Swing motor: R5b peak swing flow 93.6 L/min at the peak rate 0.24544 rad/s;

@@ -147,14 +147,32 @@ static void test_t16_power(void **st)
     run_case(&r2, FS_PROFILE_TILTED, 0, 250);
     assert_true(3.0 * r0.sum.power_total_max < r1.sum.power_total_max);
     assert_true(r1.sum.power_total_max < r2.sum.power_total_max);
-    /* Power is also Σ Δp·Q (hydraulic side): check it on every 10th sample. */
-    for (int k = 0; k <= 120; k++) {
-        fs_profile_row row;
-        fs_profile_eval(&r1.setup, &r1.traj, 0.1 * k, &row);
-        double hyd = 0;
-        for (int i = 0; i < 3; i++)
-            hyd += row.dp[i] * row.flow[i];
-        assert_close_rel(hyd, row.power_total, 1e-9, 1.0);
+    /* Virtual work against the geometry, not against the model's own
+     * products: the piston lengths x(q) = √(l1² + l2² − 2 l1 l2 cos(q + offset))
+     * written here from Table 5.1 (boom: 0.563, 1.786 m, δ + ψ_b = 50.31°;
+     * stick: 1.934, 0.884 m, π + 2.5°), differentiated along the trajectory by
+     * central differences in time (h = 1e-5 s: error ~1e-9 relative), give
+     * ẋ; the model's piston force f must do the joint's work, f ẋ = τ q̇, and
+     * its flow must be A ẋ. Every 10th sample of the loaded case. */
+    const double l1[2] = {0.563, 1.934}, l2[2] = {1.786, 0.884};
+    const double off[2] = {(50 + 0.31) * M_PI / 180, M_PI + 2.5 * M_PI / 180};
+    for (int k = 1; k < 120; k++) {
+        fs_profile_row row, rp, rm;
+        const double t = 0.1 * k, h = 1e-5;
+        fs_profile_eval(&r1.setup, &r1.traj, t, &row);
+        fs_profile_eval(&r1.setup, &r1.traj, t + h, &rp);
+        fs_profile_eval(&r1.setup, &r1.traj, t - h, &rm);
+        for (int i = 0; i < 2; i++) {
+            const int j = i + 1; /* joint index of boom, stick */
+            double xp =
+                sqrt(l1[i] * l1[i] + l2[i] * l2[i] - 2 * l1[i] * l2[i] * cos(rp.m.q[j] + off[i]));
+            double xm =
+                sqrt(l1[i] * l1[i] + l2[i] * l2[i] - 2 * l1[i] * l2[i] * cos(rm.m.q[j] + off[i]));
+            const double xd = (xp - xm) / (2 * h);
+            assert_close_rel(row.force[i] * xd, row.tau[j] * row.m.qd[j], 1e-6, 1.0);
+            const double area = i == 0 ? r1.setup.boom.area : r1.setup.stick.area;
+            assert_close_rel(row.flow[j], area * xd, 1e-6, 1e-9);
+        }
     }
 }
 

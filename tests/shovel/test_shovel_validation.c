@@ -48,7 +48,26 @@ typedef struct {
     int n_dig, n_idle, cap;
     double crowd_min_dig, crowd_max_dig;
     double hdi, cdi;
+    double hdi_by_hand, cdi_by_hand; /* Eq. 9.75–9.76 from the samples, last dig */
 } cycle_log;
+
+/* Eq. 9.75–9.76 written out: VDI = Σ|ΔV| / Σ|S V| and CDI = Σ|ΔI| / Σ|S I|
+ * over a dig's 100 Hz samples (S = 0.01 s), HDI = HVDI·HCDI. */
+typedef struct {
+    double sad[4], sa[4], last[4];
+    int n;
+} dig_sums;
+
+static void dig_sample(dig_sums *d, const double x[4])
+{
+    for (int j = 0; j < 4; j++) {
+        if (d->n > 0)
+            d->sad[j] += fabs(x[j] - d->last[j]);
+        d->sa[j] += fabs(0.01 * x[j]);
+        d->last[j] = x[j];
+    }
+    d->n++;
+}
 
 /* Run the autopilot for T s, logging currents at 100 Hz in and out of the
  * dig phase. */
@@ -62,9 +81,31 @@ static void run_cycle(fs_shovel_params *p, int hard, double T, cycle_log *L)
     c.digging = hard ? FS_SH_HARD : FS_SH_EASY;
     L->crowd_min_dig = 1e9, L->crowd_max_dig = -1e9;
     int n = (int)(T / 1e-3);
-    double acc[2] = {0, 0}, dig_t = 0.0, idle_t = 0.0;
+    double acc[2] = {0, 0}, dig_t = 0.0, idle_t = 0.0, sample_t = 0.0;
+    dig_sums ds = {0};
+    int was_dig = 0;
+    L->hdi_by_hand = L->cdi_by_hand = -1;
     for (int k = 0; k < n; k++) {
         fs_shovel_step(p, &s, &c, 1e-3);
+        /* the thesis's diggability samples, taken here from the raw voltage
+         * and current plus their measurement noise at 100 Hz in the dig */
+        const int in_dig = s.phase == FS_SH_PHASE_DIG;
+        if (in_dig && !was_dig)
+            memset(&ds, 0, sizeof ds), sample_t = 0.0;
+        if (!in_dig && was_dig && ds.n >= 2) {
+            L->hdi_by_hand = (ds.sad[0] / ds.sa[0]) * (ds.sad[1] / ds.sa[1]);
+            L->cdi_by_hand = (ds.sad[2] / ds.sa[2]) * (ds.sad[3] / ds.sa[3]);
+        }
+        was_dig = in_dig;
+        if (in_dig) {
+            sample_t += 1e-3;
+            if (sample_t >= 0.01 - 1e-12) {
+                sample_t -= 0.01;
+                const double x[4] = {s.v[1] + s.n_v[1], s.ia[1] + s.n_i[1], s.v[2] + s.n_v[2],
+                                     s.ia[2] + s.n_i[2]};
+                dig_sample(&ds, x);
+            }
+        }
         /* a data logger at 100 Hz averaging over its 10 ms sample (anti-alias) */
         acc[0] += s.ia[1] + s.n_i[1], acc[1] += s.ia[2] + s.n_i[2];
         if ((k + 1) % 10)
@@ -112,15 +153,20 @@ static void test_s2_crowd_current(void **st)
     assert_true(L.crowd_max_dig - L.crowd_min_dig > 100); /* the crowd does work */
 }
 
-/* S3: with the 33 Hz structural mode on the dig load, the hoist and crowd
- * current spectra (SPA, Hamming lag window M = 150, 100 Hz) peak in
- * 30–35 Hz during digging and exceed the non-digging spectra there. */
-static void test_s3_spectra(void **st)
+/* S3: with the structural mode on the dig load, the hoist and crowd current
+ * spectra (SPA, Hamming lag window M = 150, 100 Hz, an estimator written in
+ * this file) peak at the mode during digging and exceed the non-digging
+ * spectra there. The 33 Hz is the thesis's measured peak put into the model
+ * as the mode's frequency (mode_hz), so finding it there is not a
+ * validation of the thesis's observation; what is independent is that the
+ * drives carry the mode through to the currents at whatever frequency it
+ * has: moved to 40 Hz, the peak moves with it. */
+static void s3_peak(double mode_hz, double lo, double hi)
 {
-    (void)st;
     fs_shovel_params p;
     fs_shovel_params_default(&p);
     p.structural = 1;
+    p.mode_hz = mode_hz;
     sh_finalize(&p);
     enum { CAP = 4000 };
     static double buf[4][CAP];
@@ -134,14 +180,26 @@ static void test_s3_spectra(void **st)
             if (v > best)
                 best = v, f_best = f;
         }
-        assert_true(f_best >= 30.0 && f_best <= 35.0);
-        double dig33 = spa_psd(L.dig_i[m], L.n_dig, 150, 0.01, f_best);
-        double idle33 = spa_psd(L.idle_i[m], L.n_idle, 150, 0.01, f_best);
-        assert_true(dig33 > 10.0 * idle33);
+        if (!(f_best >= lo && f_best <= hi))
+            fail_msg("mode %g Hz: current %d peaks at %g Hz", mode_hz, m, f_best);
+        double dig = spa_psd(L.dig_i[m], L.n_dig, 150, 0.01, f_best);
+        double idle = spa_psd(L.idle_i[m], L.n_idle, 150, 0.01, f_best);
+        assert_true(dig > 10.0 * idle);
     }
 }
 
-/* S4: simulated HDI easy 0.2–0.4, hard 0.5–0.9, hard > easy, for three seeds. */
+static void test_s3_spectra(void **st)
+{
+    (void)st;
+    s3_peak(33.0, 30.0, 35.0);
+    s3_peak(40.0, 38.0, 42.0);
+}
+
+/* S4. Independent: the model's HDI and CDI of the last dig equal Eq. 9.75–9.76
+ * computed here from the samples. Not independent (a regression check only):
+ * the ranges easy 0.2–0.4, hard 0.5–0.9 are what the proposed soil
+ * heterogeneity was calibrated to produce (shovel_params.c), for three
+ * seeds; hard > easy follows from the harder soil's larger resistance. */
 static void test_s4_diggability(void **st)
 {
     (void)st;
@@ -153,6 +211,11 @@ static void test_s4_diggability(void **st)
         cycle_log e = {0}, h = {0};
         run_cycle(&p, 0, 40.0, &e);
         run_cycle(&p, 1, 50.0, &h);
+        assert_true(e.hdi_by_hand > 0 && h.hdi_by_hand > 0);
+        assert_close_rel(e.hdi, e.hdi_by_hand, 1e-9, 0);
+        assert_close_rel(h.hdi, h.hdi_by_hand, 1e-9, 0);
+        assert_close_rel(e.cdi, e.cdi_by_hand, 1e-9, 0);
+        assert_close_rel(h.cdi, h.cdi_by_hand, 1e-9, 0);
         assert_true(e.hdi >= 0.2 && e.hdi <= 0.4);
         assert_true(h.hdi >= 0.5 && h.hdi <= 0.9);
         assert_true(h.hdi > e.hdi);
