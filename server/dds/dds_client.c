@@ -40,8 +40,11 @@ struct fs_dds_client {
     /* State filter (fs_dds_client_create_skipping): the argument of each
      * state topic's filter. */
     struct state_filter {
-        const fs_wire_types *types;
-        uint32_t skip_server_id; /* 0: none */
+        /* Written before the reader exists and read in Cyclone's delivery
+         * path on other threads: atomics (release/acquire) make that order
+         * visible to the tools too, not only through Cyclone's own locks. */
+        _Atomic(const fs_wire_types *) types;
+        atomic_uint skip_server_id; /* 0: none */
     } filter[FS_WIRE_N_MACHINES];
 };
 
@@ -140,9 +143,11 @@ static dds_entity_t create_request_writer(fs_dds_client *c, dds_entity_t topic, 
  * thread): one comparison, no lock, no allocation. */
 static bool state_wanted(const void *sample, void *arg)
 {
-    const struct state_filter *f = arg;
-    uint64_t instance = *fs_wire_state_instance(f->types, (void *)sample);
-    return (uint32_t)(instance >> 32) != f->skip_server_id;
+    struct state_filter *f = arg;
+    uint32_t skip = atomic_load_explicit(&f->skip_server_id, memory_order_acquire);
+    const fs_wire_types *t = atomic_load_explicit(&f->types, memory_order_relaxed);
+    uint64_t instance = *fs_wire_state_instance(t, (void *)sample);
+    return (uint32_t)(instance >> 32) != skip;
 }
 
 static fs_dds_client *create_client(int domain, const char *client_id, bool subscribe_state,
@@ -203,7 +208,9 @@ static fs_dds_client *create_client(int domain, const char *client_id, bool subs
             if (ts >= 0 && skip_server_id) {
                 /* Set before the reader exists, as Cyclone requires; this
                  * topic entity is this client's own. */
-                c->filter[i] = (struct state_filter){t, skip_server_id};
+                atomic_store_explicit(&c->filter[i].types, t, memory_order_relaxed);
+                atomic_store_explicit(&c->filter[i].skip_server_id, skip_server_id,
+                                      memory_order_release);
                 struct dds_topic_filter f = {
                     DDS_TOPIC_FILTER_SAMPLE_ARG, {.sample_arg = state_wanted}, &c->filter[i]};
                 if (dds_set_topic_filter_extended(ts, &f) != DDS_RETCODE_OK)
