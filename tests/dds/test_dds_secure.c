@@ -18,13 +18,17 @@
  *                          applied
  *   foreign CA, and no security config at all
  *                          see no server, get no answer, nothing applied
- * and the shipped controller example works end to end as an admin. The
- * server survives all of it. */
+ * and the shipped controller example works end to end as an admin, and a
+ * gateway-only fieldsimd sees the server's instances as the "gateway"
+ * identity (and none without security). The server survives all of it. */
 #include "fs_test.h"
 
+#include <arpa/inet.h>
 #include <inttypes.h>
+#include <netinet/in.h>
 #include <stdint.h>
 #include <string.h>
+#include <sys/socket.h>
 
 #include "dds_client.h"
 #include "dds_peers.h"
@@ -478,6 +482,86 @@ static void test_no_security_gets_nothing_done(void **st)
     assert_server_alive();
 }
 
+/* A free TCP port on 127.0.0.1 (bound, read back, released). */
+static int free_port(void)
+{
+    int fd = socket(AF_INET, SOCK_STREAM, 0);
+    struct sockaddr_in a = {.sin_family = AF_INET, .sin_addr.s_addr = htonl(INADDR_LOOPBACK)};
+    socklen_t len = sizeof a;
+    if (fd < 0 || bind(fd, (struct sockaddr *)&a, sizeof a) != 0 ||
+        getsockname(fd, (struct sockaddr *)&a, &len) != 0)
+        fail_msg("no free port");
+    close(fd);
+    return ntohs(a.sin_port);
+}
+
+/* fieldsim_instances from the gateway's /metrics; -1 when it does not answer. */
+static int gateway_instances(int port)
+{
+    int fd = socket(AF_INET, SOCK_STREAM, 0);
+    struct sockaddr_in a = {.sin_family = AF_INET,
+                            .sin_port = htons((uint16_t)port),
+                            .sin_addr.s_addr = htonl(INADDR_LOOPBACK)};
+    if (fd < 0 || connect(fd, (struct sockaddr *)&a, sizeof a) != 0) {
+        if (fd >= 0)
+            close(fd);
+        return -1;
+    }
+    const char req[] = "GET /metrics HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n";
+    if (write(fd, req, sizeof req - 1) != (ssize_t)(sizeof req - 1)) {
+        close(fd);
+        return -1;
+    }
+    static char buf[1 << 16];
+    size_t n = 0;
+    ssize_t k;
+    while (n < sizeof buf - 1 && (k = read(fd, buf + n, sizeof buf - 1 - n)) > 0)
+        n += (size_t)k;
+    close(fd);
+    buf[n] = '\0';
+    const char *m = strstr(buf, "\nfieldsim_instances ");
+    return m ? atoi(m + strlen("\nfieldsim_instances ")) : -1;
+}
+
+/* A gateway-only fieldsimd takes the secure configuration like any client:
+ * as the "gateway" identity it lists the server's instance; the same
+ * gateway without security sees none. */
+static void test_gateway_takes_the_secure_config(void **st)
+{
+    (void)st;
+    char domain[16], port_s[2][16];
+    snprintf(domain, sizeof domain, "%d", g_domain);
+    int port[2] = {free_port(), 0};
+    port[1] = free_port();
+    snprintf(port_s[0], sizeof port_s[0], "%d", port[0]);
+    snprintf(port_s[1], sizeof port_s[1], "%d", port[1]);
+    const char *secure[] = {FS_FIELDSIMD, "--gateway-only", "--domain", domain,
+                            "--port",     port_s[0],        NULL};
+    const char *plain[] = {FS_FIELDSIMD, "--gateway-only", "--domain", domain,
+                           "--port",     port_s[1],        NULL};
+    pid_t gs = spawn_as(g_pki, "gateway", secure, NULL);
+    pid_t gp = spawn_as(NULL, NULL, plain, NULL);
+    int seen = -1, unsecured = -1;
+    for (int i = 0; i < 200 && seen < 1; i++) {
+        seen = gateway_instances(port[0]);
+        fs_test_sleep(0.05);
+    }
+    /* the unsecured one has had as long, and discovery on loopback takes
+     * well under a second */
+    fs_test_sleep(1.0);
+    for (int i = 0; i < 100 && unsecured < 0; i++) {
+        unsecured = gateway_instances(port[1]);
+        fs_test_sleep(0.05);
+    }
+    kill(gs, SIGTERM);
+    kill(gp, SIGTERM);
+    assert_int_equal(fs_test_wait_exit(gs, 10.0), 0);
+    assert_int_equal(fs_test_wait_exit(gp, 10.0), 0);
+    assert_int_equal(seen, instances_now());
+    assert_int_equal(unsecured, 0);
+    assert_server_alive();
+}
+
 static void test_controller_example_end_to_end(void **st)
 {
     (void)st;
@@ -506,6 +590,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_forged_permissions_get_nothing_done),
         cmocka_unit_test(test_foreign_ca_gets_nothing_done),
         cmocka_unit_test(test_no_security_gets_nothing_done),
+        cmocka_unit_test(test_gateway_takes_the_secure_config),
         cmocka_unit_test(test_controller_example_end_to_end),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
