@@ -1,7 +1,7 @@
 # install_targets.cmake — the install rules that need the targets (included
 # at the end of the top-level CMakeLists.txt; layout in cmake/install.cmake).
 fs_install_programs(
-  COMPONENT runtime fieldsimd fieldsim-ctl fieldsim-latency fieldsim-latency-ws fieldsim-soak
+  COMPONENT runtime fieldsimd fieldsim-ctl fieldsim-latency fieldsim-soak
   fieldsim-forwarder-track fieldsim-shovel-cycle)
 fs_install_programs(COMPONENT tools fieldsim-joy fieldsim-model)
 

@@ -1,7 +1,7 @@
 #!/bin/sh
 # bench-plot.sh — the PNG plots of docs/benchmarks.md, with gnuplot.
 #   scripts/bench-plot.sh latency SAMPLES.csv OUT_DIR
-#       SAMPLES.csv: transport,clients,latency_us (fieldsim-latency-ws --samples)
+#       SAMPLES.csv: transport,clients,latency_us (fieldsim-latency --samples)
 #       -> OUT_DIR/latency-cdf.png, OUT_DIR/latency-hist.png
 #   scripts/bench-plot.sh soak SOAK.csv OUT_DIR
 #       SOAK.csv: the time series of fieldsim-soak --csv

@@ -104,29 +104,17 @@ fi
 if want dds; then
     # clients/latency/bench-dds.sh (ddsperf ping/pong, fieldsim-latency --dds under load, idle
     # CPU, memory per instance).
-    if [ -x "$B/clients/latency/fieldsim-latency" ]; then
-        run dds "Server capacity and DDS latency" 900 /bin/sh "$ROOT/clients/latency/bench-dds.sh" "$B" 100
-    else
-        run dds "Server capacity and DDS latency" 900 "$B/clients/latency/fieldsim-latency"
-    fi
+    run dds "Server capacity and DDS latency" 900 /bin/sh "$ROOT/clients/latency/bench-dds.sh" "$B" 100
 fi
 
 if want ws-fanout; then
     # tests/gateway/bench_gateway.py: WebSocket latency with 1/10/100 clients beside a plain
     # libwebsockets echo, and fan-out with the gateway host's CPU.
-    GWB=$B/tests/gateway
-    if [ -f "$ROOT/tests/gateway/bench_gateway.py" ] && [ -x "$GWB/gw_bench" ]; then
-        run ws-fanout "WebSocket latency and fan-out" 900 $PY "$ROOT/tests/gateway/bench_gateway.py" \
-            --bin "$GWB"
-    elif [ -f "$ROOT/tests/gateway/bench_ws.py" ] && [ -x "$GWB/gw_test_host" ]; then
-        run ws-fanout "WebSocket latency and fan-out" 600 $PY "$ROOT/tests/gateway/bench_ws.py" \
-            --host "$GWB/gw_test_host" fanout --subscribers 100 300 --rate 30
-    else
-        run ws-fanout "WebSocket latency and fan-out" 600 "$GWB/gw_bench"
-    fi
+    run ws-fanout "WebSocket latency and fan-out" 900 $PY "$ROOT/tests/gateway/bench_gateway.py" \
+        --bin "$B/tests/gateway"
 fi
 
-LATB=$B/clients/latency_ws/fieldsim-latency-ws
+LATB=$B/clients/latency/fieldsim-latency
 FSD=$B/server/fieldsimd
 if want latency; then
     cat > "$OUT/latency-ws.intro" <<EOF
@@ -136,23 +124,21 @@ all send $LAT_COMMANDS commands at 50 Hz (+ a random 0..1 ms). Latency:
 command sent -> first state showing it applied (client clock). A private
 fieldsimd (free port, private DDS domain) per run.
 EOF
-    run latency-ws "Latency rig (fieldsim-latency-ws)" 900 "$LATB" --spawn "$FSD" \
+    run latency-ws "Latency rig (fieldsim-latency)" 900 "$LATB" --ws --spawn "$FSD" \
         --clients "$LAT_CLIENTS" --commands "$LAT_COMMANDS" --publish-hz 1000 --sub-rate 50 \
         --csv latency-ws.csv --samples latency-ws-samples.csv
     samples=$OUT/latency-ws-samples.csv
-    if [ -x "$LATB" ] && "$LATB" --help 2>&1 | grep -q -- '--dds'; then
-        cat > "$OUT/latency-dds.intro" <<EOF
+    cat > "$OUT/latency-dds.intro" <<EOF
 The same over DDS: N controllers share one participant; each creates its own
 forwarder (published every step), takes control and sends $LAT_COMMANDS commands at
 50 Hz; latency is timed on the state callback's arrival.
 EOF
-        run latency-dds "Latency rig (fieldsim-latency-ws)" 900 "$LATB" --dds --spawn "$FSD" \
-            --clients "$LAT_CLIENTS" --commands "$LAT_COMMANDS" --publish-hz 1000 \
-            --csv latency-dds.csv --samples latency-dds-samples.csv
-        if [ -f "$OUT/latency-dds-samples.csv" ]; then
-            tail -n +2 "$OUT/latency-dds-samples.csv" | cat "$samples" - > "$OUT/latency-all.csv"
-            samples=$OUT/latency-all.csv
-        fi
+    run latency-dds "Latency rig (fieldsim-latency)" 900 "$LATB" --dds --spawn "$FSD" \
+        --clients "$LAT_CLIENTS" --commands "$LAT_COMMANDS" --publish-hz 1000 \
+        --csv latency-dds.csv --samples latency-dds-samples.csv
+    if [ -f "$OUT/latency-dds-samples.csv" ]; then
+        tail -n +2 "$OUT/latency-dds-samples.csv" | cat "$samples" - > "$OUT/latency-all.csv"
+        samples=$OUT/latency-all.csv
     fi
     if [ -f "$samples" ] && sh "$ROOT/scripts/bench-plot.sh" latency "$samples" "$IMG" > "$OUT/plot-latency.txt" 2>&1; then
         {
@@ -164,7 +150,7 @@ EOF
     else
         echo "Plots not made: $(tail -n 1 "$OUT/plot-latency.txt" 2>/dev/null)" > "$OUT/latency-plots.md"
     fi
-    block latency-plots "Latency rig (fieldsim-latency-ws)" "$OUT/latency-plots.md"
+    block latency-plots "Latency rig (fieldsim-latency)" "$OUT/latency-plots.md"
 fi
 
 if want soak; then

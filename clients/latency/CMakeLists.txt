@@ -1,4 +1,8 @@
-# fieldsim-latency: command-to-state latency distributions (prints figures;
-# not a pass/fail timer).
-add_executable(fieldsim-latency latency.c)
-target_link_libraries(fieldsim-latency PRIVATE fs_dds_client m)
+# fieldsim-latency: the latency rig. Command-to-state latency for 1..N
+# concurrent controllers over either transport — WebSocket (latency.c, the
+# default) or DDS (latency_dds.c, --dds) — as a table and CSV (prints
+# figures; not a pass/fail timer). bench-dds.sh is its DDS benchmark.
+find_package(Threads REQUIRED)
+add_executable(fieldsim-latency latency.c latency_dds.c)
+target_link_libraries(fieldsim-latency PRIVATE fs_wsc fs_rigkit fs_catalog fs_dds_client
+                                               Threads::Threads)

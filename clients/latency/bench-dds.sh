@@ -17,7 +17,7 @@ RT=""
 [ -n "${BENCH_RT:-}" ] && RT="chrt -f $BENCH_RT"
 D="$RT $B/server/fieldsimd"
 CTL="$B/clients/ctl/fieldsim-ctl --domain $DOM"
-LAT="$RT $B/clients/latency/fieldsim-latency --dds --domain $DOM"
+LAT="$RT $B/clients/latency/fieldsim-latency --dds --domain $DOM --publish-hz 1000"
 
 echo "== machine"; nproc; grep -m1 'model name' /proc/cpuinfo || true; uptime
 echo "== ddsperf ping/pong (loopback config, 1 kHz pings, 10 s)"
@@ -40,9 +40,9 @@ t1=$(cpu_ticks $S)
 echo "idle CPU: $(( (t1 - t0) * 100 / $(getconf CLK_TCK) / 10 ))% of one core (ticks $((t1 - t0)) in 10 s); RSS ${r0} kB"
 
 echo "== latency at 1 kHz with $N instances (the target + $((N - 1)) others: half forwarders, half shovels, 50 Hz state)"
-$LAT --count 2000 --interval 2 --load $((N - 1))
+$LAT --commands 2000 --hz 500 --load $((N - 1))
 echo "== latency, shovel target, same load"
-$LAT --machine shovel --count 2000 --interval 2 --load $((N - 1))
+$LAT --machine shovel --commands 2000 --hz 500 --load $((N - 1))
 
 $CTL servers
 kill -INT $S; wait $S || true

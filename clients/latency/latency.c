@@ -1,227 +1,430 @@
-/* latency.c — fieldsim-latency --dds: command-to-state latency over DDS.
+/* latency.c — fieldsim-latency, the latency rig: command-to-state latency
+ * for 1..N concurrent controllers over the WebSocket gateway (--ws, the
+ * default; this file) or DDS (--dds, latency_dds.c), as a table and CSV.
  *
- * Sends N commands to one instance, one at a time, each with a fresh
- * sequence number, and for each measures the wall time from dds_write of the
- * command to the arrival of the first state sample whose cmd_seq echoes it
- * (the engine applies a command at the next step boundary and stamps every
- * state it publishes with the seq of the last command applied). The target
- * instance publishes every step, so the figure is: DDS command path + wait
- * for the step boundary (≤ dt) + one step + DDS state path. Commands are sent
- * at a random phase of the step clock (interval + U(0, dt)), so the wait for
- * the step boundary is sampled uniformly.
- * --load K creates K more instances (of both machines, 50 Hz publication) on
- * the same server for the duration of the run, to measure under load.
+ *   fieldsim-latency [--ws | --dds] [--domain N] [--host H]
+ *                    [--port P | --spawn FIELDSIMD]
+ *                    [--clients 1,10,100] [--commands N] [--hz F]
+ *                    [--machine forwarder|shovel] [--publish-hz F]
+ *                    [--sub-rate F] [--timeout S] [--load K]
+ *                    [--csv SUMMARY.csv] [--samples SAMPLES.csv]
  *
- *   fieldsim-latency --dds [--domain N] [--server ID] [--instance ID]
- *       [--machine forwarder|shovel] [--count N] [--interval MS] [--load K]
- *       [--dt S]
- * Prints p50/p90/p99/max/mean in ms and the number of commands whose echo
- * never came (within 1 s).
+ * For each entry of --clients, that many controller threads each open their
+ * own connection, create their own instance, take its lease and subscribe
+ * to it; then all start together and each sends --commands commands at --hz
+ * (neutral axes, so the machine stays put), timing each from just before the
+ * send to the first state message whose "seq" (last command applied) is at
+ * least the one sent. A command with no such state within --timeout is
+ * counted lost. The latency therefore includes waiting for the next step
+ * boundary and for the gateway's next delivery at the subscription rate.
+ * Sends are spaced 1/hz plus a random 0..1 ms, so the wait for the step
+ * boundary is sampled uniformly.
+ * --dds: the controllers share one DDS participant; states arrive by
+ * callback (timed there); --sub-rate does not apply (DDS state comes at the
+ * instance's publication rate). Without --spawn the rig drives the servers
+ * already on --domain (DDS) or at --host/--port (WebSocket).
+ * --load K creates K more instances (forwarders and shovels alternately,
+ * 50 Hz publication) through the same transport for the whole run, so the
+ * figures are taken on a loaded server.
+ * Over WebSocket the rig learns the machine's fields from list_models (it
+ * subscribes to the first state field only, to keep messages small, and
+ * commands by an empty field set, i.e. the instance's hold): it links no
+ * model code for that transport.
+ *
+ * Exit status: 0 when every command was seen applied, 1 when some were
+ * lost, 2 on usage or set-up errors.
  */
 #include <errno.h>
-#include <inttypes.h>
-#include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
-#include <unistd.h>
 
-#include "dds_client.h"
+#include "gwc.h"
+#include "latency_rig.h"
+#include "rig_server.h"
+#include "rig_stats.h"
 
-static int cmp_double(const void *a, const void *b)
+static void on_msg(void *user, const json_t *m)
 {
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
+    ctl *c = user;
+    const char *type = json_string_value(json_object_get(m, "type"));
+    if (!type || strcmp(type, "state") != 0)
+        return;
+    const char *inst = json_string_value(json_object_get(m, "instance"));
+    json_int_t seq = json_integer_value(json_object_get(m, "seq"));
+    if (inst && strcmp(inst, c->instance) == 0 && (uint64_t)seq > atomic_load(&c->seen_seq))
+        atomic_store(&c->seen_seq, (uint64_t)seq);
 }
 
-static double pct(const double *sorted, int n, double p)
+static void note_error(run_shared *sh, const char *what)
 {
-    if (n <= 0)
-        return NAN;
-    int i = (int)ceil(p / 100.0 * n) - 1;
-    return sorted[i < 0 ? 0 : (i >= n ? n - 1 : i)];
+    pthread_mutex_lock(&sh->lock);
+    sh->setup_failed++;
+    if (!sh->first_error[0])
+        snprintf(sh->first_error, sizeof sh->first_error, "%s", what);
+    pthread_mutex_unlock(&sh->lock);
 }
 
-static void sleep_ms(double ms)
+static void sleep_until(double t)
 {
-    struct timespec ts = {(time_t)(ms / 1000), (long)(fmod(ms, 1000.0) * 1e6)};
-    nanosleep(&ts, NULL);
+    double now = fs_wsc_now();
+    if (t <= now)
+        return;
+    double d = t - now;
+    struct timespec ts = {(time_t)d, (long)((d - (double)(time_t)d) * 1e9)};
+    while (nanosleep(&ts, &ts) != 0 && errno == EINTR)
+        ;
 }
 
-/* --ws (and N concurrent controllers on either transport) is
- * fieldsim-latency-ws (clients/latency_ws, H7): run it with the same
- * arguments minus --ws, from beside this binary in the build tree, else
- * from PATH. */
-static int exec_latency_ws(int argc, char **argv, int ws_index)
+static int setup(ctl *c)
 {
-    char **args = calloc((size_t)argc + 1, sizeof *args);
-    if (!args)
-        return 2;
-    int n = 0;
-    args[n++] = "fieldsim-latency-ws";
-    for (int i = 1; i < argc; i++)
-        if (i != ws_index)
-            args[n++] = argv[i];
-    args[n] = NULL;
-    const char *slash = strrchr(argv[0], '/');
-    if (slash) {
-        char path[4096];
-        snprintf(path, sizeof path, "%.*s/../latency_ws/fieldsim-latency-ws",
-                 (int)(slash - argv[0]), argv[0]);
-        execv(path, args);
+    const opts *o = c->sh->o;
+    char err[256], opt[128], fields[80];
+    fs_gwc_model model;
+    c->g = fs_gwc_open(o->host, o->port, NULL, NULL, 5, err, sizeof err);
+    if (!c->g)
+        goto bad;
+    fs_gwc_on_message(c->g, on_msg, c);
+    /* The echo ("seq") comes with every state; one field keeps it small. */
+    if (fs_gwc_model_fields(c->g, o->machine, &model, 5, err, sizeof err))
+        goto bad;
+    snprintf(fields, sizeof fields, "[\"%s\"]", model.n_state ? model.state[0].name : "");
+    snprintf(opt, sizeof opt, "{\"publish_hz\": %g}", o->publish_hz);
+    if (fs_gwc_create(c->g, o->machine, NULL, opt, c->instance, sizeof c->instance, 5, err,
+                      sizeof err) ||
+        fs_gwc_simple(c->g, "take_control", c->instance, 5, err, sizeof err) ||
+        fs_gwc_subscribe(c->g, c->instance, o->sub_rate, model.n_state ? fields : "[]", 5, err,
+                         sizeof err))
+        goto bad;
+    return 0;
+bad:
+    note_error(c->sh, err);
+    return -1;
+}
+
+static void *controller(void *arg)
+{
+    ctl *c = arg;
+    run_shared *sh = c->sh;
+    const opts *o = sh->o;
+    char err[256] = "";
+    int ok = (o->dds ? lat_dds_setup(c, err, sizeof err) : setup(c)) == 0;
+    if (!ok && o->dds)
+        note_error(sh, err);
+    pthread_barrier_wait(&sh->start);
+    if (!ok)
+        return NULL;
+    rig_samples mine = {0};
+    unsigned lost = 0;
+    /* Spread the controllers over one period so they do not all send in
+     * the same millisecond (which would measure a burst, not N clients). */
+    double period = 1.0 / o->hz;
+    double t_next = fs_wsc_now() + period * (double)(c->index % 97) / 97.0;
+    unsigned rnd = 2654435761u * (unsigned)(c->index + 1);
+    uint64_t seq = 0;
+    for (int k = 0; k < o->commands; k++) {
+        sleep_until(t_next);
+        /* A random phase against the 1 kHz step clock: 50 Hz is a multiple
+         * of it, and a fixed interval would sample one wait for the step
+         * boundary over and over. */
+        t_next += period + 0.001 * (double)(rand_r(&rnd) % 1000) / 1000.0;
+        seq++;
+        if (o->dds) {
+            atomic_store(&c->pending, seq);
+            double t0 = fs_wsc_now();
+            if (lat_dds_send(c, seq) != 0) {
+                lost += (unsigned)(o->commands - k);
+                break;
+            }
+            double deadline = t0 + o->timeout;
+            lat_dds_wait(c, deadline);
+            int64_t ts = atomic_load(&c->t_seen_ns);
+            if (atomic_load(&c->seen_seq) >= seq)
+                rig_samples_add(&mine, 1e-9 * (double)ts - t0);
+            else
+                lost++;
+            continue;
+        }
+        /* No fields: the command is the instance's hold (docs/protocol.md),
+         * whatever the machine; latency does not depend on what is sent. */
+        json_t *cmd = json_pack("{s:s, s:s, s:I, s:{}}", "op", "command", "instance", c->instance,
+                                "seq", (json_int_t)seq, "fields");
+        double t0 = fs_wsc_now();
+        if (fs_gwc_send(c->g, cmd) != 0) {
+            lost += (unsigned)(o->commands - k);
+            break;
+        }
+        double deadline = t0 + o->timeout;
+        while (atomic_load(&c->seen_seq) < seq && fs_wsc_now() < deadline)
+            if (fs_gwc_poll(c->g, deadline - fs_wsc_now()) < 0)
+                break;
+        if (atomic_load(&c->seen_seq) >= seq)
+            rig_samples_add(&mine, fs_wsc_now() - t0);
+        else
+            lost++;
     }
-    execvp("fieldsim-latency-ws", args);
-    fprintf(stderr, "fieldsim-latency: --ws runs fieldsim-latency-ws, not found: %s\n",
-            strerror(errno));
-    free(args);
-    return 2;
+    if (o->dds)
+        lat_dds_teardown(c);
+    else
+        fs_gwc_simple(c->g, "destroy", c->instance, 5, err, sizeof err);
+    pthread_mutex_lock(&sh->lock);
+    rig_samples_merge(&sh->lat, &mine);
+    sh->lost += lost;
+    pthread_mutex_unlock(&sh->lock);
+    rig_samples_free(&mine);
+    return NULL;
+}
+
+/* --load over WebSocket: one more connection creates the background
+ * instances (forwarders and shovels alternately, 50 Hz publication) and
+ * destroys them at the end. */
+typedef struct ws_load {
+    fs_gwc *g;
+    char (*ids)[64];
+    int n;
+} ws_load;
+
+static int ws_load_start(ws_load *l, const opts *o, char *err, size_t errlen)
+{
+    *l = (ws_load){0};
+    if (o->load == 0)
+        return 0;
+    l->g = fs_gwc_open(o->host, o->port, NULL, NULL, 5, err, errlen);
+    l->ids = calloc((size_t)o->load, sizeof *l->ids);
+    if (!l->g || !l->ids)
+        return -1;
+    for (int i = 0; i < o->load; i++) {
+        if (fs_gwc_create(l->g, i % 2 ? "shovel" : "forwarder", NULL, "{\"publish_hz\": 50}",
+                          l->ids[i], sizeof l->ids[i], 10, err, errlen))
+            return -1;
+        l->n++;
+    }
+    return 0;
+}
+
+static void ws_load_stop(ws_load *l)
+{
+    char err[128];
+    for (int i = 0; i < l->n; i++)
+        fs_gwc_simple(l->g, "destroy", l->ids[i], 5, err, sizeof err);
+    if (l->g)
+        fs_gwc_close(l->g);
+    free(l->ids);
+}
+
+static int parse_list(const char *s, int *out, int cap)
+{
+    int n = 0;
+    char *end;
+    while (*s && n < cap) {
+        long v = strtol(s, &end, 10);
+        if (end == s || v < 1 || v > MAX_CLIENTS)
+            return -1;
+        out[n++] = (int)v;
+        s = *end == ',' ? end + 1 : end;
+        if (*end && *end != ',')
+            return -1;
+    }
+    return n;
+}
+
+static void usage(void)
+{
+    fprintf(stderr, "usage: fieldsim-latency [--ws | --dds] [--domain N] [--host H] [--port P | "
+                    "--spawn FIELDSIMD]\n"
+                    "         [--clients 1,10,100] [--commands N] [--hz F] [--machine M]\n"
+                    "         [--publish-hz F] [--sub-rate F] [--timeout S] [--load K]\n"
+                    "         [--csv SUMMARY.csv] [--samples SAMPLES.csv]\n");
+}
+
+static int parse_args(int argc, char **argv, opts *o)
+{
+    *o = (opts){.host = "127.0.0.1",
+                .port = 8080,
+                .machine = "forwarder",
+                .commands = 200,
+                .hz = 50,
+                .publish_hz = 50,
+                .sub_rate = 50,
+                .timeout = 1.0};
+    o->clients[0] = 1;
+    o->n_runs = 1;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+        int has = v != NULL;
+        if (strcmp(a, "--host") == 0 && has)
+            o->host = argv[++i];
+        else if (strcmp(a, "--port") == 0 && has)
+            o->port = atoi(argv[++i]);
+        else if (strcmp(a, "--spawn") == 0 && has)
+            o->spawn = argv[++i];
+        else if (strcmp(a, "--machine") == 0 && has)
+            o->machine = argv[++i];
+        else if (strcmp(a, "--csv") == 0 && has)
+            o->csv = argv[++i];
+        else if (strcmp(a, "--samples") == 0 && has)
+            o->samples_csv = argv[++i];
+        else if (strcmp(a, "--commands") == 0 && has)
+            o->commands = atoi(argv[++i]);
+        else if (strcmp(a, "--hz") == 0 && has)
+            o->hz = atof(argv[++i]);
+        else if (strcmp(a, "--publish-hz") == 0 && has)
+            o->publish_hz = atof(argv[++i]);
+        else if (strcmp(a, "--sub-rate") == 0 && has)
+            o->sub_rate = atof(argv[++i]);
+        else if (strcmp(a, "--dds") == 0)
+            o->dds = 1;
+        else if (strcmp(a, "--ws") == 0)
+            o->dds = 0;
+        else if (strcmp(a, "--load") == 0 && has)
+            o->load = atoi(argv[++i]);
+        else if (strcmp(a, "--domain") == 0 && has)
+            o->domain = atoi(argv[++i]);
+        else if (strcmp(a, "--timeout") == 0 && has)
+            o->timeout = atof(argv[++i]);
+        else if (strcmp(a, "--clients") == 0 && has) {
+            o->n_runs = parse_list(argv[++i], o->clients, MAX_RUNS);
+            if (o->n_runs <= 0)
+                return -1;
+        } else
+            return -1;
+    }
+    if (o->commands < 1 || o->hz <= 0 || o->timeout <= 0 || o->port <= 0 || o->load < 0 ||
+        o->load > 10000)
+        return -1;
+    return 0;
 }
 
 int main(int argc, char **argv)
 {
-    for (int i = 1; i < argc; i++)
-        if (strcmp(argv[i], "--ws") == 0)
-            return exec_latency_ws(argc, argv, i);
-    int domain = 0, count = 1000, load = 0, dds = 0;
-    uint32_t server = 0;
-    uint64_t instance = 0;
-    double interval_ms = 5.0, dt = 0.001;
-    const char *machine = "forwarder";
-    for (int i = 1; i < argc; i++) {
-        const char *k = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-        if (strcmp(k, "--dds") == 0) {
-            dds = 1;
-            continue;
-        }
-        if (!v)
-            goto usage;
-        if (strcmp(k, "--domain") == 0)
-            domain = atoi(v);
-        else if (strcmp(k, "--server") == 0)
-            server = (uint32_t)strtoul(v, NULL, 0);
-        else if (strcmp(k, "--instance") == 0)
-            instance = strtoull(v, NULL, 0);
-        else if (strcmp(k, "--machine") == 0)
-            machine = v;
-        else if (strcmp(k, "--count") == 0)
-            count = atoi(v);
-        else if (strcmp(k, "--interval") == 0)
-            interval_ms = atof(v);
-        else if (strcmp(k, "--load") == 0)
-            load = atoi(v);
-        else if (strcmp(k, "--dt") == 0)
-            dt = atof(v);
-        else
-            goto usage;
-        i++;
+    opts o;
+    if (parse_args(argc, argv, &o) != 0) {
+        usage();
+        return 2;
     }
-    if (!dds || count <= 0 || load < 0 || !fs_wire_find(machine))
-        goto usage;
-
+    rig_server srv = {.pid = -1};
     char err[256];
-    fs_dds_client *c = fs_dds_client_create(domain, NULL, true, err, sizeof err);
-    if (!c) {
-        fprintf(stderr, "fieldsim-latency: %s\n", err);
-        return 3;
-    }
-    fs_dds_reply r;
-    if (server == 0) {
-        if (fs_dds_wait_servers(c, 1, 5.0) != 0) {
-            fprintf(stderr, "fieldsim-latency: no server on domain %d\n", domain);
-            return 3;
+    if (o.spawn) {
+        static const char *const extra[] = {"--no-boot", NULL};
+        if (rig_server_start(&srv, o.spawn, extra, "fieldsim-latency.server.log", 20, err,
+                             sizeof err) != 0) {
+            fprintf(stderr, "fieldsim-latency: %s\n", err);
+            return 2;
         }
-        fieldsim_ServerInfo si[1];
-        fs_dds_list_servers(c, si, 1);
-        server = si[0].server_id;
+        o.port = srv.port;
+        o.domain = srv.domain;
+        o.host = "127.0.0.1";
     }
-    uint64_t *loaded = calloc((size_t)load + 1, sizeof *loaded);
-    int n_loaded = 0;
-    for (int i = 0; i < load; i++) {
-        const char *m = i % 2 ? "shovel" : "forwarder";
-        if (fs_dds_create(c, server, m, NULL, 0.001, 1.0, 50.0, 5.0, &loaded[n_loaded], &r) == 0)
-            n_loaded++;
-        else
-            fprintf(stderr, "fieldsim-latency: load instance %d: %s\n", i, r.reason);
+    FILE *csv = o.csv ? fopen(o.csv, "w") : NULL;
+    FILE *samples = o.samples_csv ? fopen(o.samples_csv, "w") : NULL;
+    if ((o.csv && !csv) || (o.samples_csv && !samples)) {
+        fprintf(stderr, "fieldsim-latency: cannot write the CSV files\n");
+        return 2;
     }
-    int own = instance == 0;
-    /* publish every step: publish_hz at the step rate */
-    if (own &&
-        fs_dds_create(c, server, machine, NULL, dt, 1.0, 1.0 / dt, 5.0, &instance, &r) != 0) {
-        fprintf(stderr, "fieldsim-latency: create: %s\n", r.reason);
-        return 3;
-    }
-    /* commands apply only from the lease holder */
-    if (fs_dds_simple(c, fieldsim_OP_TAKE_CONTROL, instance, 5.0, &r) != 0) {
-        fprintf(stderr, "fieldsim-latency: take control: %s\n", r.reason);
-        return 3;
-    }
-    fs_wire_machine m = (fs_wire_machine)(fs_wire_find(machine) - fs_wire_machines);
-    const fs_wire_types *t = &fs_wire_machines[m];
-    union {
-        fieldsim_ForwarderState f;
-        fieldsim_ShovelState s;
-    } st;
-    union {
-        fieldsim_ForwarderCommand f;
-        fieldsim_ShovelCommand s;
-    } cmd;
-    memset(&cmd, 0, sizeof cmd);
-    *fs_wire_command_instance(t, &cmd) = instance;
-    if (fs_dds_wait_state(c, m, instance, 5.0, &st) != 0) {
-        fprintf(stderr, "fieldsim-latency: no state from %" PRIu64 "\n", instance);
-        return 3;
-    }
-    /* let discovery and the first samples settle */
-    for (int i = 0; i < 200; i++)
-        fs_dds_wait_state(c, m, instance, 0.1, &st);
-
-    srand((unsigned)fs_dds_now_ns());
-    double *lat = malloc((size_t)count * sizeof *lat);
-    int n = 0, lost = 0;
-    for (int i = 0; i < count; i++) {
-        uint64_t seq = fs_dds_next_seq(c);
-        fs_wire_command_hdr(t, &cmd)->seq = seq;
-        int64_t t0 = fs_dds_now_ns();
-        fs_dds_send_command(c, m, &cmd);
-        int got = 0;
-        while (!got) {
-            if (fs_dds_wait_state(c, m, instance, 1.0, &st) != 0)
-                break;
-            got = fs_wire_state_hdr(t, &st)->cmd_seq >= seq;
+    if (csv)
+        fprintf(csv, "transport,machine,clients,hz,publish_hz,sub_rate,commands,lost,mean_us,"
+                     "p50_us,p90_us,p99_us,p999_us,max_us\n");
+    if (samples)
+        fprintf(samples, "transport,clients,latency_us\n");
+    const char *tname = o.dds ? "dds" : "ws";
+    char sub[64] = "";
+    if (!o.dds)
+        snprintf(sub, sizeof sub, ", subscription %g Hz%s", o.sub_rate,
+                 o.sub_rate == 0 ? " (every publication)" : "");
+    printf("%s command-to-state latency, %s, %d commands per controller at %g Hz, "
+           "publish %g Hz%s\n",
+           o.dds ? "DDS" : "WebSocket", o.machine, o.commands, o.hz, o.publish_hz, sub);
+    printf("%8s %8s %6s %9s %9s %9s %9s %9s %9s\n", "clients", "samples", "lost", "mean_ms",
+           "p50_ms", "p90_ms", "p99_ms", "p99.9_ms", "max_ms");
+    int status = 0;
+    ws_load wl = {0};
+    if (o.load > 0) {
+        int rc = o.dds ? lat_dds_init(&o, err, sizeof err) || lat_dds_load(o.load, err, sizeof err)
+                       : ws_load_start(&wl, &o, err, sizeof err);
+        if (rc != 0) {
+            fprintf(stderr, "fieldsim-latency: --load: %s\n", err);
+            ws_load_stop(&wl);
+            if (o.dds)
+                lat_dds_fini();
+            if (srv.pid > 0)
+                rig_server_stop(&srv, 5);
+            return 2;
         }
-        if (got)
-            lat[n++] = (double)(fs_dds_now_ns() - t0) * 1e-6;
-        else
-            lost++;
-        /* A random fraction of a step on top of the interval: otherwise the
-         * send time locks to a fixed phase of the step clock (the loop is
-         * driven by the states) and the wait for the step boundary would be
-         * the same every time instead of uniform over one step. */
-        sleep_ms(interval_ms + 1000.0 * dt * ((double)rand() / RAND_MAX));
+        printf("with %d more instance(s) on the server (forwarders and shovels, 50 Hz)\n", o.load);
     }
-    qsort(lat, (size_t)n, sizeof *lat, cmp_double);
-    double mean = 0;
-    for (int i = 0; i < n; i++)
-        mean += lat[i] / n;
-    printf("fieldsim-latency --dds: %s instance %" PRIu64 " (dt %.4g s, state every step), "
-           "%d other instance(s) on server %" PRIu32 "\n",
-           machine, instance, dt, n_loaded, server);
-    printf("commands %d  echoed %d  lost %d\n", count, n, lost);
-    printf("latency ms: p50 %.3f  p90 %.3f  p99 %.3f  max %.3f  mean %.3f\n", pct(lat, n, 50),
-           pct(lat, n, 90), pct(lat, n, 99), n ? lat[n - 1] : NAN, mean);
-    if (own)
-        fs_dds_simple(c, fieldsim_OP_DESTROY, instance, 2.0, &r);
-    for (int i = 0; i < n_loaded; i++)
-        fs_dds_simple(c, fieldsim_OP_DESTROY, loaded[i], 2.0, &r);
-    free(lat);
-    free(loaded);
-    fs_dds_client_destroy(c);
-    return 0;
-usage:
-    fprintf(stderr, "usage: fieldsim-latency --dds [--domain N] [--server ID] [--instance ID] "
-                    "[--machine forwarder|shovel] [--count N] [--interval MS] [--load K] [--dt S]\n"
-                    "       fieldsim-latency --ws [options of fieldsim-latency-ws: WebSocket, "
-                    "1..N concurrent controllers, CSV]\n");
-    return 2;
+    ctl *kept[MAX_RUNS];
+    int n_kept = 0;
+    for (int r = 0; r < o.n_runs; r++) {
+        int n = o.clients[r];
+        run_shared sh = {.o = &o};
+        pthread_mutex_init(&sh.lock, NULL);
+        pthread_barrier_init(&sh.start, NULL, (unsigned)n);
+        ctl *cs = calloc((size_t)n, sizeof *cs);
+        pthread_t *th = calloc((size_t)n, sizeof *th);
+        for (int i = 0; i < n; i++) {
+            cs[i].sh = &sh;
+            cs[i].index = i;
+        }
+        if (o.dds && lat_dds_init(&o, err, sizeof err) != 0) {
+            fprintf(stderr, "fieldsim-latency: %s\n", err);
+            status = 2;
+            free(cs);
+            free(th);
+            break;
+        }
+        for (int i = 0; i < n; i++) {
+            pthread_create(&th[i], NULL, controller, &cs[i]);
+        }
+        for (int i = 0; i < n; i++) {
+            pthread_join(th[i], NULL);
+            if (!o.dds)
+                fs_gwc_close(cs[i].g);
+        }
+        if (sh.setup_failed) {
+            fprintf(stderr, "fieldsim-latency: %u of %d controllers failed to set up: %s\n",
+                    sh.setup_failed, n, sh.first_error);
+            status = 1;
+        }
+        rig_summary s;
+        rig_summarize(&sh.lat, &s);
+        printf("%8d %8zu %6u %9.3f %9.3f %9.3f %9.3f %9.3f %9.3f\n", n, s.n, sh.lost, s.mean * 1e3,
+               s.p50 * 1e3, s.p90 * 1e3, s.p99 * 1e3, s.p999 * 1e3, s.max * 1e3);
+        fflush(stdout);
+        if (csv)
+            fprintf(csv, "%s,%s,%d,%g,%g,%g,%d,%u,%.1f,%.1f,%.1f,%.1f,%.1f,%.1f\n", tname,
+                    o.machine, n, o.hz, o.publish_hz, o.sub_rate, o.commands, sh.lost, s.mean * 1e6,
+                    s.p50 * 1e6, s.p90 * 1e6, s.p99 * 1e6, s.p999 * 1e6, s.max * 1e6);
+        if (samples)
+            for (size_t i = 0; i < sh.lat.n; i++)
+                fprintf(samples, "%s,%d,%.1f\n", tname, n, sh.lat.v[i] * 1e6);
+        if (sh.lost)
+            status = 1;
+        rig_samples_free(&sh.lat);
+        pthread_barrier_destroy(&sh.start);
+        pthread_mutex_destroy(&sh.lock);
+        /* DDS: the state callback may still hold a pointer into cs until
+         * the participant is gone; keep the controllers until then. */
+        if (o.dds)
+            kept[n_kept++] = cs;
+        else
+            free(cs);
+        free(th);
+    }
+    if (csv)
+        fclose(csv);
+    if (samples)
+        fclose(samples);
+    if (o.dds) {
+        lat_dds_unload();
+        lat_dds_fini();
+    } else {
+        ws_load_stop(&wl);
+    }
+    for (int i = 0; i < n_kept; i++)
+        free(kept[i]);
+    if (srv.pid > 0)
+        rig_server_stop(&srv, 5);
+    return status;
 }

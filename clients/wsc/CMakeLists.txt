@@ -1,5 +1,5 @@
 # fs_wsc: a small synchronous WebSocket client (wsc.h) and the fieldsim.v1
-# protocol client over it (gwc.h), shared by fieldsim-joy, fieldsim-latency-ws
+# protocol client over it (gwc.h), shared by fieldsim-joy, fieldsim-latency
 # and fieldsim-soak.
 pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
 add_library(fs_wsc STATIC wsc.c gwc.c)

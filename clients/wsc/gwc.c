@@ -218,3 +218,63 @@ int fs_gwc_subscribe(fs_gwc *g, const char *instance, double rate_hz, const char
     json_decref(r);
     return r ? 0 : -1;
 }
+
+/* One "command_fields" / "state_fields" array of a list_models entry. */
+static int read_fields(const json_t *arr, fs_gwc_field *out, unsigned *n, char *err, size_t errlen)
+{
+    *n = 0;
+    if (!json_is_array(arr))
+        return snprintf(err, errlen, "list_models: a field list is missing"), -1;
+    size_t i;
+    json_t *f;
+    json_array_foreach(arr, i, f)
+    {
+        const char *name = json_string_value(json_object_get(f, "name"));
+        const char *type = json_string_value(json_object_get(f, "type"));
+        json_int_t count = json_integer_value(json_object_get(f, "count"));
+        if (!name || !type || count < 1 || strlen(name) >= sizeof out->name)
+            return snprintf(err, errlen, "list_models: malformed field %zu", i), -1;
+        if (*n >= FS_GWC_MAX_FIELDS)
+            return snprintf(err, errlen, "list_models: more than %d fields", FS_GWC_MAX_FIELDS), -1;
+        fs_gwc_field *d = &out[(*n)++];
+        snprintf(d->name, sizeof d->name, "%s", name);
+        d->is_u32 = strcmp(type, "u32") == 0;
+        d->count = (unsigned)count;
+    }
+    return 0;
+}
+
+int fs_gwc_model_fields(fs_gwc *g, const char *model, fs_gwc_model *out, double timeout_s,
+                        char *err, size_t errlen)
+{
+    json_t *r = fs_gwc_call(g, json_pack("{s:s}", "op", "list_models"), timeout_s, err, errlen);
+    if (!r)
+        return -1;
+    int rc = -1;
+    size_t i;
+    json_t *m;
+    snprintf(err, errlen, "the server has no machine \"%s\"", model);
+    json_array_foreach(json_object_get(r, "models"), i, m)
+    {
+        const char *name = json_string_value(json_object_get(m, "name"));
+        if (!name || strcmp(name, model) != 0)
+            continue;
+        rc = read_fields(json_object_get(m, "command_fields"), out->command, &out->n_command, err,
+                         errlen) ||
+                     read_fields(json_object_get(m, "state_fields"), out->state, &out->n_state, err,
+                                 errlen)
+                 ? -1
+                 : 0;
+        break;
+    }
+    json_decref(r);
+    return rc;
+}
+
+const fs_gwc_field *fs_gwc_find_field(const fs_gwc_field *tab, unsigned n, const char *name)
+{
+    for (unsigned i = 0; i < n; i++)
+        if (strcmp(tab[i].name, name) == 0)
+            return &tab[i];
+    return NULL;
+}

@@ -59,4 +59,28 @@ int fs_gwc_simple(fs_gwc *g, const char *op, const char *instance, double timeou
 int fs_gwc_subscribe(fs_gwc *g, const char *instance, double rate_hz, const char *fields_json,
                      double timeout_s, char *err, size_t errlen);
 
+/* One field of a machine's command or state, as the server announces it in
+ * list_models (the model's field table: docs/protocol.md). */
+#define FS_GWC_MAX_FIELDS 96
+typedef struct fs_gwc_field {
+    char name[48];
+    int is_u32; /* "u32" (else "f64") */
+    unsigned count;
+} fs_gwc_field;
+
+/* What the server says machine `model` carries. Clients learn the fields
+ * here rather than from the model library, so they need none of the physics
+ * and follow the server's version of each machine. */
+typedef struct fs_gwc_model {
+    fs_gwc_field command[FS_GWC_MAX_FIELDS], state[FS_GWC_MAX_FIELDS];
+    unsigned n_command, n_state;
+} fs_gwc_model;
+
+/* list_models, then the entry named `model`. 0, or -1 with err (unknown
+ * machine, malformed entry, more than FS_GWC_MAX_FIELDS fields). */
+int fs_gwc_model_fields(fs_gwc *g, const char *model, fs_gwc_model *out, double timeout_s,
+                        char *err, size_t errlen);
+/* The field of the table named `name`, or NULL. */
+const fs_gwc_field *fs_gwc_find_field(const fs_gwc_field *tab, unsigned n, const char *name);
+
 #endif

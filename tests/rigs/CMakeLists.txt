@@ -1,5 +1,5 @@
 # Tests of the operator stations and rigs (clients/joystick, clients/wsc,
-# clients/soak, clients/latency_ws).
+# clients/soak, clients/latency).
 fs_unit_test(test_joy_map test_joy_map.c LIBS fs_joy_map LABELS unit)
 target_compile_definitions(test_joy_map PRIVATE FS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 fs_unit_test(test_rig_stats test_rig_stats.c LIBS fs_rigkit LABELS unit)
@@ -37,9 +37,15 @@ fs_unit_test(test_wsc test_wsc.c LIBS fs_wsc LABELS unit)
 # The latency rig end to end on both transports, a few commands each: exit 0
 # means every command was seen applied (none lost). Figures are not judged.
 add_test(NAME latency_rig_ws
-         COMMAND fieldsim-latency-ws --spawn $<TARGET_FILE:fieldsimd> --clients 1,3
+         COMMAND fieldsim-latency --ws --spawn $<TARGET_FILE:fieldsimd> --clients 1,3
                  --commands 20 --csv latency_rig_ws.csv --samples latency_rig_ws_samples.csv)
 add_test(NAME latency_rig_dds
-         COMMAND fieldsim-latency-ws --dds --spawn $<TARGET_FILE:fieldsimd> --clients 1,3
+         COMMAND fieldsim-latency --dds --spawn $<TARGET_FILE:fieldsimd> --clients 1,3
                  --commands 20 --csv latency_rig_dds.csv)
-set_tests_properties(latency_rig_ws latency_rig_dds PROPERTIES LABELS integration TIMEOUT 120)
+# The shovel over both transports on a loaded server: the WebSocket side
+# takes the machine's fields from list_models (no forwarder-only field names).
+add_test(NAME latency_rig_shovel_load
+         COMMAND sh -c "$0 --ws --spawn $1 --machine shovel --load 4 --clients 2 --commands 10 && $0 --dds --spawn $1 --machine shovel --load 4 --clients 2 --commands 10"
+                 $<TARGET_FILE:fieldsim-latency> $<TARGET_FILE:fieldsimd>)
+set_tests_properties(latency_rig_ws latency_rig_dds latency_rig_shovel_load PROPERTIES
+                     LABELS integration TIMEOUT 120)

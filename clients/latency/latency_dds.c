@@ -1,4 +1,4 @@
-/* latency_dds.c — the DDS transport of fieldsim-latency-ws: N controllers
+/* latency_dds.c — the DDS transport of fieldsim-latency: N controllers
  * share one participant (fs_dds_client); each creates its own
  * instance, takes control, and writes commands; one state callback stamps,
  * per controller, when the first state showing its pending command applied
@@ -182,4 +182,34 @@ void lat_dds_teardown(ctl *c)
     fs_dds_reply rep;
     if (id)
         fs_dds_simple(g_client, fieldsim_OP_DESTROY, id, 5, &rep);
+}
+
+static uint64_t *g_load;
+static int g_n_load;
+
+int lat_dds_load(int k, char *err, size_t errlen)
+{
+    g_load = calloc((size_t)k, sizeof *g_load);
+    if (!g_load)
+        return snprintf(err, errlen, "out of memory"), -1;
+    for (int i = 0; i < k; i++) {
+        fs_dds_reply rep;
+        if (fs_dds_create(g_client, 0, i % 2 ? "shovel" : "forwarder", NULL, 0, -1, 50, 10,
+                          &g_load[i], &rep)) {
+            snprintf(err, errlen, "create: %s", rep.reason);
+            return -1;
+        }
+        g_n_load++;
+    }
+    return 0;
+}
+
+void lat_dds_unload(void)
+{
+    fs_dds_reply rep;
+    for (int i = 0; i < g_n_load; i++)
+        fs_dds_simple(g_client, fieldsim_OP_DESTROY, g_load[i], 5, &rep);
+    free(g_load);
+    g_load = NULL;
+    g_n_load = 0;
 }

@@ -1,5 +1,6 @@
-/* latency_rig.h — shared types of fieldsim-latency-ws (latency_ws.c, the
- * WebSocket transport and the runs) and its DDS transport (latency_dds.c).
+/* latency_rig.h — shared types of fieldsim-latency, the latency rig
+ * (latency.c: the options, the runs and the WebSocket transport;
+ * latency_dds.c: the DDS transport).
  * Threading: one controller thread per ctl; the DDS state callback (a
  * Cyclone thread) writes only the atomics of a ctl. Times in seconds.
  */
@@ -24,6 +25,7 @@ typedef struct opts {
     int clients[MAX_RUNS], n_runs;
     int commands;
     int dds, domain;
+    int load; /* extra instances created for the run (--load) */
     double hz, publish_hz, sub_rate, timeout;
 } opts;
 
@@ -60,5 +62,8 @@ int lat_dds_send(ctl *c, uint64_t seq);
  * (fs_wsc_now() clock). 0 or -1 (timeout). */
 int lat_dds_wait(ctl *c, double deadline);
 void lat_dds_teardown(ctl *c); /* destroy the instance */
+/* --load: create k background instances / destroy them. 0 or -1. */
+int lat_dds_load(int k, char *err, size_t errlen);
+void lat_dds_unload(void);
 
 #endif
