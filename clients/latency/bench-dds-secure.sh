@@ -26,7 +26,7 @@ run() { # label uri
     S=$!
     sleep 2
     CYCLONEDDS_URI=$2 FIELDSIM_PKI=$PKI FIELDSIM_IDENTITY=controller \
-        "$B/clients/latency_ws/fieldsim-latency-ws" --dds --domain $DOM --clients 1 --publish-hz 1000 \
+        "$B/clients/latency/fieldsim-latency" --dds --domain $DOM --clients 1 --publish-hz 1000 \
         --commands "$N" --timeout 60
     kill -INT $S; wait $S || true
     DOM=$((DOM + 1))
