@@ -105,21 +105,28 @@ static int parse_server(fs_config *c, const json_t *o, char *err, size_t errlen)
     return 0;
 }
 
-/* dt, rate (the real-time factor) and publish_hz of the defaults or of a boot
+/* dt, rtf (the real-time factor) and publish_hz of the defaults or of a boot
  * entry, checked by the rule every create path shares
- * (fs_instance_options_check); absent keys keep *dt, *rate, *pub. */
+ * (fs_instance_options_check); absent keys keep *dt, *rate, *pub. "rate" is
+ * the old spelling of "rtf" (accepted, not both; docs/protocol.md,
+ * "Deprecated spellings"). */
 static int parse_timing(const json_t *o, const char *where, double *dt, double *rate, double *pub,
                         char *err, size_t errlen)
 {
+    if (json_object_get(o, "rtf") && json_object_get(o, "rate")) {
+        snprintf(err, errlen, "%s: give \"rtf\" only (\"rate\" is its old name)", where);
+        return -1;
+    }
+    const char *rtf_key = json_object_get(o, "rate") ? "rate" : "rtf";
     if (get_num(o, where, "dt", -HUGE_VAL, HUGE_VAL, dt, err, errlen) ||
-        get_num(o, where, "rate", -HUGE_VAL, HUGE_VAL, rate, err, errlen) ||
+        get_num(o, where, rtf_key, -HUGE_VAL, HUGE_VAL, rate, err, errlen) ||
         get_num(o, where, "publish_hz", -HUGE_VAL, HUGE_VAL, pub, err, errlen))
         return -1;
     fs_instance_options opt;
     fs_instance_options_default(&opt);
     if (json_object_get(o, "dt"))
         opt.dt = *dt;
-    if (json_object_get(o, "rate"))
+    if (json_object_get(o, rtf_key))
         opt.rtf = *rate;
     if (json_object_get(o, "publish_hz"))
         opt.publish_hz = *pub;
@@ -171,8 +178,8 @@ static int parse_dds(fs_config *c, const json_t *o, char *err, size_t errlen)
 
 static int parse_boot(fs_config *c, const json_t *arr, char *err, size_t errlen)
 {
-    static const char *const keys[] = {"machine", "count",      "overrides", "dt",
-                                       "rate",    "publish_hz", NULL};
+    static const char *const keys[] = {"machine", "count", "overrides",  "dt",
+                                       "rtf",     "rate",  "publish_hz", NULL};
     if (!json_is_array(arr)) {
         snprintf(err, errlen, "instances: expected an array");
         return -1;
@@ -257,7 +264,7 @@ int fs_config_parse(fs_config *cfg, const char *text, const char *source, char *
     if (server && parse_server(cfg, server, sub, sizeof sub))
         goto fail;
     if (defaults) {
-        static const char *const dkeys[] = {"dt", "rate", "publish_hz", NULL};
+        static const char *const dkeys[] = {"dt", "rtf", "rate", "publish_hz", NULL};
         if (only_keys(defaults, "defaults", dkeys, sub, sizeof sub) ||
             parse_timing(defaults, "defaults", &cfg->dt, &cfg->rate, &cfg->publish_hz, sub,
                          sizeof sub))

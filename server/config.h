@@ -13,14 +13,15 @@
  *                "max_instances": 4096,
  *                "rt_priority": 0}   1..99: workers SCHED_FIFO (needs CAP_SYS_NICE)
  *   "defaults": {"dt": 0.001        s, step of a new instance,
- *                "rate": 1.0        real-time factor (0 = as fast as possible),
+ *                "rtf": 1.0         real-time factor (0 = as fast as possible;
+ *                                   "rate" is its old spelling, still accepted),
  *                "publish_hz": 50}  state publication rate
  *   "dds":      {"enabled": true,
  *                "domain": 0        DDS domain id,
  *                "accept_any_create": true  handle creates addressed to server 0,
  *                "directory_period_s": 1.0  ServerInfo/InstanceInfo refresh}
  *   "instances": [{"machine": "forwarder"|"shovel", "count": 1,
- *                  "overrides": {"param": number|"text"}, "dt", "rate",
+ *                  "overrides": {"param": number|"text"}, "dt", "rtf",
  *                  "publish_hz"}]   created at start-up
  *   "gateway":  {...}               handed to the gateway as is (gateway.h);
  *                                   absent = no gateway.

@@ -4,3 +4,4 @@ fs_unit_test(test_core_integrate test_core_integrate.c)
 # The machine catalog: override rules, and each machine's hold().
 fs_unit_test(test_catalog test_catalog.c LIBS fs_catalog)
 fs_unit_test(test_hold test_hold.c LIBS fs_catalog)
+fs_unit_test(test_config_rtf test_config_rtf.c LIBS fs_config)
