@@ -2,14 +2,16 @@
  *
  *   fieldsimd [--config FILE] [--domain N] [--server-id N] [--workers N]
  *             [--no-dds] [--no-gateway] [--gateway-only] [--port N] [--bind ADDR]
- *             [--print-config] [--help]
+ *             [--metrics-port N] [--log-level L] [--print-config] [--help] [--version]
+ * (the options: fieldsimd_opts.c)
  *
  * Starts the engine, creates the instances listed in the configuration
  * (the embedded config/fieldsimd.json by default), joins the DDS domain and
  * (when built and configured) starts the WebSocket gateway, then runs until
  * SIGINT/SIGTERM and shuts down in reverse order. With --gateway-only there
  * is no local engine: the gateway drives the servers of the DDS domain.
- * A bad configuration or flag is a one-line error and exit status 2.
+ * A bad configuration or flag is a one-line error and exit status 2. SIGHUP
+ * re-reads --config and reloads the gateway's tokens and TLS certificate.
  */
 #include <errno.h>
 #include <pthread.h>
@@ -20,6 +22,7 @@
 #include <unistd.h>
 
 #include "config.h"
+#include "fieldsimd_opts.h"
 #include "engine.h"
 #include "recorder.h"
 #include "catalog.h"
@@ -31,112 +34,17 @@
 #include "gateway.h"
 #endif
 
-static volatile sig_atomic_t g_stop;
+static volatile sig_atomic_t g_stop, g_reload;
 
 static void on_signal(int sig)
 {
-    (void)sig;
-    g_stop = 1;
+    if (sig == SIGHUP)
+        g_reload = 1;
+    else
+        g_stop = 1;
 }
 
-static void usage(FILE *f)
-{
-    fprintf(f, "usage: fieldsimd [options]\n"
-               "  --config FILE     configuration (default: the embedded config/fieldsimd.json)\n"
-               "  --print-config    print the embedded default configuration and exit\n"
-               "  --domain N        DDS domain id (overrides dds.domain)\n"
-               "  --server-id N     server id on the domain (overrides server.id)\n"
-               "  --workers N       worker threads, 0 = one per core (overrides server.workers)\n"
-               "  --rt-priority N   workers SCHED_FIFO at N (1..99; overrides server.rt_priority)\n"
-               "  --no-boot         do not create the configured instances\n"
-               "  --no-dds          do not join a DDS domain\n"
-               "  --no-gateway      do not start the WebSocket gateway\n"
-               "  --port N          gateway port (overrides gateway.port)\n"
-               "  --bind ADDR       gateway listen address (overrides gateway.bind)\n"
-               "  --gateway-only    no local engine: the gateway drives the DDS domain's servers\n"
-               "Environment: CYCLONEDDS_URI (default config/cyclonedds.xml when found).\n");
-}
-
-typedef struct opts {
-    const char *config, *bind;
-    long domain, server_id, workers, port, rt_priority;
-    int no_dds, no_gateway, no_boot, gateway_only;
-} opts;
-
-static int parse_long(const char *flag, const char *s, long lo, long hi, long *out)
-{
-    char *end;
-    errno = 0;
-    long v = s ? strtol(s, &end, 10) : 0;
-    if (!s || errno || *end || v < lo || v > hi) {
-        fprintf(stderr, "fieldsimd: %s expects an integer in [%ld, %ld]\n", flag, lo, hi);
-        return -1;
-    }
-    *out = v;
-    return 0;
-}
-
-static int parse_args(int argc, char **argv, opts *o)
-{
-    o->domain = o->server_id = o->workers = o->port = o->rt_priority = -1;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
-        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
-            usage(stdout);
-            exit(0);
-        } else if (strcmp(a, "--print-config") == 0) {
-            fputs(fs_config_default_json, stdout);
-            exit(0);
-        } else if (strcmp(a, "--config") == 0) {
-            if (!v) {
-                fprintf(stderr, "fieldsimd: --config expects a file\n");
-                return -1;
-            }
-            o->config = v;
-            i++;
-        } else if (strcmp(a, "--domain") == 0) {
-            if (parse_long(a, v, 0, 230, &o->domain))
-                return -1;
-            i++;
-        } else if (strcmp(a, "--server-id") == 0) {
-            if (parse_long(a, v, 1, 4294967295L, &o->server_id))
-                return -1;
-            i++;
-        } else if (strcmp(a, "--workers") == 0) {
-            if (parse_long(a, v, 0, 256, &o->workers))
-                return -1;
-            i++;
-        } else if (strcmp(a, "--rt-priority") == 0) {
-            if (parse_long(a, v, 0, 99, &o->rt_priority))
-                return -1;
-            i++;
-        } else if (strcmp(a, "--port") == 0) {
-            if (parse_long(a, v, 0, 65535, &o->port))
-                return -1;
-            i++;
-        } else if (strcmp(a, "--bind") == 0) {
-            if (!v) {
-                fprintf(stderr, "fieldsimd: --bind expects an address\n");
-                return -1;
-            }
-            o->bind = v;
-            i++;
-        } else if (strcmp(a, "--no-dds") == 0)
-            o->no_dds = 1;
-        else if (strcmp(a, "--no-gateway") == 0)
-            o->no_gateway = 1;
-        else if (strcmp(a, "--no-boot") == 0)
-            o->no_boot = 1;
-        else if (strcmp(a, "--gateway-only") == 0)
-            o->gateway_only = 1;
-        else {
-            fprintf(stderr, "fieldsimd: unknown option \"%s\" (try --help)\n", a);
-            return -1;
-        }
-    }
-    return 0;
-}
+typedef fieldsimd_opts opts;
 
 /* Create the configured instances. Returns 0 or -1 (reason printed). */
 #ifndef FS_HAVE_DDS
@@ -380,63 +288,76 @@ static void fieldsimd_teardown(fieldsimd *f)
     }
 }
 
-int main(int argc, char **argv)
+/* The config as loaded and overridden by the flags; the gateway section to
+ * start (or NULL) in *gw_cfg. Returns 0, or -1 (reason printed). */
+static int load_config(const opts *o, fs_config *cfg, json_t **gw_cfg)
 {
-    opts o = {0};
-    if (parse_args(argc, argv, &o))
-        return 2;
-    if (o.gateway_only && o.no_gateway) {
-        fprintf(stderr, "fieldsimd: --gateway-only and --no-gateway contradict each other\n");
-        return 2;
-    }
-
-    fs_config cfg;
     char err[512];
-    int rc = o.config ? fs_config_load(&cfg, o.config, err, sizeof err)
-                      : fs_config_parse(&cfg, fs_config_default_json, "embedded fieldsimd.json",
-                                        err, sizeof err);
+    int rc = o->config ? fs_config_load(cfg, o->config, err, sizeof err)
+                       : fs_config_parse(cfg, fs_config_default_json, "embedded fieldsimd.json",
+                                         err, sizeof err);
     if (rc) {
         fprintf(stderr, "fieldsimd: bad configuration: %s\n", err);
-        return 2;
+        return -1;
     }
-    if (o.domain >= 0)
-        cfg.dds_domain = (int)o.domain;
-    if (o.server_id > 0)
-        cfg.server_id = (uint32_t)o.server_id;
-    if (o.workers >= 0)
-        cfg.workers = (unsigned)o.workers;
-    if (o.rt_priority >= 0)
-        cfg.rt_priority = (int)o.rt_priority;
-    if (o.no_dds)
-        cfg.dds_enabled = false;
-    json_t *gw_cfg = NULL;
-    /* a gateway runs when configured, or asked for on the command line */
-    if (!o.no_gateway && (cfg.gateway || o.gateway_only || o.port >= 0 || o.bind)) {
-        gw_cfg = cfg.gateway ? json_deep_copy(cfg.gateway) : json_object();
-        if (o.port >= 0)
-            json_object_set_new(gw_cfg, "port", json_integer(o.port));
-        if (o.bind)
-            json_object_set_new(gw_cfg, "bind", json_string(o.bind));
-    }
-#ifndef FS_HAVE_GATEWAY
-    if (o.gateway_only) {
-        fprintf(stderr, "fieldsimd: --gateway-only: this build has no gateway\n");
-        return 2;
-    }
-    if (gw_cfg)
-        fprintf(stderr, "fieldsimd: note: this build has no gateway; \"gateway\" ignored\n");
-#endif
-#ifndef FS_HAVE_DDS
-    if (cfg.dds_enabled)
-        fprintf(stderr, "fieldsimd: note: this build has no DDS; \"dds\" ignored\n");
-    cfg.dds_enabled = false;
-#endif
+    *gw_cfg = fieldsimd_opts_apply(o, cfg);
+    return 0;
+}
 
+/* SIGHUP: the config file again, and the gateway's new section handed over. */
+static void reload(const fieldsimd *f, const opts *o)
+{
+#ifdef FS_HAVE_GATEWAY
+    if (!f->gateway) {
+        fprintf(stderr, "fieldsimd: SIGHUP: no gateway here, nothing to reload\n");
+        return;
+    }
+    fs_config cfg;
+    json_t *gw_cfg = NULL;
+    if (load_config(o, &cfg, &gw_cfg) != 0) {
+        fprintf(stderr, "fieldsimd: SIGHUP: kept the running configuration\n");
+        return;
+    }
+    char err[512];
+    if (!gw_cfg)
+        fprintf(stderr, "fieldsimd: SIGHUP: the gateway section is gone; a restart stops it\n");
+    else if (fs_gateway_reload(f->gateway, gw_cfg, err, sizeof err) != 0)
+        fprintf(stderr, "fieldsimd: SIGHUP: gateway: %s\n", err);
+    json_decref(gw_cfg);
+    fs_config_free(&cfg);
+#else
+    (void)f;
+    (void)o;
+#endif
+}
+
+int main(int argc, char **argv)
+{
+    opts o;
+    if (fieldsimd_opts_parse(argc, argv, &o))
+        return 2;
+    fs_config cfg;
+    json_t *gw_cfg = NULL;
+    if (load_config(&o, &cfg, &gw_cfg) != 0)
+        return 2;
+    if (o.print_config) {
+        json_t *eff = fieldsimd_opts_effective(&o, &cfg, gw_cfg);
+        char *text = json_dumps(eff, JSON_INDENT(2) | JSON_PRESERVE_ORDER);
+        if (text)
+            puts(text);
+        free(text);
+        json_decref(eff);
+        json_decref(gw_cfg);
+        fs_config_free(&cfg);
+        return 0;
+    }
+    fieldsimd_log_level_cyclone(o.log_level);
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_signal;
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
+    sigaction(SIGHUP, &sa, NULL);
     signal(SIGPIPE, SIG_IGN);
     /* Block the stop signals in every thread (workers, DDS, gateway inherit
      * this mask); main waits for them in sigsuspend, so none is missed. */
@@ -444,14 +365,25 @@ int main(int argc, char **argv)
     sigemptyset(&stop_set);
     sigaddset(&stop_set, SIGINT);
     sigaddset(&stop_set, SIGTERM);
+    sigaddset(&stop_set, SIGHUP);
     pthread_sigmask(SIG_BLOCK, &stop_set, &old_set);
 
     fieldsimd f = {0};
     int status = fieldsimd_assemble(&f, &cfg, &o, gw_cfg);
     if (status == 0) {
-        fieldsimd_describe(&f, &cfg, &o);
-        while (!g_stop)
+#ifdef FS_HAVE_GATEWAY
+        if (f.gateway)
+            fieldsimd_log_level_lws(o.log_level);
+#endif
+        if (o.log_level >= FIELDSIMD_LOG_INFO)
+            fieldsimd_describe(&f, &cfg, &o);
+        while (!g_stop) {
             sigsuspend(&old_set);
+            if (g_reload) {
+                g_reload = 0;
+                reload(&f, &o);
+            }
+        }
         fprintf(stderr, "fieldsimd: shutting down\n");
     }
     fieldsimd_teardown(&f);

@@ -130,6 +130,14 @@ int fs_gateway_port(const fs_gateway *gw);
  * holds, and join the service thread. Safe to call twice. */
 void fs_gateway_stop(fs_gateway *gw);
 
+/* Reload the "gateway" section (fieldsimd on SIGHUP): new tokens (also a
+ * re-read tokens_file) take effect for the next hello, the TLS certificate
+ * and key are re-read from their paths; connected clients and sessions are
+ * kept. Parsed here (any thread), applied on the service thread. Returns 0,
+ * or -1 with a reason (a bad section, or a change of bind/port/TLS paths,
+ * which needs a restart) and nothing changed. */
+int fs_gateway_reload(fs_gateway *gw, const json_t *section, char *err, size_t errlen);
+
 /* Free everything. Calls fs_gateway_stop() if needed. NULL is a no-op. */
 void fs_gateway_destroy(fs_gateway *gw);
 

@@ -195,6 +195,8 @@ struct fs_gateway {
     char origin_defaults[4][96];
     gw_metrics m;
     struct fs_recorder *recorder; /* the record op's recorder, or NULL (gw_record.c) */
+    /* a reloaded config waiting for the service thread (gw_reload.c) */
+    struct gw_config *_Atomic reload_pending;
 };
 
 double gw_now(void); /* CLOCK_MONOTONIC, s */
@@ -216,6 +218,9 @@ void gw_conn_close(gw_conn *c, int code, const char *reason); /* now; unsent rep
 /* Close after what is queued (e.g. the error that says why) has been sent. */
 void gw_conn_close_after_replies(gw_conn *c, int code, const char *reason);
 int gw_conn_writeable(gw_conn *c); /* -1: close now */
+
+/* gw_reload.c: swap in a pending reload (service thread). */
+void gw_reload_apply(fs_gateway *gw);
 
 /* gw_dispatch.c */
 void gw_dispatch(gw_conn *c, const char *text, size_t len);

@@ -13,6 +13,7 @@ typedef struct gw_metrics {
     uint64_t errors_out, rate_limited;
     uint64_t closed_too_large, closed_policy, closed_overflow;
     uint64_t commands, sessions_resumed, sessions_expired;
+    uint64_t reloads;                        /* SIGHUP reloads applied (gw_reload.c) */
     uint64_t lat_counts[GW_LAT_BUCKETS + 1]; /* last = +Inf */
     double lat_sum;
     uint64_t lat_n;

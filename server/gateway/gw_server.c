@@ -177,6 +177,7 @@ static int on_receive(gw_conn *c, struct lws *wsi, const void *in, size_t len)
 static void service_wakeup(fs_gateway *gw)
 {
     atomic_store(&gw->wake_pending, 0);
+    gw_reload_apply(gw);
     gw_async_complete(gw);
     if (atomic_exchange(&gw->dir_dirty, 0))
         gw_directory_refresh(gw);
@@ -430,6 +431,7 @@ void fs_gateway_destroy(fs_gateway *gw)
     if (!gw)
         return;
     fs_gateway_stop(gw);
+    free(atomic_exchange(&gw->reload_pending, NULL));
     while (gw->insts) {
         gw_inst *in = gw->insts;
         gw->insts = in->next;

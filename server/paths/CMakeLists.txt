@@ -12,3 +12,7 @@ target_compile_definitions(
           FS_INSTALL_FULL_DATADIR="${CMAKE_INSTALL_FULL_DATADIR}"
           FS_INSTALL_SYSCONFDIR_REL="${CMAKE_INSTALL_SYSCONFDIR}"
           FS_INSTALL_FULL_SYSCONFDIR="${CMAKE_INSTALL_FULL_SYSCONFDIR}")
+# fs_version.h: the project version, for every program (linking fs_paths).
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/fs_version.h.in ${CMAKE_CURRENT_BINARY_DIR}/fs_version.h
+               @ONLY)
+target_include_directories(fs_paths PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}>)

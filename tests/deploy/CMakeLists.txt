@@ -1,4 +1,6 @@
 # Deployment tests: the installed tree, the package, containers, several hosts.
+# Debian's python3 (python3-websockets), not a pyenv one.
+find_program(FS_DEPLOY_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
 add_test(NAME deploy_install COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_install.sh
                                      ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 set_tests_properties(deploy_install PROPERTIES LABELS "deploy" TIMEOUT 300)
@@ -16,10 +18,15 @@ set_tests_properties(deploy_package PROPERTIES LABELS "deploy" TIMEOUT 900 SKIP_
 
 # Several hosts in network namespaces (root only; skipped otherwise).
 if(TARGET fieldsimd AND TARGET fieldsim-shovel-cycle)
-  find_program(FS_DEPLOY_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
   add_test(NAME deploy_multihost
            COMMAND ${FS_DEPLOY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_multihost.py
                    --fieldsimd $<TARGET_FILE:fieldsimd>
                    --controller $<TARGET_FILE:fieldsim-shovel-cycle> --src ${CMAKE_SOURCE_DIR})
   set_tests_properties(deploy_multihost PROPERTIES LABELS "deploy" TIMEOUT 480 SKIP_RETURN_CODE 77)
 endif()
+
+# fieldsimd: --help/--version/getopt_long/exit codes, --print-config, SIGHUP.
+add_test(NAME deploy_fieldsimd_cli
+         COMMAND ${FS_DEPLOY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_fieldsimd_cli.py
+                 --fieldsimd $<TARGET_FILE:fieldsimd> --version ${PROJECT_VERSION})
+set_tests_properties(deploy_fieldsimd_cli PROPERTIES LABELS "deploy" TIMEOUT 120)
