@@ -279,22 +279,26 @@ static void test_forged_reply_ignored(void **st)
         raw_reader(pp, &fieldsim_Request_desc, FS_DDS_TOPIC_REQUEST, everywhere, NULL);
     dds_entity_t wr =
         raw_writer(pp, &fieldsim_Reply_desc, FS_DDS_TOPIC_REPLY, fs_dds_qos_request(), NULL);
-    int answered;
-    assert_int_equal(ping(victim, TIMEOUT, &answered), fieldsim_STATUS_OK);
+    /* (the reader may match the victim's writer only after a first ping: ask
+     * again until the forger has seen one) */
     uint64_t last = 0;
-    for (int tries = 0; tries < 300 && !last; tries++) {
-        void *ptrs[8] = {0};
-        dds_sample_info_t si[8];
-        int n = dds_take(rq, ptrs, si, 8, 8);
-        for (int i = 0; i < n; i++) {
-            const fieldsim_Request *r = ptrs[i];
-            if (si[i].valid_data && strcmp(r->client_id, fs_dds_client_id(victim)) == 0)
-                last = r->request_id;
+    for (int round = 0; round < 10 && !last; round++) {
+        int answered;
+        assert_int_equal(ping(victim, TIMEOUT, &answered), fieldsim_STATUS_OK);
+        for (int tries = 0; tries < 100 && !last; tries++) {
+            void *ptrs[8] = {0};
+            dds_sample_info_t si[8];
+            int n = dds_take(rq, ptrs, si, 8, 8);
+            for (int i = 0; i < n; i++) {
+                const fieldsim_Request *r = ptrs[i];
+                if (si[i].valid_data && strcmp(r->client_id, fs_dds_client_id(victim)) == 0)
+                    last = r->request_id;
+            }
+            if (n > 0)
+                dds_return_loan(rq, ptrs, n);
+            if (!last)
+                fs_test_sleep(0.01);
         }
-        if (n > 0)
-            dds_return_loan(rq, ptrs, n);
-        if (!last)
-            fs_test_sleep(0.01);
     }
     assert_true(last != 0);
     /* ...and answers the next ones before they are even asked: "OK" */
