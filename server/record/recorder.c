@@ -77,6 +77,7 @@ struct fs_recorder {
     uint32_t next_id;
     int64_t real_minus_mono;
     uint64_t started, failed;
+    double writer_cpu_s; /* the writer's CLOCK_THREAD_CPUTIME_ID, refreshed each pass */
 };
 
 /* ---- Producer side (engine worker) -------------------------------------- */
@@ -476,6 +477,8 @@ static void *writer_main(void *arg)
                 service(r, r->files[i], now);
         pthread_cond_broadcast(&r->cv);
         struct timespec ts;
+        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+        r->writer_cpu_s = (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
         clock_gettime(CLOCK_REALTIME, &ts);
         ts.tv_nsec += WRITER_PERIOD_NS;
         if (ts.tv_nsec >= 1000000000) {
@@ -848,6 +851,7 @@ void fs_recorder_get_stats(fs_recorder *r, fs_recorder_stats *out)
     pthread_mutex_lock(&r->mu);
     out->started = r->started;
     out->failed = r->failed;
+    out->writer_cpu_s = r->writer_cpu_s;
     for (unsigned i = 0; i < r->n_files; i++) {
         rec_file *f = r->files[i];
         out->active += f->active;

@@ -91,6 +91,7 @@ typedef struct fs_recorder_stats {
     uint64_t started, active, failed; /* recordings */
     uint64_t dropped;                 /* records lost to full queues */
     uint64_t bytes;                   /* written, all recordings */
+    double writer_cpu_s;              /* CPU time of the writer thread so far, s */
 } fs_recorder_stats;
 void fs_recorder_get_stats(fs_recorder *r, fs_recorder_stats *out);
 

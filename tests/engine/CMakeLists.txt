@@ -14,4 +14,4 @@ endforeach()
 # A benchmark, not a test (not registered with ctest): the toy model, the
 # forwarder, the shovel or a mix.
 add_executable(fieldsim-bench-engine bench_capacity.c)
-target_link_libraries(fieldsim-bench-engine PRIVATE fs_engine fs_toy_model fs_model)
+target_link_libraries(fieldsim-bench-engine PRIVATE fs_engine fs_toy_model fs_model fs_record)

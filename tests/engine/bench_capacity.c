@@ -6,7 +6,7 @@
  *   fieldsim-bench-engine [--machines toy|forwarder|shovel|mixed] [--instances N]
  *                         [--search] [--seconds S] [--workers W] [--publish-hz HZ]
  *                         [--max-late 0.001] [--net] [--idle] [--rt PRIO]
- *                         [--lockstep ROUNDS]
+ *                         [--lockstep ROUNDS] [--record HZ]
  *
  * --lockstep: in-process lock-step round trip — a controller thread asks one
  * lock-step instance for 1 step and waits until the listener has the state
@@ -16,6 +16,9 @@
  * Each point also runs a bare 1 kHz probe thread (same scheduling class) and
  * prints how often the host alone makes it more than 1 ms late; --net judges
  * the engine's late steps beyond that floor instead of absolutely.
+ * --record HZ: also record every instance into one MCAP file (states at HZ
+ * of sim time, 0 = every step; server/record) during the run, and print its
+ * size per instance-hour and what the recorder dropped.
  * --search ramps the instance count (adding instances to the running engine)
  * until a run exceeds --max-late late steps or slips, then bisects.
  */
@@ -30,6 +33,7 @@
 #include <unistd.h>
 
 #include "engine.h"
+#include "recorder.h"
 #include "toy_model.h"
 
 extern const fs_model fs_forwarder_model;
@@ -41,6 +45,7 @@ typedef struct bench_opts {
     double seconds, publish_hz, max_late;
     int search, idle, rt;
     unsigned lockstep_rounds;
+    double record_hz; /* < 0: not recording */
 } bench_opts;
 
 typedef struct machine {
@@ -371,7 +376,7 @@ static void lockstep_figures(fs_engine *e, unsigned rounds)
 
 int main(int argc, char **argv)
 {
-    bench_opts o = {"mixed", 0, 0, 3.0, 50.0, 0.001, 0, 0, 0, 0};
+    bench_opts o = {"mixed", 0, 0, 3.0, 50.0, 0.001, 0, 0, 0, 0, -1};
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (!strcmp(a, "--machines") && v)
@@ -390,6 +395,8 @@ int main(int argc, char **argv)
             o.rt = atoi(argv[++i]);
         else if (!strcmp(a, "--lockstep") && v)
             o.lockstep_rounds = (unsigned)atoi(argv[++i]);
+        else if (!strcmp(a, "--record") && v)
+            o.record_hz = atof(argv[++i]);
         else if (!strcmp(a, "--net"))
             net_mode = 1;
         else if (!strcmp(a, "--search"))
@@ -400,7 +407,8 @@ int main(int argc, char **argv)
             fprintf(stderr,
                     "usage: %s [--machines toy|forwarder|shovel|mixed] [--instances N] "
                     "[--search] [--seconds S] [--workers W] [--publish-hz HZ] "
-                    "[--max-late F] [--net] [--idle] [--rt PRIO] [--lockstep ROUNDS]\n",
+                    "[--max-late F] [--net] [--idle] [--rt PRIO] [--lockstep ROUNDS] "
+                    "[--record HZ]\n",
                     argv[0]);
             return 2;
         }
@@ -455,8 +463,35 @@ int main(int argc, char **argv)
         unsigned n = o.instances ? o.instances : 100;
         grow_to(e, n, o.publish_hz);
         long rss1 = rss_kb();
+        fs_recorder *rec = NULL;
+        uint32_t rec_id = 0;
+        double rec_t0 = now_s();
+        char rec_path[] = "/tmp/fieldsim-bench-record.mcap";
+        if (o.record_hz >= 0) {
+            rec = fs_recorder_create(e, NULL, err, sizeof err);
+            if (!rec || fs_recorder_start(rec, ids, n_ids, rec_path, o.record_hz, &rec_id, NULL, 0,
+                                          err, sizeof err) != 0) {
+                fprintf(stderr, "bench: recording: %s\n", err);
+                return 1;
+            }
+        }
         run_result r = measure(e, &o, buf, cap);
         print_run(&r);
+        if (rec) {
+            fs_recording_info ri;
+            fs_recorder_stop(rec, rec_id, &ri);
+            fs_recorder_stats rs;
+            fs_recorder_get_stats(rec, &rs);
+            double span = now_s() - rec_t0;
+            printf("recording at %g Hz (%s): %llu messages, %.1f MB in %.1f s = %.1f MB per "
+                   "instance-hour, %llu records dropped%s%s\n",
+                   o.record_hz, o.record_hz == 0 ? "every step" : "states",
+                   (unsigned long long)ri.messages, (double)ri.bytes / 1e6, span,
+                   (double)ri.bytes / 1e6 * 3600.0 / (span * n_ids), (unsigned long long)ri.dropped,
+                   ri.error[0] ? "; stopped: " : "", ri.error);
+            fs_recorder_destroy(rec);
+            remove(rec_path);
+        }
         totals t = sum(e, buf, cap);
         printf("memory per instance: %.0f bytes allocated by the engine, %.0f bytes RSS growth\n",
                (double)t.memory / n_ids, 1024.0 * (double)(rss1 - rss0) / n_ids);
