@@ -484,11 +484,13 @@ int main(int argc, char **argv)
             fs_recorder_get_stats(rec, &rs);
             double span = now_s() - rec_t0;
             printf("recording at %g Hz (%s): %llu messages, %.1f MB in %.1f s = %.1f MB per "
-                   "instance-hour, %llu records dropped%s%s\n",
+                   "instance-hour; writer thread %.3f s CPU = %.1f us per message; "
+                   "%llu records dropped%s%s\n",
                    o.record_hz, o.record_hz == 0 ? "every step" : "states",
                    (unsigned long long)ri.messages, (double)ri.bytes / 1e6, span,
-                   (double)ri.bytes / 1e6 * 3600.0 / (span * n_ids), (unsigned long long)ri.dropped,
-                   ri.error[0] ? "; stopped: " : "", ri.error);
+                   (double)ri.bytes / 1e6 * 3600.0 / (span * n_ids), rs.writer_cpu_s,
+                   ri.messages ? rs.writer_cpu_s * 1e6 / (double)ri.messages : 0.0,
+                   (unsigned long long)ri.dropped, ri.error[0] ? "; stopped: " : "", ri.error);
             fs_recorder_destroy(rec);
             remove(rec_path);
         }
