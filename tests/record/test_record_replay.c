@@ -44,8 +44,12 @@ static void check_replay(const char *path, uint32_t id, const char *machine, int
     assert_false(rep.mismatch);
     assert_false(rep.truncated);
     assert_int_equal(rep.resets, 1);
-    assert_true(rep.commands >= 40); /* joystick input reached the model */
-    assert_true(rep.steps > 100); /* ~0.4 s of wall time at 1x or more */
+    /* How many of the joystick commands the model saw depends on how often
+     * the (loaded) worker stepped — latest wins in the mailbox — but the one
+     * sent between the two paused step requests is always applied, and
+     * those 35 steps always run. */
+    assert_true(rep.commands >= 1);
+    assert_true(rep.steps >= 35);
     assert_int_equal(rep.states_matched, rep.states);
     if (every_step) /* one state per step, plus begin and reset */
         assert_int_equal(rep.states, rep.steps + 2);

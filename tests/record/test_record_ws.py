@@ -143,7 +143,7 @@ class RecordOp(unittest.TestCase):
             await adm.ok("release_control", instance=ids[m])  # a lease change
             await adm.ok("take_control", instance=ids[m])
             await adm.ok("resume", instance=ids[m])
-            await adm.ok("set_rate", instance=ids[m], rate=2.0)
+            await adm.ok("set_rtf", instance=ids[m], rtf=2.0)
         await joystick(15, 2.0)
         for m in ids:
             await adm.ok("reset", instance=ids[m])
