@@ -21,6 +21,14 @@ add_library(fs_modeltool_util STATIC urdf.c mujoco_bench.c json_util.c sim_util.
 target_include_directories(fs_modeltool_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fs_modeltool_util PUBLIC fs_model fs_catalog PkgConfig::JANSSON mujoco::mujoco m)
 
+# Identification and spectra of recorded signals (shovel identify / spectrum):
+# GSL least squares, FFTW transforms (Debian libgsl-dev, libfftw3-dev).
+find_package(GSL REQUIRED)
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
+add_library(fs_ident STATIC ident.c)
+target_include_directories(fs_ident PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fs_ident PUBLIC GSL::gsl PkgConfig::FFTW3 m)
+
 add_executable(fieldsim-model
   main.c
   cli_args.c
@@ -33,9 +41,10 @@ add_executable(fieldsim-model
   forwarder_sim.c
   forwarder_urdf.c
   shovel_bench.c
+  shovel_ident_cli.c
   shovel_cli.c
   shovel_id.c
   shovel_sim.c
   shovel_urdf.c
   replay_cli.c)
-target_link_libraries(fieldsim-model PRIVATE fs_modeltool_util fs_model fs_record PkgConfig::JANSSON)
+target_link_libraries(fieldsim-model PRIVATE fs_modeltool_util fs_ident fs_model fs_record PkgConfig::JANSSON)

@@ -138,7 +138,9 @@ static void usage(FILE *f)
             "  simulate           a scenario JSON or the dig-cycle autopilot, CSV out\n"
             "  inverse-dynamics   JSON lines {q, qd, qdd, F5, payload} -> joint and motor loads\n"
             "  export-urdf        the rigid chain as URDF (--check: against MuJoCo)\n"
-            "  bench              step cost, side by side with MuJoCo; struct sizes\n");
+            "  bench              step cost, side by side with MuJoCo; struct sizes\n"
+            "  identify           least-squares ARX model of a drive from a recorded CSV\n"
+            "  spectrum           SPA/ETFE spectra and diggability indices of a recorded CSV\n");
 }
 
 int shovel_cli(int argc, char **argv)
@@ -158,9 +160,13 @@ int shovel_cli(int argc, char **argv)
         return sh_verb_export_urdf(&c, argc - 1, argv + 1);
     if (!strcmp(argv[1], "bench"))
         return sh_verb_bench(&c, argc - 1, argv + 1);
+    if (!strcmp(argv[1], "identify"))
+        return sh_verb_identify(&c, argc - 1, argv + 1);
+    if (!strcmp(argv[1], "spectrum"))
+        return sh_verb_spectrum(&c, argc - 1, argv + 1);
     fprintf(stderr,
             "fieldsim-model shovel: unknown verb '%s' (simulate, inverse-dynamics, "
-            "export-urdf, bench)\n",
+            "export-urdf, bench, identify, spectrum)\n",
             argv[1]);
     return 2;
 }

@@ -48,5 +48,7 @@ int sh_verb_simulate(sh_cli *c, int argc, char **argv);
 int sh_verb_inverse_dynamics(sh_cli *c, int argc, char **argv);
 int sh_verb_export_urdf(sh_cli *c, int argc, char **argv);
 int sh_verb_bench(sh_cli *c, int argc, char **argv);
+int sh_verb_identify(sh_cli *c, int argc, char **argv);
+int sh_verb_spectrum(sh_cli *c, int argc, char **argv);
 
 #endif

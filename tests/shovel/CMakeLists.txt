@@ -4,6 +4,7 @@ fs_unit_test(test_shovel_dynamics test_shovel_dynamics.c LIBS fs_shovel)
 fs_unit_test(test_shovel_drives test_shovel_drives.c LIBS fs_shovel)
 fs_unit_test(test_shovel_model test_shovel_model.c LIBS fs_shovel)
 fs_unit_test(test_shovel_validation test_shovel_validation.c LIBS fs_shovel)
+fs_unit_test(test_shovel_ident test_shovel_ident.c LIBS fs_shovel fs_ident)
 # The CLI, black box: results against the documented values (docs/models.md S11),
 # bad input against the contract.
 add_test(NAME shovel_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh

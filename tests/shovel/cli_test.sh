@@ -82,5 +82,27 @@ n=$(grep -c 'type="\(continuous\|revolute\|prismatic\)"' "$T/shovel.urdf")
 "$BIN" shovel bench --steps 200 --repeats 1 --no-mujoco >"$T/bench.txt" 2>&1 &&
     grep -q "state" "$T/bench.txt" && ok "bench" || fail "bench: $(cat "$T/bench.txt")"
 
+# --- identify: a noiseless y(k) = 0.5 y(k-1) + 2 u(k-1) is recovered exactly -------
+awk 'BEGIN { srand(7); y = 0; print "t,u,y"; for (k = 0; k < 500; k++) {
+        u = (rand() < 0.5) ? -1 : 1; printf "%.2f,%d,%.15g\n", k * 0.01, u, y; y = 0.5 * y + 2 * u } }' \
+    >"$T/arx.csv"
+out=$("$BIN" shovel identify --csv "$T/arx.csv" --input u --output y --na 1 --nb 1 --nk 1) ||
+    fail "identify: $out"
+a=$(echo "$out" | sed 's/.*"a": \[\([^]]*\)\].*/\1/')
+b=$(echo "$out" | sed 's/.*"b": \[\([^]]*\)\].*/\1/')
+awk -v a="$a" -v b="$b" 'BEGIN { exit !((a + 0.5)^2 < 1e-18 && (b - 2)^2 < 1e-18) }' &&
+    ok "identify recovers a1 = -0.5, b1 = 2" || fail "identify: a=$a b=$b"
+
+# --- spectrum: a 12 Hz sinusoid peaks at 12 Hz ------------------------------------
+awk 'BEGIN { print "t,x"; for (k = 0; k < 2000; k++) printf "%.2f,%.12g\n", k * 0.01, sin(2 * 3.141592653589793 * 12 * k * 0.01) }' \
+    >"$T/sine.csv"
+"$BIN" shovel spectrum --csv "$T/sine.csv" --column x --lag 100 >"$T/spec.csv" || fail "spectrum"
+peak=$(tail -n +2 "$T/spec.csv" | sort -t, -k3 -g | tail -1 | cut -d, -f1)
+awk -v f="$peak" 'BEGIN { exit !(f > 11.9 && f < 12.1) }' && ok "spectrum peak at $peak Hz" ||
+    fail "spectrum peak at $peak Hz"
+"$BIN" shovel spectrum --csv "$T/sine.csv" --column nope >/dev/null 2>"$T/err.txt" &&
+    fail "spectrum: unknown column accepted" || grep -q 'no column "nope"' "$T/err.txt" &&
+    ok "spectrum refuses an unknown column" || fail "spectrum: $(cat "$T/err.txt")"
+
 [ "$fails" -eq 0 ] && echo "all shovel CLI tests passed" || echo "$fails shovel CLI test(s) failed"
 exit $((fails != 0))

@@ -1,0 +1,306 @@
+/* shovel_ident_cli.c — `fieldsim-model shovel identify` and `spectrum`:
+ * the shovel thesis's identification procedures (ident.h) over a recorded
+ * run in CSV (a header row of column names, as `shovel simulate` writes). */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ident.h"
+#include "shovel_verbs.h"
+
+#define CSV_MAX_COLS 256
+#define CSV_MAX_ROWS 2000000
+
+/* Read the named columns of a CSV file into malloc'd arrays (caller frees
+ * cols[i]). Returns the row count, or -1 with a message in err. */
+static int csv_columns(const char *path, const char *const *names, int nnames, double **cols,
+                       char *err, size_t errlen)
+{
+    FILE *f = strcmp(path, "-") ? fopen(path, "r") : stdin;
+    if (!f) {
+        snprintf(err, errlen, "%s: %s", path, strerror(errno));
+        return -1;
+    }
+    static char line[1 << 16];
+    int idx[8], rows = 0, cap = 0, rc = -1;
+    for (int i = 0; i < nnames; i++)
+        cols[i] = NULL, idx[i] = -1;
+    if (!fgets(line, sizeof line, f)) {
+        snprintf(err, errlen, "%s: empty file", path);
+        goto out;
+    }
+    {
+        int col = 0;
+        for (char *tok = strtok(line, ",\r\n"); tok && col < CSV_MAX_COLS;
+             tok = strtok(NULL, ",\r\n"), col++)
+            for (int i = 0; i < nnames; i++)
+                if (idx[i] < 0 && !strcmp(tok, names[i]))
+                    idx[i] = col;
+    }
+    for (int i = 0; i < nnames; i++)
+        if (idx[i] < 0) {
+            snprintf(err, errlen, "%s: no column \"%s\"", path, names[i]);
+            goto out;
+        }
+    while (fgets(line, sizeof line, f)) {
+        if (rows >= CSV_MAX_ROWS) {
+            snprintf(err, errlen, "%s: more than %d rows", path, CSV_MAX_ROWS);
+            goto out;
+        }
+        if (rows == cap) {
+            cap = cap ? 2 * cap : 4096;
+            for (int i = 0; i < nnames; i++) {
+                double *n = realloc(cols[i], sizeof(double) * (size_t)cap);
+                if (!n) {
+                    snprintf(err, errlen, "out of memory");
+                    goto out;
+                }
+                cols[i] = n;
+            }
+        }
+        int col = 0, got = 0;
+        char *s = line;
+        while (*s && col < CSV_MAX_COLS) {
+            char *end;
+            double v = strtod(s, &end);
+            for (int i = 0; i < nnames; i++)
+                if (idx[i] == col) {
+                    if (end == s || !isfinite(v)) {
+                        snprintf(err, errlen, "%s: row %d column \"%s\" is not a number", path,
+                                 rows + 2, names[i]);
+                        goto out;
+                    }
+                    cols[i][rows] = v;
+                    got++;
+                }
+            s = strchr(end, ',');
+            if (!s)
+                break;
+            s++, col++;
+        }
+        if (got != nnames) {
+            snprintf(err, errlen, "%s: row %d is short", path, rows + 2);
+            goto out;
+        }
+        rows++;
+    }
+    rc = rows;
+out:
+    if (f != stdin)
+        fclose(f);
+    if (rc < 0)
+        for (int i = 0; i < nnames; i++)
+            free(cols[i]), cols[i] = NULL;
+    return rc;
+}
+
+static const char identify_help[] =
+    "usage: fieldsim-model shovel identify --csv FILE --input COL --output COL [options]\n"
+    "Least-squares ARX model A(q) y = B(q) u(k-nk) + e of a drive from a recorded\n"
+    "run (shovel thesis Ch. 7, Eq. 7.1-7.19; the drive models 7.14/7.16/7.18 are\n"
+    "na = 3, nb = 3, nk = 1 on 100 Hz samples of armature voltage -> position).\n"
+    "  --na N --nb N --nk N   orders (default 3 3 1)\n"
+    "  --dt SECONDS           sample interval of the rows (default: from column t)\n"
+    "Output: JSON {a, b, a_se, b_se, a_ci95, b_ci95, sigma, n, poles_of: \"z^na + a1 z^(na-1) + "
+    "...\"}\n";
+
+int sh_verb_identify(sh_cli *c, int argc, char **argv)
+{
+    const char *csv = NULL, *in = NULL, *outc = NULL;
+    double na = 3, nb = 3, nk = 1;
+    for (int i = 1; i < argc; i++) {
+        const char *v;
+        int r;
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            fputs(identify_help, stdout);
+            return 0;
+        }
+        if ((r = sh_opt(c, argc, argv, &i, "--csv", &v)) != 0) {
+            if (r < 0)
+                return 2;
+            csv = v;
+            continue;
+        }
+        if ((r = sh_opt(c, argc, argv, &i, "--input", &v)) != 0) {
+            if (r < 0)
+                return 2;
+            in = v;
+            continue;
+        }
+        if ((r = sh_opt(c, argc, argv, &i, "--output", &v)) != 0) {
+            if (r < 0)
+                return 2;
+            outc = v;
+            continue;
+        }
+        static const char *const ords[3] = {"--na", "--nb", "--nk"};
+        double *dst[3] = {&na, &nb, &nk};
+        int matched = 0;
+        for (int k = 0; k < 3 && !matched; k++)
+            if ((r = sh_opt(c, argc, argv, &i, ords[k], &v)) != 0) {
+                if (r < 0 ||
+                    sh_number(c, ords[k], v, k == 1 ? 1 : 0, k == 2 ? 100 : FS_ARX_MAX, dst[k]))
+                    return 2;
+                matched = 1;
+            }
+        if (matched)
+            continue;
+        return sh_fail(c, "unknown option '%s' (try --help)", argv[i]);
+    }
+    if (!csv || !in || !outc)
+        return sh_fail(c, "--csv, --input and --output are required");
+    const char *names[2] = {in, outc};
+    double *cols[2];
+    char err[256];
+    int n = csv_columns(csv, names, 2, cols, err, sizeof err);
+    if (n < 0)
+        return sh_fail(c, "%s", err);
+    fs_arx_fit fit;
+    int rc = fs_arx_identify(cols[0], cols[1], n, (int)na, (int)nb, (int)nk, &fit);
+    free(cols[0]);
+    free(cols[1]);
+    if (rc != 0)
+        return sh_fail(c, "no fit (too few rows for the orders, or a singular regression)");
+    printf("{\"na\": %d, \"nb\": %d, \"nk\": %d, \"n\": %d, \"sigma\": %.10g", fit.na, fit.nb,
+           fit.nk, fit.n_used, fit.sigma);
+    const char *keys[2] = {"a", "b"};
+    for (int s = 0; s < 2; s++) {
+        const int m = s ? fit.nb : fit.na;
+        const double *v = s ? fit.b : fit.a, *se = s ? fit.b_se : fit.a_se;
+        printf(", \"%s\": [", keys[s]);
+        for (int i = 0; i < m; i++)
+            printf("%s%.10g", i ? ", " : "", v[i]);
+        printf("], \"%s_se\": [", keys[s]);
+        for (int i = 0; i < m; i++)
+            printf("%s%.4g", i ? ", " : "", se[i]);
+        printf("], \"%s_ci95\": [", keys[s]);
+        for (int i = 0; i < m; i++)
+            printf("%s[%.10g, %.10g]", i ? ", " : "", v[i] - 1.96 * se[i], v[i] + 1.96 * se[i]);
+        printf("]");
+    }
+    printf("}\n");
+    return 0;
+}
+
+static const char spectrum_help[] =
+    "usage: fieldsim-model shovel spectrum --csv FILE --column COL [options]\n"
+    "Spectra of a recorded signal (shovel thesis Sec. 8.2): SPA (Blackman-Tukey,\n"
+    "Hamming lag window) and ETFE (|Y/U| with --input, else the periodogram).\n"
+    "  --input COL     input signal for the ETFE\n"
+    "  --lag M         SPA lag window (default 150, the thesis's)\n"
+    "  --dt SECONDS    sample interval (default 0.01)\n"
+    "  --dig COL       also the diggability indices (Eq. 9.75-9.76) of the hoist\n"
+    "                  and crowd: COL is the phase column, rows with value 1 (dig)\n"
+    "                  are used; needs voltage_reported[1], current_reported[1],\n"
+    "                  voltage_reported[2], current_reported[2]\n"
+    "Output: CSV f,spa,etfe (SPA on the ETFE's frequency grid); with --dig a\n"
+    "first line '# hdi=... cdi=... hvdi=... hcdi=... cvdi=... ccdi=...'.\n";
+
+int sh_verb_spectrum(sh_cli *c, int argc, char **argv)
+{
+    const char *csv = NULL, *colname = NULL, *in = NULL, *dig = NULL;
+    double lag = 150, dt = 0.01;
+    for (int i = 1; i < argc; i++) {
+        const char *v;
+        int r;
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            fputs(spectrum_help, stdout);
+            return 0;
+        }
+        const char **sdst[4] = {&csv, &colname, &in, &dig};
+        static const char *const sopt[4] = {"--csv", "--column", "--input", "--dig"};
+        int matched = 0;
+        for (int k = 0; k < 4 && !matched; k++)
+            if ((r = sh_opt(c, argc, argv, &i, sopt[k], &v)) != 0) {
+                if (r < 0)
+                    return 2;
+                *sdst[k] = v, matched = 1;
+            }
+        if (matched)
+            continue;
+        if ((r = sh_opt(c, argc, argv, &i, "--lag", &v)) != 0) {
+            if (r < 0 || sh_number(c, "--lag", v, 1, 1e6, &lag))
+                return 2;
+            continue;
+        }
+        if ((r = sh_opt(c, argc, argv, &i, "--dt", &v)) != 0) {
+            if (r < 0 || sh_number(c, "--dt", v, 1e-9, 1e3, &dt))
+                return 2;
+            continue;
+        }
+        return sh_fail(c, "unknown option '%s' (try --help)", argv[i]);
+    }
+    if (!csv || !colname)
+        return sh_fail(c, "--csv and --column are required");
+    const char *names[7] = {colname, in ? in : colname};
+    int nn = 2;
+    if (dig) {
+        names[2] = dig, names[3] = "voltage_reported[1]", names[4] = "current_reported[1]";
+        names[5] = "voltage_reported[2]", names[6] = "current_reported[2]";
+        nn = 7;
+    }
+    double *cols[7];
+    char err[256];
+    int n = csv_columns(csv, names, nn, cols, err, sizeof err);
+    if (n < 0)
+        return sh_fail(c, "%s", err);
+    int rc = 0;
+    const int M = (int)lag;
+    if (n < 4 || M >= n) {
+        rc = sh_fail(c, "%d rows: too few for lag %d", n, M);
+        goto done;
+    }
+    if (dig) {
+        /* the indices over the rows of the last dig (contiguous phase = 1, FS_SH_PHASE_DIG) */
+        int end = -1, start = -1;
+        for (int k = n - 1; k >= 0 && start < 0; k--) {
+            if (cols[2][k] == 1.0 && end < 0)
+                end = k;
+            if (end >= 0 && (k == 0 || cols[2][k - 1] != 1.0))
+                start = k;
+        }
+        if (end < 0) {
+            rc = sh_fail(c, "no dig rows (phase = 1) in %s", csv);
+            goto done;
+        }
+        const int m = end - start + 1;
+        double idx[4];
+        for (int j = 0; j < 4; j++)
+            idx[j] = fs_dig_index(cols[3 + j] + start, m, dt);
+        printf("# hdi=%.6g cdi=%.6g hvdi=%.6g hcdi=%.6g cvdi=%.6g ccdi=%.6g rows=%d\n",
+               idx[0] * idx[1], idx[2] * idx[3], idx[0], idx[1], idx[2], idx[3], m);
+    }
+    {
+        int nfft = 1;
+        while (nfft < n)
+            nfft *= 2;
+        if (nfft < 2 * M)
+            nfft = 2 * M;
+        double *spa = malloc(sizeof(double) * (size_t)(nfft / 2 + 1));
+        double *et = malloc(sizeof(double) * (size_t)(n / 2 + 1));
+        if (!spa || !et || fs_spa_psd(cols[0], n, dt, M, nfft, spa) ||
+            fs_etfe(in ? cols[1] : NULL, cols[0], n, dt, et)) {
+            free(spa);
+            free(et);
+            rc = sh_fail(c, "spectrum failed");
+            goto done;
+        }
+        printf("f,spa,etfe\n");
+        for (int j = 0; j <= n / 2; j++) {
+            const double f = j / (n * dt);
+            /* SPA on this grid: nearest of its own bins (it is smooth on 1/(M dt)) */
+            int js = (int)lround(f * nfft * dt);
+            if (js > nfft / 2)
+                js = nfft / 2;
+            printf("%.8g,%.8g,%.8g\n", f, spa[js], et[j]);
+        }
+        free(spa);
+        free(et);
+    }
+done:
+    for (int i = 0; i < nn; i++)
+        free(cols[i]);
+    return rc;
+}
