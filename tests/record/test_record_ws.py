@@ -180,6 +180,23 @@ class RecordOp(unittest.TestCase):
             self.assertTrue(m, text)
             self.assertEqual(m.group(2), m.group(3))
 
+    def test_record_op_refused_when_disabled(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            srv = Server(config(tmp, {"enabled": False}), tmp)
+            try:
+                asyncio.run(self.refused(srv))
+            finally:
+                srv.stop()
+            self.assertEqual([f for f in os.listdir(tmp) if f.endswith(".mcap")], [])
+
+    async def refused(self, srv):
+        adm = await Client.connect(srv, token=ADMIN)
+        iid = (await adm.ok("list_instances"))["instances"][0]["id"]
+        r = await adm.req("record", instance=iid, action="start")
+        self.assertEqual(r["type"], "error")
+        self.assertEqual(r["code"], "unsupported")
+        await adm.close()
+
     async def create_destroy(self, srv):
         adm = await Client.connect(srv, token=ADMIN)
         r = await adm.ok("create", model="shovel")
