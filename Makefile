@@ -47,12 +47,12 @@ test-tsan:
 	cmake --build $(BUILD)/tsan -j $(JOBS)
 	cd $(BUILD)/tsan && TSAN_OPTIONS=halt_on_error=1 ctest --output-on-failure -L threaded
 
-# A longer libFuzzer run of the gateway's message parser (FUZZ_SECONDS, default 600).
+# Longer libFuzzer runs of the gateway's message parser and its dispatcher (FUZZ_SECONDS each, default 600).
 FUZZ_SECONDS ?= 600
 fuzz: deps
-	cmake -S . -B $(BUILD)/fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFS_FUZZ_SECONDS=$(FUZZ_SECONDS) $(CMAKE_ARGS) >/dev/null
-	cmake --build $(BUILD)/fuzz --target fuzz_proto_bin
-	cd $(BUILD)/fuzz && ctest --output-on-failure -R gateway_fuzz_proto
+	cmake -S . -B $(BUILD)/fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFS_FUZZ_SECONDS=$(FUZZ_SECONDS) -DFS_FUZZ_DISPATCH_SECONDS=$(FUZZ_SECONDS) $(CMAKE_ARGS) >/dev/null
+	cmake --build $(BUILD)/fuzz --target fuzz_proto_bin fuzz_dispatch_bin
+	cd $(BUILD)/fuzz && ctest --output-on-failure -R 'gateway_fuzz_(proto|dispatch)'
 
 # fieldsim-soak for 30 minutes against its own fieldsimd; the
 # 2-minute version runs inside `make test` (ctest label "soak").

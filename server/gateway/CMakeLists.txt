@@ -23,6 +23,7 @@ add_library(fs_gateway STATIC
   gw_fanout.c
   gw_http.c
   gw_idmap.c
+  gw_lifecycle.c
   gw_metrics.c
   gw_msg.c
   gw_record.c

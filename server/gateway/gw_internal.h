@@ -206,6 +206,13 @@ void gw_wake(struct fs_gateway *gw);
 /* gw_record.c: the record op (admin; this process's engine instances). */
 int gw_op_record(gw_conn *c, const gw_request *r, gw_error *e);
 
+/* gw_lifecycle.c: a connection's start (after the upgrade; wsi may be NULL
+ * in tests) and end (its session detached, freed at once with grace 0);
+ * connections without hello past the deadline closed. */
+gw_conn *gw_conn_open(struct fs_gateway *gw, struct lws *wsi);
+void gw_conn_closed(struct fs_gateway *gw, gw_conn *c);
+void gw_close_silent(struct fs_gateway *gw, double now);
+
 /* gw_conn.c: queueing to one client (never drops replies/errors). */
 void gw_conn_send(gw_conn *c, json_t *j);                          /* steals j */
 void gw_conn_reply(gw_conn *c, const gw_request *r, json_t *body); /* steals body (may be NULL) */

@@ -14,13 +14,6 @@
 /* The longest Origin (or Host) compared; a longer one is refused. */
 #define GW_ORIGIN_MAX 1024
 
-double gw_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* "scheme://host[:port]" of the page that opened this WebSocket, against the
  * allow list. An Origin that is present but cannot be read whole (too long,
  * out of memory) is refused: only a request without one (not a browser,
@@ -70,68 +63,6 @@ static int origin_allowed(fs_gateway *gw, struct lws *wsi)
     shown[k] = 0;
     lwsl_user("gateway: refused WebSocket from origin %s%s\n", shown, origin[k] ? "..." : "");
     return 0;
-}
-
-void gw_wake(fs_gateway *gw)
-{
-    pthread_rwlock_rdlock(&gw->wake_mu);
-    if (gw->wake_ctx)
-        lws_cancel_service(gw->wake_ctx);
-    pthread_rwlock_unlock(&gw->wake_mu);
-}
-
-static void conn_unlink(fs_gateway *gw, gw_conn *c)
-{
-    for (gw_conn **p = &gw->conns; *p; p = &(*p)->next) {
-        if (*p == c) {
-            *p = c->next;
-            break;
-        }
-    }
-    gw->n_conns--;
-    if (c->authed)
-        gw->n_authed--;
-}
-
-/* Too many connections that have not said hello: the oldest goes, so idle
- * sockets cannot keep a real client (who says hello at once) out. */
-static void evict_oldest_unauthenticated(fs_gateway *gw)
-{
-    unsigned pending = 0;
-    gw_conn *oldest = NULL;
-    for (gw_conn *x = gw->conns; x; x = x->next) {
-        if (x->authed || x->close_code)
-            continue;
-        pending++;
-        if (!oldest || x->opened_at <= oldest->opened_at)
-            oldest = x;
-    }
-    if (pending > gw->cfg.max_unauthenticated && oldest)
-        gw_conn_close(oldest, 1013 /* try again later */, "too many connections without hello");
-}
-
-/* Connections that have not said hello within the deadline are closed. */
-static void close_silent(fs_gateway *gw, double now)
-{
-    for (gw_conn *x = gw->conns; x; x = x->next)
-        if (!x->authed && !x->close_code && now - x->opened_at > gw->cfg.hello_timeout_s)
-            gw_conn_close(x, LWS_CLOSE_STATUS_POLICY_VIOLATION, "no hello in time");
-}
-
-static void conn_closed(fs_gateway *gw, gw_conn *c)
-{
-    if (c->s) {
-        gw_session *s = c->s;
-        gw_session_detach(s);
-        c->s = NULL;
-        if (gw->cfg.session_grace_s <= 0)
-            gw_session_free(gw, s);
-    }
-    gw_sendq_clear(&c->q);
-    gw_msg_unref(c->dir_pending);
-    free(c->rx);
-    conn_unlink(gw, c);
-    free(c);
 }
 
 static int on_receive(gw_conn *c, struct lws *wsi, const void *in, size_t len)
@@ -195,26 +126,15 @@ static int gw_ws(struct lws *wsi, enum lws_callback_reasons reason, void *user, 
     case LWS_CALLBACK_FILTER_PROTOCOL_CONNECTION:
         return origin_allowed(gw, wsi) ? 0 : 1;
     case LWS_CALLBACK_ESTABLISHED: {
-        c = calloc(1, sizeof *c);
+        c = gw_conn_open(gw, wsi);
         if (!c)
             return -1;
-        c->wsi = wsi;
-        c->gw = gw;
-        c->serial = ++gw->next_conn_serial;
-        c->opened_at = gw_now();
-        gw_sendq_init(&c->q, gw->cfg.send_queue_bytes, &gw->queued);
-        c->tokens = gw->cfg.burst;
-        c->last_refill = gw_now();
         *pc = c;
-        c->next = gw->conns;
-        gw->conns = c;
-        gw->n_conns++;
         /* Small frames, latency matters: no Nagle (lws sets it too; be sure). */
         int one = 1;
         setsockopt(lws_get_socket_fd(wsi), IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
         setsockopt(lws_get_socket_fd(wsi), SOL_SOCKET, SO_SNDBUF, &gw->cfg.socket_send_buffer,
                    sizeof gw->cfg.socket_send_buffer);
-        evict_oldest_unauthenticated(gw);
         return 0;
     }
     case LWS_CALLBACK_RECEIVE:
@@ -223,7 +143,7 @@ static int gw_ws(struct lws *wsi, enum lws_callback_reasons reason, void *user, 
         return c ? gw_conn_writeable(c) : -1;
     case LWS_CALLBACK_CLOSED:
         if (c) {
-            conn_closed(gw, c);
+            gw_conn_closed(gw, c);
             *pc = NULL;
         }
         return 0;
@@ -251,7 +171,7 @@ static void sweep(lws_sorted_usec_list_t *sul)
 {
     fs_gateway *gw = lws_container_of(sul, fs_gateway, sweep_sul);
     gw_session_sweep(gw);
-    close_silent(gw, gw_now());
+    gw_close_silent(gw, gw_now());
     if (gw->be.ops->tick)
         gw->be.ops->tick(gw->be.impl);
     lws_sul_schedule(gw->ctx, 0, &gw->sweep_sul, sweep, 250 * LWS_US_PER_MS);

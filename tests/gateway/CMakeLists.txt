@@ -68,6 +68,40 @@ if(FS_CLANG)
            COMMAND sh -c "mkdir -p corpus && exec ./fuzz_proto -max_total_time=${FS_FUZZ_SECONDS} -rss_limit_mb=1024 -max_len=4096 corpus ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds"
            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(gateway_fuzz_proto PROPERTIES LABELS "fuzz" TIMEOUT 900)
+
+  # The dispatcher with sessions and leases (fuzz_dispatch.c): the gateway's
+  # request path compiled with clang's coverage, over the unstarted engine,
+  # catalog and record libraries of this build (not instrumented, so only in
+  # a build without sanitizers: their runtimes would clash with clang's).
+  if(NOT FS_SANITIZE)
+    set(_fd_src ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_dispatch.c ${CMAKE_CURRENT_SOURCE_DIR}/test_cart.c)
+    foreach(f dispatch session conn fanout sendq msg proto fields error config idmap async directory
+              lifecycle backend_engine record metrics)
+      list(APPEND _fd_src ${_gw}/gw_${f}.c)
+    endforeach()
+    set(_fd_libs fs_record fs_mcap fs_catalog fs_engine fs_instance_options fs_paths fs_forwarder
+                 fs_shovel fs_core)
+    set(_fd_files "")
+    foreach(l ${_fd_libs})
+      list(APPEND _fd_files $<TARGET_FILE:${l}>)
+    endforeach()
+    add_custom_command(
+      OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/fuzz_dispatch
+      COMMAND ${FS_CLANG} -std=c17 -g -O1 -D_XOPEN_SOURCE=700 -D_DEFAULT_SOURCE
+              -fsanitize=fuzzer,address,undefined -I${_gw} -I${CMAKE_SOURCE_DIR}/server/model
+              -I${CMAKE_SOURCE_DIR}/server/engine -I${CMAKE_SOURCE_DIR}/server/paths
+              -I${CMAKE_SOURCE_DIR}/server/record -I${CMAKE_CURRENT_SOURCE_DIR} ${_fd_src}
+              ${_fd_files} -lwebsockets -ljansson -lzstd -lz -ldl -lpthread -lm
+              -o ${CMAKE_CURRENT_BINARY_DIR}/fuzz_dispatch
+      DEPENDS ${_fd_src} ${_fd_libs}
+      COMMENT "Building the gateway dispatcher fuzzer with clang")
+    add_custom_target(fuzz_dispatch_bin ALL DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/fuzz_dispatch)
+    set(FS_FUZZ_DISPATCH_SECONDS 20 CACHE STRING "Length of the dispatcher fuzz run in ctest")
+    add_test(NAME gateway_fuzz_dispatch
+             COMMAND sh -c "mkdir -p corpus_dispatch && exec ./fuzz_dispatch -max_total_time=${FS_FUZZ_DISPATCH_SECONDS} -rss_limit_mb=2048 -max_len=4096 corpus_dispatch ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_dispatch_seeds"
+             WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+    set_tests_properties(gateway_fuzz_dispatch PROPERTIES LABELS "fuzz" TIMEOUT 900)
+  endif()
 endif()
 
 # The DDS backend: fieldsimd --gateway-only driving a separate fieldsimd,

@@ -1,0 +1,95 @@
+/* gw_lifecycle.c — a connection's start and end (the WebSocket callback in
+ * gw_server.c calls these; the dispatcher fuzzer calls them without lws),
+ * the hello deadline, the clock, and waking the service thread. */
+#include "gw_internal.h"
+
+#include <stdlib.h>
+#include <time.h>
+
+double gw_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+void gw_wake(fs_gateway *gw)
+{
+    pthread_rwlock_rdlock(&gw->wake_mu);
+    if (gw->wake_ctx)
+        lws_cancel_service(gw->wake_ctx);
+    pthread_rwlock_unlock(&gw->wake_mu);
+}
+
+static void conn_unlink(fs_gateway *gw, gw_conn *c)
+{
+    for (gw_conn **p = &gw->conns; *p; p = &(*p)->next) {
+        if (*p == c) {
+            *p = c->next;
+            break;
+        }
+    }
+    gw->n_conns--;
+    if (c->authed)
+        gw->n_authed--;
+}
+
+/* Too many connections that have not said hello: the oldest goes, so idle
+ * sockets cannot keep a real client (who says hello at once) out. */
+static void evict_oldest_unauthenticated(fs_gateway *gw)
+{
+    unsigned pending = 0;
+    gw_conn *oldest = NULL;
+    for (gw_conn *x = gw->conns; x; x = x->next) {
+        if (x->authed || x->close_code)
+            continue;
+        pending++;
+        if (!oldest || x->opened_at <= oldest->opened_at)
+            oldest = x;
+    }
+    if (pending > gw->cfg.max_unauthenticated && oldest)
+        gw_conn_close(oldest, 1013 /* try again later */, "too many connections without hello");
+}
+
+/* Connections that have not said hello within the deadline are closed. */
+void gw_close_silent(fs_gateway *gw, double now)
+{
+    for (gw_conn *x = gw->conns; x; x = x->next)
+        if (!x->authed && !x->close_code && now - x->opened_at > gw->cfg.hello_timeout_s)
+            gw_conn_close(x, LWS_CLOSE_STATUS_POLICY_VIOLATION, "no hello in time");
+}
+
+void gw_conn_closed(fs_gateway *gw, gw_conn *c)
+{
+    if (c->s) {
+        gw_session *s = c->s;
+        gw_session_detach(s);
+        c->s = NULL;
+        if (gw->cfg.session_grace_s <= 0)
+            gw_session_free(gw, s);
+    }
+    gw_sendq_clear(&c->q);
+    gw_msg_unref(c->dir_pending);
+    free(c->rx);
+    conn_unlink(gw, c);
+    free(c);
+}
+
+gw_conn *gw_conn_open(fs_gateway *gw, struct lws *wsi)
+{
+    gw_conn *c = calloc(1, sizeof *c);
+    if (!c)
+        return NULL;
+    c->wsi = wsi;
+    c->gw = gw;
+    c->serial = ++gw->next_conn_serial;
+    c->opened_at = gw_now();
+    gw_sendq_init(&c->q, gw->cfg.send_queue_bytes, &gw->queued);
+    c->tokens = gw->cfg.burst;
+    c->last_refill = c->opened_at;
+    c->next = gw->conns;
+    gw->conns = c;
+    gw->n_conns++;
+    evict_oldest_unauthenticated(gw);
+    return c;
+}
