@@ -183,11 +183,20 @@ static int applied(fs_dds_client *watcher, uint64_t inst, uint64_t seq, int samp
     return 0;
 }
 
-static void controller_of(uint64_t inst, char *out, size_t len)
+/* Wait (up to TIMEOUT) until the directory names `who` as the instance's
+ * lease holder ("" = nobody); true if it did. The directory follows a
+ * change within its coalescing delay, after the reply. */
+static bool controller_becomes(uint64_t inst, const char *who)
 {
     fs_dds_instance_entry e;
-    assert_int_equal(fs_dds_wait_instance(g_a, inst, true, TIMEOUT, &e), 0);
-    snprintf(out, len, "%s", e.info.controller);
+    double end = fs_test_now() + TIMEOUT;
+    do {
+        if (fs_dds_wait_instance(g_a, inst, true, TIMEOUT, &e) == 0 &&
+            strcmp(e.info.controller, who) == 0)
+            return true;
+        fs_test_sleep(0.02);
+    } while (fs_test_now() < end);
+    return false;
 }
 
 /* ---- the attacks ------------------------------------------------------------ */
@@ -380,19 +389,10 @@ static void test_departed_client_loses_leases(void **st)
     /* the squatter uses the same id while the holder is still there */
     int answered;
     assert_int_equal(ping(squatter, TIMEOUT, &answered), fieldsim_STATUS_OK);
-    char who[64];
-    controller_of(inst, who, sizeof who);
-    assert_string_equal(who, "leaving-ctl");
+    assert_true(controller_becomes(inst, "leaving-ctl"));
     /* the holder goes: its lease ends, although the squatter stays */
     fs_dds_client_destroy(leaver);
-    int released = 0;
-    for (int i = 0; i < 100 && !released; i++) {
-        controller_of(inst, who, sizeof who);
-        released = who[0] == '\0';
-        if (!released)
-            fs_test_sleep(0.05);
-    }
-    assert_true(released);
+    assert_true(controller_becomes(inst, ""));
     fs_dds_client_destroy(squatter);
 }
 
@@ -400,9 +400,7 @@ static void test_boot_instance_needs_a_lease(void **st)
 {
     (void)st;
     uint64_t inst = boot_instance("forwarder");
-    char who[64];
-    controller_of(inst, who, sizeof who);
-    assert_string_equal(who, ""); /* free */
+    assert_true(controller_becomes(inst, "")); /* free */
     fs_dds_client *c = client_named(NULL);
     send_command(c, inst, 0xf4ee);
     assert_false(applied(g_a, inst, 0xf4ee, 40));
