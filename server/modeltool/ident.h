@@ -52,6 +52,30 @@ int fs_spa_psd(const double *x, int n, double T, int M, int nfft, double *psd);
  * the periodogram |Y|² T / n instead). Returns 0 or -1. */
 int fs_etfe(const double *u, const double *y, int n, double T, double *out);
 
+/* Output-error (maximum-likelihood under white Gaussian measurement noise)
+ * fit of a DC drive's linear model, shovel thesis Sec. 7.3, Eq. 7.20–7.53:
+ *   ω̇ = −a22 ω + a23 i,   i̇ = −a32 ω − a33 i + b3 v
+ * (no load torque: a record of the drive moving freely) to sampled speed ω
+ * and current i under voltage v (held over each sample interval T, the
+ * model integrated by RK4 with `substeps` steps per sample). GSL's
+ * gsl_multifit_nlinear (Levenberg–Marquardt, finite-difference Jacobian)
+ * minimises the residuals of both channels, each scaled by its own residual
+ * standard deviation (re-estimated once after a first fit); the covariance is
+ * (JᵀJ)⁻¹ of the scaled problem, so se are the parameters' standard errors
+ * for that noise. theta = (a22, a23, a32, a33, b3). */
+typedef struct fs_motor_oe_fit {
+    double theta[5], se[5];
+    double sigma_w, sigma_i; /* residual standard deviations of ω and i */
+    int iterations;
+} fs_motor_oe_fit;
+
+int fs_motor_oe_identify(const double *v, const double *w, const double *i, int n, double T,
+                         int substeps, const double theta0[5], fs_motor_oe_fit *out);
+
+/* Simulate that model from rest (ω = i = 0 at k = 0) into w, i. */
+void fs_motor_oe_simulate(const double theta[5], const double *v, int n, double T, int substeps,
+                          double *w, double *i);
+
 /* Diggability index of one signal over a dig (Eq. 9.75–9.76): Σ|Δx| / Σ|S x|
  * with S the sampling interval; 0 for fewer than two samples. */
 double fs_dig_index(const double *x, int n, double S);

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "ident.h"
+#include "shovel/shovel_motor.h"
 #include "shovel_verbs.h"
 
 #define CSV_MAX_COLS 256
@@ -102,14 +103,59 @@ static const char identify_help[] =
     "run (shovel thesis Ch. 7, Eq. 7.1-7.19; the drive models 7.14/7.16/7.18 are\n"
     "na = 3, nb = 3, nk = 1 on 100 Hz samples of armature voltage -> position).\n"
     "  --na N --nb N --nk N   orders (default 3 3 1)\n"
-    "  --dt SECONDS           sample interval of the rows (default: from column t)\n"
-    "Output: JSON {a, b, a_se, b_se, a_ci95, b_ci95, sigma, n, poles_of: \"z^na + a1 z^(na-1) + "
-    "...\"}\n";
+    "Output: JSON {a, b, a_se, b_se, a_ci95, b_ci95, sigma, n}\n"
+    "\n"
+    "usage: fieldsim-model shovel identify --mle --csv FILE --voltage COL --speed COL\n"
+    "         --current COL [--drive swing|hoist|crowd] [--dt SECONDS]\n"
+    "Output-error (maximum-likelihood) fit of the drive model w' = -a22 w + a23 i,\n"
+    "i' = -a32 w - a33 i + b3 v (thesis Sec. 7.3) to a record of the drive moving\n"
+    "freely (--dt: the rows' interval, default 0.01 s), started from the model's\n"
+    "own coefficients of that drive. Output: JSON {theta: [a22, a23, a32, a33, b3],\n"
+    "se, ci95, sigma_w, sigma_i}.\n";
+
+static int identify_mle(sh_cli *c, const char *csv, const char *vc, const char *wc, const char *ic,
+                        int drive, double dt)
+{
+    const char *names[3] = {vc, wc, ic};
+    double *cols[3];
+    char err[256];
+    int n = csv_columns(csv, names, 3, cols, err, sizeof err);
+    if (n < 0)
+        return sh_fail(c, "%s", err);
+    if (sh_finalize(c)) {
+        for (int k = 0; k < 3; k++)
+            free(cols[k]);
+        return 2;
+    }
+    const fs_sh_motor *m = &c->p.motor[drive];
+    const double th0[5] = {m->a22, m->a23, m->a32, m->a33, m->b3};
+    fs_motor_oe_fit fit;
+    int sub = (int)ceil(dt / 1e-3);
+    int rc = fs_motor_oe_identify(cols[0], cols[1], cols[2], n, dt, sub < 1 ? 1 : sub, th0, &fit);
+    for (int k = 0; k < 3; k++)
+        free(cols[k]);
+    if (rc != 0)
+        return sh_fail(c, "the output-error fit did not converge");
+    printf("{\"theta\": [");
+    for (int k = 0; k < 5; k++)
+        printf("%s%.10g", k ? ", " : "", fit.theta[k]);
+    printf("], \"se\": [");
+    for (int k = 0; k < 5; k++)
+        printf("%s%.4g", k ? ", " : "", fit.se[k]);
+    printf("], \"ci95\": [");
+    for (int k = 0; k < 5; k++)
+        printf("%s[%.10g, %.10g]", k ? ", " : "", fit.theta[k] - 1.96 * fit.se[k],
+               fit.theta[k] + 1.96 * fit.se[k]);
+    printf("], \"sigma_w\": %.6g, \"sigma_i\": %.6g, \"iterations\": %d}\n", fit.sigma_w,
+           fit.sigma_i, fit.iterations);
+    return 0;
+}
 
 int sh_verb_identify(sh_cli *c, int argc, char **argv)
 {
-    const char *csv = NULL, *in = NULL, *outc = NULL;
-    double na = 3, nb = 3, nk = 1;
+    const char *csv = NULL, *in = NULL, *outc = NULL, *vc = NULL, *wc = NULL, *ic = NULL;
+    double na = 3, nb = 3, nk = 1, dt = 0.01;
+    int mle = 0, drive = 1;
     for (int i = 1; i < argc; i++) {
         const char *v;
         int r;
@@ -117,10 +163,45 @@ int sh_verb_identify(sh_cli *c, int argc, char **argv)
             fputs(identify_help, stdout);
             return 0;
         }
+        if (!strcmp(argv[i], "--mle")) {
+            mle = 1;
+            continue;
+        }
         if ((r = sh_opt(c, argc, argv, &i, "--csv", &v)) != 0) {
             if (r < 0)
                 return 2;
             csv = v;
+            continue;
+        }
+        {
+            const char **dst[3] = {&vc, &wc, &ic};
+            static const char *const on[3] = {"--voltage", "--speed", "--current"};
+            int hit = 0;
+            for (int k = 0; k < 3 && !hit; k++)
+                if ((r = sh_opt(c, argc, argv, &i, on[k], &v)) != 0) {
+                    if (r < 0)
+                        return 2;
+                    *dst[k] = v, hit = 1;
+                }
+            if (hit)
+                continue;
+        }
+        if ((r = sh_opt(c, argc, argv, &i, "--drive", &v)) != 0) {
+            if (r < 0)
+                return 2;
+            if (!strcmp(v, "swing"))
+                drive = 0;
+            else if (!strcmp(v, "hoist"))
+                drive = 1;
+            else if (!strcmp(v, "crowd"))
+                drive = 2;
+            else
+                return sh_fail(c, "--drive swing|hoist|crowd, not '%s'", v);
+            continue;
+        }
+        if ((r = sh_opt(c, argc, argv, &i, "--dt", &v)) != 0) {
+            if (r < 0 || sh_number(c, "--dt", v, 1e-6, 10, &dt))
+                return 2;
             continue;
         }
         if ((r = sh_opt(c, argc, argv, &i, "--input", &v)) != 0) {
@@ -148,6 +229,11 @@ int sh_verb_identify(sh_cli *c, int argc, char **argv)
         if (matched)
             continue;
         return sh_fail(c, "unknown option '%s' (try --help)", argv[i]);
+    }
+    if (mle) {
+        if (!csv || !vc || !wc || !ic)
+            return sh_fail(c, "--mle needs --csv, --voltage, --speed and --current");
+        return identify_mle(c, csv, vc, wc, ic, drive, dt);
     }
     if (!csv || !in || !outc)
         return sh_fail(c, "--csv, --input and --output are required");

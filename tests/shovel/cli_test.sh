@@ -93,6 +93,10 @@ b=$(echo "$out" | sed 's/.*"b": \[\([^]]*\)\].*/\1/')
 awk -v a="$a" -v b="$b" 'BEGIN { exit !((a + 0.5)^2 < 1e-18 && (b - 2)^2 < 1e-18) }' &&
     ok "identify recovers a1 = -0.5, b1 = 2" || fail "identify: a=$a b=$b"
 
+"$BIN" shovel identify --mle --csv "$T/arx.csv" --speed y >/dev/null 2>"$T/err.txt" &&
+    fail "identify --mle without columns accepted" || grep -q 'needs --csv, --voltage' "$T/err.txt" &&
+    ok "identify --mle refuses missing columns" || fail "identify --mle: $(cat "$T/err.txt")"
+
 # --- spectrum: a 12 Hz sinusoid peaks at 12 Hz ------------------------------------
 awk 'BEGIN { print "t,x"; for (k = 0; k < 2000; k++) printf "%.2f,%.12g\n", k * 0.01, sin(2 * 3.141592653589793 * 12 * k * 0.01) }' \
     >"$T/sine.csv"
