@@ -54,7 +54,10 @@ const char fw_common_help[] =
     "App. B, docs/models.md F3)\n"
     "  --control setpoint|joystick|hydraulic|torque\n"
     "  --set key=value                 any model parameter, SI units (repeatable)\n"
-    "  --params FILE.json              {\"key\": value, ...} (arrays: key[i])\n";
+    "  --params FILE.json              {\"key\": value, ...} (arrays: key[i])\n"
+    "  --terrain FILE.csv|FILE.pgm     height field (ground = grid; a PGM uses terrain_scale set\n"
+    "                                  before it; terrain_cell, place_x/y/yaw with --set;\n"
+    "                                  docs/models.md F12)\n";
 
 int fw_common_option(fw_cli *c, int argc, char **argv, int *i)
 {
@@ -101,6 +104,18 @@ int fw_common_option(fw_cli *c, int argc, char **argv, int *i)
             fw_fail(c, "%s: %s", v, err);
             return -1;
         }
+        return 1;
+    }
+    r = fw_opt(c, argc, argv, i, "--terrain", &v);
+    if (r) {
+        if (r < 0)
+            return -1;
+        /* a height field from a local file (docs/models.md F12) */
+        if (fs_fw_terrain_load_file(&c->p.terrain, v, err, sizeof err)) {
+            fw_fail(c, "%s", err);
+            return -1;
+        }
+        c->p.finalized = 0;
         return 1;
     }
     return 0;

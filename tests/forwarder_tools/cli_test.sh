@@ -159,6 +159,15 @@ st=$(awk '$1 == "sizeof:" { print $3 }' "$T/bench.txt")
 [ "$(grep -c '^[358]dof\|^6dof' "$T/bench.txt")" -eq 6 ] || fail "bench: expected 6 rows"
 ok "demo and bench (state $st B)"
 
+# --- terrain from a file: a CSV ramp rising 0.5 m per 10 m cell toward +y rolls the
+#     machine by about atan(0.05) (its own arm adds a little) ---------------------------
+printf '0,0,0\n0.5,0.5,0.5\n1,1,1\n' >"$T/ramp.csv"
+roll=$("$BIN" forwarder simulate -T 0.1 --terrain "$T/ramp.csv" --set terrain_cell=10 \
+    --set place_x=10 --set place_y=10 --fields base | tail -1 | cut -d, -f3)
+awk -v r="$roll" 'BEGIN { exit !(r > 0.045 && r < 0.06) }' && ok "terrain file: roll $roll" ||
+    fail "terrain file: roll $roll, expected ~atan(0.05)"
+expect_bad "terrain file missing" "No such file" "$BIN" forwarder demo --terrain "$T/none.csv"
+
 # --- bogie: equal gauge readings are the home pose (Eq. 2.15-2.17) ----------------
 out=$("$BIN" forwarder bogie --d1 0.25 --d2 0.25) || fail "bogie"
 echo "$out" | grep -q '"d": 0.25,' && echo "$out" | grep -q '"theta": 0,' &&
