@@ -45,6 +45,10 @@ typedef struct joy_transport {
 
 /* ws: host, port, token (NULL ok). */
 int joy_transport_ws(joy_transport *t, const char *host, int port, const char *token);
+/* ws: check `m` (borrowed; it must outlive the transport) against the
+ * command fields the server announces for the machine at each attach; a
+ * mapping that does not fit fails the attach with the reason. */
+void joy_transport_ws_check(joy_transport *t, const joy_mapping *m);
 /* Tests: drop the WebSocket link without a close frame (a cable pulled),
  * keeping the session id, so the next attach resumes the session. */
 void joy_transport_ws_drop(joy_transport *t);

@@ -1,12 +1,15 @@
 /* joy_ws.c — fieldsim-joy over the WebSocket gateway (protocol fieldsim.v1).
  * On a reconnect the station offers the old session id, so within the
- * gateway's grace period it gets its lease and subscription back. */
+ * gateway's grace period it gets its lease and subscription back.
+ * The machine's command fields come from the server's list_models reply at
+ * each attach (the mapping is checked against them there), not from the
+ * model library: this transport links none of the physics. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "gwc.h"
-#include "catalog.h"
+#include "joy_mapfile.h"
 #include "joy_transport.h"
 
 typedef struct joy_ws {
@@ -15,6 +18,8 @@ typedef struct joy_ws {
     char token[128];
     int has_token;
     fs_gwc *g;
+    fs_gwc_model model;       /* the attached machine, as the server has it */
+    const joy_mapping *check; /* checked against `model` at attach, or NULL */
     char session[128];
     char instance[64];
     joy_seen seen;
@@ -69,6 +74,23 @@ static int ws_attach(void *impl, const char *machine, const char *create_params,
         fs_gwc_on_message(w->g, on_msg, w);
     }
     memset(&w->seen, 0, sizeof w->seen);
+    if (fs_gwc_model_fields(w->g, machine, &w->model, 5, err, errlen))
+        goto bad;
+    if (w->check) {
+        fs_field tab[FS_GWC_MAX_FIELDS];
+        for (unsigned i = 0; i < w->model.n_command; i++)
+            tab[i] = (fs_field){w->model.command[i].name,
+                                w->model.command[i].is_u32 ? FS_FIELD_U32 : FS_FIELD_F64,
+                                0,
+                                w->model.command[i].count,
+                                "",
+                                ""};
+        char why[200];
+        if (joy_mapping_check(w->check, tab, w->model.n_command, why, sizeof why)) {
+            snprintf(err, errlen, "the mapping does not fit the server's %s: %s", machine, why);
+            goto bad;
+        }
+    }
     int exists = instance[0] ? ws_instance_exists(w, instance, err, errlen) : 0;
     if (exists < 0)
         goto bad;
@@ -97,16 +119,12 @@ bad:
     return -1;
 }
 
-/* Elements of a command field, from the machine's field table when this
- * build has the model, else at least `fallback`. */
-static unsigned field_count(const char *machine, const char *field, unsigned fallback)
+/* Elements of a command field, as the server announced it, and at least
+ * `fallback`. */
+static unsigned field_count(const joy_ws *w, const char *field, unsigned fallback)
 {
-    const fs_model *mdl = fs_catalog_find(machine);
-    for (unsigned i = 0; mdl && i < mdl->n_command_fields; i++)
-        if (strcmp(mdl->command_fields[i].name, field) == 0)
-            return mdl->command_fields[i].count > fallback ? mdl->command_fields[i].count
-                                                           : fallback;
-    return fallback;
+    const fs_gwc_field *f = fs_gwc_find_field(w->model.command, w->model.n_command, field);
+    return f && f->count > fallback ? f->count : fallback;
 }
 
 static int ws_send(void *impl, const joy_mapping *m, const joy_output *out, uint64_t seq)
@@ -125,7 +143,7 @@ static int ws_send(void *impl, const joy_mapping *m, const joy_output *out, uint
             arr = json_array();
             json_object_set_new(fields, b->field, arr);
         }
-        unsigned count = field_count(m->machine, b->field, b->index + 1);
+        unsigned count = field_count(w, b->field, b->index + 1);
         while (json_array_size(arr) < count)
             json_array_append_new(arr, json_real(0));
         json_array_set_new(arr, b->index, json_real(out->value[i]));
@@ -207,4 +225,10 @@ void joy_transport_ws_drop(joy_transport *t)
         return;
     fs_gwc_abort(w->g);
     w->g = NULL;
+}
+
+void joy_transport_ws_check(joy_transport *t, const joy_mapping *m)
+{
+    if (t->ops == &WS_OPS)
+        ((joy_ws *)t->impl)->check = m;
 }

@@ -135,7 +135,14 @@ int main(int argc, char **argv)
         fprintf(stderr, "fieldsim-joy: %s\n", err);
         return 2;
     }
-    const fs_model *mdl = fs_catalog_find(cfg.map.machine);
+    /* DDS lays commands out by this build's field table, so the mapping must
+     * fit it now; over WebSocket it is checked at each attach against the
+     * fields the server announces (joy_transport_ws_check). */
+    const fs_model *mdl = use_dds ? fs_catalog_find(cfg.map.machine) : NULL;
+    if (use_dds && !mdl) {
+        fprintf(stderr, "fieldsim-joy: %s: no machine \"%s\"\n", mapping, cfg.map.machine);
+        return 2;
+    }
     if (mdl && joy_mapping_check(&cfg.map, mdl->command_fields, mdl->n_command_fields, err,
                                  sizeof err) != 0) {
         fprintf(stderr, "fieldsim-joy: %s: %s\n", mapping, err);
@@ -156,6 +163,7 @@ int main(int argc, char **argv)
         joy_pad_quit(pad);
         return 2;
     }
+    joy_transport_ws_check(&tr, &cfg.map);
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
     signal(SIGPIPE, SIG_IGN);

@@ -304,9 +304,44 @@ static void test_station_end_to_end(void **st)
     SDL_JoystickClose(j);
 }
 
+/* Over WebSocket the mapping is checked against the command fields the
+ * server announces in list_models, at attach: an element past the server's
+ * count or a field the server's machine does not have fails the attach with
+ * the reason; the shipped mapping attaches. */
+static void test_ws_mapping_checked_against_server(void **st)
+{
+    (void)st;
+    char err[256];
+    joy_config cfg;
+    assert_int_equal(
+        joy_config_load(FS_SOURCE_DIR "/config/joystick-forwarder.json", &cfg, err, sizeof err), 0);
+    joy_mapping bad_index = cfg.map, bad_name = cfg.map;
+    bad_index.axes[0].index = 7; /* "axis" has 3 elements on the server */
+    snprintf(bad_name.axes[0].field, sizeof bad_name.axes[0].field, "no_such_field");
+    const joy_mapping *cases[] = {&bad_index, &bad_name, &cfg.map};
+    for (int k = 0; k < 3; k++) {
+        joy_transport t = {0};
+        assert_int_equal(joy_transport_ws(&t, "127.0.0.1", g_srv.port, NULL), 0);
+        joy_transport_ws_check(&t, cases[k]);
+        char inst[64] = "";
+        err[0] = 0;
+        int rc = t.ops->attach(t.impl, "forwarder", "{\"control\": \"joystick\"}", 1, 0, 10, inst,
+                               sizeof inst, err, sizeof err);
+        if (k < 2) {
+            assert_int_equal(rc, -1);
+            assert_non_null(strstr(err, "does not fit the server's forwarder"));
+        } else {
+            assert_int_equal(rc, 0);
+            t.ops->detach(t.impl);
+        }
+        joy_transport_destroy(&t);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_ws_mapping_checked_against_server),
         cmocka_unit_test(test_station_end_to_end),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
