@@ -18,7 +18,7 @@
 #   BENCH_SOAK_S=120                   soak duration for the summary
 #   BENCH_LAT_CLIENTS=1,10,100         controller counts of the latency rig
 #   BENCH_LAT_COMMANDS=300             commands per controller
-# Blocks: machine forwarder shovel engine dds ws-fanout latency soak.
+# Blocks: machine forwarder shovel engine dds ws-fanout dds-secure latency soak.
 set -u
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 B=${1:-$ROOT/build/release}
@@ -112,6 +112,12 @@ if want ws-fanout; then
     # libwebsockets echo, and fan-out with the gateway host's CPU.
     run ws-fanout "WebSocket latency and fan-out" 900 $PY "$ROOT/tests/gateway/bench_gateway.py" \
         --bin "$B/tests/gateway"
+fi
+
+if want dds-secure; then
+    # clients/latency/bench-dds-secure.sh: the DDS latency rig on a plain and on a
+    # secure domain (authentication, access control, encryption), back to back.
+    run dds-secure "DDS Security" 900 /bin/sh "$ROOT/clients/latency/bench-dds-secure.sh" "$B" 2000
 fi
 
 LATB=$B/clients/latency/fieldsim-latency
