@@ -290,7 +290,10 @@ static fs_instance *instance_alloc(const fs_model *m, const void *params,
     in->snap_state = block + off_snap_state;
     in->snap_cmd = block + off_snap_cmd;
     memcpy(in->params, params, m->params_size);
-    m->state_init(in->params, in->state0);
+    if (o->initial_state)
+        memcpy(in->state0, o->initial_state, m->state_size);
+    else
+        m->state_init(in->params, in->state0);
     memcpy(in->state, in->state0, m->state_size);
     memcpy(in->snap_state, in->state0, m->state_size);
     m->command_neutral(in->params, neutral);
@@ -380,6 +383,8 @@ int fs_engine_create_instance(fs_engine *e, const fs_model *model, const void *p
         return FS_ENOMEM;
     in->cost_entry = fs_model_cost_entry(e, model);
     calibrate_cost(in);
+    if (o.start_state) /* after the calibration, which restores state0 */
+        memcpy(in->state, o.start_state, model->state_size);
     if (o.start_paused || o.lockstep)
         in->placement_cost = 1000; /* not stepping yet: a token cost spreads them by count */
     else if (o.rtf == 0)

@@ -155,6 +155,12 @@ typedef struct fs_instance_options {
      * Zero (DEFAULT): with no lease held, any client's commands are applied;
      * once a lease is taken only the holder's are. */
     int require_lease;
+    /* Replay (server/record): begin from recorded states instead of
+     * model->state_init. initial_state is what a reset returns to,
+     * start_state the state the instance begins in (NULL: initial_state);
+     * model->state_size bytes each, copied during create. NULL (DEFAULT):
+     * state_init. Never set from the network. */
+    const void *initial_state, *start_state;
 } fs_instance_options;
 
 /* dt 0.001, rtf 1, publish 50 Hz, running, not lock-step, timeout 1 s, fallback run. */

@@ -273,6 +273,31 @@ double fs_replay_dt(const fs_replay *rp)
     return rp->dt;
 }
 
+const void *fs_replay_initial_state(const fs_replay *rp)
+{
+    return rp->state0;
+}
+const void *fs_replay_begin_state(const fs_replay *rp)
+{
+    return rp->begin_state;
+}
+const void *fs_replay_begin_command(const fs_replay *rp)
+{
+    return rp->begin_command;
+}
+uint64_t fs_replay_begin_step(const fs_replay *rp)
+{
+    return rp->begin_step;
+}
+uint64_t fs_replay_last_step(const fs_replay *rp)
+{
+    uint64_t last = rp->begin_step;
+    for (size_t i = 0; i < rp->n_ev && rp->ev[i].type != EV_RESET; i++)
+        if (rp->ev[i].step > last)
+            last = rp->ev[i].step;
+    return last;
+}
+
 /* The state message the recorder would write for this state (same emitter,
  * same order), so comparing texts compares every field bit for bit. */
 static void state_text(const fs_replay *rp, uint64_t step, const void *state, void *obs, fs_buf *b)

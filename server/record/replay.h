@@ -79,4 +79,13 @@ typedef struct fs_replay_driver {
 } fs_replay_driver;
 int fs_replay_drive(fs_replay *rp, const fs_replay_driver *d, char *err, size_t errlen);
 
+/* The recorded blocks a live replay starts from (model->*_size bytes). */
+const void *fs_replay_initial_state(const fs_replay *rp);
+const void *fs_replay_begin_state(const fs_replay *rp);
+const void *fs_replay_begin_command(const fs_replay *rp);
+uint64_t fs_replay_begin_step(const fs_replay *rp);
+/* The last recorded step of the first segment, and whether the recording
+ * has a reset. */
+uint64_t fs_replay_last_step(const fs_replay *rp);
+
 #endif

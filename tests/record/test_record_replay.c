@@ -13,12 +13,14 @@
 #include <signal.h>
 #include <sys/resource.h>
 #include <time.h>
+#include <math.h>
 #include <cmocka.h>
 
 #include "forwarder/forwarder.h"
 #include "mcap_reader.h"
 #include "mcap_writer.h"
 #include "record_session.h"
+#include "live_replay.h"
 #include "replay.h"
 
 static void sleep_ms(int ms)
@@ -268,6 +270,219 @@ static void test_disk_full_stops_recording_not_simulation(void **st)
     assert_true(ri.messages > 0);
 }
 
+/* ---- Live replay ---------------------------------------------------------- */
+
+/* The /state messages of a recording's first instance, in order. */
+typedef struct states {
+    uint16_t channel;
+    unsigned n;
+    uint64_t step[4096];
+    char *text[4096];
+} states;
+
+static int st_channel(void *u, uint16_t id, uint16_t schema, const char *topic, const char *enc)
+{
+    (void)schema, (void)enc;
+    states *s = u;
+    if (!s->channel && strstr(topic, "/state"))
+        s->channel = id;
+    return 0;
+}
+
+static int st_message(void *u, uint16_t ch, uint32_t seq, uint64_t t, const uint8_t *d, size_t n)
+{
+    (void)seq, (void)t;
+    states *s = u;
+    if (ch != s->channel || s->n == 4096)
+        return 0;
+    s->text[s->n] = strndup((const char *)d, n);
+    sscanf(s->text[s->n], "{\"step\":%lu", &s->step[s->n]);
+    s->n++;
+    return 0;
+}
+
+static states *read_states(const char *path)
+{
+    states *s = calloc(1, sizeof *s);
+    char err[200];
+    fs_mcap_visitor v = {NULL, st_channel, st_message};
+    assert_int_equal(fs_mcap_read_file(path, &v, s, NULL, err, sizeof err), 0);
+    return s;
+}
+
+static void free_states(states *s)
+{
+    for (unsigned i = 0; i < s->n; i++)
+        free(s->text[i]);
+    free(s);
+}
+
+/* A forwarder recorded from its creation (step 0) through joystick input,
+ * pause, step requests, a reset: played into a live instance, recorded
+ * again from its creation, every recorded state must come out the same. */
+static fs_instance_id record_from_creation(fs_engine *e, const char *path)
+{
+    char err[256];
+    void *p = calloc(1, fs_forwarder_model.params_size);
+    fs_forwarder_model.params_default(p);
+    assert_int_equal(fs_forwarder_model.params_set(p, "control", 0, "joystick", err, sizeof err),
+                     0);
+    assert_int_equal(fs_forwarder_model.params_finalize(p, err, sizeof err), 0);
+    fs_instance_options o;
+    fs_instance_options_default(&o);
+    o.start_paused = 1;
+    o.rtf = 2;
+    fs_instance_id id;
+    assert_int_equal(fs_engine_create_instance(e, &fs_forwarder_model, p, &o, &id), FS_OK);
+    void *cmd = calloc(1, fs_forwarder_model.command_size);
+    fs_forwarder_model.command_neutral(p, cmd);
+    free(p);
+    fs_recorder *r = fs_recorder_create(e, NULL, err, sizeof err);
+    uint32_t rec;
+    assert_int_equal(fs_recorder_start(r, &id, 1, path, 50, &rec, NULL, 0, err, sizeof err), 0);
+    sleep_ms(20); /* the tap attaches while paused: the recording begins at step 0 */
+    const fs_field *axis = NULL;
+    for (unsigned i = 0; i < fs_forwarder_model.n_command_fields; i++)
+        if (!strcmp(fs_forwarder_model.command_fields[i].name, "axis"))
+            axis = &fs_forwarder_model.command_fields[i];
+    assert_non_null(axis);
+    fs_client_id c = FS_CLIENT_ID(FS_TRANSPORT_LOCAL, 7);
+    uint64_t seq = 0;
+    fs_engine_resume(e, id);
+    for (int phase = 0; phase < 3; phase++) {
+        for (int k = 0; k < 25; k++) {
+            double v = 0.5 * sin(0.2 * (k + 25 * phase));
+            memcpy((char *)cmd + axis->offset, &v, sizeof v);
+            fs_engine_command(e, id, c, ++seq, cmd, fs_forwarder_model.command_size);
+            sleep_ms(4);
+        }
+        if (phase == 0) {
+            fs_engine_pause(e, id);
+            sleep_ms(10);
+            fs_engine_step(e, id, 30);
+            sleep_ms(30);
+            fs_engine_resume(e, id);
+        } else if (phase == 1) {
+            fs_engine_reset(e, id);
+        }
+    }
+    fs_recording_info info;
+    assert_int_equal(fs_recorder_stop(r, rec, &info), FS_OK);
+    assert_string_equal(info.error, "");
+    fs_recorder_destroy(r);
+    free(cmd);
+    return id;
+}
+
+static void test_live_replay_reproduces_recording(void **st)
+{
+    (void)st;
+    char err[256];
+    fs_engine_config ec;
+    fs_engine_config_default(&ec);
+    ec.n_workers = 1;
+    fs_engine *e = fs_engine_create(&ec, err, sizeof err);
+    assert_int_equal(fs_engine_start(e), FS_OK);
+    fs_instance_id orig = record_from_creation(e, "live_source.mcap");
+    fs_engine_destroy_instance(e, orig);
+
+    /* The replayed instance is recorded from its creation too. */
+    fs_recorder_config rc;
+    fs_recorder_config_default(&rc);
+    rc.record_all = 1;
+    rc.dir = ".";
+    fs_recorder *r2 = fs_recorder_create(e, &rc, err, sizeof err);
+    fs_instance_id live;
+    fs_live_replay *lr =
+        fs_live_replay_start(e, "live_source.mcap", 0, 0, fs_test_model, &live, err, sizeof err);
+    if (!lr)
+        fail_msg("%s", err);
+    for (int i = 0; i < 3000 && !fs_live_replay_done(lr); i++)
+        sleep_ms(2);
+    assert_true(fs_live_replay_done(lr));
+    fs_recording_info infos[4];
+    size_t n = fs_recorder_list(r2, infos, 4);
+    assert_int_equal(n, 1);
+    char copy_path[600];
+    snprintf(copy_path, sizeof copy_path, "%s", infos[0].path);
+    fs_recorder_destroy(r2); /* completes the live instance's recording */
+    fs_live_replay_stop(lr);
+    fs_engine_destroy(e);
+
+    states *a = read_states("live_source.mcap"), *b = read_states(copy_path);
+    unsigned matched = 0, seg_a = 0;
+    for (unsigned i = 0, j = 0; i < a->n; i++) {
+        if (i && a->step[i] < a->step[i - 1])
+            seg_a++; /* a reset */
+        /* find the same step of the same segment in b */
+        unsigned seg_b = 0;
+        for (j = 0; j < b->n; j++) {
+            if (j && b->step[j] < b->step[j - 1])
+                seg_b++;
+            if (seg_b == seg_a && b->step[j] == a->step[i])
+                break;
+        }
+        if (j == b->n)
+            fail_msg("state at step %lu (segment %u) not replayed", a->step[i], seg_a);
+        assert_string_equal(a->text[i], b->text[j]);
+        matched++;
+    }
+    printf("# live replay: %u recorded states reproduced bit for bit\n", matched);
+    assert_true(matched > 10);
+    assert_int_equal(seg_a, 1);
+    free_states(a);
+    free_states(b);
+    remove(copy_path);
+}
+
+/* Seek: a slow replay (0.05x) jumps forward to its last step at once, and
+ * back to an early step (the recording began at its initial state). */
+static void test_live_replay_seeks(void **st)
+{
+    (void)st;
+    char err[256];
+    fs_engine_config ec;
+    fs_engine_config_default(&ec);
+    ec.n_workers = 1;
+    fs_engine *e = fs_engine_create(&ec, err, sizeof err);
+    assert_int_equal(fs_engine_start(e), FS_OK);
+    fs_instance_id orig = record_from_creation(e, "live_seek.mcap");
+    fs_engine_destroy_instance(e, orig);
+    fs_replay *rp = fs_replay_load("live_seek.mcap", 0, fs_test_model, err, sizeof err);
+    uint64_t last = fs_replay_last_step(rp);
+    fs_replay_free(rp);
+    assert_true(last > 100);
+    fs_instance_id live;
+    fs_live_replay *lr =
+        fs_live_replay_start(e, "live_seek.mcap", 0, 0.05, fs_test_model, &live, err, sizeof err);
+    assert_non_null(lr);
+    assert_int_equal(fs_live_replay_seek(lr, last + 1, err, sizeof err), FS_EINVAL);
+    /* 40 steps before the recorded reset: then on at 1 step per 20 ms */
+    uint64_t target = last - 40;
+    assert_int_equal(fs_live_replay_seek(lr, target, err, sizeof err), FS_OK);
+    fs_instance_info info = {0};
+    for (int i = 0; i < 2500; i++) { /* at 0.05x this would take 8 s */
+        fs_engine_instance_info(e, live, &info);
+        if (info.step >= target)
+            break;
+        sleep_ms(2);
+    }
+    if (info.step < target || info.step >= last)
+        fail_msg("at step %llu after the seek to %llu", (unsigned long long)info.step,
+                 (unsigned long long)target);
+    assert_int_equal(fs_live_replay_seek(lr, 60, err, sizeof err), FS_OK);
+    for (int i = 0; i < 2500; i++) {
+        fs_engine_instance_info(e, live, &info);
+        if (info.step >= 60 && info.step < 80) /* back there, then 1 step per 20 ms */
+            break;
+        sleep_ms(2);
+    }
+    assert_true(info.step >= 60 && info.step < 60 + 20); /* then on at 0.05x: 1 step / 20 ms */
+    fs_live_replay_stop(lr);
+    assert_int_equal(fs_engine_instance_info(e, live, &info), FS_ENOINST);
+    fs_engine_destroy(e);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -275,6 +490,8 @@ int main(void)
         cmocka_unit_test(test_session_replays_bit_identically_every_step),
         cmocka_unit_test(test_changed_state_fails_the_check),
         cmocka_unit_test(test_full_queue_stops_recording_not_simulation),
+        cmocka_unit_test(test_live_replay_reproduces_recording),
+        cmocka_unit_test(test_live_replay_seeks),
         cmocka_unit_test(test_disk_full_stops_recording_not_simulation),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
