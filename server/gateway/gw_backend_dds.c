@@ -345,7 +345,12 @@ static int take_lease(void *impl, gw_iid id, uint64_t client, int force, gw_erro
     if (holder && holder != client && !force)
         return gw_fail(err, GW_E_LEASE_HELD, "another client holds the lease of \"%llu\"",
                        (unsigned long long)id);
-    if (!holder && simple(b, fieldsim_OP_TAKE_CONTROL, id, err) != 0)
+    /* Asked of the server even when this gateway already holds the DDS lease
+     * (taking it again is a no-op there): the server may have ended it
+     * meanwhile, when it lost sight of this participant (a link down longer
+     * than the DDS lease), and then drops our commands until we take it
+     * again. */
+    if (simple(b, fieldsim_OP_TAKE_CONTROL, id, err) != 0)
         return -1;
     if (lease_set(b, id, (uintptr_t)client) != 0)
         return gw_fail(err, GW_E_LIMIT, "too many leases");
