@@ -50,41 +50,73 @@ function label(v, text, x, y, color = '#aab') {
 }
 
 // Forwarder drawing sizes (not model parameters, drawing only): height of the base
-// COM (frame 0) above the ground with undeflected tires, tire radius, and the
-// chassis box around frame 0. Tire positions along x are the model's
-// l_pitch = 3.048 m spacing (Sec 4.3).
-const FW = { comHeight: 1.0, tireR: 0.7, halfPitch: 3.048 / 2, box: [-3.2, 3.2, -0.3, 0.5] };
+// COM (frame 0) above the ground with undeflected tires (the model's default
+// wheel_depth, docs/models.md F13), tire radius, and the chassis box around frame 0.
+// Tire positions are the model's spacings l_pitch = 3.048 m, l_roll = 3.124 m
+// (Sec 4.3), the per-tire stiffness k_z/4 = 482 946 N/m (Table 4.2) turns a
+// published wheel load into its deflection.
+const FW = {
+  comHeight: 1.2, tireR: 0.7, halfPitch: 3.048 / 2, halfRoll: 3.124 / 2,
+  box: [-3.2, 3.2, -0.3, 0.5], kTire: 482946,
+};
 const DEFLECTION_GAIN = 3; // tire squash drawn 3x so centimetres show
+const STABILITY_WARN = 0.15; // rad, the model's default stability_warn (F15)
 
 export function drawForwarder(canvas, f) {
   const [bz, roll, pitch] = f.base || [0, 0, 0];
+  const loads = f.wheel_load || [0, 0, 0, 0]; // FL, RL, RR, FR
+  const contact = f.wheel_contact ?? 15;
   // The crane in its own vertical plane (radial distance from the swing
   // axis, height): reach and height are true whatever the swing angle.
   const fr = f.frames || [];
   const pts = [];
   for (let i = 0; i + 2 < fr.length; i += 3) pts.push([Math.hypot(fr[i], fr[i + 1]) * Math.sign(fr[i] || 1), fr[i + 2]]);
-  const zg = -FW.comHeight; // the ground (world z; z = 0 is frame 0 at home)
-  const v = fitView(canvas, [-4.5, 11, zg - 0.6, 7], pts);
+  const zg0 = -FW.comHeight; // level ground under the machine's home (world z; z = 0 is frame 0 at home)
+  const v = fitView(canvas, [-4.5, 11, zg0 - 0.6, 7], pts);
   v.g.clearRect(0, 0, v.w, v.h);
-  ground(v, zg);
   // Chassis: frame 0 lifted by the bounce and pitched (Rw0 = Ry(qy) Rx(qx),
   // side view: x' = x cos + z sin, z' = -x sin + z cos).
   const c = Math.cos(pitch), s = Math.sin(pitch);
   const P = (x, z) => [x * c + z * s, -x * s + z * c + bz];
+  // The ground: the line through the wheels' contact points (each wheel's
+  // bottom point less its deflection load/k), front and rear pairs averaged;
+  // a pair with no loaded wheel keeps level ground there. This shows slopes
+  // and the terrain under the machine as the model sees it.
+  const gz = (front) => {
+    const ids = front ? [0, 3] : [1, 2];
+    let sum = 0, n = 0;
+    for (const i of ids) if (contact & (1 << i)) { sum += loads[i] / FW.kTire; n++; }
+    const [, zb] = P(front ? FW.halfPitch : -FW.halfPitch, -FW.comHeight);
+    return n ? zb + sum / n : null;
+  };
+  const [xf] = P(FW.halfPitch, -FW.comHeight), [xr] = P(-FW.halfPitch, -FW.comHeight);
+  let zf = gz(true), zr = gz(false);
+  if (zf === null && zr === null) zf = zr = zg0;
+  else if (zf === null) zf = zr;
+  else if (zr === null) zr = zf;
+  const slope = (zf - zr) / (xf - xr || 1);
+  const zAt = (x) => zr + slope * (x - xr);
+  v.g.fillStyle = '#2a2520';
+  v.g.beginPath();
+  v.g.moveTo(v.X(-1e3), v.Z(zAt(-1e3))); v.g.lineTo(v.X(1e3), v.Z(zAt(1e3)));
+  v.g.lineTo(v.X(1e3), v.h + 1e4); v.g.lineTo(v.X(-1e3), v.h + 1e4); v.g.closePath(); v.g.fill();
+  line(v, [[-1e3, zAt(-1e3)], [1e3, zAt(1e3)]], '#6a5a48', 1);
   const [x0, x1, z0, z1] = FW.box;
   line(v, [P(x0, z0), P(x1, z0), P(x1, z1), P(x0, z1), P(x0, z0)], '#8a8', 2);
-  // Tires: hub fixed to the chassis; the part below the ground is cut off, so
-  // the flat contact patch is the deflection (drawn DEFLECTION_GAIN times).
+  // Tires: hub fixed to the chassis at wheel height; squashed by the wheel
+  // pair's deflection (drawn DEFLECTION_GAIN times), red when lifted.
   const defl = [];
-  for (const xt of [FW.halfPitch, -FW.halfPitch]) {
-    const hubRest = zg + FW.tireR;
-    const [hx, hz] = P(xt, hubRest);
-    const d = hubRest - hz; // m, positive = compressed
+  for (const front of [true, false]) {
+    const xt = front ? FW.halfPitch : -FW.halfPitch, ids = front ? [0, 3] : [1, 2];
+    const [hx, hz] = P(xt, -FW.comHeight + FW.tireR);
+    const d = ids.reduce((a, i) => a + loads[i], 0) / 2 / FW.kTire;
     defl.push(d);
-    const hzDrawn = hubRest - DEFLECTION_GAIN * d;
+    const lifted = ids.every((i) => !(contact & (1 << i)));
+    const hzDrawn = hz + d - DEFLECTION_GAIN * d;
     v.g.save();
-    v.g.beginPath(); v.g.rect(0, 0, v.w, v.Z(zg)); v.g.clip();
-    v.g.fillStyle = '#30343a'; v.g.strokeStyle = '#999'; v.g.lineWidth = 2;
+    v.g.beginPath(); v.g.rect(0, 0, v.w, v.Z(zAt(hx))); v.g.clip();
+    v.g.fillStyle = lifted ? '#5a2020' : '#30343a'; v.g.strokeStyle = lifted ? '#f66' : '#999';
+    v.g.lineWidth = 2;
     v.g.beginPath(); v.g.arc(v.X(hx), v.Z(hzDrawn), FW.tireR * v.s, 0, 2 * Math.PI); v.g.fill(); v.g.stroke();
     v.g.restore();
     dot(v, hx, hzDrawn, 2, '#999');
@@ -93,25 +125,56 @@ export function drawForwarder(canvas, f) {
     line(v, pts, '#fc6', 4);
     pts.forEach(([x, z]) => dot(v, x, z, 3, '#fff'));
     const [hx, hz] = pts[pts.length - 1];
-    dot(v, hx, hz, 7, '#f84'); // the grapple
+    const tf = f.tool_force || [0, 0, 0];
+    dot(v, hx, hz, 7, tf[2] > 0 ? '#f44' : '#f84'); // the grapple, red while on the ground
   }
-  // Top view inset: the swing angle of the crane over the chassis.
+  // Top view inset: the wheel rectangle (loaded wheels filled, lifted ones
+  // hollow red), the centre of mass of machine plus load, and the swing.
   const q = f.q || [];
-  if (q.length) {
-    const cx = v.w - 70, cy = 40, k = 5;
-    v.g.strokeStyle = '#8a8'; v.g.lineWidth = 1;
-    v.g.strokeRect(cx + x0 * k, cy - 1.4 * k, (x1 - x0) * k, 2.8 * k);
-    v.g.strokeStyle = '#fc6'; v.g.lineWidth = 2;
-    v.g.beginPath(); v.g.moveTo(cx, cy); v.g.lineTo(cx + 28 * Math.cos(q[0]), cy - 28 * Math.sin(q[0])); v.g.stroke();
-    v.g.textAlign = 'center';
-    label(v, `top view · swing ${(q[0] * 180 / Math.PI).toFixed(1)}°`, cx, cy + 40);
-    v.g.textAlign = 'left';
+  const cx = v.w - 80, cy = 48, k = 9;
+  const wheelXY = [[1, 1], [-1, 1], [-1, -1], [1, -1]];
+  v.g.strokeStyle = '#8a8'; v.g.lineWidth = 1;
+  v.g.strokeRect(cx - FW.halfPitch * k, cy - FW.halfRoll * k, 2 * FW.halfPitch * k, 2 * FW.halfRoll * k);
+  wheelXY.forEach(([sx, sy], i) => {
+    const on = contact & (1 << i), X = cx + sx * FW.halfPitch * k, Y = cy - sy * FW.halfRoll * k;
+    v.g.beginPath(); v.g.arc(X, Y, 4, 0, 2 * Math.PI);
+    if (on) { v.g.fillStyle = '#999'; v.g.fill(); } else { v.g.strokeStyle = '#f66'; v.g.stroke(); }
+    v.g.textAlign = sx > 0 ? 'left' : 'right';
+    label(v, `${(loads[i] / 1000).toFixed(0)} kN`, X + sx * 7, Y + (sy > 0 ? -4 : 10));
+  });
+  if (f.com) {
+    v.g.fillStyle = '#6cf'; v.g.beginPath();
+    v.g.arc(cx + f.com[0] * k, cy - f.com[1] * k, 3, 0, 2 * Math.PI); v.g.fill();
   }
+  if (q.length) {
+    v.g.strokeStyle = '#fc6'; v.g.lineWidth = 2;
+    v.g.beginPath(); v.g.moveTo(cx, cy); v.g.lineTo(cx + 24 * Math.cos(q[0]), cy - 24 * Math.sin(q[0])); v.g.stroke();
+  }
+  v.g.textAlign = 'center';
+  label(v, `top view · swing ${((q[0] || 0) * 180 / Math.PI).toFixed(1)}° · COM`, cx, cy + FW.halfRoll * k + 26);
+  v.g.textAlign = 'left';
   label(v, 'side view in the crane plane', 8, 14);
   label(v, `base: roll ${(roll * 180 / Math.PI).toFixed(2)}°  pitch ${(pitch * 180 / Math.PI).toFixed(2)}°  ` +
     `bounce ${(bz * 1000).toFixed(1)} mm`, 8, 30);
   label(v, `tire deflection: front ${(defl[0] * 1000).toFixed(0)} mm, rear ${(defl[1] * 1000).toFixed(0)} mm ` +
     `(drawn ×${DEFLECTION_GAIN})`, 8, 46);
+  // Stability: the force-angle margin (docs/models.md F15) as a bar, amber
+  // below the warning margin, and the overturned end state.
+  if (typeof f.stability === 'number') {
+    const th = f.stability, full = 1.0, bw = 120, x = 8, y = 56;
+    const frac = Math.max(0, Math.min(1, th / full));
+    v.g.strokeStyle = '#667'; v.g.strokeRect(x, y, bw, 8);
+    v.g.fillStyle = th < 0 ? '#f44' : th < STABILITY_WARN ? '#fb3' : '#6c6';
+    v.g.fillRect(x, y, bw * frac, 8);
+    label(v, `tip-over margin ${(th * 180 / Math.PI).toFixed(1)}°` +
+      (f.stability_warnings ? `  (warnings ${f.stability_warnings})` : ''), x + bw + 8, y + 8);
+  }
+  if (f.overturned) {
+    v.g.save();
+    v.g.fillStyle = '#f44'; v.g.font = 'bold 20px sans-serif';
+    v.g.fillText('OVERTURNED — reset to continue', 8, 96);
+    v.g.restore();
+  }
   scaleBar(v);
 }
 
