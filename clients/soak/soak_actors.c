@@ -145,6 +145,21 @@ static int ws_operator(const soak_opts *o, int fd, unsigned seed, double life)
         fs_gwc_close(g);
         return 1;
     }
+    /* What to drive: the machine's first continuous command field as the
+     * server announces it (list_models) — "axis" on both machines today —
+     * with its element count from the same reply. */
+    fs_gwc_model model;
+    const fs_gwc_field *drive = NULL;
+    err[0] = 0;
+    if (fs_gwc_model_fields(g, machine, &model, 5, err, sizeof err) == 0)
+        for (unsigned i = 0; i < model.n_command && !drive; i++)
+            if (!model.command[i].is_u32)
+                drive = &model.command[i];
+    if (!drive) {
+        soak_say(fd, "err list_models %s", err[0] ? err : "no continuous command field");
+        fs_gwc_close(g);
+        return 1;
+    }
     double t0 = fs_wsc_now(), t_sub = t0, next = t0, next_report = t0 + 1;
     double period = 1.0 / o->cmd_hz;
     unsigned long ids = 0;
@@ -152,9 +167,11 @@ static int ws_operator(const soak_opts *o, int fd, unsigned seed, double life)
     int ok = 1;
     for (unsigned long k = 1; k <= max_cmds && fs_wsc_now() - t0 < life; k++) {
         double t = fs_wsc_now() - t0;
-        double a = 0.5 * sin(0.7 * t + seed), b = 0.4 * sin(0.5 * t), c = 0.3 * cos(0.3 * t);
-        json_t *cmd = json_pack("{s:s, s:s, s:I, s:{s:[f,f,f]}}", "op", "command", "instance",
-                                w.instance, "seq", (json_int_t)k, "fields", "axis", a, b, c);
+        json_t *values = json_array();
+        for (unsigned e = 0; e < drive->count; e++) /* slow sines within [-0.5, 0.5] */
+            json_array_append_new(values, json_real(0.5 * sin((0.7 - 0.2 * e) * t + seed + e)));
+        json_t *cmd = json_pack("{s:s, s:s, s:I, s:{s:o}}", "op", "command", "instance", w.instance,
+                                "seq", (json_int_t)k, "fields", drive->name, values);
         if (k % 10 == 0) { /* some commands ask for a reply: replies are never dropped */
             json_object_set_new(cmd, "id", json_integer((json_int_t)k));
             ids++;
