@@ -117,6 +117,7 @@ typedef struct fieldsimd {
 #endif
 #ifdef FS_HAVE_GATEWAY
     fs_gateway *gateway;
+    fs_gateway *metrics; /* --metrics-port without a gateway: /metrics, /healthz only */
 #endif
 } fieldsimd;
 
@@ -236,6 +237,18 @@ static int fieldsimd_assemble(fieldsimd *f, const fs_config *cfg, const opts *o,
             return 1;
         }
     }
+    if (o->metrics_port >= 0 && gw_cfg)
+        fprintf(stderr, "fieldsimd: note: the gateway serves /metrics; --metrics-port ignored\n");
+    if (o->metrics_port >= 0 && !gw_cfg && f->engine) {
+        json_t *mc = json_pack("{s:I, s:s, s:b}", "port", (json_int_t)o->metrics_port, "bind",
+                               o->metrics_bind ? o->metrics_bind : "127.0.0.1", "metrics_only", 1);
+        f->metrics = fs_gateway_create(f->engine, NULL, mc, err, sizeof err);
+        json_decref(mc);
+        if (!f->metrics || fs_gateway_start(f->metrics, err, sizeof err)) {
+            fprintf(stderr, "fieldsimd: metrics: %s\n", err);
+            return 1;
+        }
+    }
 #else
     (void)gw_cfg;
 #endif
@@ -266,6 +279,9 @@ static void fieldsimd_describe(const fieldsimd *f, const fs_config *cfg, const o
 #ifdef FS_HAVE_GATEWAY
     if (f->gateway)
         fprintf(stderr, "; gateway http://127.0.0.1:%d/", fs_gateway_port(f->gateway));
+    if (f->metrics)
+        fprintf(stderr, "; metrics http://%s:%d/metrics",
+                o->metrics_bind ? o->metrics_bind : "127.0.0.1", fs_gateway_port(f->metrics));
 #endif
     fprintf(stderr, "\nfieldsimd: stop with Ctrl-C (SIGINT) or SIGTERM\n");
 }
@@ -273,6 +289,7 @@ static void fieldsimd_describe(const fieldsimd *f, const fs_config *cfg, const o
 static void fieldsimd_teardown(fieldsimd *f)
 {
 #ifdef FS_HAVE_GATEWAY
+    fs_gateway_destroy(f->metrics);
     fs_gateway_destroy(f->gateway);
 #endif
 #ifdef FS_HAVE_DDS

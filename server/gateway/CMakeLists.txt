@@ -26,6 +26,7 @@ add_library(fs_gateway STATIC
   gw_lifecycle.c
   gw_metrics.c
   gw_msg.c
+  gw_prom.c
   gw_record.c
   gw_reload.c
   gw_sendq.c

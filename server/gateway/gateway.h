@@ -62,6 +62,9 @@
  *                     joystick-<machine>.json, served at
  *                     GET /mappings/<machine>.json [the data dir's config/:
  *                     <prefix>/share/fieldsim/config, fs_paths.h].
+ *   "metrics_only"    true: serve GET /metrics and /healthz only, no
+ *                     WebSocket and no files (fieldsimd --metrics-port on a
+ *                     host without a gateway); needs no tokens [false].
  *   "session_grace_s" how long a disconnected session keeps its
  *                     subscriptions and lease for a resume [10].
  *   "ping_s"          idle time before a WebSocket ping [10]; a peer that

@@ -245,7 +245,8 @@ int gw_config_parse(const json_t *cfg, gw_config *c, char *err, size_t errlen)
                                         "ping_s",
                                         "hangup_s",
                                         "limits",
-                                        "mappings_dir"};
+                                        "mappings_dir",
+                                        "metrics_only"};
     const char *key;
     json_t *v;
     json_object_foreach((json_t *)cfg, key, v)
@@ -258,6 +259,11 @@ int gw_config_parse(const json_t *cfg, gw_config *c, char *err, size_t errlen)
             snprintf(m, sizeof m, "unknown key \"%.40s\"", key);
             return fail(err, errlen, m);
         }
+    }
+    if ((v = json_object_get(cfg, "metrics_only"))) {
+        if (!json_is_boolean(v))
+            return fail(err, errlen, "\"metrics_only\" must be true or false");
+        c->metrics_only = json_is_true(v);
     }
     double d = c->port;
     if (get_number(cfg, "port", 0, 65535, &d, err, errlen))
@@ -370,7 +376,8 @@ int gw_config_parse(const json_t *cfg, gw_config *c, char *err, size_t errlen)
 done:
     if (resolve_web_root(c->web_root, sizeof c->web_root))
         return fail(err, errlen, "\"web_root\" too long");
-    if (!gw_is_loopback(c->bind) && check_exposed(c, err, errlen))
+    /* metrics only: no WebSocket, no files, nothing a token would guard */
+    if (!c->metrics_only && !gw_is_loopback(c->bind) && check_exposed(c, err, errlen))
         return -1;
     if (c->n_tokens == 0) {
         /* Local mode makes every client admin: a foreign web page must not be one. */

@@ -34,6 +34,7 @@ typedef struct gw_config {
     char tls_cert[256], tls_key[256];
     char web_root[1024];     /* absolute after parsing (or empty: none found) */
     char mappings_dir[1024]; /* joystick-<machine>.json, served at /mappings/ */
+    int metrics_only;        /* serve /metrics and /healthz only (a sim host) */
     double session_grace_s;
     unsigned ping_s, hangup_s;
     size_t max_message_bytes;

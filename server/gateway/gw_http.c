@@ -1,6 +1,7 @@
 /* gw_http.c — plain HTTP on the gateway's port: the station's static files
  * from web_root, the operator mapping files at /mappings/<machine>.json,
  * /healthz and /metrics. */
+#include "gw_directory.h"
 #include "gw_internal.h"
 
 #include <stdio.h>
@@ -52,27 +53,52 @@ static int respond(struct lws *wsi, http_pss *pss, int status, const char *ctype
 size_t gw_metrics_text(fs_gateway *gw, char *buf, size_t cap)
 {
     /* Cheap on purpose: anyone who reaches the port may ask, as often as
-     * they like. The instance count is that of the directory the service
-     * thread keeps current (refreshed on every change), not a new listing;
-     * the rest is counters and one pass over the bounded session list. */
+     * they like. The per-instance figures (steps, sim time) change every
+     * step, so the directory kept for clients (refreshed on changes only)
+     * would show them stale: /metrics lists the instances itself, but at
+     * most once a second, whatever the request rate. The rest is counters
+     * and one pass over the bounded session list. */
+    double now = gw_now();
+    if (!gw->metrics_dir || now - gw->metrics_dir_t >= 1.0) {
+        json_t *fresh = gw_directory_instances(&gw->be);
+        if (fresh) {
+            json_decref(gw->metrics_dir);
+            gw->metrics_dir = fresh;
+            gw->metrics_dir_t = now;
+        }
+    }
     unsigned subs = 0;
     for (gw_session *s = gw->sessions; s; s = s->next)
         subs += s->n_subs;
-    size_t n_inst = json_array_size(gw->directory);
-    uint64_t late = gw->be.ops->late_steps(gw->be.impl);
-    return gw_metrics_render(&gw->m, buf, cap, gw->n_conns, gw->n_sessions, subs, gw->queued.used,
-                             n_inst, late);
+    gw_metrics_view v = {
+        .role = gw->cfg.metrics_only ? "server" : "gateway",
+        .clients = gw->n_conns,
+        .sessions = gw->n_sessions,
+        .subscriptions = subs,
+        .queued_bytes = gw->queued.used,
+        .directory = gw->metrics_dir ? gw->metrics_dir : gw->directory,
+        .late_steps = gw_metrics_late_steps(&gw->m, gw->be.ops->late_steps(gw->be.impl)),
+    };
+    return gw_metrics_render(&gw->m, &v, buf, cap);
 }
 
 static int metrics(struct lws *wsi, fs_gateway *gw, http_pss *pss)
 {
-    char *buf = malloc(16384);
-    if (!buf)
-        return -1;
-    size_t len = gw_metrics_text(gw, buf, 16384);
-    int rc = respond(wsi, pss, HTTP_STATUS_OK, "text/plain; version=0.0.4", buf, len);
-    free(buf);
-    return rc;
+    /* one series per instance: the text grows with the directory */
+    size_t cap = 16384;
+    for (;;) {
+        char *buf = malloc(cap);
+        if (!buf)
+            return -1;
+        size_t len = gw_metrics_text(gw, buf, cap);
+        if (len < cap) {
+            int rc = respond(wsi, pss, HTTP_STATUS_OK, "text/plain; version=0.0.4", buf, len);
+            free(buf);
+            return rc;
+        }
+        free(buf);
+        cap = len + 1024;
+    }
 }
 
 static int serve_file(struct lws *wsi, fs_gateway *gw, const char *uri)
@@ -129,6 +155,8 @@ int gw_http(struct lws *wsi, enum lws_callback_reasons reason, void *user, void 
             return respond(wsi, pss, HTTP_STATUS_OK, "text/plain", "ok\n", 3);
         if (strcmp(uri, "/metrics") == 0)
             return metrics(wsi, gw, pss);
+        if (gw->cfg.metrics_only)
+            return lws_return_http_status(wsi, HTTP_STATUS_NOT_FOUND, NULL), -1;
         if (strncmp(uri, "/mappings/", 10) == 0)
             return serve_mapping(wsi, gw, uri);
         return serve_file(wsi, gw, uri);

@@ -195,6 +195,9 @@ struct fs_gateway {
     char origin_defaults[4][96];
     gw_metrics m;
     struct fs_recorder *recorder; /* the record op's recorder, or NULL (gw_record.c) */
+    /* /metrics' own instance listing, at most one per second (gw_http.c) */
+    json_t *metrics_dir;
+    double metrics_dir_t;
     /* a reloaded config waiting for the service thread (gw_reload.c) */
     struct gw_config *_Atomic reload_pending;
 };

@@ -124,6 +124,8 @@ static int gw_ws(struct lws *wsi, enum lws_callback_reasons reason, void *user, 
     gw_conn *c = pc ? *pc : NULL;
     switch (reason) {
     case LWS_CALLBACK_FILTER_PROTOCOL_CONNECTION:
+        if (gw->cfg.metrics_only) /* a sim host's metrics port: no WebSocket */
+            return 1;
         return origin_allowed(gw, wsi) ? 0 : 1;
     case LWS_CALLBACK_ESTABLISHED: {
         c = gw_conn_open(gw, wsi);
@@ -352,6 +354,7 @@ void fs_gateway_destroy(fs_gateway *gw)
         return;
     fs_gateway_stop(gw);
     free(atomic_exchange(&gw->reload_pending, NULL));
+    json_decref(gw->metrics_dir);
     while (gw->insts) {
         gw_inst *in = gw->insts;
         gw->insts = in->next;

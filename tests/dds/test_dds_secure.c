@@ -519,8 +519,18 @@ static int gateway_instances(int port)
         n += (size_t)k;
     close(fd);
     buf[n] = '\0';
-    const char *m = strstr(buf, "\nfieldsim_instances ");
-    return m ? atoi(m + strlen("\nfieldsim_instances ")) : -1;
+    /* fieldsim_instances{machine="...",server="..."} N, one line per group */
+    int total = -1;
+    for (const char *m = buf; (m = strstr(m, "\nfieldsim_instances{"));) {
+        const char *v = strchr(m, '}');
+        if (!v)
+            break;
+        total = (total < 0 ? 0 : total) + atoi(v + 2);
+        m = v;
+    }
+    if (total < 0 && strstr(buf, "# TYPE fieldsim_instances gauge"))
+        total = 0; /* the family without samples: no instances */
+    return total;
 }
 
 /* A gateway-only fieldsimd takes the secure configuration like any client:

@@ -30,3 +30,10 @@ add_test(NAME deploy_fieldsimd_cli
          COMMAND ${FS_DEPLOY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_fieldsimd_cli.py
                  --fieldsimd $<TARGET_FILE:fieldsimd> --version ${PROJECT_VERSION})
 set_tests_properties(deploy_fieldsimd_cli PROPERTIES LABELS "deploy" TIMEOUT 120)
+
+# /metrics: Prometheus text format checked by an independent parser.
+add_test(NAME deploy_metrics
+         COMMAND ${FS_DEPLOY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_metrics.py
+                 --fieldsimd $<TARGET_FILE:fieldsimd> --version ${PROJECT_VERSION})
+set_tests_properties(deploy_metrics PROPERTIES LABELS "deploy" TIMEOUT 120)
+fs_unit_test(test_late_counter test_late_counter.c LIBS fs_gateway)

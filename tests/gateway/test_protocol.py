@@ -495,7 +495,9 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
         self.assertIn("text/html", ctype)
         self.assertIn("<html", body.lower())
         m = self.host.metrics()
-        for k in ("fieldsim_instances", "fieldsim_gateway_clients",
+        # labelled by machine and server; no instances here, so the family alone
+        self.assertIn("# TYPE fieldsim_instances gauge", self.host.http("/metrics")[2])
+        for k in ("fieldsim_gateway_clients",
                   "fieldsim_gateway_messages_in_total", "fieldsim_gateway_messages_out_total",
                   "fieldsim_gateway_state_drops_total", "fieldsim_late_steps_total",
                   'fieldsim_gateway_command_to_state_seconds_bucket{le="+Inf"}'):
@@ -629,7 +631,7 @@ class Limits(unittest.IsolatedAsyncioTestCase):
             # Keep flooding: cut off with 1008. The server closes with our
             # flood unread in its socket, so the kernel may turn the close
             # into a reset (1006 here); the server's count says which it was.
-            before = host.metrics()["fieldsim_gateway_closed_policy_total"]
+            before = host.metrics()['fieldsim_gateway_closed_total{reason="policy"}']
             try:
                 for _ in range(200):
                     await c.send_raw('{"op": "ping"}')
@@ -637,7 +639,7 @@ class Limits(unittest.IsolatedAsyncioTestCase):
                 pass
             await c.wait_for(lambda: c.ws.closed, what="close")
             self.assertIn(c.ws.close_code, (1008, 1006))
-            self.assertEqual(host.metrics()["fieldsim_gateway_closed_policy_total"], before + 1)
+            self.assertEqual(host.metrics()['fieldsim_gateway_closed_total{reason="policy"}'], before + 1)
             c2 = await Client.connect(host)
             await c2.ok("ping")
             await c2.close()
