@@ -275,8 +275,10 @@ static int admin_call_ok(rig *r, json_t *req, json_t **out)
     char err[256];
     if (!r->admin)
         r->admin = fs_gwc_open(r->o.host, r->o.port, NULL, NULL, 5, err, sizeof err);
-    if (!r->admin)
+    if (!r->admin) {
+        json_decref(req); /* requests are stolen, as by fs_gwc_call */
         return -1;
+    }
     json_t *rep = fs_gwc_call(r->admin, req, 5, err, sizeof err);
     if (!rep) {
         if (strstr(err, "connection closed") || strstr(err, "send failed")) {
