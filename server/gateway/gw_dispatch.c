@@ -436,6 +436,9 @@ static int run(gw_conn *c, gw_request *r, gw_error *e)
         return op_unsubscribe(c, r, e);
     case GW_OP_RECORD:
         return gw_op_record(c, r, e);
+    case GW_OP_REPLAY:
+    case GW_OP_REPLAY_SEEK:
+        return gw_op_replay(c, r, e);
     default:
         return gw_fail(e, GW_E_UNKNOWN_OP, "unknown op");
     }

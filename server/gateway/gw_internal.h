@@ -208,6 +208,8 @@ void gw_wake(struct fs_gateway *gw);
 
 /* gw_record.c: the record op (admin; this process's engine instances). */
 int gw_op_record(gw_conn *c, const gw_request *r, gw_error *e);
+/* gw_record.c: replay and replay_seek (admin; recordings in the record dir). */
+int gw_op_replay(gw_conn *c, const gw_request *r, gw_error *e);
 
 /* gw_lifecycle.c: a connection's start (after the upgrade; wsi may be NULL
  * in tests) and end (its session detached, freed at once with grace 0);

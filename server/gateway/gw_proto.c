@@ -32,6 +32,8 @@ static const struct {
     [GW_OP_SUBSCRIBE] = {"subscribe", GW_ROLE_OBSERVER, 1},
     [GW_OP_UNSUBSCRIBE] = {"unsubscribe", GW_ROLE_OBSERVER, 1},
     [GW_OP_RECORD] = {"record", GW_ROLE_ADMIN, 1},
+    [GW_OP_REPLAY] = {"replay", GW_ROLE_ADMIN, 0},
+    [GW_OP_REPLAY_SEEK] = {"replay_seek", GW_ROLE_ADMIN, 1},
 };
 
 /* Spellings of protocol fieldsim.v1 that are still accepted and go in the
@@ -322,6 +324,29 @@ static int parse_body(const json_t *o, gw_request *r, gw_error *err)
         r->seq = (uint64_t)seq;
         return opt_kind(o, "fields", JSON_OBJECT, &r->fields, err) ||
                opt_kind(o, "events", JSON_ARRAY, &r->events, err);
+    }
+    case GW_OP_REPLAY: {
+        double source = 0;
+        r->rtf = 1;
+        if (opt_string(o, "name", &r->name, err) ||
+            opt_number(o, "source", 0, 4294967295.0, &source, err) ||
+            opt_number(o, "rtf", 0, 1e6, &r->rtf, err))
+            return -1;
+        if (!r->name)
+            return gw_fail(err, GW_E_BAD_REQUEST, "\"name\" (a recording's file name) is missing");
+        if (source != floor(source))
+            return gw_fail(err, GW_E_BAD_REQUEST, "\"source\" must be an instance id");
+        r->source = (uint32_t)source;
+        return check_file_name(r->name, err);
+    }
+    case GW_OP_REPLAY_SEEK: {
+        double step = -1;
+        if (opt_number(o, "step", 0, 9007199254740991.0, &step, err))
+            return -1;
+        if (step < 0 || step != floor(step))
+            return gw_fail(err, GW_E_BAD_REQUEST, "\"step\" must be a step number");
+        r->step = (uint64_t)step;
+        return 0;
     }
     case GW_OP_RECORD:
         r->state_hz = -1;

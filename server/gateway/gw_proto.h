@@ -43,6 +43,8 @@ typedef enum {
     GW_OP_SUBSCRIBE,
     GW_OP_UNSUBSCRIBE,
     GW_OP_RECORD,
+    GW_OP_REPLAY,
+    GW_OP_REPLAY_SEEK,
     GW_OP_COUNT
 } gw_op;
 
@@ -78,6 +80,8 @@ typedef struct gw_request {
     const char *action;          /* record: "start" or "stop" */
     const char *name;            /* record: file name in the recording directory, or NULL */
     double state_hz;             /* record: state sample rate, -1 = the server's */
+    uint32_t source;             /* replay: instance id in the file, 0 = the first */
+    uint64_t step;               /* replay_seek: recorded step */
 } gw_request;
 
 /* Parse len bytes of text (need not be NUL-terminated). Returns 0 with req

@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "catalog.h"
 #include "gw_internal.h"
 #include "recorder.h"
 
@@ -71,5 +72,39 @@ int gw_op_record(gw_conn *c, const gw_request *r, gw_error *e)
                             "stop", "recording", (json_int_t)rec, "path", info.path, "messages",
                             (json_int_t)info.messages, "bytes", (json_int_t)info.bytes, "dropped",
                             (json_int_t)info.dropped, "error", info.error));
+    return 0;
+}
+
+/* replay: play a recording of the recording directory into a new instance
+ * (observable like any other; the replay holds its lease); replay_seek:
+ * jump to a recorded step. */
+int gw_op_replay(gw_conn *c, const gw_request *r, gw_error *e)
+{
+    fs_gateway *gw = c->gw;
+    if (!gw->recorder)
+        return gw_fail(e, GW_E_UNSUPPORTED, "replay is not available on this gateway");
+    char why[200] = "";
+    if (r->op == GW_OP_REPLAY) {
+        fs_instance_id id = 0;
+        int rc = fs_recorder_replay(gw->recorder, r->name, r->source, r->rtf, fs_catalog_find, &id,
+                                    why, sizeof why);
+        if (rc != FS_OK)
+            return rc == FS_EFULL ? gw_fail(e, GW_E_LIMIT, "%.150s", why)
+                                  : gw_fail(e, GW_E_BAD_REQUEST, "%.150s", why);
+        char text[24];
+        snprintf(text, sizeof text, "%u", id);
+        atomic_store(&gw->dir_dirty, 1);
+        gw_conn_reply(c, r,
+                      json_pack("{s:s,s:s,s:f}", "instance", text, "name", r->name, "rtf", r->rtf));
+        return 0;
+    }
+    fs_instance_id id = r->iid <= UINT32_MAX ? (fs_instance_id)r->iid : 0;
+    int rc = fs_recorder_replay_seek(gw->recorder, id, r->step, why, sizeof why);
+    if (rc == FS_ENOINST)
+        return gw_fail(e, GW_E_NOT_FOUND, "%.150s", why);
+    if (rc != FS_OK)
+        return gw_fail(e, GW_E_BAD_REQUEST, "%.150s", why);
+    gw_conn_reply(c, r,
+                  json_pack("{s:s,s:I}", "instance", r->instance, "step", (json_int_t)r->step));
     return 0;
 }

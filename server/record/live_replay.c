@@ -257,10 +257,12 @@ fs_live_replay *fs_live_replay_start(fs_engine *e, const char *path, uint32_t in
 
 int fs_live_replay_seek(fs_live_replay *lr, uint64_t step, char *err, size_t errlen)
 {
+    /* `step` counts as the replay instance does: 0 where the recording
+     * began, i.e. recorded step begin_step. */
     uint64_t first = fs_replay_begin_step(lr->rp), last = fs_replay_last_step(lr->rp);
-    if (step < first || step > last) {
-        snprintf(err, errlen, "step %llu is not in the recording (%llu..%llu before any reset)",
-                 (unsigned long long)step, (unsigned long long)first, (unsigned long long)last);
+    if (step > last - first) {
+        snprintf(err, errlen, "step %llu is past the recording (0..%llu before any reset)",
+                 (unsigned long long)step, (unsigned long long)(last - first));
         return FS_EINVAL;
     }
     pthread_mutex_lock(&lr->mu);
@@ -269,15 +271,15 @@ int fs_live_replay_seek(fs_live_replay *lr, uint64_t step, char *err, size_t err
      * the recording's start again. */
     fs_instance_info info;
     int behind = fs_engine_instance_info(lr->e, lr->id, &info) == FS_OK &&
-                 (lr->segment > 0 || step < info.step + lr->offset);
+                 (lr->segment > 0 || step < info.step);
     if (behind && !lr->restartable) {
         snprintf(err, errlen,
-                 "this recording began mid-run (step %llu, not at its initial state): only "
-                 "forward seeks",
+                 "this recording began mid-run (recorded step %llu, not its initial state): "
+                 "only forward seeks",
                  (unsigned long long)first);
         rc = FS_ESTATE;
     } else {
-        lr->seek_to = step;
+        lr->seek_to = step + first;
         lr->seek_pending = 1;
     }
     pthread_mutex_unlock(&lr->mu);

@@ -32,9 +32,9 @@ fs_live_replay *fs_live_replay_start(fs_engine *e, const char *path, uint32_t in
                                      fs_model_lookup lookup, fs_instance_id *id_out, char *err,
                                      size_t errlen);
 
-/* Jump to recorded step `step` (counted as in the recording: the steps of
- * the segment before its first reset begin at the recording's begin_step).
- * Forward: re-simulated as fast as possible, then play on at the rate.
+/* Jump to step `step` of the recording's first segment (before any reset),
+ * counted as the replay instance counts its steps: 0 where the recording
+ * began. Forward: re-simulated as fast as possible, then play on at the rate.
  * Backward: back to the start, then forward — only for recordings that
  * began at their initial state (recorded from creation or right after a
  * reset); others answer FS_ESTATE. FS_OK, FS_EINVAL (past the end). */

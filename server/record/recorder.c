@@ -12,6 +12,7 @@
 #include <sys/stat.h>
 #include <time.h>
 
+#include "live_replay.h"
 #include "mcap_buf.h"
 #include "mcap_writer.h"
 #include "rec_json.h"
@@ -77,7 +78,9 @@ struct fs_recorder {
     uint32_t next_id;
     int64_t real_minus_mono;
     uint64_t started, failed;
-    double writer_cpu_s; /* the writer's CLOCK_THREAD_CPUTIME_ID, refreshed each pass */
+    double writer_cpu_s;       /* the writer's CLOCK_THREAD_CPUTIME_ID, refreshed each pass */
+    pthread_mutex_t replay_mu; /* replays[] (control threads only) */
+    fs_live_replay *replays[FS_RECORDER_MAX_REPLAYS];
 };
 
 /* ---- Producer side (engine worker) -------------------------------------- */
@@ -546,6 +549,7 @@ fs_recorder *fs_recorder_create(fs_engine *e, const fs_recorder_config *c, char 
     r->real_minus_mono =
         ((int64_t)real.tv_sec - (int64_t)mono.tv_sec) * 1000000000 + (real.tv_nsec - mono.tv_nsec);
     pthread_mutex_init(&r->mu, NULL);
+    pthread_mutex_init(&r->replay_mu, NULL);
     pthread_condattr_t ca;
     pthread_condattr_init(&ca);
     pthread_cond_init(&r->cv, &ca);
@@ -553,6 +557,7 @@ fs_recorder *fs_recorder_create(fs_engine *e, const fs_recorder_config *c, char 
     if (pthread_create(&r->thread, NULL, writer_main, r) != 0) {
         snprintf(err, errlen, "recorder: cannot start its thread");
         pthread_mutex_destroy(&r->mu);
+        pthread_mutex_destroy(&r->replay_mu);
         pthread_cond_destroy(&r->cv);
         free(r);
         return NULL;
@@ -571,6 +576,8 @@ void fs_recorder_destroy(fs_recorder *r)
 {
     if (!r)
         return;
+    for (unsigned i = 0; i < FS_RECORDER_MAX_REPLAYS; i++)
+        fs_live_replay_stop(r->replays[i]); /* destroys their instances */
     if (r->listener >= 0)
         fs_engine_remove_listener(r->e, r->listener);
     pthread_mutex_lock(&r->mu);
@@ -585,6 +592,7 @@ void fs_recorder_destroy(fs_recorder *r)
     free(r->files);
     pthread_cond_destroy(&r->cv);
     pthread_mutex_destroy(&r->mu);
+    pthread_mutex_destroy(&r->replay_mu);
     free(r);
 }
 
@@ -836,6 +844,59 @@ size_t fs_recorder_list(fs_recorder *r, fs_recording_info *out, size_t cap)
         fill_info(r->files[i], &out[i]);
     pthread_mutex_unlock(&r->mu);
     return n;
+}
+
+int fs_recorder_replay(fs_recorder *r, const char *name, uint32_t source, double rtf,
+                       const fs_model *(*lookup)(const char *machine), fs_instance_id *id_out,
+                       char *err, size_t errlen)
+{
+    if (!r || !name || strchr(name, '/') || !lookup) {
+        snprintf(err, errlen, "a recording is named by its file name in the recording directory");
+        return FS_EINVAL;
+    }
+    char path[1024];
+    snprintf(path, sizeof path, "%s/%s", r->dir, name);
+    pthread_mutex_lock(&r->replay_mu);
+    int slot = -1;
+    for (int i = 0; i < FS_RECORDER_MAX_REPLAYS; i++) {
+        fs_live_replay *lr = r->replays[i];
+        fs_instance_info info;
+        if (lr && fs_live_replay_done(lr) &&
+            fs_engine_instance_info(r->e, fs_live_replay_instance(lr), &info) == FS_ENOINST) {
+            fs_live_replay_stop(lr); /* finished and its instance destroyed: reap */
+            r->replays[i] = NULL;
+        }
+        if (!r->replays[i] && slot < 0)
+            slot = i;
+    }
+    int rc = FS_OK;
+    if (slot < 0) {
+        snprintf(err, errlen, "%d replays are playing: destroy one first", FS_RECORDER_MAX_REPLAYS);
+        rc = FS_EFULL;
+    } else {
+        r->replays[slot] =
+            fs_live_replay_start(r->e, path, source, rtf, lookup, id_out, err, errlen);
+        if (!r->replays[slot])
+            rc = FS_EINVAL;
+    }
+    pthread_mutex_unlock(&r->replay_mu);
+    return rc;
+}
+
+int fs_recorder_replay_seek(fs_recorder *r, fs_instance_id id, uint64_t step, char *err,
+                            size_t errlen)
+{
+    if (!r)
+        return FS_EINVAL;
+    pthread_mutex_lock(&r->replay_mu);
+    int rc = FS_ENOINST;
+    for (int i = 0; i < FS_RECORDER_MAX_REPLAYS; i++)
+        if (r->replays[i] && fs_live_replay_instance(r->replays[i]) == id)
+            rc = fs_live_replay_seek(r->replays[i], step, err, errlen);
+    if (rc == FS_ENOINST)
+        snprintf(err, errlen, "instance %u is not a replay", id);
+    pthread_mutex_unlock(&r->replay_mu);
+    return rc;
 }
 
 const char *fs_recorder_dir(const fs_recorder *r)

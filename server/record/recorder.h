@@ -84,6 +84,20 @@ uint32_t fs_recorder_find(fs_recorder *r, fs_instance_id id);
  * returns how many there are. */
 size_t fs_recorder_list(fs_recorder *r, fs_recording_info *out, size_t cap);
 
+/* Live replays of recordings in the directory (live_replay.h), owned by the
+ * recorder so that they end with it: play file `name` (a plain file name
+ * in dir; instance `source` of it, 0 = the first) into a new instance at
+ * rtf. At most FS_RECORDER_MAX_REPLAYS at once (finished ones whose
+ * instance was destroyed are reaped). 0 or a negative FS_* code (reason in
+ * err). */
+#define FS_RECORDER_MAX_REPLAYS 16
+int fs_recorder_replay(fs_recorder *r, const char *name, uint32_t source, double rtf,
+                       const fs_model *(*lookup)(const char *machine), fs_instance_id *id_out,
+                       char *err, size_t errlen);
+/* Seek a live replay (fs_live_replay_seek). FS_ENOINST: not a replay. */
+int fs_recorder_replay_seek(fs_recorder *r, fs_instance_id id, uint64_t step, char *err,
+                            size_t errlen);
+
 /* The directory recordings go to (config dir, "." by default). */
 const char *fs_recorder_dir(const fs_recorder *r);
 

@@ -153,8 +153,39 @@ class RecordOp(unittest.TestCase):
             self.assertEqual(r["error"], "")
             self.assertEqual(r["dropped"], 0)
             self.assertGreater(r["messages"], 20)
+        await self.live_replay(srv, obs, adm, ids)
         await obs.close()
         await adm.close()
+
+    async def live_replay(self, srv, obs, adm, ids):
+        """Replay a finished recording into a live instance: observable like
+        any other, seekable forward (a mid-run recording: not backward)."""
+        r = await obs.req("replay", name="ws-forwarder.mcap")
+        self.assertEqual(r["code"], "forbidden")
+        r = await adm.req("replay", name="missing.mcap")
+        self.assertEqual(r["code"], "bad_request")
+        r = await adm.req("replay", name="../ws-forwarder.mcap")
+        self.assertEqual(r["code"], "bad_request")
+        r = await adm.ok("replay", name="ws-forwarder.mcap", rtf=0.02)
+        live = r["instance"]
+        insts = {i["id"]: i for i in (await adm.ok("list_instances"))["instances"]}
+        self.assertEqual(insts[live]["model"], "forwarder")
+        await obs.ok("subscribe", instance=live, rate=50)
+        await obs.wait_state(lambda m: m.get("instance") == live, what="a replayed state")
+        r = await adm.req("replay_seek", instance=live, step=10 ** 9)
+        self.assertEqual(r["code"], "bad_request")
+        r = await adm.req("replay_seek", instance=ids["shovel"], step=1)
+        self.assertEqual(r["code"], "not_found")
+        # At 0.02x, 300 steps take 15 s; the seek gets there at once.
+        await adm.ok("replay_seek", instance=live, step=300)
+        await obs.wait_state(lambda m: m.get("instance") == live and m.get("step", 0) >= 300,
+                             timeout=5, what="the state after the seek")
+        r = await adm.req("replay_seek", instance=live, step=10)
+        self.assertEqual(r["code"], "bad_request")  # began mid-run: forward only
+        # Nobody else commands a replay: it holds the lease.
+        r = await adm.req("command", instance=live, seq=1, fields={"axis": [0.1, 0, 0]})
+        self.assertEqual(r["type"], "error")
+        await adm.ok("destroy", instance=live)
 
     def test_record_all_from_creation_to_destruction(self):
         with tempfile.TemporaryDirectory() as tmp:
