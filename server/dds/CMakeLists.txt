@@ -14,7 +14,7 @@ include(GNUInstallDirs)
 # wire_machines.h and wire_tables.c into the build directory, then idlc
 # compiles that fieldsim.idl.
 add_executable(fs_wiregen wire_gen.c)
-target_link_libraries(fs_wiregen PRIVATE fs_model)
+target_link_libraries(fs_wiregen PRIVATE fs_catalog)
 set(FS_WIRE_GEN ${CMAKE_CURRENT_BINARY_DIR}/fieldsim.idl ${CMAKE_CURRENT_BINARY_DIR}/wire_machines.h
                 ${CMAKE_CURRENT_BINARY_DIR}/wire_tables.c)
 add_custom_command(

@@ -15,6 +15,7 @@
  * uint32, count 1 as a scalar and count n as an array [n]. A changed field
  * list is a change of the wire types (docs/dds.md, "Protocol versions").
  *
+ * The machines are the catalog's (server/model/catalog.h), in its order.
  * Usage: fs_wiregen COMMON_IDL OUT_DIR   (exit 1 with a message on error)
  * Hand-written because it is forty lines of printf over two tables; no
  * template engine is worth the dependency.
@@ -25,13 +26,13 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "catalog.h"
 #include "model.h"
-#include "forwarder/forwarder.h"
-#include "shovel/shovel.h"
 
-/* The machines on the DDS wire, in fs_wire_machine order. */
-static const fs_model *const wire_models[] = {&fs_forwarder_model, &fs_shovel_model};
-#define N_MODELS (sizeof wire_models / sizeof wire_models[0])
+/* The machines on the DDS wire, in fs_wire_machine order: the catalog's
+ * built-in machines, in its listing order (the catalog is the one list). */
+static const fs_model *wire_models[FS_CATALOG_MAX];
+static size_t N_MODELS;
 
 static void die(const char *what, const char *path)
 {
@@ -212,6 +213,8 @@ int main(int argc, char **argv)
         fprintf(stderr, "usage: fs_wiregen COMMON_IDL OUT_DIR\n");
         return 2;
     }
+    for (unsigned i = 0; i < fs_catalog_count(); i++)
+        wire_models[N_MODELS++] = fs_catalog_at(i);
     for (size_t m = 0; m < N_MODELS; m++)
         for (unsigned i = 0; i < wire_models[m]->n_obs_fields + wire_models[m]->n_command_fields;
              i++) {
