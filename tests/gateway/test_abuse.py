@@ -238,13 +238,21 @@ class Queues(unittest.IsolatedAsyncioTestCase):
             # 24 clients each asking for about 2 MiB of replies it never reads:
             # below its own bound, 12 times the total one together.
             n_req = (2 << 20) // reply_len
-            for _ in range(24):
-                raw = RawClient(host.port, rcvbuf=4096)
-                self.assertEqual(raw.status, 101)
-                raw.send_frame(json.dumps({"op": "hello"}))
-                for i in range(n_req):
-                    raw.send_frame(json.dumps({"op": "list_models", "id": i}))
-                clients.append(raw)
+
+            # The raw clients use blocking sockets: flood from a thread so the
+            # event loop keeps answering the server's pings on the probe's
+            # connection (a slow flood on a loaded machine or under TSan
+            # otherwise starves the probe into a ping timeout).
+            def flood():
+                for _ in range(24):
+                    raw = RawClient(host.port, rcvbuf=4096)
+                    clients.append(raw)
+                    self.assertEqual(raw.status, 101)
+                    raw.send_frame(json.dumps({"op": "hello"}))
+                    for i in range(n_req):
+                        raw.send_frame(json.dumps({"op": "list_models", "id": i}))
+
+            await asyncio.to_thread(flood)
             peak = 0
             deadline = time.monotonic() + 20
             while time.monotonic() < deadline:
