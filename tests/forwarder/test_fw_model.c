@@ -293,6 +293,62 @@ static void hydraulic_flow_limited_speed(void **s)
     assert_true(v1 < 0.97 * v0);
 }
 
+/* Pump flow limit with flow sharing: boom and stick spools fully open
+ * together ask for more than the pump's 300 L/min; each then moves slower
+ * than alone, and the supply draw — cap areas × mean piston speeds (both
+ * pistons extending; the oil's compression is small over 0.4 s) — equals the
+ * pump's flow. */
+static double piston_speeds(const fs_fw_params *p, double ub, double us, double v[2])
+{
+    fs_fw_state st;
+    fs_fw_command c;
+    fs_fw_obs o;
+    fs_fw_state_init(p, &st);
+    fs_fw_command_neutral(p, &c);
+    c.axis[1] = ub, c.axis[2] = us;
+    /* mean speeds over 0.4–0.8 s, past the start transient, inside the strokes */
+    double x0[2] = {0, 0};
+    for (int k = 0; k < 800; k++) {
+        if (k == 400) {
+            fs_fw_observe(p, &st, &o);
+            x0[0] = o.piston[0], x0[1] = o.piston[1];
+        }
+        fs_fw_step(p, &st, &c, 1e-3);
+    }
+    assert_int_equal(st.fault, 0);
+    fs_fw_observe(p, &st, &o);
+    for (int i = 0; i < 2; i++) {
+        v[i] = (o.piston[i] - x0[i]) / 0.4;
+        assert_true(o.piston[i] < (i ? p->xs_max : p->xb_max) - 0.01); /* not at a stop */
+    }
+    return 0;
+}
+
+static void hydraulic_pump_flow_sharing(void **s)
+{
+    (void)s;
+    fs_fw_params p = hydraulic(FS_FW_5DOF, 0);
+    double vb[2], vs[2], vt[2];
+    piston_speeds(&p, 1.0, 0.0, vb);
+    piston_speeds(&p, 0.0, 1.0, vs);
+    piston_speeds(&p, 1.0, 1.0, vt);
+    double aab, abb, aas, abs_;
+    fs_fw_hyd_areas(&p, 1, &aab, &abb);
+    fs_fw_hyd_areas(&p, 2, &aas, &abs_);
+    const double demand = aab * vb[0] + aas * vs[1];
+    print_message("alone: boom %.4f, stick %.4f m/s (%.0f L/min); together %.4f, %.4f m/s\n", vb[0],
+                  vs[1], demand * 6e4, vt[0], vt[1]);
+    assert_true(demand > 1.1 * p.pump_flow_max); /* the case the limit is for */
+    assert_true(vt[0] < 0.95 * vb[0] && vt[1] < 0.95 * vs[1]);
+    assert_close_rel(aab * vt[0] + aas * vt[1], p.pump_flow_max, 0.03, 0);
+    /* Without a limit the pair draws far more: the limit is what slowed them
+     * (the boom's own load changes a little with the stick's motion). */
+    const double pump = p.pump_flow_max;
+    p.pump_flow_max = 0.0;
+    piston_speeds(&p, 1.0, 1.0, vt);
+    assert_true(aab * vt[0] + aas * vt[1] > 1.3 * pump);
+}
+
 static void hydraulic_relief_limits_pressure(void **s)
 {
     (void)s;
@@ -655,6 +711,7 @@ int main(void)
         cmocka_unit_test(anchored_trig_matches_libm),
         cmocka_unit_test(hydraulic_holds_load),
         cmocka_unit_test(hydraulic_flow_limited_speed),
+        cmocka_unit_test(hydraulic_pump_flow_sharing),
         cmocka_unit_test(hydraulic_relief_limits_pressure),
         cmocka_unit_test(hydraulic_substep_converged),
         cmocka_unit_test(hydraulic_holds_load_8dof),

@@ -142,15 +142,32 @@ void fs_fw_hyd_pressure_rates(const fs_fw_params *p, const fs_fw_hyd_kin *k, con
                               const double u[3], double dpr[6])
 {
     const double ke0 = edge_coefficient(p); /* once, not per valve */
+    double qa[3], qb[3], draw = 0.0;
     for (int i = 0; i < 3; i++) {
-        double aa, ab, lo, hi, qa, qb;
+        valve_flows(p, ke0, u[i], pr[2 * i], pr[2 * i + 1], &qa[i], &qb[i]);
+        const double qp = u[i] >= 0.0 ? qa[i] : qb[i]; /* from the supply */
+        draw += qp > 0.0 ? qp : 0.0;
+    }
+    /* Pump flow limit with flow sharing (docs/models.md F17): when the
+     * valves together ask for more than the pump gives, every supply flow
+     * is cut by the same factor (a post-compensated, load-independent flow
+     * sharing block), so simultaneous functions all slow down. */
+    if (p->pump_flow_max > 0.0 && draw > p->pump_flow_max) {
+        const double f = p->pump_flow_max / draw;
+        for (int i = 0; i < 3; i++) {
+            double *qp = u[i] >= 0.0 ? &qa[i] : &qb[i];
+            if (*qp > 0.0)
+                *qp *= f;
+        }
+    }
+    for (int i = 0; i < 3; i++) {
+        double aa, ab, lo, hi;
         areas(p, i, &aa, &ab);
         stroke(p, i, &lo, &hi);
         const double pa = pr[2 * i], pb = pr[2 * i + 1];
-        valve_flows(p, ke0, u[i], pa, pb, &qa, &qb);
         double leak = p->leak * (pa - pb); /* across the piston, A -> B */
-        qa += relief_and_makeup(p, pa) - leak;
-        qb += relief_and_makeup(p, pb) + leak;
+        const double qai = qa[i] + relief_and_makeup(p, pa) - leak;
+        const double qbi = qb[i] + relief_and_makeup(p, pb) + leak;
         /* Swept volumes; a piston driven past its stop keeps a small floor so
          * the chamber stays physical. */
         double va = p->v_line, vb = p->v_line;
@@ -160,8 +177,8 @@ void fs_fw_hyd_pressure_rates(const fs_fw_params *p, const fs_fw_hyd_kin *k, con
             va += sa > fl ? sa : fl;
             vb += sb > fl ? sb : fl;
         }
-        dpr[2 * i] = p->bulk_modulus / va * (qa - aa * k->xd[i]);
-        dpr[2 * i + 1] = p->bulk_modulus / vb * (qb + ab * k->xd[i]);
+        dpr[2 * i] = p->bulk_modulus / va * (qai - aa * k->xd[i]);
+        dpr[2 * i + 1] = p->bulk_modulus / vb * (qbi + ab * k->xd[i]);
     }
 }
 

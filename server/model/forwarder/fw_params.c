@@ -127,7 +127,10 @@ void fs_fw_params_default(fs_fw_params *p)
     p->v_line = 2.0e-3;      /* 2 L per port: ~6 m of 1" hose plus the valve */
     p->leak = 1.0e-14;       /* 0.006 L/min at 100 bar across a piston */
     p->p_tank = 2.0 * BAR;
-    p->relief_gain = 1.0e-9; /* 60 L/min at 10 bar override */
+    p->relief_gain = 1.0e-9;          /* 60 L/min at 10 bar override */
+    p->pump_flow_max = 300.0 / 6.0e4; /* [P] 300 L/min: one function alone gets its valve's
+                                         full flow (the unloaded boom ~233 L/min), two or three
+                                         together share it */
     p->spool_tau = 0.05;
     p->hyd_substep = 1.0e-3; /* stiffest pole ~1300/s (laminar orifice): RK4 stable to 2.1 ms */
     p->stop_k = 5.0e7, p->stop_c = 2.0e6;
@@ -258,6 +261,7 @@ static const param_entry entries[] = {
     F(leak, 0, 1e-6),
     F(p_tank, 0, 1e7),
     F(relief_gain, 1e-12, 1e-3),
+    F(pump_flow_max, 0, 1),
     F(spool_tau, 1e-4, 10),
     F(hyd_substep, 1e-6, 0.1),
     F(stop_k, 0, BIG),

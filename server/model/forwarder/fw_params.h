@@ -127,10 +127,11 @@ typedef struct fs_fw_params {
     double leak;                         /* cross-port leakage coefficient [m³/(s Pa)] */
     double p_tank;                       /* return-line pressure [Pa] */
     double relief_gain;                  /* relief-valve flow per Pa above p_supply [m³/(s Pa)] */
-    double spool_tau;                    /* spool time constant [s] */
-    double hyd_substep;                  /* largest internal step of the hydraulic mode [s] */
-    double stop_k, stop_c;               /* end stops at the piston [N/m], [N s/m] */
-    double stop_k_swing, stop_c_swing;   /* swing end stops [N m/rad], [N m s/rad] */
+    double pump_flow_max;              /* pump flow limit shared by the valves [m³/s]; 0 = none */
+    double spool_tau;                  /* spool time constant [s] */
+    double hyd_substep;                /* largest internal step of the hydraulic mode [s] */
+    double stop_k, stop_c;             /* end stops at the piston [N/m], [N s/m] */
+    double stop_k_swing, stop_c_swing; /* swing end stops [N m/rad], [N m s/rad] */
 
     /* --- controller, thesis Sec. 6.3, Eq. 6.17–6.25, docs/models.md F6 and docs/models.md F9
      * --------------------------------------- */
