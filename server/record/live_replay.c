@@ -33,7 +33,7 @@ struct fs_live_replay {
     /* driver thread only */
     uint64_t at;         /* the instance's step counter */
     uint64_t offset;     /* recorded step = at + offset (begin_step before the first reset) */
-    int segment;         /* resets passed */
+    atomic_int segment;  /* resets passed (the driver writes; seek reads) */
     uint64_t fast_until; /* recorded step to reach as fast as possible (0: none) */
     int64_t pace_t0;
     uint64_t paced;
@@ -69,7 +69,7 @@ static int take_seek(fs_live_replay *lr)
     int rc = GO_ON;
     if (lr->seek_pending) {
         uint64_t now = lr->at + lr->offset;
-        if (lr->segment == 0 && lr->seek_to >= now) {
+        if (atomic_load(&lr->segment) == 0 && lr->seek_to >= now) {
             lr->fast_until = lr->seek_to;
             lr->seek_pending = 0;
         } else {
@@ -142,7 +142,7 @@ static int d_reset(void *user)
         return STOPPED;
     lr->at = 0;
     lr->offset = 0;
-    lr->segment++;
+    atomic_fetch_add(&lr->segment, 1);
     return GO_ON;
 }
 
@@ -163,7 +163,7 @@ static int restart(fs_live_replay *lr)
         return STOPPED;
     lr->at = 0;
     lr->offset = fs_replay_begin_step(lr->rp);
-    lr->segment = 0;
+    atomic_store(&lr->segment, 0);
     return d_command(lr, 0, fs_replay_begin_command(lr->rp));
 }
 
@@ -271,7 +271,7 @@ int fs_live_replay_seek(fs_live_replay *lr, uint64_t step, char *err, size_t err
      * the recording's start again. */
     fs_instance_info info;
     int behind = fs_engine_instance_info(lr->e, lr->id, &info) == FS_OK &&
-                 (lr->segment > 0 || step < info.step);
+                 (atomic_load(&lr->segment) > 0 || step < info.step);
     if (behind && !lr->restartable) {
         snprintf(err, errlen,
                  "this recording began mid-run (recorded step %llu, not its initial state): "
