@@ -11,6 +11,8 @@
  *     lockstep INSTANCE on|off [--lock-timeout S] [--fallback run|pause]
  *     ping [SERVER]                   request round trip to a server
  *     watch INSTANCE [--count N]      print the instance's state as it arrives
+ *     record start|stop INSTANCE, replay NAME.mcap, replay-seek INSTANCE STEP
+ *                                     through a gateway (ctl_gateway.c)
  * Exit status: 0 ok, 1 the server refused (reason printed), 2 usage, 3 no reply.
  */
 #include <errno.h>
@@ -20,6 +22,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "ctl_gateway.h"
 #include "dds_client.h"
 
 static void usage(void)
@@ -31,7 +34,11 @@ static void usage(void)
                     "  destroy|pause|resume|reset|take|release INSTANCE\n"
                     "  step INSTANCE N | rate INSTANCE R | publish INSTANCE HZ\n"
                     "  lockstep INSTANCE on|off [--lock-timeout S] [--fallback run|pause]\n"
-                    "  ping [SERVER] | watch INSTANCE [--count N]\n");
+                    "  ping [SERVER] | watch INSTANCE [--count N]\n"
+                    "  record start|stop INSTANCE [--name F.mcap] [--state-hz HZ] | "
+                    "replay NAME.mcap [--rtf R]\n"
+                    "  | replay-seek INSTANCE STEP   (through a gateway: [--gateway HOST:PORT] "
+                    "[--token T])\n");
 }
 
 static int parse_u64(const char *s, uint64_t *out)
@@ -191,6 +198,9 @@ int main(int argc, char **argv)
         return 2;
     }
     const char *cmd = argv[i++];
+    /* Recording and replay have no DDS request yet: through a gateway. */
+    if (!strcmp(cmd, "record") || !strcmp(cmd, "replay") || !strcmp(cmd, "replay-seek"))
+        return ctl_gateway(cmd, argc - i, argv + i, timeout);
     char err[256];
     int want_state = strcmp(cmd, "watch") == 0;
     fs_dds_client *c = fs_dds_client_create(domain, NULL, want_state, err, sizeof err);

@@ -38,13 +38,14 @@ else()
 endif()
 
 # The record op of a real fieldsimd over WebSocket, replayed by fieldsim-model.
-if(TARGET fieldsimd AND TARGET fs_gateway AND TARGET fieldsim-model)
+if(TARGET fieldsimd AND TARGET fs_gateway AND TARGET fieldsim-model AND TARGET fieldsim-ctl)
   find_program(FS_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
   if(NOT FS_DEBIAN_PYTHON)
     find_program(FS_DEBIAN_PYTHON python3 REQUIRED)
   endif()
   add_test(NAME record_ws_fieldsimd
            COMMAND ${FS_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_record_ws.py
-                   --fieldsimd $<TARGET_FILE:fieldsimd> --model $<TARGET_FILE:fieldsim-model>)
+                   --fieldsimd $<TARGET_FILE:fieldsimd> --model $<TARGET_FILE:fieldsim-model>
+                   --ctl $<TARGET_FILE:fieldsim-ctl>)
   set_tests_properties(record_ws_fieldsimd PROPERTIES LABELS "record;gateway" TIMEOUT 300)
 endif()

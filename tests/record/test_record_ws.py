@@ -211,6 +211,37 @@ class RecordOp(unittest.TestCase):
             self.assertTrue(m, text)
             self.assertEqual(m.group(2), m.group(3))
 
+    def test_fieldsim_ctl_records_and_replays(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            srv = Server(config(tmp, {"state_hz": 50}), tmp)
+            gw = ["--gateway", "127.0.0.1:%d" % srv.port]
+            try:
+                def ctl(*args, token=ADMIN):
+                    out = subprocess.run([CTL] + list(args) + gw + ["--token", token],
+                                         capture_output=True, text=True, timeout=60)
+                    return out.returncode, out.stdout + out.stderr
+                rc, text = ctl("record", "start", "1", "--name", "ctl.mcap", token=OBSERVER)
+                self.assertEqual(rc, 1, text)  # refused: observers do not record
+                self.assertIn("forbidden", text)
+                rc, text = ctl("record", "start", "1", "--name", "ctl.mcap")
+                self.assertEqual(rc, 0, text)
+                self.assertEqual(json.loads(text)["path"], os.path.join(tmp, "ctl.mcap"))
+                time.sleep(0.5)
+                rc, text = ctl("record", "stop", "1")
+                self.assertEqual(rc, 0, text)
+                self.assertGreater(json.loads(text)["messages"], 5)
+                rc, text = ctl("replay", "ctl.mcap", "--rtf", "0.5")
+                self.assertEqual(rc, 0, text)
+                live = json.loads(text)["instance"]
+                rc, text = ctl("replay-seek", live, "5")
+                self.assertEqual(rc, 0, text)
+                rc, text = ctl("record", "stop", "2")
+                self.assertEqual(rc, 1, text)  # not being recorded
+            finally:
+                srv.stop()
+            rc, text = replay_check(os.path.join(tmp, "ctl.mcap"))
+            self.assertEqual(rc, 0, text)
+
     def test_record_op_refused_when_disabled(self):
         with tempfile.TemporaryDirectory() as tmp:
             srv = Server(config(tmp, {"enabled": False}), tmp)
@@ -241,6 +272,7 @@ if __name__ == "__main__":
     ap = argparse.ArgumentParser()
     ap.add_argument("--fieldsimd", required=True)
     ap.add_argument("--model", required=True)
+    ap.add_argument("--ctl", required=True)
     args, rest = ap.parse_known_args()
-    FIELDSIMD, MODEL = args.fieldsimd, args.model
+    FIELDSIMD, MODEL, CTL = args.fieldsimd, args.model, args.ctl
     unittest.main(argv=[sys.argv[0]] + rest, verbosity=2)
