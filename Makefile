@@ -7,12 +7,18 @@ BUILD      ?= build
 JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_ARGS ?=
 
-.PHONY: all deps build run test test-fast test-asan test-tsan bench soak fuzz format clean
+.PHONY: all deps deps-test deps-bench build run test test-fast test-asan test-tsan bench soak fuzz format clean
 
 all: build
 
+# What running needs (make run, make build); make test adds the test tools
+# (chromium, clang, ...), make bench the plotting.
 deps:
-	@sh scripts/install-deps.sh
+	@sh scripts/install-deps.sh run
+deps-test:
+	@sh scripts/install-deps.sh test
+deps-bench:
+	@sh scripts/install-deps.sh bench
 
 build: deps
 	@cmake -S . -B $(BUILD)/release -DCMAKE_BUILD_TYPE=Release $(CMAKE_ARGS) >/dev/null
@@ -25,7 +31,7 @@ run: build
 	$(BUILD)/release/server/fieldsimd
 
 # Everything, from scratch, in its own build directories.
-test: deps
+test: deps-test
 	@rm -rf $(BUILD)/test $(BUILD)/asan $(BUILD)/tsan
 	$(MAKE) --no-print-directory test-fast test-asan test-tsan
 
@@ -49,7 +55,7 @@ test-tsan:
 
 # Longer libFuzzer runs of the gateway's message parser and its dispatcher (FUZZ_SECONDS each, default 600).
 FUZZ_SECONDS ?= 600
-fuzz: deps
+fuzz: deps-test
 	cmake -S . -B $(BUILD)/fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFS_FUZZ_SECONDS=$(FUZZ_SECONDS) -DFS_FUZZ_DISPATCH_SECONDS=$(FUZZ_SECONDS) $(CMAKE_ARGS) >/dev/null
 	cmake --build $(BUILD)/fuzz --target fuzz_proto_bin fuzz_dispatch_bin
 	cd $(BUILD)/fuzz && ctest --output-on-failure -R 'gateway_fuzz_(proto|dispatch)'
@@ -61,7 +67,7 @@ soak: build
 		--duration 1800 --report 60 --csv $(BUILD)/soak.csv
 
 # The benchmark set; rewrites docs/benchmarks.md and docs/img/.
-bench: build
+bench: deps-bench build
 	sh scripts/bench.sh $(BUILD)/release
 
 format:

@@ -117,7 +117,10 @@ typedef struct fieldsimd {
 #endif
 #ifdef FS_HAVE_GATEWAY
     fs_gateway *gateway;
-    fs_gateway *metrics; /* --metrics-port without a gateway: /metrics, /healthz only */
+    fs_gateway *metrics; /* --metrics-port: /metrics, /healthz only */
+#endif
+#if defined(FS_HAVE_GATEWAY) && defined(FS_HAVE_DDS)
+    fs_dds_client *metrics_dds; /* its DDS client when there is no engine */
 #endif
 } fieldsimd;
 
@@ -237,12 +240,27 @@ static int fieldsimd_assemble(fieldsimd *f, const fs_config *cfg, const opts *o,
             return 1;
         }
     }
-    if (o->metrics_port >= 0 && gw_cfg)
-        fprintf(stderr, "fieldsimd: note: the gateway serves /metrics; --metrics-port ignored\n");
-    if (o->metrics_port >= 0 && !gw_cfg && f->engine) {
+    /* --metrics-port: /metrics and /healthz alone, plain HTTP, beside the
+     * gateway or without one (a container's health probe needs no token and
+     * no TLS); over the engine, or with its own DDS client when there is
+     * none (gateway-only). */
+    if (o->metrics_port >= 0) {
+        fs_dds_client *mdds = NULL;
+#ifdef FS_HAVE_DDS
+        if (!f->engine) {
+            char id[32];
+            snprintf(id, sizeof id, "metrics-%ld", (long)getpid());
+            f->metrics_dds = fs_dds_client_create(cfg->dds_domain, id, false, err, sizeof err);
+            if (!f->metrics_dds) {
+                fprintf(stderr, "fieldsimd: metrics dds: %s\n", err);
+                return 1;
+            }
+            mdds = f->metrics_dds;
+        }
+#endif
         json_t *mc = json_pack("{s:I, s:s, s:b}", "port", (json_int_t)o->metrics_port, "bind",
                                o->metrics_bind ? o->metrics_bind : "127.0.0.1", "metrics_only", 1);
-        f->metrics = fs_gateway_create(f->engine, NULL, mc, err, sizeof err);
+        f->metrics = fs_gateway_create(f->engine, mdds, mc, err, sizeof err);
         json_decref(mc);
         if (!f->metrics || fs_gateway_start(f->metrics, err, sizeof err)) {
             fprintf(stderr, "fieldsimd: metrics: %s\n", err);
@@ -291,6 +309,10 @@ static void fieldsimd_teardown(fieldsimd *f)
 #ifdef FS_HAVE_GATEWAY
     fs_gateway_destroy(f->metrics);
     fs_gateway_destroy(f->gateway);
+#ifdef FS_HAVE_DDS
+    if (f->metrics_dds)
+        fs_dds_client_destroy(f->metrics_dds);
+#endif
 #endif
 #ifdef FS_HAVE_DDS
     if (f->dds_client)
