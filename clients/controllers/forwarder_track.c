@@ -23,6 +23,7 @@
 #include <string.h>
 
 #include "dds_client.h"
+#include "fs_cli.h"
 
 #define R2D (180.0 / M_PI)
 
@@ -96,13 +97,21 @@ static int parse(int argc, char **argv, args *a)
     return a->tf > 0 && a->settle >= 0 && a->rate > 0 ? 0 : -1;
 }
 
+static void usage(FILE *out)
+{
+    fprintf(out, "usage: fieldsim-forwarder-track [--domain N] [--server ID] [--instance "
+                 "ID] [--tf S] [--settle S] [--rate R] [--goal DEG] [--ki 1/S] [--hold S] "
+                 "[--delta S,B,K]\n"
+                 "Exit status: 0 done, 1 the run fell short (goal, cycles) or a request was "
+                 "refused, 2 usage, 3 no DDS participant or no instance.\n");
+}
+
 int main(int argc, char **argv)
 {
+    fs_cli_standard(argc, argv, "fieldsim-forwarder-track", usage);
     args a;
     if (parse(argc, argv, &a)) {
-        fprintf(stderr, "usage: fieldsim-forwarder-track [--domain N] [--server ID] [--instance "
-                        "ID] [--tf S] [--settle S] [--rate R] [--goal DEG] [--ki 1/S] [--hold S] "
-                        "[--delta S,B,K]\n");
+        usage(stderr);
         return 2;
     }
     char err[256];

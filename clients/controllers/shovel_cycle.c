@@ -22,6 +22,7 @@
 #include <string.h>
 
 #include "dds_client.h"
+#include "fs_cli.h"
 
 #define N_PHASES 6
 static const char *const phase_names[N_PHASES] = {"swing empty", "approach",     "dig",
@@ -88,12 +89,20 @@ static int advance(fs_dds_client *c, uint64_t inst, unsigned steps, uint64_t *st
     return 0;
 }
 
+static void usage(FILE *out)
+{
+    fprintf(out, "usage: fieldsim-shovel-cycle [--domain N] [--server ID] [--instance ID] "
+                 "[--cycles N] [--hard] [--batch STEPS] [--max-sim S]\n"
+                 "Exit status: 0 done, 1 the run fell short (goal, cycles) or a request was "
+                 "refused, 2 usage, 3 no DDS participant or no instance.\n");
+}
+
 int main(int argc, char **argv)
 {
+    fs_cli_standard(argc, argv, "fieldsim-shovel-cycle", usage);
     args a;
     if (parse(argc, argv, &a)) {
-        fprintf(stderr, "usage: fieldsim-shovel-cycle [--domain N] [--server ID] [--instance ID] "
-                        "[--cycles N] [--hard] [--batch STEPS] [--max-sim S]\n");
+        usage(stderr);
         return 2;
     }
     char err[256];

@@ -23,22 +23,23 @@
 #include <time.h>
 
 #include "ctl_gateway.h"
+#include "fs_cli.h"
 #include "dds_client.h"
 
-static void usage(void)
+static void usage(FILE *out)
 {
-    fprintf(stderr, "usage: fieldsim-ctl [--domain N] [--timeout S] COMMAND [ARGS]\n"
-                    "  servers | list\n"
-                    "  create MACHINE [--server ID] [--overrides JSON] [--dt S] [--rate R] "
-                    "[--publish HZ]\n"
-                    "  destroy|pause|resume|reset|take|release INSTANCE\n"
-                    "  step INSTANCE N | rate INSTANCE R | publish INSTANCE HZ\n"
-                    "  lockstep INSTANCE on|off [--lock-timeout S] [--fallback run|pause]\n"
-                    "  ping [SERVER] | watch INSTANCE [--count N]\n"
-                    "  record start|stop INSTANCE [--name F.mcap] [--state-hz HZ] | "
-                    "replay NAME.mcap [--rtf R]\n"
-                    "  | replay-seek INSTANCE STEP   (through a gateway: [--gateway HOST:PORT] "
-                    "[--token T])\n");
+    fprintf(out, "usage: fieldsim-ctl [--domain N] [--timeout S] COMMAND [ARGS]\n"
+                 "  servers | list\n"
+                 "  create MACHINE [--server ID] [--overrides JSON] [--dt S] [--rate R] "
+                 "[--publish HZ]\n"
+                 "  destroy|pause|resume|reset|take|release INSTANCE\n"
+                 "  step INSTANCE N | rate INSTANCE R | publish INSTANCE HZ\n"
+                 "  lockstep INSTANCE on|off [--lock-timeout S] [--fallback run|pause]\n"
+                 "  ping [SERVER] | watch INSTANCE [--count N]\n"
+                 "  record start|stop INSTANCE [--name F.mcap] [--state-hz HZ] | "
+                 "replay NAME.mcap [--rtf R]\n"
+                 "  | replay-seek INSTANCE STEP   (through a gateway: [--gateway HOST:PORT] "
+                 "[--token T])\n");
 }
 
 static int parse_u64(const char *s, uint64_t *out)
@@ -175,6 +176,7 @@ static int cmd_watch(fs_dds_client *c, uint64_t inst, long count, int all, doubl
 
 int main(int argc, char **argv)
 {
+    fs_cli_standard(argc, argv, "fieldsim-ctl", usage);
     int domain = 0;
     double timeout = 3.0;
     const char *env = getenv("FIELDSIM_DOMAIN");
@@ -189,12 +191,12 @@ int main(int argc, char **argv)
                  parse_num(argv[i + 1], &timeout) == 0)
             i++;
         else {
-            usage();
+            usage(stderr);
             return 2;
         }
     }
     if (i >= argc) {
-        usage();
+        usage(stderr);
         return 2;
     }
     const char *cmd = argv[i++];
@@ -329,7 +331,7 @@ int main(int argc, char **argv)
         goto done;
     }
 usage:
-    usage();
+    usage(stderr);
     rc = 2;
 done:
     fs_dds_client_destroy(c);

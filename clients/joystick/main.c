@@ -22,6 +22,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "fs_cli.h"
 #include "catalog.h"
 #include "fs_paths.h"
 #include "joy_station.h"
@@ -50,12 +51,12 @@ static void sleep_until(double t)
         ;
 }
 
-static void usage(void)
+static void usage(FILE *out)
 {
-    fprintf(stderr, "usage: fieldsim-joy [--machine forwarder|shovel] [--mapping FILE]\n"
-                    "         [--instance ID] [--no-create] [--force]\n"
-                    "         [--url ws://HOST:PORT | --host H --port P] [--token T]\n"
-                    "         [--dds [--domain N]] [--virtual] [--duration S] [--quiet]\n");
+    fprintf(out, "usage: fieldsim-joy [--machine forwarder|shovel] [--mapping FILE]\n"
+                 "         [--instance ID] [--no-create] [--force]\n"
+                 "         [--url ws://HOST:PORT | --host H --port P] [--token T]\n"
+                 "         [--dds [--domain N]] [--virtual] [--duration S] [--quiet]\n");
 }
 
 static int parse_url(const char *url, char *host, size_t cap, int *port)
@@ -73,6 +74,7 @@ static int parse_url(const char *url, char *host, size_t cap, int *port)
 
 int main(int argc, char **argv)
 {
+    fs_cli_standard(argc, argv, "fieldsim-joy", usage);
     const char *machine = "forwarder", *mapping = NULL, *instance = "", *token = NULL;
     char host[128] = "127.0.0.1";
     int port = 8080, use_dds = 0, domain = 0, may_create = 1, force = 0, virt = 0, quiet = 0;
@@ -112,7 +114,7 @@ int main(int argc, char **argv)
         else if (strcmp(a, "--quiet") == 0)
             quiet = 1;
         else {
-            usage();
+            usage(stderr);
             return 2;
         }
     }

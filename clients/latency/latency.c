@@ -41,6 +41,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "fs_cli.h"
 #include "gwc.h"
 #include "latency_rig.h"
 #include "rig_server.h"
@@ -230,13 +231,13 @@ static int parse_list(const char *s, int *out, int cap)
     return n;
 }
 
-static void usage(void)
+static void usage(FILE *out)
 {
-    fprintf(stderr, "usage: fieldsim-latency [--ws | --dds] [--domain N] [--host H] [--port P | "
-                    "--spawn FIELDSIMD]\n"
-                    "         [--clients 1,10,100] [--commands N] [--hz F] [--machine M]\n"
-                    "         [--publish-hz F] [--sub-rate F] [--timeout S] [--load K]\n"
-                    "         [--csv SUMMARY.csv] [--samples SAMPLES.csv]\n");
+    fprintf(out, "usage: fieldsim-latency [--ws | --dds] [--domain N] [--host H] [--port P | "
+                 "--spawn FIELDSIMD]\n"
+                 "         [--clients 1,10,100] [--commands N] [--hz F] [--machine M]\n"
+                 "         [--publish-hz F] [--sub-rate F] [--timeout S] [--load K]\n"
+                 "         [--csv SUMMARY.csv] [--samples SAMPLES.csv]\n");
 }
 
 static int parse_args(int argc, char **argv, opts *o)
@@ -299,9 +300,10 @@ static int parse_args(int argc, char **argv, opts *o)
 
 int main(int argc, char **argv)
 {
+    fs_cli_standard(argc, argv, "fieldsim-latency", usage);
     opts o;
     if (parse_args(argc, argv, &o) != 0) {
-        usage();
+        usage(stderr);
         return 2;
     }
     rig_server srv = {.pid = -1};

@@ -32,6 +32,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "fs_cli.h"
 #include "gwc.h"
 #include "rig_proc.h"
 #include "rig_server.h"
@@ -590,13 +591,13 @@ static int memory_grew(rig *r, double *first, double *last)
 
 /* ---- main -------------------------------------------------------------- */
 
-static void usage(void)
+static void usage(FILE *out)
 {
-    fprintf(stderr, "usage: fieldsim-soak [--duration S] [--report S] [--fault S]\n"
-                    "         [--spawn FIELDSIMD | --port P --domain N [--pid PID]] [--host H]\n"
-                    "         [--ws N] [--dds N] [--observers N] [--life MIN,MAX]\n"
-                    "         [--cmd-hz F] [--sub-hz F] [--csv FILE] [--no-dds]\n"
-                    "         [--rss-growth F] [--rss-slack-mb M]\n");
+    fprintf(out, "usage: fieldsim-soak [--duration S] [--report S] [--fault S]\n"
+                 "         [--spawn FIELDSIMD | --port P --domain N [--pid PID]] [--host H]\n"
+                 "         [--ws N] [--dds N] [--observers N] [--life MIN,MAX]\n"
+                 "         [--cmd-hz F] [--sub-hz F] [--csv FILE] [--no-dds]\n"
+                 "         [--rss-growth F] [--rss-slack-mb M]\n");
 }
 
 static int parse(int argc, char **argv, soak_opts *o, const char **spawn_path)
@@ -675,10 +676,11 @@ static int parse(int argc, char **argv, soak_opts *o, const char **spawn_path)
 
 int main(int argc, char **argv)
 {
+    fs_cli_standard(argc, argv, "fieldsim-soak", usage);
     static rig r;
     const char *spawn_path;
     if (parse(argc, argv, &r.o, &spawn_path) != 0) {
-        usage();
+        usage(stderr);
         return 2;
     }
     char err[256];

@@ -43,6 +43,8 @@ target_include_directories(
   fs_dds_client PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}>
                        $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
                        $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/server/model>
+                       $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/server/paths>
+                       $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/server/paths>
                        $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/fieldsim>)
 target_link_libraries(fs_dds_client PUBLIC CycloneDDS::ddsc Threads::Threads)
 set_target_properties(fs_dds_client PROPERTIES OUTPUT_NAME fieldsim-client EXPORT_NAME client
@@ -54,6 +56,7 @@ set(FS_CLIENT_HEADERS
     ${CMAKE_CURRENT_SOURCE_DIR}/dds_client.h ${CMAKE_CURRENT_SOURCE_DIR}/dds_qos.h
     ${CMAKE_CURRENT_SOURCE_DIR}/wire.h ${CMAKE_CURRENT_BINARY_DIR}/fieldsim.h
     ${CMAKE_CURRENT_BINARY_DIR}/wire_machines.h ${CMAKE_SOURCE_DIR}/server/model/model.h
+    ${CMAKE_SOURCE_DIR}/server/paths/fs_cli.h ${CMAKE_BINARY_DIR}/server/paths/fs_version.h
     CACHE INTERNAL "")
 # The complete IDL (with the generated machine types) is what installs.
 set(FS_GENERATED_IDL ${CMAKE_CURRENT_BINARY_DIR}/fieldsim.idl CACHE INTERNAL "")

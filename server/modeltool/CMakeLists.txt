@@ -47,4 +47,4 @@ add_executable(fieldsim-model
   shovel_sim.c
   shovel_urdf.c
   replay_cli.c)
-target_link_libraries(fieldsim-model PRIVATE fs_modeltool_util fs_ident fs_model fs_record PkgConfig::JANSSON)
+target_link_libraries(fieldsim-model PRIVATE fs_modeltool_util fs_ident fs_model fs_record fs_paths PkgConfig::JANSSON)

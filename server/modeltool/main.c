@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "fs_version.h"
 
 static void usage(FILE *f)
 {
@@ -14,6 +15,12 @@ static void usage(FILE *f)
 
 int main(int argc, char **argv)
 {
+    /* only as the first argument: "fieldsim-model forwarder --help" is the
+     * machine's own help */
+    if (argc >= 2 && (!strcmp(argv[1], "--version") || !strcmp(argv[1], "-V"))) {
+        FS_PRINT_VERSION("fieldsim-model");
+        return 0;
+    }
     if (argc < 2 || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
         usage(argc < 2 ? stderr : stdout);
         return argc < 2 ? 2 : 0;

@@ -37,3 +37,14 @@ add_test(NAME deploy_metrics
                  --fieldsimd $<TARGET_FILE:fieldsimd> --version ${PROJECT_VERSION})
 set_tests_properties(deploy_metrics PROPERTIES LABELS "deploy" TIMEOUT 120)
 fs_unit_test(test_late_counter test_late_counter.c LIBS fs_gateway)
+
+# --help / --version / a bad option, the same in every program.
+set(_progs fieldsimd fieldsim-ctl fieldsim-joy fieldsim-model fieldsim-latency fieldsim-soak
+           fieldsim-forwarder-track fieldsim-shovel-cycle)
+set(_files "")
+foreach(p ${_progs})
+  list(APPEND _files $<TARGET_FILE:${p}>)
+endforeach()
+add_test(NAME deploy_programs_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_programs_cli.sh
+                                          ${PROJECT_VERSION} ${_files})
+set_tests_properties(deploy_programs_cli PROPERTIES LABELS "deploy" TIMEOUT 120)
