@@ -10,7 +10,9 @@
  *     publish INSTANCE HZ             state publication rate
  *     lockstep INSTANCE on|off [--lock-timeout S] [--fallback run|pause]
  *     ping [SERVER]                   request round trip to a server
- *     watch INSTANCE [--count N]      print the instance's state as it arrives
+ *     watch INSTANCE [--count N] [--format text|jsonl|csv]
+ *                                     print the instance's state as it arrives
+ *                                     (jsonl / csv: every field; ctl_format.c)
  *     record start|stop INSTANCE, replay NAME.mcap, replay-seek INSTANCE STEP
  *                                     through a gateway (ctl_gateway.c)
  * Exit status: 0 ok, 1 the server refused (reason printed), 2 usage, 3 no reply.
@@ -22,6 +24,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "ctl_format.h"
 #include "ctl_gateway.h"
 #include "fs_cli.h"
 #include "dds_client.h"
@@ -35,7 +38,7 @@ static void usage(FILE *out)
                  "  destroy|pause|resume|reset|take|release INSTANCE\n"
                  "  step INSTANCE N | rate INSTANCE R | publish INSTANCE HZ\n"
                  "  lockstep INSTANCE on|off [--lock-timeout S] [--fallback run|pause]\n"
-                 "  ping [SERVER] | watch INSTANCE [--count N]\n"
+                 "  ping [SERVER] | watch INSTANCE [--count N] [--all] [--format text|jsonl|csv]\n"
                  "  record start|stop INSTANCE [--name F.mcap] [--state-hz HZ] | "
                  "replay NAME.mcap [--rtf R]\n"
                  "  | replay-seek INSTANCE STEP   (through a gateway: [--gateway HOST:PORT] "
@@ -146,7 +149,8 @@ static void print_state(fs_wire_machine m, void *sample, int all)
     fflush(stdout);
 }
 
-static int cmd_watch(fs_dds_client *c, uint64_t inst, long count, int all, double timeout)
+static int cmd_watch(fs_dds_client *c, uint64_t inst, long count, int all, int format,
+                     double timeout)
 {
     fs_dds_instance_entry e;
     if (fs_dds_wait_instance(c, inst, true, timeout, &e) != 0) {
@@ -169,7 +173,15 @@ static int cmd_watch(fs_dds_client *c, uint64_t inst, long count, int all, doubl
             fprintf(stderr, "fieldsim-ctl: watch: no state within %.1f s\n", timeout);
             return 3;
         }
-        print_state(m, &st, all);
+        if (format == CTL_FORMAT_JSONL) {
+            ctl_print_jsonl(t, &st);
+        } else if (format == CTL_FORMAT_CSV) {
+            if (i == 0)
+                ctl_print_csv_header(t);
+            ctl_print_csv(t, &st);
+        } else {
+            print_state(m, &st, all);
+        }
     }
     return 0;
 }
@@ -318,16 +330,19 @@ int main(int argc, char **argv)
     }
     if (strcmp(cmd, "watch") == 0) {
         long count = 0;
-        int all = 0;
+        int all = 0, format = CTL_FORMAT_TEXT;
         for (; i < argc; i++) {
             if (strcmp(argv[i], "--count") == 0 && i + 1 < argc)
                 count = atol(argv[++i]);
             else if (strcmp(argv[i], "--all") == 0)
                 all = 1;
+            else if (strcmp(argv[i], "--format") == 0 && i + 1 < argc &&
+                     (format = ctl_format_parse(argv[++i])) >= 0)
+                ;
             else
                 goto usage;
         }
-        rc = cmd_watch(c, inst, count, all, timeout);
+        rc = cmd_watch(c, inst, count, all, format, timeout);
         goto done;
     }
 usage:

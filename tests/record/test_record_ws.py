@@ -9,6 +9,8 @@ is the client. Usage: test_record_ws.py --fieldsimd BIN --model BIN
 """
 import argparse
 import asyncio
+import csv
+import io
 import json
 import math
 import os
@@ -226,14 +228,14 @@ class RecordOp(unittest.TestCase):
                 rc, text = ctl("record", "start", "1", "--name", "ctl.mcap")
                 self.assertEqual(rc, 0, text)
                 self.assertEqual(json.loads(text)["path"], os.path.join(tmp, "ctl.mcap"))
-                time.sleep(0.5)
+                time.sleep(1.0)
                 rc, text = ctl("record", "stop", "1")
                 self.assertEqual(rc, 0, text)
                 self.assertGreater(json.loads(text)["messages"], 5)
-                rc, text = ctl("replay", "ctl.mcap", "--rtf", "0.5")
+                rc, text = ctl("replay", "ctl.mcap", "--rtf", "0.1")
                 self.assertEqual(rc, 0, text)
                 live = json.loads(text)["instance"]
-                rc, text = ctl("replay-seek", live, "5")
+                rc, text = ctl("replay-seek", live, "600")  # ahead of a 0.1x replay
                 self.assertEqual(rc, 0, text)
                 rc, text = ctl("record", "stop", "2")
                 self.assertEqual(rc, 1, text)  # not being recorded
@@ -241,6 +243,57 @@ class RecordOp(unittest.TestCase):
                 srv.stop()
             rc, text = replay_check(os.path.join(tmp, "ctl.mcap"))
             self.assertEqual(rc, 0, text)
+
+    def test_ctl_watch_jsonl_and_csv(self):
+        """fieldsim-ctl watch --format jsonl|csv over DDS (a private domain):
+        strict JSON (no NaN), every field; CSV with units in the header."""
+        with tempfile.TemporaryDirectory() as tmp:
+            dom = str(150 + os.getpid() % 80)
+            env = dict(os.environ)
+            env["CYCLONEDDS_URI"] = "file://" + os.path.abspath(
+                os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "config",
+                             "cyclonedds.xml"))
+            srv = subprocess.Popen([FIELDSIMD, "--domain", dom, "--no-gateway", "--workers", "1"],
+                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+            try:
+                def ctl(*args):
+                    out = subprocess.run([CTL, "--domain", dom, "--timeout", "5"] + list(args),
+                                         capture_output=True, text=True, timeout=60, env=env)
+                    self.assertEqual(out.returncode, 0, out.stdout + out.stderr)
+                    return out.stdout
+                inst = None
+                deadline = time.monotonic() + 20
+                while inst is None and time.monotonic() < deadline:
+                    for line in ctl("list").splitlines()[1:]:
+                        cols = line.split()
+                        if len(cols) > 2 and cols[2] == "forwarder":
+                            inst = cols[0]
+                    time.sleep(0.2)
+                self.assertIsNotNone(inst)
+
+                def strict(text):
+                    return json.loads(text, parse_constant=lambda c: self.fail("%s in JSON" % c))
+                rows = [strict(l) for l in ctl("watch", inst, "--count", "5", "--format",
+                                               "jsonl").splitlines()]
+                self.assertEqual(len(rows), 5)
+                for r in rows:
+                    self.assertIn("step", r)
+                    self.assertIn("q", r)
+                    self.assertEqual(len(r["q"]), 5)
+                lines = list(csv.reader(io.StringIO(
+                    ctl("watch", inst, "--count", "5", "--format", "csv"))))
+                self.assertEqual(len(lines), 6)
+                head = lines[0]
+                self.assertEqual(head[:2], ["step", "sim_time [s]"])
+                self.assertIn("q[1] [rad]", head)
+                self.assertIn("base[0] [m, rad]", head)
+                for cells in lines[1:]:
+                    self.assertEqual(len(cells), len(head))
+                    int(cells[0])
+                    float(cells[1])
+            finally:
+                srv.terminate()
+                srv.wait(20)
 
     def test_record_op_refused_when_disabled(self):
         with tempfile.TemporaryDirectory() as tmp:
