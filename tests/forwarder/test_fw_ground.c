@@ -297,8 +297,9 @@ static void static_tipover_on_slope(void **st)
  * side, a tree at the tip tips the rigid machine when the COM reaches the
  * wheel line y = −l_roll/2: M c_y + m y_tip = −(M + m) l_roll/2. The tree is
  * ramped slowly in set-point mode (the controller's feed-forward follows the
- * load); the machine must overturn within 0.5% of that mass (the stiff tires roll it by ~1e-4 rad; the slow ramp adds no inertia to speak of), stay upright
- * below it, and count a stability warning on the way. */
+ * load); the machine must overturn within 0.5% of that mass (the stiff tires roll it by ~1e-4 rad;
+ * the slow ramp adds no inertia to speak of), stay upright below it, and count a stability warning
+ * on the way. */
 static void tree_at_reach_tips(void **st)
 {
     (void)st;
@@ -542,6 +543,31 @@ static void tool_contact_stops_head(void **st)
     assert_true(ft <= p.tool_mu * o.tool_force[2] * 1.0001);
 }
 
+/* Far from the margin the measure is refreshed every stability_every steps:
+ * it agrees with the every-step measure (the inertial terms over 10 ms
+ * instead of 1 ms of a machine nearly at rest), and near the margin both
+ * evaluate every step. */
+static void stability_refresh_rate(void **st)
+{
+    (void)st;
+    double theta[2];
+    for (int k = 0; k < 2; k++) {
+        fs_fw_params p;
+        fs_fw_params_default(&p);
+        p.stability_every = k ? 10 : 1;
+        finalize(&p);
+        fs_fw_state s;
+        fs_fw_state_init(&p, &s);
+        fs_fw_command c;
+        fs_fw_command_neutral(&p, &c);
+        for (int i = 0; i < 1000; i++)
+            fs_fw_step(&p, &s, &c, 1e-3);
+        theta[k] = s.stability;
+    }
+    assert_true(theta[0] > 0.45); /* far from the margin: the slow refresh applies */
+    assert_close_abs(theta[1], theta[0], 1e-4);
+}
+
 /* Same inputs, same bits: the contact path is deterministic. */
 static void deterministic_on_terrain(void **st)
 {
@@ -571,7 +597,8 @@ int main(void)
         cmocka_unit_test(wheels_lift_off),           cmocka_unit_test(static_tipover_on_slope),
         cmocka_unit_test(tree_at_reach_tips),        cmocka_unit_test(settles_on_slope),
         cmocka_unit_test(grid_equals_plane),         cmocka_unit_test(tool_contact_energy),
-        cmocka_unit_test(tool_contact_stops_head),   cmocka_unit_test(deterministic_on_terrain),
+        cmocka_unit_test(tool_contact_stops_head),   cmocka_unit_test(stability_refresh_rate),
+        cmocka_unit_test(deterministic_on_terrain),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

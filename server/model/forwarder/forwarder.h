@@ -63,6 +63,8 @@ typedef struct fs_fw_state {
     double stability, stability_beta; /* force-angle θ_min [rad], β_min [N m] */
     double vc_prev[3], L_prev[3];     /* mass state of the previous step (inertial terms) */
     int mom_valid;                    /* vc_prev / L_prev hold */
+    int stab_age;                     /* steps since the measure was last evaluated */
+    double stab_dt;                   /* time since then [s] */
     int below_warn;                   /* stability under stability_warn now */
     uint32_t stability_warnings;      /* event counter: entries below the warning margin */
     uint32_t overturned;              /* 1: past the tip-over point; frozen until a reset */

@@ -337,15 +337,34 @@ static void end_of_step(step_ctx *c, fs_fw_state *s, double dt)
             s->tool_speed =
                 fmax(s->tool_speed, fs_v3_norm(f.v[p->n_arm == 5 && k == 0 ? 5 : p->n_arm + 1]));
 
+    if (nb && (fabs(s->q[1]) > p->overturn_angle || fabs(s->q[2]) > p->overturn_angle))
+        s->overturned = 1;
+    /* The force-angle measure costs about a sixth of a step: far from the
+     * margin (θ above 3× the warning margin, every wheel loaded, the tool off
+     * the ground) it is refreshed every stability_every steps, near it every
+     * step (docs/models.md F15). */
+    s->stab_dt += dt;
+    int lifted = 0;
+    if (nb && p->contact == FS_FW_CONTACT_WHEELS)
+        for (int i = 0; i < FS_FW_NWHEELS; i++)
+            lifted |= !(ct.wheel_load[i] > 0.0);
+    const int near = !(s->stability > 3.0 * p->stability_warn) || lifted ||
+                     ct.tool_force[2] != 0.0 || !s->mom_valid;
+    if (!near && ++s->stab_age < p->stability_every)
+        return;
+    s->stab_age = 0;
     /* Force-angle measure: f_r = gravity − M a_c + tool contact, n_r about
-     * the COM = −dL/dt + moments of the tool contact (fw_stability.h). */
+     * the COM = −dL/dt + moments of the tool contact (fw_stability.h), the
+     * inertial terms over the time since the last evaluation. */
+    const double h = s->stab_dt;
+    s->stab_dt = 0.0;
     fs_fw_mass_state ms;
     fs_fw_mass_state_at(p, c->m, &f, &ms);
     double fr[3] = {0.0, 0.0, -ms.mass * p->g}, nr[3] = {0, 0, 0};
     if (s->mom_valid)
         for (int k = 0; k < 3; k++) {
-            fr[k] -= ms.mass * (ms.vc[k] - s->vc_prev[k]) / dt;
-            nr[k] -= (ms.L[k] - s->L_prev[k]) / dt;
+            fr[k] -= ms.mass * (ms.vc[k] - s->vc_prev[k]) / h;
+            nr[k] -= (ms.L[k] - s->L_prev[k]) / h;
         }
     for (int t = 0; t < FS_FW_NTOOL; t++) {
         double r[3], mo[3];
@@ -364,8 +383,7 @@ static void end_of_step(step_ctx *c, fs_fw_state *s, double dt)
     if (below && !s->below_warn)
         s->stability_warnings++;
     s->below_warn = below;
-    if (nb && (fs_fw_past_tipping(p, c->m, &f, ms.c) || fabs(s->q[1]) > p->overturn_angle ||
-               fabs(s->q[2]) > p->overturn_angle))
+    if (nb && fs_fw_past_tipping(p, c->m, &f, ms.c))
         s->overturned = 1;
 }
 

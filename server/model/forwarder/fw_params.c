@@ -99,6 +99,7 @@ void fs_fw_params_default(fs_fw_params *p)
     p->tool_v_slip = 0.01;    /* [P] */
     p->stability_warn = 0.15; /* [P] ~9° of force angle left */
     p->overturn_angle = 1.2;  /* [P] ~69°: far past any tipping point of this machine */
+    p->stability_every = 10;  /* [P] 100 Hz at 1 ms while θ > 3 stability_warn; 1 = every step */
 
     /* Cylinders, Table 5.1 and Sec 5.1.1–5.1.3. */
     p->l1s = 1.934, p->l2s = 0.884, p->psi_s = 2.5 * D2R;
@@ -230,6 +231,7 @@ static const param_entry entries[] = {
     F(tool_v_slip, 1e-6, 10),
     F(stability_warn, 0, 1.6),
     F(overturn_angle, 0.1, 1.5),
+    I(stability_every, 1, 1000),
     F(l1s, 1e-3, 100),
     F(l2s, 1e-3, 100),
     F(psi_s, -1, 1),

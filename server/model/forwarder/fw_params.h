@@ -100,6 +100,7 @@ typedef struct fs_fw_params {
     double tool_v_slip;    /* friction regularisation speed [m/s] */
     double stability_warn; /* force-angle margin below which a warning is counted [rad] */
     double overturn_angle; /* roll or pitch beyond which the model no longer holds [rad] */
+    int stability_every;   /* far from the margin, refresh the measure every N steps */
 
     /* --- cylinders and swing limits, Table 5.1 / Sec 5.1 ----------------- */
     double l1s, l2s, psi_s; /* stick cylinder triangle */
