@@ -48,4 +48,9 @@ if(TARGET fieldsimd AND TARGET fs_gateway AND TARGET fieldsim-model AND TARGET f
                    --fieldsimd $<TARGET_FILE:fieldsimd> --model $<TARGET_FILE:fieldsim-model>
                    --ctl $<TARGET_FILE:fieldsim-ctl>)
   set_tests_properties(record_ws_fieldsimd PROPERTIES LABELS "record;gateway" TIMEOUT 300)
+  # The Python client (clients/python) against the same real fieldsimd.
+  add_test(NAME python_client
+           COMMAND ${FS_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_python_client.py
+                   --fieldsimd $<TARGET_FILE:fieldsimd> --model $<TARGET_FILE:fieldsim-model>)
+  set_tests_properties(python_client PROPERTIES LABELS "gateway" TIMEOUT 300)
 endif()
