@@ -5,6 +5,8 @@ add_subdirectory(model)
 add_subdirectory(paths)
 add_subdirectory(engine)
 add_subdirectory(record)
+# Training exercises and scoring (pure, over model records).
+add_subdirectory(training)
 add_subdirectory(dds)
 add_subdirectory(gateway)
 # fieldsim-model: the offline command-line tool over the model library.

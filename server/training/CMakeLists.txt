@@ -1,0 +1,9 @@
+# fs_training: exercise files (exercise.h) and scoring (score.h) — pure
+# functions over model records; jansson for the exercise files only.
+if(NOT TARGET PkgConfig::JANSSON)
+  pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
+endif()
+add_library(fs_training STATIC exercise.c fieldref.c)
+target_include_directories(fs_training PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fs_training PUBLIC fs_catalog PkgConfig::JANSSON m)
+set_target_properties(fs_training PROPERTIES POSITION_INDEPENDENT_CODE ON)
