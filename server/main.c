@@ -250,7 +250,7 @@ static int fieldsimd_assemble(fieldsimd *f, const fs_config *cfg, const opts *o,
         if (!f->engine) {
             char id[32];
             snprintf(id, sizeof id, "metrics-%ld", (long)getpid());
-            f->metrics_dds = fs_dds_client_create(cfg->dds_domain, id, false, err, sizeof err);
+            f->metrics_dds = fs_dds_client_create(cfg->dds_domain, id, true, err, sizeof err);
             if (!f->metrics_dds) {
                 fprintf(stderr, "fieldsimd: metrics dds: %s\n", err);
                 return 1;

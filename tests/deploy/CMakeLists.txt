@@ -38,6 +38,11 @@ add_test(NAME deploy_metrics
 set_tests_properties(deploy_metrics PROPERTIES LABELS "deploy" TIMEOUT 120)
 fs_unit_test(test_late_counter test_late_counter.c LIBS fs_gateway)
 
+# The container deployment (root and a Docker engine; skipped otherwise).
+add_test(NAME deploy_container COMMAND ${FS_DEPLOY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_container.py)
+set_tests_properties(deploy_container PROPERTIES LABELS "deploy;container" TIMEOUT 1500
+                     SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+
 # --help / --version / a bad option, the same in every program.
 set(_progs fieldsimd fieldsim-ctl fieldsim-joy fieldsim-model fieldsim-latency fieldsim-soak
            fieldsim-forwarder-track fieldsim-shovel-cycle)
