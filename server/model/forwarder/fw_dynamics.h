@@ -97,7 +97,8 @@ typedef struct fs_fw_kin {
 } fs_fw_kin;
 
 typedef struct fs_fw_eval_cache {
-    int valid; /* 0: empty (set by the caller); 1: q, kin, L hold; -1: M failed */
+    int valid; /* 0: empty (set by the caller); 1: q, kin, L hold; 2: q and kin hold, L is
+                  the factor at a held pose (fs_fw_eval_hold); -1: M failed */
     double q[FS_FW_NMAX];
     fs_fw_kin kin;
     double L[FS_FW_NMAX * FS_FW_NMAX], inv[FS_FW_NMAX]; /* Cholesky factor, 1/L_ii */
@@ -117,6 +118,12 @@ void fs_fw_eval_arm_trig(const fs_fw_eval_cache *c, int i, double qi, double *cs
  * return its kinematics, or NULL if M is not positive definite there (the
  * cache is then emptied). */
 const fs_fw_kin *fs_fw_eval_at(const fs_fw_mech *m, fs_fw_eval_cache *c, const double *q);
+
+/* Fast path: empty the cache, then evaluate M and its factor at pose qm and
+ * hold them for every configuration fs_fw_eval_at gets until the cache is
+ * emptied again (kinematics still follow q; qm also anchors the trig).
+ * Returns 0, or -1 if M is not positive definite at qm. */
+int fs_fw_eval_hold(const fs_fw_mech *m, fs_fw_eval_cache *c, const double *qm);
 
 int fs_fw_forward_dynamics_cached(const fs_fw_mech *m, fs_fw_eval_cache *c, const double *q,
                                   const double *qd, const double *T, double *qdd);

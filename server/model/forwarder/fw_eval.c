@@ -562,6 +562,14 @@ static void chol_solve(int n, const double *L, const double *inv, const double *
 const fs_fw_kin *fs_fw_eval_at(const fs_fw_mech *m, fs_fw_eval_cache *c, const double *q)
 {
     const int n = m->n;
+    if (c->valid == 2) {
+        /* M held: the kinematics follow q, from the held pose's trig anchor. */
+        if (memcmp(c->q, q, sizeof(double) * (size_t)n) != 0) {
+            kin_fill(m, q, &c->kin, c, 0);
+            memcpy(c->q, q, sizeof(double) * (size_t)n);
+        }
+        return &c->kin;
+    }
     if (!c->valid || memcmp(c->q, q, sizeof(double) * (size_t)n) != 0) {
         /* New configuration: kinematics, M and its factor. RKN's stages 2
          * and 3 share q, so they reuse all of this; the first configuration
@@ -577,6 +585,15 @@ const fs_fw_kin *fs_fw_eval_at(const fs_fw_mech *m, fs_fw_eval_cache *c, const d
         return NULL;
     }
     return &c->kin;
+}
+
+int fs_fw_eval_hold(const fs_fw_mech *m, fs_fw_eval_cache *c, const double *qm)
+{
+    c->valid = 0;
+    if (!fs_fw_eval_at(m, c, qm))
+        return -1;
+    c->valid = 2;
+    return 0;
 }
 
 int fs_fw_forward_dynamics_cached(const fs_fw_mech *m, fs_fw_eval_cache *c, const double *q,

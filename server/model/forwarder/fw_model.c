@@ -387,6 +387,24 @@ static void end_of_step(step_ctx *c, fs_fw_state *s, double dt)
         s->overturned = 1;
 }
 
+/* The held integrator (fs_fw_integrator): M and its factor for the coming
+ * step of length h at the predicted mid-step pose q + (h/2) q̇. Holding M
+ * over the step is the midpoint rule for it: RK4's stage weights cancel
+ * its linear drift within the step, so the error is second order in h and
+ * the accuracy budget in docs/models.md F8 holds it against the full
+ * integrator. A failed factor marks the step's fault, as a failed stage
+ * does. */
+static void hold_mass_matrix(step_ctx *c, const double *q, const double *qd, double h)
+{
+    if (c->p->integrator != FS_FW_INTEGRATOR_HELD)
+        return;
+    double qm[FS_FW_NMAX];
+    for (int i = 0; i < c->p->n; i++)
+        qm[i] = q[i] + 0.5 * h * qd[i];
+    if (fs_fw_eval_hold(c->m, &c->cache, qm) != 0)
+        c->fault = 1;
+}
+
 static double clamp_unit(double a)
 {
     if (!isfinite(a))
@@ -472,14 +490,17 @@ void fs_fw_step(const fs_fw_params *p, fs_fw_state *s, const fs_fw_command *cmd,
         if (nsub < 1)
             nsub = 1;
         const double h = dt / nsub;
-        for (int k = 0; k < nsub; k++)
+        for (int k = 0; k < nsub; k++) {
+            hold_mass_matrix(&c, y, y + n, h);
             fs_rk4_step(hyd_deriv, &c, 2 * n + 9, s->t + k * h, h, y);
+        }
         memcpy(s->q, y, sizeof(double) * (size_t)n);
         memcpy(s->qd, y + n, sizeof(double) * (size_t)n);
         memcpy(s->pr, y + 2 * n, sizeof s->pr);
         memcpy(s->spool, y + 2 * n + 6, sizeof s->spool);
     } else {
         /* RKN4 (Eq. 6.1–6.7); the control law is re-evaluated at every stage. */
+        hold_mass_matrix(&c, s->q, s->qd, dt);
         fs_rkn4_step(accel, &c, n, s->t, dt, s->q, s->qd);
     }
     /* A step that fails (M not positive definite) or leaves the numbers

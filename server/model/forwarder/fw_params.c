@@ -27,6 +27,7 @@ void fs_fw_params_default(fs_fw_params *p)
     p->variant = FS_FW_8DOF;
     p->base_mode = FS_FW_BASE_EXACT;
     p->control = FS_FW_CTRL_JOYSTICK;
+    p->integrator = FS_FW_INTEGRATOR_FULL;
     p->limits = 1;
     p->tip_load = 0.0;
     p->tree_mass = 0.0;
@@ -215,6 +216,7 @@ static const param_entry entries[] = {
     F(bogie_link, 1e-3, 10),
     F(bogie_radius, 1e-3, 10),
     NI("contact", contact, 0, 1),
+    I(integrator, 0, 1),
     I(tool_contact, 0, 1),
     F(wheel_depth, 0, 10),
     NI("ground", terrain.kind, 0, 2),
@@ -320,7 +322,8 @@ static int enum_from_text(const char *key, const char *text, int *out)
         {"variant", "8dof", 8},     {"base_mode", "faithful", 0}, {"base_mode", "exact", 1},
         {"control", "setpoint", 0}, {"control", "joystick", 1},   {"control", "hydraulic", 2},
         {"control", "torque", 3},   {"contact", "lumped", 0},     {"contact", "wheels", 1},
-        {"ground", "level", 0},     {"ground", "plane", 1},       {"ground", "grid", 2},
+        {"ground", "level", 0},     {"integrator", "full", 0},    {"integrator", "held", 1},
+        {"ground", "plane", 1},     {"ground", "grid", 2},
     };
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
         if (strcmp(key, names[i].key) == 0 && strcmp(text, names[i].text) == 0) {

@@ -40,6 +40,14 @@ typedef enum {
     FS_FW_CONTACT_WHEELS = 1  /* four unilateral wheel contacts on the terrain (fw_contact.h) */
 } fs_fw_contact_mode;
 
+/* How a step integrates the rigid body (docs/models.md F8). */
+typedef enum {
+    FS_FW_INTEGRATOR_FULL = 0, /* M(q) and its factor at every stage's pose (the reference) */
+    FS_FW_INTEGRATOR_HELD = 1  /* M(q) and its factor once per step at the predicted mid-step
+                                  pose, the rest (bias, contacts, actuators) at every stage:
+                                  second order, within the budget of docs/models.md F8 */
+} fs_fw_integrator;
+
 /* How the powered joints are driven. */
 typedef enum {
     FS_FW_CTRL_SETPOINT = 0,  /* thesis Sec. 6.3, Eq. 6.17–6.25, docs/models.md F6: PD + gravity
@@ -55,6 +63,7 @@ typedef struct fs_fw_params {
     fs_fw_variant variant;
     fs_fw_base_mode base_mode;
     fs_fw_control control;
+    fs_fw_integrator integrator;
     int limits;       /* 1: start inside the joint/cylinder limits, clamp set-points
                          to them and (hydraulic mode) stop pistons at their ends;
                          0: the thesis's unlimited runs (docs/models.md F11) */
