@@ -536,9 +536,7 @@ fs_recorder *fs_recorder_create(fs_engine *e, const fs_recorder_config *c, char 
         free(r);
         return NULL;
     }
-    if (r->cfg.queue_bytes == 0)
-        r->cfg.queue_bytes = 1u << 20;
-    r->cfg.queue_bytes = FS_REC_ALIGN(r->cfg.queue_bytes);
+    r->cfg.queue_bytes = FS_REC_ALIGN(r->cfg.queue_bytes); /* 0: sized per instance */
     snprintf(r->dir, sizeof r->dir, "%s", r->cfg.dir && r->cfg.dir[0] ? r->cfg.dir : ".");
     r->cfg.dir = r->dir;
     r->e = e;
@@ -663,7 +661,12 @@ static int inst_init(fs_recorder *r, rec_inst *ri, fs_instance_id id, double hz,
     ri->params = malloc(m->params_size ? m->params_size : 1);
     ri->state0 = malloc(m->state_size ? m->state_size : 1);
     ri->obs = malloc(m->obs_size ? m->obs_size : 1);
-    ri->ring.cap = r->cfg.queue_bytes;
+    /* DEFAULT [P]: two seconds of this instance's sampled states (commands
+     * and events are small beside them), 64 KiB .. 8 MiB. */
+    double per_s = (double)(m->state_size + sizeof(rec_item)) / ((double)ri->sample_every * ri->dt);
+    double want = 2.0 * per_s;
+    want = want < 65536.0 ? 65536.0 : want > 8388608.0 ? 8388608.0 : want;
+    ri->ring.cap = r->cfg.queue_bytes ? r->cfg.queue_bytes : FS_REC_ALIGN((size_t)want);
     ri->ring.buf = malloc(ri->ring.cap);
     if (!ri->params || !ri->state0 || !ri->obs || !ri->ring.buf) {
         snprintf(err, errlen, "out of memory");

@@ -39,9 +39,10 @@ typedef struct fs_recorder_config {
                            DEFAULT 50 (pass a negative value for the default) */
     int record_all;     /* nonzero: record every instance from its creation,
                            one file per instance in dir */
-    size_t queue_bytes; /* per instance; 0 = 1 MiB (DEFAULT [P]: ~1 s of every-step
-                           forwarder states if the disk stalls) */
-    int compress;       /* nonzero: zstd chunks (DEFAULT on via -1) */
+    size_t queue_bytes; /* per instance; 0 = two seconds of its sampled states, 64 KiB
+                           .. 8 MiB (DEFAULT [P]: a 50 Hz forwarder ~0.4 MB, every
+                           step at 1 kHz 8 MiB) */
+    int compress;       /* nonzero: zstd chunks (DEFAULT 1) */
 } fs_recorder_config;
 
 void fs_recorder_config_default(fs_recorder_config *c);
