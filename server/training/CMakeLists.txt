@@ -3,7 +3,7 @@
 if(NOT TARGET PkgConfig::JANSSON)
   pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
 endif()
-add_library(fs_training STATIC exercise.c fieldref.c)
+add_library(fs_training STATIC exercise.c fieldref.c score.c)
 target_include_directories(fs_training PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fs_training PUBLIC fs_catalog PkgConfig::JANSSON m)
 set_target_properties(fs_training PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -29,8 +29,8 @@ static const char *const METRIC_NAMES[FS_MET_N_KINDS] = {
     "dumps_off_truck",
     "truck_contacts",
 };
-static const char *const TRIGGER_NAMES[FS_TRIG_N] = {"greater", "smaller", "equal", "greater_for",
-                                                     "smaller_for"};
+static const char *const TRIGGER_NAMES[FS_TRIG_N] = {"greater",     "smaller",     "equal",
+                                                     "greater_for", "smaller_for", "rises"};
 static const char *const TASK_NAMES[] = {"zones", "targets", "passes"};
 
 const char *fs_metric_kind_name(fs_metric_kind k)
@@ -502,7 +502,6 @@ static int parse_rule(const json_t *o, const char *path, fs_exercise *ex, fs_ex_
         get_string(o, path, "when", 1, when, sizeof when, err, errlen) ||
         get_string(o, path, "message", 1, r->message, sizeof r->message, err, errlen) ||
         get_string(o, path, "at", 0, at, sizeof at, err, errlen) ||
-        get_number(o, path, "value", 1, -1e12, 1e12, &r->value, err, errlen) ||
         get_number(o, path, "points", 1, -1e6, 1e6, &r->points, err, errlen) ||
         get_bool(o, path, "repeat", &r->repeat, err, errlen))
         return -1;
@@ -515,13 +514,18 @@ static int parse_rule(const json_t *o, const char *path, fs_exercise *ex, fs_ex_
     if (k == FS_TRIG_N)
         return fail(err, errlen,
                     "%s.when: unknown trigger \"%s\" (greater, smaller, equal, greater_for, "
-                    "smaller_for)",
+                    "smaller_for, rises)",
                     path, when);
     r->when = (fs_trigger_kind)k;
+    if (r->when == FS_TRIG_RISES && (json_object_get(o, "value") || r->repeat))
+        return fail(err, errlen, "%s.when: a rises rule takes no value and always repeats", path);
+    if (r->when != FS_TRIG_RISES &&
+        get_number(o, path, "value", 1, -1e12, 1e12, &r->value, err, errlen))
+        return -1;
+    int windowed = r->when == FS_TRIG_GREATER_FOR || r->when == FS_TRIG_SMALLER_FOR;
     if (get_number(o, path, "tolerance", r->when == FS_TRIG_EQUAL, 0, 1e12, &r->tolerance, err,
                    errlen) ||
-        get_number(o, path, "window_s", r->when >= FS_TRIG_GREATER_FOR, 1e-3, 1e5, &r->window_s,
-                   err, errlen))
+        get_number(o, path, "window_s", windowed, 1e-3, 1e5, &r->window_s, err, errlen))
         return -1;
     if (!strcmp(at, "end"))
         r->at_end = 1;

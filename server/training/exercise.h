@@ -72,6 +72,8 @@ typedef enum {
     FS_TRIG_EQUAL,       /* becomes |m − value| <= tolerance */
     FS_TRIG_GREATER_FOR, /* stays > value for window_s */
     FS_TRIG_SMALLER_FOR, /* stays < value for window_s */
+    FS_TRIG_RISES,       /* each record the metric is larger than at the one before
+                          * (a count: each contact, each dump off the truck) */
     FS_TRIG_N
 } fs_trigger_kind;
 

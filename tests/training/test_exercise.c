@@ -211,6 +211,8 @@ static void malformed_exercises_name_the_field(void **st)
            "points");
     EXPECT("scoring.rules[0].message: missing", NULL, "scoring", "rules", "0", "message");
     EXPECT("scoring.rules[0].at: must be", json_string("later"), "scoring", "rules", "0", "at");
+    EXPECT("scoring.rules[0].when: a rises rule takes no value", json_string("rises"), "scoring",
+           "rules", "0", "when");
     EXPECT("task: missing", NULL, "task");
 }
 
