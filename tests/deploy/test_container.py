@@ -11,7 +11,9 @@ and exits 77 (ctest: skipped).
   2. one container with a tokens file and a self-signed certificate as
      mounted secrets: /healthz, Docker's health status "healthy", a
      WebSocket client logs in with its token over wss and drives an
-     instance; it refuses to start with no tokens or with an example token;
+     instance, and so does an operator in headless Chromium through the
+     station's login field; it refuses to start with no tokens or with an
+     example token;
   3. docker/compose.yaml: a client drives an instance on each sim host
      through the gateway; `docker kill` of one sim host: its instances leave
      the directory within a bound, the other host's keep running; `down`
@@ -126,6 +128,25 @@ async def drive(c, server=None, what=""):
         await asyncio.sleep(0.05)
 
 
+def browser_step(port, token):
+    """Log in through the station in headless Chromium and drive an instance
+    (container_station.mjs; playwright-core from the browser test's lock file)."""
+    node, npm = shutil.which("node"), shutil.which("npm")
+    if not node or not npm or not os.path.exists("/usr/bin/chromium"):
+        print("container: browser step SKIPPED: needs node, npm and /usr/bin/chromium")
+        return
+    work = os.path.join(os.getcwd(), "station-browser")
+    os.makedirs(work, exist_ok=True)
+    for f in ("package.json", "package-lock.json"):
+        shutil.copy(os.path.join(SRC, "tests", "browser", f), work)
+    shutil.copy(os.path.join(HERE, "container_station.mjs"), work)
+    if not os.path.isdir(os.path.join(work, "node_modules", "playwright-core")):
+        sh(npm, "ci", "--no-audit", "--no-fund", "--loglevel=error", cwd=work)
+    r = sh(node, "container_station.mjs", cwd=work, timeout=180,
+           env=dict(os.environ, URL="https://127.0.0.1:%d/" % port, TOKEN=token))
+    print("container: " + r.stdout.strip().splitlines()[-1])
+
+
 async def single(image, d, admin):
     name = TAG + "-one"
     sh(DOCKER, "run", "-d", "--name", name, "-p", "127.0.0.1::8080", *mounts(d), image)
@@ -144,6 +165,7 @@ async def single(image, d, admin):
         iid = await drive(c, what="in the single container")
         print("container: logged in over wss with the mounted token, drove instance %s" % iid)
         await c.close()
+        browser_step(port, admin)
     finally:
         sh(DOCKER, "rm", "-f", name, check=False)
     # refusals: no tokens, an example token
