@@ -248,12 +248,16 @@ class RecordOp(unittest.TestCase):
         """fieldsim-ctl watch --format jsonl|csv over DDS (a private domain):
         strict JSON (no NaN), every field; CSV with units in the header."""
         with tempfile.TemporaryDirectory() as tmp:
-            dom = str(150 + os.getpid() % 80)
+            # A private domain as tests/dds/dds_test.h picks it, and a server
+            # id of our own: other test runs on the machine may share a domain.
+            dom = os.environ.get("FIELDSIM_TEST_DOMAIN", str(1 + os.getpid() % 200))
+            server_id = str(0x5EC0000 + os.getpid() % 65536)
             env = dict(os.environ)
             env["CYCLONEDDS_URI"] = "file://" + os.path.abspath(
                 os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "config",
                              "cyclonedds.xml"))
-            srv = subprocess.Popen([FIELDSIMD, "--domain", dom, "--no-gateway", "--workers", "1"],
+            srv = subprocess.Popen([FIELDSIMD, "--domain", dom, "--server-id", server_id,
+                                    "--no-gateway", "--workers", "1"],
                                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
             try:
                 def ctl(*args):
@@ -266,7 +270,7 @@ class RecordOp(unittest.TestCase):
                 while inst is None and time.monotonic() < deadline:
                     for line in ctl("list").splitlines()[1:]:
                         cols = line.split()
-                        if len(cols) > 2 and cols[2] == "forwarder":
+                        if len(cols) > 2 and cols[1] == server_id and cols[2] == "forwarder":
                             inst = cols[0]
                     time.sleep(0.2)
                 self.assertIsNotNone(inst)
