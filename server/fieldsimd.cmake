@@ -19,7 +19,8 @@ add_library(fs_config STATIC ${CMAKE_CURRENT_SOURCE_DIR}/config.c
 target_include_directories(fs_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fs_config PUBLIC fs_instance_options PkgConfig::JANSSON m)
 
-add_executable(fieldsimd ${CMAKE_CURRENT_SOURCE_DIR}/main.c ${CMAKE_CURRENT_SOURCE_DIR}/fieldsimd_opts.c)
+add_executable(fieldsimd ${CMAKE_CURRENT_SOURCE_DIR}/main.c ${CMAKE_CURRENT_SOURCE_DIR}/fieldsimd_opts.c
+                         ${CMAKE_CURRENT_SOURCE_DIR}/holdlog.c)
 target_link_libraries(fieldsimd PRIVATE fs_config fs_engine fs_record fs_catalog fs_dds
                                         fs_dds_client fs_gateway fs_paths Threads::Threads)
 target_compile_definitions(fieldsimd PRIVATE FS_HAVE_DDS FS_HAVE_GATEWAY)

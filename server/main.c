@@ -24,6 +24,7 @@
 #include "config.h"
 #include "fieldsimd_opts.h"
 #include "engine.h"
+#include "holdlog.h"
 #include "recorder.h"
 #include "catalog.h"
 #ifdef FS_HAVE_DDS
@@ -110,6 +111,7 @@ static int boot_instances(const fs_config *cfg, fs_engine *e, fs_dds_server *dds
  * reverse (fieldsimd_teardown), all on the main thread. */
 typedef struct fieldsimd {
     fs_engine *engine;     /* the local simulations */
+    fs_holdlog *holdlog;   /* one log line per hold of them */
     fs_recorder *recorder; /* MCAP recordings of them (server/record) */
 #ifdef FS_HAVE_DDS
     fs_dds_server *dds_server; /* the engine on the DDS domain */
@@ -132,9 +134,13 @@ static int make_engine(fieldsimd *f, const fs_config *cfg, char *err, size_t err
     ec.max_instances = cfg->max_instances;
     ec.rt_priority = cfg->rt_priority;
     f->engine = fs_engine_create(&ec, err, errlen);
-    if (!f->engine)
+    if (!f->engine) {
         fprintf(stderr, "fieldsimd: engine: %s\n", err);
-    return f->engine ? 0 : 2;
+        return 2;
+    }
+    /* Every hold, whatever its route, logged once with its instance. */
+    f->holdlog = fs_holdlog_start(f->engine, ec.max_instances);
+    return 0;
 }
 
 /* Before the boot instances, so "record.all" records them too. */
@@ -323,6 +329,7 @@ static void fieldsimd_teardown(fieldsimd *f)
     fs_recorder_destroy(f->recorder); /* completes every open recording */
     if (f->engine) {
         fs_engine_stop(f->engine);
+        fs_holdlog_stop(f->holdlog);
         fs_engine_destroy(f->engine);
     }
 }

@@ -447,9 +447,11 @@ void fs_dds_check_liveness(fs_dds_server *s)
             if (s->alive[k] == c->pub)
                 found = true;
         if (!found) {
-            unsigned released = fs_engine_client_gone(s->engine, c->id);
-            fprintf(stderr, "fieldsimd: dds: client \"%s\" gone, %u lease(s) released\n", c->name,
-                    released);
+            unsigned released = fs_engine_client_gone(s->engine, c->id, FS_HOLD_CONTROLLER_LOST);
+            fprintf(stderr,
+                    "fieldsimd: dds: client \"%s\" gone, %u lease(s) released, its instance(s) "
+                    "held: controller_lost\n",
+                    c->name, released);
             c->holds_lease = false;
             atomic_store(&s->dirty, true);
         }

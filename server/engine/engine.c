@@ -256,7 +256,7 @@ static int options_valid(fs_instance_options *o)
 
 /* One block per instance: the struct, then params, state, initial state,
  * observation, snapshot observation, snapshot state and command (for the
- * hold) and the mailbox slots, 64-byte aligned. */
+ * hold), the worker's hold scratch and the mailbox slots, 64-byte aligned. */
 static fs_instance *instance_alloc(const fs_model *m, const void *params,
                                    const fs_instance_options *o)
 {
@@ -267,7 +267,8 @@ static fs_instance *instance_alloc(const fs_model *m, const void *params,
     size_t off_snap = off_obs + ALIGN64(m->obs_size);
     size_t off_snap_state = off_snap + ALIGN64(m->obs_size);
     size_t off_snap_cmd = off_snap_state + ALIGN64(m->state_size);
-    size_t off_mbox = off_snap_cmd + ALIGN64(m->command_size);
+    size_t off_hold_cmd = off_snap_cmd + ALIGN64(m->command_size);
+    size_t off_mbox = off_hold_cmd + ALIGN64(m->command_size);
     size_t total = off_mbox + ALIGN64(fs_mailbox_bytes(m->command_size));
     unsigned char *block = aligned_alloc(64, total);
     void *neutral = malloc(m->command_size ? m->command_size : 1);
@@ -289,6 +290,7 @@ static fs_instance *instance_alloc(const fs_model *m, const void *params,
     in->snap_obs = block + off_snap;
     in->snap_state = block + off_snap_state;
     in->snap_cmd = block + off_snap_cmd;
+    in->hold_cmd = block + off_hold_cmd;
     memcpy(in->params, params, m->params_size);
     if (o->initial_state)
         memcpy(in->state0, o->initial_state, m->state_size);
@@ -648,10 +650,14 @@ int fs_engine_take_control(fs_engine *e, fs_instance_id id, fs_client_id client,
     if (lease == 0 || lease == client || force) {
         changed = lease != client;
         atomic_store_explicit(&in->lease, client, memory_order_relaxed);
+        /* Taken from another holder: that controller's control ended; the
+         * machine holds until the new holder's first command. */
+        if (lease != 0 && lease != client)
+            fs_hold_request(e, in, FS_HOLD_LEASE_FORCED, lease);
     } else {
         rc = FS_ELEASE;
     }
-    ctl_end(e, in, 0, changed);
+    ctl_end(e, in, changed, changed);
     return rc;
 }
 
@@ -663,16 +669,19 @@ int fs_engine_release_control(fs_engine *e, fs_instance_id id, fs_client_id clie
     int rc = FS_ENOTHOLDER;
     if (client != 0 && atomic_load_explicit(&in->lease, memory_order_relaxed) == client) {
         atomic_store_explicit(&in->lease, 0, memory_order_relaxed);
+        fs_hold_request(e, in, FS_HOLD_LEASE_RELEASED, client);
         rc = FS_OK;
     }
-    ctl_end(e, in, 0, rc == FS_OK);
+    ctl_end(e, in, rc == FS_OK, rc == FS_OK);
     return rc;
 }
 
-unsigned fs_engine_client_gone(fs_engine *e, fs_client_id client)
+unsigned fs_engine_client_gone(fs_engine *e, fs_client_id client, int reason)
 {
     if (!e || client == 0)
         return 0;
+    if (reason <= FS_HOLD_NONE || reason >= FS_HOLD_N)
+        reason = FS_HOLD_CLIENT_GONE;
     unsigned released = 0;
     for (unsigned s = 0; s < e->cfg.max_instances; s++) {
         pthread_rwlock_rdlock(&e->reg_lock);
@@ -685,6 +694,7 @@ unsigned fs_engine_client_gone(fs_engine *e, fs_client_id client)
         int mine = atomic_load_explicit(&in->lease, memory_order_relaxed) == client;
         if (mine) {
             atomic_store_explicit(&in->lease, 0, memory_order_relaxed);
+            fs_hold_request(e, in, reason, client);
             released++;
             if (atomic_load_explicit(&in->ctl.lockstep, memory_order_relaxed))
                 atomic_fetch_add_explicit(&in->ctl.fallback_req, 1, memory_order_relaxed);
@@ -752,30 +762,22 @@ int fs_engine_hold_command(fs_engine *e, fs_instance_id id, void *cmd_out, size_
     return rc;
 }
 
-int fs_engine_hold(fs_engine *e, fs_instance_id id)
+int fs_engine_hold(fs_engine *e, fs_instance_id id, fs_hold_reason reason, fs_client_id from)
 {
-    if (!e)
+    if (reason <= FS_HOLD_NONE || reason >= FS_HOLD_N)
         return FS_EINVAL;
-    pthread_rwlock_rdlock(&e->reg_lock);
-    fs_instance *in = lookup(e, id);
-    int rc = FS_ENOINST;
-    if (in) {
-        /* A command block on the stack would need the model's size at
-         * compile time; commands are small, so a bounded buffer is used. */
-        _Alignas(16) unsigned char buf[FS_HOLD_MAX_COMMAND];
-        rc = in->model->command_size > sizeof buf ? FS_EINVAL : FS_OK;
-        if (rc == FS_OK) {
-            uint64_t seq, client;
-            hold_of(in, buf, &seq, &client);
-            /* Posted as the command in effect, with its seq and client, so
-             * the echo in the state records does not go back. */
-            pthread_mutex_lock(&in->mu);
-            fs_mailbox_post(&in->mbox, seq, client, buf);
-            pthread_mutex_unlock(&in->mu);
-        }
-    }
-    pthread_rwlock_unlock(&e->reg_lock);
-    return rc;
+    fs_instance *in = ctl_begin(e, id);
+    if (!in)
+        return FS_ENOINST;
+    fs_hold_request(e, in, (int)reason, from);
+    ctl_end(e, in, 1, 0); /* the worker tells the listeners once it holds */
+    return FS_OK;
+}
+
+void fs_engine_hold_counts(fs_engine *e, uint64_t counts[FS_HOLD_N])
+{
+    for (int i = 0; i < FS_HOLD_N; i++)
+        counts[i] = e ? atomic_load_explicit(&e->hold_counts[i], memory_order_relaxed) : 0;
 }
 
 int fs_engine_instance_info(fs_engine *e, fs_instance_id id, fs_instance_info *out)

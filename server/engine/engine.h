@@ -248,11 +248,31 @@ int fs_engine_take_control(fs_engine *e, fs_instance_id id, fs_client_id client,
 /* Release it. FS_OK, or FS_ENOTHOLDER if `client` does not hold it. */
 int fs_engine_release_control(fs_engine *e, fs_instance_id id, fs_client_id client);
 /* The transport reports a client gone (disconnect, liveliness lost): every
- * lease it holds ends; an instance in lock-step whose lease it held applies
+ * lease it holds ends and the instance holds (fs_engine_hold, with reason,
+ * an fs_hold_reason); an instance in lock-step whose lease it held applies
  * its lock-step fallback at once. Returns the number of leases released. */
-unsigned fs_engine_client_gone(fs_engine *e, fs_client_id client);
+unsigned fs_engine_client_gone(fs_engine *e, fs_client_id client, int reason);
 
 /* ---- Hold ------------------------------------------------------------------ */
+
+/* Why an instance was put on hold: the route by which its controller went
+ * away (docs/protocol.md and docs/dds.md, "When the controller goes away"). */
+typedef enum {
+    FS_HOLD_NONE = 0,
+    FS_HOLD_CONNECTION_CLOSED, /* the controller's WebSocket closed (close frame) */
+    FS_HOLD_CONNECTION_LOST,   /* its TCP connection ended without a close frame */
+    FS_HOLD_PING_TIMEOUT,      /* it stopped answering the gateway's pings */
+    FS_HOLD_SESSION_EXPIRED,   /* its session's grace period ran out: the lease ends */
+    FS_HOLD_SESSION_RESUMED,   /* its session was resumed on another connection */
+    FS_HOLD_LEASE_FORCED,      /* an admin took the lease over */
+    FS_HOLD_LEASE_RELEASED,    /* the holder released the lease */
+    FS_HOLD_CONTROLLER_LOST,   /* a DDS controller's writer / participant is gone */
+    FS_HOLD_LOCKSTEP_TIMEOUT,  /* a lock-step controller sent no step within the timeout */
+    FS_HOLD_CLIENT_GONE,       /* another transport reported its client gone */
+    FS_HOLD_N
+} fs_hold_reason;
+/* "connection_closed", "lease_released", ... ("" for FS_HOLD_NONE). */
+const char *fs_hold_reason_name(fs_hold_reason reason);
 
 /* The hold command of an instance (model->hold, see model.h): computed from
  * its own params, its state and the command in effect as of its last
@@ -262,12 +282,22 @@ unsigned fs_engine_client_gone(fs_engine *e, fs_client_id client);
  * For a transport that patches commands field by field, this is where a new
  * lease starts. FS_OK, FS_ENOINST or FS_EINVAL (size). Any thread. */
 int fs_engine_hold_command(fs_engine *e, fs_instance_id id, void *cmd_out, size_t size);
-/* Make the hold command the command in effect (posted like a command, with
- * the seq and client of the command it replaces, whoever holds the lease):
- * what a transport does when an instance's controller goes away. FS_OK,
- * FS_ENOINST, FS_EINVAL (a command larger than FS_HOLD_MAX_COMMAND). */
-#define FS_HOLD_MAX_COMMAND 4096
-int fs_engine_hold(fs_engine *e, fs_instance_id id);
+/* Put the instance on hold: what a transport does when the controller of an
+ * instance goes away but keeps its lease (a gateway session detached from
+ * its connection). The worker, at its next step boundary, drops any command
+ * still pending from that controller and makes model->hold() of the state AT
+ * THAT BOUNDARY the command in effect (keeping the seq and client of the
+ * command it replaces, so the echo never goes back); the instance info then
+ * shows hold_reason and held_since until a controller's next command is
+ * applied. `from` is the client whose control ended (0: whoever). The engine
+ * itself holds on every lease change: release_control (lease_released),
+ * take_control with force from another holder (lease_forced),
+ * client_gone (its reason) and a lock-step timeout (lockstep_timeout).
+ * Each request counts once in fs_engine_hold_counts. FS_OK, FS_ENOINST,
+ * FS_EINVAL (reason out of range). Any thread but a worker. */
+int fs_engine_hold(fs_engine *e, fs_instance_id id, fs_hold_reason reason, fs_client_id from);
+/* Holds requested since the engine was created, by reason (for /metrics). */
+void fs_engine_hold_counts(fs_engine *e, uint64_t counts[FS_HOLD_N]);
 
 /* ---- Publication -------------------------------------------------------- */
 
@@ -353,6 +383,9 @@ struct fs_instance_info {
     fs_lockstep_fallback lockstep_fallback;
     uint64_t lockstep_timeouts; /* times the fallback was applied */
     fs_client_id lease_holder;  /* 0: nobody */
+    fs_hold_reason hold_reason; /* FS_HOLD_NONE unless on hold (fs_engine_hold) */
+    double held_since;          /* sim time (s) the hold took effect; valid while held */
+    uint64_t holds;             /* times this instance was put on hold */
     uint64_t cmd_seq;           /* last command applied */
     fs_client_id cmd_client;
     uint64_t commands_received; /* accepted into the mailbox */

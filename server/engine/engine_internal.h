@@ -38,6 +38,9 @@ typedef struct fs_instance_ctl {
     atomic_uint_least64_t step_req;     /* total steps requested, monotonic */
     atomic_uint_least64_t reset_req;    /* total resets requested, monotonic */
     atomic_uint_least64_t fallback_req; /* lease holder gone: apply lock-step fallback */
+    atomic_uint_least64_t hold_req;     /* holds requested, monotonic */
+    atomic_int hold_reason;             /* fs_hold_reason of the latest request */
+    atomic_uint_least64_t hold_from;    /* the client whose control ended (0: any) */
 } fs_instance_ctl;
 
 /* The worker's own view (copied from ctl at a boundary) and pacing state. */
@@ -52,7 +55,8 @@ typedef struct fs_instance_run {
     uint64_t pace_steps;   /* ... with this many steps since */
     int64_t next_pub_ns;
     uint64_t step_done; /* step requests served */
-    uint64_t reset_done, fallback_done;
+    uint64_t reset_done, fallback_done, hold_done;
+    int held;              /* on hold: the next command a controller posts ends it */
     int64_t idle_since_ns; /* lock-step: waiting since */
     uint64_t step;
     double cost_ns;           /* EWMA of one step's wall cost */
@@ -69,6 +73,8 @@ typedef struct fs_instance_stats {
     atomic_uint_least64_t step, late, slips, slipped_ns, worst_late_ns, applied, pubs, ls_timeouts;
     atomic_uint_least64_t cmd_seq, cmd_client, cost_ns;
     atomic_int status;
+    atomic_int hold_reason;                       /* FS_HOLD_NONE unless held */
+    atomic_uint_least64_t held_since_step, holds; /* step the hold took effect; count */
 } fs_instance_stats;
 
 typedef struct fs_instance {
@@ -96,6 +102,7 @@ typedef struct fs_instance {
      * the command in effect as of the last publication or applied command,
      * under snap_mu. Valid from create (the initial state and command). */
     void *snap_state, *snap_cmd;
+    void *hold_cmd; /* the worker's scratch for model->hold() */
     uint64_t snap_cmd_seq, snap_cmd_client;
 
     _Atomic(const fs_tap *) tap;      /* set by control threads (fs_engine_set_tap) */
@@ -160,6 +167,8 @@ struct fs_engine {
 
     pthread_mutex_t cost_mu;
     fs_model_cost costs[FS_MAX_MODELS];
+
+    atomic_uint_least64_t hold_counts[FS_HOLD_N];
 };
 
 /* worker.c */
@@ -194,6 +203,15 @@ int fs_snapshot_update(fs_instance *in);
 void fs_publish_event(struct fs_engine *e, fs_lifecycle_event ev, const fs_instance_info *info,
                       int from_worker);
 void fs_engine_grace_period(struct fs_engine *e);
+
+/* hold.c: make the hold of the state now the command in effect (worker);
+ * `from` is the client whose control ended. Delivers FS_EVENT_CHANGED when
+ * `event`. */
+void fs_hold_apply(fs_worker *w, fs_instance *in, int reason, uint64_t from, int event);
+/* A command from a controller was just applied: end the hold (worker). */
+void fs_hold_end(fs_worker *w, fs_instance *in);
+/* Control threads, under in->mu: ask the worker for a hold. */
+void fs_hold_request(struct fs_engine *e, fs_instance *in, int reason, uint64_t from);
 
 /* stats.c */
 void fs_instance_fill_info(const fs_instance *in, fs_instance_info *out);

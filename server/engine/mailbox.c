@@ -68,3 +68,8 @@ const void *fs_mailbox_front(const fs_mailbox *m, uint64_t *seq, uint64_t *clien
         *client = s->client;
     return (const unsigned char *)s + SLOT_HEADER;
 }
+
+void *fs_mailbox_front_mut(fs_mailbox *m)
+{
+    return (unsigned char *)slot(m, m->front) + SLOT_HEADER;
+}

@@ -43,5 +43,8 @@ void fs_mailbox_post(fs_mailbox *m, uint64_t seq, uint64_t client, const void *c
 int fs_mailbox_take(fs_mailbox *m);
 /* Consumer: the command in effect (front slot) and its seq / client. */
 const void *fs_mailbox_front(const fs_mailbox *m, uint64_t *seq, uint64_t *client);
+/* Consumer: the front slot's command bytes, to replace the command in effect
+ * in place (the hold); producers never touch the front slot. */
+void *fs_mailbox_front_mut(fs_mailbox *m);
 
 #endif

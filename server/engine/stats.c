@@ -26,6 +26,9 @@ void fs_instance_fill_info(const fs_instance *in, fs_instance_info *o)
     o->lockstep_fallback = (fs_lockstep_fallback)LOAD(m->ctl.fallback);
     o->lockstep_timeouts = LOAD(m->st.ls_timeouts);
     o->lease_holder = LOAD(m->lease);
+    o->hold_reason = (fs_hold_reason)LOAD(m->st.hold_reason);
+    o->held_since = (double)LOAD(m->st.held_since_step) * in->dt;
+    o->holds = LOAD(m->st.holds);
     o->cmd_seq = LOAD(m->st.cmd_seq);
     o->cmd_client = LOAD(m->st.cmd_client);
     o->commands_received = LOAD(m->cmds_received);

@@ -184,6 +184,7 @@ static void step_once(fs_worker *w, fs_instance *in)
                                .client = client};
             fs_tap_emit(in, &ev);
         }
+        fs_hold_end(w, in); /* a controller commands it again */
     }
     const void *cmd = fs_mailbox_front(&in->mbox, NULL, NULL);
     in->model->step(in->params, in->state, cmd, in->dt);
@@ -297,6 +298,12 @@ static void serve_mode(fs_worker *w, fs_instance *in, int64_t *now, pass_ctx *p)
     unsigned flags = read_ctl(in, *now);
     if (flags & CTL_RESET)
         do_reset(w, in, *now);
+    uint64_t hold_req = atomic_load_explicit(&in->ctl.hold_req, memory_order_acquire);
+    if (hold_req != r->hold_done) { /* a controller went away: hold before the next step */
+        r->hold_done = hold_req;
+        fs_hold_apply(w, in, atomic_load_explicit(&in->ctl.hold_reason, memory_order_relaxed),
+                      atomic_load_explicit(&in->ctl.hold_from, memory_order_relaxed), 1);
+    }
     if ((flags & CTL_FALLBACK) && r->lockstep)
         apply_fallback(w, in, *now);
     if (r->fresh) { /* subscribers see a new instance at once, even paused */
@@ -317,6 +324,13 @@ static void serve_mode(fs_worker *w, fs_instance *in, int64_t *now, pass_ctx *p)
             return;
         }
         if (r->lockstep && *now - r->idle_since_ns >= r->ls_timeout_ns) {
+            /* The lock-step controller went quiet: hold first (it may have
+             * left a stick deflected), then fall back (which tells the
+             * listeners, hold included). */
+            atomic_fetch_add_explicit(&w->e->hold_counts[FS_HOLD_LOCKSTEP_TIMEOUT], 1,
+                                      memory_order_relaxed);
+            fs_hold_apply(w, in, FS_HOLD_LOCKSTEP_TIMEOUT,
+                          atomic_load_explicit(&in->lease, memory_order_relaxed), 0);
             apply_fallback(w, in, *now);
             p->wake = *now; /* serve it in its new mode on the next pass */
             return;

@@ -64,6 +64,11 @@ typedef struct gw_instance_row {
     uint64_t cmd_seq;
     double lockstep_timeout_s;
     uint64_t lockstep_timeouts;
+    /* On hold (its controller went away, docs/protocol.md): the route's name
+     * (static, fs_hold_reason_name) and the sim time (s) it took effect.
+     * NULL while a controller drives it or where unknown (written as null). */
+    const char *hold_reason;
+    double held_since;
 } gw_instance_row;
 
 #define GW_MAX_WORKER_LOADS 64
@@ -155,9 +160,18 @@ typedef struct gw_backend_ops {
     uint64_t (*late_steps)(void *impl);
 
     /* A session ended for good (grace period over or gateway stopping): end
-     * whatever the backend still attributes to that client (an engine applies
-     * the lock-step fallback of instances it controlled). May be NULL. */
-    void (*client_gone)(void *impl, uint64_t client);
+     * whatever the backend still attributes to that client (an engine holds
+     * the instances it controlled, for `reason`, an fs_hold_reason, and
+     * applies their lock-step fallback). May be NULL. */
+    void (*client_gone)(void *impl, uint64_t client, int reason);
+
+    /* The controller of id (client, which keeps its lease) went away: put
+     * the instance on hold for `reason` (an fs_hold_reason; engine.h,
+     * fs_engine_hold). NULL: the gateway commands neutral_command instead. */
+    int (*hold)(void *impl, gw_iid id, uint64_t client, int reason, gw_error *err);
+    /* Holds requested by reason (fs_engine_hold_counts) of the instances it
+     * runs itself, for /metrics. NULL: none of its own. */
+    void (*hold_counts)(void *impl, uint64_t *counts /* FS_HOLD_N entries */);
 
     /* Called every 250 ms on the service thread (a backend without change
      * notifications polls its directory here). May be NULL. */

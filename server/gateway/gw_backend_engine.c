@@ -110,6 +110,10 @@ static void row_of(const fs_instance_info *in, gw_instance_row *r)
         .cmd_seq = in->cmd_seq,
         .lockstep_timeout_s = in->lockstep_timeout_s,
         .lockstep_timeouts = in->lockstep_timeouts,
+        /* On hold since (sim time, s) and why; none while a controller drives it. */
+        .hold_reason =
+            in->hold_reason != FS_HOLD_NONE ? fs_hold_reason_name(in->hold_reason) : NULL,
+        .held_since = in->held_since,
     };
 }
 
@@ -359,10 +363,24 @@ static void snapshot(void *impl, gw_iid ids, void *cookie)
     free(obs);
 }
 
-static void client_gone(void *impl, uint64_t client)
+static void client_gone(void *impl, uint64_t client, int reason)
 {
     engine_be *b = impl;
-    fs_engine_client_gone(b->e, client_of(client));
+    fs_engine_client_gone(b->e, client_of(client), reason);
+}
+
+static void hold_counts(void *impl, uint64_t *counts)
+{
+    engine_be *b = impl;
+    fs_engine_hold_counts(b->e, counts);
+}
+
+static int hold(void *impl, gw_iid ids, uint64_t client, int reason, gw_error *err)
+{
+    engine_be *b = impl;
+    ID_OR_FAIL(ids, id);
+    int rc = fs_engine_hold(b->e, id, (fs_hold_reason)reason, client_of(client));
+    return rc == FS_OK ? 0 : engine_fail(err, rc, ids);
 }
 
 static void destroy_backend(void *impl)
@@ -394,6 +412,8 @@ static const gw_backend_ops ENGINE_OPS = {
     .snapshot = snapshot,
     .late_steps = late_steps,
     .client_gone = client_gone,
+    .hold = hold,
+    .hold_counts = hold_counts,
     .destroy_backend = destroy_backend,
 };
 

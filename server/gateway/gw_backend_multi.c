@@ -171,13 +171,29 @@ static uint64_t late_steps(void *impl)
     return b->local.ops->late_steps(b->local.impl); /* remote servers report their own */
 }
 
-static void client_gone(void *impl, uint64_t client)
+static void client_gone(void *impl, uint64_t client, int reason)
 {
     multi_be *b = impl;
     if (b->local.ops->client_gone)
-        b->local.ops->client_gone(b->local.impl, client);
+        b->local.ops->client_gone(b->local.impl, client, reason);
     if (b->remote.ops->client_gone)
-        b->remote.ops->client_gone(b->remote.impl, client);
+        b->remote.ops->client_gone(b->remote.impl, client, reason);
+}
+
+static int hold(void *impl, gw_iid id, uint64_t client, int reason, gw_error *err)
+{
+    gw_backend *x = route(impl, id);
+    if (!x->ops->hold)
+        return gw_fail(err, GW_E_INTERNAL, "no hold for \"%llu\" on its backend",
+                       (unsigned long long)id);
+    return x->ops->hold(x->impl, id, client, reason, err);
+}
+
+static void hold_counts(void *impl, uint64_t *counts)
+{
+    multi_be *b = impl; /* remote servers report their own */
+    if (b->local.ops->hold_counts)
+        b->local.ops->hold_counts(b->local.impl, counts);
 }
 
 static void tick(void *impl)
@@ -219,6 +235,8 @@ static const gw_backend_ops MULTI_OPS = {
     .snapshot = snapshot,
     .late_steps = late_steps,
     .client_gone = client_gone,
+    .hold = hold,
+    .hold_counts = hold_counts,
     .tick = tick,
     .blocks = blocks,
     .destroy_backend = destroy_backend,

@@ -88,7 +88,7 @@ static int op_hello(gw_conn *c, const gw_request *r, gw_error *e)
         if (s && s->conn) {
             /* The old connection is probably dead but not yet noticed. */
             gw_conn *old = s->conn;
-            gw_session_detach(s);
+            gw_session_detach(s, FS_HOLD_SESSION_RESUMED);
             old->s = NULL;
             gw_conn_close(old, 4001, "session resumed elsewhere");
         }

@@ -79,7 +79,14 @@ size_t gw_metrics_text(fs_gateway *gw, char *buf, size_t cap)
         .directory = gw->metrics_dir ? gw->metrics_dir : gw->directory,
         .late_steps = gw_metrics_late_steps(&gw->m, gw->be.ops->late_steps(gw->be.impl)),
     };
-    return gw_metrics_render(&gw->m, &v, buf, cap);
+    size_t len = gw_metrics_render(&gw->m, &v, buf, cap);
+    size_t n_held = 0;
+    for (size_t i = 0; i < json_array_size(v.directory); i++) /* a hold_reason in its row */
+        n_held += json_is_string(json_object_get(json_array_get(v.directory, i), "hold_reason"));
+    uint64_t holds[FS_HOLD_N] = {0};
+    if (gw->be.ops->hold_counts)
+        gw->be.ops->hold_counts(gw->be.impl, holds);
+    return len + gw_metrics_render_holds(buf + len, cap - len, holds, n_held);
 }
 
 static int metrics(struct lws *wsi, fs_gateway *gw, http_pss *pss)

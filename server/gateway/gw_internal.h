@@ -8,6 +8,7 @@
 #include <stdint.h>
 #include <libwebsockets.h>
 
+#include "engine.h" /* fs_hold_reason: the routes a session ends by */
 #include "gateway.h"
 #include "gw_backend.h"
 #include "gw_config.h"
@@ -121,6 +122,8 @@ typedef struct gw_conn {
     uint64_t serial;        /* unique per connection (async replies find it) */
     unsigned async_pending; /* requests on the request thread; reading paused */
     char close_reason[64];
+    int peer_closed; /* the peer sent a close frame */
+    double last_rx;  /* gw_now() of the last frame or pong from the peer */
     struct gw_conn *next;
 } gw_conn;
 
@@ -244,11 +247,15 @@ gw_session *gw_session_new(struct fs_gateway *gw, gw_role role, const char *name
                            unsigned token_index);
 gw_session *gw_session_find(struct fs_gateway *gw, const char *sid);
 void gw_session_attach(gw_session *s, gw_conn *c);
-void gw_session_detach(gw_session *s); /* connection closed: start the grace period */
+/* The connection is gone (reason: an fs_hold_reason, why): its leased
+ * machines hold, the grace period starts. */
+void gw_session_detach(gw_session *s, int reason);
 /* After the hello that resumed s: send what was parked for it, in order. */
 void gw_session_deliver_parked(gw_session *s);
-void gw_session_free(struct fs_gateway *gw, gw_session *s); /* releases leases, subs */
-void gw_session_sweep(struct fs_gateway *gw);               /* free expired detached sessions */
+/* Ends the session for good: its machines hold for `reason` as their leases
+ * end; subscriptions go. */
+void gw_session_free(struct fs_gateway *gw, gw_session *s, int reason);
+void gw_session_sweep(struct fs_gateway *gw); /* free expired detached sessions */
 /* Whether one more session may open with token token_index (at most
  * max_sessions_per_token); makes room by freeing that token's oldest
  * detached session. 0 when all of them are attached. */

@@ -59,14 +59,27 @@ void gw_close_silent(fs_gateway *gw, double now)
             gw_conn_close(x, LWS_CLOSE_STATUS_POLICY_VIOLATION, "no hello in time");
 }
 
+/* Which route took the connection away: a close frame (either side's),
+ * silence past the hang-up time (lws closes after unanswered pings), or
+ * the TCP connection ending without a close frame. */
+static int close_route(const fs_gateway *gw, const gw_conn *c)
+{
+    if (c->peer_closed || c->close_code)
+        return FS_HOLD_CONNECTION_CLOSED;
+    if (gw_now() - c->last_rx >= (double)gw->cfg.hangup_s - 0.5)
+        return FS_HOLD_PING_TIMEOUT;
+    return FS_HOLD_CONNECTION_LOST;
+}
+
 void gw_conn_closed(fs_gateway *gw, gw_conn *c)
 {
     if (c->s) {
         gw_session *s = c->s;
-        gw_session_detach(s);
+        int route = close_route(gw, c);
+        gw_session_detach(s, route);
         c->s = NULL;
         if (gw->cfg.session_grace_s <= 0)
-            gw_session_free(gw, s);
+            gw_session_free(gw, s, route);
     }
     gw_sendq_clear(&c->q);
     gw_msg_unref(c->dir_pending);
@@ -83,7 +96,7 @@ gw_conn *gw_conn_open(fs_gateway *gw, struct lws *wsi)
     c->wsi = wsi;
     c->gw = gw;
     c->serial = ++gw->next_conn_serial;
-    c->opened_at = gw_now();
+    c->opened_at = c->last_rx = gw_now();
     gw_sendq_init(&c->q, gw->cfg.send_queue_bytes, &gw->queued);
     c->tokens = gw->cfg.burst;
     c->last_refill = c->opened_at;

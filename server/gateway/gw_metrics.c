@@ -1,6 +1,9 @@
 /* gw_metrics.c — counters and their Prometheus text form. */
 #include "gw_metrics.h"
 
+#include "engine.h" /* fs_hold_reason */
+
+#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -158,4 +161,35 @@ size_t gw_metrics_render(const gw_metrics *m, const gw_metrics_view *v, char *bu
     gw_prom_sample(&o, "fieldsim_gateway_command_to_state_seconds_sum", NULL, 0, m->lat_sum);
     gw_prom_sample_u64(&o, "fieldsim_gateway_command_to_state_seconds_count", NULL, 0, m->lat_n);
     return o.len;
+}
+
+__attribute__((format(printf, 4, 5))) static void append(char *buf, size_t cap, size_t *len,
+                                                         const char *fmt, ...)
+{
+    if (*len >= cap)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    int n = vsnprintf(buf + *len, cap - *len, fmt, ap);
+    va_end(ap);
+    if (n > 0)
+        *len += (size_t)n < cap - *len ? (size_t)n : cap - *len - 1;
+}
+
+size_t gw_metrics_render_holds(char *buf, size_t cap, const uint64_t counts[], size_t held)
+{
+    size_t len = 0;
+    const char *h = "fieldsim_holds_total";
+    append(buf, cap, &len,
+           "# HELP %s Instances put on hold because their controller went away, by route.\n"
+           "# TYPE %s counter\n",
+           h, h);
+    for (int r = FS_HOLD_NONE + 1; r < FS_HOLD_N; r++)
+        append(buf, cap, &len, "%s{reason=\"%s\"} %llu\n", h,
+               fs_hold_reason_name((fs_hold_reason)r), (unsigned long long)counts[r]);
+    append(buf, cap, &len,
+           "# HELP fieldsim_instances_held Instances on hold now (no controller drives them).\n"
+           "# TYPE fieldsim_instances_held gauge\nfieldsim_instances_held %zu\n",
+           held);
+    return len;
 }

@@ -45,4 +45,9 @@ size_t gw_metrics_render(const gw_metrics *m, const gw_metrics_view *v, char *bu
  * kept in m->late_steps_gone, so the result never decreases. */
 uint64_t gw_metrics_late_steps(gw_metrics *m, uint64_t backend_sum);
 
+/* The hold counters (fieldsim_holds_total{reason=...}, from
+ * fs_engine_hold_counts) and the gauge of instances on hold now, appended
+ * after gw_metrics_render. Returns bytes written (truncated to cap). */
+size_t gw_metrics_render_holds(char *buf, size_t cap, const uint64_t counts[], size_t held);
+
 #endif

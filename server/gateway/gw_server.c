@@ -140,7 +140,17 @@ static int gw_ws(struct lws *wsi, enum lws_callback_reasons reason, void *user, 
         return 0;
     }
     case LWS_CALLBACK_RECEIVE:
+        if (c)
+            c->last_rx = gw_now();
         return c ? on_receive(c, wsi, in, len) : -1;
+    case LWS_CALLBACK_RECEIVE_PONG:
+        if (c)
+            c->last_rx = gw_now();
+        return 0;
+    case LWS_CALLBACK_WS_PEER_INITIATED_CLOSE:
+        if (c)
+            c->peer_closed = 1;
+        return 0;
     case LWS_CALLBACK_SERVER_WRITEABLE:
         return c ? gw_conn_writeable(c) : -1;
     case LWS_CALLBACK_CLOSED:
@@ -343,7 +353,7 @@ void fs_gateway_stop(fs_gateway *gw)
     lws_context_destroy(gw->ctx); /* closes every connection (CLOSED callbacks) */
     gw->ctx = NULL;
     while (gw->sessions)
-        gw_session_free(gw, gw->sessions); /* releases leases */
+        gw_session_free(gw, gw->sessions, FS_HOLD_CLIENT_GONE); /* releases leases */
     json_decref(gw->directory);
     gw->directory = NULL;
 }

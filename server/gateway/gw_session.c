@@ -54,7 +54,21 @@ void gw_session_attach(gw_session *s, gw_conn *c)
     c->n_state_pending = 0;
 }
 
-void gw_session_detach(gw_session *s)
+/* The machine holds through the backend's hold (exact: the engine's worker
+ * computes it at its step boundary). A backend without one (a remote
+ * instance over DDS: the gateway cannot see its model state, and a command
+ * built from its initial state would drive it back there) gets its lease
+ * released instead, and the server that runs it holds it (lease_released):
+ * the session then has to take control again after a resume. */
+static void hold_lease(fs_gateway *gw, gw_session *s, gw_lease *l, int reason)
+{
+    gw_error e;
+    if (gw->be.ops->hold && gw->be.ops->hold(gw->be.impl, l->inst->iid, s->num, reason, &e) == 0)
+        return;
+    gw_session_drop_lease(gw, s, l, 1);
+}
+
+void gw_session_detach(gw_session *s, int reason)
 {
     fs_gateway *gw = s->conn ? s->conn->gw : NULL;
     for (unsigned i = 0; i < s->n_subs; i++) {
@@ -66,13 +80,8 @@ void gw_session_detach(gw_session *s)
     if (!gw)
         return;
     /* Hold the machines still while nobody drives them. */
-    for (unsigned i = 0; i < s->n_leases; i++) {
-        gw_lease *l = &s->leases[i];
-        gw_error e;
-        gw->be.ops->neutral_command(gw->be.impl, l->inst->iid, l->inst->model, l->cmd);
-        /* Same seq as the last command: the client's sequence space is its own. */
-        gw->be.ops->command(gw->be.impl, l->inst->iid, l->inst->model, s->num, l->seq, l->cmd, &e);
-    }
+    for (unsigned i = s->n_leases; i-- > 0;) /* backwards: a lease may be dropped */
+        hold_lease(gw, s, &s->leases[i], reason);
 }
 
 void gw_session_deliver_parked(gw_session *s)
@@ -145,7 +154,7 @@ void gw_session_drop_sub(fs_gateway *gw, gw_session *s, gw_sub *sub)
     free(sub);
 }
 
-void gw_session_free(fs_gateway *gw, gw_session *s)
+void gw_session_free(fs_gateway *gw, gw_session *s, int reason)
 {
     while (s->n_subs)
         gw_session_drop_sub(gw, s, s->subs[s->n_subs - 1]);
@@ -153,7 +162,7 @@ void gw_session_free(fs_gateway *gw, gw_session *s)
     /* Gone for good first (an engine then applies the lock-step fallback of
      * what it controlled), then release what a backend without that keeps. */
     if (gw->be.ops->client_gone)
-        gw->be.ops->client_gone(gw->be.impl, s->num);
+        gw->be.ops->client_gone(gw->be.impl, s->num, reason);
     while (s->n_leases)
         gw_session_drop_lease(gw, s, &s->leases[s->n_leases - 1], 1);
     /* Instances created for this session whose answer never reached it. */
@@ -188,7 +197,7 @@ void gw_session_sweep(fs_gateway *gw)
         gw_session *next = s->next;
         if (!s->conn && now - s->detached_at >= gw->cfg.session_grace_s) {
             gw->m.sessions_expired++;
-            gw_session_free(gw, s);
+            gw_session_free(gw, s, FS_HOLD_SESSION_EXPIRED);
         }
         s = next;
     }
@@ -215,6 +224,6 @@ int gw_session_room_for_token(fs_gateway *gw, unsigned token_index)
      * period: its oldest detached session gives way (its machines hold
      * still, as when the grace period ends). */
     gw->m.sessions_expired++;
-    gw_session_free(gw, oldest);
+    gw_session_free(gw, oldest, FS_HOLD_SESSION_EXPIRED);
     return 1;
 }

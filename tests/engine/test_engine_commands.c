@@ -92,8 +92,8 @@ static void test_lease_only_holder_applies(void **st)
     assert_int_equal(fs_engine_take_control(e, id, a, 0), FS_OK);
     assert_int_equal(fs_engine_take_control(e, id, b, 1), FS_OK); /* forced takeover */
     assert_int_equal(info_of(e, id).lease_holder, b);
-    assert_int_equal(fs_engine_client_gone(e, a), 0);
-    assert_int_equal(fs_engine_client_gone(e, b), 1);
+    assert_int_equal(fs_engine_client_gone(e, a, FS_HOLD_CLIENT_GONE), 0);
+    assert_int_equal(fs_engine_client_gone(e, b, FS_HOLD_CLIENT_GONE), 1);
     assert_int_equal(info_of(e, id).lease_holder, 0);
 
     /* Bad arguments. */
@@ -148,7 +148,7 @@ static void test_hold_carries_the_counter_and_seq(void **st)
 
     /* Posted while a lease is held by someone else (the controller that went
      * away): it applies, the echo keeps seq 11, no kick fires. */
-    assert_int_equal(fs_engine_hold(e, id), FS_OK);
+    assert_int_equal(fs_engine_hold(e, id, FS_HOLD_CONNECTION_LOST, a), FS_OK);
     step1(e, id);
     step1(e, id);
     toy_obs ob = obs_of(e, id, &rec);
@@ -156,7 +156,113 @@ static void test_hold_carries_the_counter_and_seq(void **st)
     assert_int_equal(ob.torn, 0);
     assert_int_equal(rec.cmd_seq, 11);
     assert_int_equal(info_of(e, id).cmd_client, a);
-    assert_int_equal(fs_engine_hold(e, 999), FS_ENOINST);
+    assert_int_equal(fs_engine_hold(e, 999, FS_HOLD_CONNECTION_LOST, a), FS_ENOINST);
+    fs_engine_destroy(e);
+}
+
+/* Every lease change holds (docs/protocol.md, "When the controller goes
+ * away"): release, forced take and client_gone, each with its reason, the
+ * step it took effect and a count; what the departed controller still had in
+ * the mailbox is dropped (its kick never fires); the next controller's
+ * command ends the hold; a plain take of a free lease does not hold. */
+static void test_hold_on_lease_changes(void **st)
+{
+    (void)st;
+    fs_engine *e = engine_with_workers(1);
+    fs_instance_options o;
+    fs_instance_options_default(&o);
+    o.start_paused = 1;
+    o.publish_hz = 0;
+    fs_instance_id id = make(e, &o);
+    assert_int_equal(fs_engine_start(e), FS_OK);
+    fs_client_id a = FS_CLIENT_ID(FS_TRANSPORT_LOCAL, 1), b = FS_CLIENT_ID(FS_TRANSPORT_LOCAL, 2),
+                 c = FS_CLIENT_ID(FS_TRANSPORT_LOCAL, 3);
+    fs_state_record rec;
+    assert_int_equal(fs_engine_take_control(e, id, a, 0), FS_OK);
+    toy_command k1 = cmd(0.0, 1), k2 = cmd(0.0, 2);
+    assert_int_equal(fs_engine_command(e, id, a, 1, &k1, sizeof k1), FS_OK);
+    step1(e, id);
+    assert_int_equal(obs_of(e, id, &rec).kicks, 1);
+    assert_int_equal(info_of(e, id).hold_reason, FS_HOLD_NONE);
+
+    /* a's last command is still in the mailbox when a lets go. */
+    assert_int_equal(fs_engine_command(e, id, a, 2, &k2, sizeof k2), FS_OK);
+    uint64_t step_at = info_of(e, id).step;
+    assert_int_equal(fs_engine_release_control(e, id, a), FS_OK);
+    step1(e, id);
+    fs_instance_info in = info_of(e, id);
+    assert_int_equal(in.hold_reason, FS_HOLD_LEASE_RELEASED);
+    assert_true(in.held_since == (double)step_at * in.dt);
+    assert_int_equal(in.holds, 1);
+    assert_int_equal(obs_of(e, id, &rec).kicks, 1); /* the dropped kick never fired */
+    assert_true(rec.cmd_seq >= 1);                  /* the echo never goes back */
+
+    /* b takes the free lease (no hold) and commands from the held command. */
+    assert_int_equal(fs_engine_take_control(e, id, b, 0), FS_OK);
+    toy_command from_hold;
+    assert_int_equal(fs_engine_hold_command(e, id, &from_hold, sizeof from_hold), FS_OK);
+    assert_int_equal(from_hold.kick, 1);
+    assert_int_equal(fs_engine_command(e, id, b, 1, &from_hold, sizeof from_hold), FS_OK);
+    step1(e, id);
+    in = info_of(e, id);
+    assert_int_equal(in.hold_reason, FS_HOLD_NONE);
+    assert_int_equal(in.holds, 1);
+
+    /* An admin takes it by force: b's control ended. */
+    assert_int_equal(fs_engine_take_control(e, id, c, 1), FS_OK);
+    step1(e, id);
+    assert_int_equal(info_of(e, id).hold_reason, FS_HOLD_LEASE_FORCED);
+    /* The admin's transport reports it gone. */
+    assert_int_equal(fs_engine_client_gone(e, c, FS_HOLD_CONTROLLER_LOST), 1);
+    step1(e, id);
+    in = info_of(e, id);
+    assert_int_equal(in.hold_reason, FS_HOLD_CONTROLLER_LOST);
+    assert_int_equal(in.holds, 3);
+    assert_int_equal(obs_of(e, id, &rec).kicks, 1);
+
+    uint64_t n[FS_HOLD_N];
+    fs_engine_hold_counts(e, n);
+    assert_int_equal(n[FS_HOLD_LEASE_RELEASED], 1);
+    assert_int_equal(n[FS_HOLD_LEASE_FORCED], 1);
+    assert_int_equal(n[FS_HOLD_CONTROLLER_LOST], 1);
+    assert_int_equal(n[FS_HOLD_LOCKSTEP_TIMEOUT], 0);
+    assert_string_equal(fs_hold_reason_name(FS_HOLD_LEASE_FORCED), "lease_forced");
+    assert_int_equal(fs_engine_hold(e, id, FS_HOLD_NONE, 0), FS_EINVAL);
+    assert_int_equal(fs_engine_hold(e, id, FS_HOLD_N, 0), FS_EINVAL);
+    fs_engine_destroy(e);
+}
+
+/* A lock-step controller that stops stepping: the instance holds (its
+ * force command replaced: no more drive) before it falls back to running. */
+static void test_hold_on_lockstep_timeout(void **st)
+{
+    (void)st;
+    fs_engine *e = engine_with_workers(1);
+    fs_instance_options o;
+    fs_instance_options_default(&o);
+    o.lockstep = 1;
+    o.lockstep_timeout_s = 0.05;
+    o.publish_hz = 0;
+    fs_instance_id id = make(e, &o);
+    assert_int_equal(fs_engine_start(e), FS_OK);
+    fs_client_id a = FS_CLIENT_ID(FS_TRANSPORT_LOCAL, 1);
+    assert_int_equal(fs_engine_take_control(e, id, a, 0), FS_OK);
+    toy_command push = cmd(5.0, 0);
+    assert_int_equal(fs_engine_command(e, id, a, 1, &push, sizeof push), FS_OK);
+    assert_int_equal(fs_engine_step(e, id, 10), FS_OK);
+    int ok;
+    WAIT_UNTIL(info_of(e, id).lockstep_timeouts == 1, WAIT_S, ok);
+    assert_true(ok);
+    fs_instance_info in = info_of(e, id);
+    assert_int_equal(in.hold_reason, FS_HOLD_LOCKSTEP_TIMEOUT);
+    assert_int_equal(in.holds, 1);
+    assert_true(in.held_since >= 10 * in.dt - 1e-12);
+    toy_command h;
+    WAIT_UNTIL(fs_engine_hold_command(e, id, &h, sizeof h) == FS_OK && h.u == 0.0, WAIT_S, ok);
+    assert_true(ok); /* the command in effect is the hold: no force */
+    uint64_t n[FS_HOLD_N];
+    fs_engine_hold_counts(e, n);
+    assert_int_equal(n[FS_HOLD_LOCKSTEP_TIMEOUT], 1);
     fs_engine_destroy(e);
 }
 
@@ -312,6 +418,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_lease_only_holder_applies),
         cmocka_unit_test(test_hold_carries_the_counter_and_seq),
+        cmocka_unit_test(test_hold_on_lease_changes),
+        cmocka_unit_test(test_hold_on_lockstep_timeout),
         cmocka_unit_test(test_events_not_lost_under_latest_wins),
         cmocka_unit_test(test_many_producers_hammer_one_mailbox),
     };

@@ -240,7 +240,7 @@ static void test_lockstep_fallback_pause_and_controller_gone(void **st)
     assert_int_equal(fs_engine_step(e, held, 2), FS_OK);
     WAIT_UNTIL(info_of(e, held).step == 2, WAIT_S, ok);
     assert_true(ok);
-    assert_int_equal(fs_engine_client_gone(e, ctl), 1);
+    assert_int_equal(fs_engine_client_gone(e, ctl, FS_HOLD_CLIENT_GONE), 1);
     WAIT_UNTIL(info_of(e, held).status == FS_STATUS_RUNNING, WAIT_S, ok);
     assert_true(ok);
     info = info_of(e, held);

@@ -110,3 +110,11 @@ add_test(NAME gateway_dds
          COMMAND ${FS_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_dds_gateway.py
                  --fieldsimd $<TARGET_FILE:fieldsimd> --host $<TARGET_FILE:gw_test_host>)
 set_tests_properties(gateway_dds PROPERTIES LABELS "gateway;dds" TIMEOUT 120)
+
+# The hold on every route of "the controller went away" (docs/protocol.md),
+# against a real fieldsimd; the DDS case kills a DDS controller.
+add_test(NAME gateway_safety
+         COMMAND ${FS_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_safety.py
+                 --fieldsimd $<TARGET_FILE:fieldsimd>
+                 --track $<TARGET_FILE:fieldsim-forwarder-track>)
+set_tests_properties(gateway_safety PROPERTIES LABELS "gateway;safety" TIMEOUT 900)

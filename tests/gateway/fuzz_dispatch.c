@@ -184,7 +184,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     for (unsigned k = 0; k < N_CONN; k++)
         closed(k);
     while (gw->sessions)
-        gw_session_free(gw, gw->sessions);
+        gw_session_free(gw, gw->sessions, FS_HOLD_CLIENT_GONE);
     fs_instance_info info[64];
     size_t n = fs_engine_list(engine, info, 64);
     for (size_t i = 0; i < n && i < 64; i++)

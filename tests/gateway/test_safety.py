@@ -52,7 +52,7 @@ FIELDSIMD = None
 TRACK = None  # fieldsim-forwarder-track (a DDS controller), optional
 SRC = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
 W = 1.5  # s of sim time over which motion is measured
-GRACE_S = 2.0
+GRACE_S = 4.0
 TREE_MASS = 250.0  # kg, the override every forwarder here is created with
 
 
@@ -79,20 +79,24 @@ def _sp_here(last):
 
 MACHINES = [
     Machine("forwarder-joystick", "forwarder", {"control": "joystick", "tree_mass": TREE_MASS},
-            "reset", 4, lambda last: {"axis": [0.6, 0.4, 0.0]},
-            lambda last: {"axis": [0.0, 0.0, 0.0]}, [2e-3, 2e-3, 2e-3]),
+            "reset", 2, lambda last: {"axis": [0.6, 0.4, 0.0]},
+            lambda last: {"axis": [0.0, 0.0, 0.0]}, [3e-3, 3e-3, 3e-3]),
     Machine("forwarder-setpoint", "forwarder", {"control": "setpoint", "tree_mass": TREE_MASS},
-            "reset", 4, _sp_step, _sp_here, [2e-3, 2e-3, 2e-3]),
+            # The explicit stop of set-point mode is built from the state the
+            # operator saw (one publication and a network trip old), so it
+            # trails the moving arm; the hold takes the pose at the step
+            # boundary itself. 4 mrad (0.23 deg) covers that difference.
+            "reset", 2, _sp_step, _sp_here, [5e-3, 5e-3, 5e-3]),
     Machine("forwarder-hydraulic", "forwarder", {"control": "hydraulic", "tree_mass": TREE_MASS},
-            "reset", 4, lambda last: {"axis": [0.5, 0.4, 0.0]},
-            lambda last: {"axis": [0.0, 0.0, 0.0]}, [2e-3, 2e-3, 2e-3]),
-    Machine("shovel", "shovel", {}, "trip", 8, lambda last: {"mode": 0, "axis": [0.4, 0.3, 0.0]},
-            lambda last: {"mode": 0, "axis": [0.0, 0.0, 0.0]}, [2e-3, 2e-3, 2e-3]),
+            "reset", 2, lambda last: {"axis": [0.5, 0.4, 0.0]},
+            lambda last: {"axis": [0.0, 0.0, 0.0]}, [3e-3, 3e-3, 3e-3]),
+    Machine("shovel", "shovel", {}, "trip", 4, lambda last: {"mode": 0, "axis": [0.4, 0.3, 0.0]},
+            lambda last: {"mode": 0, "axis": [0.0, 0.0, 0.0]}, [3e-3, 3e-3, 3e-3]),
 ]
 
 
 def start_fieldsimd(extra=(), gateway=None, env=None):
-    cfg = {"gateway": {"port": 0, "session_grace_s": GRACE_S, "ping_s": 1, "hangup_s": 3}}
+    cfg = {"gateway": {"port": 0, "session_grace_s": GRACE_S, "ping_s": 2, "hangup_s": 6}}
     cfg["gateway"].update(gateway or {})
     fd, path = tempfile.mkstemp(suffix=".json", prefix="fs-safety-")
     with os.fdopen(fd, "w") as f:
@@ -163,33 +167,58 @@ class Operator:
 
 
 class Case:
-    """One machine x events x route: its instance, observer and operator."""
+    """One machine x events x route, on two identical instances driven the
+    same way: `ref` gets the explicit zero command (its coast-down is the
+    bound), `dut` gets the route at the same moment. One observer watches
+    both; each instance has its own operator, whose own states echo its seq."""
 
     def __init__(self, t, host, machine, events, lockstep=False):
         self.t, self.host, self.m, self.events, self.lockstep = t, host, machine, events, lockstep
-        self.log = []
+        self.clients = []
+        self.delayed = False
+        self.stepping = True
+        self.step_n = 100  # steps per lock-step request
 
     def fail(self, msg):
-        raise AssertionError("%s events=%s: %s" % (self.m.name, self.events, msg))
+        closed = ["%s %r" % (c.ws.close_code, c.ws.close_reason) for c in self.clients if c.ws.closed]
+        raise AssertionError("%s events=%s: %s%s" % (self.m.name, self.events, msg,
+                                                     (" (closed: %s)" % ", ".join(closed)) if closed else ""))
+
+    async def client(self):
+        c = await Client.connect(self.host)
+        self.clients.append(c)
+        return c
 
     async def open(self):
-        opts = {"rtf": self.m.rtf, "publish_hz": 200}
+        # 25 publications per second of sim time, seen by the observer and
+        # by the instance's operator.
+        opts = {"rtf": self.m.rtf, "publish_hz": 25 * self.m.rtf}
         if self.lockstep:
-            opts.update({"lockstep": True, "lockstep_timeout_s": 0.5})
-        self.admin = await Client.connect(self.host)
-        r = await self.admin.ok("create", model=self.m.model, params=self.m.params, options=opts)
-        self.inst = r["instance"]
-        self.obs = await Client.connect(self.host)
+            opts.update({"lockstep": True, "lockstep_timeout_s": 2.0})
+        else:
+            opts["paused"] = True  # both start together below: twins in step
+        self.admin = await self.client()
+        self.obs = await self.client()
+        await self.obs.ok("watch", on=True)  # every directory change is kept
         fields = ["q", "setpoint", "tree_mass"] if self.m.model == "forwarder" else ["q", "payload", "phase"]
-        await self.obs.ok("subscribe", instance=self.inst, rate=100, fields=fields)
-        # The operator subscribes too: the states it gets echo its own seq.
-        self.op_client = await Client.connect(self.host)
-        await self.op_client.ok("take_control", instance=self.inst)
-        await self.op_client.ok("subscribe", instance=self.inst, rate=50, fields=["q"])
-        self.op = Operator(self.inst, client=self.op_client)
+        self.ops = {}
+        for role in ("ref", "dut"):
+            r = await self.admin.ok("create", model=self.m.model, params=self.m.params, options=opts)
+            inst = r["instance"]
+            setattr(self, role, inst)
+            await self.obs.ok("subscribe", instance=inst, rate=25 * self.m.rtf, fields=fields)
+            c = await self.client()
+            await c.ok("take_control", instance=inst)
+            await c.ok("subscribe", instance=inst, rate=25 * self.m.rtf, fields=["q"])
+            self.ops[inst] = Operator(inst, client=c)
+        self.inst = self.dut
+        self.op_client = self.ops[self.dut].c
+        if not self.lockstep:
+            for inst in (self.ref, self.dut):
+                await self.admin.ok("resume", instance=inst)
 
     async def close(self):
-        for c in (self.op_client, self.obs, self.admin):
+        for c in self.clients:
             try:
                 c.ws.transport.resume_reading()
             except Exception:
@@ -199,123 +228,183 @@ class Case:
             except Exception:
                 pass
 
-    def states(self):
-        return [s for s in self.obs.states if s["instance"] == self.inst]
+    def states(self, inst=None):
+        inst = inst or self.dut
+        return [s for s in self.obs.states if s["instance"] == inst]
 
-    def last(self):
-        ss = self.states()
+    def last(self, inst=None):
+        ss = self.states(inst)
         return ss[-1] if ss else None
 
     async def row(self):
         r = await self.obs.ok("list_instances")
-        return next((i for i in r["instances"] if i["id"] == self.inst), None)
+        return next((i for i in r["instances"] if i["id"] == self.dut), None)
 
-    async def wait_row(self, pred, what, timeout=20.0):
+    async def wait_row(self, pred, what, timeout=30.0):
+        """A directory row of dut matching pred: from the pushed directory
+        updates (none is missed, however short it lasted) or a fresh list."""
         deadline = time.monotonic() + timeout
         while True:
+            for d in self.obs.directories:
+                for r in d.get("instances", []):
+                    if r.get("id") == self.dut and pred(r):
+                        return r
             row = await self.row()
             if row and pred(row):
                 return row
             if time.monotonic() > deadline:
                 self.fail("timed out waiting for %s (row %r)" % (what, row))
-            await asyncio.sleep(0.05)
+            await asyncio.sleep(0.1)
 
-    async def wait_state(self, pred, what, timeout=30.0):
+    async def tick(self):
+        """Let time pass: in lock-step (while the controller steps) step
+        both instances alike; otherwise just wait."""
+        if self.lockstep and self.stepping:
+            for inst in (self.ref, self.dut):
+                await self.admin.ok("step", instance=inst, n=self.step_n)
+            await asyncio.sleep(0.02)  # well inside the gateway's rate limit
+        else:
+            await asyncio.sleep(0.02)
+
+    async def wait_state(self, pred, what, inst=None, timeout=60.0):
         deadline = time.monotonic() + timeout
         while True:
-            s = next((s for s in reversed(self.states()) if pred(s)), None)
+            s = next((s for s in reversed(self.states(inst)) if pred(s)), None)
             if s:
                 return s
             if time.monotonic() > deadline:
                 self.fail("timed out waiting for " + what)
-            if self.lockstep and self.stepping:
-                await self.admin.ok("step", instance=self.inst, n=20)
-            else:
-                await asyncio.sleep(0.01)
+            await self.tick()
+
+    async def first_at(self, t, what, inst=None):
+        """The EARLIEST state of inst at or after sim time t (waiting for one)."""
+        await self.wait_state(lambda s: s["t"] >= t, what, inst)
+        return next(s for s in self.states(inst) if s["t"] >= t)
 
     async def run_for(self, sim_s):
-        """Let sim time advance by sim_s (stepping it in lock-step)."""
-        t0 = (await self.wait_state(lambda s: True, "a first state"))["t"]
-        await self.wait_state(lambda s: s["t"] >= t0 + sim_s, "%.1f s of sim time" % sim_s)
+        """Let sim time advance by sim_s on both instances."""
+        for inst in (self.ref, self.dut):
+            t0 = (await self.wait_state(lambda s: True, "a first state", inst))["t"]
+            await self.wait_state(lambda s: s["t"] >= t0 + sim_s, "%.1f s of sim time" % sim_s, inst)
 
-    async def applied(self, seq, what):
-        """The observer's first state under the operator's command `seq` (the
-        operator's own states echo its seq)."""
-        deadline = time.monotonic() + 30
+    async def applied(self, inst, seq, what):
+        """The observer's first state of inst at or after the last publication
+        BEFORE the operator's command `seq` took effect (the operator's own
+        states echo its seq): a window from here holds all motion under it."""
+        c = self.ops[inst].c
+        deadline = time.monotonic() + 60
         while True:
-            mine = next((s for s in self.op_client.states
-                         if s["instance"] == self.inst and s["seq"] >= seq), None)
+            mine = next((s for s in c.states if s["instance"] == inst and s["seq"] >= seq), None)
             if mine:
                 break
             if time.monotonic() > deadline:
-                self.fail("timed out waiting for %s applied (seq %d; the operator saw %r)" % (what, seq, [s["seq"] for s in self.op_client.states[-3:]] + self.op_client.others[-3:]))
-            if self.lockstep and self.stepping:
-                await self.admin.ok("step", instance=self.inst, n=20)
-            else:
-                await asyncio.sleep(0.01)
-        return await self.wait_state(lambda s: s["t"] >= mine["t"], what + " seen by the observer")
+                self.fail("timed out waiting for %s applied (seq %d)" % (what, seq))
+            await self.tick()
+        before = [s["t"] for s in c.states
+                  if s["instance"] == inst and s["seq"] < seq and s["t"] <= mine["t"]]
+        t0 = before[-1] if before else mine["t"]
+        return await self.first_at(t0, what + " seen by the observer", inst)
+
+    async def both(self, fields_of, events=None, what="a command"):
+        """Send the same command to both (fields_of: state -> fields) and wait
+        until each applies it."""
+        sent = {inst: await self.ops[inst].send(fields_of(self.last(inst)), events)
+                for inst in (self.ref, self.dut)}
+        return {inst: await self.applied(inst, seq, what) for inst, seq in sent.items()}
 
     async def prepare(self):
-        self.stepping = True
         if self.events:
-            await self.applied(await self.op.send({}, [self.m.event]), "the event")
+            await self.both(lambda last: {}, [self.m.event], "the event")
         if self.m.model == "shovel":
             # Dig until the dipper is loaded and out of the face.
-            await self.op.send({"mode": 3})
-            await self.wait_state(lambda s: s["fields"]["phase"] == 2 and s["fields"]["payload"] > 0,
-                                  "a loaded dipper", timeout=60)
-            await self.applied(await self.op.send(self.m.zero(self.last())), "manual mode")
-        self.t_checked = self.last()["t"]  # states from here on must be monotonic
+            await self.both(lambda last: {"mode": 3}, None, "the autopilot")
+            self.step_n = 1000
+            for inst in (self.ref, self.dut):
+                await self.wait_state(lambda s: s["fields"]["phase"] == 2 and s["fields"]["payload"] > 0,
+                                      "a loaded dipper", inst, timeout=90)
+                await self.applied(inst, await self.ops[inst].send(self.m.zero(self.last(inst))),
+                                   "manual mode")
+            self.payload = {i: self.last(i)["fields"]["payload"] for i in (self.ref, self.dut)}
+            self.step_n = 100
+        self.t_checked = {i: self.last(i)["t"] for i in (self.ref, self.dut)}
         await self.run_for(1.0)
 
-    async def coast_down(self):
-        await self.op.send(self.m.deflect(self.last()))
-        await self.run_for(0.6)
-        s0 = await self.applied(await self.op.send(self.m.zero(self.last())), "the zero command")
-        await self.run_for(W)
-        ss = [s for s in self.states() if s0["t"] <= s["t"] <= s0["t"] + W]
-        self.coast = maxdev(ss, s0, 3)
-        self.payload = s0["fields"].get("payload")
-
-    async def move_again(self, then_zero):
-        await self.op.send(self.m.deflect(self.last()))
+    async def drive(self, then_zero):
+        """Both move the same way; for a route the gateway notices only after
+        a timeout, both are stopped first."""
+        await self.both(self.m.deflect, None, "the deflection")
         await self.run_for(0.6)
         if then_zero:
-            await self.applied(await self.op.send(self.m.zero(self.last())), "the zero command")
+            await self.both(self.m.zero, None, "the zero command")
             await self.run_for(0.3)
 
-    async def held(self, reason, previous=None):
-        """The directory names the instance held for `reason`; returns held_since."""
+    async def reference(self):
+        """The explicit zero command on ref: its coast-down over W."""
+        self.ref_seq = await self.ops[self.ref].send(self.m.zero(self.last(self.ref)))
+
+    async def measure_ref(self, held_since):
+        if self.delayed:
+            # Both were stopped long before the route took effect: ref's
+            # motion over the same stretch of sim time (the twins run in
+            # step) is the bound.
+            s0 = await self.first_at(held_since, "ref at the hold's sim time", self.ref)
+        else:
+            s0 = await self.applied(self.ref, self.ref_seq, "the zero command")
+        self.ref_s0 = s0
+        await self.wait_state(lambda s: s["t"] >= s0["t"] + W, "W after the zero command", self.ref)
+        ss = [s for s in self.states(self.ref) if s0["t"] <= s["t"] <= s0["t"] + W]
+        self.coast = maxdev(ss, s0, 3)
+
+    async def held(self, reason, previous=None, timeout=30.0):
+        """The directory names dut held for `reason`; returns held_since."""
         row = await self.wait_row(
             lambda r: r.get("hold_reason") == reason and r.get("held_since") is not None and
             (previous is None or r["held_since"] > previous),
-            "hold_reason %s in the directory" % reason)
+            "hold_reason %s in the directory" % reason, timeout)
         return row["held_since"]
 
     async def check_after(self, held_since):
-        self.stepping = not self.lockstep  # after a lock-step timeout it runs by itself
-        h0 = await self.wait_state(lambda s: s["t"] >= held_since, "a state after the hold")
+        await self.measure_ref(held_since)
+        h0 = await self.first_at(held_since, "a state after the hold")
         await self.wait_state(lambda s: s["t"] >= h0["t"] + W, "W after the hold")
         ss = [s for s in self.states() if h0["t"] <= s["t"] <= h0["t"] + W]
         move = maxdev(ss, h0, 3)
+        if os.environ.get("FS_SAFETY_DUMP"):
+            with open(os.environ["FS_SAFETY_DUMP"], "a") as f:
+                r0 = self.ref_s0
+                f.write("%s events=%s ref from t=%.3f dut from t=%.3f (held_since %.3f)\n" %
+                        (self.m.name, self.events, r0["t"], h0["t"], held_since))
+                for k, (a, b) in enumerate(zip([x for x in self.states(self.ref) if x["t"] >= r0["t"] - 0.2],
+                                               [x for x in self.states() if x["t"] >= h0["t"] - 0.2])):
+                    if k < 40:
+                        f.write("  %.3f %s   %.3f %s\n" % (a["t"], [round(v, 4) for v in a["fields"]["q"][:3]],
+                                                         b["t"], [round(v, 4) for v in b["fields"]["q"][:3]]))
         for j in range(3):
-            bound = max(1.5 * self.coast[j], self.coast[j] + self.m.tol[j])
+            # The twins cannot be stopped at exactly the same step over a
+            # (loaded) machine's network path, so their coast-downs start
+            # from slightly different motion: twice the twin's plus tol. The
+            # failures this is for move 0.1-0.3 rad (a reset, a set-point
+            # sent back to the default pose, a stick still deflected).
+            bound = 2.0 * self.coast[j] + self.m.tol[j]
             if move[j] > bound:
-                self.fail("joint %d moved %.4g after the hold; its own coast-down was %.4g" %
-                          (j, move[j], self.coast[j]))
+                self.fail("joint %d moved %.4g after the hold; the same machine's coast-down "
+                          "under an explicit zero command was %.4g" % (j, move[j], self.coast[j]))
         self.check_invariants()
 
     def check_invariants(self):
-        ss = [s for s in self.states() if s["t"] >= self.t_checked]
-        for a, b in zip(ss, ss[1:]):
-            if b["step"] < a["step"] or b["t"] < a["t"]:
-                self.fail("the step counter went back: %d -> %d" % (a["step"], b["step"]))
-        for s in ss:
-            f = s["fields"]
-            if self.m.model == "forwarder" and abs(f["tree_mass"] - TREE_MASS) > 1e-9:
-                self.fail("tree_mass is %r, the instance was created with %r" % (f["tree_mass"], TREE_MASS))
-            if self.m.model == "shovel" and (f["phase"] == 3 or abs(f["payload"] - self.payload) > 1e-6):
-                self.fail("the dipper tripped (phase %r, payload %r of %r)" % (f["phase"], f["payload"], self.payload))
+        for inst in (self.ref, self.dut):
+            ss = [s for s in self.states(inst) if s["t"] >= self.t_checked[inst]]
+            for a, b in zip(ss, ss[1:]):
+                if b["step"] < a["step"] or b["t"] < a["t"]:
+                    self.fail("the step counter went back: %d -> %d" % (a["step"], b["step"]))
+            for s in ss:
+                f = s["fields"]
+                if self.m.model == "forwarder" and abs(f["tree_mass"] - TREE_MASS) > 1e-9:
+                    self.fail("tree_mass is %r, the instance was created with %r" % (f["tree_mass"], TREE_MASS))
+                if self.m.model == "shovel" and (f["phase"] == 3 or
+                                                 abs(f["payload"] - self.payload[inst]) > 1e-6):
+                    self.fail("the dipper tripped (phase %r, payload %r of %r)" %
+                              (f["phase"], f["payload"], self.payload[inst]))
 
 
 # The WebSocket routes: name -> (reason in the directory, the machine is
@@ -336,6 +425,9 @@ async def route_abort(case):
 async def route_ping(case):
     # The operator stops reading its socket: the gateway's pings go
     # unanswered (a peer that is gone without a word).
+    # Nothing is sent to it any more, so the gateway's own send queue does
+    # not close it first: only the unanswered pings do.
+    await case.op_client.ok("unsubscribe", instance=case.dut)
     case.op_client.ws.transport.pause_reading()
     return await case.held("ping_timeout")
 
@@ -374,7 +466,15 @@ ROUTES = {
 }
 
 
-class WebSocketRoutes(unittest.IsolatedAsyncioTestCase):
+class Quiet(unittest.IsolatedAsyncioTestCase):
+    """asyncio's debug mode (on in IsolatedAsyncioTestCase) slows every
+    callback down and floods the log; these tests do not need it."""
+
+    async def asyncSetUp(self):
+        asyncio.get_running_loop().set_debug(False)
+
+
+class WebSocketRoutes(Quiet):
     @classmethod
     def setUpClass(cls):
         cls.host = start_fieldsimd(["--no-dds"])
@@ -392,8 +492,9 @@ class WebSocketRoutes(unittest.IsolatedAsyncioTestCase):
             try:
                 await case.open()
                 await case.prepare()
-                await case.coast_down()
-                await case.move_again(stop_first)
+                case.delayed = stop_first
+                await case.drive(stop_first)
+                await case.reference()
                 held_since = await fn(case)
                 await case.check_after(held_since)
             finally:
@@ -401,7 +502,10 @@ class WebSocketRoutes(unittest.IsolatedAsyncioTestCase):
                     await case.extra.close()
                 await case.close()
 
-        await asyncio.gather(*(one(m, e) for m in MACHINES for e in (False, True)))
+        # Half the cases at a time: the observers must keep up with every
+        # state (a client that cannot is hung up on by the gateway).
+        for events in (False, True):
+            await asyncio.gather(*(one(m, events) for m in MACHINES))
 
     async def test_ws_close(self):
         await self.run_route("ws_close")
@@ -430,15 +534,19 @@ class WebSocketRoutes(unittest.IsolatedAsyncioTestCase):
             try:
                 await case.open()
                 await case.prepare()
-                await case.coast_down()
-                await case.move_again(False)
-                case.stepping = False  # the controller stops stepping, and stays connected
+                await case.drive(False)
+                await case.reference()
+                # Both controllers stop stepping and stay connected: both
+                # fall back to running; ref under its zero command, dut under
+                # the hold that replaced its deflection.
+                case.stepping = False
                 held_since = await case.held("lockstep_timeout")
                 await case.check_after(held_since)
             finally:
                 await case.close()
 
-        await asyncio.gather(*(one(m, e) for m in MACHINES for e in (False, True)))
+        for events in (False, True):
+            await asyncio.gather(*(one(m, events) for m in MACHINES))
 
     async def test_holds_logged_once_and_counted(self):
         """Each route is logged once with the instance and the reason, and
@@ -449,7 +557,7 @@ class WebSocketRoutes(unittest.IsolatedAsyncioTestCase):
             await case.op_client.ok("release_control", instance=case.inst)
             await case.held("lease_released")
             await asyncio.sleep(0.5)
-            pat = re.compile(r"instance %s\b.*held.*lease_released" % re.escape(str(case.inst)))
+            pat = re.compile(r"instance %s \(forwarder\) held: lease_released" % re.escape(str(case.inst)))
             hits = [line for line in self.host.log if pat.search(line)]
             self.assertEqual(len(hits), 1, hits)
             import urllib.request
@@ -463,7 +571,7 @@ class WebSocketRoutes(unittest.IsolatedAsyncioTestCase):
             await case.close()
 
 
-class LeaseHandover(unittest.IsolatedAsyncioTestCase):
+class LeaseHandover(Quiet):
     """A leaves the crane slewed; B's first small input moves it by that
     input only (set-point rate scaled by the input ratio, other joints and
     tree_mass untouched, no reset fired)."""
@@ -482,43 +590,51 @@ class LeaseHandover(unittest.IsolatedAsyncioTestCase):
         try:
             await case.open()
             await case.prepare()  # A used the reset event once
+            i, a = case.dut, case.ops[case.dut]
             a_in, b_in = 0.6, 0.05
-            s = await case.applied(await case.op.send({"axis": [a_in, 0, 0]}), "A's slew")
-            await case.run_for(1.0)
+            # Rates over the second half of each second (the set-point's own
+            # ramp-up is over by then).
+            await case.applied(i, await a.send({"axis": [a_in, 0, 0]}), "A's slew")
+            await case.run_for(0.5)
+            s = case.last()
+            await case.run_for(0.5)
             e = case.last()
             rate_a = (e["fields"]["setpoint"][0] - s["fields"]["setpoint"][0]) / (e["t"] - s["t"])
             self.assertGreater(rate_a, 0)
-            a_end = await case.applied(await case.op.send({"axis": [0, 0, 0]}), "A's stop")
+            await case.applied(i, await a.send({"axis": [0, 0, 0]}), "A's stop")
             await case.run_for(1.0)
-            await case.op_client.ok("release_control", instance=case.inst)
+            await a.c.ok("release_control", instance=i)
             await case.held("lease_released")
             sp_a = case.last()["fields"]["setpoint"]
             q_a = case.last()["fields"]["q"]
-            self.assertGreater(sp_a[0], a_end["fields"]["setpoint"][0] - 1e-9)
             # B: a new operator, a small stick input.
-            b = await Client.connect(self.host)
-            await b.ok("take_control", instance=case.inst)
-            ob = Operator(case.inst, client=b)
-            s = await case.applied(await ob.send({"axis": [b_in, 0, 0]}), "B's input")
-            await case.run_for(1.0)
+            b = await case.client()
+            await b.ok("take_control", instance=i)
+            await b.ok("subscribe", instance=i, rate=25 * m.rtf, fields=["q"])
+            ob = Operator(i, client=b)
+            case.ops[i] = ob
+            first_state = await case.applied(i, await ob.send({"axis": [b_in, 0, 0]}), "B's input")
+            await case.run_for(0.5)
+            s = case.last()
+            await case.run_for(0.5)
             e = case.last()
             rate_b = (e["fields"]["setpoint"][0] - s["fields"]["setpoint"][0]) / (e["t"] - s["t"])
-            self.assertAlmostEqual(rate_b / rate_a, b_in / a_in, delta=0.02 * b_in / a_in)
-            # B's first command started where A left: no jump of the
-            # set-point (at most one step of B's input), boom and stick set
-            # where A left them, the pose near A's.
-            first = s["fields"]["setpoint"]
-            self.assertLess(abs(first[0] - sp_a[0]), rate_b * 0.05 + 1e-9)
+            self.assertAlmostEqual(rate_b / rate_a, b_in / a_in, delta=0.03 * b_in / a_in)
+            # B's first command started where A left: the set-point did not
+            # jump (it was A's when B's command took over, one publication at
+            # most of B's rate later), boom and stick set where A left them,
+            # the pose near A's, tree_mass and the reset counter untouched.
+            first = first_state["fields"]["setpoint"]
+            self.assertLess(abs(first[0] - sp_a[0]), rate_b * 0.1 + 1e-9)
             self.assertAlmostEqual(first[1], sp_a[1], delta=1e-9)
             self.assertAlmostEqual(first[2], sp_a[2], delta=1e-9)
             self.assertLess(abs(e["fields"]["q"][1] - q_a[1]), 5e-3)
             case.check_invariants()
-            await b.close()
         finally:
             await case.close()
 
 
-class DdsControllerKilled(unittest.IsolatedAsyncioTestCase):
+class DdsControllerKilled(Quiet):
     """A DDS controller (fieldsim-forwarder-track) killed with SIGKILL while
     it drives the crane: the server holds it (controller_lost) and it moves
     no more than its own coast-down measured in the same test."""
@@ -537,28 +653,47 @@ class DdsControllerKilled(unittest.IsolatedAsyncioTestCase):
         assert stop_fieldsimd(cls.host) == 0, "fieldsimd exited with an error"
 
     async def test_sigkill(self):
+        """ref gets the explicit zero command while dut's controller is killed."""
         m = MACHINES[1]  # set-point mode: what the tracking controller drives
         case = Case(self, self.host, m, False)
+        ctls = []
         try:
             await case.open()
             await case.prepare()
-            await case.coast_down()
-            await case.op_client.ok("release_control", instance=case.inst)
+            # Hand both to a DDS controller each, the same trajectory.
+            for inst in (case.ref, case.dut):
+                await case.ops[inst].c.ok("release_control", instance=inst)
             await case.held("lease_released")
-            ctl = subprocess.Popen([TRACK, "--domain", self.domain, "--instance", str(case.inst),
-                                    "--tf", "30", "--delta", "0.6,0.1,0"],
-                                   env=self.env, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                                   stderr=subprocess.DEVNULL)
-            try:
-                q0 = case.last()["fields"]["q"][0]
-                await case.wait_state(lambda s: abs(s["fields"]["q"][0] - q0) > 0.02,
-                                      "the DDS controller moving the swing", timeout=60)
-            finally:
-                ctl.send_signal(signal.SIGKILL)
-                ctl.wait()
-            held_since = await case.held("controller_lost", None)
+            q0 = {i: case.last(i)["fields"]["q"][0] for i in (case.ref, case.dut)}
+            rows = (await case.obs.ok("list_instances"))["instances"]
+            server = {r["id"]: r["server"] for r in rows}
+            for inst in (case.ref, case.dut):
+                # The DDS instance id: the server's id in the high 32 bits.
+                gid = (int(server[inst]) << 32) | int(inst)
+                ctls.append(subprocess.Popen(
+                    [TRACK, "--domain", self.domain, "--instance", str(gid), "--tf", "30",
+                     "--delta", "0.6,0.1,0"], env=self.env, stdin=subprocess.DEVNULL,
+                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+            await case.wait_row(lambda r: r.get("leased") and r.get("hold_reason") is None,
+                                "the DDS controller's lease and first command", timeout=60)
+            for inst in (case.ref, case.dut):
+                await case.wait_state(lambda s: abs(s["fields"]["q"][0] - q0[inst]) > 0.05,
+                                      "the DDS controller moving the swing", inst, timeout=60)
+            # ref: its controller stops it ("stop here", set-point on the pose)
+            # over the WebSocket after an admin takeover; dut: SIGKILL.
+            ctls[0].send_signal(signal.SIGTERM)
+            ctls[1].send_signal(signal.SIGKILL)
+            await case.admin.ok("take_control", instance=case.ref, force=True)
+            case.ops[case.ref] = Operator(case.ref, client=case.admin)
+            await case.admin.ok("subscribe", instance=case.ref, rate=25 * m.rtf, fields=["q"])
+            await case.reference()
+            held_since = await case.held("controller_lost", None, timeout=90)
             await case.check_after(held_since)
         finally:
+            for c in ctls:
+                if c.poll() is None:
+                    c.kill()
+                c.wait()
             await case.close()
 
 

@@ -124,31 +124,37 @@ static void test_forwarder_hydraulic(void **st)
     fw_rate_mode("hydraulic", 0);
 }
 
-/* Set-point mode: the hold keeps the current set-point (not the default
- * pose of the parameters): the arm goes on to where the operator sent it,
- * exactly as if the last command had stayed. */
+/* Set-point mode: the hold is the pose reached, not the set-point last
+ * commanded: an arm sent far away whose controller goes away stops where it
+ * is instead of finishing the move by itself. The explicit stop written
+ * here is the operator's "stop here": the last command with the set-point
+ * put on the joint angles now. */
 static void test_forwarder_setpoint(void **st)
 {
     (void)st;
     fs_fw_params *p = fw_params("setpoint");
     fs_fw_command drive = {.setpoint = {0.3, 1.0, -1.8}}; /* the head stays clear of the ground */
     fs_fw_state s;
-    fs_fw_command last, hold;
+    fs_fw_command last, hold, stop;
     fw_operate(p, &s, &drive, &last);
     fs_fw_hold(p, &s, &last, &hold);
-    for (int i = 0; i < 3; i++)
-        assert_close_abs(hold.setpoint[i], s.qs[i], 0);
+    stop = last;
+    for (int i = 0; i < 3; i++) {
+        stop.setpoint[i] = s.q[p->nb + i]; /* inside the limits here: no clamp needed */
+        assert_close_abs(hold.setpoint[i], stop.setpoint[i], 0);
+    }
     double moved_hold = fw_excursion(p, s, &hold);
-    double moved_stop = fw_excursion(p, s, &last);
+    double moved_stop = fw_excursion(p, s, &stop);
     assert_close_abs(moved_hold, moved_stop, 1e-12);
-    /* And it settles at the operator's set-point, not at the default qd. */
+    assert_true(moved_stop > 0.0); /* it was moving: a real coast-down */
+    /* The swing was still on its way (lightly damped, slow): under the hold
+     * it settles near where it was, far from the operator's target. */
+    const double q_swing = s.q[p->nb];
+    assert_true(fabs(drive.setpoint[0] - q_swing) > 0.05);
     fs_fw_state h = s;
     fw_run(p, &h, &hold, 6.0);
-    for (int i = 0; i < 3; i++) {
-        assert_close_abs(h.qs[i], drive.setpoint[i], 0); /* inside the limits: not clamped */
-        assert_close_abs(h.q[p->nb + i], drive.setpoint[i], 0.02);
-        assert_true(fabs(drive.setpoint[i] - p->qd[i]) > 0.1);
-    }
+    assert_true(fabs(h.q[p->nb] - q_swing) <= moved_hold + 1e-9);
+    assert_true(fabs(h.q[p->nb] - drive.setpoint[0]) > 0.05);
     free(p);
 }
 

@@ -114,29 +114,16 @@ void fs_fw_state_init(const fs_fw_params *p, fs_fw_state *s)
     }
 }
 
-/* Hold from where the machine is now (model.h, hold):
- *   joystick / Cartesian: axes 0, so the set-point stops where it is (its
- *     rate is the axes');
- *   set-point: the CURRENT set-point, not the pose reached so far. It is a
- *     target the operator chose, inside the limits, and the controller's
- *     gains and gravity feed-forward are already computed for it; taking the
- *     reached pose instead would ask a moving arm to stop at a point the
- *     controller was never tuned for, and a fresh instance would stop short
- *     of the pose its parameters ask for. Once the set-point is reached
- *     (the usual case when an operator leaves) both are the same pose;
- *   hydraulic: spools to centre (axes 0); the check valves hold the load;
- *   torque: the gravity torques G(q) at the current pose and load.
- * The reset counter is the one the state last acted on, so no reset fires;
- * tree_mass is the one in effect (a parameter override stays in effect). */
-void fs_fw_hold(const fs_fw_params *p, const fs_fw_state *s, const fs_fw_command *last,
-                fs_fw_command *c)
+/* The command that keeps state s where it is, with the set-point sp. */
+static void hold_at(const fs_fw_params *p, const fs_fw_state *s, const fs_fw_command *last,
+                    const double sp[3], fs_fw_command *c)
 {
     memset(c, 0, sizeof *c);
     c->cartesian = last ? last->cartesian : 0;
     c->reset = s->last_reset;
     c->tree_mass = s->tree_mass;
     for (int i = 0; i < 3; i++)
-        c->setpoint[i] = s->qs[i];
+        c->setpoint[i] = sp[i];
     fs_fw_mech m;
     double G[FS_FW_NMAX];
     fs_fw_mech_build(p, load_of(p, s->tree_mass), &m);
@@ -145,11 +132,40 @@ void fs_fw_hold(const fs_fw_params *p, const fs_fw_state *s, const fs_fw_command
         c->torque[i] = G[p->nb + i];
 }
 
+/* Hold from where the machine is now (model.h, hold):
+ *   joystick / Cartesian: axes 0, so the set-point stops where it is (its
+ *     rate is the axes'); the arm settles on it as after a released stick;
+ *   set-point: the POSE REACHED (swing, boom, stick now, clamped to the
+ *     set-point limits), not the set-point last commanded. A set-point may
+ *     be far from the arm (a controller may send the end of a long move at
+ *     once); keeping it would let a machine whose controller is gone finish
+ *     that move by itself. With the reached pose it stops like an arm whose
+ *     operator said "stop here": the PD decelerates it and the gravity
+ *     feed-forward and gains are recomputed for the new set-point, as for
+ *     any set-point change (docs/models.md F6);
+ *   hydraulic: spools to centre (axes 0); the check valves hold the load;
+ *   torque: the gravity torques G(q) at the current pose and load.
+ * The reset counter is the one the state last acted on, so no reset fires;
+ * tree_mass is the one in effect (a parameter override stays in effect). */
+void fs_fw_hold(const fs_fw_params *p, const fs_fw_state *s, const fs_fw_command *last,
+                fs_fw_command *c)
+{
+    double sp[3];
+    for (int i = 0; i < 3; i++)
+        sp[i] = p->control == FS_FW_CTRL_SETPOINT ? s->q[p->nb + i] : s->qs[i];
+    if (p->control == FS_FW_CTRL_SETPOINT)
+        (void)fs_fw_clamp_setpoint(p, sp);
+    hold_at(p, s, last, sp, c);
+}
+
+/* A new instance starts under the hold of its initial state, except that in
+ * set-point mode the set-point is the parameters' pose (qd, in the initial
+ * state's qs): the arm is created to go there. */
 void fs_fw_command_neutral(const fs_fw_params *p, fs_fw_command *c)
 {
     fs_fw_state s;
     fs_fw_state_init(p, &s);
-    fs_fw_hold(p, &s, NULL, c);
+    hold_at(p, &s, NULL, s.qs, c);
 }
 
 /* ------------------------------------------------------------------ step */
