@@ -35,6 +35,19 @@ void fs_hold_request(struct fs_engine *e, fs_instance *in, int reason, uint64_t 
     atomic_fetch_add_explicit(&e->hold_counts[reason], 1, memory_order_relaxed);
 }
 
+/* A recorder (tap) sees every command that becomes the command in effect,
+ * the hold included, so a replay steps under the same commands. */
+static void tap_command(fs_instance *in)
+{
+    if (!in->run.tap)
+        return;
+    uint64_t seq, client;
+    const void *cmd = fs_mailbox_front(&in->mbox, &seq, &client);
+    fs_tap_event ev = {
+        .kind = FS_TAP_COMMAND, .step = in->run.step, .command = cmd, .seq = seq, .client = client};
+    fs_tap_emit(in, &ev);
+}
+
 void fs_hold_apply(fs_worker *w, fs_instance *in, int reason, uint64_t from, int event)
 {
     fs_instance_run *r = &in->run;
@@ -51,12 +64,14 @@ void fs_hold_apply(fs_worker *w, fs_instance *in, int reason, uint64_t from, int
         uint64_t lease = atomic_load_explicit(&in->lease, memory_order_relaxed);
         if (lease != 0 && client == lease && client != from) {
             r->hold_pending = 1;
+            tap_command(in);
             return;
         }
     }
     void *cmd = fs_mailbox_front_mut(&in->mbox);
     in->model->hold(in->params, in->state, cmd, in->hold_cmd);
     memcpy(cmd, in->hold_cmd, in->model->command_size);
+    tap_command(in);
     r->held = 1;
     r->hold_pending = 1; /* fs_engine_hold_command starts a new lease from it */
     atomic_store_explicit(&in->st.held_since_step, r->step, memory_order_relaxed);

@@ -100,7 +100,9 @@ static void test_one_encoder_same_keys(void **st)
     keys_of(json_array_get(a, 0), k0, sizeof k0);
     keys_of(json_array_get(a, 1), k1, sizeof k1);
     assert_string_equal(k0, k1);
-    assert_int_equal(json_object_size(json_array_get(a, 0)), 17); /* 16 + lock_step */
+    /* 16 + lock_step + held_since, hold_reason */
+    assert_int_equal(json_object_size(json_array_get(a, 0)), 19);
+    assert_true(json_is_null(json_object_get(json_array_get(a, 0), "hold_reason")));
     json_t *o = json_array_get(a, 0);
     assert_string_equal(json_string_value(json_object_get(o, "id")), "3");
     assert_string_equal(json_string_value(json_object_get(o, "server")), "local");
