@@ -308,6 +308,8 @@ class Case:
     async def both(self, fields_of, events=None, what="a command"):
         """Send the same command to both (fields_of: state -> fields) and wait
         until each applies it."""
+        for inst in (self.ref, self.dut):
+            await self.wait_state(lambda s: True, "a first state", inst)
         sent = {inst: await self.ops[inst].send(fields_of(self.last(inst)), events)
                 for inst in (self.ref, self.dut)}
         return {inst: await self.applied(inst, seq, what) for inst, seq in sent.items()}
@@ -326,7 +328,9 @@ class Case:
                                    "manual mode")
             self.payload = {i: self.last(i)["fields"]["payload"] for i in (self.ref, self.dut)}
             self.step_n = 100
-        self.t_checked = {i: self.last(i)["t"] for i in (self.ref, self.dut)}
+        self.t_checked = {}
+        for i in (self.ref, self.dut):
+            self.t_checked[i] = (await self.wait_state(lambda s: True, "a first state", i))["t"]
         await self.run_for(1.0)
 
     async def drive(self, then_zero):
