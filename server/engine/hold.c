@@ -65,13 +65,22 @@ void fs_hold_apply(fs_worker *w, fs_instance *in, int reason, uint64_t from, int
         if (lease != 0 && client == lease && client != from) {
             r->hold_pending = 1;
             tap_command(in);
+            fs_hold_end(w, in); /* if it was still held from before */
             return;
         }
+        r->held = 0; /* a command came in since the last hold: hold anew */
     }
-    void *cmd = fs_mailbox_front_mut(&in->mbox);
-    in->model->hold(in->params, in->state, cmd, in->hold_cmd);
-    memcpy(cmd, in->hold_cmd, in->model->command_size);
-    tap_command(in);
+    /* Already held and nobody commanded since (a second route for the same
+     * departure, e.g. the grace period ending after the connection was
+     * lost): the hold in effect stays — recomputing it from a machine still
+     * settling would move a set-point for no reason. Only the route and its
+     * time are recorded. */
+    if (!r->held) {
+        void *cmd = fs_mailbox_front_mut(&in->mbox);
+        in->model->hold(in->params, in->state, cmd, in->hold_cmd);
+        memcpy(cmd, in->hold_cmd, in->model->command_size);
+        tap_command(in);
+    }
     r->held = 1;
     r->hold_pending = 1; /* fs_engine_hold_command starts a new lease from it */
     atomic_store_explicit(&in->st.held_since_step, r->step, memory_order_relaxed);
