@@ -23,7 +23,7 @@ static int rate_ok(gw_conn *c)
     return 1;
 }
 
-static const gw_token *token_lookup(const gw_config *cfg, const char *t, unsigned *index)
+static const gw_token *token_lookup(const gw_config *cfg, const char *t)
 {
     if (!t)
         return NULL;
@@ -37,7 +37,6 @@ static const gw_token *token_lookup(const gw_config *cfg, const char *t, unsigne
         for (size_t j = 0; j < n; j++)
             d |= (unsigned char)(k[j] ^ t[j]);
         if (d == 0) {
-            *index = i;
             return &cfg->tokens[i];
         }
     }
@@ -61,9 +60,9 @@ static int op_hello(gw_conn *c, const gw_request *r, gw_error *e)
         return gw_fail(e, GW_E_BAD_REQUEST, "already authenticated");
     gw_role role = GW_ROLE_ADMIN;
     const char *name = "local";
-    unsigned ti = 0;
+    const char *token = ""; /* local mode: one "token" for everyone */
     if (!gw->cfg.local_mode) {
-        const gw_token *t = token_lookup(&gw->cfg, r->token, &ti);
+        const gw_token *t = token_lookup(&gw->cfg, r->token);
         if (!t) {
             /* Guessing costs a connection every few tries (and the error
              * still goes out first, so the client learns why). */
@@ -74,6 +73,7 @@ static int op_hello(gw_conn *c, const gw_request *r, gw_error *e)
         }
         role = t->role;
         name = t->name;
+        token = t->token;
     }
     if (gw->n_authed >= gw->cfg.max_clients) {
         gw_conn_close_after_replies(c, 1013 /* try again later */, "too many clients");
@@ -83,7 +83,7 @@ static int op_hello(gw_conn *c, const gw_request *r, gw_error *e)
     int resumed = 0;
     if (r->session) {
         s = gw_session_find(gw, r->session);
-        if (s && (s->token_index != ti || s->role != role))
+        if (s && (!gw_session_token_is(s, token) || s->role != role))
             s = NULL; /* a session resumes only with the token that opened it */
         if (s && s->conn) {
             /* The old connection is probably dead but not yet noticed. */
@@ -95,12 +95,12 @@ static int op_hello(gw_conn *c, const gw_request *r, gw_error *e)
         resumed = s != NULL;
     }
     if (!s) {
-        if (!gw_session_room_for_token(gw, ti))
+        if (!gw_session_room_for_token(gw, token))
             return gw_fail(e, GW_E_LIMIT, "token \"%s\" has %u sessions open", name,
                            gw->cfg.max_sessions_per_token);
         if (gw->n_sessions >= gw->cfg.max_clients * 2u)
             return gw_fail(e, GW_E_LIMIT, "too many sessions");
-        s = gw_session_new(gw, role, name, ti);
+        s = gw_session_new(gw, role, name, token);
         if (!s)
             return gw_fail(e, GW_E_INTERNAL, "out of memory");
     }

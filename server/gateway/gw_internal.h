@@ -85,7 +85,11 @@ typedef struct gw_session {
     uint64_t num; /* backend client number */
     gw_role role;
     char name[64];
-    unsigned token_index; /* which token authenticated (resume needs the same) */
+    /* The token that authenticated ("" in local mode): resume and the
+     * per-token session count need the same token. Kept by value, not by
+     * its index in the token table, because a SIGHUP reload may reorder or
+     * remove tokens (gw_reload.c) and an index would then name another. */
+    char token[sizeof(((gw_token *)0)->token)];
     struct gw_conn *conn; /* NULL while detached */
     double detached_at;
     gw_sub **subs;
@@ -244,7 +248,7 @@ json_t *gw_created_reply(gw_iid id, const char *model);
 
 /* gw_session.c */
 gw_session *gw_session_new(struct fs_gateway *gw, gw_role role, const char *name,
-                           unsigned token_index);
+                           const char *token);
 gw_session *gw_session_find(struct fs_gateway *gw, const char *sid);
 void gw_session_attach(gw_session *s, gw_conn *c);
 /* The connection is gone (reason: an fs_hold_reason, why): its leased
@@ -256,10 +260,13 @@ void gw_session_deliver_parked(gw_session *s);
  * end; subscriptions go. */
 void gw_session_free(struct fs_gateway *gw, gw_session *s, int reason);
 void gw_session_sweep(struct fs_gateway *gw); /* free expired detached sessions */
-/* Whether one more session may open with token token_index (at most
+/* Whether one more session may open with token (at most
  * max_sessions_per_token); makes room by freeing that token's oldest
  * detached session. 0 when all of them are attached. */
-int gw_session_room_for_token(struct fs_gateway *gw, unsigned token_index);
+int gw_session_room_for_token(struct fs_gateway *gw, const char *token);
+/* Whether session s was opened with token (every byte compared, so the
+ * time taken tells little about s's token). */
+int gw_session_token_is(const gw_session *s, const char *token);
 gw_lease *gw_session_lease(gw_session *s, gw_iid id);
 /* Record a lease the backend granted (cmd: command_size bytes, taken). */
 void gw_session_add_lease(struct fs_gateway *gw, gw_session *s, gw_inst *in, unsigned char *cmd);

@@ -22,7 +22,7 @@ static void make_sid(char out[40])
         snprintf(out + 2 * i, 3, "%02x", r[i]);
 }
 
-gw_session *gw_session_new(fs_gateway *gw, gw_role role, const char *name, unsigned token_index)
+gw_session *gw_session_new(fs_gateway *gw, gw_role role, const char *name, const char *token)
 {
     gw_session *s = calloc(1, sizeof *s);
     if (!s)
@@ -31,7 +31,7 @@ gw_session *gw_session_new(fs_gateway *gw, gw_role role, const char *name, unsig
     s->num = ++gw->next_session_num;
     s->role = role;
     snprintf(s->name, sizeof s->name, "%s", name);
-    s->token_index = token_index;
+    snprintf(s->token, sizeof s->token, "%s", token);
     s->next = gw->sessions;
     gw->sessions = s;
     gw->n_sessions++;
@@ -203,14 +203,25 @@ void gw_session_sweep(fs_gateway *gw)
     }
 }
 
-int gw_session_room_for_token(fs_gateway *gw, unsigned token_index)
+int gw_session_token_is(const gw_session *s, const char *token)
+{
+    size_t n = strlen(s->token);
+    if (strlen(token) != n)
+        return 0;
+    unsigned char d = 0;
+    for (size_t i = 0; i < n; i++)
+        d |= (unsigned char)(s->token[i] ^ token[i]);
+    return d == 0;
+}
+
+int gw_session_room_for_token(fs_gateway *gw, const char *token)
 {
     if (gw->cfg.local_mode)
         return 1; /* one "token" for everyone on this machine: the global bound holds */
     unsigned n = 0;
     gw_session *oldest = NULL;
     for (gw_session *s = gw->sessions; s; s = s->next) {
-        if (s->token_index != token_index)
+        if (!gw_session_token_is(s, token))
             continue;
         n++;
         if (!s->conn && (!oldest || s->detached_at < oldest->detached_at))

@@ -93,7 +93,7 @@ class Reload(unittest.IsolatedAsyncioTestCase):
         os.replace(k1, self.key)
         cfg = os.path.join(d, "fieldsimd.json")
         json.dump({"instances": [], "gateway": {
-            "port": 0, "tokens_file": self.tokens,
+            "port": 0, "tokens_file": self.tokens, "session_grace_s": 120,
             "tls": {"cert": self.cert, "key": self.key}}}, open(cfg, "w"))
         self.log = open(os.path.join(d, "server.log"), "w+")
         self.p = subprocess.Popen([FIELDSIMD, "--config", cfg, "--no-dds", "--workers", "1"],
@@ -111,10 +111,19 @@ class Reload(unittest.IsolatedAsyncioTestCase):
         self.p.wait(timeout=20)
         self.dir.cleanup()
 
-    def write_tokens(self, token):
+    def write_tokens(self, *tokens):
         tmp = self.tokens + ".tmp"
-        json.dump([{"token": token, "role": "operator", "name": "station"}], open(tmp, "w"))
+        json.dump([{"token": t, "role": "operator", "name": "station%d" % i}
+                   for i, t in enumerate(tokens)], open(tmp, "w"))
         os.replace(tmp, self.tokens)
+
+    def reload(self, n_tokens):
+        """SIGHUP and wait for the reload line that follows it."""
+        self.log.flush()
+        after = self.log.seek(0, os.SEEK_END)
+        self.p.send_signal(signal.SIGHUP)
+        m = self.wait_log(r"gateway: reloaded: (\d+) token\(s\)", after=after)
+        self.assertEqual(m.group(1), str(n_tokens))
 
     def wait_log(self, pattern, timeout=20, after=0):
         deadline = time.monotonic() + timeout
@@ -161,6 +170,29 @@ class Reload(unittest.IsolatedAsyncioTestCase):
         self.assertEqual(self.served_cert(), file_der(self.cert))
         self.assertIsNone(self.p.poll())
         await kept.close()
+
+    async def test_reload_that_reorders_tokens_keeps_each_session_with_its_own_token(self):
+        # Sessions are keyed by their token, not by its place in the table:
+        # after a reload that swaps A and B, a session opened with B must
+        # resume with B and only with B (an index would now name A).
+        self.write_tokens(TOKEN_A, TOKEN_B)
+        self.reload(2)
+        b = await Client.connect(self.host, token=TOKEN_B)
+        self.assertEqual(b.hello["type"], "reply", b.hello)
+        sid = b.session
+        await b.close()  # detached: within its grace period it may resume
+        self.write_tokens(TOKEN_B, TOKEN_A)
+        self.reload(2)
+        other = await Client.connect(self.host, token=TOKEN_A, session=sid)
+        self.assertEqual(other.hello["type"], "reply", other.hello)
+        self.assertFalse(other.hello["resumed"], "B's session resumed with token A")
+        self.assertNotEqual(other.session, sid)
+        await other.close()
+        own = await Client.connect(self.host, token=TOKEN_B, session=sid)
+        self.assertEqual(own.hello["type"], "reply", own.hello)
+        self.assertTrue(own.hello["resumed"], "B's session did not resume with B")
+        self.assertEqual(own.session, sid)
+        await own.close()
 
 
 if __name__ == "__main__":
