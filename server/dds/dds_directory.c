@@ -47,6 +47,13 @@ static void dispose_gid(fs_dds_server *s, fs_instance_id id)
     key.instance = FS_DDS_GID(s->server_id, id);
     key.overrides = "";
     dds_writedispose(s->info_writer, &key);
+    /* Then let go of the key: this writer is transient-local, and a key it
+     * still has registered keeps its last (dispose) sample in the writer's
+     * history and an instance in every reader for the life of the server,
+     * so the directory's memory grew with every instance ever created. The
+     * readers already saw the dispose; a late joiner has nothing to learn
+     * about an instance that is long gone. */
+    dds_unregister_instance(s->info_writer, &key);
 }
 
 static void write_server_info(fs_dds_server *s, size_t n_instances)

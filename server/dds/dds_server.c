@@ -73,11 +73,33 @@ static void on_state(void *user, const fs_state_record *rec)
         atomic_fetch_add_explicit(&s->n_states, 1, memory_order_relaxed);
 }
 
+/* A destroyed instance's state key is unregistered from the state writer.
+ * A DDS writer keeps every key it has written registered (its instance
+ * table, and an ALIVE instance in every matched reader: the gateway's own
+ * DDS client, remote stations) until it is unregistered; without this each
+ * instance ever created stayed in those tables for the life of the server,
+ * and the heap grew with create/destroy churn (found with heaptrack over the
+ * soak rig). Unregistering also disposes it (the writer's default
+ * autodispose), so readers drop it too. The engine delivers DESTROYED after
+ * the worker has let go of the instance, so no state write for it follows. */
+static void unregister_state(fs_dds_server *s, const fs_instance_info *info)
+{
+    int mi = machine_index(s, info->model);
+    if (mi < 0)
+        return;
+    any_state key;
+    memset(&key, 0, s->maps[mi].types->state_size);
+    *fs_wire_state_instance(s->maps[mi].types, &key) = FS_DDS_GID(s->server_id, info->id);
+    /* An instance that never published (destroyed at once) is not
+     * registered: the error then is expected and harmless. */
+    (void)dds_unregister_instance(s->state_writer[mi], &key);
+}
+
 static void on_event(void *user, fs_lifecycle_event ev, const fs_instance_info *info)
 {
     fs_dds_server *s = user;
-    (void)info;
-    (void)ev;
+    if (ev == FS_EVENT_DESTROYED && info)
+        unregister_state(s, info);
     atomic_store(&s->dirty, true);
     if (s->wake)
         dds_set_guardcondition(s->wake, true);

@@ -6,9 +6,11 @@
 #include "fs_test.h"
 
 #include <inttypes.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "dds_client.h"
+#include "dds_qos.h"
 #include "dds_server.h"
 #include "dds_test.h"
 #include "engine.h"
@@ -500,6 +502,94 @@ static void test_bad_requests(void **st)
     destroy(inst);
 }
 
+/* ---- no bookkeeping left behind ----------------------------------------- */
+
+/* Take every sample of instance ih from reader; then whether the reader
+ * still has that instance. A reader drops an instance only when it has no
+ * samples left and no writer has it registered (then taking by its handle
+ * is refused), so this sees the writer's registration from outside, per
+ * reader (instance handles themselves are shared by the whole process). */
+static int still_known(dds_entity_t reader, dds_instance_handle_t ih,
+                       const dds_topic_descriptor_t *desc)
+{
+    void *buf = calloc(1, desc->m_size);
+    void *ptrs[1] = {buf};
+    dds_sample_info_t si;
+    int n = -1;
+    while (buf && (n = dds_take_instance_mask(reader, ptrs, &si, 1, 1, ih, DDS_ANY_STATE)) > 0) {
+        dds_sample_free(buf, desc, DDS_FREE_CONTENTS);
+        memset(buf, 0, desc->m_size); /* the next take must not reuse freed strings */
+    }
+    free(buf);
+    return n >= 0;
+}
+
+/* Create/destroy churn must not leave state or directory instances behind
+ * in the server's writers (and so in every reader): each destroyed
+ * instance's keys are unregistered. Before, every instance ever created
+ * stayed registered, and the server's heap grew with the churn. */
+static void test_destroyed_instances_leave_no_instances(void **st)
+{
+    (void)st;
+    enum { N = 6 };
+    const char *m = first_machine();
+    const fs_wire_types *t = &fs_wire_machines[wire_of(m)];
+    dds_entity_t pp = dds_create_participant((dds_domainid_t)g_domain, NULL, NULL);
+    assert_true(pp > 0);
+    dds_qos_t *qs = fs_dds_qos_state(), *qd = fs_dds_qos_directory();
+    dds_entity_t rs = dds_create_reader(
+        pp, dds_create_topic(pp, t->state_desc, t->state_topic, NULL, NULL), qs, NULL);
+    dds_entity_t ri = dds_create_reader(
+        pp,
+        dds_create_topic(pp, &fieldsim_InstanceInfo_desc, FS_DDS_TOPIC_INSTANCE_INFO, NULL, NULL),
+        qd, NULL);
+    dds_delete_qos(qs);
+    dds_delete_qos(qd);
+    assert_true(rs > 0 && ri > 0);
+    uint64_t ids[N];
+    dds_instance_handle_t hs[N], hi[N];
+    for (int i = 0; i < N; i++) {
+        ids[i] = create(g_a, m, 200);
+        next_state(g_a, ids[i], m); /* it has published: its key is registered */
+    }
+    /* The observer has every one of them (so it can see them at all). */
+    double deadline = fs_test_now() + TIMEOUT;
+    int known;
+    do {
+        known = 0;
+        for (int i = 0; i < N; i++) {
+            any_state sk;
+            memset(&sk, 0, sizeof sk);
+            *fs_wire_state_instance(t, &sk) = ids[i];
+            fieldsim_InstanceInfo ik;
+            memset(&ik, 0, sizeof ik);
+            ik.instance = ids[i];
+            ik.overrides = "";
+            hs[i] = dds_lookup_instance(rs, &sk);
+            hi[i] = dds_lookup_instance(ri, &ik);
+            known +=
+                (hs[i] != DDS_HANDLE_NIL && still_known(rs, hs[i], t->state_desc)) +
+                (hi[i] != DDS_HANDLE_NIL && still_known(ri, hi[i], &fieldsim_InstanceInfo_desc));
+        }
+        if (known < 2 * N)
+            fs_test_sleep(0.02);
+    } while (known < 2 * N && fs_test_now() < deadline);
+    assert_int_equal(known, 2 * N);
+    for (int i = 0; i < N; i++)
+        destroy(ids[i]);
+    deadline = fs_test_now() + TIMEOUT;
+    do {
+        known = 0;
+        for (int i = 0; i < N; i++)
+            known += still_known(rs, hs[i], t->state_desc) +
+                     still_known(ri, hi[i], &fieldsim_InstanceInfo_desc);
+        if (known)
+            fs_test_sleep(0.05);
+    } while (known && fs_test_now() < deadline);
+    assert_int_equal(known, 0);
+    dds_delete(pp);
+}
+
 /* Commands a peer may send that must never reach a model. */
 static void test_bad_commands_dropped(void **st)
 {
@@ -556,6 +646,7 @@ int main(void)
         cmocka_unit_test(test_lease_and_commands),
         cmocka_unit_test(test_bad_requests),
         cmocka_unit_test(test_bad_commands_dropped),
+        cmocka_unit_test(test_destroyed_instances_leave_no_instances),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
