@@ -7,7 +7,7 @@ BUILD      ?= build
 JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_ARGS ?=
 
-.PHONY: all deps deps-test deps-bench build run test test-fast test-asan test-tsan bench soak fuzz format clean
+.PHONY: all deps deps-test deps-bench build run test test-fast test-asan test-tsan bench soak soak-chunk soak-stop fuzz format clean
 
 all: build
 
@@ -60,11 +60,22 @@ fuzz: deps-test
 	cmake --build $(BUILD)/fuzz --target fuzz_proto_bin fuzz_dispatch_bin
 	cd $(BUILD)/fuzz && ctest --output-on-failure -R 'gateway_fuzz_(proto|dispatch)'
 
-# fieldsim-soak for 30 minutes against its own fieldsimd; the
-# 2-minute version runs inside `make test` (ctest label "soak").
+# fieldsim-soak for SOAK_S seconds (default 30 minutes) against its own
+# fieldsimd; the 2-minute version runs inside `make test` (ctest label
+# "soak"). `make soak-chunk SOAK_S=1800` runs one chunk of a longer soak
+# against one long-lived server instead, continuing one heap series
+# (scripts/soak-chunks.sh; `make soak-stop` ends that server).
+SOAK_S ?= 1800
 soak: build
 	$(BUILD)/release/clients/soak/fieldsim-soak --spawn $(BUILD)/release/server/fieldsimd \
-		--duration 1800 --report 60 --csv $(BUILD)/soak.csv
+		--duration $(SOAK_S) --report 60 --csv $(BUILD)/soak.csv --log-dir $(BUILD)
+
+soak-chunk: build
+	sh scripts/soak-chunks.sh $(BUILD)/release start
+	sh scripts/soak-chunks.sh $(BUILD)/release chunk $(SOAK_S)
+
+soak-stop:
+	sh scripts/soak-chunks.sh $(BUILD)/release stop
 
 # The benchmark set; rewrites docs/benchmarks.md and docs/img/.
 bench: deps-bench build

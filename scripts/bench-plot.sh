@@ -71,13 +71,14 @@ set key outside right top box opaque
 set lmargin 10
 set rmargin 28
 set multiplot layout 3,1 title "fieldsim-soak: the server over time"
-set ylabel "RSS [MB]"
+set ylabel "memory [MB]"
 set y2label "instances"
 set yrange [0:*]
 set y2range [0:$imax]
 set ytics nomirror
 set y2tics
 plot "$csv" using 1:2 every ::1 with lines lw 2 title "fieldsimd RSS", \
+     "" using 1:13 every ::1 with lines lw 2 title "heap (allocated)", \
      "" using 1:5 every ::1 axes x1y2 with steps lw 1 title "instances"
 unset y2tics
 unset y2label

@@ -7,7 +7,7 @@
  *                    [--clients 1,10,100] [--commands N] [--hz F]
  *                    [--machine forwarder|shovel] [--publish-hz F]
  *                    [--sub-rate F] [--timeout S] [--load K]
- *                    [--csv SUMMARY.csv] [--samples SAMPLES.csv]
+ *                    [--csv SUMMARY.csv] [--samples SAMPLES.csv] [--log-dir DIR]
  *
  * For each entry of --clients, that many controller threads each open their
  * own connection, create their own instance, take its lease and subscribe
@@ -22,7 +22,9 @@
  * --dds: the controllers share one DDS participant; states arrive by
  * callback (timed there); --sub-rate does not apply (DDS state comes at the
  * instance's publication rate). Without --spawn the rig drives the servers
- * already on --domain (DDS) or at --host/--port (WebSocket).
+ * already on --domain (DDS) or at --host/--port (WebSocket). A spawned
+ * server logs to --log-dir/fieldsim-latency.server.log (default: a new
+ * temporary directory); the path is printed on stderr.
  * --load K creates K more instances (forwarders and shovels alternately,
  * 50 Hz publication) through the same transport for the whole run, so the
  * figures are taken on a loaded server.
@@ -237,7 +239,7 @@ static void usage(FILE *out)
                  "--spawn FIELDSIMD]\n"
                  "         [--clients 1,10,100] [--commands N] [--hz F] [--machine M]\n"
                  "         [--publish-hz F] [--sub-rate F] [--timeout S] [--load K]\n"
-                 "         [--csv SUMMARY.csv] [--samples SAMPLES.csv]\n");
+                 "         [--csv SUMMARY.csv] [--samples SAMPLES.csv] [--log-dir DIR]\n");
 }
 
 static int parse_args(int argc, char **argv, opts *o)
@@ -261,6 +263,8 @@ static int parse_args(int argc, char **argv, opts *o)
             o->port = atoi(argv[++i]);
         else if (strcmp(a, "--spawn") == 0 && has)
             o->spawn = argv[++i];
+        else if (strcmp(a, "--log-dir") == 0 && has)
+            o->log_dir = argv[++i];
         else if (strcmp(a, "--machine") == 0 && has)
             o->machine = argv[++i];
         else if (strcmp(a, "--csv") == 0 && has)
@@ -310,8 +314,13 @@ int main(int argc, char **argv)
     char err[256];
     if (o.spawn) {
         static const char *const extra[] = {"--no-boot", NULL};
-        if (rig_server_start(&srv, o.spawn, extra, "fieldsim-latency.server.log", 20, err,
-                             sizeof err) != 0) {
+        char log[256];
+        if (rig_log_path(o.log_dir, "fieldsim-latency", log, sizeof log) != 0) {
+            fprintf(stderr, "fieldsim-latency: no log directory: %s\n", strerror(errno));
+            return 2;
+        }
+        fprintf(stderr, "fieldsim-latency: server log %s\n", log);
+        if (rig_server_start(&srv, o.spawn, extra, log, 20, err, sizeof err) != 0) {
             fprintf(stderr, "fieldsim-latency: %s\n", err);
             return 2;
         }

@@ -21,6 +21,7 @@
 
 typedef struct opts {
     const char *host, *spawn, *machine, *csv, *samples_csv;
+    const char *log_dir; /* --spawn: the server's log goes here (NULL: a new temp dir) */
     int port;
     int clients[MAX_RUNS], n_runs;
     int commands;

@@ -26,19 +26,22 @@ int rig_proc_read(pid_t pid, rig_proc_sample *out)
     fclose(f);
     buf[n] = 0;
     /* The command name (field 2) is in parentheses and may hold spaces:
-     * parse from the last ')'. Then state is field 3; utime, stime are 14, 15. */
+     * parse from the last ')'. Then state is field 3; utime, stime are 14,
+     * 15; starttime is 22. */
     char *p = strrchr(buf, ')');
     if (!p)
         return -1;
     char state;
-    unsigned long long utime, stime;
-    if (sscanf(p + 2, "%c %*d %*d %*d %*d %*d %*u %*u %*u %*u %*u %llu %llu", &state, &utime,
-               &stime) != 3)
+    unsigned long long utime, stime, start;
+    if (sscanf(p + 2,
+               "%c %*d %*d %*d %*d %*d %*u %*u %*u %*u %*u %llu %llu %*d %*d %*d %*d %*d %*d %llu",
+               &state, &utime, &stime, &start) != 4)
         return -1;
     if (state == 'Z' || state == 'X')
         return -1; /* dead, not yet reaped */
     long hz = sysconf(_SC_CLK_TCK);
     out->cpu = (double)(utime + stime) / (double)(hz > 0 ? hz : 100);
+    out->start_ticks = start;
     snprintf(path, sizeof path, "/proc/%d/status", (int)pid);
     f = fopen(path, "r");
     if (!f)

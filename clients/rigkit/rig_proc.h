@@ -14,6 +14,9 @@ typedef struct rig_proc_sample {
     uint64_t rss;     /* VmRSS, bytes */
     double cpu;       /* utime + stime since the process started, s */
     unsigned threads; /* Threads: */
+    /* starttime (clock ticks after boot): with the pid, names one process
+     * even after its pid is reused. */
+    unsigned long long start_ticks;
 } rig_proc_sample;
 
 /* 0, or -1 when the process is gone (or /proc unreadable). */

@@ -11,6 +11,7 @@
 #include <string.h>
 #include <sys/prctl.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -56,6 +57,25 @@ static void sleep_s(double s)
     struct timespec ts = {(time_t)s, (long)((s - (double)(time_t)s) * 1e9)};
     while (nanosleep(&ts, &ts) != 0 && errno == EINTR)
         ;
+}
+
+int rig_log_path(const char *dir, const char *prefix, char *out, size_t cap)
+{
+    char tmp[200];
+    if (!dir || !*dir) {
+        const char *base = getenv("TMPDIR");
+        snprintf(tmp, sizeof tmp, "%s/%s.XXXXXX", base && *base ? base : "/tmp", prefix);
+        if (!mkdtemp(tmp))
+            return -1;
+        dir = tmp;
+    } else if (mkdir(dir, 0755) != 0 && errno != EEXIST) {
+        return -1;
+    }
+    if ((size_t)snprintf(out, cap, "%s/%s.server.log", dir, prefix) >= cap) {
+        errno = ENAMETOOLONG;
+        return -1;
+    }
+    return 0;
 }
 
 int rig_server_alive(rig_server *s, int *status)

@@ -36,6 +36,12 @@ int rig_private_domain(void);
 int rig_server_start(rig_server *s, const char *fieldsimd, const char *const *extra_args,
                      const char *log_path, double timeout_s, char *err, size_t errlen);
 
+/* Where a rig's server log goes (never the current directory unless asked):
+ * dir/<prefix>.server.log when dir is given (made if missing), else the
+ * same name in a new temporary directory (mkdtemp under $TMPDIR or /tmp),
+ * left in place for reading after the run. 0, or -1 with errno set. */
+int rig_log_path(const char *dir, const char *prefix, char *out, size_t cap);
+
 /* Still running? (reaps it if it exited; *status gets the wait status). */
 int rig_server_alive(rig_server *s, int *status);
 

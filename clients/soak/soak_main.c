@@ -4,19 +4,28 @@
  *                 [--spawn FIELDSIMD | --port P --domain N [--pid PID]]
  *                 [--ws N] [--dds N] [--observers N] [--life MIN,MAX]
  *                 [--cmd-hz F] [--sub-hz F] [--csv FILE] [--no-dds]
- *                 [--rss-growth F] [--rss-slack-mb M]
+ *                 [--rss-growth F] [--rss-slack-mb M] [--trend-limit MB_PER_H]
+ *                 [--series FILE] [--log-dir DIR]
  *
  * Keeps a population of WebSocket operators, DDS controllers and observers
  * alive (each with a bounded lifetime, replaced when it ends), and every
  * --fault seconds injects one fault in turn: SIGKILL of a random actor, a
  * reconnect storm, a client that stops reading, malformed/oversized
  * messages, a lock-step controller that vanishes. Samples the server's RSS
- * and CPU every second (/proc), reports every --report seconds and at the
- * end. Stops by itself after --duration (+ the actors' bounded wind-down).
+ * and CPU every second (/proc) and the bytes its allocator has handed out
+ * (fieldsim_heap_allocated_bytes on its /metrics), reports every --report
+ * seconds and at the end. Stops by itself after --duration (+ the actors'
+ * bounded wind-down). The heap series after warm-up is judged for a trend
+ * (rig_trend.h); --series keeps it in a file that a later run against the
+ * same server process continues (soak_series.h), for soaks run in chunks.
+ * A server started with --spawn logs to --log-dir (default: a new
+ * temporary directory), and the path is printed.
  *
  * Exit status: 0 all good; 1 something was lost (a reliable command never
  * shown applied, a reply missing), the server died, memory grew beyond
- * --rss-growth x + --rss-slack-mb between warm-up and the end, a malformed
+ * --rss-growth x + --rss-slack-mb between warm-up and the end, the heap
+ * grew faster than --trend-limit MB/h (default 0.5) with confidence (the
+ * slope less three standard errors above it), a malformed
  * message was accepted or unanswered, or a lock-step instance stayed stuck;
  * 2 usage or set-up error.
  */
@@ -36,8 +45,11 @@
 #include "gwc.h"
 #include "rig_proc.h"
 #include "rig_server.h"
+#include "rig_metrics.h"
 #include "rig_stats.h"
+#include "rig_trend.h"
 #include "soak.h"
+#include "soak_series.h"
 
 #define MAX_INST_PER_ACTOR 4
 #define MAX_KINDS          64
@@ -83,6 +95,8 @@ typedef struct rig {
     rig_samples lat_ws, lat_dds, int_ws, int_dds, rep_ws, rep_dds, ratio_ws, ratio_obs;
     rig_samples rss;   /* MB, one per second after warm-up (never sorted: see rss_t) */
     rig_samples rss_t; /* s, the time of each rss sample */
+    soak_series heap;  /* allocator-owned MB after warm-up, maybe continued */
+    double heap_now;   /* MB, the latest reading (NAN: none) */
     rig_proc_sample prev_proc;
     int have_proc;
     double cpu_sum, cpu_n;
@@ -437,14 +451,20 @@ static void sample(rig *r)
         r->cpu_sum += cpu;
         r->cpu_n++;
     }
+    double heap = NAN, hb;
+    if (rig_metric_get(r->o.host, r->o.port, "fieldsim_heap_allocated_bytes", 1.0, &hb) == 0)
+        heap = hb / 1048576.0;
+    r->heap_now = heap;
     if (have) {
         r->prev_proc = ps;
         r->have_proc = 1;
-        /* Skip warm-up (first 10 % or 10 s) before judging memory. */
+        /* Skip warm-up (first 10 % or 10 s) before judging memory; a run
+         * that continues a series is past it already. */
         double warm = fmin(10.0, 0.1 * r->o.duration_s);
-        if (t >= warm) {
+        if (t >= warm || r->heap.continued) {
             rig_samples_add(&r->rss, (double)ps.rss / 1048576.0);
             rig_samples_add(&r->rss_t, t);
+            soak_series_add(&r->heap, t, heap, (double)ps.rss / 1048576.0);
         }
     }
     json_t *list = NULL;
@@ -471,10 +491,10 @@ static void sample(rig *r)
     for (size_t i = 0; i < r->n_a; i++)
         n_alive += !r->a[i].reaped;
     if (r->csv)
-        fprintf(r->csv, "%.1f,%.2f,%.1f,%u,%u,%llu,%llu,%u,%.3f,%.3f,%.3f,%.3f\n", t,
+        fprintf(r->csv, "%.1f,%.2f,%.1f,%u,%u,%llu,%llu,%u,%.3f,%.3f,%.3f,%.3f,%.3f\n", t,
                 have ? (double)ps.rss / 1048576.0 : NAN, cpu, have ? ps.threads : 0,
                 r->instances_now, r->late_now, r->steps_now, n_alive, ws.p50 * 1e3, ws.p99 * 1e3,
-                dds.p50 * 1e3, dds.p99 * 1e3);
+                dds.p50 * 1e3, dds.p99 * 1e3, heap);
     rig_samples_clear(&r->int_ws);
     rig_samples_clear(&r->int_dds);
 }
@@ -512,10 +532,10 @@ static void report(rig *r, int final)
     double rss = r->have_proc ? (double)r->prev_proc.rss / 1048576.0 : NAN;
     printf("[%6.0f s] inst %u | ws cmds %llu (last applied %llu) dds cmds %llu | lost %lu | "
            "lat%s ws p50 %.2f p99 %.2f ms, dds p50 %.2f p99 %.2f ms | late %llu/%llu | "
-           "rss %.1f MB cpu %.0f %% | killed %lu | errors %lu\n",
+           "rss %.1f MB heap %.2f MB cpu %.0f %% | killed %lu | errors %lu\n",
            t, r->instances_now, ws_sent, ws_acked, dds_sent, r->lost, final ? " (run)" : "",
            ws.p50 * 1e3, ws.p99 * 1e3, dds.p50 * 1e3, dds.p99 * 1e3, r->late_now, r->steps_now, rss,
-           r->cpu_n ? r->cpu_sum / r->cpu_n : NAN, r->killed, errors);
+           r->heap_now, r->cpu_n ? r->cpu_sum / r->cpu_n : NAN, r->killed, errors);
     if (!final) {
         fflush(stdout);
         return;
@@ -597,7 +617,8 @@ static void usage(FILE *out)
                  "         [--spawn FIELDSIMD | --port P --domain N [--pid PID]] [--host H]\n"
                  "         [--ws N] [--dds N] [--observers N] [--life MIN,MAX]\n"
                  "         [--cmd-hz F] [--sub-hz F] [--csv FILE] [--no-dds]\n"
-                 "         [--rss-growth F] [--rss-slack-mb M]\n");
+                 "         [--rss-growth F] [--rss-slack-mb M] [--trend-limit MB_PER_H]\n"
+                 "         [--series FILE] [--log-dir DIR]\n");
 }
 
 static int parse(int argc, char **argv, soak_opts *o, const char **spawn_path)
@@ -615,7 +636,8 @@ static int parse(int argc, char **argv, soak_opts *o, const char **spawn_path)
                      .host = "127.0.0.1",
                      .port = 8080,
                      .rss_growth_limit = 1.5,
-                     .rss_growth_slack_mb = 32};
+                     .rss_growth_slack_mb = 32,
+                     .trend_limit_mb_h = 0.5};
     *spawn_path = NULL;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
@@ -657,6 +679,12 @@ static int parse(int argc, char **argv, soak_opts *o, const char **spawn_path)
             o->rss_growth_limit = atof(argv[++i]);
         else if (strcmp(a, "--rss-slack-mb") == 0)
             o->rss_growth_slack_mb = atof(argv[++i]);
+        else if (strcmp(a, "--trend-limit") == 0)
+            o->trend_limit_mb_h = atof(argv[++i]);
+        else if (strcmp(a, "--series") == 0)
+            o->series = argv[++i];
+        else if (strcmp(a, "--log-dir") == 0)
+            o->log_dir = argv[++i];
         else if (strcmp(a, "--no-dds") == 0)
             o->no_dds = 1;
         else if (strcmp(a, "--selftest-kill-server") == 0)
@@ -667,7 +695,8 @@ static int parse(int argc, char **argv, soak_opts *o, const char **spawn_path)
     if (o->duration_s <= 0 || o->duration_s > 86400 || o->report_s <= 0 || o->fault_s <= 0 ||
         o->life_min_s <= 0 || o->life_max_s < o->life_min_s || o->life_max_s > 3600 ||
         o->cmd_hz <= 0 || o->sub_hz <= 0 || o->ws_operators < 0 || o->ws_operators > 200 ||
-        o->dds_controllers < 0 || o->dds_controllers > 50 || o->observers < 0 || o->observers > 500)
+        o->dds_controllers < 0 || o->dds_controllers > 50 || o->observers < 0 ||
+        o->observers > 500 || !(o->trend_limit_mb_h > 0))
         return -1;
     if (o->no_dds)
         o->dds_controllers = 0;
@@ -687,8 +716,13 @@ int main(int argc, char **argv)
     r.srv.pid = -1;
     if (spawn_path) {
         static const char *const extra[] = {"--no-boot", NULL};
-        if (rig_server_start(&r.srv, spawn_path, extra, "fieldsim-soak.server.log", 30, err,
-                             sizeof err) != 0) {
+        char log[256];
+        if (rig_log_path(r.o.log_dir, "fieldsim-soak", log, sizeof log) != 0) {
+            fprintf(stderr, "fieldsim-soak: no log directory: %s\n", strerror(errno));
+            return 2;
+        }
+        printf("fieldsim-soak: server log %s\n", log);
+        if (rig_server_start(&r.srv, spawn_path, extra, log, 30, err, sizeof err) != 0) {
             fprintf(stderr, "fieldsim-soak: %s\n", err);
             return 2;
         }
@@ -708,6 +742,17 @@ int main(int argc, char **argv)
     r.pipe_wr = p[1];
     fcntl(r.pipe_rd, F_SETFL, O_NONBLOCK);
     r.seed = (unsigned)getpid() ^ (unsigned)time(NULL);
+    r.heap_now = NAN;
+    rig_proc_sample who = {0};
+    if (r.o.server_pid > 0)
+        rig_proc_read(r.o.server_pid, &who);
+    if (soak_series_open(&r.heap, r.o.series, r.o.server_pid, who.start_ticks) != 0) {
+        fprintf(stderr, "fieldsim-soak: cannot write %s\n", r.o.series);
+        return 2;
+    }
+    if (r.heap.continued)
+        printf("fieldsim-soak: continuing the series in %s at %.0f s (%zu samples)\n", r.o.series,
+               r.heap.t_offset, r.heap.t.n);
     if (r.o.csv) {
         r.csv = fopen(r.o.csv, "w");
         if (!r.csv) {
@@ -715,7 +760,7 @@ int main(int argc, char **argv)
             return 2;
         }
         fprintf(r.csv, "t_s,rss_mb,cpu_pct,threads,instances,late_steps,steps,actors,"
-                       "ws_p50_ms,ws_p99_ms,dds_p50_ms,dds_p99_ms\n");
+                       "ws_p50_ms,ws_p99_ms,dds_p50_ms,dds_p99_ms,heap_mb\n");
     }
     unsigned instances_before = count_instances(&r);
     /* Two anchor instances (one per machine) live for the whole run, for
@@ -853,6 +898,25 @@ int main(int argc, char **argv)
     printf("server rss after warm-up: first quarter median %.1f MB, last quarter median %.1f MB "
            "(limit %.2f x + %.0f MB); trend %+.1f MB/h\n",
            first, last, r.o.rss_growth_limit, r.o.rss_growth_slack_mb, rss_slope_mb_h(&r));
+    /* The verdict on growth: the allocator's own bytes, window medians
+     * (rig_trend.h), failing only on a trend above the limit with
+     * confidence, so a short run's client-by-client steps do not fail it
+     * and a long run's slow leak does. */
+    rig_trend_fit tf;
+    int have_trend = rig_trend(r.heap.t.v, r.heap.heap_mb.v, r.heap.t.n,
+                               rig_trend_windows(r.heap.t.n), &tf) == 0;
+    const double per_h = 3600.0, limit_per_s = r.o.trend_limit_mb_h / per_h;
+    int heap_grew = have_trend && rig_trend_exceeds(&tf, limit_per_s, 3);
+    if (have_trend)
+        printf("server heap after warm-up (allocator-owned, %zu samples over %.0f s%s): trend "
+               "%+.3f +- %.3f MB/h over %u windows (limit %.2f MB/h)\n",
+               r.heap.t.n, r.heap.t.v[r.heap.t.n - 1] - r.heap.t.v[0],
+               r.heap.continued ? ", a continued series" : "", tf.slope * per_h,
+               isnan(tf.slope_se) ? 0 : tf.slope_se * per_h, tf.windows, r.o.trend_limit_mb_h);
+    else
+        printf("server heap after warm-up: too few samples for a trend (%zu; is /metrics "
+               "reachable?)\n",
+               r.heap.t.n);
     int fail = 0;
     if (r.server_died) {
         printf("FAIL: the server died\n");
@@ -866,6 +930,10 @@ int main(int argc, char **argv)
         printf("FAIL: server memory grew without bound\n");
         fail = 1;
     }
+    if (heap_grew) {
+        printf("FAIL: the server's heap grew by more than %.2f MB/h\n", r.o.trend_limit_mb_h);
+        fail = 1;
+    }
     if (kind_n(&r, "malformed_") || kind_n(&r, "lockstep_stuck") || kind_n(&r, "instances_left")) {
         printf("FAIL: a malformed message was accepted/unanswered, a lock-step instance "
                "stayed stuck, or instances were left behind\n");
@@ -875,6 +943,7 @@ int main(int argc, char **argv)
         printf("PASS\n");
     if (r.csv)
         fclose(r.csv);
+    soak_series_close(&r.heap);
     fs_gwc_close(r.admin);
     if (r.srv.pid > 0) {
         int rc = rig_server_stop(&r.srv, 10);

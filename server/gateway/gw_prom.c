@@ -4,6 +4,7 @@
 #include "gw_prom.h"
 
 #include <dirent.h>
+#include <malloc.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -182,4 +183,17 @@ void gw_prom_process(gw_prom *p, const char *role)
     if (getrlimit(RLIMIT_NOFILE, &rl) == 0)
         gw_prom_gauge(p, "process_max_fds", "Maximum number of open file descriptors.",
                       (double)rl.rlim_cur);
+    /* The allocator's own count of what it handed out: a leak shows here
+     * as a trend, without RSS's page-granular noise and without the free
+     * memory glibc keeps in its arenas (the soak judges its trend from
+     * this). mallinfo2 walks the arenas under their locks, once per scrape:
+     * cheap at a scrape a second, not a thing to poll fast. */
+    struct mallinfo2 mi = mallinfo2();
+    gw_prom_gauge(p, "fieldsim_heap_allocated_bytes",
+                  "Bytes allocated with malloc and not yet freed (glibc mallinfo2 uordblks + "
+                  "hblkhd).",
+                  (double)(mi.uordblks + mi.hblkhd));
+    gw_prom_gauge(p, "fieldsim_heap_free_bytes",
+                  "Free bytes the allocator holds in its arenas (glibc mallinfo2 fordblks).",
+                  (double)mi.fordblks);
 }

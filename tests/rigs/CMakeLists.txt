@@ -3,6 +3,7 @@
 fs_unit_test(test_joy_map test_joy_map.c LIBS fs_joy_map LABELS unit)
 target_compile_definitions(test_joy_map PRIVATE FS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 fs_unit_test(test_rig_stats test_rig_stats.c LIBS fs_rigkit LABELS unit)
+fs_unit_test(test_rig_trend test_rig_trend.c LIBS fs_rigkit LABELS unit)
 # End to end: fieldsimd on loopback + the station over WebSocket + an SDL
 # virtual pad + an independent observer.
 fs_unit_test(test_joy_station test_joy_station.c LIBS fs_joy fs_rigkit fs_forwarder
