@@ -5,7 +5,7 @@ add_subdirectory(model)
 add_subdirectory(paths)
 add_subdirectory(engine)
 add_subdirectory(record)
-# Training exercises and scoring (pure, over model records).
+# Training exercises and scoring (pure, over model records), scripted runs.
 add_subdirectory(training)
 add_subdirectory(dds)
 add_subdirectory(gateway)

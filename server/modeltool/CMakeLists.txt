@@ -46,5 +46,6 @@ add_executable(fieldsim-model
   shovel_id.c
   shovel_sim.c
   shovel_urdf.c
-  replay_cli.c)
-target_link_libraries(fieldsim-model PRIVATE fs_modeltool_util fs_ident fs_model fs_record fs_paths PkgConfig::JANSSON)
+  replay_cli.c
+  training_cli.c)
+target_link_libraries(fieldsim-model PRIVATE fs_modeltool_util fs_ident fs_model fs_record fs_training_run fs_paths PkgConfig::JANSSON)

@@ -8,5 +8,9 @@ int forwarder_cli(int argc, char **argv); /* argv[0] = "forwarder" */
 int shovel_cli(int argc, char **argv);    /* argv[0] = "shovel" */
 /* fieldsim-model replay FILE.mcap ... (argv[0] = "replay"; replay_cli.c) */
 int replay_cli(int argc, char **argv);
+/* fieldsim-model score FILE.mcap --exercise FILE.json, fieldsim-model
+ * exercise check|run ... (training_cli.c) */
+int score_cli(int argc, char **argv);
+int exercise_cli(int argc, char **argv);
 
 #endif

@@ -10,7 +10,11 @@ static void usage(FILE *f)
 {
     fprintf(f, "usage: fieldsim-model <forwarder|shovel> <verb> [options]\n"
                "       fieldsim-model <machine> --help   lists the verbs of a machine\n"
-               "       fieldsim-model replay FILE.mcap [--instance ID] [--check]\n");
+               "       fieldsim-model replay FILE.mcap [--instance ID] [--check]\n"
+               "       fieldsim-model score FILE.mcap --exercise FILE.json [--instance ID]\n"
+               "       fieldsim-model exercise check FILE.json...\n"
+               "       fieldsim-model exercise run FILE.json --record OUT.mcap "
+               "[--operator good|careless]\n");
 }
 
 int main(int argc, char **argv)
@@ -31,6 +35,10 @@ int main(int argc, char **argv)
         return shovel_cli(argc - 1, argv + 1);
     if (!strcmp(argv[1], "replay"))
         return replay_cli(argc - 1, argv + 1);
+    if (!strcmp(argv[1], "score"))
+        return score_cli(argc - 1, argv + 1);
+    if (!strcmp(argv[1], "exercise"))
+        return exercise_cli(argc - 1, argv + 1);
     fprintf(stderr, "fieldsim-model: unknown machine '%s' (expected forwarder or shovel)\n",
             argv[1]);
     return 2;

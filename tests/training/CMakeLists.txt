@@ -3,3 +3,14 @@ fs_unit_test(test_exercise test_exercise.c LIBS fs_training fs_model)
 target_compile_definitions(test_exercise PRIVATE FS_EXERCISE_DIR="${CMAKE_SOURCE_DIR}/exercises")
 set_tests_properties(test_exercise PROPERTIES WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 fs_unit_test(test_score test_score.c LIBS fs_training fs_model)
+
+# Scripted good and careless operators on every shipped exercise (an
+# in-process engine each), live score = offline score of the recording.
+find_program(FS_DEBIAN_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT FS_DEBIAN_PYTHON3)
+  find_program(FS_DEBIAN_PYTHON3 python3 REQUIRED)
+endif()
+add_test(NAME training_exercise_runs
+         COMMAND ${FS_DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_exercise_runs.py
+                 --model $<TARGET_FILE:fieldsim-model> --exercises ${CMAKE_SOURCE_DIR}/exercises)
+set_tests_properties(training_exercise_runs PROPERTIES LABELS "training" TIMEOUT 600)

@@ -1,0 +1,165 @@
+/* training_cli.c — `fieldsim-model score FILE.mcap --exercise FILE.json`
+ * (score a recorded run offline) and `fieldsim-model exercise check|run`
+ * (validate exercise files; run one with a scripted operator, recorded and
+ * scored live). Results are JSON on stdout (docs/training.md).
+ * Exit status: 0 done, 1 the run's live and offline scores differ, 2 usage
+ * or an unreadable file. */
+#include <getopt.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "run.h"
+
+static int print_result(const fs_scorer *s, const fs_score_log *log, const char *trainee,
+                        const char *recording)
+{
+    json_t *j = fs_score_result_json(s, log, trainee, recording);
+    char *text = json_dumps(j, JSON_INDENT(2) | JSON_REAL_PRECISION(17));
+    json_decref(j);
+    if (!text)
+        return 2;
+    puts(text);
+    free(text);
+    return 0;
+}
+
+int score_cli(int argc, char **argv)
+{
+    static const struct option opts[] = {{"exercise", required_argument, NULL, 'e'},
+                                         {"instance", required_argument, NULL, 'i'},
+                                         {"help", no_argument, NULL, 'h'},
+                                         {NULL, 0, NULL, 0}};
+    const char *exercise = NULL;
+    unsigned long id = 0;
+    int c;
+    optind = 1;
+    while ((c = getopt_long(argc, argv, "e:i:h", opts, NULL)) != -1) {
+        if (c == 'e')
+            exercise = optarg;
+        else if (c == 'i')
+            id = strtoul(optarg, NULL, 10);
+        else {
+            fprintf(c == 'h' ? stdout : stderr,
+                    "usage: fieldsim-model score FILE.mcap --exercise FILE.json [--instance ID]\n"
+                    "  score a recorded run of an exercise; the result (score, metrics, rules,\n"
+                    "  fired events) as JSON on stdout\n");
+            return c == 'h' ? 0 : 2;
+        }
+    }
+    if (!exercise || optind + 1 != argc) {
+        fprintf(stderr, "fieldsim-model score: want FILE.mcap and --exercise FILE.json\n");
+        return 2;
+    }
+    char err[400];
+    fs_exercise ex;
+    if (fs_exercise_load(exercise, &ex, err, sizeof err)) {
+        fprintf(stderr, "fieldsim-model score: %s\n", err);
+        return 2;
+    }
+    fs_scorer *s = malloc(sizeof *s);
+    fs_score_log *log = malloc(sizeof *log);
+    int rc = 2;
+    if (s && log &&
+        fs_score_recording(argv[optind], (uint32_t)id, &ex, s, log, err, sizeof err) == 0)
+        rc = print_result(s, log, NULL, argv[optind]);
+    else
+        fprintf(stderr, "fieldsim-model score: %s\n", s && log ? err : "out of memory");
+    free(s), free(log);
+    fs_exercise_free(&ex);
+    return rc;
+}
+
+static int exercise_check(int argc, char **argv)
+{
+    int rc = argc < 2 ? 2 : 0;
+    for (int i = 1; i < argc; i++) {
+        char err[400];
+        fs_exercise ex;
+        if (fs_exercise_load(argv[i], &ex, err, sizeof err)) {
+            fprintf(stderr, "%s: %s\n", argv[i], err);
+            rc = 2;
+            continue;
+        }
+        printf("%s: %s (%s, %u metrics, %u rules)\n", argv[i], ex.name, ex.machine, ex.n_metrics,
+               ex.n_rules);
+        fs_exercise_free(&ex);
+    }
+    return rc;
+}
+
+static int exercise_run(int argc, char **argv)
+{
+    static const struct option opts[] = {{"operator", required_argument, NULL, 'o'},
+                                         {"record", required_argument, NULL, 'r'},
+                                         {"seed", required_argument, NULL, 's'},
+                                         {"help", no_argument, NULL, 'h'},
+                                         {NULL, 0, NULL, 0}};
+    const char *record = NULL, *opname = "good";
+    unsigned long long seed = 1;
+    int c;
+    optind = 1;
+    while ((c = getopt_long(argc, argv, "o:r:s:h", opts, NULL)) != -1) {
+        if (c == 'o')
+            opname = optarg;
+        else if (c == 'r')
+            record = optarg;
+        else if (c == 's')
+            seed = strtoull(optarg, NULL, 10);
+        else {
+            fprintf(c == 'h' ? stdout : stderr,
+                    "usage: fieldsim-model exercise run FILE.json --record OUT.mcap\n"
+                    "                                  [--operator good|careless] [--seed N]\n"
+                    "  run the exercise with a scripted operator on an in-process engine,\n"
+                    "  record it, score it live and again offline from the recording\n");
+            return c == 'h' ? 0 : 2;
+        }
+    }
+    fs_operator_kind kind;
+    if (!record || optind + 1 != argc || fs_operator_parse(opname, &kind)) {
+        fprintf(stderr, "fieldsim-model exercise run: want FILE.json, --record OUT.mcap and "
+                        "--operator good|careless\n");
+        return 2;
+    }
+    char err[400];
+    fs_exercise ex;
+    if (fs_exercise_load(argv[optind], &ex, err, sizeof err)) {
+        fprintf(stderr, "fieldsim-model exercise run: %s\n", err);
+        return 2;
+    }
+    fs_scorer *live = malloc(sizeof *live), *off = malloc(sizeof *off);
+    fs_score_log *llog = malloc(sizeof *llog), *olog = malloc(sizeof *olog);
+    int rc = 2;
+    if (!live || !off || !llog || !olog)
+        snprintf(err, sizeof err, "out of memory");
+    else if (fs_exercise_run(&ex, kind, seed, record, live, llog, err, sizeof err) == 0 &&
+             fs_score_recording(record, 0, &ex, off, olog, err, sizeof err) == 0) {
+        rc = print_result(live, llog, opname, record);
+        if (memcmp(&live->score, &off->score, sizeof live->score) || llog->n != olog->n) {
+            fprintf(stderr,
+                    "fieldsim-model exercise run: live score %.17g, offline score of the "
+                    "recording %.17g: they differ\n",
+                    live->score, off->score);
+            rc = 1;
+        }
+    }
+    if (rc == 2)
+        fprintf(stderr, "fieldsim-model exercise run: %s\n", err);
+    free(live), free(off), free(llog), free(olog);
+    fs_exercise_free(&ex);
+    return rc;
+}
+
+int exercise_cli(int argc, char **argv)
+{
+    if (argc >= 2 && !strcmp(argv[1], "check"))
+        return exercise_check(argc - 1, argv + 1);
+    if (argc >= 2 && !strcmp(argv[1], "run"))
+        return exercise_run(argc - 1, argv + 1);
+    fprintf(argc >= 2 && !strcmp(argv[1], "--help") ? stdout : stderr,
+            "usage: fieldsim-model exercise check FILE.json...\n"
+            "       fieldsim-model exercise run FILE.json --record OUT.mcap "
+            "[--operator good|careless] [--seed N]\n");
+    return argc >= 2 && !strcmp(argv[1], "--help") ? 0 : 2;
+}
