@@ -66,6 +66,18 @@ static bool same_guid(const dds_guid_t *a, const dds_guid_t *b)
     return memcmp(a->v, b->v, sizeof a->v) == 0;
 }
 
+/* Free a client's record and its reply instance (a reply writer keeps every
+ * key it has written registered, with its history, until unregistered). */
+static void client_forget(fs_dds_server *s, fs_dds_client_rec *c)
+{
+    fieldsim_Reply key;
+    memset(&key, 0, sizeof key);
+    memcpy(key.client_id, c->name, sizeof key.client_id);
+    key.reason = "";
+    dds_unregister_instance(s->reply_writer, &key);
+    memset(c, 0, sizeof *c);
+}
+
 /* The record of (participant, name), made if new. A new client takes a free
  * slot or the least recently seen one that holds no lease; NULL when every
  * slot holds a lease (the caller answers STATUS_FULL). */
@@ -85,14 +97,8 @@ static fs_dds_client_rec *client_find(fs_dds_server *s, const char *name,
     fs_dds_client_rec *c = free_slot ? free_slot : oldest;
     if (!c)
         return NULL;
-    if (c->used) {
-        /* forget the evicted client's reply instance too */
-        fieldsim_Reply key;
-        memset(&key, 0, sizeof key);
-        memcpy(key.client_id, c->name, sizeof key.client_id);
-        key.reason = "";
-        dds_unregister_instance(s->reply_writer, &key);
-    }
+    if (c->used)
+        client_forget(s, c);
     memset(c, 0, sizeof *c);
     c->used = true;
     snprintf(c->name, sizeof c->name, "%s", name);
@@ -197,8 +203,7 @@ static void op_instance(fs_dds_server *s, const fieldsim_Request *q, fs_dds_clie
     c->r->instance = q->instance;
     switch (q->op) {
     case fieldsim_OP_DESTROY:
-        if (engine_result(c, fs_engine_destroy_instance(e, id)))
-            fs_dds_overrides_forget(s, id);
+        engine_result(c, fs_engine_destroy_instance(e, id)); /* overrides: on_event */
         break;
     case fieldsim_OP_PAUSE:
         engine_result(c, fs_engine_pause(e, id));
@@ -430,14 +435,32 @@ static int matched_request_writers(fs_dds_server *s, dds_instance_handle_t **buf
 }
 
 /* A client whose Request writer is no longer matched has gone (process
- * exited or was killed): end its leases so lock-step falls back at once. */
+ * exited or was killed): end its leases so lock-step falls back at once.
+ * A gone client without a lease is forgotten (record and reply instance):
+ * before, each departed client's reply instance stayed registered until its
+ * slot was reused, and with client churn the reply writer's history grew to
+ * FS_DDS_MAX_CLIENTS instances. A record is only forgotten once its request
+ * writer has been seen (pub != 0), so a client whose first request is being
+ * answered is never mistaken for a gone one. */
 void fs_dds_check_liveness(fs_dds_server *s)
 {
     int n = -1;
     for (int i = 0; i < FS_DDS_MAX_CLIENTS; i++) {
         fs_dds_client_rec *c = &s->clients[i];
-        if (!c->used || !c->holds_lease)
+        if (!c->used || !c->pub)
             continue;
+        if (!c->holds_lease) {
+            if (n < 0)
+                n = matched_request_writers(s, &s->alive, &s->cap_alive);
+            if (n < 0)
+                return;
+            bool alive = false;
+            for (int k = 0; k < n; k++)
+                alive |= s->alive[k] == c->pub;
+            if (!alive)
+                client_forget(s, c);
+            continue;
+        }
         if (n < 0)
             n = matched_request_writers(s, &s->alive, &s->cap_alive);
         if (n < 0)

@@ -98,8 +98,13 @@ static void unregister_state(fs_dds_server *s, const fs_instance_info *info)
 static void on_event(void *user, fs_lifecycle_event ev, const fs_instance_info *info)
 {
     fs_dds_server *s = user;
-    if (ev == FS_EVENT_DESTROYED && info)
+    if (ev == FS_EVENT_DESTROYED && info) {
         unregister_state(s, info);
+        /* Here, not in the DDS destroy request: an instance destroyed any
+         * other way (the gateway, a lock-step fallback) kept its overrides
+         * text in the table for the life of the server. */
+        fs_dds_overrides_forget(s, info->id);
+    }
     atomic_store(&s->dirty, true);
     if (s->wake)
         dds_set_guardcondition(s->wake, true);

@@ -12,6 +12,7 @@
 #include "dds_client.h"
 #include "dds_qos.h"
 #include "dds_server.h"
+#include "dds_server_int.h" /* the overrides table, counted */
 #include "dds_test.h"
 #include "engine.h"
 #include "catalog.h"
@@ -590,6 +591,72 @@ static void test_destroyed_instances_leave_no_instances(void **st)
     dds_delete(pp);
 }
 
+/* An instance's overrides text is forgotten however it is destroyed (here
+ * by the engine directly, as the gateway or a lock-step fallback would),
+ * not only by a DDS destroy request. */
+static void test_overrides_forgotten_on_any_destroy(void **st)
+{
+    (void)st;
+    pthread_mutex_lock(&g_server->overrides_lock);
+    size_t before = g_server->n_overrides;
+    pthread_mutex_unlock(&g_server->overrides_lock);
+    uint64_t inst = 0;
+    fs_dds_reply r;
+    assert_int_equal(fs_dds_create(g_a, SERVER_ID, "forwarder", "{\"tree_mass\": 400.0}", 0.001,
+                                   1.0, 50, TIMEOUT, &inst, &r),
+                     0);
+    pthread_mutex_lock(&g_server->overrides_lock);
+    size_t during = g_server->n_overrides;
+    pthread_mutex_unlock(&g_server->overrides_lock);
+    assert_int_equal(during, before + 1);
+    assert_int_equal(fs_engine_destroy_instance(g_engine, FS_DDS_GID_LOCAL(inst)), FS_OK);
+    pthread_mutex_lock(&g_server->overrides_lock);
+    size_t after = g_server->n_overrides;
+    pthread_mutex_unlock(&g_server->overrides_lock);
+    assert_int_equal(after, before);
+}
+
+/* A client that asked something and went away (no lease) is forgotten with
+ * its reply instance within a few liveness periods, seen from an independent
+ * participant's Reply reader; before, the reply instance stayed registered
+ * until the client's slot was needed again, so the reply writer's history
+ * grew with client churn up to the table size. */
+static void test_departed_client_forgotten(void **st)
+{
+    (void)st;
+    dds_entity_t pp = dds_create_participant((dds_domainid_t)g_domain, NULL, NULL);
+    assert_true(pp > 0);
+    dds_qos_t *qr = fs_dds_qos_request();
+    dds_entity_t rr = dds_create_reader(
+        pp, dds_create_topic(pp, &fieldsim_Reply_desc, FS_DDS_TOPIC_REPLY, NULL, NULL), qr, NULL);
+    dds_delete_qos(qr);
+    assert_true(rr > 0);
+    fs_test_sleep(0.3); /* matched before the reply is written (volatile) */
+    char err[256];
+    fs_dds_client *c = fs_dds_client_create(g_domain, "ctl-departing", true, err, sizeof err);
+    assert_non_null(c);
+    fs_dds_reply r;
+    assert_int_equal(fs_dds_simple(c, fieldsim_OP_PING, 0, TIMEOUT, &r), 0);
+    fieldsim_Reply key;
+    memset(&key, 0, sizeof key);
+    snprintf(key.client_id, sizeof key.client_id, "%s", "ctl-departing");
+    key.reason = "";
+    dds_instance_handle_t ih = DDS_HANDLE_NIL;
+    double deadline = fs_test_now() + TIMEOUT;
+    while ((ih == DDS_HANDLE_NIL || !still_known(rr, ih, &fieldsim_Reply_desc)) &&
+           fs_test_now() < deadline) {
+        ih = dds_lookup_instance(rr, &key);
+        fs_test_sleep(0.02);
+    }
+    assert_true(ih != DDS_HANDLE_NIL);
+    fs_dds_client_destroy(c);
+    deadline = fs_test_now() + TIMEOUT;
+    while (still_known(rr, ih, &fieldsim_Reply_desc) && fs_test_now() < deadline)
+        fs_test_sleep(0.05);
+    assert_false(still_known(rr, ih, &fieldsim_Reply_desc));
+    dds_delete(pp);
+}
+
 /* Commands a peer may send that must never reach a model. */
 static void test_bad_commands_dropped(void **st)
 {
@@ -647,6 +714,8 @@ int main(void)
         cmocka_unit_test(test_bad_requests),
         cmocka_unit_test(test_bad_commands_dropped),
         cmocka_unit_test(test_destroyed_instances_leave_no_instances),
+        cmocka_unit_test(test_overrides_forgotten_on_any_destroy),
+        cmocka_unit_test(test_departed_client_forgotten),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
