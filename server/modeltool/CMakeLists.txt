@@ -17,9 +17,10 @@ endif()
 # Shared helpers of the machine verbs (URDF writer, MuJoCo harness, JSON
 # helpers) as a library, so tests can link them without the CLI's main().
 add_library(fs_modeltool_util STATIC urdf.c mujoco_bench.c json_util.c sim_util.c
-                                     forwarder_export.c)
+                                     forwarder_export.c fw_sizing.c)
 target_include_directories(fs_modeltool_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fs_modeltool_util PUBLIC fs_model fs_catalog PkgConfig::JANSSON mujoco::mujoco m)
+target_link_libraries(fs_modeltool_util PUBLIC fs_model fs_catalog fs_record fs_rec_columns
+                                               PkgConfig::JANSSON mujoco::mujoco m)
 
 # Identification and spectra of recorded signals (shovel identify / spectrum):
 # GSL least squares, FFTW transforms (Debian libgsl-dev, libfftw3-dev).
@@ -28,6 +29,11 @@ pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 add_library(fs_ident STATIC ident.c)
 target_include_directories(fs_ident PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fs_ident PUBLIC GSL::gsl PkgConfig::FFTW3 m)
+
+# Named columns of a recorded run, from CSV or an MCAP recording.
+add_library(fs_rec_columns STATIC rec_columns.c)
+target_include_directories(fs_rec_columns PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fs_rec_columns PUBLIC fs_mcap PkgConfig::JANSSON m)
 
 add_executable(fieldsim-model
   main.c
@@ -48,4 +54,4 @@ add_executable(fieldsim-model
   shovel_urdf.c
   replay_cli.c
   training_cli.c)
-target_link_libraries(fieldsim-model PRIVATE fs_modeltool_util fs_ident fs_model fs_record fs_training_run fs_paths PkgConfig::JANSSON)
+target_link_libraries(fieldsim-model PRIVATE fs_modeltool_util fs_ident fs_rec_columns fs_model fs_record fs_training_run fs_paths PkgConfig::JANSSON)

@@ -1,7 +1,9 @@
 /* forwarder_profile.c — `fieldsim-model forwarder profile` and `size-valves`:
  * the inverse-dynamics profile of thesis Sec. 5.2–5.3, docs/models.md F5 test trajectory (or one
  * given as JSON) as CSV, and the valve-sizing verdict of thesis Eq. 5.49–5.50, 5.80–5.88,
- * docs/models.md F4 for a load, a tilt and a supply pressure (all three thesis cases by default).
+ * docs/models.md F4 for a load, a tilt and a supply pressure (all three thesis cases by default)
+ * — on the 3-dof profile, a simulated run of the 5/6/8-dof machine, or a recorded session
+ * (fw_sizing.h).
  */
 #include <math.h>
 #include <stdio.h>
@@ -9,6 +11,7 @@
 
 #include "forwarder/profile.h"
 #include "forwarder_verbs.h"
+#include "fw_sizing.h"
 #include "json_util.h"
 
 static const double DEG = M_PI / 180.0;
@@ -31,9 +34,21 @@ static void help(int sizing)
            "  --valve-c C        valve coefficient at full opening [(L/min)/sqrt(bar)]\n"
            "  --replay           also feed the torques open-loop into the forward dynamics\n"
            "                     (RKN, h = 0.01 s) and report the largest deviation (T18)\n"
-           "  -o FILE            %s\n%s",
-           sizing ? "write the |Q| / valve-dp curves as CSV to FILE"
+           "  -o FILE            %s\n%s%s",
+           sizing ? "write the |Q| / valve-dp curves as CSV to FILE (3-dof profile only)"
                   : "write the CSV to FILE (default stdout; the summary goes to stderr)",
+           sizing ? "  --variant 5dof|6dof|8dof   size over a simulated run of that machine: its\n"
+                    "                     PD controller follows the trajectory as a moving set-\n"
+                    "                     point (step 1 ms, 2 s to settle); loaded = the large\n"
+                    "                     tree (545 kg) in the head, tilted = the base rolled\n"
+                    "                     (fixed base) or a 20 deg side slope (sprung base)\n"
+                    "  --tree-kg M        the tree in the head for those runs\n"
+                    "  --mcap FILE        size over a recorded session (fieldsimd's recorder):\n"
+                    "                     every recorded state's dp and flow; the valve from\n"
+                    "                     the recording's params unless --p-op-bar/--valve-c/\n"
+                    "                     --check-valves/--line-loss are given\n"
+                    "  --instance ID      the recorded instance (default the first)\n"
+                  : "",
            fw_common_help);
 }
 
@@ -178,12 +193,93 @@ static int valve_report(FILE *f, const fs_profile_setup *s, const fs_profile_sum
     return ok;
 }
 
+static int sizing_report(FILE *f, const char *title, const fs_fw_sizing *z)
+{
+    fprintf(f, "%s: %d samples over t = %.3g .. %.3g s\n", title, z->samples, z->t_begin, z->t_end);
+    fprintf(f, "  max |dp| [bar]         swing %.1f  boom %.1f  stick %.1f\n",
+            z->v[0].peak_dp_load / FS_BAR, z->v[1].peak_dp_load / FS_BAR,
+            z->v[2].peak_dp_load / FS_BAR);
+    fprintf(f, "  max |Q| [L/min]        swing %.1f  boom %.1f  stick %.1f  total %.1f\n",
+            z->v[0].peak_flow / FS_LPM, z->v[1].peak_flow / FS_LPM, z->v[2].peak_flow / FS_LPM,
+            z->flow_total_max / FS_LPM);
+    if (z->track_err_max > 0)
+        fprintf(f, "  tracking               max |q - q_des| %.3g deg\n", z->track_err_max / DEG);
+    fs_profile_setup s = {.valve = z->valve};
+    fs_profile_summary m = {.valve = {z->v[0], z->v[1], z->v[2]}};
+    return valve_report(f, &s, &m);
+}
+
+/* size-valves over the 5/6/8-dof machine (simulated) or a recording. */
+static int size_runs(fw_cli *c, const char *mcap, double instance, const fs_profile_case *cases,
+                     int n_cases, int custom, double tree, double roll, const char *traj_path,
+                     int valve_given)
+{
+    int all_ok = 1;
+    if (mcap) {
+        fs_fw_sizing z;
+        char err[300];
+        fs_profile_setup s;
+        fs_valve_spec *over = NULL;
+        if (valve_given) {
+            if (fs_profile_setup_init(&s, &c->p, 0, 0, 0, err, sizeof err))
+                return fw_fail(c, "%s", err);
+            over = &s.valve;
+        }
+        if (fs_fw_size_recording(mcap, (uint32_t)instance, over, &z, err, sizeof err))
+            return fw_fail(c, "%s", err);
+        char title[320];
+        if (instance > 0)
+            snprintf(title, sizeof title, "recording %s, instance %.0f", mcap, instance);
+        else
+            snprintf(title, sizeof title, "recording %s, its first instance", mcap);
+        all_ok = sizing_report(stdout, title, &z);
+    }
+    for (int k = 0; !mcap && k < n_cases; k++) {
+        fs_fw_params p = c->p;
+        double t = cases[k] == FS_PROFILE_NO_LOAD ? 0.0 : FS_FW_SIZING_TREE_LARGE;
+        double r = cases[k] == FS_PROFILE_TILTED ? FS_PROFILE_TILT_DEG * DEG : 0.0;
+        if (tree >= 0)
+            t = tree;
+        if (!isnan(roll))
+            r = roll * DEG;
+        if (r != 0 && p.compliant) {
+            p.terrain.kind = FS_FW_GROUND_PLANE; /* a side slope: ascent along +y */
+            p.terrain.slope = fabs(r);
+            p.terrain.heading = r > 0 ? M_PI / 2 : -M_PI / 2;
+        } else if (r != 0) {
+            p.tilt_roll = r;
+        }
+        char err[300];
+        fs_profile_setup s;
+        if (fs_profile_setup_init(&s, &p, 0, 0, 0, err, sizeof err))
+            return fw_fail(c, "%s", err);
+        fs_arm_traj tr = fs_arm_traj_standard(&s.boom, &s.stick);
+        if (traj_path && read_traj(c, traj_path, &s, &tr))
+            return 2;
+        fs_fw_sizing z;
+        if (fs_fw_size_simulated(&p, &tr, t, 1e-3, 10, 2.0, &z, err, sizeof err))
+            return fw_fail(c, "%s", err);
+        char title[160];
+        snprintf(title, sizeof title,
+                 "case %s%s on the %s machine: tree %.0f kg, %s %.1f deg; %s %s-level, tf %.3g s",
+                 fs_profile_case_name(cases[k]), custom ? " (overridden)" : "",
+                 fw_variant_name(p.variant), t, p.compliant ? "side slope" : "base roll", r / DEG,
+                 fs_traj_kind_name(tr.kind), tr.piston_level ? "piston" : "joint", tr.tf);
+        all_ok &= sizing_report(stdout, title, &z);
+    }
+    printf("verdict: %s\n", all_ok ? "adequate (every |Q| lies below c*sqrt(valve dp))"
+                                   : "INADEQUATE (some actuator needs more flow than the valve "
+                                     "passes)");
+    return 0;
+}
+
 int fw_verb_profile(fw_cli *c, int argc, char **argv)
 {
     const int sizing = !strcmp(c->verb, "size-valves");
     const char *case_name = NULL, *traj_path = NULL, *out_path = NULL, *v;
     double load = -1, roll = NAN, pitch = NAN, p_op = NAN, cv = NAN, valve_c = NAN;
-    double samples = 0;
+    double samples = 0, tree = -1, instance = 0;
+    const char *mcap = NULL;
     int line_loss = 0, replay = 0;
     for (int i = 1; i < argc; i++) {
         int r = fw_common_option(c, argc, argv, &i);
@@ -211,6 +307,16 @@ int fw_verb_profile(fw_cli *c, int argc, char **argv)
             if (r < 0)
                 return 2;
             out_path = v;
+        } else if (sizing && OPT("--mcap")) {
+            if (r < 0)
+                return 2;
+            mcap = v;
+        } else if (sizing && OPT("--instance")) {
+            if (r < 0 || fw_number(c, "--instance", v, 0, 4294967295.0, &instance))
+                return 2;
+        } else if (sizing && OPT("--tree-kg")) {
+            if (r < 0 || fw_number(c, "--tree-kg", v, 0, 1e5, &tree))
+                return 2;
         } else if (OPT("--load-kg")) {
             if (r < 0 || fw_number(c, "--load-kg", v, 0, 1e5, &load))
                 return 2;
@@ -250,7 +356,7 @@ int fw_verb_profile(fw_cli *c, int argc, char **argv)
 
     /* Which cases: one named case, a custom load/tilt, or (size-valves) all three. */
     fs_profile_case cases[3] = {FS_PROFILE_NO_LOAD, FS_PROFILE_LOADED, FS_PROFILE_TILTED};
-    int n_cases = sizing ? 3 : 1, custom = load >= 0 || !isnan(roll) || !isnan(pitch);
+    int n_cases = sizing ? 3 : 1, custom = load >= 0 || tree >= 0 || !isnan(roll) || !isnan(pitch);
     if (!sizing)
         cases[0] = FS_PROFILE_LOADED;
     if (case_name) {
@@ -264,6 +370,13 @@ int fw_verb_profile(fw_cli *c, int argc, char **argv)
             cases[0] = FS_PROFILE_LOADED;
     }
 
+    if (sizing && (mcap || (c->variant_given && c->p.variant != FS_FW_3DOF))) {
+        if (out_path || replay || load >= 0 || !isnan(pitch) || samples > 0)
+            return fw_fail(c, "-o, --replay, --load-kg, --pitch-deg and --samples are for the "
+                              "3-dof profile (use --tree-kg, --roll-deg with a machine)");
+        return size_runs(c, mcap, instance, cases, n_cases, custom, tree, roll, traj_path,
+                         !isnan(p_op) || !isnan(cv) || !isnan(valve_c) || line_loss);
+    }
     FILE *out = NULL;
     if (!sizing || out_path) {
         out = fw_open_out(c, out_path);

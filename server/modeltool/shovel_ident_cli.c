@@ -1,104 +1,80 @@
 /* shovel_ident_cli.c — `fieldsim-model shovel identify` and `spectrum`:
  * the shovel thesis's identification procedures (ident.h) over a recorded
- * run in CSV (a header row of column names, as `shovel simulate` writes). */
+ * run: a CSV file (a header row of column names, as `shovel simulate` writes)
+ * or an MCAP recording of fieldsimd (rec_columns.h). */
 #include <errno.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "ident.h"
+#include "rec_columns.h"
 #include "shovel/shovel_motor.h"
 #include "shovel_verbs.h"
 
-#define CSV_MAX_COLS 256
-#define CSV_MAX_ROWS 2000000
+/* The recorded run: a CSV file or an MCAP recording (rec_columns.h), the
+ * instance in it (0 = the first) and whether --dt was given. */
+typedef struct run_source {
+    const char *path;
+    uint32_t instance;
+    int dt_given;
+} run_source;
 
-/* Read the named columns of a CSV file into malloc'd arrays (caller frees
- * cols[i]). Returns the row count, or -1 with a message in err. */
-static int csv_columns(const char *path, const char *const *names, int nnames, double **cols,
+static int run_columns(const run_source *src, const char *const *names, int nnames, double **cols,
                        char *err, size_t errlen)
 {
-    FILE *f = strcmp(path, "-") ? fopen(path, "r") : stdin;
-    if (!f) {
-        snprintf(err, errlen, "%s: %s", path, strerror(errno));
-        return -1;
+    return fs_read_columns(src->path, src->instance, names, nnames, cols, err, errlen);
+}
+
+/* The sample interval: --dt if given, else a recording's own (its states'
+ * sim_time steps), else the CSV default *dt stays. */
+static int run_interval(sh_cli *c, const run_source *src, double *dt)
+{
+    if (src->dt_given || !fs_file_is_mcap(src->path))
+        return 0;
+    const char *names[1] = {"t"};
+    double *t;
+    char err[256];
+    int n = run_columns(src, names, 1, &t, err, sizeof err);
+    if (n < 0)
+        return sh_fail(c, "%s", err);
+    const double h = fs_columns_interval(t, n);
+    free(t);
+    if (!(h > 0))
+        return sh_fail(c, "%s: fewer than two recorded states", src->path);
+    *dt = h;
+    return 0;
+}
+
+static int source_option(sh_cli *c, int argc, char **argv, int *i, run_source *src, int *r)
+{
+    const char *v;
+    static const char *const names[3] = {"--csv", "--mcap", "--file"};
+    for (int k = 0; k < 3; k++)
+        if ((*r = sh_opt(c, argc, argv, i, names[k], &v)) != 0) {
+            if (*r > 0)
+                src->path = v;
+            return 1;
+        }
+    if ((*r = sh_opt(c, argc, argv, i, "--instance", &v)) != 0) {
+        double id;
+        if (*r > 0 && sh_number(c, "--instance", v, 0, 4294967295.0, &id))
+            *r = -1;
+        else if (*r > 0)
+            src->instance = (uint32_t)id;
+        return 1;
     }
-    static char line[1 << 16];
-    int idx[8], rows = 0, cap = 0, rc = -1;
-    for (int i = 0; i < nnames; i++)
-        cols[i] = NULL, idx[i] = -1;
-    if (!fgets(line, sizeof line, f)) {
-        snprintf(err, errlen, "%s: empty file", path);
-        goto out;
-    }
-    {
-        int col = 0;
-        for (char *tok = strtok(line, ",\r\n"); tok && col < CSV_MAX_COLS;
-             tok = strtok(NULL, ",\r\n"), col++)
-            for (int i = 0; i < nnames; i++)
-                if (idx[i] < 0 && !strcmp(tok, names[i]))
-                    idx[i] = col;
-    }
-    for (int i = 0; i < nnames; i++)
-        if (idx[i] < 0) {
-            snprintf(err, errlen, "%s: no column \"%s\"", path, names[i]);
-            goto out;
-        }
-    while (fgets(line, sizeof line, f)) {
-        if (rows >= CSV_MAX_ROWS) {
-            snprintf(err, errlen, "%s: more than %d rows", path, CSV_MAX_ROWS);
-            goto out;
-        }
-        if (rows == cap) {
-            cap = cap ? 2 * cap : 4096;
-            for (int i = 0; i < nnames; i++) {
-                double *n = realloc(cols[i], sizeof(double) * (size_t)cap);
-                if (!n) {
-                    snprintf(err, errlen, "out of memory");
-                    goto out;
-                }
-                cols[i] = n;
-            }
-        }
-        int col = 0, got = 0;
-        char *s = line;
-        while (*s && col < CSV_MAX_COLS) {
-            char *end;
-            double v = strtod(s, &end);
-            for (int i = 0; i < nnames; i++)
-                if (idx[i] == col) {
-                    if (end == s || !isfinite(v)) {
-                        snprintf(err, errlen, "%s: row %d column \"%s\" is not a number", path,
-                                 rows + 2, names[i]);
-                        goto out;
-                    }
-                    cols[i][rows] = v;
-                    got++;
-                }
-            s = strchr(end, ',');
-            if (!s)
-                break;
-            s++, col++;
-        }
-        if (got != nnames) {
-            snprintf(err, errlen, "%s: row %d is short", path, rows + 2);
-            goto out;
-        }
-        rows++;
-    }
-    rc = rows;
-out:
-    if (f != stdin)
-        fclose(f);
-    if (rc < 0)
-        for (int i = 0; i < nnames; i++)
-            free(cols[i]), cols[i] = NULL;
-    return rc;
+    return 0;
 }
 
 static const char identify_help[] =
     "usage: fieldsim-model shovel identify --csv FILE --input COL --output COL [options]\n"
+    "FILE is CSV (a header row of column names) or an MCAP recording of fieldsimd\n"
+    "(--mcap and --file are the same option; --instance ID picks an instance of a\n"
+    "recording, default the first; columns are state fields, name[k] for element k;\n"
+    "--dt defaults to the recording's own state interval).\n"
     "Least-squares ARX model A(q) y = B(q) u(k-nk) + e of a drive from a recorded\n"
     "run (shovel thesis Ch. 7, Eq. 7.1-7.19; the drive models 7.14/7.16/7.18 are\n"
     "na = 3, nb = 3, nk = 1 on 100 Hz samples of armature voltage -> position).\n"
@@ -113,13 +89,13 @@ static const char identify_help[] =
     "own coefficients of that drive. Output: JSON {theta: [a22, a23, a32, a33, b3],\n"
     "se, ci95, sigma_w, sigma_i}.\n";
 
-static int identify_mle(sh_cli *c, const char *csv, const char *vc, const char *wc, const char *ic,
-                        int drive, double dt)
+static int identify_mle(sh_cli *c, const run_source *src, const char *vc, const char *wc,
+                        const char *ic, int drive, double dt)
 {
     const char *names[3] = {vc, wc, ic};
     double *cols[3];
     char err[256];
-    int n = csv_columns(csv, names, 3, cols, err, sizeof err);
+    int n = run_columns(src, names, 3, cols, err, sizeof err);
     if (n < 0)
         return sh_fail(c, "%s", err);
     if (sh_finalize(c)) {
@@ -153,7 +129,8 @@ static int identify_mle(sh_cli *c, const char *csv, const char *vc, const char *
 
 int sh_verb_identify(sh_cli *c, int argc, char **argv)
 {
-    const char *csv = NULL, *in = NULL, *outc = NULL, *vc = NULL, *wc = NULL, *ic = NULL;
+    const char *in = NULL, *outc = NULL, *vc = NULL, *wc = NULL, *ic = NULL;
+    run_source src = {0};
     double na = 3, nb = 3, nk = 1, dt = 0.01;
     int mle = 0, drive = 1;
     for (int i = 1; i < argc; i++) {
@@ -167,10 +144,9 @@ int sh_verb_identify(sh_cli *c, int argc, char **argv)
             mle = 1;
             continue;
         }
-        if ((r = sh_opt(c, argc, argv, &i, "--csv", &v)) != 0) {
+        if (source_option(c, argc, argv, &i, &src, &r)) {
             if (r < 0)
                 return 2;
-            csv = v;
             continue;
         }
         {
@@ -202,6 +178,7 @@ int sh_verb_identify(sh_cli *c, int argc, char **argv)
         if ((r = sh_opt(c, argc, argv, &i, "--dt", &v)) != 0) {
             if (r < 0 || sh_number(c, "--dt", v, 1e-6, 10, &dt))
                 return 2;
+            src.dt_given = 1;
             continue;
         }
         if ((r = sh_opt(c, argc, argv, &i, "--input", &v)) != 0) {
@@ -231,16 +208,19 @@ int sh_verb_identify(sh_cli *c, int argc, char **argv)
         return sh_fail(c, "unknown option '%s' (try --help)", argv[i]);
     }
     if (mle) {
-        if (!csv || !vc || !wc || !ic)
-            return sh_fail(c, "--mle needs --csv, --voltage, --speed and --current");
-        return identify_mle(c, csv, vc, wc, ic, drive, dt);
+        if (!src.path || !vc || !wc || !ic)
+            return sh_fail(
+                c, "--mle needs --csv, --voltage, --speed and --current (--mcap for a recording)");
+        if (run_interval(c, &src, &dt))
+            return 2;
+        return identify_mle(c, &src, vc, wc, ic, drive, dt);
     }
-    if (!csv || !in || !outc)
-        return sh_fail(c, "--csv, --input and --output are required");
+    if (!src.path || !in || !outc)
+        return sh_fail(c, "--csv, --input and --output are required (--mcap for a recording)");
     const char *names[2] = {in, outc};
     double *cols[2];
     char err[256];
-    int n = csv_columns(csv, names, 2, cols, err, sizeof err);
+    int n = run_columns(&src, names, 2, cols, err, sizeof err);
     if (n < 0)
         return sh_fail(c, "%s", err);
     fs_arx_fit fit;
@@ -272,11 +252,12 @@ int sh_verb_identify(sh_cli *c, int argc, char **argv)
 
 static const char spectrum_help[] =
     "usage: fieldsim-model shovel spectrum --csv FILE --column COL [options]\n"
+    "FILE is CSV or an MCAP recording (--mcap, --instance ID; see identify --help).\n"
     "Spectra of a recorded signal (shovel thesis Sec. 8.2): SPA (Blackman-Tukey,\n"
     "Hamming lag window) and ETFE (|Y/U| with --input, else the periodogram).\n"
     "  --input COL     input signal for the ETFE\n"
     "  --lag M         SPA lag window (default 150, the thesis's)\n"
-    "  --dt SECONDS    sample interval (default 0.01)\n"
+    "  --dt SECONDS    sample interval (default 0.01, or a recording's own)\n"
     "  --dig COL       also the diggability indices (Eq. 9.75-9.76) of the hoist\n"
     "                  and crowd: COL is the phase column, rows with value 1 (dig)\n"
     "                  are used; needs voltage_reported[1], current_reported[1],\n"
@@ -286,7 +267,8 @@ static const char spectrum_help[] =
 
 int sh_verb_spectrum(sh_cli *c, int argc, char **argv)
 {
-    const char *csv = NULL, *colname = NULL, *in = NULL, *dig = NULL;
+    const char *colname = NULL, *in = NULL, *dig = NULL;
+    run_source src = {0};
     double lag = 150, dt = 0.01;
     for (int i = 1; i < argc; i++) {
         const char *v;
@@ -295,10 +277,15 @@ int sh_verb_spectrum(sh_cli *c, int argc, char **argv)
             fputs(spectrum_help, stdout);
             return 0;
         }
-        const char **sdst[4] = {&csv, &colname, &in, &dig};
-        static const char *const sopt[4] = {"--csv", "--column", "--input", "--dig"};
+        if (source_option(c, argc, argv, &i, &src, &r)) {
+            if (r < 0)
+                return 2;
+            continue;
+        }
+        const char **sdst[3] = {&colname, &in, &dig};
+        static const char *const sopt[3] = {"--column", "--input", "--dig"};
         int matched = 0;
-        for (int k = 0; k < 4 && !matched; k++)
+        for (int k = 0; k < 3 && !matched; k++)
             if ((r = sh_opt(c, argc, argv, &i, sopt[k], &v)) != 0) {
                 if (r < 0)
                     return 2;
@@ -314,12 +301,15 @@ int sh_verb_spectrum(sh_cli *c, int argc, char **argv)
         if ((r = sh_opt(c, argc, argv, &i, "--dt", &v)) != 0) {
             if (r < 0 || sh_number(c, "--dt", v, 1e-9, 1e3, &dt))
                 return 2;
+            src.dt_given = 1;
             continue;
         }
         return sh_fail(c, "unknown option '%s' (try --help)", argv[i]);
     }
-    if (!csv || !colname)
-        return sh_fail(c, "--csv and --column are required");
+    if (!src.path || !colname)
+        return sh_fail(c, "--csv and --column are required (--mcap for a recording)");
+    if (run_interval(c, &src, &dt))
+        return 2;
     const char *names[7] = {colname, in ? in : colname};
     int nn = 2;
     if (dig) {
@@ -329,7 +319,7 @@ int sh_verb_spectrum(sh_cli *c, int argc, char **argv)
     }
     double *cols[7];
     char err[256];
-    int n = csv_columns(csv, names, nn, cols, err, sizeof err);
+    int n = run_columns(&src, names, nn, cols, err, sizeof err);
     if (n < 0)
         return sh_fail(c, "%s", err);
     int rc = 0;
@@ -348,7 +338,7 @@ int sh_verb_spectrum(sh_cli *c, int argc, char **argv)
                 start = k;
         }
         if (end < 0) {
-            rc = sh_fail(c, "no dig rows (phase = 1) in %s", csv);
+            rc = sh_fail(c, "no dig rows (phase = 1) in %s", src.path);
             goto done;
         }
         const int m = end - start + 1;

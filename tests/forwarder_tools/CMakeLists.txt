@@ -11,3 +11,7 @@ fs_unit_test(test_forwarder_replay test_forwarder_replay.c LIBS fs_forwarder)
 add_test(NAME forwarder_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh
                                     $<TARGET_FILE:fieldsim-model>)
 set_tests_properties(forwarder_cli PROPERTIES LABELS cli TIMEOUT 300)
+# size-valves over the 5/8-dof machine and over a recording by the engine's recorder.
+fs_unit_test(test_fw_sizing test_fw_sizing.c LIBS fs_modeltool_util fs_record_session fs_forwarder
+             LABELS unit threaded)
+set_tests_properties(test_fw_sizing PROPERTIES WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})

@@ -112,6 +112,17 @@ close "$m" 14.8 0.0034 || fail "size-valves boom margin at 207 bar = $m, expecte
 "$BIN" forwarder size-valves --case loaded --valve-c 8 >"$T/svbad.txt" || fail "size-valves small valve"
 grep -q "^verdict: INADEQUATE" "$T/svbad.txt" || fail "size-valves: a half-size valve passes"
 ok "size-valves (boom margin at 207 bar: $m L/min)"
+# Over the 5-dof machine: peak boom flow Q = A v, A = (2 pi/4 0.15^2 - pi/4 0.09^2)/2,
+# v = 15/8 * (2.21 - 1.38) m / 12 s (the quintic's peak): 112.75 L/min (5 %: PD tracking).
+"$BIN" forwarder size-valves --variant 5dof --case loaded >"$T/sv5.txt" || fail "size-valves 5dof"
+grep -q "^verdict: adequate" "$T/sv5.txt" || fail "size-valves 5dof: verdict not adequate"
+m=$(awk '/max \|Q\|/ { print $7; exit }' "$T/sv5.txt")
+close "$m" 112.75 0.05 || fail "size-valves 5dof: peak boom flow $m L/min, expected A v = 112.75"
+ok "size-valves --variant 5dof (peak boom flow $m L/min)"
+expect_bad "size-valves over a missing recording" "no-such.mcap" \
+    "$BIN" forwarder size-valves --mcap "$T/no-such.mcap"
+expect_bad "size-valves -o over a machine run" "3-dof profile" \
+    "$BIN" forwarder size-valves --variant 8dof -o "$T/x.csv"
 
 # --- export-urdf, checked by MuJoCo -------------------------------------------
 "$BIN" forwarder export-urdf --variant 5dof --check -o "$T/f.urdf" 2>"$T/urdf.txt" ||

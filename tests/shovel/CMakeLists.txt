@@ -10,3 +10,11 @@ fs_unit_test(test_shovel_ident test_shovel_ident.c LIBS fs_shovel fs_ident)
 add_test(NAME shovel_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh
                                   $<TARGET_FILE:fieldsim-model>)
 set_tests_properties(shovel_cli PROPERTIES LABELS cli TIMEOUT 300)
+# identify / spectrum from an MCAP recording made by the engine's recorder,
+# against the known input and against the same run as CSV.
+add_executable(record-shovel-run record_shovel_run.c)
+target_link_libraries(record-shovel-run PRIVATE fs_record_session fs_modeltool_util fs_shovel m)
+add_test(NAME shovel_ident_mcap
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/ident_mcap_test.sh $<TARGET_FILE:record-shovel-run>
+                 $<TARGET_FILE:fieldsim-model> ${CMAKE_CURRENT_BINARY_DIR}/ident_mcap)
+set_tests_properties(shovel_ident_mcap PROPERTIES LABELS "cli;record" TIMEOUT 300)
