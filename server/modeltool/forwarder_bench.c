@@ -148,10 +148,17 @@ int fw_verb_bench(fw_cli *c, int argc, char **argv)
     struct {
         fs_fw_variant variant;
         fs_fw_control control;
-    } runs[6] = {{FS_FW_3DOF, FS_FW_CTRL_SETPOINT}, {FS_FW_5DOF, FS_FW_CTRL_SETPOINT},
-                 {FS_FW_6DOF, FS_FW_CTRL_SETPOINT}, {FS_FW_8DOF, FS_FW_CTRL_SETPOINT},
-                 {FS_FW_8DOF, FS_FW_CTRL_JOYSTICK}, {FS_FW_8DOF, FS_FW_CTRL_HYDRAULIC}};
-    int n_runs = 6;
+        fs_fw_integrator integrator;
+    } runs[9] = {{FS_FW_3DOF, FS_FW_CTRL_SETPOINT, FS_FW_INTEGRATOR_FULL},
+                 {FS_FW_5DOF, FS_FW_CTRL_SETPOINT, FS_FW_INTEGRATOR_FULL},
+                 {FS_FW_6DOF, FS_FW_CTRL_SETPOINT, FS_FW_INTEGRATOR_FULL},
+                 {FS_FW_8DOF, FS_FW_CTRL_SETPOINT, FS_FW_INTEGRATOR_FULL},
+                 {FS_FW_8DOF, FS_FW_CTRL_JOYSTICK, FS_FW_INTEGRATOR_FULL},
+                 {FS_FW_8DOF, FS_FW_CTRL_HYDRAULIC, FS_FW_INTEGRATOR_FULL},
+                 {FS_FW_8DOF, FS_FW_CTRL_SETPOINT, FS_FW_INTEGRATOR_HELD},
+                 {FS_FW_8DOF, FS_FW_CTRL_JOYSTICK, FS_FW_INTEGRATOR_HELD},
+                 {FS_FW_8DOF, FS_FW_CTRL_HYDRAULIC, FS_FW_INTEGRATOR_HELD}};
+    int n_runs = 9;
     if (only) {
         fs_fw_params tmp = c->p;
         char err[200];
@@ -159,6 +166,7 @@ int fw_verb_bench(fw_cli *c, int argc, char **argv)
             return fw_fail(c, "--only %s: expected 3dof, 5dof, 6dof or 8dof", only);
         runs[0].variant = tmp.variant;
         runs[0].control = c->p.control;
+        runs[0].integrator = c->p.integrator;
         n_runs = 1;
     }
     if (fw_finalize(c))
@@ -172,14 +180,15 @@ int fw_verb_bench(fw_cli *c, int argc, char **argv)
         printf("MuJoCo %s: the exported URDF of the same rigid chain (6/8-dof: base joints "
                "with the tire springs), RK4, same dt\n",
                fs_mj_version());
-    printf("%-8s %-10s %-10s %12s %14s %12s %8s\n", "variant", "control", "base", "ns/step",
-           "real-time x", "MuJoCo ns", "ratio");
+    printf("%-8s %-10s %-10s %-10s %12s %14s %12s %8s\n", "variant", "control", "base",
+           "integrator", "ns/step", "real-time x", "MuJoCo ns", "ratio");
     static const char *const ctrl[] = {"setpoint", "joystick", "hydraulic", "torque"};
     double aim_ns = NAN;
     for (int k = 0; k < n_runs; k++) {
         fs_fw_params p = c->p;
         p.variant = runs[k].variant;
         p.control = runs[k].control;
+        p.integrator = runs[k].integrator;
         p.limits = 0; /* the thesis set-point starts outside the stick stroke */
         char err[1200];
         if (fs_fw_params_finalize(&p, err, sizeof err))
@@ -192,12 +201,14 @@ int fw_verb_bench(fw_cli *c, int argc, char **argv)
             if (isnan(mj))
                 fprintf(stderr, "bench: MuJoCo comparison skipped: %s\n", err);
         }
-        if (p.variant == FS_FW_8DOF && p.control == FS_FW_CTRL_HYDRAULIC)
+        if (p.variant == FS_FW_8DOF && p.control == FS_FW_CTRL_HYDRAULIC &&
+            p.integrator == FS_FW_INTEGRATOR_FULL)
             aim_ns = ns;
-        printf("%-8s %-10s %-10s %12.0f %14.0f %12.0f %8.2f%s\n", fw_variant_name(p.variant),
+        printf("%-8s %-10s %-10s %-10s %12.0f %14.0f %12.0f %8.2f%s\n", fw_variant_name(p.variant),
                ctrl[p.control],
-               p.compliant ? (p.base_mode == FS_FW_BASE_EXACT ? "exact" : "faithful") : "fixed", ns,
-               dt * 1e9 / ns, mj, ns / mj, fault ? "  (fault!)" : "");
+               p.compliant ? (p.base_mode == FS_FW_BASE_EXACT ? "exact" : "faithful") : "fixed",
+               p.integrator == FS_FW_INTEGRATOR_HELD ? "held" : "full", ns, dt * 1e9 / ns, mj,
+               ns / mj, fault ? "  (fault!)" : "");
     }
     if (!isnan(aim_ns) && fabs(dt - 0.001) < 1e-12)
         printf("aim: a complete 8-dof hydraulic step in <= 2 us at dt = 1 ms; "
@@ -206,6 +217,8 @@ int fw_verb_bench(fw_cli *c, int argc, char **argv)
     printf("ratio = our ns per step / MuJoCo ns per step. MuJoCo steps the rigid chain with\n"
            "its passive joint springs as tires and as the set-point PD law (gravity\n"
            "feed-forward as a constant applied force); it has no hydraulics: for the\n"
-           "joystick and hydraulic rows it runs the same set-point scenario.\n");
+           "joystick and hydraulic rows it runs the same set-point scenario.\n"
+           "integrator: full = M and its factor at every RK stage (the default); held =\n"
+           "--set integrator=held, M once per step at the mid-step pose (docs/models.md F8).\n");
     return 0;
 }
