@@ -18,7 +18,7 @@
 #   BENCH_SOAK_S=120                   soak duration for the summary
 #   BENCH_LAT_CLIENTS=1,10,100         controller counts of the latency rig
 #   BENCH_LAT_COMMANDS=300             commands per controller
-# Blocks: machine forwarder shovel engine dds ws-fanout dds-secure latency soak.
+# Blocks: machine forwarder shovel steps engine capacity dds ws-fanout dds-secure latency soak.
 set -u
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 B=${1:-$ROOT/build/release}
@@ -95,10 +95,51 @@ fi
 MODEL=$B/server/modeltool/fieldsim-model
 want forwarder && run forwarder "Forwarder model step" 600 "$MODEL" forwarder bench
 want shovel && run shovel "Shovel model step" 600 "$MODEL" shovel bench
+if want steps; then
+    cat > "$OUT/steps.intro" <<EOF
+Instructions per step under callgrind (\`scripts/step-instructions.sh\`): the step
+cost that the machine's load does not move, per forwarder variant, control mode and
+integrator and per shovel configuration, in the scenarios of the two \`bench\` verbs.
+EOF
+    run steps "Step cost in instructions" 1200 /bin/sh "$ROOT/scripts/step-instructions.sh" "$B"
+fi
 
 if want engine; then
     run engine "Engine" 300 "$B/tests/engine/fieldsim-bench-engine" --machines mixed \
         --instances 100 --seconds 4
+fi
+
+if want capacity; then
+    # Three consecutive runs at each capacity aim, all reported (not the best):
+    # SCHED_FIFO workers (needs CAP_SYS_NICE) and normal scheduling.
+    cap=$OUT/capacity.md
+    ENG=$B/tests/engine/fieldsim-bench-engine
+    {
+        echo "**Latest \`make bench\` run** ($STAMP); load average at start: $(cut -d' ' -f1-3 /proc/loadavg)."
+        echo
+        echo "Command: \`$(rel "$ENG") --machines mixed --instances N --seconds 4 [--rt 10]\`"
+        echo
+        echo "| run | instances | scheduling | late steps | host floor (bare 1 kHz thread) |"
+        echo "|---|---|---|---|---|"
+    } > "$cap"
+    for spec in "2000 --rt 10" "1000"; do
+        set -- $spec
+        inst=$1
+        shift
+        sched=${*:-normal}
+        for r in 1 2 3; do
+            log=$OUT/capacity-$inst-$r.txt
+            if [ -x "$ENG" ]; then
+                timeout 120 "$ENG" --machines mixed --instances "$inst" --seconds 4 "$@" > "$log" 2>&1
+                late=$(sed -n 's/.* late \([0-9.]* %\).*host floor.*/\1/p' "$log" | head -n 1)
+                floor=$(sed -n 's/.*host floor: bare 1 kHz thread late \([0-9.]* %\).*/\1/p' "$log" | head -n 1)
+            else
+                late="not built" floor="-"
+            fi
+            echo "| $r | $inst | $sched | ${late:-failed (see bench/capacity-$inst-$r.txt)} | ${floor:--} |" >> "$cap"
+        done
+    done
+    block capacity "Engine" "$cap"
 fi
 
 if want dds; then

@@ -21,7 +21,8 @@ static void help(void)
            "  --dt SECONDS    step (default 0.001)\n"
            "  --steps N       steps per timed run (default 20000)\n"
            "  --repeats N     timed runs, best kept (default 5)\n"
-           "  --no-mujoco     skip the MuJoCo comparison\n%s",
+           "  --no-mujoco     skip the MuJoCo comparison\n"
+           "  --config K      only configuration K of the table (1 = the default)\n%s",
            sh_common_help);
 }
 
@@ -98,7 +99,7 @@ static double bench_mujoco(const fs_shovel_params *p, const fs_shovel_state *s, 
 int sh_verb_bench(sh_cli *c, int argc, char **argv)
 {
     const char *v;
-    double dt = 0.001, steps = 20000, repeats = 5;
+    double dt = 0.001, steps = 20000, repeats = 5, only = 0;
     int mujoco = 1;
     for (int i = 1; i < argc; i++) {
         int r = sh_common_option(c, argc, argv, &i);
@@ -120,6 +121,9 @@ int sh_verb_bench(sh_cli *c, int argc, char **argv)
                 return 2;
         } else if (OPT("--repeats")) {
             if (r < 0 || sh_number(c, "--repeats", v, 1, 1000, &repeats))
+                return 2;
+        } else if (OPT("--config")) {
+            if (r < 0 || sh_number(c, "--config", v, 1, 4, &only))
                 return 2;
         } else {
             return sh_fail(c, "unknown option %s", argv[i]);
@@ -160,6 +164,8 @@ int sh_verb_bench(sh_cli *c, int argc, char **argv)
         {"joystick, full RK4 coupling", FS_SH_CMD_JOYSTICK, 1, 0, 0},
     };
     for (size_t k = 0; k < sizeof runs / sizeof runs[0]; k++) {
+        if (only > 0 && k + 1 != (size_t)only)
+            continue;
         static fs_shovel_params p;
         p = c->p;
         if (runs[k].integrator)
