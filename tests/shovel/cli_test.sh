@@ -81,6 +81,11 @@ n=$(grep -c 'type="\(continuous\|revolute\|prismatic\)"' "$T/shovel.urdf")
 # --- bench runs (figures are not asserted) ----------------------------------------
 "$BIN" shovel bench --steps 200 --repeats 1 --no-mujoco >"$T/bench.txt" 2>&1 &&
     grep -q "state" "$T/bench.txt" && ok "bench" || fail "bench: $(cat "$T/bench.txt")"
+"$BIN" shovel bench --steps 50 --repeats 1 --no-mujoco --config 2 >"$T/bench1.txt" 2>&1 &&
+    [ "$(grep -c "^joystick,\|^autopilot," "$T/bench1.txt")" -eq 1 ] &&
+    grep -q "^autopilot, digging" "$T/bench1.txt" && ok "bench --config 2: one row" ||
+    fail "bench --config: $(cat "$T/bench1.txt")"
+expect_bad "bench config out of range" "config" "$BIN" shovel bench --config 5
 
 # --- identify: a noiseless y(k) = 0.5 y(k-1) + 2 u(k-1) is recovered exactly -------
 awk 'BEGIN { srand(7); y = 0; print "t,u,y"; for (k = 0; k < 500; k++) {
