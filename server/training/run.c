@@ -127,16 +127,17 @@ out:
 
 /* ---- live, in-process --------------------------------------------------- */
 
-#define RUN_DT    0.001
-#define RUN_BATCH 20 /* steps between operator commands: 20 ms */
-#define RUN_CMDS  4  /* commands kept by seq for the listener */
+#define RUN_DT          0.001
+#define RUN_BATCH       20   /* steps between operator commands: 20 ms */
+#define RUN_CMDS        4    /* commands kept by seq for the listener */
+#define RUN_MAX_COMMAND 4096 /* bytes: larger than any machine's command */
 
 typedef struct live {
     const fs_model *m;
     fs_instance_id id;
     fs_scorer *s;
     fs_score_log *log;
-    unsigned char cmds[RUN_CMDS][FS_HOLD_MAX_COMMAND]; /* by seq % RUN_CMDS */
+    unsigned char cmds[RUN_CMDS][RUN_MAX_COMMAND]; /* by seq % RUN_CMDS */
     uint64_t last_step;
     _Atomic uint64_t scored; /* the last step fed (release: the scorer is up to date) */
 } live;
@@ -162,7 +163,7 @@ int fs_exercise_run(const fs_exercise *ex, fs_operator_kind kind, uint64_t seed,
                     size_t errlen)
 {
     const fs_model *m = ex->model;
-    if (m->command_size > FS_HOLD_MAX_COMMAND) {
+    if (m->command_size > RUN_MAX_COMMAND) {
         snprintf(err, errlen, "command too large");
         return -1;
     }
