@@ -155,6 +155,9 @@ int main(int argc, char **argv)
     fieldsim_ForwarderCommand cmd;
     memset(&cmd, 0, sizeof cmd);
     cmd.instance = a.instance;
+    /* The load the instance carries (a tree_mass override stays in effect:
+     * a whole-struct command with 0 here would drop it). */
+    cmd.tree_mass = s.tree_mass;
     printf("forwarder-track: instance %" PRIu64 ", quintic over %.1f s (sim), delta = (%.3f, "
            "%.3f, %.3f) rad, k_i = %.2f 1/s\n",
            a.instance, a.tf, a.delta[0], a.delta[1], a.delta[2], a.ki);

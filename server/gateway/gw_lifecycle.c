@@ -66,7 +66,7 @@ static int close_route(const fs_gateway *gw, const gw_conn *c)
 {
     if (c->peer_closed || c->close_code)
         return FS_HOLD_CONNECTION_CLOSED;
-    if (gw_now() - c->last_rx >= (double)gw->cfg.hangup_s - 0.5)
+    if (gw_now() - c->last_rx >= (double)gw->cfg.ping_s) /* silent past a ping: no answer */
         return FS_HOLD_PING_TIMEOUT;
     return FS_HOLD_CONNECTION_LOST;
 }

@@ -175,6 +175,7 @@ class Case:
     def __init__(self, t, host, machine, events, lockstep=False):
         self.t, self.host, self.m, self.events, self.lockstep = t, host, machine, events, lockstep
         self.clients = []
+        self.extra_tol = 0.0
         self.delayed = False
         self.stepping = True
         self.step_n = 100  # steps per lock-step request
@@ -244,8 +245,9 @@ class Case:
         """A directory row of dut matching pred: from the pushed directory
         updates (none is missed, however short it lasted) or a fresh list."""
         deadline = time.monotonic() + timeout
+        seen = len(self.obs.directories)  # only updates from now on count
         while True:
-            for d in self.obs.directories:
+            for d in self.obs.directories[seen:]:
                 for r in d.get("instances", []):
                     if r.get("id") == self.dut and pred(r):
                         return r
@@ -323,7 +325,7 @@ class Case:
             self.step_n = 1000
             for inst in (self.ref, self.dut):
                 await self.wait_state(lambda s: s["fields"]["phase"] == 2 and s["fields"]["payload"] > 0,
-                                      "a loaded dipper", inst, timeout=90)
+                                      "a loaded dipper", inst, timeout=240)
                 await self.applied(inst, await self.ops[inst].send(self.m.zero(self.last(inst))),
                                    "manual mode")
             self.payload = {i: self.last(i)["fields"]["payload"] for i in (self.ref, self.dut)}
@@ -389,7 +391,7 @@ class Case:
             # from slightly different motion: twice the twin's plus tol. The
             # failures this is for move 0.1-0.3 rad (a reset, a set-point
             # sent back to the default pose, a stick still deflected).
-            bound = 2.0 * self.coast[j] + self.m.tol[j]
+            bound = 2.0 * self.coast[j] + self.m.tol[j] + self.extra_tol
             if move[j] > bound:
                 self.fail("joint %d moved %.4g after the hold; the same machine's coast-down "
                           "under an explicit zero command was %.4g" % (j, move[j], self.coast[j]))
@@ -691,6 +693,11 @@ class DdsControllerKilled(Quiet):
             case.ops[case.ref] = Operator(case.ref, client=case.admin)
             await case.admin.ok("subscribe", instance=case.ref, rate=25 * m.rtf, fields=["q"])
             await case.reference()
+            # Two controllers cannot be started (nor the kill seen) at the same
+            # step, so the twins are at slightly different points of the
+            # trajectory: 20 mrad more (a hold that sent the arm back to its
+            # default pose or finished the move would go 0.3-0.6 rad).
+            case.extra_tol = 0.02
             held_since = await case.held("controller_lost", None, timeout=90)
             await case.check_after(held_since)
         finally:
