@@ -296,6 +296,8 @@ int fs_engine_hold_command(fs_engine *e, fs_instance_id id, void *cmd_out, size_
  * Each request counts once in fs_engine_hold_counts. FS_OK, FS_ENOINST,
  * FS_EINVAL (reason out of range). Any thread but a worker. */
 int fs_engine_hold(fs_engine *e, fs_instance_id id, fs_hold_reason reason, fs_client_id from);
+/* The largest command (bytes) a transport needs a fixed buffer for. */
+#define FS_HOLD_MAX_COMMAND 4096
 /* Holds requested since the engine was created, by reason (for /metrics). */
 void fs_engine_hold_counts(fs_engine *e, uint64_t counts[FS_HOLD_N]);
 
