@@ -458,9 +458,11 @@ static void sample(rig *r)
     if (have) {
         r->prev_proc = ps;
         r->have_proc = 1;
-        /* Skip warm-up (first 10 % or 10 s) before judging memory; a run
-         * that continues a series is past it already. */
-        double warm = fmin(10.0, 0.1 * r->o.duration_s);
+        /* Skip warm-up (10 % of the run, at least 10 s and at most 120 s:
+         * the heap settles over the first minute or two of churn, as the
+         * allocator's and Cyclone's pools fill) before judging memory; a
+         * run that continues a series is past it already. */
+        double warm = fmin(120.0, fmax(10.0, 0.1 * r->o.duration_s));
         if (t >= warm || r->heap.continued) {
             rig_samples_add(&r->rss, (double)ps.rss / 1048576.0);
             rig_samples_add(&r->rss_t, t);
