@@ -2,6 +2,7 @@
  * by the service thread. The directory mirrors fs_engine_list(): so
  * instances created by any transport (gateway, config) are listed too. */
 #include "dds_server_int.h"
+#include "fs_version.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -63,7 +64,7 @@ static void write_server_info(fs_dds_server *s, size_t n_instances)
     si.server_id = s->server_id;
     snprintf(si.host, sizeof si.host, "%s", s->host);
     si.pid = (uint32_t)getpid();
-    snprintf(si.version, sizeof si.version, "%s", "0.1.0");
+    snprintf(si.version, sizeof si.version, "%s", FS_VERSION); /* fs_version.h */
     si.workers = fs_engine_n_workers(s->engine);
     si.instances = (uint32_t)n_instances;
     double load = 0;

@@ -21,7 +21,8 @@ if(TARGET fieldsimd AND TARGET fieldsim-shovel-cycle)
   add_test(NAME deploy_multihost
            COMMAND ${FS_DEPLOY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_multihost.py
                    --fieldsimd $<TARGET_FILE:fieldsimd>
-                   --controller $<TARGET_FILE:fieldsim-shovel-cycle> --src ${CMAKE_SOURCE_DIR})
+                   --controller $<TARGET_FILE:fieldsim-shovel-cycle> --src ${CMAKE_SOURCE_DIR}
+                   --version ${PROJECT_VERSION})
   set_tests_properties(deploy_multihost PROPERTIES LABELS "deploy" TIMEOUT 480 SKIP_RETURN_CODE 77)
 endif()
 

@@ -200,7 +200,10 @@ async def drive(a):
             url = "ws://127.0.0.1:%d/" % port
 
         c = await Client.connect(H)
-        await poll(c, "list_servers", lambda r: len(r["servers"]) == 2, "both sim hosts", 40)
+        r, _ = await poll(c, "list_servers", lambda r: len(r["servers"]) == 2, "both sim hosts", 40)
+        # ServerInfo carries the CMake project version (given by CMake here)
+        versions = {s["version"] for s in r["servers"]}
+        assert versions == {a.version}, "ServerInfo versions %s, project %s" % (versions, a.version)
         r, _ = await poll(c, "list_instances", lambda r: {server_of(i["id"]) for i in r["instances"]}
                           >= {1, 2}, "both hosts' booted instances", 30)
         booted = {i["id"] for i in r["instances"]}
@@ -314,6 +317,7 @@ def main():
     ap.add_argument("--inner", action="store_true")
     ap.add_argument("--lan")
     ap.add_argument("--domain", type=int)
+    ap.add_argument("--version", required=True)
     a = ap.parse_args()
     if a.inner:
         asyncio.run(drive(a))
@@ -327,7 +331,7 @@ def main():
         # the client side runs inside the gateway host's namespace
         r = subprocess.run(["ip", "netns", "exec", lan.ns["gw"], sys.executable, __file__, "--inner",
                             "--fieldsimd", a.fieldsimd, "--controller", a.controller, "--src", a.src,
-                            "--lan", json.dumps(lan.__dict__),
+                            "--lan", json.dumps(lan.__dict__), "--version", a.version,
                             "--domain", str(1 + os.getpid() % 200)], timeout=400)
         return r.returncode
     finally:
