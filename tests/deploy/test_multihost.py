@@ -333,6 +333,12 @@ def main():
                             "--fieldsimd", a.fieldsimd, "--controller", a.controller, "--src", a.src,
                             "--lan", json.dumps(lan.__dict__), "--version", a.version,
                             "--domain", str(1 + os.getpid() % 200)], timeout=400)
+        if r.returncode == 0:  # the servers' logs stay only when something failed
+            import glob
+            for f in glob.glob("/tmp/%s-*.log" % lan.tag):
+                os.remove(f)
+        else:
+            print("test_multihost: server logs in /tmp/%s-*.log" % lan.tag)
         return r.returncode
     finally:
         lan.down()
