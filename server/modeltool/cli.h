@@ -11,6 +11,7 @@ int replay_cli(int argc, char **argv);
 /* fieldsim-model score FILE.mcap --exercise FILE.json, fieldsim-model
  * exercise check|run ... (training_cli.c) */
 int score_cli(int argc, char **argv);
+int report_cli(int argc, char **argv);
 int exercise_cli(int argc, char **argv);
 
 #endif

@@ -12,6 +12,8 @@ static void usage(FILE *f)
                "       fieldsim-model <machine> --help   lists the verbs of a machine\n"
                "       fieldsim-model replay FILE.mcap [--instance ID] [--check]\n"
                "       fieldsim-model score FILE.mcap --exercise FILE.json [--instance ID]\n"
+               "       fieldsim-model report FILE.mcap --exercise FILE.json --html OUT.html "
+               "[--json OUT.json]\n"
                "       fieldsim-model exercise check FILE.json...\n"
                "       fieldsim-model exercise run FILE.json --record OUT.mcap "
                "[--operator good|careless]\n");
@@ -37,6 +39,8 @@ int main(int argc, char **argv)
         return replay_cli(argc - 1, argv + 1);
     if (!strcmp(argv[1], "score"))
         return score_cli(argc - 1, argv + 1);
+    if (!strcmp(argv[1], "report"))
+        return report_cli(argc - 1, argv + 1);
     if (!strcmp(argv[1], "exercise"))
         return exercise_cli(argc - 1, argv + 1);
     fprintf(stderr, "fieldsim-model: unknown machine '%s' (expected forwarder or shovel)\n",

@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "report.h"
 #include "run.h"
 
 static int print_result(const fs_scorer *s, const fs_score_log *log, const char *trainee,
@@ -62,10 +63,96 @@ int score_cli(int argc, char **argv)
     fs_score_log *log = malloc(sizeof *log);
     int rc = 2;
     if (s && log &&
-        fs_score_recording(argv[optind], (uint32_t)id, &ex, s, log, err, sizeof err) == 0)
+        fs_score_recording(argv[optind], (uint32_t)id, &ex, s, log, NULL, 0, err, sizeof err) == 0)
         rc = print_result(s, log, NULL, argv[optind]);
     else
         fprintf(stderr, "fieldsim-model score: %s\n", s && log ? err : "out of memory");
+    free(s), free(log);
+    fs_exercise_free(&ex);
+    return rc;
+}
+
+int report_cli(int argc, char **argv)
+{
+    static const struct option opts[] = {{"exercise", required_argument, NULL, 'e'},
+                                         {"instance", required_argument, NULL, 'i'},
+                                         {"html", required_argument, NULL, 'H'},
+                                         {"json", required_argument, NULL, 'j'},
+                                         {"trainee", required_argument, NULL, 't'},
+                                         {"help", no_argument, NULL, 'h'},
+                                         {NULL, 0, NULL, 0}};
+    const char *exercise = NULL, *html = NULL, *jpath = NULL, *trainee = NULL;
+    unsigned long id = 0;
+    int c;
+    optind = 1;
+    while ((c = getopt_long(argc, argv, "e:i:H:j:t:h", opts, NULL)) != -1) {
+        switch (c) {
+        case 'e':
+            exercise = optarg;
+            break;
+        case 'i':
+            id = strtoul(optarg, NULL, 10);
+            break;
+        case 'H':
+            html = optarg;
+            break;
+        case 'j':
+            jpath = optarg;
+            break;
+        case 't':
+            trainee = optarg;
+            break;
+        default:
+            fprintf(c == 'h' ? stdout : stderr,
+                    "usage: fieldsim-model report FILE.mcap --exercise FILE.json --html OUT.html\n"
+                    "                             [--json OUT.json] [--trainee NAME] "
+                    "[--instance ID]\n"
+                    "  the report of a recorded run: score, breakdown, fired rules, every\n"
+                    "  metric plotted over time (HTML with SVG), and the same as JSON\n");
+            return c == 'h' ? 0 : 2;
+        }
+    }
+    if (!exercise || !html || optind + 1 != argc) {
+        fprintf(stderr, "fieldsim-model report: want FILE.mcap, --exercise and --html\n");
+        return 2;
+    }
+    char err[400];
+    fs_exercise ex;
+    if (fs_exercise_load(exercise, &ex, err, sizeof err)) {
+        fprintf(stderr, "fieldsim-model report: %s\n", err);
+        return 2;
+    }
+    fs_scorer *s = malloc(sizeof *s);
+    fs_score_log *log = malloc(sizeof *log);
+    fs_score_series series = {0};
+    int rc = 2;
+    if (!s || !log ||
+        fs_score_recording(argv[optind], (uint32_t)id, &ex, s, log, &series, 0.1, err,
+                           sizeof err) != 0) {
+        fprintf(stderr, "fieldsim-model report: %s\n", s && log ? err : "out of memory");
+        goto out;
+    }
+    FILE *f = fopen(html, "w");
+    if (!f || fs_report_html(f, s, log, &series, trainee, argv[optind]) != 0) {
+        fprintf(stderr, "fieldsim-model report: cannot write %s\n", html);
+        if (f)
+            fclose(f);
+        goto out;
+    }
+    if (fclose(f) != 0)
+        goto out;
+    if (jpath) {
+        json_t *j = fs_report_json(s, log, &series, trainee, argv[optind]);
+        int w = json_dump_file(j, jpath, JSON_INDENT(1) | JSON_REAL_PRECISION(17));
+        json_decref(j);
+        if (w != 0) {
+            fprintf(stderr, "fieldsim-model report: cannot write %s\n", jpath);
+            goto out;
+        }
+    }
+    rc = 0;
+out:
+    fs_score_series_free(&series);
     free(s), free(log);
     fs_exercise_free(&ex);
     return rc;
@@ -134,7 +221,7 @@ static int exercise_run(int argc, char **argv)
     if (!live || !off || !llog || !olog)
         snprintf(err, sizeof err, "out of memory");
     else if (fs_exercise_run(&ex, kind, seed, record, live, llog, err, sizeof err) == 0 &&
-             fs_score_recording(record, 0, &ex, off, olog, err, sizeof err) == 0) {
+             fs_score_recording(record, 0, &ex, off, olog, NULL, 0, err, sizeof err) == 0) {
         rc = print_result(live, llog, opname, record);
         if (memcmp(&live->score, &off->score, sizeof live->score) || llog->n != olog->n) {
             fprintf(stderr,

@@ -1,6 +1,7 @@
 /* run.c — offline scoring of recordings, scripted runs, results (run.h). */
 #include "run.h"
 
+#include <math.h>
 #include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -47,7 +48,44 @@ typedef struct offline {
     uint64_t step;
     fs_scorer *s;
     fs_score_log *log;
+    fs_score_series *series;
+    double next_sample; /* [s] */
+    int oom;
 } offline;
+
+void fs_score_series_free(fs_score_series *series)
+{
+    if (!series)
+        return;
+    free(series->t);
+    free(series->v);
+    memset(series, 0, sizeof *series);
+}
+
+static void sample_series(offline *o, double t)
+{
+    fs_score_series *se = o->series;
+    if (!se || t + 1e-12 < o->next_sample || o->oom)
+        return;
+    o->next_sample = t + se->dt;
+    if (se->n == se->cap) {
+        size_t cap = se->cap ? 2 * se->cap : 1024;
+        double *nt = realloc(se->t, cap * sizeof *nt);
+        if (nt)
+            se->t = nt;
+        double *nv = nt ? realloc(se->v, cap * se->n_metrics * sizeof *nv) : NULL;
+        if (!nv) {
+            o->oom = 1;
+            return;
+        }
+        se->v = nv;
+        se->cap = cap;
+    }
+    se->t[se->n] = t - o->s->t0;
+    for (unsigned i = 0; i < se->n_metrics; i++)
+        se->v[se->n * se->n_metrics + i] = o->s->m[i].value;
+    se->n++;
+}
 
 static int off_begin(void *user, uint64_t step, const void *state, const void *command)
 {
@@ -66,6 +104,7 @@ static int off_advance(void *user, uint64_t to)
         o->step++;
         o->m->observe(o->params, o->state, o->obs);
         feed(o->s, o->log, (double)o->step * o->dt, o->obs, o->cmd);
+        sample_series(o, (double)o->step * o->dt);
     }
     return 0;
 }
@@ -85,15 +124,25 @@ static int off_reset(void *user)
 }
 
 int fs_score_recording(const char *path, uint32_t instance, const fs_exercise *ex, fs_scorer *s,
-                       fs_score_log *log, char *err, size_t errlen)
+                       fs_score_log *log, fs_score_series *series, double series_dt, char *err,
+                       size_t errlen)
 {
+    if (series) {
+        memset(series, 0, sizeof *series);
+        series->dt = series_dt > 0 ? series_dt : 0.1;
+        series->n_metrics = ex->n_metrics;
+    }
     fs_replay *rp = fs_replay_load(path, instance, fs_catalog_find, err, errlen);
     if (!rp)
         return -1;
     int rc = -1;
     const fs_model *m = fs_replay_model(rp);
-    offline o = {
-        .m = m, .params = fs_replay_params(rp), .dt = fs_replay_dt(rp), .s = s, .log = log};
+    offline o = {.m = m,
+                 .params = fs_replay_params(rp),
+                 .dt = fs_replay_dt(rp),
+                 .s = s,
+                 .log = log,
+                 .series = series};
     o.state = malloc(m->state_size), o.cmd = malloc(m->command_size), o.obs = malloc(m->obs_size);
     memset(log, 0, sizeof *log);
     fs_scorer_init(s, ex);
@@ -118,6 +167,14 @@ int fs_score_recording(const char *path, uint32_t instance, const fs_exercise *e
         goto out;
     off_advance(&o, fs_replay_last_step(rp)); /* the steps after the last command */
     finish(s, log);
+    if (series && s->started && (series->n == 0 || series->t[series->n - 1] < s->t - s->t0)) {
+        o.next_sample = -INFINITY; /* the final values, at the end of the run */
+        sample_series(&o, s->t);
+    }
+    if (o.oom) {
+        snprintf(err, errlen, "out of memory for the metric series");
+        goto out;
+    }
     rc = 0;
 out:
     free(o.state), free(o.cmd), free(o.obs);

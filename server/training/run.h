@@ -30,10 +30,24 @@ typedef struct fs_score_log {
     unsigned n, lost;
 } fs_score_log;
 
+/* Every metric's running value sampled at a fixed rate, for report plots:
+ * v[k * n_metrics + i] is metric i at t[k]. Owned by the caller
+ * (fs_score_series_free). */
+typedef struct fs_score_series {
+    double dt; /* sample interval [s] */
+    unsigned n_metrics;
+    size_t n, cap;
+    double *t, *v;
+} fs_score_series;
+void fs_score_series_free(fs_score_series *series);
+
 /* Score instance `instance` (0 = the first) of the recording at path.
- * The machine must be the exercise's. 0, or -1 with the reason in err. */
+ * The machine must be the exercise's. With series non-NULL, also sample
+ * every metric every series_dt seconds (series_dt > 0) into it.
+ * 0, or -1 with the reason in err. */
 int fs_score_recording(const char *path, uint32_t instance, const fs_exercise *ex, fs_scorer *s,
-                       fs_score_log *log, char *err, size_t errlen);
+                       fs_score_log *log, fs_score_series *series, double series_dt, char *err,
+                       size_t errlen);
 
 /* Run ex on an in-process engine (dt 1 ms) with a scripted operator that
  * commands every 20 ms, recording every command into record_path

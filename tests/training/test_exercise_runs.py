@@ -6,6 +6,7 @@ offline score of its recording (fieldsim-model exits 1 otherwise); scoring
 the same recording twice gives the same result, equal to the live one."""
 import argparse
 import glob
+import html.parser
 import json
 import os
 import subprocess
@@ -18,6 +19,70 @@ def run(cmd):
     if p.returncode != 0:
         sys.exit(f"FAIL: {' '.join(cmd)} exited {p.returncode}: {p.stderr.strip()}")
     return json.loads(p.stdout)
+
+
+class ReportPage(html.parser.HTMLParser):
+    """What a reader of the HTML report sees: the score cell, the plots,
+    the rows of the fired-rules table, the links."""
+
+    def __init__(self):
+        super().__init__()
+        self.score, self.polylines, self.links, self.event_rows = None, [], [], 0
+        self._in_score, self._table = False, None
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if tag == "td" and a.get("id") == "score":
+            self._in_score = True
+        if tag == "polyline":
+            self.polylines.append(a["points"].split())
+        if tag == "a":
+            self.links.append(a.get("href"))
+        if tag == "table":
+            self._table = a.get("class")
+        if tag == "tr" and self._table == "events":
+            self.event_rows += 1
+
+    def handle_data(self, data):
+        if self._in_score:
+            self.score = float(data)
+            self._in_score = False
+
+
+def check_report(model, exercise, rec, tmp, name, failures):
+    page, js = os.path.join(tmp, name + ".html"), os.path.join(tmp, name + "-report.json")
+    p = subprocess.run([model, "report", rec, "--exercise", exercise, "--html", page, "--json",
+                        js, "--trainee", "good operator"], capture_output=True, text=True,
+                       timeout=600)
+    if p.returncode != 0:
+        failures.append(f"{name}: report exited {p.returncode}: {p.stderr.strip()}")
+        return
+    with open(js) as f:
+        rep = json.load(f)
+    doc = ReportPage()
+    with open(page, encoding="utf-8") as f:
+        doc.feed(f.read())
+    t = rep["series"]["t"]
+    if doc.score != rep["score"]:
+        failures.append(f"{name}: report page score {doc.score} != {rep['score']}")
+    if len(doc.polylines) != len(rep["metrics"]):
+        failures.append(f"{name}: {len(doc.polylines)} plots for {len(rep['metrics'])} metrics")
+    if any(len(pl) != len(t) for pl in doc.polylines):
+        failures.append(f"{name}: a plot does not have one point per sample")
+    if doc.event_rows - 1 != len(rep["events"]):  # minus the header row
+        failures.append(f"{name}: {doc.event_rows - 1} fired-rule rows, {len(rep['events'])} events")
+    if rec not in doc.links or rep["trainee"] != "good operator":
+        failures.append(f"{name}: no link to the recording or no trainee")
+    # one sample per 0.1 s of the run, from 0 up to its end
+    if abs(len(t) - (int(rep["duration_s"] / 0.1 + 1e-9) + 1)) > 1 or \
+            any(b <= a for a, b in zip(t, t[1:])):
+        failures.append(f"{name}: {len(t)} series samples over {rep['duration_s']} s")
+    # the plots end at the final values
+    for m in rep["metrics"]:
+        if rep["series"][m["name"]][-1] != m["value"]:
+            failures.append(f"{name}: {m['name']} series does not end at its final value")
+    if t[-1] != rep["duration_s"]:
+        failures.append(f"{name}: series ends at {t[-1]}, the run at {rep['duration_s']}")
 
 
 def main():
@@ -53,6 +118,7 @@ def main():
             for key in ("score", "goal", "goal_t", "duration_s", "metrics", "rules", "events"):
                 if once[key] != res["good"][key]:
                     failures.append(f"{name}: offline {key} differs from the live one")
+            check_report(a.model, f, rec, tmp, name, failures)
     if failures:
         sys.exit("FAIL:\n  " + "\n  ".join(failures))
     print("ok")
