@@ -196,17 +196,26 @@ typedef struct live {
     fs_score_log *log;
     unsigned char cmds[RUN_CMDS][RUN_MAX_COMMAND]; /* by seq % RUN_CMDS */
     uint64_t last_step;
-    _Atomic uint64_t scored; /* the last step fed (release: the scorer is up to date) */
+    /* The scorer belongs to the worker's listener while the run goes on;
+     * the operator thread sees it only through these (release/acquire),
+     * and takes it over once `done` is set (the listener then leaves it). */
+    _Atomic uint64_t scored; /* the last step fed */
+    _Atomic unsigned zones;  /* zones reached so far */
+    _Atomic int done;        /* the exercise is over */
 } live;
 
 static void on_state(void *user, const fs_state_record *rec)
 {
     live *l = user;
-    if (rec->id != l->id || rec->step == 0 || rec->step <= l->last_step || rec->cmd_seq == 0)
+    if (rec->id != l->id || rec->step == 0 || rec->step <= l->last_step || rec->cmd_seq == 0 ||
+        atomic_load_explicit(&l->done, memory_order_relaxed))
         return;
     l->last_step = rec->step;
     feed(l->s, l->log, (double)rec->step * RUN_DT, rec->obs, l->cmds[rec->cmd_seq % RUN_CMDS]);
+    atomic_store_explicit(&l->zones, l->s->zones_reached, memory_order_relaxed);
     atomic_store_explicit(&l->scored, rec->step, memory_order_release);
+    if (fs_scorer_done(l->s))
+        atomic_store_explicit(&l->done, 1, memory_order_release);
 }
 
 static void sleep_us(long us)
@@ -266,12 +275,16 @@ int fs_exercise_run(const fs_exercise *ex, fs_operator_kind kind, uint64_t seed,
     fs_operator op;
     fs_operator_init(&op, kind, seed);
     fs_exercise_start_command(ex, params, cmd);
-    m->state_init(params, l->cmds[0]); /* scratch: the initial observation */
-    m->observe(params, l->cmds[0], obs);
+    void *state0 = malloc(m->state_size); /* the initial observation, for the first command */
+    if (!state0)
+        goto out;
+    m->state_init(params, state0);
+    m->observe(params, state0, obs);
+    free(state0);
     uint64_t seq = 0, step = 0;
-    while (!fs_scorer_done(live_s)) {
-        if (fs_operator_command(&op, ex, (double)step * RUN_DT, obs, live_s->zones_reached, cmd) !=
-            0) {
+    while (!atomic_load_explicit(&l->done, memory_order_acquire)) {
+        unsigned zones = atomic_load_explicit(&l->zones, memory_order_relaxed);
+        if (fs_operator_command(&op, ex, (double)step * RUN_DT, obs, zones, cmd) != 0) {
             snprintf(err, errlen, "the scripted operator knows no %s %s task", m->name,
                      fs_task_kind_name(ex->task.kind));
             goto out;
@@ -285,7 +298,7 @@ int fs_exercise_run(const fs_exercise *ex, fs_operator_kind kind, uint64_t seed,
         }
         step += RUN_BATCH;
         for (long waited = 0; atomic_load_explicit(&l->scored, memory_order_acquire) < step &&
-                              !fs_scorer_done(live_s);
+                              !atomic_load_explicit(&l->done, memory_order_acquire);
              waited++) {
             if (waited > 20000000) { /* 20 s wall for one batch: the engine is gone */
                 snprintf(err, errlen, "the engine stopped stepping");
