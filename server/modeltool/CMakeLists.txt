@@ -48,6 +48,7 @@ add_executable(fieldsim-model
   forwarder_urdf.c
   shovel_bench.c
   shovel_ident_cli.c
+  shovel_cycle_cli.c
   shovel_cli.c
   shovel_id.c
   shovel_sim.c

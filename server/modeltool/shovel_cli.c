@@ -139,6 +139,7 @@ static void usage(FILE *f)
             "  inverse-dynamics   JSON lines {q, qd, qdd, F5, payload} -> joint and motor loads\n"
             "  export-urdf        the rigid chain as URDF (--check: against MuJoCo)\n"
             "  bench              step cost, side by side with MuJoCo; struct sizes\n"
+            "  cycle              autopilot dig cycle: time, payload, energy, currents\n"
             "  identify           least-squares ARX model of a drive from a recorded CSV\n"
             "  spectrum           SPA/ETFE spectra and diggability indices of a recorded CSV\n");
 }
@@ -164,9 +165,11 @@ int shovel_cli(int argc, char **argv)
         return sh_verb_identify(&c, argc - 1, argv + 1);
     if (!strcmp(argv[1], "spectrum"))
         return sh_verb_spectrum(&c, argc - 1, argv + 1);
+    if (!strcmp(argv[1], "cycle"))
+        return sh_verb_cycle(&c, argc - 1, argv + 1);
     fprintf(stderr,
             "fieldsim-model shovel: unknown verb '%s' (simulate, inverse-dynamics, "
-            "export-urdf, bench, identify, spectrum)\n",
+            "export-urdf, bench, identify, spectrum, cycle)\n",
             argv[1]);
     return 2;
 }

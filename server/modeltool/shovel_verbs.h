@@ -50,5 +50,6 @@ int sh_verb_export_urdf(sh_cli *c, int argc, char **argv);
 int sh_verb_bench(sh_cli *c, int argc, char **argv);
 int sh_verb_identify(sh_cli *c, int argc, char **argv);
 int sh_verb_spectrum(sh_cli *c, int argc, char **argv);
+int sh_verb_cycle(sh_cli *c, int argc, char **argv);
 
 #endif

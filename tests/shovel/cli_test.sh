@@ -32,6 +32,9 @@ close() {
 # --- dispatch and bad input -------------------------------------------------
 "$BIN" shovel --help >/dev/null 2>&1 || fail "shovel --help"
 expect_bad "unknown verb" "unknown verb" "$BIN" shovel fly
+# cycle: two autopilot cycles, each dumping the full bucket (10 000 kg, S10)
+n=$("$BIN" shovel cycle --cycles 2 | grep -c "payload 10000 kg dumped")
+[ "$n" -eq 2 ] && ok "shovel cycle: 2 cycles dumped" || fail "shovel cycle: $n of 2 cycles dumped"
 expect_bad "unknown option" "unknown option" "$BIN" shovel simulate --frobnicate
 expect_bad "unknown parameter" "unknown shovel parameter" "$BIN" shovel simulate --set warp=3
 expect_bad "bad enumeration" "unknown value" "$BIN" shovel bench --motors magic

@@ -9,6 +9,7 @@
 #include "shovel/shovel.h"
 #include "shovel/shovel_body.h"
 #include "shovel/shovel_ctrl.h"
+#include "shovel/shovel_cycle.h"
 #include "shovel/shovel_dig.h"
 #include "shovel/shovel_kin.h"
 #include "shovel/shovel_step.h"
@@ -278,6 +279,47 @@ static void test_autopilot_cycle(void **st)
     /* swing and crowd never needed their current limit */
     assert_true(imax[2] < p.motor[2].i_max);
     assert_true(s.t < 70.0);
+}
+
+/* The autopilot's steady cycle (shovel_cycle.h): every cycle fills and dumps
+ * the full bucket, the drives stay within their current limits (the swing and
+ * crowd reach theirs for less than 5 % of the cycle), the net armature
+ * energy is positive and below the motoring part, and the cycle time lies
+ * between two bounds reasoned from the cycle's own limits: below, two 90°
+ * swings each no faster than the bang-bang minimum 2 sqrt(θ/α) at the
+ * autopilot's current-limited 0.05 rad/s² plus the 5 m fill length at the
+ * 0.5 m/s dig speed; above, that plus 15 s for what the overlaps leave
+ * (the dig's ramps, the approach and exit steps, the one-second dump). The
+ * old sequential cycle (≈ 52 s: a 3 s dump, a 5 s approach from 2.5 m up)
+ * is above that bound. */
+static void test_autopilot_cycle_figures(void **st)
+{
+    (void)st;
+    fs_shovel_params p;
+    sh_params(&p);
+    static fs_shovel_state s;
+    fs_shovel_state_init(&p, &s);
+    fs_sh_cycle cy[3];
+    assert_int_equal(fs_sh_cycle_measure(&p, &s, 1e-3, 240.0, cy, 3), 3);
+    const double lower = 2.0 * 2.0 * sqrt((M_PI / 2) / 0.05) + p.soil.D / 0.5;
+    for (int k = 0; k < 3; k++) {
+        const fs_sh_cycle *y = &cy[k];
+        printf("cycle %d: %.2f s, payload %.0f kg, energy %.2f MJ net / %.2f MJ motoring, "
+               "bounds %.1f..%.1f s\n",
+               k + 1, y->duration, y->payload, y->energy_net / 1e6, y->energy_motoring / 1e6, lower,
+               lower + 15.0);
+        assert_true(y->dumped);
+        assert_close_rel(y->payload, p.soil.Mp, 1e-9, 1);
+        for (int j = 0; j < 3; j++)
+            assert_true(y->i_peak[j] <= p.motor[j].i_max * (1 + 1e-12));
+        assert_true(y->t_at_limit[0] < 0.05 * y->duration);
+        assert_true(y->t_at_limit[2] < 0.05 * y->duration);
+        assert_true(y->energy_net > 0 && y->energy_net < y->energy_motoring);
+        if (k > 0) { /* the first starts at the face, without the swing back */
+            assert_true(y->duration > lower);
+            assert_true(y->duration < lower + 15.0);
+        }
+    }
 }
 
 /* Two runs with the same seed and inputs are bit-identical (noise, Hertz
@@ -680,6 +722,7 @@ int main(void)
         cmocka_unit_test(test_explicit_coupling_needs_filter),
         cmocka_unit_test(test_s1_swing_rate),
         cmocka_unit_test(test_autopilot_cycle),
+        cmocka_unit_test(test_autopilot_cycle_figures),
         cmocka_unit_test(test_determinism),
         cmocka_unit_test(test_energy_coupled),
         cmocka_unit_test(test_held_matches_full),

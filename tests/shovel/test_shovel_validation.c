@@ -85,7 +85,10 @@ static void run_cycle(fs_shovel_params *p, int hard, double T, cycle_log *L)
     dig_sums ds = {0};
     int was_dig = 0;
     L->hdi_by_hand = L->cdi_by_hand = -1;
-    for (int k = 0; k < n; k++) {
+    /* One cycle at most (up to the first dump): the logs are of the first
+     * dig and its loaded swing, whatever the cycle's timing, never of the
+     * next dig's entry. */
+    for (int k = 0; k < n && s.ap_cycles < 1; k++) {
         fs_shovel_step(p, &s, &c, 1e-3);
         /* the thesis's diggability samples, taken here from the raw voltage
          * and current plus their measurement noise at 100 Hz in the dig */

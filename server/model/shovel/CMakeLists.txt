@@ -5,6 +5,7 @@ add_library(fs_shovel STATIC
   shovel_autopilot.c
   shovel_body.c
   shovel_ctrl.c
+  shovel_cycle.c
   shovel_dig.c
   shovel_kin.c
   shovel_motor.c

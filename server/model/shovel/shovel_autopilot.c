@@ -11,21 +11,25 @@
 
 #define DEG (M_PI / 180.0)
 /* [P] cycle geometry and speeds */
-static const double KP = 2.0;                       /* joint position gain [1/s] */
-static const double LINE_V = 0.9, LINE_A = 0.5;     /* bucket moves [m/s, m/s²] */
-static const double EXIT_V = 0.35;                  /* loaded exit through the pile [m/s] */
-static const double DIG_V = 0.5;                    /* bucket speed in the dig [m/s] */
+static const double KP = 2.0;                   /* joint position gain [1/s] */
+static const double LINE_V = 0.9, LINE_A = 0.5; /* bucket moves [m/s, m/s²] */
+/* Dig and exit speeds are kept: the diggability indices' proposed soil
+ * heterogeneity was calibrated at them (docs/models.md S9, S11 S4). */
+static const double EXIT_V = 0.35; /* loaded exit through the pile [m/s] */
+static const double DIG_V = 0.5;   /* bucket speed in the dig [m/s] */
+/* The swings are the cycle's floor: 0.05 rad/s² already touches the 1450 A
+ * swing current limit (0.07 sits on it for 18 s of a cycle and is slower). */
 static const double SWING_V = 0.26, SWING_A = 0.05; /* [rad/s, rad/s²]: within 1450 A */
 static const double DIG_ANGLE = 20 * DEG;           /* dig path elevation in {6} */
 static const double DIG_LEN = 6.0;                  /* path length (> D = 5 m) [m] */
 static const double DIG_TIMEOUT = 60.0;             /* give up a stalled dig [s] */
 static const double STALL_TIME = 1.0;               /* end the pass after a 1 s hoist stall [s] */
 static const double STOP_TIME = 1.0;                /* dig speed ramp-down before the exit [s] */
-static const double DUMP_WAIT = 3.0;                /* docs/models.md S10: dump 3 s */
+static const double DUMP_OPEN = 1.0;                /* door open before swinging back [s] */
 static const double TH3_V = 0.2, TH3_A = 0.15; /* saddle moves in the swings [rad/s, rad/s²] */
 static const double D4_V = 0.6, D4_A = 0.4;    /* crowd moves in the swings [m/s, m/s²] */
-static const double CLEAR = 0.5;               /* exit ends this far above the face [m] */
-static const double BLEND = 0.5;               /* handover rate decay in the swings [s] */
+static const double CLEAR = 0.1; /* exit hands over to the swing this far above the face [m] */
+static const double BLEND = 0.5; /* handover rate decay in the swings [s] */
 
 void fs_sh_autopilot_poses(const fs_shovel_params *p, double start6[3], double dir6[3],
                            double exit6[3], double *dump_swing)
@@ -37,9 +41,11 @@ void fs_sh_autopilot_poses(const fs_shovel_params *p, double start6[3], double d
     *dump_swing = M_PI / 2;
 }
 
-/* Where the swing back to the face leaves the bucket: in front of the toe,
- * 2.5 m above the floor, so the approach is short and clear of the pile. */
-static const double HOVER6[3] = {-1.5, -2.5, 0.0};
+/* Where the swing back to the face leaves the bucket: just in front of the
+ * toe, 0.5 m above the floor, so the swing lowers the bucket nearly onto the
+ * dig start as it turns and the approach is a short step (an operator
+ * lowers while swinging). */
+static const double HOVER6[3] = {-0.5, -0.5, 0.0};
 
 /* Joint pose with the bucket at p6 (a point of the θ1 = 0 plane) swung to th1. */
 static int pose_at(const fs_shovel_params *p, const double p6[3], double th1, double q[3])
@@ -304,7 +310,10 @@ void fs_sh_autopilot(const fs_shovel_params *p, fs_shovel_state *s, double dt, d
             *trip = 1;
             s->ap_s = 1.0;
         }
-        if (s->ap_t >= DUMP_WAIT && s->payload <= 0.0) {
+        /* Start back as soon as the bucket is empty and the door has had
+         * its second, as an operator does: the swing back overlaps the
+         * door's swinging shut. */
+        if (s->ap_t >= DUMP_OPEN && s->payload <= 0.0) {
             s->ap_cycles++;
             next_phase(p, s, FS_SH_AP_SWING_EMPTY);
         }
