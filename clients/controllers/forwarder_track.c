@@ -16,6 +16,7 @@
  *       [--hold S] [--delta SWING,BOOM,STICK (rad)]
  * Without --instance it creates its own instance (and destroys it at the end).
  */
+#include <getopt.h>
 #include <inttypes.h>
 #include <math.h>
 #include <stdio.h>
@@ -60,40 +61,80 @@ typedef struct args {
     double delta[3];
 } args;
 
+/* Options by getopt_long, so "--opt=value" and "--opt value" both work; a
+ * stray operand or an unknown option is a usage error. */
 static int parse(int argc, char **argv, args *a)
 {
+    enum {
+        O_DOMAIN = 256,
+        O_SERVER,
+        O_INSTANCE,
+        O_TF,
+        O_SETTLE,
+        O_RATE,
+        O_GOAL,
+        O_GAMMA,
+        O_HOLD,
+        O_KI,
+        O_DELTA
+    };
+    static const struct option opts[] = {{"domain", required_argument, NULL, O_DOMAIN},
+                                         {"server", required_argument, NULL, O_SERVER},
+                                         {"instance", required_argument, NULL, O_INSTANCE},
+                                         {"tf", required_argument, NULL, O_TF},
+                                         {"settle", required_argument, NULL, O_SETTLE},
+                                         {"rate", required_argument, NULL, O_RATE},
+                                         {"goal", required_argument, NULL, O_GOAL},
+                                         {"gamma", required_argument, NULL, O_GAMMA},
+                                         {"hold", required_argument, NULL, O_HOLD},
+                                         {"ki", required_argument, NULL, O_KI},
+                                         {"delta", required_argument, NULL, O_DELTA},
+                                         {NULL, 0, NULL, 0}};
     *a = (args){0, 0, 0, 12.0, 10.0, 1.0, 0.1, 0.5, 1.0, 100.0, {0.6, 0.25, -0.3}};
-    for (int i = 1; i < argc; i++) {
-        const char *k = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-        if (!v)
-            return -1;
-        if (strcmp(k, "--domain") == 0)
+    int o;
+    while ((o = getopt_long(argc, argv, "", opts, NULL)) != -1) {
+        const char *v = optarg;
+        switch (o) {
+        case O_DOMAIN:
             a->domain = atoi(v);
-        else if (strcmp(k, "--server") == 0)
+            break;
+        case O_SERVER:
             a->server = (uint32_t)strtoul(v, NULL, 0);
-        else if (strcmp(k, "--instance") == 0)
+            break;
+        case O_INSTANCE:
             a->instance = strtoull(v, NULL, 0);
-        else if (strcmp(k, "--tf") == 0)
+            break;
+        case O_TF:
             a->tf = atof(v);
-        else if (strcmp(k, "--settle") == 0)
+            break;
+        case O_SETTLE:
             a->settle = atof(v);
-        else if (strcmp(k, "--rate") == 0)
+            break;
+        case O_RATE:
             a->rate = atof(v);
-        else if (strcmp(k, "--goal") == 0)
+            break;
+        case O_GOAL:
             a->goal_deg = atof(v);
-        else if (strcmp(k, "--gamma") == 0)
+            break;
+        case O_GAMMA:
             a->gamma = atof(v);
-        else if (strcmp(k, "--hold") == 0)
+            break;
+        case O_HOLD:
             a->hold = atof(v);
-        else if (strcmp(k, "--ki") == 0)
+            break;
+        case O_KI:
             a->ki = atof(v);
-        else if (strcmp(k, "--delta") == 0) {
+            break;
+        case O_DELTA:
             if (sscanf(v, "%lf,%lf,%lf", &a->delta[0], &a->delta[1], &a->delta[2]) != 3)
                 return -1;
-        } else
+            break;
+        default:
             return -1;
-        i++;
+        }
     }
+    if (optind < argc)
+        return -1;
     return a->tf > 0 && a->settle >= 0 && a->rate > 0 ? 0 : -1;
 }
 

@@ -15,6 +15,7 @@
  *   fieldsim-shovel-cycle [--domain N] [--server ID] [--instance ID]
  *       [--cycles N] [--hard] [--batch STEPS] [--max-sim S]
  */
+#include <getopt.h>
 #include <inttypes.h>
 #include <math.h>
 #include <stdio.h>
@@ -36,33 +37,51 @@ typedef struct args {
     double max_sim;
 } args;
 
+/* Options by getopt_long, so "--opt=value" and "--opt value" both work; a
+ * stray operand or an unknown option is a usage error. */
 static int parse(int argc, char **argv, args *a)
 {
+    enum { O_HARD = 256, O_DOMAIN, O_SERVER, O_INSTANCE, O_CYCLES, O_BATCH, O_MAX_SIM };
+    static const struct option opts[] = {{"hard", no_argument, NULL, O_HARD},
+                                         {"domain", required_argument, NULL, O_DOMAIN},
+                                         {"server", required_argument, NULL, O_SERVER},
+                                         {"instance", required_argument, NULL, O_INSTANCE},
+                                         {"cycles", required_argument, NULL, O_CYCLES},
+                                         {"batch", required_argument, NULL, O_BATCH},
+                                         {"max-sim", required_argument, NULL, O_MAX_SIM},
+                                         {NULL, 0, NULL, 0}};
     *a = (args){0, 1, 0, 0, 0, 20, 400.0};
-    for (int i = 1; i < argc; i++) {
-        const char *k = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-        if (strcmp(k, "--hard") == 0) {
+    int o;
+    while ((o = getopt_long(argc, argv, "", opts, NULL)) != -1) {
+        const char *v = optarg;
+        switch (o) {
+        case O_HARD:
             a->hard = 1;
-            continue;
-        }
-        if (!v)
-            return -1;
-        if (strcmp(k, "--domain") == 0)
+            break;
+        case O_DOMAIN:
             a->domain = atoi(v);
-        else if (strcmp(k, "--server") == 0)
+            break;
+        case O_SERVER:
             a->server = (uint32_t)strtoul(v, NULL, 0);
-        else if (strcmp(k, "--instance") == 0)
+            break;
+        case O_INSTANCE:
             a->instance = strtoull(v, NULL, 0);
-        else if (strcmp(k, "--cycles") == 0)
+            break;
+        case O_CYCLES:
             a->cycles = atoi(v);
-        else if (strcmp(k, "--batch") == 0)
+            break;
+        case O_BATCH:
             a->batch = (unsigned)atoi(v);
-        else if (strcmp(k, "--max-sim") == 0)
+            break;
+        case O_MAX_SIM:
             a->max_sim = atof(v);
-        else
+            break;
+        default:
             return -1;
-        i++;
+        }
     }
+    if (optind < argc)
+        return -1;
     return a->cycles > 0 && a->batch > 0 && a->max_sim > 0 ? 0 : -1;
 }
 

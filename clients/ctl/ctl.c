@@ -18,6 +18,7 @@
  * Exit status: 0 ok, 1 the server refused (reason printed), 2 usage, 3 no reply.
  */
 #include <errno.h>
+#include <getopt.h>
 #include <inttypes.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -194,27 +195,36 @@ int main(int argc, char **argv)
     const char *env = getenv("FIELDSIM_DOMAIN");
     if (env)
         domain = atoi(env);
-    int i = 1;
-    for (; i < argc && argv[i][0] == '-'; i++) {
+    /* getopt_long ("--opt=value" and "--opt value"); "+": the options before
+     * COMMAND are ours, the command's own are parsed below. */
+    enum { O_DOMAIN = 256, O_TIMEOUT };
+    static const struct option global[] = {{"domain", required_argument, NULL, O_DOMAIN},
+                                           {"timeout", required_argument, NULL, O_TIMEOUT},
+                                           {NULL, 0, NULL, 0}};
+    int o;
+    while ((o = getopt_long(argc, argv, "+", global, NULL)) != -1) {
         double v;
-        if (strcmp(argv[i], "--domain") == 0 && i + 1 < argc && parse_num(argv[i + 1], &v) == 0)
-            domain = (int)v, i++;
-        else if (strcmp(argv[i], "--timeout") == 0 && i + 1 < argc &&
-                 parse_num(argv[i + 1], &timeout) == 0)
-            i++;
-        else {
+        if (o == O_DOMAIN && parse_num(optarg, &v) == 0)
+            domain = (int)v;
+        else if (!(o == O_TIMEOUT && parse_num(optarg, &timeout) == 0)) {
             usage(stderr);
             return 2;
         }
     }
+    int i = optind;
     if (i >= argc) {
         usage(stderr);
         return 2;
     }
+    /* The command's options may follow its operands (create MACHINE
+     * --server ID): permuting getopt_long over the command's own argv (its
+     * argv[0] is the command), which leaves the operands at the end. */
+    int sub_argc = argc - i;
+    char **sub_argv = argv + i;
     const char *cmd = argv[i++];
     /* Recording and replay have no DDS request yet: through a gateway. */
     if (!strcmp(cmd, "record") || !strcmp(cmd, "replay") || !strcmp(cmd, "replay-seek"))
-        return ctl_gateway(cmd, argc - i, argv + i, timeout);
+        return ctl_gateway(sub_argc, sub_argv, timeout);
     char err[256];
     int want_state = strcmp(cmd, "watch") == 0;
     fs_dds_client *c = fs_dds_client_create(domain, NULL, want_state, err, sizeof err);
@@ -241,24 +251,30 @@ int main(int argc, char **argv)
         goto done;
     }
     if (strcmp(cmd, "create") == 0) {
-        if (i >= argc)
-            goto usage;
-        const char *machine = argv[i++], *overrides = NULL;
+        enum { O_OVERRIDES = 256, O_SERVER, O_DT, O_RATE, O_PUBLISH };
+        static const struct option copts[] = {{"overrides", required_argument, NULL, O_OVERRIDES},
+                                              {"server", required_argument, NULL, O_SERVER},
+                                              {"dt", required_argument, NULL, O_DT},
+                                              {"rate", required_argument, NULL, O_RATE},
+                                              {"publish", required_argument, NULL, O_PUBLISH},
+                                              {NULL, 0, NULL, 0}};
+        const char *overrides = NULL;
         double dt = 0, rate = -1, pub = 0, server = 0;
-        for (; i + 1 < argc; i += 2) {
-            const char *k = argv[i], *v = argv[i + 1];
-            if (strcmp(k, "--overrides") == 0)
-                overrides = v;
-            else if ((strcmp(k, "--server") == 0 && parse_num(v, &server) == 0) ||
-                     (strcmp(k, "--dt") == 0 && parse_num(v, &dt) == 0) ||
-                     (strcmp(k, "--rate") == 0 && parse_num(v, &rate) == 0) ||
-                     (strcmp(k, "--publish") == 0 && parse_num(v, &pub) == 0))
+        optind = 0; /* glibc: start a fresh scan */
+        while ((o = getopt_long(sub_argc, sub_argv, "", copts, NULL)) != -1) {
+            if (o == O_OVERRIDES)
+                overrides = optarg;
+            else if ((o == O_SERVER && parse_num(optarg, &server) == 0) ||
+                     (o == O_DT && parse_num(optarg, &dt) == 0) ||
+                     (o == O_RATE && parse_num(optarg, &rate) == 0) ||
+                     (o == O_PUBLISH && parse_num(optarg, &pub) == 0))
                 ;
             else
                 goto usage;
         }
-        if (i != argc)
+        if (optind + 1 != sub_argc)
             goto usage;
+        const char *machine = sub_argv[optind];
         int q = fs_dds_create(c, (uint32_t)server, machine, overrides, dt, rate, pub, timeout,
                               &inst, &r);
         rc = report(q, &r, "create");
@@ -307,41 +323,52 @@ int main(int argc, char **argv)
         goto done;
     }
     if (strcmp(cmd, "lockstep") == 0) {
-        if (i >= argc)
-            goto usage;
+        enum { O_LOCK_TIMEOUT = 256, O_FALLBACK };
+        static const struct option lopts[] = {
+            {"lock-timeout", required_argument, NULL, O_LOCK_TIMEOUT},
+            {"fallback", required_argument, NULL, O_FALLBACK},
+            {NULL, 0, NULL, 0}};
         fs_dds_request_init(&q, fieldsim_OP_LOCKSTEP, inst);
-        q.lockstep_on = strcmp(argv[i++], "on") == 0;
         q.lockstep_timeout = 1.0;
         q.lockstep_fallback = fieldsim_FALLBACK_RUN;
-        for (; i + 1 < argc; i += 2) {
-            if (strcmp(argv[i], "--lock-timeout") == 0 &&
-                parse_num(argv[i + 1], &q.lockstep_timeout) == 0)
+        optind = 0;
+        while ((o = getopt_long(sub_argc, sub_argv, "", lopts, NULL)) != -1) {
+            if (o == O_LOCK_TIMEOUT && parse_num(optarg, &q.lockstep_timeout) == 0)
                 ;
-            else if (strcmp(argv[i], "--fallback") == 0)
-                q.lockstep_fallback = strcmp(argv[i + 1], "pause") == 0 ? fieldsim_FALLBACK_PAUSE
-                                                                        : fieldsim_FALLBACK_RUN;
+            else if (o == O_FALLBACK)
+                q.lockstep_fallback =
+                    strcmp(optarg, "pause") == 0 ? fieldsim_FALLBACK_PAUSE : fieldsim_FALLBACK_RUN;
             else
                 goto usage;
         }
-        if (i != argc)
+        /* Operands left: INSTANCE on|off. */
+        if (optind + 2 != sub_argc)
             goto usage;
+        q.lockstep_on = strcmp(sub_argv[optind + 1], "on") == 0;
         rc = report(fs_dds_request(c, &q, timeout, &r), &r, cmd);
         goto done;
     }
     if (strcmp(cmd, "watch") == 0) {
+        enum { O_COUNT = 256, O_ALL, O_FORMAT };
+        static const struct option wopts[] = {{"count", required_argument, NULL, O_COUNT},
+                                              {"all", no_argument, NULL, O_ALL},
+                                              {"format", required_argument, NULL, O_FORMAT},
+                                              {NULL, 0, NULL, 0}};
         long count = 0;
         int all = 0, format = CTL_FORMAT_TEXT;
-        for (; i < argc; i++) {
-            if (strcmp(argv[i], "--count") == 0 && i + 1 < argc)
-                count = atol(argv[++i]);
-            else if (strcmp(argv[i], "--all") == 0)
+        optind = 0;
+        while ((o = getopt_long(sub_argc, sub_argv, "", wopts, NULL)) != -1) {
+            if (o == O_COUNT)
+                count = atol(optarg);
+            else if (o == O_ALL)
                 all = 1;
-            else if (strcmp(argv[i], "--format") == 0 && i + 1 < argc &&
-                     (format = ctl_format_parse(argv[++i])) >= 0)
+            else if (o == O_FORMAT && (format = ctl_format_parse(optarg)) >= 0)
                 ;
             else
                 goto usage;
         }
+        if (optind + 1 != sub_argc)
+            goto usage;
         rc = cmd_watch(c, inst, count, all, format, timeout);
         goto done;
     }

@@ -11,6 +11,7 @@
  * The gateway defaults to 127.0.0.1:8080; the token to $FIELDSIM_TOKEN (these
  * ops need the admin role; local mode on loopback needs none). Prints the
  * reply as one JSON line. Exit status as fieldsim-ctl's. */
+#include <getopt.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -34,32 +35,43 @@ static int number(const char *s, double *out)
     return end != s && *end == 0 ? 0 : -1;
 }
 
-int ctl_gateway(const char *cmd, int argc, char **argv, double timeout)
+int ctl_gateway(int argc, char **argv, double timeout)
 {
+    const char *cmd = argv[0];
     const char *gateway = "127.0.0.1:8080", *token = getenv("FIELDSIM_TOKEN");
     const char *name = NULL;
     double state_hz = -1, rtf = 1, source = 0;
-    const char *pos[3] = {NULL, NULL, NULL};
-    int n_pos = 0;
-    for (int i = 0; i < argc; i++) {
-        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-        if (!strcmp(a, "--gateway") && v)
-            gateway = v, i++;
-        else if (!strcmp(a, "--token") && v)
-            token = v, i++;
-        else if (!strcmp(a, "--name") && v)
-            name = v, i++;
-        else if (!strcmp(a, "--state-hz") && v && number(v, &state_hz) == 0)
-            i++;
-        else if (!strcmp(a, "--rtf") && v && number(v, &rtf) == 0)
-            i++;
-        else if (!strcmp(a, "--source") && v && number(v, &source) == 0)
-            i++;
-        else if (a[0] != '-' && n_pos < 3)
-            pos[n_pos++] = a;
+    enum { O_GATEWAY = 256, O_TOKEN, O_NAME, O_STATE_HZ, O_RTF, O_SOURCE };
+    static const struct option opts[] = {{"gateway", required_argument, NULL, O_GATEWAY},
+                                         {"token", required_argument, NULL, O_TOKEN},
+                                         {"name", required_argument, NULL, O_NAME},
+                                         {"state-hz", required_argument, NULL, O_STATE_HZ},
+                                         {"rtf", required_argument, NULL, O_RTF},
+                                         {"source", required_argument, NULL, O_SOURCE},
+                                         {NULL, 0, NULL, 0}};
+    int o;
+    optind = 0; /* glibc: a fresh scan (main's getopt_long ran before) */
+    while ((o = getopt_long(argc, argv, "", opts, NULL)) != -1) {
+        if (o == O_GATEWAY)
+            gateway = optarg;
+        else if (o == O_TOKEN)
+            token = optarg;
+        else if (o == O_NAME)
+            name = optarg;
+        else if ((o == O_STATE_HZ && number(optarg, &state_hz) == 0) ||
+                 (o == O_RTF && number(optarg, &rtf) == 0) ||
+                 (o == O_SOURCE && number(optarg, &source) == 0))
+            ;
         else
             return usage();
     }
+    /* The operands, left at the end by getopt_long. */
+    const char *pos[3] = {NULL, NULL, NULL};
+    int n_pos = argc - optind;
+    if (n_pos > 3)
+        return usage();
+    for (int k = 0; k < n_pos; k++)
+        pos[k] = argv[optind + k];
     json_t *req = NULL;
     if (!strcmp(cmd, "record") && n_pos == 2 &&
         (!strcmp(pos[0], "start") || !strcmp(pos[0], "stop"))) {

@@ -15,6 +15,7 @@
  * Exit status: 0 after a clean stop, 2 on a usage or mapping error.
  */
 #include <errno.h>
+#include <getopt.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -79,44 +80,94 @@ int main(int argc, char **argv)
     char host[128] = "127.0.0.1";
     int port = 8080, use_dds = 0, domain = 0, may_create = 1, force = 0, virt = 0, quiet = 0;
     double duration = 0;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        int has = i + 1 < argc;
-        if (strcmp(a, "--machine") == 0 && has)
-            machine = argv[++i];
-        else if (strcmp(a, "--mapping") == 0 && has)
-            mapping = argv[++i];
-        else if (strcmp(a, "--instance") == 0 && has)
-            instance = argv[++i];
-        else if (strcmp(a, "--no-create") == 0)
+    /* getopt_long: "--opt=value" and "--opt value" both work. */
+    enum {
+        O_MACHINE = 256,
+        O_MAPPING,
+        O_INSTANCE,
+        O_NO_CREATE,
+        O_FORCE,
+        O_URL,
+        O_HOST,
+        O_PORT,
+        O_TOKEN,
+        O_DDS,
+        O_DOMAIN,
+        O_VIRTUAL,
+        O_DURATION,
+        O_QUIET
+    };
+    static const struct option opts[] = {{"machine", required_argument, NULL, O_MACHINE},
+                                         {"mapping", required_argument, NULL, O_MAPPING},
+                                         {"instance", required_argument, NULL, O_INSTANCE},
+                                         {"no-create", no_argument, NULL, O_NO_CREATE},
+                                         {"force", no_argument, NULL, O_FORCE},
+                                         {"url", required_argument, NULL, O_URL},
+                                         {"host", required_argument, NULL, O_HOST},
+                                         {"port", required_argument, NULL, O_PORT},
+                                         {"token", required_argument, NULL, O_TOKEN},
+                                         {"dds", no_argument, NULL, O_DDS},
+                                         {"domain", required_argument, NULL, O_DOMAIN},
+                                         {"virtual", no_argument, NULL, O_VIRTUAL},
+                                         {"duration", required_argument, NULL, O_DURATION},
+                                         {"quiet", no_argument, NULL, O_QUIET},
+                                         {NULL, 0, NULL, 0}};
+    int o;
+    while ((o = getopt_long(argc, argv, "", opts, NULL)) != -1) {
+        switch (o) {
+        case O_MACHINE:
+            machine = optarg;
+            break;
+        case O_MAPPING:
+            mapping = optarg;
+            break;
+        case O_INSTANCE:
+            instance = optarg;
+            break;
+        case O_NO_CREATE:
             may_create = 0;
-        else if (strcmp(a, "--force") == 0)
+            break;
+        case O_FORCE:
             force = 1;
-        else if (strcmp(a, "--url") == 0 && has) {
-            if (parse_url(argv[++i], host, sizeof host, &port) != 0) {
+            break;
+        case O_URL:
+            if (parse_url(optarg, host, sizeof host, &port) != 0) {
                 fprintf(stderr, "fieldsim-joy: --url must look like ws://127.0.0.1:8080\n");
                 return 2;
             }
-        } else if (strcmp(a, "--host") == 0 && has)
-            snprintf(host, sizeof host, "%s", argv[++i]);
-        else if (strcmp(a, "--port") == 0 && has)
-            port = atoi(argv[++i]);
-        else if (strcmp(a, "--token") == 0 && has)
-            token = argv[++i];
-        else if (strcmp(a, "--dds") == 0)
+            break;
+        case O_HOST:
+            snprintf(host, sizeof host, "%s", optarg);
+            break;
+        case O_PORT:
+            port = atoi(optarg);
+            break;
+        case O_TOKEN:
+            token = optarg;
+            break;
+        case O_DDS:
             use_dds = 1;
-        else if (strcmp(a, "--domain") == 0 && has)
-            domain = atoi(argv[++i]);
-        else if (strcmp(a, "--virtual") == 0)
+            break;
+        case O_DOMAIN:
+            domain = atoi(optarg);
+            break;
+        case O_VIRTUAL:
             virt = 1;
-        else if (strcmp(a, "--duration") == 0 && has)
-            duration = atof(argv[++i]);
-        else if (strcmp(a, "--quiet") == 0)
+            break;
+        case O_DURATION:
+            duration = atof(optarg);
+            break;
+        case O_QUIET:
             quiet = 1;
-        else {
+            break;
+        default:
             usage(stderr);
             return 2;
         }
+    }
+    if (optind < argc) {
+        usage(stderr);
+        return 2;
     }
     char path[512], err[256];
     if (!mapping) {

@@ -37,6 +37,7 @@
  * lost, 2 on usage or set-up errors.
  */
 #include <errno.h>
+#include <getopt.h>
 #include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -254,48 +255,106 @@ static int parse_args(int argc, char **argv, opts *o)
                 .timeout = 1.0};
     o->clients[0] = 1;
     o->n_runs = 1;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-        int has = v != NULL;
-        if (strcmp(a, "--host") == 0 && has)
-            o->host = argv[++i];
-        else if (strcmp(a, "--port") == 0 && has)
-            o->port = atoi(argv[++i]);
-        else if (strcmp(a, "--spawn") == 0 && has)
-            o->spawn = argv[++i];
-        else if (strcmp(a, "--log-dir") == 0 && has)
-            o->log_dir = argv[++i];
-        else if (strcmp(a, "--machine") == 0 && has)
-            o->machine = argv[++i];
-        else if (strcmp(a, "--csv") == 0 && has)
-            o->csv = argv[++i];
-        else if (strcmp(a, "--samples") == 0 && has)
-            o->samples_csv = argv[++i];
-        else if (strcmp(a, "--commands") == 0 && has)
-            o->commands = atoi(argv[++i]);
-        else if (strcmp(a, "--hz") == 0 && has)
-            o->hz = atof(argv[++i]);
-        else if (strcmp(a, "--publish-hz") == 0 && has)
-            o->publish_hz = atof(argv[++i]);
-        else if (strcmp(a, "--sub-rate") == 0 && has)
-            o->sub_rate = atof(argv[++i]);
-        else if (strcmp(a, "--dds") == 0)
+    /* getopt_long: "--opt=value" and "--opt value" both work. */
+    enum {
+        O_HOST = 256,
+        O_PORT,
+        O_SPAWN,
+        O_LOG_DIR,
+        O_MACHINE,
+        O_CSV,
+        O_SAMPLES,
+        O_COMMANDS,
+        O_HZ,
+        O_PUBLISH_HZ,
+        O_SUB_RATE,
+        O_DDS,
+        O_WS,
+        O_LOAD,
+        O_DOMAIN,
+        O_TIMEOUT,
+        O_CLIENTS
+    };
+    static const struct option lopts[] = {{"host", required_argument, NULL, O_HOST},
+                                          {"port", required_argument, NULL, O_PORT},
+                                          {"spawn", required_argument, NULL, O_SPAWN},
+                                          {"log-dir", required_argument, NULL, O_LOG_DIR},
+                                          {"machine", required_argument, NULL, O_MACHINE},
+                                          {"csv", required_argument, NULL, O_CSV},
+                                          {"samples", required_argument, NULL, O_SAMPLES},
+                                          {"commands", required_argument, NULL, O_COMMANDS},
+                                          {"hz", required_argument, NULL, O_HZ},
+                                          {"publish-hz", required_argument, NULL, O_PUBLISH_HZ},
+                                          {"sub-rate", required_argument, NULL, O_SUB_RATE},
+                                          {"dds", no_argument, NULL, O_DDS},
+                                          {"ws", no_argument, NULL, O_WS},
+                                          {"load", required_argument, NULL, O_LOAD},
+                                          {"domain", required_argument, NULL, O_DOMAIN},
+                                          {"timeout", required_argument, NULL, O_TIMEOUT},
+                                          {"clients", required_argument, NULL, O_CLIENTS},
+                                          {NULL, 0, NULL, 0}};
+    int c;
+    while ((c = getopt_long(argc, argv, "", lopts, NULL)) != -1) {
+        switch (c) {
+        case O_HOST:
+            o->host = optarg;
+            break;
+        case O_PORT:
+            o->port = atoi(optarg);
+            break;
+        case O_SPAWN:
+            o->spawn = optarg;
+            break;
+        case O_LOG_DIR:
+            o->log_dir = optarg;
+            break;
+        case O_MACHINE:
+            o->machine = optarg;
+            break;
+        case O_CSV:
+            o->csv = optarg;
+            break;
+        case O_SAMPLES:
+            o->samples_csv = optarg;
+            break;
+        case O_COMMANDS:
+            o->commands = atoi(optarg);
+            break;
+        case O_HZ:
+            o->hz = atof(optarg);
+            break;
+        case O_PUBLISH_HZ:
+            o->publish_hz = atof(optarg);
+            break;
+        case O_SUB_RATE:
+            o->sub_rate = atof(optarg);
+            break;
+        case O_DDS:
             o->dds = 1;
-        else if (strcmp(a, "--ws") == 0)
+            break;
+        case O_WS:
             o->dds = 0;
-        else if (strcmp(a, "--load") == 0 && has)
-            o->load = atoi(argv[++i]);
-        else if (strcmp(a, "--domain") == 0 && has)
-            o->domain = atoi(argv[++i]);
-        else if (strcmp(a, "--timeout") == 0 && has)
-            o->timeout = atof(argv[++i]);
-        else if (strcmp(a, "--clients") == 0 && has) {
-            o->n_runs = parse_list(argv[++i], o->clients, MAX_RUNS);
+            break;
+        case O_LOAD:
+            o->load = atoi(optarg);
+            break;
+        case O_DOMAIN:
+            o->domain = atoi(optarg);
+            break;
+        case O_TIMEOUT:
+            o->timeout = atof(optarg);
+            break;
+        case O_CLIENTS:
+            o->n_runs = parse_list(optarg, o->clients, MAX_RUNS);
             if (o->n_runs <= 0)
                 return -1;
-        } else
+            break;
+        default:
             return -1;
+        }
     }
+    if (optind < argc)
+        return -1;
     if (o->commands < 1 || o->hz <= 0 || o->timeout <= 0 || o->port <= 0 || o->load < 0 ||
         o->load > 10000)
         return -1;

@@ -31,6 +31,7 @@
  */
 #include <errno.h>
 #include <fcntl.h>
+#include <getopt.h>
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
@@ -641,59 +642,131 @@ static int parse(int argc, char **argv, soak_opts *o, const char **spawn_path)
                      .rss_growth_slack_mb = 32,
                      .trend_limit_mb_h = 0.5};
     *spawn_path = NULL;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
-        if (!v && strcmp(a, "--no-dds") != 0)
-            return -1;
-        if (strcmp(a, "--duration") == 0)
-            o->duration_s = atof(argv[++i]);
-        else if (strcmp(a, "--report") == 0)
-            o->report_s = atof(argv[++i]);
-        else if (strcmp(a, "--fault") == 0)
-            o->fault_s = atof(argv[++i]);
-        else if (strcmp(a, "--spawn") == 0)
-            *spawn_path = argv[++i];
-        else if (strcmp(a, "--host") == 0)
-            o->host = argv[++i];
-        else if (strcmp(a, "--port") == 0)
-            o->port = atoi(argv[++i]);
-        else if (strcmp(a, "--domain") == 0)
-            o->domain = atoi(argv[++i]);
-        else if (strcmp(a, "--pid") == 0)
-            o->server_pid = (pid_t)atoi(argv[++i]);
-        else if (strcmp(a, "--ws") == 0)
-            o->ws_operators = atoi(argv[++i]);
-        else if (strcmp(a, "--dds") == 0)
-            o->dds_controllers = atoi(argv[++i]);
-        else if (strcmp(a, "--observers") == 0)
-            o->observers = atoi(argv[++i]);
-        else if (strcmp(a, "--life") == 0) {
-            if (sscanf(argv[++i], "%lf,%lf", &o->life_min_s, &o->life_max_s) != 2)
+    /* getopt_long: "--opt=value" and "--opt value" both work. */
+    enum {
+        O_DURATION = 256,
+        O_REPORT,
+        O_FAULT,
+        O_SPAWN,
+        O_HOST,
+        O_PORT,
+        O_DOMAIN,
+        O_PID,
+        O_WS,
+        O_DDS,
+        O_OBSERVERS,
+        O_LIFE,
+        O_CMD_HZ,
+        O_SUB_HZ,
+        O_CSV,
+        O_RSS_GROWTH,
+        O_RSS_SLACK_MB,
+        O_TREND_LIMIT,
+        O_SERIES,
+        O_LOG_DIR,
+        O_NO_DDS,
+        O_SELFTEST_KILL
+    };
+    static const struct option lopts[] = {
+        {"duration", required_argument, NULL, O_DURATION},
+        {"report", required_argument, NULL, O_REPORT},
+        {"fault", required_argument, NULL, O_FAULT},
+        {"spawn", required_argument, NULL, O_SPAWN},
+        {"host", required_argument, NULL, O_HOST},
+        {"port", required_argument, NULL, O_PORT},
+        {"domain", required_argument, NULL, O_DOMAIN},
+        {"pid", required_argument, NULL, O_PID},
+        {"ws", required_argument, NULL, O_WS},
+        {"dds", required_argument, NULL, O_DDS},
+        {"observers", required_argument, NULL, O_OBSERVERS},
+        {"life", required_argument, NULL, O_LIFE},
+        {"cmd-hz", required_argument, NULL, O_CMD_HZ},
+        {"sub-hz", required_argument, NULL, O_SUB_HZ},
+        {"csv", required_argument, NULL, O_CSV},
+        {"rss-growth", required_argument, NULL, O_RSS_GROWTH},
+        {"rss-slack-mb", required_argument, NULL, O_RSS_SLACK_MB},
+        {"trend-limit", required_argument, NULL, O_TREND_LIMIT},
+        {"series", required_argument, NULL, O_SERIES},
+        {"log-dir", required_argument, NULL, O_LOG_DIR},
+        {"no-dds", no_argument, NULL, O_NO_DDS},
+        {"selftest-kill-server", required_argument, NULL, O_SELFTEST_KILL},
+        {NULL, 0, NULL, 0}};
+    int c;
+    while ((c = getopt_long(argc, argv, "", lopts, NULL)) != -1) {
+        switch (c) {
+        case O_DURATION:
+            o->duration_s = atof(optarg);
+            break;
+        case O_REPORT:
+            o->report_s = atof(optarg);
+            break;
+        case O_FAULT:
+            o->fault_s = atof(optarg);
+            break;
+        case O_SPAWN:
+            *spawn_path = optarg;
+            break;
+        case O_HOST:
+            o->host = optarg;
+            break;
+        case O_PORT:
+            o->port = atoi(optarg);
+            break;
+        case O_DOMAIN:
+            o->domain = atoi(optarg);
+            break;
+        case O_PID:
+            o->server_pid = (pid_t)atoi(optarg);
+            break;
+        case O_WS:
+            o->ws_operators = atoi(optarg);
+            break;
+        case O_DDS:
+            o->dds_controllers = atoi(optarg);
+            break;
+        case O_OBSERVERS:
+            o->observers = atoi(optarg);
+            break;
+        case O_LIFE:
+            if (sscanf(optarg, "%lf,%lf", &o->life_min_s, &o->life_max_s) != 2)
                 return -1;
-        } else if (strcmp(a, "--cmd-hz") == 0)
-            o->cmd_hz = atof(argv[++i]);
-        else if (strcmp(a, "--sub-hz") == 0)
-            o->sub_hz = atof(argv[++i]);
-        else if (strcmp(a, "--csv") == 0)
-            o->csv = argv[++i];
-        else if (strcmp(a, "--rss-growth") == 0)
-            o->rss_growth_limit = atof(argv[++i]);
-        else if (strcmp(a, "--rss-slack-mb") == 0)
-            o->rss_growth_slack_mb = atof(argv[++i]);
-        else if (strcmp(a, "--trend-limit") == 0)
-            o->trend_limit_mb_h = atof(argv[++i]);
-        else if (strcmp(a, "--series") == 0)
-            o->series = argv[++i];
-        else if (strcmp(a, "--log-dir") == 0)
-            o->log_dir = argv[++i];
-        else if (strcmp(a, "--no-dds") == 0)
+            break;
+        case O_CMD_HZ:
+            o->cmd_hz = atof(optarg);
+            break;
+        case O_SUB_HZ:
+            o->sub_hz = atof(optarg);
+            break;
+        case O_CSV:
+            o->csv = optarg;
+            break;
+        case O_RSS_GROWTH:
+            o->rss_growth_limit = atof(optarg);
+            break;
+        case O_RSS_SLACK_MB:
+            o->rss_growth_slack_mb = atof(optarg);
+            break;
+        case O_TREND_LIMIT:
+            o->trend_limit_mb_h = atof(optarg);
+            break;
+        case O_SERIES:
+            o->series = optarg;
+            break;
+        case O_LOG_DIR:
+            o->log_dir = optarg;
+            break;
+        case O_NO_DDS:
             o->no_dds = 1;
-        else if (strcmp(a, "--selftest-kill-server") == 0)
-            g_selftest_kill_s = atof(argv[++i]);
-        else
+            break;
+        case O_SELFTEST_KILL:
+            g_selftest_kill_s = atof(optarg);
+            break;
+        default:
             return -1;
+        }
     }
+    if (optind < argc)
+        return -1;
     if (o->duration_s <= 0 || o->duration_s > 86400 || o->report_s <= 0 || o->fault_s <= 0 ||
         o->life_min_s <= 0 || o->life_max_s < o->life_min_s || o->life_max_s > 3600 ||
         o->cmd_hz <= 0 || o->sub_hz <= 0 || o->ws_operators < 0 || o->ws_operators > 200 ||

@@ -54,3 +54,7 @@ endforeach()
 add_test(NAME deploy_programs_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_programs_cli.sh
                                           ${PROJECT_VERSION} ${_files})
 set_tests_properties(deploy_programs_cli PROPERTIES LABELS "deploy" TIMEOUT 120)
+# "--opt=value" and "--opt value" give the same result, in every program.
+add_test(NAME deploy_programs_optarg COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_programs_optarg.sh
+                                             ${_files})
+set_tests_properties(deploy_programs_optarg PROPERTIES LABELS "deploy" TIMEOUT 240)
