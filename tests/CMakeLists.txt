@@ -16,6 +16,6 @@ function(fs_unit_test name)
 endfunction()
 
 # Every test directory owns its CMakeLists.txt.
-foreach(dir unit engine forwarder forwarder_tools shovel dds gateway browser rigs record deploy training)
+foreach(dir unit engine forwarder forwarder_tools shovel dds gateway browser rigs record foxglove deploy training)
   add_subdirectory(${dir})
 endforeach()

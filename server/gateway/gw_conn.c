@@ -137,7 +137,8 @@ void gw_conn_error(gw_conn *c, const gw_request *r, gw_op op, const gw_error *e)
 
 static int write_msg(gw_conn *c, gw_msg *m)
 {
-    int n = lws_write(c->wsi, gw_msg_payload(m), m->len, LWS_WRITE_TEXT);
+    int n =
+        lws_write(c->wsi, gw_msg_payload(m), m->len, m->binary ? LWS_WRITE_BINARY : LWS_WRITE_TEXT);
     if (n < (int)m->len)
         return -1;
     c->gw->m.msgs_out++;

@@ -8,7 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-static int rate_ok(gw_conn *c)
+int gw_conn_rate_ok(gw_conn *c)
 {
     fs_gateway *gw = c->gw;
     double now = gw_now();
@@ -308,32 +308,10 @@ static int op_subscribe(gw_conn *c, const gw_request *r, gw_error *e)
         return -1;
     }
     if (!sub) {
-        if (s->n_subs >= gw->cfg.max_subscriptions) {
-            gw_inst_release(gw, in);
-            return gw_fail(e, GW_E_LIMIT, "at most %u subscriptions", gw->cfg.max_subscriptions);
-        }
-        if (s->n_subs == s->cap_subs) {
-            unsigned cap = s->cap_subs ? 2 * s->cap_subs : 4;
-            gw_sub **a = realloc(s->subs, cap * sizeof *a);
-            if (!a)
-                return gw_fail(e, GW_E_INTERNAL, "out of memory");
-            s->subs = a;
-            s->cap_subs = cap;
-        }
-        sub = calloc(1, sizeof *sub);
-        if (!sub)
-            return gw_fail(e, GW_E_INTERNAL, "out of memory");
-        sub->inst = in;
-        sub->s = s;
-        sub->rate = r->rate_hz;
-        sub->period = r->rate_hz > 0 ? 1.0 / r->rate_hz : 0;
-        sub->mask = mask;
-        if (gw_inst_add_sub(gw, in, sub, e) != 0) {
-            free(sub);
+        if (!gw_session_add_sub(gw, s, in, r->rate_hz, &mask, e)) {
             gw_inst_release(gw, in);
             return -1;
         }
-        s->subs[s->n_subs++] = sub;
     } else {
         sub->rate = r->rate_hz;
         sub->period = r->rate_hz > 0 ? 1.0 / r->rate_hz : 0;
@@ -457,7 +435,7 @@ void gw_dispatch(gw_conn *c, const char *text, size_t len)
     gw->m.msgs_in++;
     gw->m.bytes_in += len;
     gw_error e = {0};
-    if (!rate_ok(c)) {
+    if (!gw_conn_rate_ok(c)) {
         gw->m.rate_limited++;
         /* A client that keeps flooding after being told is cut off. */
         if (++c->strikes > (unsigned)gw->cfg.burst) {

@@ -6,6 +6,7 @@
  * client's memory to one message per subscription. */
 #include "gw_internal.h"
 #include "gw_directory.h"
+#include "gw_foxglove.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -71,6 +72,8 @@ static void cache_clear(gw_inst *in)
     for (unsigned i = 0; i < in->n_cache; i++)
         gw_msg_unref(in->cache[i].msg);
     in->n_cache = 0;
+    gw_msg_unref(in->fox_state);
+    in->fox_state = NULL;
 }
 
 /* An instance nobody uses any more: stop watching; free it. */
@@ -214,7 +217,10 @@ static void deliver(fs_gateway *gw, gw_inst *in, double now)
         int echo = in->seq > sub->seq_sent && gw_session_lease(sub->s, in->iid) != NULL;
         if (now < sub->next_due && !echo)
             continue;
-        gw_msg *msg = encode(in, &sub->mask);
+        /* A Foxglove frame carries its subscription's id: one per subscriber
+         * (the JSON inside is encoded once), owned by the slot. */
+        gw_msg *own = c->fox ? gw_fox_state_msg(in, sub) : NULL;
+        gw_msg *msg = own ? own : c->fox ? NULL : encode(in, &sub->mask);
         if (!msg)
             continue;
         if (sub->pending) {
@@ -224,7 +230,7 @@ static void deliver(fs_gateway *gw, gw_inst *in, double now)
         } else {
             c->n_state_pending++;
         }
-        sub->pending = gw_msg_ref(msg);
+        sub->pending = own ? own : gw_msg_ref(msg);
         sub->seq_sent = in->seq;
         if (now >= sub->next_due) {
             /* Keep the average rate; never bunch up after a gap. */
@@ -287,7 +293,7 @@ void gw_directory_refresh(fs_gateway *gw)
             for (gw_session *s = gw->sessions; s; s = s->next) {
                 gw_sub *sub = gw_session_sub(s, iid);
                 gw_lease *l = gw_session_lease(s, iid);
-                if ((sub || l) && s->conn)
+                if ((sub || l) && s->conn && !s->conn->fox) /* Foxglove: unadvertise */
                     gw_conn_send(s->conn, json_pack("{s:s, s:s, s:s}", "type", "event", "event",
                                                     "instance_gone", "instance", id));
                 if (l)
@@ -305,6 +311,7 @@ void gw_directory_refresh(fs_gateway *gw)
         in = next;
     }
     free(rows);
+    gw_fox_directory_changed(gw);
     json_t *msg = json_pack("{s:s, s:O, s:o}", "type", "directory", "instances", list, "servers",
                             gw_directory_servers(&gw->be));
     gw_msg *m = msg ? gw_msg_from_json(msg) : NULL;

@@ -59,6 +59,7 @@ typedef struct gw_inst {
     uint64_t lat_seq;
     double lat_t0;
     double max_rate_asked; /* publish rate last asked of the backend (Hz; 0 = none) */
+    gw_msg *fox_state;     /* the latest state as Foxglove JSON, or NULL (gw_foxglove.c) */
     struct gw_inst *next;
 } gw_inst;
 
@@ -70,6 +71,7 @@ typedef struct gw_sub {
     gw_msg *pending;   /* latest-wins slot: at most one unsent state */
     uint64_t seq_sent; /* highest command seq in a state queued to it */
     uint64_t sent, coalesced;
+    uint32_t fox_id; /* the client's subscription id (Foxglove connections) */
 } gw_sub;
 
 typedef struct gw_lease {
@@ -126,8 +128,9 @@ typedef struct gw_conn {
     uint64_t serial;        /* unique per connection (async replies find it) */
     unsigned async_pending; /* requests on the request thread; reading paused */
     char close_reason[64];
-    int peer_closed; /* the peer sent a close frame */
-    double last_rx;  /* gw_now() of the last frame or pong from the peer */
+    int peer_closed;    /* the peer sent a close frame */
+    double last_rx;     /* gw_now() of the last frame or pong from the peer */
+    struct gw_fox *fox; /* non-NULL: a foxglove.websocket.v1 connection (gw_foxglove.c) */
     struct gw_conn *next;
 } gw_conn;
 
@@ -198,7 +201,7 @@ struct fs_gateway {
     json_t *directory; /* last instance list */
     lws_sorted_usec_list_t sweep_sul;
     lws_retry_bo_t retry;
-    struct lws_protocols protocols[3];
+    struct lws_protocols protocols[4];
     char origin_defaults[4][96];
     gw_metrics m;
     struct fs_recorder *recorder; /* the record op's recorder, or NULL (gw_record.c) */
@@ -243,6 +246,8 @@ void gw_reload_apply(fs_gateway *gw);
 
 /* gw_dispatch.c */
 void gw_dispatch(gw_conn *c, const char *text, size_t len);
+/* One message's worth of c's token bucket (rate_per_s, burst): 0 when empty. */
+int gw_conn_rate_ok(gw_conn *c);
 /* The reply body of a successful create. */
 json_t *gw_created_reply(gw_iid id, const char *model);
 
@@ -272,6 +277,11 @@ gw_lease *gw_session_lease(gw_session *s, gw_iid id);
 void gw_session_add_lease(struct fs_gateway *gw, gw_session *s, gw_inst *in, unsigned char *cmd);
 void gw_session_drop_lease(struct fs_gateway *gw, gw_session *s, gw_lease *l, int tell_backend);
 gw_sub *gw_session_sub(gw_session *s, gw_iid id);
+/* A new subscription of s to in (a state every 1/rate_hz s; 0: every
+ * publication) with these fields; NULL with e (the limit, memory). The
+ * caller checks that s has none to in yet and releases in on failure. */
+gw_sub *gw_session_add_sub(struct fs_gateway *gw, gw_session *s, gw_inst *in, double rate_hz,
+                           const gw_mask *mask, gw_error *e);
 void gw_session_drop_sub(struct fs_gateway *gw, gw_session *s, gw_sub *sub);
 
 /* gw_fanout.c */

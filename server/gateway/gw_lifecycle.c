@@ -2,6 +2,7 @@
  * gw_server.c calls these; the dispatcher fuzzer calls them without lws),
  * the hello deadline, the clock, and waking the service thread. */
 #include "gw_internal.h"
+#include "gw_foxglove.h"
 
 #include <stdlib.h>
 #include <time.h>
@@ -78,9 +79,11 @@ void gw_conn_closed(fs_gateway *gw, gw_conn *c)
         int route = close_route(gw, c);
         gw_session_detach(s, route);
         c->s = NULL;
-        if (gw->cfg.session_grace_s <= 0)
+        /* A Foxglove session has no resume: it goes with its connection. */
+        if (gw->cfg.session_grace_s <= 0 || c->fox)
             gw_session_free(gw, s, route);
     }
+    gw_fox_free(c);
     gw_sendq_clear(&c->q);
     gw_msg_unref(c->dir_pending);
     free(c->rx);

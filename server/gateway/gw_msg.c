@@ -25,6 +25,7 @@ gw_msg *gw_msg_from_json(const json_t *j)
         return NULL;
     }
     m->refs = 1;
+    m->binary = 0;
     m->len = len;
     return m;
 }

@@ -9,6 +9,7 @@
 
 typedef struct gw_msg {
     int refs;
+    int binary;          /* sent as a binary frame (else text) */
     size_t len;          /* payload bytes, after the LWS_PRE headroom */
     unsigned char buf[]; /* GW_MSG_PRE bytes of headroom, then the payload */
 } gw_msg;

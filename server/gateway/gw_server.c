@@ -2,6 +2,7 @@
  * WebSocket callback (connection lifecycle, receive, writeable, wake-ups).
  * The public functions of gateway.h live here. */
 #include "gw_internal.h"
+#include "gw_foxglove.h"
 
 #include <netinet/in.h>
 #include <netinet/tcp.h>
@@ -65,6 +66,14 @@ static int origin_allowed(fs_gateway *gw, struct lws *wsi)
     return 0;
 }
 
+/* Whether wsi speaks foxglove.websocket.v1 (lws copies the protocol table
+ * into the vhost, so by name, not by address). */
+static int is_foxglove(struct lws *wsi)
+{
+    const struct lws_protocols *p = lws_get_protocol(wsi);
+    return p && p->name && strcmp(p->name, GW_FOX_SUBPROTOCOL) == 0;
+}
+
 static int on_receive(gw_conn *c, struct lws *wsi, const void *in, size_t len)
 {
     fs_gateway *gw = c->gw;
@@ -93,7 +102,10 @@ static int on_receive(gw_conn *c, struct lws *wsi, const void *in, size_t len)
     c->rx_len += len;
     if (!lws_is_final_fragment(wsi) || lws_remaining_packet_payload(wsi))
         return 0;
-    if (c->rx_binary) {
+    if (c->fox) {
+        gw_fox_receive(c, c->rx, c->rx_len, c->rx_binary);
+        gw->m.bytes_in += c->rx_len;
+    } else if (c->rx_binary) {
         gw_error e;
         gw_fail(&e, GW_E_UNSUPPORTED, "binary frames are not part of %s", GW_SUBPROTOCOL);
         gw->m.msgs_in++;
@@ -126,12 +138,18 @@ static int gw_ws(struct lws *wsi, enum lws_callback_reasons reason, void *user, 
     case LWS_CALLBACK_FILTER_PROTOCOL_CONNECTION:
         if (gw->cfg.metrics_only) /* a sim host's metrics port: no WebSocket */
             return 1;
-        return origin_allowed(gw, wsi) ? 0 : 1;
+        if (!origin_allowed(gw, wsi))
+            return 1;
+        if (is_foxglove(wsi) && !gw_fox_upgrade_allowed(gw, wsi))
+            return 1;
+        return 0;
     case LWS_CALLBACK_ESTABLISHED: {
         c = gw_conn_open(gw, wsi);
         if (!c)
             return -1;
         *pc = c;
+        if (is_foxglove(wsi) && gw_fox_open(c, wsi) != 0)
+            gw_conn_close(c, LWS_CLOSE_STATUS_POLICY_VIOLATION, "not authenticated");
         /* Small frames, latency matters: no Nagle (lws sets it too; be sure). */
         int one = 1;
         setsockopt(lws_get_socket_fd(wsi), IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
@@ -265,6 +283,8 @@ int fs_gateway_start(fs_gateway *gw, char *err, size_t errlen)
     gw->protocols[0] = (struct lws_protocols){"http", gw_http_and_wake, sizeof(void *) * 4, 0};
     gw->protocols[1] =
         (struct lws_protocols){GW_SUBPROTOCOL, gw_ws, sizeof(gw_conn *), 4096, 0, NULL, 0};
+    gw->protocols[2] =
+        (struct lws_protocols){GW_FOX_SUBPROTOCOL, gw_ws, sizeof(gw_conn *), 4096, 0, NULL, 0};
     gw->retry.secs_since_valid_ping = (uint16_t)gw->cfg.ping_s;
     gw->retry.secs_since_valid_hangup = (uint16_t)gw->cfg.hangup_s;
 
@@ -370,6 +390,7 @@ void fs_gateway_destroy(fs_gateway *gw)
         gw->insts = in->next;
         for (unsigned i = 0; i < in->n_cache; i++)
             gw_msg_unref(in->cache[i].msg);
+        gw_msg_unref(in->fox_state);
         pthread_mutex_destroy(&in->pub->mu);
         free(in->pub->obs);
         free(in->pub);

@@ -131,6 +131,41 @@ void gw_session_drop_lease(fs_gateway *gw, gw_session *s, gw_lease *l, int tell_
     gw_inst_release(gw, in);
 }
 
+gw_sub *gw_session_add_sub(fs_gateway *gw, gw_session *s, gw_inst *in, double rate_hz,
+                           const gw_mask *mask, gw_error *e)
+{
+    if (s->n_subs >= gw->cfg.max_subscriptions) {
+        gw_fail(e, GW_E_LIMIT, "at most %u subscriptions", gw->cfg.max_subscriptions);
+        return NULL;
+    }
+    if (s->n_subs == s->cap_subs) {
+        unsigned cap = s->cap_subs ? 2 * s->cap_subs : 4;
+        gw_sub **a = realloc(s->subs, cap * sizeof *a);
+        if (!a) {
+            gw_fail(e, GW_E_INTERNAL, "out of memory");
+            return NULL;
+        }
+        s->subs = a;
+        s->cap_subs = cap;
+    }
+    gw_sub *sub = calloc(1, sizeof *sub);
+    if (!sub) {
+        gw_fail(e, GW_E_INTERNAL, "out of memory");
+        return NULL;
+    }
+    sub->inst = in;
+    sub->s = s;
+    sub->rate = rate_hz;
+    sub->period = rate_hz > 0 ? 1.0 / rate_hz : 0;
+    sub->mask = *mask;
+    if (gw_inst_add_sub(gw, in, sub, e) != 0) {
+        free(sub);
+        return NULL;
+    }
+    s->subs[s->n_subs++] = sub;
+    return sub;
+}
+
 gw_sub *gw_session_sub(gw_session *s, gw_iid id)
 {
     for (unsigned i = 0; i < s->n_subs; i++)
