@@ -288,6 +288,7 @@ int gw_fox_open(gw_conn *c, struct lws *wsi)
     fs_gateway *gw = c->gw;
     gw_role role = GW_ROLE_ADMIN;
     const char *name = "local";
+    const char *token = ""; /* local mode: one "token" for everyone */
     unsigned ti = 0;
     if (!gw->cfg.local_mode) {
         const gw_token *t = wsi ? upgrade_token(gw, wsi, &ti) : NULL;
@@ -295,17 +296,18 @@ int gw_fox_open(gw_conn *c, struct lws *wsi)
             return -1;
         role = t->role;
         name = t->name;
+        token = t->token;
     }
     c->fox = calloc(1, sizeof *c->fox);
     if (!c->fox)
         return -1;
-    if (gw->n_authed >= gw->cfg.max_clients || !gw_session_room_for_token(gw, ti) ||
+    if (gw->n_authed >= gw->cfg.max_clients || !gw_session_room_for_token(gw, token) ||
         gw->n_sessions >= gw->cfg.max_clients * 2u) {
         send_status(c, FOX_ERROR, "too many clients");
         gw_conn_close_after_replies(c, 1013 /* try again later */, "too many clients");
         return 0;
     }
-    gw_session *s = gw_session_new(gw, role, name, ti);
+    gw_session *s = gw_session_new(gw, role, name, token);
     if (!s)
         return -1;
     c->authed = 1;
