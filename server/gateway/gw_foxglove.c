@@ -290,6 +290,11 @@ int gw_fox_open(gw_conn *c, struct lws *wsi)
     const char *name = "local";
     const char *token = ""; /* local mode: one "token" for everyone */
     unsigned ti = 0;
+    /* First: even a connection refused below is a Foxglove one, whose
+     * messages must never reach the fieldsim.v1 dispatcher (and its hello). */
+    c->fox = calloc(1, sizeof *c->fox);
+    if (!c->fox)
+        return -1;
     if (!gw->cfg.local_mode) {
         const gw_token *t = wsi ? upgrade_token(gw, wsi, &ti) : NULL;
         if (!t)
@@ -298,9 +303,6 @@ int gw_fox_open(gw_conn *c, struct lws *wsi)
         name = t->name;
         token = t->token;
     }
-    c->fox = calloc(1, sizeof *c->fox);
-    if (!c->fox)
-        return -1;
     if (gw->n_authed >= gw->cfg.max_clients || !gw_session_room_for_token(gw, token) ||
         gw->n_sessions >= gw->cfg.max_clients * 2u) {
         send_status(c, FOX_ERROR, "too many clients");

@@ -102,7 +102,7 @@ static int on_receive(gw_conn *c, struct lws *wsi, const void *in, size_t len)
     c->rx_len += len;
     if (!lws_is_final_fragment(wsi) || lws_remaining_packet_payload(wsi))
         return 0;
-    if (c->fox) {
+    if (is_foxglove(wsi)) { /* also one refused at ESTABLISHED: never to gw_dispatch */
         gw_fox_receive(c, c->rx, c->rx_len, c->rx_binary);
         gw->m.bytes_in += c->rx_len;
     } else if (c->rx_binary) {
