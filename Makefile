@@ -7,7 +7,7 @@ BUILD      ?= build
 JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_ARGS ?=
 
-.PHONY: all deps deps-test deps-bench build run test test-fast test-asan test-tsan bench soak soak-chunk soak-stop fuzz format clean
+.PHONY: all deps deps-test deps-bench build run test test-fast test-asan test-tsan test-safety bench soak soak-chunk soak-stop fuzz format clean
 
 all: build
 
@@ -59,6 +59,14 @@ fuzz: deps-test
 	cmake -S . -B $(BUILD)/fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFS_FUZZ_SECONDS=$(FUZZ_SECONDS) -DFS_FUZZ_DISPATCH_SECONDS=$(FUZZ_SECONDS) $(CMAKE_ARGS) >/dev/null
 	cmake --build $(BUILD)/fuzz --target fuzz_proto_bin fuzz_dispatch_bin
 	cd $(BUILD)/fuzz && ctest --output-on-failure -R 'gateway_fuzz_(proto|dispatch)'
+
+# The whole hold matrix of tests/gateway/test_safety.py: the default run
+# (ctest gateway_safety, in `make test`) skips the cases it lists as left out,
+# each with why; this runs them too.
+test-safety: build
+	FS_SAFETY_FULL=1 /usr/bin/python3 tests/gateway/test_safety.py \
+		--fieldsimd $(BUILD)/release/server/fieldsimd \
+		--track $(BUILD)/release/clients/controllers/fieldsim-forwarder-track
 
 # fieldsim-soak for SOAK_S seconds (default 30 minutes) against its own
 # fieldsimd; the 2-minute version runs inside `make test` (ctest label
