@@ -101,8 +101,9 @@ MACHINES = [
 # as skipped with the reason.
 LEFT_OUT = {
     ("ping_timeout", "forwarder-setpoint"):
-        "fails: the arm rests with its head on the ground (tool contact) and a "
-        "set-point below the pose (the PD presses the head down); the hold's "
+        "fails: the arm rests with its head on the ground (tool contact, about "
+        "11 kN: tool_force) and a set-point below the pose (the PD presses the "
+        "head down); the hold's "
         "set-point is the pose reached, which lets go of that press, and the "
         "ground pushes the arm 0.05-0.09 rad (ref keeps its set-point and stays). "
         "The hold rule in fs_fw_hold needs the static part of the tracking error",
