@@ -64,6 +64,7 @@ typedef struct gw_instance_row {
     uint64_t cmd_seq;
     double lockstep_timeout_s;
     uint64_t lockstep_timeouts;
+    double step_cost_s; /* smoothed wall time of one model step (s, EWMA; engine.h) */
     /* On hold (its controller went away, docs/protocol.md): the route's name
      * (static, fs_hold_reason_name) and the sim time (s) it took effect.
      * NULL while a controller drives it or where unknown (written as null). */

@@ -110,6 +110,7 @@ static void row_of(const fs_instance_info *in, gw_instance_row *r)
         .cmd_seq = in->cmd_seq,
         .lockstep_timeout_s = in->lockstep_timeout_s,
         .lockstep_timeouts = in->lockstep_timeouts,
+        .step_cost_s = in->step_cost_s,
         /* On hold since (sim time, s) and why; none while a controller drives it. */
         .hold_reason =
             in->hold_reason != FS_HOLD_NONE ? fs_hold_reason_name(in->hold_reason) : NULL,

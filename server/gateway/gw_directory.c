@@ -36,6 +36,7 @@ json_t *gw_encode_instance(const gw_instance_row *r)
                         d ? json_real(r->lockstep_timeout_s) : json_null());
     json_object_set_new(o, "lockstep_timeouts",
                         d ? json_integer((json_int_t)r->lockstep_timeouts) : json_null());
+    json_object_set_new(o, "step_cost_s", d ? json_real(r->step_cost_s) : json_null());
     json_object_set_new(o, "held_since", r->hold_reason ? json_real(r->held_since) : json_null());
     json_object_set_new(o, "hold_reason",
                         r->hold_reason ? json_string(r->hold_reason) : json_null());

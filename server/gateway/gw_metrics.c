@@ -66,7 +66,8 @@ static void instances_by_group(gw_prom *p, const json_t *dir)
 
 /* Per instance: its real-time factor as set, sim time and steps (so
  * rate(fieldsim_instance_sim_time_seconds[1m]) is the real-time factor
- * achieved and rate(steps)/that the step rate), and its late steps. */
+ * achieved and rate(steps)/that the step rate), its late steps and the wall
+ * time of one step (its ratio to dt / rtf is the worker's headroom). */
 static void per_instance(gw_prom *p, const json_t *dir)
 {
     static const struct {
@@ -79,6 +80,10 @@ static void per_instance(gw_prom *p, const json_t *dir)
         {"step", "fieldsim_instance_steps_total", "counter", "Steps taken."},
         {"late_steps", "fieldsim_instance_late_steps_total", "counter",
          "Steps started more than one step period after their deadline."},
+        /* Only where the engine is local (a DDS directory entry carries no
+         * step cost: null, no sample). */
+        {"step_cost_s", "fieldsim_instance_step_seconds", "gauge",
+         "Wall time one model step takes (smoothed, EWMA)."},
     };
     for (size_t f = 0; f < sizeof F / sizeof F[0]; f++) {
         gw_prom_family(p, F[f].name, F[f].type, F[f].help);

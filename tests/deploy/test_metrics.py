@@ -77,6 +77,7 @@ class Metrics(unittest.TestCase):
     def test_gateway_metrics(self):
         p, port = start("--port", "0")
         try:
+            t_a = time.monotonic()
             a = scrape(port)
             self.check_common(a, "gateway")
             closed = samples(a["fieldsim_gateway_closed"], "fieldsim_gateway_closed_total")
@@ -85,6 +86,7 @@ class Metrics(unittest.TestCase):
             self.assertNotIn("fieldsim_gateway_closed_policy", a)  # one name, not three
             time.sleep(1.2)  # /metrics lists at most once a second
             b = scrape(port)
+            t_b = time.monotonic()
             steps = lambda f: {s.labels["instance"]: s.value
                                for s in samples(f["fieldsim_instance_steps"],
                                                 "fieldsim_instance_steps_total")}
@@ -94,6 +96,17 @@ class Metrics(unittest.TestCase):
                 self.assertGreater(sb[i], sa[i] + 100, i)
             rtf = samples(b["fieldsim_instance_rtf"])
             self.assertTrue(all(s.value == 1 for s in rtf), rtf)
+            # The step time, in seconds: positive, and the steps taken between the
+            # scrapes cannot have cost more wall time than passed between them (one
+            # worker steps an instance at a time; x2 for the smoothing) -- a cost
+            # in the wrong unit (us, ns) breaks this by orders of magnitude.
+            self.assertEqual(b["fieldsim_instance_step_seconds"].type, "gauge")
+            cost = {s.labels["instance"]: s.value
+                    for s in samples(b["fieldsim_instance_step_seconds"])}
+            self.assertEqual(sorted(cost), sorted(sb))
+            for i in sb:
+                self.assertGreater(cost[i], 0, i)
+                self.assertLess(cost[i] * (sb[i] - sa[i]), 2 * (t_b - t_a), i)
         finally:
             self.stop(p)
 

@@ -91,7 +91,8 @@ static void test_one_encoder_same_keys(void **st)
          .leased = 1,
          .have_engine_detail = 1,
          .cmd_seq = 9,
-         .lockstep_timeout_s = 1.0},
+         .lockstep_timeout_s = 1.0,
+         .step_cost_s = 2.5e-5},
         {.id = (gw_iid)7 << 32 | 3, .model = &test_cart_model, .server_id = 7, .status = "paused"},
     };
     json_t *a = gw_encode_instances(rows, 2);
@@ -100,18 +101,20 @@ static void test_one_encoder_same_keys(void **st)
     keys_of(json_array_get(a, 0), k0, sizeof k0);
     keys_of(json_array_get(a, 1), k1, sizeof k1);
     assert_string_equal(k0, k1);
-    /* 16 + lock_step + held_since, hold_reason */
-    assert_int_equal(json_object_size(json_array_get(a, 0)), 19);
+    /* 16 + lock_step + step_cost_s + held_since, hold_reason */
+    assert_int_equal(json_object_size(json_array_get(a, 0)), 20);
     assert_true(json_is_null(json_object_get(json_array_get(a, 0), "hold_reason")));
     json_t *o = json_array_get(a, 0);
     assert_string_equal(json_string_value(json_object_get(o, "id")), "3");
     assert_string_equal(json_string_value(json_object_get(o, "server")), "local");
     assert_string_equal(json_string_value(json_object_get(o, "model")), "testcart");
     assert_int_equal(json_integer_value(json_object_get(o, "cmd_seq")), 9);
+    assert_true(json_real_value(json_object_get(o, "step_cost_s")) == 2.5e-5);
     o = json_array_get(a, 1);
     assert_string_equal(json_string_value(json_object_get(o, "id")), "30064771075");
     assert_string_equal(json_string_value(json_object_get(o, "server")), "7");
     assert_true(json_is_null(json_object_get(o, "cmd_seq")));
+    assert_true(json_is_null(json_object_get(o, "step_cost_s"))); /* DDS carries none */
     json_decref(a);
 
     gw_server_row s[2] = {{.server_id = 0,
