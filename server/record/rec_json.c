@@ -49,6 +49,13 @@ void fs_rec_put_u64(fs_buf *b, const char *key, uint64_t v, int *first)
     fs_buf_put(b, t, (size_t)n);
 }
 
+void fs_rec_put_id(fs_buf *b, const char *key, uint64_t v, int *first)
+{
+    char t[24];
+    snprintf(t, sizeof t, "%llu", (unsigned long long)v);
+    fs_rec_put_str(b, key, t, first);
+}
+
 void fs_rec_put_str(fs_buf *b, const char *key, const char *text, int *first)
 {
     put_key(b, key, first);

@@ -31,6 +31,10 @@ void fs_rec_put_fields(fs_buf *b, const fs_field *fields, unsigned n, const void
  * escaped). */
 void fs_rec_put_num(fs_buf *b, const char *key, double v, int *first);
 void fs_rec_put_u64(fs_buf *b, const char *key, uint64_t v, int *first);
+/* A 64-bit identifier (a client id) as a decimal string: ids use all 64
+ * bits, which neither jansson (signed 64-bit integers) nor JavaScript readers
+ * (53-bit doubles) hold as JSON numbers. */
+void fs_rec_put_id(fs_buf *b, const char *key, uint64_t v, int *first);
 void fs_rec_put_str(fs_buf *b, const char *key, const char *text, int *first);
 /* `"key":"<base64 of len bytes>"`. */
 void fs_rec_put_b64(fs_buf *b, const char *key, const void *data, size_t len, int *first);

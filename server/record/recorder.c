@@ -225,7 +225,7 @@ static void write_setup(fs_recorder *r, rec_file *f, rec_inst *ri, const rec_ite
     fs_rec_put_u64(&b, "params_size", m->params_size, &first);
     fs_rec_put_u64(&b, "state_size", m->state_size, &first);
     fs_rec_put_u64(&b, "command_size", m->command_size, &first);
-    fs_rec_put_u64(&b, "lease_holder", it->client, &first);
+    fs_rec_put_id(&b, "lease_holder", it->client, &first);
     fs_rec_put_b64(&b, "params", ri->params, m->params_size, &first);
     fs_rec_put_b64(&b, "initial_state", ri->state0, m->state_size, &first);
     fs_rec_put_b64(&b, "begin_state", state, m->state_size, &first);
@@ -246,7 +246,7 @@ static void write_command(fs_recorder *r, rec_file *f, rec_inst *ri, const rec_i
     fs_buf_u8(&b, '{');
     fs_rec_put_u64(&b, "step", it->step, &first);
     fs_rec_put_u64(&b, "seq", it->seq, &first);
-    fs_rec_put_u64(&b, "client", it->client, &first);
+    fs_rec_put_id(&b, "client", it->client, &first);
     fs_rec_put_fields(&b, m->command_fields, m->n_command_fields, cmd, &first);
     fs_rec_put_b64(&b, "raw", cmd, m->command_size, &first);
     fs_buf_u8(&b, '}');
@@ -295,7 +295,7 @@ static void write_item(fs_recorder *r, rec_file *f, rec_inst *ri, const rec_item
         break;
     case FS_TAP_LEASE:
         put_event_head(&b, "lease", it->step, &first);
-        fs_rec_put_u64(&b, "holder", it->client, &first);
+        fs_rec_put_id(&b, "holder", it->client, &first);
         fs_buf_u8(&b, '}');
         emit(r, f, ri, CH_EVENT, it->wall_ns, &b);
         break;
@@ -307,8 +307,8 @@ static void write_item(fs_recorder *r, rec_file *f, rec_inst *ri, const rec_item
 
 static const char *const STATE_INTS[] = {"step", NULL};
 static const char *const STATE_STRS[] = {"state_hash", NULL};
-static const char *const CMD_INTS[] = {"step", "seq", "client", NULL};
-static const char *const CMD_STRS[] = {"raw", NULL};
+static const char *const CMD_INTS[] = {"step", "seq", NULL};
+static const char *const CMD_STRS[] = {"client", "raw", NULL};
 
 static uint16_t add_schema_text(fs_mcap_writer *w, const char *name, char *text)
 {
@@ -325,8 +325,8 @@ static int add_channels(rec_file *f, rec_inst *ri)
         static const fs_field ev_nums[] = {
             {"rtf", FS_FIELD_F64, 0, 1, "1",
              "real-time factor (mode events; 0 = as fast as possible)"}};
-        static const char *const ev_ints[] = {"step", "n", "steps_before", "holder", NULL};
-        static const char *const ev_strs[] = {"kind", "status", "reason", NULL};
+        static const char *const ev_ints[] = {"step", "n", "steps_before", NULL};
+        static const char *const ev_strs[] = {"kind", "status", "reason", "holder", NULL};
         f->schema_event =
             add_schema_text(f->w, "fieldsim.Event",
                             fs_rec_schema("fieldsim.Event", "time control and recorder events",
@@ -334,11 +334,12 @@ static int add_channels(rec_file *f, rec_inst *ri)
         static const fs_field su_nums[] = {
             {"dt", FS_FIELD_F64, 0, 1, "s", "fixed step"},
             {"state_hz", FS_FIELD_F64, 0, 1, "Hz", "state sample rate asked for (0: every step)"}};
-        static const char *const su_ints[] = {"instance",     "begin_step", "sample_every",
-                                              "params_size",  "state_size", "command_size",
-                                              "lease_holder", NULL};
+        static const char *const su_ints[] = {"instance",    "begin_step", "sample_every",
+                                              "params_size", "state_size", "command_size",
+                                              NULL};
         static const char *const su_strs[] = {"machine",     "params",        "initial_state",
-                                              "begin_state", "begin_command", NULL};
+                                              "begin_state", "begin_command", "lease_holder",
+                                              NULL};
         f->schema_setup = add_schema_text(
             f->w, "fieldsim.Setup",
             fs_rec_schema("fieldsim.Setup",
