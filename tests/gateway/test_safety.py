@@ -99,6 +99,14 @@ MACHINES = [
 # each with why; they stay in the matrix and run as their own test methods
 # when FS_SAFETY_FULL=1 (`make test-safety`), and the default run lists them
 # as skipped with the reason.
+#
+# The set-point case: adding to the pose the offset whose PD torque balances
+# the tool contact's force now (normal and friction at q, q-dot) cuts the
+# motion after the hold from 0.054 to 0.016 rad, but the swing still slides:
+# the ground friction is velocity-regularized, so any swing-torque mismatch
+# moves it. Only the set-point the arm rests under holds it exactly, and
+# keeping that would let a machine finish a long move whose far set-point
+# arrived just before the hold. Open: a hold rule for an arm in contact.
 LEFT_OUT = {
     ("ping_timeout", "forwarder-setpoint"):
         "fails: the arm rests with its head on the ground (tool contact, about "
