@@ -96,6 +96,15 @@ typedef struct fs_fw_kin {
     double cx, sx;                                       /* cos, sin of roll */
 } fs_fw_kin;
 
+/* The sprung base's orientation in the world from the cosines and sines of
+ * its roll qx and pitch qy (thesis Eq. 3.54: R = Ry(qy) Rx(qx)), row-major. */
+static inline void fs_fw_base_rotation(double cx, double sx, double cy, double sy, double r[9])
+{
+    r[0] = cy, r[1] = sy * sx, r[2] = sy * cx;
+    r[3] = 0.0, r[4] = cx, r[5] = -sx;
+    r[6] = -sy, r[7] = cy * sx, r[8] = cy * cx;
+}
+
 typedef struct fs_fw_eval_cache {
     int valid; /* 0: empty (set by the caller); 1: q, kin, L hold; 2: q and kin hold, L is
                   the factor at a held pose (fs_fw_eval_hold); -1: M failed */

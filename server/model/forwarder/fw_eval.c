@@ -112,11 +112,7 @@ static void kin_fill(const fs_fw_mech *m, const double *q, fs_fw_kin *k, fs_fw_e
         double cx, sx, cy, sy;
         trig(anchor, set_anchor, na, q[1], &cx, &sx);
         trig(anchor, set_anchor, na + 1, q[2], &cy, &sy);
-        /* Eq. 3.54: Ry(qy) Rx(qx) */
-        double *r = k->rw0;
-        r[0] = cy, r[1] = sy * sx, r[2] = sy * cx;
-        r[3] = 0.0, r[4] = cx, r[5] = -sx;
-        r[6] = -sy, r[7] = cy * sx, r[8] = cy * cx;
+        fs_fw_base_rotation(cx, sx, cy, sy, k->rw0);
         k->cx = cx, k->sx = sx;
     } else {
         memcpy(k->rw0, m->rw0, sizeof k->rw0);

@@ -291,10 +291,7 @@ static void end_kin(const step_ctx *c, const double *q, fs_fw_kin *k)
         double cx, sx, cy, sy;
         fs_fw_eval_arm_trig(&c->cache, na, q[1], &cx, &sx);
         fs_fw_eval_arm_trig(&c->cache, na + 1, q[2], &cy, &sy);
-        double *r = k->rw0;
-        r[0] = cy, r[1] = sy * sx, r[2] = sy * cx;
-        r[3] = 0.0, r[4] = cx, r[5] = -sx;
-        r[6] = -sy, r[7] = cy * sx, r[8] = cy * cx;
+        fs_fw_base_rotation(cx, sx, cy, sy, k->rw0);
         k->cx = cx, k->sx = sx;
     } else {
         memcpy(k->rw0, c->m->rw0, sizeof k->rw0);
