@@ -110,40 +110,56 @@ static double bench_mujoco(const fs_fw_params *p, double dt, long steps, int rep
     return ns;
 }
 
+enum { OPT_NO_MUJOCO = FS_CLI_VERB_ID, OPT_ONLY, OPT_DT, OPT_STEPS, OPT_REPEATS };
+
+static const struct option options[] = {
+    {"no-mujoco", no_argument, NULL, OPT_NO_MUJOCO},
+    {"only", required_argument, NULL, OPT_ONLY},
+    {"dt", required_argument, NULL, OPT_DT},
+    {"steps", required_argument, NULL, OPT_STEPS},
+    {"repeats", required_argument, NULL, OPT_REPEATS},
+    {NULL, 0, NULL, 0},
+};
+
 int fw_verb_bench(fw_cli *c, int argc, char **argv)
 {
-    const char *only = NULL, *v;
+    const char *only = NULL;
     double dt = 0.001, steps = 20000, repeats = 5;
     int mujoco = 1;
-    for (int i = 1; i < argc; i++) {
-        int r = fw_common_option(c, argc, argv, &i);
+    fs_cli_parser g;
+    if (fw_begin(c, &g, argc, argv, NULL, options))
+        return 2;
+    for (int id; (id = fs_cli_next(&g)) != FS_CLI_END;) {
+        int r = fw_common_option(c, id, g.arg);
         if (r < 0)
             return 2;
         if (r)
             continue;
-#define OPT(name) ((r = fw_opt(c, argc, argv, &i, name, &v)) != 0)
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+        switch (id) {
+        case FS_CLI_HELP:
             help();
             return 0;
-        } else if (!strcmp(argv[i], "--no-mujoco")) {
+        case OPT_NO_MUJOCO:
             mujoco = 0;
-        } else if (OPT("--only")) {
-            if (r < 0)
+            break;
+        case OPT_ONLY:
+            only = g.arg;
+            break;
+        case OPT_DT:
+            if (fw_number(c, "--dt", g.arg, 1e-6, 0.1, &dt))
                 return 2;
-            only = v;
-        } else if (OPT("--dt")) {
-            if (r < 0 || fw_number(c, "--dt", v, 1e-6, 0.1, &dt))
+            break;
+        case OPT_STEPS:
+            if (fw_number(c, "--steps", g.arg, 1, 1e9, &steps))
                 return 2;
-        } else if (OPT("--steps")) {
-            if (r < 0 || fw_number(c, "--steps", v, 1, 1e9, &steps))
+            break;
+        case OPT_REPEATS:
+            if (fw_number(c, "--repeats", g.arg, 1, 1000, &repeats))
                 return 2;
-        } else if (OPT("--repeats")) {
-            if (r < 0 || fw_number(c, "--repeats", v, 1, 1000, &repeats))
-                return 2;
-        } else {
-            return fw_fail(c, "unknown option %s", argv[i]);
+            break;
+        default: /* FS_CLI_USAGE, printed */
+            return 2;
         }
-#undef OPT
     }
     struct {
         fs_fw_variant variant;

@@ -14,43 +14,52 @@ static const char help[] =
     "thesis), bogie_link and bogie_radius (proposed defaults; --set to change).\n"
     "Output: one JSON object {d, theta, phi1, phi2} [m, rad].\n";
 
+enum { OPT_D1 = FS_CLI_VERB_ID, OPT_D2 };
+
+static const struct option options[] = {
+    {"d1", required_argument, NULL, OPT_D1},
+    {"d2", required_argument, NULL, OPT_D2},
+    {NULL, 0, NULL, 0},
+};
+
 int fw_verb_bogie(fw_cli *c, int argc, char **argv)
 {
     double d1 = -1.0, d2 = -1.0;
-    for (int i = 1; i < argc; i++) {
-        const char *v;
-        int r;
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+    fs_cli_parser g;
+    if (fw_begin(c, &g, argc, argv, NULL, options))
+        return 2;
+    for (int id; (id = fs_cli_next(&g)) != FS_CLI_END;) {
+        int r = fw_common_option(c, id, g.arg);
+        if (r < 0)
+            return 2;
+        if (r)
+            continue;
+        switch (id) {
+        case FS_CLI_HELP:
             fputs(help, stdout);
             fputs(fw_common_help, stdout);
             return 0;
-        }
-        if ((r = fw_opt(c, argc, argv, &i, "--d1", &v)) != 0) {
-            if (r < 0 || fw_number(c, "--d1", v, 0.0, 10.0, &d1))
+        case OPT_D1:
+            if (fw_number(c, "--d1", g.arg, 0.0, 10.0, &d1))
                 return 2;
-            continue;
-        }
-        if ((r = fw_opt(c, argc, argv, &i, "--d2", &v)) != 0) {
-            if (r < 0 || fw_number(c, "--d2", v, 0.0, 10.0, &d2))
+            break;
+        case OPT_D2:
+            if (fw_number(c, "--d2", g.arg, 0.0, 10.0, &d2))
                 return 2;
-            continue;
+            break;
+        default: /* FS_CLI_USAGE, printed */
+            return 2;
         }
-        if ((r = fw_common_option(c, argc, argv, &i)) != 0) {
-            if (r < 0)
-                return 2;
-            continue;
-        }
-        return fw_fail(c, "unknown option '%s' (try --help)", argv[i]);
     }
     if (d1 < 0.0 || d2 < 0.0)
         return fw_fail(c, "--d1 and --d2 are required");
     if (fw_finalize(c))
         return 2;
-    const fs_fw_bogie_geom g = {c->p.bogie_b, c->p.bogie_link, c->p.bogie_radius};
+    const fs_fw_bogie_geom geom = {c->p.bogie_b, c->p.bogie_link, c->p.bogie_radius};
     double d, theta, phi1, phi2;
-    if (fs_fw_bogie_from_gauges(&g, d1, d2, &d, &theta) != 0)
+    if (fs_fw_bogie_from_gauges(&geom, d1, d2, &d, &theta) != 0)
         return fw_fail(c, "no consistent link position for d1 = %g, d2 = %g m", d1, d2);
-    if (fs_fw_bogie_angles(&g, theta, &phi1, &phi2) != 0)
+    if (fs_fw_bogie_angles(&geom, theta, &phi1, &phi2) != 0)
         return fw_fail(c, "the side links cannot close at theta = %g rad", theta);
     printf("{\"d\": %.12g, \"theta\": %.12g, \"phi1\": %.12g, \"phi2\": %.12g}\n", d, theta, phi1,
            phi2);

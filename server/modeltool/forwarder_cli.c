@@ -23,12 +23,31 @@ int fw_fail(const fw_cli *c, const char *fmt, ...)
     return 2;
 }
 
-int fw_opt(const fw_cli *c, int argc, char **argv, int *i, const char *name, const char **val)
+enum {
+    FW_OPT_VARIANT = FS_CLI_COMMON_ID,
+    FW_OPT_BASE_MODE,
+    FW_OPT_CONTROL,
+    FW_OPT_SET,
+    FW_OPT_PARAMS,
+    FW_OPT_TERRAIN,
+};
+
+static const struct option common_options[] = {
+    {"variant", required_argument, NULL, FW_OPT_VARIANT},
+    {"base-mode", required_argument, NULL, FW_OPT_BASE_MODE},
+    {"control", required_argument, NULL, FW_OPT_CONTROL},
+    {"set", required_argument, NULL, FW_OPT_SET},
+    {"params", required_argument, NULL, FW_OPT_PARAMS},
+    {"terrain", required_argument, NULL, FW_OPT_TERRAIN},
+    {NULL, 0, NULL, 0},
+};
+
+int fw_begin(const fw_cli *c, fs_cli_parser *g, int argc, char **argv, const char *shorts,
+             const struct option *opts)
 {
-    int r = fs_cli_opt_value(argc, argv, i, name, val);
-    if (r < 0)
-        fw_fail(c, "option %s needs a value", name);
-    return r;
+    char who[96];
+    snprintf(who, sizeof who, "fieldsim-model forwarder %s", c->verb);
+    return fs_cli_begin(g, who, argc, argv, shorts, opts, common_options);
 }
 
 int fw_number(const fw_cli *c, const char *name, const char *text, double lo, double hi,
@@ -59,40 +78,31 @@ const char fw_common_help[] =
     "                                  before it; terrain_cell, place_x/y/yaw with --set;\n"
     "                                  docs/models.md F12)\n";
 
-int fw_common_option(fw_cli *c, int argc, char **argv, int *i)
+int fw_common_option(fw_cli *c, int id, const char *v)
 {
     static const char *const enums[][2] = {
         {"--variant", "variant"}, {"--base-mode", "base_mode"}, {"--control", "control"}};
-    const char *v;
     char err[200];
-    for (int k = 0; k < 3; k++) {
-        int r = fw_opt(c, argc, argv, i, enums[k][0], &v);
-        if (r < 0)
-            return -1;
-        if (r == 0)
-            continue;
+    switch (id) {
+    case FW_OPT_VARIANT:
+    case FW_OPT_BASE_MODE:
+    case FW_OPT_CONTROL: {
+        const int k = id - FW_OPT_VARIANT;
         if (fs_fw_params_set(&c->p, enums[k][1], 0.0, v, err, sizeof err)) {
             fw_fail(c, "%s %s: unknown value", enums[k][0], v);
             return -1;
         }
-        if (k == 0)
+        if (id == FW_OPT_VARIANT)
             c->variant_given = 1;
         return 1;
     }
-    int r = fw_opt(c, argc, argv, i, "--set", &v);
-    if (r < 0)
-        return -1;
-    if (r) {
+    case FW_OPT_SET:
         if (fs_json_apply_assignment(v, set_param, &c->p, err, sizeof err)) {
             fw_fail(c, "%s", err);
             return -1;
         }
         return 1;
-    }
-    r = fw_opt(c, argc, argv, i, "--params", &v);
-    if (r) {
-        if (r < 0)
-            return -1;
+    case FW_OPT_PARAMS: {
         json_t *j = fs_json_load(v, err, sizeof err);
         if (!j) {
             fw_fail(c, "%s", err);
@@ -106,10 +116,7 @@ int fw_common_option(fw_cli *c, int argc, char **argv, int *i)
         }
         return 1;
     }
-    r = fw_opt(c, argc, argv, i, "--terrain", &v);
-    if (r) {
-        if (r < 0)
-            return -1;
+    case FW_OPT_TERRAIN:
         /* a height field from a local file (docs/models.md F12) */
         if (fs_fw_terrain_load_file(&c->p.terrain, v, err, sizeof err)) {
             fw_fail(c, "%s", err);

@@ -78,32 +78,46 @@ static void hydraulic_demo(const fs_fw_params *base)
     }
 }
 
+enum { OPT_NO_HYDRAULIC = FS_CLI_VERB_ID, OPT_DT };
+
+static const struct option options[] = {
+    {"no-hydraulic", no_argument, NULL, OPT_NO_HYDRAULIC},
+    {"dt", required_argument, NULL, OPT_DT},
+    {NULL, 0, NULL, 0},
+};
+
 int fw_verb_demo(fw_cli *c, int argc, char **argv)
 {
     double T = 20.0, dt = 0.01;
     int hydraulic = 1;
-    const char *v;
     c->p.control = FS_FW_CTRL_SETPOINT;
     c->p.limits = 0;
-    for (int i = 1; i < argc; i++) {
-        int r = fw_common_option(c, argc, argv, &i);
+    fs_cli_parser g;
+    if (fw_begin(c, &g, argc, argv, "T:", options))
+        return 2;
+    for (int id; (id = fs_cli_next(&g)) != FS_CLI_END;) {
+        int r = fw_common_option(c, id, g.arg);
         if (r < 0)
             return 2;
         if (r)
             continue;
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+        switch (id) {
+        case FS_CLI_HELP:
             help();
             return 0;
-        } else if (!strcmp(argv[i], "--no-hydraulic")) {
+        case OPT_NO_HYDRAULIC:
             hydraulic = 0;
-        } else if ((r = fw_opt(c, argc, argv, &i, "-T", &v)) != 0) {
-            if (r < 0 || fw_number(c, "-T", v, 0.01, 1e5, &T))
+            break;
+        case 'T':
+            if (fw_number(c, "-T", g.arg, 0.01, 1e5, &T))
                 return 2;
-        } else if ((r = fw_opt(c, argc, argv, &i, "--dt", &v)) != 0) {
-            if (r < 0 || fw_number(c, "--dt", v, 1e-5, 0.05, &dt))
+            break;
+        case OPT_DT:
+            if (fw_number(c, "--dt", g.arg, 1e-5, 0.05, &dt))
                 return 2;
-        } else {
-            return fw_fail(c, "unknown option %s", argv[i]);
+            break;
+        default: /* FS_CLI_USAGE, printed */
+            return 2;
         }
     }
     if (fw_finalize(c))

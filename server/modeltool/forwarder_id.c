@@ -66,24 +66,38 @@ static int read_line(const json_t *j, int n, double *q, double *qd, double *qdd,
     return 0;
 }
 
+enum { OPT_FRICTION = FS_CLI_VERB_ID, OPT_MASS_MATRIX };
+
+static const struct option options[] = {
+    {"friction", no_argument, NULL, OPT_FRICTION},
+    {"mass-matrix", no_argument, NULL, OPT_MASS_MATRIX},
+    {NULL, 0, NULL, 0},
+};
+
 int fw_verb_inverse_dynamics(fw_cli *c, int argc, char **argv)
 {
     int friction = 0, want_m = 0;
-    for (int i = 1; i < argc; i++) {
-        int r = fw_common_option(c, argc, argv, &i);
+    fs_cli_parser g;
+    if (fw_begin(c, &g, argc, argv, NULL, options))
+        return 2;
+    for (int id; (id = fs_cli_next(&g)) != FS_CLI_END;) {
+        int r = fw_common_option(c, id, g.arg);
         if (r < 0)
             return 2;
         if (r)
             continue;
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+        switch (id) {
+        case FS_CLI_HELP:
             help();
             return 0;
-        } else if (!strcmp(argv[i], "--friction")) {
+        case OPT_FRICTION:
             friction = 1;
-        } else if (!strcmp(argv[i], "--mass-matrix")) {
+            break;
+        case OPT_MASS_MATRIX:
             want_m = 1;
-        } else {
-            return fw_fail(c, "unknown option %s", argv[i]);
+            break;
+        default: /* FS_CLI_USAGE, printed */
+            return 2;
         }
     }
     if (fw_finalize(c))

@@ -273,75 +273,124 @@ static int size_runs(fw_cli *c, const char *mcap, double instance, const fs_prof
     return 0;
 }
 
+enum {
+    OPT_LINE_LOSS = FS_CLI_VERB_ID,
+    OPT_REPLAY,
+    OPT_CASE,
+    OPT_TRAJ,
+    OPT_LOAD_KG,
+    OPT_ROLL_DEG,
+    OPT_PITCH_DEG,
+    OPT_SAMPLES,
+    OPT_P_OP_BAR,
+    OPT_CHECK_VALVES,
+    OPT_VALVE_C,
+    OPT_MCAP, /* size-valves only, from here on */
+    OPT_INSTANCE,
+    OPT_TREE_KG,
+};
+
+#define PROFILE_OPTIONS                                                                            \
+    {"line-loss", no_argument, NULL, OPT_LINE_LOSS}, {"replay", no_argument, NULL, OPT_REPLAY},    \
+        {"case", required_argument, NULL, OPT_CASE}, {"traj", required_argument, NULL, OPT_TRAJ},  \
+        {"load-kg", required_argument, NULL, OPT_LOAD_KG},                                         \
+        {"roll-deg", required_argument, NULL, OPT_ROLL_DEG},                                       \
+        {"pitch-deg", required_argument, NULL, OPT_PITCH_DEG},                                     \
+        {"samples", required_argument, NULL, OPT_SAMPLES},                                         \
+        {"p-op-bar", required_argument, NULL, OPT_P_OP_BAR},                                       \
+        {"check-valves", required_argument, NULL, OPT_CHECK_VALVES},                               \
+    {                                                                                              \
+        "valve-c", required_argument, NULL, OPT_VALVE_C                                            \
+    }
+
+static const struct option profile_options[] = {PROFILE_OPTIONS, {NULL, 0, NULL, 0}};
+static const struct option sizing_options[] = {
+    PROFILE_OPTIONS,
+    {"mcap", required_argument, NULL, OPT_MCAP},
+    {"instance", required_argument, NULL, OPT_INSTANCE},
+    {"tree-kg", required_argument, NULL, OPT_TREE_KG},
+    {NULL, 0, NULL, 0},
+};
+
 int fw_verb_profile(fw_cli *c, int argc, char **argv)
 {
     const int sizing = !strcmp(c->verb, "size-valves");
-    const char *case_name = NULL, *traj_path = NULL, *out_path = NULL, *v;
+    const char *case_name = NULL, *traj_path = NULL, *out_path = NULL;
     double load = -1, roll = NAN, pitch = NAN, p_op = NAN, cv = NAN, valve_c = NAN;
     double samples = 0, tree = -1, instance = 0;
     const char *mcap = NULL;
     int line_loss = 0, replay = 0;
-    for (int i = 1; i < argc; i++) {
-        int r = fw_common_option(c, argc, argv, &i);
+    fs_cli_parser g;
+    if (fw_begin(c, &g, argc, argv, "o:", sizing ? sizing_options : profile_options))
+        return 2;
+    for (int id; (id = fs_cli_next(&g)) != FS_CLI_END;) {
+        int r = fw_common_option(c, id, g.arg);
         if (r < 0)
             return 2;
         if (r)
             continue;
-#define OPT(name) ((r = fw_opt(c, argc, argv, &i, name, &v)) != 0)
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+        const char *v = g.arg;
+        switch (id) {
+        case FS_CLI_HELP:
             help(sizing);
             return 0;
-        } else if (!strcmp(argv[i], "--line-loss")) {
+        case OPT_LINE_LOSS:
             line_loss = 1;
-        } else if (!strcmp(argv[i], "--replay")) {
+            break;
+        case OPT_REPLAY:
             replay = 1;
-        } else if (OPT("--case")) {
-            if (r < 0)
-                return 2;
+            break;
+        case OPT_CASE:
             case_name = v;
-        } else if (OPT("--traj")) {
-            if (r < 0)
-                return 2;
+            break;
+        case OPT_TRAJ:
             traj_path = v;
-        } else if (OPT("-o")) {
-            if (r < 0)
-                return 2;
+            break;
+        case 'o':
             out_path = v;
-        } else if (sizing && OPT("--mcap")) {
-            if (r < 0)
-                return 2;
+            break;
+        case OPT_MCAP:
             mcap = v;
-        } else if (sizing && OPT("--instance")) {
-            if (r < 0 || fw_number(c, "--instance", v, 0, 4294967295.0, &instance))
+            break;
+        case OPT_INSTANCE:
+            if (fw_number(c, "--instance", v, 0, 4294967295.0, &instance))
                 return 2;
-        } else if (sizing && OPT("--tree-kg")) {
-            if (r < 0 || fw_number(c, "--tree-kg", v, 0, 1e5, &tree))
+            break;
+        case OPT_TREE_KG:
+            if (fw_number(c, "--tree-kg", v, 0, 1e5, &tree))
                 return 2;
-        } else if (OPT("--load-kg")) {
-            if (r < 0 || fw_number(c, "--load-kg", v, 0, 1e5, &load))
+            break;
+        case OPT_LOAD_KG:
+            if (fw_number(c, "--load-kg", v, 0, 1e5, &load))
                 return 2;
-        } else if (OPT("--roll-deg")) {
-            if (r < 0 || fw_number(c, "--roll-deg", v, -60, 60, &roll))
+            break;
+        case OPT_ROLL_DEG:
+            if (fw_number(c, "--roll-deg", v, -60, 60, &roll))
                 return 2;
-        } else if (OPT("--pitch-deg")) {
-            if (r < 0 || fw_number(c, "--pitch-deg", v, -60, 60, &pitch))
+            break;
+        case OPT_PITCH_DEG:
+            if (fw_number(c, "--pitch-deg", v, -60, 60, &pitch))
                 return 2;
-        } else if (OPT("--samples")) {
-            if (r < 0 || fw_number(c, "--samples", v, 2, 1e7, &samples))
+            break;
+        case OPT_SAMPLES:
+            if (fw_number(c, "--samples", v, 2, 1e7, &samples))
                 return 2;
-        } else if (OPT("--p-op-bar")) {
-            if (r < 0 || fw_number(c, "--p-op-bar", v, 1, 1e4, &p_op))
+            break;
+        case OPT_P_OP_BAR:
+            if (fw_number(c, "--p-op-bar", v, 1, 1e4, &p_op))
                 return 2;
-        } else if (OPT("--check-valves")) {
-            if (r < 0 || fw_number(c, "--check-valves", v, 0, 1, &cv))
+            break;
+        case OPT_CHECK_VALVES:
+            if (fw_number(c, "--check-valves", v, 0, 1, &cv))
                 return 2;
-        } else if (OPT("--valve-c")) {
-            if (r < 0 || fw_number(c, "--valve-c", v, 1e-6, 1e6, &valve_c))
+            break;
+        case OPT_VALVE_C:
+            if (fw_number(c, "--valve-c", v, 1e-6, 1e6, &valve_c))
                 return 2;
-        } else {
-            return fw_fail(c, "unknown option %s", argv[i]);
+            break;
+        default: /* FS_CLI_USAGE, printed */
+            return 2;
         }
-#undef OPT
     }
     if (!isnan(p_op))
         c->p.p_supply = p_op * FS_BAR;

@@ -46,19 +46,32 @@ static int set_param(void *p, const char *key, double number, const char *text, 
     return fs_fw_params_set(p, key, number, text, err, errlen);
 }
 
+enum { OPT_SCENARIO = FS_CLI_VERB_ID, OPT_DT, OPT_RATE, OPT_FIELDS };
+
+static const struct option options[] = {
+    {"scenario", required_argument, NULL, OPT_SCENARIO},
+    {"dt", required_argument, NULL, OPT_DT},
+    {"rate", required_argument, NULL, OPT_RATE},
+    {"fields", required_argument, NULL, OPT_FIELDS},
+    {NULL, 0, NULL, 0},
+};
+
 int fw_verb_simulate(fw_cli *c, int argc, char **argv)
 {
     const fs_model *M = &fs_forwarder_model;
-    const char *scen_path = NULL, *fields = NULL, *out_path = NULL, *v;
+    const char *scen_path = NULL, *fields = NULL, *out_path = NULL;
     double T = NAN, dt = NAN, rate = NAN;
     char err[256];
     /* First pass: the scenario, whose parameters the command line overrides. */
-    for (int i = 1; i < argc; i++) {
-        if (!strncmp(argv[i], "--scenario=", 11))
-            scen_path = argv[i] + 11;
-        else if (!strcmp(argv[i], "--scenario") && i + 1 < argc)
-            scen_path = argv[++i];
-    }
+    /* First pass: the scenario, whose parameters the command line overrides
+     * (usage errors are reported by the second pass). */
+    fs_cli_parser g;
+    if (fw_begin(c, &g, argc, argv, "T:o:", options))
+        return 2;
+    g.quiet = 1;
+    for (int id; (id = fs_cli_next(&g)) != FS_CLI_END && id != FS_CLI_USAGE;)
+        if (id == OPT_SCENARIO)
+            scen_path = g.arg;
     json_t *scen = NULL, *cmds = NULL;
     if (scen_path) {
         scen = fs_json_load(scen_path, err, sizeof err);
@@ -88,47 +101,49 @@ int fw_verb_simulate(fw_cli *c, int argc, char **argv)
         status = fw_fail(c, __VA_ARGS__);                                                          \
         goto out;                                                                                  \
     } while (0)
-    for (int i = 1; i < argc; i++) {
-        int r = fw_common_option(c, argc, argv, &i);
+    fw_begin(c, &g, argc, argv, "T:o:", options);
+    for (int id; (id = fs_cli_next(&g)) != FS_CLI_END;) {
+        int r = fw_common_option(c, id, g.arg);
         if (r < 0) {
             status = 2;
             goto out;
         }
         if (r)
             continue;
-#define OPT(name) ((r = fw_opt(c, argc, argv, &i, name, &v)) != 0)
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+        switch (id) {
+        case FS_CLI_HELP:
             help();
             goto out;
-        } else if (OPT("--scenario")) {
-            /* read in the first pass */
-        } else if (OPT("-T")) {
-            if (r < 0 || fw_number(c, "-T", v, 0, 1e6, &T)) {
+        case OPT_SCENARIO: /* read in the first pass */
+            break;
+        case 'T':
+            if (fw_number(c, "-T", g.arg, 0, 1e6, &T)) {
                 status = 2;
                 goto out;
             }
-        } else if (OPT("--dt")) {
-            if (r < 0 || fw_number(c, "--dt", v, 1e-6, 0.1, &dt)) {
+            break;
+        case OPT_DT:
+            if (fw_number(c, "--dt", g.arg, 1e-6, 0.1, &dt)) {
                 status = 2;
                 goto out;
             }
-        } else if (OPT("--rate")) {
-            if (r < 0 || fw_number(c, "--rate", v, 1e-6, 1e7, &rate)) {
+            break;
+        case OPT_RATE:
+            if (fw_number(c, "--rate", g.arg, 1e-6, 1e7, &rate)) {
                 status = 2;
                 goto out;
             }
-        } else if (OPT("--fields")) {
-            fields = v;
-        } else if (OPT("-o")) {
-            out_path = v;
-        } else {
-            BAIL("unknown option %s", argv[i]);
-        }
-        if (r < 0) {
+            break;
+        case OPT_FIELDS:
+            fields = g.arg;
+            break;
+        case 'o':
+            out_path = g.arg;
+            break;
+        default: /* FS_CLI_USAGE, printed */
             status = 2;
             goto out;
         }
-#undef OPT
     }
     if (isnan(T))
         T = 10.0;

@@ -91,51 +91,83 @@ static int check(fw_cli *c, const char *urdf, int n_arm, int moving, double load
     return 0;
 }
 
+enum {
+    OPT_NO_LIMITS = FS_CLI_VERB_ID,
+    OPT_NO_MUJOCO_HINT,
+    OPT_MOVING_BASE,
+    OPT_CHECK,
+    OPT_ARM,
+    OPT_LOAD_KG,
+    OPT_ROLL_DEG,
+    OPT_PITCH_DEG,
+};
+
+static const struct option options[] = {
+    {"no-limits", no_argument, NULL, OPT_NO_LIMITS},
+    {"no-mujoco-hint", no_argument, NULL, OPT_NO_MUJOCO_HINT},
+    {"moving-base", no_argument, NULL, OPT_MOVING_BASE},
+    {"check", no_argument, NULL, OPT_CHECK},
+    {"arm", required_argument, NULL, OPT_ARM},
+    {"load-kg", required_argument, NULL, OPT_LOAD_KG},
+    {"roll-deg", required_argument, NULL, OPT_ROLL_DEG},
+    {"pitch-deg", required_argument, NULL, OPT_PITCH_DEG},
+    {NULL, 0, NULL, 0},
+};
+
 int fw_verb_export_urdf(fw_cli *c, int argc, char **argv)
 {
-    const char *out_path = NULL, *v;
+    const char *out_path = NULL;
     double arm = 0, load = -1, roll = NAN, pitch = NAN;
     int hint = 1, do_check = 0, limits = -1, moving = 0;
-    for (int i = 1; i < argc; i++) {
-        int r = fw_common_option(c, argc, argv, &i);
+    fs_cli_parser g;
+    if (fw_begin(c, &g, argc, argv, "o:", options))
+        return 2;
+    for (int id; (id = fs_cli_next(&g)) != FS_CLI_END;) {
+        int r = fw_common_option(c, id, g.arg);
         if (r < 0)
             return 2;
         if (r)
             continue;
-#define OPT(name) ((r = fw_opt(c, argc, argv, &i, name, &v)) != 0)
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+        switch (id) {
+        case FS_CLI_HELP:
             help();
             return 0;
-        } else if (!strcmp(argv[i], "--no-limits")) {
+        case OPT_NO_LIMITS:
             limits = 0;
-        } else if (!strcmp(argv[i], "--no-mujoco-hint")) {
+            break;
+        case OPT_NO_MUJOCO_HINT:
             hint = 0;
-        } else if (!strcmp(argv[i], "--moving-base")) {
+            break;
+        case OPT_MOVING_BASE:
             moving = 1;
-        } else if (!strcmp(argv[i], "--check")) {
+            break;
+        case OPT_CHECK:
             do_check = 1;
-        } else if (OPT("-o")) {
-            if (r < 0)
-                return 2;
-            out_path = v;
-        } else if (OPT("--arm")) {
-            if (r < 0 || fw_number(c, "--arm", v, 3, 5, &arm))
+            break;
+        case 'o':
+            out_path = g.arg;
+            break;
+        case OPT_ARM:
+            if (fw_number(c, "--arm", g.arg, 3, 5, &arm))
                 return 2;
             if (arm != 3 && arm != 5)
                 return fw_fail(c, "--arm must be 3 or 5");
-        } else if (OPT("--load-kg")) {
-            if (r < 0 || fw_number(c, "--load-kg", v, 0, 1e5, &load))
+            break;
+        case OPT_LOAD_KG:
+            if (fw_number(c, "--load-kg", g.arg, 0, 1e5, &load))
                 return 2;
-        } else if (OPT("--roll-deg")) {
-            if (r < 0 || fw_number(c, "--roll-deg", v, -57, 57, &roll))
+            break;
+        case OPT_ROLL_DEG:
+            if (fw_number(c, "--roll-deg", g.arg, -57, 57, &roll))
                 return 2;
-        } else if (OPT("--pitch-deg")) {
-            if (r < 0 || fw_number(c, "--pitch-deg", v, -57, 57, &pitch))
+            break;
+        case OPT_PITCH_DEG:
+            if (fw_number(c, "--pitch-deg", g.arg, -57, 57, &pitch))
                 return 2;
-        } else {
-            return fw_fail(c, "unknown option %s", argv[i]);
+            break;
+        default: /* FS_CLI_USAGE, printed */
+            return 2;
         }
-#undef OPT
     }
     if (!isnan(roll))
         c->p.tilt_roll = roll * DEG;

@@ -11,6 +11,7 @@
 
 #include <stdio.h>
 
+#include "cli_args.h"
 #include "forwarder/fw_params.h"
 
 typedef struct fw_cli {
@@ -22,10 +23,11 @@ typedef struct fw_cli {
 /* Print "fieldsim-model forwarder <verb>: <message>" and return 2. */
 int fw_fail(const fw_cli *c, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 
-/* Match option `name` at argv[*i], as "--name value" or "--name=value".
- * Returns 1 and sets *val (advancing *i past a separate value), 0 if argv[*i]
- * is another option, or -1 if the value is missing (error printed). */
-int fw_opt(const fw_cli *c, int argc, char **argv, int *i, const char *name, const char **val);
+/* Begin parsing a verb's options (getopt_long, cli_args.h): the verb's own
+ * table `opts` and short options `shorts` ("T:o:", may be NULL) joined with
+ * the common options below. Returns 0, or -1 (printed). */
+int fw_begin(const fw_cli *c, fs_cli_parser *g, int argc, char **argv, const char *shorts,
+             const struct option *opts);
 
 /* Parse a finite number in [lo, hi]; returns 0, or prints and returns -1. */
 int fw_number(const fw_cli *c, const char *name, const char *text, double lo, double hi,
@@ -34,9 +36,10 @@ int fw_number(const fw_cli *c, const char *name, const char *text, double lo, do
 /* Options every verb accepts: --variant 3dof|5dof|6dof|8dof,
  * --base-mode faithful|exact, --control setpoint|joystick|hydraulic|torque,
  * --set key=value (repeatable; any fs_fw_params name, SI units),
- * --params FILE.json ({"key": value, ...}). Returns 1 consumed, 0 not a
- * common option, -1 error (printed). */
-int fw_common_option(fw_cli *c, int argc, char **argv, int *i);
+ * --params FILE.json ({"key": value, ...}), --terrain FILE. Applies option
+ * `id` (from fs_cli_next) with value `v`: 1 consumed, 0 not a common option,
+ * -1 error (printed). */
+int fw_common_option(fw_cli *c, int id, const char *v);
 extern const char fw_common_help[];
 
 /* Finalize c->p; prints and returns -1 on a bad parameter set. */

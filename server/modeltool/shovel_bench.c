@@ -96,39 +96,56 @@ static double bench_mujoco(const fs_shovel_params *p, const fs_shovel_state *s, 
     return ns;
 }
 
+enum { OPT_NO_MUJOCO = FS_CLI_VERB_ID, OPT_DT, OPT_STEPS, OPT_REPEATS, OPT_CONFIG };
+
+static const struct option options[] = {
+    {"no-mujoco", no_argument, NULL, OPT_NO_MUJOCO},
+    {"dt", required_argument, NULL, OPT_DT},
+    {"steps", required_argument, NULL, OPT_STEPS},
+    {"repeats", required_argument, NULL, OPT_REPEATS},
+    {"config", required_argument, NULL, OPT_CONFIG},
+    {NULL, 0, NULL, 0},
+};
+
 int sh_verb_bench(sh_cli *c, int argc, char **argv)
 {
-    const char *v;
     double dt = 0.001, steps = 20000, repeats = 5, only = 0;
     int mujoco = 1;
-    for (int i = 1; i < argc; i++) {
-        int r = sh_common_option(c, argc, argv, &i);
+    fs_cli_parser g;
+    if (sh_begin(c, &g, argc, argv, NULL, options))
+        return 2;
+    for (int id; (id = fs_cli_next(&g)) != FS_CLI_END;) {
+        int r = sh_common_option(c, id, g.arg);
         if (r < 0)
             return 2;
         if (r)
             continue;
-#define OPT(name) ((r = sh_opt(c, argc, argv, &i, name, &v)) != 0)
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+        switch (id) {
+        case FS_CLI_HELP:
             help();
             return 0;
-        } else if (!strcmp(argv[i], "--no-mujoco")) {
+        case OPT_NO_MUJOCO:
             mujoco = 0;
-        } else if (OPT("--dt")) {
-            if (r < 0 || sh_number(c, "--dt", v, 1e-5, 0.01, &dt))
+            break;
+        case OPT_DT:
+            if (sh_number(c, "--dt", g.arg, 1e-5, 0.01, &dt))
                 return 2;
-        } else if (OPT("--steps")) {
-            if (r < 0 || sh_number(c, "--steps", v, 1, 1e9, &steps))
+            break;
+        case OPT_STEPS:
+            if (sh_number(c, "--steps", g.arg, 1, 1e9, &steps))
                 return 2;
-        } else if (OPT("--repeats")) {
-            if (r < 0 || sh_number(c, "--repeats", v, 1, 1000, &repeats))
+            break;
+        case OPT_REPEATS:
+            if (sh_number(c, "--repeats", g.arg, 1, 1000, &repeats))
                 return 2;
-        } else if (OPT("--config")) {
-            if (r < 0 || sh_number(c, "--config", v, 1, 4, &only))
+            break;
+        case OPT_CONFIG:
+            if (sh_number(c, "--config", g.arg, 1, 4, &only))
                 return 2;
-        } else {
-            return sh_fail(c, "unknown option %s", argv[i]);
+            break;
+        default: /* FS_CLI_USAGE, printed */
+            return 2;
         }
-#undef OPT
     }
     if (sh_finalize(c))
         return 2;

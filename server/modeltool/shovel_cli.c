@@ -23,12 +23,27 @@ int sh_fail(const sh_cli *c, const char *fmt, ...)
     return 2;
 }
 
-int sh_opt(const sh_cli *c, int argc, char **argv, int *i, const char *name, const char **val)
+enum {
+    SH_OPT_VARIANT = FS_CLI_COMMON_ID,
+    SH_OPT_MOTORS,
+    SH_OPT_SET,
+    SH_OPT_PARAMS,
+};
+
+static const struct option common_options[] = {
+    {"variant", required_argument, NULL, SH_OPT_VARIANT},
+    {"motors", required_argument, NULL, SH_OPT_MOTORS},
+    {"set", required_argument, NULL, SH_OPT_SET},
+    {"params", required_argument, NULL, SH_OPT_PARAMS},
+    {NULL, 0, NULL, 0},
+};
+
+int sh_begin(const sh_cli *c, fs_cli_parser *g, int argc, char **argv, const char *shorts,
+             const struct option *opts)
 {
-    int r = fs_cli_opt_value(argc, argv, i, name, val);
-    if (r < 0)
-        sh_fail(c, "option %s needs a value", name);
-    return r;
+    char who[96];
+    snprintf(who, sizeof who, "fieldsim-model shovel %s", c->verb);
+    return fs_cli_begin(g, who, argc, argv, shorts, opts, common_options);
 }
 
 int sh_number(const sh_cli *c, const char *name, const char *text, double lo, double hi,
@@ -56,37 +71,27 @@ const char sh_common_help[] =
     "                                   hoist.i_max=2000, soil.mu=0.5, transmission=gear\n"
     "  --params FILE.json               {\"key\": value, ...}\n";
 
-int sh_common_option(sh_cli *c, int argc, char **argv, int *i)
+int sh_common_option(sh_cli *c, int id, const char *v)
 {
     static const char *const enums[][2] = {{"--variant", "variant"}, {"--motors", "motor_set"}};
-    const char *v;
     char err[200];
-    for (int k = 0; k < 2; k++) {
-        int r = sh_opt(c, argc, argv, i, enums[k][0], &v);
-        if (r < 0)
-            return -1;
-        if (r == 0)
-            continue;
+    switch (id) {
+    case SH_OPT_VARIANT:
+    case SH_OPT_MOTORS: {
+        const int k = id - SH_OPT_VARIANT;
         if (fs_shovel_params_set(&c->p, enums[k][1], 0.0, v, err, sizeof err)) {
             sh_fail(c, "%s %s: unknown value", enums[k][0], v);
             return -1;
         }
         return 1;
     }
-    int r = sh_opt(c, argc, argv, i, "--set", &v);
-    if (r < 0)
-        return -1;
-    if (r) {
+    case SH_OPT_SET:
         if (fs_json_apply_assignment(v, set_param, &c->p, err, sizeof err)) {
             sh_fail(c, "%s", err);
             return -1;
         }
         return 1;
-    }
-    r = sh_opt(c, argc, argv, i, "--params", &v);
-    if (r < 0)
-        return -1;
-    if (r) {
+    case SH_OPT_PARAMS: {
         json_t *j = fs_json_load(v, err, sizeof err);
         if (!j) {
             sh_fail(c, "%s", err);
@@ -99,6 +104,7 @@ int sh_common_option(sh_cli *c, int argc, char **argv, int *i)
             return -1;
         }
         return 1;
+    }
     }
     return 0;
 }

@@ -19,32 +19,42 @@ static const char help[] =
     "  --cycles N   cycles to complete (default 3)\n"
     "  --dt S       step (default 0.001)\n";
 
+enum { OPT_CYCLES = FS_CLI_VERB_ID, OPT_DT };
+
+static const struct option options[] = {
+    {"cycles", required_argument, NULL, OPT_CYCLES},
+    {"dt", required_argument, NULL, OPT_DT},
+    {NULL, 0, NULL, 0},
+};
+
 int sh_verb_cycle(sh_cli *c, int argc, char **argv)
 {
     double cycles = 3, dt = 1e-3;
-    for (int i = 1; i < argc; i++) {
-        const char *v;
-        int r = sh_common_option(c, argc, argv, &i);
+    fs_cli_parser g;
+    if (sh_begin(c, &g, argc, argv, NULL, options))
+        return 2;
+    for (int id; (id = fs_cli_next(&g)) != FS_CLI_END;) {
+        int r = sh_common_option(c, id, g.arg);
         if (r < 0)
             return 2;
         if (r)
             continue;
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+        switch (id) {
+        case FS_CLI_HELP:
             fputs(help, stdout);
             fputs(sh_common_help, stdout);
             return 0;
-        }
-        if ((r = sh_opt(c, argc, argv, &i, "--cycles", &v)) != 0) {
-            if (r < 0 || sh_number(c, "--cycles", v, 1, 100, &cycles))
+        case OPT_CYCLES:
+            if (sh_number(c, "--cycles", g.arg, 1, 100, &cycles))
                 return 2;
-            continue;
-        }
-        if ((r = sh_opt(c, argc, argv, &i, "--dt", &v)) != 0) {
-            if (r < 0 || sh_number(c, "--dt", v, 1e-5, 0.01, &dt))
+            break;
+        case OPT_DT:
+            if (sh_number(c, "--dt", g.arg, 1e-5, 0.01, &dt))
                 return 2;
-            continue;
+            break;
+        default: /* FS_CLI_USAGE, printed */
+            return 2;
         }
-        return sh_fail(c, "unknown option '%s' (try --help)", argv[i]);
     }
     if (sh_finalize(c))
         return 2;

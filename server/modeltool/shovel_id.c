@@ -87,22 +87,34 @@ static int read_line(const json_t *j, double *q, double *qd, double *qdd, double
     return 0;
 }
 
+enum { OPT_MASS_MATRIX = FS_CLI_VERB_ID };
+
+static const struct option options[] = {
+    {"mass-matrix", no_argument, NULL, OPT_MASS_MATRIX},
+    {NULL, 0, NULL, 0},
+};
+
 int sh_verb_inverse_dynamics(sh_cli *c, int argc, char **argv)
 {
     int want_m = 0;
-    for (int i = 1; i < argc; i++) {
-        int r = sh_common_option(c, argc, argv, &i);
+    fs_cli_parser g;
+    if (sh_begin(c, &g, argc, argv, NULL, options))
+        return 2;
+    for (int id; (id = fs_cli_next(&g)) != FS_CLI_END;) {
+        int r = sh_common_option(c, id, g.arg);
         if (r < 0)
             return 2;
         if (r)
             continue;
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+        switch (id) {
+        case FS_CLI_HELP:
             help();
             return 0;
-        } else if (!strcmp(argv[i], "--mass-matrix")) {
+        case OPT_MASS_MATRIX:
             want_m = 1;
-        } else {
-            return sh_fail(c, "unknown option %s", argv[i]);
+            break;
+        default: /* FS_CLI_USAGE, printed */
+            return 2;
         }
     }
     if (sh_finalize(c))

@@ -48,22 +48,48 @@ static int run_interval(sh_cli *c, const run_source *src, double *dt)
     return 0;
 }
 
-static int source_option(sh_cli *c, int argc, char **argv, int *i, run_source *src, int *r)
+/* The options of a recorded run, shared by identify and spectrum. */
+enum {
+    OPT_FILE = FS_CLI_VERB_ID,
+    OPT_INSTANCE,
+    OPT_DT,
+    OPT_INPUT, /* identify: the input column; spectrum: the ETFE's input */
+    OPT_MLE,
+    OPT_VOLTAGE,
+    OPT_SPEED,
+    OPT_CURRENT,
+    OPT_DRIVE,
+    OPT_OUTPUT,
+    OPT_NA,
+    OPT_NB,
+    OPT_NK,
+    OPT_COLUMN,
+    OPT_DIG,
+    OPT_LAG,
+};
+
+#define SOURCE_OPTIONS                                                                             \
+    {"csv", required_argument, NULL, OPT_FILE}, {"mcap", required_argument, NULL, OPT_FILE},       \
+        {"file", required_argument, NULL, OPT_FILE},                                               \
+        {"instance", required_argument, NULL, OPT_INSTANCE},                                       \
+        {"dt", required_argument, NULL, OPT_DT},                                                   \
+    {                                                                                              \
+        "input", required_argument, NULL, OPT_INPUT                                                \
+    }
+
+/* Apply a source option (--csv/--mcap/--file, --instance): 1 consumed, 0 not
+ * one, -1 error (printed). */
+static int source_option(sh_cli *c, int id, const char *v, run_source *src)
 {
-    const char *v;
-    static const char *const names[3] = {"--csv", "--mcap", "--file"};
-    for (int k = 0; k < 3; k++)
-        if ((*r = sh_opt(c, argc, argv, i, names[k], &v)) != 0) {
-            if (*r > 0)
-                src->path = v;
-            return 1;
-        }
-    if ((*r = sh_opt(c, argc, argv, i, "--instance", &v)) != 0) {
-        double id;
-        if (*r > 0 && sh_number(c, "--instance", v, 0, 4294967295.0, &id))
-            *r = -1;
-        else if (*r > 0)
-            src->instance = (uint32_t)id;
+    double num;
+    switch (id) {
+    case OPT_FILE:
+        src->path = v;
+        return 1;
+    case OPT_INSTANCE:
+        if (sh_number(c, "--instance", v, 0, 4294967295.0, &num))
+            return -1;
+        src->instance = (uint32_t)num;
         return 1;
     }
     return 0;
@@ -127,44 +153,54 @@ static int identify_mle(sh_cli *c, const run_source *src, const char *vc, const 
     return 0;
 }
 
+static const struct option identify_options[] = {
+    SOURCE_OPTIONS,
+    {"mle", no_argument, NULL, OPT_MLE},
+    {"voltage", required_argument, NULL, OPT_VOLTAGE},
+    {"speed", required_argument, NULL, OPT_SPEED},
+    {"current", required_argument, NULL, OPT_CURRENT},
+    {"drive", required_argument, NULL, OPT_DRIVE},
+    {"output", required_argument, NULL, OPT_OUTPUT},
+    {"na", required_argument, NULL, OPT_NA},
+    {"nb", required_argument, NULL, OPT_NB},
+    {"nk", required_argument, NULL, OPT_NK},
+    {NULL, 0, NULL, 0},
+};
+
 int sh_verb_identify(sh_cli *c, int argc, char **argv)
 {
     const char *in = NULL, *outc = NULL, *vc = NULL, *wc = NULL, *ic = NULL;
     run_source src = {0};
     double na = 3, nb = 3, nk = 1, dt = 0.01;
     int mle = 0, drive = 1;
-    for (int i = 1; i < argc; i++) {
-        const char *v;
-        int r;
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+    fs_cli_parser g;
+    if (fs_cli_begin(&g, "fieldsim-model shovel identify", argc, argv, NULL, identify_options,
+                     NULL))
+        return 2;
+    for (int id; (id = fs_cli_next(&g)) != FS_CLI_END;) {
+        const char *v = g.arg;
+        int r = source_option(c, id, v, &src);
+        if (r < 0)
+            return 2;
+        if (r)
+            continue;
+        switch (id) {
+        case FS_CLI_HELP:
             fputs(identify_help, stdout);
             return 0;
-        }
-        if (!strcmp(argv[i], "--mle")) {
+        case OPT_MLE:
             mle = 1;
-            continue;
-        }
-        if (source_option(c, argc, argv, &i, &src, &r)) {
-            if (r < 0)
-                return 2;
-            continue;
-        }
-        {
-            const char **dst[3] = {&vc, &wc, &ic};
-            static const char *const on[3] = {"--voltage", "--speed", "--current"};
-            int hit = 0;
-            for (int k = 0; k < 3 && !hit; k++)
-                if ((r = sh_opt(c, argc, argv, &i, on[k], &v)) != 0) {
-                    if (r < 0)
-                        return 2;
-                    *dst[k] = v, hit = 1;
-                }
-            if (hit)
-                continue;
-        }
-        if ((r = sh_opt(c, argc, argv, &i, "--drive", &v)) != 0) {
-            if (r < 0)
-                return 2;
+            break;
+        case OPT_VOLTAGE:
+            vc = v;
+            break;
+        case OPT_SPEED:
+            wc = v;
+            break;
+        case OPT_CURRENT:
+            ic = v;
+            break;
+        case OPT_DRIVE:
             if (!strcmp(v, "swing"))
                 drive = 0;
             else if (!strcmp(v, "hoist"))
@@ -173,39 +209,33 @@ int sh_verb_identify(sh_cli *c, int argc, char **argv)
                 drive = 2;
             else
                 return sh_fail(c, "--drive swing|hoist|crowd, not '%s'", v);
-            continue;
-        }
-        if ((r = sh_opt(c, argc, argv, &i, "--dt", &v)) != 0) {
-            if (r < 0 || sh_number(c, "--dt", v, 1e-6, 10, &dt))
+            break;
+        case OPT_DT:
+            if (sh_number(c, "--dt", v, 1e-6, 10, &dt))
                 return 2;
             src.dt_given = 1;
-            continue;
-        }
-        if ((r = sh_opt(c, argc, argv, &i, "--input", &v)) != 0) {
-            if (r < 0)
-                return 2;
+            break;
+        case OPT_INPUT:
             in = v;
-            continue;
-        }
-        if ((r = sh_opt(c, argc, argv, &i, "--output", &v)) != 0) {
-            if (r < 0)
-                return 2;
+            break;
+        case OPT_OUTPUT:
             outc = v;
-            continue;
+            break;
+        case OPT_NA:
+            if (sh_number(c, "--na", v, 0, FS_ARX_MAX, &na))
+                return 2;
+            break;
+        case OPT_NB:
+            if (sh_number(c, "--nb", v, 1, FS_ARX_MAX, &nb))
+                return 2;
+            break;
+        case OPT_NK:
+            if (sh_number(c, "--nk", v, 0, 100, &nk))
+                return 2;
+            break;
+        default: /* FS_CLI_USAGE, printed */
+            return 2;
         }
-        static const char *const ords[3] = {"--na", "--nb", "--nk"};
-        double *dst[3] = {&na, &nb, &nk};
-        int matched = 0;
-        for (int k = 0; k < 3 && !matched; k++)
-            if ((r = sh_opt(c, argc, argv, &i, ords[k], &v)) != 0) {
-                if (r < 0 ||
-                    sh_number(c, ords[k], v, k == 1 ? 1 : 0, k == 2 ? 100 : FS_ARX_MAX, dst[k]))
-                    return 2;
-                matched = 1;
-            }
-        if (matched)
-            continue;
-        return sh_fail(c, "unknown option '%s' (try --help)", argv[i]);
     }
     if (mle) {
         if (!src.path || !vc || !wc || !ic)
@@ -265,46 +295,55 @@ static const char spectrum_help[] =
     "Output: CSV f,spa,etfe (SPA on the ETFE's frequency grid); with --dig a\n"
     "first line '# hdi=... cdi=... hvdi=... hcdi=... cvdi=... ccdi=...'.\n";
 
+static const struct option spectrum_options[] = {
+    SOURCE_OPTIONS,
+    {"column", required_argument, NULL, OPT_COLUMN},
+    {"dig", required_argument, NULL, OPT_DIG},
+    {"lag", required_argument, NULL, OPT_LAG},
+    {NULL, 0, NULL, 0},
+};
+
 int sh_verb_spectrum(sh_cli *c, int argc, char **argv)
 {
     const char *colname = NULL, *in = NULL, *dig = NULL;
     run_source src = {0};
     double lag = 150, dt = 0.01;
-    for (int i = 1; i < argc; i++) {
-        const char *v;
-        int r;
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+    fs_cli_parser g;
+    if (fs_cli_begin(&g, "fieldsim-model shovel spectrum", argc, argv, NULL, spectrum_options,
+                     NULL))
+        return 2;
+    for (int id; (id = fs_cli_next(&g)) != FS_CLI_END;) {
+        const char *v = g.arg;
+        int r = source_option(c, id, v, &src);
+        if (r < 0)
+            return 2;
+        if (r)
+            continue;
+        switch (id) {
+        case FS_CLI_HELP:
             fputs(spectrum_help, stdout);
             return 0;
-        }
-        if (source_option(c, argc, argv, &i, &src, &r)) {
-            if (r < 0)
+        case OPT_COLUMN:
+            colname = v;
+            break;
+        case OPT_INPUT:
+            in = v;
+            break;
+        case OPT_DIG:
+            dig = v;
+            break;
+        case OPT_LAG:
+            if (sh_number(c, "--lag", v, 1, 1e6, &lag))
                 return 2;
-            continue;
-        }
-        const char **sdst[3] = {&colname, &in, &dig};
-        static const char *const sopt[3] = {"--column", "--input", "--dig"};
-        int matched = 0;
-        for (int k = 0; k < 3 && !matched; k++)
-            if ((r = sh_opt(c, argc, argv, &i, sopt[k], &v)) != 0) {
-                if (r < 0)
-                    return 2;
-                *sdst[k] = v, matched = 1;
-            }
-        if (matched)
-            continue;
-        if ((r = sh_opt(c, argc, argv, &i, "--lag", &v)) != 0) {
-            if (r < 0 || sh_number(c, "--lag", v, 1, 1e6, &lag))
-                return 2;
-            continue;
-        }
-        if ((r = sh_opt(c, argc, argv, &i, "--dt", &v)) != 0) {
-            if (r < 0 || sh_number(c, "--dt", v, 1e-9, 1e3, &dt))
+            break;
+        case OPT_DT:
+            if (sh_number(c, "--dt", v, 1e-9, 1e3, &dt))
                 return 2;
             src.dt_given = 1;
-            continue;
+            break;
+        default: /* FS_CLI_USAGE, printed */
+            return 2;
         }
-        return sh_fail(c, "unknown option '%s' (try --help)", argv[i]);
     }
     if (!src.path || !colname)
         return sh_fail(c, "--csv and --column are required (--mcap for a recording)");

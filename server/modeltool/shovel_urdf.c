@@ -75,29 +75,42 @@ static int check(sh_cli *c, const char *urdf)
     return (dm / sm < 1e-6 && dh / sh < 1e-6) ? 0 : 1;
 }
 
+enum { OPT_LIMITS = FS_CLI_VERB_ID, OPT_CHECK };
+
+static const struct option options[] = {
+    {"limits", no_argument, NULL, OPT_LIMITS},
+    {"check", no_argument, NULL, OPT_CHECK},
+    {NULL, 0, NULL, 0},
+};
+
 int sh_verb_export_urdf(sh_cli *c, int argc, char **argv)
 {
-    const char *out_path = NULL, *v;
+    const char *out_path = NULL;
     int limits = 0, do_check = 0;
-    for (int i = 1; i < argc; i++) {
-        int r = sh_common_option(c, argc, argv, &i);
+    fs_cli_parser g;
+    if (sh_begin(c, &g, argc, argv, "o:", options))
+        return 2;
+    for (int id; (id = fs_cli_next(&g)) != FS_CLI_END;) {
+        int r = sh_common_option(c, id, g.arg);
         if (r < 0)
             return 2;
         if (r)
             continue;
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+        switch (id) {
+        case FS_CLI_HELP:
             help();
             return 0;
-        } else if (!strcmp(argv[i], "--limits")) {
+        case OPT_LIMITS:
             limits = 1;
-        } else if (!strcmp(argv[i], "--check")) {
+            break;
+        case OPT_CHECK:
             do_check = 1;
-        } else if ((r = sh_opt(c, argc, argv, &i, "-o", &v)) != 0) {
-            if (r < 0)
-                return 2;
-            out_path = v;
-        } else {
-            return sh_fail(c, "unknown option %s", argv[i]);
+            break;
+        case 'o':
+            out_path = g.arg;
+            break;
+        default: /* FS_CLI_USAGE, printed */
+            return 2;
         }
     }
     if (sh_finalize(c))

@@ -11,6 +11,7 @@
 
 #include <stdio.h>
 
+#include "cli_args.h"
 #include "shovel/shovel_params.h"
 
 typedef struct sh_cli {
@@ -21,9 +22,11 @@ typedef struct sh_cli {
 /* Print "fieldsim-model shovel <verb>: <message>" and return 2. */
 int sh_fail(const sh_cli *c, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 
-/* Match option `name` at argv[*i] ("--name value" or "--name=value"):
- * 1 and *val set, 0 another option, -1 missing value (printed). */
-int sh_opt(const sh_cli *c, int argc, char **argv, int *i, const char *name, const char **val);
+/* Begin parsing a verb's options (getopt_long, cli_args.h): the verb's own
+ * table `opts` and short options `shorts` (may be NULL) joined with the
+ * common options below. Returns 0, or -1 (printed). */
+int sh_begin(const sh_cli *c, fs_cli_parser *g, int argc, char **argv, const char *shorts,
+             const struct option *opts);
 
 /* A finite number in [lo, hi]; 0, or prints and returns -1. */
 int sh_number(const sh_cli *c, const char *name, const char *text, double lo, double hi,
@@ -31,8 +34,9 @@ int sh_number(const sh_cli *c, const char *name, const char *text, double lo, do
 
 /* Options every verb accepts: --variant thesis|recommended, --motors
  * consistent|analytical|empirical, --set key=value (repeatable), --params
- * FILE.json. Returns 1 consumed, 0 not common, -1 error (printed). */
-int sh_common_option(sh_cli *c, int argc, char **argv, int *i);
+ * FILE.json. Applies option `id` (from fs_cli_next) with value `v`:
+ * 1 consumed, 0 not common, -1 error (printed). */
+int sh_common_option(sh_cli *c, int id, const char *v);
 extern const char sh_common_help[];
 
 int sh_finalize(sh_cli *c);

@@ -58,3 +58,7 @@ set_tests_properties(deploy_programs_cli PROPERTIES LABELS "deploy" TIMEOUT 120)
 add_test(NAME deploy_programs_optarg COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_programs_optarg.sh
                                              ${_files})
 set_tests_properties(deploy_programs_optarg PROPERTIES LABELS "deploy" TIMEOUT 240)
+# fieldsim-model: every verb's --help, usage errors and both spellings.
+add_test(NAME deploy_model_verbs_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_model_verbs_cli.sh
+                                             $<TARGET_FILE:fieldsim-model>)
+set_tests_properties(deploy_model_verbs_cli PROPERTIES LABELS "deploy;cli" TIMEOUT 120)
