@@ -1,6 +1,7 @@
 /* fieldsimd_opts.c — fieldsimd's command line (fieldsimd_opts.h). */
 #include "fieldsimd_opts.h"
 
+#include <dds/dds.h>
 #include <errno.h>
 #include <getopt.h>
 #include <libwebsockets.h>
@@ -32,8 +33,8 @@ static void usage(FILE *f)
            "                        host without a gateway; 0 = any free port)\n"
            "      --metrics-bind ADDR  its listen address [127.0.0.1]\n"
            "      --log-level L     error, warn, info (default) or debug: fieldsimd's own\n"
-           "                        messages, the libwebsockets log mask, and (debug) Cyclone\n"
-           "                        DDS tracing to stderr\n"
+           "                        messages, the libwebsockets log mask and Cyclone DDS's\n"
+           "                        log categories (debug: also its tracing, to stderr)\n"
            "  -h, --help            this text, on stdout\n"
            "  -V, --version         the version\n"
            "Signals: SIGINT/SIGTERM stop; SIGHUP reloads the gateway's tokens and TLS\n"
@@ -270,11 +271,35 @@ void fieldsimd_log_level_lws(fieldsimd_log_level level)
     lws_set_log_level(masks[level], NULL);
 }
 
+uint32_t fieldsimd_cyclone_log_mask(fieldsimd_log_level level)
+{
+    /* Cyclone's log categories (dds/ddsrt/log.h), cumulative like Cyclone's
+     * own Tracing/Verbosity names (severe, warning, info, config, fine):
+     * error keeps fatal and error, warn adds warnings (Cyclone's default),
+     * info adds its informational messages (interface selection, a thread
+     * alive again), debug adds the trace categories of verbosity "fine". */
+    static const uint32_t masks[] = {
+        DDS_LC_FATAL | DDS_LC_ERROR,
+        DDS_LC_FATAL | DDS_LC_ERROR | DDS_LC_WARNING,
+        DDS_LC_FATAL | DDS_LC_ERROR | DDS_LC_WARNING | DDS_LC_INFO,
+        DDS_LC_FATAL | DDS_LC_ERROR | DDS_LC_WARNING | DDS_LC_INFO | DDS_LC_CONFIG |
+            DDS_LC_DISCOVERY | DDS_LC_THROTTLE,
+    };
+    return masks[level];
+}
+
 void fieldsimd_log_level_cyclone(fieldsimd_log_level level)
 {
+    /* The log sink (stderr) filters on this mask, for the global log and
+     * every domain's alike (Cyclone's dds_log_cfg tests it before writing). */
+    dds_set_log_mask(fieldsimd_cyclone_log_mask(level) &
+                     (DDS_LC_FATAL | DDS_LC_ERROR | DDS_LC_WARNING | DDS_LC_INFO));
     if (level != FIELDSIMD_LOG_DEBUG)
         return;
-    fs_dds_default_uri(); /* the config file first, the fragment after it */
+    /* The trace categories are a domain's Tracing configuration: append it
+     * to CYCLONEDDS_URI (after the config file, so it wins), before the first
+     * participant. Verbosity "fine" = config, discovery, throttle. */
+    fs_dds_default_uri();
     const char *uri = getenv("CYCLONEDDS_URI");
     char buf[8192];
     snprintf(buf, sizeof buf,

@@ -10,6 +10,7 @@
 #define FIELDSIMD_OPTS_H
 
 #include <jansson.h>
+#include <stdint.h>
 
 #include "config.h"
 
@@ -43,10 +44,16 @@ json_t *fieldsimd_opts_apply(const fieldsimd_opts *o, fs_config *cfg);
 json_t *fieldsimd_opts_effective(const fieldsimd_opts *o, const fs_config *cfg,
                                  const json_t *gw_cfg);
 
-/* Cyclone DDS's logging by level: debug turns on its tracing to stderr at
- * verbosity "fine" (appended to CYCLONEDDS_URI, so call before the first
- * participant); the other levels leave Cyclone's default (its errors and
- * warnings on stderr). */
+/* Cyclone DDS's log categories (DDS_LC_*) for a level: error = fatal and
+ * error; warn = + warning (Cyclone's default); info = + info; debug = +
+ * the trace categories of Cyclone's verbosity "fine" (config, discovery,
+ * throttle). Pure. */
+uint32_t fieldsimd_cyclone_log_mask(fieldsimd_log_level level);
+
+/* Apply a level to Cyclone DDS: its log mask (dds_set_log_mask, the
+ * messages on stderr), and at debug its tracing to stderr at verbosity
+ * "fine" (appended to CYCLONEDDS_URI, so call before the first
+ * participant). A Tracing section of the user's own CYCLONEDDS_URI stays. */
 void fieldsimd_log_level_cyclone(fieldsimd_log_level level);
 
 /* libwebsockets' log mask by level (error: errors; warn and info: errors and

@@ -62,3 +62,9 @@ set_tests_properties(deploy_programs_optarg PROPERTIES LABELS "deploy" TIMEOUT 2
 add_test(NAME deploy_model_verbs_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_model_verbs_cli.sh
                                              $<TARGET_FILE:fieldsim-model>)
 set_tests_properties(deploy_model_verbs_cli PROPERTIES LABELS "deploy;cli" TIMEOUT 120)
+# --log-level reaches Cyclone DDS's log categories and tracing (the info
+# category in a network namespace of its own: root; that part skips otherwise).
+add_test(NAME deploy_log_level
+         COMMAND ${FS_DEPLOY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_log_level.py
+                 --fieldsimd $<TARGET_FILE:fieldsimd> --src ${CMAKE_SOURCE_DIR})
+set_tests_properties(deploy_log_level PROPERTIES LABELS "deploy" TIMEOUT 180)
