@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "core/chain.h"
+#include "shovel/shovel_arm.h"
 #include "core/integrate.h"
 #include "core/linalg.h"
 #include "shovel/shovel_body.h"
@@ -309,6 +310,74 @@ static void test_core_trig_cache(void **st)
         assert_true(r1[k] == r2[k]);
 }
 
+/* The closed-form body the step uses (shovel_arm.c) equals the generic
+ * Newton–Euler on the folded chain, the reference: h and M over random
+ * states, rates, bucket loads and payloads, for the recommended and the
+ * thesis-literal (moving CM) bodies, to 1e-12 of each quantity's scale. */
+static void test_closed_body_equals_chain(void **st)
+{
+    (void)st;
+    unsigned s = 17;
+    for (int variant = 0; variant < 2; variant++) {
+        fs_shovel_params fast, ref;
+        if (variant) {
+            sh_params_thesis_body(&fast);
+            sh_params_thesis_body(&ref);
+        } else {
+            sh_params(&fast);
+            sh_params(&ref);
+        }
+        ref.body = FS_SH_BODY_CHAIN;
+        assert_int_equal(fast.body, FS_SH_BODY_CLOSED);
+        assert_true(fast.arm.valid);
+        for (int n = 0; n < 1000; n++) {
+            double q[3] = {2 * M_PI * sh_urand(&s), (-80 + 160 * sh_urand(&s)) * DEG,
+                           0.5 + 8 * sh_urand(&s)};
+            double qd[3] = {2 * sh_urand(&s) - 1, 2 * sh_urand(&s) - 1, 4 * sh_urand(&s) - 2};
+            double F5[2] = {-7e5 * sh_urand(&s), 2e5 * (sh_urand(&s) - 0.5)};
+            double pay = n % 3 == 0 ? 0.0 : 1e5 * sh_urand(&s);
+            const double *f5 = n % 4 == 0 ? NULL : F5;
+            double h1[3], M1[9], h2[3], M2[9];
+            fs_sh_dynamics(&fast, q, qd, f5, pay, h1, M1);
+            fs_sh_dynamics(&ref, q, qd, f5, pay, h2, M2);
+            /* scales: the largest generalized force and inertia at this state */
+            double hs = fmax(fmax(fabs(h2[0]), fabs(h2[1])), fabs(h2[2]));
+            double ms = fmax(fmax(M2[0], M2[4]), M2[8]);
+            for (int k = 0; k < 3; k++)
+                assert_close_abs(h1[k], h2[k], 1e-12 * hs);
+            for (int k = 0; k < 9; k++)
+                assert_close_abs(M1[k], M2[k], 1e-12 * ms);
+            /* and the gravity-only call the rest state uses */
+            fs_sh_dynamics(&fast, q, (double[3]){0, 0, 0}, NULL, 0.0, h1, NULL);
+            fs_sh_dynamics(&ref, q, (double[3]){0, 0, 0}, NULL, 0.0, h2, NULL);
+            hs = fmax(fmax(fabs(h2[0]), fabs(h2[1])), fabs(h2[2]));
+            for (int k = 0; k < 3; k++)
+                assert_close_abs(h1[k], h2[k], 1e-12 * hs);
+        }
+    }
+}
+
+/* A chain without the planar structure (an off-diagonal inertia on the
+ * saddle) is not taken by the closed form: it falls back to the chain. */
+static void test_closed_body_falls_back(void **st)
+{
+    (void)st;
+    fs_shovel_params p;
+    sh_params(&p);
+    p.chain_fold.link[1].inertia[1] = p.chain_fold.link[1].inertia[3] = 10.0;
+    assert_int_equal(fs_sh_arm_build(&p), -1);
+    assert_false(p.arm.valid);
+    fs_shovel_params ref = p;
+    ref.body = FS_SH_BODY_CHAIN;
+    double q[3] = {0.3, 0.2, 5.0}, qd[3] = {0.1, -0.2, 0.3}, h1[3], h2[3], M1[9], M2[9];
+    fs_sh_dynamics(&p, q, qd, NULL, 0.0, h1, M1);
+    fs_sh_dynamics(&ref, q, qd, NULL, 0.0, h2, M2);
+    for (int k = 0; k < 3; k++)
+        assert_true(h1[k] == h2[k]);
+    for (int k = 0; k < 9; k++)
+        assert_true(M1[k] == M2[k]);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -323,6 +392,8 @@ int main(void)
         cmocka_unit_test(test_bucket_accel),
         cmocka_unit_test(test_core_trig_cache),
         cmocka_unit_test(test_folded_chain_equals_dh_chain),
+        cmocka_unit_test(test_closed_body_equals_chain),
+        cmocka_unit_test(test_closed_body_falls_back),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -709,6 +709,53 @@ static void test_interface(void **st)
     assert_close_abs(s.q[2], 4.0, 1e-3);
 }
 
+/* The closed-form body (the default) against the generic chain (body =
+ * chain, the reference) over the whole coupled model: 60 s of the autopilot
+ * (a dig, the loaded swing, the dump, the next dig) and 60 s of a joystick
+ * session on all three axes with dipper trips. Budget: joints within 1e-9 rad
+ * and 1e-9 m, armature currents within 1e-6 A, the same dig phases and
+ * payload to 1e-9 (measured: ~3e-15 and ~2e-9 A, round-off). */
+static void test_closed_body_matches_chain(void **st)
+{
+    (void)st;
+    static fs_shovel_params a, b;
+    sh_params(&a);
+    fs_shovel_params_default(&b);
+    b.body = FS_SH_BODY_CHAIN;
+    sh_finalize(&b);
+    assert_int_equal(a.body, FS_SH_BODY_CLOSED);
+    for (int session = 0; session < 2; session++) {
+        static fs_shovel_state sa, sb;
+        fs_shovel_state_init(&a, &sa);
+        fs_shovel_state_init(&b, &sb);
+        fs_shovel_command c;
+        fs_shovel_command_neutral(&a, &c);
+        c.mode = session == 0 ? FS_SH_CMD_AUTOPILOT : FS_SH_CMD_JOYSTICK;
+        double wq = 0, wi = 0, max_pay = 0;
+        for (int n = 0; n < 60000; n++) {
+            if (session == 1) {
+                const double t = n * 1e-3;
+                c.axis[0] = sin(0.3 * t), c.axis[1] = sin(0.7 * t + 1),
+                c.axis[2] = sin(0.5 * t + 2);
+                c.trip = (uint32_t)(n / 10000);
+            }
+            fs_shovel_step(&a, &sa, &c, 1e-3);
+            fs_shovel_step(&b, &sb, &c, 1e-3);
+            for (int k = 0; k < 3; k++) {
+                wq = fmax(wq, fabs(sa.q[k] - sb.q[k]));
+                wi = fmax(wi, fabs(sa.ia[k] - sb.ia[k]));
+            }
+            assert_int_equal(sa.phase, sb.phase);
+            assert_close_rel(sa.payload, sb.payload, 1e-9, 1.0);
+            max_pay = fmax(max_pay, sb.payload);
+        }
+        if (session == 0)
+            assert_true(sb.n_digs >= 1 && max_pay > 0.5 * b.soil.Mp); /* it went through a dig */
+        assert_true(wq < 1e-9);
+        assert_true(wi < 1e-6);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -726,6 +773,7 @@ int main(void)
         cmocka_unit_test(test_determinism),
         cmocka_unit_test(test_energy_coupled),
         cmocka_unit_test(test_held_matches_full),
+        cmocka_unit_test(test_closed_body_matches_chain),
         cmocka_unit_test(test_energy_held),
         cmocka_unit_test(test_thesis_variant_runs),
         cmocka_unit_test(test_joystick_and_trip),

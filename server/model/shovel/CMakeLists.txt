@@ -1,6 +1,7 @@
 # fs_shovel: the P&H 2300XPA electric shovel model (docs/models.md, Shovel).
 add_library(fs_shovel STATIC
   shovel.c
+  shovel_arm.c
   shovel_arx.c
   shovel_autopilot.c
   shovel_body.c

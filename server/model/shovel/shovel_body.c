@@ -6,6 +6,7 @@
 
 #include "core/chain.h"
 #include "core/linalg.h"
+#include "shovel_arm.h"
 #include "shovel_kin.h"
 
 static const double K = 0.70710678118654752440;
@@ -126,6 +127,10 @@ static void jac_accel(const fs_shovel_params *p, const double q[3], const double
 void fs_sh_dynamics(const fs_shovel_params *p, const double q[3], const double qd[3],
                     const double F5[2], double payload, double h[3], double M[9])
 {
+    if (p->body == FS_SH_BODY_CLOSED && p->arm.valid) {
+        fs_sh_arm_dynamics(p, q, qd, F5, payload, h, M);
+        return;
+    }
     fs_chain tmp;
     const fs_chain *c = chain_at(p, q, &tmp);
     fs_base_motion base = {.vd = {0, 0, p->g}};

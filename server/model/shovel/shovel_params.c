@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "shovel_arm.h"
 #include "shovel_body.h"
 #include "shovel_ctrl.h"
 #include "shovel_motor.h"
@@ -130,6 +131,7 @@ static const char *const N_COUP[] = {"implicit", "explicit", NULL};
 static const char *const N_CM[] = {"fixed", "moving", NULL};
 static const char *const N_IMPACT[] = {"oppose", "add", "hertz", "off", NULL};
 static const char *const N_INTEG[] = {"held", "full", NULL};
+static const char *const N_BODY[] = {"closed", "chain", NULL};
 
 #define P_(f) offsetof(fs_shovel_params, f)
 #define M_(f) offsetof(fs_sh_motor, f)
@@ -166,6 +168,7 @@ static const key_def KEYS[] = {
     {"handle_cm", K_ENUM, P_(handle_cm), N_CM},
     {"impact", K_ENUM, P_(impact), N_IMPACT},
     {"integrator", K_ENUM, P_(integrator), N_INTEG},
+    {"body", K_ENUM, P_(body), N_BODY},
     {"thesis_inertia", K_FLAG, P_(thesis_inertia), 0},
     {"thesis_boom_cm", K_FLAG, P_(thesis_boom_cm), 0},
     {"thesis_dig_angle", K_FLAG, P_(thesis_dig_angle), 0},
@@ -237,7 +240,8 @@ const char *const fs_shovel_param_keys[] = {
     "variant (thesis|recommended)",
     "<key> for geometry/options: L1 L2 L3 L4 boom_len x0 y0 z0 "
     "m1..m5 g c4_fixed R_h R_c th3_min th3_max d4_min d4_max k_stop_* c_stop_* motor_set "
-    "transmission coupling handle_cm impact integrator thesis_* payload_as_force accel_filter_tau "
+    "transmission coupling handle_cm impact integrator body thesis_* payload_as_force "
+    "accel_filter_tau "
     "pole_p* "
     "deadband ref_rate filter_hz structural mode_hz mode_zeta noise noise_v noise_i "
     "spike_rate spike_amp seed",
@@ -355,7 +359,7 @@ int fs_shovel_params_finalize(fs_shovel_params *p, char *err, size_t errlen)
     CHECK(p->motor_set <= FS_SH_MOTORS_EMPIRICAL, "motor_set out of range");
     CHECK(p->transmission <= FS_SH_GEAR_ONLY && p->coupling <= FS_SH_EXPLICIT &&
               p->handle_cm <= FS_SH_CM_MOVING && p->impact <= FS_SH_IMPACT_OFF &&
-              p->integrator <= FS_SH_INTEGRATOR_FULL,
+              p->integrator <= FS_SH_INTEGRATOR_FULL && p->body <= FS_SH_BODY_CHAIN,
           "option out of range");
     CHECK(p->accel_filter_tau > 0, "accel_filter_tau must be > 0");
     CHECK(p->pole_p2 > 0 && p->pole_p1 > 0 && p->pole_p0 > 0 &&
@@ -401,6 +405,9 @@ int fs_shovel_params_finalize(fs_shovel_params *p, char *err, size_t errlen)
         p->c4_fixed = p->m4 * (p->L4 / 2.0) /
                       (p->m4 + p->m5); /* thesis Ch. 4, docs/models.md S4 [P] ≈ 1.51 m */
     CHECK(fs_sh_build_chain(p) == 0, "the shovel chain is malformed (non-finite parameter?)");
+    /* The closed form needs the chain's planar structure; every parameter set keeps it, and a
+     * chain without it would fall back to the generic path (arm.valid = 0). */
+    (void)fs_sh_arm_build(p);
     const double k = 0.70710678118654752440;
     p->sheave[0] = p->L1 + p->boom_len * k;
     p->sheave[1] = p->boom_len * k;

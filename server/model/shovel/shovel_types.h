@@ -51,6 +51,28 @@ typedef enum {
 /* RK4 of the 12 states with the rigid-body coupling evaluated once per step
  * at the predicted mid-step pose (held, default, fast) or at every stage. */
 typedef enum { FS_SH_INTEGRATOR_HELD = 0, FS_SH_INTEGRATOR_FULL = 1 } fs_sh_integrator;
+/* The rigid body's M and h: written out for the shovel's chain (closed, default, fast) or by the
+ * core's generic Newton–Euler on chain_fold (chain, the reference). */
+typedef enum { FS_SH_BODY_CLOSED = 0, FS_SH_BODY_CHAIN = 1 } fs_sh_body;
+
+/* The closed-form body's constants, derived from chain_fold at finalize (shovel_arm.h). A planar
+ * body whose CM is at (ρ, z) = O + X x3(β) + (Y0 + Yq d4) y3(β), β = theta + θ3, with
+ * x3 = (cos β, sin β) and y3 = (−sin β, cos β) in the boom plane, and moves as a point fixed in
+ * its link: ∂/∂d4 = Y1 y3. Yq = Y1 except for the thesis's moving handle CM, rigid at each instant
+ * (Yq = −½, Y1 = −1; docs/models.md S4). Ia, Ib: moments about the in-plane axes along x3 and y3,
+ * In about the normal. Body 0 is the saddle, 1 the handle + dipper. */
+typedef struct fs_sh_arm_body {
+    double m, X, Y0, Yq, Y1; /* kg, m, m, 1, 1 */
+    double Ia, Ib, In;       /* kg·m² */
+} fs_sh_arm_body;
+typedef struct fs_sh_arm {
+    int valid;              /* 0: chain_fold lacks the structure; the chain is used */
+    double A0;              /* swing inertia of house + boom about the swing axis [kg·m²] */
+    double O[2];            /* θ3 pivot (ρ, z) in the boom plane [m] */
+    double theta;           /* θ3 offset of the saddle frame [rad] */
+    double X_tip, Y0_tip;   /* origin of the bucket frame {5}: X, Y0 (Y1 = −1) [m] */
+    fs_sh_arm_body body[2]; /* saddle, handle + dipper */
+} fs_sh_arm;
 
 /* One DC shunt drive (thesis Figs. 5.1–5.2, Eq. 5.1–5.12, docs/models.md S5): physical constants,
  * limits, derived linear coefficients and speed-controller gains. */
@@ -113,6 +135,7 @@ typedef struct fs_shovel_params {
     fs_sh_handle_cm handle_cm;
     fs_sh_impact impact;
     fs_sh_integrator integrator;
+    fs_sh_body body;
     int thesis_inertia;      /* 1: I4 with the thesis's subtracted parallel axis */
     int thesis_boom_cm;      /* 1: boom CM at L2/2 */
     int thesis_dig_angle;    /* 1: φ = 20° constant; 0: φ = θ3 + 45° */
@@ -138,6 +161,7 @@ typedef struct fs_shovel_params {
     /* derived by finalize */
     fs_chain chain;                  /* R θ1, fixed 45°, R θ3, fixed, P d4 (Table 2.1) */
     fs_chain chain_fold;             /* the same mechanism, fixed links folded: R, R, P */
+    fs_sh_arm arm;                   /* chain_fold's M and h in closed form (shovel_arm.h) */
     double sheave[2];                /* boom-point sheave (ρ, z) in the boom plane [m] */
     double gx[3];                    /* actuator-coordinate rate per motor rad */
     double mode_phi[4], mode_gam[2]; /* 33 Hz mode discrete transition (per dt_design) */
