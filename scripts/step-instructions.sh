@@ -49,3 +49,5 @@ done
 printf '%-40s %12s\n' "shovel joystick digging (default)" "$(count fs_shovel_step shovel bench --config 1)"
 printf '%-40s %12s\n' "shovel autopilot digging" "$(count fs_shovel_step shovel bench --config 2)"
 printf '%-40s %12s\n' "shovel joystick, full RK4 coupling" "$(count fs_shovel_step shovel bench --config 4)"
+printf '%-40s %12s\n' "shovel joystick, generic chain body" \
+    "$(count fs_shovel_step shovel bench --config 1 --set body=chain)"
