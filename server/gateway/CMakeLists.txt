@@ -21,6 +21,7 @@ add_library(fs_gateway STATIC
   gw_directory.c
   gw_dispatch.c
   gw_fanout.c
+  gw_fox_frames.c
   gw_foxglove.c
   gw_http.c
   gw_idmap.c

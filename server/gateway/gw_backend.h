@@ -183,6 +183,12 @@ typedef struct gw_backend_ops {
      * from its request thread. NULL = never (a local engine answers at once). */
     int (*blocks)(void *impl, gw_iid id, const gw_create_opts *opt);
 
+    /* Copy the instance's params block (model->params_size bytes) into out,
+     * or with out NULL only say whether it could: 0, or -1 (no such
+     * instance, or one whose params this gateway cannot see, such as another
+     * server's over DDS). NULL: params are never known here. */
+    int (*instance_params)(void *impl, gw_iid id, void *out, size_t size);
+
     void (*destroy_backend)(void *impl);
 } gw_backend_ops;
 

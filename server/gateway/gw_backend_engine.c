@@ -396,6 +396,18 @@ static void destroy_backend(void *impl)
     free(b);
 }
 
+static int instance_params(void *impl, gw_iid gid, void *out, size_t size)
+{
+    engine_be *b = impl;
+    fs_instance_id id;
+    fs_instance_info info;
+    if (local_id(gid, &id) != 0 || fs_engine_instance_info(b->e, id, &info) != FS_OK)
+        return -1;
+    if (!out)
+        return 0;
+    return fs_engine_instance_setup(b->e, id, out, size, NULL, 0) == FS_OK ? 0 : -1;
+}
+
 static const gw_backend_ops ENGINE_OPS = {
     .list_servers = list_servers,
     .list_instances = list_instances,
@@ -415,6 +427,7 @@ static const gw_backend_ops ENGINE_OPS = {
     .client_gone = client_gone,
     .hold = hold,
     .hold_counts = hold_counts,
+    .instance_params = instance_params,
     .destroy_backend = destroy_backend,
 };
 

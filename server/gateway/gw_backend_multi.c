@@ -218,6 +218,12 @@ static void destroy_backend(void *impl)
     free(b);
 }
 
+static int instance_params(void *impl, gw_iid id, void *out, size_t size)
+{
+    gw_backend *x = route(impl, id);
+    return x->ops->instance_params ? x->ops->instance_params(x->impl, id, out, size) : -1;
+}
+
 static const gw_backend_ops MULTI_OPS = {
     .list_servers = list_servers,
     .list_instances = list_instances,
@@ -239,6 +245,7 @@ static const gw_backend_ops MULTI_OPS = {
     .hold_counts = hold_counts,
     .tick = tick,
     .blocks = blocks,
+    .instance_params = instance_params,
     .destroy_backend = destroy_backend,
 };
 

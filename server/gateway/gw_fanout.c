@@ -74,6 +74,8 @@ static void cache_clear(gw_inst *in)
     in->n_cache = 0;
     gw_msg_unref(in->fox_state);
     in->fox_state = NULL;
+    gw_msg_unref(in->fox_tf);
+    in->fox_tf = NULL;
 }
 
 /* An instance nobody uses any more: stop watching; free it. */
@@ -99,6 +101,7 @@ void gw_inst_release(fs_gateway *gw, gw_inst *in)
     free(in->pub->obs);
     free(in->pub);
     free(in->obs);
+    free(in->fox_params);
     free(in->subs);
     free(in);
 }

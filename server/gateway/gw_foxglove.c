@@ -1,9 +1,11 @@
 /* gw_foxglove.c — the Foxglove WebSocket protocol v1 on the gateway's port
- * (gw_foxglove.h): authentication at the upgrade, serverInfo, one channel
- * per instance state topic (JSON, with the JSON Schema generated from the
- * model's field table by the recorder's generator), subscribe/unsubscribe,
- * messageData frames, status messages for errors. */
+ * (gw_foxglove.h): authentication at the upgrade, serverInfo, per instance
+ * a state channel (JSON, with the JSON Schema generated from the model's
+ * field table by the recorder's generator) and, where the model has link
+ * frames, a foxglove.FrameTransforms channel (gw_fox_frames.c),
+ * subscribe/unsubscribe, messageData frames, status messages for errors. */
 #include "gw_foxglove.h"
+#include "gw_fox_frames.h"
 #include "gw_internal.h"
 #include "rec_json.h"
 
@@ -23,6 +25,7 @@ enum { FOX_OP_MESSAGE_DATA = 0x01 };
 typedef struct fox_chan {
     uint32_t id;
     gw_iid iid;
+    int tf; /* the frames channel (else the state channel) */
 } fox_chan;
 
 typedef struct gw_fox {
@@ -127,10 +130,15 @@ static char *state_schema(const fs_model *m, char *name, size_t cap)
 static json_t *channel_json(const fox_chan *ch, const fs_model *m)
 {
     char name[128], topic[64];
-    char *schema = state_schema(m, name, sizeof name);
+    char *schema;
+    if (ch->tf)
+        snprintf(name, sizeof name, "%s", GW_FOX_TF_SCHEMA_NAME), schema = gw_fox_tf_schema();
+    else
+        schema = state_schema(m, name, sizeof name);
     if (!schema)
         return NULL;
-    snprintf(topic, sizeof topic, "/fieldsim/%llu/state", (unsigned long long)ch->iid);
+    snprintf(topic, sizeof topic, "/fieldsim/%llu/%s", (unsigned long long)ch->iid,
+             ch->tf ? "tf" : "state");
     json_t *o = json_pack("{s:I, s:s, s:s, s:s, s:s, s:s}", "id", (json_int_t)ch->id, "topic",
                           topic, "encoding", "json", "schemaName", name, "schema", schema,
                           "schemaEncoding", "jsonschema");
@@ -143,6 +151,16 @@ static fox_chan *chan_by_iid(gw_fox *f, gw_iid iid)
     for (unsigned i = 0; i < f->n_chans; i++)
         if (f->chans[i].iid == iid)
             return &f->chans[i];
+    return NULL;
+}
+
+/* The session's subscription of instance iid's state (tf 0) or frames
+ * (tf 1) channel. */
+static gw_sub *fox_sub(gw_session *s, gw_iid iid, int tf)
+{
+    for (unsigned i = 0; i < s->n_subs; i++)
+        if (s->subs[i]->inst->iid == iid && s->subs[i]->fox_tf == tf)
+            return s->subs[i];
     return NULL;
 }
 
@@ -174,7 +192,7 @@ static void advertise_new(gw_conn *c)
         const fs_model *m = iid ? gw->be.ops->model_of(gw->be.impl, iid) : NULL;
         if (!m || chan_by_iid(f, iid))
             continue;
-        if (f->n_chans == f->cap_chans) {
+        if (f->n_chans + 2 > f->cap_chans) { /* room for both channels */
             unsigned cap = f->cap_chans ? 2 * f->cap_chans : 8;
             fox_chan *a = realloc(f->chans, cap * sizeof *a);
             if (!a)
@@ -182,12 +200,15 @@ static void advertise_new(gw_conn *c)
             f->chans = a;
             f->cap_chans = cap;
         }
-        fox_chan ch = {++f->next_chan, iid};
-        json_t *o = channel_json(&ch, m);
-        if (!o)
-            break;
-        f->chans[f->n_chans++] = ch;
-        json_array_append_new(chans, o);
+        int n_kinds = gw_fox_tf_available(gw, iid, m) ? 2 : 1;
+        for (int tf = 0; tf < n_kinds; tf++) {
+            fox_chan ch = {++f->next_chan, iid, tf};
+            json_t *o = channel_json(&ch, m);
+            if (!o)
+                break;
+            f->chans[f->n_chans++] = ch;
+            json_array_append_new(chans, o);
+        }
     }
     if (chans && json_array_size(chans))
         gw_conn_send(c, json_pack("{s:s, s:o}", "op", "advertise", "channels", chans));
@@ -210,7 +231,7 @@ static void unadvertise_gone(gw_conn *c)
             k++;
             continue;
         }
-        gw_sub *sub = c->s ? gw_session_sub(c->s, f->chans[k].iid) : NULL;
+        gw_sub *sub = c->s ? fox_sub(c->s, f->chans[k].iid, f->chans[k].tf) : NULL;
         if (sub)
             gw_session_drop_sub(gw, c->s, sub);
         json_array_append_new(ids, json_integer(f->chans[k].id));
@@ -241,7 +262,9 @@ static uint64_t wall_ns(void)
 
 gw_msg *gw_fox_state_msg(gw_inst *in, const gw_sub *sub)
 {
-    if (!in->fox_state) {
+    if (sub->fox_tf && !in->fox_tf && !(in->fox_tf = gw_fox_tf_payload(in, wall_ns())))
+        return NULL;
+    if (!sub->fox_tf && !in->fox_state) {
         fs_buf b = {0};
         int first = 1;
         fs_buf_u8(&b, '{');
@@ -262,8 +285,9 @@ gw_msg *gw_fox_state_msg(gw_inst *in, const gw_sub *sub)
             return NULL;
         in->fox_state = m;
     }
+    gw_msg *payload = sub->fox_tf ? in->fox_tf : in->fox_state;
     /* opcode, subscription id (u32 LE), receive time (u64 LE, ns), payload */
-    size_t len = 13 + in->fox_state->len;
+    size_t len = 13 + payload->len;
     gw_msg *m = malloc(sizeof *m + GW_MSG_PRE + len);
     if (!m)
         return NULL;
@@ -277,7 +301,7 @@ gw_msg *gw_fox_state_msg(gw_inst *in, const gw_sub *sub)
     uint64_t ts = wall_ns();
     for (int i = 0; i < 8; i++)
         p[5 + i] = (unsigned char)(ts >> (8 * i));
-    memcpy(p + 13, gw_msg_payload(in->fox_state), in->fox_state->len);
+    memcpy(p + 13, gw_msg_payload(payload), payload->len);
     return m;
 }
 
@@ -371,7 +395,7 @@ static void subscribe_one(gw_conn *c, const json_t *o)
         send_statusf(c, FOX_ERROR, "subscribe: subscription id %u is in use", id);
         return;
     }
-    if (gw_session_sub(s, ch->iid)) {
+    if (fox_sub(s, ch->iid, ch->tf)) {
         send_statusf(c, FOX_ERROR, "subscribe: channel %u is already subscribed", chan_id);
         return;
     }
@@ -384,6 +408,11 @@ static void subscribe_one(gw_conn *c, const json_t *o)
         send_statusf(c, FOX_ERROR, "subscribe: %s", e.message);
         return;
     }
+    if (ch->tf && gw_fox_tf_load_params(gw, in) != 0) {
+        gw_inst_release(gw, in);
+        send_statusf(c, FOX_ERROR, "subscribe: channel %u: the frames are not known here", chan_id);
+        return;
+    }
     double hz = GW_FOX_RATE_HZ < gw->cfg.max_rate_hz ? GW_FOX_RATE_HZ : gw->cfg.max_rate_hz;
     gw_sub *sub = gw_session_add_sub(gw, s, in, hz, &all, &e);
     if (!sub) {
@@ -392,6 +421,7 @@ static void subscribe_one(gw_conn *c, const json_t *o)
         return;
     }
     sub->fox_id = id;
+    sub->fox_tf = ch->tf;
 }
 
 static void on_subscribe(gw_conn *c, const json_t *msg)

@@ -58,8 +58,10 @@ typedef struct gw_inst {
     /* Command-to-state latency: the newest forwarded command not yet seen. */
     uint64_t lat_seq;
     double lat_t0;
-    double max_rate_asked; /* publish rate last asked of the backend (Hz; 0 = none) */
-    gw_msg *fox_state;     /* the latest state as Foxglove JSON, or NULL (gw_foxglove.c) */
+    double max_rate_asked;     /* publish rate last asked of the backend (Hz; 0 = none) */
+    gw_msg *fox_state;         /* the latest state as Foxglove JSON, or NULL (gw_foxglove.c) */
+    gw_msg *fox_tf;            /* its link frames as foxglove.FrameTransforms, or NULL */
+    unsigned char *fox_params; /* the instance's params, once a frames channel needs them */
     struct gw_inst *next;
 } gw_inst;
 
@@ -72,6 +74,7 @@ typedef struct gw_sub {
     uint64_t seq_sent; /* highest command seq in a state queued to it */
     uint64_t sent, coalesced;
     uint32_t fox_id; /* the client's subscription id (Foxglove connections) */
+    int fox_tf;      /* Foxglove: this subscription is of the frames channel */
 } gw_sub;
 
 typedef struct gw_lease {

@@ -391,6 +391,8 @@ void fs_gateway_destroy(fs_gateway *gw)
         for (unsigned i = 0; i < in->n_cache; i++)
             gw_msg_unref(in->cache[i].msg);
         gw_msg_unref(in->fox_state);
+        gw_msg_unref(in->fox_tf);
+        free(in->fox_params);
         pthread_mutex_destroy(&in->pub->mu);
         free(in->pub->obs);
         free(in->pub);

@@ -39,6 +39,18 @@ typedef struct fs_field {
     const char *doc;  /* one line for docs/protocol.md and --help */
 } fs_field;
 
+/* One frame of a machine's links, for 3D views (the gateway publishes them as
+ * Foxglove FrameTransforms): where a link frame sits in its parent frame. */
+typedef struct fs_link_frame {
+    const char *name; /* static, unique within the machine, e.g. "boom" */
+    int parent;       /* index of the parent frame in the same list; -1: the machine's world */
+    double r[9];      /* orientation in the parent frame, row-major (columns: child axes) */
+    double p[3];      /* origin in the parent frame [m] */
+} fs_link_frame;
+
+/* Room link_frames() may fill. */
+#define FS_MAX_LINK_FRAMES 12
+
 typedef struct fs_model {
     const char *name; /* "forwarder", "shovel" */
     size_t params_size, state_size, command_size, obs_size;
@@ -78,6 +90,12 @@ typedef struct fs_model {
     void (*step)(const void *params, void *state, const void *command, double dt);
     /* Fill the observation record from the state. */
     void (*observe)(const void *params, const void *state, void *obs);
+
+    /* Optional (NULL: the machine shows no link frames). Fill out (room for
+     * FS_MAX_LINK_FRAMES) with the link frames at the pose obs shows, parents
+     * before children, by the model's own forward kinematics; returns how
+     * many. Pure, like observe(); any thread. */
+    unsigned (*link_frames)(const void *params, const void *obs, fs_link_frame *out);
 
     const fs_field *command_fields;
     unsigned n_command_fields;

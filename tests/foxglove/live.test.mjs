@@ -131,15 +131,28 @@ test("observer token in the subprotocol list: serverInfo, advertisements, states
   assert.ok(info.sessionId);
   const chans = await c.next("advertise");
   const byModel = {};
+  const tfTopics = [];
   for (const ch of chans) {
     assert.equal(ch.encoding, "json");
     assert.equal(ch.schemaEncoding, "jsonschema");
+    if (ch.topic.endsWith("/tf")) {
+      // Each instance's link frames, under the schema name Foxglove's 3D panel knows.
+      assert.match(ch.topic, /^\/fieldsim\/\d+\/tf$/);
+      assert.equal(ch.schemaName, "foxglove.FrameTransforms");
+      tfTopics.push(ch.topic);
+      continue;
+    }
     assert.match(ch.topic, /^\/fieldsim\/\d+\/state$/);
     const m = /^fieldsim\.(\w+)\.LiveState$/.exec(ch.schemaName);
     assert.ok(m, ch.schemaName);
     byModel[m[1]] = ch;
   }
   assert.deepEqual(Object.keys(byModel).sort(), ["forwarder", "shovel"]);
+  assert.deepEqual(
+    tfTopics.sort(),
+    Object.values(byModel).map((ch) => ch.topic.replace(/state$/, "tf")).sort(),
+    "a frames channel per instance",
+  );
   const subs = {};
   for (const [model, ch] of Object.entries(byModel)) subs[c.client.subscribe(ch.id)] = { model, ch };
   const t0 = BigInt(Date.now()) * 1000000n;
@@ -181,8 +194,9 @@ test("errors come back as status messages", async () => {
   c.ws.send(JSON.stringify({ op: "subscribe", subscriptions: [{ id: 5, channelId: 999999 }] }));
   let st = await c.next("status", (s) => /no channel 999999/.test(s.message));
   assert.equal(st.level, 2);
-  c.ws.send(JSON.stringify({ op: "subscribe", subscriptions: [{ id: 6, channelId: chans[0].id }] }));
-  c.ws.send(JSON.stringify({ op: "subscribe", subscriptions: [{ id: 6, channelId: chans[1].id }] }));
+  const states = chans.filter((ch) => ch.topic.endsWith("/state"));
+  c.ws.send(JSON.stringify({ op: "subscribe", subscriptions: [{ id: 6, channelId: states[0].id }] }));
+  c.ws.send(JSON.stringify({ op: "subscribe", subscriptions: [{ id: 6, channelId: states[1].id }] }));
   st = await c.next("status", (s) => /id 6 is in use/.test(s.message));
   assert.equal(st.level, 2);
   c.ws.send("not json");
@@ -230,8 +244,10 @@ test("Authorization: Bearer header; instances advertised and unadvertised as the
   await c.next("message", (m) => m.subscriptionId === sid);
   v1.send(JSON.stringify({ op: "destroy", id: 3, instance: created.instance }));
   assert.equal((await reply(3)).type, "reply");
+  const tfCh = adv.find((x) => x.topic === topic.replace(/state$/, "tf"));
+  assert.ok(tfCh, "its frames channel too");
   const gone = await c.next("unadvertise", (ids) => ids.includes(ch.id));
-  assert.deepEqual(gone, [ch.id]);
+  assert.deepEqual([...gone].sort(), [ch.id, tfCh.id].sort(), "both of its channels, nothing else");
   v1.close();
   c.client.close();
 });
@@ -250,4 +266,152 @@ test("no token, an unknown token, a token in the query, a foreign Origin: the up
   const c = connect({ protocols: [FOX, "fieldsim-token." + OBSERVER] });
   await c.next("serverInfo");
   c.client.close();
+});
+
+// A fieldsim.v1 admin connection: send(op) returns the reply to its id.
+async function adminV1() {
+  const v1 = new WebSocket(`ws://127.0.0.1:${port}/`, ["fieldsim.v1"]);
+  const replies = [];
+  v1.on("message", (d) => replies.push(JSON.parse(d.toString())));
+  await new Promise((r) => v1.on("open", r));
+  let nextId = 100;
+  const send = async (msg) => {
+    const id = nextId++;
+    v1.send(JSON.stringify({ ...msg, id }));
+    for (let k = 0; k < 200; k++) {
+      const r = replies.find((x) => x.id === id);
+      if (r) return r;
+      await new Promise((res) => setTimeout(res, 50));
+    }
+    throw new Error("no reply to " + JSON.stringify(msg));
+  };
+  assert.equal((await send({ op: "hello", token: ADMIN })).type, "reply");
+  return { v1, send, close: () => v1.close() };
+}
+
+// Quaternion algebra for composing the received transforms (Hamilton
+// convention, as Foxglove's: rotate v by q as q v q*).
+const qmul = (a, b) => ({
+  w: a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z,
+  x: a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
+  y: a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
+  z: a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w,
+});
+const qrot = (q, v) => {
+  const r = qmul(qmul(q, { w: 0, x: v[0], y: v[1], z: v[2] }), { w: q.w, x: -q.x, y: -q.y, z: -q.z });
+  return [r.x, r.y, r.z];
+};
+
+// World pose (in the instance's root frame) of every child frame of one
+// FrameTransforms message: parents resolved by name, whatever the order.
+function composeFrames(msg, root) {
+  const byChild = new Map(msg.transforms.map((t) => [t.child_frame_id, t]));
+  const pose = new Map([[root, { p: [0, 0, 0], q: { w: 1, x: 0, y: 0, z: 0 } }]]);
+  const resolve = (name, depth = 0) => {
+    if (pose.has(name)) return pose.get(name);
+    assert.ok(depth < 20 && byChild.has(name), `frame ${name} reaches the root`);
+    const t = byChild.get(name);
+    const parent = resolve(t.parent_frame_id, depth + 1);
+    const tr = [t.translation.x, t.translation.y, t.translation.z];
+    const off = qrot(parent.q, tr);
+    const p = { p: parent.p.map((x, i) => x + off[i]), q: qmul(parent.q, t.rotation) };
+    pose.set(name, p);
+    return p;
+  };
+  for (const t of msg.transforms) resolve(t.child_frame_id);
+  return pose;
+}
+
+function assertNear(got, want, tol, what) {
+  for (let i = 0; i < 3; i++)
+    assert.ok(Math.abs(got[i] - want[i]) <= tol, `${what}[${i}]: ${got[i]} vs ${want[i]}`);
+}
+
+// One state and one FrameTransforms of the same publication: the instance is
+// paused, both channels subscribed, then stepped once.
+async function stateAndFrames(c, admin, instance) {
+  const chans = await c.next("advertise", (chs) => chs.some((ch) => ch.topic === `/fieldsim/${instance}/tf`));
+  const stateCh = chans.find((ch) => ch.topic === `/fieldsim/${instance}/state`);
+  const tfCh = chans.find((ch) => ch.topic === `/fieldsim/${instance}/tf`);
+  const schema = JSON.parse(tfCh.schema);
+  assert.equal(schema.title, "foxglove.FrameTransforms");
+  assert.equal(schema.properties.transforms.type, "array");
+  assert.equal(schema.properties.transforms.items.title, "foxglove.FrameTransform");
+  const sState = c.client.subscribe(stateCh.id);
+  const sTf = c.client.subscribe(tfCh.id);
+  await new Promise((r) => setTimeout(r, 200));
+  const t0 = Date.now() / 1000;
+  assert.equal((await admin.send({ op: "step", instance, n: 1 })).type, "reply");
+  const decode = (m) => JSON.parse(new TextDecoder().decode(m.data));
+  const state = decode(await c.next("message", (m) => m.subscriptionId === sState));
+  const tf = decode(await c.next("message", (m) => m.subscriptionId === sTf));
+  for (const t of tf.transforms) {
+    const n = Math.hypot(t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w);
+    assert.ok(Math.abs(n - 1) < 1e-12, "unit quaternion");
+    assert.ok(Number.isInteger(t.timestamp.sec) && t.timestamp.nsec >= 0 && t.timestamp.nsec < 1e9);
+    const ts = t.timestamp.sec + t.timestamp.nsec / 1e9;
+    assert.ok(Math.abs(ts - t0) < 60, "stamped with the wall clock");
+    assert.match(t.child_frame_id, new RegExp(`^fieldsim/${instance}/\\w+$`));
+  }
+  return { state, pose: composeFrames(tf, `fieldsim/${instance}/world`) };
+}
+
+test("foxglove.FrameTransforms: the composed link frames against a hand computation", async () => {
+  const admin = await adminV1();
+  // A 5-link forwarder on a fixed base with the thesis lengths given here.
+  const L = { d1: 0.786, l1: 0.153, l2: 4.118, l3: 4.229, l4: 0.24, l5: 2.0 };
+  const fw = await admin.send({ op: "create", model: "forwarder", params: { variant: "5dof", ...L } });
+  assert.equal(fw.type, "reply", JSON.stringify(fw));
+  const sh = await admin.send({ op: "create", model: "shovel" });
+  assert.equal(sh.type, "reply", JSON.stringify(sh));
+  for (const id of [fw.instance, sh.instance])
+    assert.equal((await admin.send({ op: "pause", instance: id })).type, "reply");
+  const c = connect({ protocols: [FOX, "fieldsim-token." + OBSERVER] });
+
+  {
+    const { state, pose } = await stateAndFrames(c, admin, fw.instance);
+    const [q1, q2, q3, q4] = state.q;
+    // Thesis Eq. 2.53–2.57: the stick tip (origin of the pin's frame).
+    const r = L.l1 + L.l2 * Math.cos(q2) + L.l3 * Math.cos(q2 + q3);
+    const tip = [Math.cos(q1) * r, Math.sin(q1) * r, L.d1 + L.l2 * Math.sin(q2) + L.l3 * Math.sin(q2 + q3)];
+    const f = (n) => pose.get(`fieldsim/${fw.instance}/${n}`);
+    assertNear(f("pin").p, tip, 1e-9, "forwarder stick tip by hand");
+    assertNear(f("pin").p, state.tip, 1e-9, "forwarder stick tip against the state");
+    assertNear(f("grapple").p, state.grapple, 1e-9, "forwarder grapple against the state");
+    // The pin's x axis along the elevation q2 + q3 + q4, in the arm's plane.
+    const e = q2 + q3 + q4;
+    assertNear(qrot(f("pin").q, [1, 0, 0]), [Math.cos(q1) * Math.cos(e), Math.sin(q1) * Math.cos(e), Math.sin(e)], 1e-9, "pin x axis");
+    for (const n of ["base", "swing", "boom", "stick", "pin", "head", "grapple"]) assert.ok(f(n), n);
+  }
+  {
+    const { state, pose } = await stateAndFrames(c, admin, sh.instance);
+    const [th1, th3, d4] = state.q;
+    const f = (n) => pose.get(`fieldsim/${sh.instance}/${n}`);
+    // Table 2.1 by hand: the boom foot L1 out along the swing, the shipper
+    // shaft L2 further up the 45° boom.
+    const c1 = Math.cos(th1), s1 = Math.sin(th1), k = Math.SQRT1_2;
+    assertNear(f("boom").p, [c1 * state.L1, s1 * state.L1, 0], 1e-9, "boom foot by hand");
+    const rho = state.L1 + k * state.L2;
+    assertNear(f("saddle").p, [c1 * rho, s1 * rho, k * state.L2], 1e-9, "shipper shaft by hand");
+    assertNear(f("boom").p, state.boom_foot, 1e-9, "boom foot against the state");
+    assertNear(f("saddle").p, state.saddle, 1e-9, "saddle against the state");
+    assertNear(f("handle_axis").p, state.handle_axis, 1e-9, "handle axis against the state");
+    assertNear(f("dipper").p, state.bucket, 1e-9, "bucket against the state");
+    // The handle slides d4 along the dipper frame's z from the handle axis.
+    const dz = f("dipper").p.map((x, i) => x - f("handle_axis").p[i]);
+    assert.ok(Math.abs(Math.hypot(...dz) - Math.abs(d4)) < 1e-9, "crowd extension d4");
+    void th3;
+  }
+  // Destroyed while both channels are subscribed: unadvertised, and the server goes on.
+  const c2 = connect({ protocols: [FOX, "fieldsim-token." + OBSERVER] });
+  await c2.next("advertise");
+  for (const id of [fw.instance, sh.instance]) await admin.send({ op: "destroy", instance: id });
+  await c.next("unadvertise", (ids) => ids.length === 2);
+  await c2.next("unadvertise");
+  c.client.close();
+  c2.client.close();
+  const c3 = connect({ protocols: [FOX, "fieldsim-token." + OBSERVER] });
+  await c3.next("serverInfo");
+  c3.client.close();
+  admin.close();
 });

@@ -7,6 +7,7 @@
 #include "core/integrate.h"
 #include "core/linalg.h"
 #include "forwarder.h"
+#include "fw_frames.h"
 #include "fw_hydraulics.h"
 #include "fw_kinematics.h"
 #include "fw_stability.h"
@@ -668,6 +669,10 @@ static void v_observe(const void *p, const void *s, void *o)
 {
     fs_fw_observe(p, s, o);
 }
+static unsigned v_link_frames(const void *p, const void *o, fs_link_frame *out)
+{
+    return fs_fw_link_frames(p, o, out);
+}
 
 #define CF(m, n, unit, doc)                                                                        \
     {                                                                                              \
@@ -748,6 +753,7 @@ const fs_model fs_forwarder_model = {
     .hold = v_hold,
     .step = v_step,
     .observe = v_observe,
+    .link_frames = v_link_frames,
     .command_fields = command_fields,
     .n_command_fields = sizeof command_fields / sizeof command_fields[0],
     .obs_fields = obs_fields,

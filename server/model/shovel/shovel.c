@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "core/linalg.h"
+#include "shovel_frames.h"
 #include "shovel_kin.h"
 #include "shovel_params.h"
 #include "shovel_step.h"
@@ -108,6 +109,10 @@ static void m_observe(const void *p, const void *s, void *o)
 {
     fs_shovel_observe(p, s, o);
 }
+static unsigned m_link_frames(const void *p, const void *o, fs_link_frame *out)
+{
+    return fs_sh_link_frames(p, o, out);
+}
 
 #define CF(name, type, field, count, unit, doc)                                                    \
     {                                                                                              \
@@ -193,6 +198,7 @@ const fs_model fs_shovel_model = {
     .hold = m_hold,
     .step = m_step,
     .observe = m_observe,
+    .link_frames = m_link_frames,
     .command_fields = CMD_FIELDS,
     .n_command_fields = sizeof CMD_FIELDS / sizeof CMD_FIELDS[0],
     .obs_fields = OBS_FIELDS,
