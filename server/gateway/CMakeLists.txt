@@ -22,6 +22,7 @@ add_library(fs_gateway STATIC
   gw_dispatch.c
   gw_fanout.c
   gw_fox_frames.c
+  gw_fox_publish.c
   gw_foxglove.c
   gw_http.c
   gw_idmap.c

@@ -3,9 +3,11 @@
  * a state channel (JSON, with the JSON Schema generated from the model's
  * field table by the recorder's generator) and, where the model has link
  * frames, a foxglove.FrameTransforms channel (gw_fox_frames.c),
- * subscribe/unsubscribe, messageData frames, status messages for errors. */
+ * subscribe/unsubscribe, messageData frames, status messages for errors;
+ * commands through client publishing (gw_fox_publish.c). */
 #include "gw_foxglove.h"
 #include "gw_fox_frames.h"
+#include "gw_fox_publish.h"
 #include "gw_internal.h"
 #include "rec_json.h"
 
@@ -19,6 +21,8 @@
 enum { FOX_INFO = 0, FOX_WARNING = 1, FOX_ERROR = 2 };
 /* Binary opcodes of the protocol. */
 enum { FOX_OP_MESSAGE_DATA = 0x01 };
+/* Binary opcodes from the client. */
+enum { FOX_OP_CLIENT_MESSAGE_DATA = 0x01 };
 /* The longest header read for credentials; a longer one is refused. */
 #define FOX_HDR_MAX 1024
 
@@ -32,6 +36,7 @@ typedef struct gw_fox {
     fox_chan *chans;
     unsigned n_chans, cap_chans;
     uint32_t next_chan;
+    gw_fox_clients *clients; /* the client's advertised channels (gw_fox_publish.c) */
 } gw_fox;
 
 /* ---- Credentials ----------------------------------------------------- */
@@ -98,9 +103,7 @@ static void send_status(gw_conn *c, int level, const char *message)
                  json_pack("{s:s, s:i, s:s}", "op", "status", "level", level, "message", message));
 }
 
-static void send_statusf(gw_conn *c, int level, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
-static void send_statusf(gw_conn *c, int level, const char *fmt, ...)
+void gw_fox_status(gw_conn *c, int level, const char *fmt, ...)
 {
     char text[256];
     va_list ap;
@@ -339,10 +342,11 @@ int gw_fox_open(gw_conn *c, struct lws *wsi)
     c->authed = 1;
     gw->n_authed++;
     gw_session_attach(s, c);
-    json_t *info = json_pack("{s:s, s:s, s:[], s:[], s:{s:s, s:s, s:b}, s:s}", "op", "serverInfo",
-                             "name", "fieldsimd", "capabilities", "supportedEncodings", "metadata",
-                             "role", gw_role_name(role), "token_name", name, "local_mode",
-                             gw->cfg.local_mode, "sessionId", s->sid);
+    json_t *info =
+        json_pack("{s:s, s:s, s:[s], s:[s], s:{s:s, s:s, s:b}, s:s}", "op", "serverInfo", "name",
+                  "fieldsimd", "capabilities", "clientPublish", "supportedEncodings", "json",
+                  "metadata", "role", gw_role_name(role), "token_name", name, "local_mode",
+                  gw->cfg.local_mode, "sessionId", s->sid);
     gw_conn_send(c, info);
     if (gw->directory)
         advertise_new(c);
@@ -354,6 +358,7 @@ void gw_fox_free(gw_conn *c)
     if (!c->fox)
         return;
     free(c->fox->chans);
+    gw_fox_clients_free(c->fox->clients);
     free(c->fox);
     c->fox = NULL;
 }
@@ -388,15 +393,15 @@ static void subscribe_one(gw_conn *c, const json_t *o)
     }
     fox_chan *ch = chan_by_id(c->fox, chan_id);
     if (!ch) {
-        send_statusf(c, FOX_ERROR, "subscribe: no channel %u", chan_id);
+        gw_fox_status(c, FOX_ERROR, "subscribe: no channel %u", chan_id);
         return;
     }
     if (sub_by_fox_id(s, id)) {
-        send_statusf(c, FOX_ERROR, "subscribe: subscription id %u is in use", id);
+        gw_fox_status(c, FOX_ERROR, "subscribe: subscription id %u is in use", id);
         return;
     }
     if (fox_sub(s, ch->iid, ch->tf)) {
-        send_statusf(c, FOX_ERROR, "subscribe: channel %u is already subscribed", chan_id);
+        gw_fox_status(c, FOX_ERROR, "subscribe: channel %u is already subscribed", chan_id);
         return;
     }
     gw_error e = {0};
@@ -405,19 +410,20 @@ static void subscribe_one(gw_conn *c, const json_t *o)
     if (!in || gw_mask_select(in->model->obs_fields, in->model->n_obs_fields, NULL, &all, &e)) {
         if (in)
             gw_inst_release(gw, in);
-        send_statusf(c, FOX_ERROR, "subscribe: %s", e.message);
+        gw_fox_status(c, FOX_ERROR, "subscribe: %s", e.message);
         return;
     }
     if (ch->tf && gw_fox_tf_load_params(gw, in) != 0) {
         gw_inst_release(gw, in);
-        send_statusf(c, FOX_ERROR, "subscribe: channel %u: the frames are not known here", chan_id);
+        gw_fox_status(c, FOX_ERROR, "subscribe: channel %u: the frames are not known here",
+                      chan_id);
         return;
     }
     double hz = GW_FOX_RATE_HZ < gw->cfg.max_rate_hz ? GW_FOX_RATE_HZ : gw->cfg.max_rate_hz;
     gw_sub *sub = gw_session_add_sub(gw, s, in, hz, &all, &e);
     if (!sub) {
         gw_inst_release(gw, in);
-        send_statusf(c, FOX_ERROR, "subscribe: %s", e.message);
+        gw_fox_status(c, FOX_ERROR, "subscribe: %s", e.message);
         return;
     }
     sub->fox_id = id;
@@ -471,9 +477,13 @@ void gw_fox_receive(gw_conn *c, const unsigned char *data, size_t len, int binar
             send_status(c, FOX_ERROR, "rate limit: message dropped");
         return;
     }
+    if (binary && len && data[0] == FOX_OP_CLIENT_MESSAGE_DATA) {
+        gw_fox_client_data(c, c->fox->clients, data, len);
+        return;
+    }
     if (binary) {
-        send_statusf(c, FOX_ERROR, "binary opcode 0x%02x is not supported by this server",
-                     len ? data[0] : 0);
+        gw_fox_status(c, FOX_ERROR, "binary opcode 0x%02x is not supported by this server",
+                      len ? data[0] : 0);
         return;
     }
     json_error_t je;
@@ -485,6 +495,10 @@ void gw_fox_receive(gw_conn *c, const unsigned char *data, size_t len, int binar
         on_subscribe(c, msg);
     else if (strcmp(op, "unsubscribe") == 0)
         on_unsubscribe(c, msg);
+    else if (strcmp(op, "advertise") == 0)
+        gw_fox_client_advertise(c, &c->fox->clients, msg);
+    else if (strcmp(op, "unadvertise") == 0)
+        gw_fox_client_unadvertise(c, &c->fox->clients, msg);
     else
         send_status(c, FOX_ERROR, "this server does not support that op");
     json_decref(msg);

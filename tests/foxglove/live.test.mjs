@@ -14,6 +14,7 @@ const { FoxgloveClient } = wsProtocol;
 
 const ADMIN = "foxglove-test-admin-token-0123456789abcdef";
 const OBSERVER = "foxglove-test-observer-token-0123456789abcdef";
+const OPERATOR = "foxglove-test-operator-token-0123456789abcdef";
 const FOX = FoxgloveClient.SUPPORTED_SUBPROTOCOL;
 let server, port, work;
 
@@ -27,6 +28,8 @@ function startServer() {
       tokens: [
         { name: "admin", token: ADMIN, role: "admin" },
         { name: "obs", token: OBSERVER, role: "observer" },
+        { name: "op", token: OPERATOR, role: "operator" },
+        { name: "op2", token: OPERATOR + "-2", role: "operator" },
       ],
     },
   };
@@ -205,8 +208,8 @@ test("errors come back as status messages", async () => {
   c.ws.send(JSON.stringify({ op: "getParameters", parameterNames: [] }));
   st = await c.next("status", (s) => /does not support/.test(s.message));
   assert.equal(st.level, 2);
-  c.ws.send(new Uint8Array([0x01, 1, 0, 0, 0, 0x7b, 0x7d]));
-  st = await c.next("status", (s) => /binary opcode 0x01/.test(s.message));
+  c.ws.send(new Uint8Array([0x02, 1, 0, 0, 0, 0x7b, 0x7d]));
+  st = await c.next("status", (s) => /binary opcode 0x02/.test(s.message));
   assert.equal(st.level, 2);
   // The connection survives all of that: states still arrive.
   await c.next("message", (m) => m.subscriptionId === 6);
@@ -413,5 +416,90 @@ test("foxglove.FrameTransforms: the composed link frames against a hand computat
   const c3 = connect({ protocols: [FOX, "fieldsim-token." + OBSERVER] });
   await c3.next("serverInfo");
   c3.client.close();
+  admin.close();
+});
+
+test("clientPublish: an operator drives an instance through its command topic; an observer is refused", async () => {
+  const admin = await adminV1();
+  const fw = await admin.send({ op: "create", model: "forwarder", params: { control: "joystick" } });
+  assert.equal(fw.type, "reply", JSON.stringify(fw));
+  const topic = `/fieldsim/${fw.instance}/command`;
+  const decode = (m) => JSON.parse(new TextDecoder().decode(m.data));
+  const enc = (o) => new TextEncoder().encode(typeof o === "string" ? o : JSON.stringify(o));
+  const leased = async () => {
+    const r = await admin.send({ op: "list_instances" });
+    return r.instances.find((x) => x.id === fw.instance).leased;
+  };
+
+  // The observer: its advertisement is refused, its data lands nowhere.
+  const o = connect({ protocols: [FOX, "fieldsim-token." + OBSERVER] });
+  const oInfo = await o.next("serverInfo");
+  assert.ok(oInfo.capabilities.includes("clientPublish"));
+  assert.deepEqual(oInfo.supportedEncodings, ["json"]);
+  const oChan = o.client.advertise({ topic, encoding: "json", schemaName: "fieldsim.forwarder.Command" });
+  let st = await o.next("status", (s) => /operator role/.test(s.message));
+  assert.equal(st.level, 2);
+  o.client.sendMessage(oChan, enc({ fields: { axis: [1, 0, 0] } }));
+  st = await o.next("status", (s) => /not advertised/.test(s.message));
+  assert.equal(st.level, 2);
+  assert.equal(await leased(), false, "the observer took no lease");
+
+  // The operator: advertising takes the lease; commands move the swing.
+  const c = connect({ protocols: [FOX, "fieldsim-token." + OPERATOR] });
+  const chans = await c.next("advertise", (chs) => chs.some((ch) => ch.topic === `/fieldsim/${fw.instance}/state`));
+  const stateCh = chans.find((ch) => ch.topic === `/fieldsim/${fw.instance}/state`);
+  const sub = c.client.subscribe(stateCh.id);
+  const first = decode(await c.next("message", (m) => m.subscriptionId === sub));
+  const cChan = c.client.advertise({ topic, encoding: "json", schemaName: "fieldsim.forwarder.Command" });
+  for (let k = 0; k < 50 && !(await leased()); k++) await new Promise((r) => setTimeout(r, 50));
+  assert.equal(await leased(), true, "advertising the command topic took the lease");
+
+  // Malformed frames: each answered with a status, none crashes or applies.
+  const bad = [
+    new Uint8Array([0x01]),
+    new Uint8Array([0x01, cChan, 0]),
+    Uint8Array.from([0x01, cChan, 0, 0, 0, ...enc("{not json")]),
+    Uint8Array.from([0x01, cChan, 0, 0, 0, ...enc({ fields: { no_such_field: 1 } })]),
+    Uint8Array.from([0x01, cChan, 0, 0, 0, ...enc({ fields: { axis: "fast" } })]),
+    Uint8Array.from([0x01, cChan, 0, 0, 0, ...enc({ fields: { axis: [1e400, 0, 0] } })]),
+    Uint8Array.from([0x01, cChan, 0, 0, 0, ...enc([1, 2, 3])]),
+    Uint8Array.from([0x01, 0xff, 0xff, 0xff, 0xff, ...enc({ fields: { axis: [1, 0, 0] } })]),
+  ];
+  const nStatus = () => c.seen.filter((e) => e.name === "status" && e.arg.level === 2).length;
+  const before = nStatus();
+  for (const b of bad) c.ws.send(b);
+  for (let k = 0; k < 100 && nStatus() < before + bad.length; k++) await new Promise((r) => setTimeout(r, 50));
+  assert.equal(nStatus(), before + bad.length, "one error status per malformed frame");
+  const still = decode(await c.next("message", (m) => m.subscriptionId === sub && decode(m).step > first.step));
+  assert.equal(still.seq, 0, "no malformed frame became a command");
+
+  c.client.sendMessage(cChan, enc({ fields: { axis: [0.8, 0, 0] } }));
+  const moved = decode(
+    await c.next("message", (m) => m.subscriptionId === sub && Math.abs(decode(m).q[0] - first.q[0]) > 0.01),
+  );
+  assert.ok(moved.seq >= 1, "the state shows the applied command");
+  assert.ok(moved.qd[0] > 0, "swinging the commanded way");
+
+  // A second operator cannot take over through its own advertisement.
+  const c2 = connect({ protocols: [FOX, "fieldsim-token." + OPERATOR + "-2"] });
+  await c2.next("serverInfo");
+  c2.client.advertise({ topic, encoding: "json", schemaName: "fieldsim.forwarder.Command" });
+  st = await c2.next("status", (s) => /^advertise: /.test(s.message));
+  assert.equal(st.level, 2);
+
+  // Unadvertising releases the lease; the other operator may then drive.
+  c.client.unadvertise(cChan);
+  for (let k = 0; k < 50 && (await leased()); k++) await new Promise((r) => setTimeout(r, 50));
+  assert.equal(await leased(), false, "unadvertise released the lease");
+  const c2Chan = c2.client.advertise({ topic, encoding: "json", schemaName: "fieldsim.forwarder.Command" });
+  for (let k = 0; k < 50 && !(await leased()); k++) await new Promise((r) => setTimeout(r, 50));
+  assert.equal(await leased(), true);
+  // Closing the connection releases it too.
+  void c2Chan;
+  c2.client.close();
+  for (let k = 0; k < 50 && (await leased()); k++) await new Promise((r) => setTimeout(r, 50));
+  assert.equal(await leased(), false, "closing released the lease");
+  for (const x of [o, c]) x.client.close();
+  await admin.send({ op: "destroy", instance: fw.instance });
   admin.close();
 });
