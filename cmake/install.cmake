@@ -10,6 +10,7 @@
 #   share/fieldsim/web/       the browser station
 #   share/fieldsim/config/    the shipped default configs (cyclonedds*.xml, ...)
 #   share/fieldsim/idl/       fieldsim.idl (generated: base + machine types)
+#   share/fieldsim/exercises/ the training exercises (docs/training.md)
 #   share/fieldsim/examples/  the controller examples' sources and an
 #                             out-of-tree CMakeLists.txt
 #   share/doc/fieldsim/       README and docs/
@@ -20,7 +21,7 @@ include(CMakePackageConfigHelpers)
 
 # What the shipped data dir holds, by source location.
 # (The IDL is generated: installed from the build by install_targets.cmake.)
-set(FS_DATA_DIRS "web=clients/web" "config=config")
+set(FS_DATA_DIRS "web=clients/web" "config=config" "exercises=exercises")
 
 # Build-tree staging: <build>/share/fieldsim/<name> -> the sources.
 set(_stage ${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_DATADIR}/fieldsim)

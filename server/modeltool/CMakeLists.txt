@@ -54,5 +54,6 @@ add_executable(fieldsim-model
   shovel_sim.c
   shovel_urdf.c
   replay_cli.c
-  training_cli.c)
+  training_cli.c
+  exercise_files.c)
 target_link_libraries(fieldsim-model PRIVATE fs_modeltool_util fs_ident fs_rec_columns fs_model fs_record fs_training_run fs_paths PkgConfig::JANSSON)

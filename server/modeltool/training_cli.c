@@ -5,13 +5,23 @@
  * Exit status: 0 done, 1 the run's live and offline scores differ, 2 usage
  * or an unreadable file. */
 #include <getopt.h>
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cli.h"
+#include "exercise_files.h"
 #include "report.h"
 #include "run.h"
+
+/* An exercise by path or by the name of a shipped one (exercise_files.h). */
+static int load_exercise(const char *arg, fs_exercise *ex, char *err, size_t errlen)
+{
+    char path[PATH_MAX];
+    fs_exercise_find(arg, path, sizeof path);
+    return fs_exercise_load(path, ex, err, errlen);
+}
 
 static int print_result(const fs_scorer *s, const fs_score_log *log, const char *trainee,
                         const char *recording)
@@ -55,7 +65,7 @@ int score_cli(int argc, char **argv)
     }
     char err[400];
     fs_exercise ex;
-    if (fs_exercise_load(exercise, &ex, err, sizeof err)) {
+    if (load_exercise(exercise, &ex, err, sizeof err)) {
         fprintf(stderr, "fieldsim-model score: %s\n", err);
         return 2;
     }
@@ -118,7 +128,7 @@ int report_cli(int argc, char **argv)
     }
     char err[400];
     fs_exercise ex;
-    if (fs_exercise_load(exercise, &ex, err, sizeof err)) {
+    if (load_exercise(exercise, &ex, err, sizeof err)) {
         fprintf(stderr, "fieldsim-model report: %s\n", err);
         return 2;
     }
@@ -164,7 +174,7 @@ static int exercise_check(int argc, char **argv)
     for (int i = 1; i < argc; i++) {
         char err[400];
         fs_exercise ex;
-        if (fs_exercise_load(argv[i], &ex, err, sizeof err)) {
+        if (load_exercise(argv[i], &ex, err, sizeof err)) {
             fprintf(stderr, "%s: %s\n", argv[i], err);
             rc = 2;
             continue;
@@ -211,7 +221,7 @@ static int exercise_run(int argc, char **argv)
     }
     char err[400];
     fs_exercise ex;
-    if (fs_exercise_load(argv[optind], &ex, err, sizeof err)) {
+    if (load_exercise(argv[optind], &ex, err, sizeof err)) {
         fprintf(stderr, "fieldsim-model exercise run: %s\n", err);
         return 2;
     }
@@ -238,15 +248,29 @@ static int exercise_run(int argc, char **argv)
     return rc;
 }
 
+static int exercise_list(void)
+{
+    char err[300];
+    int n = fs_exercise_list(stdout, err, sizeof err);
+    if (n < 0)
+        fprintf(stderr, "fieldsim-model exercise list: %s\n", err);
+    return n < 0 ? 1 : 0;
+}
+
 int exercise_cli(int argc, char **argv)
 {
+    if (argc == 2 && !strcmp(argv[1], "list"))
+        return exercise_list();
     if (argc >= 2 && !strcmp(argv[1], "check"))
         return exercise_check(argc - 1, argv + 1);
     if (argc >= 2 && !strcmp(argv[1], "run"))
         return exercise_run(argc - 1, argv + 1);
     fprintf(argc >= 2 && !strcmp(argv[1], "--help") ? stdout : stderr,
-            "usage: fieldsim-model exercise check FILE.json...\n"
-            "       fieldsim-model exercise run FILE.json --record OUT.mcap "
-            "[--operator good|careless] [--seed N]\n");
+            "usage: fieldsim-model exercise list\n"
+            "       fieldsim-model exercise check EXERCISE...\n"
+            "       fieldsim-model exercise run EXERCISE --record OUT.mcap "
+            "[--operator good|careless] [--seed N]\n"
+            "EXERCISE (also for score/report --exercise) is a file, or the name of a\n"
+            "shipped exercise (exercise list) found in the data dir's exercises/\n");
     return argc >= 2 && !strcmp(argv[1], "--help") ? 0 : 2;
 }

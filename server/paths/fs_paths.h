@@ -5,7 +5,8 @@
  * Two directories matter:
  *   data dir    read-only files shipped with fieldsim: the browser station
  *               ("web/"), default configs ("config/"), the IDL ("idl/"),
- *               the joystick mapping files ("mappings/"). Installed at
+ *               the joystick mapping files ("mappings/"), the training
+ *               exercises ("exercises/"). Installed at
  *               <prefix>/share/fieldsim; a build tree stages the same layout
  *               at <build>/share/fieldsim (symbolic links to the sources,
  *               made by CMake), so a binary finds it the same way in both.

@@ -9,7 +9,10 @@
 #   2. the installed fieldsimd, started from "/", serves the installed
 #      station (byte-identical to clients/web/index.html) and /healthz;
 #   3. both out-of-tree controllers drive an instance on that server over
-#      DDS (one dig cycle, lock-step) and exit 0.
+#      DDS (one dig cycle, lock-step) and exit 0;
+#   4. the installed fieldsim-model, run from "/", finds the shipped training
+#      exercises by name (exercise list, check, and a scripted run recorded
+#      and scored), byte-identical to exercises/ in the sources.
 # Loopback only, a private DDS domain, port chosen by the server.
 set -eu
 BUILD=$(cd "$1" && pwd)
@@ -76,4 +79,18 @@ for exe in "$TMP/pc/shovel-cycle" "$TMP/cm/shovel-cycle"; do
     env -u CYCLONEDDS_URI "$exe" --domain "$DOMAIN" --cycles 1 >"$TMP/ctl.log" 2>&1 ||
         { cat "$TMP/ctl.log" >&2; fail "$exe against the installed server"; }
 done
-echo "test_install: ok (temporary prefix; built with pkg-config and find_package; served from /)"
+# 4. the installed exercises, by name, from "/"
+for f in "$SRC"/exercises/*.json; do
+    name=$(basename "$f" .json)
+    cmp -s "$f" "$P/share/fieldsim/exercises/$name.json" || fail "exercise $name not installed as shipped"
+    env -u FIELDSIM_DATADIR "$P/bin/fieldsim-model" exercise list >"$TMP/list.txt" 2>&1 ||
+        { cat "$TMP/list.txt" >&2; fail "fieldsim-model exercise list"; }
+    grep -q "^$name " "$TMP/list.txt" || fail "exercise list lacks $name: $(cat "$TMP/list.txt")"
+    env -u FIELDSIM_DATADIR "$P/bin/fieldsim-model" exercise check "$name" >"$TMP/check.txt" 2>&1 ||
+        { cat "$TMP/check.txt" >&2; fail "fieldsim-model exercise check $name"; }
+done
+env -u FIELDSIM_DATADIR "$P/bin/fieldsim-model" exercise run forwarder-setpoint --record "$TMP/ex.mcap" \
+    >"$TMP/run.json" 2>"$TMP/run.log" || { cat "$TMP/run.log" >&2; fail "exercise run forwarder-setpoint"; }
+python3 -c 'import json, sys; r = json.load(open(sys.argv[1])); assert "score" in r, r' "$TMP/run.json" ||
+    fail "exercise run printed no score"
+echo "test_install: ok (temporary prefix; built with pkg-config and find_package; served from /; exercises by name)"
