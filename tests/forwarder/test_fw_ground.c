@@ -222,11 +222,13 @@ static void wheels_lift_off(void **st)
  * measure of that edge is then β* − β: tested at β* − 5° and β* − 1°, and
  * past β* the machine ends overturned. Tolerance 0.05°: the stiff tires
  * still deflect ~0.1 mm (1e-4 m / 3 m = 2e-3°) and the measure's minimum
- * edge is that one by a wide margin. */
+ * edge is that one by a wide margin. The bogies are locked (bogies = 0):
+ * the rigid box of the hand computation (free bogies: bogies_tip_on_slope). */
 static fs_fw_params tip_params(double slope)
 {
     fs_fw_params p;
     fs_fw_params_default(&p);
+    p.bogies = 0;
     p.variant = FS_FW_6DOF;
     p.control = FS_FW_CTRL_TORQUE;
     p.tool_contact = 0;
@@ -590,6 +592,229 @@ static void deterministic_on_terrain(void **st)
     assert_true(a.q[3] != 0.0);
 }
 
+/* --- bogies (fw_contact.h) ------------------------------------------------ */
+
+/* A 10 x 10 m height field (0.5 m cells) with the machine at its middle and
+ * a flat block `step` high under the front-left wheel only: nodes
+ * x, y ∈ [1, 2] m of the machine frame, so every wheel point (±1.524,
+ * ±1.562) stands on a flat patch. */
+static void step_terrain(fs_fw_params *p, double step)
+{
+    char csv[21 * 21 * 16];
+    size_t len = 0;
+    for (int j = 0; j <= 20; j++) {
+        for (int i = 0; i <= 20; i++)
+            len += (size_t)snprintf(csv + len, sizeof csv - len, "%s%g", i ? "," : "",
+                                    (i >= 12 && i <= 14 && j >= 12 && j <= 14) ? step : 0.0);
+        csv[len++] = '\n';
+    }
+    csv[len] = '\0';
+    char err[200];
+    assert_int_equal(fs_fw_params_set(p, "terrain_grid", 0, csv, err, sizeof err), 0);
+    assert_int_equal(fs_fw_params_set(p, "terrain_cell", 0.5, NULL, err, sizeof err), 0);
+    p->terrain.place_x = 5.0, p->terrain.place_y = 5.0;
+}
+
+/* Wheel loads by statics of a rigid body on four vertical supports at P:
+ * Σ F = W, Σ F x = W c_x, Σ F y = W c_y and, for the counter-rotating
+ * bogies, equal diagonals F_FL + F_RR = F_RL + F_FR (the link's moment
+ * balance, Sec. 2.2.1). */
+static void statics_loads(double W, const double c[3], double P[4][3], double F[4])
+{
+    double A[16], b[4] = {W, W * c[0], W * c[1], 0.0};
+    for (int i = 0; i < 4; i++) {
+        A[i] = 1.0;
+        A[4 + i] = P[i][0];
+        A[8 + i] = P[i][1];
+        A[12 + i] = (i == 0 || i == 2) ? 1.0 : -1.0;
+    }
+    assert_int_equal(fs_lu_solve(4, A, b, F), 0);
+}
+
+/* A bogie on a step: the front-left wheel stands on a 0.1 m block. With
+ * the bogies free the linkage takes the step up — the warp, by hand, is
+ * w = −Δ/4 (Δ e_FL = Δ/4 [(1,1,1,1) + s_x + s_y + s_w]: the first three
+ * parts move the platform, the last the bogies) — and the loads are those
+ * of the statics above at the new pose: the block loads the wheel on it no
+ * more than level ground would. Locked (bogies = 0), the platform cannot
+ * take the warp part: each wheel's deflection changes by s_i Δ/4, so its
+ * load by s_i k Δ/4 from the free machine's (k = k_z/4, Table 4.3). */
+static void bogie_on_step(void **st)
+{
+    (void)st;
+    const double step = 0.1;
+    fs_fw_params level, p;
+    fs_fw_params_default(&level);
+    level.control = FS_FW_CTRL_SETPOINT;
+    level.tool_contact = 0;
+    p = level;
+    finalize(&level);
+    step_terrain(&p, step);
+    finalize(&p);
+    fs_fw_state s0, s;
+    fs_fw_state_init(&level, &s0);
+    fs_fw_state_init(&p, &s);
+    const double W = total_mass(&p, 0.0) * p.g;
+    print_message("bogie warp on a %.2f m step: %.6f m (by hand %.6f), phi %.4f rad\n", step,
+                  s.bogie_warp, -step / 4, asin(s.bogie_warp / (L_PITCH / 2)));
+    assert_close_abs(s.bogie_warp, -step / 4, 1e-4);
+    assert_int_equal(s.bogie_stop, 0);
+    assert_close_abs(s0.bogie_warp, 0.0, 1e-12);
+    /* the platform rises by the common part Δ/4 (its tilt ~0.03 rad moves the
+     * COM-frame origin by ~1e-4 m against the wheels) */
+    assert_close_abs(s.q[0] - s0.q[0], step / 4, 2e-4);
+    double c[3], P[4][3], F[4], sum = 0.0;
+    com_of(&p, s.q, 0.0, c);
+    wheel_points(s.q, 1.2, P);
+    {
+        /* the wheels' warp shift along the base z axis, −s_i w ĉ */
+        const double cx = cos(s.q[1]), sx = sin(s.q[1]), cy = cos(s.q[2]), sy = sin(s.q[2]);
+        const double ch[3] = {sy * cx, -sx, cy * cx}, sw[4] = {1, -1, 1, -1};
+        for (int i = 0; i < 4; i++)
+            for (int r = 0; r < 3; r++)
+                P[i][r] -= sw[i] * (-step / 4) * ch[r];
+    }
+    statics_loads(W, c, P, F);
+    for (int i = 0; i < 4; i++) {
+        assert_close_rel(s.wheel_load[i], F[i], 1e-4, 1);
+        sum += s.wheel_load[i];
+    }
+    assert_close_rel(sum, W, 1e-9, 1);
+    /* Locked bogies on the same step. */
+    fs_fw_params pl = p;
+    pl.bogies = 0;
+    finalize(&pl);
+    fs_fw_state sl;
+    fs_fw_state_init(&pl, &sl);
+    const double k = p.k_z / 4.0, sw[4] = {1, -1, 1, -1};
+    for (int i = 0; i < 4; i++) {
+        print_message("wheel %d: free %.1f N, locked %.1f N (free + s k step/4 = %.1f N)\n", i,
+                      s.wheel_load[i], sl.wheel_load[i], s.wheel_load[i] + sw[i] * k * step / 4);
+        assert_close_rel(sl.wheel_load[i], s.wheel_load[i] + sw[i] * k * step / 4, 2e-3, 1);
+    }
+}
+
+/* Energy on uneven ground: without tire damping and joint friction, the
+ * machine dropped 5 cm onto the step (all wheels off, then touching down
+ * one after another with the bogies swinging) keeps its energy — kinetic +
+ * gravity + wheel springs at the balanced warp — to integration error: the
+ * quasi-static bogie is the minimum of the springs' energy over the warp,
+ * so its forces are that energy's gradient (no work from the linkage). */
+static void bogie_energy_on_step(void **st)
+{
+    (void)st;
+    fs_fw_params p;
+    fs_fw_params_default(&p);
+    p.control = FS_FW_CTRL_TORQUE;
+    p.tool_contact = 0;
+    for (int i = 0; i < 5; i++)
+        p.bj[i] = 0.0;
+    p.b_z = 0.0;
+    step_terrain(&p, 0.1);
+    finalize(&p);
+    fs_fw_state s;
+    fs_fw_state_init(&p, &s);
+    fs_fw_command c;
+    fs_fw_command_neutral(&p, &c);
+    s.q[0] += 0.15, s.q[1] += 0.01;
+    fs_fw_mech m;
+    fs_fw_mech_build(&p, 0.0, &m);
+    double e0 = fs_fw_energy(&p, &m, s.q, s.qd), emax = 0.0, wmin = 0.0, wmax = 0.0;
+    for (int i = 0; i < 3; i++)
+        e0 -= c.torque[i] * s.q[3 + i];
+    int airborne = 0;
+    for (int k = 0; k < 1500; k++) {
+        fs_fw_step(&p, &s, &c, 1e-3);
+        double e = fs_fw_energy(&p, &m, s.q, s.qd);
+        for (int i = 0; i < 3; i++)
+            e -= c.torque[i] * s.q[3 + i];
+        emax = fmax(emax, fabs(e - e0));
+        airborne += s.wheel_load[0] + s.wheel_load[1] + s.wheel_load[2] + s.wheel_load[3] == 0.0;
+        wmin = fmin(wmin, s.bogie_warp), wmax = fmax(wmax, s.bogie_warp);
+    }
+    print_message("energy drift %.3g J over 1.5 s; warp %.4f .. %.4f m\n", emax, wmin, wmax);
+    assert_int_equal(s.fault | (int)s.overturned, 0);
+    assert_true(airborne > 10);
+    assert_true(wmin < -0.02); /* the bogies took the step */
+    assert_true(emax < 0.5);   /* as wheels_lift_off: RK4 at 1 ms, ~3e5 J scale */
+}
+
+/* Free bogies on a side slope: every wheel stays loaded only while the
+ * projected COM is inside the rhombus through the bogie pivots (0, ±l_roll/2)
+ * and the axle middles (±l_pitch/2, 0) (fw_stability.c), i.e. on the
+ * downhill side |c_x'|/(l_pitch/2) + |c_y'|/(l_roll/2) <= 1 with the COM
+ * projected along gravity onto the wheels' plane, c_y' = c_y − (c_z + H) tan β:
+ *   tan β_b = (c_y + (l_roll/2)(1 − |c_x|/(l_pitch/2))) / (c_z + H),
+ * below the locked machine's tan β* = (c_y + l_roll/2)/(c_z + H) when the
+ * COM is off the middle in x — here with the arm swung 60° to the downhill
+ * side. The measure crosses zero there: at β_b − 0.3° it is positive with
+ * all four wheels loaded; at β_b + 0.3° the uphill wheel at the far end from
+ * the COM (statics: the smallest of W/4 (1 ± c_x/a ± c_y/h)) unloads first
+ * (already in the start's equilibrium, which then rests on three wheels
+ * against the bogie stop) and the machine goes over. ±0.3°: the stiff tires still tilt the
+ * platform by ~2e-3° and the arm by less. */
+static void bogies_tip_on_slope(void **st)
+{
+    (void)st;
+    fs_fw_params p0 = tip_params(0.0);
+    p0.q0[0] = -60 * D2R;
+    finalize(&p0);
+    const double q[6] = {0, 0, 0, p0.q0[0], p0.q0[1], p0.q0[2]};
+    double c[3];
+    com_of(&p0, q, p0.tip_load, c);
+    const double H = c[2] + 1.2, a = L_PITCH / 2, h = L_ROLL / 2;
+    const double bb = atan2(c[1] + h * (1 - fabs(c[0]) / a), H), bstar = atan2(c[1] + h, H);
+    print_message("free bogies: first wheel unloads at %.3f deg (locked machine tips at %.3f)\n",
+                  bb / D2R, bstar / D2R);
+    assert_true(bstar - bb > 1.0 * D2R); /* the COM sits off the middle in x */
+    const int far = c[0] > 0 ? 1 : 0;    /* RL when the COM is forward, else FL */
+    for (int side = -1; side <= 1; side += 2) {
+        fs_fw_params p = p0;
+        p.bogies = 1;
+        p.terrain.slope = bb + side * 0.3 * D2R;
+        finalize(&p);
+        fs_fw_state s;
+        fs_fw_state_init(&p, &s);
+        fs_fw_command cmd;
+        fs_fw_command_neutral(&p, &cmd);
+        int lifted = -1;
+        double theta0 = s.stability;
+        for (int i = 0; i < 2000 && lifted < 0 && !s.overturned; i++) {
+            fs_fw_step(&p, &s, &cmd, 1e-3);
+            for (int w = 0; w < 4 && lifted < 0; w++)
+                if (!(s.wheel_load[w] > 0.0))
+                    lifted = w;
+        }
+        print_message("slope %.3f deg: measure at rest %.4f deg, first lifted wheel %d (by hand "
+                      "%d), warp %.4f m\n",
+                      p.terrain.slope / D2R, theta0 / D2R, lifted, side > 0 ? far : -1,
+                      s.bogie_warp);
+        if (side < 0) {
+            assert_true(theta0 > 0.0 && s.stability > 0.0);
+            assert_int_equal(lifted, -1);
+            assert_int_equal(s.bogie_stop, 0);
+        } else {
+            assert_int_equal(lifted, far);
+            /* The platform then rolls about the rhombus edge, the bogies
+             * swing (the linkage cannot hold the moment), and it goes over
+             * before they reach their stop — where the locked machine, 8°
+             * from its own limit, stands. */
+            for (int i = 0; i < 3000 && !s.overturned; i++)
+                fs_fw_step(&p, &s, &cmd, 1e-3);
+            print_message("after the lurch: warp %.3f m, overturned %u\n", s.bogie_warp,
+                          s.overturned);
+            assert_int_equal(s.overturned, 1);
+            p.bogies = 0;
+            finalize(&p);
+            fs_fw_state_init(&p, &s);
+            for (int i = 0; i < 3000; i++)
+                fs_fw_step(&p, &s, &cmd, 1e-3);
+            assert_int_equal(s.overturned, 0);
+            assert_true(s.stability > 0.0);
+        }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -598,7 +823,8 @@ int main(void)
         cmocka_unit_test(tree_at_reach_tips),        cmocka_unit_test(settles_on_slope),
         cmocka_unit_test(grid_equals_plane),         cmocka_unit_test(tool_contact_energy),
         cmocka_unit_test(tool_contact_stops_head),   cmocka_unit_test(stability_refresh_rate),
-        cmocka_unit_test(deterministic_on_terrain),
+        cmocka_unit_test(deterministic_on_terrain),  cmocka_unit_test(bogie_on_step),
+        cmocka_unit_test(bogie_energy_on_step),      cmocka_unit_test(bogies_tip_on_slope),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

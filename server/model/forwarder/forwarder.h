@@ -57,6 +57,8 @@ typedef struct fs_fw_state {
     /* Ground contact and tip-over (fw_contact.h, fw_stability.h), at the
      * end of the last step. */
     double wheel_load[FS_FW_NWHEELS]; /* [N] */
+    double bogie_warp;                /* bogie warp w [m] (fw_contact.h) */
+    int bogie_stop;                   /* 1: the bogies at their stop */
     double tool_force[3];             /* [N], world */
     double tool_pen;                  /* deepest tool penetration [m] (< 0: above ground) */
     double tool_speed;                /* fastest tool point [m/s] */

@@ -147,6 +147,9 @@ static void wheel_geometry(const fs_fw_params *p, const fs_fw_frames *f, wheel_g
 }
 
 static const double WHEEL_SX[4] = {1, -1, -1, 1}, WHEEL_SY[4] = {1, 1, -1, -1};
+/* The bogies' warp pattern (fw_contact.h): FL and RR move down by w, RL and
+ * FR up by w. */
+static const double WHEEL_SW[4] = {1, -1, 1, -1};
 
 static void wheel_point(const wheel_geom *g, const fs_fw_frames *f, int i, double P[3], double V[3])
 {
@@ -155,6 +158,117 @@ static void wheel_point(const wheel_geom *g, const fs_fw_frames *f, int i, doubl
         P[r] = f->o[0][r] + sx * g->a[r] + sy * g->b[r] + g->e[r];
         V[r] = f->v[0][r] + sx * g->wa[r] + sy * g->wb[r] + g->we[r];
     }
+}
+
+/* Σ s_i c_i δ_i(w) over the wheels in contact, δ_i(w) = δ_i0 + s_i c_i w:
+ * the pivot moment the linkage must balance, over k (∂E/∂w). Nondecreasing
+ * in w (each term is). */
+static double warp_balance(const double pen0[4], const double c[4], double w)
+{
+    double g = 0.0;
+    for (int i = 0; i < 4; i++) {
+        const double d = pen0[i] + WHEEL_SW[i] * c[i] * w;
+        if (d > 0.0)
+            g += WHEEL_SW[i] * c[i] * d;
+    }
+    return g;
+}
+
+/* The warp w at which the bogies' pivot moments balance (warp_balance = 0),
+ * exactly: the balance is piecewise linear with breakpoints where a wheel
+ * touches or lifts, so it is evaluated at the four breakpoints and
+ * interpolated in the interval that brackets its root. Where it is zero
+ * over an interval (the bogies carry nothing), the w nearest 0 is taken:
+ * the bogies hang level. */
+static double warp_root(const double pen0[4], const double c[4])
+{
+    double bp[4];
+    for (int i = 0; i < 4; i++) {
+        double v = -WHEEL_SW[i] * pen0[i] / c[i];
+        int j = i;
+        for (; j > 0 && bp[j - 1] > v; j--)
+            bp[j] = bp[j - 1];
+        bp[j] = v;
+    }
+    double g[4];
+    for (int k = 0; k < 4; k++)
+        g[k] = warp_balance(pen0, c, bp[k]);
+    int k = 0;
+    while (k < 4 && g[k] < 0.0)
+        k++;
+    if (k == 4 || k == 0) {
+        /* Beyond the outermost breakpoint only one diagonal is in contact:
+         * the balance is linear there with slope Σ c_i² over it. */
+        const double sign = k == 0 ? -1.0 : 1.0;
+        const int e = k == 0 ? 0 : 3;
+        double slope = 0.0;
+        for (int i = 0; i < 4; i++)
+            if (WHEEL_SW[i] == sign)
+                slope += c[i] * c[i];
+        if (!(g[e] == 0.0))
+            return bp[e] - g[e] / slope;
+    }
+    if (g[k] == 0.0) {
+        int m = k;
+        while (m + 1 < 4 && g[m + 1] == 0.0)
+            m++;
+        return fmin(fmax(0.0, bp[k]), bp[m]);
+    }
+    return bp[k - 1] + (bp[k] - bp[k - 1]) * (-g[k - 1]) / (g[k] - g[k - 1]);
+}
+
+/* The four wheels at frames f: ground points, deflections and their rates,
+ * with the bogies' warp solved (fw_contact.h). */
+typedef struct wheel_set {
+    double P[4][3], pen[4], rate[4];
+    double warp, warp_rate;
+    int at_stop;
+} wheel_set;
+
+static void wheels_at(const fs_fw_params *p, const fs_fw_frames *f, wheel_set *ws)
+{
+    wheel_geom g;
+    wheel_geometry(p, f, &g);
+    const double *R = f->R[0], ch[3] = {R[2], R[5], R[8]}; /* base z axis */
+    double c[4], gx[4], gy[4], wc[3];
+    for (int i = 0; i < FS_FW_NWHEELS; i++) {
+        double V[3], h;
+        wheel_point(&g, f, i, ws->P[i], V);
+        fs_fw_ground_at(p, ws->P[i][0], ws->P[i][1], &h, &gx[i], &gy[i]);
+        ws->pen[i] = h - ws->P[i][2];
+        ws->rate[i] = gx[i] * V[0] + gy[i] * V[1] - V[2];
+        /* ∂δ_i/∂w / s_i: moving the point by −s_i w ĉ (the ground taken as
+         * its tangent plane there: exact on planes and flat patches) */
+        c[i] = fmax(ch[2] - gx[i] * ch[0] - gy[i] * ch[1], 1e-6);
+    }
+    ws->warp = ws->warp_rate = 0.0;
+    ws->at_stop = 0;
+    if (!p->bogies)
+        return;
+    const double wmax = fabs(p->wheel_xy[0][0]) * sin(p->bogie_phi_max);
+    double w = warp_root(ws->pen, c);
+    if (w > wmax || w < -wmax) {
+        w = w > 0.0 ? wmax : -wmax;
+        ws->at_stop = 1;
+    }
+    /* The warp's rate: the damper forces balanced like the springs' over
+     * the wheels in contact (zero at a stop). */
+    double num = 0.0, den = 0.0;
+    fs_v3_cross(wc, f->w[0], ch);
+    for (int i = 0; i < FS_FW_NWHEELS; i++) {
+        const double s = WHEEL_SW[i];
+        for (int r = 0; r < 3; r++)
+            ws->P[i][r] -= s * w * ch[r];
+        /* the moved point's velocity adds −s w (ω × ĉ) */
+        ws->rate[i] -= s * w * (gx[i] * wc[0] + gy[i] * wc[1] - wc[2]);
+        ws->pen[i] += s * c[i] * w;
+        if (ws->pen[i] > 0.0)
+            num += s * c[i] * ws->rate[i], den += c[i] * c[i];
+    }
+    const double wd = ws->at_stop || !(den > 0.0) ? 0.0 : -num / den;
+    for (int i = 0; i < FS_FW_NWHEELS; i++)
+        ws->rate[i] += WHEEL_SW[i] * c[i] * wd;
+    ws->warp = w, ws->warp_rate = wd;
 }
 
 /* Tool contact points: head pivot (frame 5) and the end point on a 5-link
@@ -181,16 +295,13 @@ void fs_fw_contact_forces(const fs_fw_params *p, const fs_fw_mech *m, const fs_f
     if (out)
         memset(out, 0, sizeof *out);
     if (m->nb && p->contact == FS_FW_CONTACT_WHEELS) {
-        wheel_geom g;
-        wheel_geometry(p, f, &g);
+        wheel_set ws;
+        wheels_at(p, f, &ws);
         for (int i = 0; i < FS_FW_NWHEELS; i++) {
-            double P[3], V[3], h, hx, hy;
-            wheel_point(&g, f, i, P, V);
-            fs_fw_ground_at(p, P[0], P[1], &h, &hx, &hy);
-            const double pen = h - P[2], pen_rate = hx * V[0] + hy * V[1] - V[2];
+            const double *P = ws.P[i];
             double F = 0.0;
-            if (pen > 0.0) {
-                F = p->wheel_k * pen + p->wheel_b * pen_rate;
+            if (ws.pen[i] > 0.0) {
+                F = p->wheel_k * ws.pen[i] + p->wheel_b * ws.rate[i];
                 F = F > 0.0 ? F : 0.0;
             }
             if (F > 0.0) {
@@ -202,9 +313,13 @@ void fs_fw_contact_forces(const fs_fw_params *p, const fs_fw_mech *m, const fs_f
             }
             if (out) {
                 out->wheel_load[i] = F;
-                out->wheel_pen[i] = pen;
+                out->wheel_pen[i] = ws.pen[i];
                 fs_v3_copy(out->wheel_point[i], P);
             }
+        }
+        if (out) {
+            out->bogie_warp = ws.warp;
+            out->bogie_stop = ws.at_stop;
         }
     }
     if (!p->tool_contact || !tools)
@@ -249,16 +364,11 @@ double fs_fw_contact_energy(const fs_fw_params *p, const fs_fw_mech *m, const fs
 {
     double e = 0.0;
     if (m->nb && p->contact == FS_FW_CONTACT_WHEELS) {
-        wheel_geom g;
-        wheel_geometry(p, f, &g);
-        for (int i = 0; i < FS_FW_NWHEELS; i++) {
-            double P[3], V[3], h, hx, hy;
-            wheel_point(&g, f, i, P, V);
-            fs_fw_ground_at(p, P[0], P[1], &h, &hx, &hy);
-            const double pen = h - P[2];
-            if (pen > 0.0)
-                e += 0.5 * p->wheel_k * pen * pen;
-        }
+        wheel_set ws;
+        wheels_at(p, f, &ws);
+        for (int i = 0; i < FS_FW_NWHEELS; i++)
+            if (ws.pen[i] > 0.0)
+                e += 0.5 * p->wheel_k * ws.pen[i] * ws.pen[i];
     }
     if (p->tool_contact) {
         int frame[FS_FW_NTOOL], body[FS_FW_NTOOL];

@@ -16,6 +16,26 @@
  * friction that the base's fixed x, y and yaw (the thesis drops those rows,
  * Sec 3.3) imply. A wheel with δ ≤ 0 carries nothing: it has lifted off.
  *
+ * Bogies (bogies = 1, Sec. 2.2.1): each side's two wheels sit on a bogie
+ * pivoted on the platform, and the two bogies are linked so that they
+ * counter-rotate (at a fixed piston, the left turning by φ turns the right
+ * by −φ). The four wheels then move, relative to the platform, by the warp
+ * w = (b_l/2) sin φ along the base z axis, b_l/2 = l_pitch/2 the pivot to
+ * wheel distance: FL and RR down by w, RL and FR up by w (s = +1, −1, +1, −1
+ * in the order below). The linkage and bogies are massless and frictionless
+ * (quasi-static): w is where the pivot moments balance, Σ s_i c_i F_i = 0
+ * with c_i = ∂δ_i/∂w / s_i (= 1 on level ground) — on level ground the loads
+ * of the two diagonals are equal, F_FL + F_RR = F_RL + F_FR, whatever the
+ * ground's unevenness under them. With the springs alone that is the
+ * minimum over w of the springs' energy, found exactly (the balance is
+ * piecewise linear in w); the dampers' share is balanced the same way,
+ * giving ẇ. Beyond the bogie stop |φ| ≤ bogie_phi_max the linkage is rigid
+ * and passes the unbalanced moment to the platform. The bogie's small
+ * horizontal shift (b_l/2)(1 − cos φ) is neglected (< 1 % of b_l/2 for
+ * |φ| < 0.14 rad). A planar deflection pattern (z, roll, pitch on level
+ * ground) has no warp, so the level-ground linearisation above is the same
+ * with bogies or without (bogies = 0: the wheels fixed to the platform).
+ *
  * Tool (every variant): penalty contacts of the head pivot (frame 5) and the
  * grapple point (frame 6; the stick tip on a 3-link arm) with the ground:
  * normal force max(0, k_g δ + b_g δ̇) along the ground normal, with δ the
@@ -62,6 +82,8 @@ typedef struct fs_fw_contact {
     double tool_pen[FS_FW_NTOOL];         /* tool penetrations along the normal [m] */
     double tool_point[FS_FW_NTOOL][3];
     double tool_f[FS_FW_NTOOL][3]; /* each tool contact's force, world [N] */
+    double bogie_warp;             /* w [m]: FL, RR down, RL, FR up (0 without bogies) */
+    int bogie_stop;                /* 1: the bogies are at their stop (rigid) */
 } fs_fw_contact;
 
 /* Ground height under machine-frame (x, y) in the model's own frame (the

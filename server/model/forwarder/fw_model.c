@@ -89,6 +89,7 @@ void fs_fw_state_init(const fs_fw_params *p, fs_fw_state *s)
         for (int i = 0; i < p->nb; i++)
             s->tau[i] = T[i];
         memcpy(s->wheel_load, ct.wheel_load, sizeof s->wheel_load);
+        s->bogie_warp = ct.bogie_warp, s->bogie_stop = ct.bogie_stop;
         memcpy(s->tool_force, ct.tool_force, sizeof s->tool_force);
         fs_fw_mass_state_at(p, &m, &f, &ms);
         double fr[3] = {ct.tool_force[0], ct.tool_force[1], ct.tool_force[2] - ms.mass * p->g};
@@ -341,6 +342,7 @@ static void end_of_step(step_ctx *c, fs_fw_state *s, double dt)
     for (int i = 0; i < nb; i++)
         s->tau[i] = Tg[i];
     memcpy(s->wheel_load, ct.wheel_load, sizeof s->wheel_load);
+    s->bogie_warp = ct.bogie_warp, s->bogie_stop = ct.bogie_stop;
     memcpy(s->tool_force, ct.tool_force, sizeof s->tool_force);
     s->tool_pen = fmax(ct.tool_pen[0], p->n_arm == 5 ? ct.tool_pen[1] : -1e300);
     /* How fast a tool point can close on the ground (the next step skips

@@ -86,6 +86,8 @@ void fs_fw_params_default(fs_fw_params *p)
     p->bogie_b = 0.946;     /* Sec. 2.2.1 */
     p->bogie_link = 0.40;   /* [P] side link, not given (Sec. 2.2.1) */
     p->bogie_radius = 0.25; /* [P] bogie pivot to side-link hinge, not given */
+    p->bogies = 1;          /* Sec. 2.2.1: the machine's bogies counter-rotate */
+    p->bogie_phi_max = 0.2; /* [P] ±11.5°: a wheel rises or drops 0.30 m against the platform */
     p->contact = FS_FW_CONTACT_WHEELS;
     p->tool_contact = 1;
     p->wheel_depth = 1.2; /* [P] base COM 1.2 m above the ground (6 x 3.1 x 1.5 m box on
@@ -215,6 +217,8 @@ static const param_entry entries[] = {
     F(bogie_b, 1e-3, 10),
     F(bogie_link, 1e-3, 10),
     F(bogie_radius, 1e-3, 10),
+    I(bogies, 0, 1),
+    F(bogie_phi_max, 0, 1.0),
     NI("contact", contact, 0, 1),
     I(integrator, 0, 1),
     I(tool_contact, 0, 1),

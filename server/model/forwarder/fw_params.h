@@ -93,10 +93,13 @@ typedef struct fs_fw_params {
     double k_z, k_roll, k_pitch; /* [N/m], [N m/rad] */
     double b_z, b_roll, b_pitch; /* [N s/m], [N m s/rad] */
 
-    /* --- bogies, Sec. 2.2.1 (fw_bogie.h; base kinematics only) ------------ */
-    double bogie_b;      /* connecting link AB [m] */
-    double bogie_link;   /* side link l [m] */
-    double bogie_radius; /* bogie radius r [m] */
+    /* --- bogies, Sec. 2.2.1 (fw_bogie.h kinematics; fw_contact.h dynamics) - */
+    double bogie_b;       /* connecting link AB [m] */
+    double bogie_link;    /* side link l [m] */
+    double bogie_radius;  /* bogie radius r [m] */
+    int bogies;           /* 1: the wheels on counter-rotating bogies; 0: fixed to the
+                             platform (contact = wheels only) */
+    double bogie_phi_max; /* bogie stop: largest |φ| relative to the platform [rad] */
 
     /* --- ground and contacts (fw_terrain.h, fw_contact.h) ---------------- */
     int contact;           /* fs_fw_contact_mode (6/8-dof) */

@@ -135,6 +135,22 @@ int fs_fw_support_polygon(const fs_fw_params *p, const fs_fw_mech *m, const fs_f
 {
     const int wheels = m->nb && p->contact == FS_FW_CONTACT_WHEELS;
     int n = 0;
+    if (wheels && p->bogies && !ct->bogie_stop && ct->wheel_load[0] > 0.0 &&
+        ct->wheel_load[1] > 0.0 && ct->wheel_load[2] > 0.0 && ct->wheel_load[3] > 0.0) {
+        /* Free counter-rotating bogies (fw_contact.h): the diagonals carry
+         * equal loads, so with the loads of a rigid body's statics
+         * F_i = W/4 (1 ± c_x/(l_pitch/2) ± c_y/(l_roll/2)) every wheel is
+         * loaded only while the COM lies inside the rhombus through the
+         * midpoints of the sides — the bogie pivots (left, right) and the
+         * middles of the front and rear axles. That is the support polygon
+         * until a wheel lifts and the bogies run to their stop. */
+        for (int i = 0; i < 4; i++) {
+            const double *a = ct->wheel_point[i], *b = ct->wheel_point[(i + 1) % 4];
+            for (int r = 0; r < 3; r++)
+                pts[i][r] = 0.5 * (a[r] + b[r]);
+        }
+        return 4;
+    }
     for (int i = 0; i < 4; i++) {
         if (wheels) {
             if (ct->wheel_load[i] > 0.0)
