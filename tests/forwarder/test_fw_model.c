@@ -559,6 +559,39 @@ static void observation_matches_kinematics(void **s)
     assert_close_rel(o.power[1], o.tau[1] * st.qd[1], 1e-12, 1e-9);
 }
 
+/* The published valve drop with check valves and the 10 % line-loss
+ * derating, by hand in the thesis's units and order: Sec 5.3 derates the
+ * drops of Eq. 5.83–5.85 (P_op − |Δp|) by 10 %, the two check valves in
+ * series (Sec 5.3.1) then take 2 (Q/k)² [bar, Q in L/min]. The same number
+ * as the sizing's fs_valve_dp (one formula for both). */
+static void observation_valve_drop_derated(void **s)
+{
+    (void)s;
+    fs_fw_params p = hydraulic(FS_FW_5DOF, 0);
+    p.control = FS_FW_CTRL_JOYSTICK;
+    p.check_valves = 1;
+    p.line_derate = 0.1;
+    char err[128];
+    assert_int_equal(fs_fw_params_finalize(&p, err, sizeof err), 0);
+    fs_fw_state st;
+    fs_fw_command c;
+    fs_fw_state_init(&p, &st);
+    fs_fw_command_neutral(&p, &c);
+    c.axis[0] = 0.6, c.axis[1] = 0.3, c.axis[2] = 0.8;
+    for (int k = 0; k < 700; k++)
+        fs_fw_step(&p, &st, &c, 1e-3);
+    fs_fw_obs o;
+    fs_fw_observe(&p, &st, &o);
+    for (int i = 0; i < 3; i++) {
+        const double q_lpm = o.flow[i] * 60.0 * 1000.0, pop_bar = p.p_supply / 1e5;
+        const double dp_bar = fabs(o.dp[i]) / 1e5;
+        const double check_bar = 2.0 * (q_lpm / p.k_check) * (q_lpm / p.k_check);
+        const double by_hand = (0.9 * (pop_bar - dp_bar) - check_bar) * 1e5;
+        assert_true(check_bar > 0.01); /* the check valves' share is in play */
+        assert_close_rel(o.valve_dp[i], by_hand, 1e-12, 1e-3);
+    }
+}
+
 static void six_dof_setpoint_settles(void **s)
 {
     (void)s;
@@ -719,6 +752,7 @@ int main(void)
         cmocka_unit_test(joystick_joint_mode),
         cmocka_unit_test(joystick_cartesian_mode),
         cmocka_unit_test(observation_matches_kinematics),
+        cmocka_unit_test(observation_valve_drop_derated),
         cmocka_unit_test(six_dof_setpoint_settles),
         cmocka_unit_test(hostile_commands),
         cmocka_unit_test(params_validation),

@@ -11,6 +11,7 @@
 #include "fw_hydraulics.h"
 #include "fw_kinematics.h"
 #include "fw_stability.h"
+#include "profile.h"
 
 #define HOLD_PRESSURE 20.0e5 /* [P] lower-chamber pressure of a held load */
 #define TREE_MAX      1.0e4  /* [P] heaviest tree the head takes [kg] */
@@ -589,15 +590,14 @@ void fs_fw_observe(const fs_fw_params *p, const fs_fw_state *s, fs_fw_obs *o)
     o->piston[0] = k.x[1], o->piston[1] = k.x[2];
     o->piston_rate[0] = k.xd[1], o->piston_rate[1] = k.xd[2];
     const double dsw = fs_fw_swing_displacement(p);
+    const fs_valve_spec valve = fs_profile_valve_spec(p);
     const double area[3] = {dsw, p->area_b, p->area_s}; /* average areas (Eq. 5.49–5.51) */
     for (int i = 0; i < 3; i++) {
         double f = o->tau[i] / k.dxdq[i];
         o->actuator_force[i] = i == 0 ? o->tau[0] / p->gear_ratio : f;
         o->dp[i] = f / area[i];
         o->flow[i] = area[i] * k.xd[i];
-        double qlpm = o->flow[i] * 6.0e4;
-        double check = p->check_valves ? 2.0 * (qlpm / p->k_check) * (qlpm / p->k_check) : 0.0;
-        o->valve_dp[i] = (p->p_supply - fabs(o->dp[i]) - check * 1e5) * (1.0 - p->line_derate);
+        o->valve_dp[i] = fs_valve_dp(&valve, o->dp[i], o->flow[i]); /* Eq. 5.83–5.87 */
         o->power[i] = o->tau[i] * o->qd[i];
         if (p->control == FS_FW_CTRL_HYDRAULIC) {
             o->p_a[i] = s->pr[2 * i];

@@ -29,11 +29,16 @@ void fs_profile_actuators(const fs_fw_params *p, fs_cylinder *boom, fs_cylinder 
                               .ratio = p->gear_ratio,
                               .q_min = p->q1_min,
                               .q_max = p->q1_max};
-    *valve = (fs_valve_spec){.c = p->c_valve,
-                             .k_check = p->k_check,
-                             .check_valves = p->check_valves,
-                             .p_supply = p->p_supply,
-                             .line_derate = p->line_derate};
+    *valve = fs_profile_valve_spec(p);
+}
+
+fs_valve_spec fs_profile_valve_spec(const fs_fw_params *p)
+{
+    return (fs_valve_spec){.c = p->c_valve,
+                           .k_check = p->k_check,
+                           .check_valves = p->check_valves,
+                           .p_supply = p->p_supply,
+                           .line_derate = p->line_derate};
 }
 
 int fs_profile_setup_init(fs_profile_setup *s, const fs_fw_params *p, double load, double roll,

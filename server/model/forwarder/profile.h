@@ -40,6 +40,11 @@ typedef struct fs_profile_setup {
     double load, roll, pitch; /* [kg], [rad], [rad] */
 } fs_profile_setup;
 
+/* The valve of a parameter set: c, k, check valves, P_op and the line-loss
+ * derating (valves.h: the one home of the valve-drop formula, used by the
+ * sizing and by the model's published valve_dp alike). */
+fs_valve_spec fs_profile_valve_spec(const fs_fw_params *p);
+
 /* Cylinders, swing motor and valve of a parameter set (areas, δ, P_op,
  * c, k, check valves and derating are read from p). */
 void fs_profile_actuators(const fs_fw_params *p, fs_cylinder *boom, fs_cylinder *stick,

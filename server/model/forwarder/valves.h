@@ -12,8 +12,13 @@
  * k_cv in (L/min)/√bar. The functions take and return SI (Pa, m³/s).
  *
  * Interpretation choices (the thesis is terse): the 10 % line-loss derating
- * ("decrease by 10 %") scales the pressure left after the actuator, before
- * the check valves take their share; when Δp_v < 0 the load needs more than
+ * scales the pressure left after the actuator, before the check valves take
+ * their share — Sec 5.3 derates "these estimates", the valve drops of
+ * Eq. 5.83–5.85 (P_op − |Δp|), by 10 % "to allow for pressure drops in the
+ * transmission lines", and the check valves come later (Sec 5.3.1) as a
+ * drop of their own in series. This is the one home of the formula: the
+ * sizing (profile.c) and the model's published valve_dp (fw_model.c) both
+ * call fs_valve_dp. When Δp_v < 0 the load needs more than
  * the supply gives and the capacity is taken as −c·√|Δp_v|, so the margin
  * stays continuous and negative (inadequate) even at zero flow.
  *
