@@ -135,6 +135,38 @@ static void anchored_trig_matches_libm(void **s)
     }
 }
 
+/* The fast path's shapes compiled with Table 3.1's twists and origin kinds
+ * as constants (fs_fw_mech.table_links) give the very bits of the same code
+ * reading them from the mechanism: bias, M under both rules, every variant
+ * and base mode, with and without load. */
+static void compiled_shapes_bit_identical(void **s)
+{
+    (void)s;
+    uint64_t seed = 11;
+    for (size_t v = 0; v < sizeof variants / sizeof variants[0]; v++) {
+        fs_fw_params p = make(variants[v].v, variants[v].b, FS_FW_CTRL_TORQUE);
+        for (double load = 0; load <= 1500; load += 1500) {
+            fs_fw_mech m, g;
+            fs_fw_mech_build(&p, load, &m);
+            assert_true(m.table_links); /* every variant is Table 3.1's arm */
+            g = m;
+            g.table_links = 0;
+            for (int trial = 0; trial < 50; trial++) {
+                double q[8], qd[8], T[8], h1[8], h2[8], M1[64], M2[64];
+                random_state(&p, &seed, q, qd, T);
+                fs_fw_bias_fast(&m, q, qd, h1);
+                fs_fw_bias_fast(&g, q, qd, h2);
+                assert_memory_equal(h1, h2, sizeof(double) * (size_t)p.n);
+                for (int sym = 0; sym < 2; sym++) {
+                    fs_fw_mass_matrix_crba(&m, q, sym, M1);
+                    fs_fw_mass_matrix_crba(&g, q, sym, M2);
+                    assert_memory_equal(M1, M2, sizeof(double) * (size_t)(p.n * p.n));
+                }
+            }
+        }
+    }
+}
+
 static void mass_matrix_spd(void **s)
 {
     (void)s;
@@ -741,6 +773,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(inverse_forward_identity),
         cmocka_unit_test(mass_matrix_spd),
+        cmocka_unit_test(compiled_shapes_bit_identical),
         cmocka_unit_test(anchored_trig_matches_libm),
         cmocka_unit_test(hydraulic_holds_load),
         cmocka_unit_test(hydraulic_flow_limited_speed),

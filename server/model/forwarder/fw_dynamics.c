@@ -92,6 +92,20 @@ static void build_arm(const fs_fw_params *p, int n_arm, double load, int complia
     fs_m3_identity(m->rw0);
 }
 
+/* Which compiled shape of fw_eval.c the mechanism is (fs_fw_mech.layout, table_links). */
+static void set_layout(fs_fw_mech *m)
+{
+    static const int tw[5] = {0, 1, 0, 0, 2}, px[5] = {0, 1, 1, 1, 1};
+    int table = 1;
+    for (int i = 0; i < m->n_arm; i++)
+        table &= m->twist[i] == tw[i] && m->p_on_x[i] == px[i];
+    m->table_links = table;
+    if (m->n_arm == 5)
+        m->layout = m->nb ? FS_FW_LAYOUT_ARM5_BASE : FS_FW_LAYOUT_ARM5;
+    else
+        m->layout = m->nb ? FS_FW_LAYOUT_ARM3_BASE : FS_FW_LAYOUT_ARM3;
+}
+
 void fs_fw_mech_build(const fs_fw_params *p, double load, fs_fw_mech *m)
 {
     build_arm(p, p->n_arm, load, p->compliant, m);
@@ -107,6 +121,7 @@ void fs_fw_mech_build(const fs_fw_params *p, double load, fs_fw_mech *m)
         fs_m3_mul(m->rw0, ry, rx);
     }
     m->n = m->nb + m->n_arm;
+    set_layout(m);
 }
 
 void fs_fw_mech_fixed(const fs_fw_params *p, double load, double roll, double pitch, fs_fw_mech *m)
@@ -117,6 +132,7 @@ void fs_fw_mech_fixed(const fs_fw_params *p, double load, double roll, double pi
     fs_rot_y(ry, pitch);
     fs_m3_mul(m->rw0, ry, rx);
     m->n = m->n_arm;
+    set_layout(m);
 }
 
 /* Rw0 = Ry(qy) Rx(qx) (Eq. 3.54). */

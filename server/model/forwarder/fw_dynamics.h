@@ -26,6 +26,10 @@
 
 #define FS_FW_NMAX 8
 
+/* The shapes the fast path has compiled code for (fw_eval.c): a 5- or 3-link arm on a sprung
+ * base or a fixed one (every variant is one of them). */
+enum { FS_FW_LAYOUT_ARM5_BASE = 0, FS_FW_LAYOUT_ARM5, FS_FW_LAYOUT_ARM3_BASE, FS_FW_LAYOUT_ARM3 };
+
 typedef struct fs_fw_mech {
     fs_chain chain; /* arm; on a compliant base link 0 sits at p01 */
     int n_arm, nb, n;
@@ -46,6 +50,9 @@ typedef struct fs_fw_mech {
      * (xx, yy, zz, xy, yz, xz). Derived by fs_fw_mech_build from chain.link;
      * whoever changes a link's mass properties afterwards must rebuild. */
     double lh[5][3], lio[5][6];
+    int layout;      /* FS_FW_LAYOUT_*, from n_arm and nb (set by the builders) */
+    int table_links; /* 1: twist and p_on_x are Table 3.1's (0, +π/2, 0, 0, −π/2; links 2.. on
+                        their parent's x axis), which fw_eval.c has compiled in */
 } fs_fw_mech;
 
 /* The mechanism of p's variant carrying `load` kg: lumped at the stick tip

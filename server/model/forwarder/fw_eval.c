@@ -122,9 +122,10 @@ static void kin_fill(const fs_fw_mech *m, const double *q, fs_fw_kin *k, fs_fw_e
 
 /* V + G (+ friction) by one Newton–Euler pass with q̈ = 0 (thesis Sec. 3.1, Eq. 3.4–3.31; Sec. 3.3,
  * Eq. 3.53–3.72, App. B, docs/models.md F3); the same recursion as fs_chain_rne and fs_fw_ne. */
-static void bias(const fs_fw_mech *m, const fs_fw_kin *k, const double *qd, double *h)
+static inline __attribute__((always_inline)) void bias_n(const fs_fw_mech *m, const fs_fw_kin *k,
+                                                         const double *qd, double *h, const int nb,
+                                                         const int na, const int *tw, const int *px)
 {
-    const int nb = m->nb, na = m->n_arm;
     const double g = m->g;
     double w[3], wd[3], vd[3];
     const double *qad = qd + nb;
@@ -147,13 +148,14 @@ static void bias(const fs_fw_mech *m, const fs_fw_kin *k, const double *qd, doub
     const double vd0[3] = {vd[0], vd[1], vd[2]};
 
     double F[FS_CHAIN_MAX_LINKS][3], N[FS_CHAIN_MAX_LINKS][3];
+#pragma GCC unroll 8
     for (int i = 0; i < na; i++) {
         const double *P = m->p_link[i], c = k->c[i], sn = k->s[i];
-        const int kind = m->twist[i];
+        const int kind = tw[i];
         const fs_link *l = &m->chain.link[i];
         double t1[3], t2[3], acc[3], wn[3], wdn[3], vdn[3];
-        cross_aP(t1, wd, P, m->p_on_x[i]);
-        cross_aP(t2, w, P, m->p_on_x[i]);
+        cross_aP(t1, wd, P, px[i]);
+        cross_aP(t2, w, P, px[i]);
         fs_v3_cross(acc, w, t2);
         fs_v3_add(acc, acc, t1);
         fs_v3_add(acc, acc, vd);
@@ -180,13 +182,14 @@ static void bias(const fs_fw_mech *m, const fs_fw_kin *k, const double *qd, doub
         fs_v3_add(N[i], N[i], t1);
     }
     double f[3] = {0, 0, 0}, n[3] = {0, 0, 0};
+#pragma GCC unroll 8
     for (int i = na - 1; i >= 0; i--) {
         const fs_link *l = &m->chain.link[i];
         double fo[3] = {0, 0, 0}, no[3] = {0, 0, 0}, t[3];
         if (i < na - 1) {
-            rot(m->twist[i + 1], k->c[i + 1], k->s[i + 1], f, fo);
-            rot(m->twist[i + 1], k->c[i + 1], k->s[i + 1], n, no);
-            cross_Pa(t, m->p_link[i + 1], fo, m->p_on_x[i + 1]);
+            rot(tw[i + 1], k->c[i + 1], k->s[i + 1], f, fo);
+            rot(tw[i + 1], k->c[i + 1], k->s[i + 1], n, no);
+            cross_Pa(t, m->p_link[i + 1], fo, px[i + 1]);
             fs_v3_add(no, no, t);
         }
         fs_v3_cross(t, l->com, F[i]);
@@ -199,8 +202,8 @@ static void bias(const fs_fw_mech *m, const fs_fw_kin *k, const double *qd, doub
         return;
     /* Body 0 and the base rows (Eq. 3.61–3.66), as in fs_fw_ne. */
     double f0[3], n0[3], t[3], iw[3], iwd[3];
-    rot(m->twist[0], k->c[0], k->s[0], f, f0);
-    rot(m->twist[0], k->c[0], k->s[0], n, n0);
+    rot(tw[0], k->c[0], k->s[0], f, f0);
+    rot(tw[0], k->c[0], k->s[0], n, n0);
     fs_v3_cross(t, m->p_link[0], f0);
     fs_v3_add(n0, n0, t);
     fs_m3_mulv(iwd, m->i0, wd0);
@@ -324,13 +327,17 @@ static inline void base_block_exact(const sp_inertia *I, const double e[3], cons
 }
 
 /* ic[j] = bodies j..na-1 about the origin of frame j, in frame j. */
-static inline void composites(const fs_fw_mech *m, const fs_fw_kin *k, sp_inertia *ic)
+static inline __attribute__((always_inline)) void composites_n(const fs_fw_mech *m,
+                                                               const fs_fw_kin *k, sp_inertia *ic,
+                                                               const int na, const int *tw,
+                                                               const int *px)
 {
-    for (int j = m->n_arm - 1; j >= 0; j--) {
+#pragma GCC unroll 8
+    for (int j = na - 1; j >= 0; j--) {
         sp_inertia *d = &ic[j];
-        if (j < m->n_arm - 1)
-            sp_to_parent(m->twist[j + 1], k->c[j + 1], k->s[j + 1], m->p_link[j + 1],
-                         m->p_on_x[j + 1], &ic[j + 1], d);
+        if (j < na - 1)
+            sp_to_parent(tw[j + 1], k->c[j + 1], k->s[j + 1], m->p_link[j + 1], px[j + 1],
+                         &ic[j + 1], d);
         else
             memset(d, 0, sizeof *d);
         d->m += m->chain.link[j].mass;
@@ -341,18 +348,22 @@ static inline void composites(const fs_fw_mech *m, const fs_fw_kin *k, sp_inerti
     }
 }
 
+/* composites_n with the shape arguments of the other two (nb unused). */
+#define composites_nb(m, k, ic, nb, na, tw, px) composites_n(m, k, ic, na, tw, px)
+
 /* CRBA with the composite inertias in each link's own frame (Featherstone's
  * form): the link rotations stay sparse (rot()), a link's own inertia about
  * its origin is a constant of the mechanism (fs_fw_mech.lio), and the
  * column of joint j is its composite force I_j ẑ carried down the chain.
  * M[hi][lo] = s_loᵀ I_hi s_hi, the coefficient of q̈_lo in the equation of
  * the outer coordinate hi. */
-static void crba(const fs_fw_mech *m, const fs_fw_kin *k, int thesis_sym, double *M)
+static inline __attribute__((always_inline)) void crba_n(const fs_fw_mech *m, const fs_fw_kin *k,
+                                                         int thesis_sym, double *M, const int nb,
+                                                         const int na, const int *tw, const int *px)
 {
-    const int nb = m->nb, na = m->n_arm, n = m->n;
-
+    const int n = nb + na;
     sp_inertia ic[FS_CHAIN_MAX_LINKS];
-    composites(m, k, ic);
+    composites_n(m, k, ic, na, tw, px);
 
     /* Base columns (compliant): motion directions a and, for the thesis's
      * faithful base equations, row covectors r (thesis Sec. 3.3, Eq. 3.53–3.72, App. B,
@@ -381,19 +392,21 @@ static void crba(const fs_fw_mech *m, const fs_fw_kin *k, int thesis_sym, double
     /* Arm rows: the composite force of joint j, I_j ẑ = (io ẑ, ẑ × h), in
      * frame j, then in frames j-1 … 0 (arm columns: its z moment there) and
      * in the base frame (base columns). */
+#pragma GCC unroll 8
     for (int j = 0; j < na; j++) {
         const int hi = nb + j;
         const sp_inertia *I = &ic[j];
         double nn[3] = {I->io[5], I->io[4], I->io[2]}, ff[3] = {-I->h[1], I->h[0], 0.0};
         M[hi * n + hi] = nn[2];
+#pragma GCC unroll 8
         for (int l = j - 1; l >= 0; l--) {
-            force_to_parent(m->twist[l + 1], k->c[l + 1], k->s[l + 1], m->p_link[l + 1],
-                            m->p_on_x[l + 1], nn, ff);
+            force_to_parent(tw[l + 1], k->c[l + 1], k->s[l + 1], m->p_link[l + 1], px[l + 1], nn,
+                            ff);
             M[hi * n + nb + l] = M[(nb + l) * n + hi] = nn[2];
         }
         if (!nb)
             continue;
-        force_to_parent(m->twist[0], k->c[0], k->s[0], m->p_link[0], m->p_on_x[0], nn, ff);
+        force_to_parent(tw[0], k->c[0], k->s[0], m->p_link[0], px[0], nn, ff);
         /* a_loᵀ (nn, ff) with the zero and unit entries of a_lo left out
          * (the same numbers as the full dot products). */
         if (m->exact) {
@@ -413,7 +426,7 @@ static void crba(const fs_fw_mech *m, const fs_fw_kin *k, int thesis_sym, double
      * number. */
     if (nb) {
         sp_inertia all;
-        sp_to_parent(m->twist[0], k->c[0], k->s[0], m->p_link[0], m->p_on_x[0], &ic[0], &all);
+        sp_to_parent(tw[0], k->c[0], k->s[0], m->p_link[0], px[0], &ic[0], &all);
         all.m += m->m0;
         all.io[0] += m->i0[0], all.io[1] += m->i0[4], all.io[2] += m->i0[8];
         all.io[3] += m->i0[1], all.io[4] += m->i0[5], all.io[5] += m->i0[2];
@@ -431,6 +444,55 @@ static void crba(const fs_fw_mech *m, const fs_fw_kin *k, int thesis_sym, double
                 M[i * n + j] = fs_v3_dot(rw[r], an[c]) + fs_v3_dot(rv[r], af[c]);
             }
     }
+}
+
+/* bias, composites and CRBA compiled for each shape (fs_fw_mech.layout): the loop bounds are
+ * constants and, for Table 3.1's links (table_links), so are the twists and origin kinds, so
+ * their branches fold away. The operations and their order stay those of the loops above: the
+ * results are bit-identical (test_fw_dynamics). */
+static const int TW5[5] = {0, 1, 0, 0, 2}, PX5[5] = {0, 1, 1, 1, 1};
+
+#define FS_FW_SHAPES(CALL, m, ...)                                                                 \
+    switch ((m)->layout) {                                                                         \
+    case FS_FW_LAYOUT_ARM5_BASE:                                                                   \
+        if ((m)->table_links)                                                                      \
+            CALL(__VA_ARGS__, 3, 5, TW5, PX5);                                                     \
+        else                                                                                       \
+            CALL(__VA_ARGS__, 3, 5, (m)->twist, (m)->p_on_x);                                      \
+        break;                                                                                     \
+    case FS_FW_LAYOUT_ARM5:                                                                        \
+        if ((m)->table_links)                                                                      \
+            CALL(__VA_ARGS__, 0, 5, TW5, PX5);                                                     \
+        else                                                                                       \
+            CALL(__VA_ARGS__, 0, 5, (m)->twist, (m)->p_on_x);                                      \
+        break;                                                                                     \
+    case FS_FW_LAYOUT_ARM3_BASE:                                                                   \
+        if ((m)->table_links)                                                                      \
+            CALL(__VA_ARGS__, 3, 3, TW5, PX5);                                                     \
+        else                                                                                       \
+            CALL(__VA_ARGS__, 3, 3, (m)->twist, (m)->p_on_x);                                      \
+        break;                                                                                     \
+    default:                                                                                       \
+        if ((m)->table_links)                                                                      \
+            CALL(__VA_ARGS__, 0, 3, TW5, PX5);                                                     \
+        else                                                                                       \
+            CALL(__VA_ARGS__, 0, 3, (m)->twist, (m)->p_on_x);                                      \
+        break;                                                                                     \
+    }
+
+static void bias(const fs_fw_mech *m, const fs_fw_kin *k, const double *qd, double *h)
+{
+    FS_FW_SHAPES(bias_n, m, m, k, qd, h)
+}
+
+static void composites(const fs_fw_mech *m, const fs_fw_kin *k, sp_inertia *ic)
+{
+    FS_FW_SHAPES(composites_nb, m, m, k, ic)
+}
+
+static void crba(const fs_fw_mech *m, const fs_fw_kin *k, int thesis_sym, double *M)
+{
+    FS_FW_SHAPES(crba_n, m, m, k, thesis_sym, M)
 }
 
 void fs_fw_mass_matrix_crba(const fs_fw_mech *m, const double *q, int thesis_sym, double *M)
@@ -460,8 +522,9 @@ void fs_fw_mass_diagonal_gravity(const fs_fw_mech *m, const double *q, double *m
             mdiag[i] = M[i * m->n + i];
         return;
     }
-    /* Fixed base: the diagonal is each composite's z-z inertia (crba's M_jj). */
-    sp_inertia ic[FS_CHAIN_MAX_LINKS];
+    /* Fixed base: the diagonal is each composite's z-z inertia (crba's M_jj). Zeroed first: the
+     * compiler cannot see that composites() fills the n_arm entries read below. */
+    sp_inertia ic[FS_CHAIN_MAX_LINKS] = {0};
     composites(m, &k, ic);
     for (int j = 0; j < m->n_arm; j++)
         mdiag[j] = ic[j].io[2];
