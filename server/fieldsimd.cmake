@@ -22,5 +22,6 @@ target_link_libraries(fs_config PUBLIC fs_instance_options PkgConfig::JANSSON m)
 add_executable(fieldsimd ${CMAKE_CURRENT_SOURCE_DIR}/main.c ${CMAKE_CURRENT_SOURCE_DIR}/fieldsimd_opts.c
                          ${CMAKE_CURRENT_SOURCE_DIR}/holdlog.c)
 target_link_libraries(fieldsimd PRIVATE fs_config fs_engine fs_record fs_catalog fs_dds
-                                        fs_dds_client fs_gateway fs_paths Threads::Threads)
+                                        fs_dds_client fs_gateway fs_paths fs_training_run
+                                        Threads::Threads)
 target_compile_definitions(fieldsimd PRIVATE FS_HAVE_DDS FS_HAVE_GATEWAY)

@@ -27,6 +27,8 @@
 #include "holdlog.h"
 #include "recorder.h"
 #include "catalog.h"
+#include "fs_paths.h"
+#include "live.h"
 #ifdef FS_HAVE_DDS
 #include "dds_client.h"
 #include "dds_server.h"
@@ -113,6 +115,7 @@ typedef struct fieldsimd {
     fs_engine *engine;     /* the local simulations */
     fs_holdlog *holdlog;   /* one log line per hold of them */
     fs_recorder *recorder; /* MCAP recordings of them (server/record) */
+    fs_live *live;         /* live exercises on them (server/training/live.h) */
 #ifdef FS_HAVE_DDS
     fs_dds_server *dds_server; /* the engine on the DDS domain */
     fs_dds_client *dds_client; /* the gateway's own client of the domain */
@@ -199,6 +202,16 @@ static int fieldsimd_assemble(fieldsimd *f, const fs_config *cfg, const opts *o,
         return rc;
     if (f->engine && (rc = make_recorder(f, cfg, err, sizeof err)) != 0)
         return rc;
+    if (f->recorder) { /* exercises are recorded: none without a recorder */
+        char dir[512];
+        if (fs_paths_data("exercises", dir, sizeof dir) != 0)
+            dir[0] = 0; /* exercise_start then takes inline exercises only */
+        f->live = fs_live_create(f->engine, f->recorder, dir, err, sizeof err);
+        if (!f->live) {
+            fprintf(stderr, "fieldsimd: %s\n", err);
+            return 1;
+        }
+    }
 #ifdef FS_HAVE_DDS
     if (o->gateway_only && !cfg->dds_enabled) {
         fprintf(stderr, "fieldsimd: --gateway-only needs DDS (remove --no-dds)\n");
@@ -241,6 +254,8 @@ static int fieldsimd_assemble(fieldsimd *f, const fs_config *cfg, const opts *o,
         f->gateway = fs_gateway_create(f->engine, gw_dds, gw_cfg, err, sizeof err);
         if (f->gateway)
             fs_gateway_set_recorder(f->gateway, f->recorder);
+        if (f->gateway)
+            fs_gateway_set_exercises(f->gateway, f->live);
         if (!f->gateway || fs_gateway_start(f->gateway, err, sizeof err)) {
             fprintf(stderr, "fieldsimd: gateway: %s\n", err);
             return 1;
@@ -326,6 +341,7 @@ static void fieldsimd_teardown(fieldsimd *f)
     if (f->dds_server)
         fs_dds_server_destroy(f->dds_server);
 #endif
+    fs_live_destroy(f->live);         /* ends every running exercise, recorded */
     fs_recorder_destroy(f->recorder); /* completes every open recording */
     if (f->engine) {
         fs_engine_stop(f->engine);

@@ -15,6 +15,8 @@
  *                                     (jsonl / csv: every field; ctl_format.c)
  *     record start|stop INSTANCE, replay NAME.mcap, replay-seek INSTANCE STEP
  *                                     through a gateway (ctl_gateway.c)
+ *     exercise start FILE [--station NAME] [--wait], exercise stop INSTANCE,
+ *     exercise list                   live exercises, through a gateway
  * Exit status: 0 ok, 1 the server refused (reason printed), 2 usage, 3 no reply.
  */
 #include <errno.h>
@@ -42,8 +44,10 @@ static void usage(FILE *out)
                  "  ping [SERVER] | watch INSTANCE [--count N] [--all] [--format text|jsonl|csv]\n"
                  "  record start|stop INSTANCE [--name F.mcap] [--state-hz HZ] | "
                  "replay NAME.mcap [--rtf R]\n"
-                 "  | replay-seek INSTANCE STEP   (through a gateway: [--gateway HOST:PORT] "
-                 "[--token T])\n");
+                 "  | replay-seek INSTANCE STEP\n"
+                 "  exercise start FILE [--station NAME] [--wait] | exercise stop INSTANCE | "
+                 "exercise list\n"
+                 "  (record ... exercise: through a gateway: [--gateway HOST:PORT] [--token T])\n");
 }
 
 static int parse_u64(const char *s, uint64_t *out)
@@ -223,7 +227,8 @@ int main(int argc, char **argv)
     char **sub_argv = argv + i;
     const char *cmd = argv[i++];
     /* Recording and replay have no DDS request yet: through a gateway. */
-    if (!strcmp(cmd, "record") || !strcmp(cmd, "replay") || !strcmp(cmd, "replay-seek"))
+    if (!strcmp(cmd, "record") || !strcmp(cmd, "replay") || !strcmp(cmd, "replay-seek") ||
+        !strcmp(cmd, "exercise"))
         return ctl_gateway(sub_argc, sub_argv, timeout);
     char err[256];
     int want_state = strcmp(cmd, "watch") == 0;

@@ -6,11 +6,17 @@
  *   fieldsim-ctl record stop INSTANCE [GW]
  *   fieldsim-ctl replay NAME.mcap [--rtf R] [--source ID] [GW]
  *   fieldsim-ctl replay-seek INSTANCE STEP [GW]
+ *   fieldsim-ctl exercise start FILE|NAME [--station S] [--wait] [GW]
+ *   fieldsim-ctl exercise stop INSTANCE [GW] | exercise list [GW]
  *   GW: [--gateway HOST:PORT] [--token T]
  *
  * The gateway defaults to 127.0.0.1:8080; the token to $FIELDSIM_TOKEN (these
  * ops need the admin role; local mode on loopback needs none). Prints the
- * reply as one JSON line. Exit status as fieldsim-ctl's. */
+ * reply as one JSON line. `exercise start` sends FILE's exercise itself
+ * (a file this client reads), or, when no such file exists here, NAME for
+ * one of the server's exercises; with --wait it then prints the
+ * exercise_end event as a second line when the run is over.
+ * Exit status as fieldsim-ctl's. */
 #include <getopt.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -24,7 +30,9 @@ static int usage(void)
     fprintf(stderr,
             "usage: fieldsim-ctl COMMAND ... [--gateway HOST:PORT] [--token T]\n"
             "  record start INSTANCE [--name F.mcap] [--state-hz HZ] | record stop INSTANCE\n"
-            "  replay NAME.mcap [--rtf R] [--source ID] | replay-seek INSTANCE STEP\n");
+            "  replay NAME.mcap [--rtf R] [--source ID] | replay-seek INSTANCE STEP\n"
+            "  exercise start FILE.json|NAME [--station S] [--wait] | exercise stop INSTANCE\n"
+            "  | exercise list\n");
     return 2;
 }
 
@@ -35,19 +43,63 @@ static int number(const char *s, double *out)
     return end != s && *end == 0 ? 0 : -1;
 }
 
+/* exercise start's operand: the exercise a local file holds, else the
+ * name of one of the server's. NULL (reason printed) for an unreadable file. */
+static json_t *exercise_arg(const char *arg)
+{
+    FILE *f = fopen(arg, "r");
+    if (!f)
+        return json_string(arg);
+    json_error_t jerr;
+    json_t *doc = json_loadf(f, JSON_REJECT_DUPLICATES, &jerr);
+    fclose(f);
+    if (!doc || !json_is_object(doc)) {
+        fprintf(stderr, "fieldsim-ctl: %s: line %d column %d: %s\n", arg, jerr.line, jerr.column,
+                doc ? "an exercise is a JSON object" : jerr.text);
+        json_decref(doc);
+        return NULL;
+    }
+    return doc;
+}
+
+typedef struct end_wait {
+    char instance[32];
+    json_t *end; /* the exercise_end event of that instance */
+} end_wait;
+
+static void on_end(void *user, const json_t *msg)
+{
+    end_wait *w = user;
+    const char *ev = json_string_value(json_object_get(msg, "event"));
+    const char *id = json_string_value(json_object_get(msg, "instance"));
+    if (!w->end && ev && id && !strcmp(ev, "exercise_end") && !strcmp(id, w->instance))
+        w->end = json_incref((json_t *)msg);
+}
+
+static void print_line(const json_t *j)
+{
+    char *text = json_dumps(j, JSON_COMPACT | JSON_SORT_KEYS | JSON_REAL_PRECISION(17));
+    printf("%s\n", text ? text : "{}");
+    fflush(stdout);
+    free(text);
+}
+
 int ctl_gateway(int argc, char **argv, double timeout)
 {
     const char *cmd = argv[0];
     const char *gateway = "127.0.0.1:8080", *token = getenv("FIELDSIM_TOKEN");
-    const char *name = NULL;
+    const char *name = NULL, *station = NULL;
     double state_hz = -1, rtf = 1, source = 0;
-    enum { O_GATEWAY = 256, O_TOKEN, O_NAME, O_STATE_HZ, O_RTF, O_SOURCE };
+    int wait = 0;
+    enum { O_GATEWAY = 256, O_TOKEN, O_NAME, O_STATE_HZ, O_RTF, O_SOURCE, O_STATION, O_WAIT };
     static const struct option opts[] = {{"gateway", required_argument, NULL, O_GATEWAY},
                                          {"token", required_argument, NULL, O_TOKEN},
                                          {"name", required_argument, NULL, O_NAME},
                                          {"state-hz", required_argument, NULL, O_STATE_HZ},
                                          {"rtf", required_argument, NULL, O_RTF},
                                          {"source", required_argument, NULL, O_SOURCE},
+                                         {"station", required_argument, NULL, O_STATION},
+                                         {"wait", no_argument, NULL, O_WAIT},
                                          {NULL, 0, NULL, 0}};
     int o;
     optind = 0; /* glibc: a fresh scan (main's getopt_long ran before) */
@@ -58,6 +110,10 @@ int ctl_gateway(int argc, char **argv, double timeout)
             token = optarg;
         else if (o == O_NAME)
             name = optarg;
+        else if (o == O_STATION)
+            station = optarg;
+        else if (o == O_WAIT)
+            wait = 1;
         else if ((o == O_STATE_HZ && number(optarg, &state_hz) == 0) ||
                  (o == O_RTF && number(optarg, &rtf) == 0) ||
                  (o == O_SOURCE && number(optarg, &source) == 0))
@@ -88,6 +144,17 @@ int ctl_gateway(int argc, char **argv, double timeout)
         if (number(pos[1], &step) != 0)
             return usage();
         req = json_pack("{s:s,s:s,s:f}", "op", "replay_seek", "instance", pos[0], "step", step);
+    } else if (!strcmp(cmd, "exercise") && n_pos == 2 && !strcmp(pos[0], "start")) {
+        json_t *ex = exercise_arg(pos[1]);
+        if (!ex)
+            return 2;
+        req = json_pack("{s:s,s:o}", "op", "exercise_start", "exercise", ex);
+        if (station)
+            json_object_set_new(req, "station", json_string(station));
+    } else if (!strcmp(cmd, "exercise") && n_pos == 2 && !strcmp(pos[0], "stop")) {
+        req = json_pack("{s:s,s:s}", "op", "exercise_stop", "instance", pos[1]);
+    } else if (!strcmp(cmd, "exercise") && n_pos == 1 && !strcmp(pos[0], "list")) {
+        req = json_pack("{s:s}", "op", "exercise_list");
     } else {
         return usage();
     }
@@ -108,15 +175,29 @@ int ctl_gateway(int argc, char **argv, double timeout)
         fprintf(stderr, "fieldsim-ctl: gateway %s: %s\n", gateway, err);
         return 3;
     }
+    end_wait ew = {0};
+    fs_gwc_on_message(g, on_end, &ew);
     json_t *reply = fs_gwc_call(g, req, timeout, err, sizeof err);
-    fs_gwc_close(g);
     if (!reply) {
+        fs_gwc_close(g);
         fprintf(stderr, "fieldsim-ctl: %s: %s\n", cmd, err);
         return err[0] ? 1 : 3;
     }
-    char *text = json_dumps(reply, JSON_COMPACT | JSON_SORT_KEYS);
-    printf("%s\n", text ? text : "{}");
-    free(text);
+    print_line(reply);
+    int rc = 0;
+    if (wait && !strcmp(cmd, "exercise") && !strcmp(pos[0], "start")) {
+        snprintf(ew.instance, sizeof ew.instance, "%s",
+                 json_string_value(json_object_get(reply, "instance")));
+        /* The run ends by itself (goal, time limit, a stop): wait for it. */
+        while (!ew.end && fs_gwc_poll(g, 1.0) >= 0)
+            ;
+        if (ew.end)
+            print_line(ew.end);
+        else
+            rc = 3;
+    }
     json_decref(reply);
-    return 0;
+    json_decref(ew.end);
+    fs_gwc_close(g);
+    return rc;
 }

@@ -20,6 +20,7 @@ add_library(fs_gateway STATIC
   gw_conn.c
   gw_directory.c
   gw_dispatch.c
+  gw_exercise.c
   gw_fanout.c
   gw_fox_frames.c
   gw_fox_publish.c
@@ -39,6 +40,7 @@ target_include_directories(fs_gateway PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fs_gateway PUBLIC fs_gateway_proto fs_engine fs_catalog fs_dds_client PkgConfig::LWS
                                         PkgConfig::JANSSON Threads::Threads m)
 target_link_libraries(fs_gateway PRIVATE fs_paths fs_record) # fs_record: the record op
+target_link_libraries(fs_gateway PRIVATE fs_training_run)     # live exercises (live.h)
 set_target_properties(fs_gateway PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # The DDS backend (fieldsimd --gateway-only) is always built.

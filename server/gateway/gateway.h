@@ -122,6 +122,14 @@ fs_gateway *fs_gateway_create(struct fs_engine *engine, struct fs_dds_client *dd
 struct fs_recorder;
 void fs_gateway_set_recorder(fs_gateway *gw, struct fs_recorder *recorder);
 
+/* Let admins run live exercises (exercise_start, exercise_stop,
+ * exercise_list; docs/protocol.md) through `live`
+ * (server/training/live.h), which must outlive the gateway; its events go
+ * to the trainee's station and to admins. Call before fs_gateway_start.
+ * Without it the ops answer that exercises are not available here. */
+struct fs_live;
+void fs_gateway_set_exercises(fs_gateway *gw, struct fs_live *live);
+
 /* Listen and start the service thread. Returns 0, or -1 with a reason
  * (port in use, TLS failure). Logs the URL and the auth mode to stderr. */
 int fs_gateway_start(fs_gateway *gw, char *err, size_t errlen);

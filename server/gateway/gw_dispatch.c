@@ -116,6 +116,7 @@ static int op_hello(gw_conn *c, const gw_request *r, gw_error *e)
     json_object_set_new(b, "session", json_string(s->sid));
     json_object_set_new(b, "role", json_string(gw_role_name(role)));
     json_object_set_new(b, "name", json_string(name));
+    gw_exercise_hello(s, r, b);
     json_object_set_new(b, "resumed", json_boolean(resumed));
     json_object_set_new(b, "protocol", json_string(GW_SUBPROTOCOL));
     json_object_set_new(b, "local_mode", json_boolean(gw->cfg.local_mode));
@@ -417,6 +418,10 @@ static int run(gw_conn *c, gw_request *r, gw_error *e)
     case GW_OP_REPLAY:
     case GW_OP_REPLAY_SEEK:
         return gw_op_replay(c, r, e);
+    case GW_OP_EXERCISE_START:
+    case GW_OP_EXERCISE_STOP:
+    case GW_OP_EXERCISE_LIST:
+        return gw_op_exercise(c, r, e);
     default:
         return gw_fail(e, GW_E_UNKNOWN_OP, "unknown op");
     }

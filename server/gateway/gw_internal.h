@@ -90,6 +90,7 @@ typedef struct gw_session {
     uint64_t num; /* backend client number */
     gw_role role;
     char name[64];
+    char station[64]; /* the trainee seat it names (gw_exercise.c) */
     /* The token that authenticated ("" in local mode): resume and the
      * per-token session count need the same token. Kept by value, not by
      * its index in the token table, because a SIGHUP reload may reorder or
@@ -208,6 +209,7 @@ struct fs_gateway {
     char origin_defaults[4][96];
     gw_metrics m;
     struct fs_recorder *recorder; /* the record op's recorder, or NULL (gw_record.c) */
+    struct fs_live *live;         /* live exercises, or NULL (gw_exercise.c) */
     /* /metrics' own instance listing, at most one per second (gw_http.c) */
     json_t *metrics_dir;
     double metrics_dir_t;
@@ -223,6 +225,13 @@ void gw_wake(struct fs_gateway *gw);
 int gw_op_record(gw_conn *c, const gw_request *r, gw_error *e);
 /* gw_record.c: replay and replay_seek (admin; recordings in the record dir). */
 int gw_op_replay(gw_conn *c, const gw_request *r, gw_error *e);
+
+/* gw_exercise.c: exercise_start / _stop / _list (admin); the station a
+ * hello names (added to its reply); the live exercise events, sent to their
+ * station and to admins (service thread, at each wake-up). */
+int gw_op_exercise(gw_conn *c, const gw_request *r, gw_error *e);
+void gw_exercise_hello(gw_session *s, const gw_request *r, json_t *reply);
+void gw_exercise_poll(struct fs_gateway *gw);
 
 /* gw_lifecycle.c: a connection's start (after the upgrade; wsi may be NULL
  * in tests) and end (its session detached, freed at once with grace 0);

@@ -34,6 +34,9 @@ static const struct {
     [GW_OP_RECORD] = {"record", GW_ROLE_ADMIN, 1},
     [GW_OP_REPLAY] = {"replay", GW_ROLE_ADMIN, 0},
     [GW_OP_REPLAY_SEEK] = {"replay_seek", GW_ROLE_ADMIN, 1},
+    [GW_OP_EXERCISE_START] = {"exercise_start", GW_ROLE_ADMIN, 0},
+    [GW_OP_EXERCISE_STOP] = {"exercise_stop", GW_ROLE_ADMIN, 1},
+    [GW_OP_EXERCISE_LIST] = {"exercise_list", GW_ROLE_ADMIN, 0},
 };
 
 /* Spellings of protocol fieldsim.v1 that are still accepted and go in the
@@ -274,13 +277,40 @@ static int check_file_name(const char *name, gw_error *err)
     return 0;
 }
 
+/* A station's name (hello, exercise_start): what an instructor calls a
+ * trainee's seat, 1..63 letters, digits, '-', '_', '.'. */
+static int opt_station(const json_t *o, const char **out, gw_error *err)
+{
+    if (opt_string(o, "station", out, err))
+        return -1;
+    if (!*out)
+        return 0;
+    size_t n = strlen(*out);
+    if (n == 0 || n > 63)
+        return gw_fail(err, GW_E_BAD_REQUEST, "\"station\" must be 1..63 characters");
+    for (const char *p = *out; *p; p++)
+        if (!((*p >= 'a' && *p <= 'z') || (*p >= 'A' && *p <= 'Z') || (*p >= '0' && *p <= '9') ||
+              *p == '-' || *p == '_' || *p == '.'))
+            return gw_fail(err, GW_E_BAD_REQUEST,
+                           "\"station\" may hold only letters, digits, '-', '_' and '.'");
+    return 0;
+}
+
 static int parse_body(const json_t *o, gw_request *r, gw_error *err)
 {
     switch (r->op) {
     case GW_OP_HELLO:
         if (opt_string(o, "token", &r->token, err) || opt_string(o, "session", &r->session, err))
             return -1;
-        return 0;
+        return opt_station(o, &r->station, err);
+    case GW_OP_EXERCISE_START:
+        r->exercise = json_object_get(o, "exercise");
+        if (!r->exercise)
+            return gw_fail(err, GW_E_BAD_REQUEST, "\"exercise\" is missing");
+        if (!json_is_string(r->exercise) && !json_is_object(r->exercise))
+            return gw_fail(err, GW_E_BAD_REQUEST,
+                           "\"exercise\" must be a name (string) or an exercise (object)");
+        return opt_station(o, &r->station, err);
     case GW_OP_PING:
         return opt_number(o, "t", -1e300, 1e300, &r->t, err);
     case GW_OP_WATCH:

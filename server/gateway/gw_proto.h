@@ -45,6 +45,9 @@ typedef enum {
     GW_OP_RECORD,
     GW_OP_REPLAY,
     GW_OP_REPLAY_SEEK,
+    GW_OP_EXERCISE_START, /* gw_exercise.c */
+    GW_OP_EXERCISE_STOP,
+    GW_OP_EXERCISE_LIST,
     GW_OP_COUNT
 } gw_op;
 
@@ -82,6 +85,8 @@ typedef struct gw_request {
     double state_hz;             /* record: state sample rate, -1 = the server's */
     uint32_t source;             /* replay: instance id in the file, 0 = the first */
     uint64_t step;               /* replay_seek: recorded step */
+    const char *station;         /* hello, exercise_start: a station name (checked), or NULL */
+    const json_t *exercise;      /* exercise_start: a name (string) or the exercise (object) */
 } gw_request;
 
 /* Parse len bytes of text (need not be NUL-terminated). Returns 0 with req

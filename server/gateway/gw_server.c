@@ -125,6 +125,7 @@ static void service_wakeup(fs_gateway *gw)
     if (atomic_exchange(&gw->dir_dirty, 0))
         gw_directory_refresh(gw);
     gw_fanout(gw);
+    gw_exercise_poll(gw);
 }
 
 static int gw_ws(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in,

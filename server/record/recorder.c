@@ -42,6 +42,7 @@ typedef struct rec_inst {
     double dt;
     uint64_t sample_every; /* steps between /state messages */
     fs_tap tap;
+    const fs_tap *tee; /* also hears every tap event (fs_recorder_start_tee), or NULL */
     fs_rec_ring ring;
     atomic_int overflow;
     atomic_uint_least64_t dropped;
@@ -88,6 +89,8 @@ struct fs_recorder {
 static void on_tap(void *user, const fs_tap_event *ev)
 {
     rec_inst *ri = user;
+    if (ri->tee) /* before any filtering: the tee sees every step */
+        ri->tee->on_event(ri->tee->user, ev);
     if (atomic_load_explicit(&ri->overflow, memory_order_relaxed)) {
         atomic_fetch_add_explicit(&ri->dropped, 1, memory_order_relaxed);
         return;
@@ -683,9 +686,9 @@ static int inst_init(fs_recorder *r, rec_inst *ri, fs_instance_id id, double hz,
     return FS_OK;
 }
 
-int fs_recorder_start(fs_recorder *r, const fs_instance_id *ids, unsigned n, const char *path,
-                      double state_hz, uint32_t *rec_id, char *path_out, size_t path_len, char *err,
-                      size_t errlen)
+static int start(fs_recorder *r, const fs_instance_id *ids, unsigned n, const char *path,
+                 double state_hz, const fs_tap *tee, uint32_t *rec_id, char *path_out,
+                 size_t path_len, char *err, size_t errlen)
 {
     if (!r || !ids || n == 0 || n > 1024 || (state_hz >= 0 && !isfinite(state_hz))) {
         snprintf(err, errlen, "bad recording request");
@@ -706,6 +709,7 @@ int fs_recorder_start(fs_recorder *r, const fs_instance_id *ids, unsigned n, con
     int rc = FS_OK;
     for (unsigned i = 0; i < n && rc == FS_OK; i++) {
         inst[i].file = f;
+        inst[i].tee = tee;
         rc = inst_init(r, &inst[i], ids[i], hz, err, errlen);
         for (unsigned k = 0; k < i && rc == FS_OK; k++)
             if (ids[k] == ids[i]) {
@@ -784,6 +788,24 @@ int fs_recorder_start(fs_recorder *r, const fs_instance_id *ids, unsigned n, con
     if (path_out && path_len)
         snprintf(path_out, path_len, "%s", f->path);
     return FS_OK;
+}
+
+int fs_recorder_start(fs_recorder *r, const fs_instance_id *ids, unsigned n, const char *path,
+                      double state_hz, uint32_t *rec_id, char *path_out, size_t path_len, char *err,
+                      size_t errlen)
+{
+    return start(r, ids, n, path, state_hz, NULL, rec_id, path_out, path_len, err, errlen);
+}
+
+int fs_recorder_start_tee(fs_recorder *r, fs_instance_id id, const char *path, double state_hz,
+                          const fs_tap *tee, uint32_t *rec_id, char *path_out, size_t path_len,
+                          char *err, size_t errlen)
+{
+    if (!tee || !tee->on_event) {
+        snprintf(err, errlen, "bad recording request");
+        return FS_EINVAL;
+    }
+    return start(r, &id, 1, path, state_hz, tee, rec_id, path_out, path_len, err, errlen);
 }
 
 static void fill_info(const rec_file *f, fs_recording_info *out)

@@ -65,6 +65,18 @@ int fs_recorder_start(fs_recorder *r, const fs_instance_id *ids, unsigned n, con
                       double state_hz, uint32_t *rec_id, char *path_out, size_t path_len, char *err,
                       size_t errlen);
 
+/* The same for one instance, with a tee: tee->on_event hears every tap
+ * event of the instance (engine.h: BEGIN, every STEPPED with the full
+ * state, every COMMAND, ...) on the instance's worker, before the
+ * recorder's own sampling, with the tap's rules (must not block, must not
+ * call the engine). For a consumer that must see every step the file's
+ * replay will reproduce (the live exercise scorer, server/training/live.h)
+ * without a second tap. The tee must stay valid until fs_recorder_stop of
+ * this recording returns or the instance is destroyed. */
+int fs_recorder_start_tee(fs_recorder *r, fs_instance_id id, const char *path, double state_hz,
+                          const fs_tap *tee, uint32_t *rec_id, char *path_out, size_t path_len,
+                          char *err, size_t errlen);
+
 typedef struct fs_recording_info {
     uint32_t id;
     char path[512];

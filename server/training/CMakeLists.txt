@@ -10,6 +10,7 @@ set_target_properties(fs_training PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # fs_training_run: scripted operators, offline scoring of recordings and
 # in-process runs (needs the engine and the recorder).
-add_library(fs_training_run STATIC operator.c run.c report.c)
+# live.c: exercises on a running engine, scored from the recorder's tee.
+add_library(fs_training_run STATIC operator.c run.c report.c live.c)
 target_include_directories(fs_training_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fs_training_run PUBLIC fs_training fs_record fs_engine fs_model)

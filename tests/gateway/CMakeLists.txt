@@ -76,10 +76,11 @@ if(FS_CLANG)
   if(NOT FS_SANITIZE)
     set(_fd_src ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_dispatch.c ${CMAKE_CURRENT_SOURCE_DIR}/test_cart.c)
     foreach(f dispatch session conn fanout sendq msg proto fields error config idmap async directory
-              lifecycle backend_engine record metrics prom foxglove fox_frames fox_publish)
+              lifecycle backend_engine record metrics prom foxglove fox_frames fox_publish
+              exercise)
       list(APPEND _fd_src ${_gw}/gw_${f}.c)
     endforeach()
-    set(_fd_libs fs_record fs_mcap fs_catalog fs_engine fs_instance_options fs_paths fs_forwarder
+    set(_fd_libs fs_training_run fs_training fs_record fs_mcap fs_catalog fs_engine fs_instance_options fs_paths fs_forwarder
                  fs_shovel fs_core)
     set(_fd_files "")
     foreach(l ${_fd_libs})
@@ -90,7 +91,8 @@ if(FS_CLANG)
       COMMAND ${FS_CLANG} -std=c17 -g -O1 -D_XOPEN_SOURCE=700 -D_DEFAULT_SOURCE
               -fsanitize=fuzzer,address,undefined -I${_gw} -I${CMAKE_SOURCE_DIR}/server/model
               -I${CMAKE_SOURCE_DIR}/server/engine -I${CMAKE_SOURCE_DIR}/server/paths -I${CMAKE_BINARY_DIR}/server/paths
-              -I${CMAKE_SOURCE_DIR}/server/record -I${CMAKE_CURRENT_SOURCE_DIR} ${_fd_src}
+              -I${CMAKE_SOURCE_DIR}/server/record -I${CMAKE_SOURCE_DIR}/server/training
+              -I${CMAKE_CURRENT_SOURCE_DIR} ${_fd_src}
               ${_fd_files} -lwebsockets -ljansson -lzstd -lz -ldl -lpthread -lm
               -o ${CMAKE_CURRENT_BINARY_DIR}/fuzz_dispatch
       DEPENDS ${_fd_src} ${_fd_libs}

@@ -14,3 +14,14 @@ add_test(NAME training_exercise_runs
          COMMAND ${FS_DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_exercise_runs.py
                  --model $<TARGET_FILE:fieldsim-model> --exercises ${CMAKE_SOURCE_DIR}/exercises)
 set_tests_properties(training_exercise_runs PROPERTIES LABELS "training" TIMEOUT 600)
+
+# Live exercises on a real fieldsimd: lease handover to a station, goal,
+# time limit and stop ends, live score = offline score of the recording,
+# admin only (test_live_exercise.py; Python websockets as the client).
+if(TARGET fieldsimd AND TARGET fieldsim-ctl)
+  add_test(NAME training_live_exercise
+           COMMAND ${FS_DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_live_exercise.py
+                   --fieldsimd $<TARGET_FILE:fieldsimd> --model $<TARGET_FILE:fieldsim-model>
+                   --ctl $<TARGET_FILE:fieldsim-ctl> --exercises ${CMAKE_SOURCE_DIR}/exercises)
+  set_tests_properties(training_live_exercise PROPERTIES LABELS "training;gateway" TIMEOUT 300)
+endif()
