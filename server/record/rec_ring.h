@@ -1,7 +1,8 @@
 /* rec_ring.h — a bounded single-producer / single-consumer byte queue of
- * variable-size items (private to the recorder). The producer is one engine
- * worker (an instance's taps all come from its worker), the consumer the
- * recorder's writer thread; neither ever waits for the other: a push that
+ * variable-size items (the recorder's; also the live exercise scorer's,
+ * server/training/live.c). The producer is one engine worker (an
+ * instance's taps all come from its worker), the consumer the recorder's
+ * writer thread (or the live scorer's thread); neither ever waits for the other: a push that
  * does not fit fails and the caller counts it.
  *
  * Items are 8-byte aligned; an item that would straddle the end of the
