@@ -9,7 +9,6 @@
 #   include/fieldsim/         the client headers
 #   share/fieldsim/web/       the browser station
 #   share/fieldsim/config/    the shipped default configs (cyclonedds*.xml, ...)
-#   share/fieldsim/exercises/ the training exercises (docs/training.md)
 #   share/fieldsim/idl/       fieldsim.idl (generated: base + machine types)
 #   share/fieldsim/exercises/ the training exercises (docs/training.md)
 #   share/fieldsim/examples/  the controller examples' sources and an
