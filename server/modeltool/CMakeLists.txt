@@ -16,7 +16,7 @@ endif()
 
 # Shared helpers of the machine verbs (URDF writer, MuJoCo harness, JSON
 # helpers) as a library, so tests can link them without the CLI's main().
-add_library(fs_modeltool_util STATIC urdf.c mujoco_bench.c json_util.c sim_util.c
+add_library(fs_modeltool_util STATIC urdf.c mujoco_bench.c json_util.c sim_util.c series_out.c
                                      forwarder_export.c fw_sizing.c)
 target_include_directories(fs_modeltool_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fs_modeltool_util PUBLIC fs_model fs_catalog fs_record fs_rec_columns

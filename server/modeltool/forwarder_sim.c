@@ -17,6 +17,7 @@
 #include "forwarder/forwarder.h"
 #include "forwarder_verbs.h"
 #include "json_util.h"
+#include "series_out.h"
 #include "sim_util.h"
 
 static void help(void)
@@ -28,7 +29,12 @@ static void help(void)
            "  --dt SECONDS        integration step (default 0.01, or the scenario's)\n"
            "  --rate HZ           CSV rows per simulated second (default 1/dt)\n"
            "  --fields a,b,...    observation fields to write (default all; see below)\n"
-           "  -o FILE             CSV output (default stdout)\n"
+           "  -o FILE             output (default stdout)\n"
+           "  --format csv|jsonl|mcap  output format (default: from -o's extension .csv,\n"
+           "                      .jsonl/.ndjson, .mcap; else csv). CSV: a header row of\n"
+           "                      \"name [unit]\"; JSON Lines: one object per sample,\n"
+           "                      non-finite as null; MCAP: one JSON channel with its\n"
+           "                      JSON Schema (needs -o FILE)\n"
            "scenario: {\"params\": {name: value}, \"duration\": s, \"dt\": s, \"rate\": Hz,\n"
            "           \"commands\": [{\"t\": s, <command field>: value, ...}, ...]}\n"
            "command fields:");
@@ -46,20 +52,21 @@ static int set_param(void *p, const char *key, double number, const char *text, 
     return fs_fw_params_set(p, key, number, text, err, errlen);
 }
 
-enum { OPT_SCENARIO = FS_CLI_VERB_ID, OPT_DT, OPT_RATE, OPT_FIELDS };
+enum { OPT_SCENARIO = FS_CLI_VERB_ID, OPT_DT, OPT_RATE, OPT_FIELDS, OPT_FORMAT };
 
 static const struct option options[] = {
     {"scenario", required_argument, NULL, OPT_SCENARIO},
     {"dt", required_argument, NULL, OPT_DT},
     {"rate", required_argument, NULL, OPT_RATE},
     {"fields", required_argument, NULL, OPT_FIELDS},
+    {"format", required_argument, NULL, OPT_FORMAT},
     {NULL, 0, NULL, 0},
 };
 
 int fw_verb_simulate(fw_cli *c, int argc, char **argv)
 {
     const fs_model *M = &fs_forwarder_model;
-    const char *scen_path = NULL, *fields = NULL, *out_path = NULL;
+    const char *scen_path = NULL, *fields = NULL, *out_path = NULL, *format = NULL;
     double T = NAN, dt = NAN, rate = NAN;
     char err[256];
     /* First pass: the scenario, whose parameters the command line overrides. */
@@ -137,6 +144,9 @@ int fw_verb_simulate(fw_cli *c, int argc, char **argv)
         case OPT_FIELDS:
             fields = g.arg;
             break;
+        case OPT_FORMAT:
+            format = g.arg;
+            break;
         case 'o':
             out_path = g.arg;
             break;
@@ -166,6 +176,9 @@ int fw_verb_simulate(fw_cli *c, int argc, char **argv)
         BAIL("too many observation fields");
     if (fs_sim_select_fields(M, fields, mask, err, sizeof err))
         BAIL("--fields: %s", err);
+    fs_series_format fmt;
+    if (fs_series_format_pick(format, out_path, &fmt, err, sizeof err))
+        BAIL("%s", err);
 
     /* Validate every command before stepping, so bad input fails fast. */
     size_t n_cmds = cmds ? json_array_size(cmds) : 0;
@@ -183,9 +196,10 @@ int fw_verb_simulate(fw_cli *c, int argc, char **argv)
         t_prev = tk;
     }
 
-    FILE *f = fw_open_out(c, out_path);
+    fs_series_writer *f = fs_series_open(fmt, out_path, M, mask, err, sizeof err);
     if (!f) {
-        status = 1;
+        fw_fail(c, "%s", err);
+        status = 1; /* the output could not be opened: a runtime error */
         goto out;
     }
     fs_fw_state s;
@@ -197,7 +211,6 @@ int fw_verb_simulate(fw_cli *c, int argc, char **argv)
     if (every < 1)
         every = 1;
     size_t next = 0;
-    fs_sim_csv_header(M, mask, f);
     for (long k = 0; k <= steps; k++) {
         double t = k * dt;
         while (next < n_cmds) {
@@ -211,9 +224,9 @@ int fw_verb_simulate(fw_cli *c, int argc, char **argv)
         }
         if (k % every == 0) {
             M->observe(&c->p, &s, &obs);
-            fs_sim_csv_row(M, mask, t, &obs, f);
+            fs_series_row(f, t, &obs);
             if (obs.fault) {
-                fw_close_out(f);
+                fs_series_close(f, err, sizeof err);
                 status = 1;
                 fprintf(stderr,
                         "fieldsim-model forwarder simulate: the dynamics failed at t = %g s "
@@ -225,7 +238,11 @@ int fw_verb_simulate(fw_cli *c, int argc, char **argv)
         if (k < steps)
             M->step(&c->p, &s, &cmd, dt);
     }
-    fw_close_out(f);
+    if (fs_series_close(f, err, sizeof err)) {
+        fw_fail(c, "%s", err);
+        status = 1;
+        goto out;
+    }
 out:
 #undef BAIL
     json_decref(scen);

@@ -42,6 +42,14 @@ static int sink_grow(column_sink *s)
     return 0;
 }
 
+/* A CSV header cell names column `name` as "name" or "name [unit]" (the
+ * header fieldsim-model's simulate verbs write, series_out.h). */
+static int header_names(const char *cell, const char *name)
+{
+    size_t n = strlen(name);
+    return !strncmp(cell, name, n) && (cell[n] == '\0' || !strncmp(cell + n, " [", 2));
+}
+
 static int read_csv(const char *path, column_sink *s)
 {
     FILE *f = strcmp(path, "-") ? fopen(path, "r") : stdin;
@@ -64,7 +72,7 @@ static int read_csv(const char *path, column_sink *s)
         for (char *tok = strtok_r(line, ",\r\n", &save); tok && col < MAX_COLS;
              tok = strtok_r(NULL, ",\r\n", &save), col++)
             for (int i = 0; i < s->nnames; i++)
-                if (idx[i] < 0 && !strcmp(tok, s->names[i]))
+                if (idx[i] < 0 && header_names(tok, s->names[i]))
                     idx[i] = col;
     }
     for (int i = 0; i < s->nnames; i++)

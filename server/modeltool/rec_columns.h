@@ -3,11 +3,11 @@
  * MCAP recording written by fieldsimd's recorder (docs/recording.md: the
  * states on /fieldsim/<id>/state, read with server/record/mcap_reader.h).
  *
- * Column names are the CSV header's: "t" (simulated time [s]; in MCAP the
- * state's sim_time), a scalar field by its name ("phase"), one element of an
- * array field as name[k] with k from 0 ("voltage_reported[1]"). A file is
- * taken as MCAP when it starts with the MCAP magic, else as CSV ("-" reads
- * CSV from stdin).
+ * Column names are the CSV header's, without a trailing " [unit]": "t"
+ * (simulated time [s]; in MCAP the state's sim_time), a scalar field by its
+ * name ("phase"), one element of an array field as name[k] with k from 0
+ * ("voltage_reported[1]"). A file is taken as MCAP when it starts with the
+ * MCAP magic, else as CSV ("-" reads CSV from stdin).
  *
  * Ownership: cols[i] are malloc'd arrays the caller frees. Threading: no
  * shared state; any thread. Units: as recorded (SI).

@@ -17,6 +17,7 @@
 #include "json_util.h"
 #include "shovel/shovel.h"
 #include "shovel_verbs.h"
+#include "series_out.h"
 #include "sim_util.h"
 
 static void help(void)
@@ -30,7 +31,12 @@ static void help(void)
            "  --rate HZ           CSV rows per simulated second (default 100, the thesis's\n"
            "                      logging rate)\n"
            "  --fields a,b,...    observation fields to write (default all; see below)\n"
-           "  -o FILE             CSV output (default stdout)\n"
+           "  -o FILE             output (default stdout)\n"
+           "  --format csv|jsonl|mcap  output format (default: from -o's extension .csv,\n"
+           "                      .jsonl/.ndjson, .mcap; else csv). CSV: a header row of\n"
+           "                      \"name [unit]\"; JSON Lines: one object per sample,\n"
+           "                      non-finite as null; MCAP: one JSON channel with its\n"
+           "                      JSON Schema (needs -o FILE)\n"
            "scenario: {\"params\": {name: value}, \"duration\": s, \"dt\": s, \"rate\": Hz,\n"
            "           \"commands\": [{\"t\": s, <command field>: value, ...}, ...]}\n"
            "command fields:");
@@ -48,13 +54,22 @@ static int set_param(void *p, const char *key, double number, const char *text, 
     return fs_shovel_params_set(p, key, number, text, err, errlen);
 }
 
-enum { OPT_SCENARIO = FS_CLI_VERB_ID, OPT_DT, OPT_RATE, OPT_FIELDS, OPT_AUTOPILOT, OPT_HARD };
+enum {
+    OPT_SCENARIO = FS_CLI_VERB_ID,
+    OPT_DT,
+    OPT_RATE,
+    OPT_FIELDS,
+    OPT_FORMAT,
+    OPT_AUTOPILOT,
+    OPT_HARD
+};
 
 static const struct option options[] = {
     {"scenario", required_argument, NULL, OPT_SCENARIO},
     {"dt", required_argument, NULL, OPT_DT},
     {"rate", required_argument, NULL, OPT_RATE},
     {"fields", required_argument, NULL, OPT_FIELDS},
+    {"format", required_argument, NULL, OPT_FORMAT},
     {"autopilot", no_argument, NULL, OPT_AUTOPILOT},
     {"hard", no_argument, NULL, OPT_HARD},
     {NULL, 0, NULL, 0},
@@ -63,7 +78,7 @@ static const struct option options[] = {
 int sh_verb_simulate(sh_cli *c, int argc, char **argv)
 {
     const fs_model *M = &fs_shovel_model;
-    const char *scen_path = NULL, *fields = NULL, *out_path = NULL;
+    const char *scen_path = NULL, *fields = NULL, *out_path = NULL, *format = NULL;
     double T = NAN, dt = NAN, rate = NAN;
     int autopilot = 0, hard = 0;
     char err[256];
@@ -149,6 +164,9 @@ int sh_verb_simulate(sh_cli *c, int argc, char **argv)
         case OPT_FIELDS:
             fields = g.arg;
             break;
+        case OPT_FORMAT:
+            format = g.arg;
+            break;
         case 'o':
             out_path = g.arg;
             break;
@@ -179,6 +197,9 @@ int sh_verb_simulate(sh_cli *c, int argc, char **argv)
         BAIL("too many observation fields");
     if (fs_sim_select_fields(M, fields, mask, err, sizeof err))
         BAIL("--fields: %s", err);
+    fs_series_format fmt;
+    if (fs_series_format_pick(format, out_path, &fmt, err, sizeof err))
+        BAIL("%s", err);
 
     size_t n_cmds = cmds ? json_array_size(cmds) : 0;
     static const char *const ignore[] = {"t", NULL};
@@ -195,9 +216,10 @@ int sh_verb_simulate(sh_cli *c, int argc, char **argv)
         t_prev = tk;
     }
 
-    FILE *f = sh_open_out(c, out_path);
+    fs_series_writer *f = fs_series_open(fmt, out_path, M, mask, err, sizeof err);
     if (!f) {
-        status = 1;
+        sh_fail(c, "%s", err);
+        status = 1; /* the output could not be opened: a runtime error */
         goto out;
     }
     static fs_shovel_state s;
@@ -212,7 +234,6 @@ int sh_verb_simulate(sh_cli *c, int argc, char **argv)
     if (every < 1)
         every = 1;
     size_t next = 0;
-    fs_sim_csv_header(M, mask, f);
     for (long k = 0; k <= steps; k++) {
         double t = k * dt;
         while (next < n_cmds) {
@@ -226,12 +247,12 @@ int sh_verb_simulate(sh_cli *c, int argc, char **argv)
         }
         if (k % every == 0) {
             M->observe(&c->p, &s, &obs);
-            fs_sim_csv_row(M, mask, t, &obs, f);
+            fs_series_row(f, t, &obs);
         }
         if (k < steps)
             M->step(&c->p, &s, &cmd, dt);
         if (!isfinite(s.q[0] + s.q[1] + s.q[2] + s.wm[0] + s.wm[1] + s.wm[2])) {
-            sh_close_out(f);
+            fs_series_close(f, err, sizeof err);
             fprintf(stderr,
                     "fieldsim-model shovel simulate: the state became non-finite at "
                     "t = %g s\n",
@@ -240,7 +261,11 @@ int sh_verb_simulate(sh_cli *c, int argc, char **argv)
             goto out;
         }
     }
-    sh_close_out(f);
+    if (fs_series_close(f, err, sizeof err)) {
+        sh_fail(c, "%s", err);
+        status = 1;
+        goto out;
+    }
     fprintf(stderr,
             "simulate: %.1f s, %u dig(s) finished, last HDI %.3f CDI %.3f, payload %.0f kg, "
             "autopilot cycles %u\n",

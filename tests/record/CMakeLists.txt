@@ -54,3 +54,15 @@ if(TARGET fieldsimd AND TARGET fs_gateway AND TARGET fieldsim-model AND TARGET f
                    --fieldsimd $<TARGET_FILE:fieldsimd> --model $<TARGET_FILE:fieldsim-model>)
   set_tests_properties(python_client PROPERTIES LABELS "gateway" TIMEOUT 300)
 endif()
+
+# fieldsim-model's time series as CSV with units, JSON Lines and MCAP, each
+# read by an independent reader (Python csv/json, @mcap/core).
+add_executable(series-nonfinite series_nonfinite.c)
+target_link_libraries(series-nonfinite PRIVATE fs_modeltool_util)
+if(FS_NODE AND FS_NPM)
+  add_test(NAME model_output_formats
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_model_output.py
+                   --model $<TARGET_FILE:fieldsim-model> --nonfinite $<TARGET_FILE:series-nonfinite>
+                   --node ${FS_NODE} --node-dir ${CMAKE_CURRENT_BINARY_DIR}/node-series)
+  set_tests_properties(model_output_formats PROPERTIES LABELS "record;node" TIMEOUT 300)
+endif()

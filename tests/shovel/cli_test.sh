@@ -71,7 +71,7 @@ if close "$w" 0.28467 2e-2; then ok "S1 swing rate $w rad/s"; else fail "S1: $w,
     fail "simulate autopilot"
 rows=$(($(wc -l <"$T/ap.csv") - 1))
 [ "$rows" -eq 301 ] && ok "301 rows at 10 Hz over 30 s" || fail "rows $rows, expected 301"
-head -1 "$T/ap.csv" | grep -q '^t,payload,phase$' && ok "CSV header" || fail "header $(head -1 "$T/ap.csv")"
+head -1 "$T/ap.csv" | grep -q '^t \[s\],payload \[kg\],phase \[1\]$' && ok "CSV header with units" || fail "header $(head -1 "$T/ap.csv")"
 maxpay=$(awk -F, 'NR > 1 && $2 > m { m = $2 } END { print m + 0 }' "$T/ap.csv")
 close "$maxpay" 10000 1e-9 && ok "autopilot filled the bucket ($maxpay kg)" || fail "payload $maxpay"
 
