@@ -55,6 +55,7 @@ enum {
     OPT_DT,
     OPT_INPUT, /* identify: the input column; spectrum: the ETFE's input */
     OPT_MLE,
+    OPT_INPUT_FROM_ROW,
     OPT_VOLTAGE,
     OPT_SPEED,
     OPT_CURRENT,
@@ -108,15 +109,18 @@ static const char identify_help[] =
     "Output: JSON {a, b, a_se, b_se, a_ci95, b_ci95, sigma, n}\n"
     "\n"
     "usage: fieldsim-model shovel identify --mle --csv FILE --voltage COL --speed COL\n"
-    "         --current COL [--drive swing|hoist|crowd] [--dt SECONDS]\n"
+    "         --current COL [--drive swing|hoist|crowd] [--dt SECONDS] [--input-from-row]\n"
     "Output-error (maximum-likelihood) fit of the drive model w' = -a22 w + a23 i,\n"
     "i' = -a32 w - a33 i + b3 v (thesis Sec. 7.3) to a record of the drive moving\n"
     "freely (--dt: the rows' interval, default 0.01 s), started from the model's\n"
-    "own coefficients of that drive. Output: JSON {theta: [a22, a23, a32, a33, b3],\n"
+    "own coefficients of that drive. A row's voltage is taken as the one applied over\n"
+    "the interval that ends at the row, as the recorder and `simulate` write it (the\n"
+    "state after a step with the input that drove it); --input-from-row: it is held\n"
+    "from the row to the next instead. Output: JSON {theta: [a22, a23, a32, a33, b3],\n"
     "se, ci95, sigma_w, sigma_i}.\n";
 
 static int identify_mle(sh_cli *c, const run_source *src, const char *vc, const char *wc,
-                        const char *ic, int drive, double dt)
+                        const char *ic, int drive, double dt, int input_from_row)
 {
     const char *names[3] = {vc, wc, ic};
     double *cols[3];
@@ -133,7 +137,12 @@ static int identify_mle(sh_cli *c, const run_source *src, const char *vc, const 
     const double th0[5] = {m->a22, m->a23, m->a32, m->a33, m->b3};
     fs_motor_oe_fit fit;
     int sub = (int)ceil(dt / 1e-3);
-    int rc = fs_motor_oe_identify(cols[0], cols[1], cols[2], n, dt, sub < 1 ? 1 : sub, th0, &fit);
+    /* The fit holds v[k] over [t_k, t_k+1]; a recorded row k carries the
+     * voltage of [t_k-1, t_k], so row k + 1's is the one held from row k. */
+    const int shift = input_from_row ? 0 : 1;
+    int rc = n - shift < 2 ? -1
+                           : fs_motor_oe_identify(cols[0] + shift, cols[1], cols[2], n - shift, dt,
+                                                  sub < 1 ? 1 : sub, th0, &fit);
     for (int k = 0; k < 3; k++)
         free(cols[k]);
     if (rc != 0)
@@ -156,6 +165,7 @@ static int identify_mle(sh_cli *c, const run_source *src, const char *vc, const 
 static const struct option identify_options[] = {
     SOURCE_OPTIONS,
     {"mle", no_argument, NULL, OPT_MLE},
+    {"input-from-row", no_argument, NULL, OPT_INPUT_FROM_ROW},
     {"voltage", required_argument, NULL, OPT_VOLTAGE},
     {"speed", required_argument, NULL, OPT_SPEED},
     {"current", required_argument, NULL, OPT_CURRENT},
@@ -172,7 +182,7 @@ int sh_verb_identify(sh_cli *c, int argc, char **argv)
     const char *in = NULL, *outc = NULL, *vc = NULL, *wc = NULL, *ic = NULL;
     run_source src = {0};
     double na = 3, nb = 3, nk = 1, dt = 0.01;
-    int mle = 0, drive = 1;
+    int mle = 0, drive = 1, input_from_row = 0;
     fs_cli_parser g;
     if (fs_cli_begin(&g, "fieldsim-model shovel identify", argc, argv, NULL, identify_options,
                      NULL))
@@ -190,6 +200,9 @@ int sh_verb_identify(sh_cli *c, int argc, char **argv)
             return 0;
         case OPT_MLE:
             mle = 1;
+            break;
+        case OPT_INPUT_FROM_ROW:
+            input_from_row = 1;
             break;
         case OPT_VOLTAGE:
             vc = v;
@@ -243,7 +256,7 @@ int sh_verb_identify(sh_cli *c, int argc, char **argv)
                 c, "--mle needs --csv, --voltage, --speed and --current (--mcap for a recording)");
         if (run_interval(c, &src, &dt))
             return 2;
-        return identify_mle(c, &src, vc, wc, ic, drive, dt);
+        return identify_mle(c, &src, vc, wc, ic, drive, dt, input_from_row);
     }
     if (!src.path || !in || !outc)
         return sh_fail(c, "--csv, --input and --output are required (--mcap for a recording)");

@@ -18,3 +18,12 @@ add_test(NAME shovel_ident_mcap
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/ident_mcap_test.sh $<TARGET_FILE:record-shovel-run>
                  $<TARGET_FILE:fieldsim-model> ${CMAKE_CURRENT_BINARY_DIR}/ident_mcap)
 set_tests_properties(shovel_ident_mcap PROPERTIES LABELS "cli;record" TIMEOUT 300)
+# identify --mle from a recording: the shovel's hoist drive on a bench,
+# recorded by the engine's recorder, against its known coefficients.
+add_executable(record-drive-run record_drive_run.c)
+target_link_libraries(record-drive-run PRIVATE fs_record_session fs_shovel m)
+add_test(NAME shovel_ident_mle_mcap
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/ident_mle_mcap_test.sh
+                 $<TARGET_FILE:record-drive-run> $<TARGET_FILE:fieldsim-model>
+                 ${CMAKE_CURRENT_BINARY_DIR}/ident_mle_mcap)
+set_tests_properties(shovel_ident_mle_mcap PROPERTIES LABELS "cli;record" TIMEOUT 300)
