@@ -515,6 +515,29 @@ static void ctl_end(fs_engine *e, fs_instance *in, int changed, int event)
         deliver(e, FS_EVENT_CHANGED, &info);
 }
 
+int fs_engine_fault(fs_engine *e, fs_instance_id id, const fs_fault *fault)
+{
+    if (!fault)
+        return FS_EINVAL;
+    fs_instance *in = ctl_begin(e, id);
+    if (!in)
+        return FS_ENOINST;
+    const char *why;
+    int rc = FS_OK;
+    uint64_t req = atomic_load_explicit(&in->ctl.fault_req, memory_order_relaxed);
+    if (fs_fault_check(in->model, fault, &why) != 0)
+        rc = FS_EINVAL;
+    else if (req - atomic_load_explicit(&in->ctl.fault_seen, memory_order_acquire) >=
+             FS_FAULT_QUEUE)
+        rc = FS_EFULL;
+    if (rc == FS_OK) {
+        in->ctl.faults[req % FS_FAULT_QUEUE] = *fault;
+        atomic_store_explicit(&in->ctl.fault_req, req + 1, memory_order_release);
+    }
+    ctl_end(e, in, rc == FS_OK, 0);
+    return rc;
+}
+
 int fs_engine_pause(fs_engine *e, fs_instance_id id)
 {
     fs_instance *in = ctl_begin(e, id);

@@ -301,6 +301,19 @@ int fs_engine_hold(fs_engine *e, fs_instance_id id, fs_hold_reason reason, fs_cl
 /* Holds requested since the engine was created, by reason (for /metrics). */
 void fs_engine_hold_counts(fs_engine *e, uint64_t counts[FS_HOLD_N]);
 
+/* ---- Faults ---------------------------------------------------------------- */
+
+/* Inject or clear a fault of the instance's model (model.h, fs_fault) at
+ * its next step boundary, paused or not: the worker applies it to the
+ * model state with model->fault and reports it to the recording tap
+ * (FS_TAP_FAULT), so a replay applies it at the same step. A reset clears
+ * every fault (it returns to the initial state). FS_OK, FS_ENOINST,
+ * FS_EINVAL (fs_fault_check refused it; the model has no faults),
+ * FS_EFULL (FS_FAULT_QUEUE faults still waiting for the worker). Any
+ * thread; never waits for a worker. */
+#define FS_FAULT_QUEUE 8
+int fs_engine_fault(fs_engine *e, fs_instance_id id, const fs_fault *fault);
+
 /* ---- Publication -------------------------------------------------------- */
 
 typedef enum {
@@ -437,21 +450,23 @@ typedef enum {
     FS_TAP_RESET = 3,   /* back to the initial state (step 0); state = it */
     FS_TAP_MODE = 4,    /* paused / lockstep / rtf as the worker applied them */
     FS_TAP_BATCH = 5,   /* n more steps requested (step N, lock-step advance) */
-    FS_TAP_LEASE = 6    /* the lease holder seen at this boundary changed */
+    FS_TAP_LEASE = 6,   /* the lease holder seen at this boundary changed */
+    FS_TAP_FAULT = 7    /* a fault was injected or cleared before step `step` + 1 */
 } fs_tap_kind;
 
 typedef struct fs_tap_event {
     fs_tap_kind kind;
     fs_instance_id id;
-    uint64_t step;        /* steps since create/reset when the event happened */
-    int64_t wall_ns;      /* CLOCK_MONOTONIC */
-    const void *state;    /* BEGIN, STEPPED, RESET: model->state_size bytes */
-    const void *command;  /* COMMAND, BEGIN: model->command_size bytes */
-    uint64_t seq;         /* COMMAND: the client's sequence number */
-    fs_client_id client;  /* COMMAND: its sender; LEASE: the new holder (0: none) */
-    int paused, lockstep; /* MODE */
-    double rtf;           /* MODE */
-    uint64_t n;           /* BATCH: steps requested; RESET: steps taken before it */
+    uint64_t step;         /* steps since create/reset when the event happened */
+    int64_t wall_ns;       /* CLOCK_MONOTONIC */
+    const void *state;     /* BEGIN, STEPPED, RESET: model->state_size bytes */
+    const void *command;   /* COMMAND, BEGIN: model->command_size bytes */
+    uint64_t seq;          /* COMMAND: the client's sequence number */
+    fs_client_id client;   /* COMMAND: its sender; LEASE: the new holder (0: none) */
+    int paused, lockstep;  /* MODE */
+    double rtf;            /* MODE */
+    uint64_t n;            /* BATCH: steps requested; RESET: steps taken before it */
+    const fs_fault *fault; /* FAULT: what was injected or cleared (model.h) */
 } fs_tap_event;
 
 typedef struct fs_tap {

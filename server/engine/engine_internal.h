@@ -41,6 +41,12 @@ typedef struct fs_instance_ctl {
     atomic_uint_least64_t hold_req;     /* holds requested, monotonic */
     atomic_int hold_reason;             /* fs_hold_reason of the latest request */
     atomic_uint_least64_t hold_from;    /* the client whose control ended (0: any) */
+    /* Faults (fault.c): control threads write slot fault_req % FS_FAULT_QUEUE
+     * under mu, then bump fault_req (release); the worker applies up to it
+     * and publishes how far it got in fault_seen (release), so a slot is
+     * rewritten only after the worker has read it. */
+    atomic_uint_least64_t fault_req, fault_seen;
+    fs_fault faults[FS_FAULT_QUEUE];
 } fs_instance_ctl;
 
 /* The worker's own view (copied from ctl at a boundary) and pacing state. */
@@ -212,6 +218,9 @@ void fs_hold_apply(fs_worker *w, fs_instance *in, int reason, uint64_t from, int
 void fs_hold_end(fs_worker *w, fs_instance *in);
 /* Control threads, under in->mu: ask the worker for a hold. */
 void fs_hold_request(struct fs_engine *e, fs_instance *in, int reason, uint64_t from);
+
+/* fault.c: apply the faults posted since the last boundary (worker). */
+void fs_fault_poll(fs_instance *in);
 
 /* stats.c */
 void fs_instance_fill_info(const fs_instance *in, fs_instance_info *out);

@@ -304,6 +304,7 @@ static void serve_mode(fs_worker *w, fs_instance *in, int64_t *now, pass_ctx *p)
         fs_hold_apply(w, in, atomic_load_explicit(&in->ctl.hold_reason, memory_order_relaxed),
                       atomic_load_explicit(&in->ctl.hold_from, memory_order_relaxed), 1);
     }
+    fs_fault_poll(in); /* before the next step, paused or not */
     if ((flags & CTL_FALLBACK) && r->lockstep)
         apply_fallback(w, in, *now);
     if (r->fresh) { /* subscribers see a new instance at once, even paused */

@@ -51,6 +51,25 @@ typedef struct fs_link_frame {
 /* Room link_frames() may fill. */
 #define FS_MAX_LINK_FRAMES 12
 
+/* A fault an instructor injects into a running machine (docs/training.md,
+ * "Faults"): `kind` indexes the model's fault table, `target` the function
+ * or drive it hits (the kind's targets), `value` its size in the kind's
+ * unit. clear != 0 removes that fault (value unused). Plain value. */
+typedef struct fs_fault {
+    uint32_t kind, target, clear;
+    double value;
+} fs_fault;
+
+/* One kind of fault a model represents. */
+typedef struct fs_fault_kind {
+    const char *name;           /* snake_case, stable on the wire ("stuck_spool") */
+    const char *const *targets; /* what it may hit ("swing", ...) */
+    unsigned n_targets;
+    double lo, hi; /* range of value; lo == hi: value unused (give lo) */
+    const char *unit;
+    const char *doc; /* one line for docs and the instructor page */
+} fs_fault_kind;
+
 typedef struct fs_model {
     const char *name; /* "forwarder", "shovel" */
     size_t params_size, state_size, command_size, obs_size;
@@ -101,6 +120,42 @@ typedef struct fs_model {
     unsigned n_command_fields;
     const fs_field *obs_fields;
     unsigned n_obs_fields;
+
+    /* Faults (optional; NULL / 0: the model has none). The fault state is
+     * part of the model state (so a reset, which returns to the initial
+     * state, clears every fault, and a recording's state hash covers it).
+     * fault() injects or clears one fault that fs_fault_check accepted;
+     * pure like step(), on the thread that steps the state. */
+    const fs_fault_kind *fault_kinds;
+    unsigned n_fault_kinds;
+    void (*fault)(const void *params, void *state, const fs_fault *f);
 } fs_model;
+
+/* Whether f names a fault of m with a value in range: 0, or -1 with a
+ * one-line reason in why. Pure. */
+static inline int fs_fault_check(const fs_model *m, const fs_fault *f, const char **why)
+{
+    if (!m->fault || f->kind >= m->n_fault_kinds)
+        return *why = "no such fault for this machine", -1;
+    const fs_fault_kind *k = &m->fault_kinds[f->kind];
+    if (f->target >= k->n_targets)
+        return *why = "no such target for this fault", -1;
+    if (!f->clear && !(f->value >= k->lo && f->value <= k->hi))
+        return *why = "fault value out of range", -1;
+    return 0;
+}
+
+/* The index of the fault kind named `name` in m, or -1. */
+static inline int fs_fault_kind_find(const fs_model *m, const char *name)
+{
+    for (unsigned i = 0; name && i < m->n_fault_kinds; i++) {
+        const char *a = m->fault_kinds[i].name, *b = name;
+        while (*a && *a == *b)
+            a++, b++;
+        if (*a == *b)
+            return (int)i;
+    }
+    return -1;
+}
 
 #endif

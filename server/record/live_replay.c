@@ -131,6 +131,17 @@ static int d_command(void *user, uint64_t step, const void *cmd)
     return rc == FS_OK ? GO_ON : STOPPED;
 }
 
+static int d_fault(void *user, uint64_t step, const fs_fault *f)
+{
+    (void)step;
+    fs_live_replay *lr = user;
+    int rc;
+    /* Posted between batches like a command: applied before the next step. */
+    while ((rc = fs_engine_fault(lr->e, lr->id, f)) == FS_EFULL)
+        sleep_ns(TICK_NS);
+    return rc == FS_OK ? GO_ON : STOPPED;
+}
+
 static int d_reset(void *user)
 {
     fs_live_replay *lr = user;
@@ -170,7 +181,7 @@ static int restart(fs_live_replay *lr)
 static void *driver_main(void *arg)
 {
     fs_live_replay *lr = arg;
-    fs_replay_driver d = {NULL, d_advance, d_command, d_reset, lr};
+    fs_replay_driver d = {NULL, d_advance, d_command, d_reset, lr, d_fault};
     char err[200];
     for (;;) {
         lr->pace_t0 = fs_engine_now_ns();

@@ -114,6 +114,10 @@ static void on_tap(void *user, const fs_tap_event *ev)
         payload = ev->command;
         plen = ri->model->command_size;
         break;
+    case FS_TAP_FAULT:
+        payload = ev->fault;
+        plen = sizeof *ev->fault;
+        break;
     default:
         break;
     }
@@ -296,6 +300,20 @@ static void write_item(fs_recorder *r, rec_file *f, rec_inst *ri, const rec_item
         fs_buf_u8(&b, '}');
         emit(r, f, ri, CH_EVENT, it->wall_ns, &b);
         break;
+    case FS_TAP_FAULT: {
+        /* By name, as the replay and the reports read it back. */
+        fs_fault fl;
+        memcpy(&fl, payload, sizeof fl);
+        const fs_fault_kind *k = &ri->model->fault_kinds[fl.kind];
+        put_event_head(&b, "fault", it->step, &first);
+        fs_rec_put_str(&b, "fault", k->name, &first);
+        fs_rec_put_str(&b, "target", k->targets[fl.target], &first);
+        fs_rec_put_str(&b, "action", fl.clear ? "clear" : "inject", &first);
+        fs_rec_put_num(&b, "value", fl.value, &first);
+        fs_buf_u8(&b, '}');
+        emit(r, f, ri, CH_EVENT, it->wall_ns, &b);
+        break;
+    }
     case FS_TAP_LEASE:
         put_event_head(&b, "lease", it->step, &first);
         fs_rec_put_id(&b, "holder", it->client, &first);
@@ -327,13 +345,15 @@ static int add_channels(rec_file *f, rec_inst *ri)
     if (!f->schema_event) {
         static const fs_field ev_nums[] = {
             {"rtf", FS_FIELD_F64, 0, 1, "1",
-             "real-time factor (mode events; 0 = as fast as possible)"}};
+             "real-time factor (mode events; 0 = as fast as possible)"},
+            {"value", FS_FIELD_F64, 0, 1, "1", "fault events: the fault's size (its unit)"}};
         static const char *const ev_ints[] = {"step", "n", "steps_before", NULL};
-        static const char *const ev_strs[] = {"kind", "status", "reason", "holder", NULL};
+        static const char *const ev_strs[] = {"kind",  "status", "reason", "holder",
+                                              "fault", "target", "action", NULL};
         f->schema_event =
             add_schema_text(f->w, "fieldsim.Event",
                             fs_rec_schema("fieldsim.Event", "time control and recorder events",
-                                          ev_nums, 1, ev_ints, ev_strs, 0));
+                                          ev_nums, 2, ev_ints, ev_strs, 0));
         static const fs_field su_nums[] = {
             {"dt", FS_FIELD_F64, 0, 1, "s", "fixed step"},
             {"state_hz", FS_FIELD_F64, 0, 1, "Hz", "state sample rate asked for (0: every step)"}};

@@ -11,13 +11,14 @@
 #include "mcap_reader.h"
 #include "rec_json.h"
 
-enum { EV_COMMAND, EV_STATE, EV_RESET };
+enum { EV_COMMAND, EV_STATE, EV_RESET, EV_FAULT };
 
 typedef struct rp_event {
     int type;
     uint64_t step;
-    void *command; /* EV_COMMAND: command_size bytes */
-    char *text;    /* EV_STATE: the recorded message, as written */
+    fs_fault fault; /* EV_FAULT */
+    void *command;  /* EV_COMMAND: command_size bytes */
+    char *text;     /* EV_STATE: the recorded message, as written */
     size_t text_len;
 } rp_event;
 
@@ -116,6 +117,26 @@ static int load_setup(load_ctx *c, json_t *o)
     return 0;
 }
 
+/* A recorded fault event, by names, back into the model's fs_fault. */
+static int load_fault(const fs_model *m, json_t *o, fs_fault *f)
+{
+    const char *target = json_string_value(json_object_get(o, "target"));
+    const char *action = json_string_value(json_object_get(o, "action"));
+    int k = fs_fault_kind_find(m, json_string_value(json_object_get(o, "fault")));
+    if (k < 0 || !target || !action)
+        return -1;
+    memset(f, 0, sizeof *f);
+    f->kind = (uint32_t)k;
+    f->target = m->fault_kinds[k].n_targets;
+    for (unsigned i = 0; i < m->fault_kinds[k].n_targets; i++)
+        if (!strcmp(m->fault_kinds[k].targets[i], target))
+            f->target = i;
+    f->clear = strcmp(action, "clear") == 0;
+    f->value = json_number_value(json_object_get(o, "value"));
+    const char *why;
+    return fs_fault_check(m, f, &why);
+}
+
 static rp_event *push(fs_replay *rp)
 {
     if (rp->n_ev == rp->cap_ev) {
@@ -183,6 +204,14 @@ static int on_message(void *user, uint16_t ch, uint32_t seq, uint64_t t, const u
                 rc = fail(c, "%s", "out of memory");
             else
                 e->type = EV_RESET;
+        } else if (kind && !strcmp(kind, "fault")) {
+            fs_fault f;
+            if (load_fault(rp->model, o, &f) != 0)
+                rc = fail(c, "a fault this build's %s model does not know", rp->model->name);
+            else if (!(e = push(rp)))
+                rc = fail(c, "%s", "out of memory");
+            else
+                e->type = EV_FAULT, e->step = step, e->fault = f;
         }
         break;
     }
@@ -337,6 +366,8 @@ int fs_replay_drive(fs_replay *rp, const fs_replay_driver *d, char *err, size_t 
         step = e->step;
         if (rc == 0 && e->type == EV_COMMAND && d->command)
             rc = d->command(d->user, e->step, e->command);
+        if (rc == 0 && e->type == EV_FAULT && d->fault)
+            rc = d->fault(d->user, e->step, &e->fault);
     }
     return rc;
 }
@@ -391,6 +422,9 @@ int fs_replay_run(fs_replay *rp, int check, fs_replay_report *rep, char *err, si
         if (e->type == EV_COMMAND) {
             memcpy(cmd, e->command, m->command_size);
             rep->commands++;
+        } else if (e->type == EV_FAULT) {
+            m->fault(rp->params, state, &e->fault);
+            rep->faults++;
         } else if (e->type == EV_STATE) {
             rep->states++;
             if (!check)

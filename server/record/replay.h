@@ -4,14 +4,12 @@
  *
  * A replay starts from the recorded params and the state and command in
  * force when recording began, applies every recorded command at the step
- * it took effect and every reset, and steps the model with the recorded
- * dt. Pauses, step requests, rates and lease changes decide when steps ran
- * on the wall clock, never what they computed, so they need no replaying.
- * Determinism ends where the inputs end: the same model code built the
- * same way on the same kind of CPU (the raw params and state blocks are
- * this build's structs; their sizes are checked), and seeded noise is
- * reproduced because its seed is in the params and its generator state in
- * the model state.
+ * it took effect, every recorded fault at its step and every reset, and steps the model with the
+ * recorded dt. Pauses, step requests, rates and lease changes decide when steps ran on the wall
+ * clock, never what they computed, so they need no replaying. Determinism ends where the inputs
+ * end: the same model code built the same way on the same kind of CPU (the raw params and state
+ * blocks are this build's structs; their sizes are checked), and seeded noise is reproduced because
+ * its seed is in the params and its generator state in the model state.
  *
  * Threading: no shared state; any thread. Ownership: everything returned is
  * owned by the caller (fs_replay_free).
@@ -35,6 +33,7 @@ typedef struct fs_replay_report {
     uint64_t steps;    /* model steps re-simulated */
     uint64_t commands; /* commands applied */
     uint64_t resets;
+    uint64_t faults;         /* faults injected or cleared */
     uint64_t states;         /* recorded states met */
     uint64_t states_matched; /* ... reproduced bit for bit (when checking) */
     uint64_t first_mismatch_step;
@@ -76,6 +75,10 @@ typedef struct fs_replay_driver {
     int (*command)(void *user, uint64_t step, const void *command);
     int (*reset)(void *user);
     void *user;
+    /* A recorded fault (injected or cleared) before the step after `step`;
+     * NULL: faults are not replayed (a driver that ignores them goes wrong
+     * from there). */
+    int (*fault)(void *user, uint64_t step, const fs_fault *fault);
 } fs_replay_driver;
 int fs_replay_drive(fs_replay *rp, const fs_replay_driver *d, char *err, size_t errlen);
 

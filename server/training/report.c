@@ -144,6 +144,19 @@ int fs_report_html(FILE *f, const fs_scorer *s, const fs_score_log *log,
     }
     if (log->lost)
         fprintf(f, "<tr><td colspan=\"5\">… and %u more</td></tr>\n", log->lost);
+    fputs("</table>\n<h2>Faults</h2>\n<table class=\"faults\"><tr><th>time</th>"
+          "<th>fault</th><th>target</th><th>action</th><th>value</th></tr>\n",
+          f);
+    for (unsigned k = 0; k < log->n_faults; k++) {
+        const fs_fault_note *n = &log->faults[k];
+        fprintf(f, "<tr><td>%.2f s</td><td>", n->t);
+        esc(f, n->fault);
+        fputs("</td><td>", f);
+        esc(f, n->target);
+        fprintf(f, "</td><td>%s</td><td>%.4g</td></tr>\n", n->clear ? "clear" : "inject", n->value);
+    }
+    if (!log->n_faults)
+        fputs("<tr><td colspan=\"5\">none</td></tr>\n", f);
     fputs("</table>\n<h2>Metrics</h2>\n", f);
     for (unsigned i = 0; i < ex->n_metrics; i++) {
         const fs_ex_metric *m = &ex->metrics[i];

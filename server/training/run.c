@@ -117,6 +117,27 @@ static int off_command(void *user, uint64_t step, const void *command)
     return 0;
 }
 
+/* A recorded fault: into the re-simulated state at its step, and named in
+ * the log (the report's "Faults" section). */
+static int off_fault(void *user, uint64_t step, const fs_fault *f)
+{
+    offline *o = user;
+    o->m->fault(o->params, o->state, f);
+    fs_score_log *log = o->log;
+    if (log && log->n_faults < FS_FAULT_LOG_MAX) {
+        const fs_fault_kind *k = &o->m->fault_kinds[f->kind];
+        double t = (double)step * o->dt - (o->s->started ? o->s->t0 : 0.0);
+        log->faults[log->n_faults++] = (fs_fault_note){.t = t,
+                                                       .fault = k->name,
+                                                       .target = k->targets[f->target],
+                                                       .clear = (int)f->clear,
+                                                       .value = f->value};
+    } else if (log) {
+        log->faults_lost++;
+    }
+    return 0;
+}
+
 static int off_reset(void *user)
 {
     (void)user;
@@ -159,7 +180,8 @@ int fs_score_recording(const char *path, uint32_t instance, const fs_exercise *e
                           .advance = off_advance,
                           .command = off_command,
                           .reset = off_reset,
-                          .user = &o};
+                          .user = &o,
+                          .fault = off_fault};
     int r = fs_replay_drive(rp, &d, err, errlen);
     if (r > 0)
         snprintf(err, errlen, "the recording has a reset: not one exercise run");
@@ -402,5 +424,13 @@ json_t *fs_score_result_json(const fs_scorer *s, const fs_score_log *log, const 
     json_object_set_new(o, "rules", rules);
     json_object_set_new(o, "events", events);
     json_object_set_new(o, "events_lost", json_integer(log->lost));
+    json_t *faults = json_array();
+    for (unsigned i = 0; i < log->n_faults; i++) {
+        const fs_fault_note *n = &log->faults[i];
+        json_array_append_new(faults, json_pack("{s:f, s:s, s:s, s:s, s:f}", "t", n->t, "fault",
+                                                n->fault, "target", n->target, "action",
+                                                n->clear ? "clear" : "inject", "value", n->value));
+    }
+    json_object_set_new(o, "faults", faults);
     return o;
 }

@@ -25,9 +25,22 @@
 
 /* The rules that fired during a run, in order (the first FS_SCORE_LOG_MAX;
  * `lost` counts the rest, which still count in the score). */
+/* A fault injected or cleared during the run (an instructor's; recorded as
+ * an event, docs/recording.md), at run time t [s]; the names point into the
+ * model's static fault table. */
+#define FS_FAULT_LOG_MAX 32
+typedef struct fs_fault_note {
+    double t;
+    const char *fault, *target;
+    int clear;
+    double value;
+} fs_fault_note;
+
 typedef struct fs_score_log {
     fs_score_event ev[FS_SCORE_LOG_MAX];
     unsigned n, lost;
+    fs_fault_note faults[FS_FAULT_LOG_MAX]; /* the first FS_FAULT_LOG_MAX */
+    unsigned n_faults, faults_lost;
 } fs_score_log;
 
 /* Every metric's running value sampled at a fixed rate, for report plots:
@@ -57,7 +70,8 @@ int fs_exercise_run(const fs_exercise *ex, fs_operator_kind kind, uint64_t seed,
                     size_t errlen);
 
 /* {"exercise", "title", "machine", "score", "base", "goal", "goal_t",
- *  "duration_s", "metrics": [...], "rules": [...], "events": [...]}
+ *  "duration_s", "metrics": [...], "rules": [...], "events": [...],
+ *  "faults": [...]}
  * (docs/training.md). trainee and recording may be NULL. */
 json_t *fs_score_result_json(const fs_scorer *s, const fs_score_log *log, const char *trainee,
                              const char *recording);

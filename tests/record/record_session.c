@@ -139,6 +139,9 @@ int fs_record_session(const char *path, double state_hz, fs_session_result *out,
         joystick(models[i], cmds[i], t += 0.5);
         fs_engine_command(e, out->ids[i], alice, ++out->commands_sent, cmds[i],
                           models[i]->command_size);
+        /* An instructor's fault between the batches (its first kind, on
+         * the second function or drive, at half strength). */
+        fs_engine_fault(e, out->ids[i], &(fs_fault){.kind = 0, .target = 1, .value = 0.5});
         fs_engine_step(e, out->ids[i], 10);
         wait_steps(e, out->ids[i], info.step + 35);
     }
@@ -147,9 +150,14 @@ int fs_record_session(const char *path, double state_hz, fs_session_result *out,
         fs_engine_set_rtf(e, out->ids[i], state_hz == 0 ? 0.5 : 3.0);
         fs_engine_resume(e, out->ids[i]);
     }
-    drive(e, models, out->ids, cmds, bob, &t, 20, &out->commands_sent);
+    drive(e, models, out->ids, cmds, bob, &t, 10, &out->commands_sent);
+    for (int i = 0; i < 2; i++) /* cleared while running */
+        fs_engine_fault(e, out->ids[i], &(fs_fault){.kind = 0, .target = 1, .clear = 1});
+    drive(e, models, out->ids, cmds, bob, &t, 10, &out->commands_sent);
     for (int i = 0; i < 2; i++)
         fs_engine_reset(e, out->ids[i]);
+    for (int i = 0; i < 2; i++) /* and one after the reset, on the first function */
+        fs_engine_fault(e, out->ids[i], &(fs_fault){.kind = 0, .target = 0, .value = 0.3});
     drive(e, models, out->ids, cmds, bob, &t, 20, &out->commands_sent);
     for (int i = 0; i < 2; i++)
         fs_engine_release_control(e, out->ids[i], bob);

@@ -1,5 +1,6 @@
 /* test_record_replay.c — record an operator session on both machines
- * (joystick input, lease take-over, pause, step requests, a reset) and
+ * (joystick input, lease take-over, pause, step requests, injected and
+ * cleared faults, a reset) and
  * replay it bit for bit from the file; a recording with one state changed
  * must fail the check; a full queue and a failing disk stop the recording
  * with an error while the simulation goes on. */
@@ -46,6 +47,7 @@ static void check_replay(const char *path, uint32_t id, const char *machine, int
     assert_false(rep.mismatch);
     assert_false(rep.truncated);
     assert_int_equal(rep.resets, 1);
+    assert_int_equal(rep.faults, 3); /* injected, cleared, injected after the reset */
     /* How many of the joystick commands the model saw depends on how often
      * the (loaded) worker stepped — latest wins in the mailbox — but the one
      * sent between the two paused step requests is always applied, and

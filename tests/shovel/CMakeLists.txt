@@ -27,3 +27,4 @@ add_test(NAME shovel_ident_mle_mcap
                  $<TARGET_FILE:record-drive-run> $<TARGET_FILE:fieldsim-model>
                  ${CMAKE_CURRENT_BINARY_DIR}/ident_mle_mcap)
 set_tests_properties(shovel_ident_mle_mcap PROPERTIES LABELS "cli;record" TIMEOUT 300)
+fs_unit_test(test_shovel_faults test_shovel_faults.c LIBS fs_shovel)

@@ -7,6 +7,7 @@ add_library(fs_forwarder STATIC
   fw_dynamics.c
   fw_eval.c
   fw_frames.c
+  fw_faults.c
   fw_hydraulics.c
   fw_kinematics.c
   fw_model.c

@@ -23,6 +23,7 @@
 #include "fw_contact.h"
 #include "fw_control.h"
 #include "fw_dynamics.h"
+#include "fw_faults.h"
 #include "fw_params.h"
 #include "model.h"
 
@@ -70,6 +71,7 @@ typedef struct fs_fw_state {
     int below_warn;                   /* stability under stability_warn now */
     uint32_t stability_warnings;      /* event counter: entries below the warning margin */
     uint32_t overturned;              /* 1: past the tip-over point; frozen until a reset */
+    fs_fw_faults faults;              /* injected faults (fw_faults.h); none after a reset */
 } fs_fw_state;
 
 #define FS_FW_NFRAMES 7 /* base, links 1..5 (unused repeat the last), end point */

@@ -108,24 +108,25 @@ static double edge_coefficient(const fs_fw_params *p)
     return ke;
 }
 
-/* Valve flows for an edge coefficient ke0 (edge_coefficient(p)). */
-static inline void valve_flows(const fs_fw_params *p, double ke0, double u, double pa, double pb,
-                               double *qa, double *qb)
+/* Valve flows for an edge coefficient ke0 (edge_coefficient(p)) with the
+ * pressure ps at the valve's P port (p_supply, or less with a fault). */
+static inline void valve_flows(const fs_fw_params *p, double ke0, double ps, double u, double pa,
+                               double pb, double *qa, double *qb)
 {
     double ke = ke0 * fabs(u);
     if (u >= 0.0) {
-        *qa = orifice(ke, p->p_supply - pa); /* P -> A */
-        *qb = -orifice(ke, pb - p->p_tank);  /* B -> T */
+        *qa = orifice(ke, ps - pa);         /* P -> A */
+        *qb = -orifice(ke, pb - p->p_tank); /* B -> T */
     } else {
-        *qa = -orifice(ke, pa - p->p_tank);  /* A -> T */
-        *qb = orifice(ke, p->p_supply - pb); /* P -> B */
+        *qa = -orifice(ke, pa - p->p_tank); /* A -> T */
+        *qb = orifice(ke, ps - pb);         /* P -> B */
     }
 }
 
 void fs_fw_valve_flows(const fs_fw_params *p, double u, double pa, double pb, double *qa,
                        double *qb)
 {
-    valve_flows(p, edge_coefficient(p), u, pa, pb, qa, qb);
+    valve_flows(p, edge_coefficient(p), p->p_supply, u, pa, pb, qa, qb);
 }
 
 /* Relief to tank above p_supply, make-up from tank below p_tank. */
@@ -141,10 +142,17 @@ static double relief_and_makeup(const fs_fw_params *p, double pc)
 void fs_fw_hyd_pressure_rates(const fs_fw_params *p, const fs_fw_hyd_kin *k, const double pr[6],
                               const double u[3], double dpr[6])
 {
+    const double ps[3] = {p->p_supply, p->p_supply, p->p_supply};
+    fs_fw_hyd_pressure_rates_at(p, k, pr, u, ps, dpr);
+}
+
+void fs_fw_hyd_pressure_rates_at(const fs_fw_params *p, const fs_fw_hyd_kin *k, const double pr[6],
+                                 const double u[3], const double ps[3], double dpr[6])
+{
     const double ke0 = edge_coefficient(p); /* once, not per valve */
     double qa[3], qb[3], draw = 0.0;
     for (int i = 0; i < 3; i++) {
-        valve_flows(p, ke0, u[i], pr[2 * i], pr[2 * i + 1], &qa[i], &qb[i]);
+        valve_flows(p, ke0, ps[i], u[i], pr[2 * i], pr[2 * i + 1], &qa[i], &qb[i]);
         const double qp = u[i] >= 0.0 ? qa[i] : qb[i]; /* from the supply */
         draw += qp > 0.0 ? qp : 0.0;
     }

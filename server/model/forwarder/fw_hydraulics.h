@@ -56,6 +56,11 @@ void fs_fw_hyd_torques(const fs_fw_params *p, const fs_fw_hyd_kin *k, const doub
 void fs_fw_hyd_pressure_rates(const fs_fw_params *p, const fs_fw_hyd_kin *k, const double pr[6],
                               const double u[3], double dpr[6]);
 
+/* The same with the pressure ps[i] at valve i's P port (a supply fault,
+ * fw_faults.h); the relief valves keep p_supply. */
+void fs_fw_hyd_pressure_rates_at(const fs_fw_params *p, const fs_fw_hyd_kin *k, const double pr[6],
+                                 const double u[3], const double ps[3], double dpr[6]);
+
 /* Flows into chambers A and B of actuator k through the valve (and checks). */
 void fs_fw_valve_flows(const fs_fw_params *p, double u, double pa, double pb, double *qa,
                        double *qb);

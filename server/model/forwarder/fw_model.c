@@ -180,7 +180,8 @@ typedef struct step_ctx {
     double torque[3]; /* torque mode, sanitized */
     double spool_cmd[3];
     int fault;
-    int tools; /* evaluate the tool contacts in this step's stages */
+    int faulted; /* an injected fault is active (fw_faults.h) */
+    int tools;   /* evaluate the tool contacts in this step's stages */
     fs_fw_eval_cache cache;
 } step_ctx;
 
@@ -221,6 +222,8 @@ static void applied_forces(const step_ctx *c, const double *q, const double *qd,
     else if (p->control == FS_FW_CTRL_TORQUE)
         for (int i = 0; i < 3; i++)
             u[i] = c->torque[i];
+    if (c->faulted && uses_controller(p))
+        fs_fw_faults_limit_torque(p, &c->s->faults, q + nb, u);
     for (int i = 0; i < 3; i++)
         T[nb + i] += u[i];
 }
@@ -276,6 +279,18 @@ static void hyd_deriv(void *vctx, double t, const double *y, double *yd)
         c->fault = 1;
         for (int i = 0; i < n; i++)
             yd[n + i] = 0.0;
+    }
+    if (c->faulted) {
+        const fs_fw_faults *f = &c->s->faults;
+        double ps[3];
+        for (int i = 0; i < 3; i++)
+            ps[i] = p->p_supply * fs_fw_faults_pressure_frac(f, i);
+        fs_fw_hyd_pressure_rates_at(p, &k, y + 2 * n, y + 2 * n + 6, ps, yd + 2 * n);
+        for (int i = 0; i < 3; i++)
+            yd[2 * n + 6 + i] = (f->stuck_mask & (1u << i))
+                                    ? 0.0 /* the spool stays where it stuck */
+                                    : (c->spool_cmd[i] - y[2 * n + 6 + i]) / p->spool_tau;
+        return;
     }
     fs_fw_hyd_pressure_rates(p, &k, y + 2 * n, y + 2 * n + 6, yd + 2 * n);
     for (int i = 0; i < 3; i++)
@@ -337,6 +352,8 @@ static void end_of_step(step_ctx *c, fs_fw_state *s, double dt)
         else if (p->control == FS_FW_CTRL_TORQUE)
             for (int i = 0; i < 3; i++)
                 u[i] = c->torque[i];
+        if (c->faulted && uses_controller(p))
+            fs_fw_faults_limit_torque(p, &s->faults, s->q + nb, u);
         for (int i = 0; i < p->n_arm; i++)
             s->tau[nb + i] = i < 3 ? u[i] : 0.0;
     }
@@ -454,6 +471,8 @@ void fs_fw_step(const fs_fw_params *p, fs_fw_state *s, const fs_fw_command *cmd,
      * (kinematics and factor), of which only `valid` needs a value. */
     step_ctx c;
     c.p = p, c.m = &m, c.s = s, c.fault = 0, c.cache.valid = 0;
+    c.faulted = fs_fw_faults_any(&s->faults);
+    double qs_before[3] = {s->qs[0], s->qs[1], s->qs[2]};
     /* The tool contacts are exactly zero while no tool point is in the
      * ground; skip them when none can get there within this step: from
      * its clearance at the step's start, at its speed then plus a bound of
@@ -485,6 +504,9 @@ void fs_fw_step(const fs_fw_params *p, fs_fw_state *s, const fs_fw_command *cmd,
                               : 0.0;
         break;
     }
+    if (c.faulted && uses_controller(p))
+        s->limit_flags = fs_fw_faults_setpoint(p, &s->faults, p->control == FS_FW_CTRL_JOYSTICK, dt,
+                                               qs_before, s->qs, s->qs_rate, s->limit_flags);
     if (uses_controller(p) &&
         (!s->gains_valid || s->gains_load != load || memcmp(s->gains_q, s->qs, sizeof s->qs))) {
         /* "recomputing τ_ff = G(q_d) and the gains when q_d changes" (docs/models.md F9) */
@@ -597,7 +619,9 @@ void fs_fw_observe(const fs_fw_params *p, const fs_fw_state *s, fs_fw_obs *o)
         o->actuator_force[i] = i == 0 ? o->tau[0] / p->gear_ratio : f;
         o->dp[i] = f / area[i];
         o->flow[i] = area[i] * k.xd[i];
-        o->valve_dp[i] = fs_valve_dp(&valve, o->dp[i], o->flow[i]); /* Eq. 5.83–5.87 */
+        fs_valve_spec vi = valve; /* with the supply a fault leaves (fw_faults.h) */
+        vi.p_supply *= fs_fw_faults_pressure_frac(&s->faults, i);
+        o->valve_dp[i] = fs_valve_dp(&vi, o->dp[i], o->flow[i]); /* Eq. 5.83–5.87 */
         o->power[i] = o->tau[i] * o->qd[i];
         if (p->control == FS_FW_CTRL_HYDRAULIC) {
             o->p_a[i] = s->pr[2 * i];
@@ -674,6 +698,12 @@ static void v_observe(const void *p, const void *s, void *o)
 static unsigned v_link_frames(const void *p, const void *o, fs_link_frame *out)
 {
     return fs_fw_link_frames(p, o, out);
+}
+static void v_fault(const void *p, void *vs, const fs_fault *f)
+{
+    (void)p;
+    fs_fw_state *s = vs;
+    fs_fw_faults_apply(&s->faults, f, s->spool, s->qs_rate);
 }
 
 #define CF(m, n, unit, doc)                                                                        \
@@ -760,4 +790,7 @@ const fs_model fs_forwarder_model = {
     .n_command_fields = sizeof command_fields / sizeof command_fields[0],
     .obs_fields = obs_fields,
     .n_obs_fields = sizeof obs_fields / sizeof obs_fields[0],
+    .fault_kinds = fs_fw_fault_kinds,
+    .n_fault_kinds = FS_FW_N_FAULTS,
+    .fault = v_fault,
 };

@@ -9,6 +9,7 @@ add_library(fs_shovel STATIC
   shovel_cycle.c
   shovel_dig.c
   shovel_frames.c
+  shovel_faults.c
   shovel_kin.c
   shovel_motor.c
   shovel_params.c

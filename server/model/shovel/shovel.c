@@ -113,6 +113,11 @@ static unsigned m_link_frames(const void *p, const void *o, fs_link_frame *out)
 {
     return fs_sh_link_frames(p, o, out);
 }
+static void m_fault(const void *p, void *s, const fs_fault *f)
+{
+    (void)p;
+    fs_sh_faults_apply(&((fs_shovel_state *)s)->faults, f);
+}
 
 #define CF(name, type, field, count, unit, doc)                                                    \
     {                                                                                              \
@@ -203,4 +208,7 @@ const fs_model fs_shovel_model = {
     .n_command_fields = sizeof CMD_FIELDS / sizeof CMD_FIELDS[0],
     .obs_fields = OBS_FIELDS,
     .n_obs_fields = sizeof OBS_FIELDS / sizeof OBS_FIELDS[0],
+    .fault_kinds = fs_sh_fault_kinds,
+    .n_fault_kinds = FS_SH_N_FAULTS,
+    .fault = m_fault,
 };

@@ -133,12 +133,12 @@ void fs_sh_rhs(void *vctx, double t, const double *y, double *yd)
              * saturated in the direction the error pushes. */
             if ((vu > m->v_max && e > 0) || (vu < -m->v_max && e < 0))
                 zd = 0.0;
-            if ((ia[j] >= m->i_max && e > 0) || (ia[j] <= -m->i_max && e < 0))
+            if ((ia[j] >= c->i_max[j] && e > 0) || (ia[j] <= -c->i_max[j] && e < 0))
                 zd = 0.0;
         }
         double di = (v - m->k2 * wm[j] - m->Ra * ia[j]) / m->La;
         /* Current limit: the drive holds |i| at i_max (state clamped too). */
-        if ((ia[j] >= m->i_max && di > 0) || (ia[j] <= -m->i_max && di < 0))
+        if ((ia[j] >= c->i_max[j] && di > 0) || (ia[j] <= -c->i_max[j] && di < 0))
             di = 0.0;
         yd[3 + j] = wdot[j];
         yd[6 + j] = di;
@@ -483,6 +483,7 @@ void fs_shovel_step(const fs_shovel_params *p, fs_shovel_state *s, const fs_shov
     for (int j = 0; j < 3; j++) {
         in.wref[j] = s->wref[j];
         in.qdd_explicit[j] = s->qdd[j];
+        in.i_max[j] = p->motor[j].i_max * fs_sh_faults_current_frac(&s->faults, j);
     }
     in.F5[0] = s->F5[0], in.F5[1] = s->F5[1];
     in.payload_inertial = p->payload_as_force ? 0.0 : s->payload;
@@ -505,10 +506,8 @@ void fs_shovel_step(const fs_shovel_params *p, fs_shovel_state *s, const fs_shov
         s->tau[j] = in.tau[j];
     }
     double qdd_start[3] = {in.qdd[0], in.qdd[1], in.qdd[2]};
-    for (int j = 0; j < 3; j++) {
-        const fs_sh_motor *m = &p->motor[j];
-        y[6 + j] = clampd(y[6 + j], -m->i_max, m->i_max);
-    }
+    for (int j = 0; j < 3; j++)
+        y[6 + j] = clampd(y[6 + j], -in.i_max[j], in.i_max[j]);
     memcpy(s->q, y, sizeof y);
     double G[9], gdw[3];
     fs_sh_trans_map(p, s->q, s->wm, G, s->qd, gdw);

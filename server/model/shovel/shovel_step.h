@@ -36,6 +36,7 @@ typedef struct fs_sh_rhs_in {
     double F5[2];
     double payload_inertial; /* payload mass carried as a point mass [kg] */
     double qdd_explicit[3];  /* explicit coupling: held joint accelerations */
+    double i_max[3];         /* the drives' current limits now (i_max, or less with a fault) [A] */
     int use_held;            /* 1: use `held` instead of evaluating per stage */
     fs_sh_couple held;
     /* outputs of the first evaluation (the step's start) */

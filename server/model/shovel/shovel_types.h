@@ -17,6 +17,7 @@
 #include <stdint.h>
 
 #include "core/chain.h"
+#include "shovel_faults.h"
 
 enum { FS_SH_SWING = 0, FS_SH_HOIST = 1, FS_SH_CROWD = 2 };
 
@@ -254,6 +255,7 @@ typedef struct fs_shovel_state {
     uint64_t rng;
     uint64_t steps;
     double t;
+    fs_sh_faults faults; /* injected faults (shovel_faults.h); none after a reset */
 } fs_shovel_state;
 
 /* The published record (field table in shovel.c). */
