@@ -32,6 +32,8 @@ static void usage(FILE *f)
            "      --metrics-port N  serve /metrics and /healthz on a port of their own (for a\n"
            "                        host without a gateway; 0 = any free port)\n"
            "      --metrics-bind ADDR  its listen address [127.0.0.1]\n"
+           "      --trace-hops FILE per-hop timestamps of operators' commands to FILE (CSV;\n"
+           "                        overrides gateway.trace_hops; off by default)\n"
            "      --log-level L     error, warn, info (default) or debug: fieldsimd's own\n"
            "                        messages, the libwebsockets log mask and Cyclone DDS's\n"
            "                        log categories (debug: also its tracing, to stderr)\n"
@@ -71,6 +73,7 @@ enum {
     OPT_METRICS_PORT,
     OPT_METRICS_BIND,
     OPT_LOG_LEVEL,
+    OPT_TRACE_HOPS,
 };
 
 int fieldsimd_opts_parse(int argc, char **argv, fieldsimd_opts *o)
@@ -91,6 +94,7 @@ int fieldsimd_opts_parse(int argc, char **argv, fieldsimd_opts *o)
         {"metrics-port", required_argument, NULL, OPT_METRICS_PORT},
         {"metrics-bind", required_argument, NULL, OPT_METRICS_BIND},
         {"log-level", required_argument, NULL, OPT_LOG_LEVEL},
+        {"trace-hops", required_argument, NULL, OPT_TRACE_HOPS},
         {"help", no_argument, NULL, 'h'},
         {"version", no_argument, NULL, 'V'},
         {NULL, 0, NULL, 0},
@@ -127,6 +131,9 @@ int fieldsimd_opts_parse(int argc, char **argv, fieldsimd_opts *o)
             break;
         case OPT_RT_PRIORITY:
             bad = parse_long("rt-priority", optarg, 0, 99, &o->rt_priority);
+            break;
+        case OPT_TRACE_HOPS:
+            o->trace_hops = optarg;
             break;
         case OPT_NO_BOOT:
             o->no_boot = 1;
@@ -205,6 +212,8 @@ json_t *fieldsimd_opts_apply(const fieldsimd_opts *o, fs_config *cfg)
         json_object_set_new(gw, "port", json_integer(o->port));
     if (o->bind)
         json_object_set_new(gw, "bind", json_string(o->bind));
+    if (o->trace_hops)
+        json_object_set_new(gw, "trace_hops", json_string(o->trace_hops));
     return gw;
 }
 

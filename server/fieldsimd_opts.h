@@ -23,6 +23,7 @@ typedef enum fieldsimd_log_level {
 
 typedef struct fieldsimd_opts {
     const char *config, *bind, *metrics_bind;
+    const char *trace_hops; /* --trace-hops FILE, or NULL */
     long domain, server_id, workers, port, rt_priority, metrics_port; /* -1 = not given */
     int no_dds, no_gateway, no_boot, gateway_only, print_config;
     fieldsimd_log_level log_level;

@@ -3,6 +3,6 @@
 # default) or DDS (latency_dds.c, --dds) — as a table and CSV (prints
 # figures; not a pass/fail timer). bench-dds.sh is its DDS benchmark.
 find_package(Threads REQUIRED)
-add_executable(fieldsim-latency latency.c latency_dds.c)
+add_executable(fieldsim-latency latency.c latency_dds.c latency_hops.c)
 target_link_libraries(fieldsim-latency PRIVATE fs_wsc fs_rigkit fs_catalog fs_dds_client
                                                Threads::Threads)

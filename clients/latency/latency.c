@@ -8,6 +8,7 @@
  *                    [--machine forwarder|shovel] [--publish-hz F]
  *                    [--sub-rate F] [--timeout S] [--load K]
  *                    [--csv SUMMARY.csv] [--samples SAMPLES.csv] [--log-dir DIR]
+ *                    [--hops FILE]
  *
  * For each entry of --clients, that many controller threads each open their
  * own connection, create their own instance, take its lease and subscribe
@@ -32,6 +33,10 @@
  * subscribes to the first state field only, to keep messages small, and
  * commands by an empty field set, i.e. the instance's hold): it links no
  * model code for that transport.
+ *
+ * --hops FILE (WebSocket): a per-hop breakdown of every run's commands from
+ * the server's trace (latency_hops.c); with --spawn the rig starts its
+ * server with --trace-hops FILE, else the server must have been started so.
  *
  * Exit status: 0 when every command was seen applied, 1 when some were
  * lost, 2 on usage or set-up errors.
@@ -164,10 +169,14 @@ static void *controller(void *arg)
         while (atomic_load(&c->seen_seq) < seq && fs_wsc_now() < deadline)
             if (fs_gwc_poll(c->g, deadline - fs_wsc_now()) < 0)
                 break;
-        if (atomic_load(&c->seen_seq) >= seq)
-            rig_samples_add(&mine, fs_wsc_now() - t0);
-        else
+        if (atomic_load(&c->seen_seq) >= seq) {
+            double t1 = fs_wsc_now();
+            rig_samples_add(&mine, t1 - t0);
+            if (o->hops)
+                lat_hops_note(c, seq, t0, t1);
+        } else {
             lost++;
+        }
     }
     if (o->dds)
         lat_dds_teardown(c);
@@ -240,7 +249,8 @@ static void usage(FILE *out)
                  "--spawn FIELDSIMD]\n"
                  "         [--clients 1,10,100] [--commands N] [--hz F] [--machine M]\n"
                  "         [--publish-hz F] [--sub-rate F] [--timeout S] [--load K]\n"
-                 "         [--csv SUMMARY.csv] [--samples SAMPLES.csv] [--log-dir DIR]\n");
+                 "         [--csv SUMMARY.csv] [--samples SAMPLES.csv] [--log-dir DIR]\n"
+                 "         [--hops FILE]\n");
 }
 
 static int parse_args(int argc, char **argv, opts *o)
@@ -273,7 +283,8 @@ static int parse_args(int argc, char **argv, opts *o)
         O_LOAD,
         O_DOMAIN,
         O_TIMEOUT,
-        O_CLIENTS
+        O_CLIENTS,
+        O_HOPS
     };
     static const struct option lopts[] = {{"host", required_argument, NULL, O_HOST},
                                           {"port", required_argument, NULL, O_PORT},
@@ -292,6 +303,7 @@ static int parse_args(int argc, char **argv, opts *o)
                                           {"domain", required_argument, NULL, O_DOMAIN},
                                           {"timeout", required_argument, NULL, O_TIMEOUT},
                                           {"clients", required_argument, NULL, O_CLIENTS},
+                                          {"hops", required_argument, NULL, O_HOPS},
                                           {NULL, 0, NULL, 0}};
     int c;
     while ((c = getopt_long(argc, argv, "", lopts, NULL)) != -1) {
@@ -344,6 +356,9 @@ static int parse_args(int argc, char **argv, opts *o)
         case O_TIMEOUT:
             o->timeout = atof(optarg);
             break;
+        case O_HOPS:
+            o->hops = optarg;
+            break;
         case O_CLIENTS:
             o->n_runs = parse_list(optarg, o->clients, MAX_RUNS);
             if (o->n_runs <= 0)
@@ -356,7 +371,7 @@ static int parse_args(int argc, char **argv, opts *o)
     if (optind < argc)
         return -1;
     if (o->commands < 1 || o->hz <= 0 || o->timeout <= 0 || o->port <= 0 || o->load < 0 ||
-        o->load > 10000)
+        o->load > 10000 || (o->hops && o->dds))
         return -1;
     return 0;
 }
@@ -372,7 +387,7 @@ int main(int argc, char **argv)
     rig_server srv = {.pid = -1};
     char err[256];
     if (o.spawn) {
-        static const char *const extra[] = {"--no-boot", NULL};
+        const char *extra[] = {"--no-boot", o.hops ? "--trace-hops" : NULL, o.hops, NULL};
         char log[256];
         if (rig_log_path(o.log_dir, "fieldsim-latency", log, sizeof log) != 0) {
             fprintf(stderr, "fieldsim-latency: no log directory: %s\n", strerror(errno));
@@ -476,10 +491,20 @@ int main(int argc, char **argv)
         pthread_mutex_destroy(&sh.lock);
         /* DDS: the state callback may still hold a pointer into cs until
          * the participant is gone; keep the controllers until then. */
-        if (o.dds)
+        if (o.dds) {
             kept[n_kept++] = cs;
-        else
+        } else {
+            if (o.hops) {
+                /* the server flushes its trace about once a second */
+                struct timespec ts = {1, 500000000};
+                nanosleep(&ts, NULL);
+                if (lat_hops_report(o.hops, n, cs, n) != 0)
+                    status = status ? status : 2;
+            }
+            for (int i = 0; i < n; i++)
+                free(cs[i].hops);
             free(cs);
+        }
         free(th);
     }
     if (csv)

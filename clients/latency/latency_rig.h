@@ -22,6 +22,7 @@
 typedef struct opts {
     const char *host, *spawn, *machine, *csv, *samples_csv;
     const char *log_dir; /* --spawn: the server's log goes here (NULL: a new temp dir) */
+    const char *hops;    /* --hops FILE: the server's per-hop trace (NULL: none) */
     int port;
     int clients[MAX_RUNS], n_runs;
     int commands;
@@ -39,6 +40,12 @@ typedef struct run_shared {
     char first_error[256];
 } run_shared;
 
+/* One command as the rig saw it (--hops): CLOCK_MONOTONIC s. */
+typedef struct lat_hop_sample {
+    uint64_t seq;
+    double t_send, t_seen;
+} lat_hop_sample;
+
 typedef struct ctl {
     run_shared *sh;
     int index;
@@ -51,8 +58,16 @@ typedef struct ctl {
     _Atomic int64_t t_seen_ns;
     _Atomic uint64_t dds_instance; /* 0 until created */
     int dds_machine;
-    sem_t seen; /* DDS: posted by the callback when t_seen_ns is stamped */
+    sem_t seen;           /* DDS: posted by the callback when t_seen_ns is stamped */
+    lat_hop_sample *hops; /* --hops: every command seen applied (the controller's thread) */
+    size_t n_hops, cap_hops;
 } ctl;
+
+/* latency_hops.c (--hops): note a command; after the run, join the rig's
+ * commands of one run with the server's trace file and print the per-hop
+ * table. 0 or -1 (the file cannot be read). */
+void lat_hops_note(ctl *c, uint64_t seq, double t_send, double t_seen);
+int lat_hops_report(const char *path, int clients, ctl *cs, int n);
 
 /* The DDS transport: one participant shared by every controller. */
 int lat_dds_init(const opts *o, char *err, size_t errlen);

@@ -341,6 +341,10 @@ typedef struct fs_state_record {
     fs_instance_status status; /* the end of a step-N batch shows the held state */
     int lockstep;
     fs_client_id lease_holder; /* 0: nobody */
+    /* CLOCK_MONOTONIC ns at which the worker took cmd_seq from the mailbox,
+     * just before the step that first applied it (0: none yet). For
+     * per-hop latency tracing (docs/benchmarks.md). */
+    int64_t cmd_taken_ns;
 } fs_state_record;
 
 typedef enum {

@@ -65,6 +65,7 @@ typedef struct fs_instance_run {
     int held;              /* on hold: the next command a controller posts ends it */
     int64_t idle_since_ns; /* lock-step: waiting since */
     uint64_t step;
+    int64_t cmd_taken_ns;     /* when the command in effect was taken from the mailbox */
     double cost_ns;           /* EWMA of one step's wall cost */
     int snap_pending;         /* the last publication is not in the snapshot yet */
     int hold_pending;         /* a new command was applied: state + command not in it yet */

@@ -26,6 +26,7 @@ void fs_publish_state(struct fs_engine *e, fs_instance *in, int64_t now)
         .cmd_seq = seq,
         .cmd_client = client,
         .wall_ns = now,
+        .cmd_taken_ns = in->run.cmd_taken_ns,
         .obs = in->obs,
         .obs_size = m->obs_size,
         .status = (fs_instance_status)atomic_load_explicit(&in->st.status, memory_order_relaxed),

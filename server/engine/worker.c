@@ -170,6 +170,9 @@ static void set_status(fs_instance *in, fs_instance_status s)
 static void step_once(fs_worker *w, fs_instance *in)
 {
     if (fs_mailbox_take(&in->mbox)) {
+        /* One clock read per new command (not per step): the record's
+         * cmd_taken_ns, for per-hop latency tracing. */
+        in->run.cmd_taken_ns = fs_engine_now_ns();
         uint64_t seq, client;
         const void *applied = fs_mailbox_front(&in->mbox, &seq, &client);
         relaxed_inc(&in->st.applied);

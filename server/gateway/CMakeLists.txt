@@ -35,7 +35,8 @@ add_library(fs_gateway STATIC
   gw_reload.c
   gw_sendq.c
   gw_server.c
-  gw_session.c)
+  gw_session.c
+  gw_trace.c)
 target_include_directories(fs_gateway PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fs_gateway PUBLIC fs_gateway_proto fs_engine fs_catalog fs_dds_client PkgConfig::LWS
                                         PkgConfig::JANSSON Threads::Threads m)

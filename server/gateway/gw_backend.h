@@ -107,6 +107,10 @@ typedef struct gw_state_in {
     double sim_time; /* s */
     uint64_t seq;    /* sequence of the last command applied, 0 = none */
     const void *obs;
+    /* CLOCK_MONOTONIC ns: when the command seq was taken from the mailbox,
+     * and when this state was published; 0 where the backend cannot tell
+     * (the per-hop trace, gw_trace.h). */
+    int64_t cmd_taken_ns, published_ns;
 } gw_state_in;
 
 /* Implemented by the gateway; called by the backend from any thread. */

@@ -74,7 +74,8 @@ static void on_state(void *user, const fs_state_record *rec)
     pthread_rwlock_rdlock(&b->mu);
     void *cookie = b->table.used ? gw_idmap_get(&b->table, rec->id) : NULL;
     if (cookie) {
-        gw_state_in st = {rec->step, rec->sim_time, rec->cmd_seq, rec->obs};
+        gw_state_in st = {rec->step, rec->sim_time,     rec->cmd_seq,
+                          rec->obs,  rec->cmd_taken_ns, rec->wall_ns};
         b->sink.on_state(cookie, &st);
     }
     pthread_rwlock_unlock(&b->mu);

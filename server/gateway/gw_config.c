@@ -246,7 +246,8 @@ int gw_config_parse(const json_t *cfg, gw_config *c, char *err, size_t errlen)
                                         "hangup_s",
                                         "limits",
                                         "mappings_dir",
-                                        "metrics_only"};
+                                        "metrics_only",
+                                        "trace_hops"};
     const char *key;
     json_t *v;
     json_object_foreach((json_t *)cfg, key, v)
@@ -272,6 +273,7 @@ int gw_config_parse(const json_t *cfg, gw_config *c, char *err, size_t errlen)
     if (get_string(cfg, "bind", c->bind, sizeof c->bind, err, errlen) ||
         get_string(cfg, "web_root", c->web_root, sizeof c->web_root, err, errlen) ||
         get_string(cfg, "mappings_dir", c->mappings_dir, sizeof c->mappings_dir, err, errlen) ||
+        get_string(cfg, "trace_hops", c->trace_hops, sizeof c->trace_hops, err, errlen) ||
         get_number(cfg, "session_grace_s", 0, 3600, &c->session_grace_s, err, errlen))
         return -1;
     d = c->ping_s;

@@ -49,6 +49,7 @@ typedef struct gw_config {
     unsigned max_sessions_per_token;
     unsigned max_subscriptions;
     double max_rate_hz;
+    char trace_hops[1024]; /* per-hop trace file (gw_trace.h); "" = off */
 } gw_config;
 
 /* Parse (cfg may be NULL = defaults); reads "tokens_file" if given. Returns

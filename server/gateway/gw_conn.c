@@ -187,6 +187,11 @@ int gw_conn_writeable(gw_conn *c)
         gw_sub *sub = next_pending_state(c);
         if (sub) {
             rc = write_msg(c, sub->pending);
+            if (c->gw->trace && sub->trace.seq && rc == 0) {
+                sub->trace.t[GW_HOP_WRITE] = gw_trace_now_ns();
+                gw_trace_write(c->gw->trace, sub->inst->id, &sub->trace);
+                sub->trace.seq = 0;
+            }
             gw_msg_unref(sub->pending);
             sub->pending = NULL;
             sub->sent++;

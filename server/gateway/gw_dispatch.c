@@ -264,6 +264,7 @@ static int op_release(gw_conn *c, const gw_request *r, gw_error *e)
 static int op_command(gw_conn *c, const gw_request *r, gw_error *e)
 {
     fs_gateway *gw = c->gw;
+    int64_t t_dispatch = gw->trace ? gw_trace_now_ns() : 0;
     gw_lease *l = gw_session_lease(c->s, r->iid);
     if (!l)
         return gw_fail(e, GW_E_NO_LEASE, "take_control of \"%s\" before commanding it",
@@ -275,11 +276,17 @@ static int op_command(gw_conn *c, const gw_request *r, gw_error *e)
     if (gw_decode_command(m->command_fields, m->n_command_fields, m->command_size, r->fields,
                           r->events, l->cmd, e) != 0)
         return -1;
+    int64_t t_post = gw->trace ? gw_trace_now_ns() : 0;
     if (gw->be.ops->command(gw->be.impl, r->iid, m, c->s->num, r->seq, l->cmd, e) != 0)
         return -1;
     l->seq = r->seq;
     l->inst->lat_seq = r->seq;
     l->inst->lat_t0 = gw_now();
+    if (gw->trace) /* follow this command (the newest) to its operator's socket */
+        l->inst->trace = (gw_trace_cmd){.seq = r->seq,
+                                        .t = {[GW_HOP_RECEIVE] = c->rx_ns,
+                                              [GW_HOP_DISPATCH] = t_dispatch,
+                                              [GW_HOP_MAILBOX] = t_post}};
     gw->m.commands++;
     /* Joystick traffic is silent on success unless the client asks (an id). */
     if (r->id)

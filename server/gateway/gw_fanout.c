@@ -20,6 +20,8 @@ void gw_sink_on_state(void *cookie, const gw_state_in *st)
     p->step = st->step;
     p->seq = st->seq;
     p->t = st->sim_time;
+    p->cmd_taken_ns = st->cmd_taken_ns;
+    p->published_ns = st->published_ns;
     p->dirty = 1;
     pthread_mutex_unlock(&p->mu);
     /* One wake-up per service pass is enough, however many instances publish. */
@@ -235,6 +237,13 @@ static void deliver(fs_gateway *gw, gw_inst *in, double now)
         }
         sub->pending = own ? own : gw_msg_ref(msg);
         sub->seq_sent = in->seq;
+        if (gw->trace && echo && in->trace.seq && in->seq >= in->trace.seq) {
+            sub->trace = in->trace; /* its write completes the line */
+            sub->trace.t[GW_HOP_STEP] = in->cmd_taken_ns;
+            sub->trace.t[GW_HOP_PUBLISH] = in->published_ns;
+            sub->trace.t[GW_HOP_FANOUT] = gw_trace_now_ns();
+            in->trace.seq = 0;
+        }
         if (now >= sub->next_due) {
             /* Keep the average rate; never bunch up after a gap. */
             sub->next_due += sub->period;
@@ -258,6 +267,8 @@ void gw_fanout(fs_gateway *gw)
             in->step = p->step;
             in->seq = p->seq;
             in->t = p->t;
+            in->cmd_taken_ns = p->cmd_taken_ns;
+            in->published_ns = p->published_ns;
             in->have_state = 1;
             p->dirty = 0;
         }

@@ -17,6 +17,7 @@
 #include "gw_msg.h"
 #include "gw_proto.h"
 #include "gw_sendq.h"
+#include "gw_trace.h"
 
 /* Latest published state of one watched instance: written by backend threads
  * (an engine worker, or the service thread for a snapshot), read by the
@@ -30,6 +31,7 @@ typedef struct gw_pub {
     size_t obs_size;
     uint64_t step, seq;
     double t;
+    int64_t cmd_taken_ns, published_ns; /* gw_state_in's, for the trace */
     int dirty;
 } gw_pub;
 
@@ -58,6 +60,8 @@ typedef struct gw_inst {
     /* Command-to-state latency: the newest forwarded command not yet seen. */
     uint64_t lat_seq;
     double lat_t0;
+    gw_trace_cmd trace; /* the command followed by the per-hop trace (gw->trace only) */
+    int64_t cmd_taken_ns, published_ns;
     double max_rate_asked;     /* publish rate last asked of the backend (Hz; 0 = none) */
     gw_msg *fox_state;         /* the latest state as Foxglove JSON, or NULL (gw_foxglove.c) */
     gw_msg *fox_tf;            /* its link frames as foxglove.FrameTransforms, or NULL */
@@ -73,8 +77,9 @@ typedef struct gw_sub {
     gw_msg *pending;   /* latest-wins slot: at most one unsent state */
     uint64_t seq_sent; /* highest command seq in a state queued to it */
     uint64_t sent, coalesced;
-    uint32_t fox_id; /* the client's subscription id (Foxglove connections) */
-    int fox_tf;      /* Foxglove: this subscription is of the frames channel */
+    uint32_t fox_id;    /* the client's subscription id (Foxglove connections) */
+    int fox_tf;         /* Foxglove: this subscription is of the frames channel */
+    gw_trace_cmd trace; /* a traced command whose state is pending here (gw->trace only) */
 } gw_sub;
 
 typedef struct gw_lease {
@@ -122,6 +127,7 @@ typedef struct gw_conn {
     unsigned char *rx;
     size_t rx_len, rx_cap;
     int rx_binary;
+    int64_t rx_ns; /* first fragment of the frame in rx received (the per-hop trace only) */
     double tokens, last_refill;
     unsigned strikes;       /* rate-limit violations in a row */
     int close_code;         /* nonzero: close at the next writeable */
@@ -215,6 +221,9 @@ struct fs_gateway {
     double metrics_dir_t;
     /* a reloaded config waiting for the service thread (gw_reload.c) */
     struct gw_config *_Atomic reload_pending;
+    /* The per-hop trace file (gw_trace.h), or NULL: off. Service thread. */
+    FILE *trace;
+    unsigned trace_sweeps;
 };
 
 double gw_now(void); /* CLOCK_MONOTONIC, s */

@@ -80,6 +80,8 @@ static int on_receive(gw_conn *c, struct lws *wsi, const void *in, size_t len)
     if (lws_is_first_fragment(wsi)) {
         c->rx_len = 0;
         c->rx_binary = lws_frame_is_binary(wsi);
+        if (gw->trace)
+            c->rx_ns = gw_trace_now_ns();
     }
     if (c->rx_len + len > gw->cfg.max_message_bytes) {
         gw->m.closed_too_large++;
@@ -205,6 +207,8 @@ static void sweep(lws_sorted_usec_list_t *sul)
     gw_close_silent(gw, gw_now());
     if (gw->be.ops->tick)
         gw->be.ops->tick(gw->be.impl);
+    if (gw->trace && ++gw->trace_sweeps % 4 == 0) /* about once a second */
+        fflush(gw->trace);
     lws_sul_schedule(gw->ctx, 0, &gw->sweep_sul, sweep, 250 * LWS_US_PER_MS);
 }
 
@@ -280,6 +284,10 @@ int fs_gateway_start(fs_gateway *gw, char *err, size_t errlen)
 {
     if (gw->thread_started)
         return 0;
+    if (gw->cfg.trace_hops[0] && !gw->trace && !(gw->trace = gw_trace_open(gw->cfg.trace_hops))) {
+        snprintf(err, errlen, "gateway: cannot write the trace file %s", gw->cfg.trace_hops);
+        return -1;
+    }
     lws_set_log_level(LLL_ERR | LLL_WARN | LLL_USER, NULL);
     gw->protocols[0] = (struct lws_protocols){"http", gw_http_and_wake, sizeof(void *) * 4, 0};
     gw->protocols[1] =
@@ -334,6 +342,9 @@ int fs_gateway_start(fs_gateway *gw, char *err, size_t errlen)
     gw->thread_started = 1;
     fprintf(stderr, "gateway: station at %s://%s:%d/ (WebSocket subprotocol %s)\n", sch,
             gw->cfg.bind, gw->port, GW_SUBPROTOCOL);
+    if (gw->trace)
+        fprintf(stderr, "gateway: per-hop trace of operators' commands to %s\n",
+                gw->cfg.trace_hops);
     if (gw->cfg.local_mode)
         fprintf(stderr, "gateway: no tokens configured: local mode, every client on this "
                         "machine is admin (loopback only)\n");
@@ -377,6 +388,9 @@ void fs_gateway_stop(fs_gateway *gw)
         gw_session_free(gw, gw->sessions, FS_HOLD_CLIENT_GONE); /* releases leases */
     json_decref(gw->directory);
     gw->directory = NULL;
+    if (gw->trace)
+        fclose(gw->trace);
+    gw->trace = NULL;
 }
 
 void fs_gateway_destroy(fs_gateway *gw)
@@ -384,6 +398,8 @@ void fs_gateway_destroy(fs_gateway *gw)
     if (!gw)
         return;
     fs_gateway_stop(gw);
+    if (gw->trace) /* opened by a start that failed later */
+        fclose(gw->trace);
     free(atomic_exchange(&gw->reload_pending, NULL));
     json_decref(gw->metrics_dir);
     while (gw->insts) {

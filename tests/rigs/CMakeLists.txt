@@ -51,5 +51,10 @@ add_test(NAME latency_rig_dds
 add_test(NAME latency_rig_shovel_load
          COMMAND sh -c "$0 --ws --spawn $1 --machine shovel --load 4 --clients 2 --commands 10 && $0 --dds --spawn $1 --machine shovel --load 4 --clients 2 --commands 10"
                  $<TARGET_FILE:fieldsim-latency> $<TARGET_FILE:fieldsimd>)
-set_tests_properties(latency_rig_ws latency_rig_dds latency_rig_shovel_load PROPERTIES
+# The per-hop trace (fieldsimd --trace-hops, fieldsim-latency --hops): every
+# command traced once, its hop times in causal order.
+add_test(NAME latency_rig_hops
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_latency_hops.py
+                 $<TARGET_FILE:fieldsim-latency> $<TARGET_FILE:fieldsimd>)
+set_tests_properties(latency_rig_ws latency_rig_dds latency_rig_shovel_load latency_rig_hops PROPERTIES
                      LABELS integration TIMEOUT 120)
