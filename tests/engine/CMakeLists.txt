@@ -15,3 +15,8 @@ endforeach()
 # forwarder, the shovel or a mix.
 add_executable(fieldsim-bench-engine bench_capacity.c)
 target_link_libraries(fieldsim-bench-engine PRIVATE fs_engine fs_toy_model fs_model fs_record)
+# --dds: the DDS server adapter as a listener (its write cost on the workers).
+if(TARGET fs_dds)
+  target_link_libraries(fieldsim-bench-engine PRIVATE fs_dds fs_dds_client)
+  target_compile_definitions(fieldsim-bench-engine PRIVATE FS_BENCH_DDS)
+endif()

@@ -6,7 +6,7 @@
  *   fieldsim-bench-engine [--machines toy|forwarder|shovel|mixed] [--instances N]
  *                         [--search] [--seconds S] [--workers W] [--publish-hz HZ]
  *                         [--max-late 0.001] [--net] [--idle] [--rt PRIO]
- *                         [--lockstep ROUNDS] [--record HZ]
+ *                         [--lockstep ROUNDS] [--record HZ] [--dds] [--dds-reader]
  *
  * --lockstep: in-process lock-step round trip — a controller thread asks one
  * lock-step instance for 1 step and waits until the listener has the state
@@ -19,10 +19,20 @@
  * --record HZ: also record every instance into one MCAP file (states at HZ
  * of sim time, 0 = every step; server/record) during the run, and print its
  * size per instance-hour and what the recorder dropped.
+ * --dds: the DDS server adapter (server/dds) is an engine listener too, on a
+ * private domain, so every publication is also converted and written by
+ * dds_write on the worker thread, as in fieldsimd; two timing listeners
+ * bracket it (the engine calls listeners in the order they were added) and
+ * the run prints what those writes cost the workers: per write (p50, p99,
+ * max) and as a share of the workers' time. --dds-reader adds a state
+ * subscriber in a child process (a station on the same host), so each write
+ * also goes out on the loopback network (Cyclone sends on the writer's
+ * thread).
  * --search ramps the instance count (adding instances to the running engine)
  * until a run exceeds --max-late late steps or slips, then bisects.
  */
 #include <errno.h>
+#include <math.h>
 #include <pthread.h>
 #include <sched.h>
 #include <stdatomic.h>
@@ -34,6 +44,14 @@
 
 #include "engine.h"
 #include "recorder.h"
+#ifdef FS_BENCH_DDS
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+
+#include "dds_client.h"
+#include "dds_server.h"
+#endif
 #include "toy_model.h"
 
 extern const fs_model fs_forwarder_model;
@@ -46,6 +64,7 @@ typedef struct bench_opts {
     int search, idle, rt;
     unsigned lockstep_rounds;
     double record_hz; /* < 0: not recording */
+    int dds, dds_reader;
 } bench_opts;
 
 typedef struct machine {
@@ -66,6 +85,61 @@ static void on_state(void *user, const fs_state_record *rec)
     size_t n = rec->obs_size < sizeof sink ? rec->obs_size : sizeof sink;
     memcpy(sink, rec->obs, n);
     atomic_fetch_add_explicit(&records, 1, memory_order_relaxed);
+}
+
+/* --dds: the cost of the DDS listener on the workers, bracketed by two
+ * listeners (added before and after it). Histogram of 1 us bins. */
+#define DDS_BINS 20000
+static _Thread_local int64_t dds_t0, dds_cpu0;
+static atomic_uint_least64_t dds_hist[DDS_BINS], dds_sum_ns, dds_cpu_ns, dds_n;
+/* The worker thread's own CPU time: on a loaded host the wall time of a
+ * write includes being preempted, its CPU time does not. */
+static int64_t thread_cpu_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
+static void on_state_before(void *user, const fs_state_record *rec)
+{
+    (void)user;
+    (void)rec;
+    dds_cpu0 = thread_cpu_ns();
+    dds_t0 = fs_engine_now_ns();
+}
+static void on_state_after(void *user, const fs_state_record *rec)
+{
+    (void)user;
+    (void)rec;
+    int64_t d = fs_engine_now_ns() - dds_t0;
+    atomic_fetch_add_explicit(&dds_cpu_ns, (uint64_t)(thread_cpu_ns() - dds_cpu0),
+                              memory_order_relaxed);
+    size_t bin = (size_t)(d / 1000);
+    atomic_fetch_add_explicit(&dds_hist[bin < DDS_BINS ? bin : DDS_BINS - 1], 1,
+                              memory_order_relaxed);
+    atomic_fetch_add_explicit(&dds_sum_ns, (uint64_t)d, memory_order_relaxed);
+    atomic_fetch_add_explicit(&dds_n, 1, memory_order_relaxed);
+}
+
+static void dds_cost_reset(void)
+{
+    for (size_t i = 0; i < DDS_BINS; i++)
+        atomic_store(&dds_hist[i], 0);
+    atomic_store(&dds_sum_ns, 0);
+    atomic_store(&dds_cpu_ns, 0);
+    atomic_store(&dds_n, 0);
+}
+
+/* Upper edge (us) of the bin holding the p-th percentile. */
+static double dds_cost_percentile(double p)
+{
+    uint64_t n = atomic_load(&dds_n), want = (uint64_t)(p / 100.0 * (double)n + 0.999999), seen = 0;
+    for (size_t i = 0; i < DDS_BINS; i++) {
+        seen += atomic_load(&dds_hist[i]);
+        if (seen >= want && seen > 0)
+            return (double)(i + 1);
+    }
+    return NAN;
 }
 
 static double now_s(void)
@@ -180,6 +254,10 @@ typedef struct run_result {
     double late_frac, worst_s, cpu_frac, steps_per_s, pubs_per_s;
     uint64_t slips;
     double probe_late_frac, probe_worst_s; /* the host's own floor, same interval */
+    uint64_t dds_writes, dds_ns,
+        dds_cpu_ns; /* --dds: publications through the DDS listener, their cost */
+    double seconds;
+    unsigned workers;
 } run_result;
 
 /* The platform floor: a bare thread with the workers' scheduling class that
@@ -258,6 +336,7 @@ static int grow_to(fs_engine *e, unsigned n, double publish_hz)
 static run_result measure(fs_engine *e, const bench_opts *o, fs_instance_info *buf, size_t cap)
 {
     sleep_s(1.0); /* settle: new instances, placement estimates */
+    dds_cost_reset();
     probe pr;
     probe_start(&pr, o->rt);
     totals a = sum(e, buf, cap);
@@ -267,6 +346,9 @@ static run_result measure(fs_engine *e, const bench_opts *o, fs_instance_info *b
     double c1 = cpu_s(), t1 = now_s();
     probe_stop(&pr);
     run_result r = {0};
+    r.dds_writes = atomic_load(&dds_n);
+    r.dds_ns = atomic_load(&dds_sum_ns);
+    r.dds_cpu_ns = atomic_load(&dds_cpu_ns);
     uint64_t wakes = atomic_load(&pr.wakes);
     r.probe_late_frac = wakes ? (double)atomic_load(&pr.late) / (double)wakes : 0;
     r.probe_worst_s = (double)atomic_load(&pr.worst_ns) * 1e-9;
@@ -278,6 +360,8 @@ static run_result measure(fs_engine *e, const bench_opts *o, fs_instance_info *b
     r.cpu_frac = (c1 - c0 - 0.0) / (t1 - t0); /* includes the probe's tiny share */
     r.steps_per_s = (double)steps / (t1 - t0);
     r.pubs_per_s = (double)(b.pubs - a.pubs) / (t1 - t0);
+    r.seconds = t1 - t0;
+    r.workers = fs_engine_n_workers(e);
     return r;
 }
 
@@ -289,6 +373,17 @@ static void print_run(const run_result *r)
            r->n, r->steps_per_s, r->steps_per_s / (1000.0 * r->n), 100.0 * r->late_frac,
            (unsigned long long)r->slips, r->worst_s * 1e3, r->pubs_per_s, r->cpu_frac,
            100.0 * r->probe_late_frac, r->probe_worst_s * 1e3);
+    if (r->dds_writes)
+        printf("  DDS state writes on the workers: %llu (%.0f/s), per write mean %.2f us, "
+               "p50 <= %.0f us, p99 <= %.0f us, p99.9 <= %.0f us, max <= %.0f us (wall, 1 us "
+               "bins); CPU per write %.2f us (the thread's own); %.2f %% of the workers' wall "
+               "time, %.2f %% of one core's CPU\n",
+               (unsigned long long)r->dds_writes, (double)r->dds_writes / r->seconds,
+               (double)r->dds_ns / (double)r->dds_writes * 1e-3, dds_cost_percentile(50),
+               dds_cost_percentile(99), dds_cost_percentile(99.9), dds_cost_percentile(100),
+               (double)r->dds_cpu_ns / (double)r->dds_writes * 1e-3,
+               100.0 * (double)r->dds_ns * 1e-9 / (r->seconds * r->workers),
+               100.0 * (double)r->dds_cpu_ns * 1e-9 / r->seconds);
     fflush(stdout);
 }
 
@@ -403,18 +498,47 @@ int main(int argc, char **argv)
             o.search = 1;
         else if (!strcmp(a, "--idle"))
             o.idle = 1;
+        else if (!strcmp(a, "--dds"))
+            o.dds = 1;
+        else if (!strcmp(a, "--dds-reader"))
+            o.dds = o.dds_reader = 1;
         else {
             fprintf(stderr,
                     "usage: %s [--machines toy|forwarder|shovel|mixed] [--instances N] "
                     "[--search] [--seconds S] [--workers W] [--publish-hz HZ] "
                     "[--max-late F] [--net] [--idle] [--rt PRIO] [--lockstep ROUNDS] "
-                    "[--record HZ]\n",
+                    "[--record HZ] [--dds] [--dds-reader]\n",
                     argv[0]);
             return 2;
         }
     }
     if (pick_machines(o.machines) != 0)
         return 2;
+#ifdef FS_BENCH_DDS
+    /* A private domain (loopback config: fs_dds_default_uri). */
+    int domain = 100 + (int)(getpid() % 120);
+    pid_t reader = -1;
+    if (o.dds_reader) {
+        /* Forked before any thread exists: a station subscribed to every state. */
+        reader = fork();
+        if (reader == 0) {
+            prctl(PR_SET_PDEATHSIG, SIGKILL);
+            char e2[128];
+            fs_dds_client *dc = fs_dds_client_create(domain, "bench-reader", true, e2, sizeof e2);
+            if (!dc) {
+                fprintf(stderr, "bench: reader: %s\n", e2);
+                _exit(1);
+            }
+            for (;;)
+                pause();
+        }
+    }
+#else
+    if (o.dds) {
+        fprintf(stderr, "bench: --dds: this build has no DDS\n");
+        return 2;
+    }
+#endif
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
     printf("fieldsim-bench-engine: %ld cores, workers %u (0 = one per core), machines %s, "
            "dt 1 ms, rtf 1, publish %.0f Hz, run %.1f s per point, %s\n",
@@ -444,6 +568,22 @@ int main(int argc, char **argv)
     }
     fs_listener l = {on_state, NULL, NULL};
     fs_engine_add_listener(e, &l);
+#ifdef FS_BENCH_DDS
+    fs_dds_server *ds = NULL;
+    if (o.dds) {
+        fs_listener before = {on_state_before, NULL, NULL}, after = {on_state_after, NULL, NULL};
+        fs_engine_add_listener(e, &before);
+        fs_dds_server_config dc = {.domain = domain, .directory_period_s = 1.0};
+        ds = fs_dds_server_create(e, &dc, err, sizeof err);
+        if (!ds || fs_dds_server_start(ds, err, sizeof err) != 0) {
+            fprintf(stderr, "bench: dds: %s\n", err);
+            return 1;
+        }
+        fs_engine_add_listener(e, &after);
+        printf("DDS server adapter on domain %d%s\n", domain,
+               o.dds_reader ? ", a state subscriber in another process" : ", no remote reader");
+    }
+#endif
     ids = calloc(c.max_instances, sizeof *ids);
     size_t cap = c.max_instances;
     fs_instance_info *buf = calloc(cap, sizeof *buf);
@@ -545,6 +685,13 @@ int main(int argc, char **argv)
                wi.n_instances, wi.load, (unsigned long long)wi.late_steps,
                (unsigned long long)wi.slips, wi.worst_lateness_s * 1e3);
     }
+#ifdef FS_BENCH_DDS
+    fs_dds_server_destroy(ds);
+    if (reader > 0) {
+        kill(reader, SIGKILL);
+        waitpid(reader, NULL, 0);
+    }
+#endif
     fs_engine_destroy(e);
     free(buf);
     free(ids);
