@@ -46,6 +46,43 @@ typedef union {
     fieldsim_ShovelState s;
 } any_state;
 
+/* What the workers (and, for unregisters, control threads) hand to the
+ * publisher thread: a whole IDL sample, plain data (no pointers). */
+enum { PUB_WRITE = 0, PUB_UNREGISTER = 1 };
+typedef struct pub_item {
+    int kind, machine;
+    any_state sample;
+} pub_item;
+
+/* DEFAULT: 2048 states in flight (about 2 MB): 40 ms of 1000 instances at
+ * 50 Hz before a publisher that fell behind drops the newest. */
+#define PUBQ_CAPACITY 2048
+
+static void *publisher_main(void *arg)
+{
+    fs_dds_server *s = arg;
+    pub_item it;
+    for (;;) {
+        while (fs_dds_pubq_pop(&s->pubq, &it)) {
+            dds_entity_t w = s->state_writer[it.machine];
+            if (it.kind == PUB_WRITE) {
+                /* Best-effort, keep-last 1: never waits for a reader. */
+                if (dds_write(w, &it.sample) == DDS_RETCODE_OK)
+                    atomic_fetch_add_explicit(&s->n_states, 1, memory_order_relaxed);
+            } else {
+                /* An instance that never published (destroyed at once) is
+                 * not registered: the error then is expected and harmless. */
+                (void)dds_unregister_instance(w, &it.sample);
+            }
+        }
+        /* Stop only once drained: an unregister queued before stop is done. */
+        if (atomic_load(&s->pub_stop))
+            break;
+        fs_dds_pubq_wait(&s->pubq, 100000000);
+    }
+    return NULL;
+}
+
 static void on_state(void *user, const fs_state_record *rec)
 {
     fs_dds_server *s = user;
@@ -53,10 +90,12 @@ static void on_state(void *user, const fs_state_record *rec)
     if (mi < 0)
         return;
     const fs_wire_types *t = s->maps[mi].types;
-    any_state buf;
-    memset(&buf, 0, t->state_size);
-    *fs_wire_state_instance(t, &buf) = FS_DDS_GID(s->server_id, rec->id);
-    fieldsim_StateHeader *h = fs_wire_state_hdr(t, &buf);
+    pub_item it;
+    it.kind = PUB_WRITE;
+    it.machine = mi;
+    memset(&it.sample, 0, t->state_size);
+    *fs_wire_state_instance(t, &it.sample) = FS_DDS_GID(s->server_id, rec->id);
+    fieldsim_StateHeader *h = fs_wire_state_hdr(t, &it.sample);
     h->step = rec->step;
     h->sim_time = rec->sim_time;
     h->cmd_seq = rec->cmd_seq;
@@ -67,10 +106,10 @@ static void on_state(void *user, const fs_state_record *rec)
         h->flags |= fieldsim_FLAG_LOCKSTEP;
     if (rec->lease_holder)
         h->flags |= fieldsim_FLAG_CONTROLLED;
-    fs_wire_obs_to_state(&s->maps[mi], rec->obs, &buf);
-    /* Best-effort, keep-last 1: never waits for a reader. */
-    if (dds_write(s->state_writer[mi], &buf) == DDS_RETCODE_OK)
-        atomic_fetch_add_explicit(&s->n_states, 1, memory_order_relaxed);
+    fs_wire_obs_to_state(&s->maps[mi], rec->obs, &it.sample);
+    /* The worker's part ends here: a copy into the queue, never a wait. */
+    if (fs_dds_pubq_push(&s->pubq, &it) != 0)
+        atomic_fetch_add_explicit(&s->n_states_dropped, 1, memory_order_relaxed);
 }
 
 /* A destroyed instance's state key is unregistered from the state writer.
@@ -81,18 +120,23 @@ static void on_state(void *user, const fs_state_record *rec)
  * and the heap grew with create/destroy churn (found with heaptrack over the
  * soak rig). Unregistering also disposes it (the writer's default
  * autodispose), so readers drop it too. The engine delivers DESTROYED after
- * the worker has let go of the instance, so no state write for it follows. */
+ * the worker has let go of the instance, so every state write for it is in
+ * the publisher's queue already: the unregister goes through the same queue,
+ * behind them (a write after it would register the key again). A control
+ * thread may wait here for room; a worker never does. */
 static void unregister_state(fs_dds_server *s, const fs_instance_info *info)
 {
     int mi = machine_index(s, info->model);
     if (mi < 0)
         return;
-    any_state key;
-    memset(&key, 0, s->maps[mi].types->state_size);
-    *fs_wire_state_instance(s->maps[mi].types, &key) = FS_DDS_GID(s->server_id, info->id);
-    /* An instance that never published (destroyed at once) is not
-     * registered: the error then is expected and harmless. */
-    (void)dds_unregister_instance(s->state_writer[mi], &key);
+    pub_item it;
+    it.kind = PUB_UNREGISTER;
+    it.machine = mi;
+    memset(&it.sample, 0, s->maps[mi].types->state_size);
+    *fs_wire_state_instance(s->maps[mi].types, &it.sample) = FS_DDS_GID(s->server_id, info->id);
+    struct timespec ts = {0, 200000};
+    while (fs_dds_pubq_push(&s->pubq, &it) != 0 && s->pub_started)
+        nanosleep(&ts, NULL);
 }
 
 static void on_event(void *user, fs_lifecycle_event ev, const fs_instance_info *info)
@@ -386,6 +430,15 @@ fs_dds_server *fs_dds_server_create(fs_engine *engine, const fs_dds_server_confi
     dds_waitset_attach(s->waitset, s->wake, 0);
     dds_waitset_attach(s->waitset, s->request_cond, 1);
 
+    if (fs_dds_pubq_init(&s->pubq, PUBQ_CAPACITY, sizeof(pub_item)) != 0) {
+        snprintf(err, errlen, "out of memory (state queue)");
+        goto fail;
+    }
+    if (pthread_create(&s->pub_thread, NULL, publisher_main, s) != 0) {
+        snprintf(err, errlen, "cannot start the DDS publisher thread");
+        goto fail;
+    }
+    s->pub_started = true;
     fs_listener l = {on_state, on_event, s};
     s->listener_handle = fs_engine_add_listener(engine, &l);
     if (s->listener_handle < 0) {
@@ -467,6 +520,7 @@ void fs_dds_server_stats_get(fs_dds_server *s, fs_dds_server_stats *out)
     out->commands = atomic_load(&s->n_commands);
     out->commands_dropped = atomic_load(&s->n_commands_dropped);
     out->states_written = atomic_load(&s->n_states);
+    out->states_dropped = atomic_load(&s->n_states_dropped);
 }
 
 void fs_dds_server_destroy(fs_dds_server *s)
@@ -481,6 +535,14 @@ void fs_dds_server_destroy(fs_dds_server *s)
     /* No engine callback may run once the writers are gone. */
     if (s->listener_handle >= 0)
         fs_engine_remove_listener(s->engine, s->listener_handle);
+    /* After the listener: every queued write and unregister is done first. */
+    if (s->pub_started) {
+        atomic_store(&s->pub_stop, true);
+        fs_dds_pubq_kick(&s->pubq);
+        pthread_join(s->pub_thread, NULL);
+        s->pub_started = false;
+    }
+    fs_dds_pubq_fini(&s->pubq);
     if (s->participant > 0) {
         /* Stop command intake before the rest goes. */
         for (int i = 0; i < FS_WIRE_N_MACHINES; i++)

@@ -20,8 +20,10 @@
  * counted.
  *
  * Threading: create / start / destroy from one control thread (main). The
- * state listener runs on engine workers and never waits on a lock held
- * across I/O (one best-effort dds_write, which does not wait for readers).
+ * state listener runs on engine workers: it converts the record and hands
+ * it to the adapter's publisher thread through a bounded lock-free queue
+ * (dds_pubq.h), so no worker ever runs dds_write or waits for Cyclone's
+ * writer lock; when the queue is full the state is dropped and counted.
  * Command intake runs on Cyclone's receive thread. Requests and the directory
  * run on the adapter's own thread.
  * Ownership: the adapter borrows the engine, which must outlive it.
@@ -52,6 +54,7 @@ typedef struct fs_dds_server_stats {
     uint64_t commands, commands_dropped; /* dropped: unknown instance, wrong
                                             machine, non-finite value, rejected */
     uint64_t states_written;
+    uint64_t states_dropped; /* the publisher's queue was full (best-effort: superseded) */
 } fs_dds_server_stats;
 
 /* Join the domain, create topics, readers and writers, register the engine

@@ -12,6 +12,7 @@
 
 #include "dds_server.h"
 #include "dds_peers.h"
+#include "dds_pubq.h"
 #include "dds_qos.h"
 #include "fieldsim.h"
 #include "wire.h"
@@ -82,6 +83,12 @@ struct fs_dds_server {
     int listener_handle;
     pthread_t thread;
     bool thread_started;
+    /* States (and unregisters) from the workers to the publisher thread,
+     * which alone calls dds_write on the state writers (dds_server.c). */
+    fs_dds_pubq pubq;
+    pthread_t pub_thread;
+    bool pub_started;
+    atomic_bool pub_stop;
     atomic_bool stop;
     atomic_bool dirty; /* a lifecycle event since the last directory sync */
 
@@ -99,7 +106,7 @@ struct fs_dds_server {
     size_t n_overrides, cap_overrides;
 
     atomic_uint_fast64_t n_requests, n_replies_error, n_duplicates;
-    atomic_uint_fast64_t n_commands, n_commands_dropped, n_states;
+    atomic_uint_fast64_t n_commands, n_commands_dropped, n_states, n_states_dropped;
 };
 
 /* dds_requests.c */

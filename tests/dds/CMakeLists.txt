@@ -6,6 +6,10 @@ set(FS_DDS_TEST_ENV "CYCLONEDDS_URI=file://${CMAKE_SOURCE_DIR}/config/cyclonedds
 fs_unit_test(test_dds_fields test_dds_fields.c LIBS fs_idl fs_catalog LABELS unit dds)
 target_include_directories(test_dds_fields PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
+# The workers-to-publisher queue of the DDS adapter (no DDS traffic).
+fs_unit_test(test_dds_pubq test_dds_pubq.c LIBS fs_dds LABELS unit threaded dds)
+target_include_directories(test_dds_pubq PRIVATE ${CMAKE_SOURCE_DIR}/server/dds)
+
 fs_unit_test(test_dds_api test_dds_api.c LIBS fs_dds fs_dds_client LABELS unit threaded dds)
 set_tests_properties(test_dds_api PROPERTIES TIMEOUT 120 ENVIRONMENT
   "${FS_DDS_TEST_ENV};TSAN_OPTIONS=halt_on_error=1 suppressions=${CMAKE_CURRENT_SOURCE_DIR}/tsan.supp")
