@@ -359,6 +359,7 @@ fs_dds_server *fs_dds_server_create(fs_engine *engine, const fs_dds_server_confi
     fs_dds_default_uri();
     s->participant = dds_create_participant((dds_domainid_t)cfg->domain, NULL, NULL);
     CHECK_ENTITY(s->participant, "participant (check CYCLONEDDS_URI and the domain id)");
+    fs_dds_fill_freelists(s->participant);
 
     dds_qos_t *qs = fs_dds_qos_state(), *qc = fs_dds_qos_command(), *qr = fs_dds_qos_request(),
               *qd = fs_dds_qos_directory();

@@ -109,6 +109,10 @@ struct fs_dds_server {
     atomic_uint_fast64_t n_commands, n_commands_dropped, n_states, n_states_dropped;
 };
 
+/* dds_freelists.c: fill Cyclone's free lists of samples and writer-history
+ * nodes at start-up, so they do not grow the heap for hours (why: there). */
+void fs_dds_fill_freelists(dds_entity_t participant);
+
 /* dds_requests.c */
 void fs_dds_handle_requests(fs_dds_server *s);
 void fs_dds_check_liveness(fs_dds_server *s);
