@@ -84,7 +84,11 @@ static int forwarder(fs_operator *op, const fs_exercise *ex, double t, const fs_
         if (op->kind == FS_OPERATOR_CARELESS)
             jerks(op, t);
         for (int k = 0; k < 3; k++) {
-            double e = tk->zones[z].center[k] - o->grapple[k];
+            /* a good operator carries the load above the zone's centre
+             * (half its radius higher: still inside it), clear of the ground
+             * a centre may lie near */
+            double lift = op->kind == FS_OPERATOR_GOOD && k == 2 ? 0.5 * tk->zones[z].radius : 0;
+            double e = tk->zones[z].center[k] + lift - o->grapple[k];
             c->axis[k] = op->kind == FS_OPERATOR_GOOD
                              ? clamp(0.8 * e, 0.3)
                              : (e > 0 ? 1.0 : -1.0) * 0.5 + 0.5 * op->jerk[k];

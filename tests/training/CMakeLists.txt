@@ -3,6 +3,10 @@ fs_unit_test(test_exercise test_exercise.c LIBS fs_training fs_model)
 target_compile_definitions(test_exercise PRIVATE FS_EXERCISE_DIR="${CMAKE_SOURCE_DIR}/exercises")
 set_tests_properties(test_exercise PROPERTIES WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 fs_unit_test(test_score test_score.c LIBS fs_training fs_model)
+# The live exercise service in process (engine, recorder, tee, scoring
+# thread): "threaded" for TSan, "unit" for ASan+UBSan.
+fs_unit_test(test_live test_live.c LIBS fs_training_run LABELS unit threaded training)
+target_compile_definitions(test_live PRIVATE FS_EXERCISE_DIR="${CMAKE_SOURCE_DIR}/exercises")
 
 # Scripted good and careless operators on every shipped exercise (an
 # in-process engine each), live score = offline score of the recording.
