@@ -167,6 +167,41 @@ static void compiled_shapes_bit_identical(void **s)
     }
 }
 
+/* The mechanism finalize keeps in the params (fs_fw_params.mech) steps the
+ * machine to the very bits of one rebuilt every step (finalized = 0 makes
+ * fs_fw_mech_for build it): every variant in hydraulic and joystick mode,
+ * through a tree picked up (a load the cached mechanism does not carry) and
+ * put down again. */
+static void cached_mechanism_bit_identical(void **s)
+{
+    (void)s;
+    static const fs_fw_control ctl[2] = {FS_FW_CTRL_HYDRAULIC, FS_FW_CTRL_JOYSTICK};
+    for (size_t v = 0; v < sizeof variants / sizeof variants[0]; v++) {
+        for (int k = 0; k < 2; k++) {
+            static fs_fw_params p, r;
+            p = make(variants[v].v, variants[v].b, ctl[k]);
+            r = p;
+            r.finalized = 0;
+            assert_true(p.mech_load == fs_fw_carried_load(&p, p.tree_mass));
+            static fs_fw_state a, b;
+            fs_fw_state_init(&p, &a);
+            b = a;
+            fs_fw_command c;
+            fs_fw_command_neutral(&p, &c);
+            for (int n = 0; n < 1500; n++) {
+                const double t = n * 1e-3;
+                c.axis[0] = 0.6 * sin(2.0 * t), c.axis[1] = -0.5 * cos(3.0 * t);
+                c.axis[2] = 0.7 * sin(1.5 * t + 1.0);
+                c.tree_mass = n >= 500 && n < 1000 ? 450.0 : p.tree_mass;
+                fs_fw_step(&p, &a, &c, 1e-3);
+                fs_fw_step(&r, &b, &c, 1e-3);
+                assert_memory_equal(&a, &b, sizeof a);
+            }
+            assert_false(a.fault);
+        }
+    }
+}
+
 static void mass_matrix_spd(void **s)
 {
     (void)s;
@@ -774,6 +809,7 @@ int main(void)
         cmocka_unit_test(inverse_forward_identity),
         cmocka_unit_test(mass_matrix_spd),
         cmocka_unit_test(compiled_shapes_bit_identical),
+        cmocka_unit_test(cached_mechanism_bit_identical),
         cmocka_unit_test(anchored_trig_matches_libm),
         cmocka_unit_test(hydraulic_holds_load),
         cmocka_unit_test(hydraulic_flow_limited_speed),

@@ -63,10 +63,10 @@ static void build_arm(const fs_fw_params *p, int n_arm, double load, int complia
     }
     /* Every link is revolute and every number came through a finalized
      * fs_fw_params, so fs_chain_finalize's checks would only cost time here
-     * (the mechanism is rebuilt every step). */
+     * (a step with another load than the params' own builds one). */
     m->chain.n_dof = n_arm;
     /* Twists are 0 or ±π/2 (Table 3.1): exact cosines and sines, no trig per
-     * build (a mechanism is rebuilt every step). */
+     * build. */
     const double ca[5] = {1.0, 0.0, 1.0, 1.0, 0.0}, sa[5] = {0.0, 1.0, 0.0, 0.0, -1.0};
     for (int i = 0; i < n_arm; i++) {
         const fs_link *l = &m->chain.link[i];
@@ -122,6 +122,19 @@ void fs_fw_mech_build(const fs_fw_params *p, double load, fs_fw_mech *m)
     }
     m->n = m->nb + m->n_arm;
     set_layout(m);
+}
+
+double fs_fw_carried_load(const fs_fw_params *p, double tree)
+{
+    return p->n_arm == 3 ? p->tip_load + tree : tree;
+}
+
+const fs_fw_mech *fs_fw_mech_for(const fs_fw_params *p, double load, fs_fw_mech *tmp)
+{
+    if (p->finalized && load == p->mech_load)
+        return &p->mech;
+    fs_fw_mech_build(p, load, tmp);
+    return tmp;
 }
 
 void fs_fw_mech_fixed(const fs_fw_params *p, double load, double roll, double pitch, fs_fw_mech *m)

@@ -22,43 +22,21 @@
 #define FS_FW_DYNAMICS_H
 
 #include "core/chain.h"
+#include "fw_mech.h"
 #include "fw_params.h"
-
-#define FS_FW_NMAX 8
-
-/* The shapes the fast path has compiled code for (fw_eval.c): a 5- or 3-link arm on a sprung
- * base or a fixed one (every variant is one of them). */
-enum { FS_FW_LAYOUT_ARM5_BASE = 0, FS_FW_LAYOUT_ARM5, FS_FW_LAYOUT_ARM3_BASE, FS_FW_LAYOUT_ARM3 };
-
-typedef struct fs_fw_mech {
-    fs_chain chain; /* arm; on a compliant base link 0 sits at p01 */
-    int n_arm, nb, n;
-    int exact; /* exact base kinematics (thesis Sec. 3.3, Eq. 3.53–3.72, App. B, docs/models.md F3,
-                  recommended option) */
-    double m0; /* base body (compliant only) */
-    double i0[9];
-    double rw0[9]; /* fixed base: orientation in the world (tilt) */
-    double g;
-    double bj[5];        /* joint viscous friction, arm joints */
-    double end_offset;   /* end point along x of the last link: l5 (frame 6) or l3 (tip) */
-    double ca[5], sa[5]; /* cos, sin of each link's twist α_{i-1} (fast path) */
-    int twist[5];        /* each twist as 0 (α = 0), 1 (+π/2), 2 (−π/2) */
-    double p_link[5][3]; /* fixed origin of each link in its parent frame */
-    int p_on_x[5];       /* 1: p_link[i] = (a, 0, 0) (links 1–4; fast-path cross products) */
-    /* Each link's spatial inertia about its own origin, in its own frame (the
-     * fast path's CRBA): first moment m c and the inertia about the origin
-     * (xx, yy, zz, xy, yz, xz). Derived by fs_fw_mech_build from chain.link;
-     * whoever changes a link's mass properties afterwards must rebuild. */
-    double lh[5][3], lio[5][6];
-    int layout;      /* FS_FW_LAYOUT_*, from n_arm and nb (set by the builders) */
-    int table_links; /* 1: twist and p_on_x are Table 3.1's (0, +π/2, 0, 0, −π/2; links 2.. on
-                        their parent's x axis), which fw_eval.c has compiled in */
-} fs_fw_mech;
 
 /* The mechanism of p's variant carrying `load` kg: lumped at the stick tip
  * (3-link arm, Sec 5.2.2, Eq. 5.52–5.64 in general parallel-axis form) or as a
  * tree at frame 6 merged into the head (5-link arm, docs/models.md F2). */
 void fs_fw_mech_build(const fs_fw_params *p, double load, fs_fw_mech *m);
+
+/* The load the mechanism carries with `tree` kg in the head: tree, plus tip_load on a
+ * 3-link arm (Sec 5.2.2). */
+double fs_fw_carried_load(const fs_fw_params *p, double tree);
+
+/* The mechanism carrying `load`: finalized params' own (fs_fw_params.mech) when it carries that
+ * load, else built into tmp. The same numbers either way. */
+const fs_fw_mech *fs_fw_mech_for(const fs_fw_params *p, double load, fs_fw_mech *tmp);
 
 /* The same arm (p->n_arm links) on a fixed base with the given tilt
  * (wR0 = Ry(pitch) Rx(roll)), carrying `load` as above. Used for the

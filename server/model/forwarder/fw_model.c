@@ -19,13 +19,6 @@
 
 _Static_assert(sizeof(fs_fw_state) < 4096, "an instance state must stay under 4 KiB");
 
-/* Mass carried by the mechanism: lumped at the stick tip on a 3-link arm
- * (tip_load + tree), at frame 6 on a 5-link arm (tree). */
-static double load_of(const fs_fw_params *p, double tree)
-{
-    return p->n_arm == 3 ? p->tip_load + tree : tree;
-}
-
 static int uses_controller(const fs_fw_params *p)
 {
     return p->control == FS_FW_CTRL_SETPOINT || p->control == FS_FW_CTRL_JOYSTICK;
@@ -69,7 +62,7 @@ void fs_fw_state_init(const fs_fw_params *p, fs_fw_state *s)
         rehang = 1;
     }
     fs_fw_mech m;
-    fs_fw_mech_build(p, load_of(p, s->tree_mass), &m);
+    fs_fw_mech_build(p, fs_fw_carried_load(p, s->tree_mass), &m);
     if (settle(p, &m, qa, rehang, 1, s->q) != 0 && p->tool_contact) {
         /* A start pose with the head in the ground has no equilibrium the
          * Newton finds: settle without the tool contact, which then pushes
@@ -127,10 +120,9 @@ static void hold_at(const fs_fw_params *p, const fs_fw_state *s, const fs_fw_com
     c->tree_mass = s->tree_mass;
     for (int i = 0; i < 3; i++)
         c->setpoint[i] = sp[i];
-    fs_fw_mech m;
+    fs_fw_mech tmp;
     double G[FS_FW_NMAX];
-    fs_fw_mech_build(p, load_of(p, s->tree_mass), &m);
-    fs_fw_gravity(&m, s->q, G);
+    fs_fw_gravity(fs_fw_mech_for(p, fs_fw_carried_load(p, s->tree_mass), &tmp), s->q, G);
     for (int i = 0; i < 3; i++)
         c->torque[i] = G[p->nb + i];
 }
@@ -463,14 +455,14 @@ void fs_fw_step(const fs_fw_params *p, fs_fw_state *s, const fs_fw_command *cmd,
     }
     if (isfinite(cmd->tree_mass) && cmd->tree_mass >= 0.0)
         s->tree_mass = fmin(cmd->tree_mass, TREE_MAX);
-    const double load = load_of(p, s->tree_mass);
-    fs_fw_mech m;
-    fs_fw_mech_build(p, load, &m);
+    const double load = fs_fw_carried_load(p, s->tree_mass);
+    fs_fw_mech tmp;
+    const fs_fw_mech *m = fs_fw_mech_for(p, load, &tmp);
 
     /* Field by field: a designated initializer would zero the whole cache
      * (kinematics and factor), of which only `valid` needs a value. */
     step_ctx c;
-    c.p = p, c.m = &m, c.s = s, c.fault = 0, c.cache.valid = 0;
+    c.p = p, c.m = m, c.s = s, c.fault = 0, c.cache.valid = 0;
     c.faulted = fs_fw_faults_any(&s->faults);
     double qs_before[3] = {s->qs[0], s->qs[1], s->qs[2]};
     /* The tool contacts are exactly zero while no tool point is in the
@@ -581,10 +573,10 @@ void fs_fw_observe(const fs_fw_params *p, const fs_fw_state *s, fs_fw_obs *o)
         o->spool[i] = s->spool[i];
     }
 
-    fs_fw_mech m;
-    fs_fw_mech_build(p, load_of(p, s->tree_mass), &m);
+    fs_fw_mech tmp;
+    const fs_fw_mech *m = fs_fw_mech_for(p, fs_fw_carried_load(p, s->tree_mass), &tmp);
     double r[FS_CHAIN_MAX_LINKS + 2][9], pos[FS_CHAIN_MAX_LINKS + 2][3];
-    fs_fw_body_poses(&m, s->q, r, pos);
+    fs_fw_body_poses(m, s->q, r, pos);
     for (int f = 0; f < FS_FW_NFRAMES; f++) {
         /* base, links 1..5, end point; a 3-link arm repeats its stick tip */
         int src = f == 0 ? 0 : (f <= na ? f : na + 1);
@@ -628,7 +620,7 @@ void fs_fw_observe(const fs_fw_params *p, const fs_fw_state *s, fs_fw_obs *o)
             o->p_b[i] = s->pr[2 * i + 1];
         }
     }
-    o->energy = fs_fw_energy(p, &m, s->q, s->qd);
+    o->energy = fs_fw_energy(p, m, s->q, s->qd);
     o->tree_mass = s->tree_mass;
     if (p->nb && p->contact == FS_FW_CONTACT_LUMPED) {
         /* The lumped rows as four corner loads (statics of the rectangle). */
@@ -648,8 +640,8 @@ void fs_fw_observe(const fs_fw_params *p, const fs_fw_state *s, fs_fw_obs *o)
     {
         fs_fw_frames f;
         fs_fw_mass_state ms;
-        fs_fw_frames_libm(&m, s->q, NULL, FS_FW_FRAMES_VELOCITIES, &f);
-        fs_fw_mass_state_at(p, &m, &f, &ms);
+        fs_fw_frames_libm(m, s->q, NULL, FS_FW_FRAMES_VELOCITIES, &f);
+        fs_fw_mass_state_at(p, m, &f, &ms);
         memcpy(o->com, ms.c, sizeof o->com);
     }
     o->stability_warnings = s->stability_warnings;

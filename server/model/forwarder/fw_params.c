@@ -4,6 +4,7 @@
  * [P] (a proposed default: the thesis gives no value) or FITTED (docs/models.md F2). */
 #include "fw_params.h"
 
+#include "fw_dynamics.h"
 #include "fw_kinematics.h"
 
 #include <math.h>
@@ -489,6 +490,8 @@ int fs_fw_params_finalize(fs_fw_params *p, char *err, size_t errlen)
         p->q0[3] = -(M_PI / 2.0 + p->q0[1] + p->q0[2] - (p->compliant ? 0.0 : p->tilt_pitch));
         p->q0[4] = 0.0;
     }
+    p->mech_load = fs_fw_carried_load(p, p->tree_mass);
+    fs_fw_mech_build(p, p->mech_load, &p->mech);
     p->finalized = 1;
     return 0;
 #undef FAIL

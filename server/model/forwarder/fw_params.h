@@ -17,6 +17,7 @@
 
 #include <stddef.h>
 
+#include "fw_mech.h"
 #include "fw_terrain.h"
 
 /* Model variants of thesis Sec. 2.2, 3, 6.1, docs/models.md F1: arm links 3 or 5, fixed or
@@ -163,6 +164,10 @@ typedef struct fs_fw_params {
     double wheel_k, wheel_b; /* per wheel: k_z / 4, b_z / 4 */
     double wheel_xy[4][2];   /* wheel points in the base frame, fw_contact.h order [m] */
     double ground_depth;     /* ground below the model frame's origin at the placement [m] */
+    /* The mechanism carrying mech_load = fs_fw_carried_load(tree_mass) [kg], built once here
+     * instead of every step (fs_fw_mech_for; a step with another tree builds its own). */
+    fs_fw_mech mech;
+    double mech_load;
     int finalized;
 } fs_fw_params;
 
