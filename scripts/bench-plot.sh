@@ -3,6 +3,11 @@
 #   scripts/bench-plot.sh latency SAMPLES.csv OUT_DIR
 #       SAMPLES.csv: transport,clients,latency_us (fieldsim-latency --samples)
 #       -> OUT_DIR/latency-cdf.png, OUT_DIR/latency-hist.png
+#   scripts/bench-plot.sh compare SAMPLES.csv OUT_DIR
+#       SAMPLES.csv: transport,clients,latency_us with transport ws-before,
+#       ws-after, dds-before, dds-after (bench.sh's latency-compare block)
+#       -> OUT_DIR/latency-cdf-before-after.png: WebSocket and DDS side by
+#          side, before dashed, after solid, one colour per client count
 #   scripts/bench-plot.sh soak SOAK.csv OUT_DIR
 #       SOAK.csv: the time series of fieldsim-soak --csv
 #       -> OUT_DIR/soak-timeseries.png
@@ -56,6 +61,41 @@ plot $hist
 GP
     echo "$out/latency-cdf.png"
     echo "$out/latency-hist.png"
+    ;;
+compare)
+    awk -F, -v d="$tmp" 'NR > 1 { f = d "/" $1 "_" $2 ".dat"; print $3 / 1000.0 > f }' "$csv"
+    ws="" dds=""
+    for f in $(cd "$tmp" && ls *.dat 2>/dev/null | sort -t_ -k2,2n); do
+        g=${f%.dat}
+        n=$(wc -l < "$tmp/$f")
+        sort -g "$tmp/$f" | awk -v n="$n" '{ print $1, NR / n }' > "$tmp/$g.cdf"
+        tr=${g%_*} k=${g##*_}
+        case $k in 1) lc=1 ;; 10) lc=2 ;; 100) lc=3 ;; *) lc=4 ;; esac
+        case $tr in *-before) dt=2 when=before ;; *) dt=1 when=after ;; esac
+        s=s; [ "$k" = 1 ] && s=
+        line="'$tmp/$g.cdf' using 1:2 with lines lw 2 lc $lc dt $dt title '$k client$s, $when (n=$n)'"
+        case $tr in ws-*) ws="$ws${ws:+, }$line" ;; dds-*) dds="$dds${dds:+, }$line" ;; esac
+    done
+    [ -n "$ws$dds" ] || { echo "bench-plot: no samples in $csv"; exit 0; }
+    [ -n "$ws" ] || ws="2 notitle"
+    [ -n "$dds" ] || dds="2 notitle"
+    gnuplot <<GP
+set terminal pngcairo size 1400,600 font ",11"
+set output "$out/latency-cdf-before-after.png"
+set grid
+set logscale x
+set xlabel "command-to-state latency [ms] (log scale)"
+set ylabel "fraction of commands <= x"
+set yrange [0:1.02]
+set key bottom right
+set multiplot layout 1,2 title "Command-to-state latency before (dashed) and after (solid)"
+set title "WebSocket"
+plot $ws
+set title "DDS"
+plot $dds
+unset multiplot
+GP
+    echo "$out/latency-cdf-before-after.png"
     ;;
 soak)
     [ "$(wc -l < "$csv")" -gt 2 ] || { echo "bench-plot: no samples in $csv"; exit 0; }

@@ -18,7 +18,12 @@
 #   BENCH_SOAK_S=120                   soak duration for the summary
 #   BENCH_LAT_CLIENTS=1,10,100         controller counts of the latency rig
 #   BENCH_LAT_COMMANDS=300             commands per controller
-# Blocks: machine forwarder shovel steps engine capacity dds ws-fanout dds-secure latency soak.
+#   BENCH_BEFORE_FSD=PATH              latency-compare: the "before" fieldsimd (a build of
+#                                      an older commit); default: this build's fieldsimd
+#                                      with FIELDSIM_DDS_STATE_WRITES=worker (state writes
+#                                      on the workers, as before the publisher thread)
+# Blocks: machine forwarder shovel steps engine capacity dds-cost dds ws-fanout dds-secure
+#         latency latency-hops latency-compare soak.
 set -u
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 B=${1:-$ROOT/build/release}
@@ -142,6 +147,35 @@ if want capacity; then
     block capacity "Engine" "$cap"
 fi
 
+if want dds-cost; then
+    # What DDS state writes cost the workers at 1000 instances (fieldsim-bench-engine
+    # --dds-reader: the adapter as a listener, a state subscriber in another process):
+    # with the publisher thread (the default) and with the writes on the workers.
+    ENG=$B/tests/engine/fieldsim-bench-engine
+    cost=$OUT/dds-cost.md
+    {
+        echo "**Latest \`make bench\` run** ($STAMP); load average at start: $(cut -d' ' -f1-3 /proc/loadavg)."
+        echo
+        echo "Command: \`$(rel "$ENG") --machines mixed --instances 1000 --seconds 4 --dds-reader\`,"
+        echo "once as built (publisher thread) and once with \`FIELDSIM_DDS_STATE_WRITES=worker\`."
+        echo
+        echo '```text'
+    } > "$cost"
+    for how in thread worker; do
+        log=$OUT/dds-cost-$how.txt
+        if [ -x "$ENG" ]; then
+            FIELDSIM_DDS_STATE_WRITES=$how timeout 120 "$ENG" --machines mixed --instances 1000 \
+                --seconds 4 --dds-reader > "$log" 2>&1
+            echo "== state writes: $how" >> "$cost"
+            grep -E 'instances:|DDS state writes|worker [0-9]' "$log" >> "$cost" || tail -n 5 "$log" >> "$cost"
+        else
+            echo "not built: $(rel "$ENG")" >> "$cost"
+        fi
+    done
+    echo '```' >> "$cost"
+    block dds-cost "Server capacity and DDS latency" "$cost"
+fi
+
 if want dds; then
     # clients/latency/bench-dds.sh (ddsperf ping/pong, fieldsim-latency --dds under load, idle
     # CPU, memory per instance).
@@ -198,6 +232,64 @@ EOF
         echo "Plots not made: $(tail -n 1 "$OUT/plot-latency.txt" 2>/dev/null)" > "$OUT/latency-plots.md"
     fi
     block latency-plots "Latency rig (fieldsim-latency)" "$OUT/latency-plots.md"
+fi
+
+if want latency-hops; then
+    cat > "$OUT/latency-hops.intro" <<EOF
+The WebSocket latency rig with the server's per-hop trace (\`fieldsimd --trace-hops\`,
+\`fieldsim-latency --hops\`): for each client count, where each command's time went,
+hop by hop, and (last column) the mean of each hop over the slowest 1 % of commands.
+EOF
+    run latency-hops "Latency rig (fieldsim-latency)" 900 "$LATB" --ws --spawn "$FSD" \
+        --clients "$LAT_CLIENTS" --commands "$LAT_COMMANDS" --publish-hz 1000 --sub-rate 50 \
+        --hops latency-hops-trace.csv
+fi
+
+if want latency-compare; then
+    # The same rigs against the "before" server and this one, samples tagged
+    # ws-before/ws-after/dds-before/dds-after, one CDF plot side by side.
+    BEFORE=${BENCH_BEFORE_FSD:-}
+    cmp=$OUT/latency-compare.md
+    all=$OUT/latency-compare-samples.csv
+    echo "transport,clients,latency_us" > "$all"
+    {
+        echo "**Latest \`make bench\` run** ($STAMP); load average at start: $(cut -d' ' -f1-3 /proc/loadavg)."
+        echo
+        if [ -n "$BEFORE" ]; then
+            echo "Before: \`$(rel "$BEFORE")\`; after: \`$(rel "$FSD")\`."
+        else
+            echo "Before: \`$(rel "$FSD")\` with \`FIELDSIM_DDS_STATE_WRITES=worker\` (DDS state"
+            echo "writes on the workers); after: the same build as it runs by default."
+        fi
+        echo "Commands: \`$(rel "$LATB") --ws|--dds --spawn FIELDSIMD --clients $LAT_CLIENTS --commands $LAT_COMMANDS --publish-hz 1000 [--sub-rate 50] --samples S.csv\`"
+        echo
+        echo '```text'
+    } > "$cmp"
+    for when in before after; do
+        for tr in ws dds; do
+            fsd=$FSD envw=thread
+            if [ $when = before ]; then
+                if [ -n "$BEFORE" ]; then fsd=$BEFORE; else envw=worker; fi
+            fi
+            sub=
+            [ $tr = ws ] && sub="--sub-rate 50"
+            log=$OUT/latency-compare-$tr-$when.txt
+            s=$OUT/latency-compare-$tr-$when.csv
+            (cd "$OUT" && FIELDSIM_DDS_STATE_WRITES=$envw timeout 900 "$LATB" --$tr \
+                --spawn "$fsd" --clients "$LAT_CLIENTS" --commands "$LAT_COMMANDS" \
+                --publish-hz 1000 $sub --samples "$s") > "$log" 2>&1
+            echo "== $tr, $when" >> "$cmp"
+            grep -v '^fieldsim-latency: server log' "$log" | tail -n 8 >> "$cmp"
+            [ -f "$s" ] && tail -n +2 "$s" | sed "s/^$tr,/$tr-$when,/" >> "$all"
+        done
+    done
+    echo '```' >> "$cmp"
+    if sh "$ROOT/scripts/bench-plot.sh" compare "$all" "$IMG" > "$OUT/plot-compare.txt" 2>&1; then
+        printf '\n%s\n' "![command-to-state latency before and after, CDF](img/latency-cdf-before-after.png)" >> "$cmp"
+    else
+        echo "Plot not made: $(tail -n 1 "$OUT/plot-compare.txt" 2>/dev/null)" >> "$cmp"
+    fi
+    block latency-compare "Latency rig (fieldsim-latency)" "$cmp"
 fi
 
 if want soak; then

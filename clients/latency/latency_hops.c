@@ -16,8 +16,8 @@
  *   mailbox->step    wait for the next step boundary (and a busy worker)
  *   step->publish    step, observe, listeners before the gateway's
  *   publish->fanout  waking the service thread, its other work first
- *   fanout->write    the writeable callback (other clients' writes first)
- *   write->seen      loopback, the rig's thread waking and parsing
+ *   fanout->write    waiting for the writeable callback (other clients' writes first)
+ *   write->seen      lws_write, loopback, the rig's thread waking and parsing
  *
  * For each hop: p50, p99, p99.9 and max; and over the slowest 1 % of the
  * commands (by total), the mean of each hop, which says where a tail comes

@@ -107,6 +107,11 @@ static void on_state(void *user, const fs_state_record *rec)
     if (rec->lease_holder)
         h->flags |= fieldsim_FLAG_CONTROLLED;
     fs_wire_obs_to_state(&s->maps[mi], rec->obs, &it.sample);
+    if (s->write_on_worker) { /* the old way, for comparison (dds_server_int.h) */
+        if (dds_write(s->state_writer[mi], &it.sample) == DDS_RETCODE_OK)
+            atomic_fetch_add_explicit(&s->n_states, 1, memory_order_relaxed);
+        return;
+    }
     /* The worker's part ends here: a copy into the queue, never a wait. */
     if (fs_dds_pubq_push(&s->pubq, &it) != 0)
         atomic_fetch_add_explicit(&s->n_states_dropped, 1, memory_order_relaxed);
@@ -440,6 +445,11 @@ fs_dds_server *fs_dds_server_create(fs_engine *engine, const fs_dds_server_confi
         goto fail;
     }
     s->pub_started = true;
+    const char *how = getenv("FIELDSIM_DDS_STATE_WRITES");
+    s->write_on_worker = how && strcmp(how, "worker") == 0;
+    if (s->write_on_worker)
+        fprintf(stderr, "fieldsimd: dds: state writes on the workers "
+                        "(FIELDSIM_DDS_STATE_WRITES=worker, for comparison)\n");
     fs_listener l = {on_state, on_event, s};
     s->listener_handle = fs_engine_add_listener(engine, &l);
     if (s->listener_handle < 0) {

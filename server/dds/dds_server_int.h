@@ -89,6 +89,9 @@ struct fs_dds_server {
     pthread_t pub_thread;
     bool pub_started;
     atomic_bool pub_stop;
+    /* FIELDSIM_DDS_STATE_WRITES=worker: write on the workers as before the
+     * publisher thread existed (for before/after benchmarks only). */
+    bool write_on_worker;
     atomic_bool stop;
     atomic_bool dirty; /* a lifecycle event since the last directory sync */
 

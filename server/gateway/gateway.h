@@ -65,6 +65,9 @@
  *   "metrics_only"    true: serve GET /metrics and /healthz only, no
  *                     WebSocket and no files (fieldsimd --metrics-port on a
  *                     host without a gateway); needs no tokens [false].
+ *   "trace_hops"      a file: append one CSV line of per-hop timestamps per
+ *                     operator command (gw_trace.h; fieldsimd --trace-hops)
+ *                     [off].
  *   "session_grace_s" how long a disconnected session keeps its
  *                     subscriptions and lease for a resume [10].
  *   "ping_s"          idle time before a WebSocket ping [10]; a peer that

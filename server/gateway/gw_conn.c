@@ -186,9 +186,12 @@ int gw_conn_writeable(gw_conn *c)
     } else {
         gw_sub *sub = next_pending_state(c);
         if (sub) {
+            /* Stamped before the write: on loopback the peer can read the
+             * frame before lws_write() has returned to us. */
+            int64_t t_write = c->gw->trace && sub->trace.seq ? gw_trace_now_ns() : 0;
             rc = write_msg(c, sub->pending);
-            if (c->gw->trace && sub->trace.seq && rc == 0) {
-                sub->trace.t[GW_HOP_WRITE] = gw_trace_now_ns();
+            if (t_write && rc == 0) {
+                sub->trace.t[GW_HOP_WRITE] = t_write;
                 gw_trace_write(c->gw->trace, sub->inst->id, &sub->trace);
                 sub->trace.seq = 0;
             }

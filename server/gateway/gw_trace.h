@@ -15,7 +15,9 @@
  *   step      the worker took it from the mailbox (the step applying it begins)
  *   publish   the worker published the first state with it (the gateway's sink)
  *   fanout    the service thread's fan-out pass queued that state to the operator
- *   write     lws_write() of it returned (the bytes are in the kernel)
+ *   write     the writeable callback is about to lws_write() it (stamped
+ *             before the call: on loopback the peer may have the frame
+ *             before the call returns)
  * A command overtaken by a newer one before its state went out is not
  * written (the newer one is followed). step and publish are 0 from a backend
  * that does not report them (instances on another server, over DDS).
