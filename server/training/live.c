@@ -272,7 +272,7 @@ static uint64_t close_run(fs_live *lv, live_run *run, const fs_instance_info *pa
     uint64_t p = paused->step;
     if (paused->lease_holder)
         fs_engine_release_control(lv->e, run->id, paused->lease_holder); /* the engine holds */
-    unsigned char hold[FS_HOLD_MAX_COMMAND];
+    _Alignas(16) unsigned char hold[FS_HOLD_MAX_COMMAND]; /* aligned: model->hold casts it */
     fs_instance_info info;
     if (fs_engine_hold_command(lv->e, run->id, hold, run->m->command_size) == FS_OK &&
         fs_engine_command(lv->e, run->id, LIVE_CLIENT, 2, hold, run->m->command_size) == FS_OK &&

@@ -71,7 +71,7 @@ typedef struct fs_live_started {
     char recording[600]; /* the MCAP file */
     /* The command the instance starts under (initial.command applied):
      * where a transport's lease to the trainee starts. command_size bytes. */
-    unsigned char command[FS_HOLD_MAX_COMMAND];
+    _Alignas(16) unsigned char command[FS_HOLD_MAX_COMMAND]; /* aligned: a model casts it */
     size_t command_size;
 } fs_live_started;
 

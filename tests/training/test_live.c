@@ -104,7 +104,7 @@ static void assert_offline_equal(const json_t *result, const char *recording)
 static void drive(fs_engine *e, fs_instance_id id, int ms)
 {
     fs_client_id me = FS_CLIENT_ID(FS_TRANSPORT_LOCAL, 7);
-    unsigned char cmd[FS_HOLD_MAX_COMMAND];
+    _Alignas(16) unsigned char cmd[FS_HOLD_MAX_COMMAND];
     const fs_model *m = fs_catalog_find("forwarder");
     assert_int_equal(fs_engine_hold_command(e, id, cmd, m->command_size), FS_OK);
     const fs_field *axis = NULL;
