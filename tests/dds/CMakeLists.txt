@@ -10,6 +10,12 @@ target_include_directories(test_dds_fields PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 fs_unit_test(test_dds_pubq test_dds_pubq.c LIBS fs_dds LABELS unit threaded dds)
 target_include_directories(test_dds_pubq PRIVATE ${CMAKE_SOURCE_DIR}/server/dds)
 
+# Cyclone's free lists are full once the adapter exists (heap, glibc's count).
+fs_unit_test(test_dds_freelists test_dds_freelists.c LIBS fs_dds fs_dds_client LABELS unit dds)
+target_include_directories(test_dds_freelists PRIVATE ${CMAKE_SOURCE_DIR}/server/dds
+                                                      ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(test_dds_freelists PROPERTIES ENVIRONMENT "${FS_DDS_TEST_ENV}" TIMEOUT 60)
+
 fs_unit_test(test_dds_api test_dds_api.c LIBS fs_dds fs_dds_client LABELS unit threaded dds)
 set_tests_properties(test_dds_api PROPERTIES TIMEOUT 120 ENVIRONMENT
   "${FS_DDS_TEST_ENV};TSAN_OPTIONS=halt_on_error=1 suppressions=${CMAKE_CURRENT_SOURCE_DIR}/tsan.supp")
