@@ -219,6 +219,8 @@ static int fieldsimd_assemble(fieldsimd *f, const fs_config *cfg, const opts *o,
     }
     if (cfg->dds_enabled && f->engine && (rc = make_dds_server(f, cfg, err, sizeof err)) != 0)
         return rc;
+    if (f->dds_server) /* OP_RECORD_START/STOP: the gateway's recorder */
+        fs_dds_server_set_recorder(f->dds_server, f->recorder);
     fs_dds_server *dds_server = f->dds_server;
 #else
     fs_dds_server *dds_server = NULL;

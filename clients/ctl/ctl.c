@@ -13,7 +13,11 @@
  *     watch INSTANCE [--count N] [--format text|jsonl|csv]
  *                                     print the instance's state as it arrives
  *                                     (jsonl / csv: every field; ctl_format.c)
- *     record start|stop INSTANCE, replay NAME.mcap, replay-seek INSTANCE STEP
+ *     record start|stop INSTANCE [--name F.mcap] [--state-hz HZ]
+ *                                     its server records it (over DDS,
+ *                                     ctl_record.c; with --gateway/--token
+ *                                     through a gateway)
+ *     replay NAME.mcap, replay-seek INSTANCE STEP
  *                                     through a gateway (ctl_gateway.c)
  *     exercise start FILE [--station NAME] [--wait], exercise stop INSTANCE,
  *     exercise list                   live exercises, through a gateway
@@ -29,6 +33,7 @@
 
 #include "ctl_format.h"
 #include "ctl_gateway.h"
+#include "ctl_record.h"
 #include "fs_cli.h"
 #include "dds_client.h"
 
@@ -47,7 +52,8 @@ static void usage(FILE *out)
                  "  | replay-seek INSTANCE STEP\n"
                  "  exercise start FILE [--station NAME] [--wait] | exercise stop INSTANCE | "
                  "exercise list\n"
-                 "  (record ... exercise: through a gateway: [--gateway HOST:PORT] [--token T])\n");
+                 "  (record: over DDS, or through a gateway with --gateway/--token;\n"
+                 "   replay ... exercise: through a gateway: [--gateway HOST:PORT] [--token T])\n");
 }
 
 static int parse_u64(const char *s, uint64_t *out)
@@ -226,7 +232,11 @@ int main(int argc, char **argv)
     int sub_argc = argc - i;
     char **sub_argv = argv + i;
     const char *cmd = argv[i++];
-    /* Recording and replay have no DDS request yet: through a gateway. */
+    /* Recording goes over DDS (its server records it), or through a
+     * gateway when the command names one; replay and exercises have no DDS
+     * request yet: through a gateway. */
+    if (!strcmp(cmd, "record") && !ctl_record_wants_gateway(sub_argc, sub_argv))
+        return ctl_record_dds(domain, timeout, sub_argc, sub_argv);
     if (!strcmp(cmd, "record") || !strcmp(cmd, "replay") || !strcmp(cmd, "replay-seek") ||
         !strcmp(cmd, "exercise"))
         return ctl_gateway(sub_argc, sub_argv, timeout);

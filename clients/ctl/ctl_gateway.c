@@ -1,6 +1,7 @@
 /* ctl_gateway.c — the fieldsim-ctl commands that go through a gateway
- * (fieldsim.v1 over WebSocket, clients/wsc/gwc.h) because DDS has no
- * request for them yet: recording and replay (docs/recording.md).
+ * (fieldsim.v1 over WebSocket, clients/wsc/gwc.h): replay and exercises,
+ * which DDS has no request for yet, and recording when the command names a
+ * gateway (--gateway / --token; without, ctl_record.c asks over DDS).
  *
  *   fieldsim-ctl record start INSTANCE [--name F.mcap] [--state-hz HZ] [GW]
  *   fieldsim-ctl record stop INSTANCE [GW]

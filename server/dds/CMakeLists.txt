@@ -65,5 +65,5 @@ add_library(fs_idl INTERFACE)
 target_link_libraries(fs_idl INTERFACE fs_dds_client fs_core)
 
 add_library(fs_dds STATIC dds_server.c dds_requests.c dds_directory.c dds_pubq.c
-                           dds_freelists.c)
-target_link_libraries(fs_dds PUBLIC fs_idl fs_engine fs_catalog Threads::Threads)
+                           dds_freelists.c dds_record.c)
+target_link_libraries(fs_dds PUBLIC fs_idl fs_engine fs_catalog fs_record Threads::Threads)

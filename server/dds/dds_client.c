@@ -82,9 +82,9 @@ const char *fs_dds_status_name(fieldsim_Status st)
 
 const char *fs_dds_op_name(fieldsim_Op op)
 {
-    static const char *const names[] = {"create", "destroy", "pause",    "resume",
-                                        "step",   "reset",   "rate",     "publish",
-                                        "take",   "release", "lockstep", "ping"};
+    static const char *const names[] = {
+        "create",  "destroy", "pause",   "resume",   "step", "reset",        "rate",
+        "publish", "take",    "release", "lockstep", "ping", "record-start", "record-stop"};
     return (unsigned)op < sizeof names / sizeof names[0] ? names[op] : "?";
 }
 
@@ -291,6 +291,7 @@ void fs_dds_request_init(fieldsim_Request *req, fieldsim_Op op, uint64_t instanc
     req->op = op;
     req->instance = instance;
     req->rate = -1.0;
+    req->record_state_hz = -1.0;
     req->overrides = "";
 }
 
@@ -389,6 +390,14 @@ static int await_reply(fs_dds_client *c, uint64_t request_id, uint32_t expect_se
                 out->server_id = r->server_id;
                 out->instance = r->instance;
                 snprintf(out->reason, sizeof out->reason, "%s", r->reason ? r->reason : "");
+                out->recording = r->recording;
+                snprintf(out->record_path, sizeof out->record_path, "%s",
+                         r->record_path ? r->record_path : "");
+                out->record_messages = r->record_messages;
+                out->record_bytes = r->record_bytes;
+                out->record_dropped = r->record_dropped;
+                snprintf(out->record_error, sizeof out->record_error, "%s",
+                         r->record_error ? r->record_error : "");
                 found = 1;
             }
             dds_return_loan(c->reply_reader, ptrs, n);
@@ -498,6 +507,20 @@ int fs_dds_create(fs_dds_client *c, uint32_t server_id, const char *machine,
         return -1;
     *instance = reply->instance;
     return 0;
+}
+
+int fs_dds_record(fs_dds_client *c, uint64_t instance, bool start, const char *name,
+                  double state_hz, double timeout_s, fs_dds_reply *reply)
+{
+    fieldsim_Request q;
+    fs_dds_request_init(&q, start ? fieldsim_OP_RECORD_START : fieldsim_OP_RECORD_STOP, instance);
+    if (start && name)
+        snprintf(q.record_name, sizeof q.record_name, "%s", name);
+    if (start)
+        q.record_state_hz = state_hz;
+    if (fs_dds_request(c, &q, timeout_s, reply) != 0)
+        return -1;
+    return reply->status == fieldsim_STATUS_OK ? 0 : -1;
 }
 
 int fs_dds_simple(fs_dds_client *c, fieldsim_Op op, uint64_t instance, double timeout_s,

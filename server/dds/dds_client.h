@@ -75,6 +75,13 @@ typedef struct fs_dds_reply {
     uint32_t server_id;
     uint64_t instance;
     char reason[256];
+    /* OP_RECORD_START / OP_RECORD_STOP answered OK (Reply.recording, ...):
+     * the recording's id and file on the server's host; after a stop what
+     * it holds and "" or the error that ended it early. */
+    uint32_t recording;
+    char record_path[512];
+    uint64_t record_messages, record_bytes, record_dropped;
+    char record_error[160];
 } fs_dds_reply;
 
 /* Send req (op and its members filled by the caller; client_id and
@@ -105,6 +112,14 @@ int fs_dds_create(fs_dds_client *c, uint32_t server_id, const char *machine,
  * TAKE_CONTROL, RELEASE_CONTROL). 0 when the server said OK. */
 int fs_dds_simple(fs_dds_client *c, fieldsim_Op op, uint64_t instance, double timeout_s,
                   fs_dds_reply *reply);
+
+/* Start (start = true) or stop an MCAP recording of `instance` on its server
+ * (admin role; docs/dds.md). name: a plain file name ending in .mcap in the
+ * server's recording directory, or NULL for the server's choice; state_hz:
+ * sim-time Hz of the recorded states, 0 every step, < 0 the server's default
+ * (start only). 0 when the server said OK (reply->record_* filled). */
+int fs_dds_record(fs_dds_client *c, uint64_t instance, bool start, const char *name,
+                  double state_hz, double timeout_s, fs_dds_reply *reply);
 
 /* ---- directory ---- */
 

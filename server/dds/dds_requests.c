@@ -73,7 +73,7 @@ static void client_forget(fs_dds_server *s, fs_dds_client_rec *c)
     fieldsim_Reply key;
     memset(&key, 0, sizeof key);
     memcpy(key.client_id, c->name, sizeof key.client_id);
-    key.reason = "";
+    key.reason = key.record_path = key.record_error = "";
     dds_unregister_instance(s->reply_writer, &key);
     memset(c, 0, sizeof *c);
 }
@@ -271,6 +271,16 @@ static void op_instance(fs_dds_server *s, const fieldsim_Request *q, fs_dds_clie
                                                     ? FS_LOCKSTEP_FALLBACK_PAUSE
                                                     : FS_LOCKSTEP_FALLBACK_RUN));
         break;
+    case fieldsim_OP_RECORD_START:
+    case fieldsim_OP_RECORD_STOP: {
+        char why[256] = "";
+        fieldsim_Status st =
+            fs_dds_record_op(s, q, c->r, cl->last_path, sizeof cl->last_path, cl->last_rec_error,
+                             sizeof cl->last_rec_error, why, sizeof why);
+        if (st != fieldsim_STATUS_OK)
+            fail(c, st, "%s", why);
+        break;
+    }
     default:
         fail(c, fieldsim_STATUS_BAD_REQUEST, "unknown op%s", NULL);
         break;
@@ -329,6 +339,7 @@ static void reply_without_record(fs_dds_server *s, const fieldsim_Request *q, fi
     r.status = st;
     r.instance = q->instance;
     r.reason = (char *)reason;
+    r.record_path = r.record_error = "";
     atomic_fetch_add_explicit(&s->n_replies_error, 1, memory_order_relaxed);
     dds_write(s->reply_writer, &r);
 }
@@ -365,11 +376,13 @@ static void handle_one(fs_dds_server *s, fieldsim_Request *q, dds_instance_handl
     r->request_id = q->request_id;
     r->server_id = s->server_id;
     r->status = fieldsim_STATUS_OK;
-    cl->last_reason[0] = '\0';
+    cl->last_reason[0] = cl->last_path[0] = cl->last_rec_error[0] = '\0';
     r->reason = cl->last_reason;
+    r->record_path = cl->last_path;
+    r->record_error = cl->last_rec_error;
     reply_ctx c = {r, cl->last_reason, sizeof cl->last_reason};
 
-    if ((unsigned)q->op > (unsigned)fieldsim_OP_PING)
+    if ((unsigned)q->op > (unsigned)fieldsim_OP_RECORD_STOP)
         fail(&c, fieldsim_STATUS_BAD_REQUEST, "unknown op%s", NULL);
     else if (!role_allows(s, peer.role, q, cl)) {
         r->instance = q->instance;

@@ -68,6 +68,11 @@ uint32_t fs_dds_server_id(const fs_dds_server *s);
 /* Remember the overrides text an instance was created with (shown in its
  * InstanceInfo). Any thread. */
 void fs_dds_server_note_overrides(fs_dds_server *s, fs_instance_id id, const char *json);
+/* The recorder behind OP_RECORD_START / OP_RECORD_STOP (server/record/
+ * recorder.h; borrowed, must outlive the server; NULL = the ops answer that
+ * recording is unavailable). Call before fs_dds_server_start. */
+struct fs_recorder;
+void fs_dds_server_set_recorder(fs_dds_server *s, struct fs_recorder *recorder);
 void fs_dds_server_stats_get(fs_dds_server *s, fs_dds_server_stats *out);
 /* The engine client id of a DDS client: the client_id string its samples
  * carry together with the GUID of the participant that wrote them (FNV-1a

@@ -29,8 +29,11 @@ typedef struct fs_dds_client_rec {
     fs_client_id id; /* fs_dds_client_hash(name, participant) */
     uint64_t last_request;
     bool have_reply;
-    fieldsim_Reply last_reply; /* reason points to last_reason */
+    fieldsim_Reply last_reply; /* reason points to last_reason, record_path
+                                  to last_path, record_error to last_rec_error */
     char last_reason[256];
+    char last_path[512];
+    char last_rec_error[160];
     dds_instance_handle_t pub; /* its Request writer, for liveness */
     bool holds_lease;          /* holds at least one control lease */
     int64_t last_seen_ns;
@@ -62,6 +65,7 @@ typedef struct fs_dds_cmd_ctx {
 
 struct fs_dds_server {
     fs_engine *engine;
+    struct fs_recorder *recorder; /* OP_RECORD_*; NULL = recording unavailable */
     fs_dds_server_config cfg;
     uint32_t server_id;
     char host[64];
@@ -129,5 +133,14 @@ const char *fs_dds_client_name(fs_dds_server *s, fs_client_id id, char *buf, siz
 /* the overrides text of an instance, copied into buf ("" if none) */
 void fs_dds_overrides_get(fs_dds_server *s, fs_instance_id id, char *buf, size_t len);
 void fs_dds_overrides_forget(fs_dds_server *s, fs_instance_id id);
+
+/* OP_RECORD_START / OP_RECORD_STOP of a local instance (dds_record.c), on
+ * the service thread: fills r's record numbers, writes the file's path into
+ * path and a stopped recording's error into rec_error (r->record_path and
+ * r->record_error are the caller's to point at them), and returns
+ * STATUS_OK, or another status with a one-line reason in why. */
+fieldsim_Status fs_dds_record_op(fs_dds_server *s, const fieldsim_Request *q, fieldsim_Reply *r,
+                                 char *path, size_t path_len, char *rec_error, size_t rec_error_len,
+                                 char *why, size_t whylen);
 
 #endif

@@ -20,6 +20,12 @@ fs_unit_test(test_dds_api test_dds_api.c LIBS fs_dds fs_dds_client LABELS unit t
 set_tests_properties(test_dds_api PROPERTIES TIMEOUT 120 ENVIRONMENT
   "${FS_DDS_TEST_ENV};TSAN_OPTIONS=halt_on_error=1 suppressions=${CMAKE_CURRENT_SOURCE_DIR}/tsan.supp")
 
+# OP_RECORD_START / OP_RECORD_STOP: an admin records, an operator may not.
+fs_unit_test(test_dds_record test_dds_record.c LIBS fs_dds fs_dds_client fs_record fs_mcap
+             LABELS unit threaded dds)
+set_tests_properties(test_dds_record PROPERTIES TIMEOUT 120 ENVIRONMENT
+  "${FS_DDS_TEST_ENV};TSAN_OPTIONS=halt_on_error=1 suppressions=${CMAKE_CURRENT_SOURCE_DIR}/tsan.supp")
+
 # fieldsimd as its own process, with the shipped controllers and a hostile peer.
 fs_unit_test(test_dds_process test_dds_process.c LIBS fs_dds_client LABELS unit dds integration)
 target_compile_definitions(test_dds_process PRIVATE
@@ -78,3 +84,12 @@ target_compile_definitions(test_dds_secure PRIVATE
   FS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(test_dds_secure fieldsimd fieldsim-forwarder-track)
 set_tests_properties(test_dds_secure PROPERTIES ENVIRONMENT "${FS_DDS_TEST_ENV}" TIMEOUT 300)
+
+# fieldsim-ctl record start|stop over DDS against a real fieldsimd.
+if(TARGET fieldsimd AND TARGET fieldsim-model)
+  add_test(NAME dds_ctl_record
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_ctl_record.py
+                   --ctl $<TARGET_FILE:fieldsim-ctl> --fieldsimd $<TARGET_FILE:fieldsimd>
+                   --model $<TARGET_FILE:fieldsim-model>)
+  set_tests_properties(dds_ctl_record PROPERTIES LABELS "dds;record" TIMEOUT 120)
+endif()
