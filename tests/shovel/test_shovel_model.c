@@ -286,12 +286,14 @@ static void test_autopilot_cycle(void **st)
  * crowd reach theirs for less than 5 % of the cycle), the net armature
  * energy is positive and below the motoring part, and the cycle time lies
  * between two bounds reasoned from the cycle's own limits: below, two 90°
- * swings each no faster than the bang-bang minimum 2 sqrt(θ/α) at the
- * autopilot's current-limited 0.05 rad/s² plus the 5 m fill length at the
- * 0.5 m/s dig speed; above, that plus 15 s for what the overlaps leave
- * (the dig's ramps, the approach and exit steps, the one-second dump). The
- * old sequential cycle (≈ 52 s: a 3 s dump, a 5 s approach from 2.5 m up)
- * is above that bound. */
+ * swings each no faster than the minimum θ/v + v/a of a move at the
+ * autopilot's top swing speed v = 0.28 rad/s and its current-limited
+ * accelerations a = 0.06 rad/s² (empty) and 0.055 rad/s² (loaded), plus
+ * the 5 m fill length at the 0.5 m/s dig speed; above, that plus 15 s for
+ * what the overlaps leave (the dig's ramps, the approach step, the exit
+ * through the pile). The previous cycle (46.2 s: a one-second dump before
+ * the swing back, 0.05 rad/s² swings, a 0.5 m approach) is above that
+ * bound, as the old sequential one (≈ 52 s) was. */
 static void test_autopilot_cycle_figures(void **st)
 {
     (void)st;
@@ -301,7 +303,8 @@ static void test_autopilot_cycle_figures(void **st)
     fs_shovel_state_init(&p, &s);
     fs_sh_cycle cy[3];
     assert_int_equal(fs_sh_cycle_measure(&p, &s, 1e-3, 240.0, cy, 3), 3);
-    const double lower = 2.0 * 2.0 * sqrt((M_PI / 2) / 0.05) + p.soil.D / 0.5;
+    const double v = 0.28, th = M_PI / 2;
+    const double lower = (th / v + v / 0.06) + (th / v + v / 0.055) + p.soil.D / 0.5;
     for (int k = 0; k < 3; k++) {
         const fs_sh_cycle *y = &cy[k];
         printf("cycle %d: %.2f s, payload %.0f kg, energy %.2f MJ net / %.2f MJ motoring, "

@@ -17,15 +17,22 @@ static const double LINE_V = 0.9, LINE_A = 0.5; /* bucket moves [m/s, m/s²] */
  * heterogeneity was calibrated at them (docs/models.md S9, S11 S4). */
 static const double EXIT_V = 0.35; /* loaded exit through the pile [m/s] */
 static const double DIG_V = 0.5;   /* bucket speed in the dig [m/s] */
-/* The swings are the cycle's floor: 0.05 rad/s² already touches the 1450 A
- * swing current limit (0.07 sits on it for 18 s of a cycle and is slower). */
-static const double SWING_V = 0.26, SWING_A = 0.05; /* [rad/s, rad/s²]: within 1450 A */
-static const double DIG_ANGLE = 20 * DEG;           /* dig path elevation in {6} */
-static const double DIG_LEN = 6.0;                  /* path length (> D = 5 m) [m] */
-static const double DIG_TIMEOUT = 60.0;             /* give up a stalled dig [s] */
-static const double STALL_TIME = 1.0;               /* end the pass after a 1 s hoist stall [s] */
-static const double STOP_TIME = 1.0;                /* dig speed ramp-down before the exit [s] */
-static const double DUMP_OPEN = 1.0;                /* door open before swinging back [s] */
+/* The swings are the cycle's floor. The 1450 A swing current limit gives
+ * kt i_max r1 / (Im + r1² M11) = 0.073 rad/s² at the dump pose with the
+ * bucket empty and 0.067 loaded (M11 1.45e7 / 1.62e7 kg m², thesis Sec. 5.2
+ * drive data, Table 2.1 bodies), 0.094 at the dig start; the speed loop's
+ * tracking and the hoist and crowd moving in the swing need the rest. The
+ * empty swing back is the lighter (0.06: 1 s of a cycle at the limit, 0.07
+ * puts it there for 3 s), the loaded one keeps more margin (0.055). Speed:
+ * 98 % of the rated 108.85 rad/s × r1 = 0.2847 rad/s. Minimum 90° times
+ * θ/v + v/a: 10.3 s empty, 10.7 s loaded. */
+static const double SWING_V = 0.28;                               /* [rad/s] */
+static const double SWING_A_EMPTY = 0.06, SWING_A_LOADED = 0.055; /* [rad/s²]: within 1450 A */
+static const double DIG_ANGLE = 20 * DEG;                         /* dig path elevation in {6} */
+static const double DIG_LEN = 6.0;                                /* path length (> D = 5 m) [m] */
+static const double DIG_TIMEOUT = 60.0;                           /* give up a stalled dig [s] */
+static const double STALL_TIME = 1.0;          /* end the pass after a 1 s hoist stall [s] */
+static const double STOP_TIME = 1.0;           /* dig speed ramp-down before the exit [s] */
 static const double TH3_V = 0.2, TH3_A = 0.15; /* saddle moves in the swings [rad/s, rad/s²] */
 static const double D4_V = 0.6, D4_A = 0.4;    /* crowd moves in the swings [m/s, m/s²] */
 static const double CLEAR = 0.1; /* exit hands over to the swing this far above the face [m] */
@@ -41,11 +48,13 @@ void fs_sh_autopilot_poses(const fs_shovel_params *p, double start6[3], double d
     *dump_swing = M_PI / 2;
 }
 
-/* Where the swing back to the face leaves the bucket: just in front of the
- * toe, 0.5 m above the floor, so the swing lowers the bucket nearly onto the
- * dig start as it turns and the approach is a short step (an operator
- * lowers while swinging). */
-static const double HOVER6[3] = {-0.5, -0.5, 0.0};
+/* Where the swing back to the face leaves the bucket: at the dig start's
+ * toe distance, 0.1 m above the floor, so the swing lowers the bucket nearly
+ * onto the dig start as it turns and the approach is a 0.1 m step (an
+ * operator lowers while swinging). Onto the dig start itself the dig would
+ * begin with the swing's handover rates and run differently from the one
+ * the diggability indices were calibrated on. */
+static const double HOVER6[3] = {-0.3, -0.1, 0.0};
 
 /* Joint pose with the bucket at p6 (a point of the θ1 = 0 plane) swung to th1. */
 static int pose_at(const fs_shovel_params *p, const double p6[3], double th1, double q[3])
@@ -168,6 +177,10 @@ void fs_sh_autopilot(const fs_shovel_params *p, fs_shovel_state *s, double dt, d
     switch (s->ap_phase) {
     case FS_SH_AP_SWING_EMPTY:
     case FS_SH_AP_SWING_LOADED: {
+        if (s->ap_s > 0.0 && s->payload <= 0.0) { /* the pour of the dump is over */
+            s->ap_cycles++;
+            s->ap_s = 0.0;
+        }
         /* All three joints on one synchronized trapezoid (that of the slowest
          * joint): the hoist and crowd lower (raise) the bucket during the
          * swing, as an operator does. */
@@ -181,7 +194,8 @@ void fs_sh_autopilot(const fs_shovel_params *p, fs_shovel_state *s, double dt, d
         double ks = speed_scale(&p->motor[FS_SH_SWING]);
         double kl = fmin(speed_scale(&p->motor[FS_SH_HOIST]), speed_scale(&p->motor[FS_SH_CROWD]));
         const double vmax[3] = {SWING_V * ks, TH3_V * kl, D4_V * kl};
-        const double amax[3] = {SWING_A * ks, TH3_A * kl, D4_A * kl};
+        const double swing_a = s->ap_phase == FS_SH_AP_SWING_EMPTY ? SWING_A_EMPTY : SWING_A_LOADED;
+        const double amax[3] = {swing_a * ks, TH3_A * kl, D4_A * kl};
         int slow = -1;
         double Tmax = 0.0, L[3];
         for (int k = 0; k < 3; k++) {
@@ -302,24 +316,17 @@ void fs_sh_autopilot(const fs_shovel_params *p, fs_shovel_state *s, double dt, d
     }
     case FS_SH_AP_DUMP:
     default:
+        /* Trip, and swing back at once, as an operator does: the door opens
+         * and the bucket empties (soil dump_time) during the swing's first
+         * second, when it has turned by less than 2°. The cycle counts when
+         * the bucket is empty (ap_s marks the pour in the swing back). */
+        *trip = 1;
         for (int k = 0; k < 3; k++) {
             q_des[k] = s->q[k];
             qd_des[k] = 0.0;
         }
-        if (s->ap_s == 0.0) {
-            *trip = 1;
-            s->ap_s = 1.0;
-        }
-        /* Start back as soon as the bucket is empty and the door has had
-         * its second, as an operator does: the swing back overlaps the
-         * door's swinging shut. */
-        if (s->ap_t >= DUMP_OPEN && s->payload <= 0.0) {
-            s->ap_cycles++;
-            next_phase(p, s, FS_SH_AP_SWING_EMPTY);
-        }
-        /* Hold still: no position feedback while dumping. */
-        for (int k = 0; k < 3; k++)
-            q_des[k] = s->q[k];
+        next_phase(p, s, FS_SH_AP_SWING_EMPTY);
+        s->ap_s = 1.0;
         break;
     }
     if (isnan(q_des[1]) || isnan(q_des[2])) {
