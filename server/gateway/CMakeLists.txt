@@ -26,6 +26,7 @@ add_library(fs_gateway STATIC
   gw_fox_publish.c
   gw_foxglove.c
   gw_http.c
+  gw_instructor.c
   gw_idmap.c
   gw_lifecycle.c
   gw_metrics.c

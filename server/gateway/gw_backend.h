@@ -193,6 +193,11 @@ typedef struct gw_backend_ops {
      * server's over DDS). NULL: params are never known here. */
     int (*instance_params)(void *impl, gw_iid id, void *out, size_t size);
 
+    /* Inject or clear a fault (model.h fs_fault) at the instance's next
+     * step boundary (engine.h, fs_engine_fault). NULL: this backend's
+     * instances take no faults (unsupported). */
+    int (*fault)(void *impl, gw_iid id, const fs_fault *fault, gw_error *err);
+
     void (*destroy_backend)(void *impl);
 } gw_backend_ops;
 

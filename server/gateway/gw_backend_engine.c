@@ -397,6 +397,16 @@ static void destroy_backend(void *impl)
     free(b);
 }
 
+static int fault(void *impl, gw_iid ids, const fs_fault *f, gw_error *err)
+{
+    engine_be *b = impl;
+    ID_OR_FAIL(ids, id);
+    int rc = fs_engine_fault(b->e, id, f);
+    if (rc == FS_EFULL)
+        return gw_fail(err, GW_E_LIMIT, "%d faults are waiting for the simulation", FS_FAULT_QUEUE);
+    return rc == FS_OK ? 0 : engine_fail(err, rc, ids);
+}
+
 static int instance_params(void *impl, gw_iid gid, void *out, size_t size)
 {
     engine_be *b = impl;
@@ -429,6 +439,7 @@ static const gw_backend_ops ENGINE_OPS = {
     .hold = hold,
     .hold_counts = hold_counts,
     .instance_params = instance_params,
+    .fault = fault,
     .destroy_backend = destroy_backend,
 };
 

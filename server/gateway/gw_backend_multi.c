@@ -218,6 +218,14 @@ static void destroy_backend(void *impl)
     free(b);
 }
 
+static int fault(void *impl, gw_iid id, const fs_fault *f, gw_error *err)
+{
+    gw_backend *x = route(impl, id);
+    if (!x->ops->fault)
+        return gw_fail(err, GW_E_UNSUPPORTED, "faults reach only this server's own instances");
+    return x->ops->fault(x->impl, id, f, err);
+}
+
 static int instance_params(void *impl, gw_iid id, void *out, size_t size)
 {
     gw_backend *x = route(impl, id);
@@ -246,6 +254,7 @@ static const gw_backend_ops MULTI_OPS = {
     .tick = tick,
     .blocks = blocks,
     .instance_params = instance_params,
+    .fault = fault,
     .destroy_backend = destroy_backend,
 };
 

@@ -356,9 +356,10 @@ static json_t *describe_models(void)
     for (unsigned i = 0; i < fs_catalog_count(); i++) {
         const fs_model *m = fs_catalog_at(i);
         json_array_append_new(
-            a, json_pack("{s:s, s:o, s:o}", "name", m->name, "command_fields",
+            a, json_pack("{s:s, s:o, s:o, s:o}", "name", m->name, "command_fields",
                          gw_describe_fields(m->command_fields, m->n_command_fields), "state_fields",
-                         gw_describe_fields(m->obs_fields, m->n_obs_fields)));
+                         gw_describe_fields(m->obs_fields, m->n_obs_fields), "faults",
+                         gw_describe_faults(m)));
     }
     return a;
 }
@@ -371,6 +372,8 @@ static int run(gw_conn *c, gw_request *r, gw_error *e)
     if (c->s && c->s->role < gw_op_role(r->op))
         return gw_fail(e, GW_E_FORBIDDEN, "%s needs the %s role (you are %s)", gw_op_name(r->op),
                        gw_role_name(gw_op_role(r->op)), gw_role_name(c->s->role));
+    if (c->s && gw_frozen_refuses(c, r, e))
+        return -1;
     switch (r->op) {
     case GW_OP_HELLO:
         return op_hello(c, r, e);
@@ -429,6 +432,11 @@ static int run(gw_conn *c, gw_request *r, gw_error *e)
     case GW_OP_EXERCISE_STOP:
     case GW_OP_EXERCISE_LIST:
         return gw_op_exercise(c, r, e);
+    case GW_OP_FAULT:
+    case GW_OP_FREEZE:
+    case GW_OP_UNFREEZE:
+    case GW_OP_REPORT:
+        return gw_op_instructor(c, r, e);
     default:
         return gw_fail(e, GW_E_UNKNOWN_OP, "unknown op");
     }

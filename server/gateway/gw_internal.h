@@ -89,6 +89,7 @@ typedef struct gw_lease {
 } gw_lease;
 
 #define GW_MAX_LEASES 8
+#define GW_MAX_FROZEN 64 /* instances an instructor may hold frozen at once */
 
 typedef struct gw_session {
     char sid[40];
@@ -216,6 +217,8 @@ struct fs_gateway {
     gw_metrics m;
     struct fs_recorder *recorder; /* the record op's recorder, or NULL (gw_record.c) */
     struct fs_live *live;         /* live exercises, or NULL (gw_exercise.c) */
+    gw_iid frozen[GW_MAX_FROZEN]; /* instances an instructor froze (gw_instructor.c) */
+    unsigned n_frozen;
     /* /metrics' own instance listing, at most one per second (gw_http.c) */
     json_t *metrics_dir;
     double metrics_dir_t;
@@ -234,6 +237,13 @@ void gw_wake(struct fs_gateway *gw);
 int gw_op_record(gw_conn *c, const gw_request *r, gw_error *e);
 /* gw_record.c: replay and replay_seek (admin; recordings in the record dir). */
 int gw_op_replay(gw_conn *c, const gw_request *r, gw_error *e);
+
+/* gw_instructor.c: fault, freeze, unfreeze, report (admin); the faults
+ * list_models names; nonzero (with e) when r would resume, step or
+ * lock-step an instance an instructor froze. */
+int gw_op_instructor(gw_conn *c, const gw_request *r, gw_error *e);
+json_t *gw_describe_faults(const fs_model *m);
+int gw_frozen_refuses(gw_conn *c, const gw_request *r, gw_error *e);
 
 /* gw_exercise.c: exercise_start / _stop / _list (admin); the station a
  * hello names (added to its reply); the live exercise events, sent to their

@@ -37,6 +37,10 @@ static const struct {
     [GW_OP_EXERCISE_START] = {"exercise_start", GW_ROLE_ADMIN, 0},
     [GW_OP_EXERCISE_STOP] = {"exercise_stop", GW_ROLE_ADMIN, 1},
     [GW_OP_EXERCISE_LIST] = {"exercise_list", GW_ROLE_ADMIN, 0},
+    [GW_OP_FAULT] = {"fault", GW_ROLE_ADMIN, 1},
+    [GW_OP_FREEZE] = {"freeze", GW_ROLE_ADMIN, 1},
+    [GW_OP_UNFREEZE] = {"unfreeze", GW_ROLE_ADMIN, 1},
+    [GW_OP_REPORT] = {"report", GW_ROLE_ADMIN, 0},
 };
 
 /* Spellings of protocol fieldsim.v1 that are still accepted and go in the
@@ -378,6 +382,22 @@ static int parse_body(const json_t *o, gw_request *r, gw_error *err)
         r->step = (uint64_t)step;
         return 0;
     }
+    case GW_OP_FAULT:
+        if (opt_string(o, "fault", &r->fault, err) || opt_string(o, "target", &r->target, err) ||
+            opt_string(o, "action", &r->action, err) ||
+            opt_number(o, "value", -1e300, 1e300, &r->value, err))
+            return -1;
+        if (!r->fault || !r->target)
+            return gw_fail(err, GW_E_BAD_REQUEST, "\"fault\" and \"target\" are needed");
+        if (r->action && strcmp(r->action, "inject") != 0 && strcmp(r->action, "clear") != 0)
+            return gw_fail(err, GW_E_BAD_REQUEST, "\"action\" must be \"inject\" or \"clear\"");
+        return 0;
+    case GW_OP_REPORT:
+        if (opt_string(o, "name", &r->name, err))
+            return -1;
+        if (!r->name)
+            return gw_fail(err, GW_E_BAD_REQUEST, "\"name\" (a recording's file name) is missing");
+        return check_file_name(r->name, err);
     case GW_OP_RECORD:
         r->state_hz = -1;
         if (opt_string(o, "action", &r->action, err) || opt_string(o, "name", &r->name, err) ||

@@ -48,6 +48,10 @@ typedef enum {
     GW_OP_EXERCISE_START, /* gw_exercise.c */
     GW_OP_EXERCISE_STOP,
     GW_OP_EXERCISE_LIST,
+    GW_OP_FAULT, /* gw_instructor.c */
+    GW_OP_FREEZE,
+    GW_OP_UNFREEZE,
+    GW_OP_REPORT,
     GW_OP_COUNT
 } gw_op;
 
@@ -87,6 +91,8 @@ typedef struct gw_request {
     uint64_t step;               /* replay_seek: recorded step */
     const char *station;         /* hello, exercise_start: a station name (checked), or NULL */
     const json_t *exercise;      /* exercise_start: a name (string) or the exercise (object) */
+    const char *fault, *target;  /* fault: the fault's and its target's names */
+    double value;                /* fault: its size (the fault's unit) */
 } gw_request;
 
 /* Parse len bytes of text (need not be NUL-terminated). Returns 0 with req

@@ -77,7 +77,7 @@ if(FS_CLANG)
     set(_fd_src ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_dispatch.c ${CMAKE_CURRENT_SOURCE_DIR}/test_cart.c)
     foreach(f dispatch session conn fanout sendq msg proto fields error config idmap async directory
               lifecycle backend_engine record metrics prom foxglove fox_frames fox_publish
-              exercise trace)
+              exercise instructor trace)
       list(APPEND _fd_src ${_gw}/gw_${f}.c)
     endforeach()
     set(_fd_libs fs_training_run fs_training fs_record fs_mcap fs_catalog fs_engine fs_instance_options fs_paths fs_forwarder

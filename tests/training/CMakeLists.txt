@@ -29,3 +29,13 @@ if(TARGET fieldsimd AND TARGET fieldsim-ctl)
                    --ctl $<TARGET_FILE:fieldsim-ctl> --exercises ${CMAKE_SOURCE_DIR}/exercises)
   set_tests_properties(training_live_exercise PROPERTIES LABELS "training;gateway" TIMEOUT 300)
 endif()
+
+# The instructor's ops on a real fieldsimd: faults injected, heard by the
+# station, recorded, replayed bit for bit and named in the report; freeze
+# holds the machine and refuses resume/step; admin only.
+if(TARGET fieldsimd)
+  add_test(NAME training_instructor_ops
+           COMMAND ${FS_DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_instructor_ops.py
+                   --fieldsimd $<TARGET_FILE:fieldsimd> --model $<TARGET_FILE:fieldsim-model>)
+  set_tests_properties(training_instructor_ops PROPERTIES LABELS "training;gateway" TIMEOUT 300)
+endif()
