@@ -22,7 +22,7 @@
 #                                      an older commit); default: this build's fieldsimd
 #                                      with FIELDSIM_DDS_STATE_WRITES=worker (state writes
 #                                      on the workers, as before the publisher thread)
-# Blocks: machine forwarder shovel steps engine capacity dds-cost dds ws-fanout dds-secure
+# Blocks: machine forwarder shovel steps engine record capacity dds-cost dds ws-fanout dds-secure
 #         latency latency-hops latency-compare soak.
 set -u
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -112,6 +112,15 @@ fi
 if want engine; then
     run engine "Engine" 300 "$B/tests/engine/fieldsim-bench-engine" --machines mixed \
         --instances 100 --seconds 4
+fi
+
+if want record; then
+    cat > "$OUT/record.intro" <<EOF
+The recorder's writer cost per recorded message in instructions (callgrind; the
+machine's load does not move it), then 1000 mixed instances recorded at 50 Hz on
+this machine as loaded as it is (the wall-clock part moves with the load).
+EOF
+    run record "Recording" 900 /bin/sh "$ROOT/scripts/record-instructions.sh" "$B" 1000
 fi
 
 if want capacity; then

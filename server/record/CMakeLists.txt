@@ -15,6 +15,7 @@ if(NOT TARGET PkgConfig::JANSSON)
 endif()
 add_library(fs_record STATIC ${CMAKE_CURRENT_SOURCE_DIR}/recorder.c
                              ${CMAKE_CURRENT_SOURCE_DIR}/rec_json.c
+                             ${CMAKE_CURRENT_SOURCE_DIR}/fmt_double.c
                              ${CMAKE_CURRENT_SOURCE_DIR}/replay.c
                              ${CMAKE_CURRENT_SOURCE_DIR}/live_replay.c)
 target_include_directories(fs_record PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -12,7 +12,9 @@
 #include "mcap_buf.h"
 #include "mcap_format.h"
 
-#define ZSTD_LEVEL 3 /* DEFAULT [P]: libzstd's default, fast at ~1/5 of JSON size */
+#define ZSTD_LEVEL                                                                                 \
+    1 /* DEFAULT [P]: fastest regular level; 20 % less writer CPU than 3 (callgrind,               \
+         docs/recording.md) */
 
 /* (log_time, offset) pairs of one channel's messages in the current chunk. */
 typedef struct chan_index {

@@ -3,6 +3,7 @@
  * recorded state on the recorder's thread, and building a tree per record
  * costs several times the text. Schemas (once per channel) use jansson. */
 #include "rec_json.h"
+#include "fmt_double.h"
 
 #include <jansson.h>
 #include <math.h>
@@ -30,8 +31,8 @@ static void put_double(fs_buf *b, double v)
         fs_buf_put(b, "null", 4);
         return;
     }
-    char t[32];
-    int n = snprintf(t, sizeof t, "%.17g", v);
+    char t[FS_FMT_DOUBLE_MAX];
+    int n = fs_fmt_double(v, t);
     fs_buf_put(b, t, (size_t)n);
 }
 
@@ -45,7 +46,7 @@ void fs_rec_put_u64(fs_buf *b, const char *key, uint64_t v, int *first)
 {
     put_key(b, key, first);
     char t[24];
-    int n = snprintf(t, sizeof t, "%llu", (unsigned long long)v);
+    int n = fs_fmt_u64(v, t);
     fs_buf_put(b, t, (size_t)n);
 }
 
@@ -93,8 +94,8 @@ void fs_rec_put_fields(fs_buf *b, const fs_field *fields, unsigned n, const void
             } else {
                 uint32_t v;
                 memcpy(&v, p + f->offset + k * sizeof v, sizeof v);
-                char t[16];
-                int m = snprintf(t, sizeof t, "%u", v);
+                char t[24];
+                int m = fs_fmt_u64(v, t);
                 fs_buf_put(b, t, (size_t)m);
             }
         }

@@ -6,6 +6,7 @@
 #include <errno.h>
 #include <math.h>
 #include <pthread.h>
+#include <sched.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -22,6 +23,7 @@
 #define FLUSH_PERIOD_NS    1000000000 /* a chunk at least every 1 s: what a crash loses [P] */
 #define LIVENESS_PERIOD_NS 200000000  /* look for destroyed instances every 0.2 s [P] */
 #define MAX_FINISHED       64         /* finished recordings kept for list [P] */
+#define ATTACH_BATCH       32         /* taps attached per hold of mu [P] */
 
 /* One record from a tap, as queued (followed by the state or command). */
 typedef struct rec_item {
@@ -778,10 +780,20 @@ static int start(fs_recorder *r, const fs_instance_id *ids, unsigned n, const ch
         f->last_flush_ns = f->last_live_ns = fs_engine_now_ns();
         r->files[r->n_files++] = f;
         r->started++;
-        /* Attach under mu so the writer never sees a half-attached file; a
-         * tap's first event only reaches the ring, never this lock. */
+        /* Attach under mu (attached is the writer's to read when it
+         * finishes the file; a tap's first event only reaches the ring,
+         * never this lock), but in batches: each fs_engine_set_tap waits a
+         * worker pass, and the writer must drain the instances already
+         * attached meanwhile (1000 at once held it off for seconds, and the
+         * first queues overflowed). A file the writer finished meanwhile
+         * (an error, every instance gone) gets no more taps. */
         for (unsigned i = 0; i < n; i++) {
-            if (fs_engine_set_tap(r->e, ids[i], &inst[i].tap) == FS_OK)
+            if (i && i % ATTACH_BATCH == 0) {
+                pthread_mutex_unlock(&r->mu);
+                sched_yield(); /* the writer, woken by the unlock, gets its turn */
+                pthread_mutex_lock(&r->mu);
+            }
+            if (f->active && fs_engine_set_tap(r->e, ids[i], &inst[i].tap) == FS_OK)
                 inst[i].attached = 1;
             else
                 inst[i].gone = 1;

@@ -327,6 +327,21 @@ uint64_t fs_replay_last_step(const fs_replay *rp)
     return last;
 }
 
+/* Whether two state texts hold the same values: a recording whose numbers
+ * another build's formatter wrote (an older one used printf, which may pick
+ * the other neighbour in the 17th digit, fmt_double.h) still checks, as
+ * every number reads back to the same double. jansson compares reals with
+ * ==, so -0 and 0 count as equal here; the state hash covers the bits. */
+static int same_values(const fs_buf *a, const char *b, size_t b_len)
+{
+    json_t *x = json_loadb((const char *)a->p, a->n, 0, NULL);
+    json_t *y = json_loadb(b, b_len, 0, NULL);
+    int same = x && y && json_equal(x, y);
+    json_decref(x);
+    json_decref(y);
+    return same;
+}
+
 /* The state message the recorder would write for this state (same emitter,
  * same order), so comparing texts compares every field bit for bit. */
 static void state_text(const fs_replay *rp, uint64_t step, const void *state, void *obs, fs_buf *b)
@@ -430,7 +445,8 @@ int fs_replay_run(fs_replay *rp, int check, fs_replay_report *rep, char *err, si
             if (!check)
                 continue;
             state_text(rp, step, state, obs, &text);
-            if (!text.oom && text.n == e->text_len && !memcmp(text.p, e->text, text.n)) {
+            if (!text.oom && ((text.n == e->text_len && !memcmp(text.p, e->text, text.n)) ||
+                              same_values(&text, e->text, e->text_len))) {
                 rep->states_matched++;
             } else if (!rep->mismatch) {
                 rep->mismatch = 1;

@@ -2,6 +2,7 @@
 # independent reader @mcap/core (node), the recorder and replay.
 fs_unit_test(test_mcap_roundtrip test_mcap_roundtrip.c LIBS fs_mcap LABELS unit)
 target_compile_definitions(test_mcap_roundtrip PRIVATE _GNU_SOURCE)
+fs_unit_test(test_fmt_double test_fmt_double.c LIBS fs_record LABELS unit)
 
 if(NOT TARGET PkgConfig::JANSSON)
   pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
