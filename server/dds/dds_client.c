@@ -283,6 +283,37 @@ dds_entity_t fs_dds_client_participant(const fs_dds_client *c)
     return c->participant;
 }
 
+dds_entity_t fs_dds_client_reply_reader(const fs_dds_client *c)
+{
+    return c->reply_reader;
+}
+
+/* Under request_lock, no request in flight: whatever the reader holds is
+ * stale (other clients' replies, or ours after a timeout). Taking them also
+ * lets the reader drop the instance of a client the server has forgotten
+ * (unregistered, autodisposed, empty). */
+static int drop_replies_locked(fs_dds_client *c)
+{
+    int total = 0, n;
+    void *ptrs[16] = {0};
+    dds_sample_info_t si[16];
+    while ((n = dds_take(c->reply_reader, ptrs, si, 16, 16)) > 0) {
+        total += n;
+        dds_return_loan(c->reply_reader, ptrs, n);
+        memset(ptrs, 0, sizeof ptrs);
+    }
+    return total;
+}
+
+int fs_dds_client_drop_replies(fs_dds_client *c)
+{
+    if (!c || c->reply_reader <= 0 || pthread_mutex_trylock(&c->request_lock) != 0)
+        return 0;
+    int n = drop_replies_locked(c);
+    pthread_mutex_unlock(&c->request_lock);
+    return n;
+}
+
 /* ---- request / reply ---- */
 
 void fs_dds_request_init(fieldsim_Request *req, fieldsim_Op op, uint64_t instance)
@@ -441,6 +472,7 @@ int fs_dds_request(fs_dds_client *c, fieldsim_Request *req, double timeout_s, fs
            pm.current_count == 0 && now_s() < deadline)
         sleep_s(0.01);
     pthread_mutex_lock(&c->request_lock);
+    (void)drop_replies_locked(c); /* what came since our last request is not for this one */
     snprintf(req->client_id, sizeof req->client_id, "%s", c->id);
     req->request_id = ++c->next_request;
     if (!req->overrides)

@@ -67,6 +67,17 @@ void fs_dds_random_client_id(const char *prefix, char *out, size_t len);
 
 const char *fs_dds_client_id(const fs_dds_client *c);
 dds_entity_t fs_dds_client_participant(const fs_dds_client *c);
+/* Take and drop the replies no request of this client waits for: every
+ * client receives every Reply (keyed by the asking client's id), so a client
+ * that asks nothing for a long time (the gateway's, a watcher) would keep an
+ * instance, with up to 64 replies, for every client that ever asked, for the
+ * life of the process. Does nothing while a request of this client is in
+ * flight (that request's wait takes them). Call now and then (the gateway's
+ * DDS backend: every sweep); requests do it themselves. Any thread. Returns
+ * the number of samples dropped. */
+int fs_dds_client_drop_replies(fs_dds_client *c);
+/* Its reply reader (tests and diagnostics: what it still holds). */
+dds_entity_t fs_dds_client_reply_reader(const fs_dds_client *c);
 
 /* ---- request / reply ---- */
 

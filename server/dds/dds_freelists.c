@@ -16,7 +16,7 @@
  * topic (each write holds a sample and a history node), then delete it, and
  * every one of them lands in the free lists, which are then full. The heap
  * after warm-up is then flat, so a soak can judge our own allocations.
- * Costs about 3 MB, the lists' size once full, which the server reached
+ * Costs about 5 MB, the lists' size once full, which the server reached
  * anyway after some hours of clients coming and going.
  */
 #include "dds_server_int.h"
@@ -48,8 +48,15 @@ void fs_dds_fill_freelists(dds_entity_t participant)
     dds_entity_t w = dds_create_writer(participant, topic, q, NULL);
     dds_delete_qos(q);
     if (w >= 0) {
+        /* Long strings: each sample then serializes to about 150 bytes,
+         * so Cyclone sizes its buffer at 256 (it grows them in 128-byte
+         * chunks), the largest a free-list entry keeps. Entries filled
+         * smaller would be grown later, one by one, by every reuse for a
+         * larger sample: the same slow trend, in reallocs. */
         fieldsim_ServerInfo si;
         memset(&si, 0, sizeof si);
+        memset(si.host, 'h', sizeof si.host - 1);
+        memset(si.version, 'v', sizeof si.version - 1);
         for (uint32_t i = 0; i < FREELIST_FILL; i++) {
             si.server_id = i;
             if (dds_write(w, &si) != DDS_RETCODE_OK)

@@ -560,6 +560,8 @@ static uint64_t fnv(uint64_t h, const void *p, size_t n)
 static void tick(void *impl)
 {
     dds_be *b = impl;
+    /* The replies to other clients (every client receives every Reply). */
+    (void)fs_dds_client_drop_replies(b->c);
     pthread_mutex_lock(&b->dir_mu);
     int n = fs_dds_list_instances(b->c, b->list, MAX_LIST);
     uint64_t h = 0xcbf29ce484222325ull;

@@ -696,6 +696,41 @@ static void test_bad_commands_dropped(void **st)
     destroy(inst);
 }
 
+/* Samples a client's reply reader holds now (read, not taken). */
+static int replies_held(fs_dds_client *c)
+{
+    void *ptrs[64] = {0};
+    dds_sample_info_t si[64];
+    int n = dds_read_mask(fs_dds_client_reply_reader(c), ptrs, si, 64, 64, DDS_ANY_STATE);
+    if (n > 0)
+        dds_return_loan(fs_dds_client_reply_reader(c), ptrs, n);
+    return n < 0 ? 0 : n;
+}
+
+/* Every client receives every Reply: an idle client (the gateway's, in
+ * fieldsimd) kept the replies to every other client, an instance per client
+ * that ever asked, for the life of the process. fs_dds_client_drop_replies
+ * (the gateway's backend calls it every sweep) takes them. */
+static void test_idle_client_drops_others_replies(void **st)
+{
+    (void)st;
+    fs_dds_client_drop_replies(g_b);
+    for (int i = 0; i < 5; i++) {
+        fieldsim_Request q;
+        fs_dds_reply r;
+        fs_dds_request_init(&q, fieldsim_OP_PING, 0);
+        q.server_id = SERVER_ID;
+        assert_int_equal(request(g_a, &q, &r), 0);
+    }
+    /* g_b asked nothing; g_a's five replies reach it too (reliable: wait). */
+    double until = fs_test_now() + TIMEOUT;
+    while (replies_held(g_b) < 5 && fs_test_now() < until)
+        fs_test_sleep(0.01);
+    assert_true(replies_held(g_b) >= 5);
+    assert_true(fs_dds_client_drop_replies(g_b) >= 5);
+    assert_int_equal(replies_held(g_b), 0);
+}
+
 int main(void)
 {
     if (!fs_catalog_count()) {
@@ -716,6 +751,7 @@ int main(void)
         cmocka_unit_test(test_destroyed_instances_leave_no_instances),
         cmocka_unit_test(test_overrides_forgotten_on_any_destroy),
         cmocka_unit_test(test_departed_client_forgotten),
+        cmocka_unit_test(test_idle_client_drops_others_replies),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
