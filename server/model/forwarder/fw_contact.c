@@ -182,6 +182,17 @@ static double warp_balance(const double pen0[4], const double c[4], double w)
  * the bogies hang level. */
 static double warp_root(const double pen0[4], const double c[4])
 {
+    /* The usual case first: every wheel on the ground at the root of the
+     * four-wheel (linear) balance — then that is the root. */
+    double num = 0.0, den = 0.0;
+    for (int i = 0; i < 4; i++)
+        num += WHEEL_SW[i] * c[i] * pen0[i], den += c[i] * c[i];
+    const double w4 = -num / den;
+    int all = 1;
+    for (int i = 0; i < 4; i++)
+        all &= pen0[i] + WHEEL_SW[i] * c[i] * w4 > 0.0;
+    if (all)
+        return w4;
     double bp[4];
     for (int i = 0; i < 4; i++) {
         double v = -WHEEL_SW[i] * pen0[i] / c[i];
