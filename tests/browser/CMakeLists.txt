@@ -12,3 +12,10 @@ if(FS_NODE AND FS_NPM AND EXISTS /usr/bin/chromium)
                    ${CMAKE_SOURCE_DIR}/config)
   set_tests_properties(browser_station PROPERTIES LABELS "browser" TIMEOUT 300)
 endif()
+# The instructor view against a real fieldsimd (instructor.test.mjs).
+if(FS_NODE AND FS_NPM AND EXISTS /usr/bin/chromium AND TARGET fieldsimd)
+  add_test(NAME browser_instructor
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run_instructor.sh $<TARGET_FILE:fieldsimd>
+                   ${CMAKE_SOURCE_DIR}/clients/web ${CMAKE_CURRENT_BINARY_DIR}/instructor)
+  set_tests_properties(browser_instructor PROPERTIES LABELS "browser;training" TIMEOUT 300)
+endif()

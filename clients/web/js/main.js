@@ -120,6 +120,14 @@ conn.on('directory', (d) => {
 });
 
 conn.on('event', (e) => {
+  // An instructor froze, unfroze or put a fault on the machine: say so.
+  if (e.instance === st.selected && (e.event === 'frozen' || e.event === 'unfrozen')) {
+    say(e.event === 'frozen' ? `frozen by the instructor (${e.by}): the machine holds still`
+      : `unfrozen by the instructor (${e.by})`);
+  }
+  if (e.instance === st.selected && e.event === 'fault') {
+    say(`instructor: fault ${e.action === 'clear' ? 'cleared' : 'injected'}: ${e.fault} (${e.target})`);
+  }
   if (e.event === 'instance_gone' && e.instance === st.selected) {
     st.selected = null; st.controlling = false; $('attached').textContent = 'none';
     disarm('the instance is gone');
