@@ -429,6 +429,9 @@ static int await_reply(fs_dds_client *c, uint64_t request_id, uint32_t expect_se
                 out->record_dropped = r->record_dropped;
                 snprintf(out->record_error, sizeof out->record_error, "%s",
                          r->record_error ? r->record_error : "");
+                out->start_count =
+                    r->start_count <= fieldsim_START_MAX ? r->start_count : 0; /* a bad peer's */
+                memcpy(out->start_command, r->start_command, sizeof out->start_command);
                 found = 1;
             }
             dds_return_loan(c->reply_reader, ptrs, n);

@@ -93,6 +93,10 @@ typedef struct fs_dds_reply {
     char record_path[512];
     uint64_t record_messages, record_bytes, record_dropped;
     char record_error[160];
+    /* OP_TAKE_CONTROL: the command the lease starts from (Reply.start_command,
+     * wire.h fs_wire_command_unflatten); start_count 0 = none. */
+    uint32_t start_count;
+    double start_command[fieldsim_START_MAX];
 } fs_dds_reply;
 
 /* Send req (op and its members filled by the caller; client_id and

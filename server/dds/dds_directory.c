@@ -33,12 +33,19 @@ static void fill_info(fs_dds_server *s, const fs_instance_info *ii, fieldsim_Ins
     out->commands_ignored = ii->commands_rejected;
     fs_dds_overrides_get(s, ii->id, overrides_buf, OVERRIDES_MAX);
     out->overrides = overrides_buf;
+    if (ii->hold_reason != FS_HOLD_NONE) {
+        snprintf(out->hold_reason, sizeof out->hold_reason, "%s",
+                 fs_hold_reason_name(ii->hold_reason));
+        out->held_since = ii->held_since;
+    }
 }
 
 static bool changed(const fs_dds_published *p, const fs_instance_info *ii)
 {
     return p->status != ii->status || p->lockstep != ii->lockstep || p->rtf != ii->rtf ||
-           p->publish_hz != ii->publish_hz || p->holder != ii->lease_holder;
+           p->publish_hz != ii->publish_hz || p->holder != ii->lease_holder ||
+           p->hold_reason != ii->hold_reason ||
+           (ii->hold_reason != FS_HOLD_NONE && p->held_since != ii->held_since);
 }
 
 static void dispose_gid(fs_dds_server *s, fs_instance_id id)
@@ -117,8 +124,9 @@ void fs_dds_directory_sync(fs_dds_server *s, bool all)
         }
         if (known)
             j++;
-        next[i] = (fs_dds_published){ii->id,  ii->status,     ii->lockstep,
-                                     ii->rtf, ii->publish_hz, ii->lease_holder};
+        next[i] =
+            (fs_dds_published){ii->id,         ii->status,       ii->lockstep,    ii->rtf,
+                               ii->publish_hz, ii->lease_holder, ii->hold_reason, ii->held_since};
     }
     while (j < s->n_published)
         dispose_gid(s, s->published[j++].id);

@@ -4,6 +4,7 @@
 #include "dds_server_int.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -195,6 +196,21 @@ static void op_create(fs_dds_server *s, const fieldsim_Request *q, reply_ctx *c)
     c->r->instance = FS_DDS_GID(s->server_id, id);
 }
 
+/* The command a new lease starts from, into the reply: the instance's hold
+ * from its live state (fs_engine_hold_command), flattened (wire.h). None
+ * (start_count 0) if the engine has none or it does not fit. */
+static void start_command(fs_engine *e, fs_instance_id id, fieldsim_Reply *r)
+{
+    fs_instance_info ii;
+    _Alignas(max_align_t) unsigned char cmd[FS_HOLD_MAX_COMMAND];
+    r->start_count = 0;
+    if (fs_engine_instance_info(e, id, &ii) != FS_OK || ii.model->command_size > sizeof cmd ||
+        fs_engine_hold_command(e, id, cmd, ii.model->command_size) != FS_OK)
+        return;
+    int n = fs_wire_command_flatten(ii.model, cmd, r->start_command, fieldsim_START_MAX);
+    r->start_count = n > 0 ? (uint32_t)n : 0;
+}
+
 static void op_instance(fs_dds_server *s, const fieldsim_Request *q, fs_dds_client_rec *cl,
                         reply_ctx *c)
 {
@@ -245,8 +261,10 @@ static void op_instance(fs_dds_server *s, const fieldsim_Request *q, fs_dds_clie
             if (fs_engine_instance_info(e, id, &ii) == FS_OK)
                 fs_dds_client_name(s, ii.lease_holder, who, sizeof who);
             fail(c, fieldsim_STATUS_NOT_HOLDER, "control is held by %s", who);
-        } else if (engine_result(c, rc))
+        } else if (engine_result(c, rc)) {
             cl->holds_lease = true;
+            start_command(e, id, c->r);
+        }
         break;
     }
     case fieldsim_OP_RELEASE_CONTROL:

@@ -46,6 +46,8 @@ typedef struct fs_dds_published {
     int lockstep;
     double rtf, publish_hz;
     fs_client_id holder;
+    fs_hold_reason hold_reason;
+    double held_since;
 } fs_dds_published;
 
 typedef struct fs_dds_overrides {

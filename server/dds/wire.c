@@ -121,3 +121,59 @@ void fs_wire_command_to_wire(const fs_wire_map *m, const void *cmd, void *comman
         memcpy((char *)command_sample + m->cmd[i].wire_off, (const char *)cmd + m->cmd[i].model_off,
                m->cmd[i].bytes);
 }
+
+/* Reply.start_command: the model's command fields in table order, each value
+ * as a double. */
+int fs_wire_command_flatten(const fs_model *model, const void *cmd, double *out, unsigned cap)
+{
+    unsigned n = 0;
+    for (unsigned i = 0; i < model->n_command_fields; i++) {
+        const fs_field *f = &model->command_fields[i];
+        const char *at = (const char *)cmd + f->offset;
+        for (unsigned k = 0; k < f->count; k++, n++) {
+            if (n >= cap)
+                return -1;
+            if (f->type == FS_FIELD_F64) {
+                double v;
+                memcpy(&v, at + k * sizeof v, sizeof v);
+                out[n] = v;
+            } else {
+                uint32_t v;
+                memcpy(&v, at + k * sizeof v, sizeof v);
+                out[n] = (double)v;
+            }
+        }
+    }
+    return (int)n;
+}
+
+int fs_wire_command_unflatten(const fs_model *model, const double *v, unsigned n, void *cmd)
+{
+    unsigned want = 0;
+    for (unsigned i = 0; i < model->n_command_fields; i++) {
+        const fs_field *f = &model->command_fields[i];
+        for (unsigned k = 0; k < f->count; k++, want++) {
+            if (want >= n || !isfinite(v[want]))
+                return -1;
+            if (f->type == FS_FIELD_U32 &&
+                !(v[want] >= 0.0 && v[want] <= 4294967295.0 && v[want] == floor(v[want])))
+                return -1;
+        }
+    }
+    if (want != n)
+        return -1;
+    unsigned j = 0;
+    for (unsigned i = 0; i < model->n_command_fields; i++) {
+        const fs_field *f = &model->command_fields[i];
+        char *at = (char *)cmd + f->offset;
+        for (unsigned k = 0; k < f->count; k++, j++) {
+            if (f->type == FS_FIELD_F64) {
+                memcpy(at + k * sizeof(double), &v[j], sizeof(double));
+            } else {
+                const uint32_t u = (uint32_t)v[j];
+                memcpy(at + k * sizeof u, &u, sizeof u);
+            }
+        }
+    }
+    return 0;
+}

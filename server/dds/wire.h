@@ -81,6 +81,16 @@ void fs_wire_command_from_wire(const fs_wire_map *m, const void *command_sample,
 /* command struct -> IDL command sample (clients). */
 void fs_wire_command_to_wire(const fs_wire_map *m, const void *cmd, void *command_sample);
 
+/* The start command a lease reply carries (Reply.start_command, docs/dds.md
+ * "Starting from the hold"): the command struct's fields in the model's
+ * table order, every value as a double (U32 counters exactly). flatten
+ * returns the number of values written, or -1 if they are more than cap.
+ * unflatten writes cmd only when v has exactly the table's number of values,
+ * all finite and each counter an integer in [0, 2^32); otherwise -1 and cmd
+ * untouched (a peer's reply is not trusted). */
+int fs_wire_command_flatten(const fs_model *model, const void *cmd, double *out, unsigned cap);
+int fs_wire_command_unflatten(const fs_model *model, const double *v, unsigned n, void *cmd);
+
 /* Common header access on an IDL sample of the machine. */
 static inline uint64_t *fs_wire_state_instance(const fs_wire_types *t, void *s)
 {

@@ -15,7 +15,7 @@
  * the two threads under dir_mu, never held across a DDS call.
  *
  * The directory has no change notification: tick() polls it and reports a
- * change (instance set, pause, lock-step, lease, rate) to the sink.
+ * change (instance set, pause, lock-step, lease, rate, hold) to the sink.
  * States arrive on a Cyclone thread (fs_dds_client_on_state), are converted
  * to the model's observation struct with wire.h and handed to the sink. The
  * latest raw sample of every instance is kept (state topics are volatile, so
@@ -32,6 +32,7 @@
 #include <string.h>
 
 #include "dds_client.h"
+#include "engine.h" /* fs_hold_reason_name */
 
 #define GW_DDS_TIMEOUT_S 1.0 /* DEFAULT [P] */
 #define MAX_LIST         4096
@@ -61,9 +62,18 @@ typedef struct dds_be {
     pthread_mutex_t dir_mu;                     /* guards leases and list */
     gw_idmap leases;                            /* instance -> (void*)session number */
     gw_idmap raised;             /* instance whose rate want_rate raised -> its own (double*) */
+    gw_idmap starts;             /* instance -> start_t*: its lease reply's start command */
     fs_dds_instance_entry *list; /* scratch for directory copies */
     uint64_t dir_hash;           /* service thread only */
 } dds_be;
+
+/* The start command a server's OP_TAKE_CONTROL reply carried (flattened,
+ * wire.h), kept from take_lease until the lease's first command is built
+ * (neutral_command). */
+typedef struct start_t {
+    unsigned n;
+    double v[fieldsim_START_MAX];
+} start_t;
 
 static uintptr_t lease_holder(dds_be *b, uint64_t id)
 {
@@ -187,6 +197,16 @@ static size_t list_servers(void *impl, gw_server_row *out, size_t cap)
     return n > 0 ? (size_t)n : 0;
 }
 
+/* The static name of a hold reason a directory entry carries (NULL: none,
+ * or one this build does not know). */
+static const char *hold_reason_of(const char *wire)
+{
+    for (int k = FS_HOLD_NONE + 1; wire[0] && k < FS_HOLD_N; k++)
+        if (strcmp(wire, fs_hold_reason_name((fs_hold_reason)k)) == 0)
+            return fs_hold_reason_name((fs_hold_reason)k);
+    return NULL;
+}
+
 static void row_of(const fieldsim_InstanceInfo *in, gw_instance_row *r)
 {
     *r = (gw_instance_row){
@@ -205,6 +225,8 @@ static void row_of(const fieldsim_InstanceInfo *in, gw_instance_row *r)
         .leased = in->controller[0] != 0,
         .late_steps = in->late_steps,
         .worst_lateness_s = in->worst_late,
+        .hold_reason = hold_reason_of(in->hold_reason),
+        .held_since = in->held_since,
     };
 }
 
@@ -350,8 +372,23 @@ static int take_lease(void *impl, gw_iid id, uint64_t client, int force, gw_erro
      * meanwhile, when it lost sight of this participant (a link down longer
      * than the DDS lease), and then drops our commands until we take it
      * again. */
-    if (simple(b, fieldsim_OP_TAKE_CONTROL, id, err) != 0)
-        return -1;
+    fs_dds_reply r;
+    memset(&r, 0, sizeof r);
+    int rc = fs_dds_simple(b->c, fieldsim_OP_TAKE_CONTROL, id, GW_DDS_TIMEOUT_S, &r);
+    if (rc != 0 || r.status != fieldsim_STATUS_OK)
+        return reply_fail(err, &r, rc);
+    b->sink.on_directory(b->sink.ctx);
+    start_t *st = r.start_count ? malloc(sizeof *st) : NULL;
+    if (st) {
+        st->n = r.start_count;
+        memcpy(st->v, r.start_command, sizeof st->v);
+    }
+    pthread_mutex_lock(&b->dir_mu);
+    free(gw_idmap_get(&b->starts, id));
+    gw_idmap_del(&b->starts, id);
+    if (st && gw_idmap_put(&b->starts, id, st) != 0)
+        free(st);
+    pthread_mutex_unlock(&b->dir_mu);
     if (lease_set(b, id, (uintptr_t)client) != 0)
         return gw_fail(err, GW_E_LIMIT, "too many leases");
     return 0;
@@ -389,13 +426,24 @@ static int command(void *impl, gw_iid id, const fs_model *model, uint64_t client
     return rc == 0 ? 0 : gw_fail(err, GW_E_BACKEND, "DDS write failed");
 }
 
-/* The hold a remote instance starts under, from ITS params (the overrides it
- * was created with, as its directory entry carries them): a DDS client has
- * neither the instance's state nor its last applied command, so this is the
- * hold of the instance's initial state (model->command_neutral). */
+/* The command a new lease of a remote instance starts from: the start
+ * command its server's lease reply carried — the hold computed from the
+ * instance's live state, with the counters it last acted on and its
+ * overrides (docs/dds.md, "Starting from the hold") — taken once. Without
+ * one (a server that sends none, a reply that does not fit the model) the
+ * hold of the instance's initial state under the overrides its directory
+ * entry carries (model->command_neutral). */
 static void neutral_command(void *impl, gw_iid id, const fs_model *m, void *cmd)
 {
     dds_be *b = impl;
+    pthread_mutex_lock(&b->dir_mu);
+    start_t *st = gw_idmap_get(&b->starts, id);
+    gw_idmap_del(&b->starts, id);
+    pthread_mutex_unlock(&b->dir_mu);
+    int have = st && fs_wire_command_unflatten(m, st->v, st->n, cmd) == 0;
+    free(st);
+    if (have)
+        return;
     fs_dds_instance_entry e;
     char why[200];
     if (lookup(b, id, &e) || fs_catalog_start_command(m, e.info.overrides, cmd, why, sizeof why))
@@ -571,7 +619,9 @@ static void tick(void *impl)
         h = fnv(h, &in->paused, sizeof in->paused);
         h = fnv(h, &in->lockstep, sizeof in->lockstep);
         h = fnv(h, &in->rate, sizeof in->rate);
-        h = fnv(h, in->controller, strlen(in->controller));
+        h = fnv(h, in->controller, strlen(in->controller) + 1);
+        h = fnv(h, in->hold_reason, strlen(in->hold_reason) + 1);
+        h = fnv(h, &in->held_since, sizeof in->held_since);
     }
     fieldsim_ServerInfo si[256];
     int ns = fs_dds_list_servers(b->c, si, 256);
@@ -602,6 +652,9 @@ static void destroy_backend(void *impl)
         if (s->id && s->id != UINT64_MAX)
             free(s->value);
         s = &b->raised.slot[i];
+        if (s->id && s->id != UINT64_MAX)
+            free(s->value);
+        s = &b->starts.slot[i];
         if (s->id && s->id != UINT64_MAX)
             free(s->value);
     }

@@ -16,6 +16,7 @@
 #include "dds_test.h"
 #include "engine.h"
 #include "catalog.h"
+#include "forwarder/forwarder.h"
 
 #define SERVER_ID 7u
 #define TIMEOUT   5.0
@@ -426,6 +427,135 @@ static void test_lease_and_commands(void **st)
     destroy(inst);
 }
 
+/* ---- the hold over DDS --------------------------------------------------- */
+
+/* A forwarder command sample from a model command, sent by c. */
+static void send_fw(fs_dds_client *c, uint64_t inst, uint64_t seq, const fs_fw_command *cmd)
+{
+    fs_wire_map map;
+    char err[512];
+    fs_wire_machine wm = wire_of("forwarder");
+    fs_wire_map_build(&map, &fs_forwarder_model, &fs_wire_machines[wm], err, sizeof err);
+    fieldsim_ForwarderCommand w;
+    memset(&w, 0, sizeof w);
+    fs_wire_command_to_wire(&map, cmd, &w);
+    w.instance = inst;
+    w.hdr.seq = seq;
+    assert_int_equal(fs_dds_send_command(c, wm, &w), 0);
+}
+
+/* The directory entry once pred holds for it. */
+static fs_dds_instance_entry entry_when(uint64_t inst, int held)
+{
+    fs_dds_instance_entry e;
+    for (int i = 0; i < 500; i++) {
+        assert_int_equal(fs_dds_wait_instance(g_b, inst, true, TIMEOUT, &e), 0);
+        if ((e.info.hold_reason[0] != 0) == held)
+            return e;
+        fs_test_sleep(0.01);
+    }
+    fail_msg("InstanceInfo never showed the instance %s", held ? "held" : "driven");
+    return e;
+}
+
+/* A forwarder whose reset A used and whose arm A sent away, then released:
+ * InstanceInfo shows the hold (reason and sim time, as the engine has them);
+ * B's lease reply carries the command it starts from: the counter the
+ * instance acted on (1, not the 0 of a fresh instance's start command), the
+ * tree_mass override, and the set-point where the arm holds (near its pose,
+ * far from the default pose a start command from the initial state would
+ * send it back to). Sent back unchanged, it fires no reset: time runs on. */
+static void test_take_control_start_command(void **st)
+{
+    (void)st;
+    uint64_t inst = 0;
+    fs_dds_reply r;
+    const char *ov = "{\"control\": \"setpoint\", \"tree_mass\": 250}";
+    if (fs_dds_create(g_a, SERVER_ID, "forwarder", ov, 0.001, 1.0, 200, TIMEOUT, &inst, &r) != 0)
+        fail_msg("create: %s", r.reason);
+    const unsigned n_values =
+        3 + 3 + 3 + 1 + 1 + 1; /* axis, setpoint, torque, tree, cartesian, reset */
+    assert_int_equal(fs_dds_simple(g_a, fieldsim_OP_TAKE_CONTROL, inst, TIMEOUT, &r), 0);
+    assert_int_equal(r.start_count, n_values);
+    fs_fw_command start;
+    memset(&start, 0, sizeof start);
+    assert_int_equal(
+        fs_wire_command_unflatten(&fs_forwarder_model, r.start_command, r.start_count, &start), 0);
+    assert_int_equal(start.reset, 0);
+    assert_close_abs(start.tree_mass, 250.0, 0);
+    /* A: a reset, then the arm sent to a pose clear of the ground. */
+    fs_fw_command a = start;
+    a.reset = 1;
+    a.setpoint[0] = 0.6, a.setpoint[1] = 0.9, a.setpoint[2] = -1.6;
+    send_fw(g_a, inst, 1, &a);
+    state_with_seq(g_a, inst, "forwarder", 1);
+    fs_test_sleep(1.0);
+    entry_when(inst, 0);
+    assert_int_equal(fs_dds_simple(g_a, fieldsim_OP_RELEASE_CONTROL, inst, TIMEOUT, &r), 0);
+    assert_int_equal(r.start_count, 0); /* only a take carries one */
+    fs_dds_instance_entry e = entry_when(inst, 1);
+    assert_string_equal(e.info.hold_reason, "lease_released");
+    fs_instance_info ii = engine_info(inst);
+    assert_int_equal(ii.hold_reason, FS_HOLD_LEASE_RELEASED);
+    assert_close_abs(e.info.held_since, ii.held_since, 0);
+    assert_true(e.info.held_since > 1.0);
+    /* B takes over: the start command. */
+    assert_int_equal(fs_dds_simple(g_b, fieldsim_OP_TAKE_CONTROL, inst, TIMEOUT, &r), 0);
+    fs_fw_command b;
+    assert_int_equal(
+        fs_wire_command_unflatten(&fs_forwarder_model, r.start_command, r.start_count, &b), 0);
+    assert_int_equal(b.reset, 1);
+    assert_close_abs(b.tree_mass, 250.0, 0);
+    fieldsim_ForwarderState fs;
+    assert_int_equal(fs_dds_wait_state(g_b, wire_of("forwarder"), inst, TIMEOUT, &fs), 0);
+    char err[256];
+    fs_fw_params *p = fs_catalog_params_text(&fs_forwarder_model, ov, err, sizeof err);
+    assert_non_null(p);
+    for (int i = 0; i < 3; i++)
+        assert_true(fabs(b.setpoint[i] - fs.q[i]) < 0.05);
+    assert_true(fabs(b.setpoint[1] - p->qd[1]) > 0.5); /* the boom raised, not sent back */
+    free(p);
+    /* Sent back unchanged: no reset (the step counter runs on), and the
+     * directory shows the instance driven again. */
+    const uint64_t step0 = engine_info(inst).step;
+    send_fw(g_b, inst, 1, &b);
+    fieldsim_StateHeader h = state_with_seq(g_b, inst, "forwarder", 1);
+    assert_true(h.step >= step0);
+    assert_int_equal(engine_info(inst).hold_reason, FS_HOLD_NONE);
+    entry_when(inst, 0);
+    assert_int_equal(fs_dds_simple(g_b, fieldsim_OP_RELEASE_CONTROL, inst, TIMEOUT, &r), 0);
+    destroy(inst);
+}
+
+/* The flattened form refuses what does not fit the model. */
+static void test_start_command_refused(void **st)
+{
+    (void)st;
+    fs_fw_command c, was;
+    memset(&c, 0, sizeof c);
+    c.tree_mass = 12.5, c.reset = 7, c.setpoint[1] = 0.25;
+    double v[fieldsim_START_MAX];
+    const int n = fs_wire_command_flatten(&fs_forwarder_model, &c, v, fieldsim_START_MAX);
+    assert_int_equal(n, 12);
+    assert_int_equal(fs_wire_command_flatten(&fs_forwarder_model, &c, v, 11), -1);
+    was = c;
+    assert_int_equal(fs_wire_command_unflatten(&fs_forwarder_model, v, 11, &c), -1);
+    assert_int_equal(fs_wire_command_unflatten(&fs_forwarder_model, v, 13, &c), -1);
+    double bad[12];
+    memcpy(bad, v, sizeof bad);
+    bad[11] = 1.5; /* the reset counter: not an integer */
+    assert_int_equal(fs_wire_command_unflatten(&fs_forwarder_model, bad, 12, &c), -1);
+    bad[11] = -1.0;
+    assert_int_equal(fs_wire_command_unflatten(&fs_forwarder_model, bad, 12, &c), -1);
+    memcpy(bad, v, sizeof bad);
+    bad[3] = NAN;
+    assert_int_equal(fs_wire_command_unflatten(&fs_forwarder_model, bad, 12, &c), -1);
+    assert_memory_equal(&c, &was, sizeof c);
+    memset(&c, 0, sizeof c);
+    assert_int_equal(fs_wire_command_unflatten(&fs_forwarder_model, v, 12, &c), 0);
+    assert_memory_equal(&c, &was, sizeof c);
+}
+
 /* ---- bad input ---------------------------------------------------------- */
 
 static void expect_error(fieldsim_Request *q, fieldsim_Status want)
@@ -746,6 +876,8 @@ int main(void)
         cmocka_unit_test(test_rate),
         cmocka_unit_test(test_lockstep),
         cmocka_unit_test(test_lease_and_commands),
+        cmocka_unit_test(test_take_control_start_command),
+        cmocka_unit_test(test_start_command_refused),
         cmocka_unit_test(test_bad_requests),
         cmocka_unit_test(test_bad_commands_dropped),
         cmocka_unit_test(test_destroyed_instances_leave_no_instances),

@@ -97,6 +97,73 @@ class GatewayOnly(unittest.IsolatedAsyncioTestCase):
         await c.ok("destroy", instance=iid)
         await c.close()
 
+    async def test_remote_lease_starts_from_the_live_hold(self):
+        """Operator A uses the reset event and raises the boom of a remote
+        set-point forwarder, then releases it: its server holds it, and the
+        directory says so (InstanceInfo hold_reason / held_since). Operator B
+        takes control and sends a first command that names no field: the
+        gateway starts B's lease from the hold the server's lease reply
+        carries (docs/dds.md, "Starting from the hold"), so nothing fires and
+        nothing moves: no reset (which would put the arm back to its start
+        pose and the set-point to the default pose), the set-point where A's
+        hold left it, tree_mass kept. (From the initial state's hold, the
+        counter 0 fired the reset A had used.)"""
+        a = await Client.connect(self.host)
+        await self.poll(a, "list_servers", lambda r: len(r["servers"]) == 1, "the server")
+        r = await a.ok("create", model="forwarder",
+                       params={"control": "setpoint", "tree_mass": 300.0},
+                       options={"publish_hz": 50})
+        iid = r["instance"]
+        await self.poll(a, "list_instances",
+                        lambda r: any(i["id"] == iid for i in r["instances"]), "the instance")
+        fields = ["q", "setpoint", "tree_mass"]
+        await a.ok("subscribe", instance=iid, rate_hz=50, fields=fields)
+        await a.ok("take_control", instance=iid)
+        sp_a = [0.6, 0.9, -1.6]
+        await a.ok("command", instance=iid, seq=1, fields={"setpoint": sp_a}, events=["reset"])
+        s = await a.wait_state(lambda s: s["instance"] == iid and s["seq"] >= 1, timeout=10,
+                               what="A's command applied")
+        t_a = s["t"]
+        await a.wait_state(lambda s: s["instance"] == iid and s["t"] > t_a + 1.5, timeout=10,
+                           what="A's arm on its way")
+        row = await self.poll(a, "list_instances", lambda r: True, "a listing")
+        mine = next(i for i in row["instances"] if i["id"] == iid)
+        self.assertIsNone(mine["hold_reason"])
+        await a.ok("release_control", instance=iid)
+        row = await self.poll(a, "list_instances", lambda r: any(
+            i["id"] == iid and i["hold_reason"] == "lease_released" for i in r["instances"]),
+            "the remote hold in the directory")
+        held_since = next(i for i in row["instances"] if i["id"] == iid)["held_since"]
+        self.assertGreater(held_since, t_a)
+        held = await a.wait_state(lambda s: s["instance"] == iid and s["t"] > held_since + 0.2,
+                                  timeout=10, what="a state under the hold")
+        sp_held = held["fields"]["setpoint"]
+        self.assertGreater(sp_held[1], 0.5)  # the boom raised (the default set-point is -0.17)
+        b = await Client.connect(self.host)
+        await b.ok("subscribe", instance=iid, rate_hz=50, fields=fields)
+        await b.ok("take_control", instance=iid)
+        await b.ok("command", instance=iid, seq=1, fields={})
+        first = await b.wait_state(lambda s: s["instance"] == iid and s["seq"] >= 1, timeout=10,
+                                   what="B's first command applied")
+        await b.wait_state(lambda s: s["instance"] == iid and s["t"] > first["t"] + 1.0,
+                           timeout=10, what="a second under B's command")
+        after = [s for s in b.states if s["instance"] == iid and s["t"] >= first["t"]]
+        for st in after:
+            self.assertEqual(st["fields"]["tree_mass"], 300.0)
+            for j in range(3):
+                # Not reset: the set-point stays within the drift of the held
+                # pose (the hold's set-point is recomputed from the state at
+                # the take), nowhere near the default pose.
+                self.assertLess(abs(st["fields"]["setpoint"][j] - sp_held[j]), 0.05, st)
+                self.assertLess(abs(st["fields"]["q"][j] - held["fields"]["q"][j]), 0.1, st)
+        row = await self.poll(b, "list_instances", lambda r: any(
+            i["id"] == iid and i["hold_reason"] is None for i in r["instances"]),
+            "the instance driven again in the directory")
+        await b.ok("release_control", instance=iid)
+        await b.ok("destroy", instance=iid)
+        await a.close()
+        await b.close()
+
     async def test_drive_a_remote_forwarder(self):
         c = await Client.connect(self.host)
         self.assertEqual(c.hello["role"], "admin")

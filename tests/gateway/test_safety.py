@@ -54,6 +54,7 @@ SRC = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
 W = 1.5  # s of sim time over which motion is measured
 GRACE_S = 4.0
 TREE_MASS = 250.0  # kg, the override every forwarder here is created with
+SETTLE_S = 4.5  # s of sim time: past the forwarder's hold settling time, 4 / (2 pi 0.15 Hz)
 
 
 def maxdev(states, s0, joints):
@@ -99,25 +100,16 @@ MACHINES = [
 # each with why; they stay in the matrix and run as their own test methods
 # when FS_SAFETY_FULL=1 (`make test-safety`), and the default run lists them
 # as skipped with the reason.
-#
-# The set-point case: adding to the pose the offset whose PD torque balances
-# the tool contact's force now (normal and friction at q, q-dot) cuts the
-# motion after the hold from 0.054 to 0.016 rad, but the swing still slides:
-# the ground friction is velocity-regularized, so any swing-torque mismatch
-# moves it. Only the set-point the arm rests under holds it exactly, and
-# keeping that would let a machine finish a long move whose far set-point
-# arrived just before the hold. Open: a hold rule for an arm in contact.
 LEFT_OUT = {
-    ("ping_timeout", "forwarder-setpoint"):
-        "fails: the arm rests with its head on the ground (tool contact, about "
-        "11 kN: tool_force) and a set-point below the pose (the PD presses the "
-        "head down); the hold's "
-        "set-point is the pose reached, which lets go of that press, and the "
-        "ground pushes the arm 0.05-0.09 rad (ref keeps its set-point and stays). "
-        "The hold rule in fs_fw_hold needs the static part of the tracking error",
     ("lockstep_timeout", "shovel"):
-        "flaky: the dipper loads slowly under stepping and the twins' windows "
-        "do not line up",
+        "flaky: now and then the shovel twins go apart in lock-step although "
+        "stepped alike and commanded alike at the same step (check_twins "
+        "reports it: seen differing from step 3 on, the hoist by 2e-10 rad), "
+        "and then reach a loaded dipper thousands of steps apart; the model "
+        "is bit-for-bit deterministic offline under the same commands "
+        "(60000 autopilot steps with observe and hold calls interleaved), so "
+        "something the engine or gateway gives one twin in its first steps "
+        "differs; not found",
 }
 FULL = os.environ.get("FS_SAFETY_FULL") == "1"
 
@@ -197,12 +189,19 @@ class Operator:
     def __init__(self, inst, client):
         self.inst, self.c, self.seq = inst, client, 0
 
-    async def send(self, fields, events=None):
+    async def send(self, fields, events=None, posted=False):
+        """posted: with an id, and return once the gateway replies, which it
+        does once the command is in the instance's mailbox (so a step
+        request sent after it on another connection applies it)."""
         self.seq += 1
         m = {"op": "command", "instance": self.inst, "seq": self.seq, "fields": fields}
         if events:
             m["events"] = events
-        await self.c.ws.send(json.dumps(m))
+        if posted:
+            del m["op"]
+            await self.c.ok("command", **m)
+        else:
+            await self.c.ws.send(json.dumps(m))
         return self.seq
 
 
@@ -352,28 +351,61 @@ class Case:
         until each applies it."""
         for inst in (self.ref, self.dut):
             await self.wait_state(lambda s: True, "a first state", inst)
-        sent = {inst: await self.ops[inst].send(fields_of(self.last(inst)), events)
+        # In lock-step, each command is in its mailbox before the next
+        # stepping request: a command racing the step requests (they come
+        # over another connection) was applied a request later in one twin
+        # than in the other now and then, and the twins went apart.
+        sent = {inst: await self.ops[inst].send(fields_of(self.last(inst)), events, self.lockstep)
                 for inst in (self.ref, self.dut)}
-        return {inst: await self.applied(inst, seq, what) for inst, seq in sent.items()}
+        out = {inst: await self.applied(inst, seq, what) for inst, seq in sent.items()}
+        return out
 
     async def prepare(self):
         if self.events:
             await self.both(lambda last: {}, [self.m.event], "the event")
         if self.m.model == "shovel":
-            # Dig until the dipper is loaded and out of the face.
+            # Dig until both dippers are loaded and out of the face, then
+            # switch both to manual with one command each at the same moment:
+            # in lock-step the twins then stay identical step for step (they
+            # are stepped alike), running they differ by a network trip. (One
+            # switched as soon as it was loaded and the other after waiting
+            # for that: in lock-step the second dug on for another stepping
+            # request of 1000 steps, and the twins were then a second of
+            # autopilot apart, moving differently when the route came.)
             await self.both(lambda last: {"mode": 3}, None, "the autopilot")
             self.step_n = 1000
             for inst in (self.ref, self.dut):
                 await self.wait_state(lambda s: s["fields"]["phase"] == 2 and s["fields"]["payload"] > 0,
                                       "a loaded dipper", inst, timeout=240)
-                await self.applied(inst, await self.ops[inst].send(self.m.zero(self.last(inst))),
-                                   "manual mode")
+            await self.both(self.m.zero, None, "manual mode")
             self.payload = {i: self.last(i)["fields"]["payload"] for i in (self.ref, self.dut)}
             self.step_n = 100
         self.t_checked = {}
         for i in (self.ref, self.dut):
             self.t_checked[i] = (await self.wait_state(lambda s: True, "a first state", i))["t"]
         await self.run_for(1.0)
+        if self.lockstep:
+            await self.check_twins()
+
+    async def check_twins(self):
+        """Stepped alike and commanded alike at the same step (lock-step),
+        the twins are the same machine at the same step. (Each stepping request's last state is published, so both have
+        states at the same steps; others are published on the wall clock.)"""
+        await self.tick()
+        await self.wait_state(lambda s: s["step"] >= self.last(self.ref)["step"], "dut in step",
+                              self.dut)
+        by_step = {s["step"]: s for s in self.states(self.ref)}
+        d = next((s for s in reversed(self.states(self.dut)) if s["step"] in by_step), None)
+        if d is None:
+            self.fail("the lock-step twins have no state at the same step")
+        r = by_step[d["step"]]
+        if r["fields"] != d["fields"]:
+            common = [s for s in self.states(self.dut) if s["step"] in by_step]
+            first = next(s for s in common if s["fields"] != by_step[s["step"]]["fields"])
+            equal = [s["step"] for s in common if s["step"] < first["step"]]
+            self.fail("the twins differ from step %d on (equal at %s): %r / %r" %
+                      (first["step"], equal[-1] if equal else None,
+                       by_step[first["step"]]["fields"], first["fields"]))
 
     async def drive(self, then_zero):
         """Both move the same way; for a route the gateway notices only after
@@ -381,8 +413,13 @@ class Case:
         await self.both(self.m.deflect, None, "the deflection")
         await self.run_for(0.6)
         if then_zero:
+            # Stopped long before the route: longer than the slowest joint
+            # loop's settling time (4.2 s: docs/protocol.md, "Holding still in
+            # set-point mode"), so a set-point forwarder is at rest under its
+            # stop when the route comes, whatever the machine's load does to
+            # how much sim time the gateway's wall-clock timeouts leave.
             await self.both(self.m.zero, None, "the zero command")
-            await self.run_for(0.3)
+            await self.run_for(SETTLE_S)
 
     async def reference(self):
         """The explicit zero command on ref: its coast-down over W."""
@@ -390,9 +427,10 @@ class Case:
 
     async def measure_ref(self, held_since):
         if self.delayed:
-            # Both were stopped long before the route took effect: ref's
-            # motion over the same stretch of sim time (the twins run in
-            # step) is the bound.
+            # Both were stopped long before the route took effect, or (lock-
+            # step) both stopped stepping at the same step: ref's motion over
+            # the same stretch of sim time (the twins run in step) is the
+            # bound.
             s0 = await self.first_at(held_since, "ref at the hold's sim time", self.ref)
         else:
             s0 = await self.applied(self.ref, self.ref_seq, "the zero command")
@@ -563,9 +601,6 @@ class WebSocketRoutes(Quiet):
     async def test_ping_timeout(self):
         await self.run_route("ping_timeout")
 
-    async def test_ping_timeout_forwarder_setpoint(self):
-        await self.run_route("ping_timeout", left_out_machine(self, "ping_timeout", "forwarder-setpoint"))
-
     async def test_session_grace_expiry(self):
         await self.run_route("session_grace_expiry")
 
@@ -591,11 +626,26 @@ class WebSocketRoutes(Quiet):
                 await case.open()
                 await case.prepare()
                 await case.drive(False)
-                await case.reference()
-                # Both controllers stop stepping and stay connected: both
-                # fall back to running; ref under its zero command, dut under
-                # the hold that replaced its deflection.
+                # ref's explicit zero, posted (the reply to a command with an
+                # id comes once it is in the instance's mailbox), then one
+                # last step of both: ref applies its zero there, dut keeps
+                # its deflection. Then both controllers stop stepping and
+                # stay connected: both time out at that step and fall back
+                # to running, ref under its zero (its hold is the same), dut
+                # under the hold that replaced its deflection. The twins are
+                # one machine up to that step, so both are measured from the
+                # same sim time, held_since. (ref's coast-down measured from
+                # its operator's echo instead started wherever that
+                # subscription's wall-clock schedule had put a state after
+                # the fallback: up to 40 ms of coast-down later than dut's
+                # window, and the swing of the hydraulic crane moved 11 mrad
+                # in those, which failed the case now and then.)
+                case.ref_seq = await case.ops[case.ref].send(case.m.zero(case.last(case.ref)),
+                                                             posted=True)
+                case.step_n = 1
+                await case.tick()
                 case.stepping = False
+                case.delayed = True  # ref from held_since, as dut
                 held_since = await case.held("lockstep_timeout")
                 await case.check_after(held_since)
             finally:

@@ -158,6 +158,88 @@ static void test_forwarder_setpoint(void **st)
     free(p);
 }
 
+/* Set-point mode, an arm at rest with its head pressed on the ground: the
+ * start set-point lies below what the ground lets the boom reach, so the arm
+ * comes to rest with the tool in contact and the PD pressing it down. An
+ * operator who keeps still keeps commanding that set-point; the hold must
+ * move the arm no more than that. Putting the set-point on the pose reached
+ * (the rule for a moving arm) lets go of the press, and the ground pushes
+ * the arm away: that is measured here too, as the reason for the rule. */
+static void fw_pressed(const fs_fw_params *p, fs_fw_state *s, fs_fw_command *last)
+{
+    fs_fw_command drive;
+    fs_fw_command_neutral(p, &drive); /* the start set-point (qd) */
+    fw_operate(p, s, &drive, last);
+    fw_run(p, s, last, 7.0); /* settle on the ground */
+    const double *f = s->tool_force;
+    assert_true(sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]) > 5e3); /* the head presses */
+    for (int i = 0; i < 3; i++)
+        assert_true(fabs(s->qd[p->nb + i]) < 0.01);      /* at rest: under 0.6 deg/s */
+    assert_true(fabs(s->qs[1] - s->q[p->nb + 1]) > 0.1); /* the PD's press, in rad */
+}
+
+static void test_forwarder_setpoint_head_on_ground(void **st)
+{
+    (void)st;
+    fs_fw_params *p = fw_params("setpoint");
+    fs_fw_state s;
+    fs_fw_command last, hold, reached;
+    fw_pressed(p, &s, &last);
+    fs_fw_hold(p, &s, &last, &hold);
+    const double moved_keep = fw_excursion(p, s, &last);
+    const double moved_hold = fw_excursion(p, s, &hold);
+    reached = last;
+    for (int i = 0; i < 3; i++)
+        reached.setpoint[i] = s.q[p->nb + i];
+    (void)fs_fw_clamp_setpoint(p, reached.setpoint);
+    const double moved_reached = fw_excursion(p, s, &reached);
+    if (!(moved_hold <= moved_keep + 1e-9))
+        fail_msg("held joints moved %.6g rad; the arm kept under its own set-point %.6g rad "
+                 "(the pose reached as set-point: %.6g rad)",
+                 moved_hold, moved_keep, moved_reached);
+    /* What the pose reached would have done: the ground shoves the arm by
+     * tens of milliradians, many times its creep under the press. */
+    assert_true(moved_reached > 0.02 && moved_reached > 10.0 * moved_keep);
+    free(p);
+}
+
+/* An arm at rest in the air, one step after its controller sent the swing
+ * 0.3 rad aside (and went away). Its joints are still slower than at rest,
+ * but the set-point changed within the loops' settling time: a command the
+ * arm has not answered yet, so the hold is the pose reached. Held, the swing
+ * stays where it was; kept, the new set-point would carry the command out. */
+static void test_forwarder_setpoint_just_sent(void **st)
+{
+    (void)st;
+    fs_fw_params *p = fw_params("setpoint");
+    fs_fw_command drive = {.setpoint = {0.3, 1.0, -1.8}}; /* the head clear of the ground */
+    fs_fw_state s;
+    fs_fw_command last, hold;
+    fw_operate(p, &s, &drive, &last);
+    fw_run(p, &s, &last, 14.0); /* at rest under it */
+    const double swing0 = s.q[p->nb], aside = 0.3;
+    last.setpoint[0] += aside; /* inside the swing's limits */
+    fw_run(p, &s, &last, DT);
+    assert_close_abs(s.qs[0], last.setpoint[0], 0);
+    for (int i = 0; i < 3; i++)
+        assert_true(fabs(s.qd[p->nb + i]) < 0.01);
+    fs_fw_hold(p, &s, &last, &hold);
+    double pose[3];
+    for (int i = 0; i < 3; i++)
+        pose[i] = s.q[p->nb + i];
+    (void)fs_fw_clamp_setpoint(p, pose);
+    for (int i = 0; i < 3; i++)
+        assert_close_abs(hold.setpoint[i], pose[i], 0);
+    fs_fw_state held = s, kept = s;
+    fw_run(p, &held, &hold, 20.0);
+    fw_run(p, &kept, &last, 20.0);
+    const double went_held = held.q[p->nb] - swing0, went_kept = kept.q[p->nb] - swing0;
+    if (!(went_kept > 0.9 * aside && fabs(went_held) < 0.01 * aside))
+        fail_msg("swing went %.4g rad held, %.4g rad under the new set-point (%.4g aside)",
+                 went_held, went_kept, aside);
+    free(p);
+}
+
 /* Torque mode: the hold is the gravity torque at the current pose, so an
  * arm at rest stays at rest; with no torque at all the same arm falls. */
 static void test_forwarder_torque(void **st)
@@ -294,6 +376,8 @@ int main(void)
         cmocka_unit_test(test_forwarder_cartesian),
         cmocka_unit_test(test_forwarder_hydraulic),
         cmocka_unit_test(test_forwarder_setpoint),
+        cmocka_unit_test(test_forwarder_setpoint_head_on_ground),
+        cmocka_unit_test(test_forwarder_setpoint_just_sent),
         cmocka_unit_test(test_forwarder_torque),
         cmocka_unit_test(test_shovel_joystick),
         cmocka_unit_test(test_shovel_speed),

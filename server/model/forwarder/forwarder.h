@@ -46,6 +46,7 @@ typedef struct fs_fw_state {
     double pr[6];             /* chamber pressures A, B per actuator [Pa] */
     double spool[3];          /* spool positions [-1, 1] */
     double qs[3], qs_rate[3]; /* set-point and its rate (swing, boom, stick) */
+    double qs_since;          /* set-point mode: sim time qs last changed [s] */
     fs_fw_gains gains;        /* for gains_q / gains_load */
     double gains_q[3], gains_load;
     int gains_valid;

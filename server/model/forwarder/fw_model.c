@@ -16,6 +16,7 @@
 #define HOLD_PRESSURE 20.0e5 /* [P] lower-chamber pressure of a held load */
 #define TREE_MAX      1.0e4  /* [P] heaviest tree the head takes [kg] */
 #define TORQUE_MAX    1.0e7  /* [P] torque-mode bound, ~50x the cylinders' reach [N m] */
+#define REST_SPEED    0.01   /* [P] an actuated joint slower than this is at rest [rad/s] */
 
 _Static_assert(sizeof(fs_fw_state) < 4096, "an instance state must stay under 4 KiB");
 
@@ -127,17 +128,46 @@ static void hold_at(const fs_fw_params *p, const fs_fw_state *s, const fs_fw_com
         c->torque[i] = G[p->nb + i];
 }
 
+/* Set-point mode: whether the arm has come to rest under the set-point it
+ * has — every actuated joint slower than REST_SPEED, and the set-point
+ * unchanged for longer than the slowest joint loop's settling time, 4 /
+ * (zeta w) with w = 2 pi nu (Eq. 6.17–6.21, docs/models.md F6: the loop is
+ * e'' + 2 zeta w e' + w^2 e = 0; 4.2 s for the swing's 0.15 Hz at zeta = 1).
+ * The time rules out an arm that is slow only because its new set-point
+ * has not yet set it moving (or because friction holds it back): a
+ * set-point that changed within the settling time is a command the arm has
+ * not answered yet. */
+static int at_rest_under_setpoint(const fs_fw_params *p, const fs_fw_state *s)
+{
+    if (s->fault || s->overturned)
+        return 0;
+    double settle = 0.0;
+    for (int i = 0; i < 3; i++) {
+        if (!(fabs(s->qd[p->nb + i]) < REST_SPEED))
+            return 0;
+        settle = fmax(settle, 4.0 / (p->zeta[i] * 2.0 * M_PI * p->nu[i]));
+    }
+    return s->t - s->qs_since > settle;
+}
+
 /* Hold from where the machine is now (model.h, hold):
  *   joystick / Cartesian: axes 0, so the set-point stops where it is (its
  *     rate is the axes'); the arm settles on it as after a released stick;
- *   set-point: the POSE REACHED (swing, boom, stick now, clamped to the
- *     set-point limits), not the set-point last commanded. A set-point may
- *     be far from the arm (a controller may send the end of a long move at
- *     once); keeping it would let a machine whose controller is gone finish
- *     that move by itself. With the reached pose it stops like an arm whose
- *     operator said "stop here": the PD decelerates it and the gravity
- *     feed-forward and gains are recomputed for the new set-point, as for
- *     any set-point change (docs/models.md F6);
+ *   set-point: an arm AT REST under its set-point (at_rest_under_setpoint)
+ *     keeps that set-point: it is the one the arm is still under, and with
+ *     it the arm does what it would with the operator's hands still. That
+ *     set-point may lie away from the pose — the PD pressing the head on
+ *     the ground, holding a static tracking error against a load or the
+ *     ground friction — and putting it on the pose would let go of that
+ *     press and let the ground push the arm.
+ *     Otherwise (an arm in motion, or one just sent somewhere) the POSE
+ *     REACHED (swing, boom, stick now, clamped to the set-point limits):
+ *     such a set-point may be far from the arm (a controller may send the
+ *     end of a long move at once); keeping it would let a machine whose
+ *     controller is gone finish that move by itself. With the reached pose
+ *     it stops like an arm whose operator said "stop here": the PD
+ *     decelerates it and the gravity feed-forward and gains are recomputed
+ *     for the new set-point, as for any set-point change (docs/models.md F6);
  *   hydraulic: spools to centre (axes 0); the check valves hold the load;
  *   torque: the gravity torques G(q) at the current pose and load.
  * The reset counter is the one the state last acted on, so no reset fires;
@@ -146,9 +176,10 @@ void fs_fw_hold(const fs_fw_params *p, const fs_fw_state *s, const fs_fw_command
                 fs_fw_command *c)
 {
     double sp[3];
+    const int keep = p->control != FS_FW_CTRL_SETPOINT || at_rest_under_setpoint(p, s);
     for (int i = 0; i < 3; i++)
-        sp[i] = p->control == FS_FW_CTRL_SETPOINT ? s->q[p->nb + i] : s->qs[i];
-    if (p->control == FS_FW_CTRL_SETPOINT)
+        sp[i] = keep ? s->qs[i] : s->q[p->nb + i];
+    if (!keep)
         (void)fs_fw_clamp_setpoint(p, sp);
     hold_at(p, s, last, sp, c);
 }
@@ -473,14 +504,19 @@ void fs_fw_step(const fs_fw_params *p, fs_fw_state *s, const fs_fw_command *cmd,
     for (int i = 0; i < 3; i++)
         c.torque[i] = c.spool_cmd[i] = 0.0;
     switch (p->control) {
-    case FS_FW_CTRL_SETPOINT:
+    case FS_FW_CTRL_SETPOINT: {
+        double was[3];
+        memcpy(was, s->qs, sizeof was);
         for (int i = 0; i < 3; i++) {
             if (isfinite(cmd->setpoint[i]))
                 s->qs[i] = cmd->setpoint[i];
             s->qs_rate[i] = 0.0;
         }
         s->limit_flags = fs_fw_clamp_setpoint(p, s->qs);
+        if (memcmp(was, s->qs, sizeof was))
+            s->qs_since = s->t;
         break;
+    }
     case FS_FW_CTRL_JOYSTICK:
         s->limit_flags =
             fs_fw_joystick_advance(p, cmd->axis, cmd->cartesian != 0, dt, s->qs, s->qs_rate);
