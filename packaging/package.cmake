@@ -32,7 +32,12 @@ set(CPACK_DEBIAN_DEV_PACKAGE_DEPENDS "fieldsim (= ${PROJECT_VERSION}), cyclonedd
 set(CPACK_DEBIAN_DEV_PACKAGE_SECTION libdevel)
 set(CPACK_PACKAGE_NAME fieldsim)
 set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
-set(CPACK_PACKAGE_CONTACT "fieldsim maintainers <fieldsim@localhost>")
+# The maintainer of a package you build: set yours
+# (-DFS_PACKAGE_CONTACT="Name <you@your.domain>"); the default is a
+# placeholder, which lintian reports as bogus-mail-host.
+set(FS_PACKAGE_CONTACT "fieldsim maintainers <fieldsim@localhost>"
+    CACHE STRING "Maintainer of the Debian packages (Name <address>)")
+set(CPACK_PACKAGE_CONTACT "${FS_PACKAGE_CONTACT}")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "networked simulation server for forestry and mining machines")
 # (CPack takes the synopsis from the summary; this is the extended text.)
 set(CPACK_DEBIAN_PACKAGE_DESCRIPTION
@@ -50,10 +55,14 @@ set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION ON)
 set(CPACK_STRIP_FILES ON)
 # /etc/fieldsim/fieldsimd.json is the administrator's: kept on upgrade.
 # The shared library: a shlibs entry for packages built against it, and
-# ldconfig run by a dpkg trigger (not by maintainer scripts, which is what
-# CPack's own shlibs generation would add).
-set(CPACK_DEBIAN_RUNTIME_PACKAGE_CONTROL_EXTRA ${CMAKE_BINARY_DIR}/debian/conffiles
-                                       ${CMAKE_BINARY_DIR}/debian/shlibs ${CMAKE_BINARY_DIR}/debian/triggers)
+# ldconfig run by a dpkg trigger. Our own maintainer scripts (the systemd
+# unit's daemon-reload, restart on upgrade, stop on removal) replace the ones
+# CPack would write, which only call ldconfig (lintian:
+# maintscript-calls-ldconfig).
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_CONTROL_EXTRA
+    ${CMAKE_BINARY_DIR}/debian/conffiles ${CMAKE_BINARY_DIR}/debian/shlibs
+    ${CMAKE_BINARY_DIR}/debian/triggers ${CMAKE_SOURCE_DIR}/packaging/postinst
+    ${CMAKE_SOURCE_DIR}/packaging/prerm ${CMAKE_SOURCE_DIR}/packaging/postrm)
 file(WRITE ${CMAKE_BINARY_DIR}/debian/conffiles "/etc/fieldsim/fieldsimd.json\n")
 file(WRITE ${CMAKE_BINARY_DIR}/debian/shlibs
      "libfieldsim-client ${PROJECT_VERSION_MAJOR} fieldsim (>= ${PROJECT_VERSION})\n")

@@ -21,13 +21,14 @@ openssl
 "
 # the test runner's needs: unit tests, protocol tests against independent
 # implementations, the fuzzer (clang), the browser test (chromium), the
-# package test (debootstrap, lintian), the metrics parser
+# package test (debootstrap, lintian, help2man for the manual pages), the
+# metrics parser
 TEST_PACKAGES="
 libcmocka-dev
 python3 python3-numpy python3-websockets python3-prometheus-client
 clang libclang-rt-14-dev
 chromium
-debootstrap lintian
+debootstrap lintian help2man
 "
 BENCH_PACKAGES="
 gnuplot-nox
