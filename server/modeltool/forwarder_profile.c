@@ -290,22 +290,20 @@ enum {
     OPT_TREE_KG,
 };
 
-#define PROFILE_OPTIONS                                                                            \
-    {"line-loss", no_argument, NULL, OPT_LINE_LOSS}, {"replay", no_argument, NULL, OPT_REPLAY},    \
-        {"case", required_argument, NULL, OPT_CASE}, {"traj", required_argument, NULL, OPT_TRAJ},  \
-        {"load-kg", required_argument, NULL, OPT_LOAD_KG},                                         \
-        {"roll-deg", required_argument, NULL, OPT_ROLL_DEG},                                       \
-        {"pitch-deg", required_argument, NULL, OPT_PITCH_DEG},                                     \
-        {"samples", required_argument, NULL, OPT_SAMPLES},                                         \
-        {"p-op-bar", required_argument, NULL, OPT_P_OP_BAR},                                       \
-        {"check-valves", required_argument, NULL, OPT_CHECK_VALVES},                               \
-    {                                                                                              \
-        "valve-c", required_argument, NULL, OPT_VALVE_C                                            \
-    }
-
-static const struct option profile_options[] = {PROFILE_OPTIONS, {NULL, 0, NULL, 0}};
-static const struct option sizing_options[] = {
-    PROFILE_OPTIONS,
+/* One table for both verbs; the last three are size-valves' own (profile
+ * refuses them by name). */
+static const struct option options[] = {
+    {"line-loss", no_argument, NULL, OPT_LINE_LOSS},
+    {"replay", no_argument, NULL, OPT_REPLAY},
+    {"case", required_argument, NULL, OPT_CASE},
+    {"traj", required_argument, NULL, OPT_TRAJ},
+    {"load-kg", required_argument, NULL, OPT_LOAD_KG},
+    {"roll-deg", required_argument, NULL, OPT_ROLL_DEG},
+    {"pitch-deg", required_argument, NULL, OPT_PITCH_DEG},
+    {"samples", required_argument, NULL, OPT_SAMPLES},
+    {"p-op-bar", required_argument, NULL, OPT_P_OP_BAR},
+    {"check-valves", required_argument, NULL, OPT_CHECK_VALVES},
+    {"valve-c", required_argument, NULL, OPT_VALVE_C},
     {"mcap", required_argument, NULL, OPT_MCAP},
     {"instance", required_argument, NULL, OPT_INSTANCE},
     {"tree-kg", required_argument, NULL, OPT_TREE_KG},
@@ -321,7 +319,7 @@ int fw_verb_profile(fw_cli *c, int argc, char **argv)
     const char *mcap = NULL;
     int line_loss = 0, replay = 0;
     fs_cli_parser g;
-    if (fw_begin(c, &g, argc, argv, "o:", sizing ? sizing_options : profile_options))
+    if (fw_begin(c, &g, argc, argv, "o:", options))
         return 2;
     for (int id; (id = fs_cli_next(&g)) != FS_CLI_END;) {
         int r = fw_common_option(c, id, g.arg);
@@ -330,6 +328,11 @@ int fw_verb_profile(fw_cli *c, int argc, char **argv)
         if (r)
             continue;
         const char *v = g.arg;
+        if (!sizing && (id == OPT_MCAP || id == OPT_INSTANCE || id == OPT_TREE_KG)) {
+            char name[32];
+            return fw_fail(c, "%s is an option of size-valves (try --help)",
+                           fs_cli_name(&g, id, name, sizeof name));
+        }
         switch (id) {
         case FS_CLI_HELP:
             help(sizing);
