@@ -294,14 +294,20 @@ dds_entity_t fs_dds_client_reply_reader(const fs_dds_client *c)
  * (unregistered, autodisposed, empty). */
 static int drop_replies_locked(fs_dds_client *c)
 {
+    /* Our own buffers, not a loan: Debian's Cyclone 0.10.2 has crashed in
+     * takes and reads on loan on readers with disposed instances (see
+     * purge_dead), and a forgotten client's reply instance is disposed.
+     * Cyclone reuses the buffers' strings from take to take; freed once. */
+    enum { N = 16 };
+    void *ptrs[N];
+    dds_sample_info_t si[N];
+    for (int i = 0; i < N; i++)
+        ptrs[i] = dds_alloc(fieldsim_Reply_desc.m_size);
     int total = 0, n;
-    void *ptrs[16] = {0};
-    dds_sample_info_t si[16];
-    while ((n = dds_take(c->reply_reader, ptrs, si, 16, 16)) > 0) {
+    while ((n = dds_take(c->reply_reader, ptrs, si, N, N)) > 0)
         total += n;
-        dds_return_loan(c->reply_reader, ptrs, n);
-        memset(ptrs, 0, sizeof ptrs);
-    }
+    for (int i = 0; i < N; i++)
+        dds_sample_free(ptrs[i], &fieldsim_Reply_desc, DDS_FREE_ALL);
     return total;
 }
 

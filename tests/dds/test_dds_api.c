@@ -826,14 +826,18 @@ static void test_bad_commands_dropped(void **st)
     destroy(inst);
 }
 
-/* Samples a client's reply reader holds now (read, not taken). */
+/* Samples a client's reply reader holds now (read, not taken; into our own
+ * buffers: Debian's Cyclone 0.10.2 has crashed in reads on loan). */
 static int replies_held(fs_dds_client *c)
 {
-    void *ptrs[64] = {0};
-    dds_sample_info_t si[64];
-    int n = dds_read_mask(fs_dds_client_reply_reader(c), ptrs, si, 64, 64, DDS_ANY_STATE);
-    if (n > 0)
-        dds_return_loan(fs_dds_client_reply_reader(c), ptrs, n);
+    enum { N = 64 };
+    void *ptrs[N];
+    dds_sample_info_t si[N];
+    for (int i = 0; i < N; i++)
+        ptrs[i] = dds_alloc(fieldsim_Reply_desc.m_size);
+    int n = dds_read_mask(fs_dds_client_reply_reader(c), ptrs, si, N, N, DDS_ANY_STATE);
+    for (int i = 0; i < N; i++)
+        dds_sample_free(ptrs[i], &fieldsim_Reply_desc, DDS_FREE_ALL);
     return n < 0 ? 0 : n;
 }
 
@@ -856,8 +860,11 @@ static void test_idle_client_drops_others_replies(void **st)
     double until = fs_test_now() + TIMEOUT;
     while (replies_held(g_b) < 5 && fs_test_now() < until)
         fs_test_sleep(0.01);
-    assert_true(replies_held(g_b) >= 5);
-    assert_true(fs_dds_client_drop_replies(g_b) >= 5);
+    int held = replies_held(g_b);
+    assert_true(held >= 5);
+    int dropped = fs_dds_client_drop_replies(g_b);
+    print_message("idle client held %d replies, dropped %d\n", held, dropped);
+    assert_true(dropped >= held);
     assert_int_equal(replies_held(g_b), 0);
 }
 
