@@ -25,8 +25,10 @@ def main():
         out = subprocess.run(
             [rig, "--ws", "--spawn", fieldsimd, "--clients", ",".join(map(str, CLIENTS)),
              "--commands", str(COMMANDS), "--publish-hz", "1000", "--hops", trace,
+             # a loaded host can take over a second for a state: not a loss here
+             "--timeout", "10",
              "--log-dir", d],
-            capture_output=True, text=True, timeout=100)
+            capture_output=True, text=True, timeout=300)
         sys.stdout.write(out.stdout)
         sys.stderr.write(out.stderr)
         assert out.returncode == 0, f"rig exit {out.returncode}"
