@@ -19,10 +19,12 @@
 #include <getopt.h>
 #include <inttypes.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "catalog.h"
 #include "dds_client.h"
 #include "fs_cli.h"
 
@@ -147,6 +149,37 @@ static void usage(FILE *out)
                  "refused, 2 usage, 3 no DDS participant or no instance.\n");
 }
 
+/* The whole-struct command to start from: the hold the lease reply carries
+ * (docs/dds.md, "Starting from the hold": the counters the instance last
+ * acted on, its tree_mass, its held pose), or from an older server the hold
+ * of the instance's initial state under its overrides. A command from zeros
+ * would fire a reset the instance already used (counter 0) and drop a
+ * tree_mass override. */
+static int start_command(fs_dds_client *c, uint64_t instance, const fs_dds_reply *take,
+                         fieldsim_ForwarderCommand *cmd)
+{
+    const fs_model *model = fs_catalog_find("forwarder");
+    fs_wire_map map;
+    char err[256];
+    _Alignas(max_align_t) unsigned char start[512];
+    memset(cmd, 0, sizeof *cmd);
+    if (!model || model->command_size > sizeof start ||
+        fs_wire_map_build(&map, model, &fs_wire_machines[FS_WIRE_FORWARDER], err, sizeof err)) {
+        fprintf(stderr, "forwarder-track: this build's forwarder does not match its DDS types\n");
+        return -1;
+    }
+    fs_dds_instance_entry e;
+    if (!(take->start_count &&
+          fs_wire_command_unflatten(model, take->start_command, take->start_count, start) == 0) &&
+        (fs_dds_wait_instance(c, instance, true, 2.0, &e) != 0 ||
+         fs_catalog_start_command(model, e.overrides, start, err, sizeof err) != 0)) {
+        fprintf(stderr, "forwarder-track: no start command for %" PRIu64 "\n", instance);
+        return -1;
+    }
+    fs_wire_command_to_wire(&map, start, cmd);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     fs_cli_standard(argc, argv, "fieldsim-forwarder-track", usage);
@@ -194,11 +227,9 @@ int main(int argc, char **argv)
     double sum_sq[3] = {0}, max_e[3] = {0}, last_t = t0, final_e[3] = {0};
     long n_motion = 0;
     fieldsim_ForwarderCommand cmd;
-    memset(&cmd, 0, sizeof cmd);
+    if (start_command(c, a.instance, &r, &cmd) != 0)
+        goto out;
     cmd.instance = a.instance;
-    /* The load the instance carries (a tree_mass override stays in effect:
-     * a whole-struct command with 0 here would drop it). */
-    cmd.tree_mass = s.tree_mass;
     printf("forwarder-track: instance %" PRIu64 ", quintic over %.1f s (sim), delta = (%.3f, "
            "%.3f, %.3f) rad, k_i = %.2f 1/s\n",
            a.instance, a.tf, a.delta[0], a.delta[1], a.delta[2], a.ki);

@@ -84,12 +84,15 @@ static int dds_attach(void *impl, const char *machine, const char *create_params
         snprintf(err, errlen, "take control: %s", rep.reason[0] ? rep.reason : "no reply");
         return -1;
     }
-    /* Start from the instance's own starting command (its params, from the
-     * overrides in its directory entry); the mapping overwrites what it
-     * binds, events accumulate in this copy. */
+    /* Start from the hold the lease reply carries (docs/dds.md, "Starting
+     * from the hold"), or from an older server the instance's own starting
+     * command (its params, from the overrides in its directory entry); the
+     * mapping overwrites what it binds, events accumulate in this copy. */
     fs_dds_instance_entry entry;
-    if (fs_dds_wait_instance(d->c, id, true, 2.0, &entry) != 0 ||
-        fs_catalog_start_command(d->model, entry.overrides, d->cmd, e2, sizeof e2) != 0) {
+    if (!(rep.start_count &&
+          fs_wire_command_unflatten(d->model, rep.start_command, rep.start_count, d->cmd) == 0) &&
+        (fs_dds_wait_instance(d->c, id, true, 2.0, &entry) != 0 ||
+         fs_catalog_start_command(d->model, entry.overrides, d->cmd, e2, sizeof e2) != 0)) {
         snprintf(err, errlen, "instance %" PRIu64 ": %s", id, e2);
         return -1;
     }

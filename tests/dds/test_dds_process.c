@@ -102,6 +102,58 @@ static void test_controllers_reach_goals(void **st)
     assert_int_equal(fs_test_wait_exit(b, 60.0), 0);
 }
 
+/* fieldsim-forwarder-track taking over a set-point forwarder whose reset a
+ * previous controller used (and whose arm it swung out, then released): the
+ * track starts from the hold in its lease reply, so the reset does not fire
+ * again and the arm stays where it was held, the track's own small move
+ * aside. Before, its first command carried counter 0: the instance restarted
+ * from its initial state and the swing jumped back to 0 rad. */
+static void test_track_starts_from_the_hold(void **st)
+{
+    (void)st;
+    uint64_t inst = 0;
+    fs_dds_reply r;
+    if (fs_dds_create(g_c, SERVER_ID, "forwarder", "{\"control\": \"setpoint\"}", 0.001, 1.0, 100.0,
+                      5.0, &inst, &r) != 0)
+        fail_msg("create: %s", r.reason);
+    assert_int_equal(fs_dds_simple(g_c, fieldsim_OP_TAKE_CONTROL, inst, 5.0, &r), 0);
+    fieldsim_ForwarderCommand cmd;
+    memset(&cmd, 0, sizeof cmd);
+    cmd.instance = inst;
+    cmd.hdr.seq = fs_dds_next_seq(g_c);
+    cmd.reset = 1;
+    cmd.setpoint[0] = 0.5, cmd.setpoint[1] = 0.9, cmd.setpoint[2] = -1.6;
+    assert_int_equal(fs_dds_send_command(g_c, FS_WIRE_FORWARDER, &cmd), 0);
+    fieldsim_ForwarderState s;
+    for (int i = 0; i < 2000; i++) { /* the swing out past 0.3 rad */
+        assert_int_equal(fs_dds_wait_state(g_c, FS_WIRE_FORWARDER, inst, 5.0, &s), 0);
+        if (s.q[0] > 0.3)
+            break;
+    }
+    assert_true(s.q[0] > 0.3);
+    assert_int_equal(fs_dds_simple(g_c, fieldsim_OP_RELEASE_CONTROL, inst, 5.0, &r), 0);
+    char id[32];
+    snprintf(id, sizeof id, "%" PRIu64, inst);
+    const char *track[] = {FS_TRACK, "--domain", g_domain_s, "--instance", id,
+                           "--tf",   "1",        "--settle", "1",          "--hold",
+                           "0.2",    "--delta",  "0.02,0,0", NULL};
+    pid_t t = fs_test_spawn(track, 1);
+    double lowest = s.q[0];
+    int controlled = 0;
+    for (int i = 0; i < 600; i++) { /* 100 Hz: 6 s, past the track's 2.2 s */
+        if (fs_dds_wait_state(g_c, FS_WIRE_FORWARDER, inst, 5.0, &s) != 0)
+            break;
+        controlled |= (s.hdr.flags & fieldsim_FLAG_CONTROLLED) != 0;
+        if (s.q[0] < lowest)
+            lowest = s.q[0];
+    }
+    fs_test_wait_exit(t, 30.0); /* its goal is beside the point here */
+    assert_true(controlled);
+    if (!(lowest > 0.25))
+        fail_msg("the swing went back to %.3f rad under the track (a reset fired)", lowest);
+    assert_int_equal(fs_dds_simple(g_c, fieldsim_OP_DESTROY, inst, 5.0, &r), 0);
+}
+
 static void test_killed_controller_disturbs_nobody(void **st)
 {
     (void)st;
@@ -323,6 +375,7 @@ int main(void)
     signal(SIGPIPE, SIG_IGN);
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_controllers_reach_goals),
+        cmocka_unit_test(test_track_starts_from_the_hold),
         cmocka_unit_test(test_killed_controller_disturbs_nobody),
         cmocka_unit_test(test_hostile_peer_cannot_crash_it),
         cmocka_unit_test(test_two_servers_one_domain),
