@@ -48,15 +48,12 @@ void fs_dds_fill_freelists(dds_entity_t participant)
     dds_entity_t w = dds_create_writer(participant, topic, q, NULL);
     dds_delete_qos(q);
     if (w >= 0) {
-        /* Long strings: each sample then serializes to about 150 bytes,
-         * so Cyclone sizes its buffer at 256 (it grows them in 128-byte
-         * chunks), the largest a free-list entry keeps. Entries filled
-         * smaller would be grown later, one by one, by every reuse for a
-         * larger sample: the same slow trend, in reallocs. */
+        /* Small samples (buffered at 128 bytes). Samples of 129-256
+         * bytes, which Cyclone buffers at 256 (the most an entry keeps),
+         * made the fill itself allocate about 37 MB on the way, left free
+         * but resident: measured, not worth it. */
         fieldsim_ServerInfo si;
         memset(&si, 0, sizeof si);
-        memset(si.host, 'h', sizeof si.host - 1);
-        memset(si.version, 'v', sizeof si.version - 1);
         for (uint32_t i = 0; i < FREELIST_FILL; i++) {
             si.server_id = i;
             if (dds_write(w, &si) != DDS_RETCODE_OK)
