@@ -94,6 +94,9 @@ static void on_tee(void *user, const fs_tap_event *ev)
     case FS_TAP_COMMAND:
         plen = m->command_size;
         break;
+    case FS_TAP_FAULT: /* in the state already; named in the result */
+        plen = sizeof *ev->fault;
+        break;
     default:
         return; /* mode, batch, lease: nothing the score depends on */
     }
@@ -116,6 +119,8 @@ static void on_tee(void *user, const fs_tap_event *ev)
         memcpy(slot + sizeof it + m->state_size, ev->command, m->command_size);
     } else if (ev->kind == FS_TAP_COMMAND) {
         memcpy(slot + sizeof it, ev->command, m->command_size);
+    } else if (ev->kind == FS_TAP_FAULT) {
+        memcpy(slot + sizeof it, ev->fault, sizeof *ev->fault);
     } else {
         memcpy(slot + sizeof it, ev->state, m->state_size);
     }
@@ -230,6 +235,13 @@ static int drain(live_run *run, uint64_t last_step)
                        fs_scorer_sample(&run->s, (double)it.step * run->dt, run->obs, run->cmd, ev,
                                         FS_EX_MAX_RULES));
             break;
+        case FS_TAP_FAULT: {
+            fs_fault f;
+            memcpy(&f, payload, sizeof f);
+            if (!fs_scorer_done(&run->s))
+                fs_score_log_fault(&run->log, &run->s, m, it.step, run->dt, &f);
+            break;
+        }
         case FS_TAP_RESET:
             reset = 1;
             break;

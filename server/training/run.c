@@ -117,24 +117,30 @@ static int off_command(void *user, uint64_t step, const void *command)
     return 0;
 }
 
+void fs_score_log_fault(fs_score_log *log, const fs_scorer *s, const fs_model *m, uint64_t step,
+                        double dt, const fs_fault *f)
+{
+    if (log->n_faults >= FS_FAULT_LOG_MAX) {
+        log->faults_lost++;
+        return;
+    }
+    const fs_fault_kind *k = &m->fault_kinds[f->kind];
+    log->faults[log->n_faults++] =
+        (fs_fault_note){.t = (double)step * dt - (s->started ? s->t0 : 0.0),
+                        .fault = k->name,
+                        .target = k->targets[f->target],
+                        .clear = (int)f->clear,
+                        .value = f->value};
+}
+
 /* A recorded fault: into the re-simulated state at its step, and named in
  * the log (the report's "Faults" section). */
 static int off_fault(void *user, uint64_t step, const fs_fault *f)
 {
     offline *o = user;
     o->m->fault(o->params, o->state, f);
-    fs_score_log *log = o->log;
-    if (log && log->n_faults < FS_FAULT_LOG_MAX) {
-        const fs_fault_kind *k = &o->m->fault_kinds[f->kind];
-        double t = (double)step * o->dt - (o->s->started ? o->s->t0 : 0.0);
-        log->faults[log->n_faults++] = (fs_fault_note){.t = t,
-                                                       .fault = k->name,
-                                                       .target = k->targets[f->target],
-                                                       .clear = (int)f->clear,
-                                                       .value = f->value};
-    } else if (log) {
-        log->faults_lost++;
-    }
+    if (o->log)
+        fs_score_log_fault(o->log, o->s, o->m, step, o->dt, f);
     return 0;
 }
 

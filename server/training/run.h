@@ -54,6 +54,12 @@ typedef struct fs_score_series {
 } fs_score_series;
 void fs_score_series_free(fs_score_series *series);
 
+/* Note fault f of model m, applied before the step after `step` (dt s each),
+ * in log (the first FS_FAULT_LOG_MAX; faults_lost counts the rest); s: the
+ * run's scorer, whose first record is the run's time 0. */
+void fs_score_log_fault(fs_score_log *log, const fs_scorer *s, const fs_model *m, uint64_t step,
+                        double dt, const fs_fault *f);
+
 /* Score instance `instance` (0 = the first) of the recording at path.
  * The machine must be the exercise's. With series non-NULL, also sample
  * every metric every series_dt seconds (series_dt > 0) into it.

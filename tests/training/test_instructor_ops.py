@@ -127,6 +127,13 @@ class InstructorOps(unittest.TestCase):
                              timeout=300)
         self.assertEqual(out.returncode, 0, out.stdout + out.stderr)
         off = live.offline_score(rec, rec + ".exercise.json")
+        # The live result names the same faults at the same times (the
+        # reply carries 10 significant digits).
+        lf = r["result"]["faults"]
+        self.assertEqual([(f["fault"], f["target"], f["action"], f["value"]) for f in lf],
+                         [(f["fault"], f["target"], f["action"], f["value"]) for f in off["faults"]])
+        for a, b in zip(lf, off["faults"]):
+            self.assertAlmostEqual(a["t"], b["t"], places=9)
         self.assertEqual([(f["fault"], f["target"], f["action"]) for f in off["faults"]],
                          [("supply_pressure", "pump", "inject"), ("stuck_spool", "boom", "inject"),
                           ("stuck_spool", "boom", "clear")])
