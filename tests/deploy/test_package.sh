@@ -2,7 +2,8 @@
 # test_package.sh SOURCE_DIR WORK_DIR — the Debian packages install and run.
 #
 # Builds the packages (a Release build for prefix /usr, packaging/package.cmake),
-# checks the unit with `systemd-analyze verify` against the unpacked package,
+# checks that the programs' manual pages are in them and that lintian reports
+# only the tags docs/deploy.md names, checks the unit with `systemd-analyze verify` against the unpacked package,
 # then installs fieldsim_*.deb with apt into a clean Debian 12 root
 # (scripts/docker-base.sh's debootstrap minbase, cached) in a chroot, starts
 # the installed fieldsimd there (systemd cannot run in a chroot: the command
@@ -52,6 +53,23 @@ DEB=$(ls "$WORK"/pkg/fieldsim_*.deb)
 dpkg-deb -f "$DEB" Depends | grep -q libddsc || fail "Depends lacks the Cyclone library: $(dpkg-deb -f "$DEB" Depends)"
 dpkg-deb -e "$DEB" "$WORK/control" 2>/dev/null || { rm -rf "$WORK/control"; dpkg-deb -e "$DEB" "$WORK/control"; }
 grep -qx /etc/fieldsim/fieldsimd.json "$WORK/control/conffiles" || fail "fieldsimd.json is not a conffile"
+# every program has its manual page, in the package that has the program
+for pkg in fieldsim:fieldsimd fieldsim:fieldsim-ctl fieldsim-tools:fieldsim-model fieldsim-tools:fieldsim-joy; do
+    deb=$(ls "$WORK"/pkg/"${pkg%%:*}"_*.deb)
+    dpkg-deb -c "$deb" | grep -q "usr/share/man/man1/${pkg#*:}.1.gz" || fail "${pkg#*:}.1 not in $deb"
+done
+
+# 1b. lintian reports nothing beyond the two tags docs/deploy.md names
+# (the placeholder maintainer address, the library inside fieldsim)
+if command -v lintian >/dev/null; then
+    lintian --tag-display-limit 0 "$WORK"/pkg/*.deb >"$WORK/lintian.log" 2>&1 || true
+    left=$(grep -E '^[EW]: ' "$WORK/lintian.log" | awk '{ print $3 }' | sort -u |
+        grep -vxE 'bogus-mail-host|bogus-mail-host-in-debian-changelog|package-name-doesnt-match-sonames' || true)
+    [ -z "$left" ] || { cat "$WORK/lintian.log"; fail "lintian: $left"; }
+    step "lintian: only $(grep -cE '^[EW]: ' "$WORK/lintian.log") known tag(s) (bogus-mail-host, package-name-doesnt-match-sonames)"
+else
+    step "lintian not installed: its check skipped (scripts/install-deps.sh test installs it)"
+fi
 
 # 2. the unit, against the unpacked package
 ROOT=$(mktemp -d /tmp/fieldsim-pkgroot.XXXXXX)
