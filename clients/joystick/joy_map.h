@@ -80,6 +80,10 @@ typedef struct joy_mapping {
     unsigned n_axes, n_buttons;
     joy_axis_binding axes[JOY_MAX_BINDINGS];
     joy_button_binding buttons[JOY_MAX_BINDINGS];
+    /* The button that arms the station (the mapping's "arm": with every
+     * output neutral, a press of it lets commands through; DEFAULT start,
+     * as the browser station's). Bound to no command field. */
+    int arm_button;
 } joy_mapping;
 
 /* What the mapping produced for one tick. */

@@ -142,10 +142,32 @@ static int parse_button(const json_t *o, joy_button_binding *b, const char *wher
     return 0;
 }
 
+/* "arm": {"button": ..., "key": ... (the browser station's), "comment"}:
+ * the button that arms the station; absent = start. It may bind nothing
+ * else: a press that arms must not also command. */
+static int parse_arm(const json_t *o, joy_mapping *m, char *err, size_t errlen)
+{
+    static const char *const keys[] = {"button", "key", "comment"};
+    char btn[JOY_FIELD_MAX] = "start";
+    if (o && (!json_is_object(o) ||
+              only_keys(o, keys, sizeof keys / sizeof keys[0], "arm", err, errlen) ||
+              get_string(o, "button", 1, btn, sizeof btn, "arm", err, errlen)))
+        return json_is_object(o) ? -1 : fail(err, errlen, "mapping: \"arm\" must be an object");
+    const json_t *key = o ? json_object_get(o, "key") : NULL;
+    if (key && (!json_is_string(key) || json_string_length(key) == 0))
+        return fail(err, errlen, "arm: \"key\" must be a key name");
+    if ((m->arm_button = joy_button_from_name(btn)) == JOY_NONE)
+        return fail(err, errlen, "arm: unknown button \"%s\"", btn);
+    for (unsigned i = 0; i < m->n_buttons; i++)
+        if (m->buttons[i].button == m->arm_button)
+            return fail(err, errlen, "buttons[%u] uses the arm button \"%s\"", i, btn);
+    return 0;
+}
+
 static int parse_root(const json_t *root, joy_config *cfg, char *err, size_t errlen)
 {
-    static const char *const keys[] = {"machine", "rate_hz", "create_params",
-                                       "axes",    "buttons", "comment"};
+    static const char *const keys[] = {"machine", "rate_hz", "create_params", "axes",
+                                       "buttons", "arm",     "comment"};
     if (!json_is_object(root))
         return fail(err, errlen, "a mapping file is a JSON object");
     if (only_keys(root, keys, sizeof keys / sizeof keys[0], "mapping", err, errlen))
@@ -195,7 +217,7 @@ static int parse_root(const json_t *root, joy_config *cfg, char *err, size_t err
             return -1;
         cfg->map.n_buttons++;
     }
-    return 0;
+    return parse_arm(json_object_get(root, "arm"), &cfg->map, err, errlen);
 }
 
 int joy_config_parse(const char *text, joy_config *cfg, char *err, size_t errlen)

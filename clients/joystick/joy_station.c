@@ -77,7 +77,10 @@ void joy_station_tick(joy_station *s, double now, double wait_s)
     double dt = 1.0 / s->cfg.rate_hz;
     if (s->st.pad) {
         joy_map_step(&s->cfg.map, &in, dt, &s->ms, &s->out);
-        if (!s->st.armed && s->st.attached && outputs_neutral(&s->cfg.map, &s->out))
+        /* Armed by the operator, never by itself: every output neutral AND
+         * the mapping's arm button pressed (as the browser station). */
+        if (!s->st.armed && s->st.attached && outputs_neutral(&s->cfg.map, &s->out) &&
+            in.button[s->cfg.map.arm_button])
             s->st.armed = 1;
     }
     if (!s->st.pad || !s->st.armed)

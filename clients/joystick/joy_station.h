@@ -10,8 +10,10 @@
  *   4. send the command, read the states, measure latency from the echoed
  *      "last command applied" sequence number.
  * Arming: after start, a reconnect or a re-plug the station sends neutral
- * until every mapped axis reads neutral (sticks centred), so a stick held
- * over while the link was down cannot jerk the machine when it returns.
+ * until every mapped axis reads neutral (sticks centred) AND the operator
+ * presses the mapping's arm button (start by default, as the browser
+ * station's), so neither a stick held over while the link was down nor the
+ * station by itself can move the machine when it returns.
  *
  * Ownership: the station borrows the pad and transport (caller frees them).
  * Threading: one thread (SDL's). Times in seconds (CLOCK_MONOTONIC).

@@ -127,6 +127,15 @@ static SDL_Joystick *plug(double leftx)
     return j;
 }
 
+/* A press and release of the mapping's arm button (start). */
+static void press_arm(SDL_Joystick *j)
+{
+    SDL_JoystickSetVirtualButton(j, SDL_CONTROLLER_BUTTON_START, 1);
+    run(0.1);
+    SDL_JoystickSetVirtualButton(j, SDL_CONTROLLER_BUTTON_START, 0);
+    run(0.05);
+}
+
 static void unplug(SDL_Joystick *j)
 {
     /* The virtual device's index is found by its instance id. */
@@ -185,11 +194,16 @@ static void test_station_end_to_end(void **st)
     assert_int_equal(fs_forwarder_model.params_finalize(&p, err, sizeof err), 0);
     const double rate = p.rate_max[0];
 
-    /* Attach with a centred pad: the station creates, leases and arms. */
+    /* Attach with a centred pad: the station creates and leases, and stays
+     * disarmed until the mapping's arm button (start) is pressed. */
     SDL_Joystick *j = plug(0.0);
-    for (int i = 0; i < 250 && !(g_st.st.attached && g_st.st.armed); i++)
+    for (int i = 0; i < 250 && !g_st.st.attached; i++)
         run(0.02);
-    assert_true(g_st.st.attached && g_st.st.armed && g_st.st.pad);
+    assert_true(g_st.st.attached && g_st.st.pad);
+    run(0.3);
+    assert_false(g_st.st.armed); /* centred is not enough */
+    press_arm(j);
+    assert_true(g_st.st.armed);
     open_observer();
     fresh_state();
     const double sp0 = g_obs.sp[0]; /* the initial set-point */
@@ -235,9 +249,15 @@ static void test_station_end_to_end(void **st)
     fresh_state();
     b = g_obs;
     assert_close_abs(b.sp[0], a.sp[0], 1e-12);
-    /* Centre, then push right: armed, and the swing runs the other way. */
+    /* The arm button with the stick held over: still not armed. */
+    press_arm(j);
+    assert_false(g_st.st.armed);
+    /* Centre: not armed by itself; then the arm button: armed, and the
+     * swing runs the other way. */
     SDL_JoystickSetVirtualAxis(j, SDL_CONTROLLER_AXIS_LEFTX, 0);
-    run(0.1);
+    run(0.3);
+    assert_false(g_st.st.armed);
+    press_arm(j);
     assert_true(g_st.st.armed);
     SDL_JoystickSetVirtualAxis(j, SDL_CONTROLLER_AXIS_LEFTX, 32767);
     until_output(-1.0);
