@@ -10,9 +10,12 @@
 const STD_BUTTONS = ['a', 'b', 'x', 'y', 'leftshoulder', 'rightshoulder', null, null, 'back', 'start',
   'leftstick', 'rightstick', 'dpup', 'dpdown', 'dpleft', 'dpright', 'guide'];
 const ZERO = () => ({ leftx: 0, lefty: 0, rightx: 0, righty: 0, lefttrigger: 0, righttrigger: 0 });
-// Keys the station itself uses (arming), besides the mapping's.
+// The key and pad button that arm the station: the mapping file's "arm"
+// (the same for fieldsim-joy); these when a mapping names none.
 export const ARM_KEY = 'Enter';
 export const ARM_BUTTON = 'start';
+export const armKey = (mapping) => mapping?.arm?.key ?? ARM_KEY;
+export const armButton = (mapping) => mapping?.arm?.button ?? ARM_BUTTON;
 
 const isTextTarget = (t) => t && (t.tagName === 'INPUT' || t.tagName === 'SELECT' || t.tagName === 'TEXTAREA');
 const isButtonTarget = (t) => t && (t.tagName === 'BUTTON' || t.getAttribute?.('role') === 'button');
@@ -90,7 +93,7 @@ export class Input {
       raw[a.source] = (down(a.keys[1]) ? 1 : 0) - (down(a.keys[0]) ? 1 : 0);
     }
     for (const b of this.mapping.buttons || []) if (b.key && hit(b.key)) pressed[b.button] = true;
-    if (hit(ARM_KEY)) pressed.arm = true;
+    if (hit(armKey(this.mapping))) pressed.arm = true;
     this.tapped.clear();
     return { raw, pressed };
   }
@@ -114,7 +117,7 @@ export class Input {
     const raw = { leftx: ax(0), lefty: ax(1), rightx: ax(2), righty: ax(3), lefttrigger: bv(6), righttrigger: bv(7) };
     const pressed = {};
     STD_BUTTONS.forEach((name, i) => { if (name && use.buttons[i] && use.buttons[i].pressed) pressed[name] = true; });
-    if (pressed[ARM_BUTTON]) pressed.arm = true;
+    if (pressed[armButton(this.mapping)]) pressed.arm = true;
     this.padName = use.id;
     return { raw, pressed };
   }

@@ -10,7 +10,7 @@
 // mapping send one neutral command and disarm, and the status line (an
 // aria-live region) says why.
 import { Connection } from './conn.js';
-import { ARM_BUTTON, ARM_KEY, Input } from './input.js';
+import { armButton, armKey, Input } from './input.js';
 import { loadMapping, Mapper, renderMapping } from './mapping.js';
 import { drawMachine, PLOTS } from './draw.js';
 import { Strip } from './plot.js';
@@ -58,7 +58,7 @@ function disarm(why) {
     if (was && st.controlling) sendCommand(out, 0);
   }
   showArmed();
-  if (st.controlling) say(`${why} — disarmed: centre the sticks and press ${ARM_KEY}, Arm or the pad's ${ARM_BUTTON} to drive`);
+  if (st.controlling) say(`${why} — disarmed: centre the sticks and press ${armKey(st.mapping)}, Arm or the pad's ${armButton(st.mapping)} to drive`);
   else say(why);
 }
 
