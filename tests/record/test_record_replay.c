@@ -230,6 +230,77 @@ static void test_full_queue_stops_recording_not_simulation(void **st)
     assert_true(ri.complete);
 }
 
+/* One recording of more instances than are attached per hold of the
+ * recorder's lock (ATTACH_BATCH, recorder.c): every instance is attached
+ * (its setup and first state are in the file), nothing is dropped, and the
+ * writer ran between the batches without tripping over the half-attached
+ * file (run under TSan in the threaded label). Paused instances: the
+ * attach, not the stepping, is under test. */
+typedef struct setups {
+    uint16_t setup_ch[128];
+    unsigned n_ch, n_setup, n_state;
+} setups;
+
+static int su_channel(void *u, uint16_t id, uint16_t schema, const char *topic, const char *enc)
+{
+    (void)schema, (void)enc;
+    setups *s = u;
+    if (strstr(topic, "/setup") && s->n_ch < 128)
+        s->setup_ch[s->n_ch++] = id;
+    return 0;
+}
+
+static int su_message(void *u, uint16_t ch, uint32_t seq, uint64_t t, const uint8_t *d, size_t n)
+{
+    (void)seq, (void)t;
+    setups *s = u;
+    for (unsigned i = 0; i < s->n_ch; i++)
+        if (s->setup_ch[i] == ch)
+            s->n_setup++;
+    if (n > 8 && !memcmp(d, "{\"step\":", 8))
+        s->n_state++;
+    return 0;
+}
+
+static void test_many_instances_attach_in_batches(void **st)
+{
+    (void)st;
+    enum { N = 70 }; /* three batches of 32 */
+    char err[256];
+    fs_engine_config ec;
+    fs_engine_config_default(&ec);
+    ec.n_workers = 1;
+    fs_engine *e = fs_engine_create(&ec, err, sizeof err);
+    void *p = fw_params();
+    fs_instance_options o;
+    fs_instance_options_default(&o);
+    o.start_paused = 1;
+    fs_instance_id ids[N];
+    for (int i = 0; i < N; i++)
+        assert_int_equal(fs_engine_create_instance(e, &fs_forwarder_model, p, &o, &ids[i]), FS_OK);
+    free(p);
+    fs_recorder *r = fs_recorder_create(e, NULL, err, sizeof err);
+    assert_non_null(r);
+    assert_int_equal(fs_engine_start(e), FS_OK);
+    uint32_t rec;
+    assert_int_equal(
+        fs_recorder_start(r, ids, N, "batches.mcap", 50, &rec, NULL, 0, err, sizeof err), 0);
+    sleep_ms(100);
+    fs_recording_info info;
+    assert_int_equal(fs_recorder_stop(r, rec, &info), FS_OK);
+    assert_int_equal(info.n_instances, N);
+    assert_int_equal(info.dropped, 0);
+    assert_string_equal(info.error, "");
+    fs_recorder_destroy(r);
+    fs_engine_destroy(e);
+    setups s = {0};
+    fs_mcap_visitor v = {NULL, su_channel, su_message};
+    assert_int_equal(fs_mcap_read_file("batches.mcap", &v, &s, NULL, err, sizeof err), 0);
+    assert_int_equal(s.n_ch, N);
+    assert_int_equal(s.n_setup, N);        /* every instance attached */
+    assert_true(s.n_state >= (unsigned)N); /* each with its state at the attach */
+}
+
 /* The disk fills up mid-recording (a file size limit stands in for it):
  * the recording stops with the write error; the simulation goes on; the
  * file reads up to its last complete chunk. */
@@ -492,6 +563,7 @@ int main(void)
         cmocka_unit_test(test_session_replays_bit_identically_every_step),
         cmocka_unit_test(test_changed_state_fails_the_check),
         cmocka_unit_test(test_full_queue_stops_recording_not_simulation),
+        cmocka_unit_test(test_many_instances_attach_in_batches),
         cmocka_unit_test(test_live_replay_reproduces_recording),
         cmocka_unit_test(test_live_replay_seeks),
         cmocka_unit_test(test_disk_full_stops_recording_not_simulation),
