@@ -94,6 +94,18 @@ static void assert_offline_equal(const json_t *result, const char *recording)
             fail_msg("metric %s: live %.17g, offline %.17g", ex.metrics[i].name, a, b);
     }
     assert_int_equal(json_array_size(json_object_get(result, "events")), log->n);
+    /* the faults an instructor put on the run, named at the same times */
+    json_t *lf = json_object_get(result, "faults"), *of = json_object_get(off, "faults");
+    assert_int_equal(json_array_size(lf), json_array_size(of));
+    for (size_t i = 0; i < json_array_size(lf); i++) {
+        json_t *a = json_array_get(lf, i), *b = json_array_get(of, i);
+        assert_true(json_real_value(json_object_get(a, "t")) ==
+                    json_real_value(json_object_get(b, "t")));
+        assert_string_equal(json_string_value(json_object_get(a, "fault")),
+                            json_string_value(json_object_get(b, "fault")));
+        assert_string_equal(json_string_value(json_object_get(a, "target")),
+                            json_string_value(json_object_get(b, "target")));
+    }
     assert_true(json_real_value(json_object_get(off, "duration_s")) > 0.1);
     json_decref(off);
     free(s), free(log);
@@ -173,11 +185,20 @@ static void live_runs_score_as_their_recordings(void **state)
     assert_int_equal(fs_live_start(lv, doc, NULL, st, &is_bad, err, sizeof err), 0);
     id = st->instance;
     assert_int_equal(fs_live_go(lv, id), FS_OK);
-    drive(e, id, 700);
+    drive(e, id, 300);
+    /* an instructor's fault mid-run: in the state the scorer sees, named in
+     * both results */
+    const fs_model *fw = fs_catalog_find("forwarder");
+    int kind = fs_fault_kind_find(fw, "line_pressure_loss");
+    assert_true(kind >= 0);
+    fs_fault f = {.kind = (uint32_t)kind, .target = 1, .clear = 0, .value = 0.5};
+    assert_int_equal(fs_engine_fault(e, id, &f), FS_OK);
+    drive(e, id, 400);
     json_t *stopped = NULL;
     assert_int_equal(fs_live_stop(lv, id, &stopped), FS_OK);
     assert_non_null(stopped);
     assert_string_equal(json_string_value(json_object_get(stopped, "reason")), "stopped");
+    assert_int_equal(json_array_size(json_object_get(stopped, "faults")), 1);
     assert_offline_equal(stopped, st->recording);
     assert_int_equal(fs_live_stop(lv, id, NULL), FS_ENOINST);
     json_decref(stopped);
