@@ -488,7 +488,7 @@ static void test_take_control_start_command(void **st)
     a.reset = 1;
     a.setpoint[0] = 0.6, a.setpoint[1] = 0.9, a.setpoint[2] = -1.6;
     send_fw(g_a, inst, 1, &a);
-    state_with_seq(g_a, inst, "forwarder", 1);
+    const double t_a = state_with_seq(g_a, inst, "forwarder", 1).sim_time;
     fs_test_sleep(1.0);
     entry_when(inst, 0);
     assert_int_equal(fs_dds_simple(g_a, fieldsim_OP_RELEASE_CONTROL, inst, TIMEOUT, &r), 0);
@@ -498,7 +498,7 @@ static void test_take_control_start_command(void **st)
     fs_instance_info ii = engine_info(inst);
     assert_int_equal(ii.hold_reason, FS_HOLD_LEASE_RELEASED);
     assert_close_abs(e.info.held_since, ii.held_since, 0);
-    assert_true(e.info.held_since > 1.0);
+    assert_true(e.info.held_since > t_a); /* held after A's command took effect */
     /* B takes over: the start command. */
     assert_int_equal(fs_dds_simple(g_b, fieldsim_OP_TAKE_CONTROL, inst, TIMEOUT, &r), 0);
     fs_fw_command b;
@@ -521,8 +521,8 @@ static void test_take_control_start_command(void **st)
     send_fw(g_b, inst, 1, &b);
     fieldsim_StateHeader h = state_with_seq(g_b, inst, "forwarder", 1);
     assert_true(h.step >= step0);
+    entry_when(inst, 0); /* the directory (and the engine) end the hold once it is applied */
     assert_int_equal(engine_info(inst).hold_reason, FS_HOLD_NONE);
-    entry_when(inst, 0);
     assert_int_equal(fs_dds_simple(g_b, fieldsim_OP_RELEASE_CONTROL, inst, TIMEOUT, &r), 0);
     destroy(inst);
 }
