@@ -4,7 +4,8 @@
 # Builds the packages (a Release build for prefix /usr, packaging/package.cmake),
 # checks that the programs' manual pages are in them and that lintian reports
 # only the tags docs/deploy.md names, checks the unit with `systemd-analyze
-# verify` against the unpacked package, then installs fieldsim_*.deb with apt into a clean Debian 12 root
+# verify` against the unpacked package, then installs fieldsim_*.deb with apt
+# into a clean Debian 12 root
 # (scripts/docker-base.sh's debootstrap minbase, cached) in a chroot, starts
 # the installed fieldsimd there (systemd cannot run in a chroot: the command
 # is the unit's ExecStart with a free port and a private DDS domain) and
