@@ -49,6 +49,7 @@ typedef struct rec_inst {
     atomic_int overflow;
     atomic_uint_least64_t dropped;
     int attached, gone;
+    uint64_t last_step; /* the step of the newest record drained (the "destroyed" event's) */
     uint16_t ch[N_CH];
     uint32_t seq[N_CH];
 } rec_inst;
@@ -428,6 +429,7 @@ static void drain(fs_recorder *r, rec_file *f, rec_inst *ri)
         memcpy(&it, p, sizeof it);
         if (!f->error[0])
             write_item(r, f, ri, (const rec_item *)p);
+        ri->last_step = it.step;
         fs_rec_ring_pop(&ri->ring, it.size);
     }
 }
@@ -479,7 +481,9 @@ static void service(fs_recorder *r, rec_file *f, int64_t now)
                 ri->gone = 1;
                 ri->attached = 0; /* destroy detached it */
                 drain(r, f, ri);
-                write_event(r, f, ri, "destroyed", info.step, now, NULL);
+                /* Not info.step: the instance is gone, so the lookup filled
+                 * nothing (it was stack garbage, often above 2^63). */
+                write_event(r, f, ri, "destroyed", ri->last_step, now, NULL);
             }
         }
         all_gone &= ri->gone;

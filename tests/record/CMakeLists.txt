@@ -15,7 +15,7 @@ target_compile_definitions(mcap-samples PRIVATE _GNU_SOURCE)
 add_library(fs_record_session STATIC record_session.c record_run.c)
 target_link_libraries(fs_record_session PUBLIC fs_record fs_model)
 target_include_directories(fs_record_session PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-fs_unit_test(test_record_replay test_record_replay.c LIBS fs_record_session
+fs_unit_test(test_record_replay test_record_replay.c LIBS fs_record_session PkgConfig::JANSSON
              LABELS unit threaded)
 set_tests_properties(test_record_replay PROPERTIES WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 add_executable(record-sample record_sample.c)

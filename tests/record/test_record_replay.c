@@ -16,6 +16,7 @@
 #include <time.h>
 #include <math.h>
 #include <cmocka.h>
+#include <jansson.h>
 
 #include "forwarder/forwarder.h"
 #include "mcap_reader.h"
@@ -343,6 +344,95 @@ static void test_disk_full_stops_recording_not_simulation(void **st)
     assert_true(ri.messages > 0);
 }
 
+/* An instance destroyed while recorded: the file ends with a "destroyed"
+ * event naming the instance's last step (the newest state recorded), and
+ * every message is JSON that jansson reads (before, the event carried an
+ * uninitialised step, often above 2^63: unreadable). */
+typedef struct destroyed_scan {
+    uint16_t state_ch, event_ch;
+    uint64_t last_state_step;
+    long long destroyed_step;
+    unsigned destroyed, unreadable;
+} destroyed_scan;
+
+static int ds_channel(void *u, uint16_t id, uint16_t schema, const char *topic, const char *enc)
+{
+    (void)schema, (void)enc;
+    destroyed_scan *s = u;
+    if (strstr(topic, "/state"))
+        s->state_ch = id;
+    else if (strstr(topic, "/event"))
+        s->event_ch = id;
+    return 0;
+}
+
+static int ds_message(void *u, uint16_t ch, uint32_t seq, uint64_t t, const uint8_t *d, size_t n)
+{
+    (void)seq, (void)t;
+    destroyed_scan *s = u;
+    json_error_t je;
+    json_t *o = json_loadb((const char *)d, n, 0, &je);
+    if (!o) {
+        s->unreadable++;
+        return 0;
+    }
+    json_t *step = json_object_get(o, "step");
+    if (ch == s->state_ch && json_is_integer(step) &&
+        (uint64_t)json_integer_value(step) > s->last_state_step)
+        s->last_state_step = (uint64_t)json_integer_value(step);
+    if (ch == s->event_ch &&
+        strcmp(json_string_value(json_object_get(o, "kind")) ?: "", "destroyed") == 0) {
+        s->destroyed++;
+        s->destroyed_step = json_is_integer(step) ? json_integer_value(step) : -1;
+    }
+    json_decref(o);
+    return 0;
+}
+
+static void test_destroyed_event_names_the_last_step(void **st)
+{
+    (void)st;
+    char err[256];
+    fs_engine_config ec;
+    fs_engine_config_default(&ec);
+    ec.n_workers = 1;
+    fs_engine *e = fs_engine_create(&ec, err, sizeof err);
+    void *p = fw_params();
+    fs_instance_options o;
+    fs_instance_options_default(&o);
+    fs_instance_id id;
+    assert_int_equal(fs_engine_create_instance(e, &fs_forwarder_model, p, &o, &id), FS_OK);
+    free(p);
+    fs_recorder *r = fs_recorder_create(e, NULL, err, sizeof err);
+    assert_non_null(r);
+    assert_int_equal(fs_engine_start(e), FS_OK);
+    uint32_t rec;
+    assert_int_equal(
+        fs_recorder_start(r, &id, 1, "destroyed.mcap", 0, &rec, NULL, 0, err, sizeof err), 0);
+    sleep_ms(100);
+    assert_int_equal(fs_engine_destroy_instance(e, id), FS_OK);
+    fs_recording_info info = {.active = 1};
+    for (int i = 0; i < 5000 && info.active; i++) { /* ends by itself: all its instances gone */
+        fs_recording_info all[4];
+        size_t n = fs_recorder_list(r, all, 4);
+        info.active = 0;
+        for (size_t k = 0; k < n; k++)
+            if (all[k].id == rec)
+                info = all[k];
+        sleep_ms(2);
+    }
+    assert_false(info.active);
+    fs_recorder_destroy(r);
+    fs_engine_destroy(e);
+    destroyed_scan s = {0};
+    fs_mcap_visitor v = {NULL, ds_channel, ds_message};
+    assert_int_equal(fs_mcap_read_file("destroyed.mcap", &v, &s, NULL, err, sizeof err), 0);
+    assert_int_equal(s.unreadable, 0);
+    assert_int_equal(s.destroyed, 1);
+    assert_true(s.last_state_step > 0);
+    assert_int_equal(s.destroyed_step, (long long)s.last_state_step);
+}
+
 /* ---- Live replay ---------------------------------------------------------- */
 
 /* The /state messages of a recording's first instance, in order. */
@@ -567,6 +657,7 @@ int main(void)
         cmocka_unit_test(test_live_replay_reproduces_recording),
         cmocka_unit_test(test_live_replay_seeks),
         cmocka_unit_test(test_disk_full_stops_recording_not_simulation),
+        cmocka_unit_test(test_destroyed_event_names_the_last_step),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
