@@ -64,6 +64,9 @@ static void *request_main(void *arg)
             ops->want_rate(impl, j->iid, j->arg);
             j->rc = 0;
             break;
+        case GW_JOB_REPORT:
+            j->rc = gw_instructor_report(j->path, j->req.name, &j->result, &j->err);
+            break;
         }
 
         pthread_mutex_lock(&a->mu);
@@ -92,6 +95,8 @@ int gw_async_start(fs_gateway *gw)
 static void job_free(gw_job *j)
 {
     gw_request_free(&j->req);
+    free(j->path);
+    json_decref(j->result);
     free(j);
 }
 
@@ -220,7 +225,10 @@ static void complete(fs_gateway *gw, gw_job *j)
             answer = gw_answer_error(&j->req, j->req.op, &j->err);
         else if (j->kind == GW_JOB_CREATE)
             answer = gw_answer_reply(&j->req, gw_created_reply(j->out_id, j->req.model));
-        else if (j->kind == GW_JOB_TAKE)
+        else if (j->kind == GW_JOB_REPORT) {
+            answer = gw_answer_reply(&j->req, j->result);
+            j->result = NULL; /* the answer has it */
+        } else if (j->kind == GW_JOB_TAKE)
             answer =
                 gw_answer_reply(&j->req, json_pack("{s:s, s:b}", "instance", j->id, "lease", 1));
         else

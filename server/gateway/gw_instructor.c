@@ -14,9 +14,10 @@
  * subscribes to or holds the instance (the trainee's station) and to every
  * admin. list_models names each machine's faults (gw_describe_faults).
  *
- * Service thread only. A report re-simulates the recorded run (the offline
- * score): about 0.3 s of this thread per minute of a forwarder run at 1 kHz,
- * asked for by an admin once per debrief. */
+ * Service thread, except the report itself: it re-simulates the recorded
+ * run (the offline score), about 0.3 s per minute of a forwarder run at
+ * 1 kHz, so it runs on the gateway's request thread (gw_async.c) while the
+ * service thread goes on serving every other client. */
 #ifndef _GNU_SOURCE
 #define _GNU_SOURCE /* open_memstream */
 #endif
@@ -164,17 +165,13 @@ static int op_freeze(gw_conn *c, const gw_request *r, gw_error *e)
     return 0;
 }
 
-static int op_report(gw_conn *c, const gw_request *r, gw_error *e)
+int gw_instructor_report(const char *path, const char *name, json_t **reply, gw_error *e)
 {
-    fs_gateway *gw = c->gw;
-    if (!gw->recorder)
-        return gw_fail(e, GW_E_UNSUPPORTED, "reports need this server's recording directory");
-    char path[700], expath[760], err[256] = "";
-    snprintf(path, sizeof path, "%s/%s", fs_recorder_dir(gw->recorder), r->name);
+    char expath[760], err[256] = "";
     snprintf(expath, sizeof expath, "%s.exercise.json", path);
     fs_exercise ex;
     if (fs_exercise_load(expath, &ex, err, sizeof err) != 0)
-        return gw_fail(e, GW_E_NOT_FOUND, "no exercise run \"%.100s\" (%.100s)", r->name, err);
+        return gw_fail(e, GW_E_NOT_FOUND, "no exercise run \"%.100s\" (%.100s)", name, err);
     fs_scorer *s = malloc(sizeof *s);
     fs_score_log *log = malloc(sizeof *log);
     fs_score_series series = {0};
@@ -187,15 +184,16 @@ static int op_report(gw_conn *c, const gw_request *r, gw_error *e)
         gw_fail(e, GW_E_BAD_REQUEST, "%.150s", err);
     } else {
         FILE *f = open_memstream(&html, &len);
-        if (!f || fs_report_html(f, s, log, &series, NULL, r->name) != 0 || fclose(f) != 0)
+        if (!f || fs_report_html(f, s, log, &series, NULL, name) != 0 || fclose(f) != 0)
             gw_fail(e, GW_E_INTERNAL, "cannot build the report");
         else
             rc = 0;
     }
-    if (rc == 0)
-        gw_conn_reply(
-            c, r,
-            json_pack("{s:s, s:f, s:s%}", "name", r->name, "score", s->score, "html", html, len));
+    if (rc == 0) {
+        *reply = json_pack("{s:s, s:f, s:s%}", "name", name, "score", s->score, "html", html, len);
+        if (!*reply)
+            rc = gw_fail(e, GW_E_INTERNAL, "out of memory");
+    }
     free(html);
     fs_score_series_free(&series);
     free(s);
@@ -204,7 +202,34 @@ static int op_report(gw_conn *c, const gw_request *r, gw_error *e)
     return rc;
 }
 
-int gw_op_instructor(gw_conn *c, const gw_request *r, gw_error *e)
+/* On the request thread (gw_async.c): a report re-simulates the run, and
+ * the service thread must go on serving every other client meanwhile. */
+static int op_report(gw_conn *c, gw_request *r, gw_error *e)
+{
+    fs_gateway *gw = c->gw;
+    if (!gw->recorder)
+        return gw_fail(e, GW_E_UNSUPPORTED, "reports need this server's recording directory");
+    char path[700];
+    snprintf(path, sizeof path, "%s/%s", fs_recorder_dir(gw->recorder), r->name);
+    if (!gw->async.running) { /* a gateway without its request thread (the fuzzer's) */
+        json_t *reply = NULL;
+        if (gw_instructor_report(path, r->name, &reply, e) != 0)
+            return -1;
+        gw_conn_reply(c, r, reply);
+        return 0;
+    }
+    gw_job *j = gw_job_new(GW_JOB_REPORT, 0, c->s->num);
+    if (!j || !(j->path = strdup(path))) {
+        free(j);
+        return gw_fail(e, GW_E_INTERNAL, "out of memory");
+    }
+    j->req = *r;
+    r->root = NULL; /* the job frees it (r->name points into it) */
+    gw_async_submit(gw, c, j);
+    return 0;
+}
+
+int gw_op_instructor(gw_conn *c, gw_request *r, gw_error *e)
 {
     switch (r->op) {
     case GW_OP_FAULT:

@@ -151,8 +151,9 @@ typedef enum {
     GW_JOB_DESTROY,
     GW_JOB_TIME,
     GW_JOB_TAKE,
-    GW_JOB_RELEASE,  /* no answer: the local lease is already dropped */
-    GW_JOB_WANT_RATE /* no answer */
+    GW_JOB_RELEASE,   /* no answer: the local lease is already dropped */
+    GW_JOB_WANT_RATE, /* no answer */
+    GW_JOB_REPORT     /* an exercise run's report (gw_instructor.c): re-simulates, seconds */
 } gw_job_kind;
 
 typedef struct gw_job {
@@ -166,7 +167,9 @@ typedef struct gw_job {
     double arg; /* time-control argument, or the publish rate (Hz) */
     int rc;     /* result, filled by the request thread */
     gw_error err;
-    gw_iid out_id; /* create: the new instance */
+    gw_iid out_id;  /* create: the new instance */
+    char *path;     /* report: the recording's path (owned) */
+    json_t *result; /* report: the reply body built on the request thread (owned) */
     struct gw_job *next;
 } gw_job;
 
@@ -241,7 +244,11 @@ int gw_op_replay(gw_conn *c, const gw_request *r, gw_error *e);
 /* gw_instructor.c: fault, freeze, unfreeze, report (admin); the faults
  * list_models names; nonzero (with e) when r would resume, step or
  * lock-step an instance an instructor froze. */
-int gw_op_instructor(gw_conn *c, const gw_request *r, gw_error *e);
+int gw_op_instructor(gw_conn *c, gw_request *r, gw_error *e);
+/* The report of the exercise run recorded at path (named name in the
+ * reply): scores the recording (re-simulating it) and renders the HTML.
+ * Touches no gateway state: the request thread runs it (gw_async.c). */
+int gw_instructor_report(const char *path, const char *name, json_t **reply, gw_error *e);
 json_t *gw_describe_faults(const fs_model *m);
 int gw_frozen_refuses(gw_conn *c, const gw_request *r, gw_error *e);
 
