@@ -498,7 +498,9 @@ static void test_take_control_start_command(void **st)
     fs_instance_info ii = engine_info(inst);
     assert_int_equal(ii.hold_reason, FS_HOLD_LEASE_RELEASED);
     assert_close_abs(e.info.held_since, ii.held_since, 0);
-    assert_true(e.info.held_since > t_a); /* held after A's command took effect */
+    /* held at or after the step where A's command took effect (a starved
+     * worker may not have stepped again within the sleep) */
+    assert_true(e.info.held_since >= t_a);
     /* B takes over: the start command. */
     assert_int_equal(fs_dds_simple(g_b, fieldsim_OP_TAKE_CONTROL, inst, TIMEOUT, &r), 0);
     fs_fw_command b;
