@@ -47,7 +47,11 @@ def main():
     print(subprocess.run([b("gw_bench"), "--port", str(eport), "echo", "--commands",
                           str(a.commands)], capture_output=True, text=True).stdout.strip())
     stop(echo)
-    cfg = '{"port": 0, "limits": {"max_clients": 4096}}'
+    # Many clients of one (loopback, token-less) origin: raise the per-token
+    # session bound and the pre-hello socket cap along with max_clients
+    # (their defaults, 32 and 64, turned 100 clients away: no samples).
+    cfg = ('{"port": 0, "limits": {"max_clients": 4096, "max_sessions_per_token": 4096, '
+           '"max_unauthenticated": 4096}}')
     for n in a.clients:
         host, port = start([b("gw_test_host"), "--config", cfg, "--timeout", "300"])
         print(subprocess.run([b("gw_bench"), "--port", str(port), "latency", "--clients", str(n),
