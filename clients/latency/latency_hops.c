@@ -123,7 +123,8 @@ int lat_hops_report(const char *path, int clients, ctl *cs, int n)
         for (size_t k = 0; k < cs[i].n_hops; k++) {
             const lat_hop_sample *h = &cs[i].hops[k];
             trace_line key = {.seq = h->seq};
-            snprintf(key.instance, sizeof key.instance, "%s", cs[i].instance);
+            snprintf(key.instance, sizeof key.instance, "%.*s", (int)sizeof key.instance - 1,
+                     cs[i].instance);
             const trace_line *t = bsearch(&key, tr, n_trace, sizeof *tr, by_key);
             /* A backend that cannot tell step/publish times writes 0 for them. */
             if (!t || !t->t[3] || !t->t[4]) {
