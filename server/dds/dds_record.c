@@ -19,7 +19,7 @@
 void fs_dds_server_set_recorder(fs_dds_server *s, struct fs_recorder *recorder)
 {
     if (s)
-        s->recorder = recorder;
+        atomic_store(&s->recorder, recorder);
 }
 
 /* A recording's file name from the network: 6..100 characters of letters,
@@ -59,7 +59,8 @@ fieldsim_Status fs_dds_record_op(fs_dds_server *s, const fieldsim_Request *q, fi
                                  char *why, size_t whylen)
 {
     path[0] = rec_error[0] = '\0';
-    if (!s->recorder) {
+    struct fs_recorder *recorder = atomic_load(&s->recorder);
+    if (!recorder) {
         snprintf(why, whylen, "recording is not available on this server (record.enabled)");
         return fieldsim_STATUS_BAD_REQUEST;
     }
@@ -87,18 +88,18 @@ fieldsim_Status fs_dds_record_op(fs_dds_server *s, const fieldsim_Request *q, fi
         }
         char file[700];
         if (name[0])
-            snprintf(file, sizeof file, "%s/%s", fs_recorder_dir(s->recorder), name);
+            snprintf(file, sizeof file, "%s/%s", fs_recorder_dir(recorder), name);
         uint32_t rec = 0;
-        int rc = fs_recorder_start(s->recorder, &id, 1, name[0] ? file : NULL, hz < 0 ? -1.0 : hz,
+        int rc = fs_recorder_start(recorder, &id, 1, name[0] ? file : NULL, hz < 0 ? -1.0 : hz,
                                    &rec, path, path_len, why, whylen);
         if (rc != FS_OK)
             return recorder_status(rc);
         r->recording = rec;
         return fieldsim_STATUS_OK;
     }
-    uint32_t rec = fs_recorder_find(s->recorder, id);
+    uint32_t rec = fs_recorder_find(recorder, id);
     fs_recording_info info;
-    if (!rec || fs_recorder_stop(s->recorder, rec, &info) != FS_OK) {
+    if (!rec || fs_recorder_stop(recorder, rec, &info) != FS_OK) {
         snprintf(why, whylen, "instance is not being recorded");
         return fieldsim_STATUS_BAD_REQUEST;
     }

@@ -70,7 +70,8 @@ uint32_t fs_dds_server_id(const fs_dds_server *s);
 void fs_dds_server_note_overrides(fs_dds_server *s, fs_instance_id id, const char *json);
 /* The recorder behind OP_RECORD_START / OP_RECORD_STOP (server/record/
  * recorder.h; borrowed, must outlive the server; NULL = the ops answer that
- * recording is unavailable). Call before fs_dds_server_start. */
+ * recording is unavailable). Any thread, also while the server runs (an
+ * atomic pointer: a request sees the old or the new recorder). */
 struct fs_recorder;
 void fs_dds_server_set_recorder(fs_dds_server *s, struct fs_recorder *recorder);
 void fs_dds_server_stats_get(fs_dds_server *s, fs_dds_server_stats *out);

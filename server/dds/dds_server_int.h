@@ -67,7 +67,9 @@ typedef struct fs_dds_cmd_ctx {
 
 struct fs_dds_server {
     fs_engine *engine;
-    struct fs_recorder *recorder; /* OP_RECORD_*; NULL = recording unavailable */
+    /* OP_RECORD_*; NULL = recording unavailable. Atomic: set by the owner
+     * (fs_dds_server_set_recorder), also while the service thread runs. */
+    struct fs_recorder *_Atomic recorder;
     fs_dds_server_config cfg;
     uint32_t server_id;
     char host[64];
