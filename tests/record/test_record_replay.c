@@ -169,11 +169,27 @@ static void *fw_params(void)
     return p;
 }
 
-static void run_until_stopped(fs_recorder *r, fs_engine *e, fs_instance_id id, uint32_t rec,
-                              fs_recording_info *info)
+/* An engine with one worker (not started) and one forwarder of default
+ * params created with options o in it. */
+static fs_engine *engine_with_forwarder(const fs_instance_options *o, fs_instance_id *id)
+{
+    char err[256];
+    fs_engine_config ec;
+    fs_engine_config_default(&ec);
+    ec.n_workers = 1;
+    fs_engine *e = fs_engine_create(&ec, err, sizeof err);
+    assert_non_null(e);
+    void *p = fw_params();
+    assert_int_equal(fs_engine_create_instance(e, &fs_forwarder_model, p, o, id), FS_OK);
+    free(p);
+    return e;
+}
+
+/* Poll the recorder's list until recording rec is listed as ended (info
+ * keeps its last listing). */
+static void wait_recording_ended(fs_recorder *r, uint32_t rec, fs_recording_info *info)
 {
     for (int i = 0; i < 5000; i++) {
-        fs_recorder_list(r, NULL, 0);
         fs_recording_info all[4];
         size_t n = fs_recorder_list(r, all, 4);
         for (size_t k = 0; k < n; k++)
@@ -184,6 +200,12 @@ static void run_until_stopped(fs_recorder *r, fs_engine *e, fs_instance_id id, u
         sleep_ms(2);
     }
     assert_false(info->active);
+}
+
+static void run_until_stopped(fs_recorder *r, fs_engine *e, fs_instance_id id, uint32_t rec,
+                              fs_recording_info *info)
+{
+    wait_recording_ended(r, rec, info);
     fs_instance_info a, b;
     assert_int_equal(fs_engine_instance_info(e, id, &a), FS_OK);
     sleep_ms(50);
@@ -195,17 +217,11 @@ static void test_full_queue_stops_recording_not_simulation(void **st)
 {
     (void)st;
     char err[256];
-    fs_engine_config ec;
-    fs_engine_config_default(&ec);
-    ec.n_workers = 1;
-    fs_engine *e = fs_engine_create(&ec, err, sizeof err);
-    void *p = fw_params();
     fs_instance_options o;
     fs_instance_options_default(&o);
     o.rtf = 0; /* as fast as possible: far more records than the writer drains per 10 ms */
     fs_instance_id id;
-    assert_int_equal(fs_engine_create_instance(e, &fs_forwarder_model, p, &o, &id), FS_OK);
-    free(p);
+    fs_engine *e = engine_with_forwarder(&o, &id);
     fs_recorder_config rc;
     fs_recorder_config_default(&rc);
     rc.queue_bytes = 8192; /* a handful of forwarder states */
@@ -315,17 +331,11 @@ static void test_disk_full_stops_recording_not_simulation(void **st)
     lim.rlim_cur = 200000;
     signal(SIGXFSZ, SIG_IGN); /* writes past the limit fail with EFBIG instead */
     assert_int_equal(setrlimit(RLIMIT_FSIZE, &lim), 0);
-    fs_engine_config ec;
-    fs_engine_config_default(&ec);
-    ec.n_workers = 1;
-    fs_engine *e = fs_engine_create(&ec, err, sizeof err);
-    void *p = fw_params();
     fs_instance_options o;
     fs_instance_options_default(&o);
     o.rtf = 5;
     fs_instance_id id;
-    assert_int_equal(fs_engine_create_instance(e, &fs_forwarder_model, p, &o, &id), FS_OK);
-    free(p);
+    fs_engine *e = engine_with_forwarder(&o, &id);
     fs_recorder *r = fs_recorder_create(e, NULL, err, sizeof err);
     assert_int_equal(fs_engine_start(e), FS_OK);
     uint32_t rec;
@@ -393,16 +403,10 @@ static void test_destroyed_event_names_the_last_step(void **st)
 {
     (void)st;
     char err[256];
-    fs_engine_config ec;
-    fs_engine_config_default(&ec);
-    ec.n_workers = 1;
-    fs_engine *e = fs_engine_create(&ec, err, sizeof err);
-    void *p = fw_params();
     fs_instance_options o;
     fs_instance_options_default(&o);
     fs_instance_id id;
-    assert_int_equal(fs_engine_create_instance(e, &fs_forwarder_model, p, &o, &id), FS_OK);
-    free(p);
+    fs_engine *e = engine_with_forwarder(&o, &id);
     fs_recorder *r = fs_recorder_create(e, NULL, err, sizeof err);
     assert_non_null(r);
     assert_int_equal(fs_engine_start(e), FS_OK);
@@ -412,16 +416,7 @@ static void test_destroyed_event_names_the_last_step(void **st)
     sleep_ms(100);
     assert_int_equal(fs_engine_destroy_instance(e, id), FS_OK);
     fs_recording_info info = {.active = 1};
-    for (int i = 0; i < 5000 && info.active; i++) { /* ends by itself: all its instances gone */
-        fs_recording_info all[4];
-        size_t n = fs_recorder_list(r, all, 4);
-        info.active = 0;
-        for (size_t k = 0; k < n; k++)
-            if (all[k].id == rec)
-                info = all[k];
-        sleep_ms(2);
-    }
-    assert_false(info.active);
+    wait_recording_ended(r, rec, &info); /* ends by itself: all its instances gone */
     fs_recorder_destroy(r);
     fs_engine_destroy(e);
     destroyed_scan s = {0};
