@@ -2,6 +2,7 @@
 # soak-chunks.sh — a long soak in chunks that continue one heap series.
 #
 #   scripts/soak-chunks.sh BUILD start        start a fieldsimd of its own, in the background
+#                                             (DDS domain $SOAK_DOMAIN, default from the pid)
 #   scripts/soak-chunks.sh BUILD chunk SECS   one fieldsim-soak chunk against it (repeatable)
 #   scripts/soak-chunks.sh BUILD stop         stop that fieldsimd
 #
@@ -24,7 +25,7 @@ start)
         echo "soak-chunks: fieldsimd already running (pid $PID, port $PORT)"
         exit 0
     fi
-    DOMAIN=$((100 + $$ % 120))
+    DOMAIN=${SOAK_DOMAIN:-$((100 + $$ % 120))} # SOAK_DOMAIN: a domain id of your own
     setsid "$B/server/fieldsimd" --no-boot --port 0 --domain "$DOMAIN" >"$D/server.log" 2>&1 &
     PID=$!
     PORT=

@@ -14,6 +14,8 @@ target_include_directories(test_dds_pubq PRIVATE ${CMAKE_SOURCE_DIR}/server/dds)
 fs_unit_test(test_dds_freelists test_dds_freelists.c LIBS fs_dds fs_dds_client LABELS unit dds)
 target_include_directories(test_dds_freelists PRIVATE ${CMAKE_SOURCE_DIR}/server/dds
                                                       ${CMAKE_CURRENT_SOURCE_DIR})
+# ddsi_serdata.h (the receive path's constructor) pulls in ddsrt's GNU asm atomics.
+set_target_properties(test_dds_freelists PROPERTIES C_EXTENSIONS ON)
 set_tests_properties(test_dds_freelists PROPERTIES ENVIRONMENT "${FS_DDS_TEST_ENV}" TIMEOUT 60)
 
 fs_unit_test(test_dds_api test_dds_api.c LIBS fs_dds fs_dds_client LABELS unit threaded dds)
