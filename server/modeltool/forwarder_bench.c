@@ -165,16 +165,19 @@ int fw_verb_bench(fw_cli *c, int argc, char **argv)
         fs_fw_variant variant;
         fs_fw_control control;
         fs_fw_integrator integrator;
-    } runs[9] = {{FS_FW_3DOF, FS_FW_CTRL_SETPOINT, FS_FW_INTEGRATOR_FULL},
-                 {FS_FW_5DOF, FS_FW_CTRL_SETPOINT, FS_FW_INTEGRATOR_FULL},
-                 {FS_FW_6DOF, FS_FW_CTRL_SETPOINT, FS_FW_INTEGRATOR_FULL},
-                 {FS_FW_8DOF, FS_FW_CTRL_SETPOINT, FS_FW_INTEGRATOR_FULL},
-                 {FS_FW_8DOF, FS_FW_CTRL_JOYSTICK, FS_FW_INTEGRATOR_FULL},
-                 {FS_FW_8DOF, FS_FW_CTRL_HYDRAULIC, FS_FW_INTEGRATOR_FULL},
-                 {FS_FW_8DOF, FS_FW_CTRL_SETPOINT, FS_FW_INTEGRATOR_HELD},
-                 {FS_FW_8DOF, FS_FW_CTRL_JOYSTICK, FS_FW_INTEGRATOR_HELD},
-                 {FS_FW_8DOF, FS_FW_CTRL_HYDRAULIC, FS_FW_INTEGRATOR_HELD}};
-    int n_runs = 9;
+    } runs[12] = {{FS_FW_3DOF, FS_FW_CTRL_SETPOINT, FS_FW_INTEGRATOR_FULL},
+                  {FS_FW_5DOF, FS_FW_CTRL_SETPOINT, FS_FW_INTEGRATOR_FULL},
+                  {FS_FW_6DOF, FS_FW_CTRL_SETPOINT, FS_FW_INTEGRATOR_FULL},
+                  {FS_FW_8DOF, FS_FW_CTRL_SETPOINT, FS_FW_INTEGRATOR_FULL},
+                  {FS_FW_8DOF, FS_FW_CTRL_JOYSTICK, FS_FW_INTEGRATOR_FULL},
+                  {FS_FW_8DOF, FS_FW_CTRL_HYDRAULIC, FS_FW_INTEGRATOR_FULL},
+                  {FS_FW_8DOF, FS_FW_CTRL_SETPOINT, FS_FW_INTEGRATOR_HELD},
+                  {FS_FW_8DOF, FS_FW_CTRL_JOYSTICK, FS_FW_INTEGRATOR_HELD},
+                  {FS_FW_8DOF, FS_FW_CTRL_HYDRAULIC, FS_FW_INTEGRATOR_HELD},
+                  {FS_FW_8DOF, FS_FW_CTRL_SETPOINT, FS_FW_INTEGRATOR_MIDSTEP},
+                  {FS_FW_8DOF, FS_FW_CTRL_JOYSTICK, FS_FW_INTEGRATOR_MIDSTEP},
+                  {FS_FW_8DOF, FS_FW_CTRL_HYDRAULIC, FS_FW_INTEGRATOR_MIDSTEP}};
+    int n_runs = (int)(sizeof runs / sizeof runs[0]);
     if (only) {
         fs_fw_params tmp = c->p;
         char err[200];
@@ -199,6 +202,9 @@ int fw_verb_bench(fw_cli *c, int argc, char **argv)
     printf("%-8s %-10s %-10s %-10s %12s %14s %12s %8s\n", "variant", "control", "base",
            "integrator", "ns/step", "real-time x", "MuJoCo ns", "ratio");
     static const char *const ctrl[] = {"setpoint", "joystick", "hydraulic", "torque"};
+    static const char *const integ[] = {"full", "held", "midstep"};
+    fs_fw_params defaults;
+    fs_fw_params_default(&defaults);
     double aim_ns = NAN;
     for (int k = 0; k < n_runs; k++) {
         fs_fw_params p = c->p;
@@ -218,23 +224,24 @@ int fw_verb_bench(fw_cli *c, int argc, char **argv)
                 fprintf(stderr, "bench: MuJoCo comparison skipped: %s\n", err);
         }
         if (p.variant == FS_FW_8DOF && p.control == FS_FW_CTRL_HYDRAULIC &&
-            p.integrator == FS_FW_INTEGRATOR_FULL)
+            p.integrator == defaults.integrator)
             aim_ns = ns;
         printf("%-8s %-10s %-10s %-10s %12.0f %14.0f %12.0f %8.2f%s\n", fw_variant_name(p.variant),
                ctrl[p.control],
                p.compliant ? (p.base_mode == FS_FW_BASE_EXACT ? "exact" : "faithful") : "fixed",
-               p.integrator == FS_FW_INTEGRATOR_HELD ? "held" : "full", ns, dt * 1e9 / ns, mj,
-               ns / mj, fault ? "  (fault!)" : "");
+               integ[p.integrator], ns, dt * 1e9 / ns, mj, ns / mj, fault ? "  (fault!)" : "");
     }
     if (!isnan(aim_ns) && fabs(dt - 0.001) < 1e-12)
-        printf("aim: a complete 8-dof hydraulic step in <= 2 us at dt = 1 ms; "
-               "measured %.2f us: %s\n",
-               aim_ns / 1e3, aim_ns <= 2000 ? "met" : "NOT met");
+        printf("aim: a complete 8-dof hydraulic step (default integrator, %s) in <= 1.0 us "
+               "at dt = 1 ms; measured %.2f us: %s\n",
+               integ[defaults.integrator], aim_ns / 1e3, aim_ns <= 1000 ? "met" : "NOT met");
     printf("ratio = our ns per step / MuJoCo ns per step. MuJoCo steps the rigid chain with\n"
            "its passive joint springs as tires and as the set-point PD law (gravity\n"
            "feed-forward as a constant applied force); it has no hydraulics: for the\n"
            "joystick and hydraulic rows it runs the same set-point scenario.\n"
-           "integrator: full = M and its factor at every RK stage (the default); held =\n"
-           "--set integrator=held, M once per step at the mid-step pose (docs/models.md F8).\n");
+           "integrator (docs/models.md F8): full = M, its factor and the bias V + G at\n"
+           "every RK stage; held = M once per step at the mid-step pose; midstep = M and\n"
+           "V + G once per step at the mid-step state (contacts, controller, cylinders\n"
+           "and pressures at every stage).\n");
     return 0;
 }

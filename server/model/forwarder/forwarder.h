@@ -43,6 +43,10 @@ typedef struct fs_fw_state {
     uint64_t steps;
     double q[FS_FW_NMAX]; /* [z, qx, qy,] q1..q_n_arm */
     double qd[FS_FW_NMAX];
+    /* q̈ of the last step's last stage (0 after init): the midstep
+     * integrator's prediction of the next step's mid-step state
+     * (docs/models.md F8); the other integrators only keep it. */
+    double qdd[FS_FW_NMAX];
     double pr[6];             /* chamber pressures A, B per actuator [Pa] */
     double spool[3];          /* spool positions [-1, 1] */
     double qs[3], qs_rate[3]; /* set-point and its rate (swing, boom, stick) */

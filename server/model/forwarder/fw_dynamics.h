@@ -92,7 +92,8 @@ static inline void fs_fw_base_rotation(double cx, double sx, double cy, double s
 
 typedef struct fs_fw_eval_cache {
     int valid; /* 0: empty (set by the caller); 1: q, kin, L hold; 2: q and kin hold, L is
-                  the factor at a held pose (fs_fw_eval_hold); -1: M failed */
+                  the factor at a held pose (fs_fw_eval_hold); 3: as 2, and hb is the bias
+                  V + G at a held state (fs_fw_eval_hold_bias); -1: M failed */
     double q[FS_FW_NMAX];
     fs_fw_kin kin;
     double L[FS_FW_NMAX * FS_FW_NMAX], inv[FS_FW_NMAX]; /* Cholesky factor, 1/L_ii */
@@ -101,6 +102,7 @@ typedef struct fs_fw_eval_cache {
      * configurations within 1/16 rad (the RKN/RK4 stages of one step) get
      * theirs by the angle-sum formulas from it, to round-off. */
     double ta[FS_CHAIN_MAX_LINKS + 2], ca[FS_CHAIN_MAX_LINKS + 2], sa[FS_CHAIN_MAX_LINKS + 2];
+    double hb[FS_FW_NMAX]; /* valid = 3: the held bias V + G (with joint friction) */
 } fs_fw_eval_cache;
 
 /* cos and sin of arm joint i at angle qi from the trig anchor of a cache
@@ -118,6 +120,13 @@ const fs_fw_kin *fs_fw_eval_at(const fs_fw_mech *m, fs_fw_eval_cache *c, const d
  * emptied again (kinematics still follow q; qm also anchors the trig).
  * Returns 0, or -1 if M is not positive definite at qm. */
 int fs_fw_eval_hold(const fs_fw_mech *m, fs_fw_eval_cache *c, const double *qm);
+
+/* fs_fw_eval_hold, and also the bias V + G (with joint friction) at the
+ * state (qm, qdm), held for every fs_fw_forward_dynamics_cached until the
+ * cache is emptied: the forward dynamics then solve M(qm) q̈ = T − h(qm, qdm)
+ * with only T following the stage. Returns 0, or -1 as fs_fw_eval_hold. */
+int fs_fw_eval_hold_bias(const fs_fw_mech *m, fs_fw_eval_cache *c, const double *qm,
+                         const double *qdm);
 
 int fs_fw_forward_dynamics_cached(const fs_fw_mech *m, fs_fw_eval_cache *c, const double *q,
                                   const double *qd, const double *T, double *qdd);

@@ -621,7 +621,7 @@ static void chol_solve(int n, const double *L, const double *inv, const double *
 const fs_fw_kin *fs_fw_eval_at(const fs_fw_mech *m, fs_fw_eval_cache *c, const double *q)
 {
     const int n = m->n;
-    if (c->valid == 2) {
+    if (c->valid >= 2) {
         /* M held: the kinematics follow q, from the held pose's trig anchor. */
         if (memcmp(c->q, q, sizeof(double) * (size_t)n) != 0) {
             kin_fill(m, q, &c->kin, c, 0);
@@ -655,6 +655,16 @@ int fs_fw_eval_hold(const fs_fw_mech *m, fs_fw_eval_cache *c, const double *qm)
     return 0;
 }
 
+int fs_fw_eval_hold_bias(const fs_fw_mech *m, fs_fw_eval_cache *c, const double *qm,
+                         const double *qdm)
+{
+    if (fs_fw_eval_hold(m, c, qm) != 0)
+        return -1;
+    bias(m, &c->kin, qdm, c->hb); /* c->kin is still the held pose's */
+    c->valid = 3;
+    return 0;
+}
+
 int fs_fw_forward_dynamics_cached(const fs_fw_mech *m, fs_fw_eval_cache *c, const double *q,
                                   const double *qd, const double *T, double *qdd)
 {
@@ -662,9 +672,13 @@ int fs_fw_forward_dynamics_cached(const fs_fw_mech *m, fs_fw_eval_cache *c, cons
     if (!fs_fw_eval_at(m, c, q))
         return -1;
     double h[FS_FW_NMAX], b[FS_FW_NMAX];
-    bias(m, &c->kin, qd, h);
+    const double *hq = c->hb;
+    if (c->valid != 3) {
+        bias(m, &c->kin, qd, h);
+        hq = h;
+    }
     for (int i = 0; i < n; i++)
-        b[i] = T[i] - h[i];
+        b[i] = T[i] - hq[i];
     chol_solve(n, c->L, c->inv, b, qdd);
     return 0;
 }

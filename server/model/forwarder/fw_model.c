@@ -203,8 +203,9 @@ typedef struct step_ctx {
     double torque[3]; /* torque mode, sanitized */
     double spool_cmd[3];
     int fault;
-    int faulted; /* an injected fault is active (fw_faults.h) */
-    int tools;   /* evaluate the tool contacts in this step's stages */
+    int faulted;            /* an injected fault is active (fw_faults.h) */
+    int tools;              /* evaluate the tool contacts in this step's stages */
+    double qdd[FS_FW_NMAX]; /* q̈ of the latest stage (the last one's is kept: fs_fw_state.qdd) */
     fs_fw_eval_cache cache;
 } step_ctx;
 
@@ -265,6 +266,7 @@ static void accel(void *vctx, double t, const double *q, const double *qd, doubl
         for (int i = 0; i < c->p->n; i++)
             qdd[i] = 0.0;
     }
+    memcpy(c->qdd, qdd, sizeof(double) * (size_t)c->p->n);
 }
 
 /* Hydraulic mode: y = [q (n), q̇ (n), pressures (6), spools (3)]. kin: the
@@ -303,6 +305,7 @@ static void hyd_deriv(void *vctx, double t, const double *y, double *yd)
         for (int i = 0; i < n; i++)
             yd[n + i] = 0.0;
     }
+    memcpy(c->qdd, yd + n, sizeof(double) * (size_t)n);
     if (c->faulted) {
         const fs_fw_faults *f = &c->s->faults;
         double ps[3];
@@ -444,21 +447,46 @@ static void end_of_step(step_ctx *c, fs_fw_state *s, double dt)
         s->overturned = 1;
 }
 
-/* The held integrator (fs_fw_integrator): M and its factor for the coming
- * step of length h at the predicted mid-step pose q + (h/2) q̇. Holding M
- * over the step is the midpoint rule for it: RK4's stage weights cancel
- * its linear drift within the step, so the error is second order in h and
- * the accuracy budget in docs/models.md F8 holds it against the full
- * integrator. A failed factor marks the step's fault, as a failed stage
- * does. */
-static void hold_mass_matrix(step_ctx *c, const double *q, const double *qd, double h)
+/* The held integrators (fs_fw_integrator, docs/models.md F8), before a step
+ * (or hydraulic sub-step) of length h from (q, q̇) with qdd the last stage's
+ * q̈ of the step before:
+ *   held: M and its factor at the predicted mid-step pose q + (h/2) q̇;
+ *   midstep: M, its factor and the bias V + G at the predicted mid-step
+ *     state q + (h/2) q̇ + (h²/8) q̈, q̇ + (h/2) q̈ — in set-point, joystick
+ *     and torque mode; in hydraulic mode as held (below).
+ * Holding a smooth term at the mid-step is the midpoint rule for it: RK4's
+ * and RKN's stage weights are symmetric about the mid-step, so its linear
+ * drift within the step cancels and the error is second order in h, not
+ * fourth. The prediction must itself be within O(h²) of the mid-step
+ * state: q + (h/2) q̇ is; for the velocities in V, q̇ alone is not (it is
+ * O(h) off, which would make the method first order), q̇ + (h/2) q̈ is,
+ * with q̈ of the last stage of the step before (within O(h) of q̈ now; 0
+ * after an init, which costs one step's O(h²) once).
+ * Hydraulic mode holds M only: there the oil columns and the pistons' end
+ * stops change the joint velocities within a step faster than any
+ * prediction from the step's start follows, and a held V missed the budget
+ * by more than ten times (docs/models.md F8). A failed factor marks the
+ * step's fault, as a failed stage does. */
+static void hold_rigid_terms(step_ctx *c, const double *q, const double *qd, const double *qdd,
+                             double h)
 {
-    if (c->p->integrator != FS_FW_INTEGRATOR_HELD)
+    const fs_fw_params *p = c->p;
+    if (p->integrator == FS_FW_INTEGRATOR_FULL)
         return;
-    double qm[FS_FW_NMAX];
-    for (int i = 0; i < c->p->n; i++)
-        qm[i] = q[i] + 0.5 * h * qd[i];
-    if (fs_fw_eval_hold(c->m, &c->cache, qm) != 0)
+    double qm[FS_FW_NMAX], qdm[FS_FW_NMAX];
+    int rc;
+    if (p->integrator == FS_FW_INTEGRATOR_HELD || p->control == FS_FW_CTRL_HYDRAULIC) {
+        for (int i = 0; i < p->n; i++)
+            qm[i] = q[i] + 0.5 * h * qd[i];
+        rc = fs_fw_eval_hold(c->m, &c->cache, qm);
+    } else {
+        for (int i = 0; i < p->n; i++) {
+            qm[i] = q[i] + 0.5 * h * qd[i] + 0.125 * h * h * qdd[i];
+            qdm[i] = qd[i] + 0.5 * h * qdd[i];
+        }
+        rc = fs_fw_eval_hold_bias(c->m, &c->cache, qm, qdm);
+    }
+    if (rc != 0)
         c->fault = 1;
 }
 
@@ -495,6 +523,7 @@ void fs_fw_step(const fs_fw_params *p, fs_fw_state *s, const fs_fw_command *cmd,
     step_ctx c;
     c.p = p, c.m = m, c.s = s, c.fault = 0, c.cache.valid = 0;
     c.faulted = fs_fw_faults_any(&s->faults);
+    memcpy(c.qdd, s->qdd, sizeof c.qdd);
     double qs_before[3] = {s->qs[0], s->qs[1], s->qs[2]};
     /* The tool contacts are exactly zero while no tool point is in the
      * ground; skip them when none can get there within this step: from
@@ -558,7 +587,7 @@ void fs_fw_step(const fs_fw_params *p, fs_fw_state *s, const fs_fw_command *cmd,
             nsub = 1;
         const double h = dt / nsub;
         for (int k = 0; k < nsub; k++) {
-            hold_mass_matrix(&c, y, y + n, h);
+            hold_rigid_terms(&c, y, y + n, c.qdd, h);
             fs_rk4_step(hyd_deriv, &c, 2 * n + 9, s->t + k * h, h, y);
         }
         memcpy(s->q, y, sizeof(double) * (size_t)n);
@@ -567,9 +596,10 @@ void fs_fw_step(const fs_fw_params *p, fs_fw_state *s, const fs_fw_command *cmd,
         memcpy(s->spool, y + 2 * n + 6, sizeof s->spool);
     } else {
         /* RKN4 (Eq. 6.1–6.7); the control law is re-evaluated at every stage. */
-        hold_mass_matrix(&c, s->q, s->qd, dt);
+        hold_rigid_terms(&c, s->q, s->qd, c.qdd, dt);
         fs_rkn4_step(accel, &c, n, s->t, dt, s->q, s->qd);
     }
+    memcpy(s->qdd, c.qdd, sizeof(double) * (size_t)n);
     /* A step that fails (M not positive definite) or leaves the numbers
      * finite no more is undone: the state keeps its last good values and
      * says so in `fault` until a reset. */
