@@ -84,6 +84,9 @@ static void config_resolve(fs_engine_config *c)
         c->max_backlog = 10;
     if (c->afap_slice_s == 0)
         c->afap_slice_s = 0.0005;
+    c->pin_workers = c->pin_workers != 0;
+    c->private_params = c->private_params != 0;
+    c->ungrouped = c->ungrouped != 0;
 }
 
 fs_engine *fs_engine_create(const fs_engine_config *config, char *err, size_t errlen)
@@ -120,6 +123,7 @@ fs_engine *fs_engine_create(const fs_engine_config *config, char *err, size_t er
     pthread_rwlock_init(&e->reg_lock, NULL);
     pthread_rwlock_init(&e->ls_lock, NULL);
     pthread_mutex_init(&e->cost_mu, NULL);
+    pthread_mutex_init(&e->params_mu, NULL);
     e->slots = calloc(c.max_instances, sizeof *e->slots);
     e->slot_gen = calloc(c.max_instances, sizeof *e->slot_gen);
     e->listeners = calloc(c.max_listeners, sizeof *e->listeners);
@@ -198,6 +202,7 @@ void fs_engine_destroy(fs_engine *e)
     free(e->slot_gen);
     free(e->slots);
     pthread_mutex_destroy(&e->cost_mu);
+    pthread_mutex_destroy(&e->params_mu);
     pthread_rwlock_destroy(&e->ls_lock);
     pthread_rwlock_destroy(&e->reg_lock);
     pthread_mutex_destroy(&e->ctl_mu);
@@ -254,14 +259,14 @@ static int options_valid(fs_instance_options *o)
             o->lockstep_fallback == FS_LOCKSTEP_FALLBACK_PAUSE);
 }
 
-/* One block per instance: the struct, then params, state, initial state,
+/* One block per instance: the struct, then state, initial state,
  * observation, snapshot observation, snapshot state and command (for the
- * hold), the worker's hold scratch and the mailbox slots, 64-byte aligned. */
-static fs_instance *instance_alloc(const fs_model *m, const void *params,
+ * hold), the worker's hold scratch and the mailbox slots, 64-byte aligned.
+ * The params are the shared copy `pb` (params.c). */
+static fs_instance *instance_alloc(const fs_model *m, fs_params_block *pb,
                                    const fs_instance_options *o)
 {
-    size_t off_params = ALIGN64(sizeof(fs_instance));
-    size_t off_state = off_params + ALIGN64(m->params_size);
+    size_t off_state = ALIGN64(sizeof(fs_instance));
     size_t off_state0 = off_state + ALIGN64(m->state_size);
     size_t off_obs = off_state0 + ALIGN64(m->state_size);
     size_t off_snap = off_obs + ALIGN64(m->obs_size);
@@ -283,7 +288,8 @@ static fs_instance *instance_alloc(const fs_model *m, const void *params,
     in->dt = o->dt;
     in->require_lease = o->require_lease;
     in->memory_bytes = total;
-    in->params = block + off_params;
+    in->pblock = pb;
+    in->params = pb->data;
     in->state = block + off_state;
     in->state0 = block + off_state0;
     in->obs = block + off_obs;
@@ -291,7 +297,6 @@ static fs_instance *instance_alloc(const fs_model *m, const void *params,
     in->snap_state = block + off_snap_state;
     in->snap_cmd = block + off_snap_cmd;
     in->hold_cmd = block + off_hold_cmd;
-    memcpy(in->params, params, m->params_size);
     if (o->initial_state)
         memcpy(in->state0, o->initial_state, m->state_size);
     else
@@ -339,11 +344,13 @@ static void calibrate_cost(fs_instance *in)
     atomic_compare_exchange_strong(&in->cost_entry->cost_ns, &zero, cost > 0 ? cost : 1);
 }
 
-static void instance_free(fs_instance *in)
+static void instance_free(fs_engine *e, fs_instance *in)
 {
+    fs_params_block *pb = in->pblock;
     pthread_mutex_destroy(&in->mu);
     pthread_mutex_destroy(&in->snap_mu);
     free(in);
+    fs_params_release(e, pb);
 }
 
 /* Least estimated load; ties go to the worker with fewer instances. */
@@ -380,10 +387,14 @@ int fs_engine_create_instance(fs_engine *e, const fs_model *model, const void *p
         fs_instance_options_default(&o);
     if (!options_valid(&o))
         return FS_EINVAL;
-    fs_instance *in = instance_alloc(model, params, &o);
-    if (!in)
+    fs_params_block *pb = fs_params_acquire(e, model, params);
+    fs_instance *in = pb ? instance_alloc(model, pb, &o) : NULL;
+    if (!in) {
+        fs_params_release(e, pb);
         return FS_ENOMEM;
+    }
     in->cost_entry = fs_model_cost_entry(e, model);
+    in->model_ord = in->cost_entry ? (unsigned)(in->cost_entry - e->costs) : FS_MAX_MODELS;
     calibrate_cost(in);
     if (o.start_state) /* after the calibration, which restores state0 */
         memcpy(in->state, o.start_state, model->state_size);
@@ -407,7 +418,7 @@ int fs_engine_create_instance(fs_engine *e, const fs_model *model, const void *p
     if (slot == e->cfg.max_instances) {
         pthread_rwlock_unlock(&e->reg_lock);
         pthread_mutex_unlock(&e->ctl_mu);
-        instance_free(in);
+        instance_free(e, in);
         return FS_EFULL;
     }
     in->id = make_id(e, slot);
@@ -476,7 +487,7 @@ int fs_engine_destroy_instance(fs_engine *e, fs_instance_id id)
     fs_instance_info info;
     fs_instance_fill_info(in, &info);
     deliver(e, FS_EVENT_DESTROYED, &info);
-    instance_free(in);
+    instance_free(e, in);
     return FS_OK;
 }
 

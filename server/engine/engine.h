@@ -28,9 +28,11 @@
  *
  * Ownership
  *   - fs_engine_create_instance() COPIES the params block (model->params_size
- *     bytes); the caller may free its block as soon as the call returns. The
- *     engine frees its copy on destroy. (Copying keeps lifetimes trivial; a
- *     params block is a few kB and is reported in memory_bytes.)
+ *     bytes); the caller may free its block as soon as the call returns.
+ *     Instances of one model created with byte-identical params share one
+ *     immutable engine copy (the forwarder's is 20 kB: a private copy each
+ *     would keep every step's params out of the caches); the engine frees it
+ *     with the last of them. memory_bytes counts each instance's share.
  *   - `const fs_model *` descriptors must outlive the engine (they are static
  *     `const fs_model fs_forwarder_model` etc.).
  *   - Records passed to listeners point into engine memory valid only for the
@@ -106,6 +108,23 @@ typedef struct fs_engine_config {
      * delay a deadline (needs CAP_SYS_NICE; fs_engine_start returns FS_EPERM
      * otherwise). The kernel's RT throttling still leaves other processes 5 %. */
     int rt_priority;
+    /* Nonzero: pin worker i to the i-th CPU (wrapping) of the affinity set
+     * the process has when fs_engine_start is called, so a worker's instances
+     * stay in one core's caches and two workers never share a core. 0 =
+     * leave placement to the kernel (DEFAULT). fs_worker_info.cpu says where
+     * each worker went. Threads the process starts later (transports) keep
+     * the whole set. */
+    int pin_workers;
+    /* For comparison runs only (the defaults are what the engine is tuned
+     * for): nonzero = each instance keeps its own params copy instead of
+     * sharing one immutable copy with every instance created with identical
+     * params of the same model ... */
+    int private_params;
+    /* ... and nonzero = a worker steps its instances in the order they
+     * arrived instead of grouped by machine and params (then by id). Either
+     * way every instance is stepped once per deadline and results are the
+     * same: instances are independent. */
+    int ungrouped;
 } fs_engine_config;
 
 /* Fill with the defaults above (all zeros means the same). */
@@ -418,7 +437,7 @@ struct fs_instance_info {
     uint64_t slips;      /* times the backlog exceeded max_backlog and pacing skipped ahead */
     double slipped_s;    /* total wall time skipped by slips */
     double step_cost_s;  /* smoothed wall cost of one model step (EWMA) */
-    size_t memory_bytes; /* everything allocated for this instance */
+    size_t memory_bytes; /* its own block plus its share of a shared params copy */
 };
 
 /* Info of one instance. FS_OK or FS_ENOINST. */
@@ -436,6 +455,7 @@ typedef struct fs_worker_info {
     double worst_lateness_s;
     uint64_t slips;
     uint64_t passes; /* scheduling passes (wake-ups) */
+    int cpu;         /* the CPU it is pinned to (pin_workers), -1 = not pinned */
 } fs_worker_info;
 
 /* FS_OK or FS_EINVAL (index out of range). */

@@ -84,14 +84,30 @@ typedef struct fs_instance_stats {
     atomic_uint_least64_t held_since_step, holds; /* step the hold took effect; count */
 } fs_instance_stats;
 
+/* One immutable params copy, shared by every instance of `model` created
+ * with byte-identical params (unless config.private_params). Listed in
+ * e->params_list; created, found and released under e->params_mu. */
+typedef struct fs_params_block {
+    struct fs_params_block *next;
+    const fs_model *model;
+    uint64_t hash;       /* FNV-1a of the bytes: cheap refusal before memcmp */
+    unsigned serial;     /* creation order: the workers' grouping key */
+    atomic_uint sharers; /* instances using it (read without the lock for memory_bytes) */
+    size_t bytes;        /* the whole allocation */
+    void *data;          /* model->params_size bytes, 64-byte aligned, inside this block */
+} fs_params_block;
+
 typedef struct fs_instance {
     fs_instance_id id;
     const fs_model *model;
+    fs_params_block *pblock; /* in->params == pblock->data */
+    unsigned model_ord;      /* the model's index in e->costs: the first grouping key */
     unsigned worker;
     double dt;
     int require_lease;
     size_t memory_bytes;
-    void *params, *state, *state0, *obs, *snap_obs;
+    const void *params; /* pblock->data: shared, never written after create */
+    void *state, *state0, *obs, *snap_obs;
 
     pthread_mutex_t mu;          /* producers and control threads; never the worker */
     fs_mailbox mbox;             /* posts under mu; the worker takes */
@@ -124,8 +140,11 @@ typedef struct fs_worker {
     pthread_t thread;
     int thread_started;
     atomic_int stop;
+    atomic_int cpu; /* pinned to this CPU, -1 = not pinned (set by fs_worker_start) */
 
-    fs_instance **list; /* the instances it steps (worker-owned) */
+    /* The instances it steps (worker-owned), in stepping order: grouped by
+     * (model_ord, params serial, id), or arrival order when ungrouped. */
+    fs_instance **list;
     unsigned n;
     fs_instance **greedy; /* scratch: rtf-0 and step-batch instances of this pass */
 
@@ -175,6 +194,10 @@ struct fs_engine {
     pthread_mutex_t cost_mu;
     fs_model_cost costs[FS_MAX_MODELS];
 
+    pthread_mutex_t params_mu; /* params_list; a leaf lock, taken alone */
+    fs_params_block *params_list;
+    unsigned params_serial;
+
     atomic_uint_least64_t hold_counts[FS_HOLD_N];
 };
 
@@ -222,6 +245,13 @@ void fs_hold_request(struct fs_engine *e, fs_instance *in, int reason, uint64_t 
 
 /* fault.c: apply the faults posted since the last boundary (worker). */
 void fs_fault_poll(fs_instance *in);
+
+/* params.c: the shared params copy for `params` of model m (found or made;
+ * the caller's instance becomes one of its sharers), or NULL out of memory.
+ * Control threads. */
+fs_params_block *fs_params_acquire(struct fs_engine *e, const fs_model *m, const void *params);
+/* The instance using it is gone; frees it with the last sharer. */
+void fs_params_release(struct fs_engine *e, fs_params_block *b);
 
 /* stats.c */
 void fs_instance_fill_info(const fs_instance *in, fs_instance_info *out);

@@ -40,7 +40,8 @@ void fs_instance_fill_info(const fs_instance *in, fs_instance_info *o)
     o->slips = LOAD(m->st.slips);
     o->slipped_s = (double)LOAD(m->st.slipped_ns) * 1e-9;
     o->step_cost_s = (double)LOAD(m->st.cost_ns) * 1e-9;
-    o->memory_bytes = in->memory_bytes;
+    unsigned sharers = LOAD(in->pblock->sharers);
+    o->memory_bytes = in->memory_bytes + in->pblock->bytes / (sharers ? sharers : 1);
 }
 
 int fs_engine_worker_info(fs_engine *e, unsigned index, fs_worker_info *o)
@@ -56,6 +57,7 @@ int fs_engine_worker_info(fs_engine *e, unsigned index, fs_worker_info *o)
     o->worst_lateness_s = (double)LOAD(w->worst_late_ns) * 1e-9;
     o->slips = LOAD(w->slips);
     o->passes = LOAD(w->passes);
+    o->cpu = LOAD(w->cpu);
     return FS_OK;
 }
 

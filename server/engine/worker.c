@@ -419,21 +419,60 @@ static void run_greedy(fs_worker *w, int64_t *now, pass_ctx *p)
         p->wake = *now;
 }
 
+/* The stepping order: one machine's instances back to back, those sharing
+ * a params copy together, then by id (deterministic: the keys are creation
+ * orders, not addresses). Consecutive steps then run the same model code
+ * over the same params, which stay in L1/L2 instead of being evicted by the
+ * other machine's on every other instance. */
+static int steps_before(const fs_instance *a, const fs_instance *b)
+{
+    if (a->model_ord != b->model_ord)
+        return a->model_ord < b->model_ord;
+    if (a->pblock->serial != b->pblock->serial)
+        return a->pblock->serial < b->pblock->serial;
+    return a->id < b->id;
+}
+
+static void list_insert(fs_worker *w, fs_instance *in)
+{
+    unsigned at = w->n;
+    if (!w->e->cfg.ungrouped) { /* binary search for the first that steps after it */
+        unsigned lo = 0, hi = w->n;
+        while (lo < hi) {
+            unsigned mid = lo + (hi - lo) / 2;
+            if (steps_before(w->list[mid], in))
+                lo = mid + 1;
+            else
+                hi = mid;
+        }
+        at = lo;
+    }
+    memmove(&w->list[at + 1], &w->list[at], (w->n - at) * sizeof *w->list);
+    w->list[at] = in;
+    w->n++;
+}
+
+static void list_remove(fs_worker *w, const fs_instance *in)
+{
+    for (unsigned j = 0; j < w->n; j++) {
+        if (w->list[j] == in) { /* keep the order of the others */
+            memmove(&w->list[j], &w->list[j + 1], (w->n - j - 1) * sizeof *w->list);
+            w->n--;
+            return;
+        }
+    }
+}
+
 void fs_worker_apply_inbox(fs_worker *w, int64_t now)
 {
     for (unsigned i = 0; i < w->n_add; i++) {
         fs_instance *in = w->add_q[i];
         fs_instance_rebase(in, now);
-        w->list[w->n++] = in;
+        list_insert(w, in);
     }
     for (unsigned i = 0; i < w->n_del; i++) {
         fs_instance *in = w->del_q[i];
-        for (unsigned j = 0; j < w->n; j++) {
-            if (w->list[j] == in) {
-                w->list[j] = w->list[--w->n];
-                break;
-            }
-        }
+        list_remove(w, in);
         atomic_store_explicit(&in->unlinked, 1, memory_order_release);
     }
     w->n_add = w->n_del = 0;
@@ -535,6 +574,7 @@ int fs_worker_init(fs_worker *w, struct fs_engine *e, unsigned index)
     memset(w, 0, sizeof *w);
     w->e = e;
     w->index = index;
+    atomic_store(&w->cpu, -1);
     pthread_mutex_init(&w->inbox_mu, NULL);
     sem_init(&w->wake, 0, 0);
     unsigned cap = e->cfg.max_instances;
@@ -559,12 +599,37 @@ void fs_worker_fini(fs_worker *w)
     }
 }
 
+/* pin_workers: the index-th CPU (wrapping) of the calling thread's affinity
+ * set, or -1 when the set cannot be read. */
+static int pick_cpu(unsigned index)
+{
+    cpu_set_t set;
+    if (sched_getaffinity(0, sizeof set, &set) != 0)
+        return -1;
+    int n = CPU_COUNT(&set);
+    if (n <= 0)
+        return -1;
+    int want = (int)(index % (unsigned)n);
+    for (int c = 0; c < CPU_SETSIZE; c++)
+        if (CPU_ISSET(c, &set) && want-- == 0)
+            return c;
+    return -1;
+}
+
 /* Returns 0 or an errno value (EPERM: real-time scheduling refused). */
 int fs_worker_start(fs_worker *w)
 {
     atomic_store(&w->stop, 0);
     pthread_attr_t attr;
     pthread_attr_init(&attr);
+    int cpu = w->e->cfg.pin_workers ? pick_cpu(w->index) : -1;
+    if (cpu >= 0) {
+        cpu_set_t one;
+        CPU_ZERO(&one);
+        CPU_SET(cpu, &one);
+        pthread_attr_setaffinity_np(&attr, sizeof one, &one);
+    }
+    atomic_store(&w->cpu, cpu);
     if (w->e->cfg.rt_priority > 0) {
         struct sched_param sp = {.sched_priority = w->e->cfg.rt_priority};
         pthread_attr_setinheritsched(&attr, PTHREAD_EXPLICIT_SCHED);

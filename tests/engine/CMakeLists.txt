@@ -6,7 +6,7 @@ target_include_directories(fs_toy_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 fs_unit_test(test_engine_mailbox test_engine_mailbox.c LIBS fs_engine LABELS unit)
 target_include_directories(test_engine_mailbox PRIVATE ${CMAKE_SOURCE_DIR}/server/engine)
-foreach(t time commands lifecycle overload)
+foreach(t time commands lifecycle overload layout)
   fs_unit_test(test_engine_${t} test_engine_${t}.c LIBS fs_engine fs_toy_model LABELS unit threaded)
 endforeach()
 

@@ -7,6 +7,16 @@
  *                         [--search] [--seconds S] [--workers W] [--publish-hz HZ]
  *                         [--max-late 0.001] [--net] [--idle] [--rt PRIO]
  *                         [--lockstep ROUNDS] [--record HZ] [--dds] [--dds-reader]
+ *                         [--rtf F] [--batch ROUNDS] [--pin] [--private-params]
+ *                         [--ungrouped]
+ *
+ * --rtf F: instances at real-time factor F (under callgrind, F = 0.01 keeps
+ * a slowed worker on its deadlines; scale --publish-hz with it).
+ * --batch ROUNDS: no pacing: ROUNDS times, one step for every (paused)
+ * instance, then wait until all are done; prints the CPU per instance-step.
+ * Each such step ends a batch and is therefore published.
+ * --pin, --private-params, --ungrouped: fs_engine_config.pin_workers,
+ * .private_params, .ungrouped (the last two to compare with the defaults).
  *
  * --lockstep: in-process lock-step round trip — a controller thread asks one
  * lock-step instance for 1 step and waits until the listener has the state
@@ -62,7 +72,8 @@ typedef struct bench_opts {
     unsigned instances, workers;
     double seconds, publish_hz, max_late;
     int search, idle, rt;
-    unsigned lockstep_rounds;
+    unsigned lockstep_rounds, batch_rounds;
+    int pin, private_params, ungrouped;
     double record_hz; /* < 0: not recording */
     int dds, dds_reader;
 } bench_opts;
@@ -74,6 +85,7 @@ typedef struct machine {
 
 static machine machines[3];
 static unsigned n_machines;
+static double alone_cost_s[3]; /* each machine's step measured alone (step_cost_s) */
 
 /* The no-op listener does what a transport would do at minimum: copy the
  * record into its own buffer. */
@@ -229,6 +241,11 @@ typedef struct totals {
     uint64_t steps, late, slips, pubs;
     double worst;
     size_t memory;
+    /* Per machine (index into machines[]): the engine's smoothed in-engine
+     * wall cost of one step (fs_instance_info.step_cost_s), summed, and how
+     * many instances it is summed over. */
+    double engine_cost_s[3];
+    unsigned engine_cost_n[3];
 } totals;
 
 static totals sum(fs_engine *e, fs_instance_info *buf, size_t cap)
@@ -245,6 +262,12 @@ static totals sum(fs_engine *e, fs_instance_info *buf, size_t cap)
         t.memory += buf[i].memory_bytes;
         if (buf[i].worst_lateness_s > t.worst)
             t.worst = buf[i].worst_lateness_s;
+        for (unsigned k = 0; k < n_machines; k++) {
+            if (buf[i].model == machines[k].model && buf[i].step_cost_s > 0) {
+                t.engine_cost_s[k] += buf[i].step_cost_s;
+                t.engine_cost_n[k]++;
+            }
+        }
     }
     return t;
 }
@@ -258,6 +281,7 @@ typedef struct run_result {
         dds_cpu_ns; /* --dds: publications through the DDS listener, their cost */
     double seconds;
     unsigned workers;
+    totals end; /* the counters at the end of the run (engine step costs) */
 } run_result;
 
 /* The platform floor: a bare thread with the workers' scheduling class that
@@ -317,11 +341,16 @@ static void probe_stop(probe *p)
 static fs_instance_id *ids;
 static unsigned n_ids;
 
+static double run_rtf = 1.0; /* --rtf */
+static int run_paused;       /* --batch: instances created paused */
+
 static int grow_to(fs_engine *e, unsigned n, double publish_hz)
 {
     fs_instance_options o;
     fs_instance_options_default(&o);
     o.publish_hz = publish_hz;
+    o.rtf = run_rtf;
+    o.start_paused = run_paused;
     while (n_ids < n) {
         const machine *m = &machines[n_ids % n_machines];
         if (fs_engine_create_instance(e, m->model, m->params, &o, &ids[n_ids]) != FS_OK)
@@ -362,6 +391,7 @@ static run_result measure(fs_engine *e, const bench_opts *o, fs_instance_info *b
     r.pubs_per_s = (double)(b.pubs - a.pubs) / (t1 - t0);
     r.seconds = t1 - t0;
     r.workers = fs_engine_n_workers(e);
+    r.end = b;
     return r;
 }
 
@@ -370,9 +400,20 @@ static void print_run(const run_result *r)
     printf("  %5u instances: %9.0f steps/s (%.3f of 1 kHz x N), late %.4f %%, slips %llu, "
            "worst lateness %.2f ms (since start), pub %.0f/s, CPU %.2f cores | "
            "host floor: bare 1 kHz thread late %.4f %%, worst %.2f ms\n",
-           r->n, r->steps_per_s, r->steps_per_s / (1000.0 * r->n), 100.0 * r->late_frac,
+           r->n, r->steps_per_s, r->steps_per_s / (1000.0 * run_rtf * r->n), 100.0 * r->late_frac,
            (unsigned long long)r->slips, r->worst_s * 1e3, r->pubs_per_s, r->cpu_frac,
            100.0 * r->probe_late_frac, r->probe_worst_s * 1e3);
+    /* What one instance-step costs the process (all threads' CPU over all
+     * steps: model, engine, publication, listener, probe), and the step's
+     * wall cost as the engine times it in place (cache as the worker leaves
+     * it, clock read included) beside the same model stepped alone. */
+    printf("  CPU per instance-step %.0f ns",
+           r->steps_per_s > 0 ? r->cpu_frac * 1e9 / r->steps_per_s : 0.0);
+    for (unsigned k = 0; k < n_machines; k++)
+        if (r->end.engine_cost_n[k])
+            printf("; %s step in the engine %.2f us (alone %.2f us)", machines[k].model->name,
+                   r->end.engine_cost_s[k] / r->end.engine_cost_n[k] * 1e6, alone_cost_s[k] * 1e6);
+    printf("\n");
     if (r->dds_writes)
         printf("  DDS state writes on the workers: %llu (%.0f/s), per write mean %.2f us, "
                "p50 <= %.0f us, p99 <= %.0f us, p99.9 <= %.0f us, max <= %.0f us (wall, 1 us "
@@ -394,7 +435,7 @@ static int net_mode;
 static int ok(const run_result *r, const bench_opts *o)
 {
     double late = net_mode ? r->late_frac - r->probe_late_frac : r->late_frac;
-    return late < o->max_late && r->slips == 0 && r->steps_per_s > 0.99 * 1000.0 * r->n;
+    return late < o->max_late && r->slips == 0 && r->steps_per_s > 0.99 * 1000.0 * run_rtf * r->n;
 }
 
 static void idle_figures(const bench_opts *o)
@@ -469,6 +510,42 @@ static void lockstep_figures(fs_engine *e, unsigned rounds)
     fs_engine_remove_listener(e, h);
 }
 
+static uint64_t worker_steps(fs_engine *e)
+{
+    uint64_t n = 0;
+    for (unsigned i = 0; i < fs_engine_n_workers(e); i++) {
+        fs_worker_info wi;
+        fs_engine_worker_info(e, i, &wi);
+        n += wi.steps;
+    }
+    return n;
+}
+
+/* --batch ROUNDS: every instance paused; each round asks each one for one
+ * step and waits until all are done. The workers then step every instance
+ * once per round in their stepping order, as at a shared deadline, but with
+ * no clock in the loop: the same instructions and cache traffic on any
+ * machine and under callgrind (scripts and docs/benchmarks.md use it for the
+ * engine's cost per instance-step). */
+static void batch_figures(fs_engine *e, unsigned rounds)
+{
+    uint64_t s0 = worker_steps(e);
+    double c0 = cpu_s(), t0 = now_s();
+    for (unsigned r = 1; r <= rounds; r++) {
+        for (unsigned i = 0; i < n_ids; i++)
+            fs_engine_step(e, ids[i], 1);
+        while (worker_steps(e) - s0 < (uint64_t)r * n_ids)
+            sleep_s(0.0002);
+    }
+    double c1 = cpu_s(), t1 = now_s();
+    uint64_t steps = worker_steps(e) - s0;
+    printf("batch: %u rounds of one step for each of %u instances: %llu steps in %.2f s, "
+           "CPU per instance-step %.0f ns (all threads, the requesting one included; each "
+           "step published)\n",
+           rounds, n_ids, (unsigned long long)steps, t1 - t0,
+           steps ? (c1 - c0) * 1e9 / (double)steps : 0.0);
+}
+
 int main(int argc, char **argv)
 {
     bench_opts o = {"mixed", 0, 0, 3.0, 50.0, 0.001, 0, 0, 0, 0, -1};
@@ -486,6 +563,16 @@ int main(int argc, char **argv)
             o.publish_hz = atof(argv[++i]);
         else if (!strcmp(a, "--max-late") && v)
             o.max_late = atof(argv[++i]);
+        else if (!strcmp(a, "--batch") && v)
+            o.batch_rounds = (unsigned)atoi(argv[++i]);
+        else if (!strcmp(a, "--pin"))
+            o.pin = 1;
+        else if (!strcmp(a, "--private-params"))
+            o.private_params = 1;
+        else if (!strcmp(a, "--ungrouped"))
+            o.ungrouped = 1;
+        else if (!strcmp(a, "--rtf") && v)
+            run_rtf = atof(argv[++i]);
         else if (!strcmp(a, "--rt") && v)
             o.rt = atoi(argv[++i]);
         else if (!strcmp(a, "--lockstep") && v)
@@ -507,7 +594,8 @@ int main(int argc, char **argv)
                     "usage: %s [--machines toy|forwarder|shovel|mixed] [--instances N] "
                     "[--search] [--seconds S] [--workers W] [--publish-hz HZ] "
                     "[--max-late F] [--net] [--idle] [--rt PRIO] [--lockstep ROUNDS] "
-                    "[--record HZ] [--dds] [--dds-reader]\n",
+                    "[--record HZ] [--dds] [--dds-reader] [--rtf F] [--batch ROUNDS] [--pin] "
+                    "[--private-params] [--ungrouped]\n",
                     argv[0]);
             return 2;
         }
@@ -547,6 +635,7 @@ int main(int argc, char **argv)
     double mean_cost = 0;
     for (unsigned i = 0; i < n_machines; i++) {
         double c = step_cost_s(&machines[i]);
+        alone_cost_s[i] = c;
         mean_cost += c / n_machines;
         printf("step cost %-10s %.2f us (measured alone)\n", machines[i].model->name, c * 1e6);
     }
@@ -560,6 +649,9 @@ int main(int argc, char **argv)
     c.n_workers = o.workers;
     c.max_instances = 20000;
     c.rt_priority = o.rt;
+    c.pin_workers = o.pin;
+    c.private_params = o.private_params;
+    c.ungrouped = o.ungrouped;
     char err[128] = "";
     fs_engine *e = fs_engine_create(&c, err, sizeof err);
     if (!e) {
@@ -594,7 +686,11 @@ int main(int argc, char **argv)
     }
 
     long rss0 = rss_kb();
-    if (o.lockstep_rounds) {
+    if (o.batch_rounds) {
+        run_paused = 1;
+        grow_to(e, o.instances ? o.instances : 100, o.publish_hz);
+        batch_figures(e, o.batch_rounds);
+    } else if (o.lockstep_rounds) {
         if (o.instances)
             grow_to(e, o.instances, o.publish_hz);
         sleep_s(0.5);
