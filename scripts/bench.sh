@@ -126,15 +126,28 @@ fi
 if want capacity; then
     # Three consecutive runs at each capacity aim, all reported (not the best):
     # SCHED_FIFO workers (needs CAP_SYS_NICE) and normal scheduling.
+    # BENCH_CAPACITY_ARGS: extra fieldsim-bench-engine flags for every run (e.g. --pin).
     cap=$OUT/capacity.md
     ENG=$B/tests/engine/fieldsim-bench-engine
+    XARGS=${BENCH_CAPACITY_ARGS:-}
     {
         echo "**Latest \`make bench\` run** ($STAMP); load average at start: $(cut -d' ' -f1-3 /proc/loadavg)."
         echo
-        echo "Command: \`$(rel "$ENG") --machines mixed --instances N --seconds 4 [--rt 10]\`"
+        echo "Command: \`$(rel "$ENG") --machines mixed --instances N --seconds 4 [--rt 10]${XARGS:+ $XARGS}\`"
         echo
-        echo "| run | instances | scheduling | late steps | host floor (bare 1 kHz thread) |"
-        echo "|---|---|---|---|---|"
+        echo "Each run: N instances, half forwarder and half shovel, dt 1 ms at rtf 1 with 50 Hz"
+        echo "publication to a copying listener, one worker per core; 1 s to settle, then 4 s"
+        echo "measured. *Late steps*: instance-steps that started more than 1 ms after their"
+        echo "deadline, over all of the run's instance-steps. *Host floor*: the same for a bare"
+        echo "thread sleeping to 1 ms deadlines in the same interval (workers' class, one priority"
+        echo "above). *CPU*: the process's CPU time over the wall time (all threads), in cores."
+        echo "*CPU per instance-step*: that CPU time over the steps taken (model, engine,"
+        echo "publication, listener). *Step in the engine (alone)*: the engine's smoothed wall time"
+        echo "of one step as the worker times it in place, and the same model stepped alone with"
+        echo "its caches hot before the run, forwarder / shovel, in µs."
+        echo
+        echo "| run | instances | scheduling | late steps | host floor (bare 1 kHz thread) | CPU (cores) | CPU per instance-step | step in the engine (alone), µs |"
+        echo "|---|---|---|---|---|---|---|---|"
     } > "$cap"
     for spec in "2000 --rt 10" "1000"; do
         set -- $spec
@@ -143,14 +156,21 @@ if want capacity; then
         sched=${*:-normal}
         for r in 1 2 3; do
             log=$OUT/capacity-$inst-$r.txt
+            cpu="-" per="-" cost="-"
             if [ -x "$ENG" ]; then
-                timeout 120 "$ENG" --machines mixed --instances "$inst" --seconds 4 "$@" > "$log" 2>&1
+                # shellcheck disable=SC2086 # XARGS is a list of flags
+                timeout 120 "$ENG" --machines mixed --instances "$inst" --seconds 4 "$@" $XARGS > "$log" 2>&1
                 late=$(sed -n 's/.* late \([0-9.]* %\).*host floor.*/\1/p' "$log" | head -n 1)
                 floor=$(sed -n 's/.*host floor: bare 1 kHz thread late \([0-9.]* %\).*/\1/p' "$log" | head -n 1)
+                cpu=$(sed -n 's/.*instances:.* CPU \([0-9.]*\) cores.*/\1/p' "$log" | head -n 1)
+                per=$(sed -n 's/.*CPU per instance-step \([0-9]*\) ns.*/\1 ns/p' "$log" | head -n 1)
+                fw=$(sed -n 's/.*forwarder step in the engine \([0-9.]*\) us (alone \([0-9.]*\) us).*/\1 (\2)/p' "$log" | head -n 1)
+                sh=$(sed -n 's/.*shovel step in the engine \([0-9.]*\) us (alone \([0-9.]*\) us).*/\1 (\2)/p' "$log" | head -n 1)
+                cost="${fw:--} / ${sh:--}"
             else
                 late="not built" floor="-"
             fi
-            echo "| $r | $inst | $sched | ${late:-failed (see bench/capacity-$inst-$r.txt)} | ${floor:--} |" >> "$cap"
+            echo "| $r | $inst | $sched | ${late:-failed (see bench/capacity-$inst-$r.txt)} | ${floor:--} | ${cpu:--} | ${per:--} | $cost |" >> "$cap"
         done
     done
     block capacity "Engine" "$cap"
