@@ -522,18 +522,21 @@ static uint64_t worker_steps(fs_engine *e)
 }
 
 /* --batch ROUNDS: every instance paused; each round asks each one for one
- * step and waits until all are done. The workers then step every instance
- * once per round in their stepping order, as at a shared deadline, but with
- * no clock in the loop: the same instructions and cache traffic on any
- * machine and under callgrind (scripts and docs/benchmarks.md use it for the
- * engine's cost per instance-step). */
+ * step while the workers are stopped, then starts them and waits until all
+ * are done: a worker's first pass then serves every instance once, in its
+ * stepping order, as at a shared deadline — but with no clock deciding
+ * anything, so the instructions and cache traffic are the same on any
+ * machine, loaded or not, and under callgrind (scripts/engine-instructions.sh).
+ * Each step ends a batch and is therefore published. */
 static void batch_figures(fs_engine *e, unsigned rounds)
 {
     uint64_t s0 = worker_steps(e);
     double c0 = cpu_s(), t0 = now_s();
     for (unsigned r = 1; r <= rounds; r++) {
+        fs_engine_stop(e);
         for (unsigned i = 0; i < n_ids; i++)
             fs_engine_step(e, ids[i], 1);
+        fs_engine_start(e);
         while (worker_steps(e) - s0 < (uint64_t)r * n_ids)
             sleep_s(0.0002);
     }
