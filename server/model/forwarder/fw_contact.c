@@ -68,7 +68,10 @@ void fs_fw_frames_at(const fs_fw_mech *m, const double *c, const double *s, cons
     }
 }
 
-void fs_fw_ground_at(const fs_fw_params *p, double x, double y, double *h, double *hx, double *hy)
+/* fs_fw_ground_at's body, inlined into the per-stage wheel and tool loops
+ * (the call itself was a tenth of a wheel's cost on level ground). */
+static inline void ground_at(const fs_fw_params *p, double x, double y, double *h, double *hx,
+                             double *hy)
 {
     if (p->terrain.kind == FS_FW_GROUND_LEVEL) {
         *h = -p->ground_depth, *hx = *hy = 0.0;
@@ -76,6 +79,11 @@ void fs_fw_ground_at(const fs_fw_params *p, double x, double y, double *h, doubl
     }
     fs_fw_terrain_height(&p->terrain, x, y, h, hx, hy);
     *h -= p->ground_depth;
+}
+
+void fs_fw_ground_at(const fs_fw_params *p, double x, double y, double *h, double *hx, double *hy)
+{
+    ground_at(p, x, y, h, hx, hy);
 }
 
 /* The Jacobian of point P fixed in frame `body`: J_j = z_j × (P − o_j) for
@@ -236,6 +244,18 @@ typedef struct wheel_set {
     int at_stop;
 } wheel_set;
 
+/* fmax(x, lo) for a number lo, NaN x included (both give lo), without
+ * libm's out-of-line call. */
+static inline double at_least(double x, double lo)
+{
+    return x > lo ? x : lo;
+}
+
+double fs_fw_bogie_warp_max(const fs_fw_params *p)
+{
+    return fabs(p->wheel_xy[0][0]) * sin(p->bogie_phi_max);
+}
+
 static void wheels_at(const fs_fw_params *p, const fs_fw_frames *f, wheel_set *ws)
 {
     wheel_geom g;
@@ -245,18 +265,18 @@ static void wheels_at(const fs_fw_params *p, const fs_fw_frames *f, wheel_set *w
     for (int i = 0; i < FS_FW_NWHEELS; i++) {
         double V[3], h;
         wheel_point(&g, f, i, ws->P[i], V);
-        fs_fw_ground_at(p, ws->P[i][0], ws->P[i][1], &h, &gx[i], &gy[i]);
+        ground_at(p, ws->P[i][0], ws->P[i][1], &h, &gx[i], &gy[i]);
         ws->pen[i] = h - ws->P[i][2];
         ws->rate[i] = gx[i] * V[0] + gy[i] * V[1] - V[2];
         /* ∂δ_i/∂w / s_i: moving the point by −s_i w ĉ (the ground taken as
          * its tangent plane there: exact on planes and flat patches) */
-        c[i] = fmax(ch[2] - gx[i] * ch[0] - gy[i] * ch[1], 1e-6);
+        c[i] = at_least(ch[2] - gx[i] * ch[0] - gy[i] * ch[1], 1e-6);
     }
     ws->warp = ws->warp_rate = 0.0;
     ws->at_stop = 0;
     if (!p->bogies)
         return;
-    const double wmax = fabs(p->wheel_xy[0][0]) * sin(p->bogie_phi_max);
+    const double wmax = p->finalized ? p->bogie_warp_max : fs_fw_bogie_warp_max(p);
     double w = warp_root(ws->pen, c);
     if (w > wmax || w < -wmax) {
         w = w > 0.0 ? wmax : -wmax;
@@ -340,7 +360,7 @@ void fs_fw_contact_forces(const fs_fw_params *p, const fs_fw_mech *m, const fs_f
     for (int k = 0; k < nt; k++) {
         const double *P = f->o[frame[k]];
         double h, hx, hy, V[3];
-        fs_fw_ground_at(p, P[0], P[1], &h, &hx, &hy);
+        ground_at(p, P[0], P[1], &h, &hx, &hy);
         const double inv = 1.0 / sqrt(1.0 + hx * hx + hy * hy);
         const double n[3] = {-hx * inv, -hy * inv, inv};
         const double pen = (h - P[2]) * inv; /* along the normal (exact on a plane) */
@@ -387,7 +407,7 @@ double fs_fw_contact_energy(const fs_fw_params *p, const fs_fw_mech *m, const fs
         for (int k = 0; k < nt; k++) {
             const double *P = f->o[frame[k]];
             double h, hx, hy;
-            fs_fw_ground_at(p, P[0], P[1], &h, &hx, &hy);
+            ground_at(p, P[0], P[1], &h, &hx, &hy);
             const double pen = (h - P[2]) / sqrt(1.0 + hx * hx + hy * hy);
             if (pen > 0.0)
                 e += 0.5 * p->tool_k * pen * pen;

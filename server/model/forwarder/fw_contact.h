@@ -111,6 +111,10 @@ void fs_fw_ground_generalized(const fs_fw_params *p, const fs_fw_mech *m, const 
 void fs_fw_ground_generalized_tools(const fs_fw_params *p, const fs_fw_mech *m, const double *q,
                                     const double *qd, int tools, double *T, fs_fw_contact *out);
 
+/* The warp at the bogie stop, (l_pitch/2) sin(bogie_phi_max) [m] (kept in
+ * p->bogie_warp_max by fs_fw_params_finalize, not recomputed per stage). */
+double fs_fw_bogie_warp_max(const fs_fw_params *p);
+
 /* Potential energy stored in the contact springs at f [J]. */
 double fs_fw_contact_energy(const fs_fw_params *p, const fs_fw_mech *m, const fs_fw_frames *f);
 

@@ -4,6 +4,7 @@
  * [P] (a proposed default: the thesis gives no value) or FITTED (docs/models.md F2). */
 #include "fw_params.h"
 
+#include "fw_contact.h"
 #include "fw_dynamics.h"
 #include "fw_kinematics.h"
 
@@ -463,6 +464,7 @@ int fs_fw_params_finalize(fs_fw_params *p, char *err, size_t errlen)
         for (int i = 0; i < 4; i++)
             p->wheel_xy[i][0] = sx[i] * hx, p->wheel_xy[i][1] = sy[i] * hy;
     }
+    p->bogie_warp_max = fs_fw_bogie_warp_max(p);
     {
         double h, gx, gy;
         fs_fw_terrain_height(&p->terrain, 0.0, 0.0, &h, &gx, &gy);

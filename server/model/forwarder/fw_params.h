@@ -167,6 +167,7 @@ typedef struct fs_fw_params {
                                 and π + ψs (stick): α = q + offset (fw_kinematics.h) */
     double wheel_k, wheel_b; /* per wheel: k_z / 4, b_z / 4 */
     double wheel_xy[4][2];   /* wheel points in the base frame, fw_contact.h order [m] */
+    double bogie_warp_max;   /* |w| at the bogie stop, fs_fw_bogie_warp_max (fw_contact.h) [m] */
     double ground_depth;     /* ground below the model frame's origin at the placement [m] */
     /* The mechanism carrying mech_load = fs_fw_carried_load(tree_mass) [kg], built once here
      * instead of every step (fs_fw_mech_for; a step with another tree builds its own). */
