@@ -14,7 +14,7 @@ fs_unit_test(test_gw_server test_gw_server.c LIBS fs_gateway fs_test_cart
 fs_unit_test(test_create_rule test_create_rule.c LIBS fs_gateway_proto fs_config
              LABELS unit gateway)
 
-add_executable(gw_test_host gw_test_host.c)
+add_executable(gw_test_host gw_test_host.c heap_in_use.c)
 target_link_libraries(gw_test_host PRIVATE fs_gateway fs_test_cart fs_dds_client)
 
 # Debian's python3 (where python3-websockets is installed), not whatever

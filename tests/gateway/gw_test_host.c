@@ -3,6 +3,9 @@
  * "PORT <n>" on stdout once listening, then runs until stdin closes, SIGTERM,
  * or --timeout seconds (so it can never outlive a crashed test).
  *
+ * On stdin, the line "heap" is answered on stdout with "HEAP <bytes>": the
+ * live heap of this process (heap_in_use.h), for the memory-bound tests.
+ *
  *   gw_test_host [--config '<gateway json>'] [--timeout 60] [--workers 1]
  *                [--dds-domain N]
  *
@@ -20,6 +23,7 @@
 #include "catalog.h"
 #include "engine.h"
 #include "gateway.h"
+#include "heap_in_use.h"
 #include "test_cart.h"
 #include "dds_client.h"
 
@@ -88,8 +92,16 @@ int main(int argc, char **argv)
         struct pollfd p = {0, POLLIN, 0};
         if (poll(&p, 1, 100) > 0) {
             char buf[64];
-            if (read(0, buf, sizeof buf) <= 0)
+            ssize_t n = read(0, buf, sizeof buf);
+            if (n <= 0)
                 break; /* the test closed our stdin: it is done */
+            /* One request a line; the tests write one and wait for the
+             * answer, so a line never straddles two reads. */
+            for (ssize_t i = 0; i + 4 <= n; i++)
+                if (!memcmp(buf + i, "heap", 4)) {
+                    printf("HEAP %zu\n", heap_in_use_bytes());
+                    fflush(stdout);
+                }
         }
         clock_gettime(CLOCK_MONOTONIC, &t);
         if ((double)(t.tv_sec - t0.tv_sec) + 1e-9 * (double)(t.tv_nsec - t0.tv_nsec) > timeout) {

@@ -23,10 +23,9 @@ class Host:
                  stderr=None):
         cfg = {"port": 0}
         cfg.update(config or {})
-        # Under AddressSanitizer freed memory sits in a quarantine, which
-        # would read as growth in the memory-bound test: keep it small.
+        # ASan's quarantine keeps its default size: the memory-bound tests
+        # read the live heap (heap_bytes), which a quarantine does not move.
         env = dict(env or os.environ)
-        env["ASAN_OPTIONS"] = env.get("ASAN_OPTIONS", "") + ":quarantine_size_mb=1"
         self.proc = subprocess.Popen(
             [binary, "--config", json.dumps(cfg), "--timeout", str(timeout),
              "--workers", str(workers)] + list(extra_args),
@@ -52,6 +51,17 @@ class Host:
                 k, v = line.rsplit(" ", 1)
                 out[k] = float(v)
         return out
+
+    def heap_bytes(self):
+        """The host's live heap (tests/gateway/heap_in_use.h): what a queue
+        or a leak adds to, unlike RSS, which the allocator moves by itself
+        (ASan's quarantine and shadow pages, glibc's retained pages)."""
+        self.proc.stdin.write(b"heap\n")
+        self.proc.stdin.flush()
+        line = self.proc.stdout.readline().decode()
+        if not line.startswith("HEAP "):
+            raise RuntimeError("test host did not answer heap: %r" % line)
+        return int(line.split()[1])
 
     def rss_kib(self):
         with open("/proc/%d/status" % self.proc.pid) as f:

@@ -234,7 +234,7 @@ class Queues(unittest.IsolatedAsyncioTestCase):
         try:
             probe = await Client.connect(host)
             reply_len = len(json.dumps(await probe.ok("list_models")))
-            rss0 = host.rss_kib()
+            heap0 = host.heap_bytes()
             # 24 clients each asking for about 2 MiB of replies it never reads:
             # below its own bound, 12 times the total one together.
             n_req = (2 << 20) // reply_len
@@ -265,10 +265,13 @@ class Queues(unittest.IsolatedAsyncioTestCase):
                 peak = max(peak, host.metrics()["fieldsim_gateway_queued_bytes"])
                 await asyncio.sleep(0.1)
             self.assertLessEqual(peak, total + reply_len)
-            grown = (host.rss_kib() - rss0) * 1024
-            # Without the cap this is 24 x 2 MiB queued; allow the cap three
-            # times over plus allocator slack.
-            self.assertLess(grown, 3 * total + (16 << 20), "RSS grew %d bytes" % grown)
+            # The host's live heap, not its RSS (Host.heap_bytes: the
+            # allocator moves RSS by itself). Without the cap this is 24 x 2
+            # MiB queued; with it, the capped bytes plus what the connections
+            # hold besides (their lws buffers, each queued message's node and
+            # header: about 40 KiB here, measured), for which 1 MiB is allowed.
+            grown = host.heap_bytes() - heap0
+            self.assertLess(grown, total + (1 << 20), "the heap grew %d bytes" % grown)
             # Those that read are still served.
             await probe.ok("ping")
             fresh = await Client.connect(host)

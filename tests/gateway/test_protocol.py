@@ -525,6 +525,12 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
         # subscribes to all at 1 kHz and never reads, so the kernel buffers
         # fill (about 2 MB on loopback) and the gateway must coalesce.
         ids = [await self.create(publish_hz=0) for _ in range(8)]
+        # One state as the slow client is sent it (every field): what each
+        # state would cost a queue that kept them all.
+        await self.c.ok("subscribe", instance=ids[1], rate_hz=50)
+        one = await self.c.wait_state(lambda s: s["instance"] == ids[1])
+        await self.c.ok("unsubscribe", instance=ids[1])
+        state_bytes = len(json.dumps(one, separators=(",", ":")))
         fast = await Client.connect(self.host)
         await fast.ok("subscribe", instance=ids[0], rate_hz=50, fields=["x"])
         await asyncio.sleep(1.0)
@@ -533,17 +539,47 @@ class LocalMode(unittest.IsolatedAsyncioTestCase):
         slow.send_frame(json.dumps({"op": "hello"}))
         for iid in ids:
             slow.send_frame(json.dumps({"op": "subscribe", "instance": iid, "rate_hz": 1000}))
-        drops0 = self.host.metrics()["fieldsim_gateway_state_drops_total"]
-        await fast.wait_for(
-            lambda: self.host.metrics()["fieldsim_gateway_state_drops_total"] > drops0 + 1000,
-            timeout=30, what="the stalled client's states being coalesced")
-        rss1 = self.host.rss_kib()
-        n0 = len(fast.states)
+
+        def drops():
+            return self.host.metrics()["fieldsim_gateway_state_drops_total"]
+
+        async def until_coalesced(n, what, timeout):
+            # Polled every 0.2 s: each poll is a blocking /metrics request
+            # (a 10 ms poll kept the loaded service thread busy enough under
+            # ASan that one answer took over urllib's 5 s).
+            since = drops()
+            deadline = time.monotonic() + timeout
+            while drops() - since < n:
+                if time.monotonic() > deadline:
+                    self.fail("timed out waiting for " + what)
+                await asyncio.sleep(0.2)
+        await until_coalesced(1000, "the stalled client's states being coalesced", 30)
+        # From here on the stalled client holds all the gateway lets it: one
+        # unsent state per subscription (latest wins) and its replies (at
+        # most send_queue_bytes), so what the host holds must stop growing.
+        # Measured as the host's live heap (Host.heap_bytes), not its RSS:
+        # under ASan, freed blocks wait in a quarantine and fresh heap pages
+        # bring shadow pages, which moved RSS past a 1 MiB bound now and then
+        # with no change in what the gateway held. The live heap differs
+        # between two moments only by what is in flight at each (a state
+        # being encoded, the encodings cached per instance and field set,
+        # the fast client's frame, the last /metrics answer): within 12 KiB
+        # in the plain build and under ASan, measured; IN_FLIGHT allows five
+        # times that. A queue that kept what the gateway coalesces grew by
+        # 1.4-1.7 MiB over the same window (checked by breaking the slot).
+        IN_FLIGHT = 64 << 10
+        heap0, drops1, n0 = self.host.heap_bytes(), drops(), len(fast.states)
         await asyncio.sleep(1.0)
         during = len(fast.states) - n0
-        rss2 = self.host.rss_kib()
+        # Long enough for a growing queue to show: until the states coalesced
+        # in the window would, had they been queued, take 16 x IN_FLIGHT
+        # (without their allocation overhead, so a queue grows faster still).
+        await until_coalesced(16 * IN_FLIGHT // state_bytes, "1 MiB of states coalesced", 60)
+        grown = self.host.heap_bytes() - heap0
         m = self.host.metrics()
-        self.assertLess(rss2 - rss1, 1024, "memory grows while a client stalls")
+        self.assertLess(grown, IN_FLIGHT, "the heap grew while a client stalled (%d bytes, "
+                        "%d states coalesced meanwhile)" % (grown, m[
+                            "fieldsim_gateway_state_drops_total"] - drops1))
         self.assertLess(m["fieldsim_gateway_queued_bytes"], 1 << 20)
         # A gateway blocked by the stalled client would deliver nothing; allow
         # for a loaded test machine with a wide margin.
