@@ -1,4 +1,5 @@
-"""Test helpers for the gateway: start the test host, talk fieldsim.v1.
+"""Test helpers for the gateway: start the test host or a real fieldsimd,
+talk fieldsim.v1.
 
 Uses Python's websockets library (not our code) as the WebSocket client.
 """
@@ -6,9 +7,12 @@ import asyncio
 import base64
 import json
 import os
+import re
+import signal
 import socket
 import struct
 import subprocess
+import time
 import urllib.request
 
 import websockets
@@ -80,6 +84,53 @@ class Host:
                 self.proc.kill()
                 self.proc.wait()
                 return -9
+        return self.proc.returncode
+
+
+def gateway_port(proc, timeout=20, lines=None):
+    """The port a starting fieldsimd's gateway announces on its stderr
+    ("gateway http://127.0.0.1:N/"), or None if it exits or says nothing of
+    the kind within timeout s. The lines read are appended to `lines`."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        line = proc.stderr.readline().decode(errors="replace")
+        if not line:
+            return None
+        if lines is not None:
+            lines.append(line)
+        m = re.search(r"gateway http://127\.0\.0\.1:(\d+)/", line)
+        if m:
+            return int(m.group(1))
+    return None
+
+
+class Fieldsimd:
+    """A real fieldsimd with a config of its own (written into workdir), no
+    DDS, one worker; the gateway port from its log. Has what Client.connect
+    needs of a host (scheme, url)."""
+
+    def __init__(self, binary, cfg, workdir):
+        self.path = os.path.join(workdir, "fieldsimd.json")
+        with open(self.path, "w") as f:
+            json.dump(cfg, f)
+        self.proc = subprocess.Popen([binary, "--config", self.path, "--no-dds", "--workers", "1"],
+                                     stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        self.port = gateway_port(self.proc)
+        if self.port is None:
+            self.proc.kill()
+            self.proc.wait()
+            raise RuntimeError("fieldsimd did not start")
+        self.scheme = "ws"
+        self.url = "ws://127.0.0.1:%d/" % self.port
+
+    def stop(self):
+        """SIGTERM; returns the exit code (raises if it does not exit in 20 s)."""
+        self.proc.send_signal(signal.SIGTERM)
+        try:
+            self.proc.wait(20)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            raise
         return self.proc.returncode
 
 

@@ -7,7 +7,6 @@ forwarder on the remote server, commands it, and sees it move.
 import argparse
 import asyncio
 import os
-import re
 import signal
 import subprocess
 import sys
@@ -19,7 +18,7 @@ import json
 import socket
 import struct
 
-from gwclient import Client, Host, RawClient
+from gwclient import Client, Host, RawClient, gateway_port
 
 FIELDSIMD = None
 HOST_BIN = None
@@ -37,15 +36,7 @@ class GatewayOnly(unittest.IsolatedAsyncioTestCase):
         cls.gw = subprocess.Popen([FIELDSIMD, "--domain", dom, "--gateway-only", "--port", "0"],
                                   env=env, stdin=subprocess.DEVNULL, stderr=subprocess.PIPE,
                                   cwd=SRC)
-        cls.port = None
-        deadline = time.monotonic() + 20
-        while cls.port is None and time.monotonic() < deadline:
-            line = cls.gw.stderr.readline().decode()
-            if not line:
-                break
-            m = re.search(r"gateway http://127\.0\.0\.1:(\d+)/", line)
-            if m:
-                cls.port = int(m.group(1))
+        cls.port = gateway_port(cls.gw)
         if cls.port is None:
             cls.tearDownClass()
             raise RuntimeError("the gateway-only fieldsimd did not start")

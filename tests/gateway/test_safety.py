@@ -46,7 +46,7 @@ import tempfile
 import time
 import unittest
 
-from gwclient import Client
+from gwclient import Client, gateway_port
 
 FIELDSIMD = None
 TRACK = None  # fieldsim-forwarder-track (a DDS controller), optional
@@ -136,17 +136,8 @@ def start_fieldsimd(extra=(), gateway=None, env=None):
     log = tempfile.TemporaryFile()
     proc = subprocess.Popen([FIELDSIMD, "--config", path, "--no-boot", "--workers", "1"] + list(extra),
                             stdin=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env)
-    port = None
-    deadline = time.monotonic() + 30
     lines = []
-    while port is None and time.monotonic() < deadline:
-        line = proc.stderr.readline().decode()
-        if not line:
-            break
-        lines.append(line)
-        m = re.search(r"gateway http://127\.0\.0\.1:(\d+)/", line)
-        if m:
-            port = int(m.group(1))
+    port = gateway_port(proc, 30, lines)
     os.unlink(path)
     if port is None:
         proc.kill()

@@ -16,13 +16,13 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "..", "clients", "python"))
 sys.path.insert(0, HERE)
 import fieldsim  # noqa: E402
-import test_record_ws as rw  # noqa: E402  (the Server helper and tokens)
+import test_record_ws as rw  # noqa: E402  (start_server and the tokens)
 
 
 class PythonClient(unittest.TestCase):
     def test_client(self):
         with tempfile.TemporaryDirectory() as tmp:
-            srv = rw.Server(rw.config(tmp, {"state_hz": 50}), tmp)
+            srv = rw.start_server(rw.config(tmp, {"state_hz": 50}), tmp)
             try:
                 asyncio.run(self.session(srv, tmp))
             finally:

@@ -15,7 +15,6 @@ import json
 import math
 import os
 import re
-import signal
 import subprocess
 import sys
 import tempfile
@@ -23,44 +22,15 @@ import time
 import unittest
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "gateway"))
-from gwclient import Client  # noqa: E402
+from gwclient import Client, Fieldsimd  # noqa: E402
 
 ADMIN = "record-test-admin-token-0123456789abcdef"
 OBSERVER = "record-test-observer-token-0123456789abcdef"
 
 
-class Server:
-    """fieldsimd with a config of its own; the gateway port from its log."""
-
-    def __init__(self, cfg, workdir):
-        self.path = os.path.join(workdir, "fieldsimd.json")
-        with open(self.path, "w") as f:
-            json.dump(cfg, f)
-        self.proc = subprocess.Popen([FIELDSIMD, "--config", self.path, "--no-dds",
-                                      "--workers", "1"],
-                                     stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-        self.port = None
-        deadline = time.monotonic() + 20
-        while self.port is None and time.monotonic() < deadline:
-            line = self.proc.stderr.readline().decode()
-            if not line:
-                break
-            m = re.search(r"gateway http://127\.0\.0\.1:(\d+)/", line)
-            if m:
-                self.port = int(m.group(1))
-        if self.port is None:
-            self.proc.kill()
-            raise RuntimeError("fieldsimd did not start")
-        self.scheme = "ws"
-        self.url = "ws://127.0.0.1:%d/" % self.port
-
-    def stop(self):
-        self.proc.send_signal(signal.SIGTERM)
-        try:
-            self.proc.wait(20)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-            raise
+def start_server(cfg, workdir):
+    """fieldsimd (no DDS) with this config, written into workdir."""
+    return Fieldsimd(FIELDSIMD, cfg, workdir)
 
 
 def config(workdir, record):
@@ -84,7 +54,7 @@ def replay_check(path):
 class RecordOp(unittest.TestCase):
     def test_record_op_session_replays_bit_identically(self):
         with tempfile.TemporaryDirectory() as tmp:
-            srv = Server(config(tmp, {"state_hz": 50}), tmp)
+            srv = start_server(config(tmp, {"state_hz": 50}), tmp)
             try:
                 asyncio.run(self.session(srv, tmp))
             finally:
@@ -193,7 +163,7 @@ class RecordOp(unittest.TestCase):
         with tempfile.TemporaryDirectory() as tmp:
             cfg = config(tmp, {"all": True, "state_hz": 0})
             cfg["instances"] = []
-            srv = Server(cfg, tmp)
+            srv = start_server(cfg, tmp)
             try:
                 asyncio.run(self.create_destroy(srv))
                 deadline = time.monotonic() + 10
@@ -215,7 +185,7 @@ class RecordOp(unittest.TestCase):
 
     def test_fieldsim_ctl_records_and_replays(self):
         with tempfile.TemporaryDirectory() as tmp:
-            srv = Server(config(tmp, {"state_hz": 50}), tmp)
+            srv = start_server(config(tmp, {"state_hz": 50}), tmp)
             gw = ["--gateway", "127.0.0.1:%d" % srv.port]
             try:
                 def ctl(*args, token=ADMIN):
@@ -301,7 +271,7 @@ class RecordOp(unittest.TestCase):
 
     def test_record_op_refused_when_disabled(self):
         with tempfile.TemporaryDirectory() as tmp:
-            srv = Server(config(tmp, {"enabled": False}), tmp)
+            srv = start_server(config(tmp, {"enabled": False}), tmp)
             try:
                 asyncio.run(self.refused(srv))
             finally:

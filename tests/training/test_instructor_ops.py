@@ -41,7 +41,7 @@ async def step_of(adm, inst):
 class InstructorOps(unittest.TestCase):
     def test_instructor_ops(self):
         with tempfile.TemporaryDirectory() as tmp:
-            srv = live.Server(tmp)
+            srv = live.start_server(tmp)
             try:
                 asyncio.run(self.session(srv, tmp))
             finally:

@@ -15,7 +15,6 @@ import asyncio
 import json
 import os
 import re
-import signal
 import subprocess
 import sys
 import tempfile
@@ -23,7 +22,7 @@ import time
 import unittest
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "gateway"))
-from gwclient import Client  # noqa: E402
+from gwclient import Client, Fieldsimd  # noqa: E402
 
 ADMIN = "live-test-admin-token-0123456789abcdef"
 TRAINEE = "live-test-trainee-token-0123456789abcdef"
@@ -31,47 +30,18 @@ OTHER = "live-test-other-operator-token-0123456789"
 OBSERVER = "live-test-observer-token-0123456789abcdef"
 
 
-class Server:
-    """fieldsimd with a config of its own; the gateway port from its log."""
-
-    def __init__(self, workdir):
-        cfg = {
-            "dds": {"enabled": False},
-            "gateway": {"port": 0, "tokens": [
-                {"name": "instructor", "token": ADMIN, "role": "admin"},
-                {"name": "seat", "token": TRAINEE, "role": "operator"},
-                {"name": "other", "token": OTHER, "role": "operator"},
-                {"name": "obs", "token": OBSERVER, "role": "observer"}]},
-            "record": {"dir": workdir},
-        }
-        path = os.path.join(workdir, "fieldsimd.json")
-        with open(path, "w") as f:
-            json.dump(cfg, f)
-        self.proc = subprocess.Popen([FIELDSIMD, "--config", path, "--no-dds", "--workers", "1"],
-                                     stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-        self.port = None
-        deadline = time.monotonic() + 20
-        while self.port is None and time.monotonic() < deadline:
-            line = self.proc.stderr.readline().decode()
-            if not line:
-                break
-            m = re.search(r"gateway http://127\.0\.0\.1:(\d+)/", line)
-            if m:
-                self.port = int(m.group(1))
-        if self.port is None:
-            self.proc.kill()
-            raise RuntimeError("fieldsimd did not start")
-        self.scheme = "ws"
-        self.url = "ws://127.0.0.1:%d/" % self.port
-
-    def stop(self):
-        self.proc.send_signal(signal.SIGTERM)
-        try:
-            self.proc.wait(20)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-            raise
-        return self.proc.returncode
+def start_server(workdir):
+    """fieldsimd (no DDS) with the tokens above, recording into workdir."""
+    cfg = {
+        "dds": {"enabled": False},
+        "gateway": {"port": 0, "tokens": [
+            {"name": "instructor", "token": ADMIN, "role": "admin"},
+            {"name": "seat", "token": TRAINEE, "role": "operator"},
+            {"name": "other", "token": OTHER, "role": "operator"},
+            {"name": "obs", "token": OBSERVER, "role": "observer"}]},
+        "record": {"dir": workdir},
+    }
+    return Fieldsimd(FIELDSIMD, cfg, workdir)
 
 
 def load_exercise(name):
@@ -153,7 +123,7 @@ class LiveExercise(unittest.TestCase):
 
     def test_live_exercises(self):
         with tempfile.TemporaryDirectory() as tmp:
-            srv = Server(tmp)
+            srv = start_server(tmp)
             try:
                 asyncio.run(self.session(srv, tmp))
             finally:
