@@ -3,6 +3,7 @@ fs_unit_test(test_shovel_kinematics test_shovel_kinematics.c LIBS fs_shovel)
 fs_unit_test(test_shovel_dynamics test_shovel_dynamics.c LIBS fs_shovel)
 fs_unit_test(test_shovel_drives test_shovel_drives.c LIBS fs_shovel)
 fs_unit_test(test_shovel_model test_shovel_model.c LIBS fs_shovel)
+fs_unit_test(test_shovel_fast_step test_shovel_fast_step.c LIBS fs_shovel)
 fs_unit_test(test_shovel_validation test_shovel_validation.c LIBS fs_shovel)
 fs_unit_test(test_shovel_ident test_shovel_ident.c LIBS fs_shovel fs_ident)
 # The CLI, black box: results against the documented values (docs/models.md S11),

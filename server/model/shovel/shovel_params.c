@@ -169,6 +169,7 @@ static const key_def KEYS[] = {
     {"impact", K_ENUM, P_(impact), N_IMPACT},
     {"integrator", K_ENUM, P_(integrator), N_INTEG},
     {"body", K_ENUM, P_(body), N_BODY},
+    {"reference_step", K_FLAG, P_(reference_step), 0},
     {"thesis_inertia", K_FLAG, P_(thesis_inertia), 0},
     {"thesis_boom_cm", K_FLAG, P_(thesis_boom_cm), 0},
     {"thesis_dig_angle", K_FLAG, P_(thesis_dig_angle), 0},
@@ -240,7 +241,8 @@ const char *const fs_shovel_param_keys[] = {
     "variant (thesis|recommended)",
     "<key> for geometry/options: L1 L2 L3 L4 boom_len x0 y0 z0 "
     "m1..m5 g c4_fixed R_h R_c th3_min th3_max d4_min d4_max k_stop_* c_stop_* motor_set "
-    "transmission coupling handle_cm impact integrator body thesis_* payload_as_force "
+    "transmission coupling handle_cm impact integrator body reference_step thesis_* "
+    "payload_as_force "
     "accel_filter_tau "
     "pole_p* "
     "deadband ref_rate filter_hz structural mode_hz mode_zeta noise noise_v noise_i "

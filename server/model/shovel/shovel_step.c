@@ -11,6 +11,7 @@
 #include "shovel_body.h"
 #include "shovel_ctrl.h"
 #include "shovel_dig.h"
+#include "shovel_held_rk4.h"
 #include "shovel_kin.h"
 #include "shovel_signal.h"
 #include "shovel_trans.h"
@@ -499,7 +500,10 @@ void fs_shovel_step(const fs_shovel_params *p, fs_shovel_state *s, const fs_shov
         fs_sh_coupling_eval(&in, qm, s->wm, &in.held);
         in.use_held = 1;
     }
-    fs_rk4_step(fs_sh_rhs, &in, 12, s->t, dt, y);
+    if (in.use_held && !p->reference_step)
+        fs_sh_rk4_held(&in, dt, y);
+    else
+        fs_rk4_step(fs_sh_rhs, &in, 12, s->t, dt, y);
     for (int j = 0; j < 3; j++) {
         s->v[j] = in.v[j];
         s->tload[j] = in.tload[j];

@@ -137,6 +137,10 @@ typedef struct fs_shovel_params {
     fs_sh_impact impact;
     fs_sh_integrator integrator;
     fs_sh_body body;
+    /* 1: the step runs its unspecialised reference code (RK4 through the generic fs_rk4_step
+     * over fs_sh_rhs, ...) instead of the paths written out for the default configuration:
+     * the same bits, slower; kept so tests can prove the fast paths equal to it. */
+    int reference_step;
     int thesis_inertia;      /* 1: I4 with the thesis's subtracted parallel axis */
     int thesis_boom_cm;      /* 1: boom CM at L2/2 */
     int thesis_dig_angle;    /* 1: φ = 20° constant; 0: φ = θ3 + 45° */
