@@ -480,7 +480,14 @@ void fs_shovel_step(const fs_shovel_params *p, fs_shovel_state *s, const fs_shov
     dig_update(p, s, dt, trip);
 
     /* 3. motors + controllers + rigid body, RK4 on y = (q, ω, i, z) */
-    fs_sh_rhs_in in = {.p = p, .volt = volt ? c->direct : NULL};
+    /* Set field by field: zeroing the whole context (the held coupling with it) would cost
+     * more than a stage. `held` is written by fs_sh_coupling_eval when it is used; the
+     * first-stage outputs by the first evaluation. */
+    fs_sh_rhs_in in;
+    in.p = p;
+    in.volt = volt ? c->direct : NULL;
+    in.use_held = 0;
+    in.n_eval = 0;
     for (int j = 0; j < 3; j++) {
         in.wref[j] = s->wref[j];
         in.qdd_explicit[j] = s->qdd[j];
@@ -513,8 +520,12 @@ void fs_shovel_step(const fs_shovel_params *p, fs_shovel_state *s, const fs_shov
     for (int j = 0; j < 3; j++)
         y[6 + j] = clampd(y[6 + j], -in.i_max[j], in.i_max[j]);
     memcpy(s->q, y, sizeof y);
-    double G[9], gdw[3];
-    fs_sh_trans_map(p, s->q, s->wm, G, s->qd, gdw);
+    if (p->reference_step) {
+        double G[9], gdw[3];
+        fs_sh_trans_map(p, s->q, s->wm, G, s->qd, gdw);
+    } else {
+        fs_sh_joint_rates(p, s->q, s->wm, s->qd);
+    }
     for (int j = 0; j < 3; j++) {
         if (p->coupling == FS_SH_EXPLICIT) {
             double a = dt / (p->accel_filter_tau + dt);
