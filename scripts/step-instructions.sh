@@ -47,6 +47,8 @@ for i in full held midstep; do
     done
 done
 printf '%-40s %12s\n' "shovel joystick digging (default)" "$(count fs_shovel_step shovel bench --config 1)"
+printf '%-40s %12s\n' "shovel joystick digging, reference step" \
+    "$(count fs_shovel_step shovel bench --config 1 --set reference_step=1)"
 printf '%-40s %12s\n' "shovel autopilot digging" "$(count fs_shovel_step shovel bench --config 2)"
 printf '%-40s %12s\n' "shovel joystick, full RK4 coupling" "$(count fs_shovel_step shovel bench --config 4)"
 printf '%-40s %12s\n' "shovel joystick, generic chain body" \

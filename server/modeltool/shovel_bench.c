@@ -169,8 +169,9 @@ int sh_verb_bench(sh_cli *c, int argc, char **argv)
                    "dt, gravity-holding joint forces: %.0f ns/step\n",
                    fs_mj_version(), mj);
     }
-    printf("%-44s %8s %8s %12s %10s\n", "configuration", "wall ns", "CPU ns", "real-time x",
-           "ours/MuJoCo");
+    printf("%-44s %8s %8s %12s %10s %11s\n", "configuration", "wall ns", "CPU ns", "real-time x",
+           "MuJoCo ns", "ours/MuJoCo");
+    double aim_cpu = NAN, aim_wall = NAN;
     struct {
         const char *name;
         int mode, integrator, structural_noise, hertz;
@@ -199,12 +200,21 @@ int sh_verb_bench(sh_cli *c, int argc, char **argv)
         cmd.mode = (uint32_t)runs[k].mode;
         cmd.axis[1] = 0.6, cmd.axis[2] = 0.2; /* hoist up and crowd out through the pile */
         double cpu, ns = bench_model(&p, &s0, &cmd, dt, (long)steps, (int)repeats, &cpu);
+        if (k == 0)
+            aim_cpu = cpu, aim_wall = ns;
         if (isnan(mj))
-            printf("%-44s %8.0f %8.0f %12.0f %10s\n", runs[k].name, ns, cpu, dt * 1e9 / ns, "-");
+            printf("%-44s %8.0f %8.0f %12.0f %10s %11s\n", runs[k].name, ns, cpu, dt * 1e9 / ns,
+                   "-", "-");
         else
-            printf("%-44s %8.0f %8.0f %12.0f %10.2f\n", runs[k].name, ns, cpu, dt * 1e9 / ns,
-                   ns / mj);
+            printf("%-44s %8.0f %8.0f %12.0f %10.0f %11.2f\n", runs[k].name, ns, cpu, dt * 1e9 / ns,
+                   mj, ns / mj);
     }
+    /* The aim is the default configuration's complete step at 1 ms (docs/benchmarks.md), judged
+     * on the thread's CPU time: wall time also counts the waits for a core on a loaded host. */
+    if (!isnan(aim_cpu) && fabs(dt - 0.001) < 1e-12)
+        printf("aim: a complete default shovel step in <= 0.4 us at dt = 1 ms; measured %.2f us "
+               "CPU (%.2f us wall), best of %d runs: %s\n",
+               aim_cpu / 1e3, aim_wall / 1e3, (int)repeats, aim_cpu <= 400 ? "met" : "NOT met");
     printf("ratio = shovel wall ns per step / MuJoCo wall ns per step (MuJoCo steps the rigid "
            "chain only: no drives, controllers or dig forces)\n");
     return 0;
