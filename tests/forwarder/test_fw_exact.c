@@ -9,9 +9,13 @@
  * at the bogie stops, lifted wheels and tools in the ground. The derived
  * constants fs_fw_params_finalize keeps (the bogie stop's warp, ...) are
  * checked by stepping a machine whose params say finalized = 0 (everything
- * recomputed per use, the old way) beside one that uses them, over a long
- * varied run: terrain, slopes, bogie stops, tool contact, hydraulic faults,
- * the whole state compared with memcmp after every step. */
+ * recomputed per use by the code that computed them before: the chamber
+ * areas, the valve edge coefficient, the bogie stop's warp) beside one that
+ * uses them, over a long varied run: level ground, a slope, height fields,
+ * bogie stops, tool contact, a tree picked up and put down, hydraulic faults,
+ * every control mode and integrator, the whole state compared with memcmp
+ * after every step. The level-ground path of the wheels is checked against
+ * the reference's general lines on level ground, zero velocities included. */
 #include "fs_test.h"
 
 #include <stdio.h>
@@ -261,11 +265,12 @@ static void bumpy_grid(fs_fw_params *p, double twist)
     p->terrain.place_x = 19.5, p->terrain.place_y = 20.2, p->terrain.place_yaw = 0.3;
 }
 
-static void make(fs_fw_params *p, fs_fw_variant v, fs_fw_control c, int terrain, int bogies)
+static void make(fs_fw_params *p, fs_fw_variant v, fs_fw_control c, int terrain, int bogies,
+                 fs_fw_integrator integrator)
 {
     char err[200];
     fs_fw_params_default(p);
-    p->variant = v, p->control = c, p->bogies = bogies;
+    p->variant = v, p->control = c, p->bogies = bogies, p->integrator = integrator;
     if (terrain == TERRAIN_SLOPE) {
         p->terrain.kind = FS_FW_GROUND_PLANE, p->terrain.slope = 0.2, p->terrain.heading = 0.7;
     } else if (terrain == TERRAIN_BUMPS) {
@@ -290,7 +295,7 @@ static void contact_forces_match_reference(void **st)
         for (int terrain = 0; terrain < N_TERRAINS; terrain++)
             for (int bogies = 0; bogies < 2; bogies++) {
                 static fs_fw_params p;
-                make(&p, vs[v], FS_FW_CTRL_HYDRAULIC, terrain, bogies);
+                make(&p, vs[v], FS_FW_CTRL_HYDRAULIC, terrain, bogies, FS_FW_INTEGRATOR_FULL);
                 const fs_fw_mech *m = &p.mech;
                 for (int trial = 0; trial < 400; trial++) {
                     double q[FS_FW_NMAX], qd[FS_FW_NMAX];
@@ -396,7 +401,8 @@ static void step_bit_identical_varied_run(void **st)
     for (int terrain = 0; terrain < N_TERRAINS; terrain++)
         for (int k = 0; k < 3; k++) {
             static fs_fw_params p;
-            make(&p, FS_FW_8DOF, ctl[k], terrain, 1);
+            /* every integrator, one per terrain and mode in turn */
+            make(&p, FS_FW_8DOF, ctl[k], terrain, 1, (fs_fw_integrator)((terrain + k) % 3));
             run_pair(&p, 3000, &tool_steps, &stop_steps);
         }
     print_message("tool contact in %d steps, bogies at the stop in %d\n", tool_steps, stop_steps);

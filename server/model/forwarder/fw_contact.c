@@ -261,16 +261,36 @@ static void wheels_at(const fs_fw_params *p, const fs_fw_frames *f, wheel_set *w
     wheel_geom g;
     wheel_geometry(p, f, &g);
     const double *R = f->R[0], ch[3] = {R[2], R[5], R[8]}; /* base z axis */
-    double c[4], gx[4], gy[4], wc[3];
-    for (int i = 0; i < FS_FW_NWHEELS; i++) {
-        double V[3], h;
-        wheel_point(&g, f, i, ws->P[i], V);
-        ground_at(p, ws->P[i][0], ws->P[i][1], &h, &gx[i], &gy[i]);
-        ws->pen[i] = h - ws->P[i][2];
-        ws->rate[i] = gx[i] * V[0] + gy[i] * V[1] - V[2];
-        /* ∂δ_i/∂w / s_i: moving the point by −s_i w ĉ (the ground taken as
-         * its tangent plane there: exact on planes and flat patches) */
-        c[i] = at_least(ch[2] - gx[i] * ch[0] - gy[i] * ch[1], 1e-6);
+    double c[4], gx[4] = {0}, gy[4] = {0}, wc[3];
+    const int level = p->terrain.kind == FS_FW_GROUND_LEVEL;
+    if (level) {
+        /* Level ground, ∇h = 0: the general lines below give δ̇ = −V_z
+         * and c = max(ĉ_z, 1e-6), to the sign of a zero (0 · x is ±0) in
+         * δ̇. No result sees that sign: a rate reaches the force only as
+         * kδ + bδ̇ clamped at +0 (a zero rate adds ±0 to kδ, or the sum is a
+         * zero that the clamp makes +0) and the warp rate and the ω × ĉ term
+         * below only through the rates again. So this is the general path's
+         * bits for every finite frame (a non-finite one fails the step,
+         * which is undone either way); test_fw_exact compares the two. */
+        const double h = -p->ground_depth, cz = at_least(ch[2], 1e-6);
+        for (int i = 0; i < FS_FW_NWHEELS; i++) {
+            double V[3];
+            wheel_point(&g, f, i, ws->P[i], V);
+            ws->pen[i] = h - ws->P[i][2];
+            ws->rate[i] = -V[2];
+            c[i] = cz;
+        }
+    } else {
+        for (int i = 0; i < FS_FW_NWHEELS; i++) {
+            double V[3], h;
+            wheel_point(&g, f, i, ws->P[i], V);
+            ground_at(p, ws->P[i][0], ws->P[i][1], &h, &gx[i], &gy[i]);
+            ws->pen[i] = h - ws->P[i][2];
+            ws->rate[i] = gx[i] * V[0] + gy[i] * V[1] - V[2];
+            /* ∂δ_i/∂w / s_i: moving the point by −s_i w ĉ (the ground taken
+             * as its tangent plane there: exact on planes and flat patches) */
+            c[i] = at_least(ch[2] - gx[i] * ch[0] - gy[i] * ch[1], 1e-6);
+        }
     }
     ws->warp = ws->warp_rate = 0.0;
     ws->at_stop = 0;
@@ -291,7 +311,7 @@ static void wheels_at(const fs_fw_params *p, const fs_fw_frames *f, wheel_set *w
         for (int r = 0; r < 3; r++)
             ws->P[i][r] -= s * w * ch[r];
         /* the moved point's velocity adds −s w (ω × ĉ) */
-        ws->rate[i] -= s * w * (gx[i] * wc[0] + gy[i] * wc[1] - wc[2]);
+        ws->rate[i] -= s * w * (level ? -wc[2] : gx[i] * wc[0] + gy[i] * wc[1] - wc[2]);
         ws->pen[i] += s * c[i] * w;
         if (ws->pen[i] > 0.0)
             num += s * c[i] * ws->rate[i], den += c[i] * c[i];

@@ -29,8 +29,8 @@ void fs_fw_hyd_kinematics_cs(const fs_fw_params *p, const double qa[3], const do
         k->xd[i] = k->dxdq[i] * qad[i];
 }
 
-/* Inlined where it is hot (every derivative evaluation). */
-static inline void areas(const fs_fw_params *p, int k, double *area_a, double *area_b)
+/* The chamber areas from the bores (or the motor's displacement). */
+static void areas_of(const fs_fw_params *p, int k, double *area_a, double *area_b)
 {
     if (k == 0) {
         *area_a = *area_b = p->motor_disp * p->gear_ratio / (2.0 * M_PI);
@@ -39,6 +39,17 @@ static inline void areas(const fs_fw_params *p, int k, double *area_a, double *a
     double bore = k == 1 ? p->bore_b : p->bore_s, rod = k == 1 ? p->rod_b : p->rod_s;
     *area_a = M_PI * bore * bore / 4.0;
     *area_b = *area_a - M_PI * rod * rod / 4.0;
+}
+
+/* Where it is hot (every derivative evaluation): finalize's copy, the
+ * same numbers (fs_fw_hyd_derive). */
+static inline void areas(const fs_fw_params *p, int k, double *area_a, double *area_b)
+{
+    if (!p->finalized) {
+        areas_of(p, k, area_a, area_b);
+        return;
+    }
+    *area_a = p->hyd_area[k][0], *area_b = p->hyd_area[k][1];
 }
 
 void fs_fw_hyd_areas(const fs_fw_params *p, int k, double *area_a, double *area_b)
@@ -96,7 +107,7 @@ static double orifice(double kc, double dp)
 }
 
 /* Coefficient of one metering edge (and its check valve) in SI. */
-static double edge_coefficient(const fs_fw_params *p)
+static double edge_coefficient_of(const fs_fw_params *p)
 {
     const double lpm_per_sqrt_bar = 1.0e-3 / 60.0 / sqrt(1.0e5); /* -> m³/s/√Pa */
     double ke = M_SQRT2 * p->c_valve * lpm_per_sqrt_bar;
@@ -106,6 +117,18 @@ static double edge_coefficient(const fs_fw_params *p)
         ke = 1.0 / sqrt(1.0 / (ke * ke) + 1.0 / (kc * kc));
     }
     return ke;
+}
+
+static inline double edge_coefficient(const fs_fw_params *p)
+{
+    return p->finalized ? p->hyd_edge_k : edge_coefficient_of(p);
+}
+
+void fs_fw_hyd_derive(fs_fw_params *p)
+{
+    for (int k = 0; k < 3; k++)
+        areas_of(p, k, &p->hyd_area[k][0], &p->hyd_area[k][1]);
+    p->hyd_edge_k = edge_coefficient_of(p);
 }
 
 /* Valve flows for an edge coefficient ke0 (edge_coefficient(p)) with the

@@ -43,6 +43,12 @@ void fs_fw_hyd_kinematics(const fs_fw_params *p, const double qa[3], const doubl
 void fs_fw_hyd_kinematics_cs(const fs_fw_params *p, const double qa[3], const double c[3],
                              const double s[3], const double qad[3], fs_fw_hyd_kin *k);
 
+/* The constants of the valves and chambers that the per-stage functions
+ * below use, into p->hyd_area and p->hyd_edge_k (fs_fw_params_finalize
+ * calls it; unfinalized params have them recomputed per use, to the same
+ * bits). */
+void fs_fw_hyd_derive(fs_fw_params *p);
+
 /* Chamber areas (A, B) of actuator k; the swing motor's "area" is its
  * displacement per swing radian D n / 2π [m³/rad]. */
 void fs_fw_hyd_areas(const fs_fw_params *p, int k, double *area_a, double *area_b);

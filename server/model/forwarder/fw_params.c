@@ -6,6 +6,7 @@
 
 #include "fw_contact.h"
 #include "fw_dynamics.h"
+#include "fw_hydraulics.h"
 #include "fw_kinematics.h"
 
 #include <math.h>
@@ -409,6 +410,9 @@ int fs_fw_params_finalize(fs_fw_params *p, char *err, size_t errlen)
         snprintf(err, errlen, __VA_ARGS__);                                                        \
         return -1;                                                                                 \
     } while (0)
+    /* Until it succeeds, nothing derived below is trusted (the stage
+     * functions recompute what finalized params would keep). */
+    p->finalized = 0;
     switch (p->variant) {
     case FS_FW_3DOF:
         p->n_arm = 3, p->compliant = 0;
@@ -465,6 +469,7 @@ int fs_fw_params_finalize(fs_fw_params *p, char *err, size_t errlen)
             p->wheel_xy[i][0] = sx[i] * hx, p->wheel_xy[i][1] = sy[i] * hy;
     }
     p->bogie_warp_max = fs_fw_bogie_warp_max(p);
+    fs_fw_hyd_derive(p);
     {
         double h, gx, gy;
         fs_fw_terrain_height(&p->terrain, 0.0, 0.0, &h, &gx, &gy);

@@ -167,6 +167,8 @@ typedef struct fs_fw_params {
                                 and π + ψs (stick): α = q + offset (fw_kinematics.h) */
     double wheel_k, wheel_b; /* per wheel: k_z / 4, b_z / 4 */
     double wheel_xy[4][2];   /* wheel points in the base frame, fw_contact.h order [m] */
+    double hyd_area[3][2];   /* chamber areas A, B of swing, boom, stick (fs_fw_hyd_derive) */
+    double hyd_edge_k;       /* one metering edge with its check valve [m³/s/√Pa] (same) */
     double bogie_warp_max;   /* |w| at the bogie stop, fs_fw_bogie_warp_max (fw_contact.h) [m] */
     double ground_depth;     /* ground below the model frame's origin at the placement [m] */
     /* The mechanism carrying mech_load = fs_fw_carried_load(tree_mass) [kg], built once here
