@@ -111,3 +111,18 @@ int fs_cli_parse_number(const char *text, double lo, double hi, double *out, cha
     *out = x;
     return 0;
 }
+
+void fs_cli_who(char *who, const char *machine, const char *verb)
+{
+    snprintf(who, FS_CLI_WHO_MAX, "fieldsim-model %s %s", machine, verb);
+}
+
+int fs_cli_number(const char *who, const char *name, const char *text, double lo, double hi,
+                  double *out)
+{
+    char err[160];
+    if (fs_cli_parse_number(text, lo, hi, out, err, sizeof err) == 0)
+        return 0;
+    fprintf(stderr, "%s: %s: %s\n", who, name, err);
+    return -1;
+}

@@ -27,12 +27,13 @@
 #define FS_CLI_HELP  'h' /* --help or -h, always accepted */
 
 #define FS_CLI_MAX_OPTIONS 48
+#define FS_CLI_WHO_MAX     96 /* a verb's name for messages (fs_cli_who), with its NUL */
 
 typedef struct fs_cli_parser {
     int argc;
     char **argv;
-    char who[96]; /* "fieldsim-model forwarder simulate", for messages */
-    int quiet;    /* 1: no messages (a first pass reading one option) */
+    char who[FS_CLI_WHO_MAX]; /* "fieldsim-model forwarder simulate", for messages */
+    int quiet;                /* 1: no messages (a first pass reading one option) */
     struct option table[FS_CLI_MAX_OPTIONS + 1];
     char shorts[40];
     const char *arg; /* the value of the option fs_cli_next returned */
@@ -59,5 +60,14 @@ const char *fs_cli_name(const fs_cli_parser *p, int id, char *buf, size_t len);
  * ("\"x\" is not a number", "... is outside [lo, hi]"). */
 int fs_cli_parse_number(const char *text, double lo, double hi, double *out, char *err,
                         size_t errlen);
+
+/* The name a verb's messages begin with, "fieldsim-model <machine> <verb>",
+ * in who (FS_CLI_WHO_MAX bytes, the size of fs_cli_parser.who). */
+void fs_cli_who(char *who, const char *machine, const char *verb);
+
+/* fs_cli_parse_number for option `name` of the verb `who` names: 0, or
+ * prints "<who>: <name>: <reason>" on stderr and returns -1. */
+int fs_cli_number(const char *who, const char *name, const char *text, double lo, double hi,
+                  double *out);
 
 #endif

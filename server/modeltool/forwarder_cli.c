@@ -14,9 +14,11 @@
 
 int fw_fail(const fw_cli *c, const char *fmt, ...)
 {
+    char who[FS_CLI_WHO_MAX];
+    fs_cli_who(who, "forwarder", c->verb);
     va_list ap;
     va_start(ap, fmt);
-    fprintf(stderr, "fieldsim-model forwarder %s: ", c->verb);
+    fprintf(stderr, "%s: ", who);
     vfprintf(stderr, fmt, ap);
     fputc('\n', stderr);
     va_end(ap);
@@ -45,19 +47,17 @@ static const struct option common_options[] = {
 int fw_begin(const fw_cli *c, fs_cli_parser *g, int argc, char **argv, const char *shorts,
              const struct option *opts)
 {
-    char who[96];
-    snprintf(who, sizeof who, "fieldsim-model forwarder %s", c->verb);
+    char who[FS_CLI_WHO_MAX];
+    fs_cli_who(who, "forwarder", c->verb);
     return fs_cli_begin(g, who, argc, argv, shorts, opts, common_options);
 }
 
 int fw_number(const fw_cli *c, const char *name, const char *text, double lo, double hi,
               double *out)
 {
-    char err[160];
-    if (fs_cli_parse_number(text, lo, hi, out, err, sizeof err) == 0)
-        return 0;
-    fw_fail(c, "%s: %s", name, err);
-    return -1;
+    char who[FS_CLI_WHO_MAX];
+    fs_cli_who(who, "forwarder", c->verb);
+    return fs_cli_number(who, name, text, lo, hi, out);
 }
 
 static int set_param(void *p, const char *key, double number, const char *text, char *err,

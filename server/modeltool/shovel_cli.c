@@ -14,9 +14,11 @@
 
 int sh_fail(const sh_cli *c, const char *fmt, ...)
 {
+    char who[FS_CLI_WHO_MAX];
+    fs_cli_who(who, "shovel", c->verb);
     va_list ap;
     va_start(ap, fmt);
-    fprintf(stderr, "fieldsim-model shovel %s: ", c->verb);
+    fprintf(stderr, "%s: ", who);
     vfprintf(stderr, fmt, ap);
     fputc('\n', stderr);
     va_end(ap);
@@ -41,19 +43,17 @@ static const struct option common_options[] = {
 int sh_begin(const sh_cli *c, fs_cli_parser *g, int argc, char **argv, const char *shorts,
              const struct option *opts)
 {
-    char who[96];
-    snprintf(who, sizeof who, "fieldsim-model shovel %s", c->verb);
+    char who[FS_CLI_WHO_MAX];
+    fs_cli_who(who, "shovel", c->verb);
     return fs_cli_begin(g, who, argc, argv, shorts, opts, common_options);
 }
 
 int sh_number(const sh_cli *c, const char *name, const char *text, double lo, double hi,
               double *out)
 {
-    char err[160];
-    if (fs_cli_parse_number(text, lo, hi, out, err, sizeof err) == 0)
-        return 0;
-    sh_fail(c, "%s: %s", name, err);
-    return -1;
+    char who[FS_CLI_WHO_MAX];
+    fs_cli_who(who, "shovel", c->verb);
+    return fs_cli_number(who, name, text, lo, hi, out);
 }
 
 static int set_param(void *p, const char *key, double number, const char *text, char *err,
