@@ -22,6 +22,11 @@
 #                                      an older commit); default: this build's fieldsimd
 #                                      with FIELDSIM_DDS_STATE_WRITES=worker (state writes
 #                                      on the workers, as before the publisher thread)
+#   BENCH_BEFORE_WS_RIG="--thread-per-client"  latency-compare: the "before" WebSocket
+#                                      rig's options (default: a thread per controller,
+#                                      as the rig was before its event loop); "" = same
+#   BENCH_LAT_SERVER_ARGS="--io-rt-priority=20"  latency blocks: extra fieldsimd options
+#                                      for every spawned server (default none)
 # Blocks: machine forwarder shovel steps engine record capacity dds-cost dds ws-fanout dds-secure
 #         latency latency-hops latency-compare soak.
 set -u
@@ -38,6 +43,10 @@ ONLY=${BENCH_ONLY:-}
 SOAK_S=${BENCH_SOAK_S:-120}
 LAT_CLIENTS=${BENCH_LAT_CLIENTS:-1,10,100}
 LAT_COMMANDS=${BENCH_LAT_COMMANDS:-300}
+BEFORE_WS_RIG=${BENCH_BEFORE_WS_RIG---thread-per-client}
+# --server-arg=OPT for each word of BENCH_LAT_SERVER_ARGS
+LAT_SRV=
+for a in ${BENCH_LAT_SERVER_ARGS:-}; do LAT_SRV="$LAT_SRV --server-arg=$a"; done
 STAMP="$(date -u '+%Y-%m-%d %H:%M UTC'), commit $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo '?')"
 
 want() { [ -z "$ONLY" ] || echo " $ONLY " | grep -q " $1 "; }
@@ -231,12 +240,14 @@ if want latency; then
 Each of N controllers opens its own connection, creates its own forwarder
 (1 kHz steps, published every step), takes its lease and subscribes at 50 Hz;
 all send $LAT_COMMANDS commands at 50 Hz (+ a random 0..1 ms). Latency:
-command sent -> first state showing it applied (client clock). A private
-fieldsimd (free port, private DDS domain) per run.
+command sent -> first state showing it applied (client clock). One rig thread
+drives every controller (an event loop), so the rig adds one runnable thread,
+not N, beside the server. A private fieldsimd (free port, private DDS domain)
+per run.
 EOF
     run latency-ws "Latency rig (fieldsim-latency)" 900 "$LATB" --ws --spawn "$FSD" \
         --clients "$LAT_CLIENTS" --commands "$LAT_COMMANDS" --publish-hz 1000 --sub-rate 50 \
-        --csv latency-ws.csv --samples latency-ws-samples.csv
+        $LAT_SRV --csv latency-ws.csv --samples latency-ws-samples.csv
     samples=$OUT/latency-ws-samples.csv
     cat > "$OUT/latency-dds.intro" <<EOF
 The same over DDS: N controllers share one participant; each creates its own
@@ -245,7 +256,7 @@ forwarder (published every step), takes control and sends $LAT_COMMANDS commands
 EOF
     run latency-dds "Latency rig (fieldsim-latency)" 900 "$LATB" --dds --spawn "$FSD" \
         --clients "$LAT_CLIENTS" --commands "$LAT_COMMANDS" --publish-hz 1000 \
-        --csv latency-dds.csv --samples latency-dds-samples.csv
+        $LAT_SRV --csv latency-dds.csv --samples latency-dds-samples.csv
     if [ -f "$OUT/latency-dds-samples.csv" ]; then
         tail -n +2 "$OUT/latency-dds-samples.csv" | cat "$samples" - > "$OUT/latency-all.csv"
         samples=$OUT/latency-all.csv
@@ -271,7 +282,7 @@ hop by hop, and (last column) the mean of each hop over the slowest 1 % of comma
 EOF
     run latency-hops "Latency rig (fieldsim-latency)" 900 "$LATB" --ws --spawn "$FSD" \
         --clients "$LAT_CLIENTS" --commands "$LAT_COMMANDS" --publish-hz 1000 --sub-rate 50 \
-        --hops latency-hops-trace.csv
+        $LAT_SRV --hops latency-hops-trace.csv
 fi
 
 if want latency-compare; then
@@ -290,7 +301,8 @@ if want latency-compare; then
             echo "Before: \`$(rel "$FSD")\` with \`FIELDSIM_DDS_STATE_WRITES=worker\` (DDS state"
             echo "writes on the workers); after: the same build as it runs by default."
         fi
-        echo "Commands: \`$(rel "$LATB") --ws|--dds --spawn FIELDSIMD --clients $LAT_CLIENTS --commands $LAT_COMMANDS --publish-hz 1000 [--sub-rate 50] --samples S.csv\`"
+        [ -n "$BEFORE_WS_RIG" ] && echo "WebSocket before: the rig with \`$BEFORE_WS_RIG\`; after: the rig's default (one event loop for every controller)."
+        echo "Commands: \`$(rel "$LATB") --ws|--dds --spawn FIELDSIMD --clients $LAT_CLIENTS --commands $LAT_COMMANDS --publish-hz 1000 [--sub-rate 50]$LAT_SRV --samples S.csv\`"
         echo
         echo '```text'
     } > "$cmp"
@@ -302,11 +314,12 @@ if want latency-compare; then
             fi
             sub=
             [ $tr = ws ] && sub="--sub-rate 50"
+            [ $tr = ws ] && [ $when = before ] && sub="$sub $BEFORE_WS_RIG"
             log=$OUT/latency-compare-$tr-$when.txt
             s=$OUT/latency-compare-$tr-$when.csv
             (cd "$OUT" && FIELDSIM_DDS_STATE_WRITES=$envw timeout 900 "$LATB" --$tr \
                 --spawn "$fsd" --clients "$LAT_CLIENTS" --commands "$LAT_COMMANDS" \
-                --publish-hz 1000 $sub --samples "$s") > "$log" 2>&1
+                --publish-hz 1000 $sub $LAT_SRV --samples "$s") > "$log" 2>&1
             echo "== $tr, $when" >> "$cmp"
             grep -v '^fieldsim-latency: server log' "$log" | tail -n 8 >> "$cmp"
             [ -f "$s" ] && tail -n +2 "$s" | sed "s/^$tr,/$tr-$when,/" >> "$all"

@@ -8,11 +8,11 @@
  *                    [--machine forwarder|shovel] [--publish-hz F]
  *                    [--sub-rate F] [--timeout S] [--load K]
  *                    [--csv SUMMARY.csv] [--samples SAMPLES.csv] [--log-dir DIR]
- *                    [--hops FILE]
+ *                    [--hops FILE] [--thread-per-client] [--server-arg ARG]...
  *
- * For each entry of --clients, that many controller threads each open their
- * own connection, create their own instance, take its lease and subscribe
- * to it; then all start together and each sends --commands commands at --hz
+ * For each entry of --clients, that many controllers each open their own
+ * connection, create their own instance, take its lease and subscribe to
+ * it; then all start together and each sends --commands commands at --hz
  * (neutral axes, so the machine stays put), timing each from just before the
  * send to the first state message whose "seq" (last command applied) is at
  * least the one sent. A command with no such state within --timeout is
@@ -20,12 +20,19 @@
  * boundary and for the gateway's next delivery at the subscription rate.
  * Sends are spaced 1/hz plus a random 0..1 ms, so the wait for the step
  * boundary is sampled uniformly.
+ * Over WebSocket one thread drives every controller with an event loop
+ * (latency_loop.c: the rig's own threads would otherwise queue for the
+ * cores beside the server's and their wait would count as the server's);
+ * --thread-per-client gives each controller its own thread instead (the
+ * rig before, for comparison). Over DDS each controller has a thread.
  * --dds: the controllers share one DDS participant; states arrive by
  * callback (timed there); --sub-rate does not apply (DDS state comes at the
  * instance's publication rate). Without --spawn the rig drives the servers
  * already on --domain (DDS) or at --host/--port (WebSocket). A spawned
  * server logs to --log-dir/fieldsim-latency.server.log (default: a new
- * temporary directory); the path is printed on stderr.
+ * temporary directory); the path is printed on stderr. --server-arg ARG
+ * (repeatable) passes ARG on to the spawned fieldsimd (e.g.
+ * --server-arg=--io-rt-priority=20).
  * --load K creates K more instances (forwarders and shovels alternately,
  * 50 Hz publication) through the same transport for the whole run, so the
  * figures are taken on a loaded server.
@@ -87,7 +94,7 @@ static void sleep_until(double t)
         ;
 }
 
-static int setup(ctl *c)
+int lat_ws_setup(ctl *c)
 {
     const opts *o = c->sh->o;
     char err[256], opt[128], fields[80];
@@ -113,13 +120,38 @@ bad:
     return -1;
 }
 
+/* The send schedule (both WebSocket rigs and DDS): the controllers are
+ * spread over one period so they do not all send in the same millisecond
+ * (which would measure a burst, not N clients), and each interval is 1/hz
+ * plus a random 0..1 ms: 50 Hz is a multiple of the 1 kHz step clock, and a
+ * fixed interval would sample one wait for the step boundary over and over. */
+double lat_first_send(ctl *c, double start)
+{
+    c->rnd = 2654435761u * (unsigned)(c->index + 1);
+    return start + (1.0 / c->sh->o->hz) * (double)(c->index % 97) / 97.0;
+}
+
+double lat_next_send(ctl *c, double t_prev)
+{
+    return t_prev + 1.0 / c->sh->o->hz + 0.001 * (double)(rand_r(&c->rnd) % 1000) / 1000.0;
+}
+
+int lat_ws_send(ctl *c, uint64_t seq)
+{
+    /* No fields: the command is the instance's hold (docs/protocol.md),
+     * whatever the machine; latency does not depend on what is sent. */
+    json_t *cmd = json_pack("{s:s, s:s, s:I, s:{}}", "op", "command", "instance", c->instance,
+                            "seq", (json_int_t)seq, "fields");
+    return fs_gwc_send(c->g, cmd);
+}
+
 static void *controller(void *arg)
 {
     ctl *c = arg;
     run_shared *sh = c->sh;
     const opts *o = sh->o;
     char err[256] = "";
-    int ok = (o->dds ? lat_dds_setup(c, err, sizeof err) : setup(c)) == 0;
+    int ok = (o->dds ? lat_dds_setup(c, err, sizeof err) : lat_ws_setup(c)) == 0;
     if (!ok && o->dds)
         note_error(sh, err);
     pthread_barrier_wait(&sh->start);
@@ -127,18 +159,11 @@ static void *controller(void *arg)
         return NULL;
     rig_samples mine = {0};
     unsigned lost = 0;
-    /* Spread the controllers over one period so they do not all send in
-     * the same millisecond (which would measure a burst, not N clients). */
-    double period = 1.0 / o->hz;
-    double t_next = fs_wsc_now() + period * (double)(c->index % 97) / 97.0;
-    unsigned rnd = 2654435761u * (unsigned)(c->index + 1);
+    double t_next = lat_first_send(c, fs_wsc_now());
     uint64_t seq = 0;
     for (int k = 0; k < o->commands; k++) {
         sleep_until(t_next);
-        /* A random phase against the 1 kHz step clock: 50 Hz is a multiple
-         * of it, and a fixed interval would sample one wait for the step
-         * boundary over and over. */
-        t_next += period + 0.001 * (double)(rand_r(&rnd) % 1000) / 1000.0;
+        t_next = lat_next_send(c, t_next);
         seq++;
         if (o->dds) {
             atomic_store(&c->pending, seq);
@@ -156,12 +181,8 @@ static void *controller(void *arg)
                 lost++;
             continue;
         }
-        /* No fields: the command is the instance's hold (docs/protocol.md),
-         * whatever the machine; latency does not depend on what is sent. */
-        json_t *cmd = json_pack("{s:s, s:s, s:I, s:{}}", "op", "command", "instance", c->instance,
-                                "seq", (json_int_t)seq, "fields");
         double t0 = fs_wsc_now();
-        if (fs_gwc_send(c->g, cmd) != 0) {
+        if (lat_ws_send(c, seq) != 0) {
             lost += (unsigned)(o->commands - k);
             break;
         }
@@ -250,7 +271,7 @@ static void usage(FILE *out)
                  "         [--clients 1,10,100] [--commands N] [--hz F] [--machine M]\n"
                  "         [--publish-hz F] [--sub-rate F] [--timeout S] [--load K]\n"
                  "         [--csv SUMMARY.csv] [--samples SAMPLES.csv] [--log-dir DIR]\n"
-                 "         [--hops FILE]\n");
+                 "         [--hops FILE] [--thread-per-client] [--server-arg ARG]...\n");
 }
 
 static int parse_args(int argc, char **argv, opts *o)
@@ -284,27 +305,32 @@ static int parse_args(int argc, char **argv, opts *o)
         O_DOMAIN,
         O_TIMEOUT,
         O_CLIENTS,
-        O_HOPS
+        O_HOPS,
+        O_THREAD_PER_CLIENT,
+        O_SERVER_ARG
     };
-    static const struct option lopts[] = {{"host", required_argument, NULL, O_HOST},
-                                          {"port", required_argument, NULL, O_PORT},
-                                          {"spawn", required_argument, NULL, O_SPAWN},
-                                          {"log-dir", required_argument, NULL, O_LOG_DIR},
-                                          {"machine", required_argument, NULL, O_MACHINE},
-                                          {"csv", required_argument, NULL, O_CSV},
-                                          {"samples", required_argument, NULL, O_SAMPLES},
-                                          {"commands", required_argument, NULL, O_COMMANDS},
-                                          {"hz", required_argument, NULL, O_HZ},
-                                          {"publish-hz", required_argument, NULL, O_PUBLISH_HZ},
-                                          {"sub-rate", required_argument, NULL, O_SUB_RATE},
-                                          {"dds", no_argument, NULL, O_DDS},
-                                          {"ws", no_argument, NULL, O_WS},
-                                          {"load", required_argument, NULL, O_LOAD},
-                                          {"domain", required_argument, NULL, O_DOMAIN},
-                                          {"timeout", required_argument, NULL, O_TIMEOUT},
-                                          {"clients", required_argument, NULL, O_CLIENTS},
-                                          {"hops", required_argument, NULL, O_HOPS},
-                                          {NULL, 0, NULL, 0}};
+    static const struct option lopts[] = {
+        {"host", required_argument, NULL, O_HOST},
+        {"port", required_argument, NULL, O_PORT},
+        {"spawn", required_argument, NULL, O_SPAWN},
+        {"log-dir", required_argument, NULL, O_LOG_DIR},
+        {"machine", required_argument, NULL, O_MACHINE},
+        {"csv", required_argument, NULL, O_CSV},
+        {"samples", required_argument, NULL, O_SAMPLES},
+        {"commands", required_argument, NULL, O_COMMANDS},
+        {"hz", required_argument, NULL, O_HZ},
+        {"publish-hz", required_argument, NULL, O_PUBLISH_HZ},
+        {"sub-rate", required_argument, NULL, O_SUB_RATE},
+        {"dds", no_argument, NULL, O_DDS},
+        {"ws", no_argument, NULL, O_WS},
+        {"load", required_argument, NULL, O_LOAD},
+        {"domain", required_argument, NULL, O_DOMAIN},
+        {"timeout", required_argument, NULL, O_TIMEOUT},
+        {"clients", required_argument, NULL, O_CLIENTS},
+        {"hops", required_argument, NULL, O_HOPS},
+        {"thread-per-client", no_argument, NULL, O_THREAD_PER_CLIENT},
+        {"server-arg", required_argument, NULL, O_SERVER_ARG},
+        {NULL, 0, NULL, 0}};
     int c;
     while ((c = getopt_long(argc, argv, "", lopts, NULL)) != -1) {
         switch (c) {
@@ -359,6 +385,14 @@ static int parse_args(int argc, char **argv, opts *o)
         case O_HOPS:
             o->hops = optarg;
             break;
+        case O_THREAD_PER_CLIENT:
+            o->thread_per_client = 1;
+            break;
+        case O_SERVER_ARG:
+            if (o->n_server_args == MAX_SERVER_ARGS)
+                return -1;
+            o->server_args[o->n_server_args++] = optarg;
+            break;
         case O_CLIENTS:
             o->n_runs = parse_list(optarg, o->clients, MAX_RUNS);
             if (o->n_runs <= 0)
@@ -387,7 +421,14 @@ int main(int argc, char **argv)
     rig_server srv = {.pid = -1};
     char err[256];
     if (o.spawn) {
-        const char *extra[] = {"--no-boot", o.hops ? "--trace-hops" : NULL, o.hops, NULL};
+        const char *extra[4 + MAX_SERVER_ARGS] = {"--no-boot"};
+        int ne = 1;
+        if (o.hops) {
+            extra[ne++] = "--trace-hops";
+            extra[ne++] = o.hops;
+        }
+        for (int i = 0; i < o.n_server_args; i++)
+            extra[ne++] = o.server_args[i];
         char log[256];
         if (rig_log_path(o.log_dir, "fieldsim-latency", log, sizeof log) != 0) {
             fprintf(stderr, "fieldsim-latency: no log directory: %s\n", strerror(errno));
@@ -419,8 +460,9 @@ int main(int argc, char **argv)
         snprintf(sub, sizeof sub, ", subscription %g Hz%s", o.sub_rate,
                  o.sub_rate == 0 ? " (every publication)" : "");
     printf("%s command-to-state latency, %s, %d commands per controller at %g Hz, "
-           "publish %g Hz%s\n",
-           o.dds ? "DDS" : "WebSocket", o.machine, o.commands, o.hz, o.publish_hz, sub);
+           "publish %g Hz%s; rig: %s\n",
+           o.dds ? "DDS" : "WebSocket", o.machine, o.commands, o.hz, o.publish_hz, sub,
+           o.dds || o.thread_per_client ? "a thread per controller" : "one event loop");
     printf("%8s %8s %6s %9s %9s %9s %9s %9s %9s\n", "clients", "samples", "lost", "mean_ms",
            "p50_ms", "p90_ms", "p99_ms", "p99.9_ms", "max_ms");
     int status = 0;
@@ -459,13 +501,30 @@ int main(int argc, char **argv)
             free(th);
             break;
         }
-        for (int i = 0; i < n; i++) {
-            pthread_create(&th[i], NULL, controller, &cs[i]);
-        }
-        for (int i = 0; i < n; i++) {
-            pthread_join(th[i], NULL);
-            if (!o.dds)
+        if (!o.dds && !o.thread_per_client) {
+            for (int i = 0; i < n; i++)
+                if (lat_ws_setup(&cs[i]) != 0) {
+                    fs_gwc_close(cs[i].g);
+                    cs[i].g = NULL;
+                }
+            if (lat_ws_loop(&sh, cs, n, err, sizeof err) != 0) {
+                fprintf(stderr, "fieldsim-latency: %s\n", err);
+                status = 2;
+            }
+            for (int i = 0; i < n; i++) {
+                char derr[128];
+                if (cs[i].g)
+                    fs_gwc_simple(cs[i].g, "destroy", cs[i].instance, 5, derr, sizeof derr);
                 fs_gwc_close(cs[i].g);
+            }
+        } else {
+            for (int i = 0; i < n; i++)
+                pthread_create(&th[i], NULL, controller, &cs[i]);
+            for (int i = 0; i < n; i++) {
+                pthread_join(th[i], NULL);
+                if (!o.dds)
+                    fs_gwc_close(cs[i].g);
+            }
         }
         if (sh.setup_failed) {
             fprintf(stderr, "fieldsim-latency: %u of %d controllers failed to set up: %s\n",

@@ -1,8 +1,11 @@
 /* latency_rig.h — shared types of fieldsim-latency, the latency rig
  * (latency.c: the options, the runs and the WebSocket transport;
- * latency_dds.c: the DDS transport).
- * Threading: one controller thread per ctl; the DDS state callback (a
- * Cyclone thread) writes only the atomics of a ctl. Times in seconds.
+ * (latency_loop.c: the WebSocket event loop; latency_dds.c: the DDS
+ * transport).
+ * Threading: over WebSocket one loop thread drives every ctl (default) or
+ * one controller thread per ctl (--thread-per-client, and always over DDS);
+ * the DDS state callback (a Cyclone thread) writes only the atomics of a
+ * ctl. Times in seconds.
  */
 #ifndef FS_LATENCY_RIG_H
 #define FS_LATENCY_RIG_H
@@ -16,8 +19,9 @@
 #include "gwc.h"
 #include "rig_stats.h"
 
-#define MAX_RUNS    16
-#define MAX_CLIENTS 1000
+#define MAX_RUNS        16
+#define MAX_CLIENTS     1000
+#define MAX_SERVER_ARGS 16
 
 typedef struct opts {
     const char *host, *spawn, *machine, *csv, *samples_csv;
@@ -27,7 +31,10 @@ typedef struct opts {
     int clients[MAX_RUNS], n_runs;
     int commands;
     int dds, domain;
-    int load; /* extra instances created for the run (--load) */
+    int load;              /* extra instances created for the run (--load) */
+    int thread_per_client; /* WebSocket: a thread per controller, not one event loop */
+    const char *server_args[MAX_SERVER_ARGS]; /* --server-arg: for the spawned fieldsimd */
+    int n_server_args;
     double hz, publish_hz, sub_rate, timeout;
 } opts;
 
@@ -58,6 +65,7 @@ typedef struct ctl {
     _Atomic int64_t t_seen_ns;
     _Atomic uint64_t dds_instance; /* 0 until created */
     int dds_machine;
+    unsigned rnd;         /* the send schedule's jitter (rand_r state) */
     sem_t seen;           /* DDS: posted by the callback when t_seen_ns is stamped */
     lat_hop_sample *hops; /* --hops: every command seen applied (the controller's thread) */
     size_t n_hops, cap_hops;
@@ -68,6 +76,20 @@ typedef struct ctl {
  * table. 0 or -1 (the file cannot be read). */
 void lat_hops_note(ctl *c, uint64_t seq, double t_send, double t_seen);
 int lat_hops_report(const char *path, int clients, ctl *cs, int n);
+
+/* The send schedule of one controller (latency.c): its first send after
+ * `start`, and the send after one at t_prev. */
+double lat_first_send(ctl *c, double start);
+double lat_next_send(ctl *c, double t_prev);
+
+/* The WebSocket transport (latency.c): connect, create, take the lease and
+ * subscribe (0, or -1 with the error noted in c->sh); send command seq. */
+int lat_ws_setup(ctl *c);
+int lat_ws_send(ctl *c, uint64_t seq);
+/* Every command of every set-up controller of cs[0..n-1] (those with a
+ * connection) on the calling thread, into sh->lat and sh->lost.
+ * 0, or -1 with err when the loop cannot be set up (latency_loop.c). */
+int lat_ws_loop(run_shared *sh, ctl *cs, int n, char *err, size_t errlen);
 
 /* The DDS transport: one participant shared by every controller. */
 int lat_dds_init(const opts *o, char *err, size_t errlen);

@@ -37,12 +37,18 @@ set_tests_properties(soak_detects_server_death PROPERTIES LABELS integration
                      TIMEOUT 120)
 
 fs_unit_test(test_wsc test_wsc.c LIBS fs_wsc LABELS unit)
+fs_unit_test(test_lat_timers test_lat_timers.c LIBS fs_lat_timers LABELS unit)
 
 # The latency rig end to end on both transports, a few commands each: exit 0
 # means every command was seen applied (none lost). Figures are not judged.
 add_test(NAME latency_rig_ws
          COMMAND fieldsim-latency --ws --spawn $<TARGET_FILE:fieldsimd> --clients 1,3
                  --commands 20 --csv latency_rig_ws.csv --samples latency_rig_ws_samples.csv)
+# The same with a thread per controller (the rig's other way; the default
+# is one event loop for every controller).
+add_test(NAME latency_rig_ws_threads
+         COMMAND fieldsim-latency --ws --spawn $<TARGET_FILE:fieldsimd> --clients 1,3
+                 --commands 20 --thread-per-client)
 add_test(NAME latency_rig_dds
          COMMAND fieldsim-latency --dds --spawn $<TARGET_FILE:fieldsimd> --clients 1,3
                  --commands 20 --csv latency_rig_dds.csv)
@@ -56,5 +62,5 @@ add_test(NAME latency_rig_shovel_load
 add_test(NAME latency_rig_hops
          COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_latency_hops.py
                  $<TARGET_FILE:fieldsim-latency> $<TARGET_FILE:fieldsimd>)
-set_tests_properties(latency_rig_ws latency_rig_dds latency_rig_shovel_load latency_rig_hops PROPERTIES
+set_tests_properties(latency_rig_ws latency_rig_ws_threads latency_rig_dds latency_rig_shovel_load latency_rig_hops PROPERTIES
                      LABELS integration TIMEOUT 120)
