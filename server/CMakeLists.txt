@@ -3,6 +3,8 @@
 add_subdirectory(model)
 # Runtime file lookup (web root, configs, mappings), used by every part.
 add_subdirectory(paths)
+# Thread names and real-time priority of the gateway's and DDS adapter's threads.
+add_subdirectory(thread)
 add_subdirectory(engine)
 add_subdirectory(record)
 # Training exercises and scoring (pure, over model records), scripted runs.

@@ -163,16 +163,18 @@ static int parse_record(fs_config *c, const json_t *o, char *err, size_t errlen)
 
 static int parse_dds(fs_config *c, const json_t *o, char *err, size_t errlen)
 {
-    static const char *const keys[] = {"enabled", "domain", "accept_any_create",
-                                       "directory_period_s", NULL};
-    unsigned long long dom = (unsigned long long)c->dds_domain;
+    static const char *const keys[] = {
+        "enabled", "domain", "accept_any_create", "directory_period_s", "rt_priority", NULL};
+    unsigned long long dom = (unsigned long long)c->dds_domain, rt = 0;
     if (only_keys(o, "dds", keys, err, errlen) ||
         get_bool(o, "dds", "enabled", &c->dds_enabled, err, errlen) ||
         get_uint(o, "dds", "domain", 230, &dom, err, errlen) ||
         get_bool(o, "dds", "accept_any_create", &c->accept_any_create, err, errlen) ||
-        get_num(o, "dds", "directory_period_s", 0.05, 60.0, &c->directory_period_s, err, errlen))
+        get_num(o, "dds", "directory_period_s", 0.05, 60.0, &c->directory_period_s, err, errlen) ||
+        get_uint(o, "dds", "rt_priority", 99, &rt, err, errlen))
         return -1;
     c->dds_domain = (int)dom;
+    c->dds_rt_priority = (int)rt;
     return 0;
 }
 

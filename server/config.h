@@ -19,7 +19,9 @@
  *   "dds":      {"enabled": true,
  *                "domain": 0        DDS domain id,
  *                "accept_any_create": true  handle creates addressed to server 0,
- *                "directory_period_s": 1.0  ServerInfo/InstanceInfo refresh}
+ *                "directory_period_s": 1.0  ServerInfo/InstanceInfo refresh,
+ *                "rt_priority": 0   1..99: the publisher thread SCHED_FIFO
+ *                                   (needs CAP_SYS_NICE; above the workers')}
  *   "instances": [{"machine": "forwarder"|"shovel", "count": 1,
  *                  "overrides": {"param": number|"text"}, "dt", "rtf",
  *                  "publish_hz"}]   created at start-up
@@ -67,6 +69,7 @@ typedef struct fs_config {
     int dds_domain;
     bool accept_any_create;
     double directory_period_s;
+    int dds_rt_priority;
 
     fs_config_boot boot[FS_CONFIG_MAX_BOOT];
     unsigned n_boot;

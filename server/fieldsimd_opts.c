@@ -23,6 +23,9 @@ static void usage(FILE *f)
            "      --server-id N     server id on the domain (overrides server.id)\n"
            "      --workers N       worker threads, 0 = one per core (overrides server.workers)\n"
            "      --rt-priority N   workers SCHED_FIFO at N (1..99; overrides server.rt_priority)\n"
+           "      --io-rt-priority N  the gateway's service thread and the DDS publisher\n"
+           "                        thread SCHED_FIFO at N (1..99; best above --rt-priority;\n"
+           "                        overrides gateway.rt_priority and dds.rt_priority)\n"
            "      --no-boot         do not create the configured instances\n"
            "      --no-dds          do not join a DDS domain\n"
            "      --no-gateway      do not start the WebSocket gateway\n"
@@ -65,6 +68,7 @@ enum {
     OPT_SERVER_ID,
     OPT_WORKERS,
     OPT_RT_PRIORITY,
+    OPT_IO_RT_PRIORITY,
     OPT_NO_BOOT,
     OPT_NO_DDS,
     OPT_NO_GATEWAY,
@@ -85,6 +89,7 @@ int fieldsimd_opts_parse(int argc, char **argv, fieldsimd_opts *o)
         {"server-id", required_argument, NULL, OPT_SERVER_ID},
         {"workers", required_argument, NULL, OPT_WORKERS},
         {"rt-priority", required_argument, NULL, OPT_RT_PRIORITY},
+        {"io-rt-priority", required_argument, NULL, OPT_IO_RT_PRIORITY},
         {"no-boot", no_argument, NULL, OPT_NO_BOOT},
         {"no-dds", no_argument, NULL, OPT_NO_DDS},
         {"no-gateway", no_argument, NULL, OPT_NO_GATEWAY},
@@ -100,7 +105,8 @@ int fieldsimd_opts_parse(int argc, char **argv, fieldsimd_opts *o)
         {NULL, 0, NULL, 0},
     };
     memset(o, 0, sizeof *o);
-    o->domain = o->server_id = o->workers = o->port = o->rt_priority = o->metrics_port = -1;
+    o->domain = o->server_id = o->workers = o->port = o->rt_priority = o->metrics_port =
+        o->io_rt_priority = -1;
     o->log_level = FIELDSIMD_LOG_INFO;
     opterr = 0;
     optind = 1;
@@ -131,6 +137,9 @@ int fieldsimd_opts_parse(int argc, char **argv, fieldsimd_opts *o)
             break;
         case OPT_RT_PRIORITY:
             bad = parse_long("rt-priority", optarg, 0, 99, &o->rt_priority);
+            break;
+        case OPT_IO_RT_PRIORITY:
+            bad = parse_long("io-rt-priority", optarg, 0, 99, &o->io_rt_priority);
             break;
         case OPT_TRACE_HOPS:
             o->trace_hops = optarg;
@@ -202,6 +211,8 @@ json_t *fieldsimd_opts_apply(const fieldsimd_opts *o, fs_config *cfg)
         cfg->workers = (unsigned)o->workers;
     if (o->rt_priority >= 0)
         cfg->rt_priority = (int)o->rt_priority;
+    if (o->io_rt_priority >= 0)
+        cfg->dds_rt_priority = (int)o->io_rt_priority;
     if (o->no_dds)
         cfg->dds_enabled = false;
     /* a gateway runs when configured, or asked for on the command line */
@@ -214,6 +225,8 @@ json_t *fieldsimd_opts_apply(const fieldsimd_opts *o, fs_config *cfg)
         json_object_set_new(gw, "bind", json_string(o->bind));
     if (o->trace_hops)
         json_object_set_new(gw, "trace_hops", json_string(o->trace_hops));
+    if (o->io_rt_priority >= 0)
+        json_object_set_new(gw, "rt_priority", json_integer(o->io_rt_priority));
     return gw;
 }
 
@@ -250,6 +263,7 @@ json_t *fieldsimd_opts_effective(const fieldsimd_opts *o, const fs_config *cfg,
     set_in(root, "server", "rt_priority", json_integer(cfg->rt_priority));
     set_in(root, "dds", "enabled", json_boolean(cfg->dds_enabled && !o->gateway_only ? 1 : 0));
     set_in(root, "dds", "domain", json_integer(cfg->dds_domain));
+    set_in(root, "dds", "rt_priority", json_integer(cfg->dds_rt_priority));
     if (o->gateway_only || o->no_boot)
         json_object_set_new(root, "instances", json_array());
     if (o->gateway_only)

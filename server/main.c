@@ -167,9 +167,9 @@ static int make_recorder(fieldsimd *f, const fs_config *cfg, char *err, size_t e
 #ifdef FS_HAVE_DDS
 static int make_dds_server(fieldsimd *f, const fs_config *cfg, char *err, size_t errlen)
 {
-    fs_dds_server_config dc = {cfg->dds_domain,         cfg->server_id, cfg->accept_any_create,
-                               cfg->directory_period_s, cfg->dt,        cfg->rate,
-                               cfg->publish_hz};
+    fs_dds_server_config dc = {
+        cfg->dds_domain, cfg->server_id, cfg->accept_any_create, cfg->directory_period_s,
+        cfg->dt,         cfg->rate,      cfg->publish_hz,        cfg->dds_rt_priority};
     f->dds_server = fs_dds_server_create(f->engine, &dc, err, errlen);
     if (!f->dds_server)
         fprintf(stderr, "fieldsimd: dds: %s\n", err);

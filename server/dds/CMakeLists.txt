@@ -70,3 +70,4 @@ target_link_libraries(fs_dds PUBLIC fs_idl fs_engine fs_catalog fs_record Thread
 # dds_freelists.c builds samples through Cyclone's ddsi_serdata.h, which pulls
 # in ddsrt's atomics, which use GNU asm (as tests/dds/wire_desc_dump.c does).
 set_source_files_properties(dds_freelists.c PROPERTIES COMPILE_OPTIONS -std=gnu17)
+target_link_libraries(fs_dds PRIVATE fs_thread) # thread names, rt_priority

@@ -179,6 +179,15 @@ static fs_dds_client *create_client(int domain, const char *client_id, bool subs
     CHECK(c->participant, "participant (check CYCLONEDDS_URI and the domain id)");
     dds_qos_t *qr = fs_dds_qos_request(), *qd = fs_dds_qos_directory(), *qc = fs_dds_qos_command(),
               *qs = fs_dds_qos_state();
+    /* Beside a server in this process (the skipping client), the states of
+     * that server are never wanted: not matching its writer at all spares
+     * the writer's thread the local delivery and the filter call for every
+     * state, and leaves the writer without a reader when no other process
+     * subscribes (the server then skips the write: dds_server.c). The
+     * filter below still drops the server's states should they arrive by
+     * the network (another process of the same server id cannot exist). */
+    if (skip_server_id)
+        dds_qset_ignorelocal(qs, DDS_IGNORELOCAL_PROCESS);
     dds_entity_t treq =
         dds_create_topic(c->participant, &fieldsim_Request_desc, FS_DDS_TOPIC_REQUEST, NULL, NULL);
     dds_entity_t trep =

@@ -2,6 +2,7 @@
  * adapter (dds_server.h). Requests: dds_requests.c; directory: dds_directory.c. */
 #include "dds_server_int.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -10,6 +11,7 @@
 #include <unistd.h>
 
 #include "catalog.h"
+#include "fs_thread.h"
 
 fs_client_id fs_dds_client_hash(const char *name, const dds_guid_t *participant)
 {
@@ -66,6 +68,16 @@ static void *publisher_main(void *arg)
         while (fs_dds_pubq_pop(&s->pubq, &it)) {
             dds_entity_t w = s->state_writer[it.machine];
             if (it.kind == PUB_WRITE) {
+                /* Nobody to receive it (volatile: a reader that matches later
+                 * would not get it either): no serialisation, no send. At
+                 * 100 instances published every step that was a third of a
+                 * core spent on nothing, beside the workers and the gateway
+                 * (docs/benchmarks.md). */
+                if (atomic_load_explicit(&s->state_readers[it.machine], memory_order_relaxed) ==
+                    0) {
+                    atomic_fetch_add_explicit(&s->n_states_unread, 1, memory_order_relaxed);
+                    continue;
+                }
                 /* Best-effort, keep-last 1: never waits for a reader. */
                 if (dds_write(w, &it.sample) == DDS_RETCODE_OK)
                     atomic_fetch_add_explicit(&s->n_states, 1, memory_order_relaxed);
@@ -89,6 +101,11 @@ static void on_state(void *user, const fs_state_record *rec)
     int mi = machine_index(s, rec->model);
     if (mi < 0)
         return;
+    /* No reader: not even the conversion, on the worker's step path. */
+    if (atomic_load_explicit(&s->state_readers[mi], memory_order_relaxed) == 0) {
+        atomic_fetch_add_explicit(&s->n_states_unread, 1, memory_order_relaxed);
+        return;
+    }
     const fs_wire_types *t = s->maps[mi].types;
     pub_item it;
     it.kind = PUB_WRITE;
@@ -249,6 +266,18 @@ static void take_commands(fs_dds_server *s, int mi, dds_entity_t reader)
     }
 }
 
+/* A state writer's matched readers, for the publisher's skip (Cyclone's
+ * thread that handles discovery). */
+static void on_state_matched(dds_entity_t writer, const dds_publication_matched_status_t st,
+                             void *arg)
+{
+    (void)writer;
+    fs_dds_cmd_ctx *ctx = arg;
+    fs_dds_server *s = atomic_load_explicit(&ctx->s, memory_order_acquire);
+    int mi = atomic_load_explicit(&ctx->machine, memory_order_acquire);
+    atomic_store_explicit(&s->state_readers[mi], (int)st.current_count, memory_order_relaxed);
+}
+
 /* The listener's argument names the machine: the callback may run before
  * dds_create_reader has returned the reader's handle to us. */
 static void on_command_data(dds_entity_t reader, void *arg)
@@ -394,7 +423,10 @@ fs_dds_server *fs_dds_server_create(fs_engine *engine, const fs_dds_server_confi
             dds_create_topic(s->participant, t->state_desc, t->state_topic, NULL, NULL);
         dds_entity_t tc =
             dds_create_topic(s->participant, t->command_desc, t->command_topic, NULL, NULL);
-        s->state_writer[i] = ts < 0 ? ts : dds_create_writer(s->participant, ts, qs, NULL);
+        dds_listener_t *wl = dds_create_listener(&s->cmd_ctx[i]);
+        dds_lset_publication_matched(wl, on_state_matched);
+        s->state_writer[i] = ts < 0 ? ts : dds_create_writer(s->participant, ts, qs, wl);
+        dds_delete_listener(wl);
         s->command_reader[i] = tc < 0 ? tc : dds_create_reader(s->participant, tc, qcr, cl);
         dds_delete_listener(cl);
     }
@@ -445,6 +477,14 @@ fs_dds_server *fs_dds_server_create(fs_engine *engine, const fs_dds_server_confi
         goto fail;
     }
     s->pub_started = true;
+    fs_thread_name(s->pub_thread, "fs-dds-publish");
+    int sched_err = fs_thread_set_rt_priority(s->pub_thread, s->cfg.rt_priority);
+    if (sched_err) {
+        snprintf(err, errlen, "DDS publisher thread SCHED_FIFO %d not permitted: %s%s",
+                 s->cfg.rt_priority, strerror(sched_err),
+                 sched_err == EPERM ? " (needs CAP_SYS_NICE)" : "");
+        goto fail;
+    }
     const char *how = getenv("FIELDSIM_DDS_STATE_WRITES");
     s->write_on_worker = how && strcmp(how, "worker") == 0;
     if (s->write_on_worker)
@@ -470,6 +510,7 @@ int fs_dds_server_start(fs_dds_server *s, char *err, size_t errlen)
         return -1;
     }
     s->thread_started = true;
+    fs_thread_name(s->thread, "fs-dds-service");
     return 0;
 }
 
@@ -532,6 +573,7 @@ void fs_dds_server_stats_get(fs_dds_server *s, fs_dds_server_stats *out)
     out->commands_dropped = atomic_load(&s->n_commands_dropped);
     out->states_written = atomic_load(&s->n_states);
     out->states_dropped = atomic_load(&s->n_states_dropped);
+    out->states_unread = atomic_load(&s->n_states_unread);
 }
 
 void fs_dds_server_destroy(fs_dds_server *s)

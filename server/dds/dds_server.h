@@ -45,6 +45,10 @@ typedef struct fs_dds_server_config {
     double directory_period_s; /* > 0 */
     /* defaults for OP_CREATE members left 0 / negative */
     double default_dt, default_rate, default_publish_hz;
+    /* The publisher thread (the states' hop from the workers to dds_write):
+     * 0 normal scheduling, 1..99 SCHED_FIFO at that priority (needs
+     * CAP_SYS_NICE, else create fails); best above the workers'. */
+    int rt_priority;
 } fs_dds_server_config;
 
 typedef struct fs_dds_server fs_dds_server;
@@ -55,6 +59,7 @@ typedef struct fs_dds_server_stats {
                                             machine, non-finite value, rejected */
     uint64_t states_written;
     uint64_t states_dropped; /* the publisher's queue was full (best-effort: superseded) */
+    uint64_t states_unread;  /* not written: no state reader matched (nobody to receive) */
 } fs_dds_server_stats;
 
 /* Join the domain, create topics, readers and writers, register the engine

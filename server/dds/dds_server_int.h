@@ -80,6 +80,10 @@ struct fs_dds_server {
 
     dds_entity_t participant;
     dds_entity_t state_writer[FS_WIRE_N_MACHINES];
+    /* Readers matched to each state writer (its publication-matched
+     * listener): with none, the publisher thread skips the write (a
+     * best-effort, volatile sample nobody can receive). */
+    atomic_int state_readers[FS_WIRE_N_MACHINES];
     dds_entity_t command_reader[FS_WIRE_N_MACHINES];
     fs_dds_cmd_ctx cmd_ctx[FS_WIRE_N_MACHINES];
     fs_dds_peer_cache cmd_peers[FS_WIRE_N_MACHINES]; /* command writers, receive threads */
@@ -118,6 +122,7 @@ struct fs_dds_server {
 
     atomic_uint_fast64_t n_requests, n_replies_error, n_duplicates;
     atomic_uint_fast64_t n_commands, n_commands_dropped, n_states, n_states_dropped;
+    atomic_uint_fast64_t n_states_unread; /* not written: no reader matched */
 };
 
 /* dds_freelists.c: fill Cyclone's free lists of samples and writer-history

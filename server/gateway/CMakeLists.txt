@@ -42,6 +42,7 @@ target_include_directories(fs_gateway PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fs_gateway PUBLIC fs_gateway_proto fs_engine fs_catalog fs_dds_client PkgConfig::LWS
                                         PkgConfig::JANSSON Threads::Threads m)
 target_link_libraries(fs_gateway PRIVATE fs_paths fs_record) # fs_record: the record op
+target_link_libraries(fs_gateway PRIVATE fs_thread)          # thread names, rt_priority
 target_link_libraries(fs_gateway PRIVATE fs_training_run)     # live exercises (live.h)
 set_target_properties(fs_gateway PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

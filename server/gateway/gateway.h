@@ -68,6 +68,13 @@
  *   "trace_hops"      a file: append one CSV line of per-hop timestamps per
  *                     operator command (gw_trace.h; fieldsimd --trace-hops)
  *                     [off].
+ *   "rt_priority"     0: the service thread runs at normal scheduling;
+ *                     1..99: SCHED_FIFO at that priority (needs
+ *                     CAP_SYS_NICE, else fs_gateway_start fails). Above the
+ *                     workers' server.rt_priority, an operator's command is
+ *                     read and its state written as soon as they are there,
+ *                     not when a core is free (fieldsimd --io-rt-priority)
+ *                     [0].
  *   "session_grace_s" how long a disconnected session keeps its
  *                     subscriptions and lease for a resume [10].
  *   "ping_s"          idle time before a WebSocket ping [10]; a peer that

@@ -21,6 +21,7 @@
  * service thread for a backend whose blocks() says so. */
 #include "gw_internal.h"
 #include "catalog.h"
+#include "fs_thread.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -88,6 +89,7 @@ int gw_async_start(fs_gateway *gw)
     a->stop = 0;
     if (pthread_create(&a->thread, NULL, request_main, gw) != 0)
         return -1;
+    fs_thread_name(a->thread, "fs-gw-requests");
     a->running = 1;
     return 0;
 }

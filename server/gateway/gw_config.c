@@ -247,7 +247,8 @@ int gw_config_parse(const json_t *cfg, gw_config *c, char *err, size_t errlen)
                                         "limits",
                                         "mappings_dir",
                                         "metrics_only",
-                                        "trace_hops"};
+                                        "trace_hops",
+                                        "rt_priority"};
     const char *key;
     json_t *v;
     json_object_foreach((json_t *)cfg, key, v)
@@ -284,6 +285,12 @@ int gw_config_parse(const json_t *cfg, gw_config *c, char *err, size_t errlen)
     if (get_number(cfg, "hangup_s", 2, 7200, &d, err, errlen))
         return -1;
     c->hangup_s = (unsigned)d;
+    d = c->rt_priority;
+    if (get_number(cfg, "rt_priority", 0, 99, &d, err, errlen))
+        return -1;
+    if (d != (double)(int)d)
+        return fail(err, errlen, "\"rt_priority\" must be an integer 0..99");
+    c->rt_priority = (int)d;
     d = c->min_token_length;
     if (get_number(cfg, "min_token_length", 8, 127, &d, err, errlen) ||
         get_number(cfg, "hello_timeout_s", 0.5, 600, &c->hello_timeout_s, err, errlen) ||

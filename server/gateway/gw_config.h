@@ -50,6 +50,7 @@ typedef struct gw_config {
     unsigned max_subscriptions;
     double max_rate_hz;
     char trace_hops[1024]; /* per-hop trace file (gw_trace.h); "" = off */
+    int rt_priority;       /* service thread: 0 normal scheduling, 1..99 SCHED_FIFO */
 } gw_config;
 
 /* Parse (cfg may be NULL = defaults); reads "tokens_file" if given. Returns

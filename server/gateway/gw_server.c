@@ -3,7 +3,9 @@
  * The public functions of gateway.h live here. */
 #include "gw_internal.h"
 #include "gw_foxglove.h"
+#include "fs_thread.h"
 
+#include <errno.h>
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <stdio.h>
@@ -329,14 +331,32 @@ int fs_gateway_start(fs_gateway *gw, char *err, size_t errlen)
     snprintf(gw->origin_defaults[1], 96, "%s://localhost:%d", sch, gw->port);
     snprintf(gw->origin_defaults[2], 96, "%s://[::1]:%d", sch, gw->port);
     snprintf(gw->origin_defaults[3], 96, "%s://%s:%d", sch, gw->cfg.bind, gw->port);
-    if (gw_async_start(gw) != 0 || pthread_create(&gw->thread, NULL, service_main, gw) != 0) {
+    int started =
+        gw_async_start(gw) == 0 && pthread_create(&gw->thread, NULL, service_main, gw) == 0;
+    int sched_err = 0;
+    if (started) {
+        fs_thread_name(gw->thread, "fs-gateway");
+        if ((sched_err = fs_thread_set_rt_priority(gw->thread, gw->cfg.rt_priority)) != 0) {
+            atomic_store(&gw->stop, 1);
+            lws_cancel_service(gw->ctx);
+            pthread_join(gw->thread, NULL);
+            atomic_store(&gw->stop, 0);
+            started = 0;
+        }
+    }
+    if (!started) {
         gw_async_stop(gw);
         pthread_rwlock_wrlock(&gw->wake_mu);
         gw->wake_ctx = NULL;
         pthread_rwlock_unlock(&gw->wake_mu);
         lws_context_destroy(gw->ctx);
         gw->ctx = NULL;
-        snprintf(err, errlen, "gateway: cannot start the service thread");
+        if (sched_err)
+            snprintf(err, errlen, "gateway: service thread SCHED_FIFO %d not permitted: %s%s",
+                     gw->cfg.rt_priority, strerror(sched_err),
+                     sched_err == EPERM ? " (needs CAP_SYS_NICE)" : "");
+        else
+            snprintf(err, errlen, "gateway: cannot start the service thread");
         return -1;
     }
     gw->thread_started = 1;

@@ -22,6 +22,12 @@ fs_unit_test(test_dds_api test_dds_api.c LIBS fs_dds fs_dds_client LABELS unit t
 set_tests_properties(test_dds_api PROPERTIES TIMEOUT 120 ENVIRONMENT
   "${FS_DDS_TEST_ENV};TSAN_OPTIONS=halt_on_error=1 suppressions=${CMAKE_CURRENT_SOURCE_DIR}/tsan.supp")
 
+# States are written only when a reader can receive them (the gateway's own
+# client does not match its server's writers).
+fs_unit_test(test_dds_unread test_dds_unread.c LIBS fs_dds fs_dds_client LABELS unit threaded dds)
+set_tests_properties(test_dds_unread PROPERTIES TIMEOUT 60 ENVIRONMENT
+  "${FS_DDS_TEST_ENV};TSAN_OPTIONS=halt_on_error=1 suppressions=${CMAKE_CURRENT_SOURCE_DIR}/tsan.supp")
+
 # OP_RECORD_START / OP_RECORD_STOP: an admin records, an operator may not.
 fs_unit_test(test_dds_record test_dds_record.c LIBS fs_dds fs_dds_client fs_record fs_mcap
              LABELS unit threaded dds)

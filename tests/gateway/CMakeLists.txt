@@ -81,7 +81,7 @@ if(FS_CLANG)
       list(APPEND _fd_src ${_gw}/gw_${f}.c)
     endforeach()
     set(_fd_libs fs_training_run fs_training fs_record fs_mcap fs_catalog fs_engine fs_instance_options fs_paths fs_forwarder
-                 fs_shovel fs_core)
+                 fs_shovel fs_core fs_thread)
     set(_fd_files "")
     foreach(l ${_fd_libs})
       list(APPEND _fd_files $<TARGET_FILE:${l}>)
@@ -91,6 +91,7 @@ if(FS_CLANG)
       COMMAND ${FS_CLANG} -std=c17 -g -O1 -D_XOPEN_SOURCE=700 -D_DEFAULT_SOURCE
               -fsanitize=fuzzer,address,undefined -I${_gw} -I${CMAKE_SOURCE_DIR}/server/model
               -I${CMAKE_SOURCE_DIR}/server/engine -I${CMAKE_SOURCE_DIR}/server/paths -I${CMAKE_BINARY_DIR}/server/paths
+              -I${CMAKE_SOURCE_DIR}/server/thread
               -I${CMAKE_SOURCE_DIR}/server/record -I${CMAKE_SOURCE_DIR}/server/training
               -I${CMAKE_CURRENT_SOURCE_DIR} ${_fd_src}
               ${_fd_files} -lwebsockets -ljansson -lzstd -lz -ldl -lpthread -lm
@@ -120,3 +121,11 @@ add_test(NAME gateway_safety
                  --fieldsimd $<TARGET_FILE:fieldsimd>
                  --track $<TARGET_FILE:fieldsim-forwarder-track>)
 set_tests_properties(gateway_safety PROPERTIES LABELS "gateway;safety" TIMEOUT 900)
+
+# fieldsimd --io-rt-priority: the gateway's service thread and the DDS
+# publisher thread SCHED_FIFO (read back from /proc), nothing real-time by
+# default; the scheduling half needs CAP_SYS_NICE and says so when skipped.
+add_test(NAME gateway_io_priority
+         COMMAND ${FS_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_io_priority.py
+                 --fieldsimd $<TARGET_FILE:fieldsimd>)
+set_tests_properties(gateway_io_priority PROPERTIES LABELS "gateway;dds" TIMEOUT 120)

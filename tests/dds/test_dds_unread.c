@@ -1,0 +1,99 @@
+/* test_dds_unread.c — the DDS adapter writes states only when a reader can
+ * receive them. fieldsimd's own gateway client (fs_dds_client_create_skipping,
+ * beside the server in the same process) does not match the server's state
+ * writers at all (ignore-local), so a server nobody on the domain
+ * subscribes to converts and writes nothing (stats: states_unread counts,
+ * states_written stays 0); a client that subscribes then gets states, and
+ * the writes start. Before, every state was converted on the worker,
+ * queued, serialised and delivered to the gateway's own reader only to be
+ * dropped by its filter. */
+#include "fs_test.h"
+
+#include <inttypes.h>
+#include <time.h>
+
+#include "catalog.h"
+#include "dds_client.h"
+#include "dds_server.h"
+#include "dds_test.h"
+#include "engine.h"
+
+#define SERVER_ID 0x5e1f
+#define TIMEOUT   10.0
+
+typedef union {
+    fieldsim_ForwarderState f;
+    fieldsim_ShovelState s;
+} any_state;
+
+static void sleep_s(double s)
+{
+    struct timespec ts = {(time_t)s, (long)((s - (double)(time_t)s) * 1e9)};
+    nanosleep(&ts, NULL);
+}
+
+static void test_states_written_only_with_a_reader(void **st)
+{
+    (void)st;
+    int domain = fs_test_domain();
+    char err[256];
+    fs_engine_config ec;
+    fs_engine_config_default(&ec);
+    ec.n_workers = 1;
+    fs_engine *engine = fs_engine_create(&ec, err, sizeof err);
+    assert_non_null(engine);
+    assert_int_equal(fs_engine_start(engine), FS_OK);
+    fs_dds_server_config dc = {domain, SERVER_ID, 1, 0.2, 0.001, 1.0, 50.0};
+    fs_dds_server *server = fs_dds_server_create(engine, &dc, err, sizeof err);
+    assert_non_null(server);
+    assert_int_equal(fs_dds_server_start(server, err, sizeof err), 0);
+    /* The gateway's client as fieldsimd makes it: requests, no own states. */
+    fs_dds_client *own =
+        fs_dds_client_create_skipping(domain, "gateway-own", SERVER_ID, err, sizeof err);
+    assert_non_null(own);
+    const char *machine = fs_catalog_at(0)->name;
+    uint64_t inst = 0;
+    fs_dds_reply r;
+    assert_int_equal(
+        fs_dds_create(own, SERVER_ID, machine, NULL, 0.001, 1.0, 200.0, TIMEOUT, &inst, &r), 0);
+
+    /* 200 Hz for 0.5 s: about 100 publications, none of them written. */
+    sleep_s(0.5);
+    fs_dds_server_stats s0;
+    fs_dds_server_stats_get(server, &s0);
+    assert_int_equal(s0.states_written, 0);
+    assert_true(s0.states_unread > 20);
+
+    /* A subscriber elsewhere on the domain: its states arrive. */
+    fs_dds_client *reader = fs_dds_client_create(domain, "subscriber", true, err, sizeof err);
+    assert_non_null(reader);
+    fs_wire_machine w = (fs_wire_machine)(fs_wire_find(machine) - fs_wire_machines);
+    any_state s;
+    assert_int_equal(fs_dds_wait_state(reader, w, inst, TIMEOUT, &s), 0);
+    fs_dds_server_stats s1;
+    fs_dds_server_stats_get(server, &s1);
+    assert_true(s1.states_written > 0);
+
+    /* It leaves: the writes stop again (the last few in flight aside). */
+    fs_dds_client_destroy(reader);
+    sleep_s(0.5); /* discovery tells the writer its reader is gone */
+    fs_dds_server_stats s2, s3;
+    fs_dds_server_stats_get(server, &s2);
+    sleep_s(0.3);
+    fs_dds_server_stats_get(server, &s3);
+    assert_int_equal(s3.states_written, s2.states_written);
+    assert_true(s3.states_unread > s2.states_unread);
+
+    assert_int_equal(fs_dds_simple(own, fieldsim_OP_DESTROY, inst, TIMEOUT, &r), 0);
+    fs_dds_client_destroy(own);
+    fs_dds_server_destroy(server);
+    fs_engine_destroy(engine);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_states_written_only_with_a_reader),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
