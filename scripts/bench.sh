@@ -25,6 +25,10 @@
 #   BENCH_BEFORE_WS_RIG="--thread-per-client"  latency-compare: the "before" WebSocket
 #                                      rig's options (default: a thread per controller,
 #                                      as the rig was before its event loop); "" = same
+#   BENCH_RT=P                         latency blocks and dds: the rigs (and the servers
+#                                      they spawn) SCHED_FIFO at P (chrt; root or
+#                                      CAP_SYS_NICE): shields the figures from other load
+#                                      on a shared host; say so beside the figures
 #   BENCH_LAT_SERVER_ARGS="--io-rt-priority=20"  latency blocks: extra fieldsimd options
 #                                      for every spawned server (default none)
 # Blocks: machine forwarder shovel steps engine record capacity dds-cost dds ws-fanout dds-secure
@@ -44,6 +48,8 @@ SOAK_S=${BENCH_SOAK_S:-120}
 LAT_CLIENTS=${BENCH_LAT_CLIENTS:-1,10,100}
 LAT_COMMANDS=${BENCH_LAT_COMMANDS:-300}
 BEFORE_WS_RIG=${BENCH_BEFORE_WS_RIG---thread-per-client}
+LAT_RT=
+[ -n "${BENCH_RT:-}" ] && LAT_RT="$(command -v chrt) -f $BENCH_RT"
 # --server-arg=OPT for each word of BENCH_LAT_SERVER_ARGS
 LAT_SRV=
 for a in ${BENCH_LAT_SERVER_ARGS:-}; do LAT_SRV="$LAT_SRV --server-arg=$a"; done
@@ -245,7 +251,7 @@ drives every controller (an event loop), so the rig adds one runnable thread,
 not N, beside the server. A private fieldsimd (free port, private DDS domain)
 per run.
 EOF
-    run latency-ws "Latency rig (fieldsim-latency)" 900 "$LATB" --ws --spawn "$FSD" \
+    run latency-ws "Latency rig (fieldsim-latency)" 900 $LAT_RT "$LATB" --ws --spawn "$FSD" \
         --clients "$LAT_CLIENTS" --commands "$LAT_COMMANDS" --publish-hz 1000 --sub-rate 50 \
         $LAT_SRV --csv latency-ws.csv --samples latency-ws-samples.csv
     samples=$OUT/latency-ws-samples.csv
@@ -254,7 +260,7 @@ The same over DDS: N controllers share one participant; each creates its own
 forwarder (published every step), takes control and sends $LAT_COMMANDS commands at
 50 Hz; latency is timed on the state callback's arrival.
 EOF
-    run latency-dds "Latency rig (fieldsim-latency)" 900 "$LATB" --dds --spawn "$FSD" \
+    run latency-dds "Latency rig (fieldsim-latency)" 900 $LAT_RT "$LATB" --dds --spawn "$FSD" \
         --clients "$LAT_CLIENTS" --commands "$LAT_COMMANDS" --publish-hz 1000 \
         $LAT_SRV --csv latency-dds.csv --samples latency-dds-samples.csv
     if [ -f "$OUT/latency-dds-samples.csv" ]; then
@@ -280,7 +286,7 @@ The WebSocket latency rig with the server's per-hop trace (\`fieldsimd --trace-h
 \`fieldsim-latency --hops\`): for each client count, where each command's time went,
 hop by hop, and (last column) the mean of each hop over the slowest 1 % of commands.
 EOF
-    run latency-hops "Latency rig (fieldsim-latency)" 900 "$LATB" --ws --spawn "$FSD" \
+    run latency-hops "Latency rig (fieldsim-latency)" 900 $LAT_RT "$LATB" --ws --spawn "$FSD" \
         --clients "$LAT_CLIENTS" --commands "$LAT_COMMANDS" --publish-hz 1000 --sub-rate 50 \
         $LAT_SRV --hops latency-hops-trace.csv
 fi
@@ -301,6 +307,7 @@ if want latency-compare; then
             echo "Before: \`$(rel "$FSD")\` with \`FIELDSIM_DDS_STATE_WRITES=worker\` (DDS state"
             echo "writes on the workers); after: the same build as it runs by default."
         fi
+        [ -n "$LAT_RT" ] && echo "Every rig ran under \`chrt -f $BENCH_RT\` (SCHED_FIFO, servers too)."
         [ -n "$BEFORE_WS_RIG" ] && echo "WebSocket before: the rig with \`$BEFORE_WS_RIG\`; after: the rig's default (one event loop for every controller)."
         echo "Commands: \`$(rel "$LATB") --ws|--dds --spawn FIELDSIMD --clients $LAT_CLIENTS --commands $LAT_COMMANDS --publish-hz 1000 [--sub-rate 50]$LAT_SRV --samples S.csv\`"
         echo
@@ -317,7 +324,7 @@ if want latency-compare; then
             [ $tr = ws ] && [ $when = before ] && sub="$sub $BEFORE_WS_RIG"
             log=$OUT/latency-compare-$tr-$when.txt
             s=$OUT/latency-compare-$tr-$when.csv
-            (cd "$OUT" && FIELDSIM_DDS_STATE_WRITES=$envw timeout 900 "$LATB" --$tr \
+            (cd "$OUT" && FIELDSIM_DDS_STATE_WRITES=$envw timeout 900 $LAT_RT "$LATB" --$tr \
                 --spawn "$fsd" --clients "$LAT_CLIENTS" --commands "$LAT_COMMANDS" \
                 --publish-hz 1000 $sub $LAT_SRV --samples "$s") > "$log" 2>&1
             echo "== $tr, $when" >> "$cmp"

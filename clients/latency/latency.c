@@ -151,7 +151,12 @@ static void *controller(void *arg)
     run_shared *sh = c->sh;
     const opts *o = sh->o;
     char err[256] = "";
+    /* One set-up at a time: 100 connections opened at once are more than
+     * the gateway lets wait for their hello (limits.max_unauthenticated, 64
+     * by default: the rest are closed 1013). The runs start together. */
+    pthread_mutex_lock(&sh->setup_lock);
     int ok = (o->dds ? lat_dds_setup(c, err, sizeof err) : lat_ws_setup(c)) == 0;
+    pthread_mutex_unlock(&sh->setup_lock);
     if (!ok && o->dds)
         note_error(sh, err);
     pthread_barrier_wait(&sh->start);
@@ -487,6 +492,7 @@ int main(int argc, char **argv)
         int n = o.clients[r];
         run_shared sh = {.o = &o};
         pthread_mutex_init(&sh.lock, NULL);
+        pthread_mutex_init(&sh.setup_lock, NULL);
         pthread_barrier_init(&sh.start, NULL, (unsigned)n);
         ctl *cs = calloc((size_t)n, sizeof *cs);
         pthread_t *th = calloc((size_t)n, sizeof *th);
@@ -548,6 +554,7 @@ int main(int argc, char **argv)
         rig_samples_free(&sh.lat);
         pthread_barrier_destroy(&sh.start);
         pthread_mutex_destroy(&sh.lock);
+        pthread_mutex_destroy(&sh.setup_lock);
         /* DDS: the state callback may still hold a pointer into cs until
          * the participant is gone; keep the controllers until then. */
         if (o.dds) {

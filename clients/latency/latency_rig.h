@@ -41,6 +41,7 @@ typedef struct opts {
 typedef struct run_shared {
     const opts *o;
     pthread_mutex_t lock;
+    pthread_mutex_t setup_lock; /* one controller sets up at a time */
     pthread_barrier_t start;
     rig_samples lat; /* seconds */
     unsigned lost, setup_failed;

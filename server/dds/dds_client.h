@@ -54,7 +54,11 @@ fs_dds_client *fs_dds_client_create(int domain, const char *client_id, bool subs
  * server skip_server_id's instances (instance >> 32 == skip_server_id) never
  * reach this client: for a client inside that server's own process (the
  * gateway of a fieldsimd), which has those states from its engine already.
- * They are dropped in Cyclone's delivery path, before any copy. */
+ * Its state readers do not match any writer of this process (Cyclone's
+ * ignore-local), so the server's writers see no reader of theirs here and
+ * deliver nothing; a state of skip_server_id that arrives otherwise is
+ * dropped in Cyclone's delivery path, before any copy. States of servers in
+ * other processes arrive as usual. */
 fs_dds_client *fs_dds_client_create_skipping(int domain, const char *client_id,
                                              uint32_t skip_server_id, char *err, size_t errlen);
 void fs_dds_client_destroy(fs_dds_client *c);

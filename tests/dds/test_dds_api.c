@@ -183,7 +183,10 @@ static void test_client_skipping_its_own_server(void **st)
     assert_non_null(other);
     any_state s;
     fs_wire_machine w = wire_of(m);
-    assert_int_equal(fs_dds_wait_state(other, w, inst, TIMEOUT, &s), 0);
+    /* A skipping client matches no writer of its own process (ignore-local):
+     * not even those of a server it does not skip, when that server is here
+     * (in fieldsimd the one server of the process is the skipped one). */
+    assert_int_equal(fs_dds_wait_state(other, w, inst, 0.3, &s), -1);
     /* The window: g_a sees several new states of it meanwhile. */
     uint64_t first = next_state(g_a, inst, m).step, last = first;
     int got_own = 0;
