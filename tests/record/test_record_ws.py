@@ -52,6 +52,12 @@ def replay_check(path):
 
 
 class RecordOp(unittest.TestCase):
+    def assert_error(self, r, code, what=""):
+        """r is an error with this code. The whole answer goes into the
+        failure: a reply where an error was expected has no "code", and a
+        bare r["code"] said only KeyError: 'code' (seen once, not since)."""
+        self.assertEqual((r.get("type"), r.get("code")), ("error", code), "%s %r" % (what, r))
+
     def test_record_op_session_replays_bit_identically(self):
         with tempfile.TemporaryDirectory() as tmp:
             srv = start_server(config(tmp, {"state_hz": 50}), tmp)
@@ -76,14 +82,13 @@ class RecordOp(unittest.TestCase):
         self.assertEqual(set(ids), {"forwarder", "shovel"})
         # Only admins record.
         r = await obs.req("record", instance=ids["shovel"], action="start")
-        self.assertEqual(r["type"], "error")
-        self.assertEqual(r["code"], "forbidden")
+        self.assert_error(r, "forbidden")
         # The network names a file, never a path.
         for bad in ("../evil.mcap", "/tmp/x.mcap", "x.txt", ".hidden.mcap"):
             r = await adm.req("record", instance=ids["shovel"], action="start", name=bad)
-            self.assertEqual(r["code"], "bad_request", bad)
+            self.assert_error(r, "bad_request", bad)
         r = await adm.req("record", instance=ids["shovel"], action="stop")
-        self.assertEqual(r["code"], "not_found")
+        self.assert_error(r, "not_found")
         for m in ("forwarder", "shovel"):
             r = await adm.ok("record", instance=ids[m], action="start", name="ws-%s.mcap" % m)
             self.assertEqual(r["path"], os.path.join(tmp, "ws-%s.mcap" % m))
@@ -133,11 +138,11 @@ class RecordOp(unittest.TestCase):
         """Replay a finished recording into a live instance: observable like
         any other, seekable forward (a mid-run recording: not backward)."""
         r = await obs.req("replay", name="ws-forwarder.mcap")
-        self.assertEqual(r["code"], "forbidden")
+        self.assert_error(r, "forbidden")
         r = await adm.req("replay", name="missing.mcap")
-        self.assertEqual(r["code"], "bad_request")
+        self.assert_error(r, "bad_request")
         r = await adm.req("replay", name="../ws-forwarder.mcap")
-        self.assertEqual(r["code"], "bad_request")
+        self.assert_error(r, "bad_request")
         r = await adm.ok("replay", name="ws-forwarder.mcap", rtf=0.02)
         live = r["instance"]
         insts = {i["id"]: i for i in (await adm.ok("list_instances"))["instances"]}
@@ -145,15 +150,15 @@ class RecordOp(unittest.TestCase):
         await obs.ok("subscribe", instance=live, rate=50)
         await obs.wait_state(lambda m: m.get("instance") == live, what="a replayed state")
         r = await adm.req("replay_seek", instance=live, step=10 ** 9)
-        self.assertEqual(r["code"], "bad_request")
+        self.assert_error(r, "bad_request")
         r = await adm.req("replay_seek", instance=ids["shovel"], step=1)
-        self.assertEqual(r["code"], "not_found")
+        self.assert_error(r, "not_found")
         # At 0.02x, 300 steps take 15 s; the seek gets there at once.
         await adm.ok("replay_seek", instance=live, step=300)
         await obs.wait_state(lambda m: m.get("instance") == live and m.get("step", 0) >= 300,
                              timeout=5, what="the state after the seek")
         r = await adm.req("replay_seek", instance=live, step=10)
-        self.assertEqual(r["code"], "bad_request")  # began mid-run: forward only
+        self.assert_error(r, "bad_request")  # began mid-run: forward only
         # Nobody else commands a replay: it holds the lease.
         r = await adm.req("command", instance=live, seq=1, fields={"axis": [0.1, 0, 0]})
         self.assertEqual(r["type"], "error")
@@ -282,8 +287,7 @@ class RecordOp(unittest.TestCase):
         adm = await Client.connect(srv, token=ADMIN)
         iid = (await adm.ok("list_instances"))["instances"][0]["id"]
         r = await adm.req("record", instance=iid, action="start")
-        self.assertEqual(r["type"], "error")
-        self.assertEqual(r["code"], "unsupported")
+        self.assert_error(r, "unsupported")
         await adm.close()
 
     async def create_destroy(self, srv):
