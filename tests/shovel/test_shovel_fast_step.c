@@ -1,12 +1,12 @@
 /* The step's fast paths against its reference code (reference_step = 1, docs/models.md S9):
- * the same bits. Each configuration is stepped twice side by side, once each way, through a
- * varied session — the autopilot through a dig, the loaded swing and the dump; joystick on all
- * three axes with dipper trips, easy and hard digging and a drive's current limit reduced and
- * restored; speed mode; voltage mode with a NaN sample; the autopilot again — and the two
- * whole states are compared with memcmp after every step. The configurations cover the
- * options the fast paths specialise on: coupling, transmission, handle CM, payload model,
- * dig angle and friction, impacts (Hertz included), structural mode and measurement noise,
- * motor sets, integrator and body. */
+ * the same bits, and anchored_trig (not bit-identical) within its budget. Each configuration is
+ * stepped twice side by side, once each way, through a varied session — the autopilot through a
+ * dig, the loaded swing and the dump; joystick on all three axes with dipper trips, easy and hard
+ * digging and a drive's current limit reduced and restored; speed mode; voltage mode with a NaN
+ * sample; the autopilot again — and the two whole states are compared with memcmp after every step.
+ * The configurations cover the options the fast paths specialise on: coupling, transmission, handle
+ * CM, payload model, dig angle and friction, impacts (Hertz included), structural mode and
+ * measurement noise, motor sets, integrator and body. */
 #include "shovel_test_util.h"
 
 #include <stdio.h>
@@ -43,7 +43,9 @@ static const config CONFIGS[] = {
     {"generic chain body", {{"body", "chain"}, {"noise", "1"}, {NULL, NULL}}},
 };
 
-static void make_params(const config *cf, int reference, fs_shovel_params *p)
+/* reference: 1 the reference step, 0 the fast paths; anchored: anchored_trig (the one fast
+ * path that is not bit-identical, checked against its budget below). */
+static void make_params(const config *cf, int reference, int anchored, fs_shovel_params *p)
 {
     char err[200];
     fs_shovel_params_default(p);
@@ -57,6 +59,7 @@ static void make_params(const config *cf, int reference, fs_shovel_params *p)
             fail_msg("%s: %s", cf->name, err);
     }
     p->reference_step = reference;
+    p->anchored_trig = anchored;
     if (fs_shovel_params_finalize(p, err, sizeof err))
         fail_msg("%s: finalize: %s", cf->name, err);
 }
@@ -106,8 +109,8 @@ static void test_fast_step_bit_identical(void **st)
     const long steps = 40000;
     for (size_t k = 0; k < sizeof CONFIGS / sizeof CONFIGS[0]; k++) {
         const config *cf = &CONFIGS[k];
-        make_params(cf, 0, &pf);
-        make_params(cf, 1, &pr);
+        make_params(cf, 0, 0, &pf);
+        make_params(cf, 1, 0, &pr);
         fs_shovel_state_init(&pf, &sf);
         fs_shovel_state_init(&pr, &sr);
         fs_shovel_command c;
@@ -138,10 +141,55 @@ static void test_fast_step_bit_identical(void **st)
     }
 }
 
+/* anchored_trig (the default) against libm's trigonometry at every pose (the reference step)
+ * through the same session. Budget: joints within 1e-9 rad and 1e-9 m, armature currents
+ * within 1e-6 A, the same dig phases at every step, payload to 1e-9 (docs/models.md S9). The
+ * configurations with Hertz impacts or measurement noise are left out here: a random draw
+ * gated by a threshold may fall on the other side after a round-off difference, which is
+ * not what a budget on the dynamics is about (they are bit-identical above with libm's). */
+static void test_anchored_trig_within_budget(void **st)
+{
+    (void)st;
+    static fs_shovel_params pf, pr;
+    static fs_shovel_state sf, sr;
+    const size_t pick[] = {0, 2, 3, 4, 6};
+    for (size_t i = 0; i < sizeof pick / sizeof pick[0]; i++) {
+        const config *cf = &CONFIGS[pick[i]];
+        make_params(cf, 0, 1, &pf);
+        make_params(cf, 1, 0, &pr);
+        fs_shovel_state_init(&pf, &sf);
+        fs_shovel_state_init(&pr, &sr);
+        fs_shovel_command c;
+        fs_shovel_command_neutral(&pf, &c);
+        fs_shovel_state *both[2] = {&sf, &sr};
+        double wq = 0, wi = 0;
+        int differs = 0;
+        for (long n = 0; n < 40000; n++) {
+            session_command(n, &c, both, &pf);
+            fs_shovel_step(&pf, &sf, &c, 1e-3);
+            fs_shovel_step(&pr, &sr, &c, 1e-3);
+            for (int k = 0; k < 3; k++) {
+                wq = fmax(wq, fabs(sf.q[k] - sr.q[k]));
+                wi = fmax(wi, fabs(sf.ia[k] - sr.ia[k]));
+            }
+            differs |= memcmp(&sf, &sr, sizeof sf) != 0;
+            assert_int_equal(sf.phase, sr.phase);
+            assert_close_rel(sf.payload, sr.payload, 1e-9, 1.0);
+        }
+        print_message("%s: anchored vs libm trig: joints %.1e, currents %.1e A\n", cf->name, wq,
+                      wi);
+        assert_true(wq < 1e-9);
+        assert_true(wi < 1e-6);
+        if (pick[i] == 0)
+            assert_true(differs); /* the option is in effect (not the reference's bits) */
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_fast_step_bit_identical),
+        cmocka_unit_test(test_anchored_trig_within_budget),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -100,9 +100,17 @@ static void add_body(arm_sums *s, const double O[2], double cb, double sb, doubl
 void fs_sh_arm_dynamics(const fs_shovel_params *p, const double q[3], const double qd[3],
                         const double F5[2], double payload, double h[3], double M[9])
 {
-    const fs_sh_arm *a = &p->arm;
     /* The same angle, hence the same cos/sin, as the chain's link transform. */
-    const double beta = a->theta + q[1], cb = cos(beta), sb = sin(beta), d = q[2];
+    const double beta = p->arm.theta + q[1];
+    fs_sh_arm_dynamics_trig(p, cos(beta), sin(beta), q, qd, F5, payload, h, M);
+}
+
+void fs_sh_arm_dynamics_trig(const fs_shovel_params *p, double cb, double sb, const double q[3],
+                             const double qd[3], const double F5[2], double payload, double h[3],
+                             double M[9])
+{
+    const fs_sh_arm *a = &p->arm;
+    const double d = q[2];
     arm_sums s = {.A = a->A0};
     add_body(&s, a->O, cb, sb, d, p->g, &a->body[0]);
     add_body(&s, a->O, cb, sb, d, p->g, &a->body[1]);

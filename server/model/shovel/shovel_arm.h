@@ -26,5 +26,9 @@ int fs_sh_arm_build(fs_shovel_params *p);
 /* fs_sh_dynamics by the closed form (same arguments, same meaning). */
 void fs_sh_arm_dynamics(const fs_shovel_params *p, const double q[3], const double qd[3],
                         const double F5[2], double payload, double h[3], double M[9]);
+/* The same with cb, sb = cos, sin of β = arm.theta + θ3 given. */
+void fs_sh_arm_dynamics_trig(const fs_shovel_params *p, double cb, double sb, const double q[3],
+                             const double qd[3], const double F5[2], double payload, double h[3],
+                             double M[9]);
 
 #endif

@@ -66,7 +66,14 @@ void fs_sh_jacobian(const fs_shovel_params *p, const double q[3], double j[9])
 void fs_sh_pose(const fs_shovel_params *p, const double q[3], double p0[3], double j[9],
                 double r[9])
 {
-    double c1 = cos(q[0]), s1 = sin(q[0]), c3 = cos(q[1]), s3 = sin(q[1]), d4 = q[2];
+    const double cs[4] = {cos(q[0]), sin(q[0]), cos(q[1]), sin(q[1])};
+    fs_sh_pose_trig(p, q, cs, p0, j, r);
+}
+
+void fs_sh_pose_trig(const fs_shovel_params *p, const double q[3], const double cs[4], double p0[3],
+                     double j[9], double r[9])
+{
+    double c1 = cs[0], s1 = cs[1], c3 = cs[2], s3 = cs[3], d4 = q[2];
     double L3 = p->L3;
     double rho = K * (d4 * (s3 + c3) + L3 * (c3 - s3)) + K * p->L2 + p->L1;
     if (p0) {

@@ -36,6 +36,9 @@ void fs_sh_jacobian(const fs_shovel_params *p, const double q[3], double j[9]);
 void fs_sh_pose(const fs_shovel_params *p, const double q[3], double p0[3], double j[9],
                 double r[9]);
 
+/* fs_sh_pose with cs = (cos θ1, sin θ1, cos θ3, sin θ3) given. */
+void fs_sh_pose_trig(const fs_shovel_params *p, const double q[3], const double cs[4], double p0[3],
+                     double j[9], double r[9]);
 /* Corrected inverse kinematics (thesis Eq. 2.30–2.52, docs/models.md S2) of a point in {0}, branch
  * facing the target and d4 > 0. Returns 0, or -1 when the point is closer than L3 to the shipper
  * shaft line (no solution). */

@@ -75,6 +75,7 @@ void fs_shovel_params_default(fs_shovel_params *p)
     p->motor_set = FS_SH_MOTORS_CONSISTENT;
     fs_shovel_params_variant(p, 0);
     p->accel_filter_tau = 0.05; /* docs/models.md S4 [P] */
+    p->anchored_trig = 1;       /* docs/models.md S9 */
     /* (9.19) ITAE prototype, ω0 ≈ 50 rad/s */
     p->pole_p2 = 87.5, p->pole_p1 = 5374.5, p->pole_p0 = 124969.0;
     p->deadband = 0.05,
@@ -170,6 +171,7 @@ static const key_def KEYS[] = {
     {"integrator", K_ENUM, P_(integrator), N_INTEG},
     {"body", K_ENUM, P_(body), N_BODY},
     {"reference_step", K_FLAG, P_(reference_step), 0},
+    {"anchored_trig", K_FLAG, P_(anchored_trig), 0},
     {"thesis_inertia", K_FLAG, P_(thesis_inertia), 0},
     {"thesis_boom_cm", K_FLAG, P_(thesis_boom_cm), 0},
     {"thesis_dig_angle", K_FLAG, P_(thesis_dig_angle), 0},
@@ -241,7 +243,8 @@ const char *const fs_shovel_param_keys[] = {
     "variant (thesis|recommended)",
     "<key> for geometry/options: L1 L2 L3 L4 boom_len x0 y0 z0 "
     "m1..m5 g c4_fixed R_h R_c th3_min th3_max d4_min d4_max k_stop_* c_stop_* motor_set "
-    "transmission coupling handle_cm impact integrator body reference_step thesis_* "
+    "transmission coupling handle_cm impact integrator body reference_step anchored_trig "
+    "thesis_* "
     "payload_as_force "
     "accel_filter_tau "
     "pole_p* "

@@ -7,6 +7,7 @@
 
 #include "core/integrate.h"
 #include "core/linalg.h"
+#include "shovel_arm.h"
 #include "shovel_autopilot.h"
 #include "shovel_body.h"
 #include "shovel_ctrl.h"
@@ -29,6 +30,21 @@ static double clampd(double x, double lo, double hi)
     return x < lo ? lo : (x > hi ? hi : x);
 }
 
+static const double K45 = 0.70710678118654752440; /* cos π/4 = sin π/4 */
+
+/* cos, sin of a + d from those of a (c, s) by the angle sum, with cos d, sin d by Taylor to d⁴,
+ * d⁵ (error < 1e-19 for |d| ≤ 4e-3, below an ulp of the result). Returns -1 for a larger |d|. */
+static int angle_step(double c, double s, double d, double out[2])
+{
+    if (!(fabs(d) <= 4e-3))
+        return -1;
+    double d2 = d * d;
+    double cd = 1.0 - 0.5 * d2 * (1.0 - d2 / 12.0), sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0));
+    out[0] = c * cd - s * sd;
+    out[1] = s * cd + c * sd;
+    return 0;
+}
+
 /* Generalized end-stop forces the actuators must overcome (added to h). */
 static void stop_forces(const fs_shovel_params *p, const double q[3], const double qd[3],
                         double h[3])
@@ -43,13 +59,25 @@ static void stop_forces(const fs_shovel_params *p, const double q[3], const doub
         h[2] += p->k_stop_d4 * (q[2] - p->d4_min) + p->c_stop_d4 * qd[2];
 }
 
-void fs_sh_coupling_eval(const fs_sh_rhs_in *c, const double q[3], const double wm[3],
-                         fs_sh_couple *k)
+/* cs3: cos, sin of θ3 = q[1] (NULL: libm's at each use). */
+static void coupling_eval_trig(const fs_sh_rhs_in *c, const double q[3], const double *cs3,
+                               const double wm[3], fs_sh_couple *k)
 {
     const fs_shovel_params *p = c->p;
     double qd[3], MG[9], mg[3];
-    fs_sh_trans_map(p, q, wm, k->G, qd, k->gdw);
-    fs_sh_dynamics(p, q, qd, c->F5, c->payload_inertial, k->h, k->M);
+    if (cs3) {
+        /* ψ = θ3 − π/4 (rope), β = θ3 + π/4 (the closed body's saddle angle) */
+        const double psi_cs[2] = {K45 * (cs3[0] + cs3[1]), K45 * (cs3[1] - cs3[0])};
+        fs_sh_trans_map_trig(p, q, psi_cs, wm, k->G, qd, k->gdw);
+        if (p->body == FS_SH_BODY_CLOSED && p->arm.valid && p->arm.theta == M_PI / 4)
+            fs_sh_arm_dynamics_trig(p, K45 * (cs3[0] - cs3[1]), K45 * (cs3[1] + cs3[0]), q, qd,
+                                    c->F5, c->payload_inertial, k->h, k->M);
+        else
+            fs_sh_dynamics(p, q, qd, c->F5, c->payload_inertial, k->h, k->M);
+    } else {
+        fs_sh_trans_map(p, q, wm, k->G, qd, k->gdw);
+        fs_sh_dynamics(p, q, qd, c->F5, c->payload_inertial, k->h, k->M);
+    }
     stop_forces(p, q, qd, k->h);
     const double *G = k->G, *M = k->M, *h = k->h;
     double A[9];
@@ -98,6 +126,12 @@ void fs_sh_coupling_eval(const fs_sh_rhs_in *c, const double q[3], const double 
     k->Ainv[6] = c02 * inv;
     k->Ainv[7] = (A[1] * A[6] - A[0] * A[7]) * inv;
     k->Ainv[8] = (A[0] * A[4] - A[1] * A[3]) * inv;
+}
+
+void fs_sh_coupling_eval(const fs_sh_rhs_in *c, const double q[3], const double wm[3],
+                         fs_sh_couple *k)
+{
+    coupling_eval_trig(c, q, NULL, wm, k);
 }
 
 void fs_sh_rhs(void *vctx, double t, const double *y, double *yd)
@@ -284,11 +318,12 @@ static void finish_dig(fs_shovel_state *s)
 
 /* Engagement, fill and the force on the bucket, held over the step (thesis Ch. 6, Eq. 6.1–6.46,
  * docs/models.md S6). */
-static void dig_update(const fs_shovel_params *p, fs_shovel_state *s, double dt, int trip)
+static void dig_update(const fs_shovel_params *p, fs_shovel_state *s, const double cs[4], double dt,
+                       int trip)
 {
     const fs_sh_soil *so = &p->soil;
     double p0[3], p6[3], j[9], v0[3], r05[9], v5[3];
-    fs_sh_pose(p, s->q, p0, j, r05);
+    fs_sh_pose_trig(p, s->q, cs, p0, j, r05);
     fs_sh_to_site(p, p0, p6);
     fs_m3_mulv(v0, j, s->qd);
     fs_m3_tmulv(v5, r05, v0);
@@ -477,7 +512,12 @@ void fs_shovel_step(const fs_shovel_params *p, fs_shovel_state *s, const fs_shov
     }
 
     /* 2. engagement and bucket forces, held over the step */
-    dig_update(p, s, dt, trip);
+    /* The step's trigonometry at its start pose (libm); with anchored_trig the mid-step and
+     * end poses, within h·q̇ of it, take theirs by the angle sum (docs/models.md S9). */
+    const double cs[4] = {cos(s->q[0]), sin(s->q[0]), cos(s->q[1]), sin(s->q[1])};
+    const int anchored = p->anchored_trig && !p->reference_step;
+    const double q1_start = s->q[1];
+    dig_update(p, s, cs, dt, trip);
 
     /* 3. motors + controllers + rigid body, RK4 on y = (q, ω, i, z) */
     /* Set field by field: zeroing the whole context (the held coupling with it) would cost
@@ -504,7 +544,11 @@ void fs_shovel_step(const fs_shovel_params *p, fs_shovel_state *s, const fs_shov
         double qm[3];
         for (int k = 0; k < 3; k++)
             qm[k] = s->q[k] + 0.5 * dt * s->qd[k];
-        fs_sh_coupling_eval(&in, qm, s->wm, &in.held);
+        double cs_m[2];
+        if (anchored && angle_step(cs[2], cs[3], qm[1] - q1_start, cs_m) == 0)
+            coupling_eval_trig(&in, qm, cs_m, s->wm, &in.held);
+        else
+            fs_sh_coupling_eval(&in, qm, s->wm, &in.held);
         in.use_held = 1;
     }
     if (in.use_held && !p->reference_step)
@@ -524,7 +568,13 @@ void fs_shovel_step(const fs_shovel_params *p, fs_shovel_state *s, const fs_shov
         double G[9], gdw[3];
         fs_sh_trans_map(p, s->q, s->wm, G, s->qd, gdw);
     } else {
-        fs_sh_joint_rates(p, s->q, s->wm, s->qd);
+        double cs_e[2];
+        if (anchored && angle_step(cs[2], cs[3], s->q[1] - q1_start, cs_e) == 0) {
+            const double psi_cs[2] = {K45 * (cs_e[0] + cs_e[1]), K45 * (cs_e[1] - cs_e[0])};
+            fs_sh_joint_rates(p, s->q, psi_cs, s->wm, s->qd);
+        } else {
+            fs_sh_joint_rates(p, s->q, NULL, s->wm, s->qd);
+        }
     }
     for (int j = 0; j < 3; j++) {
         if (p->coupling == FS_SH_EXPLICIT) {

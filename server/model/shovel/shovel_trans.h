@@ -22,9 +22,13 @@ double fs_sh_rope_length(const fs_shovel_params *p, double th3, double d4, doubl
 void fs_sh_trans_map(const fs_shovel_params *p, const double q[3], const double wm[3], double G[9],
                      double qd[3], double gdw[3]);
 
-/* q̇ = G ω_m alone: fs_sh_trans_map's qd (the same bits) without G and Ġω. */
-void fs_sh_joint_rates(const fs_shovel_params *p, const double q[3], const double wm[3],
-                       double qd[3]);
+/* The same with psi_cs = (cos ψ, sin ψ) of the rope angle ψ = θ3 − π/4 given (NULL: libm's). */
+void fs_sh_trans_map_trig(const fs_shovel_params *p, const double q[3], const double *psi_cs,
+                          const double wm[3], double G[9], double qd[3], double gdw[3]);
+
+/* q̇ = G ω_m alone: fs_sh_trans_map_trig's qd (the same bits) without G and Ġω. */
+void fs_sh_joint_rates(const fs_shovel_params *p, const double q[3], const double *psi_cs,
+                       const double wm[3], double qd[3]);
 
 /* Motor shaft angles (θ_s, θ_h, θ_c) [rad] for the pose q; the hoist angle is
  * −ℓ/(R_h r2) (rope mode) — absolute up to a constant drum offset. */

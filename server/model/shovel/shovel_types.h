@@ -141,6 +141,10 @@ typedef struct fs_shovel_params {
      * over fs_sh_rhs, ...) instead of the paths written out for the default configuration:
      * the same bits, slower; kept so tests can prove the fast paths equal to it. */
     int reference_step;
+    /* 1 (default): the step's mid-step and end poses take cos/sin of θ3 by the angle sum from its
+     * start pose's (libm's) instead of calling libm again; within an ulp, tested against 0 and
+     * the reference (docs/models.md S9). */
+    int anchored_trig;
     int thesis_inertia;      /* 1: I4 with the thesis's subtracted parallel axis */
     int thesis_boom_cm;      /* 1: boom CM at L2/2 */
     int thesis_dig_angle;    /* 1: φ = 20° constant; 0: φ = θ3 + 45° */
