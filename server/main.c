@@ -14,11 +14,13 @@
  * re-reads --config and reloads the gateway's tokens and TLS certificate.
  */
 #include <errno.h>
+#include <malloc.h>
 #include <pthread.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "config.h"
@@ -45,6 +47,36 @@ static void on_signal(int sig)
         g_reload = 1;
     else
         g_stop = 1;
+}
+
+/* glibc keeps what is freed in its arenas and gives memory back to the
+ * system only from the top of a heap, so under clients coming and going the
+ * free holes between live blocks (about 8 MB of free space beside 10 MB in
+ * use, measured under a soak) are touched one after another and the
+ * resident set creeps up while the heap in use stays flat (+2 MB of RSS in
+ * 25 minutes). The main thread, otherwise asleep, hands the whole free pages
+ * back every HEAP_TRIM_PERIOD_S (malloc_trim: MADV_DONTNEED on the free
+ * pages inside every arena; measured under a soak: -3.2 MB of RSS at once).
+ * It takes each arena's lock for that arena's walk, so a thread allocating
+ * meanwhile may wait that long: a few milliseconds at most (docs/deploy.md,
+ * Memory). DEFAULT (proposed): often enough that RSS stays within a few
+ * hundred KB of its floor, rarely enough to cost nothing measurable. */
+#define HEAP_TRIM_PERIOD_S 30
+
+static double mono_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void trim_heap(int log_level)
+{
+    double t0 = mono_s();
+    int released = malloc_trim(0);
+    if (log_level >= FIELDSIMD_LOG_DEBUG)
+        fprintf(stderr, "fieldsimd: heap trim %s memory in %.2f ms\n",
+                released ? "released" : "found no", 1e3 * (mono_s() - t0));
 }
 
 typedef fieldsimd_opts opts;
@@ -424,7 +456,7 @@ int main(int argc, char **argv)
     sigaction(SIGHUP, &sa, NULL);
     signal(SIGPIPE, SIG_IGN);
     /* Block the stop signals in every thread (workers, DDS, gateway inherit
-     * this mask); main waits for them in sigsuspend, so none is missed. */
+     * this mask); main takes them with sigtimedwait, so none is missed. */
     sigset_t stop_set, old_set;
     sigemptyset(&stop_set);
     sigaddset(&stop_set, SIGINT);
@@ -442,7 +474,14 @@ int main(int argc, char **argv)
         if (o.log_level >= FIELDSIMD_LOG_INFO)
             fieldsimd_describe(&f, &cfg, &o);
         while (!g_stop) {
-            sigsuspend(&old_set);
+            /* Wait for a stop signal (blocked in every thread, taken here)
+             * or the next heap trim, whichever comes first. */
+            const struct timespec period = {HEAP_TRIM_PERIOD_S, 0};
+            int sig = sigtimedwait(&stop_set, NULL, &period);
+            if (sig > 0)
+                on_signal(sig);
+            else if (errno == EAGAIN)
+                trim_heap(o.log_level);
             if (g_reload) {
                 g_reload = 0;
                 reload(&f, &o);

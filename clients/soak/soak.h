@@ -53,6 +53,7 @@ typedef struct soak_opts {
     const char *latency_csv;    /* latency summary per report interval */
     double rss_growth_limit;    /* fail when RSS grew by more than this factor ... */
     double rss_growth_slack_mb; /* ... plus this many MB (between warm-up and end) */
+    double rss_flat_mb;         /* fail when RSS after warm-up rose by more (quarter medians) */
     double trend_limit_mb_h;    /* fail on a heap trend above this (MB/h, with confidence) */
     const char *series;         /* heap series file continued across runs (NULL: none) */
     const char *log_dir;        /* --spawn: the server's log goes here (NULL: a temp dir) */

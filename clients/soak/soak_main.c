@@ -4,7 +4,8 @@
  *                 [--spawn FIELDSIMD | --port P --domain N [--pid PID]]
  *                 [--ws N] [--dds N] [--observers N] [--life MIN,MAX]
  *                 [--cmd-hz F] [--sub-hz F] [--csv FILE] [--no-dds]
- *                 [--rss-growth F] [--rss-slack-mb M] [--trend-limit MB_PER_H]
+ *                 [--rss-growth F] [--rss-slack-mb M] [--rss-flat-mb M]
+ *                 [--trend-limit MB_PER_H]
  *                 [--series FILE] [--log-dir DIR]
  *
  * Keeps a population of WebSocket operators, DDS controllers and observers
@@ -23,7 +24,9 @@
  *
  * Exit status: 0 all good; 1 something was lost (a reliable command never
  * shown applied, a reply missing), the server died, memory grew beyond
- * --rss-growth x + --rss-slack-mb between warm-up and the end, the heap
+ * --rss-growth x + --rss-slack-mb between warm-up and the end, its RSS
+ * after warm-up was not flat within --rss-flat-mb (default 1 MB: the last
+ * quarter's median over the first quarter's), the heap
  * grew faster than --trend-limit MB/h (default 0.5) with confidence (the
  * slope less three standard errors above it), a malformed
  * message was accepted or unanswered, or a lock-step instance stayed stuck;
@@ -94,10 +97,8 @@ typedef struct rig {
     unsigned long lost;
     char lost_example[200];
     rig_samples lat_ws, lat_dds, int_ws, int_dds, rep_ws, rep_dds, ratio_ws, ratio_obs;
-    rig_samples rss;   /* MB, one per second after warm-up (never sorted: see rss_t) */
-    rig_samples rss_t; /* s, the time of each rss sample */
-    soak_series heap;  /* allocator-owned MB after warm-up, maybe continued */
-    double heap_now;   /* MB, the latest reading (NAN: none) */
+    soak_series heap; /* allocator-owned MB and RSS after warm-up, maybe continued */
+    double heap_now;  /* MB, the latest reading (NAN: none) */
     rig_proc_sample prev_proc;
     int have_proc;
     double cpu_sum, cpu_n;
@@ -465,8 +466,6 @@ static void sample(rig *r)
          * run that continues a series is past it already. */
         double warm = fmin(120.0, fmax(10.0, 0.1 * r->o.duration_s));
         if (t >= warm || r->heap.continued) {
-            rig_samples_add(&r->rss, (double)ps.rss / 1048576.0);
-            rig_samples_add(&r->rss_t, t);
             soak_series_add(&r->heap, t, heap, (double)ps.rss / 1048576.0);
         }
     }
@@ -574,42 +573,27 @@ static void report(rig *r, int final)
         printf("  %-28s %6lu  e.g. %s\n", r->kinds[i].kind, r->kinds[i].n, r->kinds[i].example);
 }
 
-/* Least-squares slope of RSS over time after warm-up, MB per hour. */
-static double rss_slope_mb_h(const rig *r)
+/* RSS after warm-up (the whole series, continued runs included): median
+ * of the first quarter and of the last quarter of its samples. 0, or -1
+ * with too few samples. Medians, not the extremes: RSS moves by a page
+ * or a client's buffers at a time. */
+static int rss_quarters(const rig *r, double *first, double *last)
 {
-    size_t n = r->rss.n;
-    if (n < 3)
-        return NAN;
-    double mt = 0, mr = 0;
-    for (size_t i = 0; i < n; i++) {
-        mt += r->rss_t.v[i] / (double)n;
-        mr += r->rss.v[i] / (double)n;
-    }
-    double sxy = 0, sxx = 0;
-    for (size_t i = 0; i < n; i++) {
-        sxy += (r->rss_t.v[i] - mt) * (r->rss.v[i] - mr);
-        sxx += (r->rss_t.v[i] - mt) * (r->rss_t.v[i] - mt);
-    }
-    return sxx > 0 ? 3600.0 * sxy / sxx : NAN;
-}
-
-/* RSS after warm-up: median of the first quarter vs the last quarter. */
-static int memory_grew(rig *r, double *first, double *last)
-{
-    size_t n = r->rss.n;
+    const rig_samples *rss = &r->heap.rss_mb;
+    size_t n = rss->n;
     *first = *last = NAN;
     if (n < 8)
-        return 0;
+        return -1;
     rig_samples a = {0}, b = {0};
     for (size_t i = 0; i < n / 4; i++)
-        rig_samples_add(&a, r->rss.v[i]);
+        rig_samples_add(&a, rss->v[i]);
     for (size_t i = n - n / 4; i < n; i++)
-        rig_samples_add(&b, r->rss.v[i]);
+        rig_samples_add(&b, rss->v[i]);
     *first = rig_percentile(&a, 50);
     *last = rig_percentile(&b, 50);
     rig_samples_free(&a);
     rig_samples_free(&b);
-    return *last > *first * r->o.rss_growth_limit + r->o.rss_growth_slack_mb;
+    return 0;
 }
 
 /* ---- main -------------------------------------------------------------- */
@@ -620,7 +604,8 @@ static void usage(FILE *out)
                  "         [--spawn FIELDSIMD | --port P --domain N [--pid PID]] [--host H]\n"
                  "         [--ws N] [--dds N] [--observers N] [--life MIN,MAX]\n"
                  "         [--cmd-hz F] [--sub-hz F] [--csv FILE] [--no-dds]\n"
-                 "         [--rss-growth F] [--rss-slack-mb M] [--trend-limit MB_PER_H]\n"
+                 "         [--rss-growth F] [--rss-slack-mb M] [--rss-flat-mb M]\n"
+                 "         [--trend-limit MB_PER_H]\n"
                  "         [--series FILE] [--log-dir DIR]\n");
 }
 
@@ -640,6 +625,7 @@ static int parse(int argc, char **argv, soak_opts *o, const char **spawn_path)
                      .port = 8080,
                      .rss_growth_limit = 1.5,
                      .rss_growth_slack_mb = 32,
+                     .rss_flat_mb = 1.0,
                      .trend_limit_mb_h = 0.5};
     *spawn_path = NULL;
     /* getopt_long: "--opt=value" and "--opt value" both work. */
@@ -661,6 +647,7 @@ static int parse(int argc, char **argv, soak_opts *o, const char **spawn_path)
         O_CSV,
         O_RSS_GROWTH,
         O_RSS_SLACK_MB,
+        O_RSS_FLAT_MB,
         O_TREND_LIMIT,
         O_SERIES,
         O_LOG_DIR,
@@ -685,6 +672,7 @@ static int parse(int argc, char **argv, soak_opts *o, const char **spawn_path)
         {"csv", required_argument, NULL, O_CSV},
         {"rss-growth", required_argument, NULL, O_RSS_GROWTH},
         {"rss-slack-mb", required_argument, NULL, O_RSS_SLACK_MB},
+        {"rss-flat-mb", required_argument, NULL, O_RSS_FLAT_MB},
         {"trend-limit", required_argument, NULL, O_TREND_LIMIT},
         {"series", required_argument, NULL, O_SERIES},
         {"log-dir", required_argument, NULL, O_LOG_DIR},
@@ -746,6 +734,9 @@ static int parse(int argc, char **argv, soak_opts *o, const char **spawn_path)
         case O_RSS_SLACK_MB:
             o->rss_growth_slack_mb = atof(optarg);
             break;
+        case O_RSS_FLAT_MB:
+            o->rss_flat_mb = atof(optarg);
+            break;
         case O_TREND_LIMIT:
             o->trend_limit_mb_h = atof(optarg);
             break;
@@ -771,7 +762,7 @@ static int parse(int argc, char **argv, soak_opts *o, const char **spawn_path)
         o->life_min_s <= 0 || o->life_max_s < o->life_min_s || o->life_max_s > 3600 ||
         o->cmd_hz <= 0 || o->sub_hz <= 0 || o->ws_operators < 0 || o->ws_operators > 200 ||
         o->dds_controllers < 0 || o->dds_controllers > 50 || o->observers < 0 ||
-        o->observers > 500 || !(o->trend_limit_mb_h > 0))
+        o->observers > 500 || !(o->trend_limit_mb_h > 0) || !(o->rss_flat_mb > 0))
         return -1;
     if (o->no_dds)
         o->dds_controllers = 0;
@@ -968,27 +959,48 @@ int main(int argc, char **argv)
         }
     }
     report(&r, 1);
+    /* RSS: flat within --rss-flat-mb (last-quarter median over the
+     * first-quarter one), and a coarse bound on unbounded growth. */
     double first, last;
-    int grew = memory_grew(&r, &first, &last);
-    printf("server rss after warm-up: first quarter median %.1f MB, last quarter median %.1f MB "
-           "(limit %.2f x + %.0f MB); trend %+.1f MB/h\n",
-           first, last, r.o.rss_growth_limit, r.o.rss_growth_slack_mb, rss_slope_mb_h(&r));
+    int have_rss = rss_quarters(&r, &first, &last) == 0;
+    int rss_grew = have_rss && last > first * r.o.rss_growth_limit + r.o.rss_growth_slack_mb;
+    int rss_not_flat = have_rss && last - first > r.o.rss_flat_mb;
+    const double per_h = 3600.0, limit_per_s = r.o.trend_limit_mb_h / per_h;
+    rig_trend_fit rf;
+    int have_rss_trend = rig_trend(r.heap.t.v, r.heap.rss_mb.v, r.heap.rss_mb.n,
+                                   rig_trend_windows(r.heap.rss_mb.n), &rf) == 0;
+    if (have_rss)
+        printf("server rss after warm-up: first quarter median %.2f MB, last quarter median %.2f "
+               "MB: %+.2f MB (flat within %.2f MB%s); trend %+.2f +- %.2f MB/h\n",
+               first, last, last - first, r.o.rss_flat_mb, rss_not_flat ? ": NOT flat" : "",
+               have_rss_trend ? rf.slope * per_h : NAN,
+               have_rss_trend && !isnan(rf.slope_se) ? rf.slope_se * per_h : NAN);
+    else
+        printf("server rss after warm-up: too few samples (%zu)\n", r.heap.rss_mb.n);
     /* The verdict on growth: the allocator's own bytes, window medians
      * (rig_trend.h), failing only on a trend above the limit with
-     * confidence, so a short run's client-by-client steps do not fail it
-     * and a long run's slow leak does. */
+     * confidence (slope less three standard errors), so a short run's
+     * client-by-client steps do not fail it and a long run's slow leak
+     * does. Whether the run also shows the trend BELOW the limit (slope
+     * plus three standard errors under it) is said, not judged: a short
+     * run cannot, however flat the heap. */
     rig_trend_fit tf;
     int have_trend = rig_trend(r.heap.t.v, r.heap.heap_mb.v, r.heap.t.n,
                                rig_trend_windows(r.heap.t.n), &tf) == 0;
-    const double per_h = 3600.0, limit_per_s = r.o.trend_limit_mb_h / per_h;
     int heap_grew = have_trend && rig_trend_exceeds(&tf, limit_per_s, 3);
-    if (have_trend)
+    if (have_trend) {
+        double se = isnan(tf.slope_se) ? 0 : tf.slope_se;
+        double lo = (tf.slope - 3 * se) * per_h, hi = (tf.slope + 3 * se) * per_h;
         printf("server heap after warm-up (allocator-owned, %zu samples over %.0f s%s): trend "
-               "%+.3f +- %.3f MB/h over %u windows (limit %.2f MB/h)\n",
+               "%+.3f +- %.3f MB/h over %u windows, 3-SE band [%+.3f, %+.3f] (limit %.2f MB/h: "
+               "%s)\n",
                r.heap.t.n, r.heap.t.v[r.heap.t.n - 1] - r.heap.t.v[0],
-               r.heap.continued ? ", a continued series" : "", tf.slope * per_h,
-               isnan(tf.slope_se) ? 0 : tf.slope_se * per_h, tf.windows, r.o.trend_limit_mb_h);
-    else
+               r.heap.continued ? ", a continued series" : "", tf.slope * per_h, se * per_h,
+               tf.windows, lo, hi, r.o.trend_limit_mb_h,
+               heap_grew                   ? "growth above it shown"
+               : hi < r.o.trend_limit_mb_h ? "shown below it"
+                                           : "not shown either way; run longer");
+    } else
         printf("server heap after warm-up: too few samples for a trend (%zu; is /metrics "
                "reachable?)\n",
                r.heap.t.n);
@@ -1001,8 +1013,12 @@ int main(int argc, char **argv)
         printf("FAIL: %lu commands/replies lost on reliable paths\n", r.lost);
         fail = 1;
     }
-    if (grew) {
+    if (rss_grew) {
         printf("FAIL: server memory grew without bound\n");
+        fail = 1;
+    }
+    if (rss_not_flat) {
+        printf("FAIL: the server's RSS after warm-up rose by more than %.2f MB\n", r.o.rss_flat_mb);
         fail = 1;
     }
     if (heap_grew) {

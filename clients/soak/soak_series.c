@@ -25,6 +25,7 @@ int soak_series_open(soak_series *s, const char *path, pid_t pid, unsigned long 
             if (sscanf(line, "%lf,%lf,%lf", &t, &heap, &rss) == 3) {
                 rig_samples_add(&s->t, t);
                 rig_samples_add(&s->heap_mb, heap);
+                rig_samples_add(&s->rss_mb, rss);
                 s->t_offset = t + 1;
             }
         s->continued = 1;
@@ -48,6 +49,7 @@ void soak_series_add(soak_series *s, double t_run, double heap_mb, double rss_mb
         return;
     rig_samples_add(&s->t, t);
     rig_samples_add(&s->heap_mb, heap_mb);
+    rig_samples_add(&s->rss_mb, rss_mb);
     if (s->f) {
         fprintf(s->f, "%.1f,%.4f,%.2f\n", t, heap_mb, rss_mb);
         fflush(s->f); /* a chunk killed mid-way keeps what it measured */
@@ -60,5 +62,6 @@ void soak_series_close(soak_series *s)
         fclose(s->f);
     rig_samples_free(&s->t);
     rig_samples_free(&s->heap_mb);
+    rig_samples_free(&s->rss_mb);
     memset(s, 0, sizeof *s);
 }

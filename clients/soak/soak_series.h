@@ -21,6 +21,7 @@
 
 typedef struct soak_series {
     rig_samples t, heap_mb; /* series time (s), allocator-owned MB */
+    rig_samples rss_mb;     /* the server's resident set (MB) at each t */
     double t_offset;        /* series time at this run's start */
     int continued;          /* 1 when this run continues an earlier one */
     FILE *f;                /* NULL: in memory only */

@@ -22,9 +22,11 @@ set_tests_properties(test_joy_station PROPERTIES ENVIRONMENT "SDL_VIDEODRIVER=du
 # limit is 5 MB/h here (0.5 MB/h in `make soak`), as the heap is still
 # settling and the trend's error is a few MB/h (measured on a loaded
 # machine: +4.5 +- 1.7 MB/h, which passes either limit with three errors).
+# RSS only within 16 MB here (1 MB in `make soak`): in its first minutes the
+# server's RSS still rises as code and buffers are first touched.
 add_test(NAME soak_2min
          COMMAND fieldsim-soak --spawn $<TARGET_FILE:fieldsimd> --duration 120 --report 30
-                 --fault 4 --life 4,12 --trend-limit 5 --csv soak_2min.csv)
+                 --fault 4 --life 4,12 --trend-limit 5 --rss-flat-mb 16 --csv soak_2min.csv)
 set_tests_properties(soak_2min PROPERTIES LABELS soak TIMEOUT 300)
 
 # The soak's verdict is not vacuous: with its server SIGKILLed 6 s into the
