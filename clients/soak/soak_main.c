@@ -57,9 +57,12 @@
 
 #define MAX_INST_PER_ACTOR 4
 #define MAX_KINDS          64
-#define LOCKSTEP_KILL_S    2.0 /* a lock-step controller lives this long, then SIGKILL */
-#define LOCKSTEP_CHECK_S   2.5 /* after its death: 0.5 s timeout + margin */
-#define WIND_DOWN_S        8.0 /* after the last lifetime: final waits + slack */
+#define LOCKSTEP_KILL_S    2.0  /* a lock-step controller lives this long, then SIGKILL */
+#define LOCKSTEP_CHECK_S   2.5  /* after its death: 0.5 s timeout + margin */
+#define WIND_DOWN_S        8.0  /* after the last lifetime: final waits + slack */
+#define MAX_PENDING        256  /* destroys that got no answer, retried later */
+#define MAX_UNKNOWN        64   /* instances no actor reported, watched for orphans */
+#define ORPHAN_AFTER_S     30.0 /* an actor reports its instance within ms of the create */
 
 typedef struct actor {
     pid_t pid;
@@ -94,6 +97,16 @@ typedef struct rig {
     unsigned seed;
     kind_count kinds[MAX_KINDS];
     unsigned n_kinds;
+    char pending[MAX_PENDING][32]; /* instances whose destroy got no answer yet */
+    unsigned n_pending;
+    unsigned long destroys_retried;
+    json_t *before; /* ids of the instances listed before the run */
+    struct {
+        char id[32];
+        double since;
+    } unknown[MAX_UNKNOWN]; /* listed, but no actor's, no anchor, not from before */
+    unsigned n_unknown;
+    unsigned long orphans_swept;
     unsigned long lost;
     char lost_example[200];
     rig_samples lat_ws, lat_dds, int_ws, int_dds, rep_ws, rep_dds, ratio_ws, ratio_obs;
@@ -287,9 +300,14 @@ static void read_lines(rig *r)
 
 /* ---- the server through the admin connection -------------------------- */
 
-static int admin_call_ok(rig *r, json_t *req, json_t **out)
+/* One admin request: 0 with a reply (in *out when out is given), -1
+ * without; *answered (when given) says whether the server answered at all
+ * (a reply or an error), as opposed to no answer in time or no connection. */
+static int admin_call(rig *r, json_t *req, json_t **out, int *answered)
 {
     char err[256];
+    if (answered)
+        *answered = 0;
     if (!r->admin)
         r->admin = fs_gwc_open(r->o.host, r->o.port, NULL, NULL, 5, err, sizeof err);
     if (!r->admin) {
@@ -301,14 +319,22 @@ static int admin_call_ok(rig *r, json_t *req, json_t **out)
         if (strstr(err, "connection closed") || strstr(err, "send failed")) {
             fs_gwc_abort(r->admin);
             r->admin = NULL;
-        }
+        } else if (answered && !strstr(err, "no reply within"))
+            *answered = 1;
         return -1;
     }
+    if (answered)
+        *answered = 1;
     if (out)
         *out = rep;
     else
         json_decref(rep);
     return 0;
+}
+
+static int admin_call_ok(rig *r, json_t *req, json_t **out)
+{
+    return admin_call(r, req, out, NULL);
 }
 
 static json_t *find_instance(json_t *list, const char *id)
@@ -334,11 +360,96 @@ static unsigned count_instances(rig *r)
     return n;
 }
 
+/* Destroy one instance; one whose destroy got no answer (a loaded server,
+ * a dropped admin connection) is kept and asked again later, so a slow
+ * moment does not leave instances behind that then look like a leak in the
+ * server's memory. 0 when answered (an error answer too: "not found" is an
+ * instance its actor destroyed itself). */
+static int destroy_one(rig *r, const char *id)
+{
+    int answered;
+    admin_call(r, json_pack("{s:s, s:s}", "op", "destroy", "instance", id), NULL, &answered);
+    return answered ? 0 : -1;
+}
+
 static void destroy_instances(rig *r, actor *a)
 {
     for (int i = 0; i < a->n_inst; i++)
-        admin_call_ok(r, json_pack("{s:s, s:s}", "op", "destroy", "instance", a->inst[i]), NULL);
+        if (destroy_one(r, a->inst[i]) != 0 && r->n_pending < MAX_PENDING)
+            snprintf(r->pending[r->n_pending++], sizeof r->pending[0], "%s", a->inst[i]);
     a->n_inst = 0; /* a "not found" is fine: it destroyed its own */
+}
+
+/* Whether the rig knows instance id: an anchor, one listed before the run,
+ * one an actor reported and the rig has not destroyed yet, or a pending
+ * destroy. */
+static int known_instance(const rig *r, const char *id)
+{
+    if (strcmp(id, r->anchors[0]) == 0 || strcmp(id, r->anchors[1]) == 0)
+        return 1;
+    size_t i;
+    json_t *v;
+    json_array_foreach(r->before, i, v)
+    {
+        if (strcmp(json_string_value(v), id) == 0)
+            return 1;
+    }
+    for (size_t k = 0; k < r->n_a; k++)
+        for (int j = 0; j < r->a[k].n_inst; j++)
+            if (strcmp(r->a[k].inst[j], id) == 0)
+                return 1;
+    for (unsigned k = 0; k < r->n_pending; k++)
+        if (strcmp(r->pending[k], id) == 0)
+            return 1;
+    return 0;
+}
+
+/* An actor SIGKILLed between the server's create reply and its "inst" line
+ * leaves an instance nobody will destroy: a rig artefact, not the server's,
+ * which would grow the server's memory one instance at a time and pass for
+ * a leak. Once listed for ORPHAN_AFTER_S without an owner it is destroyed
+ * and counted (the summary says how many). */
+static void sweep_orphans(rig *r, json_t *list, double now)
+{
+    size_t i;
+    json_t *v;
+    unsigned n = 0;
+    struct {
+        char id[32];
+        double since;
+    } next[MAX_UNKNOWN];
+    json_array_foreach(json_object_get(list, "instances"), i, v)
+    {
+        const char *id = json_string_value(json_object_get(v, "id"));
+        if (!id || known_instance(r, id))
+            continue;
+        double since = now;
+        for (unsigned k = 0; k < r->n_unknown; k++)
+            if (strcmp(r->unknown[k].id, id) == 0)
+                since = r->unknown[k].since;
+        if (now - since >= ORPHAN_AFTER_S) {
+            r->orphans_swept++;
+            if (destroy_one(r, id) != 0 && r->n_pending < MAX_PENDING)
+                snprintf(r->pending[r->n_pending++], sizeof r->pending[0], "%s", id);
+        } else if (n < MAX_UNKNOWN) {
+            snprintf(next[n].id, sizeof next[n].id, "%s", id);
+            next[n++].since = since;
+        }
+    }
+    memcpy(r->unknown, next, n * sizeof next[0]);
+    r->n_unknown = n;
+}
+
+/* Ask again for the destroys that got no answer; bounded by MAX_PENDING. */
+static void retry_destroys(rig *r)
+{
+    unsigned kept = 0;
+    for (unsigned i = 0; i < r->n_pending; i++) {
+        r->destroys_retried++;
+        if (destroy_one(r, r->pending[i]) != 0)
+            memmove(r->pending[kept++], r->pending[i], sizeof r->pending[0]);
+    }
+    r->n_pending = kept;
 }
 
 /* A vanished lock-step controller must not freeze its instance. */
@@ -444,6 +555,8 @@ static int server_alive(rig *r)
 
 static void sample(rig *r)
 {
+    if (r->n_pending)
+        retry_destroys(r);
     double t = now_s() - r->t_start;
     rig_proc_sample ps;
     int have = r->o.server_pid > 0 && rig_proc_read(r->o.server_pid, &ps) == 0;
@@ -480,6 +593,8 @@ static void sample(rig *r)
             r->late_now += (unsigned long long)json_integer_value(json_object_get(v, "late_steps"));
             r->steps_now += (unsigned long long)json_integer_value(json_object_get(v, "step"));
         }
+        if (r->anchors[0][0])
+            sweep_orphans(r, list, now_s());
         json_decref(list);
         if (r->instances_now > 0) {
             r->late_kept = r->late_now;
@@ -568,6 +683,9 @@ static void report(rig *r, int final)
            r->late_kept, r->steps_kept,
            r->steps_kept ? 100.0 * (double)r->late_kept / (double)r->steps_kept : 0.0);
     printf("server cpu: mean %.1f %% of one core\n", r->cpu_n ? r->cpu_sum / r->cpu_n : NAN);
+    printf("destroys asked again after no answer: %lu (still unanswered: %u); orphans "
+           "destroyed (an actor killed before it reported its instance): %lu\n",
+           r->destroys_retried, r->n_pending, r->orphans_swept);
     printf("errors by kind:%s\n", r->n_kinds ? "" : " none");
     for (unsigned i = 0; i < r->n_kinds; i++)
         printf("  %-28s %6lu  e.g. %s\n", r->kinds[i].kind, r->kinds[i].n, r->kinds[i].example);
@@ -828,7 +946,21 @@ int main(int argc, char **argv)
         fprintf(r.csv, "t_s,rss_mb,cpu_pct,threads,instances,late_steps,steps,actors,"
                        "ws_p50_ms,ws_p99_ms,dds_p50_ms,dds_p99_ms,heap_mb\n");
     }
-    unsigned instances_before = count_instances(&r);
+    /* What was there before the run is not the rig's to sweep (sweep_orphans). */
+    r.before = json_array();
+    json_t *list0 = NULL;
+    if (admin_call_ok(&r, json_pack("{s:s}", "op", "list_instances"), &list0) == 0) {
+        size_t i;
+        json_t *v;
+        json_array_foreach(json_object_get(list0, "instances"), i, v)
+        {
+            json_t *id = json_object_get(v, "id");
+            if (json_is_string(id))
+                json_array_append(r.before, id);
+        }
+        json_decref(list0);
+    }
+    unsigned instances_before = (unsigned)json_array_size(r.before);
     /* Two anchor instances (one per machine) live for the whole run, for
      * the observers, the storm and the stalled reader. */
     for (int i = 0; i < 2; i++) {
@@ -944,6 +1076,8 @@ int main(int argc, char **argv)
     read_lines(&r);
     reap(&r);
     if (server_alive(&r)) {
+        for (int k = 0; k < 10 && r.n_pending; k++) /* the last unanswered destroys */
+            retry_destroys(&r);
         for (int i = 0; i < 2; i++)
             admin_call_ok(&r, json_pack("{s:s, s:s}", "op", "destroy", "instance", r.anchors[i]),
                           NULL);
@@ -1035,6 +1169,7 @@ int main(int argc, char **argv)
     if (r.csv)
         fclose(r.csv);
     soak_series_close(&r.heap);
+    json_decref(r.before);
     fs_gwc_close(r.admin);
     if (r.srv.pid > 0) {
         int rc = rig_server_stop(&r.srv, 10);
