@@ -90,13 +90,15 @@ static int get_obj(const json_t *root, const char *key, const json_t **out, char
 
 static int parse_server(fs_config *c, const json_t *o, char *err, size_t errlen)
 {
-    static const char *const keys[] = {"id", "workers", "max_instances", "rt_priority", NULL};
+    static const char *const keys[] = {"id",          "workers",     "max_instances",
+                                       "rt_priority", "pin_workers", NULL};
     unsigned long long id = 0, workers = 0, maxi = c->max_instances, rt = 0;
     if (only_keys(o, "server", keys, err, errlen) ||
         get_uint(o, "server", "id", 4294967295.0, &id, err, errlen) ||
         get_uint(o, "server", "workers", 256, &workers, err, errlen) ||
         get_uint(o, "server", "max_instances", 1000000, &maxi, err, errlen) ||
-        get_uint(o, "server", "rt_priority", 99, &rt, err, errlen))
+        get_uint(o, "server", "rt_priority", 99, &rt, err, errlen) ||
+        get_bool(o, "server", "pin_workers", &c->pin_workers, err, errlen))
         return -1;
     c->rt_priority = (int)rt;
     c->server_id = (uint32_t)id;

@@ -11,7 +11,8 @@
  *                                   0 derives one from host name and pid,
  *                "workers": 0        worker threads; 0 = one per core,
  *                "max_instances": 4096,
- *                "rt_priority": 0}   1..99: workers SCHED_FIFO (needs CAP_SYS_NICE)
+ *                "rt_priority": 0,   1..99: workers SCHED_FIFO (needs CAP_SYS_NICE)
+ *                "pin_workers": false} worker i pinned to the i-th CPU of the process
  *   "defaults": {"dt": 0.001        s, step of a new instance,
  *                "rtf": 1.0         real-time factor (0 = as fast as possible;
  *                                   "rate" is its old spelling, still accepted),
@@ -62,6 +63,7 @@ typedef struct fs_config {
     unsigned workers;
     unsigned max_instances;
     int rt_priority;
+    bool pin_workers;
 
     double dt, rate, publish_hz;
 

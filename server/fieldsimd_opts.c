@@ -26,6 +26,7 @@ static void usage(FILE *f)
            "      --io-rt-priority N  the gateway's service thread and the DDS publisher\n"
            "                        thread SCHED_FIFO at N (1..99; best above --rt-priority;\n"
            "                        overrides gateway.rt_priority and dds.rt_priority)\n"
+           "      --pin-workers     worker i on the i-th CPU of the process (server.pin_workers)\n"
            "      --no-boot         do not create the configured instances\n"
            "      --no-dds          do not join a DDS domain\n"
            "      --no-gateway      do not start the WebSocket gateway\n"
@@ -69,6 +70,7 @@ enum {
     OPT_WORKERS,
     OPT_RT_PRIORITY,
     OPT_IO_RT_PRIORITY,
+    OPT_PIN_WORKERS,
     OPT_NO_BOOT,
     OPT_NO_DDS,
     OPT_NO_GATEWAY,
@@ -90,6 +92,7 @@ int fieldsimd_opts_parse(int argc, char **argv, fieldsimd_opts *o)
         {"workers", required_argument, NULL, OPT_WORKERS},
         {"rt-priority", required_argument, NULL, OPT_RT_PRIORITY},
         {"io-rt-priority", required_argument, NULL, OPT_IO_RT_PRIORITY},
+        {"pin-workers", no_argument, NULL, OPT_PIN_WORKERS},
         {"no-boot", no_argument, NULL, OPT_NO_BOOT},
         {"no-dds", no_argument, NULL, OPT_NO_DDS},
         {"no-gateway", no_argument, NULL, OPT_NO_GATEWAY},
@@ -140,6 +143,9 @@ int fieldsimd_opts_parse(int argc, char **argv, fieldsimd_opts *o)
             break;
         case OPT_IO_RT_PRIORITY:
             bad = parse_long("io-rt-priority", optarg, 0, 99, &o->io_rt_priority);
+            break;
+        case OPT_PIN_WORKERS:
+            o->pin_workers = 1;
             break;
         case OPT_TRACE_HOPS:
             o->trace_hops = optarg;
@@ -213,6 +219,8 @@ json_t *fieldsimd_opts_apply(const fieldsimd_opts *o, fs_config *cfg)
         cfg->rt_priority = (int)o->rt_priority;
     if (o->io_rt_priority >= 0)
         cfg->dds_rt_priority = (int)o->io_rt_priority;
+    if (o->pin_workers)
+        cfg->pin_workers = true;
     if (o->no_dds)
         cfg->dds_enabled = false;
     /* a gateway runs when configured, or asked for on the command line */
@@ -261,6 +269,7 @@ json_t *fieldsimd_opts_effective(const fieldsimd_opts *o, const fs_config *cfg,
     set_in(root, "server", "id", json_integer(cfg->server_id));
     set_in(root, "server", "workers", json_integer(cfg->workers));
     set_in(root, "server", "rt_priority", json_integer(cfg->rt_priority));
+    set_in(root, "server", "pin_workers", json_boolean(cfg->pin_workers));
     set_in(root, "dds", "enabled", json_boolean(cfg->dds_enabled && !o->gateway_only ? 1 : 0));
     set_in(root, "dds", "domain", json_integer(cfg->dds_domain));
     set_in(root, "dds", "rt_priority", json_integer(cfg->dds_rt_priority));

@@ -26,7 +26,7 @@ typedef struct fieldsimd_opts {
     const char *trace_hops; /* --trace-hops FILE, or NULL */
     long domain, server_id, workers, port, rt_priority, metrics_port; /* -1 = not given */
     long io_rt_priority;                                              /* -1 = not given */
-    int no_dds, no_gateway, no_boot, gateway_only, print_config;
+    int no_dds, no_gateway, no_boot, gateway_only, print_config, pin_workers;
     fieldsimd_log_level log_level;
 } fieldsimd_opts;
 

@@ -168,6 +168,7 @@ static int make_engine(fieldsimd *f, const fs_config *cfg, char *err, size_t err
     ec.n_workers = cfg->workers;
     ec.max_instances = cfg->max_instances;
     ec.rt_priority = cfg->rt_priority;
+    ec.pin_workers = cfg->pin_workers;
     f->engine = fs_engine_create(&ec, err, errlen);
     if (!f->engine) {
         fprintf(stderr, "fieldsimd: engine: %s\n", err);

@@ -64,6 +64,7 @@ class Conventions(unittest.TestCase):
             self.assertEqual(eff["dds"]["domain"], 7)
             self.assertEqual(eff["server"]["id"], 5)
             self.assertEqual(eff["server"]["workers"], 2)
+            self.assertFalse(eff["server"]["pin_workers"])
             self.assertEqual(eff["gateway"]["tokens"][0]["token"], "***")
             self.assertEqual(eff["gateway"]["tokens"][0]["name"], "ops")
             self.assertNotIn(TOKEN_A, r.stdout)
@@ -71,6 +72,17 @@ class Conventions(unittest.TestCase):
             eff = json.loads(r.stdout)
             self.assertNotIn("gateway", eff)
             self.assertFalse(eff["dds"]["enabled"])
+            # worker pinning: the flag, or the config key (which must be a boolean)
+            r = run("--config", cfg, "--pin-workers", "--print-config")
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertTrue(json.loads(r.stdout)["server"]["pin_workers"])
+            json.dump({"server": {"pin_workers": True}}, open(cfg, "w"))
+            r = run("--config", cfg, "--print-config")
+            self.assertTrue(json.loads(r.stdout)["server"]["pin_workers"])
+            json.dump({"server": {"pin_workers": 1}}, open(cfg, "w"))
+            r = run("--config", cfg, "--print-config")
+            self.assertEqual(r.returncode, 2, r.stdout)
+            self.assertIn("pin_workers", r.stderr)
 
 
 def self_signed(d, name):
