@@ -33,6 +33,9 @@
  *     immutable engine copy (the forwarder's is 20 kB: a private copy each
  *     would keep every step's params out of the caches); the engine frees it
  *     with the last of them. memory_bytes counts each instance's share.
+ *     Padding counts: build params in zeroed memory (as the catalog does) or
+ *     equal params may not be recognised as such (which costs memory and
+ *     cache, never correctness).
  *   - `const fs_model *` descriptors must outlive the engine (they are static
  *     `const fs_model fs_forwarder_model` etc.).
  *   - Records passed to listeners point into engine memory valid only for the

@@ -46,10 +46,16 @@ static void setup_machines(void)
     machine_b.step = logging_step;
 }
 
-static toy_params params_k(double k)
+/* The params of plan item i, built in zeroed memory as the catalog builds
+ * them (padding bytes count in "byte-identical"). */
+static toy_params plan_params[16];
+
+static const toy_params *params_of(unsigned i, double k)
 {
-    toy_params p = toy_default_params();
-    p.k = k;
+    toy_params *p = &plan_params[i];
+    memset(p, 0, sizeof *p);
+    toy_model.params_default(p);
+    p->k = k;
     return p;
 }
 
@@ -162,10 +168,9 @@ static void expected_grouped(const int *live, unsigned *order, unsigned *n_out)
 
 static void create_plan(fs_engine *e, fs_instance_id *ids)
 {
-    for (unsigned i = 0; i < N_PLAN; i++) {
-        toy_params p = params_k(plan[i].k);
-        ids[i] = create_tagged(e, plan[i].machine ? &machine_b : &machine_a, &p, i);
-    }
+    for (unsigned i = 0; i < N_PLAN; i++)
+        ids[i] =
+            create_tagged(e, plan[i].machine ? &machine_b : &machine_a, params_of(i, plan[i].k), i);
 }
 
 static void test_grouped_order_each_once_per_round(void **state)
@@ -245,17 +250,17 @@ static void test_results_identical_across_layouts(void **state)
     for (int l = 0; l < 4; l++)
         run_layout(l & 1, l >> 1, layouts[l]);
     for (unsigned i = 0; i < N_PLAN; i++) {
-        toy_params p = params_k(plan[i].k);
+        const toy_params *p = params_of(i, plan[i].k);
         toy_state s;
-        toy_model.state_init(&p, &s);
+        toy_model.state_init(p, &s);
         s.sink = (double)i;
         s.x = 0.01 * i;
         toy_command c;
-        toy_model.command_neutral(&p, &c);
+        toy_model.command_neutral(p, &c);
         for (int k = 0; k < 500; k++)
-            toy_model.step(&p, &s, &c, 0.001);
+            toy_model.step(p, &s, &c, 0.001);
         toy_obs alone;
-        toy_model.observe(&p, &s, &alone);
+        toy_model.observe(p, &s, &alone);
         for (int l = 0; l < 4; l++) {
             assert_int_equal(layouts[l][i].steps, 500);
             assert_memory_equal(&layouts[l][i], &alone, sizeof alone);
@@ -345,9 +350,9 @@ static void check_affinity(int pin)
     affinity_seen a = {.mu = PTHREAD_MUTEX_INITIALIZER, .e = e};
     fs_listener l = {on_state_affinity, NULL, &a};
     assert_true(fs_engine_add_listener(e, &l) >= 0);
-    toy_params p = toy_default_params();
+    const toy_params *p = params_of(0, 100);
     for (int i = 0; i < 4; i++) /* placement spreads them over both workers */
-        assert_int_equal(fs_engine_create_instance(e, &toy_model, &p, NULL, NULL), FS_OK);
+        assert_int_equal(fs_engine_create_instance(e, &toy_model, p, NULL, NULL), FS_OK);
     assert_int_equal(fs_engine_start(e), FS_OK);
     int ok;
     WAIT_UNTIL(
