@@ -551,7 +551,11 @@ static void batch_figures(fs_engine *e, unsigned rounds)
 
 int main(int argc, char **argv)
 {
-    bench_opts o = {"mixed", 0, 0, 3.0, 50.0, 0.001, 0, 0, 0, 0, -1};
+    bench_opts o = {.machines = "mixed",
+                    .seconds = 3.0,
+                    .publish_hz = 50.0,
+                    .max_late = 0.001,
+                    .record_hz = -1};
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (!strcmp(a, "--machines") && v)
