@@ -159,7 +159,8 @@ if want capacity; then
         echo "*CPU per instance-step*: that CPU time over the steps taken (model, engine,"
         echo "publication, listener). *Step in the engine (alone)*: the engine's smoothed wall time"
         echo "of one step as the worker times it in place, and the same model stepped alone with"
-        echo "its caches hot before the run, forwarder / shovel, in µs."
+        echo "its caches hot before the run (on the main thread, normal scheduling: on a busy"
+        echo "host it carries the load, which the SCHED_FIFO workers do not), forwarder / shovel, in µs."
         echo
         echo "| run | instances | scheduling | late steps | host floor (bare 1 kHz thread) | CPU (cores) | CPU per instance-step | step in the engine (alone), µs |"
         echo "|---|---|---|---|---|---|---|---|"
