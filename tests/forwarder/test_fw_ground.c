@@ -176,6 +176,7 @@ static void wheels_lift_off(void **st)
     for (int i = 0; i < 5; i++)
         p.bj[i] = 0.0;
     p.b_z = 0.0; /* no tire damping: energy must then be conserved to integration error */
+    p.integrator = FS_FW_INTEGRATOR_FULL; /* RKN's error, not the held M's (models.md F8) */
     finalize(&p);
     fs_fw_state s;
     fs_fw_state_init(&p, &s);
@@ -486,6 +487,7 @@ static void tool_contact_energy(void **st)
     p.bj[3] = p.bj[4] = 0.0;
     p.q0[1] = 52 * D2R, p.q0[2] = -110 * D2R, p.q0_pin_hanging = 0;
     p.q0[3] = -(90 - 52 + 110) * D2R + 60 * D2R; /* plumb is −(90° + q2 + q3) (Eq. 6.24) */
+    p.integrator = FS_FW_INTEGRATOR_FULL;        /* energy to RKN's error (docs/models.md F8) */
     finalize(&p);
     fs_fw_state s;
     fs_fw_state_init(&p, &s);
@@ -710,6 +712,7 @@ static void bogie_energy_on_step(void **st)
     for (int i = 0; i < 5; i++)
         p.bj[i] = 0.0;
     p.b_z = 0.0;
+    p.integrator = FS_FW_INTEGRATOR_FULL; /* energy to RKN's error (docs/models.md F8) */
     step_terrain(&p, 0.1);
     finalize(&p);
     fs_fw_state s;

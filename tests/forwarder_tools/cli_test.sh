@@ -139,6 +139,7 @@ ok "export-urdf ($(cat "$T/urdf.txt"); $(cat "$T/m8.txt"))"
 # --- simulate: the 5-dof set-point run reproduces R6's q(20 s) ------------------
 # The thesis's scenario: Table 6.2's q0, no ground under the crane.
 echo '{"params": {"variant": "5dof", "control": "setpoint", "limits": 0, "tool_contact": 0,
+       "integrator": "full",
        "q0[1]": 0, "q0[2]": 0, "q0[3]": -1.5707963267948966, "q0_pin_hanging": 0},
        "duration": 20, "dt": 0.01, "rate": 10}' |
     "$BIN" forwarder simulate --scenario - --fields q >"$T/sim.csv" || fail "simulate"

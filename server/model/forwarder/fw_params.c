@@ -30,7 +30,10 @@ void fs_fw_params_default(fs_fw_params *p)
     p->variant = FS_FW_8DOF;
     p->base_mode = FS_FW_BASE_EXACT;
     p->control = FS_FW_CTRL_JOYSTICK;
-    p->integrator = FS_FW_INTEGRATOR_FULL;
+    /* M held over a step at the mid-step pose: 11-16 % fewer instructions
+     * per 8-dof step, within the accuracy budget of docs/models.md F8; the
+     * validation cases that need the thesis's integrator ask for `full`. */
+    p->integrator = FS_FW_INTEGRATOR_HELD;
     p->limits = 1;
     p->tip_load = 0.0;
     p->tree_mass = 0.0;
