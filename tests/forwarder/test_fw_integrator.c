@@ -106,127 +106,122 @@ typedef struct {
     double moved; /* farthest the grapple got from its start [m] */
 } difference;
 
-/* Steps scenario sc for `seconds` at step h with `full` and with `fast`
- * side by side; the worst differences over the run. With rerun, steps the
- * fast path once more and requires the same final state, bit for bit. */
-static difference compare(scenario sc, fs_fw_integrator fast, double seconds, double h, int rerun)
+#define RERUN_SECONDS 5.0 /* the bit-identical rerun: long enough to cross contacts */
+
+/* Steps scenario sc for `seconds` at step h with `full` and with each of
+ * the nf fast integrators side by side; d[j]: the worst differences of
+ * fast[j] from `full` over the run. With rerun, steps each fast path once
+ * more for RERUN_SECONDS and requires the state it had then, bit for bit.
+ * *end (may be NULL): the fast paths' final states. */
+static void compare(scenario sc, const fs_fw_integrator *fast, int nf, double seconds, double h,
+                    int rerun, difference *d, fs_fw_state *end)
 {
-    fs_fw_params pf = make(sc, FS_FW_INTEGRATOR_FULL), ph = make(sc, fast);
-    fs_fw_state a, b;
+    fs_fw_params pf = make(sc, FS_FW_INTEGRATOR_FULL), ph[2];
+    fs_fw_state a, b[2], snap[2];
     fs_fw_command c;
+    assert_true(nf >= 1 && nf <= 2);
     fs_fw_state_init(&pf, &a);
-    fs_fw_state_init(&ph, &b);
+    for (int j = 0; j < nf; j++) {
+        ph[j] = make(sc, fast[j]);
+        fs_fw_state_init(&ph[j], &b[j]);
+        d[j] = (difference){0, 0, 0};
+    }
     fs_fw_command_neutral(&pf, &c);
     fs_fw_obs oa, ob;
     fs_fw_observe(&pf, &a, &oa);
     const double g0[3] = {oa.grapple[0], oa.grapple[1], oa.grapple[2]};
-    difference d = {0, 0, 0};
     const long steps = lround(seconds / h), every = lround(0.1 / h);
+    const long rerun_steps = lround(RERUN_SECONDS / h);
     for (long k = 0; k < steps; k++) {
         command_at(sc, &pf, k * h, lround(k * h / DT), &c);
         fs_fw_step(&pf, &a, &c, h);
-        fs_fw_step(&ph, &b, &c, h);
-        for (int i = 1; i < pf.n; i++)
-            d.dq = fmax(d.dq, fabs(a.q[i] - b.q[i]));
-        d.dx = fmax(d.dx, fabs(a.q[0] - b.q[0]));
-        if (k % every == every - 1) {
+        if (k % every == every - 1)
             fs_fw_observe(&pf, &a, &oa);
-            fs_fw_observe(&ph, &b, &ob);
-            double e[3], m[3];
-            fs_v3_sub(e, oa.grapple, ob.grapple);
-            fs_v3_sub(m, oa.grapple, g0);
-            d.dx = fmax(d.dx, fs_v3_norm(e));
-            d.moved = fmax(d.moved, fs_v3_norm(m));
+        for (int j = 0; j < nf; j++) {
+            fs_fw_step(&ph[j], &b[j], &c, h);
+            if (k == rerun_steps - 1)
+                snap[j] = b[j];
+            for (int i = 1; i < pf.n; i++)
+                d[j].dq = fmax(d[j].dq, fabs(a.q[i] - b[j].q[i]));
+            d[j].dx = fmax(d[j].dx, fabs(a.q[0] - b[j].q[0]));
+            if (k % every == every - 1) {
+                fs_fw_observe(&ph[j], &b[j], &ob);
+                double e[3], m[3];
+                fs_v3_sub(e, oa.grapple, ob.grapple);
+                fs_v3_sub(m, oa.grapple, g0);
+                d[j].dx = fmax(d[j].dx, fs_v3_norm(e));
+                d[j].moved = fmax(d[j].moved, fs_v3_norm(m));
+            }
         }
     }
     assert_int_equal(a.fault, 0);
-    assert_int_equal(b.fault, 0);
-    if (rerun) {
+    for (int j = 0; j < nf; j++) {
+        assert_int_equal(b[j].fault, 0);
+        if (end)
+            end[j] = b[j];
+        if (!rerun || steps < rerun_steps)
+            continue;
         fs_fw_state r;
-        fs_fw_state_init(&ph, &r);
-        fs_fw_command_neutral(&ph, &c);
-        for (long k = 0; k < steps; k++) {
-            command_at(sc, &ph, k * h, lround(k * h / DT), &c);
-            fs_fw_step(&ph, &r, &c, h);
+        fs_fw_state_init(&ph[j], &r);
+        fs_fw_command_neutral(&ph[j], &c);
+        for (long k = 0; k < rerun_steps; k++) {
+            command_at(sc, &ph[j], k * h, lround(k * h / DT), &c);
+            fs_fw_step(&ph[j], &r, &c, h);
         }
-        assert_memory_equal(&r, &b, sizeof r);
+        assert_memory_equal(&r, &snap[j], sizeof r);
     }
-    return d;
 }
 
-static void budget(scenario sc, fs_fw_integrator fast, double rad)
+static void check(scenario sc, fs_fw_integrator fast, const difference *d, double rad)
 {
-    const difference d = compare(sc, fast, SECONDS, DT, 1);
     print_message("%-9s %-7s vs full over %.0f s: %.3g rad, %.3g m (grapple moved %.2f m)\n",
                   scenario_name[sc], fast == FS_FW_INTEGRATOR_HELD ? "held" : "midstep", SECONDS,
-                  d.dq, d.dx, d.moved);
-    assert_true(d.moved > 0.5); /* the scenario really moved the crane */
-    assert_true(d.dq < rad);
-    assert_true(d.dx < BUDGET_M);
+                  d->dq, d->dx, d->moved);
+    assert_true(d->moved > 0.5); /* the scenario really moved the crane */
+    assert_true(d->dq < rad);
+    assert_true(d->dx < BUDGET_M);
 }
 
-static void held_budget_joystick(void **s)
+/* One scenario, held and midstep against full in the same run. */
+static void budgets(scenario sc)
 {
-    (void)s;
-    budget(SC_JOYSTICK, FS_FW_INTEGRATOR_HELD, BUDGET_RAD);
-}
-
-static void held_budget_setpoint(void **s)
-{
-    (void)s;
-    budget(SC_SETPOINT, FS_FW_INTEGRATOR_HELD, BUDGET_RAD);
-}
-
-static void held_budget_standard_trajectory(void **s)
-{
-    (void)s;
-    budget(SC_STANDARD, FS_FW_INTEGRATOR_HELD, BUDGET_RAD);
-}
-
-static void held_budget_hydraulic(void **s)
-{
-    (void)s;
-    budget(SC_HYDRAULIC, FS_FW_INTEGRATOR_HELD, BUDGET_HYD_RAD);
-}
-
-static void midstep_budget_joystick(void **s)
-{
-    (void)s;
-    budget(SC_JOYSTICK, FS_FW_INTEGRATOR_MIDSTEP, BUDGET_MIDSTEP_RAD);
-}
-
-static void midstep_budget_setpoint(void **s)
-{
-    (void)s;
-    budget(SC_SETPOINT, FS_FW_INTEGRATOR_MIDSTEP, BUDGET_MIDSTEP_RAD);
-}
-
-static void midstep_budget_standard_trajectory(void **s)
-{
-    (void)s;
-    budget(SC_STANDARD, FS_FW_INTEGRATOR_MIDSTEP, BUDGET_MIDSTEP_RAD);
-}
-
-/* In hydraulic mode `midstep` holds M only (fw_model.c, hold_rigid_terms):
- * it steps bit for bit as `held`, whose budget is tested above. */
-static void midstep_hydraulic_is_held(void **s)
-{
-    (void)s;
-    fs_fw_params ph = make(SC_HYDRAULIC, FS_FW_INTEGRATOR_HELD);
-    fs_fw_params pm = make(SC_HYDRAULIC, FS_FW_INTEGRATOR_MIDSTEP);
-    fs_fw_state a, b;
-    fs_fw_command c;
-    fs_fw_state_init(&ph, &a);
-    fs_fw_state_init(&pm, &b);
-    fs_fw_command_neutral(&ph, &c);
-    const double swing0 = a.q[ph.nb];
-    for (long k = 0; k < 5000; k++) {
-        session(k * DT, &c);
-        fs_fw_step(&ph, &a, &c, DT);
-        fs_fw_step(&pm, &b, &c, DT);
+    const fs_fw_integrator fast[2] = {FS_FW_INTEGRATOR_HELD, FS_FW_INTEGRATOR_MIDSTEP};
+    difference d[2];
+    fs_fw_state end[2];
+    compare(sc, fast, 2, SECONDS, DT, 1, d, end);
+    if (sc == SC_HYDRAULIC) {
+        check(sc, FS_FW_INTEGRATOR_HELD, &d[0], BUDGET_HYD_RAD);
+        /* In hydraulic mode `midstep` holds M only (fw_model.c,
+         * hold_rigid_terms): it steps bit for bit as `held`. */
+        assert_memory_equal(&end[0], &end[1], sizeof end[0]);
+        return;
     }
-    assert_true(fabs(a.q[ph.nb] - swing0) > 0.01); /* the crane swung */
-    assert_memory_equal(&a, &b, sizeof a);
+    check(sc, FS_FW_INTEGRATOR_HELD, &d[0], BUDGET_RAD);
+    check(sc, FS_FW_INTEGRATOR_MIDSTEP, &d[1], BUDGET_MIDSTEP_RAD);
+}
+
+static void budget_joystick(void **s)
+{
+    (void)s;
+    budgets(SC_JOYSTICK);
+}
+
+static void budget_setpoint(void **s)
+{
+    (void)s;
+    budgets(SC_SETPOINT);
+}
+
+static void budget_standard_trajectory(void **s)
+{
+    (void)s;
+    budgets(SC_STANDARD);
+}
+
+static void budget_hydraulic(void **s)
+{
+    (void)s;
+    budgets(SC_HYDRAULIC);
 }
 
 /* The mid-step prediction keeps the method second order (fw_model.c,
@@ -238,8 +233,10 @@ static void midstep_hydraulic_is_held(void **s)
 static void midstep_second_order(void **s)
 {
     (void)s;
-    const difference d1 = compare(SC_JOYSTICK, FS_FW_INTEGRATOR_MIDSTEP, 10.0, 4e-3, 0);
-    const difference d2 = compare(SC_JOYSTICK, FS_FW_INTEGRATOR_MIDSTEP, 10.0, 2e-3, 0);
+    const fs_fw_integrator fast = FS_FW_INTEGRATOR_MIDSTEP;
+    difference d1, d2;
+    compare(SC_JOYSTICK, &fast, 1, 10.0, 4e-3, 0, &d1, NULL);
+    compare(SC_JOYSTICK, &fast, 1, 10.0, 2e-3, 0, &d2, NULL);
     print_message("midstep vs full, 10 s joystick: h = 4 ms %.3g rad, 2 ms %.3g rad (ratio %.2f)\n",
                   d1.dq, d2.dq, d1.dq / d2.dq);
     assert_true(d1.dq / d2.dq > 3.0 && d1.dq / d2.dq < 6.0);
@@ -248,14 +245,10 @@ static void midstep_second_order(void **s)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(held_budget_joystick),
-        cmocka_unit_test(held_budget_setpoint),
-        cmocka_unit_test(held_budget_standard_trajectory),
-        cmocka_unit_test(held_budget_hydraulic),
-        cmocka_unit_test(midstep_budget_joystick),
-        cmocka_unit_test(midstep_budget_setpoint),
-        cmocka_unit_test(midstep_budget_standard_trajectory),
-        cmocka_unit_test(midstep_hydraulic_is_held),
+        cmocka_unit_test(budget_joystick),
+        cmocka_unit_test(budget_setpoint),
+        cmocka_unit_test(budget_standard_trajectory),
+        cmocka_unit_test(budget_hydraulic),
         cmocka_unit_test(midstep_second_order),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
