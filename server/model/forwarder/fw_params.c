@@ -30,10 +30,9 @@ void fs_fw_params_default(fs_fw_params *p)
     p->variant = FS_FW_8DOF;
     p->base_mode = FS_FW_BASE_EXACT;
     p->control = FS_FW_CTRL_JOYSTICK;
-    /* M held over a step at the mid-step pose: 11-16 % fewer instructions
-     * per 8-dof step, within the accuracy budget of docs/models.md F8; the
-     * validation cases that need the thesis's integrator ask for `full`. */
-    p->integrator = FS_FW_INTEGRATOR_HELD;
+    /* The thesis's integrator; `held` and `midstep` are faster within the
+     * budgets of docs/models.md F8 (why neither is the default yet: F8). */
+    p->integrator = FS_FW_INTEGRATOR_FULL;
     p->limits = 1;
     p->tip_load = 0.0;
     p->tree_mass = 0.0;
