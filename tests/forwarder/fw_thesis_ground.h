@@ -2,8 +2,8 @@
  * lumped two-way tire spring of Eq. 3.67–3.71, no tool contact (the
  * thesis's crane meets no ground; its Table 6.2 poses put the head below
  * the ground), Table 6.2's initial configuration, and the thesis's
- * integrator (RKN/RK4 with M and V + G at every stage: `full`, not the
- * model's default `held`, docs/models.md F8). The model's own
+ * integrator (RKN/RK4 with M and V + G at every stage: `full`, whatever
+ * the model's default, docs/models.md F8). The model's own
  * defaults (wheel contact on terrain, a ready pose clear of the ground) are
  * tested in test_fw_ground.c. */
 #ifndef FW_THESIS_GROUND_H
