@@ -33,13 +33,18 @@ if(FS_NODE AND FS_NPM)
   add_test(NAME record_mcap_node_reader
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run.sh ${CMAKE_CURRENT_BINARY_DIR}/node
                    $<TARGET_FILE:mcap-samples> $<TARGET_FILE:record-sample>)
-  set_tests_properties(record_mcap_node_reader PROPERTIES LABELS "node" TIMEOUT 300)
+  # Both node tests install @mcap/core into the one WORKDIR with `npm ci`,
+  # which deletes node_modules first: run side by side on a fresh build
+  # (ctest -j2), one wiped the other's install mid-run. One lock, one install.
+  set_tests_properties(record_mcap_node_reader PROPERTIES LABELS "node" TIMEOUT 300
+                       RESOURCE_LOCK record_node_modules)
   # clients/python's pure-Python MCAP reader and dig-cycle example against
   # @mcap/core (Debian's python3, python3-zstandard, python3-matplotlib).
   add_test(NAME python_mcap_reader
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run_python_mcap.sh ${CMAKE_CURRENT_BINARY_DIR}/node
                    $<TARGET_FILE:fieldsim-model> $<TARGET_FILE:record-shovel-run>)
-  set_tests_properties(python_mcap_reader PROPERTIES LABELS "node;record" TIMEOUT 300)
+  set_tests_properties(python_mcap_reader PROPERTIES LABELS "node;record" TIMEOUT 300
+                       RESOURCE_LOCK record_node_modules)
 else()
   message(STATUS "record_mcap_node_reader, python_mcap_reader skipped: need node and npm")
 endif()
