@@ -70,8 +70,15 @@ static void test_states_written_only_with_a_reader(void **st)
     fs_wire_machine w = (fs_wire_machine)(fs_wire_find(machine) - fs_wire_machines);
     any_state s;
     assert_int_equal(fs_dds_wait_state(reader, w, inst, TIMEOUT, &s), 0);
+    /* The publisher counts a write once dds_write has returned, and Cyclone
+     * delivers to a reader in the same process inside that call: the state
+     * can be here before the count is. Wait for the count (bounded). */
     fs_dds_server_stats s1;
     fs_dds_server_stats_get(server, &s1);
+    for (double waited = 0.0; s1.states_written == 0 && waited < TIMEOUT; waited += 0.01) {
+        sleep_s(0.01);
+        fs_dds_server_stats_get(server, &s1);
+    }
     assert_true(s1.states_written > 0);
 
     /* It leaves: the writes stop again (the last few in flight aside). */
