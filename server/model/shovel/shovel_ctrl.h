@@ -34,6 +34,31 @@ static inline double fs_sh_ctrl_law(const fs_sh_motor *m, double wref, double w,
     return m->c_w * wref + m->c_d * tload - m->k_i * i + m->k_w * (wref - w) + m->k_I * z;
 }
 
+/* The integrator's rate given the error e: frozen while the unsaturated
+ * voltage vu is past ±v_max, or the current at ±i_max, in the direction the
+ * error pushes (anti-windup, thesis Sec. 9.3–9.4, docs/models.md S5). One
+ * home for the generic right-hand side and the held-coupling RK4. */
+static inline double fs_sh_integrator_rate(const fs_sh_motor *m, double vu, double e, double i,
+                                           double i_max)
+{
+    if ((vu > m->v_max && e > 0) || (vu < -m->v_max && e < 0))
+        return 0.0;
+    if ((i >= i_max && e > 0) || (i <= -i_max && e < 0))
+        return 0.0;
+    return e;
+}
+
+/* The armature current's rate at voltage v; the drive holds |i| at i_max
+ * (the state is clamped too). */
+static inline double fs_sh_current_rate(const fs_sh_motor *m, double v, double w, double i,
+                                        double i_max)
+{
+    double di = (v - m->k2 * w - m->Ra * i) / m->La;
+    if ((i >= i_max && di > 0) || (i <= -i_max && di < 0))
+        di = 0.0;
+    return di;
+}
+
 /* The motor's coefficient vector (a22, a23, a32, a33, b3). */
 static inline void fs_sh_motor_coef(const fs_sh_motor *m, double coef[5])
 {

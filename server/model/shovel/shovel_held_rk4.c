@@ -34,23 +34,16 @@ static inline void stage(const fs_sh_rhs_in *c, const step_fixed *sf, const doub
     fs_m3_mulv(xd, k->Ainv, f);
     for (int j = 0; j < 3; j++) {
         const fs_sh_motor *m = &p->motor[j];
-        double e = c->wref[j] - wm[j], v, zd = e;
+        double e = c->wref[j] - wm[j], v, zd = 0.0;
         if (c->volt) {
             v = sf->vc[j];
-            zd = 0.0;
         } else {
             /* fs_sh_ctrl_law with its constant part formed once */
             double vu = sf->ff[j] - m->k_i * ia[j] + m->k_w * e + m->k_I * z[j];
             v = clampd(vu, -m->v_max, m->v_max);
-            if ((vu > m->v_max && e > 0) || (vu < -m->v_max && e < 0))
-                zd = 0.0;
-            if ((ia[j] >= c->i_max[j] && e > 0) || (ia[j] <= -c->i_max[j] && e < 0))
-                zd = 0.0;
+            zd = fs_sh_integrator_rate(m, vu, e, ia[j], c->i_max[j]);
         }
-        double di = (v - m->k2 * wm[j] - m->Ra * ia[j]) / m->La;
-        if ((ia[j] >= c->i_max[j] && di > 0) || (ia[j] <= -c->i_max[j] && di < 0))
-            di = 0.0;
-        xd[3 + j] = di;
+        xd[3 + j] = fs_sh_current_rate(m, v, wm[j], ia[j], c->i_max[j]);
         xd[6 + j] = zd;
         v_out[j] = v;
     }

@@ -157,26 +157,16 @@ void fs_sh_rhs(void *vctx, double t, const double *y, double *yd)
     fs_m3_mulv(wdot, k->Ainv, f);
     for (int j = 0; j < 3; j++) {
         const fs_sh_motor *m = &p->motor[j];
-        double e = c->wref[j] - wm[j], v, zd = e;
+        double e = c->wref[j] - wm[j], v, zd = 0.0;
         if (c->volt) {
             v = clampd(isfinite(c->volt[j]) ? c->volt[j] : 0.0, -m->v_max, m->v_max);
-            zd = 0.0;
         } else {
             double vu = fs_sh_ctrl_law(m, c->wref[j], wm[j], ia[j], y[9 + j], k->tl[j]);
             v = clampd(vu, -m->v_max, m->v_max);
-            /* Anti-windup (thesis Sec. 9.3–9.4, docs/models.md S5): freeze the integrator while
-             * saturated in the direction the error pushes. */
-            if ((vu > m->v_max && e > 0) || (vu < -m->v_max && e < 0))
-                zd = 0.0;
-            if ((ia[j] >= c->i_max[j] && e > 0) || (ia[j] <= -c->i_max[j] && e < 0))
-                zd = 0.0;
+            zd = fs_sh_integrator_rate(m, vu, e, ia[j], c->i_max[j]);
         }
-        double di = (v - m->k2 * wm[j] - m->Ra * ia[j]) / m->La;
-        /* Current limit: the drive holds |i| at i_max (state clamped too). */
-        if ((ia[j] >= c->i_max[j] && di > 0) || (ia[j] <= -c->i_max[j] && di < 0))
-            di = 0.0;
         yd[3 + j] = wdot[j];
-        yd[6 + j] = di;
+        yd[6 + j] = fs_sh_current_rate(m, v, wm[j], ia[j], c->i_max[j]);
         yd[9 + j] = zd;
         if (c->n_eval == 0)
             c->v[j] = v;
