@@ -39,22 +39,42 @@ static size_t heap_bytes(void)
     return mi.uordblks + mi.hblkhd;
 }
 
+/* The DDS adapter on a one-worker engine, as fieldsimd builds it: creating
+ * it fills the free lists (what the tests measure against). */
+typedef struct {
+    fs_engine *engine;
+    fs_dds_server *server;
+} adapter;
+
+static adapter adapter_up(uint32_t server_id)
+{
+    char err[256];
+    fs_engine_config ec;
+    fs_engine_config_default(&ec);
+    ec.n_workers = 1;
+    adapter a = {fs_engine_create(&ec, err, sizeof err), NULL};
+    assert_non_null(a.engine);
+    fs_dds_server_config dc = {
+        .domain = fs_test_domain(), .server_id = server_id, .directory_period_s = 1};
+    a.server = fs_dds_server_create(a.engine, &dc, err, sizeof err);
+    assert_non_null(a.server);
+    return a;
+}
+
+static void adapter_down(adapter *a)
+{
+    fs_dds_server_destroy(a->server);
+    fs_engine_destroy(a->engine);
+}
+
 static void test_burst_after_create_costs_no_heap(void **st)
 {
     (void)st;
 #ifdef FS_UNDER_ASAN
     skip();
 #endif
-    char err[256];
-    fs_engine_config ec;
-    fs_engine_config_default(&ec);
-    ec.n_workers = 1;
-    fs_engine *e = fs_engine_create(&ec, err, sizeof err);
-    assert_non_null(e);
-    fs_dds_server_config dc = {
-        .domain = fs_test_domain(), .server_id = 77, .directory_period_s = 1};
-    fs_dds_server *s = fs_dds_server_create(e, &dc, err, sizeof err);
-    assert_non_null(s);
+    adapter a = adapter_up(77);
+    fs_dds_server *s = a.server;
     size_t before = heap_bytes();
     fs_dds_fill_freelists(s->participant); /* the same burst once more */
     size_t after = heap_bytes();
@@ -64,8 +84,7 @@ static void test_burst_after_create_costs_no_heap(void **st)
      * of it comes from and goes back to them. 512 KB leaves room for
      * Cyclone's own bookkeeping of the topic and writer. */
     assert_true(grew < 512 * 1024);
-    fs_dds_server_destroy(s);
-    fs_engine_destroy(e);
+    adapter_down(&a);
 }
 
 /* The sertype of a Request topic on the server's participant (Cyclone
@@ -99,16 +118,8 @@ static void test_received_samples_reuse_entries_without_growing_them(void **st)
 #ifdef FS_UNDER_ASAN
     skip();
 #endif
-    char err[256];
-    fs_engine_config ec;
-    fs_engine_config_default(&ec);
-    ec.n_workers = 1;
-    fs_engine *e = fs_engine_create(&ec, err, sizeof err);
-    assert_non_null(e);
-    fs_dds_server_config dc = {
-        .domain = fs_test_domain(), .server_id = 78, .directory_period_s = 1};
-    fs_dds_server *s = fs_dds_server_create(e, &dc, err, sizeof err);
-    assert_non_null(s);
+    adapter a = adapter_up(78);
+    fs_dds_server *s = a.server;
     dds_entity_t topic;
     const struct ddsi_sertype *type = request_sertype(s->participant, &topic);
     /* A Request serialized to 200 bytes (CDR header included): between
@@ -154,8 +165,7 @@ static void test_received_samples_reuse_entries_without_growing_them(void **st)
                   RX_BURST, size, before, after, grew);
     assert_true(grew < 64 * 1024);
     dds_delete(topic);
-    fs_dds_server_destroy(s);
-    fs_engine_destroy(e);
+    adapter_down(&a);
 }
 
 int main(void)

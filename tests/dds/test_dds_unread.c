@@ -10,7 +10,6 @@
 #include "fs_test.h"
 
 #include <inttypes.h>
-#include <time.h>
 
 #include "catalog.h"
 #include "dds_client.h"
@@ -25,12 +24,6 @@ typedef union {
     fieldsim_ForwarderState f;
     fieldsim_ShovelState s;
 } any_state;
-
-static void sleep_s(double s)
-{
-    struct timespec ts = {(time_t)s, (long)((s - (double)(time_t)s) * 1e9)};
-    nanosleep(&ts, NULL);
-}
 
 static void test_states_written_only_with_a_reader(void **st)
 {
@@ -58,7 +51,7 @@ static void test_states_written_only_with_a_reader(void **st)
         fs_dds_create(own, SERVER_ID, machine, NULL, 0.001, 1.0, 200.0, TIMEOUT, &inst, &r), 0);
 
     /* 200 Hz for 0.5 s: about 100 publications, none of them written. */
-    sleep_s(0.5);
+    fs_test_sleep(0.5);
     fs_dds_server_stats s0;
     fs_dds_server_stats_get(server, &s0);
     assert_int_equal(s0.states_written, 0);
@@ -76,17 +69,17 @@ static void test_states_written_only_with_a_reader(void **st)
     fs_dds_server_stats s1;
     fs_dds_server_stats_get(server, &s1);
     for (double waited = 0.0; s1.states_written == 0 && waited < TIMEOUT; waited += 0.01) {
-        sleep_s(0.01);
+        fs_test_sleep(0.01);
         fs_dds_server_stats_get(server, &s1);
     }
     assert_true(s1.states_written > 0);
 
     /* It leaves: the writes stop again (the last few in flight aside). */
     fs_dds_client_destroy(reader);
-    sleep_s(0.5); /* discovery tells the writer its reader is gone */
+    fs_test_sleep(0.5); /* discovery tells the writer its reader is gone */
     fs_dds_server_stats s2, s3;
     fs_dds_server_stats_get(server, &s2);
-    sleep_s(0.3);
+    fs_test_sleep(0.3);
     fs_dds_server_stats_get(server, &s3);
     assert_int_equal(s3.states_written, s2.states_written);
     assert_true(s3.states_unread > s2.states_unread);
