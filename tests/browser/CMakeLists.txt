@@ -10,7 +10,7 @@ if(FS_NODE AND FS_NPM AND EXISTS /usr/bin/chromium)
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run.sh $<TARGET_FILE:gw_test_host>
                    ${CMAKE_SOURCE_DIR}/clients/web ${CMAKE_CURRENT_BINARY_DIR}
                    ${CMAKE_SOURCE_DIR}/config)
-  set_tests_properties(browser_station PROPERTIES LABELS "browser" TIMEOUT 300)
+  set_tests_properties(browser_station PROPERTIES LABELS "browser" TIMEOUT 420)
 endif()
 # The instructor view against a real fieldsimd (instructor.test.mjs).
 if(FS_NODE AND FS_NPM AND EXISTS /usr/bin/chromium AND TARGET fieldsimd)

@@ -19,7 +19,7 @@ import { chromium } from 'playwright-core';
 
 function startHost() {
   const cfg = JSON.stringify({ port: 0, web_root: process.env.WEB_ROOT });
-  const proc = spawn(process.env.HOST_BIN, ['--config', cfg, '--timeout', '170'], { stdio: ['pipe', 'pipe', 'inherit'] });
+  const proc = spawn(process.env.HOST_BIN, ['--config', cfg, '--timeout', '330'], { stdio: ['pipe', 'pipe', 'inherit'] });
   return new Promise((resolve, reject) => {
     let buf = '';
     proc.stdout.on('data', (d) => {
@@ -45,7 +45,7 @@ function expectedRows(file) {
   return rows;
 }
 
-test('station: arming, blur, reconnect, gamepads and the mapping table', async () => {
+test('station: arming, blur, reconnect, gamepads and the mapping table', async (t) => {
   const { proc, port } = await startHost();
   const profile = mkdtempSync(join(tmpdir(), 'fs-chromium-'));
   let browser = null;
@@ -203,7 +203,16 @@ test('station: arming, blur, reconnect, gamepads and the mapping table', async (
     assert.ok(await page.$('label[for="model"]'));
 
     // Set-point mode (forwarder): the sticks move the joint targets, which the
-    // state echoes in `setpoint`, and the crane follows them.
+    // state echoes in `setpoint`, and the crane follows them. A new set-point
+    // instance reaches from the ready pose for Table 6.2's qd (docs/models.md F2),
+    // which sets the head down on the ground about 1.5 s (simulated) after it is
+    // created; there the ground friction holds the swing against any target the
+    // swing loop can press for (a test that watched the swing right after
+    // creation passed or failed with how fast the page got there). So the boom
+    // target is raised first until the head hangs clear and the arm is at rest,
+    // and then the swing target is moved. Every wait is judged on the states'
+    // simulated time `t`, never on the wall clock; the wall-clock timeouts are
+    // only backstops for a machine that stops publishing.
     await page.check('#setpoint');
     await page.click('#create');
     await page.waitForFunction(() => window.fieldsim.last && window.fieldsim.last.fields.control === 0);
@@ -211,13 +220,72 @@ test('station: arming, blur, reconnect, gamepads and the mapping table', async (
     await page.waitForFunction(() => /operator/.test(document.getElementById('attached').textContent));
     await page.keyboard.press('Enter');
     await page.waitForFunction(() => document.getElementById('armed').textContent === 'armed');
-    const sp0 = await page.evaluate(() => window.fieldsim.last.fields.setpoint.slice());
-    await page.keyboard.down('a'); // swing left: the swing target grows
-    await page.waitForFunction((s0) => window.fieldsim.last.fields.setpoint[0] > s0[0] + 0.05, sp0,
-      { timeout: 15000 });
-    await page.keyboard.up('a');
-    const qs = await page.evaluate(() => window.fieldsim.last.fields.q[0]);
-    await page.waitForFunction((x) => window.fieldsim.last.fields.q[0] > x + 0.02, qs, { timeout: 15000 });
+    const BACKSTOP = { timeout: 120000 };
+    const state = () => page.evaluate(() => {
+      const l = window.fieldsim.last;
+      return { t: l.t, q: l.fields.q.slice(), setpoint: l.fields.setpoint.slice(), tool_force: l.fields.tool_force.slice() };
+    });
+    // The target has stopped moving: the page's last 10 commands are equal (a
+    // released key ramps its axis down at the mapping's rate limit first) and
+    // the echoed set-point has not changed for 0.3 s of simulated time. (The
+    // echo, not the page's command, is the target: the model clamps it to the
+    // joint's set-point limits.)
+    const targetSettled = async () => {
+      await page.waitForFunction(() => {
+        const s = window.__sent.slice(-10).map((m) => m.fields.setpoint || []);
+        const l = window.fieldsim.last, e = l.fields.setpoint;
+        const w = window.__echo;
+        if (!w || e.some((v, i) => v !== w.v[i])) window.__echo = { v: e.slice(), since: l.t };
+        if (s.length < 10 || s.some((x) => x.length !== 3 || x.some((v, i) => v !== s[0][i]))) return false;
+        return l.t - window.__echo.since > 0.3;
+      }, null, BACKSTOP);
+      return state();
+    };
+    // Holds `key` until the echoed target of joint i passes `goal`.
+    const pushTarget = async (key, i, goal) => {
+      await page.keyboard.down(key);
+      await page.waitForFunction((a) => window.fieldsim.last.fields.setpoint[a.i] > a.goal, { i, goal }, BACKSTOP);
+      await page.keyboard.up(key);
+      return targetSettled();
+    };
+    // The keys that move the boom and swing targets up (+), from the mapping
+    // file: keys = [key giving -1, key giving +1], before any inversion.
+    const upKey = (label) => { const a = file.axes.find((x) => x.label === label); return a.keys[a.invert ? 0 : 1]; };
+    assert.equal(upKey('swing'), 'a');
+    // Boom target up past 0.9 rad (the stick's target stays at its limit):
+    // the stick tip ~3.9 m up or more, the hanging head ~1.6 m or more clear
+    // of level ground.
+    const lifted = await pushTarget(upKey('boom'), 1, 0.9);
+    // Clear and at rest: no ground force, every actuated joint slower than
+    // 0.01 rad/s (the model's own rest speed, docs/models.md F6) for 0.5 s of
+    // simulated time on end. The boom loop (0.34 Hz, critically damped)
+    // settles in ~2 s; 30 s is the bound.
+    const rest = await page.waitForFunction((a) => {
+      const l = window.fieldsim.last, f = l.fields;
+      const still = f.tool_force.every((x) => x === 0) && f.qd.slice(0, 3).every((w) => Math.abs(w) < 0.01);
+      window.__still = still ? (window.__still ?? l.t) : null;
+      if (l.t > a.t + 30) return { timedOut: true, t: l.t, q: f.q, qd: f.qd, tool_force: f.tool_force };
+      return still && l.t - window.__still > 0.5 ? { t: l.t } : false;
+    }, lifted, BACKSTOP).then((h) => h.jsonValue());
+    assert.ok(!rest.timedOut, `the head hangs clear and the arm comes to rest under the raised boom target: ${JSON.stringify(rest)}`);
+    // Swing target: at least 0.1 rad to the left of where the swing stands.
+    const before = await state();
+    const swung = await pushTarget(upKey('swing'), 0, before.q[0] + 0.1);
+    const target = swung.setpoint[0], step = target - before.q[0];
+    assert.ok(step >= 0.1, `swing target moved ${step} rad`);
+    // The swing follows: it covers 80 % of the step within 20 s (simulated)
+    // of the target coming to rest. The swing loop is critically damped at
+    // 0.15 Hz (Table 6.2: e'' + 2 zeta w e' + w^2 e = 0, w = 0.94 rad/s), which
+    // covers 80 % of a step in 3.2 s: 1 - (1 + w t) e^(-w t) = 0.8 at w t = 3.0.
+    const followed = await page.waitForFunction((a) => {
+      const l = window.fieldsim.last, q0 = l.fields.q[0];
+      if (Math.abs(a.target - q0) <= 0.2 * a.step) return { ok: true, t: l.t - a.t, q0 };
+      return l.t > a.t + 20 ? { ok: false, t: l.t - a.t, q0 } : false;
+    }, { target, step, t: swung.t }, BACKSTOP).then((h) => h.jsonValue());
+    assert.ok(followed.ok, `the swing follows its target ${target} rad from ${before.q[0]} rad: ` +
+      `at ${followed.t.toFixed(1)} s it stands at ${followed.q0} rad`);
+    t.diagnostic(`set-point: head clear and at rest at t = ${rest.t.toFixed(2)} s; swing target ` +
+      `${before.q[0].toFixed(4)} -> ${target.toFixed(4)} rad, 80 % covered ${followed.t.toFixed(2)} s after it settled`);
 
     const dir = process.env.ARTIFACTS || '.';
     mkdirSync(dir, { recursive: true });
