@@ -1,65 +1,81 @@
 #!/usr/bin/env python3
-"""heaptrack-growth.py — live bytes per allocation site at two times of one
+"""heaptrack-growth.py — live bytes per allocation site at several times of one
 heaptrack recording (heaptrack_print reports only the end and the peak).
 
-usage: scripts/heaptrack-growth.py FILE.zst T1_S T2_S [DEPTH]
+usage: scripts/heaptrack-growth.py [--depth N] [--top N] FILE.zst T1_S T2_S [T3_S ...]
 
 Reads heaptrack's interpreted stream (zstdcat), replays + / - events and
-reports, per call stack (DEPTH frames, default 6, skipping malloc wrappers),
-the live bytes at T1 and T2 (seconds since the recording began) and their
-difference, largest growth first. Allocations made before heaptrack was
-attached are invisible (as are their frees): with Cyclone's free lists a
-mid-run attach shows entries that merely replaced invisible ones as growth,
-so record from the start (heaptrack fieldsimd ...) to compare two times.
-Pure Python over `zstdcat` output (heaptrack 1.4's interpreted format:
-'s' strings, 'i' instruction pointers, 't' trace nodes, 'a' size+trace,
-'+'/'-' allocation and free by allocation index, 'c' time in ms); slow
-(minutes for a 15-minute recording of fieldsimd under a soak).
+reports, per call stack (N frames, default 6, skipping malloc wrappers),
+the live bytes at each time (seconds since the recording began), largest
+growth from the first time to the last first. With three or more times it
+says whether a stack grew in every interval ("grows"), which a pool that
+fills once and then holds does not, nor the in-flight noise of a busy
+server. Frames of a library without symbols are printed as the module's
+name and the address; subtract the module's base from /proc/PID/maps of
+the recorded run to get an offset that objdump can place.
+
+Allocations made before heaptrack was attached are invisible (as are their
+frees): with Cyclone's free lists a mid-run attach shows entries that
+merely replaced invisible ones as growth, so record from the start
+(heaptrack fieldsimd ...) to compare times. Pure Python over `zstdcat`
+output (heaptrack 1.4's interpreted format: 's' strings, 'i' instruction
+pointers, 't' trace nodes, 'a' size+trace, '+'/'-' allocation and free by
+allocation-info index, 'c' time in ms); a few minutes for a 30-minute
+recording of fieldsimd under a soak. A recording still being written can
+be read: the replay stops at the last complete line.
 """
+import argparse
 import collections
 import subprocess
-import sys
 
-path, t1, t2 = sys.argv[1], float(sys.argv[2]) * 1000, float(sys.argv[3]) * 1000
-depth = int(sys.argv[4]) if len(sys.argv) > 4 else 6
+ap = argparse.ArgumentParser()
+ap.add_argument("--depth", type=int, default=6)
+ap.add_argument("--top", type=int, default=25)
+ap.add_argument("file")
+ap.add_argument("times", type=float, nargs="+")
+args = ap.parse_args()
+times = sorted(t * 1000 for t in args.times)
+depth = args.depth
 
 strings = [None]
-ips = [None]  # 1-based: (module, [func names])
+ips = [None]  # 1-based: (module, [func names], address)
 traces = [(0, 0)]  # 1-based: (ip index, parent trace)
 allocinfo = []  # (size, trace)
-live = collections.Counter()  # allocinfo index -> live count
-snap = {}
-t = 0.0
-p = subprocess.Popen(["zstdcat", path], stdout=subprocess.PIPE, text=True, errors="replace")
+live = []  # allocinfo index -> live count
+snaps = []  # (time ms, copy of live)
+t = 0
+p = subprocess.Popen(["zstdcat", args.file], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
 for line in p.stdout:
-    if len(line) < 3 or not line.endswith("\n"):
-        continue
     c = line[0]
-    if c == "+":
+    if c == 43:  # '+'
         live[int(line[2:], 16)] += 1
-    elif c == "-":
+    elif c == 45:  # '-'
         live[int(line[2:], 16)] -= 1
-    elif c == "c":
+    elif not line.endswith(b"\n"):
+        break
+    elif c == 99:  # 'c'
         t = int(line[2:], 16)
-        for name, at in (("t1", t1), ("t2", t2)):
-            if name not in snap and t >= at:
-                snap[name] = (t, collections.Counter(live))
-    elif c == "a":
+        while len(snaps) < len(times) and t >= times[len(snaps)]:
+            snaps.append((t, list(live)))
+    elif c == 97:  # 'a'
         s, tr = line[2:].split()
         allocinfo.append((int(s, 16), int(tr, 16)))
-    elif c == "t":
+        live.append(0)
+    elif c == 116:  # 't'
         ip, parent = line[2:].split()
         traces.append((int(ip, 16), int(parent, 16)))
-    elif c == "i":
+    elif c == 105:  # 'i'
         f = line[2:].split()
         mod = int(f[1], 16)
         funcs = [int(f[k], 16) for k in range(2, len(f), 3)]
-        ips.append((mod, funcs, f[0]))
-    elif c == "s":
-        strings.append(line[2:].rstrip("\n").split(" ", 1)[1] if " " in line[2:] else "")
+        ips.append((mod, funcs, f[0].decode()))
+    elif c == 115:  # 's'
+        rest = line[2:].rstrip(b"\n").decode(errors="replace")
+        strings.append(rest.split(" ", 1)[1] if " " in rest else "")
+p.kill()
 end_t = t
-snap.setdefault("t1", (t, collections.Counter(live)))
-snap.setdefault("t2", (t, collections.Counter(live)))
+while len(snaps) < len(times):
+    snaps.append((t, list(live)))
 
 SKIP = {"ddsrt_malloc", "ddsrt_realloc", "ddsrt_calloc", "ddsrt_malloc_s", "dds_alloc",
         "ddsrt_strdup", "jsonp_malloc", "jsonp_strdup", "jsonp_strndup", "lws_realloc",
@@ -85,29 +101,36 @@ def stack(tr):
     return " < ".join(out)
 
 
-NCOUNT = collections.Counter()
-
-
-def per_site(counter, tag):
-    by = collections.Counter()
-    for ai, n in counter.items():
+def per_site(counts):
+    by, blocks = collections.Counter(), collections.Counter()
+    for ai, n in enumerate(counts):
         if n:
             size, tr = allocinfo[ai]
             k = stack(tr)
             by[k] += n * size
-            NCOUNT[(tag, k)] += n
-    return by
+            blocks[k] += n
+    return by, blocks
 
 
-(ta, a), (tb, b) = snap["t1"], snap["t2"]
-A, B = per_site(a, 'a'), per_site(b, 'b')
-print("recording %.0f s; T1 %.0f s: %.3f MB live; T2 %.0f s: %.3f MB live; growth %+.1f KB"
-      % (end_t / 1000, ta / 1000, sum(A.values()) / 1e6, tb / 1000, sum(B.values()) / 1e6,
-         (sum(B.values()) - sum(A.values())) / 1e3))
-diff = [(B[k] - A[k], k) for k in set(A) | set(B)]
-diff.sort(reverse=True)
-for d, k in diff[:25]:
-    print("%+10.1f KB %+6d blocks (T1 %8.1f KB, T2 %8.1f KB)  %s" % (d / 1e3, NCOUNT[('b', k)] - NCOUNT[('a', k)], A[k] / 1e3, B[k] / 1e3, k))
+sites = [per_site(c) for _, c in snaps]
+total = [sum(b.values()) for b, _ in sites]
+print("recording %.0f s; live MB at %s" % (end_t / 1000, ", ".join(
+    "%.0f s: %.3f" % (ts / 1000, tot / 1e6) for (ts, _), tot in zip(snaps, total))))
+keys = set().union(*(b.keys() for b, _ in sites))
+first, last = sites[0][0], sites[-1][0]
+rows = sorted(((last[k] - first[k], k) for k in keys), reverse=True)
+
+
+def show(d, k):
+    series = [b[k] for b, _ in sites]
+    grows = len(series) > 2 and all(y > x for x, y in zip(series, series[1:]))
+    print("%+10.1f KB %+7d blocks %s [%s]  %s" % (
+        d / 1e3, sites[-1][1][k] - sites[0][1][k], "grows" if grows else "     ",
+        " ".join("%.1f" % (v / 1e3) for v in series), k))
+
+
+for d, k in rows[:args.top]:
+    show(d, k)
 print("...")
-for d, k in diff[-8:]:
-    print("%+10.1f KB  (T1 %8.1f KB, T2 %8.1f KB)  %s" % (d / 1e3, A[k] / 1e3, B[k] / 1e3, k))
+for d, k in rows[-8:]:
+    show(d, k)

@@ -59,6 +59,9 @@ typedef struct pub_item {
 /* DEFAULT: 2048 states in flight (about 2 MB): 40 ms of 1000 instances at
  * 50 Hz before a publisher that fell behind drops the newest. */
 #define PUBQ_CAPACITY 2048
+/* The reply writer's offered deadline (see fs_dds_server_create): long
+ * enough never to be missed by a server that answers at all. */
+#define REPLY_DEADLINE DDS_SECS(365LL * 24 * 3600)
 
 static void *publisher_main(void *arg)
 {
@@ -439,7 +442,23 @@ fs_dds_server *fs_dds_server_create(fs_engine *engine, const fs_dds_server_confi
     dds_entity_t tsi = dds_create_topic(s->participant, &fieldsim_ServerInfo_desc,
                                         FS_DDS_TOPIC_SERVER_INFO, NULL, NULL);
     s->request_reader = treq < 0 ? treq : dds_create_reader(s->participant, treq, qrr, NULL);
-    s->reply_writer = trep < 0 ? trep : dds_create_writer(s->participant, trep, qr, NULL);
+    /* The reply writer offers a deadline it never misses in practice (a
+     * year), for one side effect: Cyclone 0.10 keeps a reliable writer's
+     * history only while a remote reliable reader is matched, unless the
+     * writer has a finite deadline (q_transmit.c, insert_sample_in_whc).
+     * Without it, a reply written while its client was there put the
+     * client's key in the history's instance index, and the unregister
+     * after the client had gone (client_forget), with no remote reader
+     * left, never reached the history: about 850 bytes per departed DDS
+     * client stayed for the life of the server (test_dds_reply_churn).
+     * With a deadline every write and unregister goes through the history
+     * (a sample nobody needs is dropped from it at once). Readers request
+     * no deadline (infinite), which any offered one satisfies. */
+    dds_qos_t *qrw = dds_create_qos();
+    dds_copy_qos(qrw, qr);
+    dds_qset_deadline(qrw, REPLY_DEADLINE);
+    s->reply_writer = trep < 0 ? trep : dds_create_writer(s->participant, trep, qrw, NULL);
+    dds_delete_qos(qrw);
     s->info_writer = tii < 0 ? tii : dds_create_writer(s->participant, tii, qd, NULL);
     s->server_writer = tsi < 0 ? tsi : dds_create_writer(s->participant, tsi, qd, NULL);
     dds_delete_qos(qs);

@@ -28,6 +28,13 @@ fs_unit_test(test_dds_unread test_dds_unread.c LIBS fs_dds fs_dds_client LABELS 
 set_tests_properties(test_dds_unread PROPERTIES TIMEOUT 60 ENVIRONMENT
   "${FS_DDS_TEST_ENV};TSAN_OPTIONS=halt_on_error=1 suppressions=${CMAKE_CURRENT_SOURCE_DIR}/tsan.supp")
 
+# A client in another process asks once and goes: its reply key must not
+# stay in the server's process (the reply writer's history index).
+fs_unit_test(test_dds_reply_churn test_dds_reply_churn.c LIBS fs_dds fs_dds_client
+             LABELS unit threaded dds)
+set_tests_properties(test_dds_reply_churn PROPERTIES TIMEOUT 90 ENVIRONMENT
+  "${FS_DDS_TEST_ENV};TSAN_OPTIONS=halt_on_error=1 suppressions=${CMAKE_CURRENT_SOURCE_DIR}/tsan.supp")
+
 # OP_RECORD_START / OP_RECORD_STOP: an admin records, an operator may not.
 fs_unit_test(test_dds_record test_dds_record.c LIBS fs_dds fs_dds_client fs_record fs_mcap
              LABELS unit threaded dds)

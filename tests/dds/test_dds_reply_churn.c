@@ -1,0 +1,199 @@
+/* test_dds_reply_churn.c — clients in another process ask once and go:
+ * once the server has forgotten them, their replies' history must be gone
+ * from the server's process.
+ *
+ * Why a separate process: Cyclone keeps a reliable writer's history (and
+ * the instance index the history hangs on) only while the writer has
+ * remote reliable readers; a reader in this process is matched locally and
+ * never enters it. A reply written to a remote client enters the reply
+ * writer's history with an index entry for the client's key; when the
+ * client has gone, no remote reader is left, and Cyclone 0.10 then does not
+ * pass the server's unregister to the history at all (q_transmit.c,
+ * insert_sample_in_whc), so the entry (with 64 history slots: 568 bytes),
+ * the key's instance and its serialized key stayed for the life of the
+ * server: about 850 bytes per departed DDS client (heaptrack over client
+ * churn, docs/benchmarks.md).
+ *
+ * The child (this binary run again with --ping-as PREFIX N DOMAIN) is one
+ * participant that sends N pings under N client ids (a client is a client
+ * id; the server keeps a record and a reply key for each), waits for the N
+ * replies and leaves, so one process's discovery (a few KB) stands beside
+ * N keys. The witness is glibc's count of bytes in use (mallinfo2) in this
+ * process, which holds the server and nothing else, over a second such
+ * child after a first one sized the tables: less than 200 bytes per key
+ * may stay (before the fix: about 850). Not under AddressSanitizer (its
+ * allocator replaces glibc's): skipped there, visibly. (Cyclone's instance
+ * map, dds_lookup_instance, is no witness: it matches keys by their bytes
+ * across topics, and a Request carries the same client id as its key.) */
+#include "fs_test.h"
+
+#include <malloc.h>
+#include <stdbool.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "dds_client.h"
+#include "dds_qos.h"
+#include "dds_server.h"
+#include "dds_test.h"
+#include "engine.h"
+
+#define SERVER_ID 9u
+#define TIMEOUT   20.0
+#define KEYS      200 /* client ids per child (the server keeps 256 records) */
+/* What one departed client id may leave, on average: a quarter of what it
+ * used to (568 B of history index, a 256-byte key and its instance). */
+#define LEFT_PER_KEY_MAX 200.0
+
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define FS_UNDER_ASAN 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__)
+#define FS_UNDER_ASAN 1
+#endif
+
+static fs_engine *g_engine;
+static fs_dds_server *g_server;
+static int g_domain;
+static const char *g_self;
+
+static int setup(void **st)
+{
+    (void)st;
+    g_domain = fs_test_domain();
+    char err[256];
+    fs_engine_config ec;
+    fs_engine_config_default(&ec);
+    ec.n_workers = 1;
+    g_engine = fs_engine_create(&ec, err, sizeof err);
+    if (!g_engine || fs_engine_start(g_engine) != FS_OK)
+        return -1;
+    fs_dds_server_config dc = {g_domain, SERVER_ID, 1, 0.2, 0.001, 1.0, 50.0};
+    g_server = fs_dds_server_create(g_engine, &dc, err, sizeof err);
+    if (!g_server || fs_dds_server_start(g_server, err, sizeof err)) {
+        fprintf(stderr, "server: %s\n", err);
+        return -1;
+    }
+    return 0;
+}
+
+static int teardown(void **st)
+{
+    (void)st;
+    fs_dds_server_destroy(g_server);
+    fs_engine_destroy(g_engine);
+    return 0;
+}
+
+static bool matched(dds_entity_t w, dds_entity_t r)
+{
+    dds_publication_matched_status_t pm;
+    dds_subscription_matched_status_t sm;
+    return dds_get_publication_matched_status(w, &pm) == DDS_RETCODE_OK && pm.current_count > 0 &&
+           dds_get_subscription_matched_status(r, &sm) == DDS_RETCODE_OK && sm.current_count > 0;
+}
+
+/* The child: N pings under PREFIX-0 .. PREFIX-(N-1), then their N replies,
+ * then a clean exit. 0 when every reply came. */
+static int ping_as(const char *prefix, int n, int domain)
+{
+    if (n < 1 || n > KEYS)
+        return 2;
+    fs_dds_default_uri();
+    dds_entity_t pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
+    if (pp < 0)
+        return 1;
+    dds_entity_t treq =
+        dds_create_topic(pp, &fieldsim_Request_desc, FS_DDS_TOPIC_REQUEST, NULL, NULL);
+    dds_entity_t trep = dds_create_topic(pp, &fieldsim_Reply_desc, FS_DDS_TOPIC_REPLY, NULL, NULL);
+    dds_qos_t *q = fs_dds_qos_request();
+    dds_entity_t w = dds_create_writer(pp, treq, q, NULL);
+    dds_entity_t r = dds_create_reader(pp, trep, q, NULL);
+    dds_delete_qos(q);
+    double end = fs_test_now() + TIMEOUT;
+    while (!matched(w, r) && fs_test_now() < end)
+        fs_test_sleep(0.02);
+    for (int k = 0; k < n; k++) {
+        fieldsim_Request rq;
+        memset(&rq, 0, sizeof rq);
+        snprintf(rq.client_id, sizeof rq.client_id, "%s-%d", prefix, k);
+        rq.request_id = 1;
+        rq.op = fieldsim_OP_PING;
+        rq.server_id = SERVER_ID;
+        rq.overrides = (char *)"";
+        dds_write(w, &rq);
+    }
+    bool got[KEYS] = {false};
+    int n_got = 0;
+    size_t plen = strlen(prefix);
+    while (n_got < n && fs_test_now() < end) {
+        void *ptrs[16] = {NULL};
+        dds_sample_info_t si[16];
+        int m = dds_take(r, ptrs, si, 16, 16);
+        for (int i = 0; i < m; i++) {
+            const fieldsim_Reply *rp = ptrs[i];
+            if (!si[i].valid_data || strncmp(rp->client_id, prefix, plen) != 0 ||
+                rp->client_id[plen] != '-')
+                continue;
+            int k = atoi(rp->client_id + plen + 1);
+            if (k >= 0 && k < n && !got[k] && rp->status == fieldsim_STATUS_OK) {
+                got[k] = true;
+                n_got++;
+            }
+        }
+        if (m > 0)
+            dds_return_loan(r, ptrs, m);
+        else
+            fs_test_sleep(0.01);
+    }
+    dds_delete(pp);
+    return n_got == n ? 0 : 1;
+}
+
+/* One child with KEYS client ids; back once the server has forgotten them
+ * (its liveness check runs every 0.2 s and unregisters each reply key). */
+static void one_child(const char *prefix)
+{
+    char domain[16], n[16];
+    snprintf(domain, sizeof domain, "%d", g_domain);
+    snprintf(n, sizeof n, "%d", KEYS);
+    const char *argv[] = {g_self, "--ping-as", prefix, n, domain, NULL};
+    pid_t child = fs_test_spawn(argv, 1);
+    assert_true(child > 0);
+    assert_int_equal(fs_test_wait_exit(child, 2 * TIMEOUT), 0);
+    fs_test_sleep(1.5);
+}
+
+static size_t heap_bytes(void)
+{
+    struct mallinfo2 mi = mallinfo2();
+    return mi.uordblks + mi.hblkhd;
+}
+
+static void test_departed_remote_clients_leave_no_reply_history(void **st)
+{
+    (void)st;
+#ifdef FS_UNDER_ASAN
+    skip();
+#endif
+    one_child("warm");
+    size_t before = heap_bytes();
+    one_child("churn");
+    double per_key = ((double)heap_bytes() - (double)before) / KEYS;
+    printf("heap after %d departed remote client ids: %+.0f B per id (at most %.0f)\n", KEYS,
+           per_key, LEFT_PER_KEY_MAX);
+    assert_true(per_key < LEFT_PER_KEY_MAX);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc == 5 && strcmp(argv[1], "--ping-as") == 0)
+        return ping_as(argv[2], atoi(argv[3]), atoi(argv[4]));
+    g_self = argv[0];
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_departed_remote_clients_leave_no_reply_history),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
