@@ -21,8 +21,9 @@
  * N keys. The witness is glibc's count of bytes in use (mallinfo2) in this
  * process, which holds the server and nothing else, over a second such
  * child after a first one sized the tables: less than 200 bytes per key
- * may stay (before the fix: about 850). Not under AddressSanitizer (its
- * allocator replaces glibc's): skipped there, visibly. (Cyclone's instance
+ * may stay (before the fix: about 850). Under AddressSanitizer or
+ * ThreadSanitizer (their allocators replace glibc's) the clients run but
+ * the count is not judged: skipped there, visibly. (Cyclone's instance
  * map, dds_lookup_instance, is no witness: it matches keys by their bytes
  * across topics, and a Request carries the same client id as its key.) */
 #include "fs_test.h"
@@ -52,6 +53,17 @@
 #endif
 #if defined(__SANITIZE_ADDRESS__)
 #define FS_UNDER_ASAN 1
+#endif
+/* ThreadSanitizer replaces glibc's allocator too (mallinfo2 then counts
+ * nothing): the clients still run, for the race checks, but the count is
+ * not judged. */
+#if defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define FS_UNDER_TSAN 1
+#endif
+#endif
+#if defined(__SANITIZE_THREAD__)
+#define FS_UNDER_TSAN 1
 #endif
 
 static fs_engine *g_engine;
@@ -175,15 +187,15 @@ static size_t heap_bytes(void)
 static void test_departed_remote_clients_leave_no_reply_history(void **st)
 {
     (void)st;
-#ifdef FS_UNDER_ASAN
-    skip();
-#endif
     one_child("warm");
     size_t before = heap_bytes();
     one_child("churn");
     double per_key = ((double)heap_bytes() - (double)before) / KEYS;
     printf("heap after %d departed remote client ids: %+.0f B per id (at most %.0f)\n", KEYS,
            per_key, LEFT_PER_KEY_MAX);
+#if defined(FS_UNDER_ASAN) || defined(FS_UNDER_TSAN)
+    skip(); /* the clients ran; the allocator's count means nothing here */
+#endif
     assert_true(per_key < LEFT_PER_KEY_MAX);
 }
 
