@@ -52,6 +52,23 @@ void fs_dds_pubq_fini(fs_dds_pubq *q)
 
 int fs_dds_pubq_push(fs_dds_pubq *q, const void *item)
 {
+    if (fs_dds_pubq_push_quiet(q, item) != 0)
+        return -1;
+    fs_dds_pubq_wake(q);
+    return 0;
+}
+
+void fs_dds_pubq_wake(fs_dds_pubq *q)
+{
+    /* Dekker pair with fs_dds_pubq_wait (both sides sequentially
+     * consistent): either the consumer sees the item after announcing its
+     * sleep, or we see it asleep and post. */
+    if (atomic_load_explicit(&q->sleeping, memory_order_seq_cst))
+        fs_dds_pubq_kick(q);
+}
+
+int fs_dds_pubq_push_quiet(fs_dds_pubq *q, const void *item)
+{
     size_t pos = atomic_load_explicit(&q->head, memory_order_relaxed);
     cell_hdr *c;
     for (;;) {
@@ -69,12 +86,8 @@ int fs_dds_pubq_push(fs_dds_pubq *q, const void *item)
         }
     }
     memcpy((unsigned char *)c + HDR_SIZE, item, q->item_size);
-    /* Dekker pair with fs_dds_pubq_wait (both sides sequentially
-     * consistent): either the consumer sees this item after announcing its
-     * sleep, or we see it asleep and post. */
+    /* seq_cst: the store half of the Dekker pair in fs_dds_pubq_wake. */
     atomic_store_explicit(&c->seq, pos + 1, memory_order_seq_cst);
-    if (atomic_load_explicit(&q->sleeping, memory_order_seq_cst))
-        fs_dds_pubq_kick(q);
     return 0;
 }
 

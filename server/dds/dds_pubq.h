@@ -44,6 +44,13 @@ void fs_dds_pubq_fini(fs_dds_pubq *q);
 /* Copy item (item_size bytes) in; wakes the consumer if it sleeps.
  * 0, or -1 when the ring is full (nothing copied). Never blocks. */
 int fs_dds_pubq_push(fs_dds_pubq *q, const void *item);
+/* The same without the wake-up: the caller wakes the consumer later with
+ * fs_dds_pubq_wake (a worker, at the end of its pass: one wake-up for the
+ * pass's states, not one each). */
+int fs_dds_pubq_push_quiet(fs_dds_pubq *q, const void *item);
+/* Wake the consumer if it sleeps (pairs with fs_dds_pubq_wait: an item
+ * pushed before this call is seen). Any thread. */
+void fs_dds_pubq_wake(fs_dds_pubq *q);
 
 /* Consumer: copy the oldest item out. 1, or 0 when empty. */
 int fs_dds_pubq_pop(fs_dds_pubq *q, void *item);

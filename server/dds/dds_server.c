@@ -132,9 +132,30 @@ static void on_state(void *user, const fs_state_record *rec)
             atomic_fetch_add_explicit(&s->n_states, 1, memory_order_relaxed);
         return;
     }
-    /* The worker's part ends here: a copy into the queue, never a wait. */
-    if (fs_dds_pubq_push(&s->pubq, &it) != 0)
+    /* The worker's part ends here: a copy into the queue, never a wait.
+     * A state showing a new command (its controller waits for it) wakes the
+     * publisher now; the others wait for the end of the worker's pass
+     * (on_pass_end), so the publisher wakes once per pass and not once per
+     * state, each wake-up taking a core from the worker mid-pass. */
+    int rc =
+        rec->cmd_fresh ? fs_dds_pubq_push(&s->pubq, &it) : fs_dds_pubq_push_quiet(&s->pubq, &it);
+    if (rc != 0)
         atomic_fetch_add_explicit(&s->n_states_dropped, 1, memory_order_relaxed);
+    else if (!rec->cmd_fresh)
+        atomic_store(&s->pub_deferred, true);
+}
+
+/* A worker's pass is over: wake the publisher for the states it left queued.
+ * Any worker's call serves every worker's deferred states: the item stores,
+ * the flag store, this exchange and the publisher's sleep announcement are
+ * all sequentially consistent, so a publisher that this call finds awake
+ * sees every item queued before the flag was set. */
+static void on_pass_end(void *user)
+{
+    fs_dds_server *s = user;
+    if (atomic_load_explicit(&s->pub_deferred, memory_order_relaxed) &&
+        atomic_exchange(&s->pub_deferred, false))
+        fs_dds_pubq_wake(&s->pubq);
 }
 
 /* A destroyed instance's state key is unregistered from the state writer.
@@ -509,7 +530,8 @@ fs_dds_server *fs_dds_server_create(fs_engine *engine, const fs_dds_server_confi
     if (s->write_on_worker)
         fprintf(stderr, "fieldsimd: dds: state writes on the workers "
                         "(FIELDSIM_DDS_STATE_WRITES=worker, for comparison)\n");
-    fs_listener l = {on_state, on_event, s};
+    fs_listener l = {
+        .on_state = on_state, .on_event = on_event, .user = s, .on_pass_end = on_pass_end};
     s->listener_handle = fs_engine_add_listener(engine, &l);
     if (s->listener_handle < 0) {
         snprintf(err, errlen, "engine: cannot add a listener: %s",

@@ -101,6 +101,10 @@ struct fs_dds_server {
     pthread_t pub_thread;
     bool pub_started;
     atomic_bool pub_stop;
+    /* A worker queued a state without waking the publisher (only a state
+     * showing a new command wakes it at once); the worker's on_pass_end
+     * wakes it. seq_cst: see on_pass_end in dds_server.c. */
+    atomic_bool pub_deferred;
     /* FIELDSIM_DDS_STATE_WRITES=worker: write on the workers as before the
      * publisher thread existed (for before/after benchmarks only). */
     bool write_on_worker;

@@ -367,6 +367,11 @@ typedef struct fs_state_record {
      * just before the step that first applied it (0: none yet). For
      * per-hop latency tracing (docs/benchmarks.md). */
     int64_t cmd_taken_ns;
+    /* 1 on the first publication after the worker applied a new command (its
+     * controller may be waiting to see it), else 0. A listener that batches
+     * the wake-ups of its own thread (on_pass_end) wakes it at once for this
+     * one. */
+    int cmd_fresh;
 } fs_state_record;
 
 typedef enum {
@@ -392,6 +397,14 @@ typedef struct fs_listener {
      * must not create/destroy instances or (un)register listeners. NULL ok. */
     void (*on_event)(void *user, fs_lifecycle_event ev, const fs_instance_info *info);
     void *user;
+    /* Called on a worker thread at the end of each pass of that worker in
+     * which it called on_state, after every instance due in the pass was
+     * stepped and published; the same rules as on_state. A listener may
+     * leave its own thread asleep for ordinary states (cmd_fresh 0) and wake
+     * it here: one wake-up per pass instead of one per state, and the thread
+     * does not take a core from the worker in the middle of its pass.
+     * NULL = not interested. */
+    void (*on_pass_end)(void *user);
 } fs_listener;
 
 /* Register a listener (copied). Any time. Returns a handle >= 0, or

@@ -57,6 +57,7 @@ typedef struct fs_instance_run {
     int64_t ls_timeout_ns;
     double period_ns;      /* wall ns per step (dt / rtf); 0 for rtf 0 */
     int64_t pub_period_ns; /* 0 every step, < 0 never */
+    double pace_phase;     /* this worker's offset on the period grid, in periods [0, 1) */
     int64_t pace_base_ns;  /* pacing restarts here ... */
     uint64_t pace_steps;   /* ... with this many steps since */
     int64_t next_pub_ns;
@@ -66,6 +67,8 @@ typedef struct fs_instance_run {
     int64_t idle_since_ns; /* lock-step: waiting since */
     uint64_t step;
     int64_t cmd_taken_ns;     /* when the command in effect was taken from the mailbox */
+    int cmd_unpublished;      /* a command was applied since the last publication */
+    uint64_t served_pass;     /* the worker's pass that served it last (fs_worker.passes) */
     double cost_ns;           /* EWMA of one step's wall cost */
     int snap_pending;         /* the last publication is not in the snapshot yet */
     int hold_pending;         /* a new command was applied: state + command not in it yet */
@@ -201,6 +204,11 @@ struct fs_engine {
     atomic_uint_least64_t hold_counts[FS_HOLD_N];
 };
 
+/* publish.c: at the end of a pass, on the worker thread, inside the pass
+ * (before the epoch turns even): listeners' on_pass_end, if this thread
+ * published since the last call. */
+void fs_publish_pass_end(struct fs_engine *e);
+
 /* worker.c */
 int fs_worker_init(fs_worker *w, struct fs_engine *e, unsigned index);
 void fs_worker_fini(fs_worker *w);
@@ -212,8 +220,15 @@ void fs_worker_kick(fs_worker *w);
 int fs_on_worker_thread(const struct fs_engine *e);
 /* Apply queued adds/removes; caller holds inbox_mu (worker: try-locked). */
 void fs_worker_apply_inbox(fs_worker *w, int64_t now);
-/* Pacing restarts from `now` (start, mode change). */
+/* Pacing restarts from `now` (start, mode change), on the instance's
+ * worker's grid (run.pace_phase). */
 void fs_instance_rebase(fs_instance *in, int64_t now);
+/* The first point of the grid {k * period_ns + phase * period_ns} at or
+ * after now (ns, CLOCK_MONOTONIC); now itself for periods under 1 us.
+ * Pure. */
+int64_t fs_pace_base(int64_t now, double period_ns, double phase);
+/* Worker i of n: i / n (its grid's offset in periods); 0 with one worker. */
+double fs_worker_phase(const fs_worker *w);
 /* Copy the control requests into the worker's view (at a boundary). */
 void fs_instance_read_ctl(fs_instance *in, int64_t now);
 

@@ -50,6 +50,11 @@ void fs_mailbox_post(fs_mailbox *m, uint64_t seq, uint64_t client, const void *c
     m->back = old & 3u;
 }
 
+int fs_mailbox_fresh(const fs_mailbox *m)
+{
+    return (atomic_load_explicit(&m->middle, memory_order_relaxed) & FS_MAILBOX_FRESH) != 0;
+}
+
 int fs_mailbox_take(fs_mailbox *m)
 {
     if (!(atomic_load_explicit(&m->middle, memory_order_relaxed) & FS_MAILBOX_FRESH))

@@ -41,6 +41,9 @@ void fs_mailbox_post(fs_mailbox *m, uint64_t seq, uint64_t client, const void *c
 /* Consumer: take the newest command if one arrived since the last take.
  * Returns 1 when the front slot changed. Wait-free. */
 int fs_mailbox_take(fs_mailbox *m);
+/* Consumer: whether a command arrived since the last take (what
+ * fs_mailbox_take would take now). Wait-free. */
+int fs_mailbox_fresh(const fs_mailbox *m);
 /* Consumer: the command in effect (front slot) and its seq / client. */
 const void *fs_mailbox_front(const fs_mailbox *m, uint64_t *seq, uint64_t *client);
 /* Consumer: the front slot's command bytes, to replace the command in effect

@@ -12,6 +12,9 @@
 #include <string.h>
 #include <time.h>
 
+/* This worker thread published since its last pass end. */
+static _Thread_local int tl_published;
+
 void fs_publish_state(struct fs_engine *e, fs_instance *in, int64_t now)
 {
     const fs_model *m = in->model;
@@ -27,6 +30,7 @@ void fs_publish_state(struct fs_engine *e, fs_instance *in, int64_t now)
         .cmd_client = client,
         .wall_ns = now,
         .cmd_taken_ns = in->run.cmd_taken_ns,
+        .cmd_fresh = in->run.cmd_unpublished,
         .obs = in->obs,
         .obs_size = m->obs_size,
         .status = (fs_instance_status)atomic_load_explicit(&in->st.status, memory_order_relaxed),
@@ -41,9 +45,23 @@ void fs_publish_state(struct fs_engine *e, fs_instance *in, int64_t now)
     atomic_store_explicit(&in->st.pubs,
                           atomic_load_explicit(&in->st.pubs, memory_order_relaxed) + 1,
                           memory_order_relaxed);
+    in->run.cmd_unpublished = 0;
+    tl_published = 1;
     in->run.last_rec = rec;
     in->run.snap_pending = 1;
     (void)fs_snapshot_update(in);
+}
+
+void fs_publish_pass_end(struct fs_engine *e)
+{
+    if (!tl_published)
+        return;
+    tl_published = 0;
+    for (unsigned i = 0; i < e->cfg.max_listeners; i++) {
+        fs_listener_slot *s = &e->listeners[i];
+        if (atomic_load_explicit(&s->active, memory_order_acquire) && s->l.on_pass_end)
+            s->l.on_pass_end(s->l.user);
+    }
 }
 
 /* The snapshot for late subscribers. The worker never waits for a reader:

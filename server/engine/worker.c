@@ -72,18 +72,28 @@ static int64_t due_ns(const fs_instance_run *r)
     return r->pace_base_ns + (int64_t)llround((double)r->pace_steps * r->period_ns);
 }
 
-/* Pacing restarts at the next multiple of the step period on the absolute
- * CLOCK_MONOTONIC scale, so instances with the same period share deadlines
- * and a worker wakes once per period instead of once per instance (every
- * wake-up is a chance to lose the CPU on a loaded machine). */
+/* Pacing restarts at the next point of this worker's grid on the absolute
+ * CLOCK_MONOTONIC scale: multiples of the step period shifted by the
+ * worker's phase. Instances of one worker with the same period share
+ * deadlines, so a worker wakes once per period instead of once per instance
+ * (every wake-up is a chance to lose the CPU on a loaded machine). Workers
+ * are shifted against each other (worker i of n by i/n of a period) so that
+ * their passes do not start together: with every worker stepping at once
+ * every core is taken, and a state published early in a pass waited for the
+ * end of a pass before the thread that sends it (DDS publisher, gateway
+ * service thread) could run (docs/benchmarks.md). */
+int64_t fs_pace_base(int64_t now, double period_ns, double phase)
+{
+    if (period_ns < 1000.0)
+        return now;
+    double shift = phase * period_ns;
+    double k = ceil(((double)now - shift) / period_ns);
+    return (int64_t)llround(k * period_ns + shift);
+}
+
 void fs_instance_rebase(fs_instance *in, int64_t now)
 {
-    double period = in->run.period_ns;
-    int64_t base = now;
-    if (period >= 1000.0) {
-        double k = ceil((double)now / period);
-        base = (int64_t)llround(k * period);
-    }
+    int64_t base = fs_pace_base(now, in->run.period_ns, in->run.pace_phase);
     in->run.pace_base_ns = base;
     in->run.pace_steps = 0;
     /* Aligned deadlines must not mean aligned publications: spread each
@@ -173,6 +183,7 @@ static void step_once(fs_worker *w, fs_instance *in)
         /* One clock read per new command (not per step): the record's
          * cmd_taken_ns, for per-hop latency tracing. */
         in->run.cmd_taken_ns = fs_engine_now_ns();
+        in->run.cmd_unpublished = 1;
         uint64_t seq, client;
         const void *applied = fs_mailbox_front(&in->mbox, &seq, &client);
         relaxed_inc(&in->st.applied);
@@ -463,10 +474,17 @@ static void list_remove(fs_worker *w, const fs_instance *in)
     }
 }
 
+double fs_worker_phase(const fs_worker *w)
+{
+    unsigned n = w->e->cfg.n_workers;
+    return n > 1 ? (double)(w->index % n) / n : 0.0;
+}
+
 void fs_worker_apply_inbox(fs_worker *w, int64_t now)
 {
     for (unsigned i = 0; i < w->n_add; i++) {
         fs_instance *in = w->add_q[i];
+        in->run.pace_phase = fs_worker_phase(w);
         fs_instance_rebase(in, now);
         list_insert(w, in);
     }
@@ -526,6 +544,28 @@ static void worker_sleep(fs_worker *w, const pass_ctx *p, uint64_t kick_seen)
     }
 }
 
+/* One pass over the worker's instances: those with a new command in their
+ * mailbox first, then the rest in stepping order. The state that shows a
+ * new command is what a controller waits for; stepped first, it is
+ * published (and its sender woken, cmd_fresh) before the pass's other
+ * states are queued ahead of it. Instances are independent, so the order
+ * changes no instance's results; a command that arrives during the pass is
+ * still taken in it, at the instance's place in stepping order. */
+static void serve_all(fs_worker *w, int64_t *now, pass_ctx *p)
+{
+    uint64_t pass = atomic_load_explicit(&w->passes, memory_order_relaxed) + 1;
+    for (unsigned i = 0; i < w->n; i++) {
+        fs_instance *in = w->list[i];
+        if (fs_mailbox_fresh(&in->mbox)) {
+            in->run.served_pass = pass;
+            serve(w, in, now, p);
+        }
+    }
+    for (unsigned i = 0; i < w->n; i++)
+        if (w->list[i]->run.served_pass != pass)
+            serve(w, w->list[i], now, p);
+}
+
 static _Thread_local const struct fs_engine *tl_engine; /* set on worker threads */
 
 int fs_on_worker_thread(const struct fs_engine *e)
@@ -556,10 +596,10 @@ static void *worker_main(void *arg)
                 p.wake = now + 100000; /* try again soon */
             }
         }
-        for (unsigned i = 0; i < w->n; i++)
-            serve(w, w->list[i], &now, &p);
+        serve_all(w, &now, &p);
         if (p.n_greedy)
             run_greedy(w, &now, &p);
+        fs_publish_pass_end(w->e);
         atomic_fetch_add_explicit(&w->epoch, 1, memory_order_acq_rel); /* even: quiescent */
         relaxed_inc(&w->passes);
         w->window_busy_ns += now - t0;

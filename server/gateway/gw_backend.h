@@ -111,6 +111,11 @@ typedef struct gw_state_in {
      * and when this state was published; 0 where the backend cannot tell
      * (the per-hop trace, gw_trace.h). */
     int64_t cmd_taken_ns, published_ns;
+    /* 1: the backend calls sink.on_flush when its batch (a worker's pass) is
+     * over, so this state need not wake the service thread by itself; 0:
+     * wake it now (a state showing a new command, or a backend that does not
+     * batch). */
+    int defer_wake;
 } gw_state_in;
 
 /* Implemented by the gateway; called by the backend from any thread. */
@@ -121,6 +126,9 @@ typedef struct gw_sink {
     /* Something in the directory changed (instance created/destroyed, lease,
      * paused...). The gateway re-lists on its own thread. */
     void (*on_directory)(void *ctx);
+    /* The end of a batch of states handed over with defer_wake: wake the
+     * service thread if any of them was. Any thread. */
+    void (*on_flush)(void *ctx);
 } gw_sink;
 
 typedef struct gw_backend_ops {

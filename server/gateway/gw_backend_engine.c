@@ -74,11 +74,20 @@ static void on_state(void *user, const fs_state_record *rec)
     pthread_rwlock_rdlock(&b->mu);
     void *cookie = b->table.used ? gw_idmap_get(&b->table, rec->id) : NULL;
     if (cookie) {
-        gw_state_in st = {rec->step, rec->sim_time,     rec->cmd_seq,
-                          rec->obs,  rec->cmd_taken_ns, rec->wall_ns};
+        gw_state_in st = {rec->step,         rec->sim_time, rec->cmd_seq,   rec->obs,
+                          rec->cmd_taken_ns, rec->wall_ns,  !rec->cmd_fresh};
         b->sink.on_state(cookie, &st);
     }
     pthread_rwlock_unlock(&b->mu);
+}
+
+/* The worker's pass is over: the states it handed over with defer_wake go
+ * out now. */
+static void on_pass_end(void *user)
+{
+    engine_be *b = user;
+    if (b->sink.on_flush)
+        b->sink.on_flush(b->sink.ctx);
 }
 
 static void on_event(void *user, fs_lifecycle_event ev, const fs_instance_info *info)
@@ -452,7 +461,8 @@ int gw_backend_engine_init(gw_backend *be, struct fs_engine *engine, const gw_si
     b->e = engine;
     b->sink = *sink;
     pthread_rwlock_init(&b->mu, NULL);
-    fs_listener l = {on_state, on_event, b};
+    fs_listener l = {
+        .on_state = on_state, .on_event = on_event, .user = b, .on_pass_end = on_pass_end};
     b->listener = fs_engine_add_listener(engine, &l);
     if (b->listener < 0) {
         int rc = b->listener;

@@ -24,8 +24,23 @@ void gw_sink_on_state(void *cookie, const gw_state_in *st)
     p->published_ns = st->published_ns;
     p->dirty = 1;
     pthread_mutex_unlock(&p->mu);
+    /* A state nobody waits for leaves the wake-up to the end of the worker's
+     * pass (gw_sink_on_flush): one per pass, and the service thread does not
+     * take a core from the worker mid-pass. */
+    if (st->defer_wake) {
+        atomic_store(&gw->wake_deferred, 1);
+        return;
+    }
     /* One wake-up per service pass is enough, however many instances publish. */
     if (!atomic_exchange(&gw->wake_pending, 1))
+        gw_wake(gw);
+}
+
+void gw_sink_on_flush(void *ctx)
+{
+    fs_gateway *gw = ctx;
+    if (atomic_load_explicit(&gw->wake_deferred, memory_order_relaxed) &&
+        atomic_exchange(&gw->wake_deferred, 0) && !atomic_exchange(&gw->wake_pending, 1))
         gw_wake(gw);
 }
 

@@ -199,6 +199,7 @@ struct fs_gateway {
     int thread_started;
     atomic_int stop;
     atomic_int wake_pending;
+    atomic_int wake_deferred; /* a state came with defer_wake since the last flush */
     atomic_int dir_dirty;
     atomic_int started;
     atomic_int async_done;
@@ -337,6 +338,7 @@ void gw_fanout(struct fs_gateway *gw);            /* move fresh states to subscr
 void gw_directory_refresh(struct fs_gateway *gw); /* re-list, notify watchers */
 void gw_sink_on_state(void *cookie, const gw_state_in *st);
 void gw_sink_on_directory(void *ctx);
+void gw_sink_on_flush(void *ctx);
 
 /* gw_async.c: blocking backend calls off the service thread. */
 int gw_async_start(struct fs_gateway *gw);

@@ -250,7 +250,7 @@ fs_gateway *fs_gateway_create(struct fs_engine *engine, struct fs_dds_client *dd
     pthread_mutex_init(&gw->async.mu, NULL);
     pthread_cond_init(&gw->async.cv, NULL);
     pthread_rwlock_init(&gw->wake_mu, NULL);
-    gw_sink sink = {gw, gw_sink_on_state, gw_sink_on_directory};
+    gw_sink sink = {gw, gw_sink_on_state, gw_sink_on_directory, gw_sink_on_flush};
     gw_error e = {0};
     int rc = -1;
     if (engine && dds_client)

@@ -2,7 +2,10 @@
  * a full ring refuses without blocking, items come out in the order they
  * went in, and under several concurrent producers every item is either
  * popped exactly once, in its producer's order, or counted by that producer
- * as refused (pushed = popped + refused, an independent count on each side).
+ * as refused (pushed = popped + refused, an independent count on each side);
+ * items pushed quietly (no wake-up: a worker's states before its pass ends)
+ * reach a consumer that sleeps without a timeout to speak of once the
+ * producer calls fs_dds_pubq_wake (a lost wake-up hangs the test).
  */
 #include <pthread.h>
 #include <setjmp.h>
@@ -123,11 +126,58 @@ static void test_concurrent_producers_lose_nothing_unaccounted(void **state)
     fs_dds_pubq_fini(&q);
 }
 
+enum { ROUNDS = 2000, BATCH = 5 };
+
+typedef struct quiet_consumer {
+    fs_dds_pubq *q;
+    uint32_t popped;
+    int in_order;
+} quiet_consumer;
+
+static void *consume_quiet(void *arg)
+{
+    quiet_consumer *c = arg;
+    item out;
+    while (c->popped < ROUNDS * BATCH) {
+        while (fs_dds_pubq_pop(c->q, &out)) {
+            c->in_order &= out.seq == c->popped;
+            c->popped++;
+        }
+        if (c->popped < ROUNDS * BATCH) /* an hour: only a wake-up ends it */
+            fs_dds_pubq_wait(c->q, (int64_t)3600 * 1000000000);
+    }
+    return NULL;
+}
+
+static void test_quiet_pushes_arrive_after_the_wake(void **state)
+{
+    (void)state;
+    fs_dds_pubq q;
+    assert_int_equal(fs_dds_pubq_init(&q, 64, sizeof(item)), 0);
+    quiet_consumer c = {&q, 0, 1};
+    pthread_t th;
+    pthread_create(&th, NULL, consume_quiet, &c);
+    item it = {.producer = 0};
+    for (uint32_t r = 0; r < ROUNDS; r++) {
+        for (uint32_t k = 0; k < BATCH; k++) {
+            it.seq = r * BATCH + k;
+            while (fs_dds_pubq_push_quiet(&q, &it) != 0) /* full: let the consumer catch up */
+                fs_dds_pubq_wake(&q);
+        }
+        fs_dds_pubq_wake(&q); /* the pass is over */
+    }
+    pthread_join(th, NULL);
+    assert_int_equal(c.popped, ROUNDS * BATCH);
+    assert_true(c.in_order);
+    fs_dds_pubq_fini(&q);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_full_ring_refuses_and_keeps_order),
         cmocka_unit_test(test_concurrent_producers_lose_nothing_unaccounted),
+        cmocka_unit_test(test_quiet_pushes_arrive_after_the_wake),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -58,7 +58,7 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
     pthread_cond_init(&gw->async.cv, NULL);
     pthread_rwlock_init(&gw->wake_mu, NULL);
     gw->queued.limit = gw->cfg.send_queue_total_bytes;
-    gw_sink sink = {gw, gw_sink_on_state, gw_sink_on_directory};
+    gw_sink sink = {gw, gw_sink_on_state, gw_sink_on_directory, gw_sink_on_flush};
     gw_error e;
     if (gw_backend_engine_init(&gw->be, engine, &sink, &e) != 0)
         abort();
