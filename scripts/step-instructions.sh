@@ -40,7 +40,7 @@ printf '%-40s %12s\n' "configuration (dt = 1 ms)" "instr/step"
 for v in 3dof 5dof 6dof 8dof; do
     printf '%-40s %12s\n' "forwarder $v setpoint" "$(count fs_fw_step forwarder bench --only $v --control setpoint)"
 done
-for i in full held midstep; do
+for i in full held midstep linear; do
     for c in setpoint joystick hydraulic; do
         printf '%-40s %12s\n' "forwarder 8dof $c, integrator $i" \
             "$(count fs_fw_step forwarder bench --only 8dof --control $c --set integrator=$i)"

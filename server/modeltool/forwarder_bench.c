@@ -165,7 +165,7 @@ int fw_verb_bench(fw_cli *c, int argc, char **argv)
         fs_fw_variant variant;
         fs_fw_control control;
         fs_fw_integrator integrator;
-    } runs[12] = {{FS_FW_3DOF, FS_FW_CTRL_SETPOINT, FS_FW_INTEGRATOR_FULL},
+    } runs[15] = {{FS_FW_3DOF, FS_FW_CTRL_SETPOINT, FS_FW_INTEGRATOR_FULL},
                   {FS_FW_5DOF, FS_FW_CTRL_SETPOINT, FS_FW_INTEGRATOR_FULL},
                   {FS_FW_6DOF, FS_FW_CTRL_SETPOINT, FS_FW_INTEGRATOR_FULL},
                   {FS_FW_8DOF, FS_FW_CTRL_SETPOINT, FS_FW_INTEGRATOR_FULL},
@@ -176,7 +176,10 @@ int fw_verb_bench(fw_cli *c, int argc, char **argv)
                   {FS_FW_8DOF, FS_FW_CTRL_HYDRAULIC, FS_FW_INTEGRATOR_HELD},
                   {FS_FW_8DOF, FS_FW_CTRL_SETPOINT, FS_FW_INTEGRATOR_MIDSTEP},
                   {FS_FW_8DOF, FS_FW_CTRL_JOYSTICK, FS_FW_INTEGRATOR_MIDSTEP},
-                  {FS_FW_8DOF, FS_FW_CTRL_HYDRAULIC, FS_FW_INTEGRATOR_MIDSTEP}};
+                  {FS_FW_8DOF, FS_FW_CTRL_HYDRAULIC, FS_FW_INTEGRATOR_MIDSTEP},
+                  {FS_FW_8DOF, FS_FW_CTRL_SETPOINT, FS_FW_INTEGRATOR_LINEAR},
+                  {FS_FW_8DOF, FS_FW_CTRL_JOYSTICK, FS_FW_INTEGRATOR_LINEAR},
+                  {FS_FW_8DOF, FS_FW_CTRL_HYDRAULIC, FS_FW_INTEGRATOR_LINEAR}};
     int n_runs = (int)(sizeof runs / sizeof runs[0]);
     if (only) {
         fs_fw_params tmp = c->p;
@@ -202,7 +205,7 @@ int fw_verb_bench(fw_cli *c, int argc, char **argv)
     printf("%-8s %-10s %-10s %-10s %12s %14s %12s %8s\n", "variant", "control", "base",
            "integrator", "ns/step", "real-time x", "MuJoCo ns", "ratio");
     static const char *const ctrl[] = {"setpoint", "joystick", "hydraulic", "torque"};
-    static const char *const integ[] = {"full", "held", "midstep"};
+    static const char *const integ[] = {"full", "held", "midstep", "linear"};
     fs_fw_params defaults;
     fs_fw_params_default(&defaults);
     double aim_ns = NAN;
@@ -242,6 +245,7 @@ int fw_verb_bench(fw_cli *c, int argc, char **argv)
            "integrator (docs/models.md F8): full = M, its factor and the bias V + G at\n"
            "every RK stage; held = M once per step at the mid-step pose; midstep = M and\n"
            "V + G once per step at the mid-step state (contacts, controller, cylinders\n"
-           "and pressures at every stage).\n");
+           "and pressures at every stage); linear = midstep with the wheel contacts\n"
+           "linearised about the mid-step pose (their force laws at every stage).\n");
     return 0;
 }

@@ -1,8 +1,10 @@
 /* test_fw_integrator.c — the accuracy budget of the fast integrators
  * (docs/models.md F8): the same scenario stepped with the full integrator
  * (M, its factor and the bias V + G at every stage) and with a fast one —
- * `held` (M once per step at the predicted mid-step pose) or `midstep` (M
- * and V + G once per step at the predicted mid-step state) — must agree
+ * `held` (M once per step at the predicted mid-step pose), `midstep` (M
+ * and V + G once per step at the predicted mid-step state) or `linear`
+ * (midstep, and the wheel contacts linearised about the mid-step pose,
+ * fw_contact_lin.h; its budget is midstep's) — must agree
  * within a stated bound over 60 s, in each control mode and on the standard
  * test trajectory; the fast paths must rerun bit-identically, and their
  * difference from `full` must shrink as h², the order the mid-step
@@ -106,6 +108,7 @@ typedef struct {
     double moved; /* farthest the grapple got from its start [m] */
 } difference;
 
+#define NFAST         3   /* fast integrators compared in one run */
 #define RERUN_SECONDS 5.0 /* the bit-identical rerun: long enough to cross contacts */
 
 /* Steps scenario sc for `seconds` at step h with `full` and with each of
@@ -116,10 +119,10 @@ typedef struct {
 static void compare(scenario sc, const fs_fw_integrator *fast, int nf, double seconds, double h,
                     int rerun, difference *d, fs_fw_state *end)
 {
-    fs_fw_params pf = make(sc, FS_FW_INTEGRATOR_FULL), ph[2];
-    fs_fw_state a, b[2], snap[2];
+    fs_fw_params pf = make(sc, FS_FW_INTEGRATOR_FULL), ph[NFAST];
+    fs_fw_state a, b[NFAST], snap[NFAST];
     fs_fw_command c;
-    assert_true(nf >= 1 && nf <= 2);
+    assert_true(nf >= 1 && nf <= NFAST);
     fs_fw_state_init(&pf, &a);
     for (int j = 0; j < nf; j++) {
         ph[j] = make(sc, fast[j]);
@@ -174,9 +177,9 @@ static void compare(scenario sc, const fs_fw_integrator *fast, int nf, double se
 
 static void check(scenario sc, fs_fw_integrator fast, const difference *d, double rad)
 {
+    static const char *const name[] = {"full", "held", "midstep", "linear"};
     print_message("%-9s %-7s vs full over %.0f s: %.3g rad, %.3g m (grapple moved %.2f m)\n",
-                  scenario_name[sc], fast == FS_FW_INTEGRATOR_HELD ? "held" : "midstep", SECONDS,
-                  d->dq, d->dx, d->moved);
+                  scenario_name[sc], name[fast], SECONDS, d->dq, d->dx, d->moved);
     assert_true(d->moved > 0.5); /* the scenario really moved the crane */
     assert_true(d->dq < rad);
     assert_true(d->dx < BUDGET_M);
@@ -185,19 +188,22 @@ static void check(scenario sc, fs_fw_integrator fast, const difference *d, doubl
 /* One scenario, held and midstep against full in the same run. */
 static void budgets(scenario sc)
 {
-    const fs_fw_integrator fast[2] = {FS_FW_INTEGRATOR_HELD, FS_FW_INTEGRATOR_MIDSTEP};
-    difference d[2];
-    fs_fw_state end[2];
-    compare(sc, fast, 2, SECONDS, DT, 1, d, end);
+    const fs_fw_integrator fast[NFAST] = {FS_FW_INTEGRATOR_HELD, FS_FW_INTEGRATOR_MIDSTEP,
+                                          FS_FW_INTEGRATOR_LINEAR};
+    difference d[NFAST];
+    fs_fw_state end[NFAST];
+    compare(sc, fast, NFAST, SECONDS, DT, 1, d, end);
     if (sc == SC_HYDRAULIC) {
         check(sc, FS_FW_INTEGRATOR_HELD, &d[0], BUDGET_HYD_RAD);
         /* In hydraulic mode `midstep` holds M only (fw_model.c,
          * hold_rigid_terms): it steps bit for bit as `held`. */
         assert_memory_equal(&end[0], &end[1], sizeof end[0]);
+        check(sc, FS_FW_INTEGRATOR_LINEAR, &d[2], BUDGET_HYD_RAD);
         return;
     }
     check(sc, FS_FW_INTEGRATOR_HELD, &d[0], BUDGET_RAD);
     check(sc, FS_FW_INTEGRATOR_MIDSTEP, &d[1], BUDGET_MIDSTEP_RAD);
+    check(sc, FS_FW_INTEGRATOR_LINEAR, &d[2], BUDGET_MIDSTEP_RAD);
 }
 
 static void budget_joystick(void **s)

@@ -168,11 +168,12 @@ grep -q "final" "$T/demo.txt" || fail "demo: no summary"
 "$BIN" forwarder bench --steps 100 --repeats 1 >"$T/bench.txt" || fail "bench"
 st=$(awk '$1 == "sizeof:" { print $3 }' "$T/bench.txt")
 [ -n "$st" ] && [ "$st" -lt 4096 ] || fail "bench: state size '$st' not under 4 KiB"
-# six variant and mode rows with the full integrator, three 8-dof rows each with the held
-# and the midstep one
-[ "$(grep -c '^[358]dof\|^6dof' "$T/bench.txt")" -eq 12 ] || fail "bench: expected 12 rows"
+# six variant and mode rows with the full integrator, three 8-dof rows each with the held,
+# the midstep and the linear one
+[ "$(grep -c '^[358]dof\|^6dof' "$T/bench.txt")" -eq 15 ] || fail "bench: expected 15 rows"
 [ "$(grep -c '^8dof .* held ' "$T/bench.txt")" -eq 3 ] || fail "bench: expected 3 held rows"
 [ "$(grep -c '^8dof .* midstep ' "$T/bench.txt")" -eq 3 ] || fail "bench: expected 3 midstep rows"
+[ "$(grep -c '^8dof .* linear ' "$T/bench.txt")" -eq 3 ] || fail "bench: expected 3 linear rows"
 ok "demo and bench (state $st B)"
 
 # --- terrain from a file: a CSV ramp rising 0.5 m per 10 m cell toward +y rolls the

@@ -3,6 +3,7 @@ add_library(fs_forwarder STATIC
   cylinders.c
   fw_bogie.c
   fw_contact.c
+  fw_contact_lin.c
   fw_control.c
   fw_dynamics.c
   fw_eval.c

@@ -140,7 +140,8 @@ typedef struct wheel_geom {
     double a[3], b[3], e[3], wa[3], wb[3], we[3];
 } wheel_geom;
 
-static void wheel_geometry(const fs_fw_params *p, const fs_fw_frames *f, wheel_geom *g)
+static inline __attribute__((always_inline)) void
+wheel_geometry(const fs_fw_params *p, const fs_fw_frames *f, wheel_geom *g)
 {
     const double *R = f->R[0], hx = p->wheel_xy[0][0], hy = p->wheel_xy[0][1];
     const double d = p->wheel_depth;
@@ -188,7 +189,7 @@ static double warp_balance(const double pen0[4], const double c[4], double w)
  * interpolated in the interval that brackets its root. Where it is zero
  * over an interval (the bogies carry nothing), the w nearest 0 is taken:
  * the bogies hang level. */
-static double warp_root(const double pen0[4], const double c[4])
+static inline double warp_root(const double pen0[4], const double c[4])
 {
     /* The usual case first: every wheel on the ground at the root of the
      * four-wheel (linear) balance — then that is the root. */
@@ -234,6 +235,21 @@ static double warp_root(const double pen0[4], const double c[4])
         return fmin(fmax(0.0, bp[k]), bp[m]);
     }
     return bp[k - 1] + (bp[k] - bp[k - 1]) * (-g[k - 1]) / (g[k] - g[k - 1]);
+}
+
+double fs_fw_bogie_warp_root(const double pen0[FS_FW_NWHEELS], const double c[FS_FW_NWHEELS])
+{
+    return warp_root(pen0, c);
+}
+
+void fs_fw_wheel_points(const fs_fw_params *p, const fs_fw_frames *f, double P[FS_FW_NWHEELS][3])
+{
+    wheel_geom g;
+    wheel_geometry(p, f, &g);
+    for (int i = 0; i < FS_FW_NWHEELS; i++) {
+        double V[3];
+        wheel_point(&g, f, i, P[i], V);
+    }
 }
 
 /* The four wheels at frames f: ground points, deflections and their rates,
@@ -337,6 +353,45 @@ static int tool_points(const fs_fw_mech *m, int frame[FS_FW_NTOOL], int body[FS_
     return 1;
 }
 
+void fs_fw_tool_forces(const fs_fw_params *p, const fs_fw_mech *m, const fs_fw_frames *f,
+                       const double *qd, double *T, fs_fw_contact *out)
+{
+    int frame[FS_FW_NTOOL], body[FS_FW_NTOOL];
+    const int nt = tool_points(m, frame, body);
+    for (int k = 0; k < nt; k++) {
+        const double *P = f->o[frame[k]];
+        double h, hx, hy, V[3];
+        ground_at(p, P[0], P[1], &h, &hx, &hy);
+        const double inv = 1.0 / sqrt(1.0 + hx * hx + hy * hy);
+        const double n[3] = {-hx * inv, -hy * inv, inv};
+        const double pen = (h - P[2]) * inv; /* along the normal (exact on a plane) */
+        if (out) {
+            out->tool_pen[k] = pen;
+            fs_v3_copy(out->tool_point[k], P);
+        }
+        if (!(pen > 0.0))
+            continue;
+        point_jac pj;
+        point_jacobian(m, f, body[k], P, &pj);
+        point_velocity(m, f, &pj, qd, V);
+        const double vn = fs_v3_dot(V, n);
+        double Fn = p->tool_k * pen - p->tool_b * vn;
+        if (!(Fn > 0.0))
+            continue;
+        double vt[3], F[3];
+        for (int a = 0; a < 3; a++)
+            vt[a] = V[a] - vn * n[a];
+        const double vts = sqrt(fs_v3_dot(vt, vt) + p->tool_v_slip * p->tool_v_slip);
+        for (int a = 0; a < 3; a++)
+            F[a] = Fn * n[a] - p->tool_mu * Fn * vt[a] / vts;
+        apply_point_force(m, f, &pj, F, T);
+        if (out) {
+            fs_v3_add(out->tool_force, out->tool_force, F);
+            fs_v3_copy(out->tool_f[k], F);
+        }
+    }
+}
+
 void fs_fw_contact_forces(const fs_fw_params *p, const fs_fw_mech *m, const fs_fw_frames *f,
                           const double *qd, int tools, double *T, fs_fw_contact *out)
 {
@@ -375,40 +430,7 @@ void fs_fw_contact_forces(const fs_fw_params *p, const fs_fw_mech *m, const fs_f
     }
     if (!p->tool_contact || !tools)
         return;
-    int frame[FS_FW_NTOOL], body[FS_FW_NTOOL];
-    const int nt = tool_points(m, frame, body);
-    for (int k = 0; k < nt; k++) {
-        const double *P = f->o[frame[k]];
-        double h, hx, hy, V[3];
-        ground_at(p, P[0], P[1], &h, &hx, &hy);
-        const double inv = 1.0 / sqrt(1.0 + hx * hx + hy * hy);
-        const double n[3] = {-hx * inv, -hy * inv, inv};
-        const double pen = (h - P[2]) * inv; /* along the normal (exact on a plane) */
-        if (out) {
-            out->tool_pen[k] = pen;
-            fs_v3_copy(out->tool_point[k], P);
-        }
-        if (!(pen > 0.0))
-            continue;
-        point_jac pj;
-        point_jacobian(m, f, body[k], P, &pj);
-        point_velocity(m, f, &pj, qd, V);
-        const double vn = fs_v3_dot(V, n);
-        double Fn = p->tool_k * pen - p->tool_b * vn;
-        if (!(Fn > 0.0))
-            continue;
-        double vt[3], F[3];
-        for (int a = 0; a < 3; a++)
-            vt[a] = V[a] - vn * n[a];
-        const double vts = sqrt(fs_v3_dot(vt, vt) + p->tool_v_slip * p->tool_v_slip);
-        for (int a = 0; a < 3; a++)
-            F[a] = Fn * n[a] - p->tool_mu * Fn * vt[a] / vts;
-        apply_point_force(m, f, &pj, F, T);
-        if (out) {
-            fs_v3_add(out->tool_force, out->tool_force, F);
-            fs_v3_copy(out->tool_f[k], F);
-        }
-    }
+    fs_fw_tool_forces(p, m, f, qd, T, out);
 }
 
 double fs_fw_contact_energy(const fs_fw_params *p, const fs_fw_mech *m, const fs_fw_frames *f)

@@ -97,6 +97,12 @@ void fs_fw_ground_at(const fs_fw_params *p, double x, double y, double *h, doubl
 void fs_fw_contact_forces(const fs_fw_params *p, const fs_fw_mech *m, const fs_fw_frames *f,
                           const double *qd, int tools, double *T, fs_fw_contact *out);
 
+/* The tool contacts alone (fs_fw_contact_forces with tools = 1 without the
+ * wheels): f filled to poses, qd not NULL; out (may be NULL) must have been
+ * zeroed by the caller, its tool entries are added to. */
+void fs_fw_tool_forces(const fs_fw_params *p, const fs_fw_mech *m, const fs_fw_frames *f,
+                       const double *qd, double *T, fs_fw_contact *out);
+
 /* The frames at q with libm trigonometry (tools, equilibrium, observe). */
 void fs_fw_frames_libm(const fs_fw_mech *m, const double *q, const double *qd, int level,
                        fs_fw_frames *f);
@@ -114,6 +120,22 @@ void fs_fw_ground_generalized_tools(const fs_fw_params *p, const fs_fw_mech *m, 
 /* The warp at the bogie stop, (l_pitch/2) sin(bogie_phi_max) [m] (kept in
  * p->bogie_warp_max by fs_fw_params_finalize, not recomputed per stage). */
 double fs_fw_bogie_warp_max(const fs_fw_params *p);
+
+/* The bogies' warp pattern: wheel i moves by −s_i w along the base z axis,
+ * s = +1 (FL, RR), −1 (RL, FR). */
+static inline double fs_fw_wheel_warp_sign(int i)
+{
+    return (i & 1) ? -1.0 : 1.0;
+}
+
+/* The warp w where the bogies' pivot moments balance (above, Bogies), for
+ * the deflections pen0 at w = 0 and c_i = ∂δ_i/∂w / s_i, exactly (the
+ * balance is piecewise linear in w); before the stop is applied. */
+double fs_fw_bogie_warp_root(const double pen0[FS_FW_NWHEELS], const double c[FS_FW_NWHEELS]);
+
+/* The wheels' body points (±l_pitch/2, ±l_roll/2, −wheel_depth) at frames f,
+ * before any warp, world [m]. */
+void fs_fw_wheel_points(const fs_fw_params *p, const fs_fw_frames *f, double P[FS_FW_NWHEELS][3]);
 
 /* Potential energy stored in the contact springs at f [J]. */
 double fs_fw_contact_energy(const fs_fw_params *p, const fs_fw_mech *m, const fs_fw_frames *f);

@@ -131,6 +131,12 @@ int fs_fw_eval_hold_bias(const fs_fw_mech *m, fs_fw_eval_cache *c, const double 
 int fs_fw_forward_dynamics_cached(const fs_fw_mech *m, fs_fw_eval_cache *c, const double *q,
                                   const double *qd, const double *T, double *qdd);
 
+/* q̈ = M⁻¹ (T − h) with M's factor and the bias h of a cache that holds
+ * both (valid = 3, fs_fw_eval_hold_bias): no kinematics at the stage's
+ * configuration. */
+void fs_fw_forward_dynamics_held(const fs_fw_mech *m, const fs_fw_eval_cache *c, const double *T,
+                                 double *qdd);
+
 /* q̈ = M⁻¹ (T − V − G) with the mechanism's own symmetrisation (thesis rule
  * in faithful mode). Returns 0, or -1 if M is not positive definite. */
 int fs_fw_forward_dynamics(const fs_fw_mech *m, const double *q, const double *qd, const double *T,

@@ -233,9 +233,12 @@ typedef struct {
  * symmetric tensor, then the ±π/2 twist as a signed permutation), then the
  * shift of the reference point: with g = R h and w = m P + 2 g,
  *   Io' = R Io Rᵀ + m(|P|² E − P Pᵀ) + 2(P·g) E − P gᵀ − g Pᵀ
- *       = R Io Rᵀ + (P·w) E − ½(P wᵀ + w Pᵀ),     h' = m P + g. */
-static inline void sp_to_parent(int kind, double c, double s, const double P[3], int px,
-                                const sp_inertia *a, sp_inertia *o)
+ *       = R Io Rᵀ + (P·w) E − ½(P wᵀ + w Pᵀ),     h' = m P + g.
+ * Out of line: GCC inlines it into some of crba's unrolled calls or none,
+ * as the unit's size moves it, and inlined it costs ~120 instructions more
+ * per mass matrix (callgrind). */
+static __attribute__((noinline)) void sp_to_parent(int kind, double c, double s, const double P[3],
+                                                   int px, const sp_inertia *a, sp_inertia *o)
 {
     const double xx = a->io[0], yy = a->io[1], zz = a->io[2];
     const double xy = a->io[3], yz = a->io[4], xz = a->io[5];
@@ -597,7 +600,8 @@ static int chol_factor(int n, const double *M, double *L, double *inv)
     }
 }
 
-static void chol_solve(int n, const double *L, const double *inv, const double *b, double *x)
+static inline __attribute__((always_inline)) void
+chol_solve(int n, const double *L, const double *inv, const double *b, double *x)
 {
     switch (n) {
     case 3:
@@ -681,6 +685,16 @@ int fs_fw_forward_dynamics_cached(const fs_fw_mech *m, fs_fw_eval_cache *c, cons
         b[i] = T[i] - hq[i];
     chol_solve(n, c->L, c->inv, b, qdd);
     return 0;
+}
+
+void fs_fw_forward_dynamics_held(const fs_fw_mech *m, const fs_fw_eval_cache *c, const double *T,
+                                 double *qdd)
+{
+    const int n = m->n;
+    double b[FS_FW_NMAX];
+    for (int i = 0; i < n; i++)
+        b[i] = T[i] - c->hb[i];
+    chol_solve(n, c->L, c->inv, b, qdd);
 }
 
 int fs_fw_forward_dynamics(const fs_fw_mech *m, const double *q, const double *qd, const double *T,

@@ -7,6 +7,7 @@
 #include "core/integrate.h"
 #include "core/linalg.h"
 #include "forwarder.h"
+#include "fw_contact_lin.h"
 #include "fw_frames.h"
 #include "fw_hydraulics.h"
 #include "fw_kinematics.h"
@@ -205,8 +206,10 @@ typedef struct step_ctx {
     int fault;
     int faulted;            /* an injected fault is active (fw_faults.h) */
     int tools;              /* evaluate the tool contacts in this step's stages */
+    int linear;             /* the stages take the contacts from lin (integrator = linear) */
     double qdd[FS_FW_NMAX]; /* q̈ of the latest stage (the last one's is kept: fs_fw_state.qdd) */
     fs_fw_eval_cache cache;
+    fs_fw_contact_lin lin; /* linear: the contacts about the mid-step pose */
 } step_ctx;
 
 /* Ground generalized forces at (q, q̇) into T (n rows, overwritten): lumped
@@ -219,6 +222,20 @@ static void ground_forces(const step_ctx *c, const double *q, const double *qd,
         T[i] = 0.0;
     if (p->nb && p->contact == FS_FW_CONTACT_LUMPED)
         fs_fw_tire_forces(p, q, qd, T);
+    if (c->linear) {
+        /* The wheels from their linearisation, the tools from the stage's
+         * own frames (fw_contact_lin.h). */
+        fs_fw_contact_lin_forces(p, &c->lin, q, qd, T, NULL);
+        if (!c->tools)
+            return;
+        fs_fw_frames f;
+        if (kin)
+            fs_fw_frames_at(c->m, kin->c, kin->s, kin->rw0, q, qd, FS_FW_FRAMES_POSES, &f);
+        else
+            fs_fw_frames_libm(c->m, q, qd, FS_FW_FRAMES_POSES, &f);
+        fs_fw_tool_forces(p, c->m, &f, qd, T, NULL);
+        return;
+    }
     if (!(p->compliant && p->contact == FS_FW_CONTACT_WHEELS) && !c->tools) {
         if (out)
             memset(out, 0, sizeof *out);
@@ -257,6 +274,16 @@ static void accel(void *vctx, double t, const double *q, const double *qd, doubl
     (void)t;
     step_ctx *c = vctx;
     double T[FS_FW_NMAX];
+    if (c->linear) {
+        /* M, V + G held and the wheels linear in (q, q̇): a stage needs
+         * kinematics only for the tool contacts, when they can reach the
+         * ground (the held factor cannot fail: hold_rigid_terms checked it). */
+        const fs_fw_kin *kin = c->tools ? fs_fw_eval_at(c->m, &c->cache, q) : NULL;
+        applied_forces(c, q, qd, kin, T);
+        fs_fw_forward_dynamics_held(c->m, &c->cache, T, qdd);
+        memcpy(c->qdd, qdd, sizeof(double) * (size_t)c->p->n);
+        return;
+    }
     /* Kinematics (and M's factor) first, so the contacts reuse its trig. */
     const fs_fw_kin *kin = fs_fw_eval_at(c->m, &c->cache, q);
     if (kin)
@@ -486,8 +513,21 @@ static void hold_rigid_terms(step_ctx *c, const double *q, const double *qd, con
         }
         rc = fs_fw_eval_hold_bias(c->m, &c->cache, qm, qdm);
     }
-    if (rc != 0)
+    if (rc != 0) {
         c->fault = 1;
+        return;
+    }
+    if (p->integrator == FS_FW_INTEGRATOR_LINEAR) {
+        /* The wheels about the same mid-step pose, from its base frame
+         * (fw_contact_lin.h). The stages then need no kinematics of their
+         * own outside hydraulic mode (whose cylinders and bias follow the
+         * stage: hyd_deriv) while the tools are off the ground (accel). */
+        fs_fw_frames f;
+        const fs_fw_kin *k = &c->cache.kin;
+        fs_fw_frames_at(c->m, k->c, k->s, k->rw0, qm, NULL, FS_FW_FRAMES_BASE, &f);
+        fs_fw_contact_linearise(p, c->m, &f, qm, &c->lin);
+        c->linear = 1;
+    }
 }
 
 static double clamp_unit(double a)
@@ -521,7 +561,7 @@ void fs_fw_step(const fs_fw_params *p, fs_fw_state *s, const fs_fw_command *cmd,
     /* Field by field: a designated initializer would zero the whole cache
      * (kinematics and factor), of which only `valid` needs a value. */
     step_ctx c;
-    c.p = p, c.m = m, c.s = s, c.fault = 0, c.cache.valid = 0;
+    c.p = p, c.m = m, c.s = s, c.fault = 0, c.cache.valid = 0, c.linear = 0;
     c.faulted = fs_fw_faults_any(&s->faults);
     memcpy(c.qdd, s->qdd, sizeof c.qdd);
     double qs_before[3] = {s->qs[0], s->qs[1], s->qs[2]};

@@ -225,7 +225,7 @@ static const param_entry entries[] = {
     I(bogies, 0, 1),
     F(bogie_phi_max, 0, 1.0),
     NI("contact", contact, 0, 1),
-    I(integrator, 0, 2),
+    I(integrator, 0, 3),
     I(tool_contact, 0, 1),
     F(wheel_depth, 0, 10),
     NI("ground", terrain.kind, 0, 2),
@@ -332,7 +332,8 @@ static int enum_from_text(const char *key, const char *text, int *out)
         {"control", "setpoint", 0},   {"control", "joystick", 1},   {"control", "hydraulic", 2},
         {"control", "torque", 3},     {"contact", "lumped", 0},     {"contact", "wheels", 1},
         {"ground", "level", 0},       {"integrator", "full", 0},    {"integrator", "held", 1},
-        {"integrator", "midstep", 2}, {"ground", "plane", 1},       {"ground", "grid", 2},
+        {"integrator", "midstep", 2}, {"integrator", "linear", 3},  {"ground", "plane", 1},
+        {"ground", "grid", 2},
     };
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
         if (strcmp(key, names[i].key) == 0 && strcmp(text, names[i].text) == 0) {

@@ -43,14 +43,18 @@ typedef enum {
 
 /* How a step integrates the rigid body (docs/models.md F8). */
 typedef enum {
-    FS_FW_INTEGRATOR_FULL = 0,   /* M(q) and its factor at every stage's pose (the reference) */
-    FS_FW_INTEGRATOR_HELD = 1,   /* M(q) and its factor once per step at the predicted mid-step
-                                    pose, the rest (bias, contacts, actuators) at every stage:
-                                    second order, within the budget of docs/models.md F8 */
-    FS_FW_INTEGRATOR_MIDSTEP = 2 /* M, its factor and the bias V + G once per step at the
-                                    predicted mid-step state, the stiff terms (contacts,
-                                    controller) at every stage; hydraulic mode as HELD:
-                                    second order, within the budget of docs/models.md F8 */
+    FS_FW_INTEGRATOR_FULL = 0,    /* M(q) and its factor at every stage's pose (the reference) */
+    FS_FW_INTEGRATOR_HELD = 1,    /* M(q) and its factor once per step at the predicted mid-step
+                                     pose, the rest (bias, contacts, actuators) at every stage:
+                                     second order, within the budget of docs/models.md F8 */
+    FS_FW_INTEGRATOR_MIDSTEP = 2, /* M, its factor and the bias V + G once per step at the
+                                     predicted mid-step state, the stiff terms (contacts,
+                                     controller) at every stage; hydraulic mode as HELD:
+                                     second order, within the budget of docs/models.md F8 */
+    FS_FW_INTEGRATOR_LINEAR = 3   /* MIDSTEP (hydraulic: HELD), and the contact points'
+                                     kinematics and the ground under them linearised about
+                                     the mid-step pose, the contact force laws at every stage
+                                     (fw_contact_lin.h): within the budget of docs/models.md F8 */
 } fs_fw_integrator;
 
 /* How the powered joints are driven. */
