@@ -140,7 +140,8 @@ typedef struct gw_conn {
     unsigned async_pending; /* requests on the request thread; reading paused */
     char close_reason[64];
     int peer_closed;    /* the peer sent a close frame */
-    double last_rx;     /* gw_now() of the last frame or pong from the peer */
+    double last_pong;   /* gw_now() of the upgrade or the peer's last pong: what lws's
+                           validity timer (ping_s, hangup_s) counts from */
     struct gw_fox *fox; /* non-NULL: a foxglove.websocket.v1 connection (gw_foxglove.c) */
     struct gw_conn *next;
 } gw_conn;

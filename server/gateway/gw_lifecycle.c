@@ -61,13 +61,20 @@ void gw_close_silent(fs_gateway *gw, double now)
 }
 
 /* Which route took the connection away: a close frame (either side's),
- * silence past the hang-up time (lws closes after unanswered pings), or
- * the TCP connection ending without a close frame. */
+ * the hang-up of a peer that did not answer the pings, or the TCP
+ * connection ending without a close frame. lws pings ping_s after the
+ * upgrade or the last pong (data frames do not count) and hangs up at
+ * hangup_s after it: only a close that late is the hang-up. A close
+ * between the two, while a ping is merely unanswered yet, is the
+ * connection ending (a reset, a cable), not a ping timeout: a busy but
+ * live peer's pong is often in flight for a while. The slack covers our
+ * stamp being taken just after lws's own. */
+#define GW_HANGUP_SLACK_S 0.5
 static int close_route(const fs_gateway *gw, const gw_conn *c)
 {
     if (c->peer_closed || c->close_code)
         return FS_HOLD_CONNECTION_CLOSED;
-    if (gw_now() - c->last_rx >= (double)gw->cfg.ping_s) /* silent past a ping: no answer */
+    if (gw_now() - c->last_pong >= (double)gw->cfg.hangup_s - GW_HANGUP_SLACK_S)
         return FS_HOLD_PING_TIMEOUT;
     return FS_HOLD_CONNECTION_LOST;
 }
@@ -99,7 +106,7 @@ gw_conn *gw_conn_open(fs_gateway *gw, struct lws *wsi)
     c->wsi = wsi;
     c->gw = gw;
     c->serial = ++gw->next_conn_serial;
-    c->opened_at = c->last_rx = gw_now();
+    c->opened_at = c->last_pong = gw_now();
     gw_sendq_init(&c->q, gw->cfg.send_queue_bytes, &gw->queued);
     c->tokens = gw->cfg.burst;
     c->last_refill = c->opened_at;

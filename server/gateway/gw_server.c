@@ -163,12 +163,10 @@ static int gw_ws(struct lws *wsi, enum lws_callback_reasons reason, void *user, 
         return 0;
     }
     case LWS_CALLBACK_RECEIVE:
-        if (c)
-            c->last_rx = gw_now();
         return c ? on_receive(c, wsi, in, len) : -1;
-    case LWS_CALLBACK_RECEIVE_PONG:
+    case LWS_CALLBACK_RECEIVE_PONG: /* lws restarts its validity timer on a pong only */
         if (c)
-            c->last_rx = gw_now();
+            c->last_pong = gw_now();
         return 0;
     case LWS_CALLBACK_WS_PEER_INITIATED_CLOSE:
         if (c)

@@ -52,7 +52,15 @@ FIELDSIMD = None
 TRACK = None  # fieldsim-forwarder-track (a DDS controller), optional
 SRC = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
 W = 1.5  # s of sim time over which motion is measured
-GRACE_S = 4.0
+# The session grace period: a held row shows the route's reason this long
+# (then session_expired); the directory's pushes are latest-wins, so a
+# watcher that a loaded machine leaves seconds behind still sees it.
+GRACE_S = 10.0
+# The gateway's pings: far apart, so a test client starved of CPU on a
+# loaded machine (its pongs seconds late) is neither hung up nor, when its
+# route comes, taken for a peer that stopped answering; only the ping
+# route's own server (PingTimeoutRoute) pings often.
+PING_S, HANGUP_S = 10, 60
 TREE_MASS = 250.0  # kg, the override every forwarder here is created with
 SETTLE_S = 4.5  # s of sim time: past the forwarder's hold settling time, 4 / (2 pi 0.15 Hz)
 
@@ -128,12 +136,11 @@ def left_out_machine(t, route, name):
 
 
 def start_fieldsimd(extra=(), gateway=None, env=None):
-    cfg = {"gateway": {"port": 0, "session_grace_s": GRACE_S, "ping_s": 2, "hangup_s": 6}}
+    cfg = {"gateway": {"port": 0, "session_grace_s": GRACE_S, "ping_s": PING_S, "hangup_s": HANGUP_S}}
     cfg["gateway"].update(gateway or {})
     fd, path = tempfile.mkstemp(suffix=".json", prefix="fs-safety-")
     with os.fdopen(fd, "w") as f:
         json.dump(cfg, f)
-    log = tempfile.TemporaryFile()
     proc = subprocess.Popen([FIELDSIMD, "--config", path, "--no-boot", "--workers", "1"] + list(extra),
                             stdin=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env)
     lines = []
@@ -172,6 +179,35 @@ def stop_fieldsimd(h):
             h.proc.kill()
             h.proc.wait()
     return h.proc.returncode
+
+
+async def wait_row(obs, inst, pred, timeout):
+    """(row, None): a directory row of inst matching pred, from the updates
+    pushed to obs (a watcher) since the call or a fresh list; (None, the
+    last row seen) at the timeout. The pushed directory is latest-wins (docs/
+    protocol.md, "watch"), so a row that lasts a moment can be missed; the
+    rows waited for here last a grace period at least."""
+    deadline = time.monotonic() + timeout
+    seen = len(obs.directories)  # only updates from now on count
+    while True:
+        for d in obs.directories[seen:]:
+            for r in d.get("instances", []):
+                if r.get("id") == inst and pred(r):
+                    return r, None
+        listed = await obs.ok("list_instances")
+        row = next((r for r in listed["instances"] if r["id"] == inst), None)
+        if row and pred(row):
+            return row, None
+        if time.monotonic() > deadline:
+            return None, row
+        await asyncio.sleep(0.1)
+
+
+def abort_connection(client):
+    """The TCP connection ends with a reset, no close frame."""
+    sock = client.ws.transport.get_extra_info("socket")
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack("ii", 1, 0))
+    client.ws.transport.abort()
 
 
 class Operator:
@@ -267,26 +303,11 @@ class Case:
         ss = self.states(inst)
         return ss[-1] if ss else None
 
-    async def row(self):
-        r = await self.obs.ok("list_instances")
-        return next((i for i in r["instances"] if i["id"] == self.dut), None)
-
     async def wait_row(self, pred, what, timeout=30.0):
-        """A directory row of dut matching pred: from the pushed directory
-        updates (none is missed, however short it lasted) or a fresh list."""
-        deadline = time.monotonic() + timeout
-        seen = len(self.obs.directories)  # only updates from now on count
-        while True:
-            for d in self.obs.directories[seen:]:
-                for r in d.get("instances", []):
-                    if r.get("id") == self.dut and pred(r):
-                        return r
-            row = await self.row()
-            if row and pred(row):
-                return row
-            if time.monotonic() > deadline:
-                self.fail("timed out waiting for %s (row %r)" % (what, row))
-            await asyncio.sleep(0.1)
+        row, last = await wait_row(self.obs, self.dut, pred, timeout)
+        if row is None:
+            self.fail("timed out waiting for %s (row %r)" % (what, last))
+        return row
 
     async def tick(self):
         """Let time pass: in lock-step (while the controller steps) step
@@ -491,9 +512,7 @@ async def route_close(case):
 
 
 async def route_abort(case):
-    sock = case.op_client.ws.transport.get_extra_info("socket")
-    sock.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack("ii", 1, 0))
-    case.op_client.ws.transport.abort()  # RST, no close frame
+    abort_connection(case.op_client)
     return await case.held("connection_lost")
 
 
@@ -549,10 +568,14 @@ class Quiet(unittest.IsolatedAsyncioTestCase):
         asyncio.get_running_loop().set_debug(False)
 
 
-class WebSocketRoutes(Quiet):
+class RouteServer(Quiet):
+    """One fieldsimd (its gateway configured by GATEWAY) for the route
+    cases of the test methods of a subclass."""
+    GATEWAY = {}
+
     @classmethod
     def setUpClass(cls):
-        cls.host = start_fieldsimd(["--no-dds"])
+        cls.host = start_fieldsimd(["--no-dds"], gateway=cls.GATEWAY)
 
     @classmethod
     def tearDownClass(cls):
@@ -583,14 +606,13 @@ class WebSocketRoutes(Quiet):
         for events in (False, True):
             await asyncio.gather(*(one(m, events) for m in machines))
 
+
+class WebSocketRoutes(RouteServer):
     async def test_ws_close(self):
         await self.run_route("ws_close")
 
     async def test_tcp_abort(self):
         await self.run_route("tcp_abort")
-
-    async def test_ping_timeout(self):
-        await self.run_route("ping_timeout")
 
     async def test_session_grace_expiry(self):
         await self.run_route("session_grace_expiry")
@@ -666,6 +688,63 @@ class WebSocketRoutes(Quiet):
             self.assertRegex(text, r"(?m)^fieldsim_instances_held \d+")
         finally:
             await case.close()
+
+
+class PingTimeoutRoute(RouteServer):
+    """The ping route on a server of its own that pings every 2 s and hangs
+    up 10 s after the last pong: the route comes within a test's patience,
+    and a loaded machine has to leave the other clients without a pong for
+    8 s before they are hung up too."""
+    GATEWAY = {"ping_s": 2, "hangup_s": 10}
+
+    async def test_ping_timeout(self):
+        await self.run_route("ping_timeout")
+
+
+class ResetBeforeHangup(Quiet):
+    """A connection that ends without a close frame took one of two routes
+    (docs/protocol.md, "When the controller goes away"): the gateway pings
+    ping_s after the peer's last pong and hangs up hangup_s after it; that
+    hang-up is ping_timeout (test_ping_timeout), and a reset before it is
+    connection_lost, whether a ping is unanswered at that moment or not. A
+    loaded operator's pong can be on its way for a second or more when its
+    cable is cut: test_tcp_abort's operators were held for ping_timeout that
+    way now and then. Here the operator stops reading before the reset, so a
+    ping is surely unanswered then; the hang-up is far off."""
+    PING_S, HANGUP_S = 1, 30
+
+    @classmethod
+    def setUpClass(cls):
+        cls.host = start_fieldsimd(["--no-dds"], gateway={
+            "ping_s": cls.PING_S, "hangup_s": cls.HANGUP_S, "session_grace_s": 120})
+
+    @classmethod
+    def tearDownClass(cls):
+        assert stop_fieldsimd(cls.host) == 0, "fieldsimd exited with an error"
+
+    async def test_reset_with_a_ping_unanswered_is_connection_lost(self):
+        clients = []
+        try:
+            for _ in range(2):
+                clients.append(await Client.connect(self.host))
+            obs, op = clients
+            await obs.ok("watch", on=True)
+            inst = (await obs.ok("create", model="forwarder", params={"control": "joystick"}))["instance"]
+            await op.ok("take_control", instance=inst)
+            op.ws.transport.pause_reading()
+            # Past the first unanswered ping (PING_S after the last pong),
+            # HANGUP_S - 3 s before the hang-up.
+            await asyncio.sleep(self.PING_S + 2.0)
+            abort_connection(op)
+            row, last = await wait_row(obs, inst, lambda r: r.get("hold_reason") is not None, 60)
+            self.assertIsNotNone(row, "no hold in the directory (row %r)" % (last,))
+            self.assertEqual(row["hold_reason"], "connection_lost", row)
+        finally:
+            for c in clients:
+                try:
+                    await c.close()
+                except Exception:
+                    pass
 
 
 class LeaseHandover(Quiet):
