@@ -26,7 +26,7 @@ openssl
 TEST_PACKAGES="
 libcmocka-dev
 python3 python3-numpy python3-websockets python3-prometheus-client
-python3-matplotlib python3-zstandard
+python3-matplotlib python3-zstandard python3-pyflakes
 clang libclang-rt-14-dev
 chromium
 debootstrap lintian help2man

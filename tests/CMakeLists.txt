@@ -19,3 +19,13 @@ endfunction()
 foreach(dir unit engine forwarder forwarder_tools shovel dds gateway browser rigs record foxglove deploy training)
   add_subdirectory(${dir})
 endforeach()
+
+# The Python tests and tools stay pyflakes-clean (no unused names, no
+# undefined ones): Debian's python3-pyflakes (scripts/install-deps.sh test).
+find_program(FS_PYTHON3_DEBIAN python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(FS_PYTHON3_DEBIAN)
+  add_test(NAME python_pyflakes
+           COMMAND ${FS_PYTHON3_DEBIAN} -m pyflakes ${CMAKE_SOURCE_DIR}/tests
+                   ${CMAKE_SOURCE_DIR}/scripts ${CMAKE_SOURCE_DIR}/clients/python)
+  set_tests_properties(python_pyflakes PROPERTIES LABELS "lint" TIMEOUT 120)
+endif()

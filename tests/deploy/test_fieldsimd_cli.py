@@ -7,7 +7,6 @@ and SIGHUP reloading tokens and the TLS certificate without dropping a
 connected session. Loopback only; no DDS.
 """
 import argparse
-import asyncio
 import json
 import os
 import re

@@ -9,7 +9,6 @@ counters move. A sim host without a gateway serves /metrics and /healthz on
 a port of its own (--metrics-port) and nothing else. Loopback, no DDS.
 """
 import argparse
-import os
 import re
 import signal
 import subprocess

@@ -232,7 +232,7 @@ class RecordOp(unittest.TestCase):
                 os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "config",
                              "cyclonedds.xml"))
             srv = subprocess.Popen([FIELDSIMD, "--domain", dom, "--server-id", server_id,
-                                    "--no-gateway", "--workers", "1"],
+                                    "--no-gateway", "--workers", "1"], cwd=tmp,
                                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
             try:
                 def ctl(*args):

@@ -16,7 +16,6 @@ Usage: test_instructor_ops.py --fieldsimd BIN --model BIN
 """
 import argparse
 import asyncio
-import json
 import os
 import subprocess
 import sys
