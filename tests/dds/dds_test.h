@@ -1,8 +1,9 @@
 /* dds_test.h — helpers for the DDS tests: a private domain id per test
- * process, monotonic time, sleeping, child processes. */
+ * process, monotonic time, sleeping, child processes, glibc's heap count. */
 #ifndef FS_DDS_TEST_H
 #define FS_DDS_TEST_H
 
+#include <malloc.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -34,6 +35,33 @@ static inline void fs_test_sleep(double s)
 {
     struct timespec ts = {(time_t)s, (long)((s - (double)(time_t)s) * 1e9)};
     nanosleep(&ts, NULL);
+}
+
+/* Bytes glibc's allocator has handed out and not got back (mallinfo2):
+ * the witness of the memory-bound tests. AddressSanitizer replaces that
+ * allocator, so under it (FS_UNDER_ASAN) those tests skip, visibly. */
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define FS_UNDER_ASAN 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__)
+#define FS_UNDER_ASAN 1
+#endif
+/* ThreadSanitizer replaces it too (mallinfo2 then counts nothing). */
+#if defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define FS_UNDER_TSAN 1
+#endif
+#endif
+#if defined(__SANITIZE_THREAD__)
+#define FS_UNDER_TSAN 1
+#endif
+
+static inline size_t fs_test_heap_bytes(void)
+{
+    struct mallinfo2 mi = mallinfo2();
+    return mi.uordblks + mi.hblkhd;
 }
 
 /* Start a child that dies with this test process (PR_SET_PDEATHSIG), so a

@@ -9,7 +9,6 @@
  * start-up fill first did, every reuse grew one by 128 bytes, for good.
  * glibc's own count (mallinfo2), so not under AddressSanitizer (its
  * allocator replaces glibc's): skipped there, visibly. */
-#include <malloc.h>
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -23,21 +22,6 @@
 
 #include "dds_server_int.h"
 #include "dds_test.h"
-
-#if defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define FS_UNDER_ASAN 1
-#endif
-#endif
-#if defined(__SANITIZE_ADDRESS__)
-#define FS_UNDER_ASAN 1
-#endif
-
-static size_t heap_bytes(void)
-{
-    struct mallinfo2 mi = mallinfo2();
-    return mi.uordblks + mi.hblkhd;
-}
 
 /* The DDS adapter on a one-worker engine, as fieldsimd builds it: creating
  * it fills the free lists (what the tests measure against). */
@@ -75,9 +59,9 @@ static void test_burst_after_create_costs_no_heap(void **st)
 #endif
     adapter a = adapter_up(77);
     fs_dds_server *s = a.server;
-    size_t before = heap_bytes();
+    size_t before = fs_test_heap_bytes();
     fs_dds_fill_freelists(s->participant); /* the same burst once more */
-    size_t after = heap_bytes();
+    size_t after = fs_test_heap_bytes();
     long grew = (long)after - (long)before;
     print_message("heap before the burst %zu B, after %zu B (%+ld B)\n", before, after, grew);
     /* The burst allocates about 5 MB and frees it; with full free lists all
@@ -147,7 +131,7 @@ static void test_received_samples_reuse_entries_without_growing_them(void **st)
     assert_non_null(held);
     /* Warm the path once (Cyclone's first use may allocate for itself). */
     ddsi_serdata_unref(ddsi_serdata_from_ser_iov(type, SDK_DATA, 1, &iov, size));
-    size_t before = heap_bytes();
+    size_t before = fs_test_heap_bytes();
     /* As many held at once as the list hands out distinct entries for:
      * the burst a busy receive thread sees, here on one thread. */
     for (int i = 0; i < RX_BURST; i++) {
@@ -156,7 +140,7 @@ static void test_received_samples_reuse_entries_without_growing_them(void **st)
     }
     for (int i = 0; i < RX_BURST; i++)
         ddsi_serdata_unref(held[i]);
-    size_t after = heap_bytes();
+    size_t after = fs_test_heap_bytes();
     free(held);
     long grew = (long)after - (long)before;
     /* Entries filled at 128 bytes grow by 128 each: 512 KB for this burst

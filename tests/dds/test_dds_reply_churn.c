@@ -28,7 +28,6 @@
  * across topics, and a Request carries the same client id as its key.) */
 #include "fs_test.h"
 
-#include <malloc.h>
 #include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
@@ -45,26 +44,6 @@
 /* What one departed client id may leave, on average: a quarter of what it
  * used to (568 B of history index, a 256-byte key and its instance). */
 #define LEFT_PER_KEY_MAX 200.0
-
-#if defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define FS_UNDER_ASAN 1
-#endif
-#endif
-#if defined(__SANITIZE_ADDRESS__)
-#define FS_UNDER_ASAN 1
-#endif
-/* ThreadSanitizer replaces glibc's allocator too (mallinfo2 then counts
- * nothing): the clients still run, for the race checks, but the count is
- * not judged. */
-#if defined(__has_feature)
-#if __has_feature(thread_sanitizer)
-#define FS_UNDER_TSAN 1
-#endif
-#endif
-#if defined(__SANITIZE_THREAD__)
-#define FS_UNDER_TSAN 1
-#endif
 
 static fs_engine *g_engine;
 static fs_dds_server *g_server;
@@ -178,19 +157,13 @@ static void one_child(const char *prefix)
     fs_test_sleep(1.5);
 }
 
-static size_t heap_bytes(void)
-{
-    struct mallinfo2 mi = mallinfo2();
-    return mi.uordblks + mi.hblkhd;
-}
-
 static void test_departed_remote_clients_leave_no_reply_history(void **st)
 {
     (void)st;
     one_child("warm");
-    size_t before = heap_bytes();
+    size_t before = fs_test_heap_bytes();
     one_child("churn");
-    double per_key = ((double)heap_bytes() - (double)before) / KEYS;
+    double per_key = ((double)fs_test_heap_bytes() - (double)before) / KEYS;
     printf("heap after %d departed remote client ids: %+.0f B per id (at most %.0f)\n", KEYS,
            per_key, LEFT_PER_KEY_MAX);
 #if defined(FS_UNDER_ASAN) || defined(FS_UNDER_TSAN)
