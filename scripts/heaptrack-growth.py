@@ -5,9 +5,10 @@ heaptrack recording (heaptrack_print reports only the end and the peak).
 usage: scripts/heaptrack-growth.py [--depth N] [--top N] FILE.zst T1_S T2_S [T3_S ...]
 
 Reads heaptrack's interpreted stream (zstdcat), replays + / - events and
-reports, per call stack (N frames, default 6, skipping malloc wrappers),
-the live bytes at each time (seconds since the recording began), largest
-growth from the first time to the last first. With three or more times it
+reports, per call stack (--depth frames, default 6, skipping malloc
+wrappers), the live bytes at each time (seconds since the recording began),
+largest growth from the first time to the last first (the --top stacks,
+default 25). With three or more times it
 says whether a stack grew in every interval ("grows"), which a pool that
 fills once and then holds does not, nor the in-flight noise of a busy
 server. Frames of a library without symbols are printed as the module's
@@ -28,11 +29,12 @@ import argparse
 import collections
 import subprocess
 
-ap = argparse.ArgumentParser()
-ap.add_argument("--depth", type=int, default=6)
-ap.add_argument("--top", type=int, default=25)
-ap.add_argument("file")
-ap.add_argument("times", type=float, nargs="+")
+ap = argparse.ArgumentParser(description="live bytes per allocation site at several times "
+                             "of one heaptrack recording")
+ap.add_argument("--depth", type=int, default=6, help="frames per call stack (default 6)")
+ap.add_argument("--top", type=int, default=25, help="stacks to print, largest growth first (default 25)")
+ap.add_argument("file", help="heaptrack recording (.zst)")
+ap.add_argument("times", type=float, nargs="+", help="times to compare, s since the recording began")
 args = ap.parse_args()
 times = sorted(t * 1000 for t in args.times)
 depth = args.depth
