@@ -117,7 +117,11 @@ LEFT_OUT = {
         "is bit-for-bit deterministic offline under the same commands "
         "(60000 autopilot steps with observe and hold calls interleaved), so "
         "something the engine or gateway gives one twin in its first steps "
-        "differs; not found",
+        "differs; not found. Seen in the full matrix, the three forwarder "
+        "lock-step cases on the same worker at once; run alone it passed 3 "
+        "of 3 runs, and two lock-step shovels commanded and stepped alike "
+        "next to three running forwarders stayed equal over 20 stepping "
+        "requests of 100 steps",
 }
 FULL = os.environ.get("FS_SAFETY_FULL") == "1"
 
