@@ -30,9 +30,11 @@ void fs_fw_params_default(fs_fw_params *p)
     p->variant = FS_FW_8DOF;
     p->base_mode = FS_FW_BASE_EXACT;
     p->control = FS_FW_CTRL_JOYSTICK;
-    /* The thesis's integrator; `held` and `midstep` are faster within the
-     * budgets of docs/models.md F8 (why neither is the default yet: F8). */
-    p->integrator = FS_FW_INTEGRATOR_FULL;
+    /* M and V + G once per step at the predicted mid-step state (hydraulic
+     * mode: M only): ~30 % fewer instructions per 8-dof step than the
+     * thesis's integrator (`full`), within the accuracy budget of
+     * docs/models.md F8; the validation cases that need `full` ask for it. */
+    p->integrator = FS_FW_INTEGRATOR_MIDSTEP;
     p->limits = 1;
     p->tip_load = 0.0;
     p->tree_mass = 0.0;
