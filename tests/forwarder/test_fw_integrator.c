@@ -41,11 +41,16 @@ typedef enum {
 
 static const char *const scenario_name[] = {"joystick", "setpoint", "standard", "hydraulic"};
 
+/* The crane variant the scenarios run (the thesis's 8-dof unless a test
+ * asks for another, see budget_variants). */
+static int g_variant = FS_FW_8DOF;
+
 static fs_fw_params make(scenario sc, fs_fw_integrator in)
 {
     fs_fw_params p;
     char err[256];
     fs_fw_params_default(&p);
+    p.variant = (uint32_t)g_variant;
     p.control = sc == SC_JOYSTICK    ? FS_FW_CTRL_JOYSTICK
                 : sc == SC_HYDRAULIC ? FS_FW_CTRL_HYDRAULIC
                                      : FS_FW_CTRL_SETPOINT;
@@ -230,6 +235,38 @@ static void budget_hydraulic(void **s)
     budgets(SC_HYDRAULIC);
 }
 
+/* The default integrator (midstep) serves every crane variant, so its
+ * budget is checked on the 3-, 5- and 6-dof cranes too, in the joystick
+ * and spool sessions, over 20 s (the 8-dof runs above take 60 s), against
+ * the same stated bounds as the 8-dof crane: BUDGET_MIDSTEP_RAD in joystick
+ * mode, BUDGET_HYD_RAD in hydraulic mode (where midstep holds M only, as
+ * held), BUDGET_M for lengths. When this was written the largest was the
+ * 5-dof crane's passive pendulum in the joystick session, 5.1e-7 rad. */
+static void variant_budget(int variant, scenario sc)
+{
+    g_variant = variant;
+    const fs_fw_integrator fast = FS_FW_INTEGRATOR_MIDSTEP;
+    difference d;
+    compare(sc, &fast, 1, 20.0, DT, 0, &d, NULL);
+    g_variant = FS_FW_8DOF;
+    print_message(
+        "%d-dof %-9s midstep vs full over 20 s: %.3g rad, %.3g m (grapple moved %.2f m)\n", variant,
+        scenario_name[sc], d.dq, d.dx, d.moved);
+    assert_true(d.moved > 0.5); /* the session really moved the crane */
+    assert_true(d.dq < (sc == SC_HYDRAULIC ? BUDGET_HYD_RAD : BUDGET_MIDSTEP_RAD));
+    assert_true(d.dx < BUDGET_M);
+}
+
+static void budget_variants(void **s)
+{
+    (void)s;
+    static const int variants[] = {FS_FW_3DOF, FS_FW_5DOF, FS_FW_6DOF};
+    for (int v = 0; v < 3; v++) {
+        variant_budget(variants[v], SC_JOYSTICK);
+        variant_budget(variants[v], SC_HYDRAULIC);
+    }
+}
+
 /* The mid-step prediction keeps the method second order (fw_model.c,
  * hold_rigid_terms): halving h must cut the difference from `full` (whose
  * own error is O(h⁴), far below) by about 2² = 4. Predicting the
@@ -256,6 +293,7 @@ int main(void)
         cmocka_unit_test(budget_standard_trajectory),
         cmocka_unit_test(budget_hydraulic),
         cmocka_unit_test(midstep_second_order),
+        cmocka_unit_test(budget_variants),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
