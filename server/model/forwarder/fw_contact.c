@@ -156,9 +156,6 @@ wheel_geometry(const fs_fw_params *p, const fs_fw_frames *f, wheel_geom *g)
 }
 
 static const double WHEEL_SX[4] = {1, -1, -1, 1}, WHEEL_SY[4] = {1, 1, -1, -1};
-/* The bogies' warp pattern (fw_contact.h): FL and RR move down by w, RL and
- * FR up by w. */
-static const double WHEEL_SW[4] = {1, -1, 1, -1};
 
 static void wheel_point(const wheel_geom *g, const fs_fw_frames *f, int i, double P[3], double V[3])
 {
@@ -176,9 +173,9 @@ static double warp_balance(const double pen0[4], const double c[4], double w)
 {
     double g = 0.0;
     for (int i = 0; i < 4; i++) {
-        const double d = pen0[i] + WHEEL_SW[i] * c[i] * w;
+        const double d = pen0[i] + fs_fw_wheel_warp_sign(i) * c[i] * w;
         if (d > 0.0)
-            g += WHEEL_SW[i] * c[i] * d;
+            g += fs_fw_wheel_warp_sign(i) * c[i] * d;
     }
     return g;
 }
@@ -195,16 +192,16 @@ static inline double warp_root(const double pen0[4], const double c[4])
      * four-wheel (linear) balance — then that is the root. */
     double num = 0.0, den = 0.0;
     for (int i = 0; i < 4; i++)
-        num += WHEEL_SW[i] * c[i] * pen0[i], den += c[i] * c[i];
+        num += fs_fw_wheel_warp_sign(i) * c[i] * pen0[i], den += c[i] * c[i];
     const double w4 = -num / den;
     int all = 1;
     for (int i = 0; i < 4; i++)
-        all &= pen0[i] + WHEEL_SW[i] * c[i] * w4 > 0.0;
+        all &= pen0[i] + fs_fw_wheel_warp_sign(i) * c[i] * w4 > 0.0;
     if (all)
         return w4;
     double bp[4];
     for (int i = 0; i < 4; i++) {
-        double v = -WHEEL_SW[i] * pen0[i] / c[i];
+        double v = -fs_fw_wheel_warp_sign(i) * pen0[i] / c[i];
         int j = i;
         for (; j > 0 && bp[j - 1] > v; j--)
             bp[j] = bp[j - 1];
@@ -223,7 +220,7 @@ static inline double warp_root(const double pen0[4], const double c[4])
         const int e = k == 0 ? 0 : 3;
         double slope = 0.0;
         for (int i = 0; i < 4; i++)
-            if (WHEEL_SW[i] == sign)
+            if (fs_fw_wheel_warp_sign(i) == sign)
                 slope += c[i] * c[i];
         if (!(g[e] == 0.0))
             return bp[e] - g[e] / slope;
@@ -260,13 +257,6 @@ typedef struct wheel_set {
     int at_stop;
 } wheel_set;
 
-/* fmax(x, lo) for a number lo, NaN x included (both give lo), without
- * libm's out-of-line call. */
-static inline double at_least(double x, double lo)
-{
-    return x > lo ? x : lo;
-}
-
 double fs_fw_bogie_warp_max(const fs_fw_params *p)
 {
     return fabs(p->wheel_xy[0][0]) * sin(p->bogie_phi_max);
@@ -288,7 +278,7 @@ static void wheels_at(const fs_fw_params *p, const fs_fw_frames *f, wheel_set *w
          * below only through the rates again. So this is the general path's
          * bits for every finite frame (a non-finite one fails the step,
          * which is undone either way); test_fw_exact compares the two. */
-        const double h = -p->ground_depth, cz = at_least(ch[2], 1e-6);
+        const double h = -p->ground_depth, cz = fs_fw_at_least(ch[2], 1e-6);
         for (int i = 0; i < FS_FW_NWHEELS; i++) {
             double V[3];
             wheel_point(&g, f, i, ws->P[i], V);
@@ -305,7 +295,7 @@ static void wheels_at(const fs_fw_params *p, const fs_fw_frames *f, wheel_set *w
             ws->rate[i] = gx[i] * V[0] + gy[i] * V[1] - V[2];
             /* ∂δ_i/∂w / s_i: moving the point by −s_i w ĉ (the ground taken
              * as its tangent plane there: exact on planes and flat patches) */
-            c[i] = at_least(ch[2] - gx[i] * ch[0] - gy[i] * ch[1], 1e-6);
+            c[i] = fs_fw_at_least(ch[2] - gx[i] * ch[0] - gy[i] * ch[1], 1e-6);
         }
     }
     ws->warp = ws->warp_rate = 0.0;
@@ -313,17 +303,13 @@ static void wheels_at(const fs_fw_params *p, const fs_fw_frames *f, wheel_set *w
     if (!p->bogies)
         return;
     const double wmax = p->finalized ? p->bogie_warp_max : fs_fw_bogie_warp_max(p);
-    double w = warp_root(ws->pen, c);
-    if (w > wmax || w < -wmax) {
-        w = w > 0.0 ? wmax : -wmax;
-        ws->at_stop = 1;
-    }
+    const double w = fs_fw_bogie_warp_stop(warp_root(ws->pen, c), wmax, &ws->at_stop);
     /* The warp's rate: the damper forces balanced like the springs' over
      * the wheels in contact (zero at a stop). */
     double num = 0.0, den = 0.0;
     fs_v3_cross(wc, f->w[0], ch);
     for (int i = 0; i < FS_FW_NWHEELS; i++) {
-        const double s = WHEEL_SW[i];
+        const double s = fs_fw_wheel_warp_sign(i);
         for (int r = 0; r < 3; r++)
             ws->P[i][r] -= s * w * ch[r];
         /* the moved point's velocity adds −s w (ω × ĉ) */
@@ -334,7 +320,7 @@ static void wheels_at(const fs_fw_params *p, const fs_fw_frames *f, wheel_set *w
     }
     const double wd = ws->at_stop || !(den > 0.0) ? 0.0 : -num / den;
     for (int i = 0; i < FS_FW_NWHEELS; i++)
-        ws->rate[i] += WHEEL_SW[i] * c[i] * wd;
+        ws->rate[i] += fs_fw_wheel_warp_sign(i) * c[i] * wd;
     ws->warp = w, ws->warp_rate = wd;
 }
 
@@ -405,11 +391,7 @@ void fs_fw_contact_forces(const fs_fw_params *p, const fs_fw_mech *m, const fs_f
         wheels_at(p, f, &ws);
         for (int i = 0; i < FS_FW_NWHEELS; i++) {
             const double *P = ws.P[i];
-            double F = 0.0;
-            if (ws.pen[i] > 0.0) {
-                F = p->wheel_k * ws.pen[i] + p->wheel_b * ws.rate[i];
-                F = F > 0.0 ? F : 0.0;
-            }
+            const double F = fs_fw_wheel_force(p, ws.pen[i], ws.rate[i]);
             if (F > 0.0) {
                 /* Vertical force at P: T_z += F, moment (P − o0) × F ẑ. */
                 const double rx = P[0] - f->o[0][0], ry = P[1] - f->o[0][1];

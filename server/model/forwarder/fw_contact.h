@@ -128,6 +128,31 @@ static inline double fs_fw_wheel_warp_sign(int i)
     return (i & 1) ? -1.0 : 1.0;
 }
 
+/* fmax(x, lo) for a number lo, NaN x included (both give lo), without
+ * libm's out-of-line call. */
+static inline double fs_fw_at_least(double x, double lo)
+{
+    return x > lo ? x : lo;
+}
+
+/* The warp w held at the bogies' stops ±wmax [m]; *at_stop: 1 if it was. */
+static inline double fs_fw_bogie_warp_stop(double w, double wmax, int *at_stop)
+{
+    *at_stop = w > wmax || w < -wmax;
+    return *at_stop ? (w > 0.0 ? wmax : -wmax) : w;
+}
+
+/* A wheel's tire force [N] along the base z axis at deflection pen [m] and
+ * its rate [m/s]: the spring-damper k δ + b δ̇ while in contact (δ > 0),
+ * never pulling (Bogies, above). */
+static inline double fs_fw_wheel_force(const fs_fw_params *p, double pen, double rate)
+{
+    if (!(pen > 0.0))
+        return 0.0;
+    const double F = p->wheel_k * pen + p->wheel_b * rate;
+    return F > 0.0 ? F : 0.0;
+}
+
 /* The warp w where the bogies' pivot moments balance (above, Bogies), for
  * the deflections pen0 at w = 0 and c_i = ∂δ_i/∂w / s_i, exactly (the
  * balance is piecewise linear in w); before the stop is applied. */

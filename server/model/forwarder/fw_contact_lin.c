@@ -28,11 +28,6 @@ static void base_columns(const fs_fw_frames *f, const double r0[3], double jp[3]
     fs_v3_copy(jv[2], jp[2]);
 }
 
-static inline double at_least(double x, double lo)
-{
-    return x > lo ? x : lo;
-}
-
 static void linearise_wheels(const fs_fw_params *p, const fs_fw_frames *f, fs_fw_contact_lin *l)
 {
     double P[FS_FW_NWHEELS][3];
@@ -57,7 +52,7 @@ static void linearise_wheels(const fs_fw_params *p, const fs_fw_frames *f, fs_fw
             l->dpen[i][j] = fs_v3_dot(g, jp[j]);
             l->vpen[i][j] = fs_v3_dot(g, jv[j]);
         }
-        l->c[i] = at_least(ch[2] - gx * ch[0] - gy * ch[1], 1e-6);
+        l->c[i] = fs_fw_at_least(ch[2] - gx * ch[0] - gy * ch[1], 1e-6);
         l->wrate[i][0] = fs_v3_dot(g, wx);
         l->wrate[i][1] = fs_v3_dot(g, wy);
         /* A vertical force F at the point: T_z += F, T_roll += F (r_y a_x −
@@ -92,11 +87,7 @@ static void wheel_forces(const fs_fw_params *p, const fs_fw_contact_lin *l, cons
         rate[i] = l->vpen[i][0] * qd[0] + l->vpen[i][1] * qd[1] + l->vpen[i][2] * qd[2];
     }
     if (l->bogies) {
-        w = fs_fw_bogie_warp_root(pen, l->c);
-        if (w > l->wmax || w < -l->wmax) {
-            w = w > 0.0 ? l->wmax : -l->wmax;
-            at_stop = 1;
-        }
+        w = fs_fw_bogie_warp_stop(fs_fw_bogie_warp_root(pen, l->c), l->wmax, &at_stop);
         double num = 0.0, den = 0.0;
         for (int i = 0; i < FS_FW_NWHEELS; i++) {
             const double s = fs_fw_wheel_warp_sign(i);
@@ -113,11 +104,7 @@ static void wheel_forces(const fs_fw_params *p, const fs_fw_contact_lin *l, cons
     if (out)
         out->bogie_warp = w, out->bogie_stop = at_stop;
     for (int i = 0; i < FS_FW_NWHEELS; i++) {
-        double F = 0.0;
-        if (pen[i] > 0.0) {
-            F = p->wheel_k * pen[i] + p->wheel_b * rate[i];
-            F = F > 0.0 ? F : 0.0;
-        }
+        const double F = fs_fw_wheel_force(p, pen[i], rate[i]);
         if (out)
             out->wheel_load[i] = F, out->wheel_pen[i] = pen[i];
         if (!(F > 0.0))
