@@ -34,9 +34,8 @@
 
 #include "dds_client.h"
 #include "dds_qos.h"
-#include "dds_server.h"
+#include "dds_server_test.h"
 #include "dds_test.h"
-#include "engine.h"
 
 #define SERVER_ID 9u
 #define TIMEOUT   20.0
@@ -54,27 +53,13 @@ static int setup(void **st)
 {
     (void)st;
     g_domain = fs_test_domain();
-    char err[256];
-    fs_engine_config ec;
-    fs_engine_config_default(&ec);
-    ec.n_workers = 1;
-    g_engine = fs_engine_create(&ec, err, sizeof err);
-    if (!g_engine || fs_engine_start(g_engine) != FS_OK)
-        return -1;
-    fs_dds_server_config dc = {g_domain, SERVER_ID, 1, 0.2, 0.001, 1.0, 50.0};
-    g_server = fs_dds_server_create(g_engine, &dc, err, sizeof err);
-    if (!g_server || fs_dds_server_start(g_server, err, sizeof err)) {
-        fprintf(stderr, "server: %s\n", err);
-        return -1;
-    }
-    return 0;
+    return fs_test_dds_up(g_domain, SERVER_ID, 1, &g_engine, &g_server);
 }
 
 static int teardown(void **st)
 {
     (void)st;
-    fs_dds_server_destroy(g_server);
-    fs_engine_destroy(g_engine);
+    fs_test_dds_down(g_engine, g_server);
     return 0;
 }
 

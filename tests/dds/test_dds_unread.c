@@ -13,7 +13,7 @@
 
 #include "catalog.h"
 #include "dds_client.h"
-#include "dds_server.h"
+#include "dds_server_test.h"
 #include "dds_test.h"
 #include "engine.h"
 
@@ -30,16 +30,9 @@ static void test_states_written_only_with_a_reader(void **st)
     (void)st;
     int domain = fs_test_domain();
     char err[256];
-    fs_engine_config ec;
-    fs_engine_config_default(&ec);
-    ec.n_workers = 1;
-    fs_engine *engine = fs_engine_create(&ec, err, sizeof err);
-    assert_non_null(engine);
-    assert_int_equal(fs_engine_start(engine), FS_OK);
-    fs_dds_server_config dc = {domain, SERVER_ID, 1, 0.2, 0.001, 1.0, 50.0};
-    fs_dds_server *server = fs_dds_server_create(engine, &dc, err, sizeof err);
-    assert_non_null(server);
-    assert_int_equal(fs_dds_server_start(server, err, sizeof err), 0);
+    fs_engine *engine;
+    fs_dds_server *server;
+    assert_int_equal(fs_test_dds_up(domain, SERVER_ID, 1, &engine, &server), 0);
     /* The gateway's client as fieldsimd makes it: requests, no own states. */
     fs_dds_client *own =
         fs_dds_client_create_skipping(domain, "gateway-own", SERVER_ID, err, sizeof err);
@@ -86,8 +79,7 @@ static void test_states_written_only_with_a_reader(void **st)
 
     assert_int_equal(fs_dds_simple(own, fieldsim_OP_DESTROY, inst, TIMEOUT, &r), 0);
     fs_dds_client_destroy(own);
-    fs_dds_server_destroy(server);
-    fs_engine_destroy(engine);
+    fs_test_dds_down(engine, server);
 }
 
 int main(void)
