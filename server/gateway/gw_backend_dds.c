@@ -288,6 +288,14 @@ static int create(void *impl, const fs_model *model, const json_t *params, const
     if (rc != 0 || r.status != fieldsim_STATUS_OK)
         return reply_fail(err, &r, rc != 0 ? -1 : 0) ? -1 : gw_fail(err, GW_E_BACKEND, "create");
     *id_out = id;
+    /* The server answers before it writes the instance's InstanceInfo (its
+     * directory goes out on its own thread, within event_coalesce), and the
+     * two arrive on different topics. A client that has the id may list,
+     * watch or lease the instance at once, and those read the directory: so
+     * the create is answered when the entry is here. Past the timeout the
+     * create still succeeded (its server said so); a late entry then shows
+     * up on the next tick. */
+    (void)fs_dds_wait_instance(b->c, id, true, GW_DDS_TIMEOUT_S, NULL);
     if (o->engine.start_paused)
         fs_dds_simple(b->c, fieldsim_OP_PAUSE, id, GW_DDS_TIMEOUT_S, &r);
     if (o->engine.lockstep) {

@@ -88,6 +88,30 @@ class GatewayOnly(unittest.IsolatedAsyncioTestCase):
         await c.ok("destroy", instance=iid)
         await c.close()
 
+    async def test_instance_usable_as_soon_as_created(self):
+        """A remote create is answered by its server before its directory
+        entry (InstanceInfo) is written, and the two travel on different
+        topics. A client that got the instance's id must be able to use it at
+        once: list it, subscribe to it, take its lease. Ten creates, each
+        followed at once by those requests, with no polling in between."""
+        c = await Client.connect(self.host)
+        await self.poll(c, "list_servers", lambda r: len(r["servers"]) == 1, "the server")
+        made = []
+        try:
+            for _ in range(10):
+                iid = (await c.ok("create", model="forwarder",
+                                  params={"control": "joystick"}))["instance"]
+                made.append(iid)
+                listed = [i["id"] for i in (await c.ok("list_instances"))["instances"]]
+                self.assertIn(iid, listed, "the instance its create named is not listed")
+                await c.ok("subscribe", instance=iid, rate_hz=50, fields=["q"])
+                await c.ok("take_control", instance=iid)
+                await c.ok("release_control", instance=iid)  # a session holds at most 8
+        finally:
+            for iid in made:
+                await c.req("destroy", instance=iid)
+            await c.close()
+
     async def test_remote_lease_starts_from_the_live_hold(self):
         """Operator A uses the reset event and raises the boom of a remote
         set-point forwarder, then releases it: its server holds it, and the
