@@ -33,9 +33,14 @@ class GatewayOnly(unittest.IsolatedAsyncioTestCase):
         dom = str(100 + os.getpid() % 100)
         cls.server = subprocess.Popen([FIELDSIMD, "--domain", dom, "--no-gateway", "--workers", "1"],
                                       env=env, stdin=subprocess.DEVNULL, stderr=subprocess.PIPE)
-        cls.gw = subprocess.Popen([FIELDSIMD, "--domain", dom, "--gateway-only", "--port", "0"],
-                                  env=env, stdin=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                                  cwd=SRC)
+        try:
+            cls.gw = subprocess.Popen([FIELDSIMD, "--domain", dom, "--gateway-only", "--port", "0"],
+                                      env=env, stdin=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                      cwd=SRC)
+        except OSError:
+            cls.gw = cls.server  # tearDownClass stops the server, which would outlive us
+            cls.tearDownClass()
+            raise
         cls.port = gateway_port(cls.gw)
         if cls.port is None:
             cls.tearDownClass()
@@ -472,6 +477,6 @@ if __name__ == "__main__":
     ap.add_argument("--fieldsimd", required=True)
     ap.add_argument("--host", required=True)
     args, rest = ap.parse_known_args()
-    FIELDSIMD = args.fieldsimd
-    HOST_BIN = args.host
+    FIELDSIMD = os.path.abspath(args.fieldsimd)  # the gateway runs in SRC
+    HOST_BIN = os.path.abspath(args.host)
     unittest.main(argv=[sys.argv[0]] + rest, verbosity=2)
