@@ -17,6 +17,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/prctl.h>
 #include <time.h>
 
 /* Sleeps longer than this, or while some instance waits for a request, use
@@ -32,6 +33,12 @@
  * late by the whole tick's work plus the host's wake-up delay; with it, the
  * sim runs at most this far ahead of the wall clock. [P] */
 #define LEAD_MAX_NS 200000
+/* Timer slack of a worker thread, ns. Linux lets a normal (SCHED_OTHER)
+ * thread's timed sleeps end up to its slack late (50 us by default, to batch
+ * wake-ups); a worker's sleep ends at a deadline, so any slack is lateness.
+ * 1 is the least (0 would restore the default). SCHED_FIFO threads have no
+ * slack either way. */
+#define WORKER_TIMER_SLACK_NS 1
 /* Smoothing of the per-instance step cost. [P] */
 #define COST_EWMA 0.05
 
@@ -577,6 +584,7 @@ static void *worker_main(void *arg)
 {
     fs_worker *w = arg;
     tl_engine = w->e;
+    (void)prctl(PR_SET_TIMERSLACK, WORKER_TIMER_SLACK_NS, 0, 0, 0); /* best effort */
     int64_t now = fs_engine_now_ns();
     for (unsigned i = 0; i < w->n; i++)
         fs_instance_rebase(w->list[i], now);

@@ -6,10 +6,11 @@ target_include_directories(fs_toy_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 fs_unit_test(test_engine_mailbox test_engine_mailbox.c LIBS fs_engine LABELS unit)
 target_include_directories(test_engine_mailbox PRIVATE ${CMAKE_SOURCE_DIR}/server/engine)
-foreach(t time commands lifecycle overload layout publish)
+foreach(t time commands lifecycle overload layout publish threads)
   fs_unit_test(test_engine_${t} test_engine_${t}.c LIBS fs_engine fs_toy_model LABELS unit threaded)
 endforeach()
 target_include_directories(test_engine_publish PRIVATE ${CMAKE_SOURCE_DIR}/server/engine)
+target_include_directories(test_engine_threads PRIVATE ${CMAKE_SOURCE_DIR}/server/engine)
 
 # fieldsim-bench-engine: capacity at 1 kHz, memory per instance, idle CPU.
 # A benchmark, not a test (not registered with ctest): the toy model, the

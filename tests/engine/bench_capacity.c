@@ -23,8 +23,9 @@
  * of that step, ROUNDS times (the engine's share of a lock-step controller's
  * cycle, without any transport), beside the capacity load if --instances.
  *
- * Each point also runs a bare 1 kHz probe thread (same scheduling class) and
- * prints how often the host alone makes it more than 1 ms late; --net judges
+ * Each point also runs a bare 1 kHz probe thread (same scheduling class and
+ * timer slack) and prints how often the host alone makes it more than 1 ms
+ * late; --net judges
  * the engine's late steps beyond that floor instead of absolutely.
  * --record HZ: also record every instance into one MCAP file (states at HZ
  * of sim time, 0 = every step; server/record) during the run, and print its
@@ -49,6 +50,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/prctl.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -56,7 +58,6 @@
 #include "recorder.h"
 #ifdef FS_BENCH_DDS
 #include <signal.h>
-#include <sys/prctl.h>
 #include <sys/wait.h>
 
 #include "dds_client.h"
@@ -298,6 +299,9 @@ typedef struct probe {
 static void *probe_main(void *arg)
 {
     probe *p = arg;
+    /* The workers' timer slack (worker.c): the floor is what the host
+     * imposes on a thread that sleeps like them. */
+    (void)prctl(PR_SET_TIMERSLACK, 1, 0, 0, 0);
     int64_t due = fs_engine_now_ns() + 1000000;
     while (!atomic_load(&p->stop)) {
         struct timespec ts = {due / 1000000000, due % 1000000000};
