@@ -2,7 +2,8 @@
  * (docs/models.md F8): the same scenario stepped with the full integrator
  * (M, its factor and the bias V + G at every stage) and with a fast one —
  * `held` (M once per step at the predicted mid-step pose), `midstep` (M
- * and V + G once per step at the predicted mid-step state) or `linear`
+ * and V + G once per step at the predicted mid-step state; in hydraulic
+ * mode M held and V + G at three of the four RK4 stages) or `linear`
  * (midstep, and the wheel contacts linearised about the mid-step pose,
  * fw_contact_lin.h; its budget is midstep's) — must agree
  * within a stated bound over 60 s, in each control mode and on the standard
@@ -200,9 +201,7 @@ static void budgets(scenario sc)
     compare(sc, fast, NFAST, SECONDS, DT, 1, d, end);
     if (sc == SC_HYDRAULIC) {
         check(sc, FS_FW_INTEGRATOR_HELD, &d[0], BUDGET_HYD_RAD);
-        /* In hydraulic mode `midstep` holds M only (fw_model.c,
-         * hold_rigid_terms): it steps bit for bit as `held`. */
-        assert_memory_equal(&end[0], &end[1], sizeof end[0]);
+        check(sc, FS_FW_INTEGRATOR_MIDSTEP, &d[1], BUDGET_HYD_RAD);
         check(sc, FS_FW_INTEGRATOR_LINEAR, &d[2], BUDGET_HYD_RAD);
         return;
     }
@@ -239,9 +238,10 @@ static void budget_hydraulic(void **s)
  * budget is checked on the 3-, 5- and 6-dof cranes too, in the joystick
  * and spool sessions, over 20 s (the 8-dof runs above take 60 s), against
  * the same stated bounds as the 8-dof crane: BUDGET_MIDSTEP_RAD in joystick
- * mode, BUDGET_HYD_RAD in hydraulic mode (where midstep holds M only, as
- * held), BUDGET_M for lengths. When this was written the largest was the
- * 5-dof crane's passive pendulum in the joystick session, 5.1e-7 rad. */
+ * mode, BUDGET_HYD_RAD in hydraulic mode (where midstep holds M and takes
+ * the bias of three of the four RK4 stages), BUDGET_M for lengths. When
+ * this was written the largest were the 5-dof crane's passive pendulum,
+ * 5.1e-7 rad in the joystick session and 2.2e-6 rad in the spool session. */
 static void variant_budget(int variant, scenario sc)
 {
     g_variant = variant;
@@ -285,6 +285,27 @@ static void midstep_second_order(void **s)
     assert_true(d1.dq / d2.dq > 3.0 && d1.dq / d2.dq < 6.0);
 }
 
+/* The same in hydraulic mode, where midstep holds M and takes the bias of
+ * the first three RK4 stages, extrapolating the fourth's (fw_model.c,
+ * hyd_stage_bias): each held or extrapolated term is within O(h²) of its
+ * stage's own, so halving h must again cut the difference from `full` by
+ * about 4. A zeroth-order stand-in for the fourth stage's bias (the third
+ * stage's, say) would leave an O(h) error and a ratio near 2. Over the
+ * first 10 s of the spool session at h = 1 ms and 0.5 ms (RK4 on the oil
+ * columns is stable only below ~2 ms: docs/models.md, Integration). */
+static void hydraulic_second_order(void **s)
+{
+    (void)s;
+    const fs_fw_integrator fast = FS_FW_INTEGRATOR_MIDSTEP;
+    difference d1, d2;
+    compare(SC_HYDRAULIC, &fast, 1, 10.0, 1e-3, 0, &d1, NULL);
+    compare(SC_HYDRAULIC, &fast, 1, 10.0, 5e-4, 0, &d2, NULL);
+    print_message(
+        "midstep vs full, 10 s spool session: h = 1 ms %.3g rad, 0.5 ms %.3g rad (ratio %.2f)\n",
+        d1.dq, d2.dq, d1.dq / d2.dq);
+    assert_true(d1.dq / d2.dq > 3.0 && d1.dq / d2.dq < 6.0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -293,6 +314,7 @@ int main(void)
         cmocka_unit_test(budget_standard_trajectory),
         cmocka_unit_test(budget_hydraulic),
         cmocka_unit_test(midstep_second_order),
+        cmocka_unit_test(hydraulic_second_order),
         cmocka_unit_test(budget_variants),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -131,6 +131,16 @@ int fs_fw_eval_hold_bias(const fs_fw_mech *m, fs_fw_eval_cache *c, const double 
 int fs_fw_forward_dynamics_cached(const fs_fw_mech *m, fs_fw_eval_cache *c, const double *q,
                                   const double *qd, const double *T, double *qdd);
 
+/* The bias V + G (with joint friction) at (q, q̇), h (n entries), with the
+ * kinematics of a cache that holds q (fs_fw_eval_at(m, c, q) returned
+ * non-NULL): the same numbers as fs_fw_forward_dynamics_cached's bias. */
+void fs_fw_eval_bias(const fs_fw_mech *m, const fs_fw_eval_cache *c, const double *qd, double *h);
+
+/* q̈ = M⁻¹ (T − h) with the factor a cache holds (valid >= 1) and a given
+ * bias h (n entries). */
+void fs_fw_forward_dynamics_bias(const fs_fw_mech *m, const fs_fw_eval_cache *c, const double *T,
+                                 const double *h, double *qdd);
+
 /* q̈ = M⁻¹ (T − h) with M's factor and the bias h of a cache that holds
  * both (valid = 3, fs_fw_eval_hold_bias): no kinematics at the stage's
  * configuration. */

@@ -687,14 +687,25 @@ int fs_fw_forward_dynamics_cached(const fs_fw_mech *m, fs_fw_eval_cache *c, cons
     return 0;
 }
 
-void fs_fw_forward_dynamics_held(const fs_fw_mech *m, const fs_fw_eval_cache *c, const double *T,
-                                 double *qdd)
+void fs_fw_eval_bias(const fs_fw_mech *m, const fs_fw_eval_cache *c, const double *qd, double *h)
+{
+    bias(m, &c->kin, qd, h);
+}
+
+void fs_fw_forward_dynamics_bias(const fs_fw_mech *m, const fs_fw_eval_cache *c, const double *T,
+                                 const double *h, double *qdd)
 {
     const int n = m->n;
     double b[FS_FW_NMAX];
     for (int i = 0; i < n; i++)
-        b[i] = T[i] - c->hb[i];
+        b[i] = T[i] - h[i];
     chol_solve(n, c->L, c->inv, b, qdd);
+}
+
+void fs_fw_forward_dynamics_held(const fs_fw_mech *m, const fs_fw_eval_cache *c, const double *T,
+                                 double *qdd)
+{
+    fs_fw_forward_dynamics_bias(m, c, T, c->hb, qdd);
 }
 
 int fs_fw_forward_dynamics(const fs_fw_mech *m, const double *q, const double *qd, const double *T,

@@ -210,6 +210,12 @@ typedef struct step_ctx {
     double qdd[FS_FW_NMAX]; /* q̈ of the latest stage (the last one's is kept: fs_fw_state.qdd) */
     fs_fw_eval_cache cache;
     fs_fw_contact_lin lin; /* linear: the contacts about the mid-step pose */
+    /* Hydraulic mode, midstep and linear: the bias V + G of the first three
+     * RK4 stages (hb), the fourth's extrapolated from them (hyd_stage_bias);
+     * stage counts the stages of the current RK4 step. */
+    int stage_bias;
+    int stage;
+    double hb[3][FS_FW_NMAX];
 } step_ctx;
 
 /* Ground generalized forces at (q, q̇) into T (n rows, overwritten): lumped
@@ -314,6 +320,32 @@ static void hyd_forces(const step_ctx *c, const double *y, const fs_fw_kin *kin,
         T[nb + i] += u[i]; /* on top of the tool contact's share */
 }
 
+/* Hydraulic mode's bias V + G over one RK4 step (midstep and linear), from
+ * three evaluations at the stages' own states instead of four: stage 1 at
+ * the step's start y, stages 2 and 3 at their mid-step estimates y + (h/2)
+ * k1 and y + (h/2) k2; stage 4, at the step's end, takes the linear
+ * extrapolation h2 + h3 − h1 (twice the mean mid-step bias less the
+ * start's), within O(h²) of its own bias, which keeps the method second
+ * order like the held M. The velocities are the stages' own: a prediction
+ * from the step before cannot follow the oil columns (docs/models.md F8).
+ * M is held (hold_rigid_terms); qd: the stage's q̇. */
+static void hyd_stage_bias(step_ctx *c, const double *qd, const double *T, double *qdd)
+{
+    const int n = c->p->n;
+    double h4[FS_FW_NMAX];
+    const double *h = h4;
+    if (c->stage < 3) {
+        double *hs = c->hb[c->stage];
+        fs_fw_eval_bias(c->m, &c->cache, qd, hs);
+        h = hs;
+    } else {
+        for (int i = 0; i < n; i++)
+            h4[i] = (c->hb[1][i] + c->hb[2][i]) - c->hb[0][i];
+    }
+    c->stage++;
+    fs_fw_forward_dynamics_bias(c->m, &c->cache, T, h, qdd);
+}
+
 static void hyd_deriv(void *vctx, double t, const double *y, double *yd)
 {
     (void)t;
@@ -327,7 +359,9 @@ static void hyd_deriv(void *vctx, double t, const double *y, double *yd)
     for (int i = 0; i < n; i++)
         yd[i] = y[n + i];
     hyd_forces(c, y, kin, &k, T);
-    if (!kin || fs_fw_forward_dynamics_cached(c->m, &c->cache, y, y + n, T, yd + n) != 0) {
+    if (kin && c->stage_bias) {
+        hyd_stage_bias(c, y + n, T, yd + n);
+    } else if (!kin || fs_fw_forward_dynamics_cached(c->m, &c->cache, y, y + n, T, yd + n) != 0) {
         c->fault = 1;
         for (int i = 0; i < n; i++)
             yd[n + i] = 0.0;
@@ -480,7 +514,8 @@ static void end_of_step(step_ctx *c, fs_fw_state *s, double dt)
  *   held: M and its factor at the predicted mid-step pose q + (h/2) q̇;
  *   midstep: M, its factor and the bias V + G at the predicted mid-step
  *     state q + (h/2) q̇ + (h²/8) q̈, q̇ + (h/2) q̈ — in set-point, joystick
- *     and torque mode; in hydraulic mode as held (below).
+ *     and torque mode; in hydraulic mode M as held and the bias from three
+ *     of the four stages (below, hyd_stage_bias).
  * Holding a smooth term at the mid-step is the midpoint rule for it: RK4's
  * and RKN's stage weights are symmetric about the mid-step, so its linear
  * drift within the step cancels and the error is second order in h, not
@@ -492,8 +527,10 @@ static void end_of_step(step_ctx *c, fs_fw_state *s, double dt)
  * Hydraulic mode holds M only: there the oil columns and the pistons' end
  * stops change the joint velocities within a step faster than any
  * prediction from the step's start follows, and a held V missed the budget
- * by more than ten times (docs/models.md F8). A failed factor marks the
- * step's fault, as a failed stage does. */
+ * by more than ten times (docs/models.md F8); midstep and linear take the
+ * bias at the stages' own velocities instead, three times a step
+ * (hyd_stage_bias). A failed factor marks the step's fault, as a failed
+ * stage does. */
 static void hold_rigid_terms(step_ctx *c, const double *q, const double *qd, const double *qdd,
                              double h)
 {
@@ -506,6 +543,8 @@ static void hold_rigid_terms(step_ctx *c, const double *q, const double *qd, con
         for (int i = 0; i < p->n; i++)
             qm[i] = q[i] + 0.5 * h * qd[i];
         rc = fs_fw_eval_hold(c->m, &c->cache, qm);
+        c->stage_bias =
+            p->control == FS_FW_CTRL_HYDRAULIC && p->integrator != FS_FW_INTEGRATOR_HELD;
     } else {
         for (int i = 0; i < p->n; i++) {
             qm[i] = q[i] + 0.5 * h * qd[i] + 0.125 * h * h * qdd[i];
@@ -562,6 +601,7 @@ void fs_fw_step(const fs_fw_params *p, fs_fw_state *s, const fs_fw_command *cmd,
      * (kinematics and factor), of which only `valid` needs a value. */
     step_ctx c;
     c.p = p, c.m = m, c.s = s, c.fault = 0, c.cache.valid = 0, c.linear = 0;
+    c.stage_bias = 0, c.stage = 0;
     c.faulted = fs_fw_faults_any(&s->faults);
     memcpy(c.qdd, s->qdd, sizeof c.qdd);
     double qs_before[3] = {s->qs[0], s->qs[1], s->qs[2]};
@@ -628,6 +668,7 @@ void fs_fw_step(const fs_fw_params *p, fs_fw_state *s, const fs_fw_command *cmd,
         const double h = dt / nsub;
         for (int k = 0; k < nsub; k++) {
             hold_rigid_terms(&c, y, y + n, c.qdd, h);
+            c.stage = 0;
             fs_rk4_step(hyd_deriv, &c, 2 * n + 9, s->t + k * h, h, y);
         }
         memcpy(s->q, y, sizeof(double) * (size_t)n);

@@ -49,9 +49,11 @@ typedef enum {
                                      second order, within the budget of docs/models.md F8 */
     FS_FW_INTEGRATOR_MIDSTEP = 2, /* M, its factor and the bias V + G once per step at the
                                      predicted mid-step state, the stiff terms (contacts,
-                                     controller) at every stage; hydraulic mode as HELD:
-                                     second order, within the budget of docs/models.md F8 */
-    FS_FW_INTEGRATOR_LINEAR = 3   /* MIDSTEP (hydraulic: HELD), and the contact points'
+                                     controller) at every stage; hydraulic mode: M as HELD,
+                                     the bias at the first three RK4 stages and extrapolated
+                                     to the fourth: second order, within the budget of
+                                     docs/models.md F8 */
+    FS_FW_INTEGRATOR_LINEAR = 3   /* MIDSTEP, and the contact points'
                                      kinematics and the ground under them linearised about
                                      the mid-step pose, the contact force laws at every stage
                                      (fw_contact_lin.h): within the budget of docs/models.md F8 */
