@@ -65,9 +65,9 @@ add_library(fs_idl INTERFACE)
 target_link_libraries(fs_idl INTERFACE fs_dds_client fs_core)
 
 add_library(fs_dds STATIC dds_server.c dds_requests.c dds_directory.c dds_pubq.c
-                           dds_freelists.c dds_record.c)
+                           dds_freelists.c dds_keyref.c dds_record.c)
 target_link_libraries(fs_dds PUBLIC fs_idl fs_engine fs_catalog fs_record Threads::Threads)
-# dds_freelists.c builds samples through Cyclone's ddsi_serdata.h, which pulls
-# in ddsrt's atomics, which use GNU asm (as tests/dds/wire_desc_dump.c does).
-set_source_files_properties(dds_freelists.c PROPERTIES COMPILE_OPTIONS -std=gnu17)
+# dds_freelists.c and dds_keyref.c use Cyclone's ddsi_*.h, which pull in
+# ddsrt's atomics, which use GNU asm (as tests/dds/wire_desc_dump.c does).
+set_source_files_properties(dds_freelists.c dds_keyref.c PROPERTIES COMPILE_OPTIONS -std=gnu17)
 target_link_libraries(fs_dds PRIVATE fs_thread) # thread names, rt_priority

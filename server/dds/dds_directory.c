@@ -54,14 +54,20 @@ static void dispose_gid(fs_dds_server *s, fs_instance_id id)
     memset(&key, 0, sizeof key);
     key.instance = FS_DDS_GID(s->server_id, id);
     key.overrides = "";
-    dds_writedispose(s->info_writer, &key);
     /* Then let go of the key: this writer is transient-local, and a key it
      * still has registered keeps its last (dispose) sample in the writer's
      * history and an instance in every reader for the life of the server,
      * so the directory's memory grew with every instance ever created. The
      * readers already saw the dispose; a late joiner has nothing to learn
-     * about an instance that is long gone. */
-    dds_unregister_instance(s->info_writer, &key);
+     * about an instance that is long gone. A dispose that was written is in
+     * the history's index (transient-local keeps every key), so the
+     * unregister also hands back the key's instance-map entry, which
+     * Cyclone 0.x forgets there (dds_keyref.c; ~280 bytes per instance ever
+     * created, test_dds_controller_churn). */
+    if (dds_writedispose(s->info_writer, &key) == DDS_RETCODE_OK)
+        fs_dds_unregister_indexed(&s->info_keys, s->info_writer, &key);
+    else
+        dds_unregister_instance(s->info_writer, &key);
 }
 
 static void write_server_info(fs_dds_server *s, size_t n_instances)

@@ -68,14 +68,28 @@ static bool same_guid(const dds_guid_t *a, const dds_guid_t *b)
 }
 
 /* Free a client's record and its reply instance (a reply writer keeps every
- * key it has written registered, with its history, until unregistered). */
+ * key it has written registered, with its history, until unregistered). The
+ * key is the name, shared by every record of that name: written since its
+ * last unregister by any of them, it is in the history's index, and the
+ * unregister hands back its instance-map entry (dds_keyref.c). */
 static void client_forget(fs_dds_server *s, fs_dds_client_rec *c)
 {
     fieldsim_Reply key;
     memset(&key, 0, sizeof key);
     memcpy(key.client_id, c->name, sizeof key.client_id);
     key.reason = key.record_path = key.record_error = "";
-    dds_unregister_instance(s->reply_writer, &key);
+    bool indexed = false;
+    for (int i = 0; i < FS_DDS_MAX_CLIENTS; i++) {
+        fs_dds_client_rec *o = &s->clients[i];
+        if (o->used && strcmp(o->name, c->name) == 0) {
+            indexed |= o->reply_indexed;
+            o->reply_indexed = false;
+        }
+    }
+    if (indexed)
+        fs_dds_unregister_indexed(&s->reply_keys, s->reply_writer, &key);
+    else
+        dds_unregister_instance(s->reply_writer, &key);
     memset(c, 0, sizeof *c);
 }
 
@@ -384,8 +398,9 @@ static void handle_one(fs_dds_server *s, fieldsim_Request *q, dds_instance_handl
     cl->pub = pub;
     if (cl->have_reply && q->request_id <= cl->last_request) {
         atomic_fetch_add_explicit(&s->n_duplicates, 1, memory_order_relaxed);
-        if (q->request_id == cl->last_request)
-            dds_write(s->reply_writer, &cl->last_reply);
+        if (q->request_id == cl->last_request &&
+            dds_write(s->reply_writer, &cl->last_reply) == DDS_RETCODE_OK)
+            cl->reply_indexed = true;
         return;
     }
     fieldsim_Reply *r = &cl->last_reply;
@@ -420,7 +435,8 @@ static void handle_one(fs_dds_server *s, fieldsim_Request *q, dds_instance_handl
         atomic_fetch_add_explicit(&s->n_replies_error, 1, memory_order_relaxed);
     cl->last_request = q->request_id;
     cl->have_reply = true;
-    dds_write(s->reply_writer, r);
+    if (dds_write(s->reply_writer, r) == DDS_RETCODE_OK)
+        cl->reply_indexed = true;
     atomic_store(&s->dirty, true); /* the directory shows the change promptly */
 }
 

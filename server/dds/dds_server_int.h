@@ -19,6 +19,14 @@
 
 #define FS_DDS_MAX_CLIENTS 256
 
+/* dds_keyref.c: unregister a key a writer's history indexes and hand back
+ * the instance-map reference Cyclone DDS 0.x forgets there (why: there).
+ * type NULL: nothing to hand back (a fixed Cyclone, or no private topic). */
+struct ddsi_sertype;
+typedef struct fs_dds_keyref {
+    dds_entity_t topic;              /* private, of the writer's type; keeps type alive */
+    const struct ddsi_sertype *type; /* serializes the keys */
+} fs_dds_keyref;
 /* A client known from its requests (service thread only): the pair of the
  * participant that wrote them and the client_id they carry, so a peer that
  * copies another client's id is a different client (dds_peers.h). */
@@ -29,6 +37,10 @@ typedef struct fs_dds_client_rec {
     fs_client_id id; /* fs_dds_client_hash(name, participant) */
     uint64_t last_request;
     bool have_reply;
+    /* A reply to this client was written since its name's reply key was
+     * last unregistered: the reply writer's history indexes the key
+     * (dds_keyref.c). Records of the same name share the key. */
+    bool reply_indexed;
     fieldsim_Reply last_reply; /* reason points to last_reason, record_path
                                   to last_path, record_error to last_rec_error */
     char last_reason[256];
@@ -90,6 +102,8 @@ struct fs_dds_server {
     fs_dds_peer_cache req_peers;                     /* request writers, service thread */
     dds_entity_t request_reader, reply_writer;
     dds_entity_t info_writer, server_writer;
+    /* the keys of the directory and the reply writer (dds_keyref.c) */
+    fs_dds_keyref info_keys, reply_keys;
     dds_entity_t waitset, wake, request_cond;
 
     int listener_handle;
@@ -128,6 +142,15 @@ struct fs_dds_server {
     atomic_uint_fast64_t n_commands, n_commands_dropped, n_states, n_states_dropped;
     atomic_uint_fast64_t n_states_unread; /* not written: no reader matched */
 };
+
+/* dds_keyref.c (fs_dds_keyref above) */
+/* For writers of desc's type, on participant. 0, or -1 (then type is NULL). */
+int fs_dds_keyref_init(fs_dds_keyref *k, dds_entity_t participant,
+                       const dds_topic_descriptor_t *desc);
+/* dds_unregister_instance(writer, key), for a key writer has written since
+ * it last unregistered it, and no other (see dds_keyref.c). */
+dds_return_t fs_dds_unregister_indexed(const fs_dds_keyref *k, dds_entity_t writer,
+                                       const void *key);
 
 /* dds_freelists.c: fill Cyclone's free lists of samples and writer-history
  * nodes at start-up, so they do not grow the heap for hours (why: there). */

@@ -35,6 +35,14 @@ fs_unit_test(test_dds_reply_churn test_dds_reply_churn.c LIBS fs_dds fs_dds_clie
 set_tests_properties(test_dds_reply_churn PROPERTIES TIMEOUT 90 ENVIRONMENT
   "${FS_DDS_TEST_ENV};TSAN_OPTIONS=halt_on_error=1 suppressions=${CMAKE_CURRENT_SOURCE_DIR}/tsan.supp")
 
+# DDS controllers in another process create, lease and command instances
+# and go; once the server has destroyed them their keys must be gone from
+# the server's process (Cyclone's instance map, and the heap).
+fs_unit_test(test_dds_controller_churn test_dds_controller_churn.c LIBS fs_dds fs_dds_client
+             LABELS unit threaded dds)
+set_tests_properties(test_dds_controller_churn PROPERTIES TIMEOUT 240 ENVIRONMENT
+  "${FS_DDS_TEST_ENV};TSAN_OPTIONS=halt_on_error=1 suppressions=${CMAKE_CURRENT_SOURCE_DIR}/tsan.supp")
+
 # OP_RECORD_START / OP_RECORD_STOP: an admin records, an operator may not.
 fs_unit_test(test_dds_record test_dds_record.c LIBS fs_dds fs_dds_client fs_record fs_mcap
              LABELS unit threaded dds)

@@ -23,9 +23,16 @@
  * child after a first one sized the tables: less than 200 bytes per key
  * may stay (before the fix: about 850). Under AddressSanitizer or
  * ThreadSanitizer (their allocators replace glibc's) the clients run but
- * the count is not judged: skipped there, visibly. (Cyclone's instance
- * map, dds_lookup_instance, is no witness: it matches keys by their bytes
- * across topics, and a Request carries the same client id as its key.) */
+ * the count is not judged: skipped there, visibly.
+ *
+ * A second witness, exact and under the sanitizers too: no client id may
+ * be left in Cyclone's instance map (dds_lookup_instance on a probe writer
+ * of the Reply type on a topic of its own, which holds no key). The map
+ * matches keys by their bytes across topics, and a Request has the same
+ * key, so the ids are looked up once the child's requests have gone too.
+ * Cyclone 0.x's writer history forgets the map reference of a key it
+ * unregisters (dds_keyref.c): every id ever answered stayed there, about
+ * 280 bytes each, until the server handed the reference back. */
 #include "fs_test.h"
 
 #include <stdbool.h>
@@ -48,17 +55,26 @@ static fs_engine *g_engine;
 static fs_dds_server *g_server;
 static int g_domain;
 static const char *g_self;
+static dds_entity_t g_probe_pp, g_probe;
 
 static int setup(void **st)
 {
     (void)st;
     g_domain = fs_test_domain();
-    return fs_test_dds_up(g_domain, SERVER_ID, 1, &g_engine, &g_server);
+    if (fs_test_dds_up(g_domain, SERVER_ID, 1, &g_engine, &g_server) != 0)
+        return -1;
+    g_probe_pp = dds_create_participant((dds_domainid_t)g_domain, NULL, NULL);
+    dds_entity_t t =
+        dds_create_topic(g_probe_pp, &fieldsim_Reply_desc, "fieldsim_test_key_probe", NULL, NULL);
+    g_probe = t < 0 ? t : dds_create_writer(g_probe_pp, t, NULL, NULL);
+    return g_probe > 0 ? 0 : -1;
 }
 
 static int teardown(void **st)
 {
     (void)st;
+    if (g_probe_pp > 0)
+        dds_delete(g_probe_pp);
     fs_test_dds_down(g_engine, g_server);
     return 0;
 }
@@ -142,6 +158,21 @@ static void one_child(const char *prefix)
     fs_test_sleep(1.5);
 }
 
+/* How many of PREFIX-0 .. PREFIX-(KEYS-1) the instance map still has. */
+static int keys_left(const char *prefix)
+{
+    int left = 0;
+    for (int k = 0; k < KEYS; k++) {
+        fieldsim_Reply key;
+        memset(&key, 0, sizeof key);
+        snprintf(key.client_id, sizeof key.client_id, "%s-%d", prefix, k);
+        key.reason = key.record_path = key.record_error = (char *)"";
+        if (dds_lookup_instance(g_probe, &key) != DDS_HANDLE_NIL)
+            left++;
+    }
+    return left;
+}
+
 static void test_departed_remote_clients_leave_no_reply_history(void **st)
 {
     (void)st;
@@ -149,8 +180,11 @@ static void test_departed_remote_clients_leave_no_reply_history(void **st)
     size_t before = fs_test_heap_bytes();
     one_child("churn");
     double per_key = ((double)fs_test_heap_bytes() - (double)before) / KEYS;
-    printf("heap after %d departed remote client ids: %+.0f B per id (at most %.0f)\n", KEYS,
-           per_key, LEFT_PER_KEY_MAX);
+    int left = keys_left("warm") + keys_left("churn");
+    printf("heap after %d departed remote client ids: %+.0f B per id (at most %.0f); %d of %d ids "
+           "left in the instance map\n",
+           KEYS, per_key, LEFT_PER_KEY_MAX, left, 2 * KEYS);
+    assert_int_equal(left, 0);
 #if defined(FS_UNDER_ASAN) || defined(FS_UNDER_TSAN)
     skip(); /* the clients ran; the allocator's count means nothing here */
 #endif
