@@ -67,21 +67,22 @@ static bool same_guid(const dds_guid_t *a, const dds_guid_t *b)
     return memcmp(a->v, b->v, sizeof a->v) == 0;
 }
 
-/* Free a client's record and its reply instance (a reply writer keeps every
- * key it has written registered, with its history, until unregistered). The
- * key is the name, shared by every record of that name: written since its
- * last unregister by any of them, it is in the history's index, and the
- * unregister hands back its instance-map entry (dds_keyref.c). */
-static void client_forget(fs_dds_server *s, fs_dds_client_rec *c)
+/* Unregister the reply key `name` (a reply writer keeps every key it has
+ * written registered, with its history, until unregistered). The key is the
+ * name, shared by every record of that name: written since its last
+ * unregister (by any of them, or just now: written), it is in the
+ * history's index, and the unregister hands back its instance-map entry
+ * (dds_keyref.c). */
+static void reply_key_unregister(fs_dds_server *s, const char *name, bool written)
 {
     fieldsim_Reply key;
     memset(&key, 0, sizeof key);
-    memcpy(key.client_id, c->name, sizeof key.client_id);
+    snprintf(key.client_id, sizeof key.client_id, "%s", name);
     key.reason = key.record_path = key.record_error = "";
-    bool indexed = false;
+    bool indexed = written;
     for (int i = 0; i < FS_DDS_MAX_CLIENTS; i++) {
         fs_dds_client_rec *o = &s->clients[i];
-        if (o->used && strcmp(o->name, c->name) == 0) {
+        if (o->used && strcmp(o->name, key.client_id) == 0) {
             indexed |= o->reply_indexed;
             o->reply_indexed = false;
         }
@@ -90,6 +91,12 @@ static void client_forget(fs_dds_server *s, fs_dds_client_rec *c)
         fs_dds_unregister_indexed(&s->reply_keys, s->reply_writer, &key);
     else
         dds_unregister_instance(s->reply_writer, &key);
+}
+
+/* Free a client's record and its reply instance. */
+static void client_forget(fs_dds_server *s, fs_dds_client_rec *c)
+{
+    reply_key_unregister(s, c->name, false);
     memset(c, 0, sizeof *c);
 }
 
@@ -359,7 +366,12 @@ static bool role_allows(fs_dds_server *s, fs_dds_role role, const fieldsim_Reque
 }
 
 /* An answer from no client record (the table is full): not cached, so a
- * retry is answered again, as it should be while the table stays full. */
+ * retry is answered again, as it should be while the table stays full. No
+ * record will ever unregister its key, so it is unregistered at once (the
+ * reply still reaches its reader, then the unregister): before, every name
+ * answered STATUS_FULL stayed registered with its history and its key for
+ * the life of the server, a growth any peer could drive by asking under new
+ * names while the table was full (test_dds_reply_churn). */
 static void reply_without_record(fs_dds_server *s, const fieldsim_Request *q, fieldsim_Status st,
                                  const char *reason)
 {
@@ -373,7 +385,7 @@ static void reply_without_record(fs_dds_server *s, const fieldsim_Request *q, fi
     r.reason = (char *)reason;
     r.record_path = r.record_error = "";
     atomic_fetch_add_explicit(&s->n_replies_error, 1, memory_order_relaxed);
-    dds_write(s->reply_writer, &r);
+    reply_key_unregister(s, r.client_id, dds_write(s->reply_writer, &r) == DDS_RETCODE_OK);
 }
 
 static void handle_one(fs_dds_server *s, fieldsim_Request *q, dds_instance_handle_t pub)

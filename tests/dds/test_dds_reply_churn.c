@@ -44,9 +44,10 @@
 #include "dds_server_test.h"
 #include "dds_test.h"
 
-#define SERVER_ID 9u
-#define TIMEOUT   20.0
-#define KEYS      200 /* client ids per child (the server keeps 256 records) */
+#define SERVER_ID  9u
+#define TIMEOUT    20.0
+#define KEYS       200 /* client ids per child (the server keeps 256 records) */
+#define FULL_SLOTS 256 /* the server's client records (FS_DDS_MAX_CLIENTS) */
 /* What one departed client id may leave, on average: a quarter of what it
  * used to (568 B of history index, a 256-byte key and its instance). */
 #define LEFT_PER_KEY_MAX 200.0
@@ -144,6 +145,101 @@ static int ping_as(const char *prefix, int n, int domain)
     return n_got == n ? 0 : 1;
 }
 
+/* Write one request per name PREFIX-0 .. PREFIX-(n-1) (op, request id,
+ * instances[k] if given), then collect their n replies: statuses into
+ * st[k], created instances into inst[k]. 0 when all n came. */
+static int round_of(dds_entity_t w, dds_entity_t r, const char *prefix, int n, fieldsim_Op op,
+                    uint64_t request_id, const uint64_t *instances, fieldsim_Status *st,
+                    uint64_t *inst)
+{
+    for (int k = 0; k < n; k++) {
+        fieldsim_Request rq;
+        memset(&rq, 0, sizeof rq);
+        snprintf(rq.client_id, sizeof rq.client_id, "%s-%d", prefix, k);
+        rq.request_id = request_id;
+        rq.op = op;
+        rq.server_id = SERVER_ID;
+        rq.instance = instances ? instances[k] : 0;
+        rq.overrides = (char *)"";
+        if (op == fieldsim_OP_CREATE) {
+            /* lock-step: steps only when told, so 256 of them cost nothing */
+            snprintf(rq.machine, sizeof rq.machine, "shovel");
+            rq.dt = 0.01;
+            rq.rate = -1;
+            rq.publish_hz = 1;
+            rq.lockstep_on = true;
+            rq.lockstep_timeout = 3600;
+            rq.lockstep_fallback = fieldsim_FALLBACK_PAUSE;
+        }
+        if (dds_write(w, &rq) != DDS_RETCODE_OK)
+            return 1;
+    }
+    bool got[FULL_SLOTS] = {false};
+    int n_got = 0;
+    size_t plen = strlen(prefix);
+    double end = fs_test_now() + TIMEOUT;
+    while (n_got < n && fs_test_now() < end) {
+        void *ptrs[16] = {NULL};
+        dds_sample_info_t si[16];
+        int m = dds_take(r, ptrs, si, 16, 16);
+        for (int i = 0; i < m; i++) {
+            const fieldsim_Reply *rp = ptrs[i];
+            if (!si[i].valid_data || rp->request_id != request_id ||
+                strncmp(rp->client_id, prefix, plen) != 0 || rp->client_id[plen] != '-')
+                continue;
+            int k = atoi(rp->client_id + plen + 1);
+            if (k >= 0 && k < n && !got[k]) {
+                got[k] = true;
+                st[k] = rp->status;
+                inst[k] = rp->instance;
+                n_got++;
+            }
+        }
+        if (m > 0)
+            dds_return_loan(r, ptrs, m);
+        else
+            fs_test_sleep(0.005);
+    }
+    return n_got == n ? 0 : 1;
+}
+
+/* The child of the full table: FULL_SLOTS names each create a lock-step
+ * instance and take its lease (the server's client table is then full of
+ * lease holders), then KEYS new names ask and are answered STATUS_FULL;
+ * then it leaves. 0 when every answer was as expected. */
+static int fill_as(int domain)
+{
+    fs_dds_default_uri();
+    dds_entity_t pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
+    if (pp < 0)
+        return 1;
+    dds_entity_t treq =
+        dds_create_topic(pp, &fieldsim_Request_desc, FS_DDS_TOPIC_REQUEST, NULL, NULL);
+    dds_entity_t trep = dds_create_topic(pp, &fieldsim_Reply_desc, FS_DDS_TOPIC_REPLY, NULL, NULL);
+    dds_qos_t *q = fs_dds_qos_request();
+    dds_entity_t w = dds_create_writer(pp, treq, q, NULL);
+    dds_entity_t r = dds_create_reader(pp, trep, q, NULL);
+    dds_delete_qos(q);
+    double end = fs_test_now() + TIMEOUT;
+    while (!matched(w, r) && fs_test_now() < end)
+        fs_test_sleep(0.02);
+    static fieldsim_Status st[FULL_SLOTS];
+    static uint64_t inst[FULL_SLOTS], unused[FULL_SLOTS];
+    int rc = round_of(w, r, "hold", FULL_SLOTS, fieldsim_OP_CREATE, 1, NULL, st, inst);
+    for (int k = 0; rc == 0 && k < FULL_SLOTS; k++)
+        rc = st[k] == fieldsim_STATUS_OK ? 0 : 1;
+    if (rc == 0)
+        rc = round_of(w, r, "hold", FULL_SLOTS, fieldsim_OP_TAKE_CONTROL, 2, inst, st, unused);
+    for (int k = 0; rc == 0 && k < FULL_SLOTS; k++)
+        rc = st[k] == fieldsim_STATUS_OK ? 0 : 1;
+    if (rc == 0)
+        rc = round_of(w, r, "full", KEYS, fieldsim_OP_PING, 1, NULL, st, unused);
+    for (int k = 0; rc == 0 && k < KEYS; k++)
+        rc = st[k] == fieldsim_STATUS_FULL ? 0 : 1;
+    dds_delete(pp);
+    return rc;
+}
+
 /* One child with KEYS client ids; back once the server has forgotten them
  * (its liveness check runs every 0.2 s and unregisters each reply key). */
 static void one_child(const char *prefix)
@@ -158,11 +254,11 @@ static void one_child(const char *prefix)
     fs_test_sleep(1.5);
 }
 
-/* How many of PREFIX-0 .. PREFIX-(KEYS-1) the instance map still has. */
-static int keys_left(const char *prefix)
+/* How many of PREFIX-0 .. PREFIX-(n-1) the instance map still has. */
+static int keys_left(const char *prefix, int n)
 {
     int left = 0;
-    for (int k = 0; k < KEYS; k++) {
+    for (int k = 0; k < n; k++) {
         fieldsim_Reply key;
         memset(&key, 0, sizeof key);
         snprintf(key.client_id, sizeof key.client_id, "%s-%d", prefix, k);
@@ -180,7 +276,7 @@ static void test_departed_remote_clients_leave_no_reply_history(void **st)
     size_t before = fs_test_heap_bytes();
     one_child("churn");
     double per_key = ((double)fs_test_heap_bytes() - (double)before) / KEYS;
-    int left = keys_left("warm") + keys_left("churn");
+    int left = keys_left("warm", KEYS) + keys_left("churn", KEYS);
     printf("heap after %d departed remote client ids: %+.0f B per id (at most %.0f); %d of %d ids "
            "left in the instance map\n",
            KEYS, per_key, LEFT_PER_KEY_MAX, left, 2 * KEYS);
@@ -191,13 +287,48 @@ static void test_departed_remote_clients_leave_no_reply_history(void **st)
     assert_true(per_key < LEFT_PER_KEY_MAX);
 }
 
+/* A table full of lease holders answers newcomers STATUS_FULL without a
+ * record; their names must not stay registered (before the fix: all 200
+ * left in the instance map, each with the reply writer's history entry).
+ * Once the holders have gone (their leases end, their records go) and
+ * their instances are destroyed, none of the names is left. */
+static void test_full_table_answers_leave_no_keys(void **st)
+{
+    (void)st;
+    char domain[16];
+    snprintf(domain, sizeof domain, "%d", g_domain);
+    const char *argv[] = {g_self, "--fill-as", domain, NULL};
+    fflush(stdout);
+    pid_t child = fs_test_spawn(argv, 1);
+    assert_true(child > 0);
+    assert_int_equal(fs_test_wait_exit(child, 4 * TIMEOUT), 0);
+    /* liveness every 0.2 s: the leases end, then the records go */
+    double end = fs_test_now() + TIMEOUT;
+    while (keys_left("hold", FULL_SLOTS) > 0 && fs_test_now() < end)
+        fs_test_sleep(0.1);
+    static fs_instance_info list[FULL_SLOTS + 1];
+    size_t n = fs_engine_list(g_engine, list, FULL_SLOTS + 1);
+    for (size_t i = 0; i < n && i <= FULL_SLOTS; i++)
+        fs_engine_destroy_instance(g_engine, list[i].id);
+    fs_test_sleep(1.0);
+    int full = keys_left("full", KEYS), hold = keys_left("hold", FULL_SLOTS);
+    printf("after a full table: %d of %d names answered STATUS_FULL and %d of %d lease holders "
+           "left in the instance map\n",
+           full, KEYS, hold, FULL_SLOTS);
+    assert_int_equal(full, 0);
+    assert_int_equal(hold, 0);
+}
+
 int main(int argc, char **argv)
 {
+    if (argc == 3 && strcmp(argv[1], "--fill-as") == 0)
+        return fill_as(atoi(argv[2]));
     if (argc == 5 && strcmp(argv[1], "--ping-as") == 0)
         return ping_as(argv[2], atoi(argv[3]), atoi(argv[4]));
     g_self = argv[0];
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_departed_remote_clients_leave_no_reply_history),
+        cmocka_unit_test(test_full_table_answers_leave_no_keys),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
