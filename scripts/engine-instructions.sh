@@ -3,7 +3,8 @@
 # instructions and simulated cache misses (callgrind), apart from the model
 # step and the publication: figures the machine's load does not move.
 #
-#   scripts/engine-instructions.sh [BUILD_DIR] [N] [ROUNDS]   (build/release, 500, 12)
+#   scripts/engine-instructions.sh [BUILD_DIR] [N] [ROUNDS] [LAYOUTS]
+#                                  (build/release, 500, 12, "default private-ungrouped paced")
 #
 # Runs `fieldsim-bench-engine --machines mixed --instances N --workers 1
 # --batch ROUNDS` under callgrind with a simulated Zen 3 core (32 KB L1d,
@@ -18,11 +19,18 @@
 #   publish fs_publish_state (observe, listeners, snapshot), per publication;
 #           in --batch every step is published (it ends a batch), at 50 Hz
 #           of a 1 kHz instance it is one step in 20
+# The "paced" layout runs the instances on the clock instead (the path a
+# 1 kHz instance takes: deadlines, lateness, cost timing, periodic
+# publication), slowed to rtf 0.002 so that the simulated CPU keeps its
+# deadlines, for 4 s (8 steps per instance) with publication at 50 Hz of sim
+# time (0.1 Hz of wall time); its counts include the worker's sleeps'
+# bookkeeping, not the sleeps.
 set -eu
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 B=${1:-$ROOT/build/release}
 N=${2:-500}
 ROUNDS=${3:-12}
+LAYOUTS=${4:-default private-ungrouped paced}
 ENG=$B/tests/engine/fieldsim-bench-engine
 [ -x "$ENG" ] || { echo "engine-instructions: $ENG not built" >&2; exit 1; }
 command -v valgrind > /dev/null || { echo "engine-instructions: valgrind not installed" >&2; exit 1; }
@@ -31,15 +39,17 @@ trap 'rm -rf "$TMP"' EXIT
 PY=/usr/bin/python3
 [ -x $PY ] || PY=python3
 
-echo "fieldsim-bench-engine --machines mixed --instances $N --workers 1 --batch $ROUNDS under"
+echo "fieldsim-bench-engine --machines mixed --instances $N --workers 1 --batch $ROUNDS (paced:"
+echo "--rtf 0.002 --publish-hz 0.1 --seconds 4) under"
 echo "callgrind --cache-sim=yes --D1=32768,8,64 --LL=524288,8,64; per instance-step:"
-for layout in default private-ungrouped; do
-    flags=
-    [ $layout = private-ungrouped ] && flags="--private-params --ungrouped"
+for layout in $LAYOUTS; do
+    flags="--batch $ROUNDS"
+    [ $layout = private-ungrouped ] && flags="--batch $ROUNDS --private-params --ungrouped"
+    [ $layout = paced ] && flags="--rtf 0.002 --publish-hz 0.1 --seconds 4"
     # shellcheck disable=SC2086 # flags is a list
     valgrind --tool=callgrind --cache-sim=yes --D1=32768,8,64 --LL=524288,8,64 \
         --callgrind-out-file="$TMP/$layout.out" "$ENG" --machines mixed --instances "$N" \
-        --workers 1 --batch "$ROUNDS" $flags > "$TMP/$layout.txt" 2> "$TMP/$layout.err" ||
+        --workers 1 $flags > "$TMP/$layout.txt" 2> "$TMP/$layout.err" ||
         { echo "engine-instructions: callgrind run failed:"; tail -n 5 "$TMP/$layout.err"; exit 1; }
     callgrind_annotate --inclusive=yes --tree=calling "$TMP/$layout.out" > "$TMP/$layout.ann" 2> /dev/null
     $PY - "$TMP/$layout.ann" "$layout" <<'EOF'
@@ -77,12 +87,16 @@ def need(name):
         sys.exit(f"engine-instructions: no {name} in the call tree (inlined? a Release build is expected)")
     return blocks[name]
 
-wm, wm_calls = need("worker_main")
+wm, _ = need("worker_main")
 so, so_calls = need("step_once")
-steps = sum(c for f, c, _ in wm_calls if f == "step_once")
-pub = [(c, v) for f, c, v in wm_calls if f == "fs_publish_state"]
-pubs = sum(c for c, _ in pub)
-pub_cost = [sum(v[i] for _, v in pub) for i in range(len(events))]
+pub, _ = need("fs_publish_state")
+
+def calls_of(name):  # every call edge into it (inlined callers show as their host)
+    return sum(c for caller, (_, cs) in blocks.items() if caller != name for f, c, _ in cs if f == name)
+
+steps = calls_of("step_once")
+pubs = calls_of("fs_publish_state")
+pub_cost = pub
 model = [sum(v[i] for f, _, v in so_calls if not f.startswith("fs_mailbox")) for i in range(len(events))]
 engine = [wm[i] - model[i] - pub_cost[i] for i in range(len(events))]
 idx = {e: i for i, e in enumerate(events)}

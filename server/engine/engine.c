@@ -127,9 +127,11 @@ fs_engine *fs_engine_create(const fs_engine_config *config, char *err, size_t er
     e->slots = calloc(c.max_instances, sizeof *e->slots);
     e->slot_gen = calloc(c.max_instances, sizeof *e->slot_gen);
     e->listeners = calloc(c.max_listeners, sizeof *e->listeners);
-    e->workers = calloc(c.n_workers, sizeof *e->workers);
+    /* Aligned: no two workers share a cache line (fs_worker). */
+    e->workers = aligned_alloc(FS_CACHE_LINE, c.n_workers * sizeof *e->workers);
     if (!e->slots || !e->slot_gen || !e->listeners || !e->workers)
         goto oom;
+    memset(e->workers, 0, c.n_workers * sizeof *e->workers);
     for (unsigned i = 0; i < c.n_workers; i++) {
         e->n_workers = i + 1;
         if (fs_worker_init(&e->workers[i], e, i) != 0)

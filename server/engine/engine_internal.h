@@ -24,66 +24,78 @@
 #include "mailbox.h"
 
 #define FS_MAX_MODELS 16
+/* Bytes per cache line (x86-64, arm64): the unit of the layouts below. */
+#define FS_CACHE_LINE 64
 
 /* Requests from control threads. Each field is a whole value; ctl.gen is
- * bumped (release) after any change so the worker rereads only then. */
+ * bumped (release) after any change so the worker rereads only then. The
+ * worker polls gen, hold_req and fault_req (and fault_seen) on every serve:
+ * they come first, on one cache line. */
 typedef struct fs_instance_ctl {
     atomic_uint gen;
+    atomic_int hold_reason;          /* fs_hold_reason of the latest request */
+    atomic_uint_least64_t hold_req;  /* holds requested, monotonic */
+    atomic_uint_least64_t hold_from; /* the client whose control ended (0: any) */
+    /* Faults (fault.c): control threads write slot fault_req % FS_FAULT_QUEUE
+     * under mu, then bump fault_req (release); the worker applies up to it
+     * and publishes how far it got in fault_seen (release), so a slot is
+     * rewritten only after the worker has read it. */
+    atomic_uint_least64_t fault_req, fault_seen;
+    atomic_uint_least64_t step_req; /* total steps requested, monotonic */
     atomic_int paused;
     atomic_int lockstep;
     atomic_int fallback;          /* fs_lockstep_fallback */
     atomic_uint_least64_t rtf;    /* double bits */
     atomic_uint_least64_t pub_hz; /* double bits */
     atomic_int_least64_t ls_timeout_ns;
-    atomic_uint_least64_t step_req;     /* total steps requested, monotonic */
     atomic_uint_least64_t reset_req;    /* total resets requested, monotonic */
     atomic_uint_least64_t fallback_req; /* lease holder gone: apply lock-step fallback */
-    atomic_uint_least64_t hold_req;     /* holds requested, monotonic */
-    atomic_int hold_reason;             /* fs_hold_reason of the latest request */
-    atomic_uint_least64_t hold_from;    /* the client whose control ended (0: any) */
-    /* Faults (fault.c): control threads write slot fault_req % FS_FAULT_QUEUE
-     * under mu, then bump fault_req (release); the worker applies up to it
-     * and publishes how far it got in fault_seen (release), so a slot is
-     * rewritten only after the worker has read it. */
-    atomic_uint_least64_t fault_req, fault_seen;
     fs_fault faults[FS_FAULT_QUEUE];
 } fs_instance_ctl;
 
-/* The worker's own view (copied from ctl at a boundary) and pacing state. */
+/* The worker's own view (copied from ctl at a boundary) and pacing state.
+ * What a paced step reads or writes comes first (two cache lines); the rest
+ * changes with the mode, a command or a publication. */
 typedef struct fs_instance_run {
     unsigned ctl_seen;
-    int paused, lockstep, fallback;
-    double rtf, pub_hz;
-    int64_t ls_timeout_ns;
+    int paused, lockstep;
+    int fresh;             /* not published yet: publish the initial state once */
+    int snap_pending;      /* the last publication is not in the snapshot yet */
+    int hold_pending;      /* a new command was applied: state + command not in it yet */
+    int cmd_unpublished;   /* a command was applied since the last publication */
+    int held;              /* on hold: the next command a controller posts ends it */
     double period_ns;      /* wall ns per step (dt / rtf); 0 for rtf 0 */
     int64_t pub_period_ns; /* 0 every step, < 0 never */
-    double pace_phase;     /* this worker's offset on the period grid, in periods [0, 1) */
     int64_t pace_base_ns;  /* pacing restarts here ... */
     uint64_t pace_steps;   /* ... with this many steps since */
     int64_t next_pub_ns;
-    uint64_t step_done; /* step requests served */
-    uint64_t reset_done, fallback_done, hold_done;
-    int held;              /* on hold: the next command a controller posts ends it */
-    int64_t idle_since_ns; /* lock-step: waiting since */
     uint64_t step;
+    double cost_ns;       /* EWMA of one step's wall cost */
+    uint64_t served_pass; /* the worker's pass that served it last (fs_worker.passes) */
+    uint64_t hold_done;
+    double rtf;
+    const fs_tap *tap; /* the tap this worker has reported BEGIN to */
+    /* On changes only: */
+    int fallback;
+    double pub_hz;
+    int64_t ls_timeout_ns;
+    double pace_phase;  /* this worker's offset on the period grid, in periods [0, 1) */
+    uint64_t step_done; /* step requests served */
+    uint64_t reset_done, fallback_done;
+    int64_t idle_since_ns;    /* lock-step: waiting since */
     int64_t cmd_taken_ns;     /* when the command in effect was taken from the mailbox */
-    int cmd_unpublished;      /* a command was applied since the last publication */
-    uint64_t served_pass;     /* the worker's pass that served it last (fs_worker.passes) */
-    double cost_ns;           /* EWMA of one step's wall cost */
-    int snap_pending;         /* the last publication is not in the snapshot yet */
-    int hold_pending;         /* a new command was applied: state + command not in it yet */
-    int fresh;                /* not published yet: publish the initial state once */
-    fs_state_record last_rec; /* the last publication (its obs is fs_instance.obs) */
-    const fs_tap *tap;        /* the tap this worker has reported BEGIN to */
     uint64_t tap_step_req;    /* step requests already reported to it */
     fs_client_id tap_lease;   /* lease holder already reported to it */
+    fs_state_record last_rec; /* the last publication (its obs is fs_instance.obs) */
 } fs_instance_run;
 
+/* Written by the worker: step, cost_ns and status on every step, first. */
 typedef struct fs_instance_stats {
-    atomic_uint_least64_t step, late, slips, slipped_ns, worst_late_ns, applied, pubs, ls_timeouts;
-    atomic_uint_least64_t cmd_seq, cmd_client, cost_ns;
+    atomic_uint_least64_t step, cost_ns;
     atomic_int status;
-    atomic_int hold_reason;                       /* FS_HOLD_NONE unless held */
+    atomic_int hold_reason; /* FS_HOLD_NONE unless held */
+    atomic_uint_least64_t late, slips, slipped_ns, worst_late_ns, applied, pubs, ls_timeouts;
+    atomic_uint_least64_t cmd_seq, cmd_client;
     atomic_uint_least64_t held_since_step, holds; /* step the hold took effect; count */
 } fs_instance_stats;
 
@@ -100,26 +112,35 @@ typedef struct fs_params_block {
     void *data;          /* model->params_size bytes, 64-byte aligned, inside this block */
 } fs_params_block;
 
+/* One 64-byte aligned block (engine.c instance_alloc). What the worker
+ * touches on every paced step comes first and together — the model, its
+ * params and state, the mailbox, the pacing state, the per-step counters and
+ * the control words it polls: 5 of the struct's cache lines (they were 12
+ * when spread over it; test_engine_threads checks) — then what changes on
+ * requests, commands and publications. */
 typedef struct fs_instance {
-    fs_instance_id id;
     const fs_model *model;
+    const void *params; /* pblock->data: shared, never written after create */
+    void *state;
+    double dt;
+    _Atomic(const fs_tap *) tap; /* set by control threads (fs_engine_set_tap) */
+    fs_mailbox mbox;             /* posts under mu; the worker takes */
+    fs_instance_stats st;
+    fs_instance_run run;
+    /* Control threads write it: a line of its own, after the worker's. */
+    _Alignas(FS_CACHE_LINE) fs_instance_ctl ctl;
+
+    fs_instance_id id;
     fs_params_block *pblock; /* in->params == pblock->data */
     unsigned model_ord;      /* the model's index in e->costs: the first grouping key */
     unsigned worker;
-    double dt;
     int require_lease;
     size_t memory_bytes;
-    const void *params; /* pblock->data: shared, never written after create */
-    void *state, *state0, *obs, *snap_obs;
+    void *state0, *obs, *snap_obs;
 
     pthread_mutex_t mu;          /* producers and control threads; never the worker */
-    fs_mailbox mbox;             /* posts under mu; the worker takes */
     atomic_uint_least64_t lease; /* written under mu */
     atomic_uint_least64_t cmds_received, cmds_rejected;
-    fs_instance_ctl ctl;
-
-    fs_instance_run run;
-    fs_instance_stats st;
 
     pthread_mutex_t snap_mu; /* the worker only try-locks it */
     fs_state_record snap;
@@ -131,12 +152,17 @@ typedef struct fs_instance {
     void *hold_cmd; /* the worker's scratch for model->hold() */
     uint64_t snap_cmd_seq, snap_cmd_client;
 
-    _Atomic(const fs_tap *) tap;      /* set by control threads (fs_engine_set_tap) */
     atomic_int unlinked;              /* set by the worker once it will never touch it again */
     struct fs_model_cost *cost_entry; /* this model's shared step-cost estimate */
     int64_t placement_cost;           /* ns of CPU per s of wall, added to the worker's estimate */
 } fs_instance;
 
+/* Three groups, each on cache lines of its own (the struct is 64-byte
+ * aligned and so is e->workers): what is set up before the thread runs and
+ * only read by it after; what control threads write (inbox, wake-up, kick);
+ * what the worker writes on every pass and step (epoch, counters). Two
+ * workers' counters never share a line, and a kick or a create does not
+ * take away the line a worker counts its steps on. */
 typedef struct fs_worker {
     struct fs_engine *e;
     unsigned index;
@@ -151,7 +177,7 @@ typedef struct fs_worker {
     unsigned n;
     fs_instance **greedy; /* scratch: rtf-0 and step-batch instances of this pass */
 
-    pthread_mutex_t inbox_mu;
+    _Alignas(FS_CACHE_LINE) pthread_mutex_t inbox_mu;
     fs_instance **add_q, **del_q;
     unsigned n_add, n_del;
     atomic_int inbox_dirty;
@@ -159,9 +185,9 @@ typedef struct fs_worker {
     sem_t wake;
     atomic_int sleeping;
     atomic_uint_least64_t kick;
-    atomic_uint_least64_t epoch; /* odd while inside a pass (QSBR for listeners) */
 
     /* stats (worker writes) */
+    _Alignas(FS_CACHE_LINE) atomic_uint_least64_t epoch; /* odd while inside a pass (QSBR) */
     atomic_uint n_inst;
     atomic_uint_least64_t steps, late, slips, worst_late_ns, passes, load_ppm;
     atomic_int_least64_t load_est; /* placement: ns of CPU per s of wall */

@@ -56,6 +56,15 @@
 
 #include "engine.h"
 #include "recorder.h"
+/* Under callgrind (scripts/engine-instructions.sh) the counts start where
+ * the measured interval does, after the creates and the settling; natively
+ * the request is a no-op. */
+#if __has_include(<valgrind/callgrind.h>)
+#include <valgrind/callgrind.h>
+#define PROFILE_FROM_HERE() CALLGRIND_ZERO_STATS
+#else
+#define PROFILE_FROM_HERE() ((void)0)
+#endif
 #ifdef FS_BENCH_DDS
 #include <signal.h>
 #include <sys/wait.h>
@@ -369,6 +378,7 @@ static int grow_to(fs_engine *e, unsigned n, double publish_hz)
 static run_result measure(fs_engine *e, const bench_opts *o, fs_instance_info *buf, size_t cap)
 {
     sleep_s(1.0); /* settle: new instances, placement estimates */
+    PROFILE_FROM_HERE();
     dds_cost_reset();
     probe pr;
     probe_start(&pr, o->rt);
@@ -535,6 +545,7 @@ static uint64_t worker_steps(fs_engine *e)
 static void batch_figures(fs_engine *e, unsigned rounds)
 {
     uint64_t s0 = worker_steps(e);
+    PROFILE_FROM_HERE();
     double c0 = cpu_s(), t0 = now_s();
     for (unsigned r = 1; r <= rounds; r++) {
         fs_engine_stop(e);
