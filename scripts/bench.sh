@@ -155,15 +155,17 @@ if want capacity; then
         echo "measured. *Late steps*: instance-steps that started more than 1 ms after their"
         echo "deadline, over all of the run's instance-steps. *Host floor*: the same for a bare"
         echo "thread sleeping to 1 ms deadlines in the same interval (workers' class, one priority"
-        echo "above). *CPU*: the process's CPU time over the wall time (all threads), in cores."
+        echo "above). *Beyond the floor*: late steps minus host floor, what the aims are judged by"
+        echo "(< 0.1 % for 2000 under SCHED_FIFO, < 0.5 % for 1000 under normal scheduling)."
+        echo "*CPU*: the process's CPU time over the wall time (all threads), in cores."
         echo "*CPU per instance-step*: that CPU time over the steps taken (model, engine,"
         echo "publication, listener). *Step in the engine (alone)*: the engine's smoothed wall time"
         echo "of one step as the worker times it in place, and the same model stepped alone with"
         echo "its caches hot before the run (on the main thread, normal scheduling: on a busy"
         echo "host it carries the load, which the SCHED_FIFO workers do not), forwarder / shovel, in µs."
         echo
-        echo "| run | instances | scheduling | late steps | host floor (bare 1 kHz thread) | CPU (cores) | CPU per instance-step | step in the engine (alone), µs |"
-        echo "|---|---|---|---|---|---|---|---|"
+        echo "| run | instances | scheduling | late steps | host floor (bare 1 kHz thread) | beyond the floor | CPU (cores) | CPU per instance-step | step in the engine (alone), µs |"
+        echo "|---|---|---|---|---|---|---|---|---|"
     } > "$cap"
     for spec in "2000 --rt 10" "1000"; do
         set -- $spec
@@ -172,7 +174,7 @@ if want capacity; then
         sched=${*:-normal}
         for r in 1 2 3; do
             log=$OUT/capacity-$inst-$r.txt
-            cpu="-" per="-" cost="-"
+            cpu="-" per="-" cost="-" net="-"
             if [ -x "$ENG" ]; then
                 # shellcheck disable=SC2086 # XARGS is a list of flags
                 timeout 120 "$ENG" --machines mixed --instances "$inst" --seconds 4 "$@" $XARGS > "$log" 2>&1
@@ -183,10 +185,13 @@ if want capacity; then
                 fw=$(sed -n 's/.*forwarder step in the engine \([0-9.]*\) us (alone \([0-9.]*\) us).*/\1 (\2)/p' "$log" | head -n 1)
                 sh=$(sed -n 's/.*shovel step in the engine \([0-9.]*\) us (alone \([0-9.]*\) us).*/\1 (\2)/p' "$log" | head -n 1)
                 cost="${fw:--} / ${sh:--}"
+                if [ -n "$late" ] && [ -n "$floor" ]; then
+                    net=$(echo "${late% %} ${floor% %}" | awk '{printf "%.4f %%", $1 - $2}')
+                fi
             else
                 late="not built" floor="-"
             fi
-            echo "| $r | $inst | $sched | ${late:-failed (see bench/capacity-$inst-$r.txt)} | ${floor:--} | ${cpu:--} | ${per:--} | $cost |" >> "$cap"
+            echo "| $r | $inst | $sched | ${late:-failed (see bench/capacity-$inst-$r.txt)} | ${floor:--} | $net | ${cpu:--} | ${per:--} | $cost |" >> "$cap"
         done
     done
     block capacity "Engine" "$cap"
