@@ -65,7 +65,7 @@ static void dispose_gid(fs_dds_server *s, fs_instance_id id)
      * Cyclone 0.x forgets there (dds_keyref.c; ~280 bytes per instance ever
      * created, test_dds_controller_churn). */
     if (dds_writedispose(s->info_writer, &key) == DDS_RETCODE_OK)
-        fs_dds_unregister_indexed(&s->info_keys, s->info_writer, &key);
+        fs_dds_unregister_indexed(&s->keyref, s->info_writer, &key);
     else
         dds_unregister_instance(s->info_writer, &key);
 }

@@ -29,17 +29,13 @@
  *
  * Threading: fs_dds_keyref_init at set-up; fs_dds_unregister_indexed from
  * the one thread that writes and unregisters on that writer (the service
- * thread).
+ * thread, or the destroying thread once it has stopped).
  */
 #include "dds_server_int.h"
 
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
-#include <unistd.h>
-
 #include <dds/ddsi/ddsi_domaingv.h>
 #include <dds/ddsi/ddsi_serdata.h>
+#include <dds/ddsi/ddsi_sertype.h>
 #include <dds/ddsi/ddsi_tkmap.h>
 #include <dds/ddsi/q_thread.h>
 #include <dds/version.h>
@@ -50,79 +46,56 @@
 #define HISTORY_FORGETS_REFERENCE 0
 #endif
 
-int fs_dds_keyref_init(fs_dds_keyref *k, dds_entity_t participant,
-                       const dds_topic_descriptor_t *desc)
+int fs_dds_keyref_init(fs_dds_keyref *k, dds_entity_t participant)
 {
-    memset(k, 0, sizeof *k);
+    k->gv = NULL;
     if (!HISTORY_FORGETS_REFERENCE)
         return 0;
-    /* Cyclone hands out a topic's type only with a sample: write one on a
-     * private topic of the same type (same serialization, so its keys are
-     * the same map entries) and take it back serialized. The topic stays
-     * (it keeps the type alive); its partition is its own, so nobody else
-     * matches the writer or the reader. */
-    char name[80];
-    snprintf(name, sizeof name, "fieldsim_keyref_%s_%ld", desc->m_typename, (long)getpid());
-    for (char *p = name; *p; p++)
-        if (*p == ':')
-            *p = '_';
-    k->topic = dds_create_topic(participant, desc, name, NULL, NULL);
-    if (k->topic < 0) {
-        k->topic = 0;
+    /* The domain's instance map hangs on the domain, which Cyclone hands
+     * out only through a sample's type: take the participant's own entry
+     * from a reader of the built-in participant topic (local, so no topic
+     * of ours and nothing DDS Security's permissions would have to allow). */
+    dds_entity_t r = dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, NULL, NULL);
+    if (r < 0)
         return -1;
-    }
-    dds_qos_t *q = dds_create_qos();
-    dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-    const char *part = name;
-    dds_qset_partition(q, 1, &part);
-    dds_entity_t w = dds_create_writer(participant, k->topic, q, NULL);
-    dds_entity_t r = dds_create_reader(participant, k->topic, q, NULL);
-    dds_delete_qos(q);
-    void *sample = calloc(1, desc->m_size);
     struct ddsi_serdata *sd = NULL;
     dds_sample_info_t si;
-    if (w > 0 && r > 0 && sample && dds_write(w, sample) == DDS_RETCODE_OK &&
-        dds_takecdr(r, &sd, 1, &si, 0) == 1) {
-        k->type = sd->type; /* lives as long as the topic */
+    if (dds_takecdr(r, &sd, 1, &si, 0) == 1) {
+        k->gv = ddsrt_atomic_ldvoidp(&sd->type->gv); /* lives as long as the domain */
         ddsi_serdata_unref(sd);
     }
-    free(sample);
-    if (r > 0)
-        dds_delete(r);
-    if (w > 0)
-        dds_delete(w);
-    return k->type ? 0 : -1;
+    dds_delete(r);
+    return k->gv ? 0 : -1;
 }
 
-/* Drop the reference the history forgot for key: ours from the lookup and
- * the forgotten one. Awake for Cyclone's garbage collector while the map
- * entry is in hand (as Cyclone's own calls are). */
-static void return_forgotten(const fs_dds_keyref *k, const void *key)
+/* Drop the reference the history forgot for the key of handle ih: ours
+ * from the lookup and the forgotten one. Awake for Cyclone's garbage
+ * collector while the map entry is in hand (as Cyclone's own calls are).
+ * The lookup by handle scans the map (a few thousand entries at most: one
+ * per live instance and client), once per destroyed instance or departed
+ * client. */
+static void return_forgotten(const fs_dds_keyref *k, dds_instance_handle_t ih)
 {
-    struct ddsi_domaingv *gv = ddsrt_atomic_ldvoidp(&k->type->gv);
-    if (!gv)
-        return;
     struct thread_state *thr = lookup_thread_state();
-    thread_state_awake(thr, gv);
-    struct ddsi_serdata *sd = ddsi_serdata_from_sample(k->type, SDK_KEY, key);
-    struct ddsi_tkmap_instance *tk = sd ? ddsi_tkmap_find(gv->m_tkmap, sd, false) : NULL;
+    thread_state_awake(thr, k->gv);
+    struct ddsi_tkmap_instance *tk = ddsi_tkmap_find_by_id(k->gv->m_tkmap, ih);
     if (tk) {
         /* Ours and the forgotten one at least; anything less means the
          * caller was wrong about the history: then keep the entry. */
         bool forgotten_there = ddsrt_atomic_ld32(&tk->m_refc) >= 2;
-        ddsi_tkmap_instance_unref(gv->m_tkmap, tk);
+        ddsi_tkmap_instance_unref(k->gv->m_tkmap, tk);
         if (forgotten_there)
-            ddsi_tkmap_instance_unref(gv->m_tkmap, tk);
+            ddsi_tkmap_instance_unref(k->gv->m_tkmap, tk);
     }
-    if (sd)
-        ddsi_serdata_unref(sd);
     thread_state_asleep(thr);
 }
 
 dds_return_t fs_dds_unregister_indexed(const fs_dds_keyref *k, dds_entity_t writer, const void *key)
 {
+    /* the key's handle while the history still holds it */
+    dds_instance_handle_t ih = k->gv ? dds_lookup_instance(writer, key) : DDS_HANDLE_NIL;
     dds_return_t rc = dds_unregister_instance(writer, key);
-    if (rc == DDS_RETCODE_OK && k->type)
-        return_forgotten(k, key);
+    if (rc == DDS_RETCODE_OK && ih != DDS_HANDLE_NIL)
+        return_forgotten(k, ih);
     return rc;
 }

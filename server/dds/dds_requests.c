@@ -88,7 +88,7 @@ static void reply_key_unregister(fs_dds_server *s, const char *name, bool writte
         }
     }
     if (indexed)
-        fs_dds_unregister_indexed(&s->reply_keys, s->reply_writer, &key);
+        fs_dds_unregister_indexed(&s->keyref, s->reply_writer, &key);
     else
         dds_unregister_instance(s->reply_writer, &key);
 }

@@ -418,13 +418,9 @@ fs_dds_server *fs_dds_server_create(fs_engine *engine, const fs_dds_server_confi
     s->participant = dds_create_participant((dds_domainid_t)cfg->domain, NULL, NULL);
     CHECK_ENTITY(s->participant, "participant (check CYCLONEDDS_URI and the domain id)");
     fs_dds_fill_freelists(s->participant);
-    /* e.g. a secure domain whose governance has no room for the private
-     * topic: then the keys' map entries stay, as before (dds_keyref.c) */
-    if (fs_dds_keyref_init(&s->info_keys, s->participant, &fieldsim_InstanceInfo_desc) != 0 ||
-        fs_dds_keyref_init(&s->reply_keys, s->participant, &fieldsim_Reply_desc) != 0)
-        fprintf(stderr, "fieldsimd: dds: cannot make the key probes; every instance and client "
-                        "will leave about 280 bytes in Cyclone's instance map\n");
-
+    if (fs_dds_keyref_init(&s->keyref, s->participant) != 0)
+        fprintf(stderr, "fieldsimd: dds: cannot reach Cyclone's instance map; every instance "
+                        "and client will leave about 280 bytes there (dds_keyref.c)\n");
     dds_qos_t *qs = fs_dds_qos_state(), *qc = fs_dds_qos_command(), *qr = fs_dds_qos_request(),
               *qd = fs_dds_qos_directory();
     /* Readers of what clients write (commands, requests) purge the instances

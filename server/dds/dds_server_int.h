@@ -20,13 +20,12 @@
 #define FS_DDS_MAX_CLIENTS 256
 
 /* dds_keyref.c: unregister a key a writer's history indexes and hand back
- * the instance-map reference Cyclone DDS 0.x forgets there (why: there).
- * type NULL: nothing to hand back (a fixed Cyclone, or no private topic). */
-struct ddsi_sertype;
+ * the instance-map reference Cyclone DDS 0.x forgets there (why: there). */
+struct ddsi_domaingv;
 typedef struct fs_dds_keyref {
-    dds_entity_t topic;              /* private, of the writer's type; keeps type alive */
-    const struct ddsi_sertype *type; /* serializes the keys */
+    struct ddsi_domaingv *gv; /* NULL: nothing to hand back (a fixed Cyclone) */
 } fs_dds_keyref;
+
 /* A client known from its requests (service thread only): the pair of the
  * participant that wrote them and the client_id they carry, so a peer that
  * copies another client's id is a different client (dds_peers.h). */
@@ -102,8 +101,8 @@ struct fs_dds_server {
     fs_dds_peer_cache req_peers;                     /* request writers, service thread */
     dds_entity_t request_reader, reply_writer;
     dds_entity_t info_writer, server_writer;
-    /* the keys of the directory and the reply writer (dds_keyref.c) */
-    fs_dds_keyref info_keys, reply_keys;
+    /* for the keys of the directory and the reply writer (dds_keyref.c) */
+    fs_dds_keyref keyref;
     dds_entity_t waitset, wake, request_cond;
 
     int listener_handle;
@@ -144,9 +143,8 @@ struct fs_dds_server {
 };
 
 /* dds_keyref.c (fs_dds_keyref above) */
-/* For writers of desc's type, on participant. 0, or -1 (then type is NULL). */
-int fs_dds_keyref_init(fs_dds_keyref *k, dds_entity_t participant,
-                       const dds_topic_descriptor_t *desc);
+/* For the writers of participant's domain. 0, or -1 (then gv is NULL). */
+int fs_dds_keyref_init(fs_dds_keyref *k, dds_entity_t participant);
 /* dds_unregister_instance(writer, key), for a key writer has written since
  * it last unregistered it, and no other (see dds_keyref.c). */
 dds_return_t fs_dds_unregister_indexed(const fs_dds_keyref *k, dds_entity_t writer,
