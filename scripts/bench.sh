@@ -261,6 +261,16 @@ EOF
         --clients "$LAT_CLIENTS" --commands "$LAT_COMMANDS" --publish-hz 1000 --sub-rate 50 \
         $LAT_SRV --csv latency-ws.csv --samples latency-ws-samples.csv
     samples=$OUT/latency-ws-samples.csv
+    cat > "$OUT/latency-echo.intro" <<EOF
+The floor beside it, measured the same way: the same rig (\`fieldsim-latency
+--echo\`: the same controllers, send schedule, event loop and command frames)
+against a plain libwebsockets echo server (\`tests/gateway/lws_echo\`) at the same
+client counts, each command timed to its own echo. Loopback, the rig's own wake-ups
+and parsing, and the host's load are in both figures; what the gateway, the engine
+and the wait for a step boundary (up to 1 ms) add is the difference.
+EOF
+    run latency-echo "Latency rig (fieldsim-latency)" 900 $LAT_RT /bin/sh \
+        "$ROOT/clients/latency/bench-echo-floor.sh" "$B" "$LAT_CLIENTS" "$LAT_COMMANDS"
     cat > "$OUT/latency-dds.intro" <<EOF
 The same over DDS: N controllers share one participant; each creates its own
 forwarder (published every step), takes control and sends $LAT_COMMANDS commands at

@@ -9,6 +9,7 @@
  *                    [--sub-rate F] [--timeout S] [--load K]
  *                    [--csv SUMMARY.csv] [--samples SAMPLES.csv] [--log-dir DIR]
  *                    [--hops FILE] [--thread-per-client] [--server-arg ARG]...
+ *                    [--echo]
  *
  * For each entry of --clients, that many controllers each open their own
  * connection, create their own instance, take its lease and subscribe to
@@ -40,6 +41,15 @@
  * subscribes to the first state field only, to keep messages small, and
  * commands by an empty field set, i.e. the instance's hold): it links no
  * model code for that transport.
+ *
+ * --echo (WebSocket, with --port): the floor, measured the same way. The
+ * same controllers, schedule, event loop and command frames, against a plain
+ * WebSocket echo server (subprotocol "echo", such as the tests' lws_echo)
+ * instead of the gateway: each command is timed to its own echo (the frame
+ * that comes back with its "seq"). What the gateway, the engine and a step
+ * boundary add is the difference between the two figures at the same client
+ * count; the rig's own cost (its thread waking for a frame, parsing it) and
+ * the loopback are in both.
  *
  * --hops FILE (WebSocket): a per-hop breakdown of every run's commands from
  * the server's trace (latency_hops.c); with --spawn the rig starts its
@@ -74,6 +84,16 @@ static void on_msg(void *user, const json_t *m)
         atomic_store(&c->seen_seq, (uint64_t)seq);
 }
 
+/* --echo: one frame from the echo server, our own command coming back. */
+static void on_echo(ctl *c, const char *text, size_t len)
+{
+    json_t *m = json_loadb(text, len, 0, NULL);
+    json_int_t seq = json_integer_value(json_object_get(m, "seq"));
+    if ((uint64_t)seq > atomic_load(&c->seen_seq))
+        atomic_store(&c->seen_seq, (uint64_t)seq);
+    json_decref(m);
+}
+
 static void note_error(run_shared *sh, const char *what)
 {
     pthread_mutex_lock(&sh->lock);
@@ -99,6 +119,13 @@ int lat_ws_setup(ctl *c)
     const opts *o = c->sh->o;
     char err[256], opt[128], fields[80];
     fs_gwc_model model;
+    if (o->echo) {
+        c->echo_ws = fs_wsc_open(o->host, o->port, "/", "echo", 5, err, sizeof err);
+        if (!c->echo_ws)
+            goto bad;
+        snprintf(c->instance, sizeof c->instance, "echo-%d", c->index);
+        return 0;
+    }
     c->g = fs_gwc_open(o->host, o->port, NULL, NULL, 5, err, sizeof err);
     if (!c->g)
         goto bad;
@@ -142,7 +169,43 @@ int lat_ws_send(ctl *c, uint64_t seq)
      * whatever the machine; latency does not depend on what is sent. */
     json_t *cmd = json_pack("{s:s, s:s, s:I, s:{}}", "op", "command", "instance", c->instance,
                             "seq", (json_int_t)seq, "fields");
-    return fs_gwc_send(c->g, cmd);
+    if (!c->echo_ws)
+        return fs_gwc_send(c->g, cmd);
+    /* the same frame as to the gateway (fs_gwc_send's encoding) */
+    char *text = cmd ? json_dumps(cmd, JSON_COMPACT) : NULL;
+    json_decref(cmd);
+    int rc = text ? fs_wsc_send_text(c->echo_ws, text, strlen(text)) : -1;
+    free(text);
+    return rc;
+}
+
+int lat_ws_fd(const ctl *c)
+{
+    if (c->echo_ws)
+        return fs_wsc_fd(c->echo_ws);
+    return c->g ? fs_wsc_fd(fs_gwc_ws(c->g)) : -1;
+}
+
+int lat_ws_poll(ctl *c)
+{
+    if (!c->echo_ws)
+        return fs_gwc_poll(c->g, 0);
+    const char *msg;
+    size_t len;
+    int rc, n = 0;
+    while ((rc = fs_wsc_recv(c->echo_ws, 0, &msg, &len)) == 1) {
+        on_echo(c, msg, len);
+        n++;
+    }
+    return rc < 0 ? -1 : n;
+}
+
+void lat_ws_close(ctl *c)
+{
+    fs_wsc_close(c->echo_ws);
+    c->echo_ws = NULL;
+    fs_gwc_close(c->g);
+    c->g = NULL;
 }
 
 static void *controller(void *arg)
@@ -276,7 +339,8 @@ static void usage(FILE *out)
                  "         [--clients 1,10,100] [--commands N] [--hz F] [--machine M]\n"
                  "         [--publish-hz F] [--sub-rate F] [--timeout S] [--load K]\n"
                  "         [--csv SUMMARY.csv] [--samples SAMPLES.csv] [--log-dir DIR]\n"
-                 "         [--hops FILE] [--thread-per-client] [--server-arg ARG]...\n");
+                 "         [--hops FILE] [--thread-per-client] [--server-arg ARG]...\n"
+                 "         [--echo]   (the floor: --port of a WebSocket echo server)\n");
 }
 
 static int parse_args(int argc, char **argv, opts *o)
@@ -312,7 +376,8 @@ static int parse_args(int argc, char **argv, opts *o)
         O_CLIENTS,
         O_HOPS,
         O_THREAD_PER_CLIENT,
-        O_SERVER_ARG
+        O_SERVER_ARG,
+        O_ECHO
     };
     static const struct option lopts[] = {
         {"host", required_argument, NULL, O_HOST},
@@ -335,6 +400,7 @@ static int parse_args(int argc, char **argv, opts *o)
         {"hops", required_argument, NULL, O_HOPS},
         {"thread-per-client", no_argument, NULL, O_THREAD_PER_CLIENT},
         {"server-arg", required_argument, NULL, O_SERVER_ARG},
+        {"echo", no_argument, NULL, O_ECHO},
         {NULL, 0, NULL, 0}};
     int c;
     while ((c = getopt_long(argc, argv, "", lopts, NULL)) != -1) {
@@ -393,6 +459,9 @@ static int parse_args(int argc, char **argv, opts *o)
         case O_THREAD_PER_CLIENT:
             o->thread_per_client = 1;
             break;
+        case O_ECHO:
+            o->echo = 1;
+            break;
         case O_SERVER_ARG:
             if (o->n_server_args == MAX_SERVER_ARGS)
                 return -1;
@@ -411,6 +480,9 @@ static int parse_args(int argc, char **argv, opts *o)
         return -1;
     if (o->commands < 1 || o->hz <= 0 || o->timeout <= 0 || o->port <= 0 || o->load < 0 ||
         o->load > 10000 || (o->hops && o->dds))
+        return -1;
+    /* the echo server has no instances, no trace and no fieldsimd to spawn */
+    if (o->echo && (o->dds || o->spawn || o->load || o->hops || o->thread_per_client))
         return -1;
     return 0;
 }
@@ -459,15 +531,20 @@ int main(int argc, char **argv)
                      "p50_us,p90_us,p99_us,p999_us,max_us\n");
     if (samples)
         fprintf(samples, "transport,clients,latency_us\n");
-    const char *tname = o.dds ? "dds" : "ws";
+    const char *tname = o.dds ? "dds" : o.echo ? "ws-echo" : "ws";
     char sub[64] = "";
     if (!o.dds)
         snprintf(sub, sizeof sub, ", subscription %g Hz%s", o.sub_rate,
                  o.sub_rate == 0 ? " (every publication)" : "");
-    printf("%s command-to-state latency, %s, %d commands per controller at %g Hz, "
-           "publish %g Hz%s; rig: %s\n",
-           o.dds ? "DDS" : "WebSocket", o.machine, o.commands, o.hz, o.publish_hz, sub,
-           o.dds || o.thread_per_client ? "a thread per controller" : "one event loop");
+    if (o.echo)
+        printf("WebSocket echo floor (the same controllers and command frames to a plain echo "
+               "server), %d commands per controller at %g Hz; rig: one event loop\n",
+               o.commands, o.hz);
+    else
+        printf("%s command-to-state latency, %s, %d commands per controller at %g Hz, "
+               "publish %g Hz%s; rig: %s\n",
+               o.dds ? "DDS" : "WebSocket", o.machine, o.commands, o.hz, o.publish_hz, sub,
+               o.dds || o.thread_per_client ? "a thread per controller" : "one event loop");
     printf("%8s %8s %6s %9s %9s %9s %9s %9s %9s\n", "clients", "samples", "lost", "mean_ms",
            "p50_ms", "p90_ms", "p99_ms", "p99.9_ms", "max_ms");
     int status = 0;
@@ -509,10 +586,8 @@ int main(int argc, char **argv)
         }
         if (!o.dds && !o.thread_per_client) {
             for (int i = 0; i < n; i++)
-                if (lat_ws_setup(&cs[i]) != 0) {
-                    fs_gwc_close(cs[i].g);
-                    cs[i].g = NULL;
-                }
+                if (lat_ws_setup(&cs[i]) != 0)
+                    lat_ws_close(&cs[i]);
             if (lat_ws_loop(&sh, cs, n, err, sizeof err) != 0) {
                 fprintf(stderr, "fieldsim-latency: %s\n", err);
                 status = 2;
@@ -521,7 +596,7 @@ int main(int argc, char **argv)
                 char derr[128];
                 if (cs[i].g)
                     fs_gwc_simple(cs[i].g, "destroy", cs[i].instance, 5, derr, sizeof derr);
-                fs_gwc_close(cs[i].g);
+                lat_ws_close(&cs[i]);
             }
         } else {
             for (int i = 0; i < n; i++)

@@ -72,10 +72,10 @@ int lat_ws_loop(run_shared *sh, ctl *cs, int n, char *err, size_t errlen)
         goto fail_ctl;
     double start = fs_wsc_now();
     for (int i = 0; i < n; i++) {
-        if (!cs[i].g) /* set-up failed: counted there */
+        if (lat_ws_fd(&cs[i]) < 0) /* set-up failed: counted there */
             continue;
         ev = (struct epoll_event){.events = EPOLLIN, .data.u32 = (uint32_t)i};
-        if (epoll_ctl(ep, EPOLL_CTL_ADD, fs_wsc_fd(fs_gwc_ws(cs[i].g)), &ev) != 0)
+        if (epoll_ctl(ep, EPOLL_CTL_ADD, lat_ws_fd(&cs[i]), &ev) != 0)
             goto fail_ctl;
         sl[i].t_next = lat_first_send(&cs[i], start);
         lat_timers_set(&q, i, sl[i].t_next);
@@ -123,9 +123,9 @@ int lat_ws_loop(run_shared *sh, ctl *cs, int n, char *err, size_t errlen)
             slot *s = &sl[j];
             if (s->closed)
                 continue;
-            if (fs_gwc_poll(cs[j].g, 0) < 0) {
+            if (lat_ws_poll(&cs[j]) < 0) {
                 s->closed = 1;
-                epoll_ctl(ep, EPOLL_CTL_DEL, fs_wsc_fd(fs_gwc_ws(cs[j].g)), NULL);
+                epoll_ctl(ep, EPOLL_CTL_DEL, lat_ws_fd(&cs[j]), NULL);
                 sh->lost += (unsigned)(o->commands - s->sent + (s->waiting ? 1 : 0));
                 next_or_done(&q, s, j, o->commands);
                 continue;

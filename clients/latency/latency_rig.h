@@ -33,6 +33,7 @@ typedef struct opts {
     int dds, domain;
     int load;              /* extra instances created for the run (--load) */
     int thread_per_client; /* WebSocket: a thread per controller, not one event loop */
+    int echo;              /* --echo: the floor, against a plain WebSocket echo server */
     const char *server_args[MAX_SERVER_ARGS]; /* --server-arg: for the spawned fieldsimd */
     int n_server_args;
     double hz, publish_hz, sub_rate, timeout;
@@ -58,6 +59,7 @@ typedef struct ctl {
     run_shared *sh;
     int index;
     fs_gwc *g;
+    fs_wsc *echo_ws; /* --echo: the connection to the echo server (g is NULL) */
     char instance[64];
     _Atomic uint64_t seen_seq; /* highest "seq" seen in a state of our instance */
     /* DDS: `pending` is the command waited for; the callback stamps
@@ -87,6 +89,12 @@ double lat_next_send(ctl *c, double t_prev);
  * subscribe (0, or -1 with the error noted in c->sh); send command seq. */
 int lat_ws_setup(ctl *c);
 int lat_ws_send(ctl *c, uint64_t seq);
+/* The controller's connection, whichever server it talks to: its socket (-1
+ * when set-up failed); read and dispatch what has arrived (seen_seq
+ * advances; -1 when closed); close it (NULL after). */
+int lat_ws_fd(const ctl *c);
+int lat_ws_poll(ctl *c);
+void lat_ws_close(ctl *c);
 /* Every command of every set-up controller of cs[0..n-1] (those with a
  * connection) on the calling thread, into sh->lat and sh->lost.
  * 0, or -1 with err when the loop cannot be set up (latency_loop.c). */

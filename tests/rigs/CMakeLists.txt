@@ -64,5 +64,10 @@ add_test(NAME latency_rig_shovel_load
 add_test(NAME latency_rig_hops
          COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_latency_hops.py
                  $<TARGET_FILE:fieldsim-latency> $<TARGET_FILE:fieldsimd>)
-set_tests_properties(latency_rig_ws latency_rig_ws_threads latency_rig_dds latency_rig_shovel_load latency_rig_hops PROPERTIES
+# The echo floor (fieldsim-latency --echo against tests/gateway's lws_echo):
+# every command comes back as its own echo, none lost.
+add_test(NAME latency_rig_echo
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_latency_echo.py
+                 $<TARGET_FILE:fieldsim-latency> $<TARGET_FILE:lws_echo>)
+set_tests_properties(latency_rig_ws latency_rig_ws_threads latency_rig_dds latency_rig_shovel_load latency_rig_hops latency_rig_echo PROPERTIES
                      LABELS integration TIMEOUT 120)
