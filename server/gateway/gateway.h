@@ -79,7 +79,8 @@
  *                     subscriptions and lease for a resume [10].
  *   "ping_s"          time after the upgrade or the peer's last pong
  *                     before a WebSocket ping [10]; a peer with no pong
- *                     for "hangup_s" [30] is closed (ping_timeout).
+ *                     for "hangup_s" [30] is closed (ping_timeout);
+ *                     hangup_s must be greater than ping_s.
  *   "limits"          {"max_message_bytes": 65536   frame/message size; larger
  *                                                    closes with 1009,
  *                      "rate_per_s": 200, "burst": 400  token bucket of

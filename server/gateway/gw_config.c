@@ -285,6 +285,17 @@ int gw_config_parse(const json_t *cfg, gw_config *c, char *err, size_t errlen)
     if (get_number(cfg, "hangup_s", 2, 7200, &d, err, errlen))
         return -1;
     c->hangup_s = (unsigned)d;
+    /* libwebsockets hangs up hangup_s after the last pong and pings ping_s
+     * after it: with the hang-up first it never pings, and every client,
+     * however live, is hung up on as unanswering (ping_timeout). */
+    if (c->hangup_s <= c->ping_s) {
+        char m[160];
+        snprintf(m, sizeof m,
+                 "\"hangup_s\" (%u) must be greater than \"ping_s\" (%u): otherwise every "
+                 "client is hung up on before it is ever pinged",
+                 c->hangup_s, c->ping_s);
+        return fail(err, errlen, m);
+    }
     d = c->rt_priority;
     if (get_number(cfg, "rt_priority", 0, 99, &d, err, errlen))
         return -1;

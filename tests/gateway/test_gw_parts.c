@@ -254,6 +254,26 @@ static void test_config_rules(void **state)
     assert_int_equal(gw_config_parse(dup, &c, err, sizeof err), -1);
     json_decref(dup);
 
+    /* The hang-up must come after the ping (libwebsockets would hang up on
+     * every client before pinging it): equal or earlier is refused by name,
+     * also when one of the two is the default (ping_s 10, hangup_s 30). */
+    const int pings[][2] = {{10, 10}, {20, 10}, {40, -1}, {-1, 5}};
+    for (size_t i = 0; i < sizeof pings / sizeof pings[0]; i++) {
+        json_t *x = json_object();
+        if (pings[i][0] >= 0)
+            json_object_set_new(x, "ping_s", json_integer(pings[i][0]));
+        if (pings[i][1] >= 0)
+            json_object_set_new(x, "hangup_s", json_integer(pings[i][1]));
+        assert_int_equal(gw_config_parse(x, &c, err, sizeof err), -1);
+        assert_non_null(strstr(err, "hangup_s"));
+        assert_non_null(strstr(err, "ping_s"));
+        json_decref(x);
+    }
+    json_t *ping_ok = json_pack("{s:i, s:i}", "ping_s", 10, "hangup_s", 11);
+    assert_int_equal(gw_config_parse(ping_ok, &c, err, sizeof err), 0);
+    assert_true(c.ping_s == 10 && c.hangup_s == 11);
+    json_decref(ping_ok);
+
     /* tokens_file: an array or {"tokens": [...]}; not both with "tokens". */
     char path[] = "/tmp/gw_tokens_XXXXXX";
     int fd = mkstemp(path);
