@@ -134,14 +134,25 @@ class Fieldsimd:
         return self.proc.returncode
 
 
+# How long a request waits for its reply by default. Every request with an
+# id gets exactly one answer, so a reply that never comes must fail the test,
+# not hang it; but on a machine loaded 10-30 deep (CI beside other builds) a
+# create or a stepping request of 1000 steps has taken well over 5 s. A test
+# whose op is slower still (a report, a recording's stop) passes its own
+# _timeout; Client.connect(timeout=...) sets a client's default.
+REQUEST_TIMEOUT_S = 30.0
+
+
 class Client:
     """One WebSocket client. Replies/errors are matched by request id;
     states, directory snapshots and events are kept in lists."""
 
-    def __init__(self, ws):
+    def __init__(self, ws, timeout=REQUEST_TIMEOUT_S):
         self.ws = ws
+        self.timeout = timeout  # s: a request's default wait for its reply
         self.next_id = 1
         self.states = []
+        self.states_of = {}  # instance -> its states, in order (the same dicts)
         self.directories = []
         self.events = []
         self.others = []  # replies/errors without an id
@@ -151,13 +162,19 @@ class Client:
         self.reader = asyncio.get_event_loop().create_task(self._read())
 
     @classmethod
-    async def connect(cls, host, token=None, session=None, hello=True, **kw):
+    async def connect(cls, host, token=None, session=None, hello=True,
+                      timeout=REQUEST_TIMEOUT_S, **kw):
         kw.setdefault("ssl", None if host.scheme == "ws" else _insecure_ctx())
         if kw["ssl"] is None:
             del kw["ssl"]
+        # No keepalive pings from the client library (its default: every
+        # 20 s, closing with 1011 when a pong takes 20 s): a test client
+        # starved of CPU on a loaded machine closed its own connections that
+        # way. The gateway's pings (ping_s, hangup_s) are what is tested.
+        kw.setdefault("ping_interval", None)
         ws = await websockets.connect(host.url, subprotocols=[SUBPROTOCOL],
                                       max_size=2 ** 22, **kw)
-        c = cls(ws)
+        c = cls(ws, timeout)
         if hello:
             args = {}
             if token is not None:
@@ -177,6 +194,7 @@ class Client:
                 t = m.get("type")
                 if t == "state":
                     self.states.append(m)
+                    self.states_of.setdefault(m.get("instance"), []).append(m)
                     self.new_state.set()
                 elif t == "directory":
                     self.directories.append(m)
@@ -192,7 +210,10 @@ class Client:
     async def send_raw(self, text):
         await self.ws.send(text)
 
-    async def req(self, op, _timeout=5, **fields):
+    async def req(self, op, _timeout=None, **fields):
+        """Send a request and return its reply or error; raises
+        asyncio.TimeoutError if none comes within _timeout s (the client's
+        default when None)."""
         rid = self.next_id
         self.next_id += 1
         msg = {"op": op, "id": rid}
@@ -200,10 +221,10 @@ class Client:
         fut = asyncio.get_event_loop().create_future()
         self.pending[rid] = fut
         await self.ws.send(json.dumps(msg))
-        return await asyncio.wait_for(fut, _timeout)
+        return await asyncio.wait_for(fut, self.timeout if _timeout is None else _timeout)
 
-    async def ok(self, op, **fields):
-        r = await self.req(op, **fields)
+    async def ok(self, op, _timeout=None, **fields):
+        r = await self.req(op, _timeout, **fields)
         assert r["type"] == "reply", "%s failed: %r" % (op, r)
         return r
 
