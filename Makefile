@@ -61,7 +61,7 @@ fuzz: deps-test
 	cd $(BUILD)/fuzz && ctest --output-on-failure -R 'gateway_fuzz_(proto|dispatch)'
 
 # The whole hold matrix of tests/gateway/test_safety.py: the default run
-# (ctest gateway_safety, in `make test`) skips the cases it lists as left out,
+# (ctest gateway_safety_*, in `make test`) skips the cases it lists as left out,
 # each with why; this runs them too.
 test-safety: build
 	FS_SAFETY_FULL=1 /usr/bin/python3 tests/gateway/test_safety.py \

@@ -115,12 +115,19 @@ add_test(NAME gateway_dds
 set_tests_properties(gateway_dds PROPERTIES LABELS "gateway;dds" TIMEOUT 120)
 
 # The hold on every route of "the controller went away" (docs/protocol.md),
-# against a real fieldsimd; the DDS case kills a DDS controller.
-add_test(NAME gateway_safety
-         COMMAND ${FS_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_safety.py
-                 --fieldsimd $<TARGET_FILE:fieldsimd>
-                 --track $<TARGET_FILE:fieldsim-forwarder-track>)
-set_tests_properties(gateway_safety PROPERTIES LABELS "gateway;safety" TIMEOUT 900)
+# against a real fieldsimd; the DDS case kills a DDS controller. In parts
+# (test_safety.py PARTS, which checks this list) that run side by side, each
+# with its own servers and timeout.
+set(FS_SAFETY_PARTS close session lease lockstep ping dds)
+string(REPLACE ";" "," FS_SAFETY_PARTS_CSV "${FS_SAFETY_PARTS}")
+foreach(part IN LISTS FS_SAFETY_PARTS)
+  add_test(NAME gateway_safety_${part}
+           COMMAND ${FS_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_safety.py
+                   --fieldsimd $<TARGET_FILE:fieldsimd>
+                   --track $<TARGET_FILE:fieldsim-forwarder-track>
+                   --part ${part} --all-parts ${FS_SAFETY_PARTS_CSV})
+  set_tests_properties(gateway_safety_${part} PROPERTIES LABELS "gateway;safety" TIMEOUT 900)
+endforeach()
 
 # fieldsimd --io-rt-priority: the gateway's service thread and the DDS
 # publisher thread SCHED_FIFO (read back from /proc), nothing real-time by

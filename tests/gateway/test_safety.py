@@ -62,6 +62,7 @@ GRACE_S = 10.0
 # route's own server (PingTimeoutRoute) pings often.
 PING_S, HANGUP_S = 10, 60
 TREE_MASS = 250.0  # kg, the override every forwarder here is created with
+LOCKSTEP_TIMEOUT_S = 2.0  # s: the lock-step route's controller silence
 SETTLE_S = 4.5  # s of sim time: past the forwarder's hold settling time, 4 / (2 pi 0.15 Hz)
 
 
@@ -117,7 +118,11 @@ LEFT_OUT = {
         "is bit-for-bit deterministic offline under the same commands "
         "(60000 autopilot steps with observe and hold calls interleaved), so "
         "something the engine or gateway gives one twin in its first steps "
-        "differs; not found. Seen in the full matrix, the three forwarder "
+        "differs. A likely cause, since fixed in this file: commands were "
+        "posted while a stepping request was still being stepped (the step "
+        "reply comes once the steps are queued), so the twins took them at "
+        "different steps (Case.stepped); with that it passed 2 of 2 runs at "
+        "load 30, too few to put it back. Seen in the full matrix, the three forwarder "
         "lock-step cases on the same worker at once; run alone it passed 3 "
         "of 3 runs, and two lock-step shovels commanded and stepped alike "
         "next to three running forwarders stayed equal over 20 stepping "
@@ -249,6 +254,7 @@ class Case:
         self.delayed = False
         self.stepping = True
         self.step_n = 100  # steps per lock-step request
+        self.requested = {}  # lock-step: instance -> steps requested so far
 
     def fail(self, msg):
         closed = ["%s %r" % (c.ws.close_code, c.ws.close_reason) for c in self.clients if c.ws.closed]
@@ -265,7 +271,11 @@ class Case:
         # by the instance's operator.
         opts = {"rtf": self.m.rtf, "publish_hz": 25 * self.m.rtf}
         if self.lockstep:
-            opts.update({"lockstep": True, "lockstep_timeout_s": 2.0})
+            # Far longer than the test's own gaps between stepping requests
+            # (a test starved of CPU at load 30 took over 4 s from a create
+            # to its first step); the route's short timeout is set once the
+            # last step is requested (run_lockstep).
+            opts.update({"lockstep": True, "lockstep_timeout_s": 600.0})
         else:
             opts["paused"] = True  # both start together below: twins in step
         self.admin = await self.client()
@@ -276,6 +286,7 @@ class Case:
         for role in ("ref", "dut"):
             r = await self.admin.ok("create", model=self.m.model, params=self.m.params, options=opts)
             inst = r["instance"]
+            self.requested[inst] = 0  # created at step 0, and lock-step waits for a request
             setattr(self, role, inst)
             await self.obs.ok("subscribe", instance=inst, rate=25 * self.m.rtf, fields=fields)
             c = await self.client()
@@ -300,8 +311,11 @@ class Case:
                 pass
 
     def states(self, inst=None):
-        inst = inst or self.dut
-        return [s for s in self.obs.states if s["instance"] == inst]
+        """The observer's states of inst (dut by default), in order: the
+        client's own list, kept per instance as they arrive (filtering all
+        of them on every look cost the loaded test more CPU than the
+        server's stepping)."""
+        return self.obs.states_of.setdefault(inst or self.dut, [])
 
     def last(self, inst=None):
         ss = self.states(inst)
@@ -317,18 +331,51 @@ class Case:
         """Let time pass: in lock-step (while the controller steps) step
         both instances alike; otherwise just wait."""
         if self.lockstep and self.stepping:
+            # The previous request first: the test's waits tick every 20 ms
+            # however far the worker is behind, and on a loaded machine the
+            # requests queued up faster than they were stepped (21 600 steps
+            # asked for, 700 still to go a minute later).
+            await self.stepped()
             for inst in (self.ref, self.dut):
                 await self.admin.ok("step", instance=inst, n=self.step_n)
+                self.requested[inst] += self.step_n
             await asyncio.sleep(0.02)  # well inside the gateway's rate limit
         else:
             await asyncio.sleep(0.02)
 
-    async def wait_state(self, pred, what, inst=None, timeout=60.0):
+    async def stepped(self, timeout=60.0):
+        """Lock-step: wait, without stepping, until both twins have stepped
+        every step requested so far (the end of each stepping request is
+        published). The reply to `step` comes once the steps are queued, not
+        done: a command posted while a batch still runs is taken at whatever
+        step the worker is at in that twin's batch, so on a loaded machine
+        (a worker slow through its batches of 100 or 1000 steps) the twins
+        took the same command at different steps and went apart — by 0.2 rad
+        of swing before the hold (load 40), and the shovel's in its first
+        steps. Commanded only between finished batches, both take every
+        command at the first step of the next."""
+        # Asked of the directory over the admin connection (no states queue
+        # ahead of its replies): a starved observer's view of the batch ends
+        # lagged by more than the lock-step timeout.
         deadline = time.monotonic() + timeout
         while True:
-            s = next((s for s in reversed(self.states(inst)) if pred(s)), None)
+            rows = {r["id"]: r for r in (await self.admin.ok("list_instances"))["instances"]}
+            behind = {i: rows[i]["step"] for i in (self.ref, self.dut) if rows[i]["step"] < self.requested[i]}
+            if not behind:
+                return
+            if time.monotonic() > deadline:
+                self.fail("timed out waiting for the stepping requests to be done (%r of %r)" %
+                          (behind, self.requested))
+            await asyncio.sleep(0.01)
+
+    async def wait_state(self, pred, what, inst=None, timeout=60.0):
+        deadline = time.monotonic() + timeout
+        ss, looked = self.states(inst), 0  # states before `looked` did not match
+        while True:
+            s = next((s for s in reversed(ss[looked:]) if pred(s)), None)
             if s:
                 return s
+            looked = len(ss)
             if time.monotonic() > deadline:
                 self.fail("timed out waiting for " + what)
             await self.tick()
@@ -367,10 +414,13 @@ class Case:
         until each applies it."""
         for inst in (self.ref, self.dut):
             await self.wait_state(lambda s: True, "a first state", inst)
-        # In lock-step, each command is in its mailbox before the next
-        # stepping request: a command racing the step requests (they come
-        # over another connection) was applied a request later in one twin
-        # than in the other now and then, and the twins went apart.
+        # In lock-step, each command is in its mailbox after the last
+        # stepping request is done (stepped) and before the next: a command
+        # racing the step requests (they come over another connection) was
+        # applied a request later in one twin than in the other now and
+        # then, and the twins went apart.
+        if self.lockstep:
+            await self.stepped()
         sent = {inst: await self.ops[inst].send(fields_of(self.last(inst)), events, self.lockstep)
                 for inst in (self.ref, self.dut)}
         out = {inst: await self.applied(inst, seq, what) for inst, seq in sent.items()}
@@ -400,24 +450,20 @@ class Case:
         for i in (self.ref, self.dut):
             self.t_checked[i] = (await self.wait_state(lambda s: True, "a first state", i))["t"]
         await self.run_for(1.0)
-        if self.lockstep:
-            await self.check_twins()
 
-    async def check_twins(self):
+    def check_twins(self, upto):
         """Stepped alike and commanded alike at the same step (lock-step),
-        the twins are the same machine at the same step. (Each stepping request's last state is published, so both have
-        states at the same steps; others are published on the wall clock.)"""
-        await self.tick()
-        await self.wait_state(lambda s: s["step"] >= self.last(self.ref)["step"], "dut in step",
-                              self.dut)
-        by_step = {s["step"]: s for s in self.states(self.ref)}
-        d = next((s for s in reversed(self.states(self.dut)) if s["step"] in by_step), None)
-        if d is None:
-            self.fail("the lock-step twins have no state at the same step")
-        r = by_step[d["step"]]
-        if r["fields"] != d["fields"]:
-            common = [s for s in self.states(self.dut) if s["step"] in by_step]
-            first = next(s for s in common if s["fields"] != by_step[s["step"]]["fields"])
+        the twins are the same machine at every step up to `upto` that the
+        observer has a state of both at (the end of each stepping request is
+        published; others on the wall clock). Checked after the case, from
+        the states kept: a wait for the observer in mid-case lets the
+        lock-step timeout run out on a loaded machine."""
+        by_step = {s["step"]: s for s in self.states(self.ref) if s["step"] <= upto}
+        common = [s for s in self.states(self.dut) if s["step"] in by_step]
+        if len(common) < 3:
+            self.fail("the lock-step twins have %d states at the same step up to %d" % (len(common), upto))
+        first = next((s for s in common if s["fields"] != by_step[s["step"]]["fields"]), None)
+        if first is not None:
             equal = [s["step"] for s in common if s["step"] < first["step"]]
             self.fail("the twins differ from step %d on (equal at %s): %r / %r" %
                       (first["step"], equal[-1] if equal else None,
@@ -441,19 +487,17 @@ class Case:
         """The explicit zero command on ref: its coast-down over W."""
         self.ref_seq = await self.ops[self.ref].send(self.m.zero(self.last(self.ref)))
 
-    async def measure_ref(self, held_since):
+    async def measure_ref(self, start):
         if self.delayed:
             # Both were stopped long before the route took effect, or (lock-
             # step) both stopped stepping at the same step: ref's motion over
             # the same stretch of sim time (the twins run in step) is the
             # bound.
-            s0 = await self.first_at(held_since, "ref at the hold's sim time", self.ref)
+            s0 = await self.first_at(start, "ref at the hold's sim time", self.ref)
         else:
             s0 = await self.applied(self.ref, self.ref_seq, "the zero command")
         self.ref_s0 = s0
         await self.wait_state(lambda s: s["t"] >= s0["t"] + W, "W after the zero command", self.ref)
-        ss = [s for s in self.states(self.ref) if s0["t"] <= s["t"] <= s0["t"] + W]
-        self.coast = maxdev(ss, s0, 3)
 
     async def held(self, reason, previous=None, timeout=30.0):
         """The directory names dut held for `reason`; returns held_since."""
@@ -464,16 +508,42 @@ class Case:
         return row["held_since"]
 
     async def check_after(self, held_since):
-        await self.measure_ref(held_since)
-        h0 = await self.first_at(held_since, "a state after the hold")
+        start = held_since
+        if self.delayed:
+            # Both windows start at the same sim time. An observer that falls
+            # behind (a test starved of CPU on a loaded machine) gets only
+            # the latest state of each subscription (docs/protocol.md, "Flow
+            # control"), so its first state of one twin at or after the hold
+            # can come a good part of a second of sim time after the other's;
+            # ref's window then started on an arm that had coasted that much
+            # longer. From the later of the two, both measure the same
+            # stretch.
+            firsts = [await self.first_at(held_since, "a state after the hold", i)
+                      for i in (self.ref, self.dut)]
+            start = max(f["t"] for f in firsts)
+        await self.measure_ref(start)
+        h0 = await self.first_at(start, "a state after the hold")
         await self.wait_state(lambda s: s["t"] >= h0["t"] + W, "W after the hold")
-        ss = [s for s in self.states() if h0["t"] <= s["t"] <= h0["t"] + W]
-        move = maxdev(ss, h0, 3)
+        # ref's window runs to its first state at or past W, dut's to its
+        # last within W. The observer's states of a twin can have a gap of a
+        # second where it fell behind (latest-wins, as above), and a
+        # coast-down is still going at the end of W: ref's bound measured to
+        # its last state before such a gap was 0.064 rad against dut's 0.106
+        # measured to the end (load ~30). So ref's bound covers at least W
+        # whatever the gaps; dut's motion at most W.
+        s0 = self.ref_s0
+        rs = self.states(self.ref)
+        r_end = next(s["t"] for s in rs if s["t"] >= s0["t"] + W)
+        self.coast = maxdev([s for s in rs if s0["t"] <= s["t"] <= r_end], s0, 3)
+        span = r_end - s0["t"]
+        move = maxdev([s for s in self.states() if h0["t"] <= s["t"] <= h0["t"] + W], h0, 3)
         if os.environ.get("FS_SAFETY_DUMP"):
             with open(os.environ["FS_SAFETY_DUMP"], "a") as f:
                 r0 = self.ref_s0
-                f.write("%s events=%s ref from t=%.3f dut from t=%.3f (held_since %.3f)\n" %
-                        (self.m.name, self.events, r0["t"], h0["t"], held_since))
+                f.write("%s events=%s ref from t=%.3f dut from t=%.3f (held_since %.3f) "
+                        "span %.3f coast %s move %s\n" %
+                        (self.m.name, self.events, r0["t"], h0["t"], held_since, span,
+                         [round(c, 4) for c in self.coast], [round(c, 4) for c in move]))
                 for k, (a, b) in enumerate(zip([x for x in self.states(self.ref) if x["t"] >= r0["t"] - 0.2],
                                                [x for x in self.states() if x["t"] >= h0["t"] - 0.2])):
                     if k < 40:
@@ -657,14 +727,22 @@ class WebSocketRoutes(RouteServer):
                 # the fallback: up to 40 ms of coast-down later than dut's
                 # window, and the swing of the hydraulic crane moved 11 mrad
                 # in those, which failed the case now and then.)
+                await case.stepped()
+                twins_upto = case.requested[case.ref]  # one machine up to here
                 case.ref_seq = await case.ops[case.ref].send(case.m.zero(case.last(case.ref)),
                                                              posted=True)
                 case.step_n = 1
                 await case.tick()
                 case.stepping = False
+                for inst in (case.ref, case.dut):
+                    # Counted from the end of that last step (the batch end);
+                    # set after it, so it may run out at once: both are held
+                    # at the same step either way.
+                    await case.admin.ok("lockstep", instance=inst, on=True, timeout=LOCKSTEP_TIMEOUT_S)
                 case.delayed = True  # ref from held_since, as dut
                 held_since = await case.held("lockstep_timeout")
                 await case.check_after(held_since)
+                case.check_twins(twins_upto)
             finally:
                 await case.close()
 
@@ -882,11 +960,56 @@ class DdsControllerKilled(Quiet):
             await case.close()
 
 
+# The parts ctest runs side by side (gateway_safety_<part>), each with its
+# own servers and its own timeout: the whole file took ~165 s quietly and
+# over ctest's 900 s on a machine at load 25-30. Every test is in exactly one
+# part (parts_of checks it on every run with --part).
+PARTS = {
+    "close": ["WebSocketRoutes.test_ws_close", "WebSocketRoutes.test_tcp_abort"],
+    "session": ["WebSocketRoutes.test_session_grace_expiry",
+                "WebSocketRoutes.test_resume_on_another_connection"],
+    "lease": ["WebSocketRoutes.test_lease_forced_by_admin", "WebSocketRoutes.test_lease_released",
+              "WebSocketRoutes.test_holds_logged_once_and_counted", "LeaseHandover"],
+    "lockstep": ["WebSocketRoutes.test_lockstep_timeout", "WebSocketRoutes.test_lockstep_timeout_shovel"],
+    "ping": ["PingTimeoutRoute", "ResetBeforeHangup"],
+    "dds": ["DdsControllerKilled"],
+}
+
+
+def parts_of(module, registered):
+    """The test ids of each part; raises if a test is in no part or in two,
+    or if the parts registered (ctest's list) are not PARTS."""
+    if registered is not None and sorted(registered) != sorted(PARTS):
+        raise SystemExit("ctest registers the parts %s, the file has %s" % (sorted(registered), sorted(PARTS)))
+    loader = unittest.TestLoader()
+
+    def ids(suite):
+        for t in suite:
+            if isinstance(t, unittest.TestSuite):
+                yield from ids(t)
+            else:
+                yield t.id()
+    every = sorted(ids(loader.loadTestsFromModule(module)))
+    of = {p: sorted(ids(loader.loadTestsFromNames(names, module))) for p, names in PARTS.items()}
+    placed = sorted(i for v in of.values() for i in v)
+    if placed != every:
+        missing = sorted(set(every) - set(placed))
+        twice = sorted({i for i in placed if placed.count(i) > 1})
+        raise SystemExit("PARTS must hold every test once: missing %s, twice %s" % (missing, twice))
+    return of
+
+
 if __name__ == "__main__":
     ap = argparse.ArgumentParser()
     ap.add_argument("--fieldsimd", required=True)
     ap.add_argument("--track")
+    ap.add_argument("--part", choices=sorted(PARTS), help="run this part of the tests only")
+    ap.add_argument("--all-parts", help="the parts ctest registers, comma-separated (checked)")
     args, rest = ap.parse_known_args()
     FIELDSIMD = args.fieldsimd
     TRACK = args.track
+    if args.part:
+        module = sys.modules[__name__]
+        of = parts_of(module, args.all_parts.split(",") if args.all_parts else None)
+        rest = [i.split(".", 1)[1] for i in of[args.part]] + rest
     unittest.main(argv=[sys.argv[0]] + rest, verbosity=2)
