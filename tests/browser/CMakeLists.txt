@@ -2,6 +2,14 @@
 # gw_test_host comes from tests/gateway.
 find_program(FS_NODE node)
 find_program(FS_NPM npm)
+# The station's set-point targets against a clamping model written in the
+# test (node only, no browser, no packages).
+if(FS_NODE)
+  add_test(NAME station_setpoint_limits
+           COMMAND ${FS_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/setpoint.test.mjs)
+  set_tests_properties(station_setpoint_limits PROPERTIES LABELS "browser"
+                       ENVIRONMENT "WEB_ROOT=${CMAKE_SOURCE_DIR}/clients/web" TIMEOUT 60)
+endif()
 if(NOT FS_NODE OR NOT FS_NPM OR NOT EXISTS /usr/bin/chromium)
   message(STATUS "browser test skipped: needs node, npm and /usr/bin/chromium")
 endif()

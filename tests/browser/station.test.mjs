@@ -287,6 +287,24 @@ test('station: arming, blur, reconnect, gamepads and the mapping table', async (
     t.diagnostic(`set-point: head clear and at rest at t = ${rest.t.toFixed(2)} s; swing target ` +
       `${before.q[0].toFixed(4)} -> ${target.toFixed(4)} rad, 80 % covered ${followed.t.toFixed(2)} s after it settled`);
 
+    // The boom target held up against its limit: the model clamps it there
+    // (limit_flags bit 1) and so must the page. The key stays down for 25
+    // more of the page's command ticks after the first state that shows the
+    // clamp (counted in ticks, not time); once released and settled, the
+    // page's own target is the echoed limit itself. (It used to wind on past
+    // the limit at the stick's rate for as long as the key was held, and the
+    // boom did not come back down until the stick had unwound all of that.)
+    await page.keyboard.down(upKey('boom'));
+    const clampedAt = await page.waitForFunction(
+      () => (window.fieldsim.last.fields.limit_flags & 2) !== 0 && window.fieldsim.ticks, null, BACKSTOP)
+      .then((h) => h.jsonValue());
+    await page.waitForFunction((k) => window.fieldsim.ticks >= k + 25, clampedAt, BACKSTOP);
+    await page.keyboard.up(upKey('boom'));
+    const limited = await targetSettled();
+    const ownBoom = await page.evaluate(() => window.__sent.at(-1).fields.setpoint[1]);
+    assert.ok(Math.abs(ownBoom - limited.setpoint[1]) < 1e-9,
+      `the page's boom target ${ownBoom} rad went past the limit the model holds it at, ${limited.setpoint[1]} rad`);
+
     const dir = process.env.ARTIFACTS || '.';
     mkdirSync(dir, { recursive: true });
     await page.screenshot({ path: join(dir, 'station.png') });

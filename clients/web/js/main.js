@@ -13,6 +13,7 @@ import { Connection } from './conn.js';
 import { armButton, armKey, Input } from './input.js';
 import { loadMapping, Mapper, renderMapping } from './mapping.js';
 import { drawMachine, PLOTS } from './draw.js';
+import { SetpointTarget } from './setpoint.js';
 import { Strip } from './plot.js';
 
 const $ = (id) => document.getElementById(id);
@@ -25,7 +26,7 @@ const SETPOINT_RATE = 0.4; // rad/s, DEFAULT [P]
 
 const st = {
   instances: [], selected: null, model: null, controlling: false,
-  seq: 0, sent: new Map(), latencies: [], last: null, setpoint: null,
+  seq: 0, sent: new Map(), latencies: [], last: null, setpoint: new SetpointTarget(SETPOINT_RATE),
   units: {}, counts: {}, mapping: null, mapper: null,
   armed: false, armPrev: false, status: '',
 };
@@ -138,6 +139,7 @@ conn.on('event', (e) => {
 conn.on('state', (s) => {
   if (s.instance !== st.selected) return;
   st.last = s;
+  if (setpointMode()) st.setpoint.echoed(s.seq, s.fields.setpoint, s.fields.limit_flags || 0);
   const t0 = st.sent.get(s.seq);
   if (t0 !== undefined) {
     st.latencies.push(performance.now() - t0);
@@ -207,7 +209,7 @@ async function attach(id, control) {
   const sub = await conn.request('subscribe', { instance: id, rate_hz: 50 });
   st.selected = id;
   st.model = sub.model || (info && info.model);
-  st.setpoint = null;
+  st.setpoint.forget();
   st.mapping = await loadMapping(st.model);
   st.mapper = new Mapper(st.mapping);
   input.mapping = st.mapping;
@@ -253,12 +255,13 @@ for (const op of ['pause', 'resume', 'reset']) $(op).onclick = guard(() => conn.
 function commandFields(out, dt) {
   const f = st.last ? st.last.fields : {};
   if (setpointMode()) {
-    // Set-point mode: the sticks move the joint targets from where they are.
-    if (!st.setpoint) st.setpoint = (f.setpoint || f.q || [0, 0, 0]).slice(0, 3);
+    // Set-point mode: the sticks move the joint targets from where they are
+    // (setpoint.js keeps them within the limits the model's echo shows).
+    const values = [0, 0, 0];
     st.mapper.axes.forEach((a, i) => {
-      if (a.field === 'axis' && a.index < 3) st.setpoint[a.index] += out.values[i] * SETPOINT_RATE * dt;
+      if (a.field === 'axis' && a.index < 3) values[a.index] += out.values[i];
     });
-    return { setpoint: st.setpoint };
+    return { setpoint: st.setpoint.advance(f.setpoint || f.q || [0, 0, 0], values, dt) };
   }
   return st.mapper.fields(out, st.counts[st.model] || {});
 }
@@ -266,6 +269,7 @@ function commandFields(out, dt) {
 function sendCommand(out, dt) {
   if (!st.controlling || !conn.ready) return;
   const cmd = { instance: st.selected, seq: ++st.seq, fields: commandFields(out, dt) };
+  if (cmd.fields.setpoint) st.setpoint.sentWith(cmd.seq, cmd.fields.setpoint);
   if (out.events.length) cmd.events = out.events;
   st.sent.set(cmd.seq, performance.now());
   if (st.sent.size > 200) st.sent.delete(st.sent.keys().next().value);
