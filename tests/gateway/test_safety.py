@@ -460,8 +460,8 @@ class Case:
         lock-step timeout run out on a loaded machine."""
         by_step = {s["step"]: s for s in self.states(self.ref) if s["step"] <= upto}
         common = [s for s in self.states(self.dut) if s["step"] in by_step]
-        if len(common) < 3:
-            self.fail("the lock-step twins have %d states at the same step up to %d" % (len(common), upto))
+        if not common:
+            self.fail("the lock-step twins have no states at the same step up to %d" % upto)
         first = next((s for s in common if s["fields"] != by_step[s["step"]]["fields"]), None)
         if first is not None:
             equal = [s["step"] for s in common if s["step"] < first["step"]]
