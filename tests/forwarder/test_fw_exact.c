@@ -14,8 +14,10 @@
  * uses them, over a long varied run: level ground, a slope, height fields,
  * bogie stops, tool contact, a tree picked up and put down, hydraulic faults,
  * every control mode and integrator, the whole state compared with memcmp
- * after every step. The level-ground path of the wheels is checked against
- * the reference's general lines on level ground, zero velocities included. */
+ * after every step; beside them a third run whose first stages evaluate
+ * their ground forces instead of taking the last step's end's. The
+ * level-ground path of the wheels is checked against the reference's
+ * general lines on level ground, zero velocities included. */
 #include "fs_test.h"
 
 #include <stdio.h>
@@ -346,15 +348,20 @@ static void inject(const fs_fw_params *p, fs_fw_state *s, uint32_t kind, uint32_
 
 /* Step a and b side by side (b's params unfinalized: every derived value
  * recomputed where it is used) under varied commands for `steps` steps,
- * with faults injected and cleared on the way, comparing the states. */
+ * with faults injected and cleared on the way, comparing the states. A
+ * third state, e, steps with a's params but without the ground forces the
+ * last step's end left for the first stage (ground_valid cleared before
+ * every step, so every stage evaluates its own): the held integrators'
+ * reuse of them must give the same bits. */
 static void run_pair(const fs_fw_params *p, int steps, int *tool_steps, int *stop_steps)
 {
     static fs_fw_params r;
     r = *p;
     r.finalized = 0;
-    static fs_fw_state a, b;
+    static fs_fw_state a, b, e;
     fs_fw_state_init(p, &a);
     b = a;
+    e = a;
     fs_fw_command c;
     fs_fw_command_neutral(p, &c);
     for (int n = 0; n < steps; n++) {
@@ -369,23 +376,34 @@ static void run_pair(const fs_fw_params *p, int steps, int *tool_steps, int *sto
         if (n == steps / 4) {
             inject(p, &a, FS_FW_FAULT_LINE, 1, 0.3, 0);
             inject(&r, &b, FS_FW_FAULT_LINE, 1, 0.3, 0);
+            inject(p, &e, FS_FW_FAULT_LINE, 1, 0.3, 0);
         }
         if (n == steps / 3) {
             inject(p, &a, FS_FW_FAULT_STUCK, 2, 0.0, 0);
             inject(&r, &b, FS_FW_FAULT_STUCK, 2, 0.0, 0);
+            inject(p, &e, FS_FW_FAULT_STUCK, 2, 0.0, 0);
         }
         if (n == steps / 2) {
             inject(p, &a, FS_FW_FAULT_SUPPLY, 0, 0.5, 0);
             inject(&r, &b, FS_FW_FAULT_SUPPLY, 0, 0.5, 0);
+            inject(p, &e, FS_FW_FAULT_SUPPLY, 0, 0.5, 0);
         }
         if (n == 3 * steps / 4)
             for (uint32_t k = 0; k < FS_FW_N_FAULTS; k++) {
-                inject(p, &a, k, k == FS_FW_FAULT_SUPPLY ? 0 : 1 + (k == FS_FW_FAULT_STUCK), 0, 1);
-                inject(&r, &b, k, k == FS_FW_FAULT_SUPPLY ? 0 : 1 + (k == FS_FW_FAULT_STUCK), 0, 1);
+                const uint32_t target = k == FS_FW_FAULT_SUPPLY ? 0 : 1 + (k == FS_FW_FAULT_STUCK);
+                inject(p, &a, k, target, 0, 1);
+                inject(&r, &b, k, target, 0, 1);
+                inject(p, &e, k, target, 0, 1);
             }
         fs_fw_step(p, &a, &c, 1e-3);
         fs_fw_step(&r, &b, &c, 1e-3);
+        e.ground_valid = 0;
+        fs_fw_step(p, &e, &c, 1e-3);
         assert_memory_equal(&a, &b, sizeof a);
+        /* A frozen or undone step leaves e's cleared flag as it was. */
+        if (a.fault || a.overturned)
+            e.ground_valid = a.ground_valid;
+        assert_memory_equal(&a, &e, sizeof a);
         *tool_steps += a.tool_force[2] != 0.0;
         *stop_steps += a.bogie_stop;
     }

@@ -77,6 +77,20 @@ typedef struct fs_fw_state {
     uint32_t stability_warnings;      /* event counter: entries below the warning margin */
     uint32_t overturned;              /* 1: past the tip-over point; frozen until a reset */
     fs_fw_faults faults;              /* injected faults (fw_faults.h); none after a reset */
+    /* The fast integrators' trig anchor (fs_fw_eval_hold): libm's cos and
+     * sin at angles each within 1/16 rad of the joints, kept from step to
+     * step so that a step calls libm only for a joint that moved away
+     * (docs/models.md F8); `full` leaves it empty. */
+    fs_fw_trig_anchor trig_anchor;
+    /* The ground generalized forces (wheels or tires, tool contacts) at
+     * (q, q̇) as the last step's end evaluated them, with the anchor's
+     * trigonometry and a mechanism carrying ground_load: the held
+     * integrators' next first stage, at that very state, takes them
+     * instead of evaluating them again (fw_model.c, ground_forces).
+     * ground_valid = 0: none (after an init, and with `full` or `linear`). */
+    double ground_T[FS_FW_NMAX];
+    double ground_load;
+    int ground_valid;
 } fs_fw_state;
 
 #define FS_FW_NFRAMES 7 /* base, links 1..5 (unused repeat the last), end point */

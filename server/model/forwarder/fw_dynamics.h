@@ -115,18 +115,30 @@ void fs_fw_eval_arm_trig(const fs_fw_eval_cache *c, int i, double qi, double *cs
  * cache is then emptied). */
 const fs_fw_kin *fs_fw_eval_at(const fs_fw_mech *m, fs_fw_eval_cache *c, const double *q);
 
+/* A trig anchor kept from step to step (fs_fw_eval_cache's ta, ca, sa with
+ * a flag): angles with their cos and sin from libm. valid = 0: none yet. */
+typedef struct fs_fw_trig_anchor {
+    double t[FS_CHAIN_MAX_LINKS + 2], c[FS_CHAIN_MAX_LINKS + 2], s[FS_CHAIN_MAX_LINKS + 2];
+    int valid;
+} fs_fw_trig_anchor;
+
 /* Fast path: empty the cache, then evaluate M and its factor at pose qm and
  * hold them for every configuration fs_fw_eval_at gets until the cache is
- * emptied again (kinematics still follow q; qm also anchors the trig).
- * Returns 0, or -1 if M is not positive definite at qm. */
-int fs_fw_eval_hold(const fs_fw_mech *m, fs_fw_eval_cache *c, const double *qm);
+ * emptied again (kinematics still follow q). The trig anchor: with a NULL
+ * or a != valid, qm anchors every angle (libm); with a valid a, the cache
+ * takes a's anchor and only the angles of qm farther than 1/16 rad from it
+ * are re-anchored (libm), the others take the angle sums from it. A
+ * non-NULL a then holds the cache's anchor (valid). Returns 0, or -1 if M
+ * is not positive definite at qm. */
+int fs_fw_eval_hold(const fs_fw_mech *m, fs_fw_eval_cache *c, const double *qm,
+                    fs_fw_trig_anchor *a);
 
 /* fs_fw_eval_hold, and also the bias V + G (with joint friction) at the
  * state (qm, qdm), held for every fs_fw_forward_dynamics_cached until the
  * cache is emptied: the forward dynamics then solve M(qm) q̈ = T − h(qm, qdm)
  * with only T following the stage. Returns 0, or -1 as fs_fw_eval_hold. */
 int fs_fw_eval_hold_bias(const fs_fw_mech *m, fs_fw_eval_cache *c, const double *qm,
-                         const double *qdm);
+                         const double *qdm, fs_fw_trig_anchor *a);
 
 int fs_fw_forward_dynamics_cached(const fs_fw_mech *m, fs_fw_eval_cache *c, const double *q,
                                   const double *qd, const double *T, double *qdd);

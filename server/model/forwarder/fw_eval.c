@@ -62,11 +62,15 @@ static inline void trig_near(double t, double t0, double c0, double s0, double *
     *s = s0 - (s0 * omc - c0 * sd);
 }
 
-/* cos, sin of angle t: from the anchor slot i when there is one (ca != NULL),
- * else libm, setting the anchor when set_anchor. */
-static inline void trig(fs_fw_eval_cache *a, int set_anchor, int i, double t, double *c, double *s)
+/* What a kinematics pass does with the cache's trig anchor. */
+enum { ANCHOR_USE = 0, ANCHOR_SET = 1, ANCHOR_KEEP = 2 };
+
+/* cos, sin of angle t: from the anchor slot i when there is one (a != NULL),
+ * else libm; ANCHOR_SET sets the slot from libm, ANCHOR_KEEP only when t is
+ * farther than TRIG_STEP_MAX from it. */
+static inline void trig(fs_fw_eval_cache *a, int mode, int i, double t, double *c, double *s)
 {
-    if (a && !set_anchor) {
+    if (a && (mode == ANCHOR_USE || (mode == ANCHOR_KEEP && fabs(t - a->ta[i]) <= TRIG_STEP_MAX))) {
         trig_near(t, a->ta[i], a->ca[i], a->sa[i], c, s);
         return;
     }
@@ -100,18 +104,19 @@ static inline void cross_Pa(double r[3], const double P[3], const double a[3], i
         fs_v3_cross(r, P, a);
 }
 
-static void kin_fill(const fs_fw_mech *m, const double *q, fs_fw_kin *k, fs_fw_eval_cache *anchor,
-                     int set_anchor)
+static inline __attribute__((always_inline)) void kin_fill(const fs_fw_mech *m, const double *q,
+                                                           fs_fw_kin *k, fs_fw_eval_cache *anchor,
+                                                           int anchor_mode)
 {
     const double *qa = q + m->nb;
     const int na = m->n_arm;
     for (int i = 0; i < na; i++) {
-        trig(anchor, set_anchor, i, qa[i], &k->c[i], &k->s[i]);
+        trig(anchor, anchor_mode, i, qa[i], &k->c[i], &k->s[i]);
     }
     if (m->nb) {
         double cx, sx, cy, sy;
-        trig(anchor, set_anchor, na, q[1], &cx, &sx);
-        trig(anchor, set_anchor, na + 1, q[2], &cy, &sy);
+        trig(anchor, anchor_mode, na, q[1], &cx, &sx);
+        trig(anchor, anchor_mode, na + 1, q[2], &cy, &sy);
         fs_fw_base_rotation(cx, sx, cy, sy, k->rw0);
         k->cx = cx, k->sx = sx;
     } else {
@@ -501,14 +506,14 @@ static void crba(const fs_fw_mech *m, const fs_fw_kin *k, int thesis_sym, double
 void fs_fw_mass_matrix_crba(const fs_fw_mech *m, const double *q, int thesis_sym, double *M)
 {
     fs_fw_kin k;
-    kin_fill(m, q, &k, NULL, 0);
+    kin_fill(m, q, &k, NULL, ANCHOR_USE);
     crba(m, &k, thesis_sym, M);
 }
 
 void fs_fw_bias_fast(const fs_fw_mech *m, const double *q, const double *qd, double *h)
 {
     fs_fw_kin k;
-    kin_fill(m, q, &k, NULL, 0);
+    kin_fill(m, q, &k, NULL, ANCHOR_USE);
     bias(m, &k, qd, h);
 }
 
@@ -516,7 +521,7 @@ void fs_fw_mass_diagonal_gravity(const fs_fw_mech *m, const double *q, double *m
 {
     static const double zero[FS_FW_NMAX] = {0};
     fs_fw_kin k;
-    kin_fill(m, q, &k, NULL, 0);
+    kin_fill(m, q, &k, NULL, ANCHOR_USE);
     bias(m, &k, zero, G);
     if (m->nb) { /* base rows need the base block: the whole matrix */
         double M[FS_FW_NMAX * FS_FW_NMAX];
@@ -628,7 +633,7 @@ const fs_fw_kin *fs_fw_eval_at(const fs_fw_mech *m, fs_fw_eval_cache *c, const d
     if (c->valid >= 2) {
         /* M held: the kinematics follow q, from the held pose's trig anchor. */
         if (memcmp(c->q, q, sizeof(double) * (size_t)n) != 0) {
-            kin_fill(m, q, &c->kin, c, 0);
+            kin_fill(m, q, &c->kin, c, ANCHOR_USE);
             memcpy(c->q, q, sizeof(double) * (size_t)n);
         }
         return &c->kin;
@@ -638,7 +643,7 @@ const fs_fw_kin *fs_fw_eval_at(const fs_fw_mech *m, fs_fw_eval_cache *c, const d
          * and 3 share q, so they reuse all of this; the first configuration
          * since the cache was emptied anchors the trig of the others. */
         double M[FS_FW_NMAX * FS_FW_NMAX];
-        kin_fill(m, q, &c->kin, c, !c->valid);
+        kin_fill(m, q, &c->kin, c, c->valid ? ANCHOR_USE : ANCHOR_SET);
         crba(m, &c->kin, 1, M);
         memcpy(c->q, q, sizeof(double) * (size_t)n);
         c->valid = chol_factor(n, M, c->L, c->inv) == 0 ? 1 : -1;
@@ -650,19 +655,43 @@ const fs_fw_kin *fs_fw_eval_at(const fs_fw_mech *m, fs_fw_eval_cache *c, const d
     return &c->kin;
 }
 
-int fs_fw_eval_hold(const fs_fw_mech *m, fs_fw_eval_cache *c, const double *qm)
+int fs_fw_eval_hold(const fs_fw_mech *m, fs_fw_eval_cache *c, const double *qm,
+                    fs_fw_trig_anchor *a)
 {
     c->valid = 0;
-    if (!fs_fw_eval_at(m, c, qm))
-        return -1;
+    if (!a || !a->valid) {
+        if (!fs_fw_eval_at(m, c, qm))
+            return -1;
+    } else {
+        /* fs_fw_eval_at's new-configuration branch, from a's anchor. */
+        const int n = m->n;
+        double M[FS_FW_NMAX * FS_FW_NMAX];
+        memcpy(c->ta, a->t, sizeof c->ta);
+        memcpy(c->ca, a->c, sizeof c->ca);
+        memcpy(c->sa, a->s, sizeof c->sa);
+        kin_fill(m, qm, &c->kin, c, ANCHOR_KEEP);
+        crba(m, &c->kin, 1, M);
+        memcpy(c->q, qm, sizeof(double) * (size_t)n);
+        if (chol_factor(n, M, c->L, c->inv) != 0)
+            return -1;
+    }
+    if (a) {
+        /* The slots kin_fill uses (arm joints, roll, pitch); the others of
+         * c are not set and stay as a has them. */
+        const size_t used = sizeof(double) * (size_t)(m->n_arm + 2);
+        memcpy(a->t, c->ta, used);
+        memcpy(a->c, c->ca, used);
+        memcpy(a->s, c->sa, used);
+        a->valid = 1;
+    }
     c->valid = 2;
     return 0;
 }
 
 int fs_fw_eval_hold_bias(const fs_fw_mech *m, fs_fw_eval_cache *c, const double *qm,
-                         const double *qdm)
+                         const double *qdm, fs_fw_trig_anchor *a)
 {
-    if (fs_fw_eval_hold(m, c, qm) != 0)
+    if (fs_fw_eval_hold(m, c, qm, a) != 0)
         return -1;
     bias(m, &c->kin, qdm, c->hb); /* c->kin is still the held pose's */
     c->valid = 3;

@@ -216,14 +216,27 @@ typedef struct step_ctx {
     int stage_bias;
     int stage;
     double hb[3][FS_FW_NMAX];
+    fs_fw_trig_anchor anchor; /* the state's, updated by the held integrators */
+    double load;              /* the load m carries [kg] */
+    /* The first stage's ground forces from the last step's end (the
+     * state's ground_T), or NULL: taken, and cleared, by the step's first
+     * ground_forces. */
+    const double *ground0;
 } step_ctx;
 
 /* Ground generalized forces at (q, q̇) into T (n rows, overwritten): lumped
  * tires or wheels, and the tool contacts, with the trigonometry of kin. */
-static void ground_forces(const step_ctx *c, const double *q, const double *qd,
-                          const fs_fw_kin *kin, double *T, fs_fw_contact *out)
+static void ground_forces(step_ctx *c, const double *q, const double *qd, const fs_fw_kin *kin,
+                          double *T, fs_fw_contact *out)
 {
     const fs_fw_params *p = c->p;
+    if (c->ground0) {
+        /* The step's first stage, at the state the last step's end left
+         * and with its trigonometry: the same numbers (fs_fw_state). */
+        memcpy(T, c->ground0, sizeof(double) * (size_t)p->n);
+        c->ground0 = NULL;
+        return;
+    }
     for (int i = 0; i < p->n; i++)
         T[i] = 0.0;
     if (p->nb && p->contact == FS_FW_CONTACT_LUMPED)
@@ -257,8 +270,8 @@ static void ground_forces(const step_ctx *c, const double *q, const double *qd,
 }
 
 /* Generalized forces T at (q, q̇) except in hydraulic mode. */
-static void applied_forces(const step_ctx *c, const double *q, const double *qd,
-                           const fs_fw_kin *kin, double *T)
+static void applied_forces(step_ctx *c, const double *q, const double *qd, const fs_fw_kin *kin,
+                           double *T)
 {
     const fs_fw_params *p = c->p;
     const int nb = p->nb;
@@ -304,7 +317,7 @@ static void accel(void *vctx, double t, const double *q, const double *qd, doubl
 
 /* Hydraulic mode: y = [q (n), q̇ (n), pressures (6), spools (3)]. kin: the
  * arm trig at y (the dynamics' own), or NULL for libm. */
-static void hyd_forces(const step_ctx *c, const double *y, const fs_fw_kin *kin, fs_fw_hyd_kin *k,
+static void hyd_forces(step_ctx *c, const double *y, const fs_fw_kin *kin, fs_fw_hyd_kin *k,
                        double *T)
 {
     const fs_fw_params *p = c->p;
@@ -423,6 +436,16 @@ static void end_of_step(step_ctx *c, fs_fw_state *s, double dt)
     if (nb && p->contact == FS_FW_CONTACT_LUMPED)
         fs_fw_tire_forces(p, s->q, s->qd, Tg);
     fs_fw_contact_forces(p, c->m, &f, s->qd, p->tool_contact, Tg, &ct);
+    /* For the next step's first stage (held and midstep: their stages take
+     * the contacts at the stage's own frames, as here). A tool contact
+     * this adds and the next step leaves out (fs_fw_step: tools) is +0:
+     * it leaves it out only while no tool point is in the ground. */
+    s->ground_valid =
+        p->integrator == FS_FW_INTEGRATOR_HELD || p->integrator == FS_FW_INTEGRATOR_MIDSTEP;
+    if (s->ground_valid) {
+        memcpy(s->ground_T, Tg, sizeof(double) * (size_t)n);
+        s->ground_load = c->load;
+    }
     if (p->control == FS_FW_CTRL_HYDRAULIC) {
         fs_fw_hyd_kin k;
         double T[FS_FW_NMAX];
@@ -542,7 +565,7 @@ static void hold_rigid_terms(step_ctx *c, const double *q, const double *qd, con
     if (p->integrator == FS_FW_INTEGRATOR_HELD || p->control == FS_FW_CTRL_HYDRAULIC) {
         for (int i = 0; i < p->n; i++)
             qm[i] = q[i] + 0.5 * h * qd[i];
-        rc = fs_fw_eval_hold(c->m, &c->cache, qm);
+        rc = fs_fw_eval_hold(c->m, &c->cache, qm, &c->anchor);
         c->stage_bias =
             p->control == FS_FW_CTRL_HYDRAULIC && p->integrator != FS_FW_INTEGRATOR_HELD;
     } else {
@@ -550,12 +573,18 @@ static void hold_rigid_terms(step_ctx *c, const double *q, const double *qd, con
             qm[i] = q[i] + 0.5 * h * qd[i] + 0.125 * h * h * qdd[i];
             qdm[i] = qd[i] + 0.5 * h * qdd[i];
         }
-        rc = fs_fw_eval_hold_bias(c->m, &c->cache, qm, qdm);
+        rc = fs_fw_eval_hold_bias(c->m, &c->cache, qm, qdm, &c->anchor);
     }
     if (rc != 0) {
         c->fault = 1;
         return;
     }
+    /* The last step's end took its trigonometry from the anchor it had: if
+     * this hold re-anchored a joint, its ground forces are not this step's
+     * first stage's to the bit. */
+    if (c->ground0 &&
+        memcmp(c->anchor.t, c->s->trig_anchor.t, sizeof(double) * (size_t)(p->n_arm + 2)) != 0)
+        c->ground0 = NULL;
     if (p->integrator == FS_FW_INTEGRATOR_LINEAR) {
         /* The wheels about the same mid-step pose, from its base frame
          * (fw_contact_lin.h). The stages then need no kinematics of their
@@ -602,6 +631,13 @@ void fs_fw_step(const fs_fw_params *p, fs_fw_state *s, const fs_fw_command *cmd,
     step_ctx c;
     c.p = p, c.m = m, c.s = s, c.fault = 0, c.cache.valid = 0, c.linear = 0;
     c.stage_bias = 0, c.stage = 0;
+    c.anchor = s->trig_anchor;
+    c.load = load;
+    const int held =
+        p->integrator == FS_FW_INTEGRATOR_HELD || p->integrator == FS_FW_INTEGRATOR_MIDSTEP;
+    c.ground0 = held && s->ground_valid && s->ground_load == load && s->trig_anchor.valid
+                    ? s->ground_T
+                    : NULL;
     c.faulted = fs_fw_faults_any(&s->faults);
     memcpy(c.qdd, s->qdd, sizeof c.qdd);
     double qs_before[3] = {s->qs[0], s->qs[1], s->qs[2]};
@@ -693,6 +729,7 @@ void fs_fw_step(const fs_fw_params *p, fs_fw_state *s, const fs_fw_command *cmd,
         memcpy(s, &before, sizeof *s);
         s->fault = 1;
     } else {
+        s->trig_anchor = c.anchor;
         end_of_step(&c, s, dt);
     }
     s->t += dt;
