@@ -16,6 +16,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "dds_domain.h"
 #include "gwc.h"
 
 static int fail(char *err, size_t errlen, const char *fmt, ...)
@@ -45,11 +46,7 @@ int rig_free_port(void)
 
 int rig_private_domain(void)
 {
-    struct timespec ts;
-    clock_gettime(CLOCK_REALTIME, &ts);
-    /* Cyclone maps domain ids to UDP ports; ids up to 232 are valid with
-     * the default port mapping. */
-    return 100 + (int)(((unsigned)getpid() * 2654435761u + (unsigned)ts.tv_nsec) % 130u);
+    return fs_dds_private_domain(); /* claimed for this rig's life: dds_domain.h */
 }
 
 static void sleep_s(double s)

@@ -23,8 +23,8 @@ typedef struct rig_server {
  * back, close). -1 on failure. */
 int rig_free_port(void);
 
-/* A DDS domain id in [100, 229] unlikely to be in use by another test run
- * (from the pid and the clock). */
+/* A DDS domain id no other process on this host uses, claimed for this
+ * process's life (fs_dds_private_domain, dds_domain.h). */
 int rig_private_domain(void);
 
 /* Start `fieldsimd` (path) on s->port / s->domain when they are > 0 on

@@ -33,7 +33,7 @@ add_dependencies(fs_idl_gen_generate fs_wire_gen)
 # and wire table exists once per process.
 # dds_peers.c (who wrote a sample) serves the server and the client alike.
 add_library(fs_dds_client SHARED dds_client.c wire.c ${CMAKE_CURRENT_BINARY_DIR}/wire_tables.c
-                                 dds_uri.c dds_peers.c)
+                                 dds_uri.c dds_peers.c dds_domain.c)
 # The generated fieldsim.c is compiled once, here (fs_idl_gen carries it as
 # an INTERFACE source); it is not ours to make warning-clean.
 target_link_libraries(fs_dds_client PRIVATE fs_idl_gen fs_paths)

@@ -1,6 +1,6 @@
 # DDS tests (all also run under ASan+UBSan: label unit; test_dds_api under
 # TSan too: label threaded). Loopback only (config/cyclonedds.xml), a private domain id per
-# test process (derived from its pid, see dds_test.h).
+# test process (claimed by a lock file: dds_test.h, dds_domain.h).
 set(FS_DDS_TEST_ENV "CYCLONEDDS_URI=file://${CMAKE_SOURCE_DIR}/config/cyclonedds.xml")
 
 fs_unit_test(test_dds_fields test_dds_fields.c LIBS fs_idl fs_catalog LABELS unit dds)
@@ -116,3 +116,10 @@ if(TARGET fieldsimd AND TARGET fieldsim-model)
                    --model $<TARGET_FILE:fieldsim-model>)
   set_tests_properties(dds_ctl_record PROPERTIES LABELS "dds;record" TIMEOUT 120)
 endif()
+
+# A private domain id per process, claimed by a lock file (dds_domain.h),
+# against other processes' claims, the Python tests' among them.
+fs_unit_test(test_dds_domain test_dds_domain.c LIBS fs_dds_client LABELS unit dds)
+target_compile_definitions(test_dds_domain PRIVATE
+                           FS_TEST_COMMON_DIR="${CMAKE_SOURCE_DIR}/tests/common")
+set_tests_properties(test_dds_domain PROPERTIES TIMEOUT 60)

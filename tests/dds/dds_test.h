@@ -13,15 +13,17 @@
 #include <time.h>
 #include <unistd.h>
 
-/* Domain ids 1..200, from the pid, so concurrent test runs (several
- * engineers, ctest -j) do not see each other. FIELDSIM_TEST_DOMAIN
- * overrides it. */
+#include "dds_domain.h"
+
+/* A domain id no other process on this host uses (claimed by a lock file,
+ * dds_domain.h), so concurrent test runs (several engineers, ctest -j) do
+ * not see each other. FIELDSIM_TEST_DOMAIN overrides it. */
 static inline int fs_test_domain(void)
 {
     const char *env = getenv("FIELDSIM_TEST_DOMAIN");
     if (env)
         return atoi(env);
-    return 1 + (int)(getpid() % 200);
+    return fs_dds_private_domain();
 }
 
 static inline double fs_test_now(void)

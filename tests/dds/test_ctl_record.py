@@ -13,6 +13,8 @@ import sys
 import tempfile
 import time
 import unittest
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+from fs_domain import private_domain  # noqa: E402
 
 A = None
 
@@ -71,5 +73,5 @@ if __name__ == "__main__":
     ap.add_argument("--fieldsimd", required=True)
     ap.add_argument("--model", required=True)
     A, rest = ap.parse_known_args()
-    A.domain = str(1 + os.getpid() % 200)
+    A.domain = str(private_domain())
     unittest.main(argv=[sys.argv[0]] + rest, verbosity=2)

@@ -27,6 +27,8 @@ import subprocess
 import sys
 import time
 import unittest
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+from fs_domain import private_domain  # noqa: E402
 
 FIELDSIMD = SRC = None
 LEVELS = ["error", "warn", "info", "debug"]
@@ -38,7 +40,7 @@ PATTERNS = {"error": r"can't open configuration file",
             "warning": r"use of default unit is deprecated",
             "info": r"determined lo \(udp/127\.0\.0\.1\) as highest quality interface",
             "trace": r"config: Domain/General/|SPDP"}
-DOMAIN = str(1 + os.getpid() % 200)
+DOMAIN = str(private_domain())
 UNITLESS = "<Discovery><LeaseDuration>10</LeaseDuration></Discovery>"
 
 

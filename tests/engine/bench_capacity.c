@@ -70,6 +70,7 @@
 #include <sys/wait.h>
 
 #include "dds_client.h"
+#include "dds_domain.h"
 #include "dds_server.h"
 #endif
 #include "toy_model.h"
@@ -625,8 +626,9 @@ int main(int argc, char **argv)
     if (pick_machines(o.machines) != 0)
         return 2;
 #ifdef FS_BENCH_DDS
-    /* A private domain (loopback config: fs_dds_default_uri). */
-    int domain = 100 + (int)(getpid() % 120);
+    /* A private domain (loopback config: fs_dds_default_uri), claimed
+     * before the fork so the reader shares it (dds_domain.h). */
+    int domain = fs_dds_private_domain();
     pid_t reader = -1;
     if (o.dds_reader) {
         /* Forked before any thread exists: a station subscribed to every state. */

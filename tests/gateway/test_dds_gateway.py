@@ -19,6 +19,8 @@ import socket
 import struct
 
 from gwclient import Client, Host, RawClient, gateway_port
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+from fs_domain import private_domain  # noqa: E402
 
 FIELDSIMD = None
 HOST_BIN = None
@@ -30,7 +32,7 @@ class GatewayOnly(unittest.IsolatedAsyncioTestCase):
     def setUpClass(cls):
         env = dict(os.environ)
         env["CYCLONEDDS_URI"] = "file://" + os.path.abspath(os.path.join(SRC, "config", "cyclonedds.xml"))
-        dom = str(100 + os.getpid() % 100)
+        dom = str(private_domain())
         cls.server = subprocess.Popen([FIELDSIMD, "--domain", dom, "--no-gateway", "--workers", "1"],
                                       env=env, stdin=subprocess.DEVNULL, stderr=subprocess.PIPE)
         try:

@@ -17,6 +17,8 @@ import sys
 import tempfile
 import time
 import unittest
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+from fs_domain import private_domain  # noqa: E402
 
 FIELDSIMD = None
 SRC = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
@@ -87,7 +89,7 @@ class Scheduling(unittest.TestCase):
         env = dict(os.environ)
         env["CYCLONEDDS_URI"] = "file://" + os.path.abspath(
             os.path.join(SRC, "config", "cyclonedds.xml"))
-        dom = str(100 + (os.getpid() + 37) % 100)
+        dom = str(private_domain())
         p = subprocess.Popen([FIELDSIMD, "--no-boot", "--port", "0", "--bind", "127.0.0.1",
                               "--domain", dom, "--workers", "2", *extra],
                              env=env, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,

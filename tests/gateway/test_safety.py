@@ -47,6 +47,8 @@ import time
 import unittest
 
 from gwclient import Client, gateway_port
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+from fs_domain import private_domain  # noqa: E402
 
 FIELDSIMD = None
 TRACK = None  # fieldsim-forwarder-track (a DDS controller), optional
@@ -903,7 +905,7 @@ class DdsControllerKilled(Quiet):
             raise unittest.SkipTest("fieldsim-forwarder-track not built (no DDS)")
         cls.env = dict(os.environ)
         cls.env["CYCLONEDDS_URI"] = "file://" + os.path.abspath(os.path.join(SRC, "config", "cyclonedds.xml"))
-        cls.domain = str(150 + os.getpid() % 70)
+        cls.domain = str(private_domain())
         cls.host = start_fieldsimd(["--domain", cls.domain], env=cls.env)
 
     @classmethod

@@ -23,6 +23,8 @@ import unittest
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "gateway"))
 from gwclient import Client, Fieldsimd  # noqa: E402
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+from fs_domain import private_domain  # noqa: E402
 
 ADMIN = "record-test-admin-token-0123456789abcdef"
 OBSERVER = "record-test-observer-token-0123456789abcdef"
@@ -223,9 +225,9 @@ class RecordOp(unittest.TestCase):
         """fieldsim-ctl watch --format jsonl|csv over DDS (a private domain):
         strict JSON (no NaN), every field; CSV with units in the header."""
         with tempfile.TemporaryDirectory() as tmp:
-            # A private domain as tests/dds/dds_test.h picks it, and a server
-            # id of our own: other test runs on the machine may share a domain.
-            dom = os.environ.get("FIELDSIM_TEST_DOMAIN", str(1 + os.getpid() % 200))
+            # A private domain as tests/dds/dds_test.h claims it, and a server
+            # id of our own all the same.
+            dom = str(private_domain())
             server_id = str(0x5EC0000 + os.getpid() % 65536)
             env = dict(os.environ)
             env["CYCLONEDDS_URI"] = "file://" + os.path.abspath(
