@@ -43,4 +43,16 @@ static inline void fs_test_dds_down(fs_engine *engine, fs_dds_server *server)
     fs_engine_destroy(engine);
 }
 
+/* A writer on a topic of type desc that matches nobody (its name is its
+ * own), in a participant of its own on domain: dds_lookup_instance on it
+ * tells whether a key is still in the domain's instance map, which this
+ * process shares with the server. *pp gets the participant (delete it). */
+static inline dds_entity_t fs_test_key_probe(int domain, const dds_topic_descriptor_t *desc,
+                                             dds_entity_t *pp)
+{
+    *pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
+    dds_entity_t t = dds_create_topic(*pp, desc, "fieldsim_test_key_probe", NULL, NULL);
+    return t < 0 ? t : dds_create_writer(*pp, t, NULL, NULL);
+}
+
 #endif

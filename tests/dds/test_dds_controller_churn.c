@@ -63,10 +63,7 @@ static int setup(void **st)
         return -1;
     /* The probe shares the server's domain (one instance map per domain
      * and process); its topic name is its own, so it matches nobody. */
-    g_probe_pp = dds_create_participant((dds_domainid_t)g_domain, NULL, NULL);
-    dds_entity_t t = dds_create_topic(g_probe_pp, &fieldsim_InstanceInfo_desc,
-                                      "fieldsim_test_key_probe", NULL, NULL);
-    g_probe = t < 0 ? t : dds_create_writer(g_probe_pp, t, NULL, NULL);
+    g_probe = fs_test_key_probe(g_domain, &fieldsim_InstanceInfo_desc, &g_probe_pp);
     return g_probe > 0 ? 0 : -1;
 }
 

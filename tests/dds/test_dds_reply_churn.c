@@ -64,10 +64,7 @@ static int setup(void **st)
     g_domain = fs_test_domain();
     if (fs_test_dds_up(g_domain, SERVER_ID, 1, &g_engine, &g_server) != 0)
         return -1;
-    g_probe_pp = dds_create_participant((dds_domainid_t)g_domain, NULL, NULL);
-    dds_entity_t t =
-        dds_create_topic(g_probe_pp, &fieldsim_Reply_desc, "fieldsim_test_key_probe", NULL, NULL);
-    g_probe = t < 0 ? t : dds_create_writer(g_probe_pp, t, NULL, NULL);
+    g_probe = fs_test_key_probe(g_domain, &fieldsim_Reply_desc, &g_probe_pp);
     return g_probe > 0 ? 0 : -1;
 }
 
