@@ -85,26 +85,38 @@ static bool matched(dds_entity_t w, dds_entity_t r)
            dds_get_subscription_matched_status(r, &sm) == DDS_RETCODE_OK && sm.current_count > 0;
 }
 
+/* A child's own participant with a request writer and a reply reader,
+ * once both have matched the server's (or the deadline end passed): the
+ * participant, or < 0. */
+static dds_entity_t request_endpoints(int domain, double end, dds_entity_t *w, dds_entity_t *r)
+{
+    fs_dds_default_uri();
+    dds_entity_t pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
+    if (pp < 0)
+        return pp;
+    dds_entity_t treq =
+        dds_create_topic(pp, &fieldsim_Request_desc, FS_DDS_TOPIC_REQUEST, NULL, NULL);
+    dds_entity_t trep = dds_create_topic(pp, &fieldsim_Reply_desc, FS_DDS_TOPIC_REPLY, NULL, NULL);
+    dds_qos_t *q = fs_dds_qos_request();
+    *w = dds_create_writer(pp, treq, q, NULL);
+    *r = dds_create_reader(pp, trep, q, NULL);
+    dds_delete_qos(q);
+    while (!matched(*w, *r) && fs_test_now() < end)
+        fs_test_sleep(0.02);
+    return pp;
+}
+
 /* The child: N pings under PREFIX-0 .. PREFIX-(N-1), then their N replies,
  * then a clean exit. 0 when every reply came. */
 static int ping_as(const char *prefix, int n, int domain)
 {
     if (n < 1 || n > KEYS)
         return 2;
-    fs_dds_default_uri();
-    dds_entity_t pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
+    double end = fs_test_now() + TIMEOUT;
+    dds_entity_t w, r;
+    dds_entity_t pp = request_endpoints(domain, end, &w, &r);
     if (pp < 0)
         return 1;
-    dds_entity_t treq =
-        dds_create_topic(pp, &fieldsim_Request_desc, FS_DDS_TOPIC_REQUEST, NULL, NULL);
-    dds_entity_t trep = dds_create_topic(pp, &fieldsim_Reply_desc, FS_DDS_TOPIC_REPLY, NULL, NULL);
-    dds_qos_t *q = fs_dds_qos_request();
-    dds_entity_t w = dds_create_writer(pp, treq, q, NULL);
-    dds_entity_t r = dds_create_reader(pp, trep, q, NULL);
-    dds_delete_qos(q);
-    double end = fs_test_now() + TIMEOUT;
-    while (!matched(w, r) && fs_test_now() < end)
-        fs_test_sleep(0.02);
     for (int k = 0; k < n; k++) {
         fieldsim_Request rq;
         memset(&rq, 0, sizeof rq);
@@ -206,20 +218,11 @@ static int round_of(dds_entity_t w, dds_entity_t r, const char *prefix, int n, f
  * then it leaves. 0 when every answer was as expected. */
 static int fill_as(int domain)
 {
-    fs_dds_default_uri();
-    dds_entity_t pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
+    double end = fs_test_now() + TIMEOUT;
+    dds_entity_t w, r;
+    dds_entity_t pp = request_endpoints(domain, end, &w, &r);
     if (pp < 0)
         return 1;
-    dds_entity_t treq =
-        dds_create_topic(pp, &fieldsim_Request_desc, FS_DDS_TOPIC_REQUEST, NULL, NULL);
-    dds_entity_t trep = dds_create_topic(pp, &fieldsim_Reply_desc, FS_DDS_TOPIC_REPLY, NULL, NULL);
-    dds_qos_t *q = fs_dds_qos_request();
-    dds_entity_t w = dds_create_writer(pp, treq, q, NULL);
-    dds_entity_t r = dds_create_reader(pp, trep, q, NULL);
-    dds_delete_qos(q);
-    double end = fs_test_now() + TIMEOUT;
-    while (!matched(w, r) && fs_test_now() < end)
-        fs_test_sleep(0.02);
     static fieldsim_Status st[FULL_SLOTS];
     static uint64_t inst[FULL_SLOTS], unused[FULL_SLOTS];
     int rc = round_of(w, r, "hold", FULL_SLOTS, fieldsim_OP_CREATE, 1, NULL, st, inst);
